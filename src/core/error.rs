@@ -1,0 +1,50 @@
+//! Typed errors of the numerical core.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in the core, each with enough context to act on.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CoreError {
+    /// An expression did not parse.
+    #[error("cannot parse `{text}`: {reason} (at position {position})")]
+    Parse {
+        text: String,
+        /// Character offset (0-based) where the problem was found.
+        position: usize,
+        reason: String,
+    },
+    /// An expression evaluated to NaN or ±∞.
+    #[error("{what} is {value} at x = {x}")]
+    NonFinite { what: String, x: f64, value: f64 },
+    /// A function that must be non-negative is negative.
+    #[error("{what} is negative ({value}) at x = {x}; it must be ≥ 0 on the domain")]
+    Negative { what: String, x: f64, value: f64 },
+    /// A domain that is not a finite interval with a < b.
+    #[error("invalid domain [{a}, {b}]: {reason}")]
+    Domain { a: f64, b: f64, reason: String },
+    /// A proposal specification that is malformed or impossible.
+    #[error("invalid proposal `{spec}`: {reason}")]
+    Proposal { spec: String, reason: String },
+    /// A parameter outside its allowed range.
+    #[error("invalid {name}: {reason}")]
+    Parameter { name: String, reason: String },
+    /// A preset file or preset that is malformed or unknown.
+    #[error("preset error: {0}")]
+    Preset(String),
+    /// The job was cancelled before it finished.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+impl CoreError {
+    /// Shorthand for [`CoreError::Parameter`].
+    pub fn parameter(name: &str, reason: impl Into<String>) -> Self {
+        CoreError::Parameter {
+            name: name.to_string(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Result alias for the core.
+pub type Result<T> = std::result::Result<T, CoreError>;

@@ -1,0 +1,207 @@
+//! Real functions of one variable: built-in Rust closures or user expressions.
+
+use std::fmt;
+use std::sync::Arc;
+
+use super::domain::Domain;
+use super::error::{CoreError, Result};
+use super::expr::Expr;
+
+/// A built-in function: a name, the expression it equals, and its compiled Rust form.
+#[derive(Clone, Copy)]
+pub struct Builtin {
+    /// Short name, usable as `builtin:NAME`.
+    pub name: &'static str,
+    /// The same function written as an expression.
+    pub expression: &'static str,
+    /// The function itself.
+    pub eval: fn(f64) -> f64,
+}
+
+/// The built-in functions. An expression whose text (ignoring white space) equals one of these
+/// is evaluated by the Rust function instead of the interpreter.
+pub const BUILTINS: &[Builtin] = &[
+    Builtin {
+        name: "egsr-fig1",
+        expression: "cos(x)+sin(6*x)^4",
+        eval: |x| {
+            let s = (6.0 * x).sin();
+            let s2 = s * s;
+            x.cos() + s2 * s2
+        },
+    },
+    Builtin {
+        name: "cos-sin2",
+        expression: "cos(x)+sin(x)^2",
+        eval: |x| {
+            let s = x.sin();
+            x.cos() + s * s
+        },
+    },
+    Builtin {
+        name: "x2sinx",
+        expression: "x^2*sin(x)",
+        eval: |x| x * x * x.sin(),
+    },
+    Builtin {
+        name: "xsinx",
+        expression: "x*sin(x)",
+        eval: |x| x * x.sin(),
+    },
+];
+
+#[derive(Clone)]
+enum Repr {
+    Builtin(fn(f64) -> f64),
+    Expr(Expr),
+    Closure(Arc<dyn Fn(f64) -> f64 + Send + Sync>),
+}
+
+/// A real function of `x` with a display text.
+#[derive(Clone)]
+pub struct Func {
+    text: String,
+    repr: Repr,
+}
+
+impl fmt::Debug for Func {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Func({:?})", self.text)
+    }
+}
+
+fn squash(s: &str) -> String {
+    s.chars().filter(|c| !c.is_whitespace()).collect()
+}
+
+impl Func {
+    /// Parses an expression in `x`, or `builtin:NAME`.
+    pub fn parse(text: &str) -> Result<Func> {
+        let t = text.trim();
+        if let Some(name) = t.strip_prefix("builtin:") {
+            let b = BUILTINS
+                .iter()
+                .find(|b| b.name == name.trim())
+                .ok_or_else(|| CoreError::Parse {
+                    text: text.to_string(),
+                    position: 8,
+                    reason: format!(
+                        "unknown built-in `{}` (known: {})",
+                        name.trim(),
+                        BUILTINS.iter().map(|b| b.name).collect::<Vec<_>>().join(", ")
+                    ),
+                })?;
+            return Ok(Func {
+                text: b.expression.to_string(),
+                repr: Repr::Builtin(b.eval),
+            });
+        }
+        let expr = Expr::parse(t)?;
+        let key = squash(t);
+        if let Some(b) = BUILTINS.iter().find(|b| squash(b.expression) == key) {
+            return Ok(Func {
+                text: t.to_string(),
+                repr: Repr::Builtin(b.eval),
+            });
+        }
+        Ok(Func {
+            text: t.to_string(),
+            repr: Repr::Expr(expr),
+        })
+    }
+
+    /// Wraps a Rust closure (for tests, scenes and derived functions).
+    pub fn from_fn(text: impl Into<String>, f: impl Fn(f64) -> f64 + Send + Sync + 'static) -> Func {
+        Func {
+            text: text.into(),
+            repr: Repr::Closure(Arc::new(f)),
+        }
+    }
+
+    /// The display text (an expression, or a description).
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// Whether evaluation runs through a compiled Rust function rather than the interpreter.
+    pub fn is_builtin(&self) -> bool {
+        matches!(self.repr, Repr::Builtin(_))
+    }
+
+    /// Value at `x`.
+    #[inline]
+    pub fn eval(&self, x: f64) -> f64 {
+        match &self.repr {
+            Repr::Builtin(f) => f(x),
+            Repr::Expr(e) => e.eval(x),
+            Repr::Closure(f) => f(x),
+        }
+    }
+
+    /// Checks on a fine grid of `domain` (both end points included) that the function is
+    /// finite and, if `non_negative`, ≥ 0; the error names `what` and the first bad x.
+    pub fn check_on(&self, domain: &Domain, what: &str, non_negative: bool) -> Result<()> {
+        for x in domain.probe_grid(PROBE_POINTS) {
+            let v = self.eval(x);
+            if !v.is_finite() {
+                return Err(CoreError::NonFinite {
+                    what: format!("{what} = {}", self.text),
+                    x,
+                    value: v,
+                });
+            }
+            if non_negative && v < 0.0 {
+                return Err(CoreError::Negative {
+                    what: format!("{what} = {}", self.text),
+                    x,
+                    value: v,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Points of the grid on which user functions are checked before a job starts.
+pub const PROBE_POINTS: usize = 4097;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtins_match_their_expressions() {
+        for b in BUILTINS {
+            let e = Expr::parse(b.expression).unwrap();
+            for i in 0..=100 {
+                let x = -3.0 + 0.07 * i as f64;
+                let (u, v) = ((b.eval)(x), e.eval(x));
+                assert!((u - v).abs() <= 1e-13 * (1.0 + v.abs()), "{} at {x}", b.name);
+            }
+        }
+    }
+
+    #[test]
+    fn expression_text_picks_builtin() {
+        assert!(Func::parse("cos(x) + sin(6*x)^4").unwrap().is_builtin());
+        assert!(!Func::parse("cos(x) + sin(5*x)^4").unwrap().is_builtin());
+        assert!(Func::parse("builtin:x2sinx").unwrap().is_builtin());
+        assert!(Func::parse("builtin:nope").is_err());
+    }
+
+    #[test]
+    fn check_reports_x() {
+        let d = Domain::new(0.0, 1.0).unwrap();
+        let f = Func::parse("1/x").unwrap();
+        match f.check_on(&d, "g", true) {
+            Err(CoreError::NonFinite { x, .. }) => assert_eq!(x, 0.0),
+            other => panic!("{other:?}"),
+        }
+        let f = Func::parse("x-0.5").unwrap();
+        match f.check_on(&d, "g", true) {
+            Err(CoreError::Negative { x, .. }) => assert!(x < 0.5),
+            other => panic!("{other:?}"),
+        }
+        assert!(Func::parse("x").unwrap().check_on(&d, "g", true).is_ok());
+    }
+}

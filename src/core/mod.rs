@@ -1,0 +1,13 @@
+//! The mathematics of ris-lab: functions, proposals, resampling, densities. No GUI types.
+
+pub mod domain;
+pub mod error;
+pub mod expr;
+pub mod function;
+pub mod proposal;
+
+pub use domain::Domain;
+pub use error::{CoreError, Result};
+pub use expr::Expr;
+pub use function::Func;
+pub use proposal::Proposal;

@@ -1,0 +1,435 @@
+//! Proposal densities p on the domain, each with an exact pdf and an exact sampler.
+
+use rand::Rng;
+use rand::RngExt;
+use rand::distr::Distribution;
+use statrs::function::erf::{erfc, erfc_inv};
+
+use super::domain::{Domain, split_pair};
+use super::error::{CoreError, Result};
+use super::expr::Expr;
+use super::function::Func;
+
+/// Cells of the table behind an `expr:` proposal.
+pub const TABLE_CELLS: usize = 4096;
+
+/// A proposal density on a domain, sampled by its exact inverse CDF.
+#[derive(Debug, Clone)]
+pub struct Proposal {
+    spec: String,
+    domain: Domain,
+    kind: Kind,
+}
+
+#[derive(Debug, Clone)]
+enum Kind {
+    /// Uniform on [lo, hi] ⊆ [a, b].
+    Uniform { lo: f64, hi: f64 },
+    /// pdf ∝ x − a.
+    Linear,
+    /// Normal(mu, sigma) truncated to [a, b].
+    Gauss(Gauss),
+    /// Piecewise-constant pdf on equal cells of [a, b].
+    Table(Table),
+}
+
+#[derive(Debug, Clone)]
+struct Gauss {
+    mu: f64,
+    sigma: f64,
+    /// Standardised ends.
+    alpha: f64,
+    beta: f64,
+    /// Whether tail probabilities are taken from the upper side (α > 0) for accuracy.
+    upper: bool,
+    /// Probability mass of the untruncated normal on [a, b].
+    mass: f64,
+    /// Φ(α) (or Q(α) when `upper`).
+    start: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Table {
+    /// Cell values (unnormalised pdf).
+    values: Vec<f64>,
+    /// cdf[k] = Σ_{i<k} values[i]; length cells + 1.
+    cdf: Vec<f64>,
+    cell: f64,
+}
+
+/// Standard normal upper tail Q(z) = P(Z > z).
+fn upper_tail(z: f64) -> f64 {
+    0.5 * erfc(z / std::f64::consts::SQRT_2)
+}
+
+/// Inverse of [`upper_tail`].
+fn upper_tail_inv(q: f64) -> f64 {
+    std::f64::consts::SQRT_2 * erfc_inv(2.0 * q)
+}
+
+impl Proposal {
+    /// Parses `uniform`, `uniform:LO,HI`, `linear`, `gauss:MU,SIGMA` or `expr:EXPR` on `domain`.
+    pub fn parse(spec: &str, domain: Domain) -> Result<Proposal> {
+        let spec = spec.trim();
+        let bad = |reason: String| CoreError::Proposal {
+            spec: spec.to_string(),
+            reason,
+        };
+        let (name, args) = match spec.split_once(':') {
+            Some((n, a)) => (n.trim(), Some(a.trim())),
+            None => (spec, None),
+        };
+        let pair = |args: Option<&str>, what: &str| -> Result<(f64, f64)> {
+            let args = args.ok_or_else(|| bad(format!("expected {name}:{what}")))?;
+            let (l, r) =
+                split_pair(args).ok_or_else(|| bad(format!("expected {name}:{what}, got `{args}`")))?;
+            let l = Expr::constant(l).map_err(|e| bad(e.to_string()))?;
+            let r = Expr::constant(r).map_err(|e| bad(e.to_string()))?;
+            Ok((l, r))
+        };
+        let kind = match name {
+            "uniform" => match args {
+                None => Kind::Uniform {
+                    lo: domain.a(),
+                    hi: domain.b(),
+                },
+                Some(_) => {
+                    let (lo, hi) = pair(args, "LO,HI")?;
+                    if !(lo < hi) {
+                        return Err(bad(format!("need LO < HI, got {lo} and {hi}")));
+                    }
+                    if lo < domain.a() || hi > domain.b() {
+                        return Err(bad(format!(
+                            "[{lo}, {hi}] is not inside the domain [{}, {}]",
+                            domain.a(),
+                            domain.b()
+                        )));
+                    }
+                    Kind::Uniform { lo, hi }
+                }
+            },
+            "linear" => {
+                if args.is_some() {
+                    return Err(bad("`linear` takes no parameters".into()));
+                }
+                Kind::Linear
+            }
+            "gauss" => {
+                let (mu, sigma) = pair(args, "MU,SIGMA")?;
+                Kind::Gauss(Gauss::new(mu, sigma, domain).map_err(bad)?)
+            }
+            "expr" => {
+                let text = args.ok_or_else(|| bad("expected expr:EXPR".into()))?;
+                let f = Func::parse(text).map_err(|e| bad(e.to_string()))?;
+                Kind::Table(Table::new(&f, domain).map_err(|e| bad(e.to_string()))?)
+            }
+            _ => {
+                return Err(bad(format!(
+                    "unknown proposal `{name}` (known: uniform, uniform:LO,HI, linear, gauss:MU,SIGMA, expr:EXPR)"
+                )));
+            }
+        };
+        Ok(Proposal {
+            spec: spec.to_string(),
+            domain,
+            kind,
+        })
+    }
+
+    /// The specification this proposal was parsed from.
+    pub fn spec(&self) -> &str {
+        &self.spec
+    }
+
+    /// The domain the proposal lives on.
+    pub fn domain(&self) -> Domain {
+        self.domain
+    }
+
+    /// The interval outside of which the pdf is zero.
+    pub fn support(&self) -> (f64, f64) {
+        match &self.kind {
+            Kind::Uniform { lo, hi } => (*lo, *hi),
+            _ => (self.domain.a(), self.domain.b()),
+        }
+    }
+
+    /// Points inside the support where the pdf or its derivatives change abruptly,
+    /// sorted, including both ends of the support; quadrature should split there.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let (lo, hi) = self.support();
+        let mut pts = vec![lo, hi];
+        match &self.kind {
+            Kind::Gauss(g) => {
+                for k in -8..=8 {
+                    let x = g.mu + k as f64 * g.sigma;
+                    if x > lo && x < hi {
+                        pts.push(x);
+                    }
+                }
+            }
+            Kind::Table(t) => {
+                for k in 1..t.values.len() {
+                    pts.push(lo + k as f64 * t.cell);
+                }
+            }
+            _ => {}
+        }
+        pts.sort_by(f64::total_cmp);
+        pts.dedup();
+        pts
+    }
+
+    /// The probability density at `x` (0 outside the support).
+    #[inline]
+    pub fn pdf(&self, x: f64) -> f64 {
+        let (a, b) = (self.domain.a(), self.domain.b());
+        match &self.kind {
+            Kind::Uniform { lo, hi } => {
+                if x >= *lo && x <= *hi {
+                    1.0 / (hi - lo)
+                } else {
+                    0.0
+                }
+            }
+            Kind::Linear => {
+                if x >= a && x <= b {
+                    let w = b - a;
+                    2.0 * ((x - a) / w) / w
+                } else {
+                    0.0
+                }
+            }
+            Kind::Gauss(g) => {
+                if x >= a && x <= b {
+                    g.pdf(x)
+                } else {
+                    0.0
+                }
+            }
+            Kind::Table(t) => {
+                if x >= a && x <= b {
+                    let k = (((x - a) / t.cell) as usize).min(t.values.len() - 1);
+                    t.values[k] / (t.total() * t.cell)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// The point with CDF value `u` ∈ [0, 1): an exact sample when `u` is uniform.
+    #[inline]
+    pub fn inverse_cdf(&self, u: f64) -> f64 {
+        let (a, b) = (self.domain.a(), self.domain.b());
+        let x = match &self.kind {
+            Kind::Uniform { lo, hi } => lo + (hi - lo) * u,
+            Kind::Linear => a + (b - a) * u.sqrt(),
+            Kind::Gauss(g) => g.inverse_cdf(u),
+            Kind::Table(t) => {
+                let target = u * t.total();
+                // Last k with cdf[k] <= target, skipping empty cells.
+                let k = t.cdf.partition_point(|&c| c <= target).saturating_sub(1);
+                let k = k.min(t.values.len() - 1);
+                let v = t.values[k];
+                let frac = if v > 0.0 { (target - t.cdf[k]) / v } else { 0.5 };
+                a + t.cell * (k as f64 + frac.clamp(0.0, 1.0))
+            }
+        };
+        let (lo, hi) = self.support();
+        x.clamp(lo, hi)
+    }
+}
+
+impl Distribution<f64> for Proposal {
+    fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        self.inverse_cdf(rng.random::<f64>())
+    }
+}
+
+impl Gauss {
+    fn new(mu: f64, sigma: f64, domain: Domain) -> std::result::Result<Gauss, String> {
+        if !(sigma > 0.0) || !sigma.is_finite() || !mu.is_finite() {
+            return Err(format!("need finite MU and SIGMA > 0, got {mu} and {sigma}"));
+        }
+        let alpha = (domain.a() - mu) / sigma;
+        let beta = (domain.b() - mu) / sigma;
+        let upper = alpha > 0.0;
+        let (start, end) = if upper {
+            (upper_tail(alpha), upper_tail(beta))
+        } else {
+            (upper_tail(-alpha), upper_tail(-beta))
+        };
+        let mass = (start - end).abs();
+        if !(mass > 1e-300) {
+            return Err(format!(
+                "the normal ({mu}, {sigma}) has no representable mass on [{}, {}]",
+                domain.a(),
+                domain.b()
+            ));
+        }
+        Ok(Gauss {
+            mu,
+            sigma,
+            alpha,
+            beta,
+            upper,
+            mass,
+            start,
+        })
+    }
+
+    fn pdf(&self, x: f64) -> f64 {
+        let z = (x - self.mu) / self.sigma;
+        (-0.5 * z * z).exp() / (self.sigma * (2.0 * std::f64::consts::PI).sqrt() * self.mass)
+    }
+
+    fn inverse_cdf(&self, u: f64) -> f64 {
+        let z = if self.upper {
+            // Q decreases from Q(α) to Q(β).
+            upper_tail_inv(self.start - u * self.mass)
+        } else {
+            // Φ(z) = Q(−z) increases from Φ(α) to Φ(β).
+            -upper_tail_inv(self.start + u * self.mass)
+        };
+        (self.mu + self.sigma * z.clamp(self.alpha, self.beta)).clamp(
+            self.mu + self.sigma * self.alpha,
+            self.mu + self.sigma * self.beta,
+        )
+    }
+}
+
+impl Table {
+    fn new(f: &Func, domain: Domain) -> Result<Table> {
+        f.check_on(&domain, "the proposal", true)?;
+        let n = TABLE_CELLS;
+        let cell = domain.width() / n as f64;
+        // Three-point Gauss–Legendre mean over each cell.
+        let r = (0.6f64).sqrt() * 0.5;
+        let nodes = [(0.5 - r, 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.5 + r, 5.0 / 18.0)];
+        let mut values = Vec::with_capacity(n);
+        for k in 0..n {
+            let mut v = 0.0;
+            for (t, w) in nodes {
+                let x = domain.a() + cell * (k as f64 + t);
+                let fx = f.eval(x);
+                if !fx.is_finite() {
+                    return Err(CoreError::NonFinite {
+                        what: format!("the proposal {}", f.text()),
+                        x,
+                        value: fx,
+                    });
+                }
+                if fx < 0.0 {
+                    return Err(CoreError::Negative {
+                        what: format!("the proposal {}", f.text()),
+                        x,
+                        value: fx,
+                    });
+                }
+                v += w * fx;
+            }
+            values.push(v);
+        }
+        let mut cdf = Vec::with_capacity(n + 1);
+        let mut acc = 0.0;
+        cdf.push(0.0);
+        for v in &values {
+            acc += v;
+            cdf.push(acc);
+        }
+        if !(acc > 0.0) || !acc.is_finite() {
+            return Err(CoreError::Proposal {
+                spec: f.text().to_string(),
+                reason: "the expression has no positive, finite mass on the domain".into(),
+            });
+        }
+        Ok(Table { values, cdf, cell })
+    }
+
+    fn total(&self) -> f64 {
+        self.cdf[self.values.len()]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn integrate(p: &Proposal, n: usize) -> f64 {
+        let d = p.domain();
+        let h = d.width() / n as f64;
+        (0..n).map(|i| p.pdf(d.a() + h * (i as f64 + 0.5)) * h).sum()
+    }
+
+    fn dom(a: f64, b: f64) -> Domain {
+        Domain::new(a, b).unwrap()
+    }
+
+    #[test]
+    fn pdfs_integrate_to_one() {
+        for (spec, d) in [
+            ("uniform", dom(0.0, 2.0)),
+            ("uniform:0.5,1", dom(0.0, 2.0)),
+            ("linear", dom(0.0, 2.0)),
+            ("gauss:0.3,0.2", dom(0.0, 1.0)),
+            ("gauss:5,0.5", dom(0.0, 1.0)),
+            ("expr:x^2+0.1", dom(-1.0, 1.0)),
+        ] {
+            let p = Proposal::parse(spec, d).unwrap();
+            let m = integrate(&p, 200_000);
+            assert!((m - 1.0).abs() < 1e-4, "{spec}: {m}");
+        }
+    }
+
+    #[test]
+    fn inverse_cdf_matches_pdf() {
+        // CDF(inverse_cdf(u)) = u, with the CDF integrated from the pdf.
+        for (spec, d) in [
+            ("linear", dom(0.0, 2.0)),
+            ("gauss:0.3,0.2", dom(0.0, 1.0)),
+            ("gauss:5,0.5", dom(0.0, 1.0)),
+            ("gauss:-4,0.5", dom(0.0, 1.0)),
+            ("expr:x^2+0.1", dom(-1.0, 1.0)),
+            ("uniform:0.5,1", dom(0.0, 2.0)),
+        ] {
+            let p = Proposal::parse(spec, d).unwrap();
+            for &u in &[0.01, 0.2, 0.5, 0.77, 0.99] {
+                let x = p.inverse_cdf(u);
+                let n = 100_000;
+                let (lo, _) = p.support();
+                let h = (x - lo) / n as f64;
+                let c: f64 = (0..n).map(|i| p.pdf(lo + h * (i as f64 + 0.5)) * h).sum();
+                assert!((c - u).abs() < 2e-4, "{spec} u={u}: cdf {c}");
+            }
+        }
+    }
+
+    #[test]
+    fn linear_is_the_classic_one() {
+        let p = Proposal::parse("linear", dom(0.0, 2.0)).unwrap();
+        assert_eq!(p.pdf(1.0), 0.5);
+        assert_eq!(p.pdf(0.0), 0.0);
+        assert_eq!(p.inverse_cdf(0.25), 1.0);
+    }
+
+    #[test]
+    fn bad_specs() {
+        let d = dom(0.0, 1.0);
+        for s in [
+            "nope",
+            "uniform:1",
+            "uniform:0.5,0.2",
+            "uniform:-1,0.5",
+            "gauss:0,-1",
+            "gauss:0",
+            "gauss:100,0.01",
+            "expr:x-0.5",
+            "expr:0",
+            "expr:sin(",
+            "linear:3",
+        ] {
+            assert!(Proposal::parse(s, d).is_err(), "{s}");
+        }
+    }
+}

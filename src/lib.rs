@@ -1,0 +1,3 @@
+//! ris-lab: sampling importance resampling (SIR) and resampled importance sampling (RIS).
+
+pub mod core;
