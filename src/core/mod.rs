@@ -1,10 +1,15 @@
 //! The mathematics of ris-lab: functions, proposals, resampling, densities. No GUI types.
 
+pub mod density;
 pub mod domain;
 pub mod error;
+pub mod estimators;
 pub mod expr;
 pub mod function;
+pub mod parallel;
 pub mod proposal;
+pub mod quadrature;
+pub mod sir;
 
 pub use domain::Domain;
 pub use error::{CoreError, Result};

@@ -1,0 +1,835 @@
+//! Monte Carlo estimators of ∫_a^b f(x) dx: uniform sampling, importance sampling with a
+//! proposal p, and resampled importance sampling (RIS) with a target g in batch and
+//! streaming form.
+//!
+//! All estimators run in reproducible chunks ([`parallel::run_chunks`]), so an estimate
+//! depends only on the seed, never on the number of threads. Importance sampling consumes
+//! random numbers exactly like a batch SIR draw with one candidate, so that RIS with M = 1
+//! and IS produce the same samples and the same estimate for the same seed.
+
+use std::fmt;
+use std::str::FromStr;
+use std::time::Instant;
+
+use rand::Rng;
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use super::domain::Domain;
+use super::error::{CoreError, Result};
+use super::function::{Func, PROBE_POINTS};
+use super::parallel::{self, Control};
+use super::proposal::Proposal;
+use super::sir::{Draw, Method, Scratch, Sir};
+
+/// An estimator of ∫_a^b f(x) dx.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Estimator {
+    /// Uniform Monte Carlo: (b − a)·f(U) with U uniform on [a, b].
+    Uniform,
+    /// Importance sampling: f(X)/p(X) with X ~ p (0 where p = 0).
+    Is,
+    /// Resampled importance sampling with batch SIR: f(Y)/g(Y) · (1/M)Σw.
+    Ris,
+    /// Resampled importance sampling with streaming (reservoir) SIR.
+    StreamingRis,
+}
+
+impl Estimator {
+    /// Every estimator, in the order of increasing sophistication.
+    pub const ALL: [Estimator; 4] = [
+        Estimator::Uniform,
+        Estimator::Is,
+        Estimator::Ris,
+        Estimator::StreamingRis,
+    ];
+
+    /// Short name: `uniform`, `is`, `ris` or `streaming-ris`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Estimator::Uniform => "uniform",
+            Estimator::Is => "is",
+            Estimator::Ris => "ris",
+            Estimator::StreamingRis => "streaming-ris",
+        }
+    }
+
+    /// The resampling method behind a RIS estimator (None for uniform and IS).
+    pub fn resampling(self) -> Option<Method> {
+        match self {
+            Estimator::Uniform | Estimator::Is => None,
+            Estimator::Ris => Some(Method::Batch),
+            Estimator::StreamingRis => Some(Method::Streaming),
+        }
+    }
+
+    /// Whether the estimator draws from the proposal p.
+    pub fn uses_proposal(self) -> bool {
+        !matches!(self, Estimator::Uniform)
+    }
+}
+
+impl fmt::Display for Estimator {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Estimator {
+    type Err = CoreError;
+
+    fn from_str(s: &str) -> Result<Estimator> {
+        let key = s.trim().to_ascii_lowercase();
+        Estimator::ALL
+            .into_iter()
+            .find(|e| e.name() == key)
+            .ok_or_else(|| {
+                CoreError::parameter(
+                    "estimator",
+                    format!(
+                        "unknown estimator `{}` (known: {})",
+                        s.trim(),
+                        Estimator::ALL.map(Estimator::name).join(", ")
+                    ),
+                )
+            })
+    }
+}
+
+/// The integral ∫_a^b f(x) dx over `domain`, with the proposal p and the resampling
+/// target g (g ≥ 0, ideally ∝ |f|) used by the estimators.
+#[derive(Debug, Clone)]
+pub struct IntegralProblem {
+    /// The integrand (may be signed).
+    pub f: Func,
+    /// The resampling target of RIS.
+    pub g: Func,
+    /// The proposal density of IS and RIS; it must live on `domain`.
+    pub proposal: Proposal,
+    /// The integration interval [a, b].
+    pub domain: Domain,
+}
+
+impl IntegralProblem {
+    /// A problem on the proposal's domain.
+    pub fn new(f: Func, g: Func, proposal: Proposal) -> IntegralProblem {
+        let domain = proposal.domain();
+        IntegralProblem {
+            f,
+            g,
+            proposal,
+            domain,
+        }
+    }
+}
+
+/// The result of one estimator run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Estimate {
+    /// The estimator that produced this result.
+    pub estimator: Estimator,
+    /// The estimate of the integral (mean of the N contributions).
+    pub estimate: f64,
+    /// Standard error of the estimate, √(variance / N).
+    pub std_error: f64,
+    /// Sample variance of one contribution (0 when N = 1).
+    pub variance: f64,
+    /// Number of outputs N.
+    pub n: u64,
+    /// Candidates per output (1 for uniform and IS).
+    pub m: u64,
+    /// Wall-clock time of the run.
+    pub seconds: f64,
+    /// Outputs for which every candidate had weight 0 (contribution 0).
+    pub null_samples: u64,
+    /// Conditions that make the estimate unreliable or biased.
+    pub warnings: Vec<String>,
+}
+
+/// Running count, mean and sum of squared deviations (Welford), mergeable in order.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Moments {
+    n: u64,
+    mean: f64,
+    m2: f64,
+}
+
+impl Moments {
+    #[inline]
+    fn push(&mut self, x: f64) {
+        self.n += 1;
+        let d = x - self.mean;
+        self.mean += d / self.n as f64;
+        self.m2 += d * (x - self.mean);
+    }
+
+    /// Chan et al.'s parallel combination.
+    fn merge(&mut self, other: &Moments) {
+        if other.n == 0 {
+            return;
+        }
+        if self.n == 0 {
+            *self = *other;
+            return;
+        }
+        let (na, nb) = (self.n as f64, other.n as f64);
+        let n = na + nb;
+        let d = other.mean - self.mean;
+        self.mean += d * (nb / n);
+        self.m2 += other.m2 + d * d * (na * (nb / n));
+        self.n += other.n;
+    }
+
+    fn variance(&self) -> f64 {
+        if self.n > 1 {
+            (self.m2 / (self.n - 1) as f64).max(0.0)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// What one chunk of outputs yields.
+#[derive(Debug, Clone, Copy, Default)]
+struct ChunkResult {
+    moments: Moments,
+    nulls: u64,
+}
+
+/// Everything a chunk needs to evaluate contributions.
+struct Context<'a> {
+    problem: &'a IntegralProblem,
+    sir: Option<Sir<'a>>,
+}
+
+impl Context<'_> {
+    /// f(x), which must be finite.
+    #[inline]
+    fn f(&self, x: f64) -> Result<f64> {
+        let v = self.problem.f.eval(x);
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.bad_f(x, v))
+        }
+    }
+
+    #[cold]
+    fn bad_f(&self, x: f64, value: f64) -> CoreError {
+        CoreError::NonFinite {
+            what: format!("f = {}", self.problem.f.text()),
+            x,
+            value,
+        }
+    }
+
+    #[cold]
+    fn overflow(&self, x: f64, value: f64) -> CoreError {
+        CoreError::NonFinite {
+            what: format!(
+                "the weighted contribution of f = {} (f is finite but the weight overflows)",
+                self.problem.f.text()
+            ),
+            x,
+            value,
+        }
+    }
+
+    /// The contribution of a resampled output: f(Y)/g(Y) · (1/M)Σw.
+    ///
+    /// It is evaluated as f(Y)/p(Y) · ((1/M)Σw / w(Y)), which is the same quantity; with
+    /// M = 1 the ratio is exactly 1, so the contribution is bit for bit the IS one.
+    #[inline]
+    fn resampled(&self, draw: &Draw) -> Result<Option<f64>> {
+        let Some(y) = draw.y else {
+            return Ok(None);
+        };
+        let p = self.problem.proposal.pdf(y);
+        let g = draw.g_y;
+        if !(g > 0.0 && p > 0.0) {
+            // A selected point always has w = g/p > 0; this only guards the division.
+            return Ok(Some(0.0));
+        }
+        let fy = self.f(y)?;
+        // The same rounding as `Sir::weight`, so that w(Y) is the weight used in the draw.
+        let w = {
+            let w = g / p;
+            if w.is_finite() { w } else { f64::MAX }
+        };
+        let mut c = (fy / p) * (draw.mean_weight / w);
+        if !c.is_finite() {
+            c = (fy / g) * draw.mean_weight;
+        }
+        if c.is_finite() {
+            Ok(Some(c))
+        } else {
+            Err(self.overflow(y, c))
+        }
+    }
+
+    fn run<R: Rng + ?Sized>(
+        &self,
+        estimator: Estimator,
+        rng: &mut R,
+        count: u64,
+    ) -> Result<ChunkResult> {
+        let mut out = ChunkResult::default();
+        let proposal = &self.problem.proposal;
+        match (estimator, &self.sir) {
+            (Estimator::Uniform, _) => {
+                let (a, b) = (self.problem.domain.a(), self.problem.domain.b());
+                let width = b - a;
+                for _ in 0..count {
+                    let x = (a + width * rng.random::<f64>()).min(b);
+                    let c = width * self.f(x)?;
+                    if !c.is_finite() {
+                        return Err(self.overflow(x, c));
+                    }
+                    out.moments.push(c);
+                }
+            }
+            (Estimator::Is, _) => {
+                for _ in 0..count {
+                    let x = proposal.inverse_cdf(rng.random::<f64>());
+                    // The selection number of a one-candidate batch SIR draw: keeps the
+                    // stream aligned with RIS at M = 1.
+                    let _ = rng.random::<f64>();
+                    let p = proposal.pdf(x);
+                    let c = if p > 0.0 {
+                        let c = self.f(x)? / p;
+                        if !c.is_finite() {
+                            return Err(self.overflow(x, c));
+                        }
+                        c
+                    } else {
+                        0.0
+                    };
+                    out.moments.push(c);
+                }
+            }
+            (Estimator::Ris, Some(sir)) => {
+                let mut scratch = Scratch::default();
+                for _ in 0..count {
+                    let draw = sir.draw_batch(rng, &mut scratch)?;
+                    match self.resampled(&draw)? {
+                        Some(c) => out.moments.push(c),
+                        None => {
+                            out.nulls += 1;
+                            out.moments.push(0.0);
+                        }
+                    }
+                }
+            }
+            (Estimator::StreamingRis, Some(sir)) => {
+                for _ in 0..count {
+                    let draw = sir.draw_streaming(rng)?;
+                    match self.resampled(&draw)? {
+                        Some(c) => out.moments.push(c),
+                        None => {
+                            out.nulls += 1;
+                            out.moments.push(0.0);
+                        }
+                    }
+                }
+            }
+            (Estimator::Ris | Estimator::StreamingRis, None) => {
+                return Err(CoreError::parameter("M", "RIS needs a resampler"));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Estimates ∫ f over the problem's domain with `n` outputs (`m` candidates each for RIS)
+/// on the current rayon pool. The result depends only on the seed, not on the thread
+/// count; `control` can cancel the run and reports progress.
+pub fn estimate(
+    problem: &IntegralProblem,
+    estimator: Estimator,
+    m: u64,
+    n: u64,
+    seed: u64,
+    control: &Control,
+) -> Result<Estimate> {
+    if n == 0 {
+        return Err(CoreError::parameter(
+            "N",
+            "at least one output is needed (N ≥ 1)",
+        ));
+    }
+    if m == 0 {
+        return Err(CoreError::parameter(
+            "M",
+            "at least one candidate is needed (M ≥ 1)",
+        ));
+    }
+    if problem.proposal.domain() != problem.domain {
+        let (pd, d) = (problem.proposal.domain(), problem.domain);
+        return Err(CoreError::parameter(
+            "proposal",
+            format!(
+                "the proposal `{}` lives on [{}, {}] but the integral is over [{}, {}]",
+                problem.proposal.spec(),
+                pd.a(),
+                pd.b(),
+                d.a(),
+                d.b()
+            ),
+        ));
+    }
+    let start = Instant::now();
+    let sir = match estimator.resampling() {
+        Some(_) => Some(Sir::new(&problem.g, &problem.proposal, m)?),
+        None => None,
+    };
+    let m_used = if sir.is_some() { m } else { 1 };
+    let mut warnings = support_warnings_for(problem, estimator);
+    let ctx = Context { problem, sir };
+    let mut total = ChunkResult::default();
+    parallel::run_chunks(
+        n,
+        seed,
+        control,
+        &mut total,
+        |rng, _chunk, count| ctx.run(estimator, rng, count),
+        |acc: &mut ChunkResult, r: ChunkResult| {
+            acc.moments.merge(&r.moments);
+            acc.nulls += r.nulls;
+        },
+        |_, _| {},
+    )?;
+    let variance = total.moments.variance();
+    if n == 1 {
+        warnings.push("N = 1: the variance and standard error cannot be estimated".into());
+    }
+    if ctx.sir.is_some() && total.nulls == n {
+        warnings.push(
+            "every output was a null sample (all candidate weights g/p were 0): the estimate is 0"
+                .into(),
+        );
+    }
+    Ok(Estimate {
+        estimator,
+        estimate: total.moments.mean,
+        std_error: (variance / n as f64).sqrt(),
+        variance,
+        n,
+        m: m_used,
+        seconds: start.elapsed().as_secs_f64(),
+        null_samples: total.nulls,
+        warnings,
+    })
+}
+
+/// Sub-intervals of the domain, found on a fine probe grid, where f ≠ 0 but an estimator
+/// cannot sample.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SupportGaps {
+    /// Ranges where f ≠ 0 and p = 0 (IS and RIS are biased).
+    pub p_zero: Vec<(f64, f64)>,
+    /// Ranges where f ≠ 0 and g = 0 (RIS is biased).
+    pub g_zero: Vec<(f64, f64)>,
+    /// Decimal places that resolve the probe grid, for display.
+    pub decimals: usize,
+}
+
+/// Ranges given per warning before the rest is summarised.
+const MAX_RANGES_SHOWN: usize = 4;
+
+impl SupportGaps {
+    fn describe(&self, ranges: &[(f64, f64)]) -> String {
+        let d = self.decimals;
+        let mut s = ranges
+            .iter()
+            .take(MAX_RANGES_SHOWN)
+            .map(|(lo, hi)| format!("[{lo:.d$}, {hi:.d$}]"))
+            .collect::<Vec<_>>()
+            .join(" ∪ ");
+        if ranges.len() > MAX_RANGES_SHOWN {
+            s.push_str(&format!(
+                " and {} more ranges",
+                ranges.len() - MAX_RANGES_SHOWN
+            ));
+        }
+        s
+    }
+
+    fn p_warning(&self) -> Option<String> {
+        (!self.p_zero.is_empty()).then(|| {
+            format!(
+                "p = 0 where f ≠ 0 on {}: the estimate is biased",
+                self.describe(&self.p_zero)
+            )
+        })
+    }
+
+    fn g_warning(&self) -> Option<String> {
+        (!self.g_zero.is_empty()).then(|| {
+            format!(
+                "g = 0 where f ≠ 0 on {}: the RIS estimate is biased",
+                self.describe(&self.g_zero)
+            )
+        })
+    }
+
+    /// Warnings relevant to `estimator` (none for uniform sampling).
+    pub fn warnings(&self, estimator: Estimator) -> Vec<String> {
+        let mut out = Vec::new();
+        if estimator.uses_proposal() {
+            out.extend(self.p_warning());
+        }
+        if estimator.resampling().is_some() {
+            out.extend(self.g_warning());
+        }
+        out
+    }
+
+    /// Every warning: p = 0 where f ≠ 0 (IS and RIS) and g = 0 where f ≠ 0 (RIS).
+    pub fn all_warnings(&self) -> Vec<String> {
+        self.p_warning()
+            .into_iter()
+            .chain(self.g_warning())
+            .collect()
+    }
+}
+
+/// Probes f, p and g on a fine grid (the check grid of [`PROBE_POINTS`] points plus its
+/// midpoints) and returns the ranges where f ≠ 0 but p = 0 or g = 0. Each range is
+/// widened to the neighbouring probe points, so it contains the true gap; gaps seen at a
+/// single probe point (isolated zeros, which do not bias) are ignored.
+pub fn support_gaps(problem: &IntegralProblem) -> SupportGaps {
+    let points = 2 * PROBE_POINTS - 1;
+    let xs: Vec<f64> = problem.domain.probe_grid(points).collect();
+    let f_nonzero: Vec<bool> = xs
+        .iter()
+        .map(|&x| {
+            let v = problem.f.eval(x);
+            v != 0.0 && !v.is_nan()
+        })
+        .collect();
+    let p_gap: Vec<bool> = xs
+        .iter()
+        .zip(&f_nonzero)
+        .map(|(&x, &nz)| nz && !(problem.proposal.pdf(x) > 0.0))
+        .collect();
+    let g_gap: Vec<bool> = xs
+        .iter()
+        .zip(&f_nonzero)
+        .map(|(&x, &nz)| nz && problem.g.eval(x) == 0.0)
+        .collect();
+    let step = problem.domain.width() / (points - 1) as f64;
+    let decimals = (-step.log10()).ceil().clamp(4.0, 15.0) as usize;
+    SupportGaps {
+        p_zero: ranges(&xs, &p_gap),
+        g_zero: ranges(&xs, &g_gap),
+        decimals,
+    }
+}
+
+/// Merged ranges of runs of at least two flagged points, each widened to its unflagged
+/// neighbours.
+fn ranges(xs: &[f64], flagged: &[bool]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut i = 0;
+    while i < xs.len() {
+        if !flagged[i] {
+            i += 1;
+            continue;
+        }
+        let first = i;
+        while i < xs.len() && flagged[i] {
+            i += 1;
+        }
+        let last = i - 1;
+        if last == first {
+            continue;
+        }
+        let lo = xs[first.saturating_sub(1)];
+        let hi = xs[(last + 1).min(xs.len() - 1)];
+        match out.last_mut() {
+            Some(prev) if prev.1 >= lo => prev.1 = hi,
+            _ => out.push((lo, hi)),
+        }
+    }
+    out
+}
+
+/// All support warnings of the problem: p = 0 where f ≠ 0 (biases IS and RIS) and
+/// g = 0 where f ≠ 0 (biases RIS).
+pub fn support_warnings(problem: &IntegralProblem) -> Vec<String> {
+    support_gaps(problem).all_warnings()
+}
+
+/// The support warnings that concern `estimator` (none for uniform sampling).
+pub fn support_warnings_for(problem: &IntegralProblem, estimator: Estimator) -> Vec<String> {
+    if estimator.uses_proposal() {
+        support_gaps(problem).warnings(estimator)
+    } else {
+        Vec::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn classic() -> IntegralProblem {
+        let d = Domain::new(0.0, 2.0).unwrap();
+        IntegralProblem::new(
+            Func::parse("x^2*sin(x)").unwrap(),
+            Func::parse("x*sin(x)").unwrap(),
+            Proposal::parse("linear", d).unwrap(),
+        )
+    }
+
+    fn exact_classic() -> f64 {
+        4.0 * 2f64.sin() - 2.0 * 2f64.cos() - 2.0
+    }
+
+    fn run(p: &IntegralProblem, e: Estimator, m: u64, n: u64, seed: u64) -> Estimate {
+        estimate(p, e, m, n, seed, &Control::new()).unwrap()
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for e in Estimator::ALL {
+            assert_eq!(e.name().parse::<Estimator>().unwrap(), e);
+            assert_eq!(
+                serde_json::to_string(&e).unwrap(),
+                format!("\"{}\"", e.name())
+            );
+        }
+        assert!(matches!(
+            "nope".parse::<Estimator>(),
+            Err(CoreError::Parameter { .. })
+        ));
+    }
+
+    #[test]
+    fn classic_problem_all_estimators() {
+        let p = classic();
+        let exact = exact_classic();
+        assert!((exact - 2.469_483_4).abs() < 1e-6);
+        assert!(
+            support_warnings(&p).is_empty(),
+            "{:?}",
+            support_warnings(&p)
+        );
+        for e in Estimator::ALL {
+            let r = run(&p, e, 8, 20_000, 42);
+            assert!(
+                (r.estimate - exact).abs() < 5.0 * r.std_error,
+                "{e}: {} ± {}",
+                r.estimate,
+                r.std_error
+            );
+            assert!(r.std_error > 0.0);
+            assert_eq!(r.n, 20_000);
+            assert_eq!(r.m, if e.resampling().is_some() { 8 } else { 1 });
+            assert!(r.warnings.is_empty(), "{e}: {:?}", r.warnings);
+        }
+    }
+
+    #[test]
+    fn ris_with_one_candidate_is_importance_sampling() {
+        let p = classic();
+        let is = run(&p, Estimator::Is, 1, 20_000, 7);
+        let ris = run(&p, Estimator::Ris, 1, 20_000, 7);
+        assert_eq!(is.estimate.to_bits(), ris.estimate.to_bits());
+        assert_eq!(is.variance.to_bits(), ris.variance.to_bits());
+        assert_eq!(ris.null_samples, 0);
+        // Streaming with M = 1 uses other random numbers: agreement in distribution only.
+        let st = run(&p, Estimator::StreamingRis, 1, 20_000, 7);
+        let se = (is.std_error.powi(2) + st.std_error.powi(2)).sqrt();
+        assert!((st.estimate - is.estimate).abs() < 5.0 * se);
+    }
+
+    #[test]
+    fn ris_reduces_variance() {
+        let p = classic();
+        let is = run(&p, Estimator::Is, 1, 20_000, 3);
+        let ris = run(&p, Estimator::Ris, 32, 20_000, 3);
+        assert!(
+            ris.variance < is.variance,
+            "{} vs {}",
+            ris.variance,
+            is.variance
+        );
+        assert!((ris.estimate - exact_classic()).abs() < 5.0 * ris.std_error);
+    }
+
+    #[test]
+    fn reproducible_across_thread_counts() {
+        let p = classic();
+        let n = 3 * parallel::CHUNK + 5;
+        let on = |threads: usize, e: Estimator| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| run(&p, e, 4, n, 11))
+        };
+        for e in Estimator::ALL {
+            let (a, b) = (on(1, e), on(2, e));
+            assert_eq!(a.estimate.to_bits(), b.estimate.to_bits(), "{e}");
+            assert_eq!(a.variance.to_bits(), b.variance.to_bits(), "{e}");
+            assert_eq!(a.null_samples, b.null_samples);
+        }
+    }
+
+    #[test]
+    fn partial_proposal_warns() {
+        let d = Domain::new(0.0, 2.0).unwrap();
+        let p = IntegralProblem::new(
+            Func::parse("x^2*sin(x)").unwrap(),
+            Func::parse("x*sin(x)").unwrap(),
+            Proposal::parse("uniform:0,1", d).unwrap(),
+        );
+        let w = support_warnings(&p);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("[1.0000, 2.0000]"), "{w:?}");
+        let is = run(&p, Estimator::Is, 1, 2000, 1);
+        assert_eq!(is.warnings, w);
+        let ris = run(&p, Estimator::Ris, 4, 2000, 1);
+        assert_eq!(ris.warnings, w);
+        assert!(run(&p, Estimator::Uniform, 1, 2000, 1).warnings.is_empty());
+        // The biased estimate is ∫_0^1 f.
+        let exact01 = 2.0 * 1f64.sin() + 1f64.cos() - 2.0;
+        assert!((is.estimate - exact01).abs() < 5.0 * is.std_error);
+    }
+
+    #[test]
+    fn target_gap_warns_only_ris() {
+        let d = Domain::new(0.0, 2.0).unwrap();
+        let p = IntegralProblem::new(
+            Func::parse("1").unwrap(),
+            Func::parse("max(x-1,0)").unwrap(),
+            Proposal::parse("uniform", d).unwrap(),
+        );
+        assert!(support_warnings_for(&p, Estimator::Is).is_empty());
+        let w = support_warnings_for(&p, Estimator::StreamingRis);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].starts_with("g = 0") && w[0].contains("[0.0000, 1.0002]"),
+            "{w:?}"
+        );
+        // An isolated zero of p (linear at x = 0) does not bias and is not reported.
+        let q = IntegralProblem::new(
+            Func::parse("1").unwrap(),
+            Func::parse("1").unwrap(),
+            Proposal::parse("linear", d).unwrap(),
+        );
+        assert!(support_warnings(&q).is_empty());
+    }
+
+    #[test]
+    fn signed_integrand() {
+        let d = Domain::new(0.0, 2.0).unwrap();
+        let p = IntegralProblem::new(
+            Func::parse("x-1").unwrap(),
+            Func::parse("abs(x-1)+0.1").unwrap(),
+            Proposal::parse("uniform", d).unwrap(),
+        );
+        assert!(support_warnings(&p).is_empty());
+        for e in Estimator::ALL {
+            let r = run(&p, e, 8, 8000, 5);
+            assert!(
+                r.estimate.abs() < 5.0 * r.std_error,
+                "{e}: {} ± {}",
+                r.estimate,
+                r.std_error
+            );
+        }
+    }
+
+    #[test]
+    fn zero_target_gives_null_samples() {
+        let d = Domain::new(0.0, 2.0).unwrap();
+        let p = IntegralProblem::new(
+            Func::parse("x^2*sin(x)").unwrap(),
+            Func::parse("0").unwrap(),
+            Proposal::parse("linear", d).unwrap(),
+        );
+        for e in [Estimator::Ris, Estimator::StreamingRis] {
+            let r = run(&p, e, 4, 5000, 2);
+            assert_eq!(r.null_samples, 5000);
+            assert_eq!(r.estimate, 0.0);
+            assert_eq!(r.variance, 0.0);
+            assert!(
+                r.warnings.iter().any(|w| w.starts_with("g = 0")),
+                "{:?}",
+                r.warnings
+            );
+        }
+    }
+
+    #[test]
+    fn bad_parameters_rejected() {
+        let p = classic();
+        let c = Control::new();
+        for e in Estimator::ALL {
+            assert!(matches!(
+                estimate(&p, e, 4, 0, 1, &c),
+                Err(CoreError::Parameter { .. })
+            ));
+            assert!(matches!(
+                estimate(&p, e, 0, 10, 1, &c),
+                Err(CoreError::Parameter { .. })
+            ));
+        }
+        let mut other = classic();
+        other.domain = Domain::new(0.0, 3.0).unwrap();
+        assert!(matches!(
+            estimate(&other, Estimator::Is, 1, 10, 1, &c),
+            Err(CoreError::Parameter { .. })
+        ));
+    }
+
+    #[test]
+    fn non_finite_f_is_an_error() {
+        let d = Domain::new(0.0, 1.0).unwrap();
+        let p = IntegralProblem::new(
+            Func::from_fn("nan above 0.5", |x| if x > 0.5 { f64::NAN } else { 1.0 }),
+            Func::parse("1").unwrap(),
+            Proposal::parse("uniform", d).unwrap(),
+        );
+        for e in Estimator::ALL {
+            match estimate(&p, e, 4, 1000, 1, &Control::new()) {
+                Err(CoreError::NonFinite { what, x, .. }) => {
+                    assert_eq!(what, "f = nan above 0.5");
+                    assert!(x > 0.5);
+                }
+                other => panic!("{e}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn cancelled_run_stops() {
+        let c = Control::new();
+        c.cancel();
+        assert_eq!(
+            estimate(&classic(), Estimator::Ris, 4, 1000, 1, &c),
+            Err(CoreError::Cancelled)
+        );
+    }
+
+    #[test]
+    fn moments_merge_matches_sequential() {
+        let xs: Vec<f64> = (0..1000)
+            .map(|i| ((i * 37) % 101) as f64 * 0.1 + 1e6)
+            .collect();
+        let mut all = Moments::default();
+        xs.iter().for_each(|&x| all.push(x));
+        let mut merged = Moments::default();
+        for part in xs.chunks(77) {
+            let mut m = Moments::default();
+            part.iter().for_each(|&x| m.push(x));
+            merged.merge(&m);
+        }
+        assert_eq!(merged.n, all.n);
+        assert!((merged.mean - all.mean).abs() < 1e-9);
+        assert!((merged.variance() - all.variance()).abs() < 1e-9 * all.variance());
+    }
+}

@@ -1,0 +1,162 @@
+//! Reproducible parallel execution: fixed-size chunks of outputs, one random stream per chunk,
+//! results folded in chunk order so that the outcome does not depend on the thread count.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use rand_pcg::Pcg64;
+use rayon::prelude::*;
+
+use super::error::{CoreError, Result};
+
+/// Outputs per chunk; each chunk owns one random stream.
+pub const CHUNK: u64 = 4096;
+
+/// Chunks processed in parallel before their results are folded.
+const BATCH: u64 = 64;
+
+fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The random stream of chunk `chunk` under `seed`, independent of every other chunk's.
+pub fn chunk_rng(seed: u64, chunk: u64) -> Pcg64 {
+    let s0 = splitmix64(seed ^ splitmix64(chunk));
+    let s1 = splitmix64(s0 ^ 0x5851_F42D_4C95_7F2D);
+    let state = ((s0 as u128) << 64) | s1 as u128;
+    Pcg64::new(state, ((seed as u128) << 64) | chunk as u128)
+}
+
+/// Cancellation and progress shared with whoever runs a job.
+#[derive(Debug, Default)]
+pub struct Control {
+    cancel: AtomicBool,
+    done: AtomicU64,
+}
+
+impl Control {
+    /// A control that is not cancelled.
+    pub fn new() -> Control {
+        Control::default()
+    }
+
+    /// Asks the running job to stop at its next chunk.
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether cancellation was requested.
+    pub fn is_cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+
+    /// Outputs completed so far.
+    pub fn done(&self) -> u64 {
+        self.done.load(Ordering::Relaxed)
+    }
+
+    fn add_done(&self, n: u64) {
+        self.done.fetch_add(n, Ordering::Relaxed);
+    }
+}
+
+/// Runs `work(rng, chunk_index, outputs_in_chunk)` for every chunk covering outputs
+/// `[0, n)`, in parallel on the current rayon pool, and folds the results with `fold`
+/// in chunk order. `after_batch` sees the accumulator after each batch of chunks
+/// (for progressive display). Returns the first error in chunk order.
+pub fn run_chunks<A, R, W, F, P>(
+    n: u64,
+    seed: u64,
+    control: &Control,
+    acc: &mut A,
+    work: W,
+    mut fold: F,
+    mut after_batch: P,
+) -> Result<()>
+where
+    R: Send,
+    W: Fn(&mut Pcg64, u64, u64) -> Result<R> + Sync,
+    F: FnMut(&mut A, R),
+    P: FnMut(&A, u64),
+{
+    let chunks = n.div_ceil(CHUNK);
+    let mut start = 0;
+    while start < chunks {
+        let end = (start + BATCH).min(chunks);
+        let results: Vec<Result<R>> = (start..end)
+            .into_par_iter()
+            .map(|k| {
+                if control.is_cancelled() {
+                    return Err(CoreError::Cancelled);
+                }
+                let count = CHUNK.min(n - k * CHUNK);
+                let mut rng = chunk_rng(seed, k);
+                let r = work(&mut rng, k, count);
+                control.add_done(count);
+                r
+            })
+            .collect();
+        for r in results {
+            fold(acc, r?);
+        }
+        let outputs_done = (end * CHUNK).min(n);
+        after_batch(acc, outputs_done);
+        start = end;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::RngExt;
+
+    #[test]
+    fn streams_differ_and_repeat() {
+        let a: f64 = chunk_rng(1, 0).random();
+        let b: f64 = chunk_rng(1, 1).random();
+        let c: f64 = chunk_rng(2, 0).random();
+        assert_ne!(a, b);
+        assert_ne!(a, c);
+        assert_eq!(a, chunk_rng(1, 0).random::<f64>());
+    }
+
+    #[test]
+    fn fold_order_is_fixed() {
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut acc = Vec::new();
+                run_chunks(
+                    CHUNK * 200 + 7,
+                    9,
+                    &Control::new(),
+                    &mut acc,
+                    |rng, k, count| Ok((k, count, rng.random::<u64>())),
+                    |acc: &mut Vec<_>, r| acc.push(r),
+                    |_, _| {},
+                )
+                .unwrap();
+                acc
+            })
+        };
+        let one = run(1);
+        assert_eq!(one.len(), 201);
+        assert_eq!(one[200].1, 7);
+        assert_eq!(one, run(3));
+    }
+
+    #[test]
+    fn cancel_stops() {
+        let c = Control::new();
+        c.cancel();
+        let mut acc = 0u64;
+        let r = run_chunks(CHUNK * 10, 1, &c, &mut acc, |_, _, n| Ok(n), |a, n| *a += n, |_, _| {});
+        assert_eq!(r, Err(CoreError::Cancelled));
+    }
+}
