@@ -511,7 +511,10 @@ pub fn support_gaps(problem: &IntegralProblem) -> SupportGaps {
     let p_gap: Vec<bool> = xs
         .iter()
         .zip(&f_nonzero)
-        .map(|(&x, &nz)| nz && !(problem.proposal.pdf(x) > 0.0))
+        .map(|(&x, &nz)| {
+            let p = problem.proposal.pdf(x);
+            nz && (p <= 0.0 || p.is_nan())
+        })
         .collect();
     let g_gap: Vec<bool> = xs
         .iter()

@@ -7,8 +7,11 @@ pub mod estimators;
 pub mod expr;
 pub mod function;
 pub mod parallel;
+pub mod preset;
+pub mod problem;
 pub mod proposal;
 pub mod quadrature;
+pub mod sample;
 pub mod sir;
 
 pub use domain::Domain;
@@ -16,3 +19,5 @@ pub use error::{CoreError, Result};
 pub use expr::Expr;
 pub use function::Func;
 pub use proposal::Proposal;
+pub use preset::{Preset, Presets};
+pub use problem::{Problem, ProblemSpec};

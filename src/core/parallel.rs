@@ -79,7 +79,7 @@ where
     R: Send,
     W: Fn(&mut Pcg64, u64, u64) -> Result<R> + Sync,
     F: FnMut(&mut A, R),
-    P: FnMut(&A, u64),
+    P: FnMut(&mut A, u64),
 {
     let chunks = n.div_ceil(CHUNK);
     let mut start = 0;

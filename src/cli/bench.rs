@@ -1,0 +1,174 @@
+//! `ris-lab bench`: candidates per second of SIR against a floor loop, and peak memory.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use rand::RngExt;
+use ris_lab::core::density::ExactDensity;
+use ris_lab::core::parallel::{Control, run_chunks};
+use ris_lab::core::sample::{SampleConfig, sample};
+use ris_lab::core::sir::Method;
+use ris_lab::core::{Presets, Problem};
+
+use super::{DEFAULT_SEED, parse_count, with_threads};
+
+/// Measure speed (use a release build: `cargo run --release -- bench`).
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Candidates per output.
+    #[arg(short = 'm', long = "m", value_parser = parse_count, default_value = "32")]
+    pub m: u64,
+    /// Outputs per measurement.
+    #[arg(short = 'n', long = "n", value_parser = parse_count, default_value = "1000000")]
+    pub n: u64,
+    /// Also measure peak memory of N = 10^7, M = 1000 in a child process (takes minutes).
+    #[arg(long)]
+    pub memory: bool,
+}
+
+/// Arguments of the hidden child that measures its own peak memory.
+#[derive(Debug, Args)]
+pub struct MemoryChildArgs {
+    #[arg(short = 'm', long = "m", value_parser = parse_count)]
+    pub m: u64,
+    #[arg(short = 'n', long = "n", value_parser = parse_count)]
+    pub n: u64,
+}
+
+fn fig1() -> Result<Problem> {
+    Ok(Presets::builtin()?.get("egsr2005-fig1")?.spec.build()?)
+}
+
+/// Draws M·N uniforms, maps them into the domain and evaluates g once each: the least any
+/// SIR implementation must do.
+fn floor(problem: &Problem, m: u64, n: u64) -> Result<f64> {
+    let (a, w) = (problem.domain.a(), problem.domain.width());
+    let g = &problem.target;
+    let mut sink = 0.0;
+    run_chunks(
+        n,
+        DEFAULT_SEED,
+        &Control::new(),
+        &mut sink,
+        |rng, _, count| {
+            let mut s = 0.0;
+            for _ in 0..count * m {
+                s += g.eval(a + w * rng.random::<f64>());
+            }
+            Ok(s)
+        },
+        |acc, s| *acc += s,
+        |_, _| {},
+    )?;
+    Ok(sink)
+}
+
+fn rate(m: u64, n: u64, f: impl FnOnce() -> Result<()>) -> Result<f64> {
+    let t = Instant::now();
+    f()?;
+    Ok((m * n) as f64 / t.elapsed().as_secs_f64())
+}
+
+/// Peak resident memory of this process (VmHWM), in MiB.
+fn peak_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+pub fn run(args: &BenchArgs) -> Result<()> {
+    if cfg!(debug_assertions) {
+        eprintln!("warning: this is a debug build; run `cargo run --release -- bench` for real numbers");
+    }
+    let problem = fig1()?;
+    let (m, n) = (args.m, args.n);
+    let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
+    println!("ris-lab bench: egsr2005-fig1, M = {m}, N = {n}, {cores} cores");
+    println!("{:<28} {:>16} {:>16}", "candidates per second", "1 thread", format!("{cores} threads"));
+    let sir = |method: Method| {
+        let problem = &problem;
+        move || -> Result<()> {
+            let cfg = SampleConfig {
+                m,
+                n,
+                seed: DEFAULT_SEED,
+                method,
+                bins: 64,
+            };
+            sample(problem, &cfg, &Control::new(), |_| {})?;
+            Ok(())
+        }
+    };
+    let mut rows = Vec::new();
+    for (name, which) in [("floor (uniforms + g)", 0), ("batch SIR", 1), ("streaming SIR", 2)] {
+        let mut r = [0.0; 2];
+        for (i, threads) in [Some(1), None].into_iter().enumerate() {
+            r[i] = with_threads(threads, || match which {
+                0 => rate(m, n, || floor(&problem, m, n).map(|_| ())),
+                1 => rate(m, n, sir(Method::Batch)),
+                _ => rate(m, n, sir(Method::Streaming)),
+            })??;
+        }
+        println!("{name:<28} {:>16.3e} {:>16.3e}", r[0], r[1]);
+        rows.push(r);
+    }
+    let floor1 = rows[0][0];
+    println!();
+    println!(
+        "batch SIR, all cores / floor, 1 thread: {:.2}   (goal ≥ 1.6)",
+        rows[1][1] / floor1
+    );
+    println!(
+        "batch SIR, 1 thread  / floor, 1 thread: {:.2}   (goal ≥ 0.8)",
+        rows[1][0] / floor1
+    );
+    println!(
+        "streaming SIR, 1 thread / floor, 1 thread: {:.2}",
+        rows[2][0] / floor1
+    );
+    let t = Instant::now();
+    let e = ExactDensity::new(&problem.target, &problem.proposal, 1_000_000)?;
+    let ys: Vec<f64> = (0..512).map(|i| problem.domain.width() * i as f64 / 511.0).collect();
+    let v = e.eval_many(&ys);
+    println!(
+        "exact density, M = 10^6, 512 points: {:.1} ms (all finite: {})",
+        t.elapsed().as_secs_f64() * 1e3,
+        v.iter().all(|x| x.is_finite())
+    );
+    if args.memory {
+        let exe = std::env::current_exe().context("locating the ris-lab executable")?;
+        let out = std::process::Command::new(exe)
+            .args(["bench-memory-child", "-m", "1000", "-n", "10000000"])
+            .output()
+            .context("running the memory measurement")?;
+        if !out.status.success() {
+            bail!("memory measurement failed: {}", String::from_utf8_lossy(&out.stderr));
+        }
+        print!("{}", String::from_utf8_lossy(&out.stdout));
+    }
+    Ok(())
+}
+
+pub fn memory_child(args: &MemoryChildArgs) -> Result<()> {
+    let problem = fig1()?;
+    let cfg = SampleConfig {
+        m: args.m,
+        n: args.n,
+        seed: DEFAULT_SEED,
+        method: Method::Batch,
+        bins: 64,
+    };
+    let t = Instant::now();
+    let r = sample(&problem, &cfg, &Control::new(), |_| {})?;
+    println!(
+        "peak memory, N = {}, M = {} (batch, all cores): {:.1} MiB in {:.1} s ({} outputs)",
+        args.n,
+        args.m,
+        peak_mib().unwrap_or(f64::NAN),
+        t.elapsed().as_secs_f64(),
+        r.n_done
+    );
+    Ok(())
+}

@@ -1,0 +1,168 @@
+//! Presets: named problems shipped as data (`assets/presets.toml`) or loaded from a file.
+
+use serde::{Deserialize, Serialize};
+
+use super::error::{CoreError, Result};
+use super::problem::ProblemSpec;
+
+/// The presets the program ships, embedded at build time from `assets/presets.toml`.
+pub const BUILTIN_PRESETS: &str = include_str!("../../assets/presets.toml");
+
+/// One named problem with what to show and say about it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Preset {
+    /// Identifier used on the command line.
+    pub name: String,
+    /// Title shown above the plot.
+    pub title: String,
+    /// One line for `ris-lab presets`.
+    pub description: String,
+    /// Two or three sentences of what to look for.
+    #[serde(default)]
+    pub caption: String,
+    #[serde(flatten)]
+    pub spec: ProblemSpec,
+    /// Default number of candidates.
+    #[serde(default = "default_m")]
+    pub m: u64,
+    /// The finite M values of the figure view (∞ is always added).
+    #[serde(default = "default_figure_m")]
+    pub figure_m: Vec<u64>,
+}
+
+fn default_m() -> u64 {
+    8
+}
+
+fn default_figure_m() -> Vec<u64> {
+    vec![1, 2, 8]
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+struct PresetFile {
+    preset: Vec<Preset>,
+}
+
+/// A list of presets.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Presets {
+    list: Vec<Preset>,
+}
+
+impl Presets {
+    /// The shipped presets.
+    pub fn builtin() -> Result<Presets> {
+        Presets::parse(BUILTIN_PRESETS, "assets/presets.toml")
+    }
+
+    /// Parses a preset file (TOML with `[[preset]]` tables); `origin` names it in errors.
+    /// Every preset must build into a valid problem.
+    pub fn parse(text: &str, origin: &str) -> Result<Presets> {
+        let file: PresetFile = toml::from_str(text)
+            .map_err(|e| CoreError::Preset(format!("{origin}: {}", e.to_string().trim())))?;
+        for (i, p) in file.preset.iter().enumerate() {
+            if file.preset[..i].iter().any(|q| q.name == p.name) {
+                return Err(CoreError::Preset(format!(
+                    "{origin}: preset `{}` is defined twice",
+                    p.name
+                )));
+            }
+            p.spec
+                .build()
+                .map_err(|e| CoreError::Preset(format!("{origin}: preset `{}`: {e}", p.name)))?;
+        }
+        Ok(Presets { list: file.preset })
+    }
+
+    /// Reads a preset file from disk.
+    pub fn from_file(path: &std::path::Path) -> Result<Presets> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CoreError::Preset(format!("cannot read {}: {e}", path.display())))?;
+        Presets::parse(&text, &path.display().to_string())
+    }
+
+    /// Adds (or replaces by name) presets from another list.
+    pub fn extend(&mut self, other: Presets) {
+        for p in other.list {
+            match self.list.iter_mut().find(|q| q.name == p.name) {
+                Some(q) => *q = p,
+                None => self.list.push(p),
+            }
+        }
+    }
+
+    /// All presets in file order.
+    pub fn all(&self) -> &[Preset] {
+        &self.list
+    }
+
+    /// The preset called `name`, or an error listing the known ones.
+    pub fn get(&self, name: &str) -> Result<&Preset> {
+        self.list.iter().find(|p| p.name == name).ok_or_else(|| {
+            CoreError::Preset(format!(
+                "unknown preset `{name}` (known: {})",
+                self.list
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })
+    }
+
+    /// Serialises presets back to the file format.
+    pub fn to_toml(presets: &[Preset]) -> Result<String> {
+        toml::to_string(&PresetFile {
+            preset: presets.to_vec(),
+        })
+        .map_err(|e| CoreError::Preset(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_presets_load() {
+        let p = Presets::builtin().unwrap();
+        for name in [
+            "egsr2005-fig1",
+            "cos-sin2",
+            "x2sinx",
+            "gauss-to-uniform",
+            "missing-support",
+            "too-few-candidates",
+        ] {
+            let pr = p.get(name).unwrap();
+            assert!(!pr.description.is_empty());
+            pr.spec.build().unwrap();
+        }
+        let x2 = p.get("x2sinx").unwrap().spec.build().unwrap();
+        assert!((x2.exact.unwrap() - 2.4694834).abs() < 1e-7);
+    }
+
+    #[test]
+    fn broken_files_are_errors() {
+        assert!(Presets::parse("[[preset]]\nname = 3", "t").is_err());
+        assert!(Presets::parse("not toml at all [", "t").is_err());
+        let bad_expr = r#"[[preset]]
+name = "b"
+title = "b"
+description = "b"
+target = "cos("
+proposal = "uniform"
+domain = ["0", "1"]
+"#;
+        let e = Presets::parse(bad_expr, "t").unwrap_err().to_string();
+        assert!(e.contains("preset `b`"), "{e}");
+        assert!(Presets::builtin().unwrap().get("nope").is_err());
+    }
+
+    #[test]
+    fn round_trips() {
+        let p = Presets::builtin().unwrap();
+        let text = Presets::to_toml(p.all()).unwrap();
+        assert_eq!(Presets::parse(&text, "t").unwrap(), p);
+    }
+}

@@ -1,0 +1,97 @@
+//! A resampling / integration problem: domain, target g, integrand f, proposal p.
+
+use serde::{Deserialize, Serialize};
+
+use super::domain::Domain;
+use super::error::Result;
+use super::expr::Expr;
+use super::function::Func;
+use super::proposal::Proposal;
+
+/// A problem as text, the form presets, the command line and the app edit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProblemSpec {
+    /// Target g (expression in x or `builtin:NAME`), g ≥ 0.
+    pub target: String,
+    /// Integrand f; `None` means f = g.
+    #[serde(default)]
+    pub integrand: Option<String>,
+    /// Proposal specification (see [`Proposal::parse`]).
+    pub proposal: String,
+    /// Domain ends as constant expressions.
+    pub domain: [String; 2],
+    /// The exact value of ∫f, as a constant expression, when known.
+    #[serde(default)]
+    pub exact: Option<String>,
+}
+
+/// A checked, compiled problem.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    pub domain: Domain,
+    pub target: Func,
+    pub integrand: Func,
+    pub proposal: Proposal,
+    /// Exact ∫_a^b f, when known.
+    pub exact: Option<f64>,
+}
+
+impl ProblemSpec {
+    /// Parses and checks everything: expressions parse, the domain is valid, g is finite and
+    /// ≥ 0 and f is finite on a fine grid of the domain, and the proposal is valid there.
+    pub fn build(&self) -> Result<Problem> {
+        let domain = Domain::new(Expr::constant(&self.domain[0])?, Expr::constant(&self.domain[1])?)?;
+        let target = Func::parse(&self.target)?;
+        target.check_on(&domain, "the target g", true)?;
+        let integrand = match &self.integrand {
+            Some(f) => {
+                let f = Func::parse(f)?;
+                f.check_on(&domain, "the integrand f", false)?;
+                f
+            }
+            None => target.clone(),
+        };
+        let proposal = Proposal::parse(&self.proposal, domain)?;
+        let exact = self.exact.as_deref().map(Expr::constant).transpose()?;
+        Ok(Problem {
+            domain,
+            target,
+            integrand,
+            proposal,
+            exact,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> ProblemSpec {
+        ProblemSpec {
+            target: "x*sin(x)".into(),
+            integrand: Some("x^2*sin(x)".into()),
+            proposal: "linear".into(),
+            domain: ["0".into(), "2".into()],
+            exact: Some("4*sin(2)-2*cos(2)-2".into()),
+        }
+    }
+
+    #[test]
+    fn builds() {
+        let p = spec().build().unwrap();
+        assert!((p.exact.unwrap() - 2.4694834).abs() < 1e-6);
+        assert!(p.integrand.is_builtin());
+    }
+
+    #[test]
+    fn rejects_negative_target_and_nan_integrand() {
+        let mut s = spec();
+        s.target = "x-1".into();
+        assert!(s.build().is_err());
+        let mut s = spec();
+        s.integrand = Some("1/(x-1)".into());
+        let e = s.build().unwrap_err().to_string();
+        assert!(e.contains("x = 1"), "{e}");
+    }
+}

@@ -1,0 +1,209 @@
+//! Running SIR for N outputs: histograms and moments of the outputs, never a Vec of them.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::density::{Histogram, Moments};
+use super::error::{CoreError, Result};
+use super::parallel::{Control, run_chunks};
+use super::problem::Problem;
+use super::sir::{Method, Scratch, Sir};
+
+/// Bins of the fine histogram kept for kernel density estimates and quantiles.
+pub const FINE_BINS: usize = 4096;
+
+/// What to sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SampleConfig {
+    /// Candidates per output.
+    pub m: u64,
+    /// Outputs.
+    pub n: u64,
+    pub seed: u64,
+    pub method: Method,
+    /// Bins of the displayed histogram.
+    pub bins: usize,
+}
+
+impl SampleConfig {
+    /// Checks M, N and bins.
+    pub fn validate(&self) -> Result<()> {
+        if self.m == 0 {
+            return Err(CoreError::parameter("M", "at least one candidate is needed (M ≥ 1)"));
+        }
+        if self.n == 0 {
+            return Err(CoreError::parameter("N", "at least one output is needed (N ≥ 1)"));
+        }
+        if self.bins == 0 {
+            return Err(CoreError::parameter("bins", "at least one bin is needed"));
+        }
+        if self.bins > 10_000_000 {
+            return Err(CoreError::parameter("bins", "at most 10^7 bins"));
+        }
+        Ok(())
+    }
+}
+
+/// The outcome of sampling (possibly partial, during progressive refinement).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleResult {
+    pub config: SampleConfig,
+    /// Outputs drawn so far, null samples included.
+    pub n_done: u64,
+    /// Draws whose M weights were all zero.
+    pub null_samples: u64,
+    pub hist: Histogram,
+    /// Fine histogram over the domain (for KDE and quantiles).
+    pub fine: Histogram,
+    /// Moments of the non-null outputs.
+    pub moments: Moments,
+    pub seconds: f64,
+}
+
+impl SampleResult {
+    /// Histogram density: count / (N · width), N including null samples.
+    pub fn density(&self) -> Vec<f64> {
+        self.hist.density(self.n_done)
+    }
+
+    /// Candidates drawn so far.
+    pub fn candidates(&self) -> u64 {
+        self.n_done.saturating_mul(self.config.m)
+    }
+}
+
+struct ChunkOut {
+    ys: Vec<f64>,
+    nulls: u64,
+}
+
+/// Draws `config.n` SIR outputs on the current rayon pool; the result depends only on the
+/// problem and the config (not on the thread count). `progress` sees each partial result.
+pub fn sample(
+    problem: &Problem,
+    config: &SampleConfig,
+    control: &Control,
+    mut progress: impl FnMut(&SampleResult),
+) -> Result<SampleResult> {
+    config.validate()?;
+    let sir = Sir::new(&problem.target, &problem.proposal, config.m)?;
+    let (a, b) = (problem.domain.a(), problem.domain.b());
+    let start = Instant::now();
+    let mut acc = SampleResult {
+        config: *config,
+        n_done: 0,
+        null_samples: 0,
+        hist: Histogram::new(a, b, config.bins),
+        fine: Histogram::new(a, b, FINE_BINS),
+        moments: Moments::default(),
+        seconds: 0.0,
+    };
+    let method = config.method;
+    run_chunks(
+        config.n,
+        config.seed,
+        control,
+        &mut acc,
+        |rng, _, count| {
+            let mut scratch = Scratch::default();
+            let mut out = ChunkOut {
+                ys: Vec::with_capacity(count as usize),
+                nulls: 0,
+            };
+            for _ in 0..count {
+                match sir.draw(method, rng, &mut scratch)?.y {
+                    Some(y) => out.ys.push(y),
+                    None => out.nulls += 1,
+                }
+            }
+            Ok(out)
+        },
+        |acc, out| {
+            for &y in &out.ys {
+                acc.hist.add(y);
+                acc.fine.add(y);
+                acc.moments.add(y);
+            }
+            acc.null_samples += out.nulls;
+            acc.n_done += out.ys.len() as u64 + out.nulls;
+        },
+        |acc, _| {
+            acc.seconds = start.elapsed().as_secs_f64();
+            progress(acc)
+        },
+    )?;
+    acc.seconds = start.elapsed().as_secs_f64();
+    Ok(acc)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::preset::Presets;
+
+    fn problem(name: &str) -> Problem {
+        Presets::builtin().unwrap().get(name).unwrap().spec.build().unwrap()
+    }
+
+    fn cfg(m: u64, n: u64, method: Method) -> SampleConfig {
+        SampleConfig {
+            m,
+            n,
+            seed: 42,
+            method,
+            bins: 32,
+        }
+    }
+
+    #[test]
+    fn reproducible_across_threads() {
+        let p = problem("egsr2005-fig1");
+        for method in [Method::Batch, Method::Streaming] {
+            let run = |t| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .unwrap()
+                    .install(|| sample(&p, &cfg(8, 50_000, method), &Control::new(), |_| {}))
+                    .unwrap()
+            };
+            let (a, b) = (run(1), run(2));
+            assert_eq!(a.hist, b.hist);
+            assert_eq!(a.moments, b.moments);
+            assert_eq!(a.n_done, 50_000);
+        }
+    }
+
+    #[test]
+    fn null_samples_counted_not_faked() {
+        let mut spec = Presets::builtin().unwrap().get("egsr2005-fig1").unwrap().spec.clone();
+        spec.target = "max(x-1, 0)".into();
+        let p = spec.build().unwrap();
+        let r = sample(&p, &cfg(1, 20_000, Method::Batch), &Control::new(), |_| {}).unwrap();
+        // P(null) = P(x < 1) = 2/π for M = 1.
+        let frac = r.null_samples as f64 / 20_000.0;
+        assert!((frac - 2.0 / std::f64::consts::PI).abs() < 0.02, "{frac}");
+        assert_eq!(r.hist.total() + r.null_samples, 20_000);
+        // No fake sample at x = 0 (or anywhere below 1).
+        assert_eq!(r.hist.counts()[0], 0);
+    }
+
+    #[test]
+    fn invalid_config() {
+        let p = problem("egsr2005-fig1");
+        for c in [cfg(0, 10, Method::Batch), cfg(1, 0, Method::Batch)] {
+            assert!(sample(&p, &c, &Control::new(), |_| {}).is_err());
+        }
+        let mut c = cfg(1, 10, Method::Batch);
+        c.bins = 0;
+        assert!(sample(&p, &c, &Control::new(), |_| {}).is_err());
+    }
+
+    #[test]
+    fn huge_m_streaming() {
+        let p = problem("egsr2005-fig1");
+        let r = sample(&p, &cfg(2_000_000, 2, Method::Streaming), &Control::new(), |_| {}).unwrap();
+        assert_eq!(r.n_done, 2);
+    }
+}
