@@ -1,3 +1,7 @@
 //! ris-lab: sampling importance resampling (SIR) and resampled importance sampling (RIS).
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod core;
+#[cfg(feature = "gui")]
+pub mod worker;

@@ -18,6 +18,18 @@ struct Cli {
 enum Command {
     /// Draw SIR outputs and compare their histogram with the exact density and the target.
     Sample(cli::sample::SampleArgs),
+    /// Estimate ∫f by uniform MC, importance sampling, RIS and streaming RIS.
+    Integrate(cli::integrate::IntegrateArgs),
+    /// Measure variance and cost against M, fit the models, find the best M.
+    Tradeoff(cli::tradeoff::TradeoffArgs),
+    /// Open the desktop app (also what `ris-lab` alone does).
+    #[cfg(feature = "gui")]
+    Gui(cli::gui::GuiArgs),
+    /// Render a view of the app to PNG without a window.
+    #[cfg(feature = "gui")]
+    Export(cli::export::ExportArgs),
+    /// Run the battery of extreme cases; exit code 0 only if all pass.
+    Stability(cli::stability::StabilityArgs),
     /// List the shipped presets.
     Presets(cli::presets::PresetsArgs),
     /// Measure candidates per second and memory (run with a release build).
@@ -31,8 +43,18 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Some(Command::Sample(a)) => cli::sample::run(a),
         Some(Command::Presets(a)) => cli::presets::run(a),
+        Some(Command::Stability(a)) => cli::stability::run(a),
+        Some(Command::Integrate(a)) => cli::integrate::run(a),
+        Some(Command::Tradeoff(a)) => cli::tradeoff::run(a),
         Some(Command::Bench(a)) => cli::bench::run(a),
         Some(Command::BenchMemoryChild(a)) => cli::bench::memory_child(a),
+        #[cfg(feature = "gui")]
+        Some(Command::Gui(a)) => cli::gui::run(a),
+        #[cfg(feature = "gui")]
+        Some(Command::Export(a)) => cli::export::run(a),
+        #[cfg(feature = "gui")]
+        None => cli::gui::run(&cli::gui::GuiArgs::default()),
+        #[cfg(not(feature = "gui"))]
         None => {
             use clap::CommandFactory;
             let _ = Cli::command().print_help();

@@ -25,6 +25,10 @@ pub struct BenchArgs {
     /// Also measure peak memory of N = 10^7, M = 1000 in a child process (takes minutes).
     #[arg(long)]
     pub memory: bool,
+    /// Measure the app instead: latency from a change of M to its first picture, and the
+    /// UI thread's frame time at 1280×800 while the worker runs.
+    #[arg(long)]
+    pub ui: bool,
 }
 
 /// Arguments of the hidden child that measures its own peak memory.
@@ -80,13 +84,28 @@ fn peak_mib() -> Option<f64> {
 
 pub fn run(args: &BenchArgs) -> Result<()> {
     if cfg!(debug_assertions) {
-        eprintln!("warning: this is a debug build; run `cargo run --release -- bench` for real numbers");
+        eprintln!(
+            "warning: this is a debug build; run `cargo run --release -- bench` for real numbers"
+        );
+    }
+    if args.ui {
+        #[cfg(feature = "gui")]
+        return ui_bench();
+        #[cfg(not(feature = "gui"))]
+        bail!("this build has no app (build with the `gui` feature)");
     }
     let problem = fig1()?;
     let (m, n) = (args.m, args.n);
-    let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
+    let cores = std::thread::available_parallelism()
+        .map(|c| c.get())
+        .unwrap_or(1);
     println!("ris-lab bench: egsr2005-fig1, M = {m}, N = {n}, {cores} cores");
-    println!("{:<28} {:>16} {:>16}", "candidates per second", "1 thread", format!("{cores} threads"));
+    println!(
+        "{:<28} {:>16} {:>16}",
+        "candidates per second",
+        "1 thread",
+        format!("{cores} threads")
+    );
     let sir = |method: Method| {
         let problem = &problem;
         move || -> Result<()> {
@@ -102,7 +121,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }
     };
     let mut rows = Vec::new();
-    for (name, which) in [("floor (uniforms + g)", 0), ("batch SIR", 1), ("streaming SIR", 2)] {
+    for (name, which) in [
+        ("floor (uniforms + g)", 0),
+        ("batch SIR", 1),
+        ("streaming SIR", 2),
+    ] {
         let mut r = [0.0; 2];
         for (i, threads) in [Some(1), None].into_iter().enumerate() {
             r[i] = with_threads(threads, || match which {
@@ -130,7 +153,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     );
     let t = Instant::now();
     let e = ExactDensity::new(&problem.target, &problem.proposal, 1_000_000)?;
-    let ys: Vec<f64> = (0..512).map(|i| problem.domain.width() * i as f64 / 511.0).collect();
+    let ys: Vec<f64> = (0..512)
+        .map(|i| problem.domain.width() * i as f64 / 511.0)
+        .collect();
     let v = e.eval_many(&ys);
     println!(
         "exact density, M = 10^6, 512 points: {:.1} ms (all finite: {})",
@@ -144,7 +169,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             .output()
             .context("running the memory measurement")?;
         if !out.status.success() {
-            bail!("memory measurement failed: {}", String::from_utf8_lossy(&out.stderr));
+            bail!(
+                "memory measurement failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
         }
         print!("{}", String::from_utf8_lossy(&out.stdout));
     }
@@ -170,5 +198,91 @@ pub fn memory_child(args: &MemoryChildArgs) -> Result<()> {
         t.elapsed().as_secs_f64(),
         r.n_done
     );
+    Ok(())
+}
+
+#[cfg(feature = "gui")]
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+#[cfg(feature = "gui")]
+/// One UI frame as the app runs it: layout (`ui`), AccessKit update and tessellation.
+fn frame(h: &mut egui_kittest::Harness<'_, ris_lab::app::RisLabApp>) -> f64 {
+    let t = Instant::now();
+    h.step();
+    let shapes = h.output().shapes.clone();
+    let _ = h.ctx.tessellate(shapes, 1.0);
+    t.elapsed().as_secs_f64()
+}
+
+#[cfg(feature = "gui")]
+fn ui_bench() -> Result<()> {
+    use ris_lab::app::RisLabApp;
+    use ris_lab::app::settings::Settings;
+    if cfg!(debug_assertions) {
+        eprintln!("warning: this is a debug build; run `cargo run --release -- bench --ui`");
+    }
+    let settings = Settings::default();
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_pixels_per_point(1.0)
+        .build_eframe(move |cc| RisLabApp::with_settings(settings, &cc.egui_ctx));
+    h.step();
+    h.state_mut()
+        .wait_for_worker(std::time::Duration::from_secs(60));
+    println!("ris-lab bench --ui: Distribution view of egsr2005-fig1 at 1280×800, N = 10^6");
+    println!(
+        "{:>6} {:>26} {:>26}",
+        "M", "first picture (median ms)", "first picture (max ms)"
+    );
+    for m in [1u64, 10, 100, 1000] {
+        let mut lat = Vec::new();
+        for trial in 0..12u64 {
+            h.state_mut().settings.m = m + (trial % 2);
+            let t = Instant::now();
+            h.step();
+            let deadline = Instant::now() + std::time::Duration::from_secs(10);
+            while h.state().status.first_result_seconds.is_none()
+                || h.state()
+                    .results
+                    .distribution
+                    .as_ref()
+                    .map(|d| d.sample.config.m)
+                    != Some(m + (trial % 2))
+            {
+                if Instant::now() > deadline {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_micros(200));
+                h.step();
+            }
+            lat.push(t.elapsed().as_secs_f64() * 1e3);
+            h.state_mut()
+                .wait_for_worker(std::time::Duration::from_secs(60));
+        }
+        let max = lat.iter().cloned().fold(0.0, f64::max);
+        println!("{m:>6} {:>26.1} {max:>26.1}", percentile(&mut lat, 0.5));
+    }
+    // Drag M from 1 to 1000 over 400 frames while the worker runs (N = 10^7).
+    h.state_mut().settings.n = 10_000_000;
+    let mut times = Vec::new();
+    for i in 0..400u64 {
+        h.state_mut().settings.m = 1 + (i * 997) % 1000;
+        times.push(frame(&mut h) * 1e3);
+    }
+    let busy_frames = times.len();
+    let max = times.iter().cloned().fold(0.0, f64::max);
+    println!(
+        "frame time while dragging M (worker busy, {busy_frames} frames): median {:.2} ms, p95 {:.2} ms, max {:.2} ms (goal < 8 ms)",
+        percentile(&mut times, 0.5),
+        percentile(&mut times, 0.95),
+        max
+    );
+    h.state_mut().worker_cancel();
     Ok(())
 }

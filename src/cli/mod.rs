@@ -1,8 +1,15 @@
 //! The command line: shared arguments, number parsing and error reporting.
 
 pub mod bench;
+#[cfg(feature = "gui")]
+pub mod export;
+#[cfg(feature = "gui")]
+pub mod gui;
+pub mod integrate;
 pub mod presets;
 pub mod sample;
+pub mod stability;
+pub mod tradeoff;
 
 use std::path::PathBuf;
 
@@ -24,7 +31,12 @@ pub struct ProblemArgs {
     #[arg(long, value_name = "PATH")]
     pub preset_file: Option<PathBuf>,
     /// Target g ≥ 0 as an expression in x, e.g. "cos(x)+sin(6*x)^4".
-    #[arg(long, visible_alias = "g", value_name = "EXPR", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        visible_alias = "g",
+        value_name = "EXPR",
+        allow_hyphen_values = true
+    )]
     pub target: Option<String>,
     /// Proposal: uniform | uniform:LO,HI | linear | gauss:MU,SIGMA | expr:EXPR.
     #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
@@ -50,7 +62,10 @@ impl ProblemArgs {
                 let n = first.all().first().map(|p| p.name.clone());
                 return match n {
                     Some(n) => self.finish(presets.get(&n)?.clone(), integrand),
-                    None => bail!(CoreError::Preset(format!("{} holds no preset", path.display()))),
+                    None => bail!(CoreError::Preset(format!(
+                        "{} holds no preset",
+                        path.display()
+                    ))),
                 };
             }
             None => default,
@@ -78,10 +93,8 @@ impl ProblemArgs {
             spec.proposal = p.clone();
         }
         if let Some(d) = &self.domain {
-            let (a, b) = split_pair(d).ok_or_else(|| CoreError::Domain {
-                a: f64::NAN,
-                b: f64::NAN,
-                reason: format!("`{d}` is not of the form A,B"),
+            let (a, b) = split_pair(d).ok_or_else(|| {
+                CoreError::parameter("domain", format!("`{d}` is not of the form A,B"))
             })?;
             spec.domain = [a.to_string(), b.to_string()];
             spec.exact = None;
@@ -102,7 +115,8 @@ pub fn parse_count(s: &str) -> std::result::Result<u64, String> {
         let exp: f64 = exp.parse().map_err(|_| format!("`{s}` is not a count"))?;
         base.powf(exp)
     } else {
-        t.parse::<f64>().map_err(|_| format!("`{s}` is not a count"))?
+        t.parse::<f64>()
+            .map_err(|_| format!("`{s}` is not a count"))?
     };
     if !(v >= 0.0) || v.fract() != 0.0 || v > u64::MAX as f64 {
         return Err(format!("`{s}` is not a whole number ≥ 0"));
@@ -114,7 +128,10 @@ pub fn parse_count(s: &str) -> std::result::Result<u64, String> {
 pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
     match threads {
         None => Ok(f()),
-        Some(0) => bail!(CoreError::parameter("threads", "at least one thread is needed")),
+        Some(0) => bail!(CoreError::parameter(
+            "threads",
+            "at least one thread is needed"
+        )),
         Some(t) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
@@ -127,11 +144,17 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
 
 /// Exit code for an error: 2 for bad input (anything the core rejected), 1 otherwise.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
-    if e.chain().any(|c| c.downcast_ref::<CoreError>().is_some()) {
-        2
-    } else {
-        1
-    }
+    let bad_input = |c: &(dyn std::error::Error + 'static)| {
+        #[cfg(feature = "gui")]
+        if matches!(
+            c.downcast_ref::<ris_lab::app::headless::HeadlessError>(),
+            Some(ris_lab::app::headless::HeadlessError::NoAdapter(_))
+        ) {
+            return true;
+        }
+        c.downcast_ref::<CoreError>().is_some()
+    };
+    if e.chain().any(bad_input) { 2 } else { 1 }
 }
 
 /// JSON numbers cannot be NaN or ∞: those become null.

@@ -24,7 +24,12 @@ pub fn run(args: &PresetsArgs) -> Result<()> {
         print!("{}", Presets::to_toml(presets.all())?);
         return Ok(());
     }
-    let width = presets.all().iter().map(|p| p.name.len()).max().unwrap_or(0);
+    let width = presets
+        .all()
+        .iter()
+        .map(|p| p.name.len())
+        .max()
+        .unwrap_or(0);
     for p in presets.all() {
         println!("{:width$}  {}", p.name, p.description);
     }

@@ -85,8 +85,11 @@ pub fn run(args: &SampleArgs) -> Result<()> {
     let (result, exact, target) = with_threads(args.threads, || -> Result<_> {
         let result = sample(&problem, &config, &Control::new(), |_| {})?;
         let (a, b) = (problem.domain.a(), problem.domain.b());
-        let exact = ExactDensity::new(&problem.target, &problem.proposal, config.m)?
-            .bin_averages(a, b, config.bins);
+        let exact = ExactDensity::new(&problem.target, &problem.proposal, config.m)?.bin_averages(
+            a,
+            b,
+            config.bins,
+        );
         let target =
             NormalizedTarget::new(&problem.target, problem.domain)?.bin_averages(a, b, config.bins);
         Ok((result, exact, target))

@@ -34,12 +34,14 @@ impl Domain {
 
     /// Parses `A,B` where A and B are constant expressions (`0,pi/2`).
     pub fn parse(text: &str) -> Result<Domain> {
-        let (a, b) = split_pair(text).ok_or_else(|| CoreError::Domain {
-            a: f64::NAN,
-            b: f64::NAN,
-            reason: format!("`{text}` is not of the form A,B"),
+        let (a, b) = split_pair(text).ok_or_else(|| {
+            CoreError::parameter("domain", format!("`{text}` is not of the form A,B"))
         })?;
-        Domain::new(Expr::constant(a)?, Expr::constant(b)?)
+        let end = |t: &str, which: &str| {
+            Expr::constant(t)
+                .map_err(|e| CoreError::parameter("domain", format!("{which} end: {e}")))
+        };
+        Domain::new(end(a, "lower")?, end(b, "upper")?)
     }
 
     /// Lower end.

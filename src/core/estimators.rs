@@ -445,7 +445,7 @@ impl SupportGaps {
             .take(MAX_RANGES_SHOWN)
             .map(|(lo, hi)| format!("[{lo:.d$}, {hi:.d$}]"))
             .collect::<Vec<_>>()
-            .join(" ∪ ");
+            .join(" and ");
         if ranges.len() > MAX_RANGES_SHOWN {
             s.push_str(&format!(
                 " and {} more ranges",

@@ -77,7 +77,10 @@ impl Expr {
             return Err(parse_error(
                 text,
                 t.at,
-                format!("unexpected {} after a complete expression", t.kind.describe()),
+                format!(
+                    "unexpected {} after a complete expression",
+                    t.kind.describe()
+                ),
             ));
         }
         let compiled = Compiled::parse(&canonical).map_err(|e| CoreError::Parse {
@@ -224,11 +227,7 @@ fn lex(text: &str) -> Result<Vec<Token>> {
                 ')' => Kind::Close,
                 ',' => Kind::Comma,
                 _ => {
-                    return Err(parse_error(
-                        text,
-                        at,
-                        format!("unexpected character `{c}`"),
-                    ));
+                    return Err(parse_error(text, at, format!("unexpected character `{c}`")));
                 }
             };
             out.push(Token { kind, at });
@@ -365,7 +364,10 @@ impl Parser<'_> {
                 self.expect(Kind::Open, &format!("`(` after `{name}`"))?;
                 let a = self.expr()?;
                 if binary {
-                    self.expect(Kind::Comma, &format!("`,` between the two arguments of `{name}`"))?;
+                    self.expect(
+                        Kind::Comma,
+                        &format!("`,` between the two arguments of `{name}`"),
+                    )?;
                     let b = self.expr()?;
                     self.expect(Kind::Close, "`)`")?;
                     Ok(format!("({name}(({a}),({b})))"))

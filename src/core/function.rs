@@ -88,7 +88,11 @@ impl Func {
                     reason: format!(
                         "unknown built-in `{}` (known: {})",
                         name.trim(),
-                        BUILTINS.iter().map(|b| b.name).collect::<Vec<_>>().join(", ")
+                        BUILTINS
+                            .iter()
+                            .map(|b| b.name)
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ),
                 })?;
             return Ok(Func {
@@ -111,7 +115,10 @@ impl Func {
     }
 
     /// Wraps a Rust closure (for tests, scenes and derived functions).
-    pub fn from_fn(text: impl Into<String>, f: impl Fn(f64) -> f64 + Send + Sync + 'static) -> Func {
+    pub fn from_fn(
+        text: impl Into<String>,
+        f: impl Fn(f64) -> f64 + Send + Sync + 'static,
+    ) -> Func {
         Func {
             text: text.into(),
             repr: Repr::Closure(Arc::new(f)),
@@ -176,7 +183,11 @@ mod tests {
             for i in 0..=100 {
                 let x = -3.0 + 0.07 * i as f64;
                 let (u, v) = ((b.eval)(x), e.eval(x));
-                assert!((u - v).abs() <= 1e-13 * (1.0 + v.abs()), "{} at {x}", b.name);
+                assert!(
+                    (u - v).abs() <= 1e-13 * (1.0 + v.abs()),
+                    "{} at {x}",
+                    b.name
+                );
             }
         }
     }

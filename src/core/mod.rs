@@ -13,11 +13,13 @@ pub mod proposal;
 pub mod quadrature;
 pub mod sample;
 pub mod sir;
+pub mod stability;
+pub mod tradeoff;
 
 pub use domain::Domain;
 pub use error::{CoreError, Result};
 pub use expr::Expr;
 pub use function::Func;
-pub use proposal::Proposal;
 pub use preset::{Preset, Presets};
 pub use problem::{Problem, ProblemSpec};
+pub use proposal::Proposal;

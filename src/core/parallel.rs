@@ -156,7 +156,15 @@ mod tests {
         let c = Control::new();
         c.cancel();
         let mut acc = 0u64;
-        let r = run_chunks(CHUNK * 10, 1, &c, &mut acc, |_, _, n| Ok(n), |a, n| *a += n, |_, _| {});
+        let r = run_chunks(
+            CHUNK * 10,
+            1,
+            &c,
+            &mut acc,
+            |_, _, n| Ok(n),
+            |a, n| *a += n,
+            |_, _| {},
+        );
         assert_eq!(r, Err(CoreError::Cancelled));
     }
 }

@@ -50,6 +50,11 @@ pub struct Presets {
 }
 
 impl Presets {
+    /// No presets.
+    pub fn empty() -> Presets {
+        Presets { list: Vec::new() }
+    }
+
     /// The shipped presets.
     pub fn builtin() -> Result<Presets> {
         Presets::parse(BUILTIN_PRESETS, "assets/presets.toml")
@@ -58,8 +63,21 @@ impl Presets {
     /// Parses a preset file (TOML with `[[preset]]` tables); `origin` names it in errors.
     /// Every preset must build into a valid problem.
     pub fn parse(text: &str, origin: &str) -> Result<Presets> {
-        let file: PresetFile = toml::from_str(text)
-            .map_err(|e| CoreError::Preset(format!("{origin}: {}", e.to_string().trim())))?;
+        let file: PresetFile = toml::from_str(text).map_err(|e| {
+            let at = e
+                .span()
+                .map(|s| {
+                    let before = &text[..s.start.min(text.len())];
+                    let line = before.matches('\n').count() + 1;
+                    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                    format!(" at line {line}, column {col}")
+                })
+                .unwrap_or_default();
+            CoreError::Preset(format!(
+                "{origin}{at}: invalid TOML: {}",
+                e.message().split_whitespace().collect::<Vec<_>>().join(" ")
+            ))
+        })?;
         for (i, p) in file.preset.iter().enumerate() {
             if file.preset[..i].iter().any(|q| q.name == p.name) {
                 return Err(CoreError::Preset(format!(
@@ -145,7 +163,10 @@ mod tests {
     #[test]
     fn broken_files_are_errors() {
         assert!(Presets::parse("[[preset]]\nname = 3", "t").is_err());
-        assert!(Presets::parse("not toml at all [", "t").is_err());
+        let e = Presets::parse("[[preset]]\nname = \"b\"\ntitle = \n", "t")
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains('\n') && e.contains("line 3"), "{e}");
         let bad_expr = r#"[[preset]]
 name = "b"
 title = "b"

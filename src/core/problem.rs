@@ -3,7 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::domain::Domain;
-use super::error::Result;
+use super::error::{CoreError, Result};
+use super::estimators::IntegralProblem;
 use super::expr::Expr;
 use super::function::Func;
 use super::proposal::Proposal;
@@ -36,11 +37,30 @@ pub struct Problem {
     pub exact: Option<f64>,
 }
 
+impl Problem {
+    /// The integration problem ∫f with proposal p and resampling target g.
+    pub fn integral_problem(&self) -> IntegralProblem {
+        IntegralProblem {
+            f: self.integrand.clone(),
+            g: self.target.clone(),
+            proposal: self.proposal.clone(),
+            domain: self.domain,
+        }
+    }
+}
+
 impl ProblemSpec {
     /// Parses and checks everything: expressions parse, the domain is valid, g is finite and
     /// ≥ 0 and f is finite on a fine grid of the domain, and the proposal is valid there.
     pub fn build(&self) -> Result<Problem> {
-        let domain = Domain::new(Expr::constant(&self.domain[0])?, Expr::constant(&self.domain[1])?)?;
+        let end = |t: &str, which: &str| {
+            Expr::constant(t)
+                .map_err(|e| CoreError::parameter("domain", format!("{which} end: {e}")))
+        };
+        let domain = Domain::new(
+            end(&self.domain[0], "lower")?,
+            end(&self.domain[1], "upper")?,
+        )?;
         let target = Func::parse(&self.target)?;
         target.check_on(&domain, "the target g", true)?;
         let integrand = match &self.integrand {

@@ -81,8 +81,8 @@ impl Proposal {
         };
         let pair = |args: Option<&str>, what: &str| -> Result<(f64, f64)> {
             let args = args.ok_or_else(|| bad(format!("expected {name}:{what}")))?;
-            let (l, r) =
-                split_pair(args).ok_or_else(|| bad(format!("expected {name}:{what}, got `{args}`")))?;
+            let (l, r) = split_pair(args)
+                .ok_or_else(|| bad(format!("expected {name}:{what}, got `{args}`")))?;
             let l = Expr::constant(l).map_err(|e| bad(e.to_string()))?;
             let r = Expr::constant(r).map_err(|e| bad(e.to_string()))?;
             Ok((l, r))
@@ -232,7 +232,11 @@ impl Proposal {
                 let k = t.cdf.partition_point(|&c| c <= target).saturating_sub(1);
                 let k = k.min(t.values.len() - 1);
                 let v = t.values[k];
-                let frac = if v > 0.0 { (target - t.cdf[k]) / v } else { 0.5 };
+                let frac = if v > 0.0 {
+                    (target - t.cdf[k]) / v
+                } else {
+                    0.5
+                };
                 a + t.cell * (k as f64 + frac.clamp(0.0, 1.0))
             }
         };
@@ -250,7 +254,9 @@ impl Distribution<f64> for Proposal {
 impl Gauss {
     fn new(mu: f64, sigma: f64, domain: Domain) -> std::result::Result<Gauss, String> {
         if !(sigma > 0.0) || !sigma.is_finite() || !mu.is_finite() {
-            return Err(format!("need finite MU and SIGMA > 0, got {mu} and {sigma}"));
+            return Err(format!(
+                "need finite MU and SIGMA > 0, got {mu} and {sigma}"
+            ));
         }
         let alpha = (domain.a() - mu) / sigma;
         let beta = (domain.b() - mu) / sigma;
@@ -306,7 +312,11 @@ impl Table {
         let cell = domain.width() / n as f64;
         // Three-point Gauss–Legendre mean over each cell.
         let r = (0.6f64).sqrt() * 0.5;
-        let nodes = [(0.5 - r, 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.5 + r, 5.0 / 18.0)];
+        let nodes = [
+            (0.5 - r, 5.0 / 18.0),
+            (0.5, 8.0 / 18.0),
+            (0.5 + r, 5.0 / 18.0),
+        ];
         let mut values = Vec::with_capacity(n);
         for k in 0..n {
             let mut v = 0.0;
@@ -359,7 +369,9 @@ mod tests {
     fn integrate(p: &Proposal, n: usize) -> f64 {
         let d = p.domain();
         let h = d.width() / n as f64;
-        (0..n).map(|i| p.pdf(d.a() + h * (i as f64 + 0.5)) * h).sum()
+        (0..n)
+            .map(|i| p.pdf(d.a() + h * (i as f64 + 0.5)) * h)
+            .sum()
     }
 
     fn dom(a: f64, b: f64) -> Domain {

@@ -72,7 +72,11 @@ mod tests {
             assert_eq!(r.len(), n);
             let deg = 2 * n - 1;
             let s: f64 = r.iter().map(|(x, w)| w * x.powi(deg as i32 - 1)).sum();
-            let exact = if (deg - 1) % 2 == 0 { 2.0 / deg as f64 } else { 0.0 };
+            let exact = if (deg - 1) % 2 == 0 {
+                2.0 / deg as f64
+            } else {
+                0.0
+            };
             assert!((s - exact).abs() < 1e-13, "n={n}: {s} vs {exact}");
         }
     }

@@ -30,10 +30,16 @@ impl SampleConfig {
     /// Checks M, N and bins.
     pub fn validate(&self) -> Result<()> {
         if self.m == 0 {
-            return Err(CoreError::parameter("M", "at least one candidate is needed (M ≥ 1)"));
+            return Err(CoreError::parameter(
+                "M",
+                "at least one candidate is needed (M ≥ 1)",
+            ));
         }
         if self.n == 0 {
-            return Err(CoreError::parameter("N", "at least one output is needed (N ≥ 1)"));
+            return Err(CoreError::parameter(
+                "N",
+                "at least one output is needed (N ≥ 1)",
+            ));
         }
         if self.bins == 0 {
             return Err(CoreError::parameter("bins", "at least one bin is needed"));
@@ -143,7 +149,13 @@ mod tests {
     use crate::core::preset::Presets;
 
     fn problem(name: &str) -> Problem {
-        Presets::builtin().unwrap().get(name).unwrap().spec.build().unwrap()
+        Presets::builtin()
+            .unwrap()
+            .get(name)
+            .unwrap()
+            .spec
+            .build()
+            .unwrap()
     }
 
     fn cfg(m: u64, n: u64, method: Method) -> SampleConfig {
@@ -177,7 +189,12 @@ mod tests {
 
     #[test]
     fn null_samples_counted_not_faked() {
-        let mut spec = Presets::builtin().unwrap().get("egsr2005-fig1").unwrap().spec.clone();
+        let mut spec = Presets::builtin()
+            .unwrap()
+            .get("egsr2005-fig1")
+            .unwrap()
+            .spec
+            .clone();
         spec.target = "max(x-1, 0)".into();
         let p = spec.build().unwrap();
         let r = sample(&p, &cfg(1, 20_000, Method::Batch), &Control::new(), |_| {}).unwrap();
@@ -203,7 +220,13 @@ mod tests {
     #[test]
     fn huge_m_streaming() {
         let p = problem("egsr2005-fig1");
-        let r = sample(&p, &cfg(2_000_000, 2, Method::Streaming), &Control::new(), |_| {}).unwrap();
+        let r = sample(
+            &p,
+            &cfg(2_000_000, 2, Method::Streaming),
+            &Control::new(),
+            |_| {},
+        )
+        .unwrap();
         assert_eq!(r.n_done, 2);
     }
 }

@@ -71,7 +71,11 @@ impl<T> Reservoir<T> {
         if w <= 0.0 {
             return false;
         }
-        let mut ws = if self.shift == 0 { w } else { w * pow2(-self.shift) };
+        let mut ws = if self.shift == 0 {
+            w
+        } else {
+            w * pow2(-self.shift)
+        };
         let mut sum = self.sum + ws;
         if sum.is_infinite() {
             self.rescale(self.shift + SHIFT_STEP);
@@ -189,7 +193,10 @@ impl<'a> Sir<'a> {
     /// A resampler drawing `m` ≥ 1 candidates per output.
     pub fn new(target: &'a Func, proposal: &'a Proposal, m: u64) -> Result<Self> {
         if m == 0 {
-            return Err(CoreError::parameter("M", "at least one candidate is needed (M ≥ 1)"));
+            return Err(CoreError::parameter(
+                "M",
+                "at least one candidate is needed (M ≥ 1)",
+            ));
         }
         Ok(Sir {
             target,
@@ -312,7 +319,12 @@ impl<'a> Sir<'a> {
 
     /// One output by the chosen method.
     #[inline]
-    pub fn draw<R: Rng + ?Sized>(&self, method: Method, rng: &mut R, s: &mut Scratch) -> Result<Draw> {
+    pub fn draw<R: Rng + ?Sized>(
+        &self,
+        method: Method,
+        rng: &mut R,
+        s: &mut Scratch,
+    ) -> Result<Draw> {
         match method {
             Method::Batch => self.draw_batch(rng, s),
             Method::Streaming => self.draw_streaming(rng),

@@ -96,7 +96,10 @@ impl NormalizedTarget {
         if !(z > 0.0) || !z.is_finite() {
             return Err(CoreError::parameter(
                 "target",
-                format!("g = {} has no positive, finite integral on the domain", g.text()),
+                format!(
+                    "g = {} has no positive, finite integral on the domain",
+                    g.text()
+                ),
             ));
         }
         Ok(NormalizedTarget {
@@ -115,7 +118,11 @@ impl NormalizedTarget {
     pub fn eval(&self, x: f64) -> f64 {
         if self.domain.contains(x) {
             let v = self.g.eval(x);
-            if v.is_finite() && v > 0.0 { v / self.z } else { 0.0 }
+            if v.is_finite() && v > 0.0 {
+                v / self.z
+            } else {
+                0.0
+            }
         } else {
             0.0
         }
@@ -123,7 +130,13 @@ impl NormalizedTarget {
 
     /// Bin averages over `bins` equal bins of [lo, hi].
     pub fn bin_averages(&self, lo: f64, hi: f64, bins: usize) -> Vec<f64> {
-        bin_averages(&|x| self.eval(x), lo, hi, bins, &[self.domain.a(), self.domain.b()])
+        bin_averages(
+            &|x| self.eval(x),
+            lo,
+            hi,
+            bins,
+            &[self.domain.a(), self.domain.b()],
+        )
     }
 }
 
@@ -156,7 +169,10 @@ impl ExactDensity {
     /// evaluated). g must be finite and ≥ 0 on the support of p.
     pub fn new(target: &Func, proposal: &Proposal, m: u64) -> Result<ExactDensity> {
         if m == 0 {
-            return Err(CoreError::parameter("M", "at least one candidate is needed (M ≥ 1)"));
+            return Err(CoreError::parameter(
+                "M",
+                "at least one candidate is needed (M ≥ 1)",
+            ));
         }
         let xs = composite(&proposal.breakpoints(), X_PANELS, X_ORDER);
         let mut q = Vec::with_capacity(xs.len());
@@ -235,7 +251,10 @@ impl ExactDensity {
             let taylor = if taylor.is_finite() {
                 taylor
             } else {
-                pos[..i_lo].iter().map(|&(wh, qi)| -qi * (-s * wh).exp_m1()).sum()
+                pos[..i_lo]
+                    .iter()
+                    .map(|&(wh, qi)| -qi * (-s * wh).exp_m1())
+                    .sum()
             };
             let mid: f64 = pos[i_lo..i_hi]
                 .iter()
@@ -355,7 +374,10 @@ mod tests {
         let (g, p, d) = fig1();
         let xs = [0.0, PI / 12.0, 0.5, PI / 4.0, 1.1, 5.0 * PI / 12.0, 1.5];
         let table = [
-            (2u64, [0.6755, 0.8641, 0.6378, 0.8267, 0.4603, 0.7418, 0.1698]),
+            (
+                2u64,
+                [0.6755, 0.8641, 0.6378, 0.8267, 0.4603, 0.7418, 0.1698],
+            ),
             (8, [0.6471, 1.1300, 0.5774, 1.0115, 0.3223, 0.7880, 0.0731]),
         ];
         for (m, want) in table {
@@ -367,7 +389,10 @@ mod tests {
         }
         let inf = NormalizedTarget::new(&g, d).unwrap();
         assert!((inf.integral() - (1.0 + 3.0 * PI / 16.0)).abs() < 1e-12);
-        for (x, w) in xs.iter().zip([0.6293, 1.2372, 0.5525, 1.0743, 0.2914, 0.7922, 0.0627]) {
+        for (x, w) in xs
+            .iter()
+            .zip([0.6293, 1.2372, 0.5525, 1.0743, 0.2914, 0.7922, 0.0627])
+        {
             assert!((inf.eval(*x) - w).abs() < 6e-5);
         }
     }
@@ -380,10 +405,14 @@ mod tests {
         let pdf = 1.0 / d.width();
         for y in [0.0, 0.1, 0.37, 0.8, 1.2, 1.57] {
             let wy = g.eval(y) / pdf;
-            let direct = 2.0 * g.eval(y)
+            let direct = 2.0
+                * g.eval(y)
                 * integrate(|x| pdf / (wy + g.eval(x) / pdf), 0.0, FRAC_PI_2, 2000, 8);
             let v = e.eval(y);
-            assert!(((v - direct) / direct).abs() < 1e-8, "y={y}: {v} vs {direct}");
+            assert!(
+                ((v - direct) / direct).abs() < 1e-8,
+                "y={y}: {v} vs {direct}"
+            );
         }
     }
 
@@ -442,10 +471,12 @@ mod tests {
         let e = ExactDensity::new(&g, &p, 2).unwrap();
         for y in [0.0, 0.02, 0.1, 0.3, 0.45, 0.5] {
             let wy = g.eval(y);
-            let direct =
-                2.0 * wy * integrate(|x| 1.0 / (wy + g.eval(x)), 0.0, 1.0, 8000, 8);
+            let direct = 2.0 * wy * integrate(|x| 1.0 / (wy + g.eval(x)), 0.0, 1.0, 8000, 8);
             let v = e.eval(y);
-            assert!(((v - direct) / direct).abs() < 1e-6, "y={y}: {v} vs {direct}");
+            assert!(
+                ((v - direct) / direct).abs() < 1e-6,
+                "y={y}: {v} vs {direct}"
+            );
         }
     }
 }

@@ -183,7 +183,9 @@ mod tests {
 
     #[test]
     fn moments_merge_like_sequential() {
-        let xs: Vec<f64> = (0..100).map(|i| (i as f64 * 0.37).sin() * 10.0 + 3.0).collect();
+        let xs: Vec<f64> = (0..100)
+            .map(|i| (i as f64 * 0.37).sin() * 10.0 + 3.0)
+            .collect();
         let mut all = Moments::default();
         xs.iter().for_each(|&x| all.add(x));
         let (mut a, mut b) = (Moments::default(), Moments::default());

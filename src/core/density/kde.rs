@@ -52,9 +52,16 @@ pub fn silverman(fine: &Histogram, moments: &Moments) -> f64 {
 /// normalised by `n` draws (null samples included, so the estimate's mass matches the
 /// histogram's). Without reflection the grid extends 3 bandwidths past the domain.
 pub fn kde(fine: &Histogram, moments: &Moments, n: u64, opts: &KdeOptions) -> Kde {
-    let h = opts.bandwidth.filter(|h| *h > 0.0).unwrap_or_else(|| silverman(fine, moments));
+    let h = opts
+        .bandwidth
+        .filter(|h| *h > 0.0)
+        .unwrap_or_else(|| silverman(fine, moments));
     let (a, b) = (fine.lo(), fine.hi());
-    let (lo, hi) = if opts.reflect { (a, b) } else { (a - 3.0 * h, b + 3.0 * h) };
+    let (lo, hi) = if opts.reflect {
+        (a, b)
+    } else {
+        (a - 3.0 * h, b + 3.0 * h)
+    };
     let points = opts.points.max(2);
     let xs: Vec<f64> = (0..points)
         .map(|i| lo + (hi - lo) * i as f64 / (points - 1) as f64)
@@ -87,7 +94,11 @@ pub fn kde(fine: &Histogram, moments: &Moments, n: u64, opts: &KdeOptions) -> Kd
             s * norm
         })
         .collect();
-    Kde { xs, ys, bandwidth: h }
+    Kde {
+        xs,
+        ys,
+        bandwidth: h,
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,129 @@
+//! The distribution view: target, proposal, histogram, exact finite-M density and KDE.
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Bar, BarChart, Legend, Line, LineStyle, Plot, PlotPoints};
+
+use super::settings::Settings;
+use crate::worker::DistributionOutput;
+
+/// Above this many bins the histogram is drawn as a step line instead of bars.
+pub const STEP_LINE_BINS: usize = 2000;
+
+/// Colours of the distribution view's curves.
+pub const TARGET: Color32 = Color32::from_rgb(0x4d, 0xa6, 0xff);
+pub const PROPOSAL: Color32 = Color32::from_rgb(0x99, 0x99, 0x99);
+pub const HISTOGRAM: Color32 = Color32::from_rgb(0xf2, 0x9e, 0x4c);
+pub const EXACT: Color32 = Color32::from_rgb(0xe0, 0x3e, 0x3e);
+pub const KDE: Color32 = Color32::from_rgb(0x5c, 0xc2, 0x6b);
+
+fn points(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
+    xs.iter()
+        .zip(ys)
+        .map(|(&x, &y)| [x, y])
+        .collect::<Vec<_>>()
+        .into()
+}
+
+/// Options above the plot.
+pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut s.show_proposal, "proposal p")
+            .on_hover_text("Draw the proposal density p.");
+        ui.checkbox(&mut s.show_kde, "kernel density estimate")
+            .on_hover_text("Draw a Gaussian kernel density estimate of the samples.");
+        ui.add_enabled(
+            s.show_kde,
+            egui::Checkbox::new(&mut s.kde_reflect, "reflect at ends"),
+        )
+        .on_hover_text(
+            "Reflect the samples at the domain ends, removing the KDE's boundary roll-off.",
+        );
+    });
+}
+
+/// Draws the view; returns the plot's screen rectangle.
+pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&DistributionOutput>) -> Option<egui::Rect> {
+    options_ui(ui, s);
+    let Some(d) = out else {
+        ui.label("Sampling…");
+        return None;
+    };
+    let r = &d.sample;
+    ui.horizontal_wrapped(|ui| {
+        ui.label(
+            RichText::new(format!(
+                "M = {}   N = {}   TV(histogram, g/∫g) = {:.4}",
+                r.config.m, r.n_done, d.tv_histogram
+            ))
+            .monospace(),
+        )
+        .on_hover_text("Total-variation distance ½∫|h − g/∫g| of the histogram to the normalised target.");
+        if let Some(tv) = d.tv_exact {
+            ui.label(RichText::new(format!("   TV(exact p_M, g/∫g) = {tv:.4}")).monospace())
+                .on_hover_text("Distance of the exact finite-M output density to the target: what M costs in accuracy.");
+        }
+        if r.null_samples > 0 {
+            ui.label(format!("   null samples {:.2}%", 100.0 * r.null_samples as f64 / r.n_done.max(1) as f64));
+        }
+    });
+    let density = r.density();
+    let width = r.hist.width();
+    let resp = Plot::new("distribution")
+        .legend(Legend::default())
+        .x_axis_label("x")
+        .y_axis_label("density")
+        .include_y(0.0)
+        .show(ui, |plot| {
+            if r.hist.bins() <= STEP_LINE_BINS {
+                let bars: Vec<Bar> = density
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &y)| Bar::new(r.hist.center(k), y).width(width))
+                    .collect();
+                plot.bar_chart(
+                    BarChart::new("histogram", bars).color(HISTOGRAM.gamma_multiply(0.6)),
+                );
+            } else {
+                let mut pts = Vec::with_capacity(2 * density.len() + 2);
+                for (k, &y) in density.iter().enumerate() {
+                    pts.push([r.hist.edge(k), y]);
+                    pts.push([r.hist.edge(k + 1), y]);
+                }
+                plot.line(Line::new("histogram", pts).color(HISTOGRAM).width(1.0));
+            }
+            if s.show_proposal {
+                plot.line(
+                    Line::new("proposal p", points(&d.proposal.xs, &d.proposal.ys))
+                        .color(PROPOSAL)
+                        .style(LineStyle::dashed_loose())
+                        .width(1.5),
+                );
+            }
+            plot.line(
+                Line::new("target g/∫g (M = ∞)", points(&d.target.xs, &d.target.ys))
+                    .color(TARGET)
+                    .width(2.0),
+            );
+            if let Some(e) = &d.exact {
+                plot.line(
+                    Line::new(
+                        format!("exact p_M, M = {}", r.config.m),
+                        points(&e.xs, &e.ys),
+                    )
+                    .color(EXACT)
+                    .width(2.0),
+                );
+            }
+            if s.show_kde {
+                plot.line(
+                    Line::new(
+                        format!("KDE (h = {:.3})", d.kde.bandwidth),
+                        points(&d.kde.xs, &d.kde.ys),
+                    )
+                    .color(KDE)
+                    .width(1.5),
+                );
+            }
+        });
+    Some(resp.response.rect)
+}

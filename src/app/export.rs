@@ -1,0 +1,294 @@
+//! Saving what the app shows: PNG screenshots of the window or of a plot, and CSV data,
+//! written atomically (a temporary file in the same folder, then a rename).
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender, channel};
+
+use super::Results;
+use super::settings::{Settings, ViewKind};
+
+/// Writes `bytes` to `path` so that readers see either the old file or the whole new one.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "export".into());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// PNG bytes of an RGBA image.
+pub fn encode_png(image: &image::RgbaImage) -> Result<Vec<u8>, String> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    image
+        .write_to(&mut out, image::ImageFormat::Png)
+        .map_err(|e| format!("PNG encoding failed: {e}"))?;
+    Ok(out.into_inner())
+}
+
+/// Crops an egui screenshot to `rect` (in points; None keeps all) as an RGBA image.
+pub fn to_rgba(
+    shot: &egui::ColorImage,
+    rect: Option<egui::Rect>,
+    pixels_per_point: f32,
+) -> image::RgbaImage {
+    let [w, h] = shot.size;
+    let (x0, y0, x1, y1) = match rect {
+        Some(r) => {
+            let s = pixels_per_point;
+            let c = |v: f32, max: usize| ((v * s).round().max(0.0) as usize).min(max);
+            (c(r.min.x, w), c(r.min.y, h), c(r.max.x, w), c(r.max.y, h))
+        }
+        None => (0, 0, w, h),
+    };
+    let (cw, ch) = (x1.saturating_sub(x0).max(1), y1.saturating_sub(y0).max(1));
+    image::RgbaImage::from_fn(cw as u32, ch as u32, |x, y| {
+        let (sx, sy) = ((x0 + x as usize).min(w - 1), (y0 + y as usize).min(h - 1));
+        let p = shot.pixels[sy * w + sx];
+        image::Rgba(p.to_srgba_unmultiplied())
+    })
+}
+
+enum Event {
+    Shot {
+        image: Arc<egui::ColorImage>,
+        rect: Option<egui::Rect>,
+        pixels_per_point: f32,
+        path: PathBuf,
+    },
+    Done(String),
+}
+
+/// Collects screenshots from egui and saves them off the UI thread.
+pub struct Exporter {
+    tx: Sender<Event>,
+    rx: Receiver<Event>,
+    ctx: egui::Context,
+}
+
+/// A file name in the export folder: ris-lab-VIEW-WHAT-UNIXSECONDS.EXT.
+pub fn export_path(s: &Settings, what: &str, ext: &str) -> PathBuf {
+    let t = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_millis())
+        .unwrap_or(0);
+    Path::new(&s.export_dir).join(format!("ris-lab-{}-{what}-{t}.{ext}", s.view.cli_name()))
+}
+
+impl Exporter {
+    pub fn new(ctx: &egui::Context) -> Exporter {
+        let (tx, rx) = channel();
+        Exporter {
+            tx,
+            rx,
+            ctx: ctx.clone(),
+        }
+    }
+
+    /// Asks egui for a screenshot of the next frame, to be cropped to `rect` (the plot) or
+    /// kept whole, and saved in the export folder.
+    pub fn request_screenshot(&self, ctx: &egui::Context, rect: Option<egui::Rect>, s: &Settings) {
+        let path = export_path(s, if rect.is_some() { "plot" } else { "window" }, "png");
+        let tx = self.tx.clone();
+        let repaint = ctx.clone();
+        let pixels_per_point = ctx.pixels_per_point();
+        ctx.request_screenshot(move |image| {
+            let _ = tx.send(Event::Shot {
+                image,
+                rect,
+                pixels_per_point,
+                path,
+            });
+            repaint.request_repaint();
+        });
+    }
+
+    /// Handles arrived screenshots (saving them on a thread) and returns the outcome of a
+    /// finished save, for the status bar.
+    pub fn poll(&self) -> Option<String> {
+        let mut last = None;
+        while let Ok(ev) = self.rx.try_recv() {
+            match ev {
+                Event::Shot {
+                    image,
+                    rect,
+                    pixels_per_point,
+                    path,
+                } => {
+                    let tx = self.tx.clone();
+                    let ctx = self.ctx.clone();
+                    std::thread::spawn(move || {
+                        let rgba = to_rgba(&image, rect, pixels_per_point);
+                        let msg = match encode_png(&rgba)
+                            .and_then(|b| write_atomic(&path, &b).map_err(|e| e.to_string()))
+                        {
+                            Ok(()) => format!("saved {}", path.display()),
+                            Err(e) => format!("could not save {}: {e}", path.display()),
+                        };
+                        let _ = tx.send(Event::Done(msg));
+                        ctx.request_repaint();
+                    });
+                }
+                Event::Done(msg) => last = Some(msg),
+            }
+        }
+        last
+    }
+
+    /// Saves the current view's data as CSV; returns the message for the status bar.
+    pub fn save_csv(&self, s: &Settings, r: &Results) -> String {
+        let path = export_path(s, "data", "csv");
+        match csv_for(s.view, r) {
+            None => "nothing to save yet".into(),
+            Some(text) => match write_atomic(&path, text.as_bytes()) {
+                Ok(()) => format!("saved {}", path.display()),
+                Err(e) => format!("could not save {}: {e}", path.display()),
+            },
+        }
+    }
+}
+
+/// The data behind a view as CSV text (None before its first result).
+pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
+    let mut out = String::new();
+    match view {
+        ViewKind::Distribution => {
+            let d = r.distribution.as_ref()?;
+            let h = &d.sample.hist;
+            let density = d.sample.density();
+            let _ = writeln!(out, "lo,hi,count,density,exact,target");
+            for k in 0..h.bins() {
+                let exact = d
+                    .exact_bins
+                    .as_ref()
+                    .and_then(|e| e.get(k))
+                    .map(|v| v.to_string())
+                    .unwrap_or_default();
+                let _ = writeln!(
+                    out,
+                    "{},{},{},{},{},{}",
+                    h.edge(k),
+                    h.edge(k + 1),
+                    h.counts()[k],
+                    density[k],
+                    exact,
+                    d.target_bins.get(k).copied().unwrap_or(f64::NAN)
+                );
+            }
+        }
+        ViewKind::Figure1 => {
+            let f = r.figure.as_ref()?;
+            let mut header = vec!["theta".to_string()];
+            for c in &f.curves {
+                header.push(format!("exact_m{}", c.m));
+                if c.kde.is_some() {
+                    header.push(format!("kde_x_m{}", c.m));
+                    header.push(format!("kde_m{}", c.m));
+                }
+            }
+            header.push("m_infinity".into());
+            let _ = writeln!(out, "{}", header.join(","));
+            for (i, x) in f.target.xs.iter().enumerate() {
+                let mut row = vec![x.to_string()];
+                for c in &f.curves {
+                    row.push(c.exact.ys.get(i).map(|v| v.to_string()).unwrap_or_default());
+                    if let Some(k) = &c.kde {
+                        row.push(k.xs.get(i).map(|v| v.to_string()).unwrap_or_default());
+                        row.push(k.ys.get(i).map(|v| v.to_string()).unwrap_or_default());
+                    }
+                }
+                row.push(f.target.ys[i].to_string());
+                let _ = writeln!(out, "{}", row.join(","));
+            }
+        }
+        ViewKind::Integrate => {
+            let i = r.integrate.as_ref()?;
+            let _ = writeln!(
+                out,
+                "method,n,m,estimate,std_error,exact,seconds,null_samples"
+            );
+            for s in &i.series {
+                for e in &s.steps {
+                    let _ = writeln!(
+                        out,
+                        "{},{},{},{},{},{},{},{}",
+                        e.estimator.name(),
+                        e.n,
+                        e.m,
+                        e.estimate,
+                        e.std_error,
+                        i.exact.map(|x| x.to_string()).unwrap_or_default(),
+                        e.seconds,
+                        e.null_samples
+                    );
+                }
+            }
+        }
+        ViewKind::Tradeoff => {
+            let t = r.tradeoff.as_ref()?;
+            let _ = writeln!(
+                out,
+                "method,m,n,variance_per_sample,seconds_per_sample,efficiency,tv_to_target"
+            );
+            for p in t.baselines.iter().chain(&t.sweep) {
+                let _ = writeln!(
+                    out,
+                    "{},{},{},{},{},{},{}",
+                    p.estimator.name(),
+                    p.m,
+                    p.n,
+                    p.variance_per_sample,
+                    p.seconds_per_sample,
+                    p.efficiency,
+                    p.tv_to_target.map(|v| v.to_string()).unwrap_or_default()
+                );
+            }
+            let _ = writeln!(
+                out,
+                "# t_x,{}\n# t_y,{}\n# predicted_optimal_m,{}\n# measured_optimal_m,{}",
+                t.t_x,
+                t.t_y,
+                t.predicted_optimal_m
+                    .map(|v| v.to_string())
+                    .unwrap_or_else(|| "inf".into()),
+                t.measured_optimal_m
+            );
+        }
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_replaces_and_reports_failure() {
+        let dir = std::env::temp_dir().join(format!("ris-lab-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("a.txt");
+        write_atomic(&p, b"one").unwrap();
+        write_atomic(&p, b"two").unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"two");
+        assert!(write_atomic(&dir.join("missing/dir/x.png"), b"x").is_err());
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert_eq!(left.len(), 1, "no temporary file is left behind");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,188 @@
+//! EGSR 2005 Figure 1: the SIR output density for M = 1, 2, 8 and ∞, overlaid and labelled,
+//! estimated exactly, by histogram, or by a fixed-bandwidth KDE as the paper's plot was.
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Legend, Line, Plot, PlotPoint, PlotPoints, Text};
+
+use super::settings::{FigureEstimate, PAPER_BANDWIDTH, Settings};
+use crate::worker::{Curve, FigureOutput};
+
+/// The paper's colours: M = 1 orange, M = 2 red, M = 8 purple (others cycle), ∞ black.
+pub fn color_for(index: usize) -> Color32 {
+    const C: [Color32; 6] = [
+        Color32::from_rgb(0xf0, 0x8c, 0x00),
+        Color32::from_rgb(0xd6, 0x1f, 0x1f),
+        Color32::from_rgb(0x8e, 0x3c, 0xc8),
+        Color32::from_rgb(0x1f, 0x8f, 0x4f),
+        Color32::from_rgb(0x1f, 0x6f, 0xd6),
+        Color32::from_rgb(0x8c, 0x6d, 0x31),
+    ];
+    C[index % C.len()]
+}
+
+/// The M = ∞ curve: black on light backgrounds, near-white on dark ones.
+pub fn infinity_color(ui: &Ui) -> Color32 {
+    if ui.visuals().dark_mode {
+        Color32::from_gray(235)
+    } else {
+        Color32::BLACK
+    }
+}
+
+/// Two sentences on where the paper's M = 2 and M = 8 artifacts come from.
+pub const CAPTION: &str = "The paper's finite-M curves are kernel density estimates of samples: \
+a Gaussian kernel of fixed width (h ≈ 0.045 reproduces them) spills mass past θ = 0 and π/2, \
+where the true density stops abruptly, so the curves roll off to zero outside [0, π/2] instead \
+of ending at ≈ 0.68 and ≈ 0.65. The same kernel averages each peak with its valleys, lowering \
+the M = 2 and M = 8 peaks to ≈ 0.85 and ≈ 1.07 from the exact 0.864 and 1.130; reflecting the \
+samples at the ends removes the roll-off, a narrower kernel (more samples) the flattening.";
+
+fn points(c: &Curve) -> PlotPoints<'static> {
+    c.xs.iter()
+        .zip(&c.ys)
+        .map(|(&x, &y)| [x, y])
+        .collect::<Vec<_>>()
+        .into()
+}
+
+fn value_at(c: &Curve, x: f64) -> f64 {
+    let i =
+        c.xs.partition_point(|&v| v < x)
+            .min(c.xs.len().saturating_sub(1));
+    c.ys.get(i).copied().unwrap_or(0.0)
+}
+
+/// Options above the plot.
+pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
+    ui.horizontal_wrapped(|ui| {
+        ui.label("finite-M curves:");
+        ui.selectable_value(&mut s.figure.estimate, FigureEstimate::Exact, "exact")
+            .on_hover_text("The exact finite-M density, by quadrature (the truth).");
+        ui.selectable_value(&mut s.figure.estimate, FigureEstimate::Histogram, "histogram")
+            .on_hover_text("A histogram of N samples at each M.");
+        ui.selectable_value(&mut s.figure.estimate, FigureEstimate::Kde, "KDE as the paper")
+            .on_hover_text("A Gaussian kernel density estimate with a fixed bandwidth, as the paper's plot: shows its artifacts.");
+        ui.add_enabled(
+            s.figure.estimate == FigureEstimate::Kde,
+            egui::Checkbox::new(&mut s.figure.reflect, "boundary reflection"),
+        )
+        .on_hover_text("Reflect samples at θ = 0 and π/2: removes the roll-off artifact.");
+        ui.add_enabled(
+            s.figure.estimate == FigureEstimate::Kde,
+            egui::DragValue::new(&mut s.figure.bandwidth)
+                .range(0.001..=1.0)
+                .speed(0.001)
+                .prefix("h = "),
+        )
+        .on_hover_text("Kernel bandwidth; 0.045 reproduces the paper's curves.");
+        if s.figure.estimate == FigureEstimate::Kde
+            && s.figure.bandwidth != PAPER_BANDWIDTH
+            && ui
+                .small_button("paper's h")
+                .on_hover_text("Reset the bandwidth to 0.045.")
+                .clicked()
+        {
+            s.figure.bandwidth = PAPER_BANDWIDTH;
+        }
+        ui.label("M values");
+        ui.add(egui::TextEdit::singleline(&mut s.figure.m_values).desired_width(90.0))
+            .on_hover_text("The finite M to overlay, comma separated (∞ is always drawn).");
+        if let Err(e) = super::settings::parse_m_list(&s.figure.m_values) {
+            ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
+        }
+    });
+}
+
+/// Draws the view; returns the plot's screen rectangle.
+pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&FigureOutput>) -> Option<egui::Rect> {
+    options_ui(ui, s);
+    let Some(f) = out else {
+        ui.label("Computing…");
+        return None;
+    };
+    let (a, b) = match (f.target.xs.first(), f.target.xs.last()) {
+        (Some(a), Some(b)) => (*a, *b),
+        _ => return None,
+    };
+    let kde_mode = s.figure.estimate == FigureEstimate::Kde;
+    let pad = if kde_mode && !s.figure.reflect {
+        3.0 * s.figure.bandwidth
+    } else {
+        0.0
+    };
+    let ymax = f
+        .target
+        .ys
+        .iter()
+        .chain(f.curves.iter().flat_map(|c| c.exact.ys.iter()))
+        .cloned()
+        .fold(0.0, f64::max);
+    let inf_color = infinity_color(ui);
+    // Caption below the plot: reserve its height first.
+    let caption_h = 70.0;
+    let plot_h = (ui.available_height() - caption_h).max(150.0);
+    let resp = Plot::new("figure1")
+        .legend(Legend::default())
+        .height(plot_h)
+        .x_axis_label("θ")
+        .y_axis_label("density of Y")
+        .default_x_bounds(a - pad, b + pad)
+        .default_y_bounds(0.0, (ymax * 1.2).max(1e-12))
+        .show(ui, |plot| {
+            let n = f.curves.len();
+            for (i, c) in f.curves.iter().enumerate() {
+                let color = color_for(i);
+                let name = format!("M = {}", c.m);
+                let curve = match s.figure.estimate {
+                    FigureEstimate::Exact => Some(c.exact.clone()),
+                    FigureEstimate::Histogram => c.histogram.clone(),
+                    FigureEstimate::Kde => c.kde.as_ref().map(|k| Curve {
+                        xs: k.xs.clone(),
+                        ys: k.ys.clone(),
+                    }),
+                };
+                let Some(curve) = curve else { continue };
+                plot.line(
+                    Line::new(name.clone(), points(&curve))
+                        .color(color)
+                        .width(2.0),
+                );
+                // Label next to the curve, spread along θ so labels do not collide.
+                let x = a + (b - a) * (0.55 + 0.4 * (i as f64 + 0.5) / n.max(1) as f64);
+                let y = value_at(&curve, x) + 0.07 * ymax;
+                // An unnamed item stays out of the legend.
+                plot.text(
+                    Text::new(
+                        "",
+                        PlotPoint::new(x, y),
+                        RichText::new(name).color(color).size(16.0).strong(),
+                    )
+                    .color(color),
+                );
+            }
+            plot.line(
+                Line::new("M = ∞", points(&f.target))
+                    .color(inf_color)
+                    .width(2.0),
+            );
+            let peak = f
+                .target
+                .ys
+                .iter()
+                .enumerate()
+                .max_by(|p, q| p.1.total_cmp(q.1))
+                .map(|(i, _)| i)
+                .unwrap_or(0);
+            let (px, py) = (f.target.xs[peak], f.target.ys[peak]);
+            plot.text(
+                Text::new(
+                    "",
+                    PlotPoint::new(px + 0.08 * (b - a), py + 0.03 * ymax),
+                    RichText::new("M = ∞").color(inf_color).size(16.0).strong(),
+                )
+                .color(inf_color),
+            );
+        });
+    ui.label(RichText::new(CAPTION).small());
+    Some(resp.response.rect)
+}

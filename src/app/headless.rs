@@ -1,0 +1,114 @@
+//! Rendering a view to PNG without a window: the app runs in an offscreen egui harness and
+//! is drawn by wgpu (on a machine without a GPU, Mesa's lavapipe or llvmpipe).
+
+use std::path::Path;
+use std::time::Duration;
+
+use egui_kittest::Harness;
+use egui_kittest::wgpu::WgpuTestRenderer;
+use thiserror::Error;
+
+use super::RisLabApp;
+use super::export::{encode_png, write_atomic};
+use super::settings::Settings;
+
+/// Why a headless render failed.
+#[derive(Debug, Error)]
+pub enum HeadlessError {
+    /// No wgpu adapter at all (no GPU and no software rasteriser).
+    #[error(
+        "no graphics adapter found for offscreen rendering ({0}); on Debian install \
+         mesa-vulkan-drivers (lavapipe) or libgl1-mesa-dri (llvmpipe)"
+    )]
+    NoAdapter(String),
+    #[error("rendering failed: {0}")]
+    Render(String),
+    #[error("the rendered image is {got_w}×{got_h}, not the requested {want_w}×{want_h}")]
+    Size {
+        got_w: u32,
+        got_h: u32,
+        want_w: u32,
+        want_h: u32,
+    },
+    #[error("cannot write {path}: {reason}")]
+    Write { path: String, reason: String },
+    #[error("the job did not finish within {0} s")]
+    Timeout(u64),
+    #[error("{0}")]
+    Job(String),
+}
+
+/// A wgpu render state on the best available adapter (software rasterisers preferred, as
+/// they are deterministic), or why there is none.
+pub fn render_state() -> Result<egui_wgpu::RenderState, HeadlessError> {
+    let setup = egui_kittest::wgpu::default_wgpu_setup();
+    let instance = pollster::block_on(setup.new_instance());
+    pollster::block_on(egui_wgpu::RenderState::create(
+        &egui_wgpu::WgpuConfiguration {
+            wgpu_setup: setup,
+            ..Default::default()
+        },
+        &instance,
+        None,
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    ))
+    .map_err(|e| HeadlessError::NoAdapter(e.to_string()))
+}
+
+/// A harness running the app at `width`×`height` pixels (1 pixel per point).
+pub fn harness(
+    settings: Settings,
+    width: u32,
+    height: u32,
+) -> Result<Harness<'static, RisLabApp>, HeadlessError> {
+    let renderer = WgpuTestRenderer::from_render_state(render_state()?);
+    let theme = if settings.dark {
+        egui::Theme::Dark
+    } else {
+        egui::Theme::Light
+    };
+    Ok(Harness::builder()
+        .with_theme(theme)
+        .with_size(egui::vec2(width as f32, height as f32))
+        .with_pixels_per_point(1.0)
+        // User text (expressions, file names) may hold any character: draw tofu, don't panic.
+        .allow_missing_glyphs()
+        .renderer(renderer)
+        .build_eframe(move |cc| RisLabApp::with_settings(settings, &cc.egui_ctx)))
+}
+
+/// Renders `settings.view` after its job has finished and writes a PNG of exactly
+/// `width`×`height` to `out`.
+pub fn export_png(
+    settings: Settings,
+    width: u32,
+    height: u32,
+    timeout: Duration,
+    out: &Path,
+) -> Result<(), HeadlessError> {
+    let mut h = harness(settings, width, height)?;
+    h.step();
+    h.state_mut().wait_for_worker(timeout);
+    if h.state().is_busy() {
+        return Err(HeadlessError::Timeout(timeout.as_secs()));
+    }
+    if let Some(e) = &h.state().status.error {
+        return Err(HeadlessError::Job(e.clone()));
+    }
+    // A few frames for plots to settle their bounds and layout.
+    h.run_steps(4);
+    let image = h.render().map_err(HeadlessError::Render)?;
+    if image.width() != width || image.height() != height {
+        return Err(HeadlessError::Size {
+            got_w: image.width(),
+            got_h: image.height(),
+            want_w: width,
+            want_h: height,
+        });
+    }
+    let bytes = encode_png(&image).map_err(HeadlessError::Render)?;
+    write_atomic(out, &bytes).map_err(|e| HeadlessError::Write {
+        path: out.display().to_string(),
+        reason: e.to_string(),
+    })
+}

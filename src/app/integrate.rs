@@ -1,0 +1,138 @@
+//! The integrate view: every estimator's estimate ± standard error against the exact value,
+//! and how |error| and the standard error fall with N (log–log).
+
+use egui::{RichText, Ui};
+use egui_plot::{Legend, Line, LineStyle, Plot};
+
+use super::figure1::color_for;
+use super::settings::Settings;
+use crate::worker::IntegrateOutput;
+
+/// log10 axis labels: a grid mark at k shows 10^k.
+pub fn log_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let k = mark.value;
+    if (k - k.round()).abs() < 1e-9 {
+        format!("1e{}", k.round() as i64)
+    } else {
+        let v = 10f64.powf(k);
+        if (1e-2..1e4).contains(&v) {
+            format!("{v:.3}")
+        } else {
+            format!("{v:.2e}")
+        }
+    }
+}
+
+pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::Slider::new(&mut s.integrate.n, 1_000..=10_000_000)
+                .logarithmic(true)
+                .text("N (largest)"),
+        )
+        .on_hover_text("The largest N of the convergence study (N = 100, 1000, … up to this).");
+        ui.label(format!("M = {} (side panel)", s.m));
+    });
+}
+
+pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&IntegrateOutput>) -> Option<egui::Rect> {
+    options_ui(ui, s);
+    let Some(r) = out else {
+        ui.label("Estimating…");
+        return None;
+    };
+    egui::Grid::new("estimates").striped(true).show(ui, |ui| {
+        for h in [
+            "method",
+            "estimate",
+            "± std error",
+            "exact",
+            "|error|/se",
+            "N",
+            "M",
+            "seconds",
+            "null",
+        ] {
+            ui.label(RichText::new(h).strong());
+        }
+        ui.end_row();
+        for series in &r.series {
+            let Some(e) = series.steps.last() else {
+                continue;
+            };
+            ui.label(e.estimator.name());
+            ui.label(RichText::new(format!("{:.8}", e.estimate)).monospace());
+            ui.label(RichText::new(format!("{:.2e}", e.std_error)).monospace());
+            match r.exact {
+                Some(x) => {
+                    ui.label(RichText::new(format!("{x:.8}")).monospace());
+                    let z = (e.estimate - x).abs() / e.std_error;
+                    let txt = RichText::new(format!("{z:.2}")).monospace();
+                    ui.label(if z > 4.0 {
+                        txt.color(ui.visuals().warn_fg_color)
+                    } else {
+                        txt
+                    })
+                    .on_hover_text("Above 4 the difference is not chance: the estimate is biased.");
+                }
+                None => {
+                    ui.label("—");
+                    ui.label("—");
+                }
+            }
+            ui.label(e.n.to_string());
+            ui.label(e.m.to_string());
+            ui.label(if s.reproducible_display {
+                "—".to_string()
+            } else {
+                format!("{:.4}", e.seconds)
+            });
+            ui.label(e.null_samples.to_string());
+            ui.end_row();
+        }
+    });
+    for w in &r.warnings {
+        ui.label(RichText::new(format!("warning: {w}")).color(ui.visuals().warn_fg_color));
+    }
+    ui.label(
+        RichText::new("Solid: |estimate − exact|; dashed: the reported standard error. Both should fall as 1/√N.")
+            .small(),
+    );
+    let resp = Plot::new("convergence")
+        .legend(Legend::default())
+        .x_axis_label("log10 N")
+        .y_axis_label("log10 error")
+        .x_axis_formatter(log_label)
+        .y_axis_formatter(log_label)
+        .show(ui, |plot| {
+            for (i, series) in r.series.iter().enumerate() {
+                let color = color_for(i);
+                let name = series.estimator.name();
+                let se: Vec<[f64; 2]> = series
+                    .steps
+                    .iter()
+                    .filter(|e| e.std_error > 0.0)
+                    .map(|e| [(e.n as f64).log10(), e.std_error.log10()])
+                    .collect();
+                plot.line(
+                    Line::new(format!("{name} std error"), se)
+                        .color(color)
+                        .style(LineStyle::dashed_dense()),
+                );
+                if let Some(x) = r.exact {
+                    let err: Vec<[f64; 2]> = series
+                        .steps
+                        .iter()
+                        .filter(|e| (e.estimate - x).abs() > 0.0)
+                        .map(|e| [(e.n as f64).log10(), (e.estimate - x).abs().log10()])
+                        .collect();
+                    plot.line(
+                        Line::new(format!("{name} |error|"), err)
+                            .color(color)
+                            .width(2.0),
+                    );
+                }
+            }
+        });
+    Some(resp.response.rect)
+}

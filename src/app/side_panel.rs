@@ -1,0 +1,251 @@
+//! The parameter panel: preset, target, proposal, domain, M, N, bins, seed, method.
+
+use egui::{RichText, Ui};
+
+use super::settings::{ProposalKind, Settings};
+use crate::core::{Expr, Func, Presets, Problem};
+
+/// Colour of error text.
+pub fn error_color(ui: &Ui) -> egui::Color32 {
+    ui.visuals().error_fg_color
+}
+
+/// A one-line expression box that shows its own parse error under it.
+/// Returns (edited, has_error).
+fn expression_box(
+    ui: &mut Ui,
+    label: &str,
+    text: &mut String,
+    hint: &str,
+    constant: bool,
+) -> (bool, bool) {
+    let label_id = ui.label(label).id;
+    let r = ui
+        .add(
+            egui::TextEdit::singleline(text)
+                .desired_width(f32::INFINITY)
+                .hint_text("expression in x")
+                .font(egui::TextStyle::Monospace),
+        )
+        .labelled_by(label_id)
+        .on_hover_text(hint);
+    let err = if constant {
+        Expr::constant(text).err()
+    } else if text.trim().is_empty() {
+        None
+    } else {
+        Func::parse(text).err()
+    };
+    let has_error = err.is_some();
+    if let Some(e) = err {
+        ui.label(RichText::new(e.to_string()).color(error_color(ui)).small());
+    }
+    (r.changed(), has_error)
+}
+
+/// Draws the panel; edits go straight into `settings`.
+pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<Problem, String>) {
+    ui.heading("ris-lab");
+    ui.add_space(4.0);
+    let current = presets
+        .get(&s.preset)
+        .map(|p| p.title.clone())
+        .unwrap_or_else(|_| "custom".into());
+    let mut chosen = None;
+    ui.label("Preset");
+    egui::ComboBox::from_id_salt("preset")
+        .selected_text(current)
+        .width(ui.available_width() - 8.0)
+        .show_ui(ui, |ui| {
+            for p in presets.all() {
+                if ui
+                    .selectable_label(s.preset == p.name, &p.title)
+                    .on_hover_text(&p.description)
+                    .clicked()
+                {
+                    chosen = Some(p.clone());
+                }
+            }
+        })
+        .response
+        .on_hover_text("Load a prepared problem: target, proposal, domain and M.");
+    if let Some(p) = chosen {
+        s.apply_preset(&p);
+    }
+    if let Ok(p) = presets.get(&s.preset)
+        && !p.caption.is_empty()
+    {
+        ui.label(RichText::new(&p.caption).small().weak());
+    }
+    ui.separator();
+
+    let mut edited = false;
+    let mut field_error = false;
+    let mut boxed = |r: (bool, bool)| {
+        edited |= r.0;
+        field_error |= r.1;
+    };
+    boxed(expression_box(
+        ui,
+        "Target g(x) ≥ 0",
+        &mut s.target,
+        "The density SIR resamples towards, e.g. cos(x)+sin(6*x)^4.",
+        false,
+    ));
+    boxed(expression_box(
+        ui,
+        "Integrand f(x) (empty: f = g)",
+        &mut s.integrand,
+        "The function the Integrate and Trade-off views integrate; may change sign.",
+        false,
+    ));
+
+    ui.label("Proposal p");
+    egui::ComboBox::from_id_salt("proposal kind")
+        .selected_text(s.proposal.kind.label())
+        .show_ui(ui, |ui| {
+            for k in ProposalKind::ALL {
+                edited |= ui
+                    .selectable_value(&mut s.proposal.kind, k, k.label())
+                    .changed();
+            }
+        })
+        .response
+        .on_hover_text("The density candidates are drawn from.");
+    match s.proposal.kind {
+        ProposalKind::UniformSub => {
+            ui.horizontal(|ui| {
+                ui.label("lo");
+                edited |= ui
+                    .add(egui::TextEdit::singleline(&mut s.proposal.lo).desired_width(60.0))
+                    .on_hover_text("Lower end of the proposal's interval (inside the domain).")
+                    .changed();
+                ui.label("hi");
+                edited |= ui
+                    .add(egui::TextEdit::singleline(&mut s.proposal.hi).desired_width(60.0))
+                    .on_hover_text("Upper end of the proposal's interval (inside the domain).")
+                    .changed();
+            });
+        }
+        ProposalKind::Gauss => {
+            ui.horizontal(|ui| {
+                ui.label("μ");
+                edited |= ui
+                    .add(egui::TextEdit::singleline(&mut s.proposal.mu).desired_width(60.0))
+                    .on_hover_text("Mean of the Gaussian before truncation to the domain.")
+                    .changed();
+                ui.label("σ");
+                edited |= ui
+                    .add(egui::TextEdit::singleline(&mut s.proposal.sigma).desired_width(60.0))
+                    .on_hover_text("Standard deviation of the Gaussian (> 0).")
+                    .changed();
+            });
+        }
+        ProposalKind::Expr => {
+            let r = expression_box(
+                ui,
+                "p(x) proportional to",
+                &mut s.proposal.expr,
+                "An unnormalised proposal density ≥ 0; it is normalised and tabulated.",
+                false,
+            );
+            edited |= r.0;
+            field_error |= r.1;
+        }
+        _ => {}
+    }
+
+    ui.horizontal(|ui| {
+        ui.label("Domain [");
+        edited |= ui
+            .add(egui::TextEdit::singleline(&mut s.domain_a).desired_width(50.0))
+            .on_hover_text("Lower end of the domain (an expression such as 0 or -pi).")
+            .changed();
+        ui.label(",");
+        edited |= ui
+            .add(egui::TextEdit::singleline(&mut s.domain_b).desired_width(50.0))
+            .on_hover_text("Upper end of the domain (an expression such as pi/2).")
+            .changed();
+        ui.label("]");
+    });
+    if edited {
+        // A hand-edited problem is no longer the preset's; its exact value may not hold.
+        if presets
+            .get(&s.preset)
+            .map(|p| p.spec != s.spec())
+            .unwrap_or(true)
+        {
+            s.exact = None;
+        }
+    }
+    // Parse errors are shown under their box; the rest (negative or NaN values, domain
+    // and proposal errors) here.
+    if let Err(e) = problem
+        && !field_error
+    {
+        ui.label(RichText::new(e).color(error_color(ui)));
+    }
+    ui.separator();
+
+    ui.add(
+        egui::Slider::new(&mut s.m, 1..=1_000_000)
+            .logarithmic(true)
+            .text("M"),
+    )
+    .on_hover_text("Candidates drawn per output sample (logarithmic slider).");
+    ui.horizontal(|ui| {
+        ui.label("M exactly");
+        ui.add(egui::DragValue::new(&mut s.m).range(1..=10_000_000))
+            .on_hover_text("Type an exact number of candidates (up to 10⁷).");
+        if ui.small_button("½").on_hover_text("Halve M.").clicked() {
+            s.m = (s.m / 2).max(1);
+        }
+        if ui.small_button("×2").on_hover_text("Double M.").clicked() {
+            s.m = (s.m * 2).min(10_000_000);
+        }
+    });
+    ui.add(
+        egui::Slider::new(&mut s.n, 1_000..=100_000_000)
+            .logarithmic(true)
+            .text("N"),
+    )
+    .on_hover_text("Output samples per run (refined progressively up to this many).");
+    ui.add(
+        egui::Slider::new(&mut s.bins, 4..=100_000)
+            .logarithmic(true)
+            .text("bins"),
+    )
+    .on_hover_text("Histogram bins over the domain.");
+    ui.horizontal(|ui| {
+        ui.label("seed");
+        ui.add(egui::DragValue::new(&mut s.seed))
+            .on_hover_text("Random seed: the same seed gives the same samples.");
+        if ui
+            .button("new seed")
+            .on_hover_text("Draw a fresh random seed.")
+            .clicked()
+        {
+            s.seed = fresh_seed(s.seed);
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.radio_value(&mut s.method, crate::core::sir::Method::Batch, "batch")
+            .on_hover_text("Weights in a buffer, one uniform number per output.");
+        ui.radio_value(
+            &mut s.method,
+            crate::core::sir::Method::Streaming,
+            "streaming",
+        )
+        .on_hover_text("Weighted reservoir: O(1) memory, one uniform number per candidate.");
+    });
+}
+
+/// A new seed different from `old`, from the clock.
+pub fn fresh_seed(old: u64) -> u64 {
+    let t = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(old.wrapping_add(1));
+    let s = (t ^ old.rotate_left(17)).wrapping_mul(0x9E37_79B9_7F4A_7C15) % 1_000_000_000;
+    if s == old { s + 1 } else { s }
+}

@@ -1,0 +1,157 @@
+//! `ris-lab export`: render a view of the app to PNG without a window.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use ris_lab::app::headless::export_png;
+use ris_lab::app::settings::{FigureEstimate, Settings, ViewKind};
+use ris_lab::core::{CoreError, Presets};
+
+use super::parse_count;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ViewArg {
+    Distribution,
+    Figure1,
+    Integrate,
+    Tradeoff,
+}
+
+impl From<ViewArg> for ViewKind {
+    fn from(v: ViewArg) -> ViewKind {
+        match v {
+            ViewArg::Distribution => ViewKind::Distribution,
+            ViewArg::Figure1 => ViewKind::Figure1,
+            ViewArg::Integrate => ViewKind::Integrate,
+            ViewArg::Tradeoff => ViewKind::Tradeoff,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ThemeArg {
+    Light,
+    Dark,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EstimateArg {
+    Exact,
+    Histogram,
+    Kde,
+}
+
+/// Render a view to a PNG file, headless (wgpu; Mesa's lavapipe/llvmpipe without a GPU).
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// Preset to show.
+    #[arg(long, default_value = "egsr2005-fig1")]
+    pub preset: String,
+    /// Extra preset file to load first.
+    #[arg(long, value_name = "PATH")]
+    pub preset_file: Option<PathBuf>,
+    /// The view to render.
+    #[arg(long, value_enum, default_value = "distribution")]
+    pub view: ViewArg,
+    /// Output PNG file.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 1280)]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 800)]
+    pub height: u32,
+    /// Candidates per output (default: the preset's).
+    #[arg(short = 'm', long = "m", value_parser = parse_count)]
+    pub m: Option<u64>,
+    /// Outputs.
+    #[arg(short = 'n', long = "n", value_parser = parse_count)]
+    pub n: Option<u64>,
+    /// Random seed.
+    #[arg(long, default_value_t = super::DEFAULT_SEED)]
+    pub seed: u64,
+    /// Colour theme (light suits slides and papers).
+    #[arg(long, value_enum, default_value = "light")]
+    pub theme: ThemeArg,
+    /// Figure 1 view: how the finite-M curves are estimated.
+    #[arg(long, value_enum, default_value = "exact")]
+    pub estimate: EstimateArg,
+    /// Figure 1 view: reflect the KDE at the domain ends.
+    #[arg(long)]
+    pub reflect: bool,
+    /// Distribution view: overlay the kernel density estimate.
+    #[arg(long)]
+    pub kde: bool,
+    /// Give up if the view's job takes longer than this many seconds.
+    #[arg(long, default_value_t = 600)]
+    pub timeout: u64,
+}
+
+pub fn run(args: &ExportArgs) -> Result<()> {
+    for (name, v) in [("width", args.width), ("height", args.height)] {
+        if v == 0 || v > 16384 {
+            bail!(CoreError::parameter(
+                name,
+                format!("must be 1 … 16384 pixels, got {v}")
+            ));
+        }
+    }
+    let mut presets = Presets::builtin()?;
+    if let Some(p) = &args.preset_file {
+        presets.extend(Presets::from_file(p)?);
+    }
+    let preset = presets.get(&args.preset)?;
+    let mut s = Settings {
+        view: args.view.into(),
+        dark: args.theme == ThemeArg::Dark,
+        seed: args.seed,
+        ..Settings::default()
+    };
+    s.apply_preset(preset);
+    if let Some(m) = args.m {
+        if m == 0 {
+            bail!(CoreError::parameter(
+                "M",
+                "at least one candidate is needed (M ≥ 1)"
+            ));
+        }
+        s.m = m;
+    }
+    if let Some(n) = args.n {
+        if n == 0 {
+            bail!(CoreError::parameter(
+                "N",
+                "at least one output is needed (N ≥ 1)"
+            ));
+        }
+        s.n = n;
+        s.figure.n = n;
+        s.integrate.n = n;
+    }
+    s.figure.estimate = match args.estimate {
+        EstimateArg::Exact => FigureEstimate::Exact,
+        EstimateArg::Histogram => FigureEstimate::Histogram,
+        EstimateArg::Kde => FigureEstimate::Kde,
+    };
+    s.figure.reflect = args.reflect;
+    s.show_kde = args.kde;
+    s.spec().build()?;
+    export_png(
+        s,
+        args.width,
+        args.height,
+        Duration::from_secs(args.timeout),
+        &args.out,
+    )
+    .with_context(|| format!("exporting {}", args.out.display()))?;
+    eprintln!(
+        "wrote {} ({}×{})",
+        args.out.display(),
+        args.width,
+        args.height
+    );
+    Ok(())
+}

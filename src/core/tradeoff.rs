@@ -1,0 +1,350 @@
+//! The speed/accuracy trade of RIS: Talbot's cost model T = N·(M·T_x + T_y), the variance
+//! model V(M) ≈ (A + B/M)/N, the efficiency 1/(V·T) and its optimum
+//! M* = √(B·T_y / (A·T_x)); and the distribution side: how far SIR output at M is from g/∫g.
+
+use serde::Serialize;
+
+use super::density::{ExactDensity, NormalizedTarget, kl_divergence, total_variation};
+use super::error::{CoreError, Result};
+use super::estimators::{Estimate, Estimator, IntegralProblem, estimate};
+use super::parallel::{CHUNK, Control};
+
+/// How to run the sweep over M.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TradeoffConfig {
+    /// The M values of the sweep (each ≥ 1).
+    pub m_values: Vec<u64>,
+    /// The RIS form swept: `Ris` or `StreamingRis`.
+    pub estimator: Estimator,
+    pub seed: u64,
+    /// Wall time aimed at for each point (N is chosen to fill it).
+    pub seconds_per_point: f64,
+    /// Bounds on N per point.
+    pub min_n: u64,
+    pub max_n: u64,
+    /// "What accuracy do I get in this many seconds?"
+    pub budget: Option<f64>,
+    /// "How long for this standard error?"
+    pub target_error: Option<f64>,
+}
+
+impl Default for TradeoffConfig {
+    fn default() -> Self {
+        TradeoffConfig {
+            m_values: vec![1, 2, 4, 8, 16, 32, 64, 128, 256],
+            estimator: Estimator::Ris,
+            seed: 1,
+            seconds_per_point: 0.25,
+            min_n: 4 * CHUNK,
+            max_n: 1 << 26,
+            budget: None,
+            target_error: None,
+        }
+    }
+}
+
+/// One measured point: a method at one M.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Point {
+    pub estimator: Estimator,
+    pub m: u64,
+    pub n: u64,
+    pub estimate: f64,
+    pub std_error: f64,
+    /// Variance of one contribution (V·N).
+    pub variance_per_sample: f64,
+    pub seconds_per_sample: f64,
+    /// 1 / (variance per sample · seconds per sample).
+    pub efficiency: f64,
+    /// Distance of the exact SIR output density at this M from g/∫g (RIS points only).
+    pub tv_to_target: Option<f64>,
+    pub kl_to_target: Option<f64>,
+    pub null_samples: u64,
+}
+
+/// The answer to a budget or accuracy question for one method.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Answer {
+    pub estimator: Estimator,
+    /// M used (the predicted optimum for RIS, rounded; 1 otherwise).
+    pub m: u64,
+    /// Expected standard error after `budget` seconds.
+    pub std_error_at_budget: Option<f64>,
+    /// Outputs that fit in the budget.
+    pub n_at_budget: Option<u64>,
+    /// Expected seconds to reach `target_error`.
+    pub seconds_for_target: Option<f64>,
+    /// Outputs needed for `target_error`.
+    pub n_for_target: Option<u64>,
+}
+
+/// The measured trade.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Tradeoff {
+    /// The RIS sweep, in the order of `m_values`.
+    pub sweep: Vec<Point>,
+    /// Uniform Monte Carlo and importance sampling, for comparison.
+    pub baselines: Vec<Point>,
+    /// Seconds per candidate (draw from p, evaluate g and p).
+    pub t_x: f64,
+    /// Seconds per output beyond its candidates (select, evaluate f and g).
+    pub t_y: f64,
+    /// Fitted variance model per sample: A + B/M.
+    pub a: f64,
+    pub b: f64,
+    /// √(B·T_y / (A·T_x)); `None` when A = 0 (more candidates always pay).
+    pub predicted_optimal_m: Option<f64>,
+    /// The M of the sweep with the highest measured efficiency.
+    pub measured_optimal_m: u64,
+    pub answers: Vec<Answer>,
+    pub warnings: Vec<String>,
+}
+
+impl Tradeoff {
+    /// Predicted variance per sample at M.
+    pub fn model_variance(&self, m: f64) -> f64 {
+        self.a + self.b / m
+    }
+
+    /// Predicted seconds per sample at M.
+    pub fn model_seconds(&self, m: f64) -> f64 {
+        m * self.t_x + self.t_y
+    }
+
+    /// Predicted efficiency at M.
+    pub fn model_efficiency(&self, m: f64) -> f64 {
+        1.0 / (self.model_variance(m) * self.model_seconds(m))
+    }
+}
+
+/// Weighted least squares of y ≈ c0 + c1·x with weights w; returns (c0, c1), both clamped
+/// to ≥ 0 by refitting the one-parameter model when one would be negative.
+fn fit_nonneg(x: &[f64], y: &[f64], w: &[f64]) -> (f64, f64) {
+    let (mut s, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for ((&xi, &yi), &wi) in x.iter().zip(y).zip(w) {
+        s += wi;
+        sx += wi * xi;
+        sy += wi * yi;
+        sxx += wi * xi * xi;
+        sxy += wi * xi * yi;
+    }
+    let det = s * sxx - sx * sx;
+    let (c0, c1) = if det.abs() > 0.0 {
+        ((sxx * sy - sx * sxy) / det, (s * sxy - sx * sy) / det)
+    } else {
+        (sy / s.max(1e-300), 0.0)
+    };
+    if c0 < 0.0 {
+        // y ≈ c1·x through the origin.
+        (0.0, (sxy / sxx.max(1e-300)).max(0.0))
+    } else if c1 < 0.0 {
+        (sy / s.max(1e-300), 0.0)
+    } else {
+        (c0, c1)
+    }
+}
+
+fn point(e: &Estimate) -> Point {
+    let sps = e.seconds / e.n as f64;
+    let v = e.variance;
+    Point {
+        estimator: e.estimator,
+        m: e.m,
+        n: e.n,
+        estimate: e.estimate,
+        std_error: e.std_error,
+        variance_per_sample: v,
+        seconds_per_sample: sps,
+        efficiency: if v > 0.0 && sps > 0.0 {
+            1.0 / (v * sps)
+        } else {
+            f64::INFINITY
+        },
+        tv_to_target: None,
+        kl_to_target: None,
+        null_samples: e.null_samples,
+    }
+}
+
+/// Runs `estimator` at `m` long enough to fill about `cfg.seconds_per_point`.
+fn measure(
+    problem: &IntegralProblem,
+    estimator: Estimator,
+    m: u64,
+    cfg: &TradeoffConfig,
+    control: &Control,
+) -> Result<Estimate> {
+    let pilot_n = cfg.min_n.max(1);
+    let pilot = estimate(problem, estimator, m, pilot_n, cfg.seed, control)?;
+    let per = pilot.seconds / pilot_n as f64;
+    let want = if per > 0.0 {
+        cfg.seconds_per_point / per
+    } else {
+        cfg.max_n as f64
+    };
+    let n = (want as u64).clamp(pilot_n, cfg.max_n.max(pilot_n));
+    if n <= pilot_n {
+        return Ok(pilot);
+    }
+    estimate(
+        problem,
+        estimator,
+        m,
+        n.div_ceil(CHUNK) * CHUNK,
+        cfg.seed,
+        control,
+    )
+}
+
+/// Measures the trade on the current rayon pool. `progress(done, total)` is called after
+/// each measured point.
+pub fn tradeoff(
+    problem: &IntegralProblem,
+    cfg: &TradeoffConfig,
+    control: &Control,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Tradeoff> {
+    if cfg.m_values.is_empty() || cfg.m_values.contains(&0) {
+        return Err(CoreError::parameter(
+            "M values",
+            "need one or more M, each ≥ 1",
+        ));
+    }
+    if cfg.estimator.resampling().is_none() {
+        return Err(CoreError::parameter(
+            "estimator",
+            "the sweep needs ris or streaming-ris",
+        ));
+    }
+    let mut warnings = Vec::new();
+    let total = cfg.m_values.len() + 2;
+    let mut done = 0;
+    let mut baselines = Vec::new();
+    for est in [Estimator::Uniform, Estimator::Is] {
+        let e = measure(problem, est, 1, cfg, control)?;
+        warnings.extend(e.warnings.iter().cloned());
+        baselines.push(point(&e));
+        done += 1;
+        progress(done, total);
+    }
+    let target = NormalizedTarget::new(&problem.g, problem.domain).ok();
+    let (lo, hi, bins) = (problem.domain.a(), problem.domain.b(), 256);
+    let target_bins = target.as_ref().map(|t| t.bin_averages(lo, hi, bins));
+    let width = (hi - lo) / bins as f64;
+    let mut sweep = Vec::new();
+    for &m in &cfg.m_values {
+        let e = measure(problem, cfg.estimator, m, cfg, control)?;
+        for w in &e.warnings {
+            if !warnings.contains(w) {
+                warnings.push(w.clone());
+            }
+        }
+        let mut p = point(&e);
+        if let Some(tb) = &target_bins {
+            let exact = ExactDensity::new(&problem.g, &problem.proposal, m)?;
+            let eb = exact.bin_averages(lo, hi, bins);
+            p.tv_to_target = Some(total_variation(&eb, tb, width));
+            p.kl_to_target = Some(kl_divergence(&eb, tb, width));
+        }
+        sweep.push(p);
+        done += 1;
+        progress(done, total);
+    }
+    let ms: Vec<f64> = sweep.iter().map(|p| p.m as f64).collect();
+    // Cost: seconds per sample = T_y + M·T_x, relative errors weighted equally.
+    let secs: Vec<f64> = sweep.iter().map(|p| p.seconds_per_sample).collect();
+    let wt: Vec<f64> = secs.iter().map(|s| 1.0 / (s * s).max(1e-300)).collect();
+    let (mut t_y, t_x) = fit_nonneg(&ms, &secs, &wt);
+    if t_y <= 0.0 {
+        t_y = secs.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-3;
+        warnings.push("the per-output cost T_y fitted as 0; M* is then unbounded by cost".into());
+    }
+    // Variance: v = A + B·(1/M), weighted by the inverse variance of each estimate of v
+    // (≈ v²·2/(N−1) for near-normal contributions).
+    let inv: Vec<f64> = ms.iter().map(|m| 1.0 / m).collect();
+    let vs: Vec<f64> = sweep.iter().map(|p| p.variance_per_sample).collect();
+    let wv: Vec<f64> = sweep
+        .iter()
+        .map(|p| (p.n as f64) / (p.variance_per_sample * p.variance_per_sample).max(1e-300))
+        .collect();
+    let (a, b) = fit_nonneg(&inv, &vs, &wv);
+    let predicted_optimal_m = if a > 0.0 && t_x > 0.0 {
+        Some((b * t_y / (a * t_x)).sqrt().max(1.0))
+    } else {
+        None
+    };
+    let measured_optimal_m = sweep
+        .iter()
+        .max_by(|p, q| p.efficiency.total_cmp(&q.efficiency))
+        .map(|p| p.m)
+        .unwrap_or(1);
+    let mut out = Tradeoff {
+        sweep,
+        baselines,
+        t_x,
+        t_y,
+        a,
+        b,
+        predicted_optimal_m,
+        measured_optimal_m,
+        answers: Vec::new(),
+        warnings,
+    };
+    out.answers = answers(&out, cfg);
+    Ok(out)
+}
+
+fn answers(t: &Tradeoff, cfg: &TradeoffConfig) -> Vec<Answer> {
+    let mut rows: Vec<(Estimator, u64, f64, f64)> = t
+        .baselines
+        .iter()
+        .map(|p| (p.estimator, 1, p.variance_per_sample, p.seconds_per_sample))
+        .collect();
+    let m_star = t
+        .predicted_optimal_m
+        .map(|m| m.round().max(1.0) as u64)
+        .unwrap_or(t.measured_optimal_m);
+    let mf = m_star as f64;
+    rows.push((
+        cfg.estimator,
+        m_star,
+        t.model_variance(mf),
+        t.model_seconds(mf),
+    ));
+    rows.into_iter()
+        .map(|(estimator, m, v, s)| {
+            let n_b = cfg.budget.map(|b| (b / s).floor().max(0.0) as u64);
+            let n_t = cfg.target_error.map(|e| (v / (e * e)).ceil() as u64);
+            Answer {
+                estimator,
+                m,
+                std_error_at_budget: n_b.map(|n| {
+                    if n > 0 {
+                        (v / n as f64).sqrt()
+                    } else {
+                        f64::INFINITY
+                    }
+                }),
+                n_at_budget: n_b,
+                seconds_for_target: n_t.map(|n| n as f64 * s),
+                n_for_target: n_t,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nonneg_fit_recovers_line() {
+        let x = [1.0, 2.0, 4.0, 8.0];
+        let y: Vec<f64> = x.iter().map(|v| 3.0 + 0.5 * v).collect();
+        let (c0, c1) = fit_nonneg(&x, &y, &[1.0; 4]);
+        assert!((c0 - 3.0).abs() < 1e-12 && (c1 - 0.5).abs() < 1e-12);
+        let y: Vec<f64> = x.iter().map(|v| 5.0 - v).collect();
+        let (c0, c1) = fit_nonneg(&x, &y, &[1.0; 4]);
+        assert!(c1 == 0.0 && c0 > 0.0);
+    }
+}

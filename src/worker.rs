@@ -1,0 +1,783 @@
+//! The only bridge between the views and the core: jobs in, progressive results out.
+//!
+//! The UI submits a [`Job`] with [`Worker::submit`]; the previous job is cancelled at once
+//! (its [`Control`] flag is checked before every chunk) and the new one runs on the rayon
+//! pool, sending partial results as it refines. Results carry the generation of their job;
+//! [`Worker::poll`] drops those of stale generations. A panic inside a job becomes an
+//! error result; the worker keeps running.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+use crate::core::density::kde::{KdeOptions, kde};
+use crate::core::density::{ExactDensity, Kde, NormalizedTarget, total_variation};
+use crate::core::estimators::{Estimate, Estimator, estimate, support_warnings_for};
+use crate::core::parallel::Control;
+use crate::core::sample::{SampleConfig, SampleResult, sample};
+use crate::core::tradeoff::{Tradeoff, TradeoffConfig, tradeoff};
+use crate::core::{CoreError, Problem};
+
+/// Points at which exact densities and targets are tabulated for plotting.
+pub const CURVE_POINTS: usize = 512;
+
+/// A unit of work for the worker.
+#[derive(Debug, Clone)]
+pub enum Job {
+    /// Resample N outputs at one M: histogram, exact density, target, KDE.
+    Distribution {
+        problem: Problem,
+        config: SampleConfig,
+        kde: KdeOptions,
+    },
+    /// Several M side by side (the EGSR 2005 Figure 1 view).
+    Figure {
+        problem: Problem,
+        m_values: Vec<u64>,
+        /// Samples per M for the histogram and KDE curves.
+        n: u64,
+        seed: u64,
+        bins: usize,
+        kde: KdeOptions,
+    },
+    /// Every estimator at N = 10², 10³, … up to `n`.
+    Integrate {
+        problem: Problem,
+        m: u64,
+        n: u64,
+        seed: u64,
+    },
+    /// The sweep over M.
+    Tradeoff {
+        problem: Problem,
+        config: TradeoffConfig,
+    },
+}
+
+impl Job {
+    /// A short name for the status bar.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Job::Distribution { .. } => "distribution",
+            Job::Figure { .. } => "figure",
+            Job::Integrate { .. } => "integrate",
+            Job::Tradeoff { .. } => "trade-off",
+        }
+    }
+}
+
+/// A curve tabulated on a grid.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Curve {
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+}
+
+/// What a distribution job shows.
+#[derive(Debug, Clone)]
+pub struct DistributionOutput {
+    pub sample: SampleResult,
+    /// Exact finite-M density (None until computed).
+    pub exact: Option<Curve>,
+    /// Bin averages of the exact density, aligned with the histogram.
+    pub exact_bins: Option<Vec<f64>>,
+    /// g/∫g on the grid and as bin averages.
+    pub target: Curve,
+    pub target_bins: Vec<f64>,
+    /// The proposal density on the grid.
+    pub proposal: Curve,
+    pub kde: Kde,
+    /// Total variation distance of the histogram and of the exact density to g/∫g.
+    pub tv_histogram: f64,
+    pub tv_exact: Option<f64>,
+}
+
+/// One finite M of a figure job.
+#[derive(Debug, Clone)]
+pub struct FigureCurve {
+    pub m: u64,
+    pub exact: Curve,
+    /// Histogram density (bin centres) and KDE from `n` samples, when sampled.
+    pub histogram: Option<Curve>,
+    pub kde: Option<Kde>,
+}
+
+/// What a figure job shows.
+#[derive(Debug, Clone)]
+pub struct FigureOutput {
+    pub curves: Vec<FigureCurve>,
+    /// M = ∞: g/∫g.
+    pub target: Curve,
+    pub n: u64,
+}
+
+/// One estimator's estimates at growing N.
+#[derive(Debug, Clone)]
+pub struct Convergence {
+    pub estimator: Estimator,
+    pub steps: Vec<Estimate>,
+}
+
+/// What an integrate job shows.
+#[derive(Debug, Clone)]
+pub struct IntegrateOutput {
+    pub exact: Option<f64>,
+    pub m: u64,
+    pub series: Vec<Convergence>,
+    pub warnings: Vec<String>,
+}
+
+/// The payload of a result.
+#[derive(Debug, Clone)]
+pub enum Output {
+    Distribution(Box<DistributionOutput>),
+    Figure(Box<FigureOutput>),
+    Integrate(Box<IntegrateOutput>),
+    Tradeoff(Box<Tradeoff>),
+    /// The job failed; the message says why.
+    Error(String),
+}
+
+/// A (partial or final) result.
+#[derive(Debug, Clone)]
+pub struct JobResult {
+    pub generation: u64,
+    pub output: Output,
+    /// Fraction of the job done, 0…1.
+    pub progress: f32,
+    /// Whether this is the job's last result.
+    pub done: bool,
+    /// Samples (outputs) done and their rate, for the status bar.
+    pub samples: u64,
+    pub samples_per_second: f64,
+    pub null_samples: u64,
+    pub warnings: Vec<String>,
+    /// Seconds since the job was submitted.
+    pub elapsed: f64,
+}
+
+struct Envelope {
+    generation: u64,
+    job: Job,
+    control: Arc<Control>,
+    submitted: Instant,
+}
+
+/// Runs jobs off the UI thread. `notify` is called after every result is sent (the app
+/// passes egui's `request_repaint`).
+pub struct Worker {
+    jobs: Option<Sender<Envelope>>,
+    results: Receiver<JobResult>,
+    generation: u64,
+    current: Option<Arc<Control>>,
+    busy: bool,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl Worker {
+    /// Starts the dispatcher thread.
+    pub fn new(notify: Arc<dyn Fn() + Send + Sync>) -> Worker {
+        let (job_tx, job_rx) = channel::<Envelope>();
+        let (res_tx, res_rx) = channel::<JobResult>();
+        let thread = std::thread::Builder::new()
+            .name("ris-lab worker".into())
+            .spawn(move || dispatch(job_rx, res_tx, notify))
+            .ok();
+        Worker {
+            jobs: Some(job_tx),
+            results: res_rx,
+            generation: 0,
+            current: None,
+            busy: false,
+            thread,
+        }
+    }
+
+    /// Cancels the running job and queues `job`; returns its generation.
+    pub fn submit(&mut self, job: Job) -> u64 {
+        self.cancel();
+        self.generation += 1;
+        let control = Arc::new(Control::new());
+        self.current = Some(control.clone());
+        self.busy = true;
+        let env = Envelope {
+            generation: self.generation,
+            job,
+            control,
+            submitted: Instant::now(),
+        };
+        if let Some(tx) = &self.jobs
+            && tx.send(env).is_err()
+        {
+            self.busy = false;
+        }
+        self.generation
+    }
+
+    /// Cancels the running job, if any.
+    pub fn cancel(&mut self) {
+        if let Some(c) = self.current.take() {
+            c.cancel();
+        }
+        self.busy = false;
+    }
+
+    /// The generation of the last submitted job.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Whether the last submitted job is still running.
+    pub fn is_busy(&self) -> bool {
+        self.busy
+    }
+
+    /// Results of the current generation received since the last poll (stale ones dropped).
+    pub fn poll(&mut self) -> Vec<JobResult> {
+        let mut out = Vec::new();
+        while let Ok(r) = self.results.try_recv() {
+            if r.generation == self.generation {
+                if r.done {
+                    self.busy = false;
+                }
+                out.push(r);
+            }
+        }
+        out
+    }
+
+    /// Blocks until the current job finishes (or `timeout` passes); returns its results.
+    pub fn wait(&mut self, timeout: std::time::Duration) -> Vec<JobResult> {
+        let deadline = Instant::now() + timeout;
+        let mut out = Vec::new();
+        while self.busy {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                break;
+            }
+            match self
+                .results
+                .recv_timeout(left.min(std::time::Duration::from_millis(50)))
+            {
+                Ok(r) if r.generation == self.generation => {
+                    if r.done {
+                        self.busy = false;
+                    }
+                    out.push(r);
+                }
+                Ok(_) => {}
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+                Err(_) => break,
+            }
+        }
+        out
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.cancel();
+        self.jobs = None; // closes the channel: the dispatcher exits
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn dispatch(
+    jobs: Receiver<Envelope>,
+    results: Sender<JobResult>,
+    notify: Arc<dyn Fn() + Send + Sync>,
+) {
+    while let Ok(mut env) = jobs.recv() {
+        // Only the newest queued job matters.
+        while let Ok(newer) = jobs.try_recv() {
+            env = newer;
+        }
+        if env.control.is_cancelled() {
+            continue;
+        }
+        let sink = Sink {
+            generation: env.generation,
+            results: &results,
+            notify: &notify,
+            control: &env.control,
+            submitted: env.submitted,
+        };
+        let outcome = catch_unwind(AssertUnwindSafe(|| run(&env.job, &sink)));
+        let message = match outcome {
+            Ok(Ok(())) => None,
+            Ok(Err(CoreError::Cancelled)) => None,
+            Ok(Err(e)) => Some(e.to_string()),
+            Err(panic) => Some(format!(
+                "internal error in the {} job: {}",
+                env.job.label(),
+                panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "panic".into())
+            )),
+        };
+        if let Some(msg) = message {
+            sink.send(Output::Error(msg), 1.0, true, Stats::default());
+        }
+    }
+}
+
+#[derive(Debug, Default, Clone)]
+struct Stats {
+    samples: u64,
+    rate: f64,
+    nulls: u64,
+    warnings: Vec<String>,
+}
+
+struct Sink<'a> {
+    generation: u64,
+    results: &'a Sender<JobResult>,
+    notify: &'a Arc<dyn Fn() + Send + Sync>,
+    control: &'a Control,
+    submitted: Instant,
+}
+
+impl Sink<'_> {
+    fn send(&self, output: Output, progress: f32, done: bool, stats: Stats) {
+        let _ = self.results.send(JobResult {
+            generation: self.generation,
+            output,
+            progress,
+            done,
+            samples: stats.samples,
+            samples_per_second: stats.rate,
+            null_samples: stats.nulls,
+            warnings: stats.warnings,
+            elapsed: self.submitted.elapsed().as_secs_f64(),
+        });
+        (self.notify)();
+    }
+
+    fn check(&self) -> Result<(), CoreError> {
+        if self.control.is_cancelled() {
+            Err(CoreError::Cancelled)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+fn run(job: &Job, sink: &Sink) -> Result<(), CoreError> {
+    match job {
+        Job::Distribution {
+            problem,
+            config,
+            kde,
+        } => run_distribution(problem, config, kde, sink),
+        Job::Figure {
+            problem,
+            m_values,
+            n,
+            seed,
+            bins,
+            kde,
+        } => run_figure(problem, m_values, *n, *seed, *bins, kde, sink),
+        Job::Integrate {
+            problem,
+            m,
+            n,
+            seed,
+        } => run_integrate(problem, *m, *n, *seed, sink),
+        Job::Tradeoff { problem, config } => {
+            let ip = problem.integral_problem();
+            let out = tradeoff(&ip, config, sink.control, |done, total| {
+                let _ = (done, total);
+            })?;
+            let warnings = out.warnings.clone();
+            sink.send(
+                Output::Tradeoff(Box::new(out)),
+                1.0,
+                true,
+                Stats {
+                    warnings,
+                    ..Stats::default()
+                },
+            );
+            Ok(())
+        }
+    }
+}
+
+/// Equally spaced points of [a, b].
+pub fn grid(a: f64, b: f64, n: usize) -> Vec<f64> {
+    let n = n.max(2);
+    (0..n)
+        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// N for the successive refinements of a sampling job: the first small enough to show
+/// within a few tens of milliseconds (about 2·10⁶ candidates), then ×8 up to `n`.
+pub fn refinement_stages(m: u64, n: u64) -> Vec<u64> {
+    let first = (2_000_000 / m.max(1)).max(256).min(n.max(1));
+    let mut stages = vec![first];
+    let mut s = first;
+    while s < n {
+        s = (s.saturating_mul(8)).min(n);
+        stages.push(s);
+    }
+    stages
+}
+
+fn run_distribution(
+    problem: &Problem,
+    config: &SampleConfig,
+    kde_opts: &KdeOptions,
+    sink: &Sink,
+) -> Result<(), CoreError> {
+    let (a, b) = (problem.domain.a(), problem.domain.b());
+    let xs = grid(a, b, CURVE_POINTS);
+    let target_fn = NormalizedTarget::new(&problem.target, problem.domain)?;
+    let target = Curve {
+        ys: xs.iter().map(|&x| target_fn.eval(x)).collect(),
+        xs: xs.clone(),
+    };
+    let target_bins = target_fn.bin_averages(a, b, config.bins);
+    let proposal = Curve {
+        ys: xs.iter().map(|&x| problem.proposal.pdf(x)).collect(),
+        xs: xs.clone(),
+    };
+    let warnings = support_warnings_for(&problem.integral_problem(), Estimator::Ris);
+    let mut exact: Option<(Curve, Vec<f64>)> = None;
+    let stages = refinement_stages(config.m, config.n);
+    let last = stages.len() - 1;
+    let started = Instant::now();
+    for (i, &n) in stages.iter().enumerate() {
+        sink.check()?;
+        let cfg = SampleConfig { n, ..*config };
+        let is_last = i == last;
+        // Within the last (long) stage, send partial results as chunks complete.
+        let mut last_sent = Instant::now();
+        let send = |r: &SampleResult, exact: &Option<(Curve, Vec<f64>)>, done: bool| {
+            let k = kde(&r.fine, &r.moments, r.n_done, kde_opts);
+            let density = r.density();
+            let tv_histogram = total_variation(&density, &target_bins, r.hist.width());
+            let out = DistributionOutput {
+                sample: r.clone(),
+                exact: exact.as_ref().map(|e| e.0.clone()),
+                exact_bins: exact.as_ref().map(|e| e.1.clone()),
+                tv_exact: exact
+                    .as_ref()
+                    .map(|e| total_variation(&e.1, &target_bins, r.hist.width())),
+                target: target.clone(),
+                target_bins: target_bins.clone(),
+                proposal: proposal.clone(),
+                kde: k,
+                tv_histogram,
+            };
+            let progress = if is_last {
+                0.2 + 0.8 * r.n_done as f32 / config.n as f32
+            } else {
+                0.2 * (i + 1) as f32 / stages.len() as f32
+            };
+            let elapsed = started.elapsed().as_secs_f64().max(1e-9);
+            sink.send(
+                Output::Distribution(Box::new(out)),
+                progress.min(1.0),
+                done,
+                Stats {
+                    samples: r.n_done,
+                    rate: r.n_done as f64 / elapsed,
+                    nulls: r.null_samples,
+                    warnings: warnings.clone(),
+                },
+            );
+        };
+        let r = sample(problem, &cfg, sink.control, |partial| {
+            if is_last && partial.n_done < n && last_sent.elapsed().as_secs_f64() > 0.05 {
+                send(partial, &exact, false);
+                last_sent = Instant::now();
+            }
+        })?;
+        if exact.is_none() {
+            // After the first preview: the exact density (tens of ms at most).
+            sink.check()?;
+            let e = ExactDensity::new(&problem.target, &problem.proposal, config.m)?;
+            let curve = Curve {
+                ys: e.eval_many(&xs),
+                xs: xs.clone(),
+            };
+            exact = Some((curve, e.bin_averages(a, b, config.bins)));
+        }
+        send(&r, &exact, is_last);
+    }
+    Ok(())
+}
+
+fn run_figure(
+    problem: &Problem,
+    m_values: &[u64],
+    n: u64,
+    seed: u64,
+    bins: usize,
+    kde_opts: &KdeOptions,
+    sink: &Sink,
+) -> Result<(), CoreError> {
+    let (a, b) = (problem.domain.a(), problem.domain.b());
+    let xs = grid(a, b, CURVE_POINTS);
+    let target_fn = NormalizedTarget::new(&problem.target, problem.domain)?;
+    let target = Curve {
+        ys: xs.iter().map(|&x| target_fn.eval(x)).collect(),
+        xs: xs.clone(),
+    };
+    let mut curves: Vec<FigureCurve> = Vec::new();
+    for &m in m_values {
+        sink.check()?;
+        let e = ExactDensity::new(&problem.target, &problem.proposal, m)?;
+        curves.push(FigureCurve {
+            m,
+            exact: Curve {
+                ys: e.eval_many(&xs),
+                xs: xs.clone(),
+            },
+            histogram: None,
+            kde: None,
+        });
+    }
+    let send = |curves: &Vec<FigureCurve>, progress: f32, done: bool, samples: u64| {
+        sink.send(
+            Output::Figure(Box::new(FigureOutput {
+                curves: curves.clone(),
+                target: target.clone(),
+                n,
+            })),
+            progress,
+            done,
+            Stats {
+                samples,
+                ..Stats::default()
+            },
+        );
+    };
+    if n == 0 {
+        // Exact curves only: nothing to sample.
+        send(&curves, 1.0, true, 0);
+        return Ok(());
+    }
+    send(&curves, 0.1, false, 0);
+    let mut samples = 0;
+    let total = curves.len().max(1);
+    for i in 0..curves.len() {
+        let cfg = SampleConfig {
+            m: curves[i].m,
+            n,
+            seed,
+            method: crate::core::sir::Method::Batch,
+            bins,
+        };
+        let r = sample(problem, &cfg, sink.control, |_| {})?;
+        samples += r.n_done;
+        let dens = r.density();
+        curves[i].histogram = Some(Curve {
+            xs: (0..r.hist.bins()).map(|k| r.hist.center(k)).collect(),
+            ys: dens,
+        });
+        curves[i].kde = Some(kde(&r.fine, &r.moments, r.n_done, kde_opts));
+        let done = i + 1 == curves.len();
+        send(
+            &curves,
+            0.1 + 0.9 * (i + 1) as f32 / total as f32,
+            done,
+            samples,
+        );
+    }
+    if curves.is_empty() {
+        send(&curves, 1.0, true, 0);
+    }
+    Ok(())
+}
+
+fn run_integrate(
+    problem: &Problem,
+    m: u64,
+    n: u64,
+    seed: u64,
+    sink: &Sink,
+) -> Result<(), CoreError> {
+    let ip = problem.integral_problem();
+    // N = 100, 316, 1000, 3162, … (half decades) up to n.
+    let mut ns = Vec::new();
+    let mut e = 2.0f64;
+    while 10f64.powf(e) < n as f64 {
+        ns.push(10f64.powf(e).round() as u64);
+        e += 0.5;
+    }
+    ns.push(n.max(1));
+    let mut series: Vec<Convergence> = Estimator::ALL
+        .iter()
+        .map(|&e| Convergence {
+            estimator: e,
+            steps: Vec::new(),
+        })
+        .collect();
+    let mut warnings = Vec::new();
+    for e in Estimator::ALL {
+        for w in support_warnings_for(&ip, e) {
+            if !warnings.contains(&w) {
+                warnings.push(w);
+            }
+        }
+    }
+    let started = Instant::now();
+    let mut samples = 0u64;
+    let total = (ns.len() * series.len()) as f32;
+    let mut done_steps = 0.0;
+    for (si, &nn) in ns.iter().enumerate() {
+        for s in series.iter_mut() {
+            sink.check()?;
+            let r = estimate(&ip, s.estimator, m, nn, seed, sink.control)?;
+            samples += nn;
+            s.steps.push(r);
+            done_steps += 1.0;
+        }
+        let done = si + 1 == ns.len();
+        sink.send(
+            Output::Integrate(Box::new(IntegrateOutput {
+                exact: problem.exact,
+                m,
+                series: series.clone(),
+                warnings: warnings.clone(),
+            })),
+            done_steps / total,
+            done,
+            Stats {
+                samples,
+                rate: samples as f64 / started.elapsed().as_secs_f64().max(1e-9),
+                nulls: series
+                    .iter()
+                    .filter_map(|s| s.steps.last())
+                    .map(|e| e.null_samples)
+                    .sum(),
+                warnings: warnings.clone(),
+            },
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::Presets;
+    use crate::core::sir::Method;
+    use std::time::Duration;
+
+    fn problem() -> Problem {
+        Presets::builtin()
+            .unwrap()
+            .get("egsr2005-fig1")
+            .unwrap()
+            .spec
+            .build()
+            .unwrap()
+    }
+
+    fn dist_job(m: u64, n: u64) -> Job {
+        Job::Distribution {
+            problem: problem(),
+            config: SampleConfig {
+                m,
+                n,
+                seed: 1,
+                method: Method::Batch,
+                bins: 32,
+            },
+            kde: KdeOptions::default(),
+        }
+    }
+
+    #[test]
+    fn stages_grow_to_n() {
+        assert_eq!(
+            refinement_stages(1000, 1_000_000),
+            vec![2000, 16000, 128000, 1000000]
+        );
+        assert_eq!(refinement_stages(1, 100), vec![100]);
+    }
+
+    #[test]
+    fn last_of_many_jobs_wins() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        for i in 0..50 {
+            w.submit(dist_job(1 + i, 200_000));
+        }
+        let results = w.wait(Duration::from_secs(60));
+        let last = results.last().expect("a result");
+        assert!(last.done);
+        match &last.output {
+            Output::Distribution(d) => {
+                assert_eq!(d.sample.config.m, 50);
+                assert_eq!(d.sample.n_done, 200_000);
+                assert!(d.exact.is_some());
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(results.iter().all(|r| r.generation == w.generation()));
+    }
+
+    #[test]
+    fn errors_are_results() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        let mut p = problem();
+        p.target = crate::core::Func::from_fn("nan", |x| if x > 1.0 { f64::NAN } else { 1.0 });
+        w.submit(Job::Distribution {
+            problem: p,
+            config: SampleConfig {
+                m: 4,
+                n: 10_000,
+                seed: 1,
+                method: Method::Batch,
+                bins: 8,
+            },
+            kde: KdeOptions::default(),
+        });
+        let r = w.wait(Duration::from_secs(30));
+        assert!(matches!(
+            r.last().map(|r| &r.output),
+            Some(Output::Error(_))
+        ));
+        // The worker still works afterwards.
+        w.submit(dist_job(2, 1000));
+        let r = w.wait(Duration::from_secs(30));
+        assert!(matches!(
+            r.last().map(|r| &r.output),
+            Some(Output::Distribution(_))
+        ));
+    }
+
+    #[test]
+    fn panics_become_errors() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        let mut p = problem();
+        p.target = crate::core::Func::from_fn("boom", |_| panic!("boom"));
+        w.submit(Job::Distribution {
+            problem: p,
+            config: SampleConfig {
+                m: 4,
+                n: 10_000,
+                seed: 1,
+                method: Method::Batch,
+                bins: 8,
+            },
+            kde: KdeOptions::default(),
+        });
+        let r = w.wait(Duration::from_secs(30));
+        match r.last().map(|r| &r.output) {
+            Some(Output::Error(msg)) => assert!(msg.contains("internal error"), "{msg}"),
+            other => panic!("{other:?}"),
+        }
+        w.submit(dist_job(2, 1000));
+        assert!(!w.wait(Duration::from_secs(30)).is_empty());
+    }
+}

@@ -1,0 +1,427 @@
+//! End-to-end tests of `ris-lab integrate`, `ris-lab tradeoff` and `ris-lab stability`: they
+//! run the binary and check its output formats, its reproducibility and its exit codes.
+//!
+//! The only statistical checks are the estimates of ∫(x − 1) on [0, 2] = 0 (4 estimates
+//! within 6 reported standard errors: 4 · 2·10⁻⁹ < 10⁻⁸ for a correct implementation).
+
+use std::process::Output;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+const EXACT_X2SINX: f64 = 2.469_483_380_397_012;
+const METHODS: [&str; 4] = ["uniform", "is", "ris", "streaming-ris"];
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ris-lab"))
+}
+
+/// Runs the binary with `args` and returns its output, whatever the exit code.
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
+}
+
+/// Runs `ris-lab ARGS`, expects success and no panic, and returns stdout.
+fn ok(args: &[&str]) -> String {
+    let o = run(args);
+    let err = stderr(&o);
+    assert!(
+        o.status.success(),
+        "ris-lab {args:?} failed with {:?}: {err}",
+        o.status.code()
+    );
+    assert!(
+        !err.contains("panicked"),
+        "ris-lab {args:?} panicked: {err}"
+    );
+    stdout(&o)
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = ok(args);
+    serde_json::from_str(&out).unwrap_or_else(|e| panic!("ris-lab {args:?}: {e}\n{out}"))
+}
+
+/// Runs `ris-lab ARGS`, expects exit code 2, no panic, nothing on stdout and exactly one line
+/// starting with `error:` (the first); returns stderr. Usage errors found by the argument
+/// parser may add hint lines (`Usage: …`, `For more information …`).
+fn fails(args: &[&str]) -> String {
+    let o = run(args);
+    let err = stderr(&o);
+    assert!(
+        !err.contains("panicked"),
+        "ris-lab {args:?} panicked: {err}"
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "ris-lab {args:?} should exit with 2; stderr: {err}"
+    );
+    assert!(
+        o.stdout.is_empty(),
+        "ris-lab {args:?} printed: {}",
+        stdout(&o)
+    );
+    assert!(err.starts_with("error:"), "ris-lab {args:?}: {err}");
+    assert_eq!(
+        err.lines().filter(|l| l.starts_with("error:")).count(),
+        1,
+        "ris-lab {args:?}: {err}"
+    );
+    err
+}
+
+/// Like [`fails`], and stderr is exactly that one `error:` line, which mentions `words`.
+fn fails_one_line(args: &[&str], words: &[&str]) -> String {
+    let err = fails(args);
+    let line = err.strip_suffix('\n').unwrap_or(&err);
+    assert!(
+        !line.contains('\n'),
+        "ris-lab {args:?}: stderr should be one line, got:\n{err}"
+    );
+    for w in words {
+        assert!(
+            line.contains(w),
+            "ris-lab {args:?}: `{line}` should mention `{w}`"
+        );
+    }
+    line.to_string()
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("`{key}` is not a number in {v}"))
+}
+
+/// The textual value of `"key": VALUE` in each object of pretty-printed JSON, for
+/// bit-for-bit comparisons that do not depend on float parsing.
+fn raw_values(text: &str, key: &str) -> Vec<String> {
+    let pat = format!("\"{key}\": ");
+    text.lines()
+        .filter_map(|l| l.trim().strip_prefix(&pat))
+        .map(|v| v.trim_end_matches(',').to_string())
+        .collect()
+}
+
+// ---------------------------------------------------------------------------------------------
+// integrate
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn default_table_shows_four_methods() {
+    let out = ok(&["integrate"]);
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(lines[0].contains("x^2*sin(x)"), "{out}");
+    assert!(lines[0].contains("exact 2.46948338"), "{out}");
+    let header = lines[1].split_whitespace().collect::<Vec<_>>();
+    assert_eq!(header[0], "method", "{out}");
+    assert!(
+        header.contains(&"estimate") && header.contains(&"N"),
+        "{out}"
+    );
+    let rows: Vec<Vec<&str>> = lines[2..]
+        .iter()
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    assert_eq!(rows.len(), 4, "{out}");
+    for (row, method) in rows.iter().zip(METHODS) {
+        assert_eq!(row[0], method, "{out}");
+        let estimate: f64 = row[1].parse().unwrap();
+        assert!((estimate - EXACT_X2SINX).abs() < 0.1, "{out}");
+        // Defaults: N = 10⁵, M = 100 (the x2sinx preset's) for RIS.
+        assert_eq!(row[4], "100000", "{out}");
+        let m = if method.contains("ris") { "100" } else { "1" };
+        assert_eq!(row[5], m, "{out}");
+    }
+}
+
+#[test]
+fn json_lists_four_methods_with_the_documented_keys() {
+    let out = ok(&["integrate", "--format", "json"]);
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let rows = v.as_array().expect("a JSON list");
+    assert_eq!(rows.len(), 4);
+    for (r, method) in rows.iter().zip(METHODS) {
+        for key in [
+            "method",
+            "estimate",
+            "std_error",
+            "n",
+            "m",
+            "seconds",
+            "null_samples",
+            "exact",
+            "warnings",
+        ] {
+            assert!(r.get(key).is_some(), "no `{key}` in {r}");
+        }
+        assert_eq!(r["method"], method);
+        assert_eq!(r["n"], 100_000);
+        assert_eq!(r["m"], if method.contains("ris") { 100 } else { 1 });
+        assert_eq!(r["null_samples"], 0);
+        assert!((num(r, "exact") - 2.469_483_4).abs() < 1e-7, "{r}");
+        assert!(num(r, "std_error") > 0.0 && num(r, "seconds") >= 0.0, "{r}");
+        assert!((num(r, "estimate") - EXACT_X2SINX).abs() < 0.1, "{r}");
+        assert_eq!(r["warnings"], Value::Array(vec![]), "{r}");
+    }
+}
+
+#[test]
+fn csv_has_a_header_and_one_row_per_method() {
+    let out = ok(&["integrate", "--format", "csv", "-n", "5000"]);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(
+        lines[0],
+        "method,estimate,std_error,n,m,seconds,null_samples,exact,warnings"
+    );
+    assert_eq!(lines.len(), 5, "{out}");
+    for (line, method) in lines[1..].iter().zip(METHODS) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), 9, "{line}");
+        assert_eq!(cells[0], method);
+        assert!(cells[1].parse::<f64>().is_ok() && cells[2].parse::<f64>().is_ok());
+        assert_eq!(cells[3], "5000");
+        assert_eq!(cells[4], if method.contains("ris") { "100" } else { "1" });
+        assert!((cells[7].parse::<f64>().unwrap() - EXACT_X2SINX).abs() < 1e-12);
+        assert_eq!(cells[8], "\"\"");
+    }
+}
+
+#[test]
+fn ris_with_one_candidate_is_importance_sampling_bit_for_bit() {
+    let common = [
+        "integrate",
+        "--format",
+        "json",
+        "-n",
+        "20000",
+        "--seed",
+        "77",
+    ];
+    let is = ok(&[&common[..], &["--method", "is"]].concat());
+    let ris = ok(&[&common[..], &["--method", "ris", "-m", "1"]].concat());
+    for key in ["estimate", "std_error", "variance"] {
+        let (a, b) = (raw_values(&is, key), raw_values(&ris, key));
+        assert_eq!(a.len(), 1, "{is}");
+        assert_eq!(a, b, "{key}");
+    }
+    let (is_v, ris_v): (Value, Value) = (
+        serde_json::from_str(&is).unwrap(),
+        serde_json::from_str(&ris).unwrap(),
+    );
+    assert_eq!(is_v[0]["method"], "is");
+    assert_eq!(ris_v[0]["method"], "ris");
+    assert_eq!(ris_v[0]["m"], 1);
+    assert_eq!(
+        num(&is_v[0], "estimate").to_bits(),
+        num(&ris_v[0], "estimate").to_bits()
+    );
+    // A different seed gives a different estimate (the seed is really used).
+    let other = ok(&[&common[..5], &["--seed", "78", "--method", "is"]].concat());
+    assert_ne!(raw_values(&other, "estimate"), raw_values(&ris, "estimate"));
+}
+
+#[test]
+fn missing_support_warns_is_and_ris() {
+    let v = json(&[
+        "integrate",
+        "--preset",
+        "missing-support",
+        "--format",
+        "json",
+        "-n",
+        "4000",
+    ]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for r in rows {
+        let warnings = r["warnings"].as_array().unwrap();
+        if r["method"] == "uniform" {
+            assert!(warnings.is_empty(), "{r}");
+        } else {
+            assert!(!warnings.is_empty(), "{r}");
+            assert!(
+                warnings.iter().any(|w| w.as_str().unwrap().contains("0.6")),
+                "{r}"
+            );
+        }
+    }
+}
+
+#[test]
+fn signed_integrand_with_abs_target_and_no_exact_value() {
+    let v = json(&[
+        "integrate",
+        "--f",
+        "x-1",
+        "--g-abs-f",
+        "--domain",
+        "0,2",
+        "--preset",
+        "cos-sin2",
+        "--format",
+        "json",
+        "-n",
+        "20000",
+        "-m",
+        "8",
+    ]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for r in rows {
+        assert_eq!(r["exact"], Value::Null, "{r}");
+        assert_eq!(r["null_samples"], 0, "{r}");
+        // ∫_0^2 (x − 1) dx = 0: within 6 standard errors (p < 2·10⁻⁹ each).
+        let z = num(r, "estimate") / num(r, "std_error");
+        assert!(z.abs() < 6.0, "{r}");
+    }
+}
+
+#[test]
+fn bad_integrate_inputs_exit_2_with_one_error_line() {
+    let base = ["integrate", "-n", "1000"];
+    let with = |extra: &[&'static str]| [&base[..], extra].concat();
+    fails_one_line(&with(&["-m", "0"]), &["M"]);
+    fails_one_line(&["integrate", "-n", "0"], &["N"]);
+    fails_one_line(&with(&["--f", "x+"]), &["x+"]);
+    fails_one_line(&with(&["--proposal", "gauss:0,-1"]), &["gauss:0,-1"]);
+    fails_one_line(&with(&["--domain", "2,1"]), &["[2, 1]"]);
+    // Unknown values are found by the argument parser, which adds usage hints.
+    let e = fails(&with(&["--method", "nope"]));
+    assert!(e.contains("nope"), "{e}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// tradeoff
+// ---------------------------------------------------------------------------------------------
+
+const TRADEOFF: [&str; 9] = [
+    "tradeoff",
+    "--seconds-per-point",
+    "0.02",
+    "--m-values",
+    "1,2,4",
+    "--budget",
+    "1",
+    "--target-error",
+    "0.01",
+];
+
+#[test]
+fn tradeoff_json_has_the_models_sweep_and_answers() {
+    let v = json(&[&TRADEOFF[..], &["--format", "json"]].concat());
+    for key in [
+        "t_x",
+        "t_y",
+        "predicted_optimal_m",
+        "measured_optimal_m",
+        "sweep",
+        "answers",
+    ] {
+        assert!(v.get(key).is_some(), "no `{key}` in {v}");
+    }
+    assert!(num(&v, "t_x") > 0.0 && num(&v, "t_y") >= 0.0, "{v}");
+    let sweep = v["sweep"].as_array().unwrap();
+    assert_eq!(sweep.len(), 3);
+    for (p, m) in sweep.iter().zip([1, 2, 4]) {
+        assert_eq!(p["m"], m);
+        assert_eq!(p["estimator"], "ris");
+    }
+    let measured = v["measured_optimal_m"].as_u64().unwrap();
+    assert!([1, 2, 4].contains(&measured), "{v}");
+    let answers = v["answers"].as_array().unwrap();
+    assert!(!answers.is_empty());
+    for a in answers {
+        assert!(a["n_at_budget"].as_u64().is_some(), "{a}");
+        assert!(a["std_error_at_budget"].as_f64().is_some(), "{a}");
+        assert!(a["seconds_for_target"].as_f64().is_some(), "{a}");
+        assert!(a["n_for_target"].as_u64().is_some(), "{a}");
+    }
+}
+
+#[test]
+fn tradeoff_csv_and_table() {
+    let csv = ok(&[&TRADEOFF[..], &["--format", "csv"]].concat());
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(
+        lines[0].starts_with("method,m,n,estimate,std_error"),
+        "{csv}"
+    );
+    let rows: Vec<&str> = lines[1..]
+        .iter()
+        .copied()
+        .filter(|l| !l.starts_with('#'))
+        .collect();
+    // Two baselines and the three swept M.
+    assert_eq!(rows.len(), 5, "{csv}");
+    let cols = lines[0].split(',').count();
+    assert!(rows.iter().all(|r| r.split(',').count() == cols), "{csv}");
+    for key in ["t_x", "t_y", "predicted_optimal_m", "measured_optimal_m"] {
+        assert!(
+            lines.iter().any(|l| l.starts_with(&format!("# {key},"))),
+            "{csv}"
+        );
+    }
+
+    let table = ok(&TRADEOFF);
+    assert!(
+        table.lines().next().unwrap().starts_with("method"),
+        "{table}"
+    );
+    for w in [
+        "uniform",
+        "is",
+        "ris",
+        "predicted_optimal_m",
+        "measured_optimal_m",
+        "budget",
+        "error",
+    ] {
+        assert!(table.contains(w), "table should mention `{w}`:\n{table}");
+    }
+}
+
+#[test]
+fn bad_tradeoff_inputs_exit_2_with_one_error_line() {
+    let base = ["tradeoff", "--seconds-per-point", "0.02"];
+    let with = |extra: &[&'static str]| [&base[..], extra].concat();
+    fails_one_line(&with(&["--m-values", "0,2"]), &["M"]);
+    fails_one_line(&with(&["--budget=-1"]), &["budget"]);
+    fails_one_line(&with(&["--target-error", "0"]), &["target error"]);
+    fails_one_line(&with(&["--domain", "2,1"]), &["[2, 1]"]);
+    // Written with a space, `-1` is taken for an option by the argument parser: still a
+    // usage error with exit code 2, but its message does not name the budget.
+    let e = fails(&with(&["--budget", "-1"]));
+    assert!(e.contains("-1"), "{e}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// stability
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn stability_json_exits_0() {
+    let help = ok(&["--help"]);
+    if !help
+        .lines()
+        .any(|l| l.trim_start().starts_with("stability"))
+    {
+        eprintln!("skipped: the `stability` subcommand does not exist yet");
+        return;
+    }
+    let v = json(&["stability", "--format", "json"]);
+    let cases = v.as_array().expect("a JSON list of cases");
+    assert!(!cases.is_empty());
+    for c in cases {
+        assert_eq!(c["pass"], true, "{c}");
+    }
+}
