@@ -173,7 +173,7 @@ pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
             let h = &d.sample.hist;
             let density = d.sample.density();
             let _ = writeln!(out, "lo,hi,count,density,exact,target");
-            for k in 0..h.bins() {
+            for (k, dens) in density.iter().enumerate() {
                 let exact = d
                     .exact_bins
                     .as_ref()
@@ -186,7 +186,7 @@ pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
                     h.edge(k),
                     h.edge(k + 1),
                     h.counts()[k],
-                    density[k],
+                    dens,
                     exact,
                     d.target_bins.get(k).copied().unwrap_or(f64::NAN)
                 );

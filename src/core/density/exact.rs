@@ -209,7 +209,15 @@ impl ExactDensity {
             .collect();
         pos.sort_by(|a, b| a.0.total_cmp(&b.0));
         let q_pos: f64 = pos.iter().map(|p| p.1).sum();
-        me.p0 = (1.0 - q_pos).max(0.0);
+        // Summed from the zero-weight nodes (not 1 − Σ q_pos) so that it is exactly 0 when
+        // g > 0 on the whole support.
+        me.p0 = w
+            .iter()
+            .zip(&q)
+            .filter(|(wi, qi)| **wi <= 0.0 && **qi > 0.0)
+            .map(|(_, qi)| *qi)
+            .sum::<f64>()
+            .min(1.0);
         if m == 1 {
             return Ok(me);
         }
@@ -421,6 +429,9 @@ mod tests {
         let (g, p, d) = fig1();
         let e1 = ExactDensity::new(&g, &p, 1).unwrap();
         assert_eq!(e1.eval(0.3), 1.0 / d.width());
+        // g > 0 everywhere: no null samples at all, exactly.
+        assert_eq!(e1.null_probability(), 0.0);
+        assert_eq!(e1.mass(), 1.0);
         let inf = NormalizedTarget::new(&g, d).unwrap();
         let big = ExactDensity::new(&g, &p, 1_000_000).unwrap();
         for y in [0.05, 0.26, 0.9, 1.4] {

@@ -1,0 +1,727 @@
+//! Statistical tests of SIR output against the exact finite-M density.
+//!
+//! Every test uses fixed seeds, so it is deterministic; the thresholds are chosen so that a
+//! correct implementation would fail with probability below 10⁻⁶ per `#[test]` if the seeds
+//! were drawn at random: each individual check rejects at p < α = 10⁻⁷ (chi-square quantile
+//! χ²_{dof}(1 − 10⁻⁷), or |z| > 5.3 for binomial z-tests, two-sided p ≈ 1.2·10⁻⁷), and no
+//! `#[test]` makes more than 6 checks that a correct sampler could fail by chance (≤ 6·10⁻⁷
+//! per test; 39 such checks in the file, ≈ 4·10⁻⁶ for the whole file).
+//!
+//! Chi-square cells are the bins of the histogram `sample()` returns, plus one cell for null
+//! samples when their probability is positive (above 10⁻⁹; below that it is quadrature
+//! round-off and null samples must not occur at all); bin probabilities are the exact
+//! density's bin averages times the bin width. Cells with expected count below 5 are merged
+//! with their neighbours; cells of probability zero are dropped (and any sample in one is a
+//! rejection).
+//!
+//! Power (χ² noncentrality λ = N Σ (p_i − q_i)²/q_i at N = 2·10⁵, 40–48 bins): p_M vs p_{M+1}
+//! gives λ ≈ 2·10³ at M = 2, 340–590 at M = 3, 13–54 at M = 7; a shift that changes the output
+//! density at least as much as going from 3 to 4 candidates is detected with certainty.
+
+use rand::RngExt;
+use ris_lab::core::density::{ExactDensity, Histogram, NormalizedTarget, total_variation};
+use ris_lab::core::parallel::{Control, run_chunks};
+use ris_lab::core::sample::{SampleConfig, SampleResult, sample};
+use ris_lab::core::sir::Method;
+use ris_lab::core::{Presets, Problem, ProblemSpec};
+use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
+
+// ---------------------------------------------------------------------------------------------
+// Helpers
+// ---------------------------------------------------------------------------------------------
+
+/// Per-check significance level: a correct sampler is rejected with probability α.
+const ALPHA: f64 = 1e-7;
+
+/// |z| above which a binomial proportion is rejected (two-sided p = 1.16·10⁻⁷).
+const Z_CRIT: f64 = 5.3;
+
+/// Minimum expected count per chi-square cell (smaller cells are merged).
+const MIN_EXPECTED: f64 = 5.0;
+
+/// Null-sample probabilities below this are quadrature round-off, taken as zero.
+const NULL_ROUNDOFF: f64 = 1e-9;
+
+/// Outputs per goodness-of-fit run.
+const N_GOF: u64 = 200_000;
+
+/// The outcome of a chi-square test.
+#[derive(Debug, Clone, Copy)]
+struct ChiSquare {
+    stat: f64,
+    dof: usize,
+    /// P(χ²_dof ≥ stat).
+    p_value: f64,
+    /// χ²_dof quantile at 1 − α: the test rejects when `stat > critical`.
+    critical: f64,
+}
+
+impl ChiSquare {
+    fn new(stat: f64, dof: usize) -> ChiSquare {
+        assert!(dof >= 1, "a chi-square test needs at least two cells");
+        let dist = ChiSquared::new(dof as f64).unwrap();
+        ChiSquare {
+            stat,
+            dof,
+            p_value: if stat.is_finite() { dist.sf(stat) } else { 0.0 },
+            critical: dist.inverse_cdf(1.0 - ALPHA),
+        }
+    }
+
+    /// Whether the null hypothesis is rejected at level α.
+    fn rejects(&self) -> bool {
+        self.stat > self.critical
+    }
+}
+
+impl std::fmt::Display for ChiSquare {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "χ² = {:.2} on {} dof (critical {:.2} at α = {ALPHA:e}), p = {:.3e}",
+            self.stat, self.dof, self.critical, self.p_value
+        )
+    }
+}
+
+/// Groups consecutive cells so that every group has `weight` ≥ `min` (a short last group is
+/// merged into the one before). Returns index ranges covering all cells.
+fn merge_groups(weight: &[f64], min: f64) -> Vec<std::ops::Range<usize>> {
+    let mut groups: Vec<std::ops::Range<usize>> = Vec::new();
+    let (mut start, mut acc) = (0, 0.0);
+    for (i, &w) in weight.iter().enumerate() {
+        acc += w;
+        if acc >= min {
+            groups.push(start..i + 1);
+            start = i + 1;
+            acc = 0.0;
+        }
+    }
+    if start < weight.len() {
+        match groups.last_mut() {
+            Some(last) => last.end = weight.len(),
+            None => groups.push(start..weight.len()),
+        }
+    }
+    groups
+}
+
+/// Pearson goodness of fit of `observed` counts (n = their sum) to cell probabilities
+/// `probs` (which must sum to 1).
+fn chi_square_gof(observed: &[u64], probs: &[f64]) -> ChiSquare {
+    assert_eq!(observed.len(), probs.len());
+    let total: f64 = probs.iter().sum();
+    assert!(
+        (total - 1.0).abs() < 1e-6,
+        "cell probabilities sum to {total}, not 1"
+    );
+    let n: u64 = observed.iter().sum();
+    let nf = n as f64;
+    // Cells of probability zero: any count there is an outright rejection.
+    let mut obs = Vec::new();
+    let mut exp = Vec::new();
+    for (&o, &p) in observed.iter().zip(probs) {
+        assert!(p >= 0.0, "negative cell probability {p}");
+        if p > 0.0 {
+            obs.push(o as f64);
+            exp.push(nf * p);
+        } else if o > 0 {
+            return ChiSquare::new(f64::INFINITY, (probs.len() - 1).max(1));
+        }
+    }
+    let groups = merge_groups(&exp, MIN_EXPECTED);
+    let stat = groups
+        .iter()
+        .map(|g| {
+            let o: f64 = obs[g.clone()].iter().sum();
+            let e: f64 = exp[g.clone()].iter().sum();
+            (o - e) * (o - e) / e
+        })
+        .sum();
+    ChiSquare::new(stat, groups.len() - 1)
+}
+
+/// Two-sample chi-square test of homogeneity: are the counts `a` and `b` (over the same
+/// cells) drawn from one distribution?
+fn chi_square_homogeneity(a: &[u64], b: &[u64]) -> ChiSquare {
+    assert_eq!(a.len(), b.len());
+    let (na, nb) = (a.iter().sum::<u64>() as f64, b.iter().sum::<u64>() as f64);
+    let (fa, fb) = (na / (na + nb), nb / (na + nb));
+    let pooled: Vec<f64> = a.iter().zip(b).map(|(x, y)| (x + y) as f64).collect();
+    // Merge so that the smaller expected count of the two rows is ≥ MIN_EXPECTED.
+    let weight: Vec<f64> = pooled.iter().map(|c| c * fa.min(fb)).collect();
+    let groups: Vec<_> = merge_groups(&weight, MIN_EXPECTED)
+        .into_iter()
+        .filter(|g| pooled[g.clone()].iter().sum::<f64>() > 0.0)
+        .collect();
+    let stat = groups
+        .iter()
+        .map(|g| {
+            let oa: f64 = a[g.clone()].iter().map(|&c| c as f64).sum();
+            let ob: f64 = b[g.clone()].iter().map(|&c| c as f64).sum();
+            let (ea, eb) = ((oa + ob) * fa, (oa + ob) * fb);
+            (oa - ea).powi(2) / ea + (ob - eb).powi(2) / eb
+        })
+        .sum();
+    ChiSquare::new(stat, groups.len() - 1)
+}
+
+/// Binomial z statistic of `k` successes in `n` trials against probability `p`.
+fn binomial_z(k: u64, n: u64, p: f64) -> f64 {
+    let nf = n as f64;
+    (k as f64 - nf * p) / (nf * p * (1.0 - p)).sqrt()
+}
+
+/// Histogram counts, with the null-sample count as one more cell when `with_null`.
+fn cells(hist: &Histogram, nulls: u64, with_null: bool) -> Vec<u64> {
+    let mut c = hist.counts().to_vec();
+    if with_null {
+        c.push(nulls);
+    } else {
+        assert_eq!(nulls, 0, "null samples where their probability is zero");
+    }
+    c
+}
+
+/// Cells of a `sample()` result, checked for consistency with its config.
+fn result_cells(r: &SampleResult, with_null: bool) -> Vec<u64> {
+    assert_eq!(r.n_done, r.config.n);
+    assert_eq!(
+        r.hist.total() + r.null_samples,
+        r.n_done,
+        "outputs outside the domain"
+    );
+    cells(&r.hist, r.null_samples, with_null)
+}
+
+/// Cell probabilities of the exact M-candidate output density on `bins` equal bins of the
+/// domain, plus the null-sample cell when its probability exceeds [`NULL_ROUNDOFF`].
+fn exact_cells(problem: &Problem, m: u64, bins: usize) -> Vec<f64> {
+    let exact = ExactDensity::new(&problem.target, &problem.proposal, m).unwrap();
+    let (a, b) = (problem.domain.a(), problem.domain.b());
+    let width = (b - a) / bins as f64;
+    let mut probs: Vec<f64> = exact
+        .bin_averages(a, b, bins)
+        .iter()
+        .map(|v| v * width)
+        .collect();
+    // `null_probability()` is 1 − Σ(quadrature mass where w > 0), so a target positive
+    // everywhere still reports round-off (~4·10⁻¹⁴ for fig1 at M = 1): such values are
+    // treated as zero (at N ≤ 10⁶ they would expect < 10⁻³ null samples).
+    let null = exact.null_probability();
+    if null > NULL_ROUNDOFF {
+        probs.push(null);
+    }
+    probs
+}
+
+fn run(problem: &Problem, m: u64, n: u64, seed: u64, method: Method, bins: usize) -> SampleResult {
+    let config = SampleConfig {
+        m,
+        n,
+        seed,
+        method,
+        bins,
+    };
+    sample(problem, &config, &Control::new(), |_| {}).unwrap()
+}
+
+/// Samples with the core and tests the histogram against the exact finite-M density.
+fn gof_exact(
+    problem: &Problem,
+    m: u64,
+    n: u64,
+    seed: u64,
+    method: Method,
+    bins: usize,
+) -> ChiSquare {
+    let probs = exact_cells(problem, m, bins);
+    let r = run(problem, m, n, seed, method, bins);
+    let obs = result_cells(&r, probs.len() > bins);
+    chi_square_gof(&obs, &probs)
+}
+
+/// The paper's Figure 1: g = cos θ + sin⁴ 6θ on [0, π/2], uniform proposal.
+fn fig1() -> Problem {
+    Presets::builtin()
+        .unwrap()
+        .get("egsr2005-fig1")
+        .unwrap()
+        .spec
+        .build()
+        .unwrap()
+}
+
+/// g = exp(−(x−1)²) + 0.2 on [−1, 3] with a truncated Gaussian proposal N(0.5, 0.8²): the
+/// weights g/p vary by a factor of ~20, so dividing by p matters.
+fn gauss() -> Problem {
+    spec("exp(-(x-1)^2) + 0.2", "gauss:0.5,0.8", "-1", "3")
+}
+
+/// g = max(x − 0.5, 0) on [0, 1], uniform proposal: P(w = 0) = 1/2, P(null) = 2^−M.
+fn half_zero() -> Problem {
+    spec("max(x-0.5, 0)", "uniform", "0", "1")
+}
+
+fn spec(target: &str, proposal: &str, a: &str, b: &str) -> Problem {
+    ProblemSpec {
+        target: target.into(),
+        integrand: None,
+        proposal: proposal.into(),
+        domain: [a.into(), b.into()],
+        exact: None,
+    }
+    .build()
+    .unwrap()
+}
+
+const FIG1_BINS: usize = 48;
+const GAUSS_BINS: usize = 40;
+
+// ---------------------------------------------------------------------------------------------
+// 1. Goodness of fit against the exact finite-M density
+// ---------------------------------------------------------------------------------------------
+
+/// Checks M ∈ {1, 2, 8, 32} (4 checks, each rejecting at p < 10⁻⁷).
+fn gof_all_m(problem: &Problem, method: Method, bins: usize, seed: u64) {
+    for (i, m) in [1u64, 2, 8, 32].into_iter().enumerate() {
+        let t = gof_exact(problem, m, N_GOF, seed + i as u64, method, bins);
+        eprintln!("{method:?} M={m}: {t}");
+        assert!(
+            !t.rejects(),
+            "{method:?}, M = {m}: output does not fit p_M: {t}"
+        );
+    }
+}
+
+/// egsr2005-fig1, batch: χ² of N = 2·10⁵ outputs (48 bins) against p_M, M ∈ {1, 2, 8, 32};
+/// each rejects at p < 10⁻⁷.
+#[test]
+fn gof_fig1_batch() {
+    gof_all_m(&fig1(), Method::Batch, FIG1_BINS, 1000);
+}
+
+/// As `gof_fig1_batch`, with the streaming (reservoir) form.
+#[test]
+fn gof_fig1_streaming() {
+    gof_all_m(&fig1(), Method::Streaming, FIG1_BINS, 2000);
+}
+
+/// Gaussian proposal, batch: χ² of N = 2·10⁵ outputs (40 bins) against p_M,
+/// M ∈ {1, 2, 8, 32}; each rejects at p < 10⁻⁷.
+#[test]
+fn gof_gauss_batch() {
+    gof_all_m(&gauss(), Method::Batch, GAUSS_BINS, 3000);
+}
+
+/// As `gof_gauss_batch`, with the streaming (reservoir) form.
+#[test]
+fn gof_gauss_streaming() {
+    gof_all_m(&gauss(), Method::Streaming, GAUSS_BINS, 4000);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Batch and streaming agree in distribution
+// ---------------------------------------------------------------------------------------------
+
+/// Two-sample χ² homogeneity test of batch vs streaming histograms (N = 2·10⁵ each, different
+/// seeds so the samples are independent) at M = 8, on both problems; each rejects at
+/// p < 10⁻⁷ (2 checks).
+#[test]
+fn batch_and_streaming_agree() {
+    for (name, problem, bins) in [("fig1", fig1(), FIG1_BINS), ("gauss", gauss(), GAUSS_BINS)] {
+        let a = run(&problem, 8, N_GOF, 5001, Method::Batch, bins);
+        let b = run(&problem, 8, N_GOF, 5002, Method::Streaming, bins);
+        let t = chi_square_homogeneity(&result_cells(&a, true), &result_cells(&b, true));
+        eprintln!("{name}: batch vs streaming: {t}");
+        assert!(
+            !t.rejects(),
+            "{name}: batch and streaming differ at M = 8: {t}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. M = 1 reproduces the proposal
+// ---------------------------------------------------------------------------------------------
+
+/// Bin probabilities of the proposal computed independently of the core: uniform bins
+/// for fig1, differences of the normal CDF (renormalised to the truncation) for gauss.
+fn proposal_cells(name: &str, problem: &Problem, bins: usize) -> Vec<f64> {
+    let (a, b) = (problem.domain.a(), problem.domain.b());
+    let edges: Vec<f64> = (0..=bins)
+        .map(|k| a + (b - a) * k as f64 / bins as f64)
+        .collect();
+    match name {
+        "fig1" => vec![1.0 / bins as f64; bins],
+        "gauss" => {
+            let nd = Normal::new(0.5, 0.8).unwrap();
+            let mass = nd.cdf(b) - nd.cdf(a);
+            edges
+                .windows(2)
+                .map(|e| (nd.cdf(e[1]) - nd.cdf(e[0])) / mass)
+                .collect()
+        }
+        _ => unreachable!(),
+    }
+}
+
+/// With one candidate the output is the proposal: χ² of N = 2·10⁵ outputs against p's own
+/// bin probabilities (from its CDF, not from the core), both problems, both methods; each
+/// rejects at p < 10⁻⁷ (4 checks).
+#[test]
+fn m1_reproduces_proposal() {
+    for (name, problem, bins) in [("fig1", fig1(), FIG1_BINS), ("gauss", gauss(), GAUSS_BINS)] {
+        let probs = proposal_cells(name, &problem, bins);
+        for (i, method) in [Method::Batch, Method::Streaming].into_iter().enumerate() {
+            let r = run(&problem, 1, N_GOF, 6000 + i as u64, method, bins);
+            let t = chi_square_gof(&result_cells(&r, false), &probs);
+            eprintln!("{name} {method:?} M=1 vs p: {t}");
+            assert!(
+                !t.rejects(),
+                "{name}, {method:?}: M = 1 output is not p: {t}"
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Large M approaches g/∫g
+// ---------------------------------------------------------------------------------------------
+
+/// At M = 1000 the exact density is within total variation 10⁻³ of g/∫g (both problems),
+/// and N = 10⁵ fig1 outputs (batch) fit the bins of g/∫g (χ², rejecting at p < 10⁻⁷).
+///
+/// Why N = 10⁵ cannot tell p_1000 from g/∫g: the bin probabilities differ by at most
+/// 2·TV ≲ 2·10⁻³ in total, so the expected counts move by ~TV·N while their noise is ~√N;
+/// with TV·√N ≈ 0.3 the shift is a fraction of one standard error. Exactly: the χ²
+/// noncentrality λ = N Σ (p_i − q_i)²/q_i is computed below and asserted to be < 1,
+/// negligible next to the spread √(2·dof) ≈ 10 of the statistic.
+#[test]
+fn large_m_approaches_target() {
+    const M: u64 = 1000;
+    const N: u64 = 100_000;
+    for (name, problem) in [("fig1", fig1()), ("gauss", gauss())] {
+        let (a, b) = (problem.domain.a(), problem.domain.b());
+        let exact = ExactDensity::new(&problem.target, &problem.proposal, M).unwrap();
+        let norm = NormalizedTarget::new(&problem.target, problem.domain).unwrap();
+        let fine = 1024;
+        let tv = total_variation(
+            &exact.bin_averages(a, b, fine),
+            &norm.bin_averages(a, b, fine),
+            (b - a) / fine as f64,
+        );
+        eprintln!("{name}: TV(p_{M}, g/∫g) = {tv:.3e}");
+        assert!(tv < 1e-3, "{name}: TV(p_{M}, g/∫g) = {tv}");
+    }
+
+    let problem = fig1();
+    let (a, b) = (problem.domain.a(), problem.domain.b());
+    let width = (b - a) / FIG1_BINS as f64;
+    let q: Vec<f64> = NormalizedTarget::new(&problem.target, problem.domain)
+        .unwrap()
+        .bin_averages(a, b, FIG1_BINS)
+        .iter()
+        .map(|v| v * width)
+        .collect();
+    let p = exact_cells(&problem, M, FIG1_BINS);
+    let lambda: f64 = N as f64
+        * p.iter()
+            .zip(&q)
+            .map(|(p, q)| (p - q).powi(2) / q)
+            .sum::<f64>();
+    eprintln!("fig1: noncentrality of p_{M} vs g/∫g at N = {N}: λ = {lambda:.3e}");
+    assert!(lambda < 1.0, "λ = {lambda}");
+
+    let r = run(&problem, M, N, 7000, Method::Batch, FIG1_BINS);
+    let t = chi_square_gof(&result_cells(&r, false), &q);
+    eprintln!("fig1 M={M} vs g/∫g: {t}");
+    assert!(!t.rejects(), "M = {M} output does not fit g/∫g: {t}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Deliberately wrong selectors are caught
+// ---------------------------------------------------------------------------------------------
+
+/// A resampler written in this file, drawing from the same `chunk_rng` streams (through
+/// `run_chunks`) as the core.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mirror {
+    /// Batch SIR done right (w = g/p, prefix-sum search): the control.
+    Correct,
+    /// (a) w = g: the division by p forgotten (right only for a uniform p).
+    NoDivideByP,
+    /// (b) Off by one: the candidate after the prefix-sum choice (wrapping) is returned.
+    OffByOne,
+    /// (c) Weights squared: w = (g/p)².
+    Squared,
+    /// (d) Reservoir comparing u·Σ with the weight sum *before* the new item was added, so an
+    /// item replaces the kept one with probability min(1, w/Σ_prev) instead of w/Σ.
+    ReservoirStaleSum,
+}
+
+/// Runs `mirror` for `n` outputs; returns the histogram and the number of null samples.
+fn mirror_sample(
+    problem: &Problem,
+    mirror: Mirror,
+    m: u64,
+    n: u64,
+    seed: u64,
+    bins: usize,
+) -> (Histogram, u64) {
+    let (g, p) = (&problem.target, &problem.proposal);
+    let m = m as usize;
+    let weight = |x: f64| -> f64 {
+        let (gx, px) = (g.eval(x), p.pdf(x));
+        if px <= 0.0 {
+            return 0.0;
+        }
+        match mirror {
+            Mirror::NoDivideByP => gx,
+            Mirror::Squared => (gx / px).powi(2),
+            _ => gx / px,
+        }
+    };
+    let mut acc = (
+        Histogram::new(problem.domain.a(), problem.domain.b(), bins),
+        0u64,
+    );
+    run_chunks(
+        n,
+        seed,
+        &Control::new(),
+        &mut acc,
+        |rng, _, count| {
+            let mut ys: Vec<Option<f64>> = Vec::with_capacity(count as usize);
+            let (mut xs, mut cum) = (Vec::with_capacity(m), Vec::with_capacity(m));
+            for _ in 0..count {
+                if mirror == Mirror::ReservoirStaleSum {
+                    let (mut kept, mut sum) = (None, 0.0);
+                    for _ in 0..m {
+                        let x = p.inverse_cdf(rng.random::<f64>());
+                        let w = weight(x);
+                        let u = rng.random::<f64>();
+                        if w > 0.0 {
+                            if u * sum < w {
+                                kept = Some(x);
+                            }
+                            sum += w;
+                        }
+                    }
+                    ys.push(kept);
+                    continue;
+                }
+                xs.clear();
+                cum.clear();
+                let mut sum = 0.0;
+                for _ in 0..m {
+                    let x = p.inverse_cdf(rng.random::<f64>());
+                    sum += weight(x);
+                    xs.push(x);
+                    cum.push(sum);
+                }
+                let u = rng.random::<f64>();
+                if sum <= 0.0 || sum.is_nan() {
+                    ys.push(None);
+                    continue;
+                }
+                let mut k = cum.partition_point(|&c| c <= u * sum).min(m - 1);
+                if mirror == Mirror::OffByOne {
+                    k = (k + 1) % m;
+                }
+                ys.push(Some(xs[k]));
+            }
+            Ok(ys)
+        },
+        |(hist, nulls), ys| {
+            for y in ys {
+                match y {
+                    Some(y) => hist.add(y),
+                    None => *nulls += 1,
+                }
+            }
+        },
+        |_, _| {},
+    )
+    .unwrap();
+    acc
+}
+
+/// Power: on the Gaussian-proposal problem at M = 8, N = 2·10⁵, the goodness-of-fit test of
+/// section 1 must REJECT (p < 10⁻⁷) each wrong selector (a)–(d) while accepting (at the same
+/// α) the core `sample()` in both forms and the correct mirror, all with the same seed, M,
+/// N and bins; and (e) a sampler drawing M − 1 candidates is rejected against p_M at M = 3
+/// (3 checks that must pass at p ≥ 10⁻⁷, 5 that must reject at p < 10⁻⁷). The correct
+/// mirror consumes the streams exactly as the core's batch form does, so (with the current
+/// core) it reproduces the core's histogram: the wrong mirrors differ from the core only by
+/// their bug.
+///
+/// Limits of the power: at N = 2·10⁵ and 40–48 bins the test separates p_3 from p_4
+/// (λ ≈ 340–590) but not p_7 from p_8 (λ ≈ 13–54), so an error as small as one candidate
+/// fewer at M = 8 is beyond it.
+#[test]
+fn wrong_selectors_are_rejected() {
+    const M: u64 = 8;
+    const SEED: u64 = 8000;
+    let problem = gauss();
+    let probs = exact_cells(&problem, M, GAUSS_BINS);
+
+    for method in [Method::Batch, Method::Streaming] {
+        let r = run(&problem, M, N_GOF, SEED, method, GAUSS_BINS);
+        let t = chi_square_gof(&result_cells(&r, false), &probs);
+        eprintln!("core {method:?}: {t}");
+        assert!(!t.rejects(), "the core {method:?} sampler is rejected: {t}");
+    }
+    let fit = |mirror| {
+        let (hist, nulls) = mirror_sample(&problem, mirror, M, N_GOF, SEED, GAUSS_BINS);
+        assert_eq!(hist.total() + nulls, N_GOF);
+        chi_square_gof(&cells(&hist, nulls, false), &probs)
+    };
+    let t = fit(Mirror::Correct);
+    eprintln!("mirror {:?}: {t}", Mirror::Correct);
+    assert!(!t.rejects(), "the correct mirror sampler is rejected: {t}");
+    for mirror in [
+        Mirror::NoDivideByP,
+        Mirror::OffByOne,
+        Mirror::Squared,
+        Mirror::ReservoirStaleSum,
+    ] {
+        let t = fit(mirror);
+        eprintln!("mirror {mirror:?}: {t}");
+        assert!(
+            t.rejects(),
+            "the wrong selector {mirror:?} was not caught: {t}"
+        );
+        assert!(t.p_value < ALPHA);
+    }
+
+    // (e) A subtler error: one candidate too few (the core run with M − 1 = 2 where M = 3 was
+    // asked for). The χ² noncentrality λ = N Σ (p₂ − p₃)²/p₃ ≈ 1.7·10³ makes the rejection
+    // certain (the statistic's mean is dof + λ, its sd √(2(dof + 2λ)) ≈ 84, the critical
+    // value ~103); λ > 500 is asserted first so that the check keeps its power.
+    let p3 = exact_cells(&problem, 3, GAUSS_BINS);
+    let p2 = exact_cells(&problem, 2, GAUSS_BINS);
+    let lambda = N_GOF as f64
+        * p2.iter()
+            .zip(&p3)
+            .map(|(a, b)| (a - b).powi(2) / b)
+            .sum::<f64>();
+    assert!(lambda > 500.0, "λ(p₂ vs p₃) = {lambda}");
+    let r = run(&problem, 2, N_GOF, SEED, Method::Batch, GAUSS_BINS);
+    let t = chi_square_gof(&result_cells(&r, false), &p3);
+    eprintln!("core with M − 1 = 2 candidates vs p_3 (λ = {lambda:.0}): {t}");
+    assert!(t.rejects(), "M − 1 candidates at M = 3 not caught: {t}");
+}
+
+/// Forgetting to divide by p is harmless when p is uniform (fig1), and the test knows it:
+/// the `NoDivideByP` mirror passes there (1 check at p < 10⁻⁷), while the off-by-one and
+/// stale-sum selectors are still rejected (p < 10⁻⁷) at M = 8.
+#[test]
+fn no_divide_by_p_is_harmless_for_uniform_p() {
+    const M: u64 = 8;
+    let problem = fig1();
+    let probs = exact_cells(&problem, M, FIG1_BINS);
+    let fit = |mirror| {
+        let (hist, nulls) = mirror_sample(&problem, mirror, M, N_GOF, 8100, FIG1_BINS);
+        chi_square_gof(&cells(&hist, nulls, false), &probs)
+    };
+    let t = fit(Mirror::NoDivideByP);
+    eprintln!("fig1 mirror NoDivideByP: {t}");
+    assert!(
+        !t.rejects(),
+        "w = g with a uniform p is correct SIR, yet rejected: {t}"
+    );
+    for mirror in [Mirror::OffByOne, Mirror::ReservoirStaleSum] {
+        let t = fit(mirror);
+        eprintln!("fig1 mirror {mirror:?}: {t}");
+        assert!(
+            t.rejects(),
+            "fig1: the wrong selector {mirror:?} was not caught: {t}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. Mass: null samples
+// ---------------------------------------------------------------------------------------------
+
+/// g = max(x − 0.5, 0) on [0, 1], uniform p, M ∈ {1, 2, 4}, N = 2·10⁵: the exact null
+/// probability is 2^−M (to 10⁻⁹); the observed null fraction passes a binomial z-test at
+/// |z| < 5.3 (p ≈ 1.2·10⁻⁷); and the histogram with the null cell fits p_M (χ², p < 10⁻⁷),
+/// with no sample where g = 0 (6 checks per method).
+fn null_mass(method: Method, seed: u64) {
+    let problem = half_zero();
+    let bins = 20;
+    for (i, m) in [1u64, 2, 4].into_iter().enumerate() {
+        let exact = ExactDensity::new(&problem.target, &problem.proposal, m).unwrap();
+        let p_null = exact.null_probability();
+        let want = 0.5f64.powi(m as i32);
+        assert!(
+            (p_null - want).abs() < 1e-9,
+            "M = {m}: P(null) = {p_null}, want {want}"
+        );
+        assert!((exact.mass() - (1.0 - want)).abs() < 1e-9);
+
+        let r = run(&problem, m, N_GOF, seed + i as u64, method, bins);
+        let z = binomial_z(r.null_samples, r.n_done, p_null);
+        eprintln!(
+            "{method:?} M={m}: null fraction {:.5} vs {p_null:.5}, z = {z:.2}",
+            r.null_samples as f64 / r.n_done as f64
+        );
+        assert!(
+            z.abs() < Z_CRIT,
+            "{method:?}, M = {m}: null fraction off, z = {z}"
+        );
+
+        let obs = result_cells(&r, true);
+        assert!(
+            obs[..bins / 2].iter().all(|&c| c == 0),
+            "samples where g = 0: {obs:?}"
+        );
+        let t = chi_square_gof(&obs, &exact_cells(&problem, m, bins));
+        eprintln!("{method:?} M={m} with null cell: {t}");
+        assert!(
+            !t.rejects(),
+            "{method:?}, M = {m}: output does not fit p_M: {t}"
+        );
+    }
+}
+
+#[test]
+fn null_mass_batch() {
+    null_mass(Method::Batch, 9000);
+}
+
+#[test]
+fn null_mass_streaming() {
+    null_mass(Method::Streaming, 9100);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The helpers themselves
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn helpers_behave() {
+    // Exact fit: statistic 0, p-value 1.
+    let t = chi_square_gof(&[25, 25, 50], &[0.25, 0.25, 0.5]);
+    assert!(
+        t.stat.abs() < 1e-12 && (t.p_value - 1.0).abs() < 1e-12,
+        "{t}"
+    );
+    // Critical value and p-value agree: sf(critical) = α.
+    let d = ChiSquared::new(t.dof as f64).unwrap();
+    assert!((d.sf(t.critical) / ALPHA - 1.0).abs() < 1e-6);
+    // A count in a zero-probability cell is a rejection.
+    assert!(chi_square_gof(&[10, 10, 1], &[0.5, 0.5, 0.0]).rejects());
+    // An empty zero-probability cell is dropped (one degree of freedom fewer).
+    let t = chi_square_gof(&[10, 10, 0], &[0.5, 0.5, 0.0]);
+    assert!(t.stat.abs() < 1e-12 && t.dof == 1, "{t}");
+    // Sparse cells are merged until each group expects ≥ 5; a short tail joins the last group.
+    assert_eq!(merge_groups(&[1.0, 1.0, 1.0, 97.0], 5.0), vec![0..4]);
+    assert_eq!(merge_groups(&[6.0, 1.0, 6.0, 1.0], 5.0), vec![0..1, 1..4]);
+    // Homogeneity of identical rows: 0.
+    let h = chi_square_homogeneity(&[10, 20, 30], &[10, 20, 30]);
+    assert!(h.stat.abs() < 1e-12 && h.dof == 2);
+    assert!((binomial_z(50, 100, 0.5)).abs() < 1e-12);
+}
