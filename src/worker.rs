@@ -30,7 +30,8 @@ pub enum Job {
     Distribution {
         problem: Problem,
         config: SampleConfig,
-        kde: KdeOptions,
+        /// The kernel density estimate, when shown.
+        kde: Option<KdeOptions>,
     },
     /// Several M side by side (the EGSR 2005 Figure 1 view).
     Figure {
@@ -88,7 +89,7 @@ pub struct DistributionOutput {
     pub target_bins: Vec<f64>,
     /// The proposal density on the grid.
     pub proposal: Curve,
-    pub kde: Kde,
+    pub kde: Option<Kde>,
     /// Total variation distance of the histogram and of the exact density to g/∫g.
     pub tv_histogram: f64,
     pub tv_exact: Option<f64>,
@@ -374,7 +375,7 @@ fn run(job: &Job, sink: &Sink) -> Result<(), CoreError> {
             problem,
             config,
             kde,
-        } => run_distribution(problem, config, kde, sink),
+        } => run_distribution(problem, config, *kde, sink),
         Job::Figure {
             problem,
             m_values,
@@ -418,9 +419,9 @@ pub fn grid(a: f64, b: f64, n: usize) -> Vec<f64> {
 }
 
 /// N for the successive refinements of a sampling job: the first small enough to show
-/// within a few tens of milliseconds (about 2·10⁶ candidates), then ×8 up to `n`.
+/// within about ten milliseconds (about 4·10⁵ candidates), then ×8 up to `n`.
 pub fn refinement_stages(m: u64, n: u64) -> Vec<u64> {
-    let first = (2_000_000 / m.max(1)).max(256).min(n.max(1));
+    let first = (400_000 / m.max(1)).max(256).min(n.max(1));
     let mut stages = vec![first];
     let mut s = first;
     while s < n {
@@ -433,7 +434,7 @@ pub fn refinement_stages(m: u64, n: u64) -> Vec<u64> {
 fn run_distribution(
     problem: &Problem,
     config: &SampleConfig,
-    kde_opts: &KdeOptions,
+    kde_opts: Option<KdeOptions>,
     sink: &Sink,
 ) -> Result<(), CoreError> {
     let (a, b) = (problem.domain.a(), problem.domain.b());
@@ -448,7 +449,8 @@ fn run_distribution(
         ys: xs.iter().map(|&x| problem.proposal.pdf(x)).collect(),
         xs: xs.clone(),
     };
-    let warnings = support_warnings_for(&problem.integral_problem(), Estimator::Ris);
+    // Probing the support costs a few milliseconds: done after the first picture.
+    let mut warnings: Vec<String> = Vec::new();
     let mut exact: Option<(Curve, Vec<f64>)> = None;
     let stages = refinement_stages(config.m, config.n);
     let last = stages.len() - 1;
@@ -459,8 +461,11 @@ fn run_distribution(
         let is_last = i == last;
         // Within the last (long) stage, send partial results as chunks complete.
         let mut last_sent = Instant::now();
-        let send = |r: &SampleResult, exact: &Option<(Curve, Vec<f64>)>, done: bool| {
-            let k = kde(&r.fine, &r.moments, r.n_done, kde_opts);
+        let send = |r: &SampleResult,
+                    exact: &Option<(Curve, Vec<f64>)>,
+                    done: bool,
+                    warnings: &Vec<String>| {
+            let k = kde_opts.map(|o| kde(&r.fine, &r.moments, r.n_done, &o));
             let density = r.density();
             let tv_histogram = total_variation(&density, &target_bins, r.hist.width());
             let out = DistributionOutput {
@@ -496,21 +501,28 @@ fn run_distribution(
         };
         let r = sample(problem, &cfg, sink.control, |partial| {
             if is_last && partial.n_done < n && last_sent.elapsed().as_secs_f64() > 0.05 {
-                send(partial, &exact, false);
+                send(partial, &exact, false, &warnings);
                 last_sent = Instant::now();
             }
         })?;
         if exact.is_none() {
-            // After the first preview: the exact density (tens of ms at most).
+            // The first picture goes out before the exact density (up to tens of ms).
+            send(&r, &exact, false, &warnings);
             sink.check()?;
-            let e = ExactDensity::new(&problem.target, &problem.proposal, config.m)?;
+            warnings = support_warnings_for(&problem.integral_problem(), Estimator::Ris);
+            let e = ExactDensity::new_cancellable(
+                &problem.target,
+                &problem.proposal,
+                config.m,
+                sink.control,
+            )?;
             let curve = Curve {
                 ys: e.eval_many(&xs),
                 xs: xs.clone(),
             };
             exact = Some((curve, e.bin_averages(a, b, config.bins)));
         }
-        send(&r, &exact, is_last);
+        send(&r, &exact, is_last, &warnings);
     }
     Ok(())
 }
@@ -534,7 +546,7 @@ fn run_figure(
     let mut curves: Vec<FigureCurve> = Vec::new();
     for &m in m_values {
         sink.check()?;
-        let e = ExactDensity::new(&problem.target, &problem.proposal, m)?;
+        let e = ExactDensity::new_cancellable(&problem.target, &problem.proposal, m, sink.control)?;
         curves.push(FigureCurve {
             m,
             exact: Curve {
@@ -693,7 +705,7 @@ mod tests {
                 method: Method::Batch,
                 bins: 32,
             },
-            kde: KdeOptions::default(),
+            kde: Some(KdeOptions::default()),
         }
     }
 
@@ -740,7 +752,7 @@ mod tests {
                 method: Method::Batch,
                 bins: 8,
             },
-            kde: KdeOptions::default(),
+            kde: None,
         });
         let r = w.wait(Duration::from_secs(30));
         assert!(matches!(
@@ -770,7 +782,7 @@ mod tests {
                 method: Method::Batch,
                 bins: 8,
             },
-            kde: KdeOptions::default(),
+            kde: None,
         });
         let r = w.wait(Duration::from_secs(30));
         match r.last().map(|r| &r.output) {

@@ -317,3 +317,79 @@ fn snapshot_tradeoff() {
     h.run_steps(4);
     h.snapshot("tradeoff");
 }
+
+/// An in-memory eframe storage.
+#[derive(Default)]
+struct MemoryStorage(std::collections::HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_string(), value);
+    }
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+    fn flush(&mut self) {}
+}
+
+#[test]
+fn settings_persist_and_a_corrupt_state_falls_back_to_defaults() {
+    use eframe::Storage;
+    use ris_lab::app::{STORAGE_KEY, load_settings};
+    let mut store = MemoryStorage::default();
+    let mut s = Settings::default();
+    s.m = 321;
+    s.target = "x^2".into();
+    eframe::set_value(&mut store, STORAGE_KEY, &s);
+    let back = load_settings(Some(&store));
+    assert_eq!((back.m, back.target.as_str()), (321, "x^2"));
+    store.set_string(STORAGE_KEY, "(m: \"not a number\", garbage".into());
+    assert_eq!(load_settings(Some(&store)), Settings::default());
+    assert_eq!(load_settings(None), Settings::default());
+}
+
+#[test]
+fn save_plot_writes_a_png_and_a_bad_folder_is_reported() {
+    let dir = std::env::temp_dir().join(format!("ris-lab-shots-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut s = settings("egsr2005-fig1", 20_000);
+    s.export_dir = dir.display().to_string();
+    let Some(mut h) = render_harness(s, 1280.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    h.get_by_label("Save plot").click();
+    // The screenshot arrives a frame later; saving happens on a thread.
+    for _ in 0..200 {
+        h.step();
+        if h.state().status.message.is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let msg = h.state().status.message.clone().unwrap_or_default();
+    assert!(msg.starts_with("saved "), "{msg}");
+    let pngs: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().extension().is_some_and(|x| x == "png"))
+        .collect();
+    assert_eq!(pngs.len(), 1);
+    let img = image::open(pngs[0].path()).unwrap();
+    assert!(
+        img.width() > 300 && img.width() < 1280,
+        "cropped to the plot: {}",
+        img.width()
+    );
+    // An export folder that does not exist: the failure is shown, not swallowed.
+    h.state_mut().settings.export_dir = dir.join("missing").display().to_string();
+    h.state_mut().status.message = None;
+    h.get_by_label("Save CSV").click();
+    h.step();
+    let msg = h.state().status.message.clone().unwrap_or_default();
+    assert!(msg.starts_with("could not save"), "{msg}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

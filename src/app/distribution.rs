@@ -114,11 +114,11 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&DistributionOutput>) -> 
                     .width(2.0),
                 );
             }
-            if s.show_kde {
+            if let Some(k) = d.kde.as_ref().filter(|_| s.show_kde) {
                 plot.line(
                     Line::new(
-                        format!("KDE (h = {:.3})", d.kde.bandwidth),
-                        points(&d.kde.xs, &d.kde.ys),
+                        format!("KDE (h = {:.3})", k.bandwidth),
+                        points(&k.xs, &k.ys),
                     )
                     .color(KDE)
                     .width(1.5),

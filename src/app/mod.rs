@@ -58,6 +58,13 @@ pub struct Status {
     pub first_result_seconds: Option<f64>,
 }
 
+/// The persisted settings, or the defaults when there are none or they do not parse.
+pub fn load_settings(storage: Option<&dyn eframe::Storage>) -> Settings {
+    storage
+        .and_then(|s| eframe::get_value::<Settings>(s, STORAGE_KEY))
+        .unwrap_or_default()
+}
+
 /// The app.
 pub struct RisLabApp {
     pub settings: Settings,
@@ -79,11 +86,7 @@ pub struct RisLabApp {
 impl RisLabApp {
     /// The app as eframe creates it: settings from storage (defaults if absent or corrupt).
     pub fn new(cc: &eframe::CreationContext<'_>) -> RisLabApp {
-        let settings = cc
-            .storage
-            .and_then(|s| eframe::get_value::<Settings>(s, STORAGE_KEY))
-            .unwrap_or_default();
-        RisLabApp::with_settings(settings, &cc.egui_ctx)
+        RisLabApp::with_settings(load_settings(cc.storage), &cc.egui_ctx)
     }
 
     /// The app with the given settings, repainting `ctx` when results arrive.
@@ -162,11 +165,11 @@ impl RisLabApp {
                     method: s.method,
                     bins: s.bins.max(1),
                 };
-                let kde = KdeOptions {
+                let kde = s.show_kde.then_some(KdeOptions {
                     bandwidth: None,
                     reflect: s.kde_reflect,
                     points: 512,
-                };
+                });
                 (
                     format!("dist {spec} {config:?} {kde:?}"),
                     Job::Distribution {

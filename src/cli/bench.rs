@@ -235,38 +235,42 @@ fn ui_bench() -> Result<()> {
     h.step();
     h.state_mut()
         .wait_for_worker(std::time::Duration::from_secs(60));
-    println!("ris-lab bench --ui: Distribution view of egsr2005-fig1 at 1280×800, N = 10^6");
     println!(
-        "{:>6} {:>26} {:>26}",
-        "M", "first picture (median ms)", "first picture (max ms)"
+        "{:>6} {:>24} {:>24} {:>24}",
+        "M", "first picture, median", "first picture, max", "worker's part, median"
     );
     for m in [1u64, 10, 100, 1000] {
-        let mut lat = Vec::new();
-        for trial in 0..12u64 {
-            h.state_mut().settings.m = m + (trial % 2);
+        let (mut lat, mut worker) = (Vec::new(), Vec::new());
+        for trial in 0..15u64 {
+            // Alternate between two values so that every trial is a change.
+            let want = m + (trial % 2);
+            h.state_mut().settings.m = want;
             let t = Instant::now();
             h.step();
             let deadline = Instant::now() + std::time::Duration::from_secs(10);
-            while h.state().status.first_result_seconds.is_none()
-                || h.state()
-                    .results
-                    .distribution
-                    .as_ref()
-                    .map(|d| d.sample.config.m)
-                    != Some(m + (trial % 2))
+            while h
+                .state()
+                .results
+                .distribution
+                .as_ref()
+                .map(|d| d.sample.config.m)
+                != Some(want)
+                && Instant::now() < deadline
             {
-                if Instant::now() > deadline {
-                    break;
-                }
-                std::thread::sleep(std::time::Duration::from_micros(200));
+                std::thread::sleep(std::time::Duration::from_micros(100));
                 h.step();
             }
             lat.push(t.elapsed().as_secs_f64() * 1e3);
-            h.state_mut()
-                .wait_for_worker(std::time::Duration::from_secs(60));
+            if let Some(s) = h.state().status.first_result_seconds {
+                worker.push(s * 1e3);
+            }
         }
         let max = lat.iter().cloned().fold(0.0, f64::max);
-        println!("{m:>6} {:>26.1} {max:>26.1}", percentile(&mut lat, 0.5));
+        println!(
+            "{m:>6} {:>21.1} ms {max:>21.1} ms {:>21.1} ms",
+            percentile(&mut lat, 0.5),
+            percentile(&mut worker, 0.5)
+        );
     }
     // Drag M from 1 to 1000 over 400 frames while the worker runs (N = 10^7).
     h.state_mut().settings.n = 10_000_000;

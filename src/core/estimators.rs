@@ -22,6 +22,9 @@ use super::parallel::{self, Control};
 use super::proposal::Proposal;
 use super::sir::{Draw, Method, Scratch, Sir};
 
+/// Outputs between two looks at the cancel flag inside a chunk.
+const CANCEL_CHECK: u64 = 16;
+
 /// An estimator of ∫_a^b f(x) dx.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -273,8 +276,11 @@ impl Context<'_> {
         estimator: Estimator,
         rng: &mut R,
         count: u64,
+        control: &Control,
     ) -> Result<ChunkResult> {
         let mut out = ChunkResult::default();
+        // Within a chunk of expensive outputs, look at the cancel flag every few outputs.
+        let cancelled = |i: u64| i % CANCEL_CHECK == 0 && control.is_cancelled();
         let proposal = &self.problem.proposal;
         match (estimator, &self.sir) {
             (Estimator::Uniform, _) => {
@@ -310,7 +316,10 @@ impl Context<'_> {
             }
             (Estimator::Ris, Some(sir)) => {
                 let mut scratch = Scratch::default();
-                for _ in 0..count {
+                for i in 0..count {
+                    if cancelled(i) {
+                        return Err(CoreError::Cancelled);
+                    }
                     let draw = sir.draw_batch(rng, &mut scratch)?;
                     match self.resampled(&draw)? {
                         Some(c) => out.moments.push(c),
@@ -322,7 +331,10 @@ impl Context<'_> {
                 }
             }
             (Estimator::StreamingRis, Some(sir)) => {
-                for _ in 0..count {
+                for i in 0..count {
+                    if cancelled(i) {
+                        return Err(CoreError::Cancelled);
+                    }
                     let draw = sir.draw_streaming(rng)?;
                     match self.resampled(&draw)? {
                         Some(c) => out.moments.push(c),
@@ -392,7 +404,7 @@ pub fn estimate(
         seed,
         control,
         &mut total,
-        |rng, _chunk, count| ctx.run(estimator, rng, count),
+        |rng, _chunk, count| ctx.run(estimator, rng, count, control),
         |acc: &mut ChunkResult, r: ChunkResult| {
             acc.moments.merge(&r.moments);
             acc.nulls += r.nulls;

@@ -117,7 +117,11 @@ pub fn sample(
                 ys: Vec::with_capacity(count as usize),
                 nulls: 0,
             };
-            for _ in 0..count {
+            for i in 0..count {
+                // Chunks of expensive outputs (large M) must not delay a cancellation.
+                if i % 16 == 0 && control.is_cancelled() {
+                    return Err(CoreError::Cancelled);
+                }
                 match sir.draw(method, rng, &mut scratch)?.y {
                     Some(y) => out.ys.push(y),
                     None => out.nulls += 1,

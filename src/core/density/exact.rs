@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use crate::core::domain::Domain;
 use crate::core::error::{CoreError, Result};
 use crate::core::function::Func;
+use crate::core::parallel::Control;
 use crate::core::proposal::Proposal;
 use crate::core::quadrature::{composite, gauss_legendre};
 
@@ -168,6 +169,17 @@ impl ExactDensity {
     /// Prepares the density for `m` ≥ 1 candidates (cost independent of the points later
     /// evaluated). g must be finite and ≥ 0 on the support of p.
     pub fn new(target: &Func, proposal: &Proposal, m: u64) -> Result<ExactDensity> {
+        ExactDensity::new_cancellable(target, proposal, m, &Control::new())
+    }
+
+    /// As [`ExactDensity::new`], returning [`CoreError::Cancelled`] soon after `control`
+    /// is cancelled.
+    pub fn new_cancellable(
+        target: &Func,
+        proposal: &Proposal,
+        m: u64,
+        control: &Control,
+    ) -> Result<ExactDensity> {
         if m == 0 {
             return Err(CoreError::parameter(
                 "M",
@@ -271,22 +283,26 @@ impl ExactDensity {
             let top = q_pos - qc[i_hi];
             taylor + mid + top
         };
-        let mut nodes: Vec<SNode> = (0..panels * U_ORDER)
+        let nodes: Option<Vec<SNode>> = (0..panels * U_ORDER)
             .into_par_iter()
             .map(|i| {
+                if control.is_cancelled() {
+                    return None;
+                }
                 let (panel, j) = (i / U_ORDER, i % U_ORDER);
                 let (t, wt) = rule[j];
                 let u = u_lo + h * (panel as f64 + 0.5 + 0.5 * t);
                 let s = u.exp();
                 let oml = one_minus_l(s).clamp(0.0, 1.0);
                 let power = ((mf - 1.0) * (-oml).ln_1p()).exp();
-                SNode {
+                Some(SNode {
                     s,
                     omega: 0.5 * h * wt * s,
                     power,
-                }
+                })
             })
             .collect();
+        let mut nodes = nodes.ok_or(CoreError::Cancelled)?;
         if me.p0 == 0.0 {
             // L decreases to 0: once L^{M−1} underflows it stays zero.
             if let Some(last) = nodes.iter().rposition(|n| n.power > 0.0) {
