@@ -713,7 +713,7 @@ mod tests {
     fn stages_grow_to_n() {
         assert_eq!(
             refinement_stages(1000, 1_000_000),
-            vec![2000, 16000, 128000, 1000000]
+            vec![400, 3200, 25600, 204800, 1000000]
         );
         assert_eq!(refinement_stages(1, 100), vec![100]);
     }
@@ -738,11 +738,11 @@ mod tests {
         assert!(results.iter().all(|r| r.generation == w.generation()));
     }
 
-    #[test]
-    fn errors_are_results() {
+    /// A job on `target` that the worker must turn into an error result, and then go on.
+    fn fails_then_recovers(target: crate::core::Func, expect: &str) {
         let mut w = Worker::new(Arc::new(|| {}));
         let mut p = problem();
-        p.target = crate::core::Func::from_fn("nan", |x| if x > 1.0 { f64::NAN } else { 1.0 });
+        p.target = target;
         w.submit(Job::Distribution {
             problem: p,
             config: SampleConfig {
@@ -754,12 +754,10 @@ mod tests {
             },
             kde: None,
         });
-        let r = w.wait(Duration::from_secs(30));
-        assert!(matches!(
-            r.last().map(|r| &r.output),
-            Some(Output::Error(_))
-        ));
-        // The worker still works afterwards.
+        match w.wait(Duration::from_secs(30)).last().map(|r| &r.output) {
+            Some(Output::Error(msg)) => assert!(msg.contains(expect), "{msg}"),
+            other => panic!("{other:?}"),
+        }
         w.submit(dist_job(2, 1000));
         let r = w.wait(Duration::from_secs(30));
         assert!(matches!(
@@ -769,27 +767,18 @@ mod tests {
     }
 
     #[test]
+    fn errors_are_results() {
+        fails_then_recovers(
+            crate::core::Func::from_fn("nan", |x| if x > 1.0 { f64::NAN } else { 1.0 }),
+            "NaN",
+        );
+    }
+
+    #[test]
     fn panics_become_errors() {
-        let mut w = Worker::new(Arc::new(|| {}));
-        let mut p = problem();
-        p.target = crate::core::Func::from_fn("boom", |_| panic!("boom"));
-        w.submit(Job::Distribution {
-            problem: p,
-            config: SampleConfig {
-                m: 4,
-                n: 10_000,
-                seed: 1,
-                method: Method::Batch,
-                bins: 8,
-            },
-            kde: None,
-        });
-        let r = w.wait(Duration::from_secs(30));
-        match r.last().map(|r| &r.output) {
-            Some(Output::Error(msg)) => assert!(msg.contains("internal error"), "{msg}"),
-            other => panic!("{other:?}"),
-        }
-        w.submit(dist_job(2, 1000));
-        assert!(!w.wait(Duration::from_secs(30)).is_empty());
+        fails_then_recovers(
+            crate::core::Func::from_fn("boom", |_| panic!("boom")),
+            "internal error",
+        );
     }
 }

@@ -4,51 +4,14 @@
 //! The only statistical checks are the estimates of ∫(x − 1) on [0, 2] = 0 (4 estimates
 //! within 6 reported standard errors: 4 · 2·10⁻⁹ < 10⁻⁸ for a correct implementation).
 
-use std::process::Output;
 
-use assert_cmd::Command;
 use serde_json::Value;
+
+mod common;
+use common::{json, ok, run, stderr, stdout};
 
 const EXACT_X2SINX: f64 = 2.469_483_380_397_012;
 const METHODS: [&str; 4] = ["uniform", "is", "ris", "streaming-ris"];
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_ris-lab"))
-}
-
-/// Runs the binary with `args` and returns its output, whatever the exit code.
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
-}
-
-/// Runs `ris-lab ARGS`, expects success and no panic, and returns stdout.
-fn ok(args: &[&str]) -> String {
-    let o = run(args);
-    let err = stderr(&o);
-    assert!(
-        o.status.success(),
-        "ris-lab {args:?} failed with {:?}: {err}",
-        o.status.code()
-    );
-    assert!(
-        !err.contains("panicked"),
-        "ris-lab {args:?} panicked: {err}"
-    );
-    stdout(&o)
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = ok(args);
-    serde_json::from_str(&out).unwrap_or_else(|e| panic!("ris-lab {args:?}: {e}\n{out}"))
-}
 
 /// Runs `ris-lab ARGS`, expects exit code 2, no panic, nothing on stdout and exactly one line
 /// starting with `error:` (the first); returns stderr. Usage errors found by the argument

@@ -3,10 +3,11 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::path::PathBuf;
-use std::process::Output;
 
-use assert_cmd::Command;
 use serde_json::Value;
+
+mod common;
+use common::{ok, run, stderr};
 
 const PRESETS: [&str; 6] = [
     "egsr2005-fig1",
@@ -16,39 +17,6 @@ const PRESETS: [&str; 6] = [
     "missing-support",
     "too-few-candidates",
 ];
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_ris-lab"))
-}
-
-/// Runs the binary with `args` and returns its output, whatever the exit code.
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
-}
-
-/// Runs `ris-lab ARGS`, expects success and no panic, and returns stdout.
-fn ok(args: &[&str]) -> String {
-    let o = run(args);
-    let err = stderr(&o);
-    assert!(
-        o.status.success(),
-        "ris-lab {args:?} failed with {:?}: {err}",
-        o.status.code()
-    );
-    assert!(
-        !err.contains("panicked"),
-        "ris-lab {args:?} panicked: {err}"
-    );
-    stdout(&o)
-}
 
 /// Runs `ris-lab ARGS`, expects exit code 2 without a panic, and returns stderr.
 fn fails(args: &[&str]) -> String {

@@ -280,7 +280,7 @@ impl Context<'_> {
     ) -> Result<ChunkResult> {
         let mut out = ChunkResult::default();
         // Within a chunk of expensive outputs, look at the cancel flag every few outputs.
-        let cancelled = |i: u64| i % CANCEL_CHECK == 0 && control.is_cancelled();
+        let cancelled = |i: u64| i.is_multiple_of(CANCEL_CHECK) && control.is_cancelled();
         let proposal = &self.problem.proposal;
         match (estimator, &self.sir) {
             (Estimator::Uniform, _) => {

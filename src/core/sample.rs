@@ -119,7 +119,7 @@ pub fn sample(
             };
             for i in 0..count {
                 // Chunks of expensive outputs (large M) must not delay a cancellation.
-                if i % 16 == 0 && control.is_cancelled() {
+                if i.is_multiple_of(16) && control.is_cancelled() {
                     return Err(CoreError::Cancelled);
                 }
                 match sir.draw(method, rng, &mut scratch)?.y {

@@ -254,7 +254,23 @@ pub fn tradeoff(
     // Cost: seconds per sample = T_y + M·T_x, relative errors weighted equally.
     let secs: Vec<f64> = sweep.iter().map(|p| p.seconds_per_sample).collect();
     let wt: Vec<f64> = secs.iter().map(|s| 1.0 / (s * s).max(1e-300)).collect();
-    let (mut t_y, t_x) = fit_nonneg(&ms, &secs, &wt);
+    let (mut t_y, mut t_x) = fit_nonneg(&ms, &secs, &wt);
+    if !(t_x > 0.0) {
+        // Timing noise hid the growth with M: charge the largest M's time to its candidates.
+        let (m_max, s_max) = ms
+            .iter()
+            .zip(&secs)
+            .max_by(|p, q| p.0.total_cmp(q.0))
+            .map(|(m, s)| (*m, *s))
+            .unwrap_or((1.0, 0.0));
+        t_x = (s_max / m_max).max(f64::MIN_POSITIVE);
+        t_y = t_y.min(s_max);
+        warnings.push(
+            "timings too noisy to separate T_x from T_y (no growth with M measured); \
+             T_x taken from the largest M: use more seconds per point"
+                .into(),
+        );
+    }
     if t_y <= 0.0 {
         t_y = secs.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-3;
         warnings.push("the per-output cost T_y fitted as 0; M* is then unbounded by cost".into());

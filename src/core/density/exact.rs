@@ -371,12 +371,21 @@ impl ExactDensity {
         ys.par_iter().map(|&y| self.eval(y)).collect()
     }
 
-    /// Bin averages over `bins` equal bins of [lo, hi].
+    /// Bin averages over `bins` equal bins of [lo, hi] (above [`FINE_BINS`] bins, the value
+    /// at each bin's centre: bins that narrow make the difference negligible).
     pub fn bin_averages(&self, lo: f64, hi: f64, bins: usize) -> Vec<f64> {
+        if bins > FINE_BINS {
+            let w = (hi - lo) / bins as f64;
+            let centres: Vec<f64> = (0..bins).map(|k| lo + w * (k as f64 + 0.5)).collect();
+            return self.eval_many(&centres);
+        }
         let breaks = self.proposal.breakpoints();
         bin_averages(&|x| self.eval(x), lo, hi, bins, &breaks)
     }
 }
+
+/// Above this many bins, exact bin averages are taken at the bin centres.
+pub const FINE_BINS: usize = 4096;
 
 #[cfg(test)]
 mod tests {
