@@ -4,7 +4,6 @@
 //! The only statistical checks are the estimates of ∫(x − 1) on [0, 2] = 0 (4 estimates
 //! within 6 reported standard errors: 4 · 2·10⁻⁹ < 10⁻⁸ for a correct implementation).
 
-
 use serde_json::Value;
 
 mod common;
