@@ -361,6 +361,7 @@ impl eframe::App for RisLabApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     side_panel::show(ui, &mut self.settings, &self.presets, &self.problem);
+                    side_panel::export_ui(ui, &mut self.settings);
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| {

@@ -249,3 +249,14 @@ pub fn fresh_seed(old: u64) -> u64 {
     let s = (t ^ old.rotate_left(17)).wrapping_mul(0x9E37_79B9_7F4A_7C15) % 1_000_000_000;
     if s == old { s + 1 } else { s }
 }
+
+/// The export folder box (under the parameters).
+pub fn export_ui(ui: &mut Ui, s: &mut Settings) {
+    ui.separator();
+    ui.horizontal(|ui| {
+        let label = ui.label("Export folder");
+        ui.add(egui::TextEdit::singleline(&mut s.export_dir).desired_width(150.0))
+            .labelled_by(label.id)
+            .on_hover_text("Where Save window, Save plot and Save CSV write their files.");
+    });
+}
