@@ -340,9 +340,11 @@ fn settings_persist_and_a_corrupt_state_falls_back_to_defaults() {
     use eframe::Storage;
     use ris_lab::app::{STORAGE_KEY, load_settings};
     let mut store = MemoryStorage::default();
-    let mut s = Settings::default();
-    s.m = 321;
-    s.target = "x^2".into();
+    let s = Settings {
+        m: 321,
+        target: "x^2".into(),
+        ..Settings::default()
+    };
     eframe::set_value(&mut store, STORAGE_KEY, &s);
     let back = load_settings(Some(&store));
     assert_eq!((back.m, back.target.as_str()), (321, "x^2"));

@@ -12,6 +12,7 @@ pub mod problem;
 pub mod proposal;
 pub mod quadrature;
 pub mod sample;
+pub mod scene;
 pub mod sir;
 pub mod stability;
 pub mod tradeoff;

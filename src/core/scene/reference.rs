@@ -1,0 +1,218 @@
+//! The exact outgoing radiance of the receiver, without sampling.
+//!
+//! In flatland the unshadowed integral has a closed form: cos θ_y dy / |x − y| is the
+//! element dθ of the angle under which x sees the emitter, so ∫ cos θ_x cos θ_y / r dy over
+//! a piece of emitter seen from x between the angles θ_0 and θ_1 (from the receiver normal)
+//! is sin θ_1 − sin θ_0. Each occluder hides from x a single interval of each emitter's
+//! parameter (the emitter points inside the occluder's shadow wedge: the cone from x over
+//! the occluder, beyond its line), found exactly from three linear inequalities; the
+//! visible pieces are what the union of those intervals leaves. The result is exact up to
+//! rounding (relative error ~1e-13), at a cost of O(E · K log K) per pixel for E emitters
+//! and K occluders — milliseconds for the shipped scenes.
+
+use super::geometry::{Point, cross, sub};
+use super::{MAX_PIXELS, Scene};
+use crate::core::error::{CoreError, Result};
+
+/// The exact L_o at the centre of each of `pixels` receiver pixels
+/// ([`Scene::pixel_centre`]) of a valid scene.
+pub fn reference(scene: &Scene, pixels: usize) -> Result<Vec<f64>> {
+    scene.validate()?;
+    if pixels == 0 || pixels > MAX_PIXELS {
+        return Err(CoreError::parameter(
+            "pixels",
+            format!("{pixels}: between 1 and {MAX_PIXELS} receiver pixels are needed"),
+        ));
+    }
+    Ok((0..pixels)
+        .map(|i| reference_at(scene, Scene::pixel_centre(i, pixels)))
+        .collect())
+}
+
+/// The exact L_o at the receiver point `x` (on the floor, facing up); meaningful for a
+/// scene that passes [`Scene::validate`].
+pub fn reference_at(scene: &Scene, x: Point) -> f64 {
+    let mut total = 0.0;
+    let mut blocked: Vec<(f64, f64)> = Vec::with_capacity(scene.occluders.len());
+    for e in &scene.emitters {
+        if !(e.radiance > 0.0) || !e.faces(x) {
+            continue;
+        }
+        let (a, d) = (e.segment.a, e.segment.direction());
+        // The part of the emitter above x's horizon.
+        let (ha, hb) = (a[1] - x[1], a[1] + d[1] - x[1]);
+        let (lo, hi) = if ha > 0.0 && hb > 0.0 {
+            (0.0, 1.0)
+        } else if ha <= 0.0 && hb <= 0.0 {
+            continue;
+        } else {
+            let th = ha / (ha - hb);
+            if ha > 0.0 { (0.0, th) } else { (th, 1.0) }
+        };
+        blocked.clear();
+        blocked.extend(
+            scene
+                .occluders
+                .iter()
+                .filter_map(|o| shadow_interval(x, o.a, o.b, a, d, lo, hi)),
+        );
+        blocked.sort_by(|p, q| p.0.total_cmp(&q.0));
+        let sin = |t: f64| {
+            let v = [a[0] + t * d[0] - x[0], a[1] + t * d[1] - x[1]];
+            v[0] / v[0].hypot(v[1])
+        };
+        let mut seen = 0.0;
+        let mut from = lo;
+        for &(b0, b1) in &blocked {
+            if b0 > from {
+                seen += (sin(b0) - sin(from)).abs();
+            }
+            from = from.max(b1);
+        }
+        if hi > from {
+            seen += (sin(hi) - sin(from)).abs();
+        }
+        total += e.radiance * seen;
+    }
+    0.5 * scene.albedo * total
+}
+
+/// The parameters t ∈ [lo, hi] of the emitter points a + t d that the occluder p–q hides
+/// from x, as one interval (None if empty).
+fn shadow_interval(
+    x: Point,
+    p: Point,
+    q: Point,
+    a: Point,
+    d: Point,
+    lo: f64,
+    hi: f64,
+) -> Option<(f64, f64)> {
+    let (px, qx, ax) = (sub(p, x), sub(q, x), sub(a, x));
+    let spread = cross(px, qx);
+    if spread == 0.0 {
+        // Seen edge-on: hides nothing of positive length.
+        return None;
+    }
+    let sigma = spread.signum();
+    let e = sub(q, p);
+    // The far side of the occluder's line from x.
+    let tau = -cross(e, sub(x, p)).signum();
+    let ap = sub(a, p);
+    let (mut lo, mut hi) = (lo, hi);
+    // Each constraint α + β t ≥ 0.
+    for (alpha, beta) in [
+        // In the cone: on q's side of the ray x → p …
+        (sigma * cross(px, ax), sigma * cross(px, d)),
+        // … and on p's side of the ray x → q.
+        (sigma * cross(ax, qx), sigma * cross(d, qx)),
+        // Beyond the occluder's line.
+        (tau * cross(e, ap), tau * cross(e, d)),
+    ] {
+        if beta > 0.0 {
+            lo = lo.max(-alpha / beta);
+        } else if beta < 0.0 {
+            hi = hi.min(-alpha / beta);
+        } else if alpha < 0.0 {
+            return None;
+        }
+    }
+    (lo < hi).then_some((lo, hi))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Emitter, Segment, geometry};
+    use super::*;
+    use crate::core::quadrature::composite;
+
+    /// ρ/2 Σ ∫ L_e G V by composite Gauss–Legendre with brute-force visibility per node.
+    fn dense(scene: &Scene, x: Point, panels: usize) -> f64 {
+        let nodes = composite(&[0.0, 1.0], panels, 4);
+        let mut total = 0.0;
+        for e in &scene.emitters {
+            let s = e.segment;
+            let n = s.normal();
+            let len = s.length();
+            for &(t, w) in &nodes {
+                let y = s.point(t);
+                if scene.visible(x, y) {
+                    total += w * len * e.radiance * geometry(x, [0.0, 1.0], y, n);
+                }
+            }
+        }
+        0.5 * scene.albedo * total
+    }
+
+    #[test]
+    fn matches_dense_quadrature() {
+        let mut worst = 0.0f64;
+        // (scene, pixels of a 16-pixel receiver, Gauss–Legendre panels per emitter)
+        for (name, pixels, panels) in [
+            ("penumbra", &[0usize, 3, 7, 12, 15][..], 4096),
+            ("many-lights", &[3, 12][..], 512),
+        ] {
+            let s = Scene::builtin(name).unwrap();
+            for &i in pixels {
+                let x = Scene::pixel_centre(i, 16);
+                let exact = reference_at(&s, x);
+                let q = dense(&s, x, panels);
+                // Visibility steps make the quadrature only first-order accurate.
+                let rel = (exact - q).abs() / exact.abs().max(1e-3);
+                assert!(rel <= 2e-3, "{name} x = {x:?}: {exact} vs {q}");
+                worst = worst.max(rel);
+                let free = reference_at(&s.without_occluders(), x);
+                let qf = dense(&s.without_occluders(), x, 64);
+                assert!((free - qf).abs() <= 1e-9 * free, "{name}: {free} vs {qf}");
+                assert!(exact <= free);
+            }
+        }
+        println!("largest relative difference from the quadrature: {worst:.2e}");
+    }
+
+    #[test]
+    fn white_furnace_and_umbra() {
+        // A huge emitter fills the upper half-plane: L_o = ρ L_e.
+        let mut s = Scene {
+            name: "furnace".into(),
+            description: String::new(),
+            albedo: 0.6,
+            emitters: vec![Emitter {
+                segment: Segment::new([-1e7, 1.0], [1e7, 1.0]),
+                radiance: 2.0,
+            }],
+            occluders: Vec::new(),
+            pixels: 4,
+        };
+        let l = reference_at(&s, [0.5, 0.0]);
+        assert!((l - 1.2).abs() < 1e-12, "{l}");
+        // An occluder covering every direction from x makes an umbra.
+        s.occluders.push(Segment::new([-1e8, 0.5], [1e8, 0.5]));
+        assert_eq!(reference_at(&s, [0.5, 0.0]), 0.0);
+        // A facing-away emitter contributes nothing.
+        s.occluders.clear();
+        s.emitters[0].segment = Segment::new([1e7, 1.0], [-1e7, 1.0]);
+        assert_eq!(reference_at(&s, [0.5, 0.0]), 0.0);
+    }
+
+    #[test]
+    fn half_hidden_emitter() {
+        // The occluder's right end sits on the ray from x to the emitter's midpoint.
+        let s = Scene {
+            name: "half".into(),
+            description: String::new(),
+            albedo: 1.0,
+            emitters: vec![Emitter {
+                segment: Segment::new([0.0, 1.0], [1.0, 1.0]),
+                radiance: 1.0,
+            }],
+            occluders: vec![Segment::new([-5.0, 0.5], [0.5, 0.5])],
+            pixels: 4,
+        };
+        let x = [0.5, 0.0];
+        let l = reference_at(&s, x);
+        // Visible: emitter x ∈ [0.5, 1], sin θ from 0 to 0.5/√1.25.
+        let want = 0.5 * (0.5 / 1.25f64.sqrt());
+        assert!((l - want).abs() < 1e-15, "{l} vs {want}");
+    }
+}

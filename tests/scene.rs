@@ -1,0 +1,487 @@
+//! Flatland direct lighting: unbiasedness against the exact reference, RIS(M = 1) = IS,
+//! geometry, scene-file errors, the no-occluder variance prediction, and (ignored) an
+//! equal-time benchmark.
+//!
+//! Statistical thresholds: an unbiasedness check compares a pixel mean of n samples with
+//! the exact value at 5.5 standard errors. For a normal mean it fails falsely with
+//! probability 3.8e-8; the skewness γ of one sample adds about 1.1e-6 · γ/√n (the Edgeworth
+//! term (γ/6√n)(2z² + 1)φ(z) at z = 5.5). Measured skewness: ≤ 2 for penumbra and for RIS
+//! on many-lights, ≈ 10 for IS on many-lights (rare picks of weak lamps near the floor).
+//! With n = 8192 (16384 for IS on many-lights) and 3 pixels × 3 methods per test, each
+//! test fails falsely with probability < 8e-7. Seeds are fixed, so outcomes are
+//! reproducible; `unbiasedness_threshold_calibration` (ignored) checks the z tails.
+
+use ris_lab::core::CoreError;
+use ris_lab::core::parallel::Control;
+use ris_lab::core::scene::{
+    Emitter, RECEIVER_NORMAL, Scene, SceneMethod, Segment, efficiency, geometry, mse, reference,
+    reference_at, render, render_for,
+};
+
+fn run(
+    scene: &Scene,
+    method: SceneMethod,
+    m: u64,
+    spp: u64,
+    pixels: usize,
+    seed: u64,
+) -> ris_lab::core::scene::SceneImage {
+    render(scene, method, m, spp, pixels, seed, &Control::new()).unwrap()
+}
+
+/// The pixels of an 8-pixel receiver that the unbiasedness checks look at.
+const SUBSET: [usize; 3] = [1, 4, 6];
+
+/// Pixel means of `SUBSET` within 5.5 s.e. of the reference (or exactly it where the
+/// sample variance is 0, as in an umbra).
+fn assert_unbiased(scene: &Scene, method: SceneMethod, m: u64, spp: u64, seed: u64) {
+    let img = run(scene, method, m, spp, 8, seed);
+    let reference = reference(scene, 8).unwrap();
+    let scale = reference.iter().fold(0.0f64, |a, &b| a.max(b));
+    let mut worst = 0.0f64;
+    for i in SUBSET {
+        let (est, exact, se) = (img.radiance[i], reference[i], img.std_error[i]);
+        let d = (est - exact).abs();
+        assert!(
+            d <= 5.5 * se + 1e-12 * scale,
+            "{} {method} M={m} pixel {i}: {est} ± {se} vs exact {exact}",
+            scene.name
+        );
+        if se > 0.0 {
+            worst = worst.max(d / se);
+        }
+    }
+    println!("{} {method} M={m}: worst |z| = {worst:.2}", scene.name);
+}
+
+#[test]
+fn estimators_are_unbiased_on_penumbra() {
+    let s = Scene::builtin("penumbra").unwrap();
+    assert_unbiased(&s, SceneMethod::Is, 1, 8192, 11);
+    assert_unbiased(&s, SceneMethod::Ris, 8, 8192, 12);
+    assert_unbiased(&s, SceneMethod::StreamingRis, 8, 8192, 13);
+}
+
+#[test]
+fn estimators_are_unbiased_on_many_lights() {
+    let s = Scene::builtin("many-lights").unwrap();
+    assert_unbiased(&s, SceneMethod::Is, 1, 16384, 21);
+    assert_unbiased(&s, SceneMethod::Ris, 8, 8192, 22);
+    assert_unbiased(&s, SceneMethod::StreamingRis, 8, 8192, 23);
+}
+
+#[test]
+fn ris_with_one_candidate_is_importance_sampling() {
+    for name in ["penumbra", "many-lights"] {
+        let s = Scene::builtin(name).unwrap();
+        let is = run(&s, SceneMethod::Is, 1, 300, 32, 5);
+        let ris = run(&s, SceneMethod::Ris, 1, 300, 32, 5);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&is.radiance), bits(&ris.radiance), "{name}");
+        assert_eq!(bits(&is.variance), bits(&ris.variance), "{name}");
+        assert_eq!(is.shadow_rays, ris.shadow_rays);
+        assert_eq!(is.occluder_tests, ris.occluder_tests);
+        assert_eq!(is.candidates, ris.candidates);
+        // A different seed gives a different image.
+        let other = run(&s, SceneMethod::Is, 1, 300, 32, 6);
+        assert_ne!(bits(&is.radiance), bits(&other.radiance));
+    }
+}
+
+#[test]
+fn images_do_not_depend_on_the_thread_count() {
+    let s = Scene::builtin("many-lights").unwrap();
+    for method in SceneMethod::ALL {
+        let on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| run(&s, method, 4, 100, 100, 9))
+        };
+        let (a, b) = (on(1), on(2));
+        assert_eq!(a.radiance, b.radiance, "{method}");
+        assert_eq!(a.variance, b.variance, "{method}");
+        assert_eq!(a.occluder_tests, b.occluder_tests, "{method}");
+    }
+}
+
+#[test]
+fn geometry_term_and_visibility() {
+    let down = [0.0, -1.0];
+    let x = [0.25, 0.0];
+    assert_eq!(geometry(x, RECEIVER_NORMAL, [0.25, 0.5], down), 2.0);
+    // 45° on both ends at distance √2: G = ½ / √2.
+    let g = geometry(x, RECEIVER_NORMAL, [1.25, 1.0], down);
+    assert!((g - 0.5 / 2f64.sqrt()).abs() < 1e-15);
+    // Below the horizon or seen from the back: nothing.
+    assert_eq!(geometry(x, RECEIVER_NORMAL, [1.25, -1.0], [0.0, 1.0]), 0.0);
+    assert_eq!(geometry(x, RECEIVER_NORMAL, [0.25, 1.0], [0.0, 1.0]), 0.0);
+
+    let blocker = Segment::new([0.2, 0.5], [0.3, 0.5]);
+    assert!(blocker.blocks(x, [0.25, 1.0]));
+    assert!(!blocker.blocks(x, [0.8, 1.0]));
+    let p = Scene::builtin("penumbra").unwrap();
+    // Straight up from the umbra centre the light is hidden; from the floor's left end
+    // the ray to the light's left end passes beside the blocker.
+    assert!(!p.visible([0.5, 0.0], [0.5, 1.0]));
+    assert!(p.visible([0.0, 0.0], [0.3, 1.0]));
+    assert!(p.without_occluders().visible([0.5, 0.0], [0.5, 1.0]));
+}
+
+#[test]
+fn emitters_are_one_sided() {
+    let up = Segment::new([0.7, 1.0], [0.3, 1.0]); // emits upwards
+    let down = Segment::new([0.3, 1.0], [0.7, 1.0]);
+    let e = Emitter {
+        segment: down,
+        radiance: 1.0,
+    };
+    assert!(e.faces([0.5, 0.0]) && !e.faces([0.5, 2.0]));
+    let mut s = Scene {
+        name: "two".into(),
+        description: String::new(),
+        albedo: 1.0,
+        emitters: vec![
+            e,
+            Emitter {
+                segment: Segment::new([0.3, 1.0], [0.3, 2.0]), // vertical, facing +x
+                radiance: 5.0,
+            },
+        ],
+        occluders: Vec::new(),
+        pixels: 4,
+    };
+    // The vertical emitter faces the part of the floor right of x = 0.3 only …
+    let only_down = {
+        let mut t = s.clone();
+        t.emitters.truncate(1);
+        t
+    };
+    let left = [0.1, 0.0];
+    assert_eq!(reference_at(&s, left), reference_at(&only_down, left));
+    assert!(reference_at(&s, [0.6, 0.0]) > reference_at(&only_down, [0.6, 0.0]));
+    // … and sampling agrees: left of it the image is that of the down-facing light alone.
+    let img = run(&s, SceneMethod::Ris, 4, 2000, 4, 3);
+    assert!(
+        (img.radiance[0] - reference_at(&s, Scene::pixel_centre(0, 4))).abs()
+            < 5.5 * img.std_error[0]
+    );
+    // An emitter facing away from the whole floor is a scene error.
+    s.emitters[0].segment = up;
+    let err = s.validate().unwrap_err().to_string();
+    assert!(
+        err.contains("emitter 1") && err.contains("faces away"),
+        "{err}"
+    );
+}
+
+const GOOD: &str = r#"
+name = "ok"
+albedo = 0.5
+
+[[emitter]]
+a = [0.2, 1.0]
+b = [0.8, 1.0]
+radiance = 3.0
+
+[[occluder]]
+a = [0.4, 0.5]
+b = [0.6, 0.5]
+"#;
+
+fn error_of(text: &str) -> String {
+    match Scene::from_toml(text, "scenes/broken.toml") {
+        Err(e @ CoreError::Parameter { .. }) => {
+            let s = e.to_string();
+            assert!(s.contains("scenes/broken.toml"), "{s}");
+            assert!(!s.contains('\n'), "{s}");
+            s
+        }
+        other => panic!("expected an error, got {other:?}"),
+    }
+}
+
+#[test]
+fn invalid_scene_files_are_rejected() {
+    Scene::from_toml(GOOD, "t").unwrap();
+    let e = error_of(&GOOD.replace("b = [0.6, 0.5]", "b = [0.4, 0.5]"));
+    assert!(
+        e.contains("occluder 1 (line 10)") && e.contains("zero-length segment"),
+        "{e}"
+    );
+    let e = error_of(&GOOD.replace("a = [0.2, 1.0]", "a = [nan, 1.0]"));
+    assert!(
+        e.contains("emitter 1 (line 5)") && e.contains("a.x is NaN"),
+        "{e}"
+    );
+    let e = error_of(&GOOD.replace("b = [0.6, 0.5]", "b = [0.6, inf]"));
+    assert!(e.contains("occluder 1") && e.contains("b.y is inf"), "{e}");
+    let e = error_of(&GOOD.replace("radiance = 3.0", "radiance = -3.0"));
+    assert!(
+        e.contains("emitter 1") && e.contains("negative radiance -3"),
+        "{e}"
+    );
+    let e = error_of(&GOOD.replace("albedo = 0.5", "albedo = 1.5"));
+    assert!(e.contains("albedo 1.5 is outside [0, 1]"), "{e}");
+    let e = error_of(&GOOD.replace("b = [0.8, 1.0]", "b = [0.8, 1.0"));
+    assert!(e.contains("invalid TOML") && e.contains("line 8"), "{e}");
+    let e = error_of(&GOOD.replace("radiance = 3.0", "radiance = 3.0\ncolour = 1"));
+    assert!(e.contains("unknown field `colour`"), "{e}");
+    let e = error_of(&GOOD.replace("b = [0.8, 1.0]", "b = [0.8]"));
+    assert!(e.contains("invalid TOML"), "{e}");
+    let e = error_of("name = \"dark\"\nalbedo = 0.5\n");
+    assert!(e.contains("no emitters"), "{e}");
+
+    // From disk: the path is named.
+    let dir = std::env::temp_dir().join(format!("ris-lab-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, GOOD.replace("radiance = 3.0", "radiance = -1")).unwrap();
+    let e = Scene::load(path.to_str().unwrap()).unwrap_err().to_string();
+    assert!(e.contains("bad.toml") && e.contains("emitter 1"), "{e}");
+    std::fs::write(&path, GOOD).unwrap();
+    assert_eq!(Scene::load(path.to_str().unwrap()).unwrap().name, "ok");
+    std::fs::remove_dir_all(&dir).unwrap();
+    let e = Scene::load("no-such-scene").unwrap_err().to_string();
+    assert!(e.contains("penumbra") && e.contains("many-lights"), "{e}");
+}
+
+#[test]
+fn rows_and_explicit_lists_agree() {
+    let rows = r#"
+name = "rows"
+albedo = 0.5
+[[emitter_row]]
+a = [0.0, 1.0]
+b = [0.1, 1.0]
+step = [0.25, 0.0]
+count = 4
+radiance = 2.0
+[[occluder_row]]
+a = [0.0, 0.5]
+b = [0.05, 0.55]
+step = [0.1, 0.0]
+count = 10
+"#;
+    let s = Scene::from_toml(rows, "rows.toml").unwrap();
+    let mut explicit = String::from("name = \"rows\"\nalbedo = 0.5\n");
+    for e in &s.emitters {
+        let sg = e.segment;
+        explicit += &format!(
+            "[[emitter]]\na = [{:?}, {:?}]\nb = [{:?}, {:?}]\nradiance = 2.0\n",
+            sg.a[0], sg.a[1], sg.b[0], sg.b[1]
+        );
+    }
+    for o in &s.occluders {
+        explicit += &format!(
+            "[[occluder]]\na = [{:?}, {:?}]\nb = [{:?}, {:?}]\n",
+            o.a[0], o.a[1], o.b[0], o.b[1]
+        );
+    }
+    assert_eq!(Scene::from_toml(&explicit, "explicit.toml").unwrap(), s);
+    assert_eq!((s.emitters.len(), s.occluders.len()), (4, 10));
+    let bad = rows.replace("b = [0.05, 0.55]", "b = [0.0, 0.5]");
+    let e = Scene::from_toml(&bad, "rows.toml").unwrap_err().to_string();
+    assert!(
+        e.contains("occluder_row 1 (line 10), segment 1") && e.contains("zero-length"),
+        "{e}"
+    );
+}
+
+/// Without occluders V ≡ 1, so f = g and the RIS estimate (1/M)Σw is the mean of M IS
+/// samples: the cost model predicts a per-sample variance of exactly Var_IS / M (and,
+/// since a shadow ray is free here, the same efficiency per candidate as IS).
+#[test]
+fn without_occluders_ris_variance_is_is_over_m() {
+    for name in ["penumbra", "many-lights"] {
+        let s = Scene::builtin(name).unwrap().without_occluders();
+        let is = run(&s, SceneMethod::Is, 1, 4096, 16, 31);
+        let ris = run(&s, SceneMethod::Ris, 8, 4096, 16, 32);
+        let st = run(&s, SceneMethod::StreamingRis, 8, 4096, 16, 33);
+        let (vi, vr, vs) = (is.mean_variance(), ris.mean_variance(), st.mean_variance());
+        println!(
+            "{name}: Var IS {vi:.4e}, RIS(8) {vr:.4e} ({:.3} × IS/8), streaming {vs:.4e}",
+            8.0 * vr / vi
+        );
+        // Not worse than IS (by a wide margin it is better) …
+        assert!(
+            vr <= 1.1 * vi && vs <= 1.1 * vi,
+            "{name}: {vr} {vs} vs {vi}"
+        );
+        // … and close to the prediction Var_IS / 8.
+        for v in [vr, vs] {
+            let ratio = 8.0 * v / vi;
+            assert!(
+                (0.7..1.4).contains(&ratio),
+                "{name}: 8 Var_RIS / Var_IS = {ratio}"
+            );
+        }
+    }
+}
+
+#[test]
+fn render_for_uses_the_budget() {
+    let s = Scene::builtin("penumbra").unwrap();
+    let img = render_for(&s, SceneMethod::Ris, 4, 32, 1, 0.2, &Control::new()).unwrap();
+    assert!(img.spp >= 2, "{}", img.spp);
+    assert!(img.seconds < 0.6, "{}", img.seconds);
+    assert_eq!(img.candidates, 4 * 32 * img.spp);
+    let r = reference(&s, 32).unwrap();
+    assert!(mse(&img, &r).unwrap() > 0.0);
+    assert!(efficiency(&img, &r).unwrap().is_finite());
+}
+
+/// Calibration of the 5.5 s.e. threshold (run in release with `--ignored --nocapture`):
+/// z-scores of the unbiasedness checks over many seeds, against the normal tails.
+#[test]
+#[ignore]
+fn unbiasedness_threshold_calibration() {
+    let seeds: u64 = std::env::var("SCENE_CALIBRATION_SEEDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(300);
+    for name in ["penumbra", "many-lights"] {
+        let s = Scene::builtin(name).unwrap();
+        let reference = reference(&s, 8).unwrap();
+        for (method, m) in [
+            (SceneMethod::Is, 1),
+            (SceneMethod::Ris, 8),
+            (SceneMethod::StreamingRis, 8),
+        ] {
+            let spp = if name == "many-lights" && method == SceneMethod::Is {
+                16384
+            } else {
+                8192
+            };
+            let mut zs = Vec::new();
+            for seed in 0..seeds {
+                let img = run(&s, method, m, spp, 8, 1_000_000 + seed);
+                for i in SUBSET {
+                    if img.std_error[i] > 0.0 {
+                        zs.push((img.radiance[i] - reference[i]) / img.std_error[i]);
+                    }
+                }
+            }
+            let n = zs.len() as f64;
+            let frac = |t: f64| zs.iter().filter(|z| z.abs() > t).count() as f64 / n;
+            let mean = zs.iter().sum::<f64>() / n;
+            let max = zs.iter().fold(0.0f64, |a, z| a.max(z.abs()));
+            println!(
+                "{name:<12} {method:<14} n = {n}: mean z {mean:+.3}, P(|z|>2) {:.4} (normal 0.0455), \
+                 P(|z|>3) {:.5} (0.0027), P(|z|>4) {:.6} (6.3e-5), max |z| {max:.2}",
+                frac(2.0),
+                frac(3.0),
+                frac(4.0)
+            );
+        }
+    }
+}
+
+/// Equal-time comparison on many-lights (run with
+/// `cargo test --release --no-default-features --test scene -- --ignored --nocapture`).
+///
+/// Every configuration renders for `SCENE_BENCH_SECONDS` (default 2) in total, split into
+/// `SCENE_BENCH_ROUNDS` (default 4) interleaved rounds so that a slow phase of a shared
+/// machine hits all configurations alike; the reported round is the one with the median
+/// efficiency 1 / (MSE · seconds). `SCENE_BENCH_SCENE` picks another scene (name or path).
+#[test]
+#[ignore]
+fn bench_many_lights_equal_time() {
+    let env = |k: &str| std::env::var(k).ok();
+    let budget: f64 = env("SCENE_BENCH_SECONDS")
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2.0);
+    let rounds: usize = env("SCENE_BENCH_ROUNDS")
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(4)
+        .max(1);
+    let s = Scene::load(&env("SCENE_BENCH_SCENE").unwrap_or_else(|| "many-lights".into())).unwrap();
+    let pixels = s.pixels;
+    let t = std::time::Instant::now();
+    let r = reference(&s, pixels).unwrap();
+    println!(
+        "{}: {} emitters, {} occluders, {pixels} pixels, {} threads; reference in {:.3} s",
+        s.name,
+        s.emitters.len(),
+        s.occluders.len(),
+        rayon::current_num_threads(),
+        t.elapsed().as_secs_f64()
+    );
+    println!("{budget} s per configuration in {rounds} rounds; median round shown");
+    let mut configs = vec![(SceneMethod::Is, 1)];
+    configs.extend([1, 2, 4, 8, 16, 32].map(|m| (SceneMethod::Ris, m)));
+    configs.extend([8, 16].map(|m| (SceneMethod::StreamingRis, m)));
+    let mut results: Vec<Vec<(f64, f64, ris_lab::core::scene::SceneImage)>> =
+        vec![Vec::new(); configs.len()];
+    for round in 0..rounds {
+        for (k, &(method, m)) in configs.iter().enumerate() {
+            let seed = 1000 * round as u64 + k as u64;
+            let img = render_for(
+                &s,
+                method,
+                m,
+                pixels,
+                seed,
+                budget / rounds as f64,
+                &Control::new(),
+            )
+            .unwrap();
+            let e = mse(&img, &r).unwrap();
+            let eff = efficiency(&img, &r).unwrap();
+            results[k].push((eff, e, img));
+        }
+    }
+    println!(
+        "{:<14} {:>3} {:>6} {:>10} {:>6} {:>9} {:>11} {:>12} {:>10} {:>10} {:>6} {:>13} {:>9}",
+        "method",
+        "M",
+        "spp",
+        "MSE",
+        "s",
+        "ns/sample",
+        "shadow rays",
+        "occl. tests",
+        "var/sample",
+        "efficiency",
+        "vs IS",
+        "vs IS min–max",
+        "var·time"
+    );
+    // 1 / (variance per sample · time per sample) of a round, relative to IS's.
+    let var_eff = |img: &ris_lab::core::scene::SceneImage| {
+        img.spp as f64 / (img.mean_variance() * img.seconds)
+    };
+    let mut base: Option<(f64, Vec<f64>, f64)> = None;
+    for (k, &(method, m)) in configs.iter().enumerate() {
+        let rs = &mut results[k];
+        rs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let effs: Vec<f64> = rs.iter().map(|x| x.0).collect();
+        let (eff, e, img) = &rs[rs.len() / 2];
+        let mut veffs: Vec<f64> = rs.iter().map(|x| var_eff(&x.2)).collect();
+        veffs.sort_by(f64::total_cmp);
+        let veff = veffs[veffs.len() / 2];
+        let (b, beffs, vb) = base
+            .get_or_insert_with(|| (*eff, effs.clone(), veff))
+            .clone();
+        let lo = effs[0] / beffs[beffs.len() - 1];
+        let hi = effs[effs.len() - 1] / beffs[0];
+        println!(
+            "{:<14} {:>3} {:>6} {:>10.3e} {:>6.3} {:>9.1} {:>11} {:>12} {:>10.3e} {:>10.3e} {:>5.2}× {:>6.2}–{:.2}× {:>8.2}×",
+            method.name(),
+            m,
+            img.spp,
+            e,
+            img.seconds,
+            1e9 * img.seconds / (img.spp as f64 * pixels as f64),
+            img.shadow_rays,
+            img.occluder_tests,
+            img.mean_variance(),
+            eff,
+            eff / b,
+            lo,
+            hi,
+            veff / vb
+        );
+    }
+}
