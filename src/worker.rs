@@ -410,6 +410,17 @@ fn run(job: &Job, sink: &Sink) -> Result<(), CoreError> {
     }
 }
 
+/// The plotting grid, g/∫g, and g/∫g tabulated on the grid.
+fn target_curve(problem: &Problem) -> Result<(Vec<f64>, NormalizedTarget, Curve), CoreError> {
+    let xs = grid(problem.domain.a(), problem.domain.b(), CURVE_POINTS);
+    let target_fn = NormalizedTarget::new(&problem.target, problem.domain)?;
+    let target = Curve {
+        ys: xs.iter().map(|&x| target_fn.eval(x)).collect(),
+        xs: xs.clone(),
+    };
+    Ok((xs, target_fn, target))
+}
+
 /// Equally spaced points of [a, b].
 pub fn grid(a: f64, b: f64, n: usize) -> Vec<f64> {
     let n = n.max(2);
@@ -438,12 +449,7 @@ fn run_distribution(
     sink: &Sink,
 ) -> Result<(), CoreError> {
     let (a, b) = (problem.domain.a(), problem.domain.b());
-    let xs = grid(a, b, CURVE_POINTS);
-    let target_fn = NormalizedTarget::new(&problem.target, problem.domain)?;
-    let target = Curve {
-        ys: xs.iter().map(|&x| target_fn.eval(x)).collect(),
-        xs: xs.clone(),
-    };
+    let (xs, target_fn, target) = target_curve(problem)?;
     let target_bins = target_fn.bin_averages(a, b, config.bins);
     let proposal = Curve {
         ys: xs.iter().map(|&x| problem.proposal.pdf(x)).collect(),
@@ -536,13 +542,7 @@ fn run_figure(
     kde_opts: &KdeOptions,
     sink: &Sink,
 ) -> Result<(), CoreError> {
-    let (a, b) = (problem.domain.a(), problem.domain.b());
-    let xs = grid(a, b, CURVE_POINTS);
-    let target_fn = NormalizedTarget::new(&problem.target, problem.domain)?;
-    let target = Curve {
-        ys: xs.iter().map(|&x| target_fn.eval(x)).collect(),
-        xs: xs.clone(),
-    };
+    let (xs, _, target) = target_curve(problem)?;
     let mut curves: Vec<FigureCurve> = Vec::new();
     for &m in m_values {
         sink.check()?;

@@ -335,7 +335,7 @@ fn render_for_uses_the_budget() {
 /// Calibration of the 5.5 s.e. threshold (run in release with `--ignored --nocapture`):
 /// z-scores of the unbiasedness checks over many seeds, against the normal tails.
 #[test]
-#[ignore]
+#[ignore = "slow calibration of the z-score tails over 300 seeds; run with --ignored"]
 fn unbiasedness_threshold_calibration() {
     let seeds: u64 = std::env::var("SCENE_CALIBRATION_SEEDS")
         .ok()
@@ -386,7 +386,7 @@ fn unbiasedness_threshold_calibration() {
 /// machine hits all configurations alike; the reported round is the one with the median
 /// efficiency 1 / (MSE · seconds). `SCENE_BENCH_SCENE` picks another scene (name or path).
 #[test]
-#[ignore]
+#[ignore = "benchmark, not a test: cargo test --release --test scene bench -- --ignored --nocapture"]
 fn bench_many_lights_equal_time() {
     let env = |k: &str| std::env::var(k).ok();
     let budget: f64 = env("SCENE_BENCH_SECONDS")

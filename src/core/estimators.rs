@@ -7,6 +7,7 @@
 //! random numbers exactly like a batch SIR draw with one candidate, so that RIS with M = 1
 //! and IS produce the same samples and the same estimate for the same seed.
 
+use crate::core::density::Moments;
 use std::fmt;
 use std::str::FromStr;
 use std::time::Instant;
@@ -150,49 +151,6 @@ pub struct Estimate {
     pub warnings: Vec<String>,
 }
 
-/// Running count, mean and sum of squared deviations (Welford), mergeable in order.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct Moments {
-    n: u64,
-    mean: f64,
-    m2: f64,
-}
-
-impl Moments {
-    #[inline]
-    fn push(&mut self, x: f64) {
-        self.n += 1;
-        let d = x - self.mean;
-        self.mean += d / self.n as f64;
-        self.m2 += d * (x - self.mean);
-    }
-
-    /// Chan et al.'s parallel combination.
-    fn merge(&mut self, other: &Moments) {
-        if other.n == 0 {
-            return;
-        }
-        if self.n == 0 {
-            *self = *other;
-            return;
-        }
-        let (na, nb) = (self.n as f64, other.n as f64);
-        let n = na + nb;
-        let d = other.mean - self.mean;
-        self.mean += d * (nb / n);
-        self.m2 += other.m2 + d * d * (na * (nb / n));
-        self.n += other.n;
-    }
-
-    fn variance(&self) -> f64 {
-        if self.n > 1 {
-            (self.m2 / (self.n - 1) as f64).max(0.0)
-        } else {
-            0.0
-        }
-    }
-}
-
 /// What one chunk of outputs yields.
 #[derive(Debug, Clone, Copy, Default)]
 struct ChunkResult {
@@ -292,7 +250,7 @@ impl Context<'_> {
                     if !c.is_finite() {
                         return Err(self.overflow(x, c));
                     }
-                    out.moments.push(c);
+                    out.moments.add(c);
                 }
             }
             (Estimator::Is, _) => {
@@ -311,7 +269,7 @@ impl Context<'_> {
                     } else {
                         0.0
                     };
-                    out.moments.push(c);
+                    out.moments.add(c);
                 }
             }
             (Estimator::Ris, Some(sir)) => {
@@ -322,10 +280,10 @@ impl Context<'_> {
                     }
                     let draw = sir.draw_batch(rng, &mut scratch)?;
                     match self.resampled(&draw)? {
-                        Some(c) => out.moments.push(c),
+                        Some(c) => out.moments.add(c),
                         None => {
                             out.nulls += 1;
-                            out.moments.push(0.0);
+                            out.moments.add(0.0);
                         }
                     }
                 }
@@ -337,10 +295,10 @@ impl Context<'_> {
                     }
                     let draw = sir.draw_streaming(rng)?;
                     match self.resampled(&draw)? {
-                        Some(c) => out.moments.push(c),
+                        Some(c) => out.moments.add(c),
                         None => {
                             out.nulls += 1;
-                            out.moments.push(0.0);
+                            out.moments.add(0.0);
                         }
                     }
                 }
@@ -836,14 +794,14 @@ mod tests {
             .map(|i| ((i * 37) % 101) as f64 * 0.1 + 1e6)
             .collect();
         let mut all = Moments::default();
-        xs.iter().for_each(|&x| all.push(x));
+        xs.iter().for_each(|&x| all.add(x));
         let mut merged = Moments::default();
         for part in xs.chunks(77) {
             let mut m = Moments::default();
-            part.iter().for_each(|&x| m.push(x));
+            part.iter().for_each(|&x| m.add(x));
             merged.merge(&m);
         }
-        assert_eq!(merged.n, all.n);
+        assert_eq!(merged.count, all.count);
         assert!((merged.mean - all.mean).abs() < 1e-9);
         assert!((merged.variance() - all.variance()).abs() < 1e-9 * all.variance());
     }

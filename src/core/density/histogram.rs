@@ -143,10 +143,12 @@ impl Moments {
             *self = *o;
             return;
         }
-        let n = (self.count + o.count) as f64;
+        let (na, nb) = (self.count as f64, o.count as f64);
+        let n = na + nb;
         let d = o.mean - self.mean;
-        self.mean += d * o.count as f64 / n;
-        self.m2 += o.m2 + d * d * self.count as f64 * o.count as f64 / n;
+        // Fractions first: d · count would overflow for values near f64::MAX.
+        self.mean += d * (nb / n);
+        self.m2 += o.m2 + d * d * (na * (nb / n));
         self.count += o.count;
     }
 
@@ -155,7 +157,7 @@ impl Moments {
         if self.count < 2 {
             0.0
         } else {
-            self.m2 / (self.count - 1) as f64
+            (self.m2 / (self.count - 1) as f64).max(0.0)
         }
     }
 

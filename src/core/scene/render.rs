@@ -14,6 +14,7 @@
 //! more per sample, the selection number of a one-candidate batch draw, so RIS with M = 1
 //! reproduces IS sample for sample.
 
+use crate::core::density::Moments;
 use std::fmt;
 use std::str::FromStr;
 use std::time::Instant;
@@ -160,49 +161,6 @@ pub fn mse(image: &SceneImage, reference: &[f64]) -> Result<f64> {
 /// Efficiency 1 / (MSE · seconds) of `image` against `reference`.
 pub fn efficiency(image: &SceneImage, reference: &[f64]) -> Result<f64> {
     Ok(1.0 / (mse(image, reference)? * image.seconds))
-}
-
-/// Running count, mean and sum of squared deviations (Welford), mergeable in order.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct Moments {
-    n: u64,
-    mean: f64,
-    m2: f64,
-}
-
-impl Moments {
-    #[inline]
-    fn push(&mut self, x: f64) {
-        self.n += 1;
-        let d = x - self.mean;
-        self.mean += d / self.n as f64;
-        self.m2 += d * (x - self.mean);
-    }
-
-    /// Chan et al.'s parallel combination.
-    fn merge(&mut self, other: &Moments) {
-        if other.n == 0 {
-            return;
-        }
-        if self.n == 0 {
-            *self = *other;
-            return;
-        }
-        let (na, nb) = (self.n as f64, other.n as f64);
-        let n = na + nb;
-        let d = other.mean - self.mean;
-        self.mean += d * (nb / n);
-        self.m2 += other.m2 + d * d * (na * (nb / n));
-        self.n += other.n;
-    }
-
-    fn variance(&self) -> f64 {
-        if self.n > 1 {
-            (self.m2 / (self.n - 1) as f64).max(0.0)
-        } else {
-            0.0
-        }
-    }
 }
 
 /// An emitter laid out for sampling.
@@ -474,13 +432,13 @@ impl<'a> Prepared<'a> {
                 return Err(self.overflow(pixel, x, c));
             }
             match &mut current {
-                Some((p, mo)) if *p == pixel => mo.push(c),
+                Some((p, mo)) if *p == pixel => mo.add(c),
                 _ => {
                     if let Some(done) = current.take() {
                         out.pixels.push(done);
                     }
                     let mut mo = Moments::default();
-                    mo.push(c);
+                    mo.add(c);
                     current = Some((pixel, mo));
                 }
             }
