@@ -3,5 +3,4 @@
 #[cfg(feature = "gui")]
 pub mod app;
 pub mod core;
-#[cfg(feature = "gui")]
 pub mod worker;

@@ -12,11 +12,13 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::JoinHandle;
 use std::time::Instant;
 
+use crate::core::density::Moments;
 use crate::core::density::kde::{KdeOptions, kde};
 use crate::core::density::{ExactDensity, Kde, NormalizedTarget, total_variation};
 use crate::core::estimators::{Estimate, Estimator, estimate, support_warnings_for};
 use crate::core::parallel::Control;
 use crate::core::sample::{SampleConfig, SampleResult, sample};
+use crate::core::scene::{SceneImage, SceneMethod};
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig, tradeoff};
 use crate::core::{CoreError, Problem};
 
@@ -55,6 +57,22 @@ pub enum Job {
         problem: Problem,
         config: TradeoffConfig,
     },
+    /// Flatland direct lighting: every method renders the receiver progressively (passes
+    /// of 1, 1, 2, 4, … samples per pixel, the methods taking turns), against the exact
+    /// reference.
+    Scene {
+        scene: Box<crate::core::scene::Scene>,
+        /// The estimators, in the order of [`SceneOutput::runs`].
+        methods: Vec<SceneMethod>,
+        /// Candidates per sample for the resampling methods.
+        m: u64,
+        /// Samples per pixel of each method (equal samples; ignored with `equal_time`).
+        spp: u64,
+        pixels: usize,
+        seed: u64,
+        /// Seconds per method (equal time); `None` = equal samples (`spp`).
+        equal_time: Option<f64>,
+    },
 }
 
 impl Job {
@@ -65,6 +83,7 @@ impl Job {
             Job::Figure { .. } => "figure",
             Job::Integrate { .. } => "integrate",
             Job::Tradeoff { .. } => "trade-off",
+            Job::Scene { .. } => "scene",
         }
     }
 }
@@ -130,6 +149,41 @@ pub struct IntegrateOutput {
     pub warnings: Vec<String>,
 }
 
+/// One method's rendering of the receiver in a scene job, as far as it got.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneRun {
+    pub method: SceneMethod,
+    /// Candidates per sample (1 for IS).
+    pub m: u64,
+    /// Mean radiance of each pixel.
+    pub radiance: Vec<f64>,
+    /// Standard error of each pixel's mean (0 while spp = 1).
+    pub std_error: Vec<f64>,
+    /// Samples per pixel so far.
+    pub spp: u64,
+    /// Mean squared error of `radiance` against the reference.
+    pub mse: f64,
+    /// Rendering time so far (this method's passes only).
+    pub seconds: f64,
+    /// Shadow rays traced so far.
+    pub shadow_tests: u64,
+    /// 1 / (mse · seconds) (∞ when the error is 0).
+    pub efficiency: f64,
+    /// (seconds, mse) after each progressive pass
+    pub curve: Vec<(f64, f64)>,
+}
+
+/// What a scene job shows.
+#[derive(Debug, Clone)]
+pub struct SceneOutput {
+    pub scene: crate::core::scene::Scene,
+    pub pixels: usize,
+    /// The exact radiance of each pixel.
+    pub reference: Vec<f64>,
+    /// One per method that has rendered at least one pass, in the job's method order.
+    pub runs: Vec<SceneRun>,
+}
+
 /// The payload of a result.
 #[derive(Debug, Clone)]
 pub enum Output {
@@ -137,6 +191,7 @@ pub enum Output {
     Figure(Box<FigureOutput>),
     Integrate(Box<IntegrateOutput>),
     Tradeoff(Box<Tradeoff>),
+    Scene(Box<SceneOutput>),
     /// The job failed; the message says why.
     Error(String),
 }
@@ -407,7 +462,287 @@ fn run(job: &Job, sink: &Sink) -> Result<(), CoreError> {
             );
             Ok(())
         }
+        Job::Scene {
+            scene,
+            methods,
+            m,
+            spp,
+            pixels,
+            seed,
+            equal_time,
+        } => run_scene(
+            scene,
+            &SceneSettings {
+                methods,
+                m: *m,
+                spp: *spp,
+                pixels: *pixels,
+                seed: *seed,
+                equal_time: *equal_time,
+            },
+            sink,
+        ),
     }
+}
+
+/// The parameters of a scene job.
+struct SceneSettings<'a> {
+    methods: &'a [SceneMethod],
+    m: u64,
+    spp: u64,
+    pixels: usize,
+    seed: u64,
+    equal_time: Option<f64>,
+}
+
+/// The seed of progressive pass `k` of a scene job (pass 0 uses the seed itself).
+pub fn scene_pass_seed(seed: u64, k: u64) -> u64 {
+    seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+}
+
+/// One method's progressive rendering: merged per-pixel moments and counters.
+struct Progressive {
+    method: SceneMethod,
+    moments: Vec<Moments>,
+    spp: u64,
+    /// Samples per pixel of the next pass.
+    next: u64,
+    passes: u64,
+    seconds: f64,
+    rays: u64,
+    nulls: u64,
+    done: bool,
+    run: Option<SceneRun>,
+}
+
+impl Progressive {
+    fn add(&mut self, img: &SceneImage) {
+        for (mo, (&mean, &var)) in self
+            .moments
+            .iter_mut()
+            .zip(img.radiance.iter().zip(&img.variance))
+        {
+            mo.merge(&Moments {
+                count: img.spp,
+                mean,
+                m2: var * img.spp.saturating_sub(1) as f64,
+            });
+        }
+        self.spp += img.spp;
+        self.passes += 1;
+        self.seconds += img.seconds;
+        self.rays += img.shadow_rays;
+        self.nulls += img.null_samples;
+    }
+
+    fn to_run(&self, m: u64, reference: &[f64]) -> SceneRun {
+        let radiance: Vec<f64> = self.moments.iter().map(|mo| mo.mean).collect();
+        let std_error = self
+            .moments
+            .iter()
+            .map(|mo| (mo.variance() / mo.count.max(1) as f64).sqrt())
+            .collect();
+        let mse = radiance
+            .iter()
+            .zip(reference)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            / reference.len().max(1) as f64;
+        let mut curve = self
+            .run
+            .as_ref()
+            .map(|r| r.curve.clone())
+            .unwrap_or_default();
+        curve.push((self.seconds, mse));
+        SceneRun {
+            method: self.method,
+            m: if self.method.resamples() { m } else { 1 },
+            radiance,
+            std_error,
+            spp: self.spp,
+            mse,
+            seconds: self.seconds,
+            shadow_tests: self.rays,
+            efficiency: 1.0 / (mse * self.seconds),
+            curve,
+        }
+    }
+}
+
+/// Exact references of the last few (scene, pixels) pairs: a change of M, method or budget
+/// reuses the reference, so the first pass shows at once (computing one takes tens of
+/// milliseconds for 256 pixels of many-lights).
+static REFERENCES: std::sync::Mutex<Vec<CachedReference>> = std::sync::Mutex::new(Vec::new());
+
+/// A scene, a pixel count and the exact reference of that receiver.
+type CachedReference = (crate::core::scene::Scene, usize, Arc<Vec<f64>>);
+
+/// Most (scene, pixels) references kept.
+const CACHED_REFERENCES: usize = 4;
+
+/// The reference of `scene` at `pixels` pixels, from the cache or from `compute`.
+fn cached_reference(
+    scene: &crate::core::scene::Scene,
+    pixels: usize,
+    compute: impl FnOnce(&crate::core::scene::Scene, usize) -> Vec<f64>,
+) -> Arc<Vec<f64>> {
+    let lock = || REFERENCES.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some((_, _, r)) = lock().iter().find(|(s, p, _)| *p == pixels && s == scene) {
+        return r.clone();
+    }
+    let r = Arc::new(compute(scene, pixels));
+    let mut cache = lock();
+    cache.retain(|(s, p, _)| !(*p == pixels && s == scene));
+    cache.insert(0, (scene.clone(), pixels, r.clone()));
+    cache.truncate(CACHED_REFERENCES);
+    r
+}
+
+fn run_scene(
+    scene: &crate::core::scene::Scene,
+    s: &SceneSettings,
+    sink: &Sink,
+) -> Result<(), CoreError> {
+    use crate::core::scene::{MAX_PIXELS, Scene, reference_at, render};
+    use rayon::prelude::*;
+    if s.methods.is_empty() {
+        return Err(CoreError::parameter(
+            "methods",
+            "choose at least one method",
+        ));
+    }
+    if s.m == 0 {
+        return Err(CoreError::parameter(
+            "M",
+            "at least one candidate is needed (M ≥ 1)",
+        ));
+    }
+    match s.equal_time {
+        Some(t) if !(t > 0.0 && t.is_finite()) => {
+            return Err(CoreError::parameter(
+                "time budget",
+                format!("{t} s: it must be a positive number of seconds"),
+            ));
+        }
+        None if s.spp == 0 => {
+            return Err(CoreError::parameter(
+                "spp",
+                "at least one sample per pixel is needed",
+            ));
+        }
+        _ => {}
+    }
+    scene.validate()?;
+    if s.pixels == 0 || s.pixels > MAX_PIXELS {
+        return Err(CoreError::parameter(
+            "pixels",
+            format!(
+                "{}: between 1 and {MAX_PIXELS} receiver pixels are needed",
+                s.pixels
+            ),
+        ));
+    }
+    let reference = cached_reference(scene, s.pixels, |scene, pixels| {
+        (0..pixels)
+            .into_par_iter()
+            .map(|i| reference_at(scene, Scene::pixel_centre(i, pixels)))
+            .collect()
+    });
+    let mut runs: Vec<Progressive> = s
+        .methods
+        .iter()
+        .map(|&method| Progressive {
+            method,
+            moments: vec![Moments::default(); s.pixels],
+            spp: 0,
+            next: 1,
+            passes: 0,
+            seconds: 0.0,
+            rays: 0,
+            nulls: 0,
+            done: false,
+            run: None,
+        })
+        .collect();
+    let started = Instant::now();
+    let total_spp = s.spp.max(1) as f64 * runs.len() as f64;
+    while runs.iter().any(|r| !r.done) {
+        for i in 0..runs.len() {
+            if runs[i].done {
+                continue;
+            }
+            sink.check()?;
+            let r = &mut runs[i];
+            let img = render(
+                scene,
+                r.method,
+                s.m,
+                r.next,
+                s.pixels,
+                scene_pass_seed(s.seed, r.passes),
+                sink.control,
+            )?;
+            r.add(&img);
+            r.run = Some(r.to_run(s.m, &reference));
+            // The next pass doubles the samples so far, within the spp or the time left.
+            let want = r.spp;
+            match s.equal_time {
+                None => {
+                    r.next = want.min(s.spp.saturating_sub(r.spp));
+                }
+                Some(budget) => {
+                    let per_spp = img.seconds / img.spp as f64;
+                    let left = budget - r.seconds;
+                    let fits = if per_spp > 0.0 {
+                        (left / per_spp).floor()
+                    } else {
+                        f64::MAX
+                    };
+                    let next = (want as f64).min(fits).min(u32::MAX as f64);
+                    r.next = if left > 0.0 && next >= 1.0 {
+                        next as u64
+                    } else {
+                        0
+                    };
+                }
+            }
+            r.done = r.next == 0;
+            let all_done = runs.iter().all(|r| r.done);
+            let progress = match s.equal_time {
+                None => runs.iter().map(|r| r.spp as f64).sum::<f64>() / total_spp,
+                Some(budget) => {
+                    runs.iter()
+                        .map(|r| {
+                            if r.done {
+                                budget
+                            } else {
+                                r.seconds.min(budget)
+                            }
+                        })
+                        .sum::<f64>()
+                        / (budget * runs.len() as f64)
+                }
+            };
+            let samples: u64 = runs.iter().map(|r| r.spp * s.pixels as u64).sum();
+            sink.send(
+                Output::Scene(Box::new(SceneOutput {
+                    scene: scene.clone(),
+                    pixels: s.pixels,
+                    reference: reference.to_vec(),
+                    runs: runs.iter().filter_map(|r| r.run.clone()).collect(),
+                })),
+                (progress as f32).clamp(0.0, 1.0),
+                all_done,
+                Stats {
+                    samples,
+                    rate: samples as f64 / started.elapsed().as_secs_f64().max(1e-9),
+                    nulls: runs.iter().map(|r| r.nulls).sum(),
+                    warnings: Vec::new(),
+                },
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The plotting grid, g/∫g, and g/∫g tabulated on the grid.
@@ -780,5 +1115,152 @@ mod tests {
             crate::core::Func::from_fn("boom", |_| panic!("boom")),
             "internal error",
         );
+    }
+
+    fn scene_job(methods: Vec<SceneMethod>, m: u64, spp: u64, equal_time: Option<f64>) -> Job {
+        Job::Scene {
+            scene: Box::new(crate::core::scene::Scene::builtin("many-lights").unwrap()),
+            methods,
+            m,
+            spp,
+            pixels: if equal_time.is_some() { 256 } else { 64 },
+            seed: 3,
+            equal_time,
+        }
+    }
+
+    fn scene_outputs(results: &[JobResult]) -> Vec<&SceneOutput> {
+        results
+            .iter()
+            .map(|r| match &r.output {
+                Output::Scene(s) => s.as_ref(),
+                other => panic!("{other:?}"),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn scene_job_finishes_in_method_order() {
+        use crate::core::scene::{SceneImage, mse};
+        let mut w = Worker::new(Arc::new(|| {}));
+        let methods = vec![SceneMethod::Ris, SceneMethod::Is, SceneMethod::StreamingRis];
+        w.submit(scene_job(methods.clone(), 4, 16, None));
+        let results = w.wait(Duration::from_secs(60));
+        assert!(results.last().is_some_and(|r| r.done));
+        assert!(results.iter().filter(|r| r.done).count() == 1);
+        let outs = scene_outputs(&results);
+        // Passes of 1, 1, 2, 4, 8 spp for each of 3 methods.
+        assert_eq!(outs.len(), 15);
+        assert_eq!(outs[0].runs.len(), 1);
+        let last = outs[outs.len() - 1];
+        assert_eq!(last.reference.len(), 64);
+        let got: Vec<SceneMethod> = last.runs.iter().map(|r| r.method).collect();
+        assert_eq!(got, methods);
+        for run in &last.runs {
+            assert_eq!(run.spp, 16);
+            assert_eq!(run.m, if run.method == SceneMethod::Is { 1 } else { 4 });
+            assert_eq!(run.curve.len(), 5);
+            assert_eq!(run.curve.last().map(|c| c.1), Some(run.mse));
+            assert!(run.curve.windows(2).all(|c| c[0].0 <= c[1].0));
+            assert!(run.shadow_tests > 0 && run.shadow_tests <= 16 * 64);
+            let img = SceneImage {
+                scene: last.scene.name.clone(),
+                method: run.method,
+                m: run.m,
+                spp: run.spp,
+                radiance: run.radiance.clone(),
+                std_error: run.std_error.clone(),
+                variance: Vec::new(),
+                shadow_rays: run.shadow_tests,
+                occluder_tests: 0,
+                candidates: 0,
+                null_samples: 0,
+                seconds: run.seconds,
+            };
+            let want = mse(&img, &last.reference).unwrap();
+            assert!(
+                (run.mse - want).abs() <= 1e-12 * want,
+                "{} vs {want}",
+                run.mse
+            );
+            assert!((run.efficiency - 1.0 / (want * run.seconds)).abs() <= 1e-9 * run.efficiency);
+            assert!(run.std_error.iter().all(|s| s.is_finite() && *s >= 0.0));
+        }
+        // Progress grows to 1.
+        assert!(results.windows(2).all(|r| r[0].progress <= r[1].progress));
+        assert_eq!(results.last().map(|r| r.progress), Some(1.0));
+    }
+
+    #[test]
+    fn scene_job_ris_with_one_candidate_is_is() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        w.submit(scene_job(
+            vec![SceneMethod::Is, SceneMethod::Ris],
+            1,
+            8,
+            None,
+        ));
+        let results = w.wait(Duration::from_secs(60));
+        let outs = scene_outputs(&results);
+        let last = outs[outs.len() - 1];
+        assert_eq!(last.runs[0].radiance, last.runs[1].radiance);
+        assert_eq!(last.runs[0].std_error, last.runs[1].std_error);
+        assert_eq!(last.runs[0].shadow_tests, last.runs[1].shadow_tests);
+    }
+
+    #[test]
+    fn scene_job_equal_time_and_first_result_soon() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        w.submit(scene_job(
+            vec![SceneMethod::Is, SceneMethod::Ris],
+            8,
+            1,
+            Some(0.15),
+        ));
+        let results = w.wait(Duration::from_secs(60));
+        assert!(results.last().is_some_and(|r| r.done));
+        // 256 pixels: the first pass (1 spp of IS) and the reference take milliseconds.
+        println!("first scene result after {:.4} s", results[0].elapsed);
+        assert!(results[0].elapsed < 1.0, "{}", results[0].elapsed);
+        let outs = scene_outputs(&results);
+        let last = outs[outs.len() - 1];
+        assert_eq!(last.runs.len(), 2);
+        for run in &last.runs {
+            assert!(run.spp > 1, "{}: {}", run.method, run.spp);
+            assert!(run.seconds < 0.5, "{}: {}", run.method, run.seconds);
+            assert!(run.curve.len() >= 2);
+            assert!(run.curve.iter().all(|c| c.0 <= run.seconds && c.1 > 0.0));
+        }
+        // A change of M reuses the cached reference: the first pass shows at once.
+        w.submit(scene_job(vec![SceneMethod::Ris], 16, 1, Some(0.05)));
+        let again = w.wait(Duration::from_secs(60));
+        println!(
+            "first result of the next job after {:.4} s",
+            again[0].elapsed
+        );
+        assert!(again[0].elapsed < 0.5, "{}", again[0].elapsed);
+    }
+
+    #[test]
+    fn scene_job_is_cancelled_and_bad_input_is_an_error() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        w.submit(scene_job(vec![SceneMethod::Ris], 64, 1 << 20, None));
+        std::thread::sleep(Duration::from_millis(50));
+        w.cancel();
+        // The next job runs only once the long one (minutes) has stopped.
+        let t = Instant::now();
+        w.submit(scene_job(vec![SceneMethod::Ris], 0, 4, None));
+        let r = w.wait(Duration::from_secs(20));
+        assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
+        match r.last().map(|r| &r.output) {
+            Some(Output::Error(msg)) => assert!(msg.contains("M"), "{msg}"),
+            other => panic!("{other:?}"),
+        }
+        assert!(!w.is_busy());
+        w.submit(scene_job(vec![SceneMethod::Is], 1, 4, Some(-1.0)));
+        match w.wait(Duration::from_secs(20)).last().map(|r| &r.output) {
+            Some(Output::Error(msg)) => assert!(msg.contains("time budget"), "{msg}"),
+            other => panic!("{other:?}"),
+        }
     }
 }
