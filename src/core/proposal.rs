@@ -31,6 +31,8 @@ enum Kind {
     Gauss(Gauss),
     /// Piecewise-constant pdf on equal cells of [a, b].
     Table(Table),
+    /// Piecewise-constant pdf on cells of any widths.
+    Piecewise(Piecewise),
 }
 
 #[derive(Debug, Clone)]
@@ -55,6 +57,16 @@ struct Table {
     /// cdf[k] = Σ_{i<k} values[i]; length cells + 1.
     cdf: Vec<f64>,
     cell: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Piecewise {
+    /// Cell edges, increasing; length cells + 1, from a to b.
+    edges: Vec<f64>,
+    /// Probability density on each cell.
+    density: Vec<f64>,
+    /// cdf[k] = Σ_{i<k} mass[i] (unnormalised); length cells + 1.
+    cdf: Vec<f64>,
 }
 
 /// Standard normal upper tail Q(z) = P(Z > z).
@@ -136,6 +148,73 @@ impl Proposal {
         })
     }
 
+    /// The piecewise-constant density that gives cell k = [edges[k], edges[k+1]] the
+    /// probability masses[k] / Σ masses (uniform within the cell), on the domain
+    /// [edges[0], edges[last]]; its sampler is the exact inverse CDF. `label` is its
+    /// [`Proposal::spec`] (for display: such a proposal cannot be parsed back).
+    pub fn piecewise_constant(
+        edges: &[f64],
+        masses: &[f64],
+        label: impl Into<String>,
+    ) -> Result<Proposal> {
+        let spec = label.into();
+        let bad = |reason: String| CoreError::Proposal {
+            spec: spec.clone(),
+            reason,
+        };
+        if masses.is_empty() || edges.len() != masses.len() + 1 {
+            return Err(bad(format!(
+                "{} edges for {} cells (need cells + 1 edges, at least one cell)",
+                edges.len(),
+                masses.len()
+            )));
+        }
+        if let Some(w) = edges
+            .windows(2)
+            .find(|w| !(w[1] > w[0]) || !w[0].is_finite() || !w[1].is_finite())
+        {
+            return Err(bad(format!(
+                "cell edges must be finite and increasing, got {} then {}",
+                w[0], w[1]
+            )));
+        }
+        if let Some((k, m)) = masses
+            .iter()
+            .enumerate()
+            .find(|(_, m)| !(**m >= 0.0) || !m.is_finite())
+        {
+            return Err(bad(format!(
+                "cell {} has mass {m} (masses must be finite and ≥ 0)",
+                k + 1
+            )));
+        }
+        let mut cdf = Vec::with_capacity(masses.len() + 1);
+        let mut acc = 0.0;
+        cdf.push(0.0);
+        for m in masses {
+            acc += m;
+            cdf.push(acc);
+        }
+        if !(acc > 0.0) || !acc.is_finite() {
+            return Err(bad("the masses have no positive, finite total".into()));
+        }
+        let density = masses
+            .iter()
+            .zip(edges.windows(2))
+            .map(|(m, w)| m / acc / (w[1] - w[0]))
+            .collect();
+        let domain = Domain::new(edges[0], edges[edges.len() - 1])?;
+        Ok(Proposal {
+            spec,
+            domain,
+            kind: Kind::Piecewise(Piecewise {
+                edges: edges.to_vec(),
+                density,
+                cdf,
+            }),
+        })
+    }
+
     /// The specification this proposal was parsed from.
     pub fn spec(&self) -> &str {
         &self.spec
@@ -173,6 +252,7 @@ impl Proposal {
                     pts.push(lo + k as f64 * t.cell);
                 }
             }
+            Kind::Piecewise(pw) => pts.extend_from_slice(&pw.edges),
             _ => {}
         }
         pts.sort_by(f64::total_cmp);
@@ -215,6 +295,18 @@ impl Proposal {
                     0.0
                 }
             }
+            Kind::Piecewise(pw) => {
+                if x >= a && x <= b {
+                    let k = pw
+                        .edges
+                        .partition_point(|&e| e <= x)
+                        .saturating_sub(1)
+                        .min(pw.density.len() - 1);
+                    pw.density[k]
+                } else {
+                    0.0
+                }
+            }
         }
     }
 
@@ -238,6 +330,28 @@ impl Proposal {
                     0.5
                 };
                 a + t.cell * (k as f64 + frac.clamp(0.0, 1.0))
+            }
+            Kind::Piecewise(pw) => {
+                let cells = pw.density.len();
+                let total = pw.cdf[cells];
+                let target = u * total;
+                // The cell with cdf[k] ≤ target < cdf[k + 1] (never an empty one).
+                let mut k = pw
+                    .cdf
+                    .partition_point(|&c| c <= target)
+                    .saturating_sub(1)
+                    .min(cells - 1);
+                while k > 0 && pw.cdf[k + 1] == pw.cdf[k] {
+                    k -= 1;
+                }
+                let mass = pw.cdf[k + 1] - pw.cdf[k];
+                let frac = if mass > 0.0 {
+                    (target - pw.cdf[k]) / mass
+                } else {
+                    0.5
+                };
+                let (lo, hi) = (pw.edges[k], pw.edges[k + 1]);
+                (lo + (hi - lo) * frac.clamp(0.0, 1.0)).min(hi)
             }
         };
         let (lo, hi) = self.support();
@@ -414,6 +528,55 @@ mod tests {
                 let c: f64 = (0..n).map(|i| p.pdf(lo + h * (i as f64 + 0.5)) * h).sum();
                 assert!((c - u).abs() < 2e-4, "{spec} u={u}: cdf {c}");
             }
+        }
+    }
+
+    #[test]
+    fn piecewise_constant_is_exact() {
+        let edges = [0.0, 0.5, 0.75, 2.0, 2.25];
+        let masses = [1.0, 0.0, 3.0, 0.5];
+        let p = Proposal::piecewise_constant(&edges, &masses, "lights").unwrap();
+        assert_eq!(p.spec(), "lights");
+        assert_eq!((p.domain().a(), p.domain().b()), (0.0, 2.25));
+        assert!((p.pdf(0.25) - 1.0 / 4.5 / 0.5).abs() < 1e-15);
+        assert_eq!(p.pdf(0.6), 0.0);
+        assert!((p.pdf(1.0) - 3.0 / 4.5 / 1.25).abs() < 1e-15);
+        assert!((p.pdf(2.25) - 0.5 / 4.5 / 0.25).abs() < 1e-15);
+        assert_eq!(p.pdf(2.3), 0.0);
+        assert!((integrate(&p, 90_000) - 1.0).abs() < 1e-4);
+        // The inverse CDF is exact: the CDF of F⁻¹(u) is u, and it never lands in the
+        // empty cell.
+        let cdf = |x: f64| {
+            let mut c = 0.0;
+            for (k, w) in edges.windows(2).enumerate() {
+                c += masses[k] / 4.5 * ((x.min(w[1]) - w[0]) / (w[1] - w[0])).clamp(0.0, 1.0);
+            }
+            c
+        };
+        for i in 0..1000 {
+            let u = i as f64 / 1000.0;
+            let x = p.inverse_cdf(u);
+            assert!(
+                (cdf(x) - u).abs() < 1e-14,
+                "u = {u}: x = {x}, cdf {}",
+                cdf(x)
+            );
+            assert!(!(x > 0.5 && x < 0.75), "{x}");
+        }
+        assert!(p.breakpoints().contains(&0.75));
+        for (e, m) in [
+            (&[0.0, 1.0][..], &[0.0][..]),
+            (&[0.0, 1.0, 1.0], &[1.0, 1.0]),
+            (&[0.0, 1.0], &[-1.0]),
+            (&[0.0, 1.0], &[f64::NAN]),
+            (&[0.0, 1.0, 2.0], &[1.0]),
+            (&[0.0, f64::INFINITY], &[1.0]),
+            (&[f64::NEG_INFINITY, 0.0], &[1.0]),
+        ] {
+            assert!(
+                Proposal::piecewise_constant(e, m, "bad").is_err(),
+                "{e:?} {m:?}"
+            );
         }
     }
 

@@ -12,6 +12,7 @@
 //! only occluders do. Scenes are TOML data; the shipped ones live in `assets/scenes/`.
 
 mod geometry;
+mod problem;
 mod reference;
 mod render;
 
@@ -22,6 +23,7 @@ use serde::{Deserialize, Serialize};
 use super::error::{CoreError, Result};
 
 pub use geometry::{Point, RECEIVER_NORMAL, Segment, geometry};
+pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at};
 pub use render::{SceneImage, SceneMethod, efficiency, mse, render, render_for};
 
