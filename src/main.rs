@@ -22,6 +22,8 @@ enum Command {
     Integrate(cli::integrate::IntegrateArgs),
     /// Measure variance and cost against M, fit the models, find the best M.
     Tradeoff(cli::tradeoff::TradeoffArgs),
+    /// Flatland direct lighting: IS vs RIS per receiver pixel against the exact reference.
+    Scene(cli::scene::SceneArgs),
     /// Open the desktop app (also what `ris-lab` alone does).
     #[cfg(feature = "gui")]
     Gui(cli::gui::GuiArgs),
@@ -46,6 +48,7 @@ fn main() -> ExitCode {
         Some(Command::Stability(a)) => cli::stability::run(a),
         Some(Command::Integrate(a)) => cli::integrate::run(a),
         Some(Command::Tradeoff(a)) => cli::tradeoff::run(a),
+        Some(Command::Scene(a)) => cli::scene::run(a),
         Some(Command::Bench(a)) => cli::bench::run(a),
         Some(Command::BenchMemoryChild(a)) => cli::bench::memory_child(a),
         #[cfg(feature = "gui")]

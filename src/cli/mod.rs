@@ -8,6 +8,7 @@ pub mod gui;
 pub mod integrate;
 pub mod presets;
 pub mod sample;
+pub mod scene;
 pub mod stability;
 pub mod tradeoff;
 

@@ -196,6 +196,76 @@ fn measure(
     )
 }
 
+/// The cost and variance models fitted to a sweep over M.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelFit {
+    /// Seconds per candidate.
+    pub t_x: f64,
+    /// Seconds per output beyond its candidates.
+    pub t_y: f64,
+    /// Variance per sample ≈ A + B/M.
+    pub a: f64,
+    pub b: f64,
+    /// √(B·T_y / (A·T_x)) (at least 1); `None` when A = 0.
+    pub predicted_optimal_m: Option<f64>,
+    /// Why the fit may be unreliable.
+    pub warnings: Vec<String>,
+}
+
+/// Fits seconds per sample = T_y + M·T_x (relative errors weighted equally) and variance per
+/// sample = A + B/M (weighted by the inverse variance of each variance estimate) to the
+/// measured points of a sweep over M, and the optimum M* = √(B·T_y / (A·T_x)).
+pub fn fit_models(sweep: &[Point]) -> ModelFit {
+    let mut warnings = Vec::new();
+    let ms: Vec<f64> = sweep.iter().map(|p| p.m as f64).collect();
+    // Cost: seconds per sample = T_y + M·T_x, relative errors weighted equally.
+    let secs: Vec<f64> = sweep.iter().map(|p| p.seconds_per_sample).collect();
+    let wt: Vec<f64> = secs.iter().map(|s| 1.0 / (s * s).max(1e-300)).collect();
+    let (mut t_y, mut t_x) = fit_nonneg(&ms, &secs, &wt);
+    if !(t_x > 0.0) {
+        // Timing noise hid the growth with M: charge the largest M's time to its candidates.
+        let (m_max, s_max) = ms
+            .iter()
+            .zip(&secs)
+            .max_by(|p, q| p.0.total_cmp(q.0))
+            .map(|(m, s)| (*m, *s))
+            .unwrap_or((1.0, 0.0));
+        t_x = (s_max / m_max).max(f64::MIN_POSITIVE);
+        t_y = t_y.min(s_max);
+        warnings.push(
+            "timings too noisy to separate T_x from T_y (no growth with M measured); \
+             T_x taken from the largest M: use more seconds per point"
+                .into(),
+        );
+    }
+    if t_y <= 0.0 {
+        t_y = secs.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-3;
+        warnings.push("the per-output cost T_y fitted as 0; M* is then unbounded by cost".into());
+    }
+    // Variance: v = A + B·(1/M), weighted by the inverse variance of each estimate of v
+    // (≈ v²·2/(N−1) for near-normal contributions).
+    let inv: Vec<f64> = ms.iter().map(|m| 1.0 / m).collect();
+    let vs: Vec<f64> = sweep.iter().map(|p| p.variance_per_sample).collect();
+    let wv: Vec<f64> = sweep
+        .iter()
+        .map(|p| (p.n as f64) / (p.variance_per_sample * p.variance_per_sample).max(1e-300))
+        .collect();
+    let (a, b) = fit_nonneg(&inv, &vs, &wv);
+    let predicted_optimal_m = if a > 0.0 && t_x > 0.0 {
+        Some((b * t_y / (a * t_x)).sqrt().max(1.0))
+    } else {
+        None
+    };
+    ModelFit {
+        t_x,
+        t_y,
+        a,
+        b,
+        predicted_optimal_m,
+        warnings,
+    }
+}
+
 /// Measures the trade on the current rayon pool. `progress(done, total)` is called after
 /// each measured point.
 pub fn tradeoff(
@@ -250,45 +320,15 @@ pub fn tradeoff(
         done += 1;
         progress(done, total);
     }
-    let ms: Vec<f64> = sweep.iter().map(|p| p.m as f64).collect();
-    // Cost: seconds per sample = T_y + M·T_x, relative errors weighted equally.
-    let secs: Vec<f64> = sweep.iter().map(|p| p.seconds_per_sample).collect();
-    let wt: Vec<f64> = secs.iter().map(|s| 1.0 / (s * s).max(1e-300)).collect();
-    let (mut t_y, mut t_x) = fit_nonneg(&ms, &secs, &wt);
-    if !(t_x > 0.0) {
-        // Timing noise hid the growth with M: charge the largest M's time to its candidates.
-        let (m_max, s_max) = ms
-            .iter()
-            .zip(&secs)
-            .max_by(|p, q| p.0.total_cmp(q.0))
-            .map(|(m, s)| (*m, *s))
-            .unwrap_or((1.0, 0.0));
-        t_x = (s_max / m_max).max(f64::MIN_POSITIVE);
-        t_y = t_y.min(s_max);
-        warnings.push(
-            "timings too noisy to separate T_x from T_y (no growth with M measured); \
-             T_x taken from the largest M: use more seconds per point"
-                .into(),
-        );
-    }
-    if t_y <= 0.0 {
-        t_y = secs.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-3;
-        warnings.push("the per-output cost T_y fitted as 0; M* is then unbounded by cost".into());
-    }
-    // Variance: v = A + B·(1/M), weighted by the inverse variance of each estimate of v
-    // (≈ v²·2/(N−1) for near-normal contributions).
-    let inv: Vec<f64> = ms.iter().map(|m| 1.0 / m).collect();
-    let vs: Vec<f64> = sweep.iter().map(|p| p.variance_per_sample).collect();
-    let wv: Vec<f64> = sweep
-        .iter()
-        .map(|p| (p.n as f64) / (p.variance_per_sample * p.variance_per_sample).max(1e-300))
-        .collect();
-    let (a, b) = fit_nonneg(&inv, &vs, &wv);
-    let predicted_optimal_m = if a > 0.0 && t_x > 0.0 {
-        Some((b * t_y / (a * t_x)).sqrt().max(1.0))
-    } else {
-        None
-    };
+    let ModelFit {
+        t_x,
+        t_y,
+        a,
+        b,
+        predicted_optimal_m,
+        warnings: fit_warnings,
+    } = fit_models(&sweep);
+    warnings.extend(fit_warnings);
     let measured_optimal_m = sweep
         .iter()
         .max_by(|p, q| p.efficiency.total_cmp(&q.efficiency))

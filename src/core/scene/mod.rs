@@ -15,6 +15,7 @@ mod geometry;
 mod problem;
 mod reference;
 mod render;
+mod sweep;
 
 use std::path::Path;
 
@@ -26,6 +27,7 @@ pub use geometry::{Point, RECEIVER_NORMAL, Segment, geometry};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at};
 pub use render::{SceneImage, SceneMethod, efficiency, mse, render, render_for};
+pub use sweep::{MSweep, SweepConfig, SweepPoint, m_sweep, occluder_sweep, with_occluders};
 
 /// The shipped scenes: (name, TOML text), embedded at build time from `assets/scenes/`.
 pub const BUILTIN_SCENES: [(&str, &str); 2] = [

@@ -1,0 +1,436 @@
+//! `ris-lab scene`: flatland direct lighting by IS, RIS and streaming RIS against the exact
+//! reference, at equal samples or equal time; sweeps over M and over the occluder count.
+
+use std::io::Write;
+
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use ris_lab::core::CoreError;
+use ris_lab::core::parallel::Control;
+use ris_lab::core::scene::{
+    MSweep, Scene, SceneImage, SceneMethod, SweepConfig, m_sweep, mse, occluder_sweep, reference,
+    render, render_for,
+};
+use serde_json::json;
+
+use super::{DEFAULT_SEED, finite_or_null, parse_count, with_threads};
+
+/// Which estimators to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SceneMethodChoice {
+    Is,
+    Ris,
+    StreamingRis,
+    All,
+}
+
+impl SceneMethodChoice {
+    fn methods(self) -> Vec<SceneMethod> {
+        match self {
+            SceneMethodChoice::Is => vec![SceneMethod::Is],
+            SceneMethodChoice::Ris => vec![SceneMethod::Ris],
+            SceneMethodChoice::StreamingRis => vec![SceneMethod::StreamingRis],
+            SceneMethodChoice::All => SceneMethod::ALL.to_vec(),
+        }
+    }
+}
+
+/// Output format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SceneFormat {
+    Table,
+    Json,
+}
+
+/// Render a flatland direct-lighting scene with IS and RIS and compare with the reference.
+#[derive(Debug, Args)]
+pub struct SceneArgs {
+    /// A built-in scene (penumbra, many-lights) or the path of a scene file (TOML).
+    #[arg(long, default_value = "many-lights", value_name = "NAME|PATH")]
+    pub scene: String,
+    /// Estimators to run.
+    #[arg(long, value_enum, default_value = "all")]
+    pub method: SceneMethodChoice,
+    /// Candidates per sample for RIS.
+    #[arg(short = 'm', long = "m", value_parser = parse_count, default_value = "8")]
+    pub m: u64,
+    /// Samples per pixel (equal samples; ignored with --time-budget).
+    #[arg(long, value_parser = parse_count, default_value = "64")]
+    pub spp: u64,
+    /// Receiver pixels (default: the scene's).
+    #[arg(long, value_parser = parse_count)]
+    pub pixels: Option<u64>,
+    /// Random seed (results do not depend on the thread count).
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub seed: u64,
+    /// Seconds per method: render each for equal time instead of equal samples (with a
+    /// sweep: seconds per configuration, default 1).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub time_budget: Option<f64>,
+    /// Sweep RIS (or streaming RIS with --method streaming-ris) over these M at equal
+    /// time, against IS.
+    #[arg(long, value_delimiter = ',', value_parser = parse_count, value_name = "M,M,...")]
+    pub sweep_m: Option<Vec<u64>>,
+    /// Repeat the sweep over M with this many occluders (evenly thinned), fit the cost
+    /// model and compare its best M with the measured one.
+    #[arg(long, value_delimiter = ',', value_parser = parse_count, value_name = "K,K,...")]
+    pub sweep_occluders: Option<Vec<u64>>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: SceneFormat,
+}
+
+/// The sweeps' M values when only --sweep-occluders is given.
+const DEFAULT_SWEEP_M: [u64; 7] = [1, 2, 4, 8, 16, 32, 64];
+
+fn bad(name: &str, reason: String) -> anyhow::Error {
+    CoreError::parameter(name, reason).into()
+}
+
+pub fn run(args: &SceneArgs) -> Result<()> {
+    let scene = Scene::load(&args.scene)?;
+    let pixels = match args.pixels {
+        Some(0) => {
+            return Err(bad(
+                "pixels",
+                "0: at least one receiver pixel is needed".into(),
+            ));
+        }
+        Some(p) => usize::try_from(p).map_err(|_| bad("pixels", format!("{p} is too many")))?,
+        None => scene.pixels,
+    };
+    if args.m == 0 {
+        return Err(bad(
+            "M",
+            "0: at least one candidate is needed (M ≥ 1)".into(),
+        ));
+    }
+    if let Some(t) = args.time_budget
+        && !(t > 0.0 && t.is_finite())
+    {
+        return Err(bad(
+            "time budget",
+            format!("{t} s: it must be a positive number of seconds"),
+        ));
+    }
+    if args.sweep_m.is_some() || args.sweep_occluders.is_some() {
+        return sweeps(args, &scene, pixels);
+    }
+    if args.spp == 0 && args.time_budget.is_none() {
+        return Err(bad(
+            "spp",
+            "0: at least one sample per pixel is needed".into(),
+        ));
+    }
+    let methods = args.method.methods();
+    let (reference, images) = with_threads(args.threads, || {
+        let reference = reference(&scene, pixels)?;
+        let images = methods
+            .iter()
+            .map(|&method| match args.time_budget {
+                Some(t) => render_for(
+                    &scene,
+                    method,
+                    args.m,
+                    pixels,
+                    args.seed,
+                    t,
+                    &Control::new(),
+                ),
+                None => render(
+                    &scene,
+                    method,
+                    args.m,
+                    args.spp,
+                    pixels,
+                    args.seed,
+                    &Control::new(),
+                ),
+            })
+            .collect::<ris_lab::core::Result<Vec<SceneImage>>>()?;
+        Ok::<_, CoreError>((reference, images))
+    })??;
+    let errors: Vec<f64> = images
+        .iter()
+        .map(|img| mse(img, &reference))
+        .collect::<ris_lab::core::Result<_>>()?;
+    let eff = |i: usize| 1.0 / (errors[i] * images[i].seconds);
+    let is_eff = images
+        .iter()
+        .position(|img| img.method == SceneMethod::Is)
+        .map(eff);
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    match args.format {
+        SceneFormat::Json => {
+            let runs: Vec<_> = images
+                .iter()
+                .enumerate()
+                .map(|(i, img)| {
+                    json!({
+                        "method": img.method.name(),
+                        "m": img.m,
+                        "spp": img.spp,
+                        "mse": finite_or_null(errors[i]),
+                        "seconds": img.seconds,
+                        "shadow_tests": img.shadow_rays,
+                        "occluder_tests": img.occluder_tests,
+                        "candidates": img.candidates,
+                        "null_samples": img.null_samples,
+                        "mean_variance": finite_or_null(img.mean_variance()),
+                        "efficiency": finite_or_null(eff(i)),
+                        "efficiency_vs_is": is_eff.map(|b| finite_or_null(eff(i) / b)),
+                    })
+                })
+                .collect();
+            let doc = json!({
+                "scene": scene.name,
+                "emitters": scene.emitters.len(),
+                "occluders": scene.occluders.len(),
+                "pixels": pixels,
+                "seed": args.seed,
+                "equal_time": args.time_budget.is_some(),
+                "time_budget": args.time_budget,
+                "spp": if args.time_budget.is_some() { None } else { Some(args.spp) },
+                "runs": runs,
+            });
+            serde_json::to_writer_pretty(&mut out, &doc)?;
+            writeln!(out)?;
+        }
+        SceneFormat::Table => {
+            writeln!(
+                out,
+                "scene {}: {} emitters, {} occluders, {pixels} pixels; {} (seed {})",
+                scene.name,
+                scene.emitters.len(),
+                scene.occluders.len(),
+                match args.time_budget {
+                    Some(t) => format!("equal time, {t} s per method"),
+                    None => format!("equal samples, {} per pixel", args.spp),
+                },
+                args.seed
+            )?;
+            writeln!(
+                out,
+                "{:<14} {:>4} {:>8} {:>11} {:>9} {:>13} {:>11} {:>7}",
+                "method", "M", "spp", "mse", "seconds", "shadow tests", "efficiency", "vs IS"
+            )?;
+            for (i, img) in images.iter().enumerate() {
+                writeln!(
+                    out,
+                    "{:<14} {:>4} {:>8} {:>11.4e} {:>9.4} {:>13} {:>11.4e} {:>7}",
+                    img.method.name(),
+                    img.m,
+                    img.spp,
+                    errors[i],
+                    img.seconds,
+                    img.shadow_rays,
+                    eff(i),
+                    is_eff
+                        .map(|b| format!("{:.2}×", eff(i) / b))
+                        .unwrap_or_else(|| "-".into())
+                )?;
+            }
+        }
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn sweep_config(args: &SceneArgs, pixels: usize, m_values: Vec<u64>) -> Result<SweepConfig> {
+    if m_values.is_empty() || m_values.contains(&0) {
+        return Err(bad("M values", "need one or more M, each ≥ 1".into()));
+    }
+    Ok(SweepConfig {
+        method: match args.method {
+            SceneMethodChoice::StreamingRis => SceneMethod::StreamingRis,
+            _ => SceneMethod::Ris,
+        },
+        m_values,
+        seconds_per_point: args.time_budget.unwrap_or(1.0),
+        rounds: 2,
+        pixels,
+        seed: args.seed,
+    })
+}
+
+fn point_json(p: &ris_lab::core::scene::SweepPoint, is_eff: f64) -> serde_json::Value {
+    json!({
+        "method": p.method.name(),
+        "m": p.m,
+        "spp": p.spp,
+        "mse": finite_or_null(p.mse),
+        "seconds": p.seconds,
+        "shadow_tests": p.shadow_rays,
+        "variance_per_sample": finite_or_null(p.variance_per_sample),
+        "seconds_per_sample": p.seconds_per_sample,
+        "efficiency": finite_or_null(p.efficiency),
+        "mse_efficiency": finite_or_null(p.mse_efficiency),
+        "efficiency_vs_is": finite_or_null(p.efficiency / is_eff),
+    })
+}
+
+fn sweep_json(s: &MSweep) -> serde_json::Value {
+    json!({
+        "scene": s.scene,
+        "occluders": s.occluders,
+        "t_x": s.fit.t_x,
+        "t_y": s.fit.t_y,
+        "t_y_over_t_x": finite_or_null(s.cost_ratio()),
+        "a": s.fit.a,
+        "b": s.fit.b,
+        "predicted_m": s.fit.predicted_optimal_m.map(finite_or_null),
+        "best_m": s.best_m,
+        "best_gain": finite_or_null(s.best_gain),
+        "prediction_within_2": s.prediction_within_2(),
+        "is": point_json(&s.is, s.is.efficiency),
+        "ris": s.ris.iter().map(|p| point_json(p, s.is.efficiency)).collect::<Vec<_>>(),
+        "warnings": s.fit.warnings,
+    })
+}
+
+fn predicted(s: &MSweep) -> String {
+    s.fit
+        .predicted_optimal_m
+        .map(|m| format!("{m:.1}"))
+        .unwrap_or_else(|| "∞".into())
+}
+
+fn sweeps(args: &SceneArgs, scene: &Scene, pixels: usize) -> Result<()> {
+    let m_values = args
+        .sweep_m
+        .clone()
+        .unwrap_or_else(|| DEFAULT_SWEEP_M.to_vec());
+    let cfg = sweep_config(args, pixels, m_values)?;
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    if let Some(counts) = &args.sweep_occluders {
+        let counts: Vec<usize> = counts
+            .iter()
+            .map(|&c| usize::try_from(c).map_err(|_| bad("occluder count", format!("{c}"))))
+            .collect::<Result<_>>()?;
+        let rows = with_threads(args.threads, || {
+            occluder_sweep(scene, &counts, &cfg, &Control::new(), |done, total| {
+                eprint!("\r{done}/{total} occluder counts");
+                if done == total {
+                    eprintln!();
+                }
+            })
+        })??;
+        match args.format {
+            SceneFormat::Json => {
+                let doc = json!({
+                    "scene": scene.name,
+                    "pixels": pixels,
+                    "seconds_per_point": cfg.seconds_per_point,
+                    "m_values": cfg.m_values,
+                    "rows": rows.iter().map(sweep_json).collect::<Vec<_>>(),
+                });
+                serde_json::to_writer_pretty(&mut out, &doc)?;
+                writeln!(out)?;
+            }
+            SceneFormat::Table => {
+                writeln!(
+                    out,
+                    "scene {}: occluders thinned evenly; {} at M = {:?} vs IS, {} s each, {pixels} pixels",
+                    scene.name, cfg.method, cfg.m_values, cfg.seconds_per_point
+                )?;
+                writeln!(
+                    out,
+                    "{:>9} {:>10} {:>10} {:>10} {:>11} {:>11} {:>11} {:>8}",
+                    "occluders",
+                    "T_x (ns)",
+                    "T_y (ns)",
+                    "T_y/T_x",
+                    "predicted M*",
+                    "best M",
+                    "gain vs IS",
+                    "within 2×"
+                )?;
+                for r in &rows {
+                    writeln!(
+                        out,
+                        "{:>9} {:>10.1} {:>10.1} {:>10.1} {:>11} {:>11} {:>10.2}× {:>8}",
+                        r.occluders,
+                        r.fit.t_x * 1e9,
+                        r.fit.t_y * 1e9,
+                        r.cost_ratio(),
+                        predicted(r),
+                        r.best_m,
+                        r.best_gain,
+                        match r.prediction_within_2() {
+                            Some(true) => "yes",
+                            Some(false) => "no",
+                            None => "-",
+                        }
+                    )?;
+                }
+            }
+        }
+        out.flush()?;
+        return Ok(());
+    }
+    let s = with_threads(args.threads, || m_sweep(scene, &cfg, &Control::new()))??;
+    match args.format {
+        SceneFormat::Json => {
+            serde_json::to_writer_pretty(&mut out, &sweep_json(&s))?;
+            writeln!(out)?;
+        }
+        SceneFormat::Table => write_m_sweep(&mut out, &s, cfg.seconds_per_point, pixels)?,
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// The table of a sweep over M (also printed by `ris-lab bench --scene`).
+pub fn write_m_sweep(
+    out: &mut impl Write,
+    s: &MSweep,
+    seconds: f64,
+    pixels: usize,
+) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "scene {}: {} occluders, {pixels} pixels, equal time {seconds} s per configuration \
+         (efficiency = 1 / (variance per sample · seconds per sample))",
+        s.scene, s.occluders
+    )?;
+    writeln!(
+        out,
+        "{:<14} {:>4} {:>8} {:>11} {:>9} {:>13} {:>11} {:>11} {:>7}",
+        "method", "M", "spp", "mse", "seconds", "shadow tests", "var/sample", "efficiency", "vs IS"
+    )?;
+    for p in std::iter::once(&s.is).chain(&s.ris) {
+        writeln!(
+            out,
+            "{:<14} {:>4} {:>8} {:>11.4e} {:>9.3} {:>13} {:>11.4e} {:>11.4e} {:>6.2}×",
+            p.method.name(),
+            p.m,
+            p.spp,
+            p.mse,
+            p.seconds,
+            p.shadow_rays,
+            p.variance_per_sample,
+            p.efficiency,
+            p.efficiency / s.is.efficiency
+        )?;
+    }
+    writeln!(
+        out,
+        "best M = {} (efficiency {:.2}× IS); cost model: T_x = {:.1} ns, T_y = {:.1} ns \
+         (T_y/T_x = {:.1}), variance ≈ {:.4e} + {:.4e}/M, predicted M* = {}",
+        s.best_m,
+        s.best_gain,
+        s.fit.t_x * 1e9,
+        s.fit.t_y * 1e9,
+        s.cost_ratio(),
+        s.fit.a,
+        s.fit.b,
+        predicted(s)
+    )?;
+    for w in &s.fit.warnings {
+        writeln!(out, "warning: {w}")?;
+    }
+    Ok(())
+}

@@ -1,0 +1,358 @@
+//! Equal-time sweeps of a scene: RIS over M against IS, and the same as the occluders
+//! thin out, with the cost model of [`crate::core::tradeoff`] predicting the best M.
+//!
+//! Every configuration renders for the same time, split into interleaved rounds so that a
+//! slow phase of a shared machine hits all configurations alike; the rounds of one
+//! configuration are merged into one image (per-pixel moments). Its efficiency is
+//! 1 / (variance per sample · seconds per sample), variance averaged over the pixels: the
+//! expectation of 1 / (MSE · seconds) for these unbiased estimators, with far less noise
+//! than one image's MSE (also reported).
+
+use serde::Serialize;
+
+use super::render::{SceneImage, SceneMethod, render_for};
+use super::{Scene, reference};
+use crate::core::density::Moments;
+use crate::core::error::{CoreError, Result};
+use crate::core::estimators::Estimator;
+use crate::core::parallel::Control;
+use crate::core::tradeoff::{self, ModelFit};
+
+/// The scene with `count` of its occluders, spread evenly over its list (occluder
+/// ⌊i · n / count⌋ for i < count, of n); `count` = n gives the scene itself.
+pub fn with_occluders(scene: &Scene, count: usize) -> Result<Scene> {
+    let n = scene.occluders.len();
+    if count > n {
+        return Err(CoreError::parameter(
+            "occluder count",
+            format!("{count}: scene `{}` has only {n} occluders", scene.name),
+        ));
+    }
+    if count == n {
+        return Ok(scene.clone());
+    }
+    Ok(Scene {
+        name: format!("{} ({count} of {n} occluders)", scene.name),
+        occluders: (0..count).map(|i| scene.occluders[i * n / count]).collect(),
+        ..scene.clone()
+    })
+}
+
+/// How to run an equal-time sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepConfig {
+    /// The resampling method swept over M: `Ris` or `StreamingRis`.
+    pub method: SceneMethod,
+    /// The M values (each ≥ 1).
+    pub m_values: Vec<u64>,
+    /// Rendering time of each configuration, in seconds.
+    pub seconds_per_point: f64,
+    /// Interleaved rounds the time is split into.
+    pub rounds: usize,
+    pub pixels: usize,
+    pub seed: u64,
+}
+
+impl Default for SweepConfig {
+    fn default() -> Self {
+        SweepConfig {
+            method: SceneMethod::Ris,
+            m_values: vec![1, 2, 4, 8, 16, 32, 64],
+            seconds_per_point: 1.0,
+            rounds: 2,
+            pixels: super::DEFAULT_PIXELS,
+            seed: 1,
+        }
+    }
+}
+
+/// One configuration measured at equal time.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepPoint {
+    pub method: SceneMethod,
+    /// Candidates per sample (1 for IS).
+    pub m: u64,
+    /// Samples per pixel reached.
+    pub spp: u64,
+    pub seconds: f64,
+    /// Mean squared error of the merged image against the reference.
+    pub mse: f64,
+    /// Per-sample variance averaged over the pixels.
+    pub variance_per_sample: f64,
+    /// Seconds per sample (per pixel sample).
+    pub seconds_per_sample: f64,
+    /// 1 / (variance per sample · seconds per sample).
+    pub efficiency: f64,
+    /// 1 / (MSE · seconds) of the merged image (noisier).
+    pub mse_efficiency: f64,
+    pub shadow_rays: u64,
+    pub occluder_tests: u64,
+}
+
+/// IS and RIS over M at equal time on one scene, with the fitted models.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MSweep {
+    pub scene: String,
+    pub occluders: usize,
+    /// The importance-sampling baseline.
+    pub is: SweepPoint,
+    /// The resampling method at each M, in the order of the configuration.
+    pub ris: Vec<SweepPoint>,
+    /// T_x, T_y, A, B and M* fitted to `ris`.
+    pub fit: ModelFit,
+    /// The M of `ris` with the highest efficiency.
+    pub best_m: u64,
+    /// Its efficiency over IS's.
+    pub best_gain: f64,
+}
+
+impl MSweep {
+    /// T_y / T_x: what a shadow ray costs in candidates.
+    pub fn cost_ratio(&self) -> f64 {
+        self.fit.t_y / self.fit.t_x
+    }
+
+    /// Whether the predicted M* is within a factor 2 of the measured best M (`None` when
+    /// the model predicts no finite optimum).
+    pub fn prediction_within_2(&self) -> Option<bool> {
+        self.fit.predicted_optimal_m.map(|p| {
+            let r = p / self.best_m as f64;
+            (0.5..=2.0).contains(&r)
+        })
+    }
+}
+
+/// A configuration's merged rounds.
+struct Accumulated {
+    moments: Vec<Moments>,
+    seconds: f64,
+    spp: u64,
+    rays: u64,
+    tests: u64,
+}
+
+impl Accumulated {
+    fn new(pixels: usize) -> Accumulated {
+        Accumulated {
+            moments: vec![Moments::default(); pixels],
+            seconds: 0.0,
+            spp: 0,
+            rays: 0,
+            tests: 0,
+        }
+    }
+
+    fn add(&mut self, img: &SceneImage) {
+        for (mo, (&mean, &var)) in self
+            .moments
+            .iter_mut()
+            .zip(img.radiance.iter().zip(&img.variance))
+        {
+            mo.merge(&Moments {
+                count: img.spp,
+                mean,
+                m2: var * img.spp.saturating_sub(1) as f64,
+            });
+        }
+        self.seconds += img.seconds;
+        self.spp += img.spp;
+        self.rays += img.shadow_rays;
+        self.tests += img.occluder_tests;
+    }
+
+    fn point(&self, method: SceneMethod, m: u64, reference: &[f64]) -> SweepPoint {
+        let pixels = self.moments.len() as f64;
+        let mse = self
+            .moments
+            .iter()
+            .zip(reference)
+            .map(|(mo, r)| (mo.mean - r) * (mo.mean - r))
+            .sum::<f64>()
+            / pixels;
+        let variance = self.moments.iter().map(Moments::variance).sum::<f64>() / pixels;
+        let sps = self.seconds / (self.spp as f64 * pixels);
+        SweepPoint {
+            method,
+            m: if method.resamples() { m } else { 1 },
+            spp: self.spp,
+            seconds: self.seconds,
+            mse,
+            variance_per_sample: variance,
+            seconds_per_sample: sps,
+            efficiency: 1.0 / (variance * sps),
+            mse_efficiency: 1.0 / (mse * self.seconds),
+            shadow_rays: self.rays,
+            occluder_tests: self.tests,
+        }
+    }
+}
+
+fn check(cfg: &SweepConfig) -> Result<()> {
+    if !cfg.method.resamples() {
+        return Err(CoreError::parameter(
+            "method",
+            "the sweep over M needs ris or streaming-ris",
+        ));
+    }
+    if cfg.m_values.is_empty() || cfg.m_values.contains(&0) {
+        return Err(CoreError::parameter(
+            "M values",
+            "need one or more M, each ≥ 1",
+        ));
+    }
+    if !(cfg.seconds_per_point > 0.0 && cfg.seconds_per_point.is_finite()) {
+        return Err(CoreError::parameter(
+            "time budget",
+            format!(
+                "{} s: it must be a positive number of seconds",
+                cfg.seconds_per_point
+            ),
+        ));
+    }
+    if cfg.rounds == 0 {
+        return Err(CoreError::parameter("rounds", "at least one round"));
+    }
+    Ok(())
+}
+
+/// IS and `cfg.method` at each M of `cfg.m_values` on `scene`, each for
+/// `cfg.seconds_per_point` seconds, on the current rayon pool; the cost and variance models
+/// fitted with [`tradeoff::fit_models`].
+pub fn m_sweep(scene: &Scene, cfg: &SweepConfig, control: &Control) -> Result<MSweep> {
+    check(cfg)?;
+    let reference = reference(scene, cfg.pixels)?;
+    let mut configs = vec![(SceneMethod::Is, 1)];
+    configs.extend(cfg.m_values.iter().map(|&m| (cfg.method, m)));
+    let mut acc: Vec<Accumulated> = configs
+        .iter()
+        .map(|_| Accumulated::new(cfg.pixels))
+        .collect();
+    let budget = cfg.seconds_per_point / cfg.rounds as f64;
+    for round in 0..cfg.rounds {
+        for (k, &(method, m)) in configs.iter().enumerate() {
+            let seed = cfg
+                .seed
+                .wrapping_add(1000 * round as u64)
+                .wrapping_add(k as u64);
+            let img = render_for(scene, method, m, cfg.pixels, seed, budget, control)?;
+            acc[k].add(&img);
+        }
+    }
+    let mut points: Vec<SweepPoint> = configs
+        .iter()
+        .zip(&acc)
+        .map(|(&(method, m), a)| a.point(method, m, &reference))
+        .collect();
+    let ris = points.split_off(1);
+    let is = points.remove(0);
+    let as_tradeoff: Vec<tradeoff::Point> = ris
+        .iter()
+        .map(|p| tradeoff::Point {
+            estimator: match p.method {
+                SceneMethod::StreamingRis => Estimator::StreamingRis,
+                _ => Estimator::Ris,
+            },
+            m: p.m,
+            n: p.spp * cfg.pixels as u64,
+            estimate: f64::NAN,
+            std_error: f64::NAN,
+            variance_per_sample: p.variance_per_sample,
+            seconds_per_sample: p.seconds_per_sample,
+            efficiency: p.efficiency,
+            tv_to_target: None,
+            kl_to_target: None,
+            null_samples: 0,
+        })
+        .collect();
+    let fit = tradeoff::fit_models(&as_tradeoff);
+    let best = ris
+        .iter()
+        .max_by(|p, q| p.efficiency.total_cmp(&q.efficiency))
+        .map_or((1, f64::NAN), |p| (p.m, p.efficiency));
+    Ok(MSweep {
+        scene: scene.name.clone(),
+        occluders: scene.occluders.len(),
+        best_m: best.0,
+        best_gain: best.1 / is.efficiency,
+        is,
+        ris,
+        fit,
+    })
+}
+
+/// [`m_sweep`] on `scene` with each of `counts` occluders ([`with_occluders`]);
+/// `progress(done, total)` after each count.
+pub fn occluder_sweep(
+    scene: &Scene,
+    counts: &[usize],
+    cfg: &SweepConfig,
+    control: &Control,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Vec<MSweep>> {
+    check(cfg)?;
+    if counts.is_empty() {
+        return Err(CoreError::parameter(
+            "occluder counts",
+            "need one or more counts",
+        ));
+    }
+    let scenes = counts
+        .iter()
+        .map(|&c| with_occluders(scene, c))
+        .collect::<Result<Vec<_>>>()?;
+    let mut out = Vec::with_capacity(scenes.len());
+    for (i, s) in scenes.iter().enumerate() {
+        out.push(m_sweep(s, cfg, control)?);
+        progress(i + 1, scenes.len());
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinning_keeps_a_spread() {
+        let s = Scene::builtin("many-lights").unwrap();
+        let n = s.occluders.len();
+        assert_eq!(with_occluders(&s, n).unwrap(), s);
+        let t = with_occluders(&s, 100).unwrap();
+        assert_eq!(t.occluders.len(), 100);
+        assert_eq!(t.occluders[1], s.occluders[n / 100]);
+        assert_eq!(t.emitters, s.emitters);
+        assert!(with_occluders(&s, 0).unwrap().occluders.is_empty());
+        assert!(with_occluders(&s, n + 1).is_err());
+    }
+
+    #[test]
+    fn small_sweep_runs() {
+        let s = Scene::builtin("penumbra").unwrap();
+        let cfg = SweepConfig {
+            m_values: vec![1, 4],
+            seconds_per_point: 0.02,
+            pixels: 16,
+            ..SweepConfig::default()
+        };
+        let r = m_sweep(&s, &cfg, &Control::new()).unwrap();
+        assert_eq!(r.ris.len(), 2);
+        assert_eq!(r.is.m, 1);
+        assert!(r.is.spp >= 2 && r.ris[1].spp >= 2);
+        assert!(r.fit.t_x > 0.0 && r.fit.t_y > 0.0);
+        assert!(r.best_gain.is_finite() && r.best_gain > 0.0);
+        let bad = SweepConfig {
+            m_values: vec![0],
+            ..cfg.clone()
+        };
+        assert!(m_sweep(&s, &bad, &Control::new()).is_err());
+        let bad = SweepConfig {
+            method: SceneMethod::Is,
+            ..cfg.clone()
+        };
+        assert!(m_sweep(&s, &bad, &Control::new()).is_err());
+        let rows = occluder_sweep(&s, &[0, 1], &cfg, &Control::new(), |_, _| {}).unwrap();
+        assert_eq!(rows[0].occluders, 0);
+        assert_eq!(rows[1].occluders, 1);
+        assert!(occluder_sweep(&s, &[2], &cfg, &Control::new(), |_, _| {}).is_err());
+    }
+}

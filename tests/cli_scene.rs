@@ -1,0 +1,288 @@
+//! End-to-end tests of `ris-lab scene`: the table and JSON outputs, reproducibility for a
+//! seed, RIS with M = 1 equal to IS, the sweeps, and one clear line with exit code 2 for
+//! every kind of bad input.
+
+use serde_json::Value;
+
+mod common;
+use common::{json, ok, run, stderr};
+
+/// Runs `ris-lab ARGS`, expects exit code 2 and exactly one line starting with `error:`
+/// on stderr; returns that line.
+fn fails_one_line(args: &[&str]) -> String {
+    let o = run(args);
+    let err = stderr(&o);
+    assert!(
+        !err.contains("panicked"),
+        "ris-lab {args:?} panicked: {err}"
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "ris-lab {args:?} should exit with 2; stderr: {err}"
+    );
+    let line = err.strip_suffix('\n').unwrap_or(&err);
+    assert!(
+        !line.contains('\n'),
+        "{args:?}: one line expected, got:\n{err}"
+    );
+    assert!(line.starts_with("error:"), "{args:?}: {line}");
+    line.to_string()
+}
+
+fn assert_mentions(line: &str, words: &[&str]) {
+    for w in words {
+        assert!(line.contains(w), "`{line}` should mention `{w}`");
+    }
+}
+
+fn runs(doc: &Value) -> &Vec<Value> {
+    doc["runs"].as_array().expect("runs")
+}
+
+#[test]
+fn table_lists_every_method() {
+    let out = ok(&["scene", "--spp", "8", "--pixels", "32"]);
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(
+        lines[0].starts_with("scene many-lights: 64 emitters"),
+        "{out}"
+    );
+    assert!(lines[0].contains("equal samples, 8 per pixel"), "{out}");
+    for col in [
+        "method",
+        "M",
+        "spp",
+        "mse",
+        "seconds",
+        "shadow tests",
+        "efficiency",
+        "vs IS",
+    ] {
+        assert!(lines[1].contains(col), "{col}: {out}");
+    }
+    let methods: Vec<&str> = lines[2..]
+        .iter()
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(methods, ["is", "ris", "streaming-ris"]);
+    assert!(lines[2].ends_with("1.00×"), "{out}");
+    let ris: Vec<&str> = lines[3].split_whitespace().collect();
+    assert_eq!((ris[1], ris[2]), ("8", "8"), "{out}");
+}
+
+#[test]
+fn json_has_the_documented_keys() {
+    let doc = json(&[
+        "scene", "--scene", "penumbra", "--spp", "16", "--pixels", "8", "-m", "4", "--format",
+        "json",
+    ]);
+    assert_eq!(doc["scene"], "penumbra");
+    assert_eq!(doc["pixels"], 8);
+    assert_eq!(doc["equal_time"], false);
+    assert_eq!(doc["spp"], 16);
+    let r = runs(&doc);
+    assert_eq!(r.len(), 3);
+    for (run, method) in r.iter().zip(["is", "ris", "streaming-ris"]) {
+        assert_eq!(run["method"], method);
+        for key in [
+            "m",
+            "spp",
+            "mse",
+            "seconds",
+            "shadow_tests",
+            "efficiency",
+            "efficiency_vs_is",
+        ] {
+            assert!(run.get(key).is_some(), "{key} missing in {run}");
+        }
+        assert_eq!(run["spp"], 16);
+        assert!(run["mse"].as_f64().unwrap() > 0.0);
+        let eff = run["efficiency"].as_f64().unwrap();
+        let want = 1.0 / (run["mse"].as_f64().unwrap() * run["seconds"].as_f64().unwrap());
+        assert!((eff - want).abs() <= 1e-9 * want, "{eff} vs {want}");
+    }
+    assert_eq!(r[0]["m"], 1);
+    assert_eq!(r[1]["m"], 4);
+    assert_eq!(r[0]["efficiency_vs_is"], 1.0);
+    // Without IS there is nothing to compare with.
+    let doc = json(&[
+        "scene", "--scene", "penumbra", "--method", "ris", "--spp", "4", "--pixels", "8",
+        "--format", "json",
+    ]);
+    assert_eq!(runs(&doc).len(), 1);
+    assert!(runs(&doc)[0]["efficiency_vs_is"].is_null());
+}
+
+#[test]
+fn equal_samples_are_reproducible() {
+    let args = |seed: &'static str| {
+        vec![
+            "scene", "--spp", "8", "--pixels", "32", "--seed", seed, "--format", "json",
+        ]
+    };
+    let strip = |doc: &Value| {
+        runs(doc)
+            .iter()
+            .map(|r| {
+                (
+                    r["mse"].as_f64().unwrap().to_bits(),
+                    r["shadow_tests"].as_u64().unwrap(),
+                    r["spp"].as_u64().unwrap(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let a = strip(&json(&args("7")));
+    let b = strip(&json(&args("7")));
+    assert_eq!(a, b);
+    // Nor does the thread count change anything.
+    let mut one = args("7");
+    one.extend(["--threads", "1"]);
+    assert_eq!(strip(&json(&one)), a);
+    let c = strip(&json(&args("8")));
+    assert_ne!(a, c);
+}
+
+#[test]
+fn ris_with_one_candidate_reproduces_is() {
+    let doc = json(&[
+        "scene", "-m", "1", "--spp", "16", "--pixels", "32", "--method", "all", "--format", "json",
+    ]);
+    let r = runs(&doc);
+    assert_eq!(r[1]["m"], 1);
+    assert_eq!(r[0]["mse"], r[1]["mse"]);
+    assert_eq!(r[0]["shadow_tests"], r[1]["shadow_tests"]);
+    assert_eq!(r[0]["occluder_tests"], r[1]["occluder_tests"]);
+}
+
+#[test]
+fn equal_time_fills_the_budget() {
+    let doc = json(&[
+        "scene",
+        "--scene",
+        "penumbra",
+        "--time-budget",
+        "0.1",
+        "--pixels",
+        "16",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(doc["equal_time"], true);
+    assert!(doc["spp"].is_null());
+    for r in runs(&doc) {
+        let s = r["seconds"].as_f64().unwrap();
+        assert!(s > 0.03 && s < 1.0, "{r}");
+        assert!(r["spp"].as_u64().unwrap() > 1, "{r}");
+    }
+}
+
+#[test]
+fn sweeps_report_the_best_m() {
+    let base = [
+        "scene",
+        "--scene",
+        "penumbra",
+        "--pixels",
+        "16",
+        "--time-budget",
+        "0.04",
+        "--sweep-m",
+        "1,4",
+    ];
+    let mut args = base.to_vec();
+    args.extend(["--format", "json"]);
+    let doc = json(&args);
+    assert_eq!(doc["is"]["method"], "is");
+    assert_eq!(doc["ris"].as_array().unwrap().len(), 2);
+    for key in [
+        "t_x",
+        "t_y",
+        "t_y_over_t_x",
+        "a",
+        "b",
+        "predicted_m",
+        "best_m",
+        "best_gain",
+    ] {
+        assert!(doc.get(key).is_some(), "{key} missing in {doc}");
+    }
+    let best = doc["best_m"].as_u64().unwrap();
+    assert!(best == 1 || best == 4);
+    let table = ok(&base);
+    assert!(table.contains("best M = "), "{table}");
+    let mut args = base.to_vec();
+    args.extend(["--sweep-occluders", "0,1", "--format", "json"]);
+    let doc = json(&args);
+    let rows = doc["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["occluders"], 0);
+    assert_eq!(rows[1]["occluders"], 1);
+    let mut args = base.to_vec();
+    args.extend(["--sweep-occluders", "0,1"]);
+    let table = ok(&args);
+    for col in [
+        "occluders",
+        "T_y/T_x",
+        "predicted M*",
+        "best M",
+        "gain vs IS",
+    ] {
+        assert!(table.contains(col), "{col}: {table}");
+    }
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_2() {
+    let e = fails_one_line(&["scene", "--scene", "nope"]);
+    assert_mentions(&e, &["nope", "penumbra", "many-lights"]);
+    let e = fails_one_line(&["scene", "-m", "0"]);
+    assert_mentions(&e, &["M", "0"]);
+    let e = fails_one_line(&["scene", "--pixels", "0"]);
+    assert_mentions(&e, &["pixels", "0"]);
+    let e = fails_one_line(&["scene", "--time-budget", "-1"]);
+    assert_mentions(&e, &["time budget", "-1"]);
+    let e = fails_one_line(&["scene", "--time-budget", "nan"]);
+    assert_mentions(&e, &["time budget"]);
+    let e = fails_one_line(&["scene", "--spp", "0"]);
+    assert_mentions(&e, &["spp"]);
+    let e = fails_one_line(&["scene", "--sweep-m", "1,0", "--time-budget", "0.01"]);
+    assert_mentions(&e, &["M values"]);
+    let e = fails_one_line(&["scene", "--scene", "penumbra", "--sweep-occluders", "5"]);
+    assert_mentions(&e, &["occluder count", "5", "only 1"]);
+
+    let dir = std::env::temp_dir().join(format!("ris-lab-cli-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let unparsable = dir.join("unparsable.toml");
+    std::fs::write(&unparsable, "albedo = 0.5\n[[emitter]\na = [0, 1]\n").unwrap();
+    let e = fails_one_line(&["scene", "--scene", unparsable.to_str().unwrap()]);
+    assert_mentions(&e, &["unparsable.toml", "invalid TOML", "line 2"]);
+    let invalid = dir.join("invalid.toml");
+    std::fs::write(
+        &invalid,
+        "albedo = 0.5\n[[emitter]]\na = [0.0, 1.0]\nb = [1.0, 1.0]\nradiance = 1.0\n\
+         [[occluder]]\na = [0.3, 0.5]\nb = [0.3, 0.5]\n",
+    )
+    .unwrap();
+    let e = fails_one_line(&["scene", "--scene", invalid.to_str().unwrap()]);
+    assert_mentions(&e, &["invalid.toml", "occluder 1 (line 6)", "zero-length"]);
+    let nan = dir.join("nan.toml");
+    std::fs::write(
+        &nan,
+        "albedo = 0.5\n[[emitter]]\na = [nan, 1.0]\nb = [1.0, 1.0]\nradiance = 1.0\n",
+    )
+    .unwrap();
+    let e = fails_one_line(&["scene", "--scene", nan.to_str().unwrap()]);
+    assert_mentions(&e, &["nan.toml", "emitter 1", "NaN"]);
+    // A valid file works.
+    let good = dir.join("good.toml");
+    std::fs::write(
+        &good,
+        "albedo = 0.5\n[[emitter]]\na = [0.0, 1.0]\nb = [1.0, 1.0]\nradiance = 1.0\n",
+    )
+    .unwrap();
+    let out = ok(&["scene", "--scene", good.to_str().unwrap(), "--spp", "4"]);
+    assert!(out.starts_with("scene good:"), "{out}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
