@@ -1,6 +1,7 @@
 //! Flatland direct lighting: unbiasedness against the exact reference, RIS(M = 1) = IS,
-//! geometry, scene-file errors, the no-occluder variance prediction, and (ignored) an
-//! equal-time benchmark.
+//! geometry, scene-file errors, the no-occluder variance prediction, and (ignored) a
+//! calibration of the z-score threshold. The equal-time benchmark is `ris-lab bench
+//! --scene` (and `ris-lab scene --sweep-m`, `--sweep-occluders`).
 //!
 //! Statistical thresholds: an unbiasedness check compares a pixel mean of n samples with
 //! the exact value at 5.5 standard errors. For a normal mean it fails falsely with
@@ -375,113 +376,5 @@ fn unbiasedness_threshold_calibration() {
                 frac(4.0)
             );
         }
-    }
-}
-
-/// Equal-time comparison on many-lights (run with
-/// `cargo test --release --no-default-features --test scene -- --ignored --nocapture`).
-///
-/// Every configuration renders for `SCENE_BENCH_SECONDS` (default 2) in total, split into
-/// `SCENE_BENCH_ROUNDS` (default 4) interleaved rounds so that a slow phase of a shared
-/// machine hits all configurations alike; the reported round is the one with the median
-/// efficiency 1 / (MSE · seconds). `SCENE_BENCH_SCENE` picks another scene (name or path).
-#[test]
-#[ignore = "benchmark, not a test: cargo test --release --test scene bench -- --ignored --nocapture"]
-fn bench_many_lights_equal_time() {
-    let env = |k: &str| std::env::var(k).ok();
-    let budget: f64 = env("SCENE_BENCH_SECONDS")
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(2.0);
-    let rounds: usize = env("SCENE_BENCH_ROUNDS")
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(4)
-        .max(1);
-    let s = Scene::load(&env("SCENE_BENCH_SCENE").unwrap_or_else(|| "many-lights".into())).unwrap();
-    let pixels = s.pixels;
-    let t = std::time::Instant::now();
-    let r = reference(&s, pixels).unwrap();
-    println!(
-        "{}: {} emitters, {} occluders, {pixels} pixels, {} threads; reference in {:.3} s",
-        s.name,
-        s.emitters.len(),
-        s.occluders.len(),
-        rayon::current_num_threads(),
-        t.elapsed().as_secs_f64()
-    );
-    println!("{budget} s per configuration in {rounds} rounds; median round shown");
-    let mut configs = vec![(SceneMethod::Is, 1)];
-    configs.extend([1, 2, 4, 8, 16, 32].map(|m| (SceneMethod::Ris, m)));
-    configs.extend([8, 16].map(|m| (SceneMethod::StreamingRis, m)));
-    let mut results: Vec<Vec<(f64, f64, ris_lab::core::scene::SceneImage)>> =
-        vec![Vec::new(); configs.len()];
-    for round in 0..rounds {
-        for (k, &(method, m)) in configs.iter().enumerate() {
-            let seed = 1000 * round as u64 + k as u64;
-            let img = render_for(
-                &s,
-                method,
-                m,
-                pixels,
-                seed,
-                budget / rounds as f64,
-                &Control::new(),
-            )
-            .unwrap();
-            let e = mse(&img, &r).unwrap();
-            let eff = efficiency(&img, &r).unwrap();
-            results[k].push((eff, e, img));
-        }
-    }
-    println!(
-        "{:<14} {:>3} {:>6} {:>10} {:>6} {:>9} {:>11} {:>12} {:>10} {:>10} {:>6} {:>13} {:>9}",
-        "method",
-        "M",
-        "spp",
-        "MSE",
-        "s",
-        "ns/sample",
-        "shadow rays",
-        "occl. tests",
-        "var/sample",
-        "efficiency",
-        "vs IS",
-        "vs IS min–max",
-        "var·time"
-    );
-    // 1 / (variance per sample · time per sample) of a round, relative to IS's.
-    let var_eff = |img: &ris_lab::core::scene::SceneImage| {
-        img.spp as f64 / (img.mean_variance() * img.seconds)
-    };
-    let mut base: Option<(f64, Vec<f64>, f64)> = None;
-    for (k, &(method, m)) in configs.iter().enumerate() {
-        let rs = &mut results[k];
-        rs.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let effs: Vec<f64> = rs.iter().map(|x| x.0).collect();
-        let (eff, e, img) = &rs[rs.len() / 2];
-        let mut veffs: Vec<f64> = rs.iter().map(|x| var_eff(&x.2)).collect();
-        veffs.sort_by(f64::total_cmp);
-        let veff = veffs[veffs.len() / 2];
-        let (b, beffs, vb) = base
-            .get_or_insert_with(|| (*eff, effs.clone(), veff))
-            .clone();
-        let lo = effs[0] / beffs[beffs.len() - 1];
-        let hi = effs[effs.len() - 1] / beffs[0];
-        println!(
-            "{:<14} {:>3} {:>6} {:>10.3e} {:>6.3} {:>9.1} {:>11} {:>12} {:>10.3e} {:>10.3e} {:>5.2}× {:>6.2}–{:.2}× {:>8.2}×",
-            method.name(),
-            m,
-            img.spp,
-            e,
-            img.seconds,
-            1e9 * img.seconds / (img.spp as f64 * pixels as f64),
-            img.shadow_rays,
-            img.occluder_tests,
-            img.mean_variance(),
-            eff,
-            eff / b,
-            lo,
-            hi,
-            veff / vb
-        );
     }
 }

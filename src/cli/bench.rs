@@ -29,6 +29,52 @@ pub struct BenchArgs {
     /// UI thread's frame time at 1280×800 while the worker runs.
     #[arg(long)]
     pub ui: bool,
+    /// Measure flatland direct lighting instead: IS against RIS at M = 1, 2, …, 64 at equal
+    /// time on many-lights (goal: RIS ≥ 1.5 × IS's efficiency at the best M).
+    #[arg(long)]
+    pub scene: bool,
+    /// Seconds per configuration of the scene benchmark.
+    #[arg(long, default_value_t = 1.0, requires = "scene")]
+    pub scene_seconds: f64,
+}
+
+/// The scene benchmark's goal: RIS's efficiency over IS's at the best M.
+const SCENE_GOAL: f64 = 1.5;
+
+fn scene_bench(seconds: f64) -> Result<()> {
+    use ris_lab::core::CoreError;
+    use ris_lab::core::scene::{Scene, SweepConfig, m_sweep};
+    if !(seconds > 0.0 && seconds.is_finite()) {
+        bail!(CoreError::parameter(
+            "scene seconds",
+            format!("{seconds}: it must be a positive number of seconds")
+        ));
+    }
+    let scene = Scene::builtin("many-lights")?;
+    let cfg = SweepConfig {
+        seconds_per_point: seconds,
+        pixels: scene.pixels,
+        seed: DEFAULT_SEED,
+        ..SweepConfig::default()
+    };
+    let cores = std::thread::available_parallelism()
+        .map(|c| c.get())
+        .unwrap_or(1);
+    println!(
+        "ris-lab bench --scene: {} emitters, {} occluders, M = {:?}, {} rounds, {cores} cores",
+        scene.emitters.len(),
+        scene.occluders.len(),
+        cfg.m_values,
+        cfg.rounds
+    );
+    let s = m_sweep(&scene, &cfg, &Control::new())?;
+    let mut out = std::io::stdout().lock();
+    super::scene::write_m_sweep(&mut out, &s, seconds, cfg.pixels)?;
+    println!(
+        "RIS at the best M (M = {}) / IS, equal time: {:.2}×   (goal ≥ {SCENE_GOAL})",
+        s.best_m, s.best_gain
+    );
+    Ok(())
 }
 
 /// Arguments of the hidden child that measures its own peak memory.
@@ -93,6 +139,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         return ui_bench();
         #[cfg(not(feature = "gui"))]
         bail!("this build has no app (build with the `gui` feature)");
+    }
+    if args.scene {
+        return scene_bench(args.scene_seconds);
     }
     let problem = fig1()?;
     let (m, n) = (args.m, args.n);
