@@ -395,3 +395,354 @@ fn save_plot_writes_a_png_and_a_bad_folder_is_reported() {
     assert!(msg.starts_with("could not save"), "{msg}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn explainer_settings(preset: &str, m: u64) -> Settings {
+    let mut s = settings(preset, 20_000);
+    s.view = ViewKind::Explainer;
+    s.m = m;
+    s
+}
+
+#[test]
+fn next_draw_adds_exactly_one_sample_to_the_explainer_histogram() {
+    let mut h = logic_harness(explainer_settings("egsr2005-fig1", 8));
+    h.run_steps(2);
+    assert_eq!(h.state().explainer.explainer().unwrap().draws(), 0);
+    for k in 1..=3u64 {
+        h.get_by_role_and_label(Role::Button, "Next draw").click();
+        h.run_steps(2);
+        let ex = h.state().explainer.explainer().unwrap();
+        assert_eq!(ex.draws(), k);
+        assert_eq!(ex.histogram().total() + ex.null_draws(), k);
+    }
+    assert_eq!(h.state().status.error, None);
+}
+
+#[test]
+fn the_explainer_selects_what_the_core_selects_for_the_seed() {
+    use ris_lab::core::parallel::chunk_rng;
+    use ris_lab::core::sir::{Method, Scratch, Sir};
+    for method in [Method::Batch, Method::Streaming] {
+        let mut s = explainer_settings("egsr2005-fig1", 8);
+        s.seed = 4242;
+        s.method = method;
+        let mut h = logic_harness(s);
+        h.run_steps(2);
+        let problem = h.state().problem().clone().unwrap();
+        let sir = Sir::new(&problem.target, &problem.proposal, 8).unwrap();
+        let mut rng = chunk_rng(4242, 0);
+        let mut scratch = Scratch::default();
+        for _ in 0..5 {
+            h.get_by_role_and_label(Role::Button, "Next draw").click();
+            h.run_steps(2);
+            let core = sir.draw(method, &mut rng, &mut scratch).unwrap();
+            let ex = h.state().explainer.explainer().unwrap();
+            let d = ex.last().unwrap();
+            assert_eq!(d.y(), core.y, "{method:?} draw {}", d.index);
+            assert!((d.mean_weight() - core.mean_weight).abs() <= 1e-12 * core.mean_weight);
+        }
+    }
+}
+
+#[test]
+fn streaming_steps_show_the_reservoir() {
+    let mut s = explainer_settings("egsr2005-fig1", 4);
+    s.method = ris_lab::core::sir::Method::Streaming;
+    let mut h = logic_harness(s);
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, "Next candidate")
+        .click();
+    h.run_steps(2);
+    assert_eq!(h.state().explainer.explainer().unwrap().revealed(), 1);
+    assert!(
+        h.query_all_by_label_contains("replace with probability")
+            .count()
+            >= 1
+    );
+    for _ in 0..3 {
+        h.key_press(egui::Key::Comma);
+        h.run_steps(1);
+    }
+    let ex = h.state().explainer.explainer().unwrap();
+    assert_eq!((ex.revealed(), ex.draws()), (4, 1));
+    assert!(
+        h.query_all_by_label_contains("RIS estimate of this draw")
+            .count()
+            >= 1
+    );
+}
+
+#[test]
+fn play_makes_draws_and_pause_stops_them() {
+    let mut s = explainer_settings("egsr2005-fig1", 8);
+    s.explainer.speed = 1000.0;
+    let mut h = logic_harness(s);
+    h.run_steps(2);
+    h.key_press(egui::Key::Space);
+    for _ in 0..20 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(h.state().explainer.playing);
+    let drawn = h.state().explainer.explainer().unwrap().draws();
+    assert!(drawn > 10, "{drawn} draws at 1000/s in about 100 ms");
+    h.get_by_role_and_label(Role::Button, "Pause").click();
+    h.run_steps(2);
+    let stopped = h.state().explainer.explainer().unwrap().draws();
+    h.run_steps(5);
+    assert_eq!(h.state().explainer.explainer().unwrap().draws(), stopped);
+}
+
+#[test]
+fn keyboard_shortcuts_do_what_the_overlay_says() {
+    use egui::Key;
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    h.run_steps(2);
+    assert_eq!(h.state().settings.m, 8);
+    h.key_press(Key::ArrowRight);
+    h.run_steps(1);
+    assert_eq!(h.state().settings.m, 16, "Right doubles M");
+    h.key_press(Key::ArrowLeft);
+    h.key_press(Key::ArrowLeft);
+    h.run_steps(1);
+    assert_eq!(h.state().settings.m, 4, "Left halves M");
+    for _ in 0..5 {
+        h.key_press(Key::ArrowLeft);
+    }
+    h.run_steps(1);
+    assert_eq!(h.state().settings.m, 1, "M stays at least 1");
+    h.key_press(Key::ArrowUp);
+    h.run_steps(1);
+    assert_eq!(h.state().settings.n, 200_000, "Up multiplies N by 10");
+    h.key_press(Key::ArrowDown);
+    h.run_steps(1);
+    assert_eq!(h.state().settings.n, 20_000);
+    let seed = h.state().settings.seed;
+    h.key_press(Key::R);
+    h.run_steps(1);
+    assert_ne!(h.state().settings.seed, seed, "R reseeds");
+    for (k, key) in [Key::Num1, Key::Num2, Key::Num3, Key::Num4, Key::Num5]
+        .into_iter()
+        .enumerate()
+    {
+        h.key_press(key);
+        h.run_steps(1);
+        assert_eq!(h.state().settings.view, ViewKind::ALL[k]);
+    }
+    h.key_press(Key::H);
+    h.run_steps(1);
+    assert!(h.state().settings.panel_hidden, "H collapses the panel");
+    assert!(h.query_by_label("Target g(x) ≥ 0").is_none());
+    h.key_press(Key::H);
+    h.run_steps(1);
+    assert!(!h.state().settings.panel_hidden);
+    h.key_press_modifiers(egui::Modifiers::SHIFT, Key::Questionmark);
+    h.run_steps(1);
+    assert!(h.state().show_shortcuts);
+    assert!(h.query_all_by_label_contains("halve / double M").count() >= 1);
+    h.key_press(Key::Escape);
+    h.run_steps(1);
+    assert!(!h.state().show_shortcuts);
+    // Typing in a box is typing, not a shortcut.
+    h.key_press(Key::Num1);
+    h.run_steps(1);
+    let m = h.state().settings.m;
+    h.get_by_role_and_label(Role::TextInput, "Target g(x) ≥ 0")
+        .click();
+    h.run_steps(2);
+    assert!(h.ctx.text_edit_focused(), "the box has the keyboard");
+    let target = h.state().settings.target.clone();
+    h.key_press(Key::Num3);
+    h.get_by_role_and_label(Role::TextInput, "Target g(x) ≥ 0")
+        .type_text("3");
+    h.run_steps(1);
+    assert_eq!(h.state().settings.m, m);
+    assert_eq!(h.state().settings.target, format!("{target}3"));
+    assert_eq!(h.state().settings.view, ViewKind::Distribution);
+}
+
+#[test]
+fn the_lesson_steps_through_its_presets_without_errors() {
+    use egui::Key;
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, "Lesson").click();
+    h.run_steps(1);
+    let n = h.state().lesson.len();
+    for k in 0..n {
+        let step = h.state().lesson.steps()[k].clone();
+        {
+            let app = h.state();
+            assert_eq!(app.settings.lesson_step, Some(k));
+            assert_eq!(app.settings.preset, step.preset);
+            assert_eq!(app.settings.view.cli_name(), step.view);
+            if let Some(m) = step.m {
+                assert_eq!(app.settings.m, m);
+            }
+        }
+        assert!(h.query_by_label(&step.title).is_some(), "title of step {k}");
+        h.state_mut().settings.tradeoff.seconds_per_point = 0.01;
+        settle(&mut h);
+        assert_eq!(h.state().status.error, None, "step {k}: {}", step.title);
+        h.key_press(Key::PageDown);
+        h.run_steps(1);
+    }
+    assert_eq!(
+        h.state().settings.lesson_step,
+        Some(n - 1),
+        "Next stops at the end"
+    );
+    h.key_press(Key::PageUp);
+    h.run_steps(1);
+    assert_eq!(h.state().settings.lesson_step, Some(n - 2));
+    h.get_by_role_and_label(Role::Button, "End lesson").click();
+    h.run_steps(1);
+    assert_eq!(h.state().settings.lesson_step, None);
+}
+
+#[test]
+fn presentation_mode_persists_its_zoom() {
+    use eframe::Storage as _;
+    use ris_lab::app::{STORAGE_KEY, load_settings};
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    h.run_steps(2);
+    assert_eq!(h.ctx.zoom_factor(), 1.0);
+    h.key_press(egui::Key::F11);
+    h.run_steps(2);
+    assert!(h.state().settings.presentation.on);
+    assert_eq!(h.ctx.zoom_factor(), 1.5, "the default presentation zoom");
+    h.get_by_role_and_label(Role::Slider, "zoom")
+        .set_value_accesskit(2.0);
+    h.run_steps(3);
+    assert_eq!(h.state().settings.presentation.zoom, 2.0);
+    assert_eq!(h.ctx.zoom_factor(), 2.0);
+    // Saved as eframe saves it, and restored in a new app.
+    let mut store = MemoryStorage::default();
+    eframe::App::save(h.state_mut(), &mut store);
+    assert!(store.get_string(STORAGE_KEY).is_some());
+    let back = load_settings(Some(&store));
+    assert!(back.presentation.on);
+    assert_eq!(back.presentation.zoom, 2.0);
+    let mut h2 = logic_harness(back);
+    h2.run_steps(3);
+    assert_eq!(h2.ctx.zoom_factor(), 2.0);
+    // Leaving presentation mode restores normal size but keeps the zoom for next time.
+    h2.key_press(egui::Key::F11);
+    h2.run_steps(3);
+    assert_eq!(h2.ctx.zoom_factor(), 1.0);
+    assert_eq!(h2.state().settings.presentation.zoom, 2.0);
+}
+
+#[test]
+fn save_as_preset_writes_a_file_the_command_line_reads() {
+    let dir = std::env::temp_dir().join(format!("ris-lab-preset-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut s = settings("egsr2005-fig1", 20_000);
+    s.export_dir = dir.display().to_string();
+    s.target = "1+x^2".into();
+    s.proposal = ris_lab::app::settings::ProposalSettings::from_spec("expr:1+x");
+    s.m = 5;
+    let mut h = logic_harness(s);
+    settle(&mut h);
+    h.get_by_role_and_label(Role::TextInput, "Preset name")
+        .set_text_value_accesskit("classroom_1");
+    h.run_steps(1);
+    h.get_by_role_and_label(Role::Button, "Save as preset")
+        .click();
+    h.run_steps(2);
+    let msg = h.state().status.message.clone().unwrap_or_default();
+    let path = dir.join("classroom_1.toml");
+    assert!(msg.contains("--preset-file"), "{msg}");
+    let presets = Presets::from_file(&path).unwrap();
+    let p = presets.get("classroom_1").unwrap();
+    assert_eq!(p.spec.target, "1+x^2");
+    assert_eq!(p.spec.proposal, "expr:1+x");
+    assert_eq!(p.m, 5);
+    assert_eq!(h.state().settings.preset, "classroom_1");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
+        .args(["sample", "-n", "1000", "--format", "json", "--preset-file"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A bad name is refused with a message, and nothing is written.
+    h.get_by_role_and_label(Role::TextInput, "Preset name")
+        .set_text_value_accesskit("no spaces");
+    h.run_steps(1);
+    h.get_by_role_and_label(Role::Button, "Save as preset")
+        .click();
+    h.run_steps(2);
+    let msg = h.state().status.message.clone().unwrap_or_default();
+    assert!(msg.contains("not a preset name"), "{msg}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn snapshot_explainer() {
+    let mut s = explainer_settings("egsr2005-fig1", 8);
+    s.seed = 2005;
+    s.explainer.start_draws = 200;
+    let Some(mut h) = render_harness(s, 1280.0, 800.0) else {
+        return;
+    };
+    h.run_steps(4);
+    assert_eq!(h.state().status.error, None);
+    assert_eq!(h.state().explainer.explainer().unwrap().draws(), 200);
+    h.snapshot("explainer");
+}
+
+#[test]
+fn explainer_export_draws_k_times() {
+    if let Err(e) = headless::render_state() {
+        assert!(
+            std::env::var_os("RIS_LAB_REQUIRE_GPU_TESTS").is_none(),
+            "{e}"
+        );
+        eprintln!("skipping: {e}");
+        return;
+    }
+    let out = std::env::temp_dir().join(format!("ris-lab-explainer-{}.png", std::process::id()));
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
+        .args([
+            "export",
+            "--view",
+            "explainer",
+            "--preset",
+            "egsr2005-fig1",
+            "-m",
+            "16",
+            "--seed",
+            "7",
+            "--draws",
+            "500",
+            "--width",
+            "800",
+            "--height",
+            "600",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), (800, 600));
+    std::fs::remove_file(&out).unwrap();
+    // M above the explainer's limit: exit code 2 and a message.
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
+        .args(["export", "--view", "explainer", "-m", "100000", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("at most M = 4096"));
+}

@@ -9,6 +9,7 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 
 use super::Results;
 use super::settings::{Settings, ViewKind};
+use crate::core::explainer::Explainer;
 
 /// Writes `bytes` to `path` so that readers see either the old file or the whole new one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -164,6 +165,63 @@ impl Exporter {
     }
 }
 
+impl Exporter {
+    /// Saves the explainer's last draw and running histogram as CSV.
+    pub fn save_explainer_csv(&self, s: &Settings, e: Option<&Explainer>) -> String {
+        let path = export_path(s, "explainer", "csv");
+        match e.and_then(explainer_csv) {
+            None => "nothing to save yet: make a draw first".into(),
+            Some(text) => match write_atomic(&path, text.as_bytes()) {
+                Ok(()) => format!("saved {}", path.display()),
+                Err(e) => format!("could not save {}: {e}", path.display()),
+            },
+        }
+    }
+}
+
+/// The explainer's last draw (one row per candidate) and running histogram as CSV text
+/// (None before the first draw).
+pub fn explainer_csv(e: &Explainer) -> Option<String> {
+    let d = e.last()?;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "# draw {}, M = {}, seed {}, sum of weights {}, estimate {}",
+        d.index + 1,
+        e.m(),
+        e.seed(),
+        d.weight_sum,
+        d.estimate
+    );
+    let _ = writeln!(out, "candidate,x,p,g,w,probability,selected");
+    for (j, (c, prob)) in d.candidates.iter().zip(d.probabilities()).enumerate() {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{}",
+            j + 1,
+            c.x,
+            c.p,
+            c.g,
+            c.w,
+            prob,
+            u8::from(d.selected == Some(j))
+        );
+    }
+    let h = e.histogram();
+    let _ = writeln!(out, "\nlo,hi,count,density");
+    for (k, dens) in e.density().iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "{},{},{},{}",
+            h.edge(k),
+            h.edge(k + 1),
+            h.counts()[k],
+            dens
+        );
+    }
+    Some(out)
+}
+
 /// The data behind a view as CSV text (None before its first result).
 pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
     let mut out = String::new();
@@ -238,6 +296,54 @@ pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
                         e.null_samples
                     );
                 }
+            }
+        }
+        ViewKind::Explainer => return None,
+        ViewKind::Scene => {
+            let o = r.scene.as_ref()?;
+            let mut header = vec!["x".to_string(), "reference".to_string()];
+            for run in &o.runs {
+                header.push(format!("{}_m{}", run.method.name(), run.m));
+                header.push(format!("{}_m{}_std_error", run.method.name(), run.m));
+            }
+            let _ = writeln!(out, "{}", header.join(","));
+            for i in 0..o.pixels {
+                let x = crate::core::scene::Scene::pixel_centre(i, o.pixels)[0];
+                let mut row = vec![
+                    x.to_string(),
+                    o.reference
+                        .get(i)
+                        .map(|v| v.to_string())
+                        .unwrap_or_default(),
+                ];
+                for run in &o.runs {
+                    row.push(
+                        run.radiance
+                            .get(i)
+                            .map(|v| v.to_string())
+                            .unwrap_or_default(),
+                    );
+                    row.push(
+                        run.std_error
+                            .get(i)
+                            .map(|v| v.to_string())
+                            .unwrap_or_default(),
+                    );
+                }
+                let _ = writeln!(out, "{}", row.join(","));
+            }
+            for run in &o.runs {
+                let _ = writeln!(
+                    out,
+                    "# {},m={},spp={},mse={},seconds={},shadow_tests={},efficiency={}",
+                    run.method.name(),
+                    run.m,
+                    run.spp,
+                    run.mse,
+                    run.seconds,
+                    run.shadow_tests,
+                    run.efficiency
+                );
             }
         }
         ViewKind::Tradeoff => {

@@ -2,11 +2,15 @@
 //! only draw; every computation runs in the [`Worker`].
 
 pub mod distribution;
+pub mod explainer;
 pub mod export;
 pub mod figure1;
 pub mod headless;
 pub mod integrate;
+pub mod lesson;
+pub mod scene;
 pub mod settings;
+pub mod shortcuts;
 pub mod side_panel;
 pub mod status;
 pub mod tradeoff;
@@ -14,22 +18,23 @@ pub mod tradeoff;
 use std::sync::Arc;
 use std::time::Instant;
 
-use egui::{Key, KeyboardShortcut, Modifiers};
-
 use crate::core::density::kde::KdeOptions;
+use crate::core::lesson::Lesson;
 use crate::core::sample::SampleConfig;
+use crate::core::scene::SceneMethod;
 use crate::core::tradeoff::TradeoffConfig;
-use crate::core::{Presets, Problem, ProblemSpec};
+use crate::core::{Presets, Problem};
 use crate::worker::{
     DistributionOutput, FigureOutput, IntegrateOutput, Job, JobResult, Output, Worker,
 };
-use settings::{FigureEstimate, Settings, ViewKind, parse_m_list};
+use egui::RichText;
+use explainer::{ExplainerAction, ExplainerState};
+use lesson::LessonNav;
+use settings::{FigureEstimate, Settings, ViewKind, ZOOM_RANGE, parse_m_list};
+use shortcuts::Command;
 
 /// Key of the persisted settings in eframe's storage.
 pub const STORAGE_KEY: &str = "ris-lab-settings";
-
-/// Ctrl+S: save a screenshot of the window.
-pub const SCREENSHOT_SHORTCUT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
 
 /// The latest result of each view.
 #[derive(Default)]
@@ -38,6 +43,7 @@ pub struct Results {
     pub figure: Option<Box<FigureOutput>>,
     pub integrate: Option<Box<IntegrateOutput>>,
     pub tradeoff: Option<Box<crate::core::tradeoff::Tradeoff>>,
+    pub scene: Option<Box<crate::worker::SceneOutput>>,
 }
 
 /// What the status bar shows.
@@ -73,7 +79,10 @@ pub struct RisLabApp {
     pub results: Results,
     pub status: Status,
     problem: Result<Problem, String>,
-    problem_key: Option<ProblemSpec>,
+    problem_key: Option<String>,
+    /// The scene of the scene view, loaded when its name changes.
+    scene: Result<crate::core::scene::Scene, String>,
+    scene_key: Option<String>,
     submitted_key: Option<String>,
     got_first_result: bool,
     pub exporter: export::Exporter,
@@ -81,6 +90,16 @@ pub struct RisLabApp {
     pub plot_rect: Option<egui::Rect>,
     /// Duration of the last `ui` call in milliseconds.
     pub last_frame_ms: f32,
+    /// The explainer view's step-through sampler.
+    pub explainer: ExplainerState,
+    /// The lesson the header steps through.
+    pub lesson: Lesson,
+    /// The shortcuts overlay is open.
+    pub show_shortcuts: bool,
+    /// Zoom factor last given to egui (None before the first frame).
+    applied_zoom: Option<f32>,
+    /// Full-screen state last requested from the window.
+    applied_fullscreen: Option<bool>,
 }
 
 impl RisLabApp {
@@ -108,11 +127,18 @@ impl RisLabApp {
             status: Status::default(),
             problem: Err("not built yet".into()),
             problem_key: None,
+            scene: Err("not loaded yet".into()),
+            scene_key: None,
             submitted_key: None,
             got_first_result: false,
             exporter: export::Exporter::new(ctx),
             plot_rect: None,
             last_frame_ms: 0.0,
+            explainer: ExplainerState::default(),
+            lesson: Lesson::builtin().unwrap_or_else(|_| Lesson::empty()),
+            show_shortcuts: false,
+            applied_zoom: None,
+            applied_fullscreen: None,
         }
     }
 
@@ -144,19 +170,68 @@ impl RisLabApp {
     /// Rebuilds the problem when its text changed (parsing and a 4097-point check: well
     /// under a millisecond for expressions of usual size).
     fn refresh_problem(&mut self) {
-        let spec = self.settings.spec();
-        if self.problem_key.as_ref() != Some(&spec) {
-            self.problem = spec.build().map_err(|e| e.to_string());
-            self.problem_key = Some(spec);
+        let scene_name = self.settings.scene.scene.trim().to_string();
+        if self.scene_key.as_deref() != Some(scene_name.as_str()) {
+            self.scene = crate::core::scene::Scene::load(&scene_name).map_err(|e| e.to_string());
+            self.scene_key = Some(scene_name);
+        }
+        let key = match self.settings.scene.point {
+            Some(x) => format!("scene {:?} point {x}", self.scene_key),
+            None => format!("{:?}", self.settings.spec()),
+        };
+        if self.problem_key.as_ref() != Some(&key) {
+            self.problem = match (self.settings.scene.point, &self.scene) {
+                (Some(x), Ok(scene)) => {
+                    crate::core::scene::receiver_problem(scene, x).map_err(|e| e.to_string())
+                }
+                (Some(_), Err(e)) => Err(e.clone()),
+                (None, _) => self.settings.spec().build().map_err(|e| e.to_string()),
+            };
+            self.problem_key = Some(key);
         }
     }
 
-    /// The job the current view needs, with a key that changes whenever it must rerun.
-    fn desired_job(&self) -> Result<(String, Job), String> {
-        let problem = self.problem.clone()?;
+    /// The scene of the scene view, or why it cannot be loaded.
+    pub fn scene(&self) -> &Result<crate::core::scene::Scene, String> {
+        &self.scene
+    }
+
+    /// The scene view's job and its key.
+    fn scene_job(&self) -> Result<(String, Job), String> {
         let s = &self.settings;
+        let scene = self.scene.clone()?;
+        let sc = &s.scene;
+        let job = Job::Scene {
+            scene: Box::new(scene),
+            methods: vec![SceneMethod::Is, SceneMethod::Ris, SceneMethod::StreamingRis],
+            m: sc.m.max(1),
+            spp: sc.spp.max(1),
+            pixels: sc.pixels.clamp(1, 4096),
+            seed: s.seed,
+            equal_time: sc.equal_time.then_some(sc.seconds.clamp(0.05, 60.0)),
+        };
+        Ok((
+            format!(
+                "scene {:?} {} {} {} {} {} {}",
+                self.scene_key, sc.m, sc.spp, sc.pixels, s.seed, sc.equal_time, sc.seconds
+            ),
+            job,
+        ))
+    }
+
+    /// The job the current view needs, with a key that changes whenever it must rerun.
+    fn desired_job(&self) -> Result<Option<(String, Job)>, String> {
+        let s = &self.settings;
+        if s.view == ViewKind::Explainer {
+            // The explainer draws on the UI thread, a fraction of a millisecond per draw.
+            return Ok(None);
+        }
+        if s.view == ViewKind::Scene {
+            return self.scene_job().map(Some);
+        }
+        let problem = self.problem.clone()?;
         let spec = format!("{:?}", self.problem_key);
-        Ok(match s.view {
+        Ok(Some(match s.view {
             ViewKind::Distribution => {
                 let config = SampleConfig {
                     m: s.m.max(1),
@@ -227,15 +302,26 @@ impl RisLabApp {
                     Job::Tradeoff { problem, config },
                 )
             }
-        })
+            ViewKind::Explainer => return Ok(None),
+            ViewKind::Scene => return Ok(None),
+        }))
     }
 
     /// Submits the job for the current settings if they changed; an invalid input is shown
     /// and starts nothing (the last valid result stays on screen).
     fn update_job(&mut self) {
         self.refresh_problem();
+        if self.settings.view == ViewKind::Explainer {
+            let key = format!("{:?}", self.problem_key);
+            self.explainer.sync(&self.problem, &key, &self.settings);
+            self.status.error = match &self.problem {
+                Err(e) => Some(e.clone()),
+                Ok(_) => self.explainer.error.clone(),
+            };
+        }
         match self.desired_job() {
-            Ok((key, job)) => {
+            Ok(None) => {}
+            Ok(Some((key, job))) => {
                 if self.submitted_key.as_ref() != Some(&key) {
                     self.status.error = None;
                     self.status.job = job.label();
@@ -274,6 +360,7 @@ impl RisLabApp {
             Output::Figure(f) => self.results.figure = Some(f),
             Output::Integrate(i) => self.results.integrate = Some(i),
             Output::Tradeoff(t) => self.results.tradeoff = Some(t),
+            Output::Scene(o) => self.results.scene = Some(o),
             Output::Error(e) => self.status.error = Some(e),
         }
     }
@@ -289,9 +376,9 @@ impl RisLabApp {
 
     fn toolbar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
-            for v in ViewKind::ALL {
+            for (k, v) in ViewKind::ALL.into_iter().enumerate() {
                 ui.selectable_value(&mut self.settings.view, v, v.title())
-                    .on_hover_text(format!("Show the {} view.", v.title()));
+                    .on_hover_text(format!("Show the {} view (key {}).", v.title(), k + 1));
             }
             ui.separator();
             if ui
@@ -299,8 +386,7 @@ impl RisLabApp {
                 .on_hover_text("Save a PNG screenshot of the whole window (Ctrl+S).")
                 .clicked()
             {
-                self.exporter
-                    .request_screenshot(ui.ctx(), None, &self.settings);
+                self.run(Command::Screenshot, ui.ctx());
             }
             if ui
                 .button("Save plot")
@@ -312,11 +398,10 @@ impl RisLabApp {
             }
             if ui
                 .button("Save CSV")
-                .on_hover_text("Save the data of the current view as CSV.")
+                .on_hover_text("Save the data of the current view as CSV (Ctrl+E).")
                 .clicked()
             {
-                let outcome = self.exporter.save_csv(&self.settings, &self.results);
-                self.status.message = Some(outcome);
+                self.run(Command::ExportCsv, ui.ctx());
             }
             ui.separator();
             let label = if self.settings.dark {
@@ -336,17 +421,255 @@ impl RisLabApp {
                     egui::Theme::Light
                 });
             }
+            let panel = if self.settings.panel_hidden {
+                "Show panel"
+            } else {
+                "Hide panel"
+            };
+            if ui
+                .button(panel)
+                .on_hover_text("Collapse or restore the parameter panel (H).")
+                .clicked()
+            {
+                self.run(Command::TogglePanel, ui.ctx());
+            }
+            if ui
+                .selectable_label(self.settings.presentation.on, "Presentation")
+                .on_hover_text("Full screen with larger text, for a projector (F11).")
+                .clicked()
+            {
+                self.run(Command::TogglePresentation, ui.ctx());
+            }
+            if self.settings.presentation.on {
+                ui.add(
+                    egui::Slider::new(&mut self.settings.presentation.zoom, ZOOM_RANGE)
+                        .step_by(0.05)
+                        .text("zoom"),
+                )
+                .on_hover_text(
+                    "Text and widget size in presentation mode (Ctrl+Plus / Ctrl+Minus).",
+                );
+            }
+            if self.settings.lesson_step.is_none()
+                && !self.lesson.is_empty()
+                && ui
+                    .button("Lesson")
+                    .on_hover_text(
+                        "Step through the lesson: uniform Monte Carlo, importance sampling, SIR \
+                         as M grows, RIS, and where it fails (PageDown / PageUp).",
+                    )
+                    .clicked()
+            {
+                self.navigate(LessonNav::Start);
+            }
+            if ui
+                .button("Shortcuts")
+                .on_hover_text("List the keyboard shortcuts (? or F1).")
+                .clicked()
+            {
+                self.run(Command::ToggleShortcuts, ui.ctx());
+            }
         });
+    }
+
+    /// Carries out a shortcut's command (buttons call this too).
+    pub fn run(&mut self, cmd: Command, ctx: &egui::Context) {
+        let s = &mut self.settings;
+        match cmd {
+            Command::HalveM => s.m = (s.m / 2).max(1),
+            Command::DoubleM => s.m = s.m.saturating_mul(2).min(10_000_000),
+            Command::MoreN | Command::FewerN => {
+                let up = cmd == Command::MoreN;
+                let scale = |n: &mut u64, lo: u64, hi: u64| {
+                    *n = if up {
+                        n.saturating_mul(10).min(hi)
+                    } else {
+                        (*n / 10).max(lo)
+                    };
+                };
+                match s.view {
+                    ViewKind::Figure1 => scale(&mut s.figure.n, 1_000, 100_000_000),
+                    ViewKind::Integrate => scale(&mut s.integrate.n, 1_000, 10_000_000),
+                    ViewKind::Explainer => {
+                        s.explainer.speed = if up {
+                            (s.explainer.speed * 10.0).min(1000.0)
+                        } else {
+                            (s.explainer.speed / 10.0).max(1.0)
+                        }
+                    }
+                    _ => scale(&mut s.n, 1_000, 100_000_000),
+                }
+            }
+            Command::PlayPause => {
+                if s.view == ViewKind::Explainer {
+                    self.explainer.act(ExplainerAction::TogglePlay);
+                }
+            }
+            Command::NextDraw | Command::NextCandidate | Command::ResetExplainer => {
+                if s.view == ViewKind::Explainer {
+                    self.update_job();
+                    self.explainer.act(match cmd {
+                        Command::NextDraw => ExplainerAction::NextDraw,
+                        Command::NextCandidate => ExplainerAction::NextCandidate,
+                        _ => ExplainerAction::Reset,
+                    });
+                }
+            }
+            Command::Reseed => s.seed = side_panel::fresh_seed(s.seed),
+            Command::View(k) => {
+                if let Some(v) = ViewKind::ALL.get(k) {
+                    s.view = *v;
+                }
+            }
+            Command::Screenshot => self.exporter.request_screenshot(ctx, None, s),
+            Command::ExportCsv => {
+                let outcome = if s.view == ViewKind::Explainer {
+                    self.exporter
+                        .save_explainer_csv(s, self.explainer.explainer())
+                } else {
+                    self.exporter.save_csv(s, &self.results)
+                };
+                self.status.message = Some(outcome);
+            }
+            Command::ToggleShortcuts => self.show_shortcuts = !self.show_shortcuts,
+            Command::TogglePresentation => s.presentation.on = !s.presentation.on,
+            Command::TogglePanel => s.panel_hidden = !s.panel_hidden,
+            Command::NextLessonStep => self.navigate(LessonNav::Next),
+            Command::PreviousLessonStep => self.navigate(LessonNav::Previous),
+            Command::Escape => {
+                if self.show_shortcuts {
+                    self.show_shortcuts = false;
+                } else {
+                    s.presentation.on = false;
+                }
+            }
+        }
+    }
+
+    /// Moves through the lesson: loads the step's preset, view, M and method.
+    pub fn navigate(&mut self, nav: LessonNav) {
+        let n = self.lesson.len();
+        if n == 0 {
+            return;
+        }
+        let current = self.settings.lesson_step;
+        let next = match (nav, current) {
+            (LessonNav::Start, _) => Some(0),
+            (LessonNav::End, _) => None,
+            (LessonNav::Next, None) => Some(0),
+            (LessonNav::Next, Some(k)) => Some((k + 1).min(n - 1)),
+            (LessonNav::Previous, None) => None,
+            (LessonNav::Previous, Some(k)) => Some(k.saturating_sub(1)),
+        };
+        self.settings.lesson_step = next;
+        let Some(k) = next else { return };
+        if Some(k) == current {
+            return;
+        }
+        let step = self.lesson.steps()[k].clone();
+        if let Ok(p) = self.presets.get(&step.preset).cloned() {
+            self.settings.apply_preset(&p);
+        }
+        if let Some(v) = ViewKind::from_cli_name(&step.view) {
+            self.settings.view = v;
+        }
+        if let Some(m) = step.m {
+            self.settings.m = m;
+        }
+        if let Some(method) = step.method {
+            self.settings.method = method;
+        }
+        self.explainer.playing = false;
+    }
+
+    /// Gives egui the zoom and the window the full-screen state the settings ask for; a
+    /// zoom changed with Ctrl+Plus/Minus while presenting is kept.
+    fn apply_presentation(&mut self, ctx: &egui::Context) {
+        let p = &mut self.settings.presentation;
+        p.zoom = p.zoom.clamp(*ZOOM_RANGE.start(), *ZOOM_RANGE.end());
+        let want = if p.on { p.zoom } else { 1.0 };
+        let actual = ctx.zoom_factor();
+        if p.on
+            && self.applied_zoom == Some(want)
+            && (actual - want).abs() > 1e-3
+            && ZOOM_RANGE.contains(&actual)
+        {
+            p.zoom = actual;
+            self.applied_zoom = Some(actual);
+        } else if self.applied_zoom != Some(want) {
+            ctx.set_zoom_factor(want);
+            self.applied_zoom = Some(want);
+        }
+        if self.applied_fullscreen != Some(p.on) {
+            if self.applied_fullscreen.is_some() || p.on {
+                ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(p.on));
+            }
+            self.applied_fullscreen = Some(p.on);
+        }
+    }
+
+    /// Shows the 1-D resampling problem of receiver point `x` of the scene in the
+    /// distribution view.
+    pub fn open_receiver_point(&mut self, x: f64) {
+        self.settings.scene.point = Some((x * 1e4).round() / 1e4);
+        self.settings.view = ViewKind::Distribution;
+        self.settings.lesson_step = None;
+    }
+
+    /// Writes the current problem as a preset file in the export folder.
+    fn save_preset(&mut self) {
+        let name = self.settings.save_name.trim().to_string();
+        let outcome = (|| -> Result<String, String> {
+            if name.is_empty()
+                || !name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+            {
+                return Err(format!(
+                    "`{name}` is not a preset name: use letters, digits, - and _"
+                ));
+            }
+            if let Err(e) = &self.problem {
+                return Err(format!("the problem is not valid: {e}"));
+            }
+            let preset = crate::core::Preset {
+                name: name.clone(),
+                title: name.clone(),
+                description: format!("saved from ris-lab: g = {}", self.settings.target.trim()),
+                caption: String::new(),
+                spec: self.settings.spec(),
+                m: self.settings.m,
+                figure_m: parse_m_list(&self.settings.figure.m_values)
+                    .unwrap_or_else(|_| vec![1, 2, 8]),
+            };
+            let text =
+                Presets::to_toml(std::slice::from_ref(&preset)).map_err(|e| e.to_string())?;
+            // The file must read back as it will on the command line.
+            let parsed = Presets::parse(&text, &name).map_err(|e| e.to_string())?;
+            let path =
+                std::path::Path::new(self.settings.export_dir.trim()).join(format!("{name}.toml"));
+            export::write_atomic(&path, text.as_bytes())
+                .map_err(|e| format!("could not save {}: {e}", path.display()))?;
+            self.presets.extend(parsed);
+            self.settings.preset = name.clone();
+            Ok(format!(
+                "saved preset {}: ris-lab sample --preset-file {} --preset {name}",
+                path.display(),
+                path.display()
+            ))
+        })();
+        self.status.message = Some(outcome.unwrap_or_else(|e| e));
     }
 }
 
 impl eframe::App for RisLabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let start = Instant::now();
-        if ui.input_mut(|i| i.consume_shortcut(&SCREENSHOT_SHORTCUT)) {
-            self.exporter
-                .request_screenshot(ui.ctx(), None, &self.settings);
+        let ctx = ui.ctx().clone();
+        for cmd in shortcuts::read(&ctx) {
+            self.run(cmd, &ctx);
         }
+        self.apply_presentation(&ctx);
         if let Some(msg) = self.exporter.poll() {
             self.status.message = Some(msg);
         }
@@ -355,16 +678,66 @@ impl eframe::App for RisLabApp {
         egui::Panel::bottom("status").show(ui, |ui| {
             status::show(ui, &self.status, self.settings.reproducible_display)
         });
-        egui::Panel::left("parameters")
-            .resizable(true)
-            .default_size(300.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    side_panel::show(ui, &mut self.settings, &self.presets, &self.problem);
-                    side_panel::export_ui(ui, &mut self.settings);
+        if !self.settings.panel_hidden {
+            let mut save = false;
+            egui::Panel::left("parameters")
+                .resizable(true)
+                .default_size(300.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        side_panel::show(ui, &mut self.settings, &self.presets, &self.problem);
+                        save = side_panel::save_preset_ui(ui, &mut self.settings);
+                        side_panel::export_ui(ui, &mut self.settings);
+                    });
                 });
-            });
+            if save {
+                self.save_preset();
+            }
+        }
+        // A changed problem or M rebuilds the explainer before it is drawn.
+        self.update_job();
+        if self.settings.view == ViewKind::Explainer
+            && self.explainer.tick(self.settings.explainer.speed)
+        {
+            ctx.request_repaint();
+        }
+        let mut nav = None;
+        let mut action = None;
+        let mut scene_action = None;
         egui::CentralPanel::default().show(ui, |ui| {
+            match (self.settings.scene.point, &self.scene) {
+                (Some(x), Ok(scene)) if self.settings.view == ViewKind::Distribution => {
+                    ui.horizontal_wrapped(|ui| {
+                        ui.heading(format!(
+                            "Receiver point x = {x} of the scene {}",
+                            scene.name
+                        ));
+                        if ui
+                            .button("Back to the scene")
+                            .on_hover_text("Return to the scene view.")
+                            .clicked()
+                        {
+                            self.settings.view = ViewKind::Scene;
+                        }
+                        if ui
+                            .button("Back to the preset")
+                            .on_hover_text("Show the preset's problem again.")
+                            .clicked()
+                        {
+                            self.settings.scene.point = None;
+                        }
+                    });
+                    ui.label(crate::core::scene::receiver_problem_label(scene, x));
+                    ui.label(
+                        "The target g (blue) is the unshadowed contribution that RIS resamples \
+                         towards; the histogram follows it. The true integrand also has \
+                         visibility: where occluders block the light, f = 0 though g > 0, and \
+                         the shadow ray of the selected candidate finds that out.",
+                    );
+                    ui.separator();
+                }
+                _ => nav = lesson::header(ui, &self.settings, &self.presets, &self.lesson),
+            }
             self.plot_rect = match self.settings.view {
                 ViewKind::Distribution => {
                     distribution::show(ui, &mut self.settings, self.results.distribution.as_deref())
@@ -378,8 +751,36 @@ impl eframe::App for RisLabApp {
                 ViewKind::Tradeoff => {
                     tradeoff::show(ui, &mut self.settings, self.results.tradeoff.as_deref())
                 }
+                ViewKind::Explainer => {
+                    let (rect, a) = explainer::show(ui, &mut self.settings, &self.explainer);
+                    action = a;
+                    rect
+                }
+                ViewKind::Scene => {
+                    if let Err(e) = &self.scene {
+                        ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
+                    }
+                    let (rect, a) =
+                        scene::show(ui, &mut self.settings, self.results.scene.as_deref());
+                    scene_action = a;
+                    rect
+                }
             };
         });
+        if let Some(n) = nav {
+            self.navigate(n);
+        }
+        if let Some(a) = action {
+            self.update_job();
+            self.explainer.act(a);
+        }
+        if let Some(scene::SceneAction::OpenPoint(x)) = scene_action {
+            self.open_receiver_point(x);
+        }
+        if self.show_shortcuts {
+            let views: Vec<&str> = ViewKind::ALL.iter().map(|v| v.title()).collect();
+            self.show_shortcuts = shortcuts::overlay(&ctx, &views);
+        }
         // Parameters changed this frame start their job now, not a frame later.
         self.update_job();
         self.last_frame_ms = start.elapsed().as_secs_f32() * 1e3;

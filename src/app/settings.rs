@@ -13,15 +13,19 @@ pub enum ViewKind {
     Figure1,
     Integrate,
     Tradeoff,
+    Explainer,
+    Scene,
 }
 
 impl ViewKind {
-    /// Every view, in tab order.
-    pub const ALL: [ViewKind; 4] = [
+    /// Every view, in tab order (keys 1, 2, … select them).
+    pub const ALL: [ViewKind; 6] = [
         ViewKind::Distribution,
         ViewKind::Figure1,
         ViewKind::Integrate,
         ViewKind::Tradeoff,
+        ViewKind::Explainer,
+        ViewKind::Scene,
     ];
 
     /// Tab title.
@@ -31,6 +35,8 @@ impl ViewKind {
             ViewKind::Figure1 => "Figure 1 (EGSR 2005)",
             ViewKind::Integrate => "Integrate",
             ViewKind::Tradeoff => "Trade-off",
+            ViewKind::Explainer => "Explainer",
+            ViewKind::Scene => "Scene (direct lighting)",
         }
     }
 
@@ -41,7 +47,14 @@ impl ViewKind {
             ViewKind::Figure1 => "figure1",
             ViewKind::Integrate => "integrate",
             ViewKind::Tradeoff => "tradeoff",
+            ViewKind::Explainer => "explainer",
+            ViewKind::Scene => "scene",
         }
+    }
+
+    /// The view named `name` on the command line or in a lesson file.
+    pub fn from_cli_name(name: &str) -> Option<ViewKind> {
+        ViewKind::ALL.into_iter().find(|v| v.cli_name() == name)
     }
 }
 
@@ -220,6 +233,93 @@ impl Default for TradeoffSettings {
     }
 }
 
+/// What the explainer's stem heights show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum StemHeights {
+    /// w_j = g(X_j)/p(X_j).
+    #[default]
+    Weight,
+    /// w_j / Σw, the probability that candidate j is selected.
+    Probability,
+}
+
+/// Settings of the explainer view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ExplainerSettings {
+    /// Draws per second while playing (1 … 1000).
+    pub speed: f64,
+    pub heights: StemHeights,
+    /// Bins of the running histogram.
+    pub bins: usize,
+    /// Draws made as soon as the explainer starts (for `ris-lab export --draws`).
+    #[serde(skip)]
+    pub start_draws: u64,
+}
+
+impl Default for ExplainerSettings {
+    fn default() -> Self {
+        ExplainerSettings {
+            speed: 10.0,
+            heights: StemHeights::Weight,
+            bins: 32,
+            start_draws: 0,
+        }
+    }
+}
+
+/// Settings of the scene view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SceneSettings {
+    /// A built-in scene's name or a scene file's path.
+    pub scene: String,
+    /// Candidates per sample of RIS and streaming RIS.
+    pub m: u64,
+    /// Equal time (each method renders for `seconds`) instead of equal samples (`spp`).
+    pub equal_time: bool,
+    pub seconds: f64,
+    pub spp: u64,
+    pub pixels: usize,
+    /// The receiver point whose 1-D problem the distribution view shows, if one was clicked.
+    pub point: Option<f64>,
+}
+
+impl Default for SceneSettings {
+    fn default() -> Self {
+        SceneSettings {
+            scene: "many-lights".into(),
+            m: 8,
+            equal_time: true,
+            seconds: 1.0,
+            spp: 64,
+            pixels: 256,
+            point: None,
+        }
+    }
+}
+
+/// Presentation mode: full screen and larger text, for a projector.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PresentationSettings {
+    pub on: bool,
+    /// UI zoom factor while presenting (1 = normal size).
+    pub zoom: f32,
+}
+
+impl Default for PresentationSettings {
+    fn default() -> Self {
+        PresentationSettings {
+            on: false,
+            zoom: 1.5,
+        }
+    }
+}
+
+/// Zoom factors the presentation mode accepts.
+pub const ZOOM_RANGE: std::ops::RangeInclusive<f32> = 0.5..=4.0;
+
 /// Everything persisted.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -246,6 +346,15 @@ pub struct Settings {
     pub figure: FigureSettings,
     pub integrate: IntegrateSettings,
     pub tradeoff: TradeoffSettings,
+    pub explainer: ExplainerSettings,
+    pub scene: SceneSettings,
+    pub presentation: PresentationSettings,
+    /// The parameter panel is collapsed (H).
+    pub panel_hidden: bool,
+    /// The lesson step shown, when a lesson is running.
+    pub lesson_step: Option<usize>,
+    /// Name under which "save as preset" writes the current problem.
+    pub save_name: String,
     /// Folder for exported PNG and CSV files.
     pub export_dir: String,
     /// Hide wall-clock numbers (timings, rates) so that renders are reproducible.
@@ -276,6 +385,12 @@ impl Default for Settings {
             figure: FigureSettings::default(),
             integrate: IntegrateSettings::default(),
             tradeoff: TradeoffSettings::default(),
+            explainer: ExplainerSettings::default(),
+            scene: SceneSettings::default(),
+            presentation: PresentationSettings::default(),
+            panel_hidden: false,
+            lesson_step: None,
+            save_name: "my-problem".into(),
             export_dir: ".".into(),
             reproducible_display: false,
         };
@@ -291,6 +406,7 @@ impl Default for Settings {
 impl Settings {
     /// Loads a preset's problem and defaults (keeping N, seed, view and display choices).
     pub fn apply_preset(&mut self, p: &Preset) {
+        self.scene.point = None;
         self.preset = p.name.clone();
         self.target = p.spec.target.clone();
         self.integrand = p.spec.integrand.clone().unwrap_or_default();

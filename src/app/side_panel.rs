@@ -72,12 +72,17 @@ pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<P
     if let Some(p) = chosen {
         s.apply_preset(&p);
     }
-    if let Ok(p) = presets.get(&s.preset)
-        && !p.caption.is_empty()
-    {
-        ui.label(RichText::new(&p.caption).small().weak());
-    }
     ui.separator();
+    if let Some(x) = s.scene.point {
+        ui.label(
+            RichText::new(format!(
+                "Showing the scene's receiver point x = {x}; editing a box below returns to \
+                 your own problem."
+            ))
+            .small()
+            .weak(),
+        );
+    }
 
     let mut edited = false;
     let mut field_error = false;
@@ -169,6 +174,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<P
         ui.label("]");
     });
     if edited {
+        s.scene.point = None;
         // A hand-edited problem is no longer the preset's; its exact value may not hold.
         if presets
             .get(&s.preset)
@@ -248,6 +254,24 @@ pub fn fresh_seed(old: u64) -> u64 {
         .unwrap_or(old.wrapping_add(1));
     let s = (t ^ old.rotate_left(17)).wrapping_mul(0x9E37_79B9_7F4A_7C15) % 1_000_000_000;
     if s == old { s + 1 } else { s }
+}
+
+/// The "save as preset" row; returns whether the button was clicked.
+pub fn save_preset_ui(ui: &mut Ui, s: &mut Settings) -> bool {
+    ui.separator();
+    ui.horizontal(|ui| {
+        let label = ui.label("Preset name");
+        ui.add(egui::TextEdit::singleline(&mut s.save_name).desired_width(110.0))
+            .labelled_by(label.id)
+            .on_hover_text("Letters, digits, - and _.");
+        ui.button("Save as preset")
+            .on_hover_text(
+                "Write the current g, f, p, domain and M to NAME.toml in the export folder, \
+                 for `ris-lab sample --preset-file NAME.toml`.",
+            )
+            .clicked()
+    })
+    .inner
 }
 
 /// The export folder box (under the parameters).

@@ -7,6 +7,8 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use ris_lab::app::headless::export_png;
 use ris_lab::app::settings::{FigureEstimate, Settings, ViewKind};
+use ris_lab::core::explainer::MAX_EXPLAINER_M;
+use ris_lab::core::sir::Method;
 use ris_lab::core::{CoreError, Presets};
 
 use super::parse_count;
@@ -17,6 +19,8 @@ pub enum ViewArg {
     Figure1,
     Integrate,
     Tradeoff,
+    Explainer,
+    Scene,
 }
 
 impl From<ViewArg> for ViewKind {
@@ -26,6 +30,8 @@ impl From<ViewArg> for ViewKind {
             ViewArg::Figure1 => ViewKind::Figure1,
             ViewArg::Integrate => ViewKind::Integrate,
             ViewArg::Tradeoff => ViewKind::Tradeoff,
+            ViewArg::Explainer => ViewKind::Explainer,
+            ViewArg::Scene => ViewKind::Scene,
         }
     }
 }
@@ -34,6 +40,12 @@ impl From<ViewArg> for ViewKind {
 pub enum ThemeArg {
     Light,
     Dark,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    Batch,
+    Streaming,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -85,6 +97,24 @@ pub struct ExportArgs {
     /// Distribution view: overlay the kernel density estimate.
     #[arg(long)]
     pub kde: bool,
+    /// Explainer view: number of draws made before the picture is taken.
+    #[arg(long, value_parser = parse_count, default_value = "1")]
+    pub draws: u64,
+    /// Explainer view: batch or streaming resampling.
+    #[arg(long, value_enum, default_value = "batch")]
+    pub method: MethodArg,
+    /// Scene view: a built-in scene's name or a scene file's path.
+    #[arg(long, default_value = "many-lights")]
+    pub scene: String,
+    /// Scene view: samples per pixel of each method (equal samples, reproducible).
+    #[arg(long, value_parser = parse_count, default_value = "64")]
+    pub spp: u64,
+    /// Scene view: render each method for this many seconds instead (equal time).
+    #[arg(long, value_name = "SECONDS")]
+    pub time_budget: Option<f64>,
+    /// Scene view: receiver pixels.
+    #[arg(long, value_parser = parse_count, default_value = "256")]
+    pub pixels: u64,
     /// Give up if the view's job takes longer than this many seconds.
     #[arg(long, default_value_t = 600)]
     pub timeout: u64,
@@ -138,6 +168,60 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     };
     s.figure.reflect = args.reflect;
     s.show_kde = args.kde;
+    s.method = match args.method {
+        MethodArg::Batch => Method::Batch,
+        MethodArg::Streaming => Method::Streaming,
+    };
+    if s.view == ViewKind::Explainer {
+        if s.m > MAX_EXPLAINER_M {
+            bail!(CoreError::parameter(
+                "M",
+                format!(
+                    "the explainer shows at most M = {MAX_EXPLAINER_M} candidates, got {}",
+                    s.m
+                )
+            ));
+        }
+        if args.draws > 10_000_000 {
+            bail!(CoreError::parameter(
+                "draws",
+                format!("at most 10⁷ draws, got {}", args.draws)
+            ));
+        }
+        s.explainer.start_draws = args.draws;
+    }
+    if s.view == ViewKind::Scene {
+        ris_lab::core::scene::Scene::load(&args.scene)?;
+        if args.spp == 0 {
+            bail!(CoreError::parameter(
+                "spp",
+                "at least one sample per pixel is needed"
+            ));
+        }
+        if args.pixels == 0 || args.pixels > 4096 {
+            bail!(CoreError::parameter(
+                "pixels",
+                format!("must be 1 … 4096, got {}", args.pixels)
+            ));
+        }
+        s.scene.scene = args.scene.clone();
+        s.scene.spp = args.spp;
+        s.scene.pixels = args.pixels as usize;
+        if let Some(m) = args.m {
+            s.scene.m = m;
+        }
+        match args.time_budget {
+            Some(t) if t > 0.0 && t.is_finite() && t <= 60.0 => {
+                s.scene.equal_time = true;
+                s.scene.seconds = t;
+            }
+            Some(t) => bail!(CoreError::parameter(
+                "time budget",
+                format!("{t} s: give 0 < seconds ≤ 60")
+            )),
+            None => s.scene.equal_time = false,
+        }
+    }
     s.spec().build()?;
     export_png(
         s,

@@ -1,0 +1,558 @@
+//! The explainer view: one SIR draw at a time. The candidates stand on the x axis as stems
+//! as tall as their weights, the selected one is highlighted and dropped into the running
+//! histogram underneath, and the draw's RIS estimate is written out with its numbers.
+
+use std::time::{Duration, Instant};
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Bar, BarChart, HLine, Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
+
+use super::distribution::{EXACT, HISTOGRAM, PROPOSAL, TARGET};
+use super::settings::{Settings, StemHeights};
+use crate::core::Problem;
+use crate::core::explainer::{ExplainedDraw, Explainer, MAX_EXPLAINER_M};
+use crate::core::sir::Method;
+
+/// Colour of the selected candidate (and of the bin it falls in).
+pub const SELECTED: Color32 = Color32::from_rgb(0xe0, 0x3e, 0x3e);
+/// Colour of the candidate the reservoir just received.
+pub const NEWCOMER: Color32 = Color32::from_rgb(0x5c, 0xc2, 0x6b);
+/// Colour of the other candidates.
+pub const STEM: Color32 = Color32::from_rgb(0x4d, 0xa6, 0xff);
+
+/// Above this M the stems are drawn as a thin, translucent "density of stems".
+pub const LEGIBLE_M: u64 = 64;
+
+/// Longest time the explainer may spend drawing in one frame while playing.
+const FRAME_BUDGET: Duration = Duration::from_millis(4);
+
+/// The explainer's sampler and its play state (owned by the app).
+#[derive(Debug, Default)]
+pub struct ExplainerState {
+    /// The sampler, or why it cannot run for the current parameters.
+    pub engine: Option<Result<Explainer, String>>,
+    key: String,
+    /// Playing: draws are made at the speed of the settings.
+    pub playing: bool,
+    last_tick: Option<Instant>,
+    carry: f64,
+    /// The last step's error (a NaN from the user's expression, say).
+    pub error: Option<String>,
+}
+
+/// What the user asked of the explainer this frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExplainerAction {
+    NextDraw,
+    NextCandidate,
+    TogglePlay,
+    Reset,
+}
+
+impl ExplainerState {
+    /// The sampler when it is ready.
+    pub fn explainer(&self) -> Option<&Explainer> {
+        self.engine.as_ref().and_then(|e| e.as_ref().ok())
+    }
+
+    /// Rebuilds the sampler when the problem, M, method, seed or bins changed (a new one
+    /// has no draws; `start_draws` are made at once).
+    pub fn sync(&mut self, problem: &Result<Problem, String>, key: &str, s: &Settings) {
+        let key = format!(
+            "{key} {} {:?} {} {}",
+            s.m, s.method, s.seed, s.explainer.bins
+        );
+        if self.key == key && self.engine.is_some() {
+            return;
+        }
+        self.key = key;
+        self.error = None;
+        self.carry = 0.0;
+        self.engine = Some(match problem {
+            Err(e) => Err(e.clone()),
+            Ok(p) => Explainer::new(
+                p.clone(),
+                s.m,
+                s.method,
+                s.seed,
+                s.explainer.bins.clamp(1, 1000),
+            )
+            .map_err(|e| e.to_string())
+            .and_then(|mut ex| {
+                ex.run(s.explainer.start_draws, None)
+                    .map_err(|e| e.to_string())?;
+                Ok(ex)
+            }),
+        });
+    }
+
+    /// Applies a button or key press.
+    pub fn act(&mut self, action: ExplainerAction) {
+        match action {
+            ExplainerAction::TogglePlay => {
+                self.playing = !self.playing;
+                self.last_tick = None;
+                self.carry = 0.0;
+            }
+            ExplainerAction::Reset => {
+                self.key.clear();
+                self.playing = false;
+            }
+            ExplainerAction::NextDraw | ExplainerAction::NextCandidate => {
+                self.playing = false;
+                if let Some(Ok(e)) = &mut self.engine {
+                    let r = if action == ExplainerAction::NextDraw {
+                        e.next_draw().map(|_| ())
+                    } else {
+                        e.next_candidate().map(|_| ())
+                    };
+                    self.error = r.err().map(|e| e.to_string());
+                }
+            }
+        }
+    }
+
+    /// While playing, makes the draws that `speed` draws per second call for since the last
+    /// frame (within a few milliseconds of work); returns whether to repaint.
+    pub fn tick(&mut self, speed: f64) -> bool {
+        if !self.playing {
+            return false;
+        }
+        let now = Instant::now();
+        let dt = self
+            .last_tick
+            .map(|t| now.duration_since(t).as_secs_f64())
+            .unwrap_or(0.0)
+            .min(0.25);
+        self.last_tick = Some(now);
+        self.carry += dt * speed.clamp(1.0, 1000.0);
+        let due = self.carry.floor();
+        if due >= 1.0
+            && let Some(Ok(e)) = &mut self.engine
+        {
+            match e.run(due as u64, Some(FRAME_BUDGET)) {
+                Ok(done) => self.carry -= done as f64,
+                Err(err) => {
+                    self.error = Some(err.to_string());
+                    self.playing = false;
+                }
+            }
+            // Behind after a slow frame: do not try to catch up later.
+            self.carry = self.carry.min(1.0);
+        }
+        true
+    }
+}
+
+fn points(xs: &[f64], ys: &[f64], scale: f64) -> PlotPoints<'static> {
+    xs.iter()
+        .zip(ys)
+        .map(|(&x, &y)| [x, y * scale])
+        .collect::<Vec<_>>()
+        .into()
+}
+
+/// Buttons and options above the plots; returns the action clicked.
+pub fn options_ui(
+    ui: &mut Ui,
+    s: &mut Settings,
+    state: &ExplainerState,
+) -> Option<ExplainerAction> {
+    let mut action = None;
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("Next draw")
+            .on_hover_text("Draw M candidates, select one and add it to the histogram (. key).")
+            .clicked()
+        {
+            action = Some(ExplainerAction::NextDraw);
+        }
+        if ui
+            .add_enabled(
+                s.method == Method::Streaming,
+                egui::Button::new("Next candidate"),
+            )
+            .on_hover_text("Streaming form: feed the reservoir one more candidate (, key).")
+            .on_disabled_hover_text(
+                "Choose the streaming method in the side panel to step through the reservoir.",
+            )
+            .clicked()
+        {
+            action = Some(ExplainerAction::NextCandidate);
+        }
+        let play = if state.playing { "Pause" } else { "Play" };
+        if ui
+            .button(play)
+            .on_hover_text("Draw continuously at the chosen speed (Space).")
+            .clicked()
+        {
+            action = Some(ExplainerAction::TogglePlay);
+        }
+        if ui
+            .button("Reset")
+            .on_hover_text("Forget every draw and start again from the seed (Home).")
+            .clicked()
+        {
+            action = Some(ExplainerAction::Reset);
+        }
+        ui.add(
+            egui::Slider::new(&mut s.explainer.speed, 1.0..=1000.0)
+                .logarithmic(true)
+                .integer()
+                .text("draws/s"),
+        )
+        .on_hover_text("Playing speed in draws per second.");
+        ui.separator();
+        ui.label("stem height");
+        ui.radio_value(&mut s.explainer.heights, StemHeights::Weight, "w = g/p")
+            .on_hover_text("Stems as tall as the weights w_j = g(X_j)/p(X_j).");
+        ui.radio_value(&mut s.explainer.heights, StemHeights::Probability, "w/Σw")
+            .on_hover_text("Stems as tall as the selection probabilities w_j/Σw.");
+        ui.add(
+            egui::DragValue::new(&mut s.explainer.bins)
+                .range(4..=200)
+                .prefix("bins "),
+        )
+        .on_hover_text("Bins of the running histogram.");
+    });
+    action
+}
+
+/// Draws the view; returns the screen rectangle of its plots and the action clicked.
+pub fn show(
+    ui: &mut Ui,
+    s: &mut Settings,
+    state: &ExplainerState,
+) -> (Option<egui::Rect>, Option<ExplainerAction>) {
+    let action = options_ui(ui, s, state);
+    let ex = match &state.engine {
+        None => {
+            ui.label("Preparing…");
+            return (None, action);
+        }
+        Some(Err(e)) => {
+            let hint = if s.m > MAX_EXPLAINER_M {
+                format!(" Lower M to at most {MAX_EXPLAINER_M} (the Left arrow key halves it).")
+            } else {
+                String::new()
+            };
+            ui.label(
+                RichText::new(format!("The explainer cannot run: {e}.{hint}"))
+                    .color(ui.visuals().error_fg_color),
+            );
+            return (None, action);
+        }
+        Some(Ok(ex)) => ex,
+    };
+    if let Some(e) = &state.error {
+        ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
+    }
+    draw_text(ui, ex);
+    let top = ui.cursor().min;
+    let avail = ui.available_height();
+    let stems_h = (avail * 0.42).max(120.0);
+    let hist_h = (avail * 0.30).max(90.0);
+    let x_range = (ex.problem().domain.a(), ex.problem().domain.b());
+    stems_plot(ui, s, ex, stems_h, x_range);
+    histogram_plot(ui, ex, hist_h, x_range);
+    estimate_plot(ui, ex);
+    let rect = egui::Rect::from_min_max(top, ui.min_rect().max);
+    (Some(rect), action)
+}
+
+/// The draw's numbers written out.
+fn draw_text(ui: &mut Ui, ex: &Explainer) {
+    let m = ex.m();
+    let mono = |t: String| RichText::new(t).monospace();
+    let Some(d) = ex.last() else {
+        ui.label(format!(
+            "No draw yet. Each draw takes M = {m} candidates X_j from p, weighs them by \
+             w_j = g(X_j)/p(X_j) and selects one with probability w_j/Σw."
+        ));
+        return;
+    };
+    let revealed = ex.revealed();
+    if d.method == Method::Streaming && !ex.is_committed() {
+        let j = revealed - 1;
+        let c = d.candidates[j];
+        let st = d.steps[j];
+        let pick = st
+            .pick
+            .map(|k| format!("X_{} = {:.4}", k + 1, d.candidates[k].x))
+            .unwrap_or_else(|| "none yet (all weights 0)".into());
+        ui.label(mono(format!(
+            "Draw {}: candidate {} of {m}: X = {:.4}, w = {:.4}, w_sum = {:.4}, \
+             replace with probability w/w_sum = {:.4}; u = {:.4} -> {}; current pick {pick}",
+            d.index + 1,
+            j + 1,
+            c.x,
+            c.w,
+            st.weight_sum,
+            st.replace_probability,
+            st.u,
+            if st.replaced { "replaced" } else { "kept" },
+        )));
+        return;
+    }
+    match d.selected {
+        Some(k) => {
+            let c = d.candidates[k];
+            let prob = c.w / d.weight_sum;
+            ui.label(mono(format!(
+                "Draw {}: M = {m}, Σw = {:.4}; selected X_{} = {:.4} (w = {:.4}, probability w/Σw = {:.4})",
+                d.index + 1,
+                d.weight_sum,
+                k + 1,
+                c.x,
+                c.w,
+                prob
+            )));
+            ui.label(mono(format!(
+                "RIS estimate of this draw: f(Y)/g(Y) · (1/M)Σw = {:.4} / {:.4} · {:.4} = {:.4}",
+                d.f_y,
+                c.g,
+                d.mean_weight(),
+                d.estimate
+            )));
+        }
+        None => {
+            ui.label(mono(format!(
+                "Draw {}: every weight is 0 (no candidate where g > 0): a null sample, estimate 0.",
+                d.index + 1
+            )));
+        }
+    }
+    let r = ex.estimate();
+    let exact = ex
+        .exact()
+        .map(|v| format!(", exact ∫f = {v:.4}"))
+        .unwrap_or_default();
+    ui.label(mono(format!(
+        "Running estimate after {} draws: {:.4} ± {:.4}{exact}",
+        r.draws, r.mean, r.std_error
+    )));
+}
+
+fn stems_plot(ui: &mut Ui, s: &Settings, ex: &Explainer, height: f32, x: (f64, f64)) {
+    let d = ex.last();
+    let revealed = ex.revealed();
+    let probability = s.explainer.heights == StemHeights::Probability;
+    let (heights, selected, newcomer) = match d {
+        Some(d) => stem_heights(d, revealed, ex.is_committed(), probability),
+        None => (Vec::new(), None, None),
+    };
+    let max_h = heights.iter().map(|h| h.1).fold(0.0f64, f64::max);
+    let curve_max = ex
+        .target_curve()
+        .ys
+        .iter()
+        .chain(&ex.proposal_curve().ys)
+        .fold(0.0f64, |a, &b| a.max(b));
+    // p and g/∫g are drawn to the stems' scale (their shapes matter here, not their units).
+    let scale = if max_h > 0.0 && curve_max > 0.0 {
+        max_h / curve_max
+    } else {
+        1.0
+    };
+    let dense = ex.m() > LEGIBLE_M;
+    let bar_width = (x.1 - x.0) / if dense { 800.0 } else { 300.0 };
+    let y_label = if probability {
+        "w_j / Σw"
+    } else {
+        "w_j = g(X_j)/p(X_j)"
+    };
+    Plot::new("explainer stems")
+        .height(height)
+        .legend(Legend::default())
+        .include_x(x.0)
+        .include_x(x.1)
+        .include_y(0.0)
+        .y_axis_label(y_label)
+        .allow_scroll(false)
+        .show(ui, |plot| {
+            plot.line(
+                Line::new(
+                    "p (shape)",
+                    points(&ex.proposal_curve().xs, &ex.proposal_curve().ys, scale),
+                )
+                .color(PROPOSAL)
+                .style(LineStyle::dashed_loose())
+                .width(1.5),
+            );
+            plot.line(
+                Line::new(
+                    "g/∫g (shape)",
+                    points(&ex.target_curve().xs, &ex.target_curve().ys, scale),
+                )
+                .color(TARGET.gamma_multiply(0.6))
+                .width(1.5),
+            );
+            let alpha = if dense { 0.35 } else { 1.0 };
+            let bars: Vec<Bar> = heights
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| Some(*j) != selected && Some(*j) != newcomer)
+                .map(|(_, &(xj, h))| Bar::new(xj, h).width(bar_width))
+                .collect();
+            plot.bar_chart(BarChart::new("candidates", bars).color(STEM.gamma_multiply(alpha)));
+            if let Some(j) = newcomer {
+                let (xj, h) = heights[j];
+                plot.bar_chart(
+                    BarChart::new("newcomer", vec![Bar::new(xj, h).width(bar_width * 1.5)])
+                        .color(NEWCOMER),
+                );
+                plot.points(
+                    Points::new("newcomer", vec![[xj, h]])
+                        .radius(4.0)
+                        .color(NEWCOMER),
+                );
+            }
+            if let Some(k) = selected {
+                let (xk, h) = heights[k];
+                let name = if ex.is_committed() {
+                    "selected"
+                } else {
+                    "current pick"
+                };
+                plot.bar_chart(
+                    BarChart::new(name, vec![Bar::new(xk, h).width(bar_width * 2.0)])
+                        .color(SELECTED),
+                );
+                plot.points(Points::new(name, vec![[xk, h]]).radius(5.0).color(SELECTED));
+            }
+            if !dense {
+                let tops: Vec<[f64; 2]> = heights
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| Some(*j) != selected && Some(*j) != newcomer)
+                    .map(|(_, &(xj, h))| [xj, h])
+                    .collect();
+                plot.points(Points::new("candidates", tops).radius(3.0).color(STEM));
+            }
+        });
+}
+
+/// (x, height) of every revealed candidate, the selected (or currently picked) one and the
+/// newcomer of a streaming step.
+fn stem_heights(
+    d: &ExplainedDraw,
+    revealed: usize,
+    committed: bool,
+    probability: bool,
+) -> (Vec<(f64, f64)>, Option<usize>, Option<usize>) {
+    let shown = &d.candidates[..revealed.min(d.candidates.len())];
+    let sum = if d.method == Method::Streaming && !committed {
+        d.steps[revealed - 1].weight_sum
+    } else {
+        d.weight_sum
+    };
+    let heights = shown
+        .iter()
+        .map(|c| {
+            let h = if probability {
+                if sum > 0.0 { c.w / sum } else { 0.0 }
+            } else {
+                c.w
+            };
+            (c.x, h)
+        })
+        .collect();
+    if d.method == Method::Streaming && !committed {
+        let st = d.steps[revealed - 1];
+        (heights, st.pick, Some(revealed - 1))
+    } else {
+        (heights, d.selected, None)
+    }
+}
+
+fn histogram_plot(ui: &mut Ui, ex: &Explainer, height: f32, x: (f64, f64)) {
+    let h = ex.histogram();
+    let density = ex.density();
+    let landed = ex
+        .last()
+        .filter(|_| ex.is_committed())
+        .and_then(|d| d.y())
+        .and_then(|y| h.bin_of(y));
+    Plot::new("explainer histogram")
+        .height(height)
+        .legend(Legend::default())
+        .include_x(x.0)
+        .include_x(x.1)
+        .include_y(0.0)
+        .y_axis_label("density")
+        .allow_scroll(false)
+        .show(ui, |plot| {
+            let bars: Vec<Bar> = density
+                .iter()
+                .enumerate()
+                .map(|(k, &y)| {
+                    let b = Bar::new(h.center(k), y).width(h.width());
+                    if Some(k) == landed {
+                        b.fill(SELECTED.gamma_multiply(0.8))
+                    } else {
+                        b
+                    }
+                })
+                .collect();
+            plot.bar_chart(
+                BarChart::new(format!("{} selected points", ex.draws()), bars)
+                    .color(HISTOGRAM.gamma_multiply(0.6)),
+            );
+            plot.line(
+                Line::new(
+                    "g/∫g",
+                    points(&ex.target_curve().xs, &ex.target_curve().ys, 1.0),
+                )
+                .color(TARGET)
+                .width(2.0),
+            );
+            plot.line(
+                Line::new(
+                    "p",
+                    points(&ex.proposal_curve().xs, &ex.proposal_curve().ys, 1.0),
+                )
+                .color(PROPOSAL)
+                .style(LineStyle::dashed_loose())
+                .width(1.5),
+            );
+            if let Some(y) = ex.last().filter(|_| ex.is_committed()).and_then(|d| d.y()) {
+                plot.vline(VLine::new("last selected", y).color(SELECTED).width(1.5));
+            }
+        });
+}
+
+fn estimate_plot(ui: &mut Ui, ex: &Explainer) {
+    let hist = ex.history();
+    Plot::new("explainer estimate")
+        .legend(Legend::default())
+        .x_axis_label("draws")
+        .y_axis_label("running RIS estimate")
+        .allow_scroll(false)
+        .show(ui, |plot| {
+            let mean: Vec<[f64; 2]> = hist.iter().map(|r| [r.draws as f64, r.mean]).collect();
+            let hi: Vec<[f64; 2]> = hist
+                .iter()
+                .filter(|r| r.draws > 1)
+                .map(|r| [r.draws as f64, r.mean + 2.0 * r.std_error])
+                .collect();
+            let lo: Vec<[f64; 2]> = hist
+                .iter()
+                .filter(|r| r.draws > 1)
+                .map(|r| [r.draws as f64, r.mean - 2.0 * r.std_error])
+                .collect();
+            plot.line(Line::new("estimate", mean).color(HISTOGRAM).width(2.0));
+            plot.line(
+                Line::new("± 2 std errors", hi)
+                    .color(HISTOGRAM.gamma_multiply(0.5))
+                    .style(LineStyle::dashed_dense()),
+            );
+            plot.line(
+                Line::new("± 2 std errors", lo)
+                    .color(HISTOGRAM.gamma_multiply(0.5))
+                    .style(LineStyle::dashed_dense()),
+            );
+            if let Some(v) = ex.exact() {
+                plot.hline(HLine::new("exact ∫f", v).color(EXACT).width(1.5));
+            }
+        });
+}

@@ -1,0 +1,79 @@
+//! The header above the plot: the lesson step being taught (with previous / next) or the
+//! preset's title and caption.
+
+use egui::{RichText, Ui};
+
+use super::settings::Settings;
+use crate::core::Presets;
+use crate::core::lesson::Lesson;
+
+/// What the user asked of the lesson.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LessonNav {
+    Start,
+    Previous,
+    Next,
+    End,
+}
+
+/// Draws the header; returns the navigation clicked.
+pub fn header(ui: &mut Ui, s: &Settings, presets: &Presets, lesson: &Lesson) -> Option<LessonNav> {
+    let mut nav = None;
+    match s.lesson_step.filter(|&k| k < lesson.len()) {
+        Some(k) => {
+            let step = &lesson.steps()[k];
+            ui.horizontal_wrapped(|ui| {
+                if ui
+                    .add_enabled(k > 0, egui::Button::new("Previous"))
+                    .on_hover_text("The previous lesson step (PageUp).")
+                    .clicked()
+                {
+                    nav = Some(LessonNav::Previous);
+                }
+                if ui
+                    .add_enabled(k + 1 < lesson.len(), egui::Button::new("Next"))
+                    .on_hover_text("The next lesson step (PageDown).")
+                    .clicked()
+                {
+                    nav = Some(LessonNav::Next);
+                }
+                if ui
+                    .button("End lesson")
+                    .on_hover_text("Leave the lesson; the current problem stays.")
+                    .clicked()
+                {
+                    nav = Some(LessonNav::End);
+                }
+                ui.label(
+                    RichText::new(format!("Lesson step {} of {}", k + 1, lesson.len())).weak(),
+                );
+            });
+            ui.heading(&step.title);
+            ui.label(&step.text);
+        }
+        None => {
+            if let Ok(p) = presets.get(&s.preset)
+                && p.spec == s.spec()
+            {
+                ui.heading(&p.title);
+                if !p.caption.is_empty() {
+                    ui.label(&p.caption);
+                }
+            } else {
+                ui.heading("Your own problem");
+                ui.label(
+                    RichText::new(format!(
+                        "g = {}, p = {}, on [{}, {}]",
+                        s.target.trim(),
+                        s.proposal.spec(),
+                        s.domain_a.trim(),
+                        s.domain_b.trim()
+                    ))
+                    .monospace(),
+                );
+            }
+        }
+    }
+    ui.separator();
+    nav
+}

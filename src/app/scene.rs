@@ -1,0 +1,350 @@
+//! The scene view: flatland direct lighting. The scene to scale, the receiver's radiance by
+//! importance sampling, RIS and streaming RIS against the exact reference (as curves and
+//! as colour strips), their errors against time, and the numbers. Clicking the receiver
+//! opens that point's 1-D resampling problem in the distribution view.
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+
+use super::integrate::log_label;
+use super::settings::Settings;
+use crate::core::scene::{Scene, SceneMethod};
+use crate::worker::SceneOutput;
+
+/// Colour of each method's curves.
+pub fn method_color(m: SceneMethod) -> Color32 {
+    match m {
+        SceneMethod::Is => Color32::from_rgb(0x99, 0x99, 0x99),
+        SceneMethod::Ris => Color32::from_rgb(0xf2, 0x9e, 0x4c),
+        SceneMethod::StreamingRis => Color32::from_rgb(0x5c, 0xc2, 0x6b),
+    }
+}
+
+/// Colour of the exact reference.
+pub const REFERENCE: Color32 = Color32::from_rgb(0x4d, 0xa6, 0xff);
+
+/// What the user did in the view.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SceneAction {
+    /// Open the 1-D problem at receiver point x in the distribution view.
+    OpenPoint(f64),
+}
+
+/// An emitter's colour: dim red for the weakest, bright yellow for the most powerful
+/// (by log power across the scene).
+fn power_color(power: f64, lo: f64, hi: f64) -> Color32 {
+    let t = if hi > lo && power > 0.0 {
+        ((power.ln() - lo.ln()) / (hi.ln() - lo.ln())).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    let lerp = |a: f64, b: f64| (a + (b - a) * t).round() as u8;
+    Color32::from_rgb(lerp(150.0, 255.0), lerp(40.0, 220.0), lerp(30.0, 40.0))
+}
+
+/// Options above the plots.
+pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
+    let sc = &mut s.scene;
+    ui.horizontal_wrapped(|ui| {
+        ui.label("scene");
+        egui::ComboBox::from_id_salt("scene name")
+            .selected_text(sc.scene.clone())
+            .show_ui(ui, |ui| {
+                for name in Scene::builtin_names() {
+                    ui.selectable_value(&mut sc.scene, name.to_string(), name);
+                }
+            })
+            .response
+            .on_hover_text("A shipped scene (assets/scenes/).");
+        let label = ui.label("or file");
+        ui.add(egui::TextEdit::singleline(&mut sc.scene).desired_width(160.0))
+            .labelled_by(label.id)
+            .on_hover_text("A scene name or the path of a scene TOML file.");
+        ui.add(
+            egui::Slider::new(&mut sc.m, 1..=256)
+                .logarithmic(true)
+                .text("scene M"),
+        )
+        .on_hover_text("Candidates per sample for RIS (one shadow test per sample either way).");
+        ui.radio_value(&mut sc.equal_time, true, "equal time")
+            .on_hover_text("Every method renders for the same time.");
+        ui.radio_value(&mut sc.equal_time, false, "equal samples")
+            .on_hover_text("Every method takes the same number of samples per pixel.");
+        if sc.equal_time {
+            ui.add(
+                egui::Slider::new(&mut sc.seconds, 0.1..=10.0)
+                    .logarithmic(true)
+                    .text("s per method"),
+            )
+            .on_hover_text("Rendering time of each method.");
+        } else {
+            ui.add(
+                egui::Slider::new(&mut sc.spp, 1..=4096)
+                    .logarithmic(true)
+                    .text("spp"),
+            )
+            .on_hover_text("Samples per pixel of each method.");
+        }
+        ui.add(
+            egui::Slider::new(&mut sc.pixels, 16..=1024)
+                .logarithmic(true)
+                .text("pixels"),
+        )
+        .on_hover_text("Receiver pixels along the floor.");
+    });
+}
+
+/// Draws the view; returns the plots' screen rectangle and what the user did.
+pub fn show(
+    ui: &mut Ui,
+    s: &mut Settings,
+    out: Option<&SceneOutput>,
+) -> (Option<egui::Rect>, Option<SceneAction>) {
+    options_ui(ui, s);
+    let Some(o) = out else {
+        ui.label("Rendering…");
+        return (None, None);
+    };
+    let mut action = None;
+    numbers(ui, o);
+    let top = ui.cursor().min;
+    let avail = ui.available_height();
+    let width = ui.available_width();
+    ui.horizontal(|ui| {
+        ui.vertical(|ui| {
+            ui.set_width(width * 0.5 - 8.0);
+            if let Some(a) = scene_plot(ui, &o.scene, s.scene.point, avail * 0.5) {
+                action = Some(a);
+            }
+        });
+        ui.vertical(|ui| {
+            ui.set_width(width * 0.5 - 8.0);
+            error_plot(ui, o, avail * 0.5);
+        });
+    });
+    if let Some(a) = radiance_plot(ui, o, s.scene.point, (avail * 0.32).max(100.0)) {
+        action = Some(a);
+    }
+    strips(ui, o);
+    let rect = egui::Rect::from_min_max(top, ui.min_rect().max);
+    (Some(rect), action)
+}
+
+fn numbers(ui: &mut Ui, o: &SceneOutput) {
+    let is_eff = o
+        .runs
+        .iter()
+        .find(|r| r.method == SceneMethod::Is)
+        .map(|r| r.efficiency);
+    egui::Grid::new("scene numbers")
+        .striped(true)
+        .show(ui, |ui| {
+            for h in [
+                "method",
+                "M",
+                "spp",
+                "MSE",
+                "seconds",
+                "shadow tests",
+                "efficiency 1/(MSE·s)",
+                "vs IS",
+            ] {
+                ui.label(RichText::new(h).strong());
+            }
+            ui.end_row();
+            for r in &o.runs {
+                ui.label(RichText::new(r.method.name()).color(method_color(r.method)));
+                ui.label(r.m.to_string());
+                ui.label(r.spp.to_string());
+                ui.label(RichText::new(format!("{:.3e}", r.mse)).monospace());
+                ui.label(RichText::new(format!("{:.2}", r.seconds)).monospace());
+                ui.label(RichText::new(format!("{}", r.shadow_tests)).monospace());
+                ui.label(RichText::new(format!("{:.3e}", r.efficiency)).monospace());
+                match is_eff {
+                    Some(e) if e > 0.0 && e.is_finite() => {
+                        ui.label(RichText::new(format!("{:.2}×", r.efficiency / e)).monospace())
+                    }
+                    _ => ui.label("—"),
+                };
+                ui.end_row();
+            }
+        });
+    ui.label(
+        RichText::new(
+            "RIS draws M candidates by light power, weighs them by the unshadowed contribution \
+             g and traces one shadow ray for the one it keeps: it pays off when shadow rays \
+             cost much more than candidates. Click the floor to see one point's problem.",
+        )
+        .small()
+        .weak(),
+    );
+}
+
+/// Receiver x of a click on a plot whose x axis is the floor.
+fn clicked_x(resp: &egui_plot::PlotResponse<()>) -> Option<f64> {
+    if !resp.response.clicked() {
+        return None;
+    }
+    let pos = resp.response.interact_pointer_pos()?;
+    let x = resp.transform.value_from_position(pos).x;
+    (0.0..=1.0).contains(&x).then_some(x)
+}
+
+fn scene_plot(ui: &mut Ui, scene: &Scene, point: Option<f64>, height: f32) -> Option<SceneAction> {
+    let powers: Vec<f64> = scene.emitters.iter().map(|e| e.power()).collect();
+    let lo = powers
+        .iter()
+        .copied()
+        .filter(|p| *p > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let hi = powers.iter().copied().fold(0.0f64, f64::max);
+    let resp = Plot::new("scene drawing")
+        .height(height)
+        .data_aspect(1.0)
+        .legend(Legend::default())
+        .allow_scroll(false)
+        .allow_double_click_reset(true)
+        .show(ui, |plot| {
+            for (k, o) in scene.occluders.iter().enumerate() {
+                let name = if k == 0 { "occluders" } else { "" };
+                plot.line(
+                    Line::new(name, vec![o.a, o.b])
+                        .color(Color32::from_gray(110))
+                        .width(1.5),
+                );
+            }
+            for (k, e) in scene.emitters.iter().enumerate() {
+                let name = if k == 0 { "emitters (by power)" } else { "" };
+                plot.line(
+                    Line::new(name, vec![e.segment.a, e.segment.b])
+                        .color(power_color(powers[k], lo, hi))
+                        .width(3.0),
+                );
+            }
+            plot.line(
+                Line::new("receiver (click a point)", vec![[0.0, 0.0], [1.0, 0.0]])
+                    .color(REFERENCE)
+                    .width(4.0),
+            );
+            if let Some(x) = point {
+                plot.vline(
+                    VLine::new("chosen point", x)
+                        .color(Color32::RED)
+                        .style(LineStyle::dashed_dense()),
+                );
+            }
+        });
+    clicked_x(&resp).map(SceneAction::OpenPoint)
+}
+
+fn radiance_plot(
+    ui: &mut Ui,
+    o: &SceneOutput,
+    point: Option<f64>,
+    height: f32,
+) -> Option<SceneAction> {
+    let xs: Vec<f64> = (0..o.pixels)
+        .map(|i| Scene::pixel_centre(i, o.pixels)[0])
+        .collect();
+    let series = |ys: &[f64]| -> PlotPoints<'static> {
+        xs.iter()
+            .zip(ys)
+            .map(|(&x, &y)| [x, y])
+            .collect::<Vec<_>>()
+            .into()
+    };
+    let resp = Plot::new("scene radiance")
+        .height(height)
+        .legend(Legend::default())
+        .x_axis_label("receiver x")
+        .y_axis_label("outgoing radiance")
+        .include_y(0.0)
+        .allow_scroll(false)
+        .show(ui, |plot| {
+            for r in &o.runs {
+                plot.line(
+                    Line::new(
+                        format!("{} (M = {})", r.method.name(), r.m),
+                        series(&r.radiance),
+                    )
+                    .color(method_color(r.method))
+                    .width(1.0),
+                );
+            }
+            plot.line(
+                Line::new("reference (exact)", series(&o.reference))
+                    .color(REFERENCE)
+                    .width(2.0),
+            );
+            if let Some(x) = point {
+                plot.vline(
+                    VLine::new("chosen point", x)
+                        .color(Color32::RED)
+                        .style(LineStyle::dashed_dense()),
+                );
+            }
+        });
+    clicked_x(&resp).map(SceneAction::OpenPoint)
+}
+
+fn error_plot(ui: &mut Ui, o: &SceneOutput, height: f32) {
+    Plot::new("scene mse vs time")
+        .height(height)
+        .legend(Legend::default())
+        .x_axis_label("seconds (log)")
+        .y_axis_label("MSE (log)")
+        .x_axis_formatter(log_label)
+        .y_axis_formatter(log_label)
+        .allow_scroll(false)
+        .show(ui, |plot| {
+            for r in &o.runs {
+                let pts: Vec<[f64; 2]> = r
+                    .curve
+                    .iter()
+                    .filter(|(t, e)| *t > 0.0 && *e > 0.0)
+                    .map(|(t, e)| [t.log10(), e.log10()])
+                    .collect();
+                plot.line(
+                    Line::new(r.method.name(), pts)
+                        .color(method_color(r.method))
+                        .width(2.0),
+                );
+            }
+        });
+}
+
+/// One row of coloured cells per method and for the reference: the receiver as it looks.
+fn strips(ui: &mut Ui, o: &SceneOutput) {
+    let peak = o.reference.iter().copied().fold(0.0f64, f64::max);
+    let tone = |v: f64| -> Color32 {
+        let t = if peak > 0.0 {
+            (v / peak).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        // Display gamma so that the penumbra's gradations stay visible.
+        Color32::from_gray((255.0 * t.powf(1.0 / 2.2)).round() as u8)
+    };
+    let mut rows: Vec<(String, &[f64])> = vec![("reference".into(), &o.reference)];
+    for r in &o.runs {
+        rows.push((r.method.name().to_string(), &r.radiance));
+    }
+    for (name, values) in rows {
+        ui.horizontal(|ui| {
+            ui.add_sized([110.0, 16.0], egui::Label::new(RichText::new(name).small()));
+            let w = ui.available_width().max(16.0);
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(w, 16.0), egui::Sense::hover());
+            let n = values.len().max(1);
+            let cell = rect.width() / n as f32;
+            let painter = ui.painter_at(rect);
+            for (i, &v) in values.iter().enumerate() {
+                let x0 = rect.left() + cell * i as f32;
+                let r = egui::Rect::from_min_max(
+                    egui::pos2(x0, rect.top()),
+                    egui::pos2(x0 + cell + 0.5, rect.bottom()),
+                );
+                painter.rect_filled(r, 0.0, tone(v));
+            }
+        });
+    }
+}
