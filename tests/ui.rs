@@ -746,3 +746,96 @@ fn explainer_export_draws_k_times() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("at most M = 4096"));
 }
+
+fn scene_settings() -> Settings {
+    let mut s = settings("egsr2005-fig1", 20_000);
+    s.view = ViewKind::Scene;
+    s.scene.scene = "penumbra".into();
+    s.scene.equal_time = false;
+    s.scene.spp = 16;
+    s.scene.pixels = 128;
+    s.scene.m = 8;
+    s
+}
+
+#[test]
+fn the_scene_view_renders_every_method_against_the_reference() {
+    let mut h = logic_harness(scene_settings());
+    settle(&mut h);
+    let app = h.state();
+    assert_eq!(app.status.error, None);
+    let o = app.results.scene.as_ref().expect("a scene result");
+    assert_eq!(o.runs.len(), 3);
+    assert_eq!(o.reference.len(), 128);
+    for r in &o.runs {
+        assert_eq!(r.spp, 16);
+        assert!(r.mse.is_finite() && r.mse > 0.0);
+    }
+    assert!(h.query_all_by_label_contains("vs IS").count() >= 1);
+    // The M slider of the view reruns the job with the new M.
+    h.get_by_role_and_label(Role::Slider, "scene M")
+        .set_value_accesskit(32.0);
+    settle(&mut h);
+    let o = h.state().results.scene.as_ref().unwrap();
+    assert!(o.runs.iter().any(|r| r.m == 32));
+}
+
+#[test]
+fn a_receiver_point_opens_its_problem_in_the_distribution_view() {
+    let mut h = logic_harness(scene_settings());
+    settle(&mut h);
+    h.state_mut().open_receiver_point(0.42);
+    settle(&mut h);
+    let app = h.state();
+    assert_eq!(app.settings.view, ViewKind::Distribution);
+    assert_eq!(app.status.error, None);
+    let scene = app.scene().clone().unwrap();
+    let p = app.problem().clone().unwrap();
+    let total: f64 = scene.emitters.iter().map(|e| e.segment.length()).sum();
+    assert!((p.domain.b() - total).abs() < 1e-12);
+    // ∫f of the point's problem is the scene's exact radiance there.
+    let exact = ris_lab::core::scene::reference_at(&scene, [0.42, 0.0]);
+    assert!((p.exact.unwrap() - exact).abs() <= 1e-9 * exact.max(1e-12));
+    assert!(app.results.distribution.is_some());
+    assert!(
+        h.query_all_by_label_contains("Receiver point x = 0.42")
+            .count()
+            >= 1
+    );
+    h.get_by_role_and_label(Role::Button, "Back to the preset")
+        .click();
+    settle(&mut h);
+    assert_eq!(h.state().settings.scene.point, None);
+    assert_eq!(
+        h.state().problem().clone().unwrap().exact,
+        Some(1.0 + 3.0 * std::f64::consts::PI / 16.0)
+    );
+}
+
+#[test]
+fn a_bad_scene_file_is_reported_in_the_view() {
+    let dir = std::env::temp_dir().join(format!("ris-lab-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, "name = \"bad\"\nalbedo = 0.5\n[[emitters]]\n").unwrap();
+    let mut s = scene_settings();
+    s.scene.scene = path.display().to_string();
+    let mut h = logic_harness(s);
+    h.run_steps(3);
+    let err = h.state().status.error.clone().unwrap_or_default();
+    assert!(err.contains("bad.toml"), "{err}");
+    assert!(h.state().results.scene.is_none());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn snapshot_scene() {
+    let mut s = scene_settings();
+    s.seed = 2005;
+    let Some(mut h) = render_harness(s, 1280.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    assert_eq!(h.state().status.error, None);
+    h.snapshot("scene");
+}

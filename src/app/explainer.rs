@@ -195,6 +195,9 @@ pub fn options_ui(
         {
             action = Some(ExplainerAction::Reset);
         }
+    });
+    // A slider does not wrap inside a wrapped row: options go on a row of their own.
+    ui.horizontal_wrapped(|ui| {
         ui.add(
             egui::Slider::new(&mut s.explainer.speed, 1.0..=1000.0)
                 .logarithmic(true)

@@ -736,6 +736,14 @@ impl eframe::App for RisLabApp {
                     );
                     ui.separator();
                 }
+                (_, Ok(scene))
+                    if self.settings.view == ViewKind::Scene
+                        && self.settings.lesson_step.is_none() =>
+                {
+                    ui.heading(format!("Direct lighting in flatland: {}", scene.name));
+                    ui.label(&scene.description);
+                    ui.separator();
+                }
                 _ => nav = lesson::header(ui, &self.settings, &self.presets, &self.lesson),
             }
             self.plot_rect = match self.settings.view {

@@ -61,6 +61,16 @@ pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
             .labelled_by(label.id)
             .on_hover_text("A scene name or the path of a scene TOML file.");
         ui.add(
+            egui::Slider::new(&mut sc.pixels, 16..=1024)
+                .logarithmic(true)
+                .text("pixels"),
+        )
+        .on_hover_text("Receiver pixels along the floor.");
+    });
+    // Sliders do not wrap inside a wrapped row: the rest goes on a row of its own.
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().slider_width = 120.0;
+        ui.add(
             egui::Slider::new(&mut sc.m, 1..=256)
                 .logarithmic(true)
                 .text("scene M"),
@@ -85,12 +95,6 @@ pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
             )
             .on_hover_text("Samples per pixel of each method.");
         }
-        ui.add(
-            egui::Slider::new(&mut sc.pixels, 16..=1024)
-                .logarithmic(true)
-                .text("pixels"),
-        )
-        .on_hover_text("Receiver pixels along the floor.");
     });
 }
 
@@ -106,21 +110,22 @@ pub fn show(
         return (None, None);
     };
     let mut action = None;
-    numbers(ui, o);
+    let timed = !s.reproducible_display;
+    numbers(ui, o, timed);
     let top = ui.cursor().min;
     let avail = ui.available_height();
-    let width = ui.available_width();
-    ui.horizontal(|ui| {
-        ui.vertical(|ui| {
-            ui.set_width(width * 0.5 - 8.0);
-            if let Some(a) = scene_plot(ui, &o.scene, s.scene.point, avail * 0.5) {
-                action = Some(a);
-            }
-        });
-        ui.vertical(|ui| {
-            ui.set_width(width * 0.5 - 8.0);
-            error_plot(ui, o, avail * 0.5);
-        });
+    let plots_h = (avail * 0.5).max(120.0);
+    ui.columns(2, |cols| {
+        if let Some(a) = scene_plot(&mut cols[0], &o.scene, s.scene.point, plots_h) {
+            action = Some(a);
+        }
+        if timed {
+            error_plot(&mut cols[1], o, plots_h);
+        } else {
+            cols[1].label(
+                "(MSE against time is hidden in reproducible renders: it depends on the clock.)",
+            );
+        }
     });
     if let Some(a) = radiance_plot(ui, o, s.scene.point, (avail * 0.32).max(100.0)) {
         action = Some(a);
@@ -130,7 +135,7 @@ pub fn show(
     (Some(rect), action)
 }
 
-fn numbers(ui: &mut Ui, o: &SceneOutput) {
+fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
     let is_eff = o
         .runs
         .iter()
@@ -144,8 +149,8 @@ fn numbers(ui: &mut Ui, o: &SceneOutput) {
                 "M",
                 "spp",
                 "MSE",
-                "seconds",
                 "shadow tests",
+                "seconds",
                 "efficiency 1/(MSE·s)",
                 "vs IS",
             ] {
@@ -153,19 +158,27 @@ fn numbers(ui: &mut Ui, o: &SceneOutput) {
             }
             ui.end_row();
             for r in &o.runs {
+                let mono = |t: String| RichText::new(t).monospace();
                 ui.label(RichText::new(r.method.name()).color(method_color(r.method)));
                 ui.label(r.m.to_string());
                 ui.label(r.spp.to_string());
-                ui.label(RichText::new(format!("{:.3e}", r.mse)).monospace());
-                ui.label(RichText::new(format!("{:.2}", r.seconds)).monospace());
-                ui.label(RichText::new(format!("{}", r.shadow_tests)).monospace());
-                ui.label(RichText::new(format!("{:.3e}", r.efficiency)).monospace());
-                match is_eff {
-                    Some(e) if e > 0.0 && e.is_finite() => {
-                        ui.label(RichText::new(format!("{:.2}×", r.efficiency / e)).monospace())
+                ui.label(mono(format!("{:.3e}", r.mse)));
+                ui.label(mono(r.shadow_tests.to_string()));
+                if timed {
+                    ui.label(mono(format!("{:.2}", r.seconds)));
+                    ui.label(mono(format!("{:.3e}", r.efficiency)));
+                    match is_eff {
+                        Some(e) if e > 0.0 && e.is_finite() => {
+                            ui.label(mono(format!("{:.2}×", r.efficiency / e)))
+                        }
+                        _ => ui.label("—"),
+                    };
+                } else {
+                    // Timings differ from run to run; reproducible renders leave them out.
+                    for _ in 0..3 {
+                        ui.label("—");
                     }
-                    _ => ui.label("—"),
-                };
+                }
                 ui.end_row();
             }
         });
