@@ -47,15 +47,22 @@ fn settle(h: &mut Harness<'static, RisLabApp>) {
 /// A harness with the wgpu renderer, or None (with the reason printed) when no adapter
 /// exists and the environment does not require one.
 fn render_harness(s: Settings, w: f32, h: f32) -> Option<Harness<'static, RisLabApp>> {
+    let rs = adapter()?;
+    Some(
+        Harness::builder()
+            .with_theme(egui::Theme::Light)
+            .with_size(egui::vec2(w, h))
+            .with_pixels_per_point(1.0)
+            .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
+            .build_eframe(move |cc| RisLabApp::with_settings(s, &cc.egui_ctx)),
+    )
+}
+
+/// A wgpu render state; without one (and without RIS_LAB_REQUIRE_GPU_TESTS) the rendering
+/// tests skip with the reason printed.
+fn adapter() -> Option<egui_wgpu::RenderState> {
     match headless::render_state() {
-        Ok(rs) => Some(
-            Harness::builder()
-                .with_theme(egui::Theme::Light)
-                .with_size(egui::vec2(w, h))
-                .with_pixels_per_point(1.0)
-                .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
-                .build_eframe(move |cc| RisLabApp::with_settings(s, &cc.egui_ctx)),
-        ),
+        Ok(rs) => Some(rs),
         Err(e) => {
             assert!(
                 std::env::var_os("RIS_LAB_REQUIRE_GPU_TESTS").is_none(),
@@ -65,6 +72,10 @@ fn render_harness(s: Settings, w: f32, h: f32) -> Option<Harness<'static, RisLab
             None
         }
     }
+}
+
+fn have_adapter() -> bool {
+    adapter().is_some()
 }
 
 #[test]
@@ -183,12 +194,7 @@ fn a_burst_of_200_changes_ends_with_the_last() {
 
 #[test]
 fn export_writes_a_png_of_the_requested_size() {
-    if let Err(e) = headless::render_state() {
-        assert!(
-            std::env::var_os("RIS_LAB_REQUIRE_GPU_TESTS").is_none(),
-            "{e}"
-        );
-        eprintln!("skipping: {e}");
+    if !have_adapter() {
         return;
     }
     let out = std::env::temp_dir().join(format!("ris-lab-export-{}.png", std::process::id()));
@@ -698,12 +704,7 @@ fn snapshot_explainer() {
 
 #[test]
 fn explainer_export_draws_k_times() {
-    if let Err(e) = headless::render_state() {
-        assert!(
-            std::env::var_os("RIS_LAB_REQUIRE_GPU_TESTS").is_none(),
-            "{e}"
-        );
-        eprintln!("skipping: {e}");
+    if !have_adapter() {
         return;
     }
     let out = std::env::temp_dir().join(format!("ris-lab-explainer-{}.png", std::process::id()));

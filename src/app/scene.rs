@@ -193,6 +193,13 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
     );
 }
 
+/// The marker of the receiver point whose problem was opened.
+fn chosen_point(x: f64) -> VLine {
+    VLine::new("chosen point", x)
+        .color(Color32::RED)
+        .style(LineStyle::dashed_dense())
+}
+
 /// Receiver x of a click on a plot whose x axis is the floor.
 fn clicked_x(resp: &egui_plot::PlotResponse<()>) -> Option<f64> {
     if !resp.response.clicked() {
@@ -240,11 +247,7 @@ fn scene_plot(ui: &mut Ui, scene: &Scene, point: Option<f64>, height: f32) -> Op
                     .width(4.0),
             );
             if let Some(x) = point {
-                plot.vline(
-                    VLine::new("chosen point", x)
-                        .color(Color32::RED)
-                        .style(LineStyle::dashed_dense()),
-                );
+                plot.vline(chosen_point(x));
             }
         });
     clicked_x(&resp).map(SceneAction::OpenPoint)
@@ -290,11 +293,7 @@ fn radiance_plot(
                     .width(2.0),
             );
             if let Some(x) = point {
-                plot.vline(
-                    VLine::new("chosen point", x)
-                        .color(Color32::RED)
-                        .style(LineStyle::dashed_dense()),
-                );
+                plot.vline(chosen_point(x));
             }
         });
     clicked_x(&resp).map(SceneAction::OpenPoint)
