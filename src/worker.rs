@@ -108,6 +108,9 @@ pub struct DistributionOutput {
     pub target_bins: Vec<f64>,
     /// The proposal density on the grid.
     pub proposal: Curve,
+    /// The integrand f on the grid, divided by ∫g (None when f = g): where f < g the
+    /// target promises more than the integrand delivers (for a scene point: the shadows).
+    pub integrand: Option<Curve>,
     pub kde: Option<Kde>,
     /// Total variation distance of the histogram and of the exact density to g/∫g.
     pub tv_histogram: f64,
@@ -790,6 +793,17 @@ fn run_distribution(
         ys: xs.iter().map(|&x| problem.proposal.pdf(x)).collect(),
         xs: xs.clone(),
     };
+    let z = target_fn.integral();
+    let integrand = (problem.integrand.text() != problem.target.text()).then(|| Curve {
+        ys: xs
+            .iter()
+            .map(|&x| {
+                let v = problem.integrand.eval(x) / z;
+                if v.is_finite() { v } else { 0.0 }
+            })
+            .collect(),
+        xs: xs.clone(),
+    });
     // Probing the support costs a few milliseconds: done after the first picture.
     let mut warnings: Vec<String> = Vec::new();
     let mut exact: Option<(Curve, Vec<f64>)> = None;
@@ -819,6 +833,7 @@ fn run_distribution(
                 target: target.clone(),
                 target_bins: target_bins.clone(),
                 proposal: proposal.clone(),
+                integrand: integrand.clone(),
                 kde: k,
                 tv_histogram,
             };

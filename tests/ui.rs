@@ -840,3 +840,41 @@ fn snapshot_scene() {
     assert_eq!(h.state().status.error, None);
     h.snapshot("scene");
 }
+
+#[test]
+fn scene_export_writes_a_png_and_rejects_a_bad_scene() {
+    let out = std::env::temp_dir().join(format!("ris-lab-scene-{}.png", std::process::id()));
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
+        .args([
+            "export",
+            "--view",
+            "scene",
+            "--scene",
+            "no-such-scene",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no-such-scene"));
+    if !have_adapter() {
+        return;
+    }
+    let ok = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
+        .args([
+            "export", "--view", "scene", "--scene", "penumbra", "-m", "4", "--spp", "8",
+            "--pixels", "64", "--width", "900", "--height", "700", "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), (900, 700));
+    std::fs::remove_file(&out).unwrap();
+}

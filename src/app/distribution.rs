@@ -15,6 +15,7 @@ pub const PROPOSAL: Color32 = Color32::from_rgb(0x99, 0x99, 0x99);
 pub const HISTOGRAM: Color32 = Color32::from_rgb(0xf2, 0x9e, 0x4c);
 pub const EXACT: Color32 = Color32::from_rgb(0xe0, 0x3e, 0x3e);
 pub const KDE: Color32 = Color32::from_rgb(0x5c, 0xc2, 0x6b);
+pub const INTEGRAND: Color32 = Color32::from_rgb(0x9b, 0x59, 0xb6);
 
 fn points(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
     xs.iter()
@@ -96,6 +97,14 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&DistributionOutput>) -> 
                     Line::new("proposal p", points(&d.proposal.xs, &d.proposal.ys))
                         .color(PROPOSAL)
                         .style(LineStyle::dashed_loose())
+                        .width(1.5),
+                );
+            }
+            if let Some(f) = &d.integrand {
+                plot.line(
+                    Line::new("integrand f/∫g", points(&f.xs, &f.ys))
+                        .color(INTEGRAND)
+                        .style(LineStyle::dotted_dense())
                         .width(1.5),
                 );
             }

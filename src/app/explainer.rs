@@ -23,6 +23,9 @@ pub const STEM: Color32 = Color32::from_rgb(0x4d, 0xa6, 0xff);
 /// Above this M the stems are drawn as a thin, translucent "density of stems".
 pub const LEGIBLE_M: u64 = 64;
 
+/// Plots shorter than this (at a projector's zoom) leave out their legend.
+const LEGEND_MIN_HEIGHT: f32 = 170.0;
+
 /// Longest time the explainer may spend drawing in one frame while playing.
 const FRAME_BUDGET: Duration = Duration::from_millis(4);
 
@@ -38,7 +41,12 @@ pub struct ExplainerState {
     carry: f64,
     /// The last step's error (a NaN from the user's expression, say).
     pub error: Option<String>,
+    /// When the selected point of a single step started falling into the histogram.
+    dropped_at: Option<Instant>,
 }
+
+/// How long the selected point takes to fall into the histogram after a single step.
+pub const DROP_SECONDS: f32 = 0.35;
 
 /// What the user asked of the explainer this frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -100,6 +108,7 @@ impl ExplainerState {
             }
             ExplainerAction::NextDraw | ExplainerAction::NextCandidate => {
                 self.playing = false;
+                self.dropped_at = Some(Instant::now());
                 if let Some(Ok(e)) = &mut self.engine {
                     let r = if action == ExplainerAction::NextDraw {
                         e.next_draw().map(|_| ())
@@ -110,6 +119,13 @@ impl ExplainerState {
                 }
             }
         }
+    }
+
+    /// How far (0 … 1) the selected point has fallen into the histogram; None when no
+    /// fall is under way (while playing, points land at once).
+    pub fn drop_progress(&self) -> Option<f32> {
+        let t = self.dropped_at?.elapsed().as_secs_f32() / DROP_SECONDS;
+        (t < 1.0 && !self.playing).then_some(t)
     }
 
     /// While playing, makes the draws that `speed` draws per second call for since the last
@@ -253,12 +269,24 @@ pub fn show(
     draw_text(ui, ex);
     let top = ui.cursor().min;
     let avail = ui.available_height();
-    let stems_h = (avail * 0.42).max(120.0);
-    let hist_h = (avail * 0.30).max(90.0);
+    // Proportions, not minimum sizes: at a projector's zoom the plots must still fit. When
+    // the room is short the convergence plot gives way (its numbers stay in the text).
+    let with_estimate = avail >= 420.0;
+    let (stems_h, hist_h) = if with_estimate {
+        (avail * 0.42, avail * 0.28)
+    } else {
+        (avail * 0.55, avail * 0.43)
+    };
     let x_range = (ex.problem().domain.a(), ex.problem().domain.b());
     stems_plot(ui, s, ex, stems_h, x_range);
-    histogram_plot(ui, ex, hist_h, x_range);
-    estimate_plot(ui, ex);
+    let falling = state.drop_progress();
+    if falling.is_some() {
+        ui.ctx().request_repaint();
+    }
+    histogram_plot(ui, ex, hist_h, x_range, falling);
+    if with_estimate {
+        estimate_plot(ui, ex);
+    }
     let rect = egui::Rect::from_min_max(top, ui.min_rect().max);
     (Some(rect), action)
 }
@@ -364,9 +392,12 @@ fn stems_plot(ui: &mut Ui, s: &Settings, ex: &Explainer, height: f32, x: (f64, f
     } else {
         "w_j = g(X_j)/p(X_j)"
     };
-    Plot::new("explainer stems")
-        .height(height)
-        .legend(Legend::default())
+    let mut plot = Plot::new("explainer stems");
+    if height >= LEGEND_MIN_HEIGHT {
+        plot = plot.legend(Legend::default());
+    }
+    plot.height(height)
+        .link_axis(egui::Id::unique("explainer x"), [true, false])
         .include_x(x.0)
         .include_x(x.1)
         .include_y(0.0)
@@ -468,17 +499,23 @@ fn stem_heights(
     }
 }
 
-fn histogram_plot(ui: &mut Ui, ex: &Explainer, height: f32, x: (f64, f64)) {
+fn histogram_plot(ui: &mut Ui, ex: &Explainer, height: f32, x: (f64, f64), falling: Option<f32>) {
     let h = ex.histogram();
     let density = ex.density();
-    let landed = ex
-        .last()
-        .filter(|_| ex.is_committed())
-        .and_then(|d| d.y())
-        .and_then(|y| h.bin_of(y));
-    Plot::new("explainer histogram")
-        .height(height)
-        .legend(Legend::default())
+    let selected = ex.last().filter(|_| ex.is_committed()).and_then(|d| d.y());
+    let landed = selected
+        .and_then(|y| h.bin_of(y))
+        .filter(|_| falling.is_none());
+    let top = density
+        .iter()
+        .chain(&ex.target_curve().ys)
+        .fold(0.0f64, |a, &b| a.max(b));
+    let mut plot = Plot::new("explainer histogram");
+    if height >= LEGEND_MIN_HEIGHT {
+        plot = plot.legend(Legend::default());
+    }
+    plot.height(height)
+        .link_axis(egui::Id::unique("explainer x"), [true, false])
         .include_x(x.0)
         .include_x(x.1)
         .include_y(0.0)
@@ -518,8 +555,18 @@ fn histogram_plot(ui: &mut Ui, ex: &Explainer, height: f32, x: (f64, f64)) {
                 .style(LineStyle::dashed_loose())
                 .width(1.5),
             );
-            if let Some(y) = ex.last().filter(|_| ex.is_committed()).and_then(|d| d.y()) {
+            if let Some(y) = selected {
                 plot.vline(VLine::new("last selected", y).color(SELECTED).width(1.5));
+                if let (Some(t), Some(k)) = (falling, h.bin_of(y)) {
+                    // The point falls from the top of the plot onto its bin.
+                    let t = f64::from(t);
+                    let height = top * 1.05 * (1.0 - t * t) + density[k] * t * t;
+                    plot.points(
+                        Points::new("falling", vec![[y, height]])
+                            .radius(6.0)
+                            .color(SELECTED),
+                    );
+                }
             }
         });
 }

@@ -62,6 +62,8 @@ pub struct Status {
     pub message: Option<String>,
     /// Seconds from the last submission to its first result.
     pub first_result_seconds: Option<f64>,
+    /// Shown instead of the job's progress (the explainer has no job).
+    pub label: Option<String>,
 }
 
 /// The persisted settings, or the defaults when there are none or they do not parse.
@@ -318,6 +320,25 @@ impl RisLabApp {
                 Err(e) => Some(e.clone()),
                 Ok(_) => self.explainer.error.clone(),
             };
+            let (draws, nulls) = self
+                .explainer
+                .explainer()
+                .map(|e| (e.draws(), e.null_draws()))
+                .unwrap_or((0, 0));
+            let state = if self.explainer.playing {
+                "playing"
+            } else {
+                "paused"
+            };
+            self.status.label = Some(format!("explainer {state}"));
+            self.status.samples = draws;
+            self.status.null_samples = nulls;
+            self.status.samples_per_second = 0.0;
+            self.status.first_result_seconds = None;
+            self.status.warnings.clear();
+        } else if self.status.label.take().is_some() {
+            // Back from the explainer: rerun the view's job so the status bar is its own.
+            self.submitted_key = None;
         }
         match self.desired_job() {
             Ok(None) => {}

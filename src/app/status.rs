@@ -20,7 +20,9 @@ pub fn compact(n: f64) -> String {
 
 pub fn show(ui: &mut Ui, s: &Status, reproducible: bool) {
     ui.horizontal(|ui| {
-        let label = if s.busy {
+        let label = if let Some(l) = &s.label {
+            l.clone()
+        } else if s.busy {
             format!("{} {:.0}%", s.job, s.progress * 100.0)
         } else if s.job.is_empty() {
             "idle".into()

@@ -337,5 +337,81 @@ fn ui_bench() -> Result<()> {
         max
     );
     h.state_mut().worker_cancel();
+    explainer_bench()
+}
+
+/// The explainer draws on the UI thread: what building it and one draw cost, and the frame
+/// time while it plays at full speed.
+#[cfg(feature = "gui")]
+fn explainer_bench() -> Result<()> {
+    use ris_lab::app::RisLabApp;
+    use ris_lab::app::settings::{Settings, ViewKind};
+    use ris_lab::core::ProblemSpec;
+    use ris_lab::core::explainer::Explainer;
+    use ris_lab::core::sir::Method;
+    let own = ProblemSpec {
+        target: "exp(-x^2)*cos(3*x)^2+0.1".into(),
+        integrand: None,
+        proposal: "expr:1+x".into(),
+        domain: ["0".into(), "2".into()],
+        exact: None,
+    }
+    .build()?;
+    println!("\nexplainer (on the UI thread):");
+    for (name, problem) in [("egsr2005-fig1", fig1()?), ("own expressions", own)] {
+        let t = Instant::now();
+        let reps = 20;
+        for _ in 0..reps {
+            std::hint::black_box(Explainer::new(problem.clone(), 8, Method::Batch, 1, 32)?);
+        }
+        let build = t.elapsed().as_secs_f64() / reps as f64 * 1e3;
+        let mut per_draw = Vec::new();
+        for m in [8u64, 64, 4096] {
+            let mut e = Explainer::new(problem.clone(), m, Method::Streaming, 1, 32)?;
+            let draws = (200_000 / m).max(50);
+            let t = Instant::now();
+            e.run(draws, None)?;
+            per_draw.push(format!(
+                "M = {m}: {:.1} µs",
+                t.elapsed().as_secs_f64() / draws as f64 * 1e6
+            ));
+        }
+        println!(
+            "  {name:<16} new {build:.2} ms; one draw {}",
+            per_draw.join(", ")
+        );
+    }
+    let mut settings = Settings {
+        view: ViewKind::Explainer,
+        m: 64,
+        ..Settings::default()
+    };
+    settings.explainer.speed = 1000.0;
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_pixels_per_point(1.0)
+        .build_eframe(move |cc| RisLabApp::with_settings(settings, &cc.egui_ctx));
+    h.step();
+    let ctx = h.ctx.clone();
+    h.state_mut()
+        .run(ris_lab::app::shortcuts::Command::PlayPause, &ctx);
+    let mut times = Vec::new();
+    for _ in 0..300 {
+        times.push(frame(&mut h) * 1e3);
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let draws = h
+        .state()
+        .explainer
+        .explainer()
+        .map(|e| e.draws())
+        .unwrap_or(0);
+    let max = times.iter().cloned().fold(0.0, f64::max);
+    println!(
+        "  playing at 1000 draws/s, M = 64 (300 frames, {draws} draws): frame median {:.2} ms, p95 {:.2} ms, max {:.2} ms",
+        percentile(&mut times, 0.5),
+        percentile(&mut times, 0.95),
+        max
+    );
     Ok(())
 }
