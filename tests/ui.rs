@@ -745,7 +745,7 @@ fn explainer_export_draws_k_times() {
         .output()
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("at most M = 4096"));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("at most M = 1024"));
 }
 
 fn scene_settings() -> Settings {

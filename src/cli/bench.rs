@@ -366,7 +366,7 @@ fn explainer_bench() -> Result<()> {
         }
         let build = t.elapsed().as_secs_f64() / reps as f64 * 1e3;
         let mut per_draw = Vec::new();
-        for m in [8u64, 64, 4096] {
+        for m in [8u64, 64, 1024] {
             let mut e = Explainer::new(problem.clone(), m, Method::Streaming, 1, 32)?;
             let draws = (200_000 / m).max(50);
             let t = Instant::now();

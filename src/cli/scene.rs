@@ -250,7 +250,7 @@ fn sweep_config(args: &SceneArgs, pixels: usize, m_values: Vec<u64>) -> Result<S
         },
         m_values,
         seconds_per_point: args.time_budget.unwrap_or(1.0),
-        rounds: 2,
+        rounds: 4,
         pixels,
         seed: args.seed,
     })

@@ -6,18 +6,21 @@
 use rand::RngExt;
 use rand_pcg::Pcg64;
 
-use super::density::exact::NormalizedTarget;
 use super::density::histogram::{Histogram, Moments};
 use super::error::{CoreError, Result};
 use super::parallel::{CHUNK, chunk_rng};
 use super::problem::Problem;
+use super::quadrature::integrate;
 use super::sir::{Method, Reservoir, Scratch, Sir};
 
 /// Largest M the explainer accepts: one draw stays well under a millisecond.
-pub const MAX_EXPLAINER_M: u64 = 4096;
+pub const MAX_EXPLAINER_M: u64 = 1024;
 
 /// Points of the p and g/∫g curves drawn behind the stems.
 const CURVE_POINTS: usize = 256;
+
+/// Gauss–Legendre panels (order 8) of the display normalisation ∫g.
+const NORMALISATION_PANELS: usize = 256;
 
 /// Running estimates kept for the convergence plot (older ones are thinned).
 const HISTORY: usize = 2048;
@@ -148,12 +151,27 @@ impl Explainer {
             return Err(CoreError::parameter("bins", "at least one bin is needed"));
         }
         let (a, b) = (problem.domain.a(), problem.domain.b());
-        let normalized = NormalizedTarget::new(&problem.target, problem.domain)?;
+        // ∫g for display only, so a coarser rule than the exact density's: the explainer is
+        // built on the UI thread and must stay well under a millisecond.
+        let g = |x: f64| {
+            let v = problem.target.eval(x);
+            if v.is_finite() && v > 0.0 { v } else { 0.0 }
+        };
+        let z = integrate(g, a, b, NORMALISATION_PANELS, 8);
+        if !(z > 0.0 && z.is_finite()) {
+            return Err(CoreError::parameter(
+                "target",
+                format!(
+                    "g = {} has no positive, finite integral on the domain",
+                    problem.target.text()
+                ),
+            ));
+        }
         let xs: Vec<f64> = (0..CURVE_POINTS)
             .map(|i| a + (b - a) * i as f64 / (CURVE_POINTS - 1) as f64)
             .collect();
         let target_curve = CurvePoints {
-            ys: xs.iter().map(|&x| normalized.eval(x)).collect(),
+            ys: xs.iter().map(|&x| g(x) / z).collect(),
             xs: xs.clone(),
         };
         let proposal_curve = CurvePoints {
@@ -515,6 +533,35 @@ mod tests {
         );
         assert!(e.history().len() < HISTORY);
         assert_eq!(e.history().last().map(|h| h.draws), Some(20_000));
+    }
+
+    #[test]
+    fn the_convergence_check_rejects_a_wrong_estimate() {
+        // The same draws, estimated with an off-by-one mean weight Σw/(M+1): the z-test of
+        // `running_estimate_converges_to_the_exact_value` must reject it.
+        let p = problem("x2sinx");
+        let exact = p.exact.unwrap();
+        let mut e = Explainer::new(p, 8, Method::Streaming, 11, 16).unwrap();
+        let mut wrong = Moments::default();
+        for _ in 0..20_000 {
+            let d = e.next_draw().unwrap();
+            let k = d.selected.unwrap();
+            wrong.add(d.f_y / d.candidates[k].g * d.weight_sum / 9.0);
+        }
+        let se = (wrong.variance() / wrong.count as f64).sqrt();
+        let z = (wrong.mean - exact) / se;
+        assert!(z.abs() > 5.33, "z = {z}");
+    }
+
+    #[test]
+    fn the_displayed_target_is_normalised() {
+        for name in ["egsr2005-fig1", "too-few-candidates", "x2sinx"] {
+            let e = Explainer::new(problem(name), 4, Method::Batch, 1, 16).unwrap();
+            let c = e.target_curve();
+            let h = c.xs[1] - c.xs[0];
+            let mass: f64 = c.ys.windows(2).map(|w| 0.5 * (w[0] + w[1]) * h).sum();
+            assert!((mass - 1.0).abs() < 2e-3, "{name}: {mass}");
+        }
     }
 
     #[test]

@@ -59,7 +59,7 @@ impl Default for SweepConfig {
             method: SceneMethod::Ris,
             m_values: vec![1, 2, 4, 8, 16, 32, 64],
             seconds_per_point: 1.0,
-            rounds: 2,
+            rounds: 4,
             pixels: super::DEFAULT_PIXELS,
             seed: 1,
         }
@@ -79,7 +79,7 @@ pub struct SweepPoint {
     pub mse: f64,
     /// Per-sample variance averaged over the pixels.
     pub variance_per_sample: f64,
-    /// Seconds per sample (per pixel sample).
+    /// Seconds per sample (per pixel sample), in the fastest round.
     pub seconds_per_sample: f64,
     /// 1 / (variance per sample · seconds per sample).
     pub efficiency: f64,
@@ -126,6 +126,8 @@ impl MSweep {
 struct Accumulated {
     moments: Vec<Moments>,
     seconds: f64,
+    /// The fastest round's seconds per sample: the least disturbed by the rest of the machine.
+    fastest: f64,
     spp: u64,
     rays: u64,
     tests: u64,
@@ -136,6 +138,7 @@ impl Accumulated {
         Accumulated {
             moments: vec![Moments::default(); pixels],
             seconds: 0.0,
+            fastest: f64::INFINITY,
             spp: 0,
             rays: 0,
             tests: 0,
@@ -155,6 +158,10 @@ impl Accumulated {
             });
         }
         self.seconds += img.seconds;
+        let samples = img.spp as f64 * self.moments.len() as f64;
+        if samples > 0.0 {
+            self.fastest = self.fastest.min(img.seconds / samples);
+        }
         self.spp += img.spp;
         self.rays += img.shadow_rays;
         self.tests += img.occluder_tests;
@@ -170,7 +177,11 @@ impl Accumulated {
             .sum::<f64>()
             / pixels;
         let variance = self.moments.iter().map(Moments::variance).sum::<f64>() / pixels;
-        let sps = self.seconds / (self.spp as f64 * pixels);
+        let sps = if self.fastest.is_finite() {
+            self.fastest
+        } else {
+            self.seconds / (self.spp as f64 * pixels)
+        };
         SweepPoint {
             method,
             m: if method.resamples() { m } else { 1 },
