@@ -520,17 +520,7 @@ struct Progressive {
 
 impl Progressive {
     fn add(&mut self, img: &SceneImage) {
-        for (mo, (&mean, &var)) in self
-            .moments
-            .iter_mut()
-            .zip(img.radiance.iter().zip(&img.variance))
-        {
-            mo.merge(&Moments {
-                count: img.spp,
-                mean,
-                m2: var * img.spp.saturating_sub(1) as f64,
-            });
-        }
+        img.merge_into(&mut self.moments);
         self.spp += img.spp;
         self.passes += 1;
         self.seconds += img.seconds;

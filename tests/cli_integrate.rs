@@ -7,7 +7,7 @@
 use serde_json::Value;
 
 mod common;
-use common::{json, ok, run, stderr, stdout};
+use common::{json, ok, run, stdout};
 
 const EXACT_X2SINX: f64 = 2.469_483_380_397_012;
 const METHODS: [&str; 4] = ["uniform", "is", "ris", "streaming-ris"];
@@ -17,16 +17,7 @@ const METHODS: [&str; 4] = ["uniform", "is", "ris", "streaming-ris"];
 /// parser may add hint lines (`Usage: …`, `For more information …`).
 fn fails(args: &[&str]) -> String {
     let o = run(args);
-    let err = stderr(&o);
-    assert!(
-        !err.contains("panicked"),
-        "ris-lab {args:?} panicked: {err}"
-    );
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "ris-lab {args:?} should exit with 2; stderr: {err}"
-    );
+    let err = common::exited_with_2(args, &o);
     assert!(
         o.stdout.is_empty(),
         "ris-lab {args:?} printed: {}",

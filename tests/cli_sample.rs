@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use serde_json::Value;
 
 mod common;
-use common::{ok, run, stderr};
+use common::{assert_mentions, fails, fails_one_line, ok};
 
 const PRESETS: [&str; 6] = [
     "egsr2005-fig1",
@@ -17,44 +17,6 @@ const PRESETS: [&str; 6] = [
     "missing-support",
     "too-few-candidates",
 ];
-
-/// Runs `ris-lab ARGS`, expects exit code 2 without a panic, and returns stderr.
-fn fails(args: &[&str]) -> String {
-    let o = run(args);
-    let err = stderr(&o);
-    assert!(
-        !err.contains("panicked"),
-        "ris-lab {args:?} panicked: {err}"
-    );
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "ris-lab {args:?} should exit with 2; stderr: {err}"
-    );
-    err
-}
-
-/// Like [`fails`], and the message is exactly one line starting with `error:`; returns
-/// that line.
-fn fails_one_line(args: &[&str]) -> String {
-    let err = fails(args);
-    let line = err.strip_suffix('\n').unwrap_or(&err);
-    assert!(
-        !line.contains('\n'),
-        "ris-lab {args:?}: stderr should be one line, got:\n{err}"
-    );
-    assert!(
-        line.starts_with("error:"),
-        "ris-lab {args:?}: stderr should start with `error:`, got: {line}"
-    );
-    line.to_string()
-}
-
-fn assert_mentions(line: &str, words: &[&str]) {
-    for w in words {
-        assert!(line.contains(w), "`{line}` should mention `{w}`");
-    }
-}
 
 /// One CSV row of `sample`.
 #[derive(Debug, Clone, Copy)]

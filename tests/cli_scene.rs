@@ -5,36 +5,7 @@
 use serde_json::Value;
 
 mod common;
-use common::{json, ok, run, stderr};
-
-/// Runs `ris-lab ARGS`, expects exit code 2 and exactly one line starting with `error:`
-/// on stderr; returns that line.
-fn fails_one_line(args: &[&str]) -> String {
-    let o = run(args);
-    let err = stderr(&o);
-    assert!(
-        !err.contains("panicked"),
-        "ris-lab {args:?} panicked: {err}"
-    );
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "ris-lab {args:?} should exit with 2; stderr: {err}"
-    );
-    let line = err.strip_suffix('\n').unwrap_or(&err);
-    assert!(
-        !line.contains('\n'),
-        "{args:?}: one line expected, got:\n{err}"
-    );
-    assert!(line.starts_with("error:"), "{args:?}: {line}");
-    line.to_string()
-}
-
-fn assert_mentions(line: &str, words: &[&str]) {
-    for w in words {
-        assert!(line.contains(w), "`{line}` should mention `{w}`");
-    }
-}
+use common::{assert_mentions, fails_one_line, json, ok};
 
 fn runs(doc: &Value) -> &Vec<Value> {
     doc["runs"].as_array().expect("runs")

@@ -43,3 +43,45 @@ pub fn json(args: &[&str]) -> serde_json::Value {
     let out = ok(args);
     serde_json::from_str(&out).unwrap_or_else(|e| panic!("ris-lab {args:?}: {e}\n{out}"))
 }
+
+/// Runs `ris-lab ARGS`, expects exit code 2 and no panic, and returns stderr.
+pub fn fails(args: &[&str]) -> String {
+    exited_with_2(args, &run(args))
+}
+
+/// Checks that the run of `ris-lab ARGS` exited with code 2 without a panic; returns stderr.
+pub fn exited_with_2(args: &[&str], o: &Output) -> String {
+    let err = stderr(o);
+    assert!(
+        !err.contains("panicked"),
+        "ris-lab {args:?} panicked: {err}"
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "ris-lab {args:?} should exit with 2; stderr: {err}"
+    );
+    err
+}
+
+/// Like [`fails`], and stderr is exactly one line starting with `error:`; returns it.
+pub fn fails_one_line(args: &[&str]) -> String {
+    let err = fails(args);
+    let line = err.strip_suffix('\n').unwrap_or(&err);
+    assert!(
+        !line.contains('\n'),
+        "ris-lab {args:?}: stderr should be one line, got:\n{err}"
+    );
+    assert!(
+        line.starts_with("error:"),
+        "ris-lab {args:?}: stderr should start with `error:`, got: {line}"
+    );
+    line.to_string()
+}
+
+/// Asserts that `line` mentions every one of `words`.
+pub fn assert_mentions(line: &str, words: &[&str]) {
+    for w in words {
+        assert!(line.contains(w), "`{line}` should mention `{w}`");
+    }
+}

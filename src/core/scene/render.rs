@@ -123,6 +123,20 @@ pub struct SceneImage {
 
 impl SceneImage {
     /// Number of pixels.
+    /// Adds this image's per-pixel samples to `moments` (one per pixel).
+    pub fn merge_into(&self, moments: &mut [Moments]) {
+        for (mo, (&mean, &var)) in moments
+            .iter_mut()
+            .zip(self.radiance.iter().zip(&self.variance))
+        {
+            mo.merge(&Moments {
+                count: self.spp,
+                mean,
+                m2: var * self.spp.saturating_sub(1) as f64,
+            });
+        }
+    }
+
     pub fn pixels(&self) -> usize {
         self.radiance.len()
     }

@@ -146,17 +146,7 @@ impl Accumulated {
     }
 
     fn add(&mut self, img: &SceneImage) {
-        for (mo, (&mean, &var)) in self
-            .moments
-            .iter_mut()
-            .zip(img.radiance.iter().zip(&img.variance))
-        {
-            mo.merge(&Moments {
-                count: img.spp,
-                mean,
-                m2: var * img.spp.saturating_sub(1) as f64,
-            });
-        }
+        img.merge_into(&mut self.moments);
         self.seconds += img.seconds;
         let samples = img.spp as f64 * self.moments.len() as f64;
         if samples > 0.0 {
