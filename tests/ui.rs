@@ -814,6 +814,30 @@ fn a_receiver_point_opens_its_problem_in_the_distribution_view() {
 }
 
 #[test]
+fn clicking_the_floor_opens_that_point() {
+    let mut h = logic_harness(scene_settings());
+    settle(&mut h);
+    let t = h.state().scene_floor.expect("the radiance plot is drawn");
+    let pos = t.position_from_point(&egui_plot::PlotPoint::new(0.25, 0.5));
+    h.hover_at(pos);
+    h.step();
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.step();
+    }
+    h.run_steps(2);
+    let app = h.state();
+    assert_eq!(app.settings.view, ViewKind::Distribution);
+    let x = app.settings.scene.point.expect("a receiver point");
+    assert!((x - 0.25).abs() < 0.01, "clicked at x = 0.25, opened {x}");
+}
+
+#[test]
 fn a_bad_scene_file_is_reported_in_the_view() {
     let dir = std::env::temp_dir().join(format!("ris-lab-scene-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

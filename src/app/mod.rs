@@ -98,6 +98,8 @@ pub struct RisLabApp {
     pub lesson: Lesson,
     /// The shortcuts overlay is open.
     pub show_shortcuts: bool,
+    /// How the scene view's radiance plot maps receiver x to the screen (last frame).
+    pub scene_floor: Option<egui_plot::PlotTransform>,
     /// Zoom factor last given to egui (None before the first frame).
     applied_zoom: Option<f32>,
     /// Full-screen state last requested from the window.
@@ -139,6 +141,7 @@ impl RisLabApp {
             explainer: ExplainerState::default(),
             lesson: Lesson::builtin().unwrap_or_else(|_| Lesson::empty()),
             show_shortcuts: false,
+            scene_floor: None,
             applied_zoom: None,
             applied_fullscreen: None,
         }
@@ -789,10 +792,10 @@ impl eframe::App for RisLabApp {
                     if let Err(e) = &self.scene {
                         ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
                     }
-                    let (rect, a) =
-                        scene::show(ui, &mut self.settings, self.results.scene.as_deref());
-                    scene_action = a;
-                    rect
+                    let r = scene::show(ui, &mut self.settings, self.results.scene.as_deref());
+                    scene_action = r.action;
+                    self.scene_floor = r.floor;
+                    r.rect
                 }
             };
         });

@@ -23,6 +23,16 @@ pub fn method_color(m: SceneMethod) -> Color32 {
 /// Colour of the exact reference.
 pub const REFERENCE: Color32 = Color32::from_rgb(0x4d, 0xa6, 0xff);
 
+/// What the view drew and what the user did in it.
+#[derive(Debug, Clone, Default)]
+pub struct SceneResponse {
+    /// Screen rectangle of the plots.
+    pub rect: Option<egui::Rect>,
+    pub action: Option<SceneAction>,
+    /// How the radiance plot maps receiver x (and radiance) to the screen.
+    pub floor: Option<egui_plot::PlotTransform>,
+}
+
 /// What the user did in the view.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SceneAction {
@@ -99,15 +109,11 @@ pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
 }
 
 /// Draws the view; returns the plots' screen rectangle and what the user did.
-pub fn show(
-    ui: &mut Ui,
-    s: &mut Settings,
-    out: Option<&SceneOutput>,
-) -> (Option<egui::Rect>, Option<SceneAction>) {
+pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&SceneOutput>) -> SceneResponse {
     options_ui(ui, s);
     let Some(o) = out else {
         ui.label("Rendering…");
-        return (None, None);
+        return SceneResponse::default();
     };
     let mut action = None;
     let timed = !s.reproducible_display;
@@ -127,12 +133,17 @@ pub fn show(
             );
         }
     });
-    if let Some(a) = radiance_plot(ui, o, s.scene.point, (avail * 0.32).max(100.0)) {
-        action = Some(a);
+    let (a, floor) = radiance_plot(ui, o, s.scene.point, (avail * 0.32).max(100.0));
+    if a.is_some() {
+        action = a;
     }
     strips(ui, o);
     let rect = egui::Rect::from_min_max(top, ui.min_rect().max);
-    (Some(rect), action)
+    SceneResponse {
+        rect: Some(rect),
+        action,
+        floor: Some(floor),
+    }
 }
 
 fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
@@ -258,7 +269,7 @@ fn radiance_plot(
     o: &SceneOutput,
     point: Option<f64>,
     height: f32,
-) -> Option<SceneAction> {
+) -> (Option<SceneAction>, egui_plot::PlotTransform) {
     let xs: Vec<f64> = (0..o.pixels)
         .map(|i| Scene::pixel_centre(i, o.pixels)[0])
         .collect();
@@ -296,7 +307,7 @@ fn radiance_plot(
                 plot.vline(chosen_point(x));
             }
         });
-    clicked_x(&resp).map(SceneAction::OpenPoint)
+    (clicked_x(&resp).map(SceneAction::OpenPoint), resp.transform)
 }
 
 fn error_plot(ui: &mut Ui, o: &SceneOutput, height: f32) {

@@ -11,12 +11,13 @@ use super::sir::Method;
 pub const BUILTIN_LESSON: &str = include_str!("../../assets/lesson.toml");
 
 /// Views a lesson step may name.
-pub const LESSON_VIEWS: [&str; 5] = [
+pub const LESSON_VIEWS: [&str; 6] = [
     "distribution",
     "figure1",
     "integrate",
     "tradeoff",
     "explainer",
+    "scene",
 ];
 
 /// One step of a lesson.
@@ -118,7 +119,11 @@ mod tests {
         let first = &l.steps()[0];
         assert_eq!(first.preset, "x2sinx-uniform");
         let last = l.steps().last().unwrap();
-        assert_eq!(last.preset, "too-few-candidates");
+        assert_eq!(
+            last.view, "scene",
+            "the lesson ends where RIS pays: rendering"
+        );
+        assert!(l.steps().iter().any(|s| s.preset == "too-few-candidates"));
         assert!(l.steps().iter().any(|s| s.preset == "missing-support"));
         assert!(
             l.steps()

@@ -156,6 +156,18 @@ mod tests {
             assert!(!pr.description.is_empty());
             pr.spec.build().unwrap();
         }
+        for pr in p.all() {
+            // Shown above the plot: a title and two or three sentences of what to look for.
+            assert!(!pr.title.is_empty(), "{}", pr.name);
+            let text = pr.caption.trim();
+            let sentences = text.matches(". ").count() + usize::from(text.ends_with('.'));
+            assert!(
+                (2..=3).contains(&sentences),
+                "{}: {sentences} sentences in `{}`",
+                pr.name,
+                pr.caption
+            );
+        }
         let x2 = p.get("x2sinx").unwrap().spec.build().unwrap();
         assert!((x2.exact.unwrap() - 2.4694834).abs() < 1e-7);
     }
