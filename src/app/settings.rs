@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 use crate::core::sir::Method;
 use crate::core::{Preset, ProblemSpec};
 
-/// The tabs of the central area.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+/// The tabs of the central area (also `ris-lab export --view`, named by [`ViewKind::cli_name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
 pub enum ViewKind {
     #[default]
     Distribution,
@@ -473,6 +473,17 @@ mod tests {
         ] {
             assert_eq!(ProposalSettings::from_spec(spec).spec(), spec);
         }
+    }
+
+    #[test]
+    fn command_line_view_names_are_the_cli_names() {
+        use clap::ValueEnum;
+        for v in ViewKind::ALL {
+            let name = v.to_possible_value().unwrap();
+            assert_eq!(name.get_name(), v.cli_name());
+            assert_eq!(ViewKind::from_cli_name(v.cli_name()), Some(v));
+        }
+        assert_eq!(ViewKind::value_variants().len(), ViewKind::ALL.len());
     }
 
     #[test]

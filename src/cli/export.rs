@@ -8,44 +8,15 @@ use clap::{Args, ValueEnum};
 use ris_lab::app::headless::export_png;
 use ris_lab::app::settings::{FigureEstimate, Settings, ViewKind};
 use ris_lab::core::explainer::MAX_EXPLAINER_M;
-use ris_lab::core::sir::Method;
 use ris_lab::core::{CoreError, Presets};
 
 use super::parse_count;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ViewArg {
-    Distribution,
-    Figure1,
-    Integrate,
-    Tradeoff,
-    Explainer,
-    Scene,
-}
-
-impl From<ViewArg> for ViewKind {
-    fn from(v: ViewArg) -> ViewKind {
-        match v {
-            ViewArg::Distribution => ViewKind::Distribution,
-            ViewArg::Figure1 => ViewKind::Figure1,
-            ViewArg::Integrate => ViewKind::Integrate,
-            ViewArg::Tradeoff => ViewKind::Tradeoff,
-            ViewArg::Explainer => ViewKind::Explainer,
-            ViewArg::Scene => ViewKind::Scene,
-        }
-    }
-}
+use super::sample::MethodArg;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ThemeArg {
     Light,
     Dark,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MethodArg {
-    Batch,
-    Streaming,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -66,7 +37,7 @@ pub struct ExportArgs {
     pub preset_file: Option<PathBuf>,
     /// The view to render.
     #[arg(long, value_enum, default_value = "distribution")]
-    pub view: ViewArg,
+    pub view: ViewKind,
     /// Output PNG file.
     #[arg(long)]
     pub out: PathBuf,
@@ -135,7 +106,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     }
     let preset = presets.get(&args.preset)?;
     let mut s = Settings {
-        view: args.view.into(),
+        view: args.view,
         dark: args.theme == ThemeArg::Dark,
         seed: args.seed,
         ..Settings::default()
@@ -168,10 +139,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     };
     s.figure.reflect = args.reflect;
     s.show_kde = args.kde;
-    s.method = match args.method {
-        MethodArg::Batch => Method::Batch,
-        MethodArg::Streaming => Method::Streaming,
-    };
+    s.method = args.method.into();
     if s.view == ViewKind::Explainer {
         if s.m > MAX_EXPLAINER_M {
             bail!(CoreError::parameter(
