@@ -88,12 +88,7 @@ impl Job {
     }
 }
 
-/// A curve tabulated on a grid.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Curve {
-    pub xs: Vec<f64>,
-    pub ys: Vec<f64>,
-}
+pub use crate::core::density::Curve;
 
 /// What a distribution job shows.
 #[derive(Debug, Clone)]

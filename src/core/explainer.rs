@@ -6,11 +6,12 @@
 use rand::RngExt;
 use rand_pcg::Pcg64;
 
+use super::density::Curve;
+use super::density::exact::NormalizedTarget;
 use super::density::histogram::{Histogram, Moments};
 use super::error::{CoreError, Result};
 use super::parallel::{CHUNK, chunk_rng};
 use super::problem::Problem;
-use super::quadrature::integrate;
 use super::sir::{Method, Reservoir, Scratch, Sir};
 
 /// Largest M the explainer accepts: one draw stays well under a millisecond.
@@ -91,13 +92,6 @@ impl ExplainedDraw {
     }
 }
 
-/// A sampled curve (x, y) for display.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct CurvePoints {
-    pub xs: Vec<f64>,
-    pub ys: Vec<f64>,
-}
-
 /// The running RIS estimate after some number of draws.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunningEstimate {
@@ -126,8 +120,8 @@ pub struct Explainer {
     /// Candidates of `last` shown so far (streaming step mode); = M once committed.
     revealed: usize,
     committed: bool,
-    target_curve: CurvePoints,
-    proposal_curve: CurvePoints,
+    target_curve: Curve,
+    proposal_curve: Curve,
 }
 
 impl Explainer {
@@ -153,28 +147,14 @@ impl Explainer {
         let (a, b) = (problem.domain.a(), problem.domain.b());
         // ∫g for display only, so a coarser rule than the exact density's: the explainer is
         // built on the UI thread and must stay well under a millisecond.
-        let g = |x: f64| {
-            let v = problem.target.eval(x);
-            if v.is_finite() && v > 0.0 { v } else { 0.0 }
-        };
-        let z = integrate(g, a, b, NORMALISATION_PANELS, 8);
-        if !(z > 0.0 && z.is_finite()) {
-            return Err(CoreError::parameter(
-                "target",
-                format!(
-                    "g = {} has no positive, finite integral on the domain",
-                    problem.target.text()
-                ),
-            ));
-        }
-        let xs: Vec<f64> = (0..CURVE_POINTS)
-            .map(|i| a + (b - a) * i as f64 / (CURVE_POINTS - 1) as f64)
-            .collect();
-        let target_curve = CurvePoints {
-            ys: xs.iter().map(|&x| g(x) / z).collect(),
+        let normalized =
+            NormalizedTarget::with_panels(&problem.target, problem.domain, NORMALISATION_PANELS)?;
+        let xs: Vec<f64> = problem.domain.probe_grid(CURVE_POINTS).collect();
+        let target_curve = Curve {
+            ys: xs.iter().map(|&x| normalized.eval(x)).collect(),
             xs: xs.clone(),
         };
-        let proposal_curve = CurvePoints {
+        let proposal_curve = Curve {
             ys: xs.iter().map(|&x| problem.proposal.pdf(x)).collect(),
             xs,
         };
@@ -250,12 +230,12 @@ impl Explainer {
     }
 
     /// g/∫g on a grid of the domain.
-    pub fn target_curve(&self) -> &CurvePoints {
+    pub fn target_curve(&self) -> &Curve {
         &self.target_curve
     }
 
     /// The proposal density p on a grid of the domain.
-    pub fn proposal_curve(&self) -> &CurvePoints {
+    pub fn proposal_curve(&self) -> &Curve {
         &self.proposal_curve
     }
 

@@ -87,7 +87,13 @@ pub struct NormalizedTarget {
 impl NormalizedTarget {
     /// Normalises `g` on `domain`; g must be finite, ≥ 0 and not identically zero.
     pub fn new(g: &Func, domain: Domain) -> Result<NormalizedTarget> {
-        let nodes = composite(&[domain.a(), domain.b()], 4096, 8);
+        NormalizedTarget::with_panels(g, domain, 4096)
+    }
+
+    /// As [`NormalizedTarget::new`], with ∫g from `panels` order-8 Gauss–Legendre panels
+    /// (fewer for a quick picture, as the explainer on the UI thread wants).
+    pub fn with_panels(g: &Func, domain: Domain, panels: usize) -> Result<NormalizedTarget> {
+        let nodes = composite(&[domain.a(), domain.b()], panels.max(1), 8);
         let mut z = 0.0;
         for (x, w) in nodes {
             let v = g.eval(x);

@@ -9,6 +9,13 @@ pub use exact::{ExactDensity, NormalizedTarget};
 pub use histogram::{Histogram, Moments};
 pub use kde::{Kde, KdeOptions};
 
+/// A curve tabulated on a grid.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Curve {
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+}
+
 /// Total-variation distance ½∫|p − q| between two densities tabulated as bin averages
 /// over bins of equal `width`.
 pub fn total_variation(p: &[f64], q: &[f64], width: f64) -> f64 {
