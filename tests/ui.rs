@@ -84,7 +84,7 @@ fn starts_on_every_preset() {
         let mut h = logic_harness(settings(&p.name, 20_000));
         settle(&mut h);
         let app = h.state();
-        assert_eq!(app.status.error, None, "preset {}", p.name);
+        assert_eq!(app.shown_status().error, None, "preset {}", p.name);
         let d = app
             .results
             .distribution
@@ -147,7 +147,7 @@ fn invalid_expression_shows_error_and_starts_no_job() {
         generation,
         "no job may start for an invalid expression"
     );
-    let err = app.status.error.clone().unwrap_or_default();
+    let err = app.shown_status().error.clone().unwrap_or_default();
     assert!(err.contains("cannot parse"), "{err}");
     // The error is on screen (under the box) and the last valid result stays visible.
     assert!(h.query_all_by_label_contains("expected `)`").count() >= 1);
@@ -216,7 +216,7 @@ fn snapshot_view(name: &str, mut s: Settings) {
         return;
     };
     settle(&mut h);
-    assert_eq!(h.state().status.error, None);
+    assert_eq!(h.state().shown_status().error, None);
     h.snapshot(name);
 }
 
@@ -421,7 +421,7 @@ fn next_draw_adds_exactly_one_sample_to_the_explainer_histogram() {
         assert_eq!(ex.draws(), k);
         assert_eq!(ex.histogram().total() + ex.null_draws(), k);
     }
-    assert_eq!(h.state().status.error, None);
+    assert_eq!(h.state().shown_status().error, None);
 }
 
 #[test]
@@ -589,7 +589,12 @@ fn the_lesson_steps_through_its_presets_without_errors() {
         assert!(h.query_by_label(&step.title).is_some(), "title of step {k}");
         h.state_mut().settings.tradeoff.seconds_per_point = 0.01;
         settle(&mut h);
-        assert_eq!(h.state().status.error, None, "step {k}: {}", step.title);
+        assert_eq!(
+            h.state().shown_status().error,
+            None,
+            "step {k}: {}",
+            step.title
+        );
         h.key_press(Key::PageDown);
         h.run_steps(1);
     }
@@ -697,7 +702,7 @@ fn snapshot_explainer() {
         return;
     };
     h.run_steps(4);
-    assert_eq!(h.state().status.error, None);
+    assert_eq!(h.state().shown_status().error, None);
     assert_eq!(h.state().explainer.explainer().unwrap().draws(), 200);
     h.snapshot("explainer");
 }
@@ -764,7 +769,7 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     let mut h = logic_harness(scene_settings());
     settle(&mut h);
     let app = h.state();
-    assert_eq!(app.status.error, None);
+    assert_eq!(app.shown_status().error, None);
     let o = app.results.scene.as_ref().expect("a scene result");
     assert_eq!(o.runs.len(), 3);
     assert_eq!(o.reference.len(), 128);
@@ -789,7 +794,7 @@ fn a_receiver_point_opens_its_problem_in_the_distribution_view() {
     settle(&mut h);
     let app = h.state();
     assert_eq!(app.settings.view, ViewKind::Distribution);
-    assert_eq!(app.status.error, None);
+    assert_eq!(app.shown_status().error, None);
     let scene = app.scene().clone().unwrap();
     let p = app.problem().clone().unwrap();
     let total: f64 = scene.emitters.iter().map(|e| e.segment.length()).sum();
@@ -847,7 +852,7 @@ fn a_bad_scene_file_is_reported_in_the_view() {
     s.scene.scene = path.display().to_string();
     let mut h = logic_harness(s);
     h.run_steps(3);
-    let err = h.state().status.error.clone().unwrap_or_default();
+    let err = h.state().shown_status().error.clone().unwrap_or_default();
     assert!(err.contains("bad.toml"), "{err}");
     assert!(h.state().results.scene.is_none());
     std::fs::remove_dir_all(&dir).unwrap();
@@ -861,7 +866,7 @@ fn snapshot_scene() {
         return;
     };
     settle(&mut h);
-    assert_eq!(h.state().status.error, None);
+    assert_eq!(h.state().shown_status().error, None);
     h.snapshot("scene");
 }
 
@@ -901,4 +906,24 @@ fn scene_export_writes_a_png_and_rejects_a_bad_scene() {
     let img = image::open(&out).unwrap();
     assert_eq!((img.width(), img.height()), (900, 700));
     std::fs::remove_file(&out).unwrap();
+}
+
+#[test]
+fn leaving_the_explainer_shows_the_jobs_status_again_without_rerunning_it() {
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    settle(&mut h);
+    let generation = h.state().generation();
+    h.state_mut().settings.view = ViewKind::Explainer;
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, "Next draw").click();
+    h.run_steps(2);
+    let shown = h.state().shown_status();
+    assert_eq!(shown.label.as_deref(), Some("explainer paused"));
+    assert_eq!(shown.samples, 1);
+    h.state_mut().settings.view = ViewKind::Distribution;
+    h.run_steps(2);
+    let shown = h.state().shown_status();
+    assert_eq!(shown.label, None);
+    assert_eq!(shown.samples, 20_000);
+    assert_eq!(h.state().generation(), generation, "no job reran");
 }

@@ -92,8 +92,8 @@ pub fn export_png(
     if h.state().is_busy() {
         return Err(HeadlessError::Timeout(timeout.as_secs()));
     }
-    if let Some(e) = &h.state().status.error {
-        return Err(HeadlessError::Job(e.clone()));
+    if let Some(e) = h.state().shown_status().error {
+        return Err(HeadlessError::Job(e));
     }
     // A few frames for plots to settle their bounds and layout.
     h.run_steps(4);

@@ -312,6 +312,35 @@ impl RisLabApp {
         }))
     }
 
+    /// What the status bar shows: the worker's job, or, in the explainer (which has no
+    /// job), its draws and the error that keeps it from drawing.
+    pub fn shown_status(&self) -> Status {
+        if self.settings.view != ViewKind::Explainer {
+            return self.status.clone();
+        }
+        let (draws, nulls) = self
+            .explainer
+            .explainer()
+            .map(|e| (e.draws(), e.null_draws()))
+            .unwrap_or((0, 0));
+        let state = if self.explainer.playing {
+            "playing"
+        } else {
+            "paused"
+        };
+        Status {
+            label: Some(format!("explainer {state}")),
+            samples: draws,
+            null_samples: nulls,
+            error: match &self.problem {
+                Err(e) => Some(e.clone()),
+                Ok(_) => self.explainer.error.clone(),
+            },
+            message: self.status.message.clone(),
+            ..Status::default()
+        }
+    }
+
     /// Submits the job for the current settings if they changed; an invalid input is shown
     /// and starts nothing (the last valid result stays on screen).
     fn update_job(&mut self) {
@@ -319,29 +348,6 @@ impl RisLabApp {
         if self.settings.view == ViewKind::Explainer {
             let key = format!("{:?}", self.problem_key);
             self.explainer.sync(&self.problem, &key, &self.settings);
-            self.status.error = match &self.problem {
-                Err(e) => Some(e.clone()),
-                Ok(_) => self.explainer.error.clone(),
-            };
-            let (draws, nulls) = self
-                .explainer
-                .explainer()
-                .map(|e| (e.draws(), e.null_draws()))
-                .unwrap_or((0, 0));
-            let state = if self.explainer.playing {
-                "playing"
-            } else {
-                "paused"
-            };
-            self.status.label = Some(format!("explainer {state}"));
-            self.status.samples = draws;
-            self.status.null_samples = nulls;
-            self.status.samples_per_second = 0.0;
-            self.status.first_result_seconds = None;
-            self.status.warnings.clear();
-        } else if self.status.label.take().is_some() {
-            // Back from the explainer: rerun the view's job so the status bar is its own.
-            self.submitted_key = None;
         }
         match self.desired_job() {
             Ok(None) => {}
@@ -700,7 +706,7 @@ impl eframe::App for RisLabApp {
         self.receive();
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
         egui::Panel::bottom("status").show(ui, |ui| {
-            status::show(ui, &self.status, self.settings.reproducible_display)
+            status::show(ui, &self.shown_status(), self.settings.reproducible_display)
         });
         if !self.settings.panel_hidden {
             let mut save = false;
