@@ -392,17 +392,8 @@ fn stems_plot(ui: &mut Ui, s: &Settings, ex: &Explainer, height: f32, x: (f64, f
     } else {
         "w_j = g(X_j)/p(X_j)"
     };
-    let mut plot = Plot::new("explainer stems");
-    if height >= LEGEND_MIN_HEIGHT {
-        plot = plot.legend(Legend::default());
-    }
-    plot.height(height)
-        .link_axis(egui::Id::unique("explainer x"), [true, false])
-        .include_x(x.0)
-        .include_x(x.1)
-        .include_y(0.0)
+    x_linked_plot("explainer stems", height, x)
         .y_axis_label(y_label)
-        .allow_scroll(false)
         .show(ui, |plot| {
             plot.line(
                 Line::new(
@@ -466,6 +457,23 @@ fn stems_plot(ui: &mut Ui, s: &Settings, ex: &Explainer, height: f32, x: (f64, f
         });
 }
 
+/// A plot over the domain whose x axis moves with the explainer's other x plot; short plots
+/// leave out their legend.
+fn x_linked_plot(name: &str, height: f32, x: (f64, f64)) -> Plot<'_> {
+    let plot = Plot::new(name)
+        .height(height)
+        .link_axis(egui::Id::unique("explainer x"), [true, false])
+        .include_x(x.0)
+        .include_x(x.1)
+        .include_y(0.0)
+        .allow_scroll(false);
+    if height >= LEGEND_MIN_HEIGHT {
+        plot.legend(Legend::default())
+    } else {
+        plot
+    }
+}
+
 /// (x, height) of every revealed candidate, the selected (or currently picked) one and the
 /// newcomer of a streaming step.
 fn stem_heights(
@@ -510,17 +518,8 @@ fn histogram_plot(ui: &mut Ui, ex: &Explainer, height: f32, x: (f64, f64), falli
         .iter()
         .chain(&ex.target_curve().ys)
         .fold(0.0f64, |a, &b| a.max(b));
-    let mut plot = Plot::new("explainer histogram");
-    if height >= LEGEND_MIN_HEIGHT {
-        plot = plot.legend(Legend::default());
-    }
-    plot.height(height)
-        .link_axis(egui::Id::unique("explainer x"), [true, false])
-        .include_x(x.0)
-        .include_x(x.1)
-        .include_y(0.0)
+    x_linked_plot("explainer histogram", height, x)
         .y_axis_label("density")
-        .allow_scroll(false)
         .show(ui, |plot| {
             let bars: Vec<Bar> = density
                 .iter()

@@ -506,8 +506,8 @@ impl RisLabApp {
     pub fn run(&mut self, cmd: Command, ctx: &egui::Context) {
         let s = &mut self.settings;
         match cmd {
-            Command::HalveM => s.m = (s.m / 2).max(1),
-            Command::DoubleM => s.m = s.m.saturating_mul(2).min(10_000_000),
+            Command::HalveM => s.halve_m(),
+            Command::DoubleM => s.double_m(),
             Command::MoreN | Command::FewerN => {
                 let up = cmd == Command::MoreN;
                 let scale = |n: &mut u64, lo: u64, hi: u64| {

@@ -423,6 +423,16 @@ impl Settings {
             .join(", ");
     }
 
+    /// Halves M (at least 1).
+    pub fn halve_m(&mut self) {
+        self.m = (self.m / 2).max(1);
+    }
+
+    /// Doubles M (at most [`MAX_M`]).
+    pub fn double_m(&mut self) {
+        self.m = self.m.saturating_mul(2).min(MAX_M);
+    }
+
     /// The problem as text.
     pub fn spec(&self) -> ProblemSpec {
         ProblemSpec {
@@ -439,6 +449,9 @@ impl Settings {
     }
 }
 
+/// Largest M the app accepts.
+pub const MAX_M: u64 = 10_000_000;
+
 /// Parses a list of M values ("1, 2, 8"): each a whole number from 1 to 10⁷.
 pub fn parse_m_list(text: &str) -> Result<Vec<u64>, String> {
     let mut out = Vec::new();
@@ -447,7 +460,7 @@ pub fn parse_m_list(text: &str) -> Result<Vec<u64>, String> {
             .trim()
             .parse()
             .map_err(|_| format!("`{}` is not a whole number", part.trim()))?;
-        if v == 0 || v > 10_000_000 {
+        if v == 0 || v > MAX_M {
             return Err(format!("M = {v} is outside 1 … 10⁷"));
         }
         out.push(v);

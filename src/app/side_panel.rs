@@ -201,13 +201,13 @@ pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<P
     .on_hover_text("Candidates drawn per output sample (logarithmic slider).");
     ui.horizontal(|ui| {
         ui.label("M exactly");
-        ui.add(egui::DragValue::new(&mut s.m).range(1..=10_000_000))
+        ui.add(egui::DragValue::new(&mut s.m).range(1..=super::settings::MAX_M))
             .on_hover_text("Type an exact number of candidates (up to 10⁷).");
         if ui.small_button("½").on_hover_text("Halve M.").clicked() {
-            s.m = (s.m / 2).max(1);
+            s.halve_m();
         }
         if ui.small_button("×2").on_hover_text("Double M.").clicked() {
-            s.m = (s.m * 2).min(10_000_000);
+            s.double_m();
         }
     });
     ui.add(
