@@ -735,21 +735,13 @@ fn run_scene(
 
 /// The plotting grid, g/∫g, and g/∫g tabulated on the grid.
 fn target_curve(problem: &Problem) -> Result<(Vec<f64>, NormalizedTarget, Curve), CoreError> {
-    let xs = grid(problem.domain.a(), problem.domain.b(), CURVE_POINTS);
+    let xs: Vec<f64> = problem.domain.probe_grid(CURVE_POINTS).collect();
     let target_fn = NormalizedTarget::new(&problem.target, problem.domain)?;
     let target = Curve {
         ys: xs.iter().map(|&x| target_fn.eval(x)).collect(),
         xs: xs.clone(),
     };
     Ok((xs, target_fn, target))
-}
-
-/// Equally spaced points of [a, b].
-pub fn grid(a: f64, b: f64, n: usize) -> Vec<f64> {
-    let n = n.max(2);
-    (0..n)
-        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-        .collect()
 }
 
 /// N for the successive refinements of a sampling job: the first small enough to show

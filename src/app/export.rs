@@ -222,6 +222,11 @@ pub fn explainer_csv(e: &Explainer) -> Option<String> {
     Some(out)
 }
 
+/// A CSV cell: the number, or empty when there is none.
+fn cell(v: Option<&f64>) -> String {
+    v.map(|v| v.to_string()).unwrap_or_default()
+}
+
 /// The data behind a view as CSV text (None before its first result).
 pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
     let mut out = String::new();
@@ -265,10 +270,10 @@ pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
             for (i, x) in f.target.xs.iter().enumerate() {
                 let mut row = vec![x.to_string()];
                 for c in &f.curves {
-                    row.push(c.exact.ys.get(i).map(|v| v.to_string()).unwrap_or_default());
+                    row.push(cell(c.exact.ys.get(i)));
                     if let Some(k) = &c.kde {
-                        row.push(k.xs.get(i).map(|v| v.to_string()).unwrap_or_default());
-                        row.push(k.ys.get(i).map(|v| v.to_string()).unwrap_or_default());
+                        row.push(cell(k.xs.get(i)));
+                        row.push(cell(k.ys.get(i)));
                     }
                 }
                 row.push(f.target.ys[i].to_string());
@@ -309,26 +314,10 @@ pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
             let _ = writeln!(out, "{}", header.join(","));
             for i in 0..o.pixels {
                 let x = crate::core::scene::Scene::pixel_centre(i, o.pixels)[0];
-                let mut row = vec![
-                    x.to_string(),
-                    o.reference
-                        .get(i)
-                        .map(|v| v.to_string())
-                        .unwrap_or_default(),
-                ];
+                let mut row = vec![x.to_string(), cell(o.reference.get(i))];
                 for run in &o.runs {
-                    row.push(
-                        run.radiance
-                            .get(i)
-                            .map(|v| v.to_string())
-                            .unwrap_or_default(),
-                    );
-                    row.push(
-                        run.std_error
-                            .get(i)
-                            .map(|v| v.to_string())
-                            .unwrap_or_default(),
-                    );
+                    row.push(cell(run.radiance.get(i)));
+                    row.push(cell(run.std_error.get(i)));
                 }
                 let _ = writeln!(out, "{}", row.join(","));
             }
