@@ -48,13 +48,7 @@ const BUDGET: f64 = 2.0;
 const TARGET_ERROR: f64 = 1e-3;
 
 fn problem(name: &str) -> Problem {
-    Presets::builtin()
-        .unwrap()
-        .get(name)
-        .unwrap()
-        .spec
-        .build()
-        .unwrap()
+    Presets::builtin().unwrap().problem(name).unwrap()
 }
 
 fn config() -> TradeoffConfig {

@@ -87,7 +87,7 @@ pub struct MemoryChildArgs {
 }
 
 fn fig1() -> Result<Problem> {
-    Ok(Presets::builtin()?.get("egsr2005-fig1")?.spec.build()?)
+    Ok(Presets::builtin()?.problem("egsr2005-fig1")?)
 }
 
 /// Draws M·N uniforms, maps them into the domain and evaluates g once each: the least any

@@ -433,13 +433,7 @@ mod tests {
     use crate::core::sample::{SampleConfig, sample};
 
     fn problem(name: &str) -> Problem {
-        Presets::builtin()
-            .unwrap()
-            .get(name)
-            .unwrap()
-            .spec
-            .build()
-            .unwrap()
+        Presets::builtin().unwrap().problem(name).unwrap()
     }
 
     #[test]

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::{CoreError, Result};
-use super::problem::ProblemSpec;
+use super::problem::{Problem, ProblemSpec};
 
 /// The presets the program ships, embedded at build time from `assets/presets.toml`.
 pub const BUILTIN_PRESETS: &str = include_str!("../../assets/presets.toml");
@@ -107,6 +107,11 @@ impl Presets {
                 None => self.list.push(p),
             }
         }
+    }
+
+    /// The problem of preset `name`, built.
+    pub fn problem(&self, name: &str) -> Result<Problem> {
+        self.get(name)?.spec.build()
     }
 
     /// All presets in file order.

@@ -153,13 +153,7 @@ mod tests {
     use crate::core::preset::Presets;
 
     fn problem(name: &str) -> Problem {
-        Presets::builtin()
-            .unwrap()
-            .get(name)
-            .unwrap()
-            .spec
-            .build()
-            .unwrap()
+        Presets::builtin().unwrap().problem(name).unwrap()
     }
 
     fn cfg(m: u64, n: u64, method: Method) -> SampleConfig {
