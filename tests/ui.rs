@@ -16,7 +16,16 @@ use ris_lab::app::headless;
 use ris_lab::app::settings::{FigureEstimate, Settings, ViewKind};
 use ris_lab::core::Presets;
 
+mod common;
+
 const WAIT: Duration = Duration::from_secs(120);
+
+/// Asserts that `path` is a PNG of `w`×`h` pixels, then removes it.
+fn assert_png_size(path: &std::path::Path, w: u32, h: u32) {
+    let img = image::open(path).unwrap();
+    assert_eq!((img.width(), img.height()), (w, h));
+    std::fs::remove_file(path).unwrap();
+}
 
 fn settings(preset: &str, n: u64) -> Settings {
     let mut s = Settings::default();
@@ -201,9 +210,7 @@ fn export_writes_a_png_of_the_requested_size() {
     let mut s = settings("egsr2005-fig1", 20_000);
     s.view = ViewKind::Figure1;
     headless::export_png(s, 640, 400, WAIT, &out).unwrap();
-    let img = image::open(&out).unwrap();
-    assert_eq!((img.width(), img.height()), (640, 400));
-    std::fs::remove_file(&out).unwrap();
+    assert_png_size(&out, 640, 400);
 }
 
 fn snapshot_view(name: &str, mut s: Settings) {
@@ -670,16 +677,15 @@ fn save_as_preset_writes_a_file_the_command_line_reads() {
     assert_eq!(p.spec.proposal, "expr:1+x");
     assert_eq!(p.m, 5);
     assert_eq!(h.state().settings.preset, "classroom_1");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
-        .args(["sample", "-n", "1000", "--format", "json", "--preset-file"])
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::ok(&[
+        "sample",
+        "-n",
+        "1000",
+        "--format",
+        "json",
+        "--preset-file",
+        path.to_str().unwrap(),
+    ]);
     // A bad name is refused with a message, and nothing is written.
     h.get_by_role_and_label(Role::TextInput, "Preset name")
         .set_text_value_accesskit("no spaces");
@@ -713,44 +719,38 @@ fn explainer_export_draws_k_times() {
         return;
     }
     let out = std::env::temp_dir().join(format!("ris-lab-explainer-{}.png", std::process::id()));
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
-        .args([
-            "export",
-            "--view",
-            "explainer",
-            "--preset",
-            "egsr2005-fig1",
-            "-m",
-            "16",
-            "--seed",
-            "7",
-            "--draws",
-            "500",
-            "--width",
-            "800",
-            "--height",
-            "600",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
-    let img = image::open(&out).unwrap();
-    assert_eq!((img.width(), img.height()), (800, 600));
-    std::fs::remove_file(&out).unwrap();
+    let out_s = out.to_str().unwrap();
+    common::ok(&[
+        "export",
+        "--view",
+        "explainer",
+        "--preset",
+        "egsr2005-fig1",
+        "-m",
+        "16",
+        "--seed",
+        "7",
+        "--draws",
+        "500",
+        "--width",
+        "800",
+        "--height",
+        "600",
+        "--out",
+        out_s,
+    ]);
+    assert_png_size(&out, 800, 600);
     // M above the explainer's limit: exit code 2 and a message.
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
-        .args(["export", "--view", "explainer", "-m", "100000", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(bad.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("at most M = 1024"));
+    let err = common::fails(&[
+        "export",
+        "--view",
+        "explainer",
+        "-m",
+        "100000",
+        "--out",
+        out_s,
+    ]);
+    assert!(err.contains("at most M = 1024"));
 }
 
 fn scene_settings() -> Settings {
@@ -873,39 +873,25 @@ fn snapshot_scene() {
 #[test]
 fn scene_export_writes_a_png_and_rejects_a_bad_scene() {
     let out = std::env::temp_dir().join(format!("ris-lab-scene-{}.png", std::process::id()));
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
-        .args([
-            "export",
-            "--view",
-            "scene",
-            "--scene",
-            "no-such-scene",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(bad.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("no-such-scene"));
+    let out_s = out.to_str().unwrap();
+    let err = common::fails(&[
+        "export",
+        "--view",
+        "scene",
+        "--scene",
+        "no-such-scene",
+        "--out",
+        out_s,
+    ]);
+    assert!(err.contains("no-such-scene"));
     if !have_adapter() {
         return;
     }
-    let ok = std::process::Command::new(env!("CARGO_BIN_EXE_ris-lab"))
-        .args([
-            "export", "--view", "scene", "--scene", "penumbra", "-m", "4", "--spp", "8",
-            "--pixels", "64", "--width", "900", "--height", "700", "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        ok.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ok.stderr)
-    );
-    let img = image::open(&out).unwrap();
-    assert_eq!((img.width(), img.height()), (900, 700));
-    std::fs::remove_file(&out).unwrap();
+    common::ok(&[
+        "export", "--view", "scene", "--scene", "penumbra", "-m", "4", "--spp", "8", "--pixels",
+        "64", "--width", "900", "--height", "700", "--out", out_s,
+    ]);
+    assert_png_size(&out, 900, 700);
 }
 
 #[test]
