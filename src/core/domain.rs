@@ -4,8 +4,16 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{CoreError, Result};
 use super::expr::Expr;
+use super::num::Num;
 
-/// A finite interval [a, b] with a < b.
+/// Narrowest domain: densities on it stay below 1e300.
+pub const MIN_WIDTH: f64 = 1e-300;
+
+/// Fewest f64 values a domain must hold.
+pub const MIN_ULPS: f64 = 256.0;
+
+/// A finite interval [a, b] with a < b, wide enough to hold [`MIN_ULPS`] f64 values and at
+/// least [`MIN_WIDTH`] wide.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Domain {
     a: f64,
@@ -26,8 +34,28 @@ impl Domain {
         if a >= b {
             return Err(bad("the lower end must be below the upper end"));
         }
-        if !(b - a).is_finite() {
+        let width = b - a;
+        if !width.is_finite() {
             return Err(bad("the width b - a overflows"));
+        }
+        if width < MIN_WIDTH {
+            return Err(bad(&format!(
+                "the width {} is below {} (densities on it, such as 1/width, would overflow)",
+                Num(width),
+                Num(MIN_WIDTH)
+            )));
+        }
+        let m = a.abs().max(b.abs());
+        let ulp = m.next_up() - m;
+        if width < MIN_ULPS * ulp {
+            return Err(bad(&format!(
+                "only {} f64 values lie in it (spacing {} near {}); at least {} are needed to \
+                 sample and integrate on it",
+                (width / ulp).round(),
+                Num(ulp),
+                Num(m),
+                MIN_ULPS
+            )));
         }
         Ok(Domain { a, b })
     }
@@ -120,5 +148,13 @@ mod tests {
         assert!(Domain::parse("0,1/0").is_err());
         assert!(Domain::new(-1e308, 1e308).is_err());
         assert!(Domain::parse("0,y").is_err());
+        // Too narrow for f64: subnormal widths, and a width of a few ulps.
+        let e = Domain::parse("1e-320,2e-320").unwrap_err().to_string();
+        assert!(e.contains("1e-320") && e.contains("below"), "{e}");
+        let e = Domain::new(1.0, 1.0 + 8.0 * f64::EPSILON)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("f64 values"), "{e}");
+        assert!(Domain::new(1.0, 1.0 + 1e-12).is_ok());
     }
 }

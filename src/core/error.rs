@@ -2,11 +2,15 @@
 
 use thiserror::Error;
 
+use super::expr::excerpt;
+use super::num::Num;
+use super::warning::Unresolved;
+
 /// Everything that can go wrong in the core, each with enough context to act on.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum CoreError {
     /// An expression did not parse.
-    #[error("cannot parse `{text}`: {reason} (at position {position})")]
+    #[error("cannot parse `{}`: {reason} (at position {position})", excerpt(text, *position))]
     Parse {
         text: String,
         /// Character offset (0-based) where the problem was found.
@@ -14,23 +18,35 @@ pub enum CoreError {
         reason: String,
     },
     /// An expression evaluated to NaN or ±∞.
-    #[error("{what} is {value} at x = {x}")]
+    #[error("{what} is {} at x = {}", Num(*value), Num(*x))]
     NonFinite { what: String, x: f64, value: f64 },
     /// A function that must be non-negative is negative.
-    #[error("{what} is negative ({value}) at x = {x}; it must be ≥ 0 on the domain")]
+    #[error("{what} is negative ({}) at x = {}; it must be ≥ 0 on the domain", Num(*value), Num(*x))]
     Negative { what: String, x: f64, value: f64 },
     /// A domain that is not a finite interval with a < b.
-    #[error("invalid domain [{a}, {b}]: {reason}")]
+    #[error("invalid domain [{}, {}]: {reason}", Num(*a), Num(*b))]
     Domain { a: f64, b: f64, reason: String },
     /// A proposal specification that is malformed or impossible.
     #[error("invalid proposal `{spec}`: {reason}")]
     Proposal { spec: String, reason: String },
-    /// A parameter outside its allowed range.
+    /// A count, size or time outside its limit (see [`crate::core::limits`]).
+    #[error("{name} = {value} is out of range {range}: {why}")]
+    OutOfRange {
+        name: String,
+        value: String,
+        range: String,
+        why: String,
+    },
+    /// A parameter that is not valid for another reason.
     #[error("invalid {name}: {reason}")]
     Parameter { name: String, reason: String },
     /// A preset file or preset that is malformed or unknown.
     #[error("preset error: {0}")]
     Preset(String),
+    /// A part of a result that cannot be computed; callers that can go on without it turn
+    /// this into a [`crate::core::warning::Warning::Unresolved`].
+    #[error("{0}")]
+    Unresolved(Unresolved),
     /// The job was cancelled before it finished.
     #[error("cancelled")]
     Cancelled,

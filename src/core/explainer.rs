@@ -15,7 +15,7 @@ use super::problem::Problem;
 use super::sir::{Method, Reservoir, Scratch, Sir};
 
 /// Largest M the explainer accepts: one draw stays well under a millisecond.
-pub const MAX_EXPLAINER_M: u64 = 1024;
+pub const MAX_EXPLAINER_M: u64 = super::sir::BLOCK as u64;
 
 /// Points of the p and g/∫g curves drawn behind the stems.
 const CURVE_POINTS: usize = 256;
@@ -122,6 +122,7 @@ pub struct Explainer {
     committed: bool,
     target_curve: Curve,
     proposal_curve: Curve,
+    scratch: Scratch,
 }
 
 impl Explainer {
@@ -175,6 +176,7 @@ impl Explainer {
             committed: true,
             target_curve,
             proposal_curve,
+            scratch: Scratch::default(),
         })
     }
 
@@ -315,26 +317,19 @@ impl Explainer {
         let mut steps = Vec::new();
         let (selected, u, weight_sum) = match self.method {
             Method::Batch => {
-                // The core's own selection, on a copy of the stream; the candidates are then
-                // drawn from the stream itself, consuming the same numbers (M + 1 uniforms).
-                let mut copy = self.rng.clone();
-                let draw = sir.draw_batch(&mut copy, &mut Scratch::default())?;
-                for _ in 0..m {
-                    let x = proposal.inverse_cdf(self.rng.random::<f64>());
-                    let (w, g) = sir.weight(x)?;
+                // The core's own one-block draw: the candidates it weighed, and its choice.
+                let d = sir.draw_one_block(&mut self.rng, &mut self.scratch)?;
+                let sc = &self.scratch;
+                for j in 0..m {
                     candidates.push(Candidate {
-                        x,
-                        p: proposal.pdf(x),
-                        g,
-                        w,
+                        x: sc.xs()[j],
+                        p: sc.ps()[j],
+                        g: sc.gs()[j],
+                        w: sc.ws()[j],
                     });
                 }
-                let u = self.rng.random::<f64>();
-                let selected = draw
-                    .y
-                    .and_then(|y| candidates.iter().position(|c| c.x == y));
                 let sum: f64 = candidates.iter().map(|c| c.w).sum();
-                (selected, Some(u), sum)
+                (d.selected, Some(d.u), sum)
             }
             Method::Streaming => {
                 let mut r = Reservoir::<usize>::new();

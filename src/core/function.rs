@@ -6,6 +6,7 @@ use std::sync::Arc;
 use super::domain::Domain;
 use super::error::{CoreError, Result};
 use super::expr::Expr;
+pub use super::expr::tape::Scratch as EvalScratch;
 
 /// A built-in function: a name, the expression it equals, and its compiled Rust form.
 #[derive(Clone, Copy)]
@@ -142,6 +143,16 @@ impl Func {
             Repr::Builtin(f) => f(x),
             Repr::Expr(e) => e.eval(x),
             Repr::Closure(f) => f(x),
+        }
+    }
+
+    /// Values at every point of `xs` into `out` (same length): an expression is interpreted
+    /// once per block of points, not once per point.
+    pub fn eval_block(&self, xs: &[f64], out: &mut [f64], scratch: &mut EvalScratch) {
+        match &self.repr {
+            Repr::Builtin(f) => xs.iter().zip(out.iter_mut()).for_each(|(x, o)| *o = f(*x)),
+            Repr::Expr(e) => e.eval_block(xs, out, scratch),
+            Repr::Closure(f) => xs.iter().zip(out.iter_mut()).for_each(|(x, o)| *o = f(*x)),
         }
     }
 

@@ -8,6 +8,8 @@ pub mod explainer;
 pub mod expr;
 pub mod function;
 pub mod lesson;
+pub mod limits;
+pub mod num;
 pub mod parallel;
 pub mod preset;
 pub mod problem;
@@ -18,6 +20,7 @@ pub mod scene;
 pub mod sir;
 pub mod stability;
 pub mod tradeoff;
+pub mod warning;
 
 pub use domain::Domain;
 pub use error::{CoreError, Result};

@@ -9,6 +9,7 @@ use super::domain::{Domain, split_pair};
 use super::error::{CoreError, Result};
 use super::expr::Expr;
 use super::function::Func;
+use super::warning::Reason;
 
 /// Cells of the table behind an `expr:` proposal.
 pub const TABLE_CELLS: usize = 4096;
@@ -223,6 +224,34 @@ impl Proposal {
     /// The domain the proposal lives on.
     pub fn domain(&self) -> Domain {
         self.domain
+    }
+
+    /// Why the proposal is narrower than f64 can resolve where it lives, if it is: a
+    /// Gaussian with σ below 128 f64 spacings at its mode, or a uniform sub-interval holding
+    /// fewer than 256 f64 values. Sampling still works (the candidates are a few points),
+    /// but no density of it can be tabulated.
+    pub fn too_narrow(&self) -> Option<Reason> {
+        let spacing = |v: f64| v.abs().next_up() - v.abs();
+        match &self.kind {
+            Kind::Gauss(g) => {
+                let at = g.mu.clamp(self.domain.a(), self.domain.b());
+                let s = spacing(at);
+                (g.sigma < 128.0 * s).then_some(Reason::ProposalTooNarrow {
+                    sigma: g.sigma,
+                    spacing: s,
+                    at,
+                })
+            }
+            Kind::Uniform { lo, hi } => {
+                let s = spacing(lo.abs().max(hi.abs()));
+                (hi - lo < 256.0 * s).then_some(Reason::ProposalTooNarrow {
+                    sigma: hi - lo,
+                    spacing: s,
+                    at: *lo,
+                })
+            }
+            _ => None,
+        }
     }
 
     /// The interval outside of which the pdf is zero.

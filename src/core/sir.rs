@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{CoreError, Result};
 use super::function::Func;
+use super::limits;
 use super::proposal::Proposal;
 
 /// Which form of resampling to run.
@@ -22,10 +23,10 @@ pub enum Method {
     Streaming,
 }
 
-/// 2^k for the shifts used by [`Reservoir`] (|k| ≤ 1024).
+/// 2^k for the shifts used by [`Reservoir`] (0 below 2^-1074, ∞ above 2^1023).
 #[inline]
 fn pow2(k: i32) -> f64 {
-    2f64.powi(k)
+    if k < -1074 { 0.0 } else { 2f64.powi(k) }
 }
 
 /// Exponent step by which a [`Reservoir`] rescales its sum when it would overflow.
@@ -67,25 +68,45 @@ impl<T> Reservoir<T> {
     /// Returns whether the item replaced the kept one.
     #[inline]
     pub fn add(&mut self, item: T, w: f64, u: f64) -> bool {
-        self.seen += 1;
-        if w <= 0.0 {
+        self.offer(item, w, 0, w, 1, u)
+    }
+
+    /// Offers `item` standing for `count` items of total weight `w · 2^shift` (w ≥ 0 and
+    /// finite, so totals beyond f64's range can be offered); `own` is the weight of `item`
+    /// itself, kept as [`Reservoir::sample_weight`] if it is chosen. The choice is made with
+    /// probability (offered weight) / (weight sum), as if the `count` items had been offered
+    /// one by one and `item` were the one their own reservoir kept.
+    #[inline]
+    pub fn offer(&mut self, item: T, w: f64, shift: i32, own: f64, count: u64, u: f64) -> bool {
+        self.seen += count;
+        if !(w > 0.0) {
             return false;
         }
-        let mut ws = if self.shift == 0 {
-            w
-        } else {
-            w * pow2(-self.shift)
+        if shift > self.shift {
+            self.rescale(shift);
+        }
+        let at = |me: &Self| {
+            if shift == me.shift {
+                w
+            } else {
+                w * pow2(shift - me.shift)
+            }
         };
+        let mut ws = at(self);
         let mut sum = self.sum + ws;
         if sum.is_infinite() {
             self.rescale(self.shift + SHIFT_STEP);
-            ws = w * pow2(-self.shift);
+            ws = at(self);
             sum = self.sum + ws;
         }
         self.sum = sum;
         if u * sum < ws {
             self.sample = Some(item);
-            self.sample_weight = ws;
+            self.sample_weight = if self.shift == 0 {
+                own
+            } else {
+                own * pow2(-self.shift)
+            };
             true
         } else {
             false
@@ -100,28 +121,16 @@ impl<T> Reservoir<T> {
     }
 
     /// Combines another reservoir into this one as if all its items had been offered here;
-    /// `u` is a fresh uniform number.
-    pub fn merge(&mut self, mut other: Reservoir<T>, u: f64) {
-        let seen = self.seen + other.seen;
-        let mut shift = self.shift.max(other.shift);
-        self.rescale(shift);
-        other.rescale(shift);
-        let mut sum = self.sum + other.sum;
-        if sum.is_infinite() {
-            shift += SHIFT_STEP;
-            self.rescale(shift);
-            other.rescale(shift);
-            sum = self.sum + other.sum;
+    /// `u` is a fresh uniform number. Its kept sample is offered with its whole weight sum
+    /// and keeps its own weight.
+    pub fn merge(&mut self, other: Reservoir<T>, u: f64) {
+        let own = other.sample_weight();
+        match other.sample {
+            Some(item) => {
+                self.offer(item, other.sum, other.shift, own, other.seen, u);
+            }
+            None => self.seen += other.seen,
         }
-        self.sum = sum;
-        // The other reservoir's sample stands for its whole weight sum.
-        if let Some(item) = other.sample.take()
-            && u * sum < other.sum
-        {
-            self.sample = Some(item);
-            self.sample_weight = other.sample_weight;
-        }
-        self.seen = seen;
     }
 
     /// Whether some item with positive weight was offered.
@@ -173,12 +182,86 @@ pub struct Draw {
     pub mean_weight: f64,
 }
 
-/// Reusable buffers for batch draws.
+impl Draw {
+    /// A null sample.
+    pub const NULL: Draw = Draw {
+        y: None,
+        g_y: 0.0,
+        mean_weight: 0.0,
+    };
+}
+
+/// Candidates per block of a batch draw: a batch draw holds at most this many candidates,
+/// whatever M.
+pub const BLOCK: usize = 1024;
+
+/// The candidates of one block: points, proposal densities, targets, weights and the
+/// prefix sums of the weights.
 #[derive(Debug, Default, Clone)]
 pub struct Scratch {
-    xs: Vec<f64>,
-    cum: Vec<f64>,
-    gs: Vec<f64>,
+    pub(crate) us: Vec<f64>,
+    pub(crate) xs: Vec<f64>,
+    pub(crate) ps: Vec<f64>,
+    pub(crate) gs: Vec<f64>,
+    pub(crate) ws: Vec<f64>,
+    pub(crate) cum: Vec<f64>,
+    eval: crate::core::function::EvalScratch,
+}
+
+impl Scratch {
+    /// Points of the last block.
+    pub fn xs(&self) -> &[f64] {
+        &self.xs
+    }
+
+    /// p at the points of the last block.
+    pub fn ps(&self) -> &[f64] {
+        &self.ps
+    }
+
+    /// g at the points of the last block.
+    pub fn gs(&self) -> &[f64] {
+        &self.gs
+    }
+
+    /// Weights g/p of the last block.
+    pub fn ws(&self) -> &[f64] {
+        &self.ws
+    }
+}
+
+/// The index k with cum[k−1] ≤ target < cum[k] among the prefix sums `cum` of non-negative
+/// weights (so a zero weight is never chosen): the discrete selection of batch SIR. When
+/// rounding makes target ≥ the total, the last candidate with positive weight.
+#[inline]
+pub fn select_cumulative(cum: &[f64], target: f64) -> usize {
+    let n = cum.len();
+    let mut k = cum.partition_point(|&c| c <= target);
+    if k >= n {
+        k = n - 1;
+        while k > 0 && cum[k] == cum[k - 1] {
+            k -= 1;
+        }
+    }
+    k
+}
+
+/// (m, e) with v = m · 2^e and m ∈ [1, 2), for a positive normal v.
+fn split_exponent(v: f64) -> (f64, i32) {
+    let e = ((v.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+    (v * pow2(-e), e)
+}
+
+/// A batch draw of one block (see [`Sir::draw_one_block`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlockDraw {
+    /// The chosen candidate (None: every weight was 0).
+    pub selected: Option<usize>,
+    /// The uniform number that chose it.
+    pub u: f64,
+    /// Σw = sum · scale.
+    pub sum: f64,
+    pub scale: f64,
 }
 
 /// A resampler: target g, proposal p and M candidates per output.
@@ -190,14 +273,9 @@ pub struct Sir<'a> {
 }
 
 impl<'a> Sir<'a> {
-    /// A resampler drawing `m` ≥ 1 candidates per output.
+    /// A resampler drawing `m` candidates per output, within [`limits::M`].
     pub fn new(target: &'a Func, proposal: &'a Proposal, m: u64) -> Result<Self> {
-        if m == 0 {
-            return Err(CoreError::parameter(
-                "M",
-                "at least one candidate is needed (M ≥ 1)",
-            ));
-        }
+        limits::M.check(m)?;
         Ok(Sir {
             target,
             proposal,
@@ -238,59 +316,128 @@ impl<'a> Sir<'a> {
         }
     }
 
-    /// One output by batch selection.
+    /// Draws `n` ≤ [`BLOCK`] candidates into `s` (one uniform number each, in order) with
+    /// their weights, and returns the sum of the weights as (sum, scale), the true sum being
+    /// sum · scale: when the plain sum overflows, the weights are summed divided by the
+    /// largest one. `s.cum` holds the prefix sums of the (scaled) weights.
+    pub fn block<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        n: usize,
+        s: &mut Scratch,
+    ) -> Result<(f64, f64)> {
+        s.us.clear();
+        s.us.extend((0..n).map(|_| rng.random::<f64>()));
+        s.xs.clear();
+        s.xs.extend(s.us.iter().map(|&u| self.proposal.inverse_cdf(u)));
+        s.gs.resize(n, 0.0);
+        self.target.eval_block(&s.xs, &mut s.gs, &mut s.eval);
+        s.ps.clear();
+        s.ps.extend(s.xs.iter().map(|&x| self.proposal.pdf(x)));
+        s.ws.clear();
+        s.cum.clear();
+        let mut sum = 0.0;
+        for j in 0..n {
+            let (g, p) = (s.gs[j], s.ps[j]);
+            if !(g >= 0.0 && g.is_finite()) {
+                return Err(self.bad_target(s.xs[j], g));
+            }
+            let w = if p > 0.0 {
+                let w = g / p;
+                if w.is_finite() { w } else { f64::MAX }
+            } else {
+                0.0
+            };
+            sum += w;
+            s.ws.push(w);
+            s.cum.push(sum);
+        }
+        if !sum.is_infinite() {
+            return Ok((sum, 1.0));
+        }
+        // Rescale by the largest weight and redo the prefix sums.
+        let wmax = s.ws.iter().cloned().fold(0.0f64, f64::max);
+        let mut acc = 0.0;
+        for (c, w) in s.cum.iter_mut().zip(&s.ws) {
+            acc += *w / wmax;
+            *c = acc;
+        }
+        Ok((acc, wmax))
+    }
+
+    /// The batch draw for M ≤ [`BLOCK`], with what went into it: the candidates are left in
+    /// `s`, the choice among them is returned with the uniform number that made it.
+    pub fn draw_one_block<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        s: &mut Scratch,
+    ) -> Result<BlockDraw> {
+        let m = self.m as usize;
+        if m > BLOCK {
+            return Err(CoreError::parameter(
+                "M",
+                format!("a one-block draw holds at most {BLOCK} candidates, not {m}"),
+            ));
+        }
+        let (sum, scale) = self.block(rng, m, s)?;
+        let u = rng.random::<f64>();
+        let selected = (sum > 0.0).then(|| select_cumulative(&s.cum, u * sum));
+        Ok(BlockDraw {
+            selected,
+            u,
+            sum,
+            scale,
+        })
+    }
+
+    /// One output by batch selection: M candidates, one chosen with probability w/Σw.
+    ///
+    /// Up to [`BLOCK`] candidates are held at once: for M ≤ BLOCK one uniform number after
+    /// the candidates selects among all of them by their prefix sums; beyond, each block of
+    /// candidates selects its own (with one uniform number) and the blocks' choices are
+    /// combined by a [`Reservoir`] weighted by the blocks' sums (one more uniform number
+    /// each), which chooses every candidate with the same probability w/Σw.
     pub fn draw_batch<R: Rng + ?Sized>(&self, rng: &mut R, s: &mut Scratch) -> Result<Draw> {
         let m = self.m as usize;
-        s.xs.clear();
-        s.cum.clear();
-        s.gs.clear();
-        let mut sum = 0.0;
-        for _ in 0..m {
-            let x = self.proposal.inverse_cdf(rng.random::<f64>());
-            let (w, g) = self.weight(x)?;
-            sum += w;
-            s.xs.push(x);
-            s.cum.push(sum);
-            s.gs.push(g);
-        }
-        let u = rng.random::<f64>();
-        if !(sum > 0.0) {
-            return Ok(Draw {
-                y: None,
-                g_y: 0.0,
-                mean_weight: 0.0,
+        if m <= BLOCK {
+            let d = self.draw_one_block(rng, s)?;
+            return Ok(match d.selected {
+                Some(k) => Draw {
+                    y: Some(s.xs[k]),
+                    g_y: s.gs[k],
+                    mean_weight: (d.sum / m as f64) * d.scale,
+                },
+                None => Draw::NULL,
             });
         }
-        let mut scale = 1.0;
-        if sum.is_infinite() {
-            // Rescale by the largest weight and redo the prefix sums.
-            let mut wmax = 0.0f64;
-            for (i, x) in s.xs.iter().enumerate() {
-                let (w, _) = self.weight(*x)?;
-                wmax = wmax.max(w);
-                s.cum[i] = w;
+        let mut r = Reservoir::<(f64, f64)>::new();
+        let mut left = self.m;
+        while left > 0 {
+            let n = left.min(BLOCK as u64) as usize;
+            let (sum, scale) = self.block(rng, n, s)?;
+            let (u_select, u_keep) = (rng.random::<f64>(), rng.random::<f64>());
+            left -= n as u64;
+            if !(sum > 0.0) {
+                r.offer((0.0, 0.0), 0.0, 0, 0.0, n as u64, u_keep);
+                continue;
             }
-            scale = wmax;
-            let mut acc = 0.0;
-            for c in s.cum.iter_mut() {
-                acc += *c / wmax;
-                *c = acc;
-            }
-            sum = acc;
+            let k = select_cumulative(&s.cum, u_select * sum);
+            let (w, shift) = if scale == 1.0 {
+                (sum, 0)
+            } else {
+                let (mant, e) = split_exponent(scale);
+                (sum * mant, e)
+            };
+            r.offer((s.xs[k], s.gs[k]), w, shift, s.ws[k], n as u64, u_keep);
         }
-        let target = u * sum;
-        let mut k = s.cum.partition_point(|&c| c <= target);
-        if k >= m {
-            // u·Σ rounded up to Σ: take the last candidate with positive weight.
-            k = m - 1;
-            while k > 0 && s.cum[k] == s.cum[k - 1] {
-                k -= 1;
-            }
-        }
-        Ok(Draw {
-            y: Some(s.xs[k]),
-            g_y: s.gs[k],
-            mean_weight: (sum / m as f64) * scale,
+        let mean_weight = r.mean_weight();
+        Ok(match r.into_sample() {
+            Some((y, g_y)) => Draw {
+                y: Some(y),
+                g_y,
+                mean_weight,
+            },
+            None => Draw::NULL,
         })
     }
 
@@ -309,11 +456,7 @@ impl<'a> Sir<'a> {
                 g_y,
                 mean_weight,
             },
-            None => Draw {
-                y: None,
-                g_y: 0.0,
-                mean_weight: 0.0,
-            },
+            None => Draw::NULL,
         })
     }
 

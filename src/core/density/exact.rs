@@ -1,23 +1,40 @@
 //! The exact density of SIR output for finite M, computed by quadrature (no sampling).
 //!
-//! With w = g/p, ŵ = w / E_p[w] and L(s) = E_p[exp(−s ŵ(X))], the output density is
-//! p_M(y) = M · (g(y)/E_p[w]) · ∫₀^∞ exp(−s ŵ(y)) L(s)^{M−1} ds,
+//! With w = g/p (as the sampler computes it: 0 where p = 0, f64::MAX where g/p overflows),
+//! ŵ = w/c for any scale c > 0 and L(s) = E_p[exp(−s ŵ(X))], the output density is
+//! p_M(y) = M · (g(y)/c) · ∫₀^∞ exp(−s ŵ(y)) L(s)^{M−1} ds,
 //! which is p for M = 1 and tends to g/∫g (on the support of p) as M → ∞; its mass is
 //! 1 − P(ŵ = 0)^M, the rest being null samples.
+//!
+//! The weights may span more than f64's range (1e-320 next to 1e300), so the s integral is
+//! taken in u = ln s and every product s·ŵ as exp(u + ln ŵ): with c the largest weight,
+//! p_M(y) = M p(y) ∫ t e^{−t} L^{M−1} du with t = exp(u + ln ŵ(y)). The u range covers
+//! t from 1e-10/(1 + (M−1)E[ŵ]) at the largest weight to 800 at the smallest, so it is at most
+//! a few thousand panels whatever the weights: memory is bounded by the x nodes (at most
+//! [`MAX_ADAPTIVE_PANELS`] · 16) and the u nodes (at most about 25 000).
+//!
+//! The x quadrature over the proposal's support is adaptive ([`adaptive`]): it refines where
+//! p or g need it, and towards points where g is known to be positive (the probe grid, and
+//! sample positions the caller passes) so that a spike narrower than the panels is found.
+//! What cannot be resolved (a proposal narrower than f64 resolves, a target that is 0 at
+//! every node) is a [`CoreError::Unresolved`], which callers turn into a warning.
 
 use rayon::prelude::*;
 
 use crate::core::domain::Domain;
 use crate::core::error::{CoreError, Result};
-use crate::core::function::Func;
+use crate::core::function::{Func, PROBE_POINTS};
 use crate::core::parallel::Control;
 use crate::core::proposal::Proposal;
-use crate::core::quadrature::{composite, gauss_legendre};
+use crate::core::quadrature::{MAX_ADAPTIVE_PANELS, adaptive, composite, gauss_legendre};
+use crate::core::warning::{Part, Reason, Unresolved};
 
-/// Panels of the x quadrature over the proposal's support.
-const X_PANELS: usize = 2048;
-/// Order of the Gauss–Legendre rule on each x panel.
-const X_ORDER: usize = 8;
+/// Panels the x quadrature starts from (16 nodes each).
+const X_PANELS: usize = 1024;
+/// Relative tolerance of the x quadrature's integrals ∫p and ∫g.
+const X_TOL: f64 = 1e-12;
+/// Relative error of ∫g beyond which the normalised target counts as unresolved.
+const UNRESOLVED_ERROR: f64 = 1e-4;
 /// Width of one panel in u = ln s.
 const U_PANEL: f64 = 0.5;
 /// Order of the Gauss–Legendre rule on each u panel.
@@ -26,6 +43,10 @@ const U_ORDER: usize = 8;
 const TAYLOR: f64 = 1e-5;
 /// Above s·ŵ = CUTOFF, exp(−sŵ) is zero in f64.
 const CUTOFF: f64 = 745.0;
+/// ln ŵ from which ŵ is a normal f64 (with room: s = e^u stays finite in the band).
+const LINEAR_FROM: f64 = -700.0;
+/// s·(1 + (M−1)E[ŵ]) at the lower end of the u range: below it L^{M−1} = 1 to 1e-10.
+const LOW: f64 = 1e-10;
 
 fn check_value(g: &Func, x: f64, v: f64) -> Result<()> {
     if !v.is_finite() {
@@ -75,6 +96,26 @@ fn bin_averages(
         .collect()
 }
 
+/// Points of [lo, hi] where g is known to matter: `probes` points of an even grid and the
+/// caller's `extra` points inside, sorted, each with g there (or the first bad value).
+fn hints(g: &Func, lo: f64, hi: f64, probes: usize, extra: &[f64]) -> Result<Vec<(f64, f64)>> {
+    let n = probes.max(2);
+    let step = (hi - lo) / (n - 1) as f64;
+    let mut xs: Vec<f64> = (0..n)
+        .map(|i| if i + 1 == n { hi } else { lo + step * i as f64 })
+        .collect();
+    xs.extend(extra.iter().copied().filter(|x| (lo..=hi).contains(x)));
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    xs.into_iter()
+        .map(|x| {
+            let v = g.eval(x);
+            check_value(g, x, v)?;
+            Ok((x, v))
+        })
+        .collect()
+}
+
 /// g/∫g on the domain: the target density, and the SIR output density as M → ∞ when the
 /// proposal covers the target's support.
 #[derive(Debug, Clone)]
@@ -85,29 +126,82 @@ pub struct NormalizedTarget {
 }
 
 impl NormalizedTarget {
-    /// Normalises `g` on `domain`; g must be finite, ≥ 0 and not identically zero.
+    /// Normalises `g` on `domain`; g must be finite and ≥ 0. A g that is 0 wherever the
+    /// quadrature and the probe grid look is [`CoreError::Unresolved`].
     pub fn new(g: &Func, domain: Domain) -> Result<NormalizedTarget> {
-        NormalizedTarget::with_panels(g, domain, 4096)
+        NormalizedTarget::with_hints(g, domain, &[])
     }
 
-    /// As [`NormalizedTarget::new`], with ∫g from `panels` order-8 Gauss–Legendre panels
-    /// (fewer for a quick picture, as the explainer on the UI thread wants).
+    /// As [`NormalizedTarget::new`], also refining towards `hints` (points where g is known
+    /// to be positive, e.g. sample positions, or a proposal's breakpoints).
+    pub fn with_hints(g: &Func, domain: Domain, hints: &[f64]) -> Result<NormalizedTarget> {
+        NormalizedTarget::refined(
+            g,
+            domain,
+            2 * X_PANELS,
+            MAX_ADAPTIVE_PANELS,
+            PROBE_POINTS,
+            hints,
+        )
+    }
+
+    /// As [`NormalizedTarget::new`] with a quadrature of about `panels` panels (at most four
+    /// times as many after refinement) and a coarser probe grid: for a quick picture, as the
+    /// explainer on the UI thread wants.
     pub fn with_panels(g: &Func, domain: Domain, panels: usize) -> Result<NormalizedTarget> {
-        let nodes = composite(&[domain.a(), domain.b()], panels.max(1), 8);
-        let mut z = 0.0;
-        for (x, w) in nodes {
+        let panels = panels.max(1);
+        NormalizedTarget::refined(g, domain, panels, 4 * panels, panels + 1, &[])
+    }
+
+    fn refined(
+        g: &Func,
+        domain: Domain,
+        panels: usize,
+        max_panels: usize,
+        probes: usize,
+        extra: &[f64],
+    ) -> Result<NormalizedTarget> {
+        let (a, b) = (domain.a(), domain.b());
+        let hinted: Vec<(f64, [f64; 1])> = hints(g, a, b, probes, extra)?
+            .into_iter()
+            .map(|(x, v)| (x, [v]))
+            .collect();
+        let bad = std::cell::Cell::new(None);
+        let f = |x: f64| {
             let v = g.eval(x);
+            if bad.get().is_none() && check_value(g, x, v).is_err() {
+                bad.set(Some((x, v)));
+            }
+            [if v.is_finite() { v } else { 0.0 }]
+        };
+        let r = adaptive(&f, &[a, b], panels, max_panels, X_TOL, &hinted);
+        if let Some((x, v)) = bad.get() {
             check_value(g, x, v)?;
-            z += w * v;
         }
-        if !(z > 0.0) || !z.is_finite() {
+        let z = r.totals[0];
+        if !z.is_finite() {
             return Err(CoreError::parameter(
                 "target",
-                format!(
-                    "g = {} has no positive, finite integral on the domain",
-                    g.text()
-                ),
+                format!("∫g = {} over the domain overflows f64", g.text()),
             ));
+        }
+        let unresolved = |reason| {
+            CoreError::Unresolved(Unresolved {
+                part: Part::NormalizedTarget,
+                reason,
+            })
+        };
+        if !(z > 0.0) {
+            return Err(unresolved(Reason::NoMass {
+                nodes: r.nodes.len() + hinted.len(),
+                spacing: domain.width() / (probes.max(2) - 1) as f64,
+            }));
+        }
+        if r.errors[0] > UNRESOLVED_ERROR * z {
+            return Err(unresolved(Reason::NotConverged {
+                relative_error: r.errors[0] / z,
+                panels: r.panels,
+            }));
         }
         Ok(NormalizedTarget {
             g: g.clone(),
@@ -148,12 +242,24 @@ impl NormalizedTarget {
 }
 
 #[derive(Debug, Clone, Copy)]
-struct SNode {
-    s: f64,
-    /// Quadrature weight in s (Jacobian included).
+struct UNode {
+    u: f64,
+    /// Quadrature weight in u.
     omega: f64,
-    /// L(s)^{M−1}.
+    /// L(e^u)^{M−1}.
     power: f64,
+}
+
+/// ln(e^a + e^b), exact for −∞ operands.
+fn log_add(a: f64, b: f64) -> f64 {
+    if a == f64::NEG_INFINITY {
+        return b;
+    }
+    if b == f64::NEG_INFINITY {
+        return a;
+    }
+    let (hi, lo) = if a > b { (a, b) } else { (b, a) };
+    hi + (lo - hi).exp().ln_1p()
 }
 
 /// The exact output density of SIR with target g, proposal p and M candidates.
@@ -162,20 +268,22 @@ pub struct ExactDensity {
     target: Func,
     proposal: Proposal,
     m: u64,
-    /// E_p[w] = ∫ g over the support of p.
-    z: f64,
+    /// ln c, c the largest weight at the x nodes (−∞ when every weight is 0).
+    ln_c: f64,
+    /// E_p[ŵ] = E_p[w]/c.
+    mu: f64,
     /// P(ŵ(X) = 0) under p.
     p0: f64,
-    s_lo: f64,
-    s_hi: f64,
-    nodes: Vec<SNode>,
+    u_lo: f64,
+    u_hi: f64,
+    nodes: Vec<UNode>,
 }
 
 impl ExactDensity {
     /// Prepares the density for `m` ≥ 1 candidates (cost independent of the points later
     /// evaluated). g must be finite and ≥ 0 on the support of p.
     pub fn new(target: &Func, proposal: &Proposal, m: u64) -> Result<ExactDensity> {
-        ExactDensity::new_cancellable(target, proposal, m, &Control::new())
+        ExactDensity::with_hints(target, proposal, m, &Control::new(), &[])
     }
 
     /// As [`ExactDensity::new`], returning [`CoreError::Cancelled`] soon after `control`
@@ -186,110 +294,168 @@ impl ExactDensity {
         m: u64,
         control: &Control,
     ) -> Result<ExactDensity> {
-        if m == 0 {
-            return Err(CoreError::parameter(
-                "M",
-                "at least one candidate is needed (M ≥ 1)",
-            ));
+        ExactDensity::with_hints(target, proposal, m, control, &[])
+    }
+
+    /// As [`ExactDensity::new_cancellable`], the x quadrature also refining towards `hints`
+    /// (points where g is known to be positive, such as SIR outputs already drawn).
+    pub fn with_hints(
+        target: &Func,
+        proposal: &Proposal,
+        m: u64,
+        control: &Control,
+        hint_points: &[f64],
+    ) -> Result<ExactDensity> {
+        crate::core::limits::M.check(m)?;
+        if let Some(reason) = proposal.too_narrow() {
+            return Err(CoreError::Unresolved(Unresolved {
+                part: Part::ExactDensity,
+                reason,
+            }));
         }
-        let xs = composite(&proposal.breakpoints(), X_PANELS, X_ORDER);
-        let mut q = Vec::with_capacity(xs.len());
-        let mut w = Vec::with_capacity(xs.len());
-        for &(x, wt) in &xs {
+        let (lo, hi) = proposal.support();
+        let breaks = proposal.breakpoints();
+        let hinted: Vec<(f64, [f64; 3])> = hints(target, lo, hi, PROBE_POINTS, hint_points)?
+            .into_iter()
+            .map(|(x, v)| {
+                let p = proposal.pdf(x);
+                (x, [p, v, if v > 0.0 { p } else { 0.0 }])
+            })
+            .collect();
+        let bad = std::cell::Cell::new(None);
+        // ∫p, ∫g and ∫p·[g > 0]: the last one places the ends of g's support (where the
+        // null probability changes) as precisely as the first two place its mass.
+        let f = |x: f64| {
+            let p = proposal.pdf(x);
+            let g = target.eval(x);
+            if bad.get().is_none() && check_value(target, x, g).is_err() {
+                bad.set(Some((x, g)));
+            }
+            let g = if p > 0.0 && g.is_finite() { g } else { 0.0 };
+            [p, g, if g > 0.0 { p } else { 0.0 }]
+        };
+        let refined = adaptive(&f, &breaks, X_PANELS, MAX_ADAPTIVE_PANELS, X_TOL, &hinted);
+        if let Some((x, v)) = bad.get() {
+            check_value(target, x, v)?;
+        }
+        if control.is_cancelled() {
+            return Err(CoreError::Cancelled);
+        }
+        let mut q = Vec::with_capacity(refined.nodes.len());
+        let mut ln_w = Vec::with_capacity(refined.nodes.len());
+        for &(x, wt) in &refined.nodes {
             let g = target.eval(x);
             check_value(target, x, g)?;
             let p = proposal.pdf(x);
             q.push(p * wt);
-            w.push(if p > 0.0 { (g / p).min(f64::MAX) } else { 0.0 });
+            let w = if p > 0.0 { (g / p).min(f64::MAX) } else { 0.0 };
+            ln_w.push(w.ln());
         }
         let qsum: f64 = q.iter().sum();
+        if !(qsum > 0.0 && qsum.is_finite()) {
+            return Err(CoreError::Unresolved(Unresolved {
+                part: Part::ExactDensity,
+                reason: Reason::ProposalMassMissed,
+            }));
+        }
         q.iter_mut().for_each(|v| *v /= qsum);
-        let z: f64 = q.iter().zip(&w).map(|(a, b)| a * b).sum();
+        let ln_c = ln_w
+            .iter()
+            .zip(&q)
+            .filter(|(_, qi)| **qi > 0.0)
+            .map(|(l, _)| *l)
+            .fold(f64::NEG_INFINITY, f64::max);
         let mut me = ExactDensity {
             target: target.clone(),
             proposal: proposal.clone(),
             m,
-            z,
+            ln_c,
+            mu: 0.0,
             p0: 1.0,
-            s_lo: 0.0,
-            s_hi: 0.0,
+            u_lo: 0.0,
+            u_hi: 0.0,
             nodes: Vec::new(),
         };
-        if !(z > 0.0) {
+        if ln_c == f64::NEG_INFINITY {
             // g = 0 on the support of p: every draw is a null sample.
             return Ok(me);
         }
-        let mut pos: Vec<(f64, f64)> = w
+        // (ln ŵ, q) of the nodes with positive weight, by increasing weight.
+        let mut pos: Vec<(f64, f64)> = ln_w
             .iter()
             .zip(&q)
-            .filter(|(wi, qi)| **wi > 0.0 && **qi > 0.0)
-            .map(|(wi, qi)| (wi / z, *qi))
+            .filter(|(l, qi)| **l > f64::NEG_INFINITY && **qi > 0.0)
+            .map(|(l, qi)| (l - ln_c, *qi))
             .collect();
         pos.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let q_pos: f64 = pos.iter().map(|p| p.1).sum();
         // Summed from the zero-weight nodes (not 1 − Σ q_pos) so that it is exactly 0 when
         // g > 0 on the whole support.
-        me.p0 = w
+        me.p0 = ln_w
             .iter()
             .zip(&q)
-            .filter(|(wi, qi)| **wi <= 0.0 && **qi > 0.0)
+            .filter(|(l, qi)| **l == f64::NEG_INFINITY && **qi > 0.0)
             .map(|(_, qi)| *qi)
             .sum::<f64>()
             .min(1.0);
+        me.mu = pos.iter().map(|(l, qi)| qi * l.exp()).sum();
         if m == 1 {
             return Ok(me);
         }
+        let q_pos: f64 = pos.iter().map(|p| p.1).sum();
+        // Prefix sums of q, and (in logs) of q ŵ, q ŵ², q ŵ³ for the Taylor part.
         let n = pos.len();
-        let (mut a1, mut a2, mut a3, mut qc) = (
+        let mut qc = Vec::with_capacity(n + 1);
+        let mut la = [
             Vec::with_capacity(n + 1),
             Vec::with_capacity(n + 1),
             Vec::with_capacity(n + 1),
-            Vec::with_capacity(n + 1),
-        );
-        let (mut s1, mut s2, mut s3, mut sq) = (0.0, 0.0, 0.0, 0.0);
-        for &(wh, qi) in &pos {
-            a1.push(s1);
-            a2.push(s2);
-            a3.push(s3);
+        ];
+        let (mut sq, mut s) = (0.0, [f64::NEG_INFINITY; 3]);
+        for &(lw, qi) in &pos {
             qc.push(sq);
-            s1 += qi * wh;
-            s2 += qi * wh * wh;
-            s3 += qi * wh * wh * wh;
+            for k in 0..3 {
+                la[k].push(s[k]);
+                s[k] = log_add(s[k], qi.ln() + (k + 1) as f64 * lw);
+            }
             sq += qi;
         }
-        a1.push(s1);
-        a2.push(s2);
-        a3.push(s3);
         qc.push(sq);
-        let w_min = pos.first().map(|p| p.0).unwrap_or(1.0);
-        let w_max = pos.last().map(|p| p.0).unwrap_or(1.0);
+        for k in 0..3 {
+            la[k].push(s[k]);
+        }
+        let ln_w_min = pos.first().map(|p| p.0).unwrap_or(0.0);
         let mf = m as f64;
-        me.s_lo = 1e-10 / (mf + w_max);
-        me.s_hi = (CUTOFF + 55.0) / w_min;
-        let (u_lo, u_hi) = (me.s_lo.ln(), me.s_hi.ln());
+        me.u_lo = LOW.ln() - (1.0 + (mf - 1.0) * me.mu).ln();
+        me.u_hi = (CUTOFF + 55.0).ln() - ln_w_min;
+        let (u_lo, u_hi) = (me.u_lo, me.u_hi);
         let panels = ((u_hi - u_lo) / U_PANEL).ceil().max(1.0) as usize;
         let h = (u_hi - u_lo) / panels as f64;
         let rule = gauss_legendre(U_ORDER);
-        let one_minus_l = |s: f64| -> f64 {
-            let i_lo = pos.partition_point(|p| s * p.0 < TAYLOR);
-            let i_hi = pos.partition_point(|p| s * p.0 <= CUTOFF);
-            let taylor = s * a1[i_lo] - s * s * a2[i_lo] / 2.0 + s * s * s * a3[i_lo] / 6.0;
-            let taylor = if taylor.is_finite() {
-                taylor
-            } else {
-                pos[..i_lo]
-                    .iter()
-                    .map(|&(wh, qi)| -qi * (-s * wh).exp_m1())
-                    .sum()
-            };
-            let mid: f64 = pos[i_lo..i_hi]
+        let (ln_taylor, ln_cutoff) = (TAYLOR.ln(), CUTOFF.ln());
+        // ŵ itself where it is a normal number: there s·ŵ is one product (s = e^u is finite
+        // wherever such a ŵ is in the middle band), below it exp(u + ln ŵ).
+        let wh: Vec<f64> = pos.iter().map(|p| p.0.exp()).collect();
+        let i_normal = pos.partition_point(|p| p.0 < LINEAR_FROM);
+        let one_minus_l = |u: f64| -> f64 {
+            let i_lo = pos.partition_point(|p| u + p.0 < ln_taylor);
+            let i_hi = pos.partition_point(|p| u + p.0 <= ln_cutoff);
+            let taylor = (u + la[0][i_lo]).exp() - 0.5 * (2.0 * u + la[1][i_lo]).exp()
+                + (3.0 * u + la[2][i_lo]).exp() / 6.0;
+            let split = i_normal.clamp(i_lo, i_hi);
+            let tiny: f64 = pos[i_lo..split]
                 .iter()
-                .map(|&(wh, qi)| -qi * (-s * wh).exp_m1())
+                .map(|&(lw, qi)| -qi * (-(u + lw).exp()).exp_m1())
+                .sum();
+            let s = u.exp();
+            let normal: f64 = pos[split..i_hi]
+                .iter()
+                .zip(&wh[split..i_hi])
+                .map(|(&(_, qi), &w)| -qi * (-s * w).exp_m1())
                 .sum();
             let top = q_pos - qc[i_hi];
-            taylor + mid + top
+            taylor + tiny + normal + top
         };
-        let nodes: Option<Vec<SNode>> = (0..panels * U_ORDER)
+        let nodes: Option<Vec<UNode>> = (0..panels * U_ORDER)
             .into_par_iter()
             .map(|i| {
                 if control.is_cancelled() {
@@ -298,12 +464,11 @@ impl ExactDensity {
                 let (panel, j) = (i / U_ORDER, i % U_ORDER);
                 let (t, wt) = rule[j];
                 let u = u_lo + h * (panel as f64 + 0.5 + 0.5 * t);
-                let s = u.exp();
-                let oml = one_minus_l(s).clamp(0.0, 1.0);
+                let oml = one_minus_l(u).clamp(0.0, 1.0);
                 let power = ((mf - 1.0) * (-oml).ln_1p()).exp();
-                Some(SNode {
-                    s,
-                    omega: 0.5 * h * wt * s,
+                Some(UNode {
+                    u,
+                    omega: 0.5 * h * wt,
                     power,
                 })
             })
@@ -324,14 +489,18 @@ impl ExactDensity {
         self.m
     }
 
-    /// E_p[w], the integral of g over the support of p.
+    /// E_p[w], the integral of g over the support of p (∞ if it exceeds f64's range).
     pub fn mean_weight(&self) -> f64 {
-        self.z
+        if self.ln_c == f64::NEG_INFINITY {
+            0.0
+        } else {
+            self.mu * self.ln_c.exp()
+        }
     }
 
     /// Probability that a draw is a null sample (every weight zero): P(w = 0)^M.
     pub fn null_probability(&self) -> f64 {
-        if !(self.z > 0.0) {
+        if self.ln_c == f64::NEG_INFINITY {
             1.0
         } else {
             self.p0.powf(self.m as f64)
@@ -345,7 +514,7 @@ impl ExactDensity {
 
     /// The density at `y`.
     pub fn eval(&self, y: f64) -> f64 {
-        if !(self.z > 0.0) {
+        if self.ln_c == f64::NEG_INFINITY {
             return 0.0;
         }
         let p = self.proposal.pdf(y);
@@ -356,20 +525,26 @@ impl ExactDensity {
         if self.m == 1 {
             return p;
         }
-        let wh = (g / p).min(f64::MAX) / self.z;
+        let w = (g / p).min(f64::MAX);
+        if !(w > 0.0) {
+            return 0.0;
+        }
+        let lw = w.ln() - self.ln_c;
         let mf = self.m as f64;
-        let mut integral = self.s_lo * (1.0 - 0.5 * self.s_lo * (wh + mf - 1.0));
+        let s_lo = self.u_lo.exp();
+        let t_lo = (self.u_lo + lw).exp();
+        let mut integral = t_lo * (1.0 - 0.5 * t_lo - 0.5 * (mf - 1.0) * self.mu * s_lo);
         for n in &self.nodes {
-            let e = n.s * wh;
-            if e > CUTOFF {
+            let t = (n.u + lw).exp();
+            if t > CUTOFF {
                 break;
             }
-            integral += n.omega * (-e).exp() * n.power;
+            integral += n.omega * t * (-t).exp() * n.power;
         }
         if self.p0 > 0.0 {
-            integral += self.p0.powf(mf - 1.0) * (-self.s_hi * wh).exp() / wh;
+            integral += self.p0.powf(mf - 1.0) * (-(self.u_hi + lw).exp()).exp();
         }
-        mf * (g / self.z) * integral
+        mf * p * integral
     }
 
     /// The density at many points (in parallel).
@@ -387,6 +562,11 @@ impl ExactDensity {
         }
         let breaks = self.proposal.breakpoints();
         bin_averages(&|x| self.eval(x), lo, hi, bins, &breaks)
+    }
+
+    /// The number of u nodes behind the density (for the memory bound).
+    pub fn nodes(&self) -> usize {
+        self.nodes.len()
     }
 }
 
@@ -520,5 +700,120 @@ mod tests {
                 "y={y}: {v} vs {direct}"
             );
         }
+    }
+
+    /// p_2(y) = 2 ∫ p(x) g(y)/(g(y) p(x)/p(y)... ) in its one-dimensional form
+    /// 2 g(y) ∫ p(x) / (w(y) + w(x)) dx, with the sampler's f64 weights.
+    fn m2_direct(g: &Func, p: &Proposal, y: f64, panels: usize) -> f64 {
+        let w = |x: f64| {
+            let px = p.pdf(x);
+            if px > 0.0 {
+                (g.eval(x) / px).min(f64::MAX)
+            } else {
+                0.0
+            }
+        };
+        let (lo, hi) = p.support();
+        let wy = w(y);
+        let pts = p.breakpoints();
+        let nodes = crate::core::quadrature::composite(&pts, panels, 8);
+        let s: f64 = nodes
+            .iter()
+            .map(|&(x, wt)| wt * p.pdf(x) / (wy + w(x)))
+            .sum();
+        let _ = (lo, hi);
+        2.0 * g.eval(y) * s
+    }
+
+    /// The weights of these problems span more than f64's range (the earlier s quadrature
+    /// needed 6 GB for them); the density stays bounded and matches the M = 2 integral.
+    #[test]
+    fn weights_beyond_f64_range() {
+        let d = Domain::new(0.0, 1.0).unwrap();
+        let cases = [
+            ("x^400", "uniform", vec![0.2, 0.5, 0.9, 0.99]),
+            ("exp(-740*x)", "uniform", vec![0.0, 0.1, 0.5, 0.95]),
+            ("exp(-1/x)", "uniform", vec![0.05, 0.2, 0.7]),
+            ("1", "gauss:0.5,0.001", vec![0.5, 0.501, 0.503, 0.51]),
+        ];
+        for (g, prop, ys) in cases {
+            let g = Func::parse(g).unwrap();
+            let p = Proposal::parse(prop, d).unwrap();
+            for m in [2u64, 8, 1000] {
+                let e = ExactDensity::new(&g, &p, m).unwrap();
+                assert!(
+                    e.nodes() < 30_000,
+                    "{} M={m}: {} u nodes",
+                    g.text(),
+                    e.nodes()
+                );
+                let mass = integrate(|x| e.eval(x), 0.0, 1.0, 512, 8);
+                assert!(
+                    (mass - e.mass()).abs() < 1e-4,
+                    "{} {prop} M={m}: mass {mass} vs {}",
+                    g.text(),
+                    e.mass()
+                );
+                if m == 2 {
+                    for &y in &ys {
+                        let (v, want) = (e.eval(y), m2_direct(&g, &p, y, 40_000));
+                        assert!(
+                            (v - want).abs() <= 1e-6 * want.abs().max(1e-3),
+                            "{} {prop} y={y}: {v} vs {want}",
+                            g.text()
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// A spike of width 7e-8 that no node of the initial grid sees: the probe point at its
+    /// centre makes the refinement find it.
+    #[test]
+    fn narrow_spike_is_found_not_refused() {
+        let d = Domain::new(0.0, 1.0).unwrap();
+        let g = Func::parse("exp(-(x-0.5)^2/1e-14)").unwrap();
+        let t = NormalizedTarget::new(&g, d).unwrap();
+        let want = (PI * 1e-14).sqrt();
+        assert!(
+            ((t.integral() - want) / want).abs() < 1e-8,
+            "{}",
+            t.integral()
+        );
+        let p = Proposal::parse("uniform", d).unwrap();
+        let e = ExactDensity::new(&g, &p, 8).unwrap();
+        // g > 0 in f64 where (x − 1/2)² < 745e-14: P(w > 0) = 2·√(745e-14).
+        let pos = 2.0 * (745e-14f64).sqrt();
+        let want_mass = 1.0 - (1.0 - pos).powi(8);
+        assert!(
+            ((e.mass() - want_mass) / want_mass).abs() < 1e-3,
+            "{} vs {want_mass}",
+            e.mass()
+        );
+    }
+
+    #[test]
+    fn what_cannot_be_resolved_says_so() {
+        let d = Domain::new(0.0, 1.0).unwrap();
+        let g = Func::parse("1").unwrap();
+        let p = Proposal::parse("gauss:0.5,1e-300", d).unwrap();
+        match ExactDensity::new(&g, &p, 4) {
+            Err(CoreError::Unresolved(u)) => {
+                assert_eq!(u.part, Part::ExactDensity);
+                assert!(matches!(u.reason, Reason::ProposalTooNarrow { .. }), "{u}");
+            }
+            other => panic!("{other:?}"),
+        }
+        let zero = Func::parse("0").unwrap();
+        match NormalizedTarget::new(&zero, d) {
+            Err(CoreError::Unresolved(u)) => {
+                assert!(matches!(u.reason, Reason::NoMass { .. }), "{u}")
+            }
+            other => panic!("{other:?}"),
+        }
+        // g = 0 on the support of p is not unresolved: every draw is a null sample.
+        let e = ExactDensity::new(&zero, &Proposal::parse("uniform", d).unwrap(), 3).unwrap();
+        assert_eq!((e.null_probability(), e.eval(0.3)), (1.0, 0.0));
     }
 }

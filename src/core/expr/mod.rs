@@ -1,35 +1,30 @@
-//! User expressions in one variable `x`, checked with positions and compiled by `exmex`.
+//! User expressions in one variable `x`: parsed with positioned errors, compiled to a small
+//! stack tape ([`tape`]) and evaluated a block of points at a time.
 //!
-//! The text is first read by a small grammar check that reports *where* and *why* it is
-//! malformed; a well-formed expression is then rewritten fully parenthesised (so that
-//! `-x^2` means `-(x^2)` and `2^-x` works) and compiled by `exmex` for fast evaluation.
+//! Preparing an expression is linear in its length: one pass of the lexer, one recursive
+//! descent whose depth is bounded by [`limits::EXPRESSION_NESTING`] (parentheses, function
+//! calls and powers; runs of signs are folded without recursion), and one pass of the
+//! compiler. The length is bounded by [`limits::EXPRESSION_CHARS`]. Every refusal says at
+//! which character and why.
+//!
+//! Semantics: `+ - * /` and `^` (right-associative, binding tighter than a leading sign, so
+//! `-x^2` = −(x²) and `2^-x` works), the functions of [`UNARY_FUNCTIONS`] and
+//! [`BINARY_FUNCTIONS`] with the meaning of the f64 methods of the same names (`log` is the
+//! natural logarithm), and the constants of [`CONSTANTS`].
+
+pub mod tape;
 
 use std::fmt;
 use std::sync::Arc;
 
-use exmex::prelude::*;
-use exmex::{FloatOpsFactory, MakeOperators, Operator};
-
 use super::error::{CoreError, Result};
-
-/// exmex's float operators plus the lower-case constant `pi`.
-#[derive(Clone, Debug)]
-struct Ops;
-
-impl MakeOperators<f64> for Ops {
-    fn make<'a>() -> Vec<Operator<'a, f64>> {
-        let mut ops = FloatOpsFactory::<f64>::make();
-        ops.push(Operator::make_constant("pi", std::f64::consts::PI));
-        ops
-    }
-}
-
-type Compiled = FlatEx<f64, Ops>;
+use super::limits;
+use tape::{Fun1, Fun2, Tape};
 
 /// Functions of one argument that expressions may call.
 pub const UNARY_FUNCTIONS: &[&str] = &[
-    "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "exp", "ln", "log",
-    "log2", "log10", "sqrt", "cbrt", "abs", "floor", "ceil", "round", "signum",
+    "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh", "acosh", "atanh",
+    "exp", "ln", "log", "log2", "log10", "sqrt", "cbrt", "abs", "floor", "ceil", "round", "signum",
 ];
 /// Functions of two arguments that expressions may call.
 pub const BINARY_FUNCTIONS: &[&str] = &["min", "max", "atan2"];
@@ -45,8 +40,7 @@ pub const CONSTANTS: &[(&str, f64)] = &[
 #[derive(Clone)]
 pub struct Expr {
     text: String,
-    compiled: Arc<Compiled>,
-    uses_x: bool,
+    tape: Arc<Tape>,
 }
 
 impl fmt::Debug for Expr {
@@ -64,14 +58,27 @@ impl PartialEq for Expr {
 impl Expr {
     /// Parses `text`; errors say at which character and why.
     pub fn parse(text: &str) -> Result<Expr> {
+        let chars = text.chars().count();
+        if chars > limits::EXPRESSION_CHARS.max as usize {
+            return Err(parse_error(
+                text,
+                limits::EXPRESSION_CHARS.max as usize,
+                format!(
+                    "the expression has {chars} characters, more than the limit of {} ({})",
+                    limits::EXPRESSION_CHARS.max,
+                    limits::EXPRESSION_CHARS.why
+                ),
+            ));
+        }
         let tokens = lex(text)?;
         let mut parser = Parser {
             text,
             tokens: &tokens,
             pos: 0,
-            uses_x: false,
+            depth: 0,
+            nodes: Vec::with_capacity(tokens.len()),
         };
-        let canonical = parser.expr()?;
+        let root = parser.expr()?;
         if parser.pos < tokens.len() {
             let t = &tokens[parser.pos];
             return Err(parse_error(
@@ -83,25 +90,20 @@ impl Expr {
                 ),
             ));
         }
-        let compiled = Compiled::parse(&canonical).map_err(|e| CoreError::Parse {
-            text: text.to_string(),
-            position: 0,
-            reason: e.msg().to_string(),
-        })?;
+        let tape = Tape::compile(&parser.nodes, root);
         Ok(Expr {
             text: text.trim().to_string(),
-            compiled: Arc::new(compiled),
-            uses_x: parser.uses_x,
+            tape: Arc::new(tape),
         })
     }
 
     /// Parses an expression that must not depend on `x` and evaluates it.
     pub fn constant(text: &str) -> Result<f64> {
         let e = Expr::parse(text)?;
-        if e.uses_x {
+        if e.uses_x() {
             return Err(parse_error(
                 text,
-                text.find('x').unwrap_or(0),
+                text.chars().position(|c| c == 'x').unwrap_or(0),
                 "a number is expected here, not an expression in x".into(),
             ));
         }
@@ -115,19 +117,40 @@ impl Expr {
 
     /// Whether the expression depends on `x`.
     pub fn uses_x(&self) -> bool {
-        self.uses_x
+        self.tape.uses_x()
     }
 
-    /// Value at `x`; NaN if evaluation itself fails.
+    /// The compiled form.
+    pub fn tape(&self) -> &Tape {
+        &self.tape
+    }
+
+    /// Value at `x` (NaN or ±∞ where the arithmetic gives it).
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {
-        let r = if self.uses_x {
-            self.compiled.eval(&[x])
-        } else {
-            self.compiled.eval(&[])
-        };
-        r.unwrap_or(f64::NAN)
+        self.tape.eval(x)
     }
+
+    /// Values at every point of `xs` into `out` (same length).
+    pub fn eval_block(&self, xs: &[f64], out: &mut [f64], scratch: &mut tape::Scratch) {
+        self.tape.eval_block(xs, out, scratch)
+    }
+}
+
+/// Characters of an expression shown around the position of a parse error.
+const EXCERPT: usize = 60;
+
+/// `text`, or for a long one the characters around `position` with `…` where cut.
+pub fn excerpt(text: &str, position: usize) -> String {
+    let n = text.chars().count();
+    if n <= EXCERPT {
+        return text.to_string();
+    }
+    let start = position.saturating_sub(EXCERPT / 2).min(n - EXCERPT);
+    let body: String = text.chars().skip(start).take(EXCERPT).collect();
+    let head = if start > 0 { "…" } else { "" };
+    let tail = if start + EXCERPT < n { "…" } else { "" };
+    format!("{head}{body}{tail}")
 }
 
 fn parse_error(text: &str, position: usize, reason: String) -> CoreError {
@@ -136,6 +159,21 @@ fn parse_error(text: &str, position: usize, reason: String) -> CoreError {
         position,
         reason,
     }
+}
+
+/// A node of the parsed expression; children are indices into the node list.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Node {
+    Num(f64),
+    X,
+    Neg(usize),
+    Add(usize, usize),
+    Sub(usize, usize),
+    Mul(usize, usize),
+    Div(usize, usize),
+    Pow(usize, usize),
+    Call1(Fun1, usize),
+    Call2(Fun2, usize, usize),
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -151,7 +189,7 @@ enum Kind {
 impl Kind {
     fn describe(&self) -> String {
         match self {
-            Kind::Num(v) => format!("number {v}"),
+            Kind::Num(v) => format!("number {}", super::num::Num(*v)),
             Kind::Ident(s) => format!("`{s}`"),
             Kind::Op(c) => format!("operator `{c}`"),
             Kind::Open => "`(`".into(),
@@ -244,7 +282,9 @@ struct Parser<'a> {
     text: &'a str,
     tokens: &'a [Token],
     pos: usize,
-    uses_x: bool,
+    /// Open parentheses, function calls and powers around the current token.
+    depth: usize,
+    nodes: Vec<Node>,
 }
 
 impl Parser<'_> {
@@ -263,6 +303,28 @@ impl Parser<'_> {
         Err(parse_error(self.text, self.here(), reason.into()))
     }
 
+    fn push(&mut self, n: Node) -> usize {
+        self.nodes.push(n);
+        self.nodes.len() - 1
+    }
+
+    /// Enters one more level of nesting at the current token, or refuses.
+    fn enter(&mut self) -> Result<()> {
+        self.depth += 1;
+        if self.depth > limits::EXPRESSION_NESTING.max as usize {
+            return self.err(format!(
+                "nesting deeper than {} levels of parentheses, function calls and powers ({})",
+                limits::EXPRESSION_NESTING.max,
+                limits::EXPRESSION_NESTING.why
+            ));
+        }
+        Ok(())
+    }
+
+    fn leave(&mut self) {
+        self.depth -= 1;
+    }
+
     fn expect(&mut self, kind: Kind, what: &str) -> Result<()> {
         if self.peek() == Some(&kind) {
             self.pos += 1;
@@ -278,103 +340,117 @@ impl Parser<'_> {
         }
     }
 
-    fn expr(&mut self) -> Result<String> {
+    fn expr(&mut self) -> Result<usize> {
         let mut acc = self.term()?;
         while let Some(Kind::Op(c @ ('+' | '-'))) = self.peek() {
             let c = *c;
             self.pos += 1;
             let rhs = self.term()?;
-            acc = format!("({acc}{c}{rhs})");
+            acc = self.push(if c == '+' {
+                Node::Add(acc, rhs)
+            } else {
+                Node::Sub(acc, rhs)
+            });
         }
         Ok(acc)
     }
 
-    fn term(&mut self) -> Result<String> {
+    fn term(&mut self) -> Result<usize> {
         let mut acc = self.unary()?;
         while let Some(Kind::Op(c @ ('*' | '/'))) = self.peek() {
             let c = *c;
             self.pos += 1;
             let rhs = self.unary()?;
-            acc = format!("({acc}{c}{rhs})");
+            acc = self.push(if c == '*' {
+                Node::Mul(acc, rhs)
+            } else {
+                Node::Div(acc, rhs)
+            });
         }
         Ok(acc)
     }
 
-    fn unary(&mut self) -> Result<String> {
-        match self.peek() {
-            Some(Kind::Op('-')) => {
-                self.pos += 1;
-                let inner = self.unary()?;
-                Ok(format!("(0-{inner})"))
-            }
-            Some(Kind::Op('+')) => {
-                self.pos += 1;
-                self.unary()
-            }
-            _ => self.power(),
+    /// Leading signs (any number, folded without recursion), then a power.
+    fn unary(&mut self) -> Result<usize> {
+        let mut negative = false;
+        while let Some(Kind::Op(c @ ('+' | '-'))) = self.peek() {
+            negative ^= *c == '-';
+            self.pos += 1;
         }
+        let inner = self.power()?;
+        Ok(if negative {
+            self.push(Node::Neg(inner))
+        } else {
+            inner
+        })
     }
 
-    fn power(&mut self) -> Result<String> {
+    fn power(&mut self) -> Result<usize> {
         let base = self.atom()?;
         if let Some(Kind::Op('^')) = self.peek() {
             self.pos += 1;
+            self.enter()?;
             let exponent = self.unary()?;
-            return Ok(format!("({base}^{exponent})"));
+            self.leave();
+            return Ok(self.push(Node::Pow(base, exponent)));
         }
         Ok(base)
     }
 
-    fn atom(&mut self) -> Result<String> {
+    fn atom(&mut self) -> Result<usize> {
         let Some(kind) = self.peek().cloned() else {
             return self.err("the expression ends where a value is expected");
         };
         match kind {
             Kind::Num(v) => {
                 self.pos += 1;
-                // Display of f64 never uses exponent notation and round-trips exactly.
-                Ok(format!("({v})"))
+                Ok(self.push(Node::Num(v)))
             }
             Kind::Open => {
+                self.enter()?;
                 self.pos += 1;
                 let inner = self.expr()?;
                 self.expect(Kind::Close, "`)`")?;
-                Ok(format!("({inner})"))
+                self.leave();
+                Ok(inner)
             }
             Kind::Ident(name) => {
                 if name == "x" {
                     self.pos += 1;
-                    self.uses_x = true;
-                    return Ok("(x)".into());
+                    return Ok(self.push(Node::X));
                 }
                 if let Some((_, v)) = CONSTANTS.iter().find(|(n, _)| *n == name) {
                     self.pos += 1;
-                    return Ok(format!("({v})"));
+                    return Ok(self.push(Node::Num(*v)));
                 }
-                let unary = UNARY_FUNCTIONS.contains(&name.as_str());
-                let binary = BINARY_FUNCTIONS.contains(&name.as_str());
-                if !unary && !binary {
+                let unary = Fun1::from_name(&name);
+                let binary = Fun2::from_name(&name);
+                if unary.is_none() && binary.is_none() {
                     return self.err(format!(
                         "unknown name `{name}` (the variable is `x`; functions: {}, {}; constants: pi, e)",
                         UNARY_FUNCTIONS.join(" "),
                         BINARY_FUNCTIONS.join(" ")
                     ));
                 }
+                self.enter()?;
                 self.pos += 1;
                 self.expect(Kind::Open, &format!("`(` after `{name}`"))?;
                 let a = self.expr()?;
-                if binary {
+                let node = if let Some(f) = binary {
                     self.expect(
                         Kind::Comma,
                         &format!("`,` between the two arguments of `{name}`"),
                     )?;
                     let b = self.expr()?;
-                    self.expect(Kind::Close, "`)`")?;
-                    Ok(format!("({name}(({a}),({b})))"))
+                    Node::Call2(f, a, b)
+                } else if let Some(f) = unary {
+                    Node::Call1(f, a)
                 } else {
-                    self.expect(Kind::Close, "`)`")?;
-                    Ok(format!("({name}({a}))"))
-                }
+                    unreachable!("one of the two was found above")
+                };
+                self.expect(Kind::Close, "`)`")?;
+                self.leave();
+                Ok(self.push(node))
             }
             other => self.err(format!("expected a value, found {}", other.describe())),
         }
@@ -400,6 +476,9 @@ mod tests {
         assert_eq!(ev("-(x)*-2", 1.5), 3.0);
         assert!((ev("1.5e-3*x", 2.0) - 3e-3).abs() < 1e-18);
         assert_eq!(ev("1e300", 0.0), 1e300);
+        assert_eq!(ev("--x", 2.0), 2.0);
+        assert_eq!(ev("-+-x", 2.0), 2.0);
+        assert_eq!(ev("x - -x", 2.0), 4.0);
     }
 
     #[test]
@@ -415,6 +494,7 @@ mod tests {
         assert_eq!(ev("sqrt(abs(-4))", 0.0), 2.0);
         assert!((ev("exp(-x^2/2)", 1.0) - (-0.5f64).exp()).abs() < 1e-15);
         assert!((ev("tan(x)", 0.5) - 0.5f64.tan()).abs() < 1e-15);
+        assert_eq!(ev("atan2(1, x)", 1.0), 1f64.atan2(1.0));
     }
 
     #[test]
@@ -447,5 +527,51 @@ mod tests {
     fn constants_reject_x() {
         assert!((Expr::constant("pi/2").unwrap() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         assert!(Expr::constant("x+1").is_err());
+    }
+
+    fn position_of(text: &str) -> (usize, String) {
+        match Expr::parse(text) {
+            Err(CoreError::Parse {
+                position, reason, ..
+            }) => (position, reason),
+            other => panic!("expected a parse error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn nesting_and_length_are_limited_with_a_position() {
+        let max = limits::EXPRESSION_NESTING.max as usize;
+        let ok = format!("{}x{}", "(".repeat(max), ")".repeat(max));
+        assert_eq!(ev(&ok, 2.0), 2.0);
+        let deep = format!("{}x{}", "(".repeat(8000), ")".repeat(8000));
+        let (at, why) = position_of(&deep[..limits::EXPRESSION_CHARS.max as usize]);
+        assert_eq!(at, max, "{why}");
+        assert!(why.contains("nesting"), "{why}");
+        let powers = vec!["x"; 200].join("^");
+        let (at, why) = position_of(&powers);
+        assert!(why.contains("nesting") && at > 0, "{why}");
+        let calls = format!("{}x{}", "sin(".repeat(100), ")".repeat(100));
+        assert!(position_of(&calls).1.contains("nesting"));
+        let long = "x+".repeat(6000) + "x";
+        let (at, why) = position_of(&long);
+        assert_eq!(at, limits::EXPRESSION_CHARS.max as usize);
+        assert!(why.contains("characters"), "{why}");
+        // A long run of signs is folded, not nested.
+        let signs = format!("{}x", "-".repeat(9_001));
+        assert_eq!(ev(&signs, 2.0), -2.0);
+        // The error message of a long expression is an excerpt.
+        let e = Expr::parse(&long).unwrap_err().to_string();
+        assert!(e.len() < 400, "{e}");
+    }
+
+    #[test]
+    fn preparing_is_linear_in_length() {
+        // 3000 terms: the earlier compiler (nested text, then exmex) took seconds here.
+        let text = vec!["x"; 3000].join("+");
+        assert!(text.len() < limits::EXPRESSION_CHARS.max as usize);
+        let e = Expr::parse(&text).unwrap();
+        assert_eq!(e.eval(0.5), 1500.0);
+        // Two steps per term (push x, add): the tape grows with the text, nothing else does.
+        assert_eq!(e.tape().len(), 2 * 3000 - 1);
     }
 }

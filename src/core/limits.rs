@@ -1,0 +1,340 @@
+//! The one table of limits on what a user controls: counts, sizes, times, files and
+//! expressions. The command line, the app and the core check against these same values, so a
+//! refusal says the same thing wherever it happens: the value, the limit and why.
+//!
+//! Memory never grows with M, N or an expression's values (candidates are drawn in blocks,
+//! outputs go into histograms): these limits bound time, output size and the few buffers
+//! that do grow with a count (bins, pixels, curve points).
+
+use std::fmt;
+
+use super::error::{CoreError, Result};
+use super::num::{Count, Num};
+
+/// The allowed range of a count, and why it ends where it does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CountLimit {
+    /// The quantity as the user knows it (`M`, `N`, `bins`, …).
+    pub name: &'static str,
+    pub min: u64,
+    pub max: u64,
+    /// Why the range ends there, said in the refusal.
+    pub why: &'static str,
+}
+
+/// The allowed range of a real quantity (seconds, sizes), and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealLimit {
+    pub name: &'static str,
+    /// Exclusive lower end when `min_exclusive`.
+    pub min: f64,
+    pub min_exclusive: bool,
+    pub max: f64,
+    pub why: &'static str,
+}
+
+impl CountLimit {
+    /// `v` if it lies in the range, else the refusal.
+    pub fn check(&self, v: u64) -> Result<u64> {
+        if v < self.min || v > self.max {
+            Err(self.refuse(Count(v)))
+        } else {
+            Ok(v)
+        }
+    }
+
+    /// The refusal of `value` (written as the user gave it, e.g. `-3` or `1e30`).
+    pub fn refuse(&self, value: impl fmt::Display) -> CoreError {
+        CoreError::OutOfRange {
+            name: self.name.to_string(),
+            value: value.to_string(),
+            range: format!("{} … {}", Count(self.min), Count(self.max)),
+            why: self.why.to_string(),
+        }
+    }
+
+    /// Whether `v` lies in the range.
+    pub fn contains(&self, v: u64) -> bool {
+        (self.min..=self.max).contains(&v)
+    }
+
+    /// `v` moved into the range (for sliders and keys that must stay inside it).
+    pub fn clamp(&self, v: u64) -> u64 {
+        v.clamp(self.min, self.max)
+    }
+}
+
+impl RealLimit {
+    /// `v` if it is a number in the range, else the refusal.
+    pub fn check(&self, v: f64) -> Result<f64> {
+        let low_ok = if self.min_exclusive {
+            v > self.min
+        } else {
+            v >= self.min
+        };
+        if low_ok && v <= self.max {
+            Ok(v)
+        } else {
+            Err(self.refuse(Num(v)))
+        }
+    }
+
+    /// The refusal of `value`.
+    pub fn refuse(&self, value: impl fmt::Display) -> CoreError {
+        let open = if self.min_exclusive { "(" } else { "[" };
+        CoreError::OutOfRange {
+            name: self.name.to_string(),
+            value: value.to_string(),
+            range: format!("{open}{}, {}]", Num(self.min), Num(self.max)),
+            why: self.why.to_string(),
+        }
+    }
+
+    /// `v` moved into the range (NaN goes to the lower end).
+    pub fn clamp(&self, v: f64) -> f64 {
+        if v.is_nan() {
+            self.min
+        } else {
+            v.clamp(self.min, self.max)
+        }
+    }
+}
+
+/// Candidates per output.
+pub const M: CountLimit = CountLimit {
+    name: "M",
+    min: 1,
+    max: 10_000_000_000,
+    why: "candidates are drawn in blocks, so memory does not grow with M, but one output \
+          at 10^10 candidates already takes about a minute",
+};
+
+/// Outputs (samples) of one run.
+pub const N: CountLimit = CountLimit {
+    name: "N",
+    min: 1,
+    max: 1_000_000_000_000,
+    why: "outputs go into histograms, so memory does not grow with N; 10^12 outputs take days",
+};
+
+/// M · N, the candidates of one run.
+pub const CANDIDATES: CountLimit = CountLimit {
+    name: "M·N (candidates)",
+    min: 1,
+    max: 100_000_000_000_000,
+    why: "10^14 candidates take about two weeks on one core",
+};
+
+/// M · N within [`CANDIDATES`] (the product may not fit in u64: refused then too).
+pub fn candidates(m: u64, n: u64) -> Result<u64> {
+    match m.checked_mul(n) {
+        Some(c) => CANDIDATES.check(c),
+        None => Err(CANDIDATES.refuse(format!("{} × {}", Count(m), Count(n)))),
+    }
+}
+
+/// Histogram bins.
+pub const BINS: CountLimit = CountLimit {
+    name: "bins",
+    min: 1,
+    max: 65_536,
+    why: "each bin gets an exact-density average; beyond 65536 bins that costs seconds and \
+          the bins are narrower than any screen or figure",
+};
+
+/// Worker threads.
+pub const THREADS: CountLimit = CountLimit {
+    name: "threads",
+    min: 1,
+    max: 256,
+    why: "each thread reserves its own stack; more threads than cores only add overhead",
+};
+
+/// M values of one sweep (trade-off, scene sweeps, Figure 1).
+pub const M_VALUES: CountLimit = CountLimit {
+    name: "number of M values",
+    min: 1,
+    max: 64,
+    why: "every M of a sweep is measured in turn",
+};
+
+/// Occluder counts of `scene --sweep-occluders`.
+pub const OCCLUDER_COUNTS: CountLimit = CountLimit {
+    name: "number of occluder counts",
+    min: 1,
+    max: 64,
+    why: "every count is a whole sweep over M",
+};
+
+/// Receiver pixels of a scene rendering.
+pub const PIXELS: CountLimit = CountLimit {
+    name: "pixels",
+    min: 1,
+    max: 65_536,
+    why: "each pixel keeps its own moments for each method and an exact reference",
+};
+
+/// Samples per pixel of a scene rendering.
+pub const SPP: CountLimit = CountLimit {
+    name: "spp",
+    min: 1,
+    max: 1_000_000_000,
+    why: "samples are accumulated, not stored; 10^9 per pixel take hours",
+};
+
+/// Pixels × samples per pixel of one rendering.
+pub const SCENE_SAMPLES: CountLimit = CountLimit {
+    name: "pixels × spp",
+    min: 1,
+    max: 1_000_000_000_000,
+    why: "10^12 samples, each with a shadow ray, take days",
+};
+
+/// Emitters of a scene (after rows are expanded).
+pub const EMITTERS: CountLimit = CountLimit {
+    name: "emitters",
+    min: 1,
+    max: 100_000,
+    why: "the exact reference integrates every emitter for every pixel",
+};
+
+/// Occluders of a scene (after rows are expanded).
+pub const OCCLUDERS: CountLimit = CountLimit {
+    name: "occluders",
+    min: 0,
+    max: 100_000,
+    why: "every shadow ray tests every occluder",
+};
+
+/// Explainer draws made before a picture is exported.
+pub const DRAWS: CountLimit = CountLimit {
+    name: "draws",
+    min: 1,
+    max: 10_000_000,
+    why: "the explainer draws one output at a time for teaching",
+};
+
+/// Outputs of `bench`.
+pub const BENCH_N: CountLimit = CountLimit {
+    name: "N",
+    min: 4096,
+    max: 1_000_000_000,
+    why: "a benchmark needs at least one chunk of 4096 outputs per thread to be timed",
+};
+
+/// Seconds of a time budget (scene rendering, trade-off points, benchmark configurations).
+pub const SECONDS: RealLimit = RealLimit {
+    name: "seconds",
+    min: 0.0,
+    min_exclusive: true,
+    max: 600.0,
+    why: "a budget is spent on every method or point in turn; ten minutes each is plenty",
+};
+
+/// A timeout in seconds (`export --timeout`).
+pub const TIMEOUT: RealLimit = RealLimit {
+    name: "timeout",
+    min: 0.0,
+    min_exclusive: true,
+    max: 86_400.0,
+    why: "a timeout longer than a day is no timeout",
+};
+
+/// Trade-off: the standard error asked for.
+pub const TARGET_ERROR: RealLimit = RealLimit {
+    name: "target error",
+    min: 0.0,
+    min_exclusive: true,
+    max: f64::MAX,
+    why: "a standard error is a positive, finite number",
+};
+
+/// Smallest and largest exported image side (the GPU may allow less, see
+/// `app::headless`).
+pub const IMAGE_SIDE: CountLimit = CountLimit {
+    name: "image size",
+    min: 256,
+    max: 16_384,
+    why: "the app's layout needs 256 pixels; the GPU's texture size bounds the other end",
+};
+
+/// Bytes of a scene or preset file.
+pub const FILE_BYTES: CountLimit = CountLimit {
+    name: "file size",
+    min: 0,
+    max: 16 * 1024 * 1024,
+    why: "scene and preset files are text written by hand or by ris-lab",
+};
+
+/// Nesting of arrays and tables in a TOML file.
+pub const TOML_NESTING: CountLimit = CountLimit {
+    name: "nesting of [ ] and { }",
+    min: 0,
+    max: 32,
+    why: "no scene or preset needs more, and deeper nesting would exhaust the parser's stack",
+};
+
+/// Characters of one expression.
+pub const EXPRESSION_CHARS: CountLimit = CountLimit {
+    name: "expression length",
+    min: 1,
+    max: 10_000,
+    why: "longer expressions are not written by hand",
+};
+
+/// Nesting of parentheses, function calls and powers in one expression.
+pub const EXPRESSION_NESTING: CountLimit = CountLimit {
+    name: "expression nesting",
+    min: 0,
+    max: 64,
+    why: "deeper nesting would exhaust the parser's stack",
+};
+
+/// Kernel bandwidth of a KDE, relative to the domain width: from a fraction of one of the
+/// 4096 fine bins the samples are binned into, to a hundred domain widths.
+pub const BANDWIDTH_FINE_BINS: f64 = 0.25;
+/// Largest kernel bandwidth, in domain widths.
+pub const BANDWIDTH_DOMAINS: f64 = 100.0;
+
+/// The allowed kernel bandwidth for a domain of width `width` whose samples are binned into
+/// `fine_bins` bins: below a quarter of a bin the estimate is a comb of spikes at the bin
+/// centres; above a hundred widths it is flat.
+pub fn bandwidth(width: f64, fine_bins: usize) -> RealLimit {
+    RealLimit {
+        name: "bandwidth",
+        min: BANDWIDTH_FINE_BINS * width / fine_bins.max(1) as f64,
+        min_exclusive: false,
+        max: BANDWIDTH_DOMAINS * width,
+        why: "samples are binned into 4096 fine bins before the kernel is applied: a narrower \
+              kernel gives spikes at the bin centres; a much wider one is flat",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refusals_name_value_range_and_reason() {
+        let e = M.check(0).unwrap_err().to_string();
+        assert!(e.contains("M = 0") && e.contains("1 … 10^10"), "{e}");
+        assert!(M.check(1).is_ok() && M.check(M.max).is_ok());
+        assert!(M.check(M.max + 1).is_err());
+        let e = SECONDS.check(0.0).unwrap_err().to_string();
+        assert!(e.contains("(0, 600]"), "{e}");
+        assert!(SECONDS.check(f64::NAN).is_err());
+        assert!(SECONDS.check(f64::INFINITY).is_err());
+        assert_eq!(SECONDS.check(600.0), Ok(600.0));
+        let e = N.refuse("-3").to_string();
+        assert!(e.contains("N = -3") && e.contains("out of range"), "{e}");
+    }
+
+    #[test]
+    fn products_are_checked() {
+        assert_eq!(candidates(8, 1_000_000), Ok(8_000_000));
+        assert!(candidates(M.max, N.max).is_err());
+        assert!(candidates(u64::MAX, u64::MAX).is_err());
+        assert!(PIXELS.max.checked_mul(SPP.max).is_some());
+        assert_eq!(SECONDS.clamp(f64::NAN), 0.0);
+    }
+}

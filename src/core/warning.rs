@@ -1,0 +1,289 @@
+//! Warnings: typed values that travel with a result and say what makes it unreliable or
+//! incomplete. They are rendered to text only at the edges (the command line's stderr and
+//! JSON, the app's status bar and plots); code that judges a result (the stability battery,
+//! the tests) matches on the values.
+
+use std::fmt;
+
+use serde::Serialize;
+
+use super::num::{Count, Num};
+
+/// What a warning is about.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Warning {
+    /// The integrand f ≠ 0 where the proposal (or the target) is 0: those ranges are never
+    /// sampled, so the estimate is biased.
+    SupportGap {
+        /// Which density is zero there.
+        zero: Zero,
+        /// The ranges (each contains the true gap).
+        ranges: Vec<(f64, f64)>,
+        /// Decimal places that resolve the probe grid, for display.
+        decimals: usize,
+    },
+    /// N = 1: no variance, hence no standard error.
+    NoStandardError,
+    /// Every output was a null sample (all candidate weights were 0).
+    AllNull { outputs: u64 },
+    /// A part of the result could not be computed.
+    Unresolved(Unresolved),
+    /// A number that has no meaning here is left out.
+    Absent {
+        /// The number, as the output names it.
+        quantity: String,
+        reason: AbsentReason,
+    },
+    /// The trade-off's timings did not separate T_x from T_y.
+    NoisyTiming,
+    /// The trade-off's per-output cost T_y fitted as 0.
+    ZeroOutputCost,
+    /// A time budget allowed fewer outputs than a reliable estimate wants.
+    FewOutputs {
+        /// What was measured (e.g. `ris at M = 64`).
+        what: String,
+        outputs: u64,
+        wanted: u64,
+    },
+    /// A value that is NaN or ±∞ reached an output.
+    NonFinite {
+        quantity: String,
+        value: f64,
+        /// Where, when it belongs to a point.
+        x: Option<f64>,
+    },
+}
+
+/// The density that is zero in a [`Warning::SupportGap`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Zero {
+    /// p = 0: importance sampling and RIS are biased.
+    Proposal,
+    /// g = 0: RIS is biased.
+    Target,
+}
+
+/// Why a number is left out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AbsentReason {
+    /// 1/(MSE · seconds) with an MSE of exactly 0.
+    ZeroError,
+    /// A ratio whose denominator is 0 or itself absent.
+    ZeroDenominator,
+    /// 1/(variance · seconds) with a variance of exactly 0.
+    ZeroVariance,
+}
+
+/// A part of a result that could not be computed, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Unresolved {
+    pub part: Part,
+    pub reason: Reason,
+}
+
+/// The parts of a result that may be unresolved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Part {
+    /// g/∫g, the normalised target (and with it the M = ∞ curve).
+    NormalizedTarget,
+    /// The exact finite-M density of SIR output.
+    ExactDensity,
+}
+
+/// Why a part is unresolved.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "reason", rename_all = "kebab-case")]
+pub enum Reason {
+    /// g was 0 at every quadrature node and probe point: ∫g is 0 as far as f64 can tell (a
+    /// spike narrower than `spacing` anywhere else would be missed).
+    NoMass { nodes: usize, spacing: f64 },
+    /// The proposal is narrower than f64 resolves where it lives: every candidate is (nearly)
+    /// the same point.
+    ProposalTooNarrow { sigma: f64, spacing: f64, at: f64 },
+    /// The proposal's mass was not found by the quadrature.
+    ProposalMassMissed,
+    /// The quadrature did not reach its tolerance within its budget of panels.
+    NotConverged { relative_error: f64, panels: usize },
+}
+
+impl fmt::Display for Part {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Part::NormalizedTarget => "the normalised target g/∫g",
+            Part::ExactDensity => "the exact density",
+        })
+    }
+}
+
+impl fmt::Display for Reason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Reason::NoMass { nodes, spacing } => write!(
+                f,
+                "g is 0 at all {nodes} quadrature nodes and probe points, so ∫g = 0 as far as \
+                 can be seen (a spike narrower than {} would be missed)",
+                Num(*spacing)
+            ),
+            Reason::ProposalTooNarrow { sigma, spacing, at } => write!(
+                f,
+                "the proposal's σ = {} is narrower than f64 resolves near {} (spacing {}): \
+                 every candidate is nearly the same point",
+                Num(*sigma),
+                Num(*at),
+                Num(*spacing)
+            ),
+            Reason::ProposalMassMissed => {
+                f.write_str("the quadrature found no mass of the proposal (it is 0 at every node)")
+            }
+            Reason::NotConverged {
+                relative_error,
+                panels,
+            } => write!(
+                f,
+                "the quadrature reached a relative error of only {} with {panels} panels",
+                Num(*relative_error)
+            ),
+        }
+    }
+}
+
+impl fmt::Display for Unresolved {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} is not shown: {}", self.part, self.reason)
+    }
+}
+
+/// `[lo, hi] and [lo, hi] and 3 more ranges`.
+fn describe_ranges(ranges: &[(f64, f64)], decimals: usize) -> String {
+    const SHOWN: usize = 4;
+    let d = decimals;
+    let mut s = ranges
+        .iter()
+        .take(SHOWN)
+        .map(|(lo, hi)| format!("[{lo:.d$}, {hi:.d$}]"))
+        .collect::<Vec<_>>()
+        .join(" and ");
+    if ranges.len() > SHOWN {
+        s.push_str(&format!(" and {} more ranges", ranges.len() - SHOWN));
+    }
+    s
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Warning::SupportGap {
+                zero,
+                ranges,
+                decimals,
+            } => match zero {
+                Zero::Proposal => write!(
+                    f,
+                    "p = 0 where f ≠ 0 on {}: the estimate is biased",
+                    describe_ranges(ranges, *decimals)
+                ),
+                Zero::Target => write!(
+                    f,
+                    "g = 0 where f ≠ 0 on {}: the RIS estimate is biased",
+                    describe_ranges(ranges, *decimals)
+                ),
+            },
+            Warning::NoStandardError => {
+                f.write_str("N = 1: the variance and standard error cannot be estimated")
+            }
+            Warning::AllNull { outputs } => write!(
+                f,
+                "every output was a null sample (all candidate weights g/p were 0 in all {} \
+                 draws): the estimate is 0 and the histogram empty",
+                Count(*outputs)
+            ),
+            Warning::Unresolved(u) => write!(f, "{u}"),
+            Warning::Absent { quantity, reason } => {
+                let why = match reason {
+                    AbsentReason::ZeroError => "the error is exactly 0",
+                    AbsentReason::ZeroDenominator => "its denominator is 0 or not shown",
+                    AbsentReason::ZeroVariance => "the variance is exactly 0",
+                };
+                write!(f, "{quantity} is not shown: {why}")
+            }
+            Warning::NoisyTiming => f.write_str(
+                "timings too noisy to separate T_x from T_y (no growth with M measured); T_x \
+                 taken from the largest M: use more seconds per point",
+            ),
+            Warning::ZeroOutputCost => {
+                f.write_str("the per-output cost T_y fitted as 0; M* is then unbounded by cost")
+            }
+            Warning::FewOutputs {
+                what,
+                outputs,
+                wanted,
+            } => write!(
+                f,
+                "{what}: only {} outputs fit in the time per point (a reliable variance wants \
+                 {}); the point is noisy",
+                Count(*outputs),
+                Count(*wanted)
+            ),
+            Warning::NonFinite { quantity, value, x } => match x {
+                Some(x) => write!(f, "{quantity} is {} at x = {}", Num(*value), Num(*x)),
+                None => write!(f, "{quantity} is {}", Num(*value)),
+            },
+        }
+    }
+}
+
+impl Warning {
+    /// The message, for JSON and the status bar.
+    pub fn message(&self) -> String {
+        self.to_string()
+    }
+}
+
+/// Adds `w` to `list` unless an equal warning is already there.
+pub fn push_unique(list: &mut Vec<Warning>, w: Warning) {
+    if !list.contains(&w) {
+        list.push(w);
+    }
+}
+
+/// The messages of `list`.
+pub fn messages(list: &[Warning]) -> Vec<String> {
+    list.iter().map(Warning::message).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_read_well() {
+        let w = Warning::SupportGap {
+            zero: Zero::Proposal,
+            ranges: vec![(0.6, 1.0)],
+            decimals: 4,
+        };
+        assert_eq!(
+            w.to_string(),
+            "p = 0 where f ≠ 0 on [0.6000, 1.0000]: the estimate is biased"
+        );
+        let u = Warning::Unresolved(Unresolved {
+            part: Part::ExactDensity,
+            reason: Reason::ProposalTooNarrow {
+                sigma: 1e-300,
+                spacing: 1.1e-16,
+                at: 0.5,
+            },
+        });
+        let s = u.to_string();
+        assert!(s.contains("1e-300") && s.contains("exact density"), "{s}");
+        let j = serde_json::to_value(&u).unwrap();
+        assert_eq!(j["kind"], "unresolved");
+        let mut list = vec![Warning::NoStandardError];
+        push_unique(&mut list, Warning::NoStandardError);
+        assert_eq!(list.len(), 1);
+    }
+}
