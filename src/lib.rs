@@ -3,4 +3,5 @@
 #[cfg(feature = "gui")]
 pub mod app;
 pub mod core;
+pub mod report;
 pub mod worker;

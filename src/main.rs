@@ -41,7 +41,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(e),
+    };
     let result = match &cli.command {
         Some(Command::Sample(a)) => cli::sample::run(a),
         Some(Command::Presets(a)) => cli::presets::run(a),
@@ -70,6 +73,24 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(cli::exit_code(&e))
+        }
+    }
+}
+
+/// Help and version are printed as clap prints them (exit 0); a value that a flag refuses is
+/// one `error:` line (exit 2); other usage errors keep clap's form (exit 2).
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::ValueValidation | ErrorKind::InvalidValue => {
+            let text = e.render().to_string();
+            let line = text.lines().next().unwrap_or("error: invalid value");
+            eprintln!("{line}");
+            ExitCode::from(2)
+        }
+        _ => {
+            let _ = e.print();
+            ExitCode::from(if e.use_stderr() { 2 } else { 0 })
         }
     }
 }

@@ -20,6 +20,7 @@ use crate::core::parallel::Control;
 use crate::core::sample::{SampleConfig, SampleResult, sample};
 use crate::core::scene::{SceneImage, SceneMethod};
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig, tradeoff};
+use crate::core::warning::{Warning, or_unresolved, push_unique};
 use crate::core::{CoreError, Problem};
 
 /// Points at which exact densities and targets are tabulated for plotting.
@@ -98,9 +99,10 @@ pub struct DistributionOutput {
     pub exact: Option<Curve>,
     /// Bin averages of the exact density, aligned with the histogram.
     pub exact_bins: Option<Vec<f64>>,
-    /// g/∫g on the grid and as bin averages.
-    pub target: Curve,
-    pub target_bins: Vec<f64>,
+    /// g/∫g on the grid and as bin averages (None when ∫g cannot be resolved; a warning
+    /// says why).
+    pub target: Option<Curve>,
+    pub target_bins: Option<Vec<f64>>,
     /// The proposal density on the grid.
     pub proposal: Curve,
     /// The integrand f on the grid, divided by ∫g (None when f = g): where f < g the
@@ -108,7 +110,7 @@ pub struct DistributionOutput {
     pub integrand: Option<Curve>,
     pub kde: Option<Kde>,
     /// Total variation distance of the histogram and of the exact density to g/∫g.
-    pub tv_histogram: f64,
+    pub tv_histogram: Option<f64>,
     pub tv_exact: Option<f64>,
 }
 
@@ -116,7 +118,8 @@ pub struct DistributionOutput {
 #[derive(Debug, Clone)]
 pub struct FigureCurve {
     pub m: u64,
-    pub exact: Curve,
+    /// The exact density (None when it cannot be resolved; a warning says why).
+    pub exact: Option<Curve>,
     /// Histogram density (bin centres) and KDE from `n` samples, when sampled.
     pub histogram: Option<Curve>,
     pub kde: Option<Kde>,
@@ -126,8 +129,8 @@ pub struct FigureCurve {
 #[derive(Debug, Clone)]
 pub struct FigureOutput {
     pub curves: Vec<FigureCurve>,
-    /// M = ∞: g/∫g.
-    pub target: Curve,
+    /// M = ∞: g/∫g (None when ∫g cannot be resolved).
+    pub target: Option<Curve>,
     pub n: u64,
 }
 
@@ -144,7 +147,7 @@ pub struct IntegrateOutput {
     pub exact: Option<f64>,
     pub m: u64,
     pub series: Vec<Convergence>,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 /// One method's rendering of the receiver in a scene job, as far as it got.
@@ -207,7 +210,7 @@ pub struct JobResult {
     pub samples: u64,
     pub samples_per_second: f64,
     pub null_samples: u64,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
     /// Seconds since the job was submitted.
     pub elapsed: f64,
 }
@@ -386,7 +389,7 @@ struct Stats {
     samples: u64,
     rate: f64,
     nulls: u64,
-    warnings: Vec<String>,
+    warnings: Vec<Warning>,
 }
 
 struct Sink<'a> {
@@ -733,15 +736,30 @@ fn run_scene(
     Ok(())
 }
 
-/// The plotting grid, g/∫g, and g/∫g tabulated on the grid.
-fn target_curve(problem: &Problem) -> Result<(Vec<f64>, NormalizedTarget, Curve), CoreError> {
+/// The plotting grid, and g/∫g with its curve on the grid (None, with a warning, when ∫g
+/// cannot be resolved).
+#[allow(clippy::type_complexity)]
+fn target_curve(
+    problem: &Problem,
+    warnings: &mut Vec<Warning>,
+) -> Result<(Vec<f64>, Option<(NormalizedTarget, Curve)>), CoreError> {
     let xs: Vec<f64> = problem.domain.probe_grid(CURVE_POINTS).collect();
-    let target_fn = NormalizedTarget::new(&problem.target, problem.domain)?;
-    let target = Curve {
-        ys: xs.iter().map(|&x| target_fn.eval(x)).collect(),
-        xs: xs.clone(),
-    };
-    Ok((xs, target_fn, target))
+    let target = or_unresolved(
+        NormalizedTarget::with_hints(
+            &problem.target,
+            problem.domain,
+            &problem.proposal.breakpoints(),
+        ),
+        warnings,
+    )?
+    .map(|t| {
+        let curve = Curve {
+            ys: xs.iter().map(|&x| t.eval(x)).collect(),
+            xs: xs.clone(),
+        };
+        (t, curve)
+    });
+    Ok((xs, target))
 }
 
 /// N for the successive refinements of a sampling job: the first small enough to show
@@ -764,26 +782,36 @@ fn run_distribution(
     sink: &Sink,
 ) -> Result<(), CoreError> {
     let (a, b) = (problem.domain.a(), problem.domain.b());
-    let (xs, target_fn, target) = target_curve(problem)?;
-    let target_bins = target_fn.bin_averages(a, b, config.bins);
+    let mut base_warnings = Vec::new();
+    let (xs, target_fn) = target_curve(problem, &mut base_warnings)?;
+    let target_bins = target_fn
+        .as_ref()
+        .map(|(t, _)| t.bin_averages(a, b, config.bins));
+    let target = target_fn.as_ref().map(|(_, c)| c.clone());
     let proposal = Curve {
         ys: xs.iter().map(|&x| problem.proposal.pdf(x)).collect(),
         xs: xs.clone(),
     };
-    let z = target_fn.integral();
-    let integrand = (problem.integrand.text() != problem.target.text()).then(|| Curve {
-        ys: xs
-            .iter()
-            .map(|&x| {
-                let v = problem.integrand.eval(x) / z;
-                if v.is_finite() { v } else { 0.0 }
+    let integrand = match &target_fn {
+        Some((t, _)) if problem.integrand.text() != problem.target.text() => {
+            let z = t.integral();
+            Some(Curve {
+                ys: xs
+                    .iter()
+                    .map(|&x| {
+                        let v = problem.integrand.eval(x) / z;
+                        if v.is_finite() { v } else { 0.0 }
+                    })
+                    .collect(),
+                xs: xs.clone(),
             })
-            .collect(),
-        xs: xs.clone(),
-    });
+        }
+        _ => None,
+    };
     // Probing the support costs a few milliseconds: done after the first picture.
-    let mut warnings: Vec<String> = Vec::new();
+    let mut warnings: Vec<Warning> = base_warnings.clone();
     let mut exact: Option<(Curve, Vec<f64>)> = None;
+    let mut exact_tried = false;
     let stages = refinement_stages(config.m, config.n);
     let last = stages.len() - 1;
     let started = Instant::now();
@@ -796,17 +824,24 @@ fn run_distribution(
         let send = |r: &SampleResult,
                     exact: &Option<(Curve, Vec<f64>)>,
                     done: bool,
-                    warnings: &Vec<String>| {
+                    warnings: &Vec<Warning>| {
             let k = kde_opts.map(|o| kde(&r.fine, &r.moments, r.n_done, &o));
             let density = r.density();
-            let tv_histogram = total_variation(&density, &target_bins, r.hist.width());
+            let tv_histogram = target_bins
+                .as_ref()
+                .map(|tb| total_variation(&density, tb, r.hist.width()));
+            let mut all = warnings.clone();
+            for w in r.warnings() {
+                push_unique(&mut all, w);
+            }
             let out = DistributionOutput {
                 sample: r.clone(),
                 exact: exact.as_ref().map(|e| e.0.clone()),
                 exact_bins: exact.as_ref().map(|e| e.1.clone()),
                 tv_exact: exact
                     .as_ref()
-                    .map(|e| total_variation(&e.1, &target_bins, r.hist.width())),
+                    .zip(target_bins.as_ref())
+                    .map(|(e, tb)| total_variation(&e.1, tb, r.hist.width())),
                 target: target.clone(),
                 target_bins: target_bins.clone(),
                 proposal: proposal.clone(),
@@ -828,7 +863,7 @@ fn run_distribution(
                     samples: r.n_done,
                     rate: r.n_done as f64 / elapsed,
                     nulls: r.null_samples,
-                    warnings: warnings.clone(),
+                    warnings: all,
                 },
             );
         };
@@ -838,22 +873,32 @@ fn run_distribution(
                 last_sent = Instant::now();
             }
         })?;
-        if exact.is_none() {
+        if !exact_tried {
             // The first picture goes out before the exact density (up to tens of ms).
             send(&r, &exact, false, &warnings);
             sink.check()?;
-            warnings = support_warnings_for(&problem.integral_problem(), Estimator::Ris);
-            let e = ExactDensity::new_cancellable(
-                &problem.target,
-                &problem.proposal,
-                config.m,
-                sink.control,
+            for w in support_warnings_for(&problem.integral_problem(), Estimator::Ris) {
+                push_unique(&mut warnings, w);
+            }
+            exact_tried = true;
+            // The outputs drawn so far show where g > 0: the quadrature refines towards them.
+            let e = or_unresolved(
+                ExactDensity::with_hints(
+                    &problem.target,
+                    &problem.proposal,
+                    config.m,
+                    sink.control,
+                    &r.hints,
+                ),
+                &mut warnings,
             )?;
-            let curve = Curve {
-                ys: e.eval_many(&xs),
-                xs: xs.clone(),
-            };
-            exact = Some((curve, e.bin_averages(a, b, config.bins)));
+            exact = e.map(|e| {
+                let curve = Curve {
+                    ys: e.eval_many(&xs),
+                    xs: xs.clone(),
+                };
+                (curve, e.bin_averages(a, b, config.bins))
+            });
         }
         send(&r, &exact, is_last, &warnings);
     }
@@ -869,17 +914,22 @@ fn run_figure(
     kde_opts: &KdeOptions,
     sink: &Sink,
 ) -> Result<(), CoreError> {
-    let (xs, _, target) = target_curve(problem)?;
+    let mut warnings = Vec::new();
+    let (xs, target) = target_curve(problem, &mut warnings)?;
+    let target = target.map(|(_, c)| c);
     let mut curves: Vec<FigureCurve> = Vec::new();
     for &m in m_values {
         sink.check()?;
-        let e = ExactDensity::new_cancellable(&problem.target, &problem.proposal, m, sink.control)?;
+        let e = or_unresolved(
+            ExactDensity::new_cancellable(&problem.target, &problem.proposal, m, sink.control),
+            &mut warnings,
+        )?;
         curves.push(FigureCurve {
             m,
-            exact: Curve {
+            exact: e.map(|e| Curve {
                 ys: e.eval_many(&xs),
                 xs: xs.clone(),
-            },
+            }),
             histogram: None,
             kde: None,
         });
@@ -895,6 +945,7 @@ fn run_figure(
             done,
             Stats {
                 samples,
+                warnings: warnings.clone(),
                 ..Stats::default()
             },
         );
@@ -963,9 +1014,7 @@ fn run_integrate(
     let mut warnings = Vec::new();
     for e in Estimator::ALL {
         for w in support_warnings_for(&ip, e) {
-            if !warnings.contains(&w) {
-                warnings.push(w);
-            }
+            push_unique(&mut warnings, w);
         }
     }
     let started = Instant::now();

@@ -10,7 +10,9 @@
 //! V(M) = A + B/M with A = ∫g·∫f²/g − I² and B = ∫f²/p − ∫g·∫f²/g (V(1) is the IS
 //! variance). A and B are computed here by quadrature.
 //!
-//! Each point has N ≥ `min_n` = 16 384 outputs (asserted; more if the machine is fast). The
+//! Each point samples for its `seconds_per_point` (the budget is strict: the sweep stops each
+//! point when its time is up) on a thread pool of its own, long enough that it has
+//! N ≥ `min_n` = 16 384 outputs (asserted; far more at small M). The
 //! contributions are bounded with excess kurtosis κ ≤ 0 (measured −0.74 … −0.02 at M = 1
 //! and 32 for these two presets), so a sample variance has a relative standard deviation of
 //! at most √((2 + κ)/(N − 1)) ≤ √(2/16 383) = 1.1 % (1.35 % even if κ were 1). Hence, over
@@ -35,6 +37,7 @@ use ris_lab::core::CoreError;
 use ris_lab::core::estimators::{Estimator, IntegralProblem};
 use ris_lab::core::parallel::Control;
 use ris_lab::core::tradeoff::{Tradeoff, TradeoffConfig, tradeoff};
+use ris_lab::core::warning::Warning;
 use ris_lab::core::{Presets, Problem};
 
 /// Relative tolerance of a measured variance against the exact A + B/M (≥ 7 σ).
@@ -54,7 +57,9 @@ fn problem(name: &str) -> Problem {
 fn config() -> TradeoffConfig {
     TradeoffConfig {
         m_values: (0..=8).map(|k| 1u64 << k).collect(),
-        seconds_per_point: 0.05,
+        // Each point takes this long; 16 384 outputs at M = 256 fit in it with room to
+        // spare even when another test shares the two cores.
+        seconds_per_point: 0.6,
         budget: Some(BUDGET),
         target_error: Some(TARGET_ERROR),
         ..TradeoffConfig::default()
@@ -63,10 +68,19 @@ fn config() -> TradeoffConfig {
 
 fn run(ip: &IntegralProblem, cfg: &TradeoffConfig) -> Tradeoff {
     let mut calls = Vec::new();
-    let t = tradeoff(ip, cfg, &Control::new(), |done, total| {
-        calls.push((done, total))
-    })
-    .unwrap();
+    // A pool of its own: tests running at the same time must not queue its work behind
+    // theirs while its points' clocks run.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let t = pool
+        .install(|| {
+            tradeoff(ip, cfg, &Control::new(), |done, total| {
+                calls.push((done, total))
+            })
+        })
+        .unwrap();
     let total = cfg.m_values.len() + 2;
     assert_eq!(calls, (1..=total).map(|d| (d, total)).collect::<Vec<_>>());
     t
@@ -134,7 +148,7 @@ fn check_structure(t: &Tradeoff, cfg: &TradeoffConfig) -> Check {
         );
         ensure!(p.null_samples == 0, "{p:?}");
         let eff = 1.0 / (p.variance_per_sample * p.seconds_per_sample);
-        ensure!(rel(p.efficiency, eff) < 1e-12, "{p:?}");
+        ensure!(rel(p.efficiency.unwrap_or(f64::NAN), eff) < 1e-12, "{p:?}");
     }
     let kinds: Vec<_> = t.baselines.iter().map(|p| (p.estimator, p.m)).collect();
     ensure!(
@@ -221,9 +235,9 @@ fn check_measured_optimum(t: &Tradeoff, cfg: &TradeoffConfig) -> Check {
     let best = t
         .sweep
         .iter()
-        .map(|p| p.efficiency)
+        .filter_map(|p| p.efficiency)
         .fold(f64::NEG_INFINITY, f64::max);
-    let at = t.sweep.iter().find(|p| p.m == m).map(|p| p.efficiency);
+    let at = t.sweep.iter().find(|p| p.m == m).and_then(|p| p.efficiency);
     ensure!(
         at == Some(best),
         "efficiency at M = {m}: {at:?}, best {best}"
@@ -376,7 +390,9 @@ fn x2sinx_tradeoff_is_consistent() {
     assert!(t.a > 0.0 && t.predicted_optimal_m.is_some(), "A = {}", t.a);
     // No support warnings (the cost fit may warn about T_y, which depends on timings).
     assert!(
-        t.warnings.iter().all(|w| w.contains("T_y")),
+        t.warnings
+            .iter()
+            .all(|w| matches!(w, Warning::ZeroOutputCost | Warning::NoisyTiming)),
         "{:?}",
         t.warnings
     );
@@ -499,7 +515,10 @@ fn bad_configs_are_rejected() {
     let bad = |cfg: TradeoffConfig| {
         let r = tradeoff(&ip, &cfg, &Control::new(), |_, _| {});
         assert!(
-            matches!(r, Err(CoreError::Parameter { .. })),
+            matches!(
+                r,
+                Err(CoreError::Parameter { .. } | CoreError::OutOfRange { .. })
+            ),
             "{:?}: {r:?}",
             cfg.m_values
         );

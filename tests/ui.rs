@@ -265,7 +265,7 @@ fn fixed_tradeoff() -> ris_lab::core::tradeoff::Tradeoff {
         std_error: (v / (1u64 << 20) as f64).sqrt(),
         variance_per_sample: v,
         seconds_per_sample: s,
-        efficiency: 1.0 / (v * s),
+        efficiency: Some(1.0 / (v * s)),
         tv_to_target: tv,
         kl_to_target: tv.map(|t| t * t),
         null_samples: 0,

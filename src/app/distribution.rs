@@ -51,10 +51,14 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&DistributionOutput>) -> 
     };
     let r = &d.sample;
     ui.horizontal_wrapped(|ui| {
+        let tv = d
+            .tv_histogram
+            .map(|tv| format!("{tv:.4}"))
+            .unwrap_or_else(|| "-".into());
         ui.label(
             RichText::new(format!(
-                "M = {}   N = {}   TV(histogram, g/∫g) = {:.4}",
-                r.config.m, r.n_done, d.tv_histogram
+                "M = {}   N = {}   TV(histogram, g/∫g) = {tv}",
+                r.config.m, r.n_done
             ))
             .monospace(),
         )
@@ -108,11 +112,13 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&DistributionOutput>) -> 
                         .width(1.5),
                 );
             }
-            plot.line(
-                Line::new("target g/∫g (M = ∞)", points(&d.target.xs, &d.target.ys))
-                    .color(TARGET)
-                    .width(2.0),
-            );
+            if let Some(t) = &d.target {
+                plot.line(
+                    Line::new("target g/∫g (M = ∞)", points(&t.xs, &t.ys))
+                        .color(TARGET)
+                        .width(2.0),
+                );
+            }
             if let Some(e) = &d.exact {
                 plot.line(
                     Line::new(

@@ -87,8 +87,16 @@ impl ExplainerState {
             )
             .map_err(|e| e.to_string())
             .and_then(|mut ex| {
-                ex.run(s.explainer.start_draws, None)
+                let want = s.explainer.start_draws;
+                let made = ex
+                    .run(want, s.explainer.start_budget)
                     .map_err(|e| e.to_string())?;
+                if made < want {
+                    return Err(format!(
+                        "only {made} of the {want} draws fit in the time allowed ({:.1} s)",
+                        s.explainer.start_budget.unwrap_or_default().as_secs_f64()
+                    ));
+                }
                 Ok(ex)
             }),
         });

@@ -1,8 +1,7 @@
 //! Saving what the app shows: PNG screenshots of the window or of a plot, and CSV data,
-//! written atomically (a temporary file in the same folder, then a rename).
+//! written atomically ([`crate::core::files::write_atomic`]).
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -11,28 +10,7 @@ use super::Results;
 use super::settings::{Settings, ViewKind};
 use crate::core::explainer::Explainer;
 
-/// Writes `bytes` to `path` so that readers see either the old file or the whole new one.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "export".into());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
+pub use crate::core::files::write_atomic;
 
 /// PNG bytes of an RGBA image.
 pub fn encode_png(image: &image::RgbaImage) -> Result<Vec<u8>, String> {
@@ -139,8 +117,8 @@ impl Exporter {
                         let msg = match encode_png(&rgba)
                             .and_then(|b| write_atomic(&path, &b).map_err(|e| e.to_string()))
                         {
-                            Ok(()) => format!("saved {}", path.display()),
-                            Err(e) => format!("could not save {}: {e}", path.display()),
+                            Ok(p) => format!("saved {}", p.display()),
+                            Err(e) => format!("could not save: {e}"),
                         };
                         let _ = tx.send(Event::Done(msg));
                         ctx.request_repaint();
@@ -158,8 +136,8 @@ impl Exporter {
         match csv_for(s.view, r) {
             None => "nothing to save yet".into(),
             Some(text) => match write_atomic(&path, text.as_bytes()) {
-                Ok(()) => format!("saved {}", path.display()),
-                Err(e) => format!("could not save {}: {e}", path.display()),
+                Ok(p) => format!("saved {}", p.display()),
+                Err(e) => format!("could not save: {e}"),
             },
         }
     }
@@ -172,8 +150,8 @@ impl Exporter {
         match e.and_then(explainer_csv) {
             None => "nothing to save yet: make a draw first".into(),
             Some(text) => match write_atomic(&path, text.as_bytes()) {
-                Ok(()) => format!("saved {}", path.display()),
-                Err(e) => format!("could not save {}: {e}", path.display()),
+                Ok(p) => format!("saved {}", p.display()),
+                Err(e) => format!("could not save: {e}"),
             },
         }
     }
@@ -251,7 +229,7 @@ pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
                     h.counts()[k],
                     dens,
                     exact,
-                    d.target_bins.get(k).copied().unwrap_or(f64::NAN)
+                    cell(d.target_bins.as_ref().and_then(|t| t.get(k)))
                 );
             }
         }
@@ -267,16 +245,20 @@ pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
             }
             header.push("m_infinity".into());
             let _ = writeln!(out, "{}", header.join(","));
-            for (i, x) in f.target.xs.iter().enumerate() {
+            let grid = f
+                .target
+                .as_ref()
+                .or_else(|| f.curves.iter().find_map(|c| c.exact.as_ref()))?;
+            for (i, x) in grid.xs.iter().enumerate() {
                 let mut row = vec![x.to_string()];
                 for c in &f.curves {
-                    row.push(cell(c.exact.ys.get(i)));
+                    row.push(cell(c.exact.as_ref().and_then(|e| e.ys.get(i))));
                     if let Some(k) = &c.kde {
                         row.push(cell(k.xs.get(i)));
                         row.push(cell(k.ys.get(i)));
                     }
                 }
-                row.push(f.target.ys[i].to_string());
+                row.push(cell(f.target.as_ref().and_then(|t| t.ys.get(i))));
                 let _ = writeln!(out, "{}", row.join(","));
             }
         }
@@ -350,7 +332,7 @@ pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
                     p.n,
                     p.variance_per_sample,
                     p.seconds_per_sample,
-                    p.efficiency,
+                    cell(p.efficiency.as_ref()),
                     p.tv_to_target.map(|v| v.to_string()).unwrap_or_default()
                 );
             }
@@ -367,23 +349,4 @@ pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
         }
     }
     Some(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn atomic_write_replaces_and_reports_failure() {
-        let dir = std::env::temp_dir().join(format!("ris-lab-atomic-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join("a.txt");
-        write_atomic(&p, b"one").unwrap();
-        write_atomic(&p, b"two").unwrap();
-        assert_eq!(std::fs::read(&p).unwrap(), b"two");
-        assert!(write_atomic(&dir.join("missing/dir/x.png"), b"x").is_err());
-        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
-        assert_eq!(left.len(), 1, "no temporary file is left behind");
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
 }

@@ -100,7 +100,15 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&FigureOutput>) -> Option
         ui.label("Computing…");
         return None;
     };
-    let (a, b) = match (f.target.xs.first(), f.target.xs.last()) {
+    let Some(grid) = f
+        .target
+        .as_ref()
+        .or_else(|| f.curves.iter().find_map(|c| c.exact.as_ref()))
+    else {
+        ui.label("Neither g/∫g nor an exact density could be computed: see the warnings.");
+        return None;
+    };
+    let (a, b) = match (grid.xs.first(), grid.xs.last()) {
         (Some(a), Some(b)) => (*a, *b),
         _ => return None,
     };
@@ -112,9 +120,9 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&FigureOutput>) -> Option
     };
     let ymax = f
         .target
-        .ys
         .iter()
-        .chain(f.curves.iter().flat_map(|c| c.exact.ys.iter()))
+        .chain(f.curves.iter().filter_map(|c| c.exact.as_ref()))
+        .flat_map(|c| c.ys.iter())
         .cloned()
         .fold(0.0, f64::max);
     let inf_color = infinity_color(ui);
@@ -134,7 +142,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&FigureOutput>) -> Option
                 let color = color_for(i);
                 let name = format!("M = {}", c.m);
                 let curve = match s.figure.estimate {
-                    FigureEstimate::Exact => Some(c.exact.clone()),
+                    FigureEstimate::Exact => c.exact.clone(),
                     FigureEstimate::Histogram => c.histogram.clone(),
                     FigureEstimate::Kde => c.kde.as_ref().map(|k| Curve {
                         xs: k.xs.clone(),
@@ -160,28 +168,29 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&FigureOutput>) -> Option
                     .color(color),
                 );
             }
-            plot.line(
-                Line::new("M = ∞", points(&f.target))
-                    .color(inf_color)
-                    .width(2.0),
-            );
-            let peak = f
-                .target
-                .ys
-                .iter()
-                .enumerate()
-                .max_by(|p, q| p.1.total_cmp(q.1))
-                .map(|(i, _)| i)
-                .unwrap_or(0);
-            let (px, py) = (f.target.xs[peak], f.target.ys[peak]);
-            plot.text(
-                Text::new(
-                    "",
-                    PlotPoint::new(px + 0.08 * (b - a), py + 0.03 * ymax),
-                    RichText::new("M = ∞").color(inf_color).size(16.0).strong(),
-                )
-                .color(inf_color),
-            );
+            if let Some(target) = &f.target {
+                plot.line(
+                    Line::new("M = ∞", points(target))
+                        .color(inf_color)
+                        .width(2.0),
+                );
+                let peak = target
+                    .ys
+                    .iter()
+                    .enumerate()
+                    .max_by(|p, q| p.1.total_cmp(q.1))
+                    .map(|(i, _)| i)
+                    .unwrap_or(0);
+                let (px, py) = (target.xs[peak], target.ys[peak]);
+                plot.text(
+                    Text::new(
+                        "",
+                        PlotPoint::new(px + 0.08 * (b - a), py + 0.03 * ymax),
+                        RichText::new("M = ∞").color(inf_color).size(16.0).strong(),
+                    )
+                    .color(inf_color),
+                );
+            }
         });
     ui.label(RichText::new(CAPTION).small());
     Some(resp.response.rect)

@@ -9,7 +9,7 @@ use egui_kittest::wgpu::WgpuTestRenderer;
 use thiserror::Error;
 
 use super::RisLabApp;
-use super::export::{encode_png, write_atomic};
+use super::export::encode_png;
 use super::settings::Settings;
 
 /// Why a headless render failed.
@@ -30,10 +30,21 @@ pub enum HeadlessError {
         want_w: u32,
         want_h: u32,
     },
-    #[error("cannot write {path}: {reason}")]
-    Write { path: String, reason: String },
-    #[error("the job did not finish within {0} s")]
-    Timeout(u64),
+    /// An image larger than the GPU can render.
+    #[error(
+        "{side} = {value} pixels is more than this GPU's largest texture ({max} pixels); \
+         ask for at most {max}"
+    )]
+    TooLarge {
+        side: &'static str,
+        value: u32,
+        max: u32,
+    },
+    /// The output file: a path that cannot be written (a bad input).
+    #[error(transparent)]
+    Write(#[from] crate::core::CoreError),
+    #[error("the view's job did not finish within the timeout of {0} s")]
+    Timeout(f64),
     #[error("{0}")]
     Job(String),
 }
@@ -61,7 +72,22 @@ pub fn harness(
     width: u32,
     height: u32,
 ) -> Result<Harness<'static, RisLabApp>, HeadlessError> {
-    let renderer = WgpuTestRenderer::from_render_state(render_state()?);
+    harness_on(render_state()?, settings, width, height)
+}
+
+/// The largest image side the adapter of `state` can render.
+pub fn max_side(state: &egui_wgpu::RenderState) -> u32 {
+    state.device.limits().max_texture_dimension_2d
+}
+
+/// [`harness`] on a render state already made (whose size limit has been checked).
+fn harness_on(
+    state: egui_wgpu::RenderState,
+    settings: Settings,
+    width: u32,
+    height: u32,
+) -> Result<Harness<'static, RisLabApp>, HeadlessError> {
+    let renderer = WgpuTestRenderer::from_render_state(state);
     let theme = if settings.dark {
         egui::Theme::Dark
     } else {
@@ -78,19 +104,31 @@ pub fn harness(
 }
 
 /// Renders `settings.view` after its job has finished and writes a PNG of exactly
-/// `width`×`height` to `out`.
+/// `width`×`height` to `out` (atomically, only over a regular file); returns the file
+/// written (the target of a symlink). The image size is checked against the GPU first;
+/// the job (and the explainer's start draws) must finish within `timeout`.
 pub fn export_png(
-    settings: Settings,
+    mut settings: Settings,
     width: u32,
     height: u32,
     timeout: Duration,
     out: &Path,
-) -> Result<(), HeadlessError> {
-    let mut h = harness(settings, width, height)?;
+) -> Result<std::path::PathBuf, HeadlessError> {
+    let started = std::time::Instant::now();
+    let state = render_state()?;
+    let max = max_side(&state);
+    for (side, value) in [("width", width), ("height", height)] {
+        if value > max {
+            return Err(HeadlessError::TooLarge { side, value, max });
+        }
+    }
+    settings.explainer.start_budget = Some(timeout);
+    let mut h = harness_on(state, settings, width, height)?;
     h.step();
-    h.state_mut().wait_for_worker(timeout);
-    if h.state().is_busy() {
-        return Err(HeadlessError::Timeout(timeout.as_secs()));
+    let left = timeout.saturating_sub(started.elapsed());
+    h.state_mut().wait_for_worker(left);
+    if h.state().is_busy() || started.elapsed() > timeout {
+        return Err(HeadlessError::Timeout(timeout.as_secs_f64()));
     }
     if let Some(e) = h.state().shown_status().error {
         return Err(HeadlessError::Job(e));
@@ -107,8 +145,5 @@ pub fn export_png(
         });
     }
     let bytes = encode_png(&image).map_err(HeadlessError::Render)?;
-    write_atomic(out, &bytes).map_err(|e| HeadlessError::Write {
-        path: out.display().to_string(),
-        reason: e.to_string(),
-    })
+    Ok(crate::core::files::write_atomic(out, &bytes)?)
 }

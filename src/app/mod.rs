@@ -55,7 +55,7 @@ pub struct Status {
     pub samples: u64,
     pub samples_per_second: f64,
     pub null_samples: u64,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<crate::core::warning::Warning>,
     /// The last job's error, or an input error that keeps a job from starting.
     pub error: Option<String>,
     /// The last export's outcome.
@@ -211,9 +211,11 @@ impl RisLabApp {
             methods: vec![SceneMethod::Is, SceneMethod::Ris, SceneMethod::StreamingRis],
             m: sc.m.max(1),
             spp: sc.spp.max(1),
-            pixels: sc.pixels.clamp(1, 4096),
+            pixels: crate::core::limits::PIXELS.clamp(sc.pixels as u64) as usize,
             seed: s.seed,
-            equal_time: sc.equal_time.then_some(sc.seconds.clamp(0.05, 60.0)),
+            equal_time: sc
+                .equal_time
+                .then_some(crate::core::limits::SECONDS.clamp(sc.seconds)),
         };
         Ok((
             format!(
@@ -679,7 +681,7 @@ impl RisLabApp {
             let path =
                 std::path::Path::new(self.settings.export_dir.trim()).join(format!("{name}.toml"));
             export::write_atomic(&path, text.as_bytes())
-                .map_err(|e| format!("could not save {}: {e}", path.display()))?;
+                .map_err(|e| format!("could not save the preset: {e}"))?;
             self.presets.extend(parsed);
             self.settings.preset = name.clone();
             Ok(format!(

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::limits;
 use crate::core::sir::Method;
 use crate::core::{Preset, ProblemSpec};
 
@@ -255,6 +256,9 @@ pub struct ExplainerSettings {
     /// Draws made as soon as the explainer starts (for `ris-lab export --draws`).
     #[serde(skip)]
     pub start_draws: u64,
+    /// Time allowed for the start draws (an error when they do not fit).
+    #[serde(skip)]
+    pub start_budget: Option<std::time::Duration>,
 }
 
 impl Default for ExplainerSettings {
@@ -264,6 +268,7 @@ impl Default for ExplainerSettings {
             heights: StemHeights::Weight,
             bins: 32,
             start_draws: 0,
+            start_budget: None,
         }
     }
 }
@@ -449,10 +454,11 @@ impl Settings {
     }
 }
 
-/// Largest M the app accepts.
-pub const MAX_M: u64 = 10_000_000;
+/// Largest M the app accepts ([`limits::M`], as on the command line).
+pub const MAX_M: u64 = limits::M.max;
 
-/// Parses a list of M values ("1, 2, 8"): each a whole number from 1 to 10⁷.
+/// Parses a list of M values ("1, 2, 8"): whole numbers within [`limits::M`], at most
+/// [`limits::M_VALUES`] of them.
 pub fn parse_m_list(text: &str) -> Result<Vec<u64>, String> {
     let mut out = Vec::new();
     for part in text.split([',', ' ', ';']).filter(|s| !s.trim().is_empty()) {
@@ -460,10 +466,10 @@ pub fn parse_m_list(text: &str) -> Result<Vec<u64>, String> {
             .trim()
             .parse()
             .map_err(|_| format!("`{}` is not a whole number", part.trim()))?;
-        if v == 0 || v > MAX_M {
-            return Err(format!("M = {v} is outside 1 … 10⁷"));
+        out.push(limits::M.check(v).map_err(|e| e.to_string())?);
+        if out.len() as u64 > limits::M_VALUES.max {
+            return Err(limits::M_VALUES.refuse(out.len()).to_string());
         }
-        out.push(v);
     }
     if out.is_empty() {
         return Err("give at least one M".into());

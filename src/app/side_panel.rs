@@ -202,7 +202,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<P
     ui.horizontal(|ui| {
         ui.label("M exactly");
         ui.add(egui::DragValue::new(&mut s.m).range(1..=super::settings::MAX_M))
-            .on_hover_text("Type an exact number of candidates (up to 10⁷).");
+            .on_hover_text("Type an exact number of candidates (up to 10¹⁰).");
         if ui.small_button("½").on_hover_text("Halve M.").clicked() {
             s.halve_m();
         }
@@ -217,7 +217,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<P
     )
     .on_hover_text("Output samples per run (refined progressively up to this many).");
     ui.add(
-        egui::Slider::new(&mut s.bins, 4..=100_000)
+        egui::Slider::new(&mut s.bins, 4..=crate::core::limits::BINS.max as usize)
             .logarithmic(true)
             .text("bins"),
     )

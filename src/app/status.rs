@@ -49,8 +49,11 @@ pub fn show(ui: &mut Ui, s: &Status, reproducible: bool) {
         }
         if !s.warnings.is_empty() {
             ui.label(
-                RichText::new(format!("warning: {}", s.warnings.join("; ")))
-                    .color(ui.visuals().warn_fg_color),
+                RichText::new(format!(
+                    "warning: {}",
+                    crate::core::warning::messages(&s.warnings).join("; ")
+                ))
+                .color(ui.visuals().warn_fg_color),
             )
             .on_hover_text("Conditions that bias the result (e.g. p = 0 where f ≠ 0).");
         }

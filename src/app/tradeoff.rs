@@ -136,7 +136,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&Tradeoff>) -> Option<egu
             let pts: Vec<[f64; 2]> = lm
                 .iter()
                 .zip(&t.sweep)
-                .map(|(x, p)| [*x, p.efficiency.log10()])
+                .filter_map(|(x, p)| p.efficiency.map(|e| [*x, e.log10()]))
                 .collect();
             plot.points(Points::new("measured", pts).radius(3.0).color(color_for(2)));
             let model: Vec<[f64; 2]> = lm
@@ -145,10 +145,12 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&Tradeoff>) -> Option<egu
                 .collect();
             plot.line(Line::new("model", model).color(color_for(2)));
             for b in &t.baselines {
-                plot.hline(
-                    egui_plot::HLine::new(b.estimator.name(), b.efficiency.log10())
-                        .style(LineStyle::dotted_dense()),
-                );
+                if let Some(e) = b.efficiency {
+                    plot.hline(
+                        egui_plot::HLine::new(b.estimator.name(), e.log10())
+                            .style(LineStyle::dotted_dense()),
+                    );
+                }
             }
             marks(plot);
         });
@@ -172,10 +174,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&Tradeoff>) -> Option<egu
                         )
                     })
                     .collect();
-                let best = t
-                    .sweep
-                    .iter()
-                    .max_by(|p, q| p.efficiency.total_cmp(&q.efficiency));
+                let best = t.sweep.iter().find(|p| p.m == t.measured_optimal_m);
                 if let Some(p) = best {
                     rows.push((
                         format!("RIS, M = {}", p.m),

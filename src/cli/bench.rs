@@ -11,16 +11,18 @@ use ris_lab::core::sample::{SampleConfig, sample};
 use ris_lab::core::sir::Method;
 use ris_lab::core::{Presets, Problem};
 
-use super::{DEFAULT_SEED, parse_count, with_threads};
+use super::{DEFAULT_SEED, parse, with_threads};
 
 /// Measure speed (use a release build: `cargo run --release -- bench`).
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Candidates per output.
-    #[arg(short = 'm', long = "m", value_parser = parse_count, default_value = "32")]
+    #[arg(short = 'm', long = "m", value_parser = parse::m, allow_negative_numbers = true,
+          default_value = "32")]
     pub m: u64,
     /// Outputs per measurement.
-    #[arg(short = 'n', long = "n", value_parser = parse_count, default_value = "1000000")]
+    #[arg(short = 'n', long = "n", value_parser = parse::bench_n, allow_negative_numbers = true,
+          default_value = "1000000")]
     pub n: u64,
     /// Also measure peak memory of N = 10^7, M = 1000 in a child process (takes minutes).
     #[arg(long)]
@@ -34,7 +36,8 @@ pub struct BenchArgs {
     #[arg(long)]
     pub scene: bool,
     /// Seconds per configuration of the scene benchmark.
-    #[arg(long, default_value_t = 1.0, requires = "scene")]
+    #[arg(long, value_parser = parse::seconds, allow_negative_numbers = true,
+          default_value = "1", requires = "scene")]
     pub scene_seconds: f64,
 }
 
@@ -42,14 +45,7 @@ pub struct BenchArgs {
 const SCENE_GOAL: f64 = 1.5;
 
 fn scene_bench(seconds: f64) -> Result<()> {
-    use ris_lab::core::CoreError;
     use ris_lab::core::scene::{Scene, SweepConfig, m_sweep};
-    if !(seconds > 0.0 && seconds.is_finite()) {
-        bail!(CoreError::parameter(
-            "scene seconds",
-            format!("{seconds}: it must be a positive number of seconds")
-        ));
-    }
     let scene = Scene::builtin("many-lights")?;
     let cfg = SweepConfig {
         seconds_per_point: seconds,
@@ -67,7 +63,7 @@ fn scene_bench(seconds: f64) -> Result<()> {
         cfg.m_values,
         cfg.rounds
     );
-    let s = m_sweep(&scene, &cfg, &Control::new())?;
+    let s = m_sweep(&scene, &cfg, &super::control())?;
     let mut out = std::io::stdout().lock();
     super::scene::write_m_sweep(&mut out, &s, seconds, cfg.pixels)?;
     println!(
@@ -80,9 +76,9 @@ fn scene_bench(seconds: f64) -> Result<()> {
 /// Arguments of the hidden child that measures its own peak memory.
 #[derive(Debug, Args)]
 pub struct MemoryChildArgs {
-    #[arg(short = 'm', long = "m", value_parser = parse_count)]
+    #[arg(short = 'm', long = "m", value_parser = parse::m)]
     pub m: u64,
-    #[arg(short = 'n', long = "n", value_parser = parse_count)]
+    #[arg(short = 'n', long = "n", value_parser = parse::n)]
     pub n: u64,
 }
 

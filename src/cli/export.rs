@@ -10,7 +10,7 @@ use ris_lab::app::settings::{FigureEstimate, Settings, ViewKind};
 use ris_lab::core::explainer::MAX_EXPLAINER_M;
 use ris_lab::core::{CoreError, Presets};
 
-use super::parse_count;
+use super::parse;
 use super::sample::MethodArg;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -41,17 +41,19 @@ pub struct ExportArgs {
     /// Output PNG file.
     #[arg(long)]
     pub out: PathBuf,
-    /// Image width in pixels.
-    #[arg(long, default_value_t = 1280)]
-    pub width: u32,
+    /// Image width in pixels (up to the GPU's largest texture, 8192 or more).
+    #[arg(long, value_parser = parse::image_side, allow_negative_numbers = true,
+          default_value = "1280")]
+    pub width: u64,
     /// Image height in pixels.
-    #[arg(long, default_value_t = 800)]
-    pub height: u32,
+    #[arg(long, value_parser = parse::image_side, allow_negative_numbers = true,
+          default_value = "800")]
+    pub height: u64,
     /// Candidates per output (default: the preset's).
-    #[arg(short = 'm', long = "m", value_parser = parse_count)]
+    #[arg(short = 'm', long = "m", value_parser = parse::m, allow_negative_numbers = true)]
     pub m: Option<u64>,
     /// Outputs.
-    #[arg(short = 'n', long = "n", value_parser = parse_count)]
+    #[arg(short = 'n', long = "n", value_parser = parse::n, allow_negative_numbers = true)]
     pub n: Option<u64>,
     /// Random seed.
     #[arg(long, default_value_t = super::DEFAULT_SEED)]
@@ -69,7 +71,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub kde: bool,
     /// Explainer view: number of draws made before the picture is taken.
-    #[arg(long, value_parser = parse_count, default_value = "1")]
+    #[arg(long, value_parser = parse::draws, allow_negative_numbers = true, default_value = "1")]
     pub draws: u64,
     /// Explainer view: batch or streaming resampling.
     #[arg(long, value_enum, default_value = "batch")]
@@ -78,28 +80,26 @@ pub struct ExportArgs {
     #[arg(long, default_value = "many-lights")]
     pub scene: String,
     /// Scene view: samples per pixel of each method (equal samples, reproducible).
-    #[arg(long, value_parser = parse_count, default_value = "64")]
+    #[arg(long, value_parser = parse::spp, allow_negative_numbers = true, default_value = "64")]
     pub spp: u64,
     /// Scene view: render each method for this many seconds instead (equal time).
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", value_parser = parse::seconds,
+          allow_negative_numbers = true)]
     pub time_budget: Option<f64>,
     /// Scene view: receiver pixels.
-    #[arg(long, value_parser = parse_count, default_value = "256")]
+    #[arg(long, value_parser = parse::pixels, allow_negative_numbers = true,
+          default_value = "256")]
     pub pixels: u64,
-    /// Give up if the view's job takes longer than this many seconds.
-    #[arg(long, default_value_t = 600)]
-    pub timeout: u64,
+    /// Give up if the view's job (or the explainer's draws) takes longer than this many
+    /// seconds.
+    #[arg(long, value_parser = parse::timeout, allow_negative_numbers = true,
+          default_value = "600")]
+    pub timeout: f64,
 }
 
 pub fn run(args: &ExportArgs) -> Result<()> {
-    for (name, v) in [("width", args.width), ("height", args.height)] {
-        if v == 0 || v > 16384 {
-            bail!(CoreError::parameter(
-                name,
-                format!("must be 1 … 16384 pixels, got {v}")
-            ));
-        }
-    }
+    // The output path is checked before any work.
+    ris_lab::core::files::output_target(&args.out)?;
     let mut presets = Presets::builtin()?;
     if let Some(p) = &args.preset_file {
         presets.extend(Presets::from_file(p)?);
@@ -113,21 +113,9 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     };
     s.apply_preset(preset);
     if let Some(m) = args.m {
-        if m == 0 {
-            bail!(CoreError::parameter(
-                "M",
-                "at least one candidate is needed (M ≥ 1)"
-            ));
-        }
         s.m = m;
     }
     if let Some(n) = args.n {
-        if n == 0 {
-            bail!(CoreError::parameter(
-                "N",
-                "at least one output is needed (N ≥ 1)"
-            ));
-        }
         s.n = n;
         s.figure.n = n;
         s.integrate.n = n;
@@ -150,28 +138,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
                 )
             ));
         }
-        if args.draws > 10_000_000 {
-            bail!(CoreError::parameter(
-                "draws",
-                format!("at most 10⁷ draws, got {}", args.draws)
-            ));
-        }
         s.explainer.start_draws = args.draws;
     }
     if s.view == ViewKind::Scene {
         ris_lab::core::scene::Scene::load(&args.scene)?;
-        if args.spp == 0 {
-            bail!(CoreError::parameter(
-                "spp",
-                "at least one sample per pixel is needed"
-            ));
-        }
-        if args.pixels == 0 || args.pixels > 4096 {
-            bail!(CoreError::parameter(
-                "pixels",
-                format!("must be 1 … 4096, got {}", args.pixels)
-            ));
-        }
         s.scene.scene = args.scene.clone();
         s.scene.spp = args.spp;
         s.scene.pixels = args.pixels as usize;
@@ -179,29 +149,34 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             s.scene.m = m;
         }
         match args.time_budget {
-            Some(t) if t > 0.0 && t.is_finite() && t <= 60.0 => {
+            Some(t) => {
                 s.scene.equal_time = true;
                 s.scene.seconds = t;
             }
-            Some(t) => bail!(CoreError::parameter(
-                "time budget",
-                format!("{t} s: give 0 < seconds ≤ 60")
-            )),
             None => s.scene.equal_time = false,
         }
+    } else {
+        ris_lab::core::sample::SampleConfig {
+            m: s.m,
+            n: s.n,
+            seed: s.seed,
+            method: s.method,
+            bins: s.bins,
+        }
+        .validate()?;
     }
     s.spec().build()?;
-    export_png(
+    let written = export_png(
         s,
-        args.width,
-        args.height,
-        Duration::from_secs(args.timeout),
+        args.width as u32,
+        args.height as u32,
+        Duration::from_secs_f64(args.timeout),
         &args.out,
     )
     .with_context(|| format!("exporting {}", args.out.display()))?;
     eprintln!(
         "wrote {} ({}×{})",
-        args.out.display(),
+        written.display(),
         args.width,
         args.height
     );

@@ -5,11 +5,11 @@ use std::io::Write;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use ris_lab::core::estimators::{Estimate, Estimator, estimate};
-use ris_lab::core::parallel::Control;
+use ris_lab::core::limits;
 use ris_lab::core::{Preset, Problem};
-use serde_json::json;
+use ris_lab::report::{estimate_json, estimates_csv, estimates_table};
 
-use super::{DEFAULT_SEED, ProblemArgs, finite_or_null, parse_count, with_threads};
+use super::{DEFAULT_SEED, ProblemArgs, parse, progress, with_threads};
 
 /// Output format of `integrate` and `tradeoff`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -61,8 +61,8 @@ pub struct IntegralArgs {
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[arg(long, value_parser = parse::threads, allow_negative_numbers = true)]
+    pub threads: Option<u64>,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: TableFormat,
@@ -117,22 +117,31 @@ pub struct IntegrateArgs {
     #[arg(long, value_enum, default_value = "all")]
     pub method: MethodChoice,
     /// Candidates per output for RIS (default: the preset's M).
-    #[arg(short = 'm', long = "m", value_parser = parse_count)]
+    #[arg(short = 'm', long = "m", value_parser = parse::m, allow_negative_numbers = true)]
     pub m: Option<u64>,
     /// Outputs per estimator.
-    #[arg(short = 'n', long = "n", value_parser = parse_count, default_value = "100000")]
+    #[arg(short = 'n', long = "n", value_parser = parse::n, allow_negative_numbers = true,
+          default_value = "100000")]
     pub n: u64,
 }
 
 pub fn run(args: &IntegrateArgs) -> Result<()> {
     let (preset, problem) = args.common.resolve()?;
     let m = args.m.unwrap_or(preset.m);
+    limits::M.check(m)?;
+    let estimators = args.method.estimators();
+    if estimators.iter().any(|e| e.resampling().is_some()) {
+        limits::candidates(m, args.n)?;
+    }
     let ip = problem.integral_problem();
+    let control = super::control();
     let results: Vec<Estimate> = with_threads(args.common.threads, || {
-        args.method
-            .estimators()
-            .into_iter()
-            .map(|e| estimate(&ip, e, m, args.n, args.common.seed, &Control::new()))
+        estimators
+            .iter()
+            .map(|&e| {
+                let _bar = progress::watch(&control, args.n, "outputs", e.to_string());
+                estimate(&ip, e, m, args.n, args.common.seed, &control)
+            })
             .collect::<ris_lab::core::Result<Vec<_>>>()
     })??;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
@@ -140,87 +149,13 @@ pub fn run(args: &IntegrateArgs) -> Result<()> {
         TableFormat::Json => {
             let rows: Vec<_> = results
                 .iter()
-                .map(|r| {
-                    json!({
-                        "method": r.estimator.name(),
-                        "estimate": finite_or_null(r.estimate),
-                        "std_error": finite_or_null(r.std_error),
-                        "variance": finite_or_null(r.variance),
-                        "n": r.n,
-                        "m": r.m,
-                        "seconds": r.seconds,
-                        "null_samples": r.null_samples,
-                        "exact": problem.exact.map(finite_or_null),
-                        "error": problem.exact.map(|x| finite_or_null(r.estimate - x)),
-                        "warnings": r.warnings,
-                    })
-                })
+                .map(|r| estimate_json(r, problem.exact))
                 .collect();
             serde_json::to_writer_pretty(&mut out, &rows)?;
             writeln!(out)?;
         }
-        TableFormat::Csv => {
-            writeln!(
-                out,
-                "method,estimate,std_error,n,m,seconds,null_samples,exact,warnings"
-            )?;
-            for r in &results {
-                writeln!(
-                    out,
-                    "{},{},{},{},{},{},{},{},\"{}\"",
-                    r.estimator.name(),
-                    r.estimate,
-                    r.std_error,
-                    r.n,
-                    r.m,
-                    r.seconds,
-                    r.null_samples,
-                    problem.exact.map(|x| x.to_string()).unwrap_or_default(),
-                    r.warnings.join("; ").replace('"', "'")
-                )?;
-            }
-        }
-        TableFormat::Table => {
-            writeln!(
-                out,
-                "∫ f = {} on [{}, {}], proposal {}, g = {}{}",
-                problem.integrand.text(),
-                problem.domain.a(),
-                problem.domain.b(),
-                problem.proposal.spec(),
-                problem.target.text(),
-                problem
-                    .exact
-                    .map(|x| format!(", exact {x:.10}"))
-                    .unwrap_or_default()
-            )?;
-            writeln!(
-                out,
-                "{:<14} {:>14} {:>12} {:>9} {:>10} {:>6} {:>10} {:>8}",
-                "method", "estimate", "std error", "|err|/se", "N", "M", "seconds", "nulls"
-            )?;
-            for r in &results {
-                let z = problem
-                    .exact
-                    .map(|x| format!("{:.2}", (r.estimate - x).abs() / r.std_error))
-                    .unwrap_or_else(|| "-".into());
-                writeln!(
-                    out,
-                    "{:<14} {:>14.8} {:>12.3e} {:>9} {:>10} {:>6} {:>10.4} {:>8}",
-                    r.estimator.name(),
-                    r.estimate,
-                    r.std_error,
-                    z,
-                    r.n,
-                    r.m,
-                    r.seconds,
-                    r.null_samples
-                )?;
-                for w in &r.warnings {
-                    writeln!(out, "{:<14} warning: {w}", "")?;
-                }
-            }
-        }
+        TableFormat::Csv => out.write_all(estimates_csv(&results, problem.exact).as_bytes())?,
+        TableFormat::Table => out.write_all(estimates_table(&problem, &results).as_bytes())?,
     }
     out.flush()?;
     Ok(())

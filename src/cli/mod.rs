@@ -12,11 +12,17 @@ pub mod scene;
 pub mod stability;
 pub mod tradeoff;
 
+pub mod progress;
+
 use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use ris_lab::core::domain::split_pair;
+use ris_lab::core::limits::{self, CountLimit, RealLimit};
+use ris_lab::core::parallel::Control;
+use ris_lab::core::warning::Warning;
 use ris_lab::core::{CoreError, Preset, Presets, Problem};
 
 /// Default seed: runs are reproducible unless a seed is given.
@@ -53,25 +59,25 @@ impl ProblemArgs {
     /// f is replaced too.
     pub fn resolve(&self, default: &str, integrand: Option<&str>) -> Result<(Preset, Problem)> {
         let mut presets = Presets::builtin().context("loading the shipped presets")?;
+        let mut first_of_file = None;
         if let Some(path) = &self.preset_file {
-            presets.extend(Presets::from_file(path)?);
+            let file = Presets::from_file(path)?;
+            first_of_file = match file.all().first() {
+                Some(p) => Some(p.name.clone()),
+                None => bail!(CoreError::Preset(format!(
+                    "{} holds no preset",
+                    path.display()
+                ))),
+            };
+            presets.extend(file);
         }
-        let name = self.preset.as_deref().unwrap_or(match &self.preset_file {
-            // A preset file given alone: use its first preset.
-            Some(path) => {
-                let first = Presets::from_file(path)?;
-                let n = first.all().first().map(|p| p.name.clone());
-                return match n {
-                    Some(n) => self.finish(presets.get(&n)?.clone(), integrand),
-                    None => bail!(CoreError::Preset(format!(
-                        "{} holds no preset",
-                        path.display()
-                    ))),
-                };
-            }
-            None => default,
-        });
-        let preset = presets.get(name)?.clone();
+        // A preset file given alone: its first preset.
+        let name = self
+            .preset
+            .clone()
+            .or(first_of_file)
+            .unwrap_or_else(|| default.to_string());
+        let preset = presets.get(&name)?.clone();
         self.finish(preset, integrand)
     }
 
@@ -105,37 +111,125 @@ impl ProblemArgs {
     }
 }
 
-/// Parses a positive count written as 1000000, 1_000_000, 1e6 or 10^6.
-pub fn parse_count(s: &str) -> std::result::Result<u64, String> {
+/// Why a text is not a count.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CountError {
+    /// Not a number at all.
+    NotANumber,
+    /// A number, but not a whole one.
+    Fraction,
+    /// Negative, or beyond u64.
+    OutOfU64,
+}
+
+/// Parses a count written as 1000000, 1_000_000, 1e6 or 10^6.
+pub fn parse_count(s: &str) -> std::result::Result<u64, CountError> {
     let t = s.trim().replace('_', "");
     if let Ok(v) = t.parse::<u64>() {
         return Ok(v);
     }
     let v = if let Some((base, exp)) = t.split_once('^') {
-        let base: f64 = base.parse().map_err(|_| format!("`{s}` is not a count"))?;
-        let exp: f64 = exp.parse().map_err(|_| format!("`{s}` is not a count"))?;
+        let base: f64 = base.parse().map_err(|_| CountError::NotANumber)?;
+        let exp: f64 = exp.parse().map_err(|_| CountError::NotANumber)?;
         base.powf(exp)
     } else {
-        t.parse::<f64>()
-            .map_err(|_| format!("`{s}` is not a count"))?
+        t.parse::<f64>().map_err(|_| CountError::NotANumber)?
     };
-    if !(v >= 0.0) || v.fract() != 0.0 || v > u64::MAX as f64 {
-        return Err(format!("`{s}` is not a whole number ≥ 0"));
+    if v.is_nan() {
+        return Err(CountError::NotANumber);
+    }
+    if v < 0.0 || v >= u64::MAX as f64 {
+        return Err(CountError::OutOfU64);
+    }
+    if v.fract() != 0.0 {
+        return Err(CountError::Fraction);
     }
     Ok(v as u64)
 }
 
-/// Runs `f` on a rayon pool of `threads` threads (all cores when `None`).
-pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
+/// Parses `s` as a count within `limit`; the error names the value, the range and why.
+pub fn count_in(limit: &CountLimit, s: &str) -> std::result::Result<u64, String> {
+    match parse_count(s) {
+        Ok(v) => limit.check(v).map_err(|e| e.to_string()),
+        Err(CountError::OutOfU64) => Err(limit.refuse(s.trim()).to_string()),
+        Err(CountError::Fraction) => Err(format!(
+            "{} = {} is not a whole number",
+            limit.name,
+            s.trim()
+        )),
+        Err(CountError::NotANumber) => Err(format!(
+            "`{}` is not a count for {} (write 1000000, 1e6, 10^6 or 1_000_000)",
+            s.trim(),
+            limit.name
+        )),
+    }
+}
+
+/// Parses `s` as a number within `limit`.
+pub fn real_in(limit: &RealLimit, s: &str) -> std::result::Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{}` is not a number for {}", s.trim(), limit.name))?;
+    limit.check(v).map_err(|e| e.to_string())
+}
+
+/// Value parsers for clap, one per limit of [`limits`] that a flag takes.
+pub mod parse {
+    use super::{count_in, real_in};
+    use ris_lab::core::limits;
+
+    macro_rules! counts {
+        ($($name:ident => $limit:expr),* $(,)?) => {$(
+            #[doc = concat!("A count within `", stringify!($limit), "`.")]
+            pub fn $name(s: &str) -> Result<u64, String> {
+                count_in(&$limit, s)
+            }
+        )*};
+    }
+    counts! {
+        m => limits::M,
+        n => limits::N,
+        bins => limits::BINS,
+        threads => limits::THREADS,
+        pixels => limits::PIXELS,
+        spp => limits::SPP,
+        draws => limits::DRAWS,
+        bench_n => limits::BENCH_N,
+        image_side => limits::IMAGE_SIDE,
+        occluders => limits::OCCLUDERS,
+    }
+
+    /// One M of a list of M values (the refusal says which list).
+    pub fn m_value(s: &str) -> Result<u64, String> {
+        count_in(&limits::M, s).map_err(|e| format!("M values: {e}"))
+    }
+
+    /// Seconds of a time budget within [`limits::SECONDS`].
+    pub fn seconds(s: &str) -> Result<f64, String> {
+        real_in(&limits::SECONDS, s)
+    }
+
+    /// A timeout within [`limits::TIMEOUT`].
+    pub fn timeout(s: &str) -> Result<f64, String> {
+        real_in(&limits::TIMEOUT, s)
+    }
+
+    /// A standard error within [`limits::TARGET_ERROR`].
+    pub fn target_error(s: &str) -> Result<f64, String> {
+        real_in(&limits::TARGET_ERROR, s)
+    }
+}
+
+/// Runs `f` on a rayon pool of `threads` threads (all cores when `None`); the count was
+/// checked against [`limits::THREADS`] when parsed.
+pub fn with_threads<T: Send>(threads: Option<u64>, f: impl FnOnce() -> T + Send) -> Result<T> {
     match threads {
         None => Ok(f()),
-        Some(0) => bail!(CoreError::parameter(
-            "threads",
-            "at least one thread is needed"
-        )),
         Some(t) => {
+            let t = limits::THREADS.check(t)?;
             let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
+                .num_threads(t as usize)
                 .build()
                 .context("starting the thread pool")?;
             Ok(pool.install(f))
@@ -143,13 +237,43 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
     }
 }
 
-/// Exit code for an error: 2 for bad input (anything the core rejected), 1 otherwise.
+/// The control every command's work runs under: Ctrl+C cancels it (a second Ctrl+C ends
+/// the process at once).
+pub fn control() -> Arc<Control> {
+    static CONTROL: OnceLock<Arc<Control>> = OnceLock::new();
+    CONTROL
+        .get_or_init(|| {
+            let c = Arc::new(Control::new());
+            let handler = c.clone();
+            // Without a handler (another one is installed), Ctrl+C ends the process as usual.
+            let _ = ctrlc::set_handler(move || {
+                if handler.is_cancelled() {
+                    std::process::exit(130);
+                }
+                handler.cancel();
+            });
+            c
+        })
+        .clone()
+}
+
+/// Exit code for an error: 130 when interrupted (Ctrl+C), 2 for bad input (anything the core
+/// rejected, a path that cannot be written), 1 otherwise.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
+    if e.chain()
+        .any(|c| matches!(c.downcast_ref::<CoreError>(), Some(CoreError::Cancelled)))
+    {
+        return 130;
+    }
     let bad_input = |c: &(dyn std::error::Error + 'static)| {
         #[cfg(feature = "gui")]
         if matches!(
             c.downcast_ref::<ris_lab::app::headless::HeadlessError>(),
-            Some(ris_lab::app::headless::HeadlessError::NoAdapter(_))
+            Some(
+                ris_lab::app::headless::HeadlessError::NoAdapter(_)
+                    | ris_lab::app::headless::HeadlessError::TooLarge { .. }
+                    | ris_lab::app::headless::HeadlessError::Write(_)
+            )
         ) {
             return true;
         }
@@ -158,12 +282,10 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
     if e.chain().any(bad_input) { 2 } else { 1 }
 }
 
-/// JSON numbers cannot be NaN or ∞: those become null.
-pub fn finite_or_null(v: f64) -> serde_json::Value {
-    if v.is_finite() {
-        serde_json::json!(v)
-    } else {
-        serde_json::Value::Null
+/// Prints each warning on stderr as one `warning:` line.
+pub fn print_warnings(warnings: &[Warning]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
     }
 }
 
@@ -177,8 +299,28 @@ mod tests {
         assert_eq!(parse_count("1e6"), Ok(1_000_000));
         assert_eq!(parse_count("10^6"), Ok(1_000_000));
         assert_eq!(parse_count("1_000"), Ok(1000));
-        assert!(parse_count("1.5").is_err());
-        assert!(parse_count("-3").is_err());
-        assert!(parse_count("x").is_err());
+        assert_eq!(parse_count("1.5"), Err(CountError::Fraction));
+        assert_eq!(parse_count("-3"), Err(CountError::OutOfU64));
+        assert_eq!(
+            parse_count("18446744073709551616"),
+            Err(CountError::OutOfU64)
+        );
+        assert_eq!(parse_count("x"), Err(CountError::NotANumber));
+        assert_eq!(parse_count("nan"), Err(CountError::NotANumber));
+        let e = count_in(&limits::N, "-3").unwrap_err();
+        assert!(e.contains("N = -3") && e.contains("out of range"), "{e}");
+        let e = count_in(&limits::N, "18446744073709551616").unwrap_err();
+        assert!(e.contains("out of range"), "{e}");
+        assert!(
+            count_in(&limits::THREADS, "100000")
+                .unwrap_err()
+                .contains("256")
+        );
+        assert!(
+            real_in(&limits::SECONDS, "1e9")
+                .unwrap_err()
+                .contains("600")
+        );
+        assert!(real_in(&limits::SECONDS, "nan").is_err());
     }
 }

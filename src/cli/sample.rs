@@ -4,13 +4,17 @@ use std::io::Write;
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use ris_lab::core::density::{ExactDensity, NormalizedTarget, kde::KdeOptions, total_variation};
-use ris_lab::core::parallel::Control;
-use ris_lab::core::sample::{SampleConfig, sample};
+use ris_lab::core::density::kde::{KdeOptions, kde};
+use ris_lab::core::density::{ExactDensity, NormalizedTarget};
+use ris_lab::core::estimators::{Estimator, support_warnings_for};
+use ris_lab::core::limits;
+use ris_lab::core::sample::{FINE_BINS, SampleConfig, sample};
 use ris_lab::core::sir::Method;
+use ris_lab::core::warning::{or_unresolved, push_unique};
+use ris_lab::report::{Distribution, json_num};
 use serde_json::json;
 
-use super::{DEFAULT_SEED, ProblemArgs, finite_or_null, parse_count, with_threads};
+use super::{DEFAULT_SEED, ProblemArgs, parse, print_warnings, progress, with_threads};
 
 /// Output format of `sample`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -41,13 +45,14 @@ pub struct SampleArgs {
     #[command(flatten)]
     pub problem: ProblemArgs,
     /// Candidates per output (default: the preset's M).
-    #[arg(short = 'm', long = "m", value_parser = parse_count)]
+    #[arg(short = 'm', long = "m", value_parser = parse::m, allow_negative_numbers = true)]
     pub m: Option<u64>,
     /// Outputs (1e6, 10^6 and 1_000_000 are accepted).
-    #[arg(short = 'n', long = "n", value_parser = parse_count, default_value = "1000000")]
+    #[arg(short = 'n', long = "n", value_parser = parse::n, allow_negative_numbers = true,
+          default_value = "1000000")]
     pub n: u64,
     /// Histogram bins.
-    #[arg(long, value_parser = parse_count, default_value = "64")]
+    #[arg(long, value_parser = parse::bins, allow_negative_numbers = true, default_value = "64")]
     pub bins: u64,
     /// Random seed; the output is the same for the same seed whatever the thread count.
     #[arg(long, default_value_t = DEFAULT_SEED)]
@@ -56,16 +61,16 @@ pub struct SampleArgs {
     #[arg(long, value_enum, default_value = "batch")]
     pub method: MethodArg,
     /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[arg(long, value_parser = parse::threads, allow_negative_numbers = true)]
+    pub threads: Option<u64>,
     /// Output format.
     #[arg(long, value_enum, default_value = "csv")]
     pub format: SampleFormat,
     /// JSON only: add a kernel density estimate (Silverman bandwidth unless --bandwidth).
     #[arg(long)]
     pub kde: bool,
-    /// Kernel bandwidth for --kde.
-    #[arg(long)]
+    /// Kernel bandwidth for --kde (between a quarter of a fine bin and 100 domain widths).
+    #[arg(long, allow_negative_numbers = true)]
     pub bandwidth: Option<f64>,
     /// Reflect the kernel estimate at the domain ends.
     #[arg(long)]
@@ -79,65 +84,58 @@ pub fn run(args: &SampleArgs) -> Result<()> {
         n: args.n,
         seed: args.seed,
         method: args.method.into(),
-        bins: usize::try_from(args.bins).unwrap_or(usize::MAX),
+        bins: args.bins as usize,
     };
     config.validate()?;
-    let (result, exact, target) = with_threads(args.threads, || -> Result<_> {
-        let result = sample(&problem, &config, &Control::new(), |_| {})?;
-        let (a, b) = (problem.domain.a(), problem.domain.b());
-        let exact = ExactDensity::new(&problem.target, &problem.proposal, config.m)?.bin_averages(
-            a,
-            b,
-            config.bins,
+    if let Some(h) = args.bandwidth {
+        limits::bandwidth(problem.domain.width(), FINE_BINS).check(h)?;
+    }
+    let control = super::control();
+    let (result, exact, target, warnings) = with_threads(args.threads, || -> Result<_> {
+        let _bar = progress::watch(
+            &control,
+            config.n,
+            "outputs",
+            format!("sampling M = {}", config.m),
         );
-        let target =
-            NormalizedTarget::new(&problem.target, problem.domain)?.bin_averages(a, b, config.bins);
-        Ok((result, exact, target))
+        let result = sample(&problem, &config, &control, |_| {})?;
+        let (a, b) = (problem.domain.a(), problem.domain.b());
+        let mut warnings = result.warnings();
+        for w in support_warnings_for(&problem.integral_problem(), Estimator::Ris) {
+            push_unique(&mut warnings, w);
+        }
+        let exact = or_unresolved(
+            ExactDensity::with_hints(
+                &problem.target,
+                &problem.proposal,
+                config.m,
+                &control,
+                &result.hints,
+            ),
+            &mut warnings,
+        )?
+        .map(|e| e.bin_averages(a, b, config.bins));
+        let target = or_unresolved(
+            NormalizedTarget::with_hints(&problem.target, problem.domain, &result.hints),
+            &mut warnings,
+        )?
+        .map(|t| t.bin_averages(a, b, config.bins));
+        Ok((result, exact, target, warnings))
     })??;
-    let density = result.density();
-    let hist = &result.hist;
+    let report = Distribution {
+        result: &result,
+        exact: exact.as_deref(),
+        target: target.as_deref(),
+        warnings: &warnings,
+    };
+    print_warnings(&warnings);
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     match args.format {
-        SampleFormat::Csv => {
-            writeln!(out, "lo,hi,count,density,exact,target")?;
-            for k in 0..hist.bins() {
-                writeln!(
-                    out,
-                    "{},{},{},{},{},{}",
-                    hist.edge(k),
-                    hist.edge(k + 1),
-                    hist.counts()[k],
-                    density[k],
-                    exact[k],
-                    target[k]
-                )?;
-            }
-        }
+        SampleFormat::Csv => out.write_all(report.csv().as_bytes())?,
         SampleFormat::Json => {
-            let nums = |v: &[f64]| v.iter().map(|x| finite_or_null(*x)).collect::<Vec<_>>();
-            let mut doc = json!({
-                "preset": preset.name,
-                "target_expression": problem.target.text(),
-                "proposal": problem.proposal.spec(),
-                "domain": [problem.domain.a(), problem.domain.b()],
-                "m": config.m,
-                "n": config.n,
-                "seed": config.seed,
-                "method": format!("{:?}", config.method).to_lowercase(),
-                "null_samples": result.null_samples,
-                "seconds": result.seconds,
-                "candidates_per_second": result.candidates() as f64 / result.seconds.max(1e-12),
-                "tv_histogram_exact": total_variation(&density, &exact, hist.width()),
-                "tv_exact_target": total_variation(&exact, &target, hist.width()),
-                "lo": (0..hist.bins()).map(|k| hist.edge(k)).collect::<Vec<_>>(),
-                "hi": (0..hist.bins()).map(|k| hist.edge(k + 1)).collect::<Vec<_>>(),
-                "count": hist.counts(),
-                "density": nums(&density),
-                "exact": nums(&exact),
-                "target": nums(&target),
-            });
+            let mut doc = report.json(&problem, &preset.name);
             if args.kde {
-                let k = ris_lab::core::density::kde::kde(
+                let k = kde(
                     &result.fine,
                     &result.moments,
                     result.n_done,
@@ -147,7 +145,8 @@ pub fn run(args: &SampleArgs) -> Result<()> {
                         points: 512,
                     },
                 );
-                doc["kde"] = json!({"bandwidth": k.bandwidth, "x": k.xs, "y": nums(&k.ys)});
+                let ys: Vec<_> = k.ys.iter().map(|y| json_num(Some(*y))).collect();
+                doc["kde"] = json!({"bandwidth": k.bandwidth, "x": k.xs, "y": ys});
             }
             serde_json::to_writer_pretty(&mut out, &doc)?;
             writeln!(out)?;

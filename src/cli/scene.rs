@@ -6,14 +6,16 @@ use std::io::Write;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use ris_lab::core::CoreError;
-use ris_lab::core::parallel::Control;
+use ris_lab::core::limits;
 use ris_lab::core::scene::{
     MSweep, Scene, SceneImage, SceneMethod, SweepConfig, m_sweep, mse, occluder_sweep, reference,
     render, render_for,
 };
+use ris_lab::core::warning::{AbsentReason, Warning, messages, push_unique};
+use ris_lab::report::{json_num, or_dash};
 use serde_json::json;
 
-use super::{DEFAULT_SEED, finite_or_null, parse_count, with_threads};
+use super::{DEFAULT_SEED, control, parse, print_warnings, progress, with_threads};
 
 /// Which estimators to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -52,32 +54,36 @@ pub struct SceneArgs {
     #[arg(long, value_enum, default_value = "all")]
     pub method: SceneMethodChoice,
     /// Candidates per sample for RIS.
-    #[arg(short = 'm', long = "m", value_parser = parse_count, default_value = "8")]
+    #[arg(short = 'm', long = "m", value_parser = parse::m, allow_negative_numbers = true,
+          default_value = "8")]
     pub m: u64,
     /// Samples per pixel (equal samples; ignored with --time-budget).
-    #[arg(long, value_parser = parse_count, default_value = "64")]
+    #[arg(long, value_parser = parse::spp, allow_negative_numbers = true, default_value = "64")]
     pub spp: u64,
     /// Receiver pixels (default: the scene's).
-    #[arg(long, value_parser = parse_count)]
+    #[arg(long, value_parser = parse::pixels, allow_negative_numbers = true)]
     pub pixels: Option<u64>,
     /// Random seed (results do not depend on the thread count).
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Seconds per method: render each for equal time instead of equal samples (with a
     /// sweep: seconds per configuration, default 1).
-    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", value_parser = parse::seconds,
+          allow_negative_numbers = true)]
     pub time_budget: Option<f64>,
     /// Sweep RIS (or streaming RIS with --method streaming-ris) over these M at equal
     /// time, against IS.
-    #[arg(long, value_delimiter = ',', value_parser = parse_count, value_name = "M,M,...")]
+    #[arg(long, value_delimiter = ',', value_parser = parse::m_value,
+          allow_negative_numbers = true, value_name = "M,M,...")]
     pub sweep_m: Option<Vec<u64>>,
     /// Repeat the sweep over M with this many occluders (evenly thinned), fit the cost
     /// model and compare its best M with the measured one.
-    #[arg(long, value_delimiter = ',', value_parser = parse_count, value_name = "K,K,...")]
+    #[arg(long, value_delimiter = ',', value_parser = parse::occluders,
+          allow_negative_numbers = true, value_name = "K,K,...")]
     pub sweep_occluders: Option<Vec<u64>>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[arg(long, value_parser = parse::threads, allow_negative_numbers = true)]
+    pub threads: Option<u64>,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: SceneFormat,
@@ -86,69 +92,31 @@ pub struct SceneArgs {
 /// The sweeps' M values when only --sweep-occluders is given.
 const DEFAULT_SWEEP_M: [u64; 7] = [1, 2, 4, 8, 16, 32, 64];
 
-fn bad(name: &str, reason: String) -> anyhow::Error {
-    CoreError::parameter(name, reason).into()
-}
-
 pub fn run(args: &SceneArgs) -> Result<()> {
     let scene = Scene::load(&args.scene)?;
     let pixels = match args.pixels {
-        Some(0) => {
-            return Err(bad(
-                "pixels",
-                "0: at least one receiver pixel is needed".into(),
-            ));
-        }
-        Some(p) => usize::try_from(p).map_err(|_| bad("pixels", format!("{p} is too many")))?,
+        Some(p) => p as usize,
         None => scene.pixels,
     };
-    if args.m == 0 {
-        return Err(bad(
-            "M",
-            "0: at least one candidate is needed (M ≥ 1)".into(),
-        ));
-    }
-    if let Some(t) = args.time_budget
-        && !(t > 0.0 && t.is_finite())
-    {
-        return Err(bad(
-            "time budget",
-            format!("{t} s: it must be a positive number of seconds"),
-        ));
-    }
     if args.sweep_m.is_some() || args.sweep_occluders.is_some() {
         return sweeps(args, &scene, pixels);
     }
-    if args.spp == 0 && args.time_budget.is_none() {
-        return Err(bad(
-            "spp",
-            "0: at least one sample per pixel is needed".into(),
-        ));
-    }
+    limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(args.spp))?;
     let methods = args.method.methods();
+    let control = super::control();
     let (reference, images) = with_threads(args.threads, || {
         let reference = reference(&scene, pixels)?;
         let images = methods
             .iter()
             .map(|&method| match args.time_budget {
-                Some(t) => render_for(
-                    &scene,
-                    method,
-                    args.m,
-                    pixels,
-                    args.seed,
-                    t,
-                    &Control::new(),
-                ),
-                None => render(
-                    &scene,
-                    method,
-                    args.m,
-                    args.spp,
-                    pixels,
-                    args.seed,
-                    &Control::new(),
-                ),
+                Some(t) => render_for(&scene, method, args.m, pixels, args.seed, t, &control),
+                None => {
+                    let total = pixels as u64 * args.spp;
+                    let _bar = progress::watch(&control, total, "samples", method.to_string());
+                    render(
+                        &scene, method, args.m, args.spp, pixels, args.seed, &control,
+                    )
+                }
             })
             .collect::<ris_lab::core::Result<Vec<SceneImage>>>()?;
         Ok::<_, CoreError>((reference, images))
@@ -157,11 +125,34 @@ pub fn run(args: &SceneArgs) -> Result<()> {
         .iter()
         .map(|img| mse(img, &reference))
         .collect::<ris_lab::core::Result<_>>()?;
-    let eff = |i: usize| 1.0 / (errors[i] * images[i].seconds);
+    let mut warnings = Vec::new();
+    if reference.iter().all(|&r| r == 0.0) {
+        warnings.push(Warning::DarkReceiver);
+    }
+    // 1/(MSE · seconds): absent when the error is exactly 0 (nothing to compare).
+    let eff = |i: usize| {
+        Some(1.0 / (errors[i] * images[i].seconds)).filter(|e| e.is_finite() && errors[i] > 0.0)
+    };
+    for (i, img) in images.iter().enumerate() {
+        if eff(i).is_none() {
+            push_unique(
+                &mut warnings,
+                Warning::Absent {
+                    quantity: format!("the efficiency of {}", img.method),
+                    reason: AbsentReason::ZeroError,
+                },
+            );
+        }
+    }
     let is_eff = images
         .iter()
         .position(|img| img.method == SceneMethod::Is)
         .map(eff);
+    let vs_is = |i: usize| match is_eff {
+        Some(b) => eff(i).zip(b).map(|(e, b)| e / b),
+        None => None,
+    };
+    print_warnings(&warnings);
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     match args.format {
         SceneFormat::Json => {
@@ -173,15 +164,15 @@ pub fn run(args: &SceneArgs) -> Result<()> {
                         "method": img.method.name(),
                         "m": img.m,
                         "spp": img.spp,
-                        "mse": finite_or_null(errors[i]),
+                        "mse": json_num(Some(errors[i])),
                         "seconds": img.seconds,
                         "shadow_tests": img.shadow_rays,
                         "occluder_tests": img.occluder_tests,
                         "candidates": img.candidates,
                         "null_samples": img.null_samples,
-                        "mean_variance": finite_or_null(img.mean_variance()),
-                        "efficiency": finite_or_null(eff(i)),
-                        "efficiency_vs_is": is_eff.map(|b| finite_or_null(eff(i) / b)),
+                        "mean_variance": json_num(Some(img.mean_variance())),
+                        "efficiency": json_num(eff(i)),
+                        "efficiency_vs_is": is_eff.map(|_| json_num(vs_is(i))),
                     })
                 })
                 .collect();
@@ -195,6 +186,7 @@ pub fn run(args: &SceneArgs) -> Result<()> {
                 "time_budget": args.time_budget,
                 "spp": if args.time_budget.is_some() { None } else { Some(args.spp) },
                 "runs": runs,
+                "warnings": messages(&warnings),
             });
             serde_json::to_writer_pretty(&mut out, &doc)?;
             writeln!(out)?;
@@ -220,17 +212,15 @@ pub fn run(args: &SceneArgs) -> Result<()> {
             for (i, img) in images.iter().enumerate() {
                 writeln!(
                     out,
-                    "{:<14} {:>4} {:>8} {:>11.4e} {:>9.4} {:>13} {:>11.4e} {:>7}",
+                    "{:<14} {:>4} {:>8} {:>11.4e} {:>9.4} {:>13} {:>11} {:>7}",
                     img.method.name(),
                     img.m,
                     img.spp,
                     errors[i],
                     img.seconds,
                     img.shadow_rays,
-                    eff(i),
-                    is_eff
-                        .map(|b| format!("{:.2}×", eff(i) / b))
-                        .unwrap_or_else(|| "-".into())
+                    or_dash(eff(i), |v| format!("{v:.4e}")),
+                    or_dash(vs_is(i), |v| format!("{v:.2}×"))
                 )?;
             }
         }
@@ -240,9 +230,7 @@ pub fn run(args: &SceneArgs) -> Result<()> {
 }
 
 fn sweep_config(args: &SceneArgs, pixels: usize, m_values: Vec<u64>) -> Result<SweepConfig> {
-    if m_values.is_empty() || m_values.contains(&0) {
-        return Err(bad("M values", "need one or more M, each ≥ 1".into()));
-    }
+    limits::M_VALUES.check(m_values.len() as u64)?;
     Ok(SweepConfig {
         method: match args.method {
             SceneMethodChoice::StreamingRis => SceneMethod::StreamingRis,
@@ -261,14 +249,14 @@ fn point_json(p: &ris_lab::core::scene::SweepPoint, is_eff: f64) -> serde_json::
         "method": p.method.name(),
         "m": p.m,
         "spp": p.spp,
-        "mse": finite_or_null(p.mse),
+        "mse": json_num(Some(p.mse)),
         "seconds": p.seconds,
         "shadow_tests": p.shadow_rays,
-        "variance_per_sample": finite_or_null(p.variance_per_sample),
+        "variance_per_sample": json_num(Some(p.variance_per_sample)),
         "seconds_per_sample": p.seconds_per_sample,
-        "efficiency": finite_or_null(p.efficiency),
-        "mse_efficiency": finite_or_null(p.mse_efficiency),
-        "efficiency_vs_is": finite_or_null(p.efficiency / is_eff),
+        "efficiency": json_num(Some(p.efficiency)),
+        "mse_efficiency": json_num(Some(p.mse_efficiency)),
+        "efficiency_vs_is": json_num(Some(p.efficiency / is_eff)),
     })
 }
 
@@ -278,16 +266,16 @@ fn sweep_json(s: &MSweep) -> serde_json::Value {
         "occluders": s.occluders,
         "t_x": s.fit.t_x,
         "t_y": s.fit.t_y,
-        "t_y_over_t_x": finite_or_null(s.cost_ratio()),
+        "t_y_over_t_x": json_num(Some(s.cost_ratio())),
         "a": s.fit.a,
         "b": s.fit.b,
-        "predicted_m": s.fit.predicted_optimal_m.map(finite_or_null),
+        "predicted_m": json_num(s.fit.predicted_optimal_m),
         "best_m": s.best_m,
-        "best_gain": finite_or_null(s.best_gain),
+        "best_gain": json_num(Some(s.best_gain)),
         "prediction_within_2": s.prediction_within_2(),
         "is": point_json(&s.is, s.is.efficiency),
         "ris": s.ris.iter().map(|p| point_json(p, s.is.efficiency)).collect::<Vec<_>>(),
-        "warnings": s.fit.warnings,
+        "warnings": messages(&s.fit.warnings),
     })
 }
 
@@ -306,16 +294,12 @@ fn sweeps(args: &SceneArgs, scene: &Scene, pixels: usize) -> Result<()> {
     let cfg = sweep_config(args, pixels, m_values)?;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     if let Some(counts) = &args.sweep_occluders {
-        let counts: Vec<usize> = counts
-            .iter()
-            .map(|&c| usize::try_from(c).map_err(|_| bad("occluder count", format!("{c}"))))
-            .collect::<Result<_>>()?;
+        limits::OCCLUDER_COUNTS.check(counts.len() as u64)?;
+        let counts: Vec<usize> = counts.iter().map(|&c| c as usize).collect();
         let rows = with_threads(args.threads, || {
-            occluder_sweep(scene, &counts, &cfg, &Control::new(), |done, total| {
-                eprint!("\r{done}/{total} occluder counts");
-                if done == total {
-                    eprintln!();
-                }
+            let bar = progress::Bar::new(counts.len() as u64, "counts", "occluder sweep".into());
+            occluder_sweep(scene, &counts, &cfg, &control(), |done, _| {
+                bar.set(done as u64)
             })
         })??;
         match args.format {
@@ -371,7 +355,7 @@ fn sweeps(args: &SceneArgs, scene: &Scene, pixels: usize) -> Result<()> {
         out.flush()?;
         return Ok(());
     }
-    let s = with_threads(args.threads, || m_sweep(scene, &cfg, &Control::new()))??;
+    let s = with_threads(args.threads, || m_sweep(scene, &cfg, &control()))??;
     match args.format {
         SceneFormat::Json => {
             serde_json::to_writer_pretty(&mut out, &sweep_json(&s))?;

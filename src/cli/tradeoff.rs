@@ -4,13 +4,13 @@ use std::io::Write;
 
 use anyhow::Result;
 use clap::Args;
-use ris_lab::core::CoreError;
 use ris_lab::core::estimators::Estimator;
-use ris_lab::core::parallel::Control;
+use ris_lab::core::limits;
 use ris_lab::core::tradeoff::{TradeoffConfig, tradeoff};
+use ris_lab::report::{or_dash, tradeoff_csv, tradeoff_json};
 
 use super::integrate::{IntegralArgs, TableFormat};
-use super::parse_count;
+use super::{parse, print_warnings, progress};
 
 /// Measure the speed/accuracy trade of RIS over M.
 #[derive(Debug, Args)]
@@ -18,37 +18,27 @@ pub struct TradeoffArgs {
     #[command(flatten)]
     pub common: IntegralArgs,
     /// The M values to sweep, comma separated.
-    #[arg(long, value_delimiter = ',', value_parser = parse_count,
-          default_value = "1,2,4,8,16,32,64,128,256")]
+    #[arg(long, value_delimiter = ',', value_parser = parse::m_value,
+          allow_negative_numbers = true, default_value = "1,2,4,8,16,32,64,128,256")]
     pub m_values: Vec<u64>,
     /// Use streaming RIS in the sweep instead of batch RIS.
     #[arg(long)]
     pub streaming: bool,
-    /// Seconds of sampling per measured point.
-    #[arg(long, default_value_t = 0.25)]
+    /// Seconds of sampling per measured point (each point takes this long).
+    #[arg(long, value_parser = parse::seconds, allow_negative_numbers = true,
+          default_value = "0.25")]
     pub seconds_per_point: f64,
     /// A time budget in seconds: what standard error does each method reach?
-    #[arg(long)]
+    #[arg(long, value_parser = parse::target_error, allow_negative_numbers = true)]
     pub budget: Option<f64>,
     /// A standard-error goal: how long does each method take?
-    #[arg(long)]
+    #[arg(long, value_parser = parse::target_error, allow_negative_numbers = true)]
     pub target_error: Option<f64>,
 }
 
 pub fn run(args: &TradeoffArgs) -> Result<()> {
     let (_, problem) = args.common.resolve()?;
-    for (name, v) in [("budget", args.budget), ("target error", args.target_error)] {
-        if let Some(v) = v
-            && !(v > 0.0 && v.is_finite())
-        {
-            return Err(
-                CoreError::parameter(name, format!("must be a positive number, got {v}")).into(),
-            );
-        }
-    }
-    if !(args.seconds_per_point > 0.0 && args.seconds_per_point <= 600.0) {
-        return Err(CoreError::parameter("seconds per point", "must be in (0, 600]").into());
-    }
+    limits::M_VALUES.check(args.m_values.len() as u64)?;
     let cfg = TradeoffConfig {
         m_values: args.m_values.clone(),
         estimator: if args.streaming {
@@ -63,49 +53,22 @@ pub fn run(args: &TradeoffArgs) -> Result<()> {
         ..TradeoffConfig::default()
     };
     let ip = problem.integral_problem();
+    let control = super::control();
     let t = super::with_threads(args.common.threads, || {
-        tradeoff(&ip, &cfg, &Control::new(), |_, _| {})
+        let points = cfg.m_values.len() as u64 + 2;
+        let bar = progress::Bar::new(points, "points", "trade-off sweep".into());
+        tradeoff(&ip, &cfg, &control, |done, _| bar.set(done as u64))
     })??;
+    if args.common.format != TableFormat::Table {
+        print_warnings(&t.warnings);
+    }
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     match args.common.format {
         TableFormat::Json => {
-            serde_json::to_writer_pretty(&mut out, &t)?;
+            serde_json::to_writer_pretty(&mut out, &tradeoff_json(&t))?;
             writeln!(out)?;
         }
-        TableFormat::Csv => {
-            writeln!(
-                out,
-                "method,m,n,estimate,std_error,variance_per_sample,seconds_per_sample,efficiency,tv_to_target,kl_to_target"
-            )?;
-            for p in t.baselines.iter().chain(&t.sweep) {
-                writeln!(
-                    out,
-                    "{},{},{},{},{},{},{},{},{},{}",
-                    p.estimator.name(),
-                    p.m,
-                    p.n,
-                    p.estimate,
-                    p.std_error,
-                    p.variance_per_sample,
-                    p.seconds_per_sample,
-                    p.efficiency,
-                    p.tv_to_target.map(|v| v.to_string()).unwrap_or_default(),
-                    p.kl_to_target.map(|v| v.to_string()).unwrap_or_default()
-                )?;
-            }
-            writeln!(out, "# t_x,{}", t.t_x)?;
-            writeln!(out, "# t_y,{}", t.t_y)?;
-            writeln!(out, "# a,{}", t.a)?;
-            writeln!(out, "# b,{}", t.b)?;
-            writeln!(
-                out,
-                "# predicted_optimal_m,{}",
-                t.predicted_optimal_m
-                    .map(|v| v.to_string())
-                    .unwrap_or_else(|| "inf".into())
-            )?;
-            writeln!(out, "# measured_optimal_m,{}", t.measured_optimal_m)?;
-        }
+        TableFormat::Csv => out.write_all(tradeoff_csv(&t).as_bytes())?,
         TableFormat::Table => {
             writeln!(
                 out,
@@ -115,17 +78,15 @@ pub fn run(args: &TradeoffArgs) -> Result<()> {
             for p in t.baselines.iter().chain(&t.sweep) {
                 writeln!(
                     out,
-                    "{:<14} {:>6} {:>10} {:>14.8} {:>13.4e} {:>13.4e} {:>12.4e} {:>10}",
+                    "{:<14} {:>6} {:>10} {:>14} {:>13} {:>13.4e} {:>12} {:>10}",
                     p.estimator.name(),
                     p.m,
                     p.n,
-                    p.estimate,
-                    p.variance_per_sample,
+                    or_dash(Some(p.estimate), |v| format!("{v:.8}")),
+                    or_dash(Some(p.variance_per_sample), |v| format!("{v:.4e}")),
                     p.seconds_per_sample,
-                    p.efficiency,
-                    p.tv_to_target
-                        .map(|v| format!("{v:.4}"))
-                        .unwrap_or_else(|| "-".into())
+                    or_dash(p.efficiency, |v| format!("{v:.4e}")),
+                    or_dash(p.tv_to_target, |v| format!("{v:.4}"))
                 )?;
             }
             writeln!(out)?;

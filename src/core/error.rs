@@ -40,6 +40,9 @@ pub enum CoreError {
     /// A parameter that is not valid for another reason.
     #[error("invalid {name}: {reason}")]
     Parameter { name: String, reason: String },
+    /// A file that cannot be read or written as asked.
+    #[error("{path}: {reason}")]
+    File { path: String, reason: String },
     /// A preset file or preset that is malformed or unknown.
     #[error("preset error: {0}")]
     Preset(String),
@@ -47,6 +50,9 @@ pub enum CoreError {
     /// this into a [`crate::core::warning::Warning::Unresolved`].
     #[error("{0}")]
     Unresolved(Unresolved),
+    /// A deadline passed inside an output; runs of outputs stop there with the outputs done.
+    #[error("the time budget ran out")]
+    Deadline,
     /// The job was cancelled before it finished.
     #[error("cancelled")]
     Cancelled,

@@ -19,12 +19,11 @@ use serde::{Deserialize, Serialize};
 use super::domain::Domain;
 use super::error::{CoreError, Result};
 use super::function::{Func, PROBE_POINTS};
-use super::parallel::{self, Control};
+use super::limits;
+use super::parallel::{self, Control, Ticker};
 use super::proposal::Proposal;
 use super::sir::{Draw, Method, Scratch, Sir};
-
-/// Outputs between two looks at the cancel flag inside a chunk.
-const CANCEL_CHECK: u64 = 16;
+use super::warning::{Warning, Zero};
 
 /// An estimator of ∫_a^b f(x) dx.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -148,7 +147,7 @@ pub struct Estimate {
     /// Outputs for which every candidate had weight 0 (contribution 0).
     pub null_samples: u64,
     /// Conditions that make the estimate unreliable or biased.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 /// What one chunk of outputs yields.
@@ -237,14 +236,19 @@ impl Context<'_> {
         control: &Control,
     ) -> Result<ChunkResult> {
         let mut out = ChunkResult::default();
-        // Within a chunk of expensive outputs, look at the cancel flag every few outputs.
-        let cancelled = |i: u64| i.is_multiple_of(CANCEL_CHECK) && control.is_cancelled();
+        // Within a chunk of expensive outputs, look at the control every few outputs: stop
+        // when cancelled (an error) or when the deadline has passed (with what is done).
+        let mut ticker = Ticker::default();
+        let mut stop = |i: u64| ticker.tick(control, i);
         let proposal = &self.problem.proposal;
         match (estimator, &self.sir) {
             (Estimator::Uniform, _) => {
                 let (a, b) = (self.problem.domain.a(), self.problem.domain.b());
                 let width = b - a;
-                for _ in 0..count {
+                for i in 0..count {
+                    if stop(i)? {
+                        break;
+                    }
                     let x = (a + width * rng.random::<f64>()).min(b);
                     let c = width * self.f(x)?;
                     if !c.is_finite() {
@@ -254,7 +258,10 @@ impl Context<'_> {
                 }
             }
             (Estimator::Is, _) => {
-                for _ in 0..count {
+                for i in 0..count {
+                    if stop(i)? {
+                        break;
+                    }
                     let x = proposal.inverse_cdf(rng.random::<f64>());
                     // The selection number of a one-candidate batch SIR draw: keeps the
                     // stream aligned with RIS at M = 1.
@@ -272,28 +279,18 @@ impl Context<'_> {
                     out.moments.add(c);
                 }
             }
-            (Estimator::Ris, Some(sir)) => {
+            (Estimator::Ris | Estimator::StreamingRis, Some(sir)) => {
                 let mut scratch = Scratch::default();
+                let method = estimator.resampling().unwrap_or(Method::Batch);
                 for i in 0..count {
-                    if cancelled(i) {
-                        return Err(CoreError::Cancelled);
+                    if stop(i)? {
+                        break;
                     }
-                    let draw = sir.draw_batch(rng, &mut scratch)?;
-                    match self.resampled(&draw)? {
-                        Some(c) => out.moments.add(c),
-                        None => {
-                            out.nulls += 1;
-                            out.moments.add(0.0);
-                        }
-                    }
-                }
-            }
-            (Estimator::StreamingRis, Some(sir)) => {
-                for i in 0..count {
-                    if cancelled(i) {
-                        return Err(CoreError::Cancelled);
-                    }
-                    let draw = sir.draw_streaming(rng)?;
+                    let draw = match sir.draw(method, rng, &mut scratch) {
+                        Ok(d) => d,
+                        Err(CoreError::Deadline) => break,
+                        Err(e) => return Err(e),
+                    };
                     match self.resampled(&draw)? {
                         Some(c) => out.moments.add(c),
                         None => {
@@ -307,13 +304,16 @@ impl Context<'_> {
                 return Err(CoreError::parameter("M", "RIS needs a resampler"));
             }
         }
+        ticker.finish(control, out.moments.count);
         Ok(out)
     }
 }
 
 /// Estimates ∫ f over the problem's domain with `n` outputs (`m` candidates each for RIS)
 /// on the current rayon pool. The result depends only on the seed, not on the thread
-/// count; `control` can cancel the run and reports progress.
+/// count; `control` can cancel the run and reports progress. When the control's deadline
+/// passes, the estimate is of the outputs done by then (its `n` says how many), and
+/// [`CoreError::Deadline`] if that is none.
 pub fn estimate(
     problem: &IntegralProblem,
     estimator: Estimator,
@@ -322,18 +322,22 @@ pub fn estimate(
     seed: u64,
     control: &Control,
 ) -> Result<Estimate> {
-    if n == 0 {
-        return Err(CoreError::parameter(
-            "N",
-            "at least one output is needed (N ≥ 1)",
-        ));
-    }
-    if m == 0 {
-        return Err(CoreError::parameter(
-            "M",
-            "at least one candidate is needed (M ≥ 1)",
-        ));
-    }
+    estimate_within(problem, estimator, m, n, seed, control, None)
+}
+
+/// As [`estimate`], sampling for at most `budget` (counted from when sampling starts, after
+/// the support is probed): the estimate is of the outputs done by then.
+pub fn estimate_within(
+    problem: &IntegralProblem,
+    estimator: Estimator,
+    m: u64,
+    n: u64,
+    seed: u64,
+    control: &Control,
+    budget: Option<std::time::Duration>,
+) -> Result<Estimate> {
+    limits::N.check(n)?;
+    limits::M.check(m)?;
     if problem.proposal.domain() != problem.domain {
         let (pd, d) = (problem.proposal.domain(), problem.domain);
         return Err(CoreError::parameter(
@@ -350,34 +354,42 @@ pub fn estimate(
     }
     let start = Instant::now();
     let sir = match estimator.resampling() {
-        Some(_) => Some(Sir::new(&problem.g, &problem.proposal, m)?),
+        Some(_) => Some(Sir::new(&problem.g, &problem.proposal, m)?.with_control(control)),
         None => None,
     };
     let m_used = if sir.is_some() { m } else { 1 };
     let mut warnings = support_warnings_for(problem, estimator);
     let ctx = Context { problem, sir };
     let mut total = ChunkResult::default();
-    parallel::run_chunks(
-        n,
-        seed,
-        control,
-        &mut total,
-        |rng, _chunk, count| ctx.run(estimator, rng, count, control),
-        |acc: &mut ChunkResult, r: ChunkResult| {
-            acc.moments.merge(&r.moments);
-            acc.nulls += r.nulls;
-        },
-        |_, _| {},
-    )?;
+    let run = |total: &mut ChunkResult| {
+        parallel::run_chunks(
+            n,
+            seed,
+            control,
+            total,
+            |rng, _chunk, count| ctx.run(estimator, rng, count, control),
+            |acc: &mut ChunkResult, r: ChunkResult| {
+                acc.moments.merge(&r.moments);
+                acc.nulls += r.nulls;
+            },
+            |_, _| {},
+        )
+    };
+    match budget {
+        Some(b) => control.within(b, || run(&mut total))?,
+        None => run(&mut total)?,
+    }
+    // Fewer than n when the control's deadline stopped the run; none at all is no estimate.
+    let n = total.moments.count;
+    if n == 0 {
+        return Err(CoreError::Deadline);
+    }
     let variance = total.moments.variance();
     if n == 1 {
-        warnings.push("N = 1: the variance and standard error cannot be estimated".into());
+        warnings.push(Warning::NoStandardError);
     }
     if ctx.sir.is_some() && total.nulls == n {
-        warnings.push(
-            "every output was a null sample (all candidate weights g/p were 0): the estimate is 0"
-                .into(),
-        );
+        warnings.push(Warning::AllNull { outputs: n });
     }
     Ok(Estimate {
         estimator,
@@ -404,47 +416,25 @@ pub struct SupportGaps {
     pub decimals: usize,
 }
 
-/// Ranges given per warning before the rest is summarised.
-const MAX_RANGES_SHOWN: usize = 4;
-
 impl SupportGaps {
-    fn describe(&self, ranges: &[(f64, f64)]) -> String {
-        let d = self.decimals;
-        let mut s = ranges
-            .iter()
-            .take(MAX_RANGES_SHOWN)
-            .map(|(lo, hi)| format!("[{lo:.d$}, {hi:.d$}]"))
-            .collect::<Vec<_>>()
-            .join(" and ");
-        if ranges.len() > MAX_RANGES_SHOWN {
-            s.push_str(&format!(
-                " and {} more ranges",
-                ranges.len() - MAX_RANGES_SHOWN
-            ));
-        }
-        s
-    }
-
-    fn p_warning(&self) -> Option<String> {
-        (!self.p_zero.is_empty()).then(|| {
-            format!(
-                "p = 0 where f ≠ 0 on {}: the estimate is biased",
-                self.describe(&self.p_zero)
-            )
+    fn p_warning(&self) -> Option<Warning> {
+        (!self.p_zero.is_empty()).then(|| Warning::SupportGap {
+            zero: Zero::Proposal,
+            ranges: self.p_zero.clone(),
+            decimals: self.decimals,
         })
     }
 
-    fn g_warning(&self) -> Option<String> {
-        (!self.g_zero.is_empty()).then(|| {
-            format!(
-                "g = 0 where f ≠ 0 on {}: the RIS estimate is biased",
-                self.describe(&self.g_zero)
-            )
+    fn g_warning(&self) -> Option<Warning> {
+        (!self.g_zero.is_empty()).then(|| Warning::SupportGap {
+            zero: Zero::Target,
+            ranges: self.g_zero.clone(),
+            decimals: self.decimals,
         })
     }
 
     /// Warnings relevant to `estimator` (none for uniform sampling).
-    pub fn warnings(&self, estimator: Estimator) -> Vec<String> {
+    pub fn warnings(&self, estimator: Estimator) -> Vec<Warning> {
         let mut out = Vec::new();
         if estimator.uses_proposal() {
             out.extend(self.p_warning());
@@ -456,7 +446,7 @@ impl SupportGaps {
     }
 
     /// Every warning: p = 0 where f ≠ 0 (IS and RIS) and g = 0 where f ≠ 0 (RIS).
-    pub fn all_warnings(&self) -> Vec<String> {
+    pub fn all_warnings(&self) -> Vec<Warning> {
         self.p_warning()
             .into_iter()
             .chain(self.g_warning())
@@ -530,12 +520,12 @@ fn ranges(xs: &[f64], flagged: &[bool]) -> Vec<(f64, f64)> {
 
 /// All support warnings of the problem: p = 0 where f ≠ 0 (biases IS and RIS) and
 /// g = 0 where f ≠ 0 (biases RIS).
-pub fn support_warnings(problem: &IntegralProblem) -> Vec<String> {
+pub fn support_warnings(problem: &IntegralProblem) -> Vec<Warning> {
     support_gaps(problem).all_warnings()
 }
 
 /// The support warnings that concern `estimator` (none for uniform sampling).
-pub fn support_warnings_for(problem: &IntegralProblem, estimator: Estimator) -> Vec<String> {
+pub fn support_warnings_for(problem: &IntegralProblem, estimator: Estimator) -> Vec<Warning> {
     if estimator.uses_proposal() {
         support_gaps(problem).warnings(estimator)
     } else {
@@ -661,7 +651,7 @@ mod tests {
         );
         let w = support_warnings(&p);
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].contains("[1.0000, 2.0000]"), "{w:?}");
+        assert!(w[0].to_string().contains("[1.0000, 2.0000]"), "{w:?}");
         let is = run(&p, Estimator::Is, 1, 2000, 1);
         assert_eq!(is.warnings, w);
         let ris = run(&p, Estimator::Ris, 4, 2000, 1);
@@ -683,8 +673,9 @@ mod tests {
         assert!(support_warnings_for(&p, Estimator::Is).is_empty());
         let w = support_warnings_for(&p, Estimator::StreamingRis);
         assert_eq!(w.len(), 1, "{w:?}");
+        let text = w[0].to_string();
         assert!(
-            w[0].starts_with("g = 0") && w[0].contains("[0.0000, 1.0002]"),
+            text.starts_with("g = 0") && text.contains("[0.0000, 1.0002]"),
             "{w:?}"
         );
         // An isolated zero of p (linear at x = 0) does not bias and is not reported.
@@ -730,7 +721,13 @@ mod tests {
             assert_eq!(r.estimate, 0.0);
             assert_eq!(r.variance, 0.0);
             assert!(
-                r.warnings.iter().any(|w| w.starts_with("g = 0")),
+                r.warnings.iter().any(|w| matches!(
+                    w,
+                    Warning::SupportGap {
+                        zero: Zero::Target,
+                        ..
+                    }
+                )),
                 "{:?}",
                 r.warnings
             );
@@ -744,11 +741,11 @@ mod tests {
         for e in Estimator::ALL {
             assert!(matches!(
                 estimate(&p, e, 4, 0, 1, &c),
-                Err(CoreError::Parameter { .. })
+                Err(CoreError::OutOfRange { .. })
             ));
             assert!(matches!(
                 estimate(&p, e, 0, 10, 1, &c),
-                Err(CoreError::Parameter { .. })
+                Err(CoreError::OutOfRange { .. })
             ));
         }
         let mut other = classic();

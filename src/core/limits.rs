@@ -90,12 +90,18 @@ impl RealLimit {
         }
     }
 
-    /// `v` moved into the range (NaN goes to the lower end).
+    /// `v` moved into the range (NaN goes to the lower end; an excluded lower end is
+    /// replaced by the next number above it).
     pub fn clamp(&self, v: f64) -> f64 {
-        if v.is_nan() {
-            self.min
+        let lo = if self.min_exclusive {
+            self.min.next_up()
         } else {
-            v.clamp(self.min, self.max)
+            self.min
+        };
+        if v.is_nan() {
+            lo
+        } else {
+            v.clamp(lo, self.max)
         }
     }
 }
@@ -193,7 +199,7 @@ pub const SCENE_SAMPLES: CountLimit = CountLimit {
 /// Emitters of a scene (after rows are expanded).
 pub const EMITTERS: CountLimit = CountLimit {
     name: "emitters",
-    min: 1,
+    min: 0,
     max: 100_000,
     why: "the exact reference integrates every emitter for every pixel",
 };
@@ -224,7 +230,7 @@ pub const BENCH_N: CountLimit = CountLimit {
 
 /// Seconds of a time budget (scene rendering, trade-off points, benchmark configurations).
 pub const SECONDS: RealLimit = RealLimit {
-    name: "seconds",
+    name: "time budget (seconds)",
     min: 0.0,
     min_exclusive: true,
     max: 600.0,
@@ -335,6 +341,6 @@ mod tests {
         assert!(candidates(M.max, N.max).is_err());
         assert!(candidates(u64::MAX, u64::MAX).is_err());
         assert!(PIXELS.max.checked_mul(SPP.max).is_some());
-        assert_eq!(SECONDS.clamp(f64::NAN), 0.0);
+        assert!(SECONDS.clamp(f64::NAN) > 0.0 && SECONDS.check(SECONDS.clamp(-1.0)).is_ok());
     }
 }

@@ -6,6 +6,7 @@ pub mod error;
 pub mod estimators;
 pub mod explainer;
 pub mod expr;
+pub mod files;
 pub mod function;
 pub mod lesson;
 pub mod limits;

@@ -2,6 +2,7 @@
 //! results folded in chunk order so that the outcome does not depend on the thread count.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
@@ -29,20 +30,40 @@ pub fn chunk_rng(seed: u64, chunk: u64) -> Pcg64 {
     Pcg64::new(state, ((seed as u128) << 64) | chunk as u128)
 }
 
-/// Cancellation and progress shared with whoever runs a job.
-#[derive(Debug, Default)]
+/// Cancellation, a deadline and progress, shared with whoever runs a job.
+///
+/// Cancelling stops a job with [`CoreError::Cancelled`]; a deadline stops it with what it
+/// has done so far (runs of outputs return the outputs completed by then).
+#[derive(Debug)]
 pub struct Control {
     cancel: AtomicBool,
     done: AtomicU64,
+    base: Instant,
+    /// Nanoseconds after `base` at which the deadline passes (u64::MAX: none).
+    deadline_ns: AtomicU64,
 }
 
+impl Default for Control {
+    fn default() -> Self {
+        Control {
+            cancel: AtomicBool::new(false),
+            done: AtomicU64::new(0),
+            base: Instant::now(),
+            deadline_ns: AtomicU64::new(u64::MAX),
+        }
+    }
+}
+
+/// Outputs or candidates between two looks at a [`Control`] inside a loop.
+pub const CHECK_EVERY: u64 = 16;
+
 impl Control {
-    /// A control that is not cancelled.
+    /// A control that is not cancelled and has no deadline.
     pub fn new() -> Control {
         Control::default()
     }
 
-    /// Asks the running job to stop at its next chunk.
+    /// Asks the running job to stop at its next check.
     pub fn cancel(&self) {
         self.cancel.store(true, Ordering::Relaxed);
     }
@@ -52,20 +73,91 @@ impl Control {
         self.cancel.load(Ordering::Relaxed)
     }
 
+    /// Sets a deadline `after` from now (None removes it).
+    pub fn set_deadline(&self, after: Option<Duration>) {
+        let ns = after
+            .map(|d| {
+                let at = self.base.elapsed() + d;
+                u64::try_from(at.as_nanos()).unwrap_or(u64::MAX - 1)
+            })
+            .unwrap_or(u64::MAX);
+        self.deadline_ns.store(ns, Ordering::Relaxed);
+    }
+
+    /// Runs `f` with a deadline `after` from now (or the control's own, if that is sooner),
+    /// then restores the control's own deadline.
+    pub fn within<T>(&self, after: Duration, f: impl FnOnce() -> T) -> T {
+        let own = self.deadline_ns.load(Ordering::Relaxed);
+        let at = u64::try_from((self.base.elapsed() + after).as_nanos()).unwrap_or(u64::MAX - 1);
+        self.deadline_ns.store(own.min(at), Ordering::Relaxed);
+        let out = f();
+        self.deadline_ns.store(own, Ordering::Relaxed);
+        out
+    }
+
+    /// Whether the deadline has passed.
+    pub fn expired(&self) -> bool {
+        let d = self.deadline_ns.load(Ordering::Relaxed);
+        d != u64::MAX && self.base.elapsed().as_nanos() >= d as u128
+    }
+
+    /// `Err(Cancelled)` when cancelled, `Ok(true)` when the deadline has passed (stop with
+    /// what is done), `Ok(false)` to go on.
+    #[inline]
+    pub fn stop(&self) -> Result<bool> {
+        if self.is_cancelled() {
+            Err(CoreError::Cancelled)
+        } else {
+            Ok(self.expired())
+        }
+    }
+
     /// Outputs completed so far.
     pub fn done(&self) -> u64 {
         self.done.load(Ordering::Relaxed)
     }
 
-    fn add_done(&self, n: u64) {
+    /// Counts `n` more outputs done (the workers of [`run_chunks`] call it as they go, so
+    /// that progress moves inside long chunks too).
+    pub fn add_done(&self, n: u64) {
         self.done.fetch_add(n, Ordering::Relaxed);
+    }
+}
+
+/// A loop's progress inside one chunk: every [`CHECK_EVERY`] outputs it reports what is
+/// done to the control and looks at it.
+#[derive(Debug, Default)]
+pub struct Ticker {
+    reported: u64,
+}
+
+impl Ticker {
+    /// Before output `i` (0-based) of the chunk: whether to stop with what is done (the
+    /// deadline passed), or the cancellation.
+    #[inline]
+    pub fn tick(&mut self, control: &Control, i: u64) -> Result<bool> {
+        if !i.is_multiple_of(CHECK_EVERY) {
+            return Ok(false);
+        }
+        control.add_done(i - self.reported);
+        self.reported = i;
+        control.stop()
+    }
+
+    /// After the loop, with the number of outputs it completed.
+    pub fn finish(&mut self, control: &Control, done: u64) {
+        control.add_done(done.saturating_sub(self.reported));
+        self.reported = done;
     }
 }
 
 /// Runs `work(rng, chunk_index, outputs_in_chunk)` for every chunk covering outputs
 /// `[0, n)`, in parallel on the current rayon pool, and folds the results with `fold`
 /// in chunk order. `after_batch` sees the accumulator after each batch of chunks
-/// (for progressive display). Returns the first error in chunk order.
+/// (for progressive display). Returns the first error in chunk order. The workers count
+/// their outputs with [`Control::add_done`]. After the control's
+/// deadline no further batch starts (the workers, which check the control themselves, return
+/// what they have done by then).
 pub fn run_chunks<A, R, W, F, P>(
     n: u64,
     seed: u64,
@@ -84,6 +176,9 @@ where
     let chunks = n.div_ceil(CHUNK);
     let mut start = 0;
     while start < chunks {
+        if control.stop()? {
+            break;
+        }
         let end = (start + BATCH).min(chunks);
         let results: Vec<Result<R>> = (start..end)
             .into_par_iter()
@@ -93,9 +188,7 @@ where
                 }
                 let count = CHUNK.min(n - k * CHUNK);
                 let mut rng = chunk_rng(seed, k);
-                let r = work(&mut rng, k, count);
-                control.add_done(count);
-                r
+                work(&mut rng, k, count)
             })
             .collect();
         for r in results {
@@ -149,6 +242,30 @@ mod tests {
         assert_eq!(one.len(), 201);
         assert_eq!(one[200].1, 7);
         assert_eq!(one, run(3));
+    }
+
+    #[test]
+    fn a_deadline_stops_with_what_is_done() {
+        let c = Control::new();
+        assert!(!c.expired() && c.stop() == Ok(false));
+        c.set_deadline(Some(Duration::ZERO));
+        assert!(c.expired() && c.stop() == Ok(true));
+        let mut acc = 0u64;
+        run_chunks(
+            CHUNK * 100,
+            1,
+            &c,
+            &mut acc,
+            |_, _, n| Ok(n),
+            |a, n| *a += n,
+            |_, _| {},
+        )
+        .unwrap();
+        assert_eq!(acc, 0, "no batch starts after the deadline");
+        c.set_deadline(None);
+        assert!(!c.expired());
+        c.cancel();
+        assert_eq!(c.stop(), Err(CoreError::Cancelled));
     }
 
     #[test]

@@ -3,6 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::{CoreError, Result};
+use super::files::{check_toml_nesting, read_text};
+use super::limits;
 use super::problem::{Problem, ProblemSpec};
 
 /// The presets the program ships, embedded at build time from `assets/presets.toml`.
@@ -38,9 +40,58 @@ fn default_figure_m() -> Vec<u64> {
     vec![1, 2, 8]
 }
 
-#[derive(Debug, Deserialize, Serialize)]
+/// A preset as written in a file: [`Preset`]'s fields with [`ProblemSpec`]'s inline, and
+/// nothing else (an unknown key is an error naming its line, as in scene files).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PresetEntry {
+    name: String,
+    title: String,
+    description: String,
+    #[serde(default)]
+    caption: String,
+    target: String,
+    #[serde(default)]
+    integrand: Option<String>,
+    proposal: String,
+    domain: [String; 2],
+    #[serde(default)]
+    exact: Option<String>,
+    #[serde(default = "default_m")]
+    m: u64,
+    #[serde(default = "default_figure_m")]
+    figure_m: Vec<u64>,
+}
+
+impl From<PresetEntry> for Preset {
+    fn from(e: PresetEntry) -> Preset {
+        Preset {
+            name: e.name,
+            title: e.title,
+            description: e.description,
+            caption: e.caption,
+            spec: ProblemSpec {
+                target: e.target,
+                integrand: e.integrand,
+                proposal: e.proposal,
+                domain: e.domain,
+                exact: e.exact,
+            },
+            m: e.m,
+            figure_m: e.figure_m,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct PresetFile {
-    preset: Vec<Preset>,
+    preset: Vec<PresetEntry>,
+}
+
+#[derive(Debug, Serialize)]
+struct PresetFileOut<'a> {
+    preset: &'a [Preset],
 }
 
 /// A list of presets.
@@ -63,6 +114,7 @@ impl Presets {
     /// Parses a preset file (TOML with `[[preset]]` tables); `origin` names it in errors.
     /// Every preset must build into a valid problem.
     pub fn parse(text: &str, origin: &str) -> Result<Presets> {
+        check_toml_nesting(text, origin)?;
         let file: PresetFile = toml::from_str(text).map_err(|e| {
             let at = e
                 .span()
@@ -78,8 +130,9 @@ impl Presets {
                 e.message().split_whitespace().collect::<Vec<_>>().join(" ")
             ))
         })?;
-        for (i, p) in file.preset.iter().enumerate() {
-            if file.preset[..i].iter().any(|q| q.name == p.name) {
+        let list: Vec<Preset> = file.preset.into_iter().map(Preset::from).collect();
+        for (i, p) in list.iter().enumerate() {
+            if list[..i].iter().any(|q| q.name == p.name) {
                 return Err(CoreError::Preset(format!(
                     "{origin}: preset `{}` is defined twice",
                     p.name
@@ -88,14 +141,26 @@ impl Presets {
             p.spec
                 .build()
                 .map_err(|e| CoreError::Preset(format!("{origin}: preset `{}`: {e}", p.name)))?;
+            limits::M
+                .check(p.m)
+                .map_err(|e| CoreError::Preset(format!("{origin}: preset `{}`: {e}", p.name)))?;
+            limits::M_VALUES
+                .check(p.figure_m.len() as u64)
+                .and_then(|_| {
+                    p.figure_m
+                        .iter()
+                        .try_for_each(|&m| limits::M.check(m).map(|_| ()))
+                })
+                .map_err(|e| {
+                    CoreError::Preset(format!("{origin}: preset `{}`: figure_m: {e}", p.name))
+                })?;
         }
-        Ok(Presets { list: file.preset })
+        Ok(Presets { list })
     }
 
     /// Reads a preset file from disk.
     pub fn from_file(path: &std::path::Path) -> Result<Presets> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CoreError::Preset(format!("cannot read {}: {e}", path.display())))?;
+        let text = read_text(path)?;
         Presets::parse(&text, &path.display().to_string())
     }
 
@@ -135,10 +200,8 @@ impl Presets {
 
     /// Serialises presets back to the file format.
     pub fn to_toml(presets: &[Preset]) -> Result<String> {
-        toml::to_string(&PresetFile {
-            preset: presets.to_vec(),
-        })
-        .map_err(|e| CoreError::Preset(e.to_string()))
+        toml::to_string(&PresetFileOut { preset: presets })
+            .map_err(|e| CoreError::Preset(e.to_string()))
     }
 }
 
@@ -195,6 +258,10 @@ domain = ["0", "1"]
         let e = Presets::parse(bad_expr, "t").unwrap_err().to_string();
         assert!(e.contains("preset `b`"), "{e}");
         assert!(Presets::builtin().unwrap().get("nope").is_err());
+        // An unknown key (a typo) is an error naming it and its line.
+        let typo = bad_expr.replace("target = \"cos(\"", "target = \"x\"\ntargte = \"x\"");
+        let e = Presets::parse(&typo, "t").unwrap_err().to_string();
+        assert!(e.contains("targte") && e.contains("line 6"), "{e}");
     }
 
     #[test]

@@ -6,9 +6,11 @@ use serde::{Deserialize, Serialize};
 
 use super::density::{Histogram, Moments};
 use super::error::{CoreError, Result};
-use super::parallel::{Control, run_chunks};
+use super::limits;
+use super::parallel::{Control, Ticker, run_chunks};
 use super::problem::Problem;
 use super::sir::{Method, Scratch, Sir};
+use super::warning::Warning;
 
 /// Bins of the fine histogram kept for kernel density estimates and quantiles.
 pub const FINE_BINS: usize = 4096;
@@ -27,26 +29,12 @@ pub struct SampleConfig {
 }
 
 impl SampleConfig {
-    /// Checks M, N and bins.
+    /// Checks M, N, M·N and bins against [`limits`].
     pub fn validate(&self) -> Result<()> {
-        if self.m == 0 {
-            return Err(CoreError::parameter(
-                "M",
-                "at least one candidate is needed (M ≥ 1)",
-            ));
-        }
-        if self.n == 0 {
-            return Err(CoreError::parameter(
-                "N",
-                "at least one output is needed (N ≥ 1)",
-            ));
-        }
-        if self.bins == 0 {
-            return Err(CoreError::parameter("bins", "at least one bin is needed"));
-        }
-        if self.bins > 10_000_000 {
-            return Err(CoreError::parameter("bins", "at most 10^7 bins"));
-        }
+        limits::M.check(self.m)?;
+        limits::N.check(self.n)?;
+        limits::candidates(self.m, self.n)?;
+        limits::BINS.check(self.bins as u64)?;
         Ok(())
     }
 }
@@ -65,7 +53,13 @@ pub struct SampleResult {
     /// Moments of the non-null outputs.
     pub moments: Moments,
     pub seconds: f64,
+    /// The first few non-null outputs (at most [`HINTS`]), in output order: points where g is
+    /// known to be positive, which the exact density's quadrature refines towards.
+    pub hints: Vec<f64>,
 }
+
+/// Outputs kept in [`SampleResult::hints`].
+pub const HINTS: usize = 64;
 
 impl SampleResult {
     /// Histogram density: count / (N · width), N including null samples.
@@ -76,6 +70,18 @@ impl SampleResult {
     /// Candidates drawn so far.
     pub fn candidates(&self) -> u64 {
         self.n_done.saturating_mul(self.config.m)
+    }
+
+    /// What makes the result unreliable: every output a null sample, or fewer outputs than
+    /// asked for (a deadline).
+    pub fn warnings(&self) -> Vec<Warning> {
+        let mut w = Vec::new();
+        if self.n_done > 0 && self.null_samples == self.n_done {
+            w.push(Warning::AllNull {
+                outputs: self.n_done,
+            });
+        }
+        w
     }
 }
 
@@ -93,7 +99,7 @@ pub fn sample(
     mut progress: impl FnMut(&SampleResult),
 ) -> Result<SampleResult> {
     config.validate()?;
-    let sir = Sir::new(&problem.target, &problem.proposal, config.m)?;
+    let sir = Sir::new(&problem.target, &problem.proposal, config.m)?.with_control(control);
     let (a, b) = (problem.domain.a(), problem.domain.b());
     let start = Instant::now();
     let mut acc = SampleResult {
@@ -104,6 +110,7 @@ pub fn sample(
         fine: Histogram::new(a, b, FINE_BINS),
         moments: Moments::default(),
         seconds: 0.0,
+        hints: Vec::new(),
     };
     let method = config.method;
     run_chunks(
@@ -117,16 +124,22 @@ pub fn sample(
                 ys: Vec::with_capacity(count as usize),
                 nulls: 0,
             };
+            let mut ticker = Ticker::default();
             for i in 0..count {
                 // Chunks of expensive outputs (large M) must not delay a cancellation.
-                if i.is_multiple_of(16) && control.is_cancelled() {
-                    return Err(CoreError::Cancelled);
+                if ticker.tick(control, i)? {
+                    break;
                 }
-                match sir.draw(method, rng, &mut scratch)?.y {
-                    Some(y) => out.ys.push(y),
-                    None => out.nulls += 1,
+                match sir.draw(method, rng, &mut scratch) {
+                    Ok(d) => match d.y {
+                        Some(y) => out.ys.push(y),
+                        None => out.nulls += 1,
+                    },
+                    Err(CoreError::Deadline) => break,
+                    Err(e) => return Err(e),
                 }
             }
+            ticker.finish(control, out.ys.len() as u64 + out.nulls);
             Ok(out)
         },
         |acc, out| {
@@ -135,6 +148,8 @@ pub fn sample(
                 acc.fine.add(y);
                 acc.moments.add(y);
             }
+            let room = HINTS.saturating_sub(acc.hints.len());
+            acc.hints.extend(out.ys.iter().take(room));
             acc.null_samples += out.nulls;
             acc.n_done += out.ys.len() as u64 + out.nulls;
         },

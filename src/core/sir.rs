@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::error::{CoreError, Result};
 use super::function::Func;
 use super::limits;
+use super::parallel::Control;
 use super::proposal::Proposal;
 
 /// Which form of resampling to run.
@@ -270,7 +271,13 @@ pub struct Sir<'a> {
     target: &'a Func,
     proposal: &'a Proposal,
     m: u64,
+    /// Looked at every [`CHECK_BLOCKS`] blocks of a draw with large M.
+    control: Option<&'a Control>,
 }
+
+/// Blocks of candidates between two looks at the control inside one draw (about 65 000
+/// candidates, well under a millisecond).
+const CHECK_BLOCKS: u64 = 64;
 
 impl<'a> Sir<'a> {
     /// A resampler drawing `m` candidates per output, within [`limits::M`].
@@ -280,7 +287,27 @@ impl<'a> Sir<'a> {
             target,
             proposal,
             m,
+            control: None,
         })
+    }
+
+    /// The same resampler, stopping a draw with large M soon after `control` is cancelled
+    /// ([`CoreError::Cancelled`]) or its deadline passes ([`CoreError::Deadline`]).
+    pub fn with_control(mut self, control: &'a Control) -> Self {
+        self.control = Some(control);
+        self
+    }
+
+    /// Looks at the control (every `CHECK_BLOCKS` blocks of a long draw).
+    #[inline]
+    fn check(&self, blocks: u64) -> Result<()> {
+        if blocks.is_multiple_of(CHECK_BLOCKS)
+            && let Some(c) = self.control
+            && c.stop()?
+        {
+            return Err(CoreError::Deadline);
+        }
+        Ok(())
     }
 
     /// Candidates per output.
@@ -412,7 +439,10 @@ impl<'a> Sir<'a> {
         }
         let mut r = Reservoir::<(f64, f64)>::new();
         let mut left = self.m;
+        let mut blocks = 0u64;
         while left > 0 {
+            blocks += 1;
+            self.check(blocks)?;
             let n = left.min(BLOCK as u64) as usize;
             let (sum, scale) = self.block(rng, n, s)?;
             let (u_select, u_keep) = (rng.random::<f64>(), rng.random::<f64>());
@@ -444,7 +474,10 @@ impl<'a> Sir<'a> {
     /// One output by streaming (reservoir) selection.
     pub fn draw_streaming<R: Rng + ?Sized>(&self, rng: &mut R) -> Result<Draw> {
         let mut r = Reservoir::<(f64, f64)>::new();
-        for _ in 0..self.m {
+        for j in 0..self.m {
+            if j % BLOCK as u64 == BLOCK as u64 - 1 {
+                self.check(j / BLOCK as u64)?;
+            }
             let x = self.proposal.inverse_cdf(rng.random::<f64>());
             let (w, g) = self.weight(x)?;
             r.add((x, g), w, rng.random::<f64>());

@@ -20,6 +20,7 @@ use super::problem::{Problem, ProblemSpec};
 use super::proposal::Proposal;
 use super::sample::{SampleConfig, sample};
 use super::sir::{Method, Reservoir, Scratch, Sir};
+use super::warning::{Warning, Zero, messages};
 
 /// The outcome of one extreme case.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -111,28 +112,20 @@ pub fn relative_error(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
 
-/// Whether every `[lo, hi]` range of `text` is parsed and one is within `tol` of `want`.
-pub fn names_range(text: &str, want: (f64, f64), tol: f64) -> bool {
-    ranges_in(text)
-        .iter()
-        .any(|&(lo, hi)| (lo - want.0).abs() <= tol && (hi - want.1).abs() <= tol)
-}
-
-/// The `[lo, hi]` number pairs written in `text`.
-fn ranges_in(text: &str) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    let mut rest = text;
-    while let Some(i) = rest.find('[') {
-        let after = &rest[i + 1..];
-        let Some(j) = after.find(']') else { break };
-        if let Some((a, b)) = after[..j].split_once(',')
-            && let (Ok(a), Ok(b)) = (a.trim().parse::<f64>(), b.trim().parse::<f64>())
-        {
-            out.push((a, b));
+/// Whether `warnings` report a support gap where `zero` is 0, with a range within `tol` of
+/// `want`.
+pub fn reports_gap(warnings: &[Warning], zero: Zero, want: (f64, f64), tol: f64) -> bool {
+    warnings.iter().any(|w| match w {
+        Warning::SupportGap {
+            zero: z, ranges, ..
+        } => {
+            *z == zero
+                && ranges
+                    .iter()
+                    .any(|&(lo, hi)| (lo - want.0).abs() <= tol && (hi - want.1).abs() <= tol)
         }
-        rest = &after[j + 1..];
-    }
-    out
+        _ => false,
+    })
 }
 
 /// A number in a readable width: fixed for moderate magnitudes, scientific otherwise.
@@ -410,10 +403,7 @@ pub fn m_1e6(control: &Control) -> Case {
 /// The verdict for one estimate with N = 1: a finite estimate, and the missing standard
 /// error said in a warning (or at least not a silent, unexplained number).
 pub fn single_output_verdict(e: &Estimate) -> bool {
-    let warned = e
-        .warnings
-        .iter()
-        .any(|w| w.contains("N = 1") && w.contains("standard error"));
+    let warned = e.warnings.contains(&Warning::NoStandardError);
     e.estimate.is_finite() && warned && !e.std_error.is_nan()
 }
 
@@ -439,8 +429,8 @@ pub fn n_equals_1(control: &Control) -> Case {
                 r.std_error,
                 r.warnings.len()
             ));
-            if let Some(w) = r.warnings.iter().find(|w| w.contains("N = 1")) {
-                warning = w.clone();
+            if let Some(w) = r.warnings.iter().find(|w| **w == Warning::NoStandardError) {
+                warning = w.to_string();
             }
         }
         obs.push(format!("warning: \"{warning}\""));
@@ -613,7 +603,7 @@ pub fn bias_reported_verdict(e: &Estimate, exact: f64, gap: (f64, f64)) -> bool 
     let biased = e.estimate.is_finite()
         && e.std_error.is_finite()
         && (e.estimate - exact).abs() > 10.0 * e.std_error;
-    let reported = e.warnings.iter().any(|w| names_range(w, gap, 1e-3));
+    let reported = reports_gap(&e.warnings, Zero::Proposal, gap, 1e-3);
     biased && reported
 }
 
@@ -638,7 +628,7 @@ pub fn proposal_misses_support(control: &Control) -> Case {
             pass &= bias_reported_verdict(&r, exact, gap);
             obs.push(show(&r, exact));
             if let Some(w) = r.warnings.first() {
-                warning = w.clone();
+                warning = w.to_string();
             }
         }
         obs.push(format!("warning: \"{warning}\""));
@@ -667,7 +657,7 @@ pub fn signed_integrand(control: &Control) -> Case {
             pass &= within_se(r.estimate, r.std_error, 0.0, Z_MAX) && r.warnings.is_empty();
             let mut s = show(&r, 0.0);
             if !r.warnings.is_empty() {
-                s.push_str(&format!(" warnings {:?}", r.warnings));
+                s.push_str(&format!(" warnings {:?}", messages(&r.warnings)));
             }
             obs.push(s);
         }
@@ -895,7 +885,7 @@ pub fn f32_weight_sum(_control: &Control) -> Case {
 mod tests {
     use super::*;
 
-    fn fake(estimate: f64, std_error: f64, warnings: Vec<String>) -> Estimate {
+    fn fake(estimate: f64, std_error: f64, warnings: Vec<Warning>) -> Estimate {
         Estimate {
             estimator: Estimator::Ris,
             estimate,
@@ -935,13 +925,27 @@ mod tests {
         assert!(!within_se(1.0, 0.0, 1.0, 5.0));
     }
 
+    fn gap(zero: Zero, ranges: Vec<(f64, f64)>) -> Warning {
+        Warning::SupportGap {
+            zero,
+            ranges,
+            decimals: 4,
+        }
+    }
+
     #[test]
-    fn ranges_are_parsed() {
-        let w = "p = 0 where f ≠ 0 on [0.6000, 1.0000] ∪ [2, 3]: the estimate is biased";
-        assert_eq!(ranges_in(w), vec![(0.6, 1.0), (2.0, 3.0)]);
-        assert!(names_range(w, (0.6, 1.0), 1e-3));
-        assert!(!names_range(w, (0.5, 1.0), 1e-3));
-        assert!(!names_range("no range [here]", (0.6, 1.0), 1e-3));
+    fn gaps_are_matched_by_value() {
+        let w = vec![gap(Zero::Proposal, vec![(0.6, 1.0), (2.0, 3.0)])];
+        assert!(reports_gap(&w, Zero::Proposal, (0.6, 1.0), 1e-3));
+        assert!(reports_gap(&w, Zero::Proposal, (2.0, 3.0), 1e-3));
+        assert!(!reports_gap(&w, Zero::Proposal, (0.5, 1.0), 1e-3));
+        assert!(!reports_gap(&w, Zero::Target, (0.6, 1.0), 1e-3));
+        assert!(!reports_gap(
+            &[Warning::NoStandardError],
+            Zero::Proposal,
+            (0.6, 1.0),
+            1e-3
+        ));
     }
 
     /// Teeth of `pdf-zero-candidate`: the real observation passes, a NaN estimate, an
@@ -1001,34 +1005,38 @@ mod tests {
     /// fails.
     #[test]
     fn bias_verdict_has_teeth() {
-        let w = "p = 0 where f ≠ 0 on [0.6000, 1.0000]: the estimate is biased".to_string();
-        let gap = (0.6, 1.0);
+        let w = gap(Zero::Proposal, vec![(0.6, 1.0)]);
+        let missed = (0.6, 1.0);
         assert!(bias_reported_verdict(
             &fake(1.2, 0.005, vec![w.clone()]),
             1.5,
-            gap
+            missed
         ));
         // Bias not reported.
-        assert!(!bias_reported_verdict(&fake(1.2, 0.005, vec![]), 1.5, gap));
+        assert!(!bias_reported_verdict(
+            &fake(1.2, 0.005, vec![]),
+            1.5,
+            missed
+        ));
         // Wrong range reported.
-        let other = "p = 0 where f ≠ 0 on [0.7000, 1.0000]: biased".to_string();
+        let other = gap(Zero::Proposal, vec![(0.7, 1.0)]);
         assert!(!bias_reported_verdict(
             &fake(1.2, 0.005, vec![other]),
             1.5,
-            gap
+            missed
         ));
         // Not measurably biased.
         assert!(!bias_reported_verdict(
             &fake(1.49, 0.005, vec![w]),
             1.5,
-            gap
+            missed
         ));
     }
 
     /// Teeth of `n-equals-1`: a silent NaN or a missing warning fails.
     #[test]
     fn single_output_verdict_has_teeth() {
-        let w = "N = 1: the variance and standard error cannot be estimated".to_string();
+        let w = Warning::NoStandardError;
         assert!(single_output_verdict(&fake(2.0, 0.0, vec![w.clone()])));
         assert!(!single_output_verdict(&fake(2.0, 0.0, vec![])));
         assert!(!single_output_verdict(&fake(2.0, f64::NAN, vec![])));

@@ -6,8 +6,12 @@ use serde::Serialize;
 
 use super::density::{ExactDensity, NormalizedTarget, kl_divergence, total_variation};
 use super::error::{CoreError, Result};
-use super::estimators::{Estimate, Estimator, IntegralProblem, estimate};
+use super::estimators::{Estimate, Estimator, IntegralProblem, estimate_within};
+use std::time::Duration;
+
+use super::limits;
 use super::parallel::{CHUNK, Control};
+use super::warning::{AbsentReason, Warning, or_unresolved, push_unique};
 
 /// How to run the sweep over M.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -54,8 +58,9 @@ pub struct Point {
     /// Variance of one contribution (V·N).
     pub variance_per_sample: f64,
     pub seconds_per_sample: f64,
-    /// 1 / (variance per sample · seconds per sample).
-    pub efficiency: f64,
+    /// 1 / (variance per sample · seconds per sample); None when the variance is 0 (a
+    /// [`Warning::Absent`] says so).
+    pub efficiency: Option<f64>,
     /// Distance of the exact SIR output density at this M from g/∫g (RIS points only).
     pub tv_to_target: Option<f64>,
     pub kl_to_target: Option<f64>,
@@ -97,7 +102,7 @@ pub struct Tradeoff {
     /// The M of the sweep with the highest measured efficiency.
     pub measured_optimal_m: u64,
     pub answers: Vec<Answer>,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 impl Tradeoff {
@@ -155,45 +160,51 @@ fn point(e: &Estimate) -> Point {
         std_error: e.std_error,
         variance_per_sample: v,
         seconds_per_sample: sps,
-        efficiency: if v > 0.0 && sps > 0.0 {
-            1.0 / (v * sps)
-        } else {
-            f64::INFINITY
-        },
+        efficiency: (v > 0.0 && sps > 0.0)
+            .then(|| 1.0 / (v * sps))
+            .filter(|e| e.is_finite()),
         tv_to_target: None,
         kl_to_target: None,
         null_samples: e.null_samples,
     }
 }
 
-/// Runs `estimator` at `m` long enough to fill about `cfg.seconds_per_point`.
+/// Runs `estimator` at `m` for `cfg.seconds_per_point` (up to `cfg.max_n` outputs); None
+/// when not one output fits in that time. Fewer than `cfg.min_n` outputs is warned about.
 fn measure(
     problem: &IntegralProblem,
     estimator: Estimator,
     m: u64,
     cfg: &TradeoffConfig,
     control: &Control,
-) -> Result<Estimate> {
-    let pilot_n = cfg.min_n.max(1);
-    let pilot = estimate(problem, estimator, m, pilot_n, cfg.seed, control)?;
-    let per = pilot.seconds / pilot_n as f64;
-    let want = if per > 0.0 {
-        cfg.seconds_per_point / per
-    } else {
-        cfg.max_n as f64
-    };
-    let n = (want as u64).clamp(pilot_n, cfg.max_n.max(pilot_n));
-    if n <= pilot_n {
-        return Ok(pilot);
-    }
-    estimate(
+    warnings: &mut Vec<Warning>,
+) -> Result<Option<Estimate>> {
+    let budget = Duration::from_secs_f64(cfg.seconds_per_point.max(0.0));
+    let r = estimate_within(
         problem,
         estimator,
         m,
-        n.div_ceil(CHUNK) * CHUNK,
+        cfg.max_n,
         cfg.seed,
         control,
-    )
+        Some(budget),
+    );
+    let outputs = match &r {
+        Ok(e) => e.n,
+        Err(CoreError::Deadline) => 0,
+        Err(e) => return Err(e.clone()),
+    };
+    if outputs < cfg.min_n && outputs < cfg.max_n {
+        push_unique(
+            warnings,
+            Warning::FewOutputs {
+                what: format!("{estimator} at M = {m}"),
+                outputs,
+                wanted: cfg.min_n,
+            },
+        );
+    }
+    Ok(r.ok())
 }
 
 /// The cost and variance models fitted to a sweep over M.
@@ -209,7 +220,7 @@ pub struct ModelFit {
     /// √(B·T_y / (A·T_x)) (at least 1); `None` when A = 0.
     pub predicted_optimal_m: Option<f64>,
     /// Why the fit may be unreliable.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 /// Fits seconds per sample = T_y + M·T_x (relative errors weighted equally) and variance per
@@ -232,15 +243,11 @@ pub fn fit_models(sweep: &[Point]) -> ModelFit {
             .unwrap_or((1.0, 0.0));
         t_x = (s_max / m_max).max(f64::MIN_POSITIVE);
         t_y = t_y.min(s_max);
-        warnings.push(
-            "timings too noisy to separate T_x from T_y (no growth with M measured); \
-             T_x taken from the largest M: use more seconds per point"
-                .into(),
-        );
+        warnings.push(Warning::NoisyTiming);
     }
     if t_y <= 0.0 {
         t_y = secs.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-3;
-        warnings.push("the per-output cost T_y fitted as 0; M* is then unbounded by cost".into());
+        warnings.push(Warning::ZeroOutputCost);
     }
     // Variance: v = A + B·(1/M), weighted by the inverse variance of each estimate of v
     // (≈ v²·2/(N−1) for near-normal contributions).
@@ -274,12 +281,11 @@ pub fn tradeoff(
     control: &Control,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Tradeoff> {
-    if cfg.m_values.is_empty() || cfg.m_values.contains(&0) {
-        return Err(CoreError::parameter(
-            "M values",
-            "need one or more M, each ≥ 1",
-        ));
+    limits::M_VALUES.check(cfg.m_values.len() as u64)?;
+    for &m in &cfg.m_values {
+        limits::M.check(m)?;
     }
+    limits::SECONDS.check(cfg.seconds_per_point)?;
     if cfg.estimator.resampling().is_none() {
         return Err(CoreError::parameter(
             "estimator",
@@ -291,27 +297,39 @@ pub fn tradeoff(
     let mut done = 0;
     let mut baselines = Vec::new();
     for est in [Estimator::Uniform, Estimator::Is] {
-        let e = measure(problem, est, 1, cfg, control)?;
-        warnings.extend(e.warnings.iter().cloned());
-        baselines.push(point(&e));
+        if let Some(e) = measure(problem, est, 1, cfg, control, &mut warnings)? {
+            for w in &e.warnings {
+                push_unique(&mut warnings, w.clone());
+            }
+            baselines.push(point(&e));
+        }
         done += 1;
         progress(done, total);
     }
-    let target = NormalizedTarget::new(&problem.g, problem.domain).ok();
+    let target = or_unresolved(
+        NormalizedTarget::new(&problem.g, problem.domain),
+        &mut warnings,
+    )?;
     let (lo, hi, bins) = (problem.domain.a(), problem.domain.b(), 256);
     let target_bins = target.as_ref().map(|t| t.bin_averages(lo, hi, bins));
     let width = (hi - lo) / bins as f64;
     let mut sweep = Vec::new();
     for &m in &cfg.m_values {
-        let e = measure(problem, cfg.estimator, m, cfg, control)?;
+        let Some(e) = measure(problem, cfg.estimator, m, cfg, control, &mut warnings)? else {
+            done += 1;
+            progress(done, total);
+            continue;
+        };
         for w in &e.warnings {
-            if !warnings.contains(w) {
-                warnings.push(w.clone());
-            }
+            push_unique(&mut warnings, w.clone());
         }
         let mut p = point(&e);
-        if let Some(tb) = &target_bins {
-            let exact = ExactDensity::new(&problem.g, &problem.proposal, m)?;
+        if let Some(tb) = &target_bins
+            && let Some(exact) = or_unresolved(
+                ExactDensity::new_cancellable(&problem.g, &problem.proposal, m, control),
+                &mut warnings,
+            )?
+        {
             let eb = exact.bin_averages(lo, hi, bins);
             p.tv_to_target = Some(total_variation(&eb, tb, width));
             p.kl_to_target = Some(kl_divergence(&eb, tb, width));
@@ -329,9 +347,24 @@ pub fn tradeoff(
         warnings: fit_warnings,
     } = fit_models(&sweep);
     warnings.extend(fit_warnings);
+    for p in sweep.iter().chain(&baselines) {
+        if p.efficiency.is_none() {
+            push_unique(
+                &mut warnings,
+                Warning::Absent {
+                    quantity: format!("the efficiency of {} at M = {}", p.estimator, p.m),
+                    reason: AbsentReason::ZeroVariance,
+                },
+            );
+        }
+    }
+    // A zero variance is the best there is: such a point wins.
     let measured_optimal_m = sweep
         .iter()
-        .max_by(|p, q| p.efficiency.total_cmp(&q.efficiency))
+        .max_by(|p, q| {
+            let e = |p: &Point| p.efficiency.unwrap_or(f64::INFINITY);
+            e(p).total_cmp(&e(q))
+        })
         .map(|p| p.m)
         .unwrap_or(1);
     let mut out = Tradeoff {

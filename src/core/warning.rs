@@ -7,6 +7,7 @@ use std::fmt;
 
 use serde::Serialize;
 
+use super::error::CoreError;
 use super::num::{Count, Num};
 
 /// What a warning is about.
@@ -46,6 +47,9 @@ pub enum Warning {
         outputs: u64,
         wanted: u64,
     },
+    /// A scene's exact reference is 0 at every pixel: no light reaches the receiver, so
+    /// every error is 0 and the comparison says nothing.
+    DarkReceiver,
     /// A value that is NaN or ±∞ reached an output.
     NonFinite {
         quantity: String,
@@ -228,6 +232,10 @@ impl fmt::Display for Warning {
                 Count(*outputs),
                 Count(*wanted)
             ),
+            Warning::DarkReceiver => f.write_str(
+                "no light reaches the receiver (the exact reference is 0 at every pixel): every \
+                 method is exact and their efficiencies are not comparable",
+            ),
             Warning::NonFinite { quantity, value, x } => match x {
                 Some(x) => write!(f, "{quantity} is {} at x = {}", Num(*value), Num(*x)),
                 None => write!(f, "{quantity} is {}", Num(*value)),
@@ -240,6 +248,23 @@ impl Warning {
     /// The message, for JSON and the status bar.
     pub fn message(&self) -> String {
         self.to_string()
+    }
+}
+
+/// The value of `r`, or None with a [`Warning::Unresolved`] added to `warnings` when `r` is a
+/// [`CoreError::Unresolved`]: how a job goes on without a part it cannot compute. Other
+/// errors pass through.
+pub fn or_unresolved<T>(
+    r: Result<T, CoreError>,
+    warnings: &mut Vec<Warning>,
+) -> Result<Option<T>, CoreError> {
+    match r {
+        Ok(v) => Ok(Some(v)),
+        Err(CoreError::Unresolved(u)) => {
+            push_unique(warnings, Warning::Unresolved(u));
+            Ok(None)
+        }
+        Err(e) => Err(e),
     }
 }
 

@@ -151,11 +151,10 @@ impl Bin {
         }
     }
 
+    /// Whether a ∘ b is b ∘ a bit for bit (min and max are not: they may return either
+    /// zero of min(−0, +0)).
     fn commutes(self) -> bool {
-        matches!(
-            self,
-            Bin::Add | Bin::Mul | Bin::Fun(Fun2::Min) | Bin::Fun(Fun2::Max)
-        )
+        matches!(self, Bin::Add | Bin::Mul)
     }
 }
 

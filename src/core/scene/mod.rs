@@ -22,6 +22,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::error::{CoreError, Result};
+use super::files::{check_toml_nesting, read_text};
+use super::limits;
 
 pub use geometry::{Point, RECEIVER_NORMAL, Segment, geometry};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
@@ -111,10 +113,24 @@ struct SceneFile {
     occluder_row: Vec<toml::Spanned<RowSpec>>,
 }
 
+/// A point of a scene file: exactly two numbers `[x, y]`.
+fn point<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Point, D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    match v[..] {
+        [x, y] => Ok([x, y]),
+        _ => Err(serde::de::Error::custom(format!(
+            "a point is [x, y], two numbers, not {}",
+            v.len()
+        ))),
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct EmitterSpec {
+    #[serde(deserialize_with = "point")]
     a: Point,
+    #[serde(deserialize_with = "point")]
     b: Point,
     radiance: f64,
 }
@@ -122,7 +138,9 @@ struct EmitterSpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SegmentSpec {
+    #[serde(deserialize_with = "point")]
     a: Point,
+    #[serde(deserialize_with = "point")]
     b: Point,
 }
 
@@ -130,27 +148,30 @@ struct SegmentSpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RowSpec {
+    #[serde(deserialize_with = "point")]
     a: Point,
+    #[serde(deserialize_with = "point")]
     b: Point,
+    #[serde(deserialize_with = "point")]
     step: Point,
-    count: usize,
+    count: u64,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct EmitterRowSpec {
+    #[serde(deserialize_with = "point")]
     a: Point,
+    #[serde(deserialize_with = "point")]
     b: Point,
+    #[serde(deserialize_with = "point")]
     step: Point,
-    count: usize,
+    count: u64,
     radiance: f64,
 }
 
-/// Most receiver pixels a scene or a rendering may ask for.
-pub const MAX_PIXELS: usize = 1 << 24;
-
-/// Rows longer than this are rejected (brute-force visibility would crawl).
-const MAX_ROW: usize = 1_000_000;
+/// Most receiver pixels a scene or a rendering may ask for ([`limits::PIXELS`]).
+pub const MAX_PIXELS: usize = limits::PIXELS.max as usize;
 
 /// The text before byte offset `at` (rounded down to a character boundary).
 fn before(text: &str, at: usize) -> &str {
@@ -235,8 +256,11 @@ fn scene_problem(albedo: f64, pixels: usize, emitters: &[Emitter]) -> Option<Str
     if pixels == 0 {
         return Some("pixels = 0: at least one receiver pixel is needed".into());
     }
-    if pixels > MAX_PIXELS {
-        return Some(format!("pixels = {pixels} exceeds the limit {MAX_PIXELS}"));
+    if let Err(e) = limits::PIXELS.check(pixels as u64) {
+        return Some(e.to_string());
+    }
+    if let Err(e) = limits::EMITTERS.check(emitters.len() as u64) {
+        return Some(e.to_string());
     }
     let total: f64 = emitters.iter().map(Emitter::power).sum();
     if !(total > 0.0) {
@@ -265,6 +289,7 @@ impl Scene {
     /// Every segment must have finite coordinates and positive length, every emitter a
     /// finite radiance ≥ 0 and a side facing the receiver, the albedo must lie in [0, 1].
     pub fn from_toml(text: &str, origin: &str) -> Result<Scene> {
+        check_toml_nesting(text, origin).map_err(|e| scene_error(e.to_string()))?;
         let file: SceneFile = toml::from_str(text).map_err(|e| {
             let at = e
                 .span()
@@ -282,6 +307,26 @@ impl Scene {
         })?;
         let fail =
             |what: String, problem: String| scene_error(format!("{origin}: {what}: {problem}"));
+        // Rows are counted before they are expanded: a file of a few bytes may ask for
+        // billions of segments.
+        let emitters_asked = file
+            .emitter_row
+            .iter()
+            .map(|r| r.get_ref().count)
+            .fold(file.emitter.len() as u64, u64::saturating_add);
+        let occluders_asked = file
+            .occluder_row
+            .iter()
+            .map(|r| r.get_ref().count)
+            .fold(file.occluder.len() as u64, u64::saturating_add);
+        for (limit, n) in [
+            (limits::EMITTERS, emitters_asked),
+            (limits::OCCLUDERS, occluders_asked),
+        ] {
+            limit
+                .check(n)
+                .map_err(|e| scene_error(format!("{origin}: {e}")))?;
+        }
 
         let mut emitters = Vec::with_capacity(file.emitter.len());
         for (i, s) in file.emitter.iter().enumerate() {
@@ -381,8 +426,7 @@ impl Scene {
                 Scene::builtin_names().join(", ")
             )));
         }
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| scene_error(format!("cannot read {}: {e}", path.display())))?;
+        let text = read_text(path).map_err(|e| scene_error(e.to_string()))?;
         Scene::from_toml(&text, &path.display().to_string())
     }
 
@@ -436,13 +480,10 @@ fn expand_row(
     a: Point,
     b: Point,
     step: Point,
-    count: usize,
+    count: u64,
 ) -> std::result::Result<Vec<Segment>, String> {
     if count == 0 {
         return Err("count = 0 generates no segment".into());
-    }
-    if count > MAX_ROW {
-        return Err(format!("count = {count} exceeds {MAX_ROW}"));
     }
     for (axis, v) in ["x", "y"].into_iter().zip(step) {
         if !v.is_finite() {
@@ -469,6 +510,24 @@ a = [0.0, 1.0]
 b = [1.0, 1.0]
 radiance = 1.0
 "#;
+
+    #[test]
+    fn hostile_files_are_refused_before_work() {
+        // A point needs exactly two coordinates.
+        let three = MINIMAL.replace("a = [0.0, 1.0]", "a = [0.0, 1.0, 7.0]");
+        let e = Scene::from_toml(&three, "t.toml").unwrap_err().to_string();
+        assert!(e.contains("two numbers") && e.contains("line 5"), "{e}");
+        // Rows are counted before they are expanded.
+        let rows = format!(
+            "{MINIMAL}{}",
+            "[[occluder_row]]\na = [0.1, 0.5]\nb = [0.2, 0.5]\nstep = [0.0, 0.0]\ncount = 1000000000\n"
+        );
+        let e = Scene::from_toml(&rows, "t.toml").unwrap_err().to_string();
+        assert!(e.contains("occluders") && e.contains("out of range"), "{e}");
+        let deep = format!("{MINIMAL}x = {}{}", "[".repeat(10_000), "]".repeat(10_000));
+        let e = Scene::from_toml(&deep, "t.toml").unwrap_err().to_string();
+        assert!(e.contains("nest"), "{e}");
+    }
 
     #[test]
     fn builtins_load() {

@@ -458,6 +458,7 @@ impl<'a> Prepared<'a> {
             }
         }
         out.pixels.extend(current);
+        control.add_done(count);
         Ok(out)
     }
 

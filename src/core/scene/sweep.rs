@@ -259,7 +259,7 @@ pub fn m_sweep(scene: &Scene, cfg: &SweepConfig, control: &Control) -> Result<MS
             std_error: f64::NAN,
             variance_per_sample: p.variance_per_sample,
             seconds_per_sample: p.seconds_per_sample,
-            efficiency: p.efficiency,
+            efficiency: Some(p.efficiency).filter(|e| e.is_finite()),
             tv_to_target: None,
             kl_to_target: None,
             null_samples: 0,

@@ -1,0 +1,366 @@
+//! Property tests (proptest) of the contract every input must meet: random expressions,
+//! domains, proposals, scene files and preset files go through the parsers and a short SIR
+//! run, and each either is refused with a typed error or gives a finite result (with
+//! warnings where a part is missing). Nothing panics, hangs or grows without bound.
+//!
+//! Cases per property are set in each `proptest!` block (the totals are printed in the
+//! closing note of issue 10); failures are shrunk and persisted by proptest as usual.
+
+use proptest::prelude::*;
+use ris_lab::core::density::{ExactDensity, NormalizedTarget};
+use ris_lab::core::parallel::Control;
+use ris_lab::core::sample::{SampleConfig, sample};
+use ris_lab::core::scene::{Scene, SceneMethod, render};
+use ris_lab::core::sir::Method;
+use ris_lab::core::{CoreError, Expr, Presets, ProblemSpec};
+
+// ------------------------------------------------------------------ expressions
+
+/// A random expression tree, printed two ways: as a person would write it (few
+/// parentheses, our precedence) and fully parenthesised (for the independent evaluator).
+#[derive(Debug, Clone)]
+enum E {
+    X,
+    Num(f64),
+    Neg(Box<E>),
+    Bin(char, Box<E>, Box<E>),
+    F1(&'static str, Box<E>),
+    F2(&'static str, Box<E>, Box<E>),
+}
+
+const F1: &[&str] = &[
+    "sin", "cos", "tan", "exp", "ln", "sqrt", "abs", "atan", "tanh", "floor", "cbrt", "log10",
+];
+const F2: &[&str] = &["min", "max", "atan2"];
+
+fn expr() -> impl Strategy<Value = E> {
+    let leaf = prop_oneof![
+        Just(E::X),
+        (0u32..20).prop_map(|k| E::Num(k as f64 * 0.25)),
+        (1u32..5).prop_map(|k| E::Num(10f64.powi(k as i32))),
+    ];
+    leaf.prop_recursive(6, 48, 2, |inner| {
+        prop_oneof![
+            inner.clone().prop_map(|a| E::Neg(Box::new(a))),
+            (
+                prop::sample::select(vec!['+', '-', '*', '/', '^']),
+                inner.clone(),
+                inner.clone()
+            )
+                .prop_map(|(c, a, b)| E::Bin(c, Box::new(a), Box::new(b))),
+            (prop::sample::select(F1), inner.clone()).prop_map(|(f, a)| E::F1(f, Box::new(a))),
+            (prop::sample::select(F2), inner.clone(), inner).prop_map(|(f, a, b)| E::F2(
+                f,
+                Box::new(a),
+                Box::new(b)
+            )),
+        ]
+    })
+}
+
+impl E {
+    /// Fully parenthesised.
+    fn full(&self) -> String {
+        match self {
+            E::X => "(x)".into(),
+            E::Num(v) => format!("({v})"),
+            E::Neg(a) => format!("(-{})", a.full()),
+            E::Bin(c, a, b) => format!("({}{c}{})", a.full(), b.full()),
+            E::F1(f, a) => format!("{f}({})", a.full()),
+            E::F2(f, a, b) => format!("{f}({},{})", a.full(), b.full()),
+        }
+    }
+
+    /// Binding strength of the printed form (higher binds tighter).
+    fn prec(&self) -> u8 {
+        match self {
+            E::Bin('+' | '-', ..) => 1,
+            E::Bin('*' | '/', ..) => 2,
+            E::Neg(_) => 3,
+            E::Bin('^', ..) => 4,
+            _ => 5,
+        }
+    }
+
+    /// With parentheses only where our precedence needs them.
+    fn natural(&self) -> String {
+        let wrap = |e: &E, min: u8| {
+            if e.prec() < min {
+                format!("({})", e.natural())
+            } else {
+                e.natural()
+            }
+        };
+        match self {
+            E::X => "x".into(),
+            E::Num(v) => format!("{v}"),
+            E::Neg(a) => format!("-{}", wrap(a, 4)),
+            E::Bin(c @ ('+' | '-'), a, b) => format!("{} {c} {}", wrap(a, 1), wrap(b, 2)),
+            E::Bin(c @ ('*' | '/'), a, b) => format!("{}{c}{}", wrap(a, 2), wrap(b, 3)),
+            E::Bin(_, a, b) => format!("{}^{}", wrap(a, 5), wrap(b, 4)),
+            E::F1(f, a) => format!("{f}({})", a.natural()),
+            E::F2(f, a, b) => format!("{f}({}, {})", a.natural(), b.natural()),
+        }
+    }
+}
+
+fn same(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// Our parser and tape agree with exmex, an independent evaluator, on every tree, in
+    /// both spellings, bit for bit; the block evaluation agrees with the point one.
+    #[test]
+    fn expressions_evaluate_like_an_independent_evaluator(e in expr()) {
+        use exmex::prelude::*;
+        let full = e.full();
+        let reference = exmex::parse::<f64>(&full);
+        prop_assume!(reference.is_ok());
+        let reference = reference.unwrap();
+        let ours = Expr::parse(&full).unwrap();
+        let natural = Expr::parse(&e.natural()).unwrap();
+        let xs = [-2.5, -1.0, -0.0, 0.0, 0.3, 1.0, 2.0, 7.25];
+        let mut block = vec![0.0; xs.len()];
+        ours.eval_block(&xs, &mut block, &mut Default::default());
+        for (i, &x) in xs.iter().enumerate() {
+            let want = if reference.var_names().is_empty() {
+                reference.eval(&[]).unwrap()
+            } else {
+                reference.eval(&[x]).unwrap()
+            };
+            prop_assert!(same(ours.eval(x), want), "{full} at {x}: {} vs {want}", ours.eval(x));
+            prop_assert!(same(natural.eval(x), want), "{} at {x}", e.natural());
+            prop_assert!(same(block[i], want), "block {full} at {x}");
+        }
+    }
+
+    /// Any text is a parsed expression or a parse error with a position inside it.
+    #[test]
+    fn any_text_parses_or_says_where(text in "[x0-9.e+*/^() ,a-z_-]{0,80}") {
+        match Expr::parse(&text) {
+            Ok(e) => {
+                let _ = e.eval(0.5);
+            }
+            Err(CoreError::Parse { position, .. }) => {
+                prop_assert!(position <= text.chars().count());
+            }
+            Err(other) => prop_assert!(false, "{text}: {other:?}"),
+        }
+    }
+}
+
+// ------------------------------------------------------------------ problems and SIR
+
+fn domain() -> impl Strategy<Value = [String; 2]> {
+    prop_oneof![
+        Just(["0".to_string(), "1".to_string()]),
+        Just(["-2".to_string(), "2".to_string()]),
+        Just(["0".to_string(), "pi/2".to_string()]),
+        Just(["1".to_string(), "1+1e-12".to_string()]),
+        Just(["0".to_string(), "1e12".to_string()]),
+        Just(["1e-320".to_string(), "2e-320".to_string()]),
+        Just(["3".to_string(), "1".to_string()]),
+        (-5i32..5, 1u32..6).prop_map(|(a, w)| [a.to_string(), (a + w as i32).to_string()]),
+    ]
+}
+
+fn proposal() -> impl Strategy<Value = String> {
+    prop_oneof![
+        Just("uniform".to_string()),
+        Just("linear".to_string()),
+        Just("uniform:0,0.5".to_string()),
+        (0u32..10, -12i32..1).prop_map(|(mu, e)| format!(
+            "gauss:{},{}",
+            mu as f64 / 10.0,
+            10f64.powi(e)
+        )),
+        Just("gauss:0.5,1e-300".to_string()),
+        Just("expr:exp(-1000*x)".to_string()),
+        Just("expr:1+x".to_string()),
+        Just("expr:x-5".to_string()),
+    ]
+}
+
+fn target() -> impl Strategy<Value = String> {
+    prop_oneof![
+        expr().prop_map(|e| format!("abs({})", e.natural())),
+        Just("x^400".to_string()),
+        Just("exp(-740*x)".to_string()),
+        Just("exp(-1/x)".to_string()),
+        Just("exp(-(x-0.5)^2/1e-14)".to_string()),
+        Just("0".to_string()),
+        Just("1e300".to_string()),
+        Just("max(x-0.9,0)".to_string()),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// A problem is refused with a typed error, or SIR runs on it: every output in the
+    /// domain, the counts adding up, and the exact density either bounded and finite or
+    /// unresolved (a warning, not a failure).
+    #[test]
+    fn random_problems_sample_or_are_refused(
+        target in target(),
+        domain in domain(),
+        proposal in proposal(),
+        m in prop::sample::select(vec![1u64, 2, 7, 1500]),
+        streaming in any::<bool>(),
+    ) {
+        let spec = ProblemSpec { target, integrand: None, proposal, domain, exact: None };
+        let problem = match spec.build() {
+            Ok(p) => p,
+            Err(e) => {
+                prop_assert!(!e.to_string().contains('\n'));
+                return Ok(());
+            }
+        };
+        let cfg = SampleConfig {
+            m,
+            n: 48,
+            seed: 9,
+            method: if streaming { Method::Streaming } else { Method::Batch },
+            bins: 16,
+        };
+        match sample(&problem, &cfg, &Control::new(), |_| {}) {
+            Ok(r) => {
+                prop_assert_eq!(r.hist.total() + r.null_samples, 48);
+                prop_assert!(r.hints.iter().all(|y| problem.domain.contains(*y)));
+                prop_assert!(r.density().iter().all(|d| d.is_finite()));
+            }
+            Err(CoreError::NonFinite { .. } | CoreError::Negative { .. }) => {}
+            Err(e) => prop_assert!(false, "{spec:?}: {e}"),
+        }
+        match ExactDensity::new(&problem.target, &problem.proposal, m) {
+            Ok(e) => {
+                prop_assert!(e.nodes() < 30_000, "{} u nodes", e.nodes());
+                let (a, b) = (problem.domain.a(), problem.domain.b());
+                for v in e.bin_averages(a, b, 8) {
+                    prop_assert!(v.is_finite() && v >= 0.0, "{spec:?}: {v}");
+                }
+                prop_assert!((0.0..=1.0 + 1e-9).contains(&e.mass()));
+            }
+            Err(CoreError::Unresolved(_) | CoreError::NonFinite { .. } | CoreError::Negative { .. }) => {}
+            Err(e) => prop_assert!(false, "{spec:?}: {e}"),
+        }
+        match NormalizedTarget::new(&problem.target, problem.domain) {
+            Ok(t) => prop_assert!(t.integral() > 0.0 && t.integral().is_finite()),
+            Err(CoreError::Unresolved(_) | CoreError::Parameter { .. }) => {}
+            Err(e) => prop_assert!(false, "{spec:?}: {e}"),
+        }
+    }
+}
+
+// ------------------------------------------------------------------ files
+
+fn point() -> impl Strategy<Value = String> {
+    prop_oneof![
+        (-20i32..20, -5i32..20).prop_map(|(x, y)| format!(
+            "[{}, {}]",
+            x as f64 / 10.0,
+            y as f64 / 10.0
+        )),
+        Just("[0.5]".to_string()),
+        Just("[0.1, 0.2, 0.3]".to_string()),
+        Just("[nan, 1.0]".to_string()),
+        Just("[1e308, -1e308]".to_string()),
+        Just("\"x\"".to_string()),
+    ]
+}
+
+fn scene_text() -> impl Strategy<Value = String> {
+    let emitter = (
+        point(),
+        point(),
+        prop_oneof![Just(1.0), Just(0.0), Just(-1.0), Just(1e-320), Just(1e308)],
+    )
+        .prop_map(|(a, b, r)| format!("[[emitter]]\na = {a}\nb = {b}\nradiance = {r:e}\n"));
+    let occluder =
+        (point(), point()).prop_map(|(a, b)| format!("[[occluder]]\na = {a}\nb = {b}\n"));
+    let row = (
+        point(),
+        point(),
+        point(),
+        prop_oneof![Just(0u64), Just(3), Just(10_000_000_000)],
+    )
+        .prop_map(|(a, b, s, c)| {
+            format!("[[occluder_row]]\na = {a}\nb = {b}\nstep = {s}\ncount = {c}\n")
+        });
+    let extra = prop_oneof![
+        Just(String::new()),
+        Just("colour = 1\n".to_string()),
+        Just(format!("x = {}1{}\n", "[".repeat(64), "]".repeat(64))),
+        Just("pixels = 0\n".to_string()),
+        Just("pixels = 100000000\n".to_string()),
+    ];
+    (
+        prop_oneof![Just(0.5), Just(1.5), Just(-0.1)],
+        prop::collection::vec(emitter, 0..4),
+        prop::collection::vec(occluder, 0..4),
+        prop::collection::vec(row, 0..2),
+        extra,
+    )
+        .prop_map(|(albedo, es, os, rows, extra)| {
+            format!(
+                "name = \"p\"\nalbedo = {albedo}\n{extra}{}{}{}",
+                es.concat(),
+                os.concat(),
+                rows.concat()
+            )
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// A scene file loads into a valid scene that renders finite radiance, or is refused
+    /// with one line naming the file.
+    #[test]
+    fn random_scene_files_load_or_are_refused(text in scene_text()) {
+        match Scene::from_toml(&text, "p.toml") {
+            Ok(s) => {
+                s.validate().unwrap();
+                let img = render(&s, SceneMethod::Ris, 3, 2, 4, 1, &Control::new());
+                match img {
+                    Ok(img) => prop_assert!(img.radiance.iter().all(|r| r.is_finite())),
+                    Err(e) => prop_assert!(matches!(e, CoreError::NonFinite { .. }), "{e}"),
+                }
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(!msg.contains('\n') && msg.contains("p.toml"), "{msg}");
+            }
+        }
+    }
+
+    /// A preset file parses into presets that all build, or is refused with one line.
+    #[test]
+    fn random_preset_files_parse_or_are_refused(
+        target in target(),
+        proposal in proposal(),
+        domain in domain(),
+        m in prop_oneof![Just("8"), Just("0"), Just("99999999999999"), Just("\"x\"")],
+        extra in prop_oneof![Just(""), Just("colour = 1\n"), Just("figure_m = [1, 0]\n")],
+    ) {
+        let text = format!(
+            "[[preset]]\nname = \"p\"\ntitle = \"t\"\ndescription = \"d\"\ntarget = {target:?}\n\
+             proposal = {proposal:?}\ndomain = [{:?}, {:?}]\nm = {m}\n{extra}",
+            domain[0], domain[1]
+        );
+        match Presets::parse(&text, "p.toml") {
+            Ok(p) => {
+                for preset in p.all() {
+                    preset.spec.build().unwrap();
+                }
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(!msg.contains('\n') && msg.contains("p.toml"), "{msg}");
+            }
+        }
+    }
+}
