@@ -725,3 +725,141 @@ fn helpers_behave() {
     assert!(h.stat.abs() < 1e-12 && h.dof == 2);
     assert!((binomial_z(50, 100, 0.5)).abs() < 1e-12);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Batch selection beyond one block (M > 1024): blocks combined by their weight sums
+// ---------------------------------------------------------------------------------------------
+
+/// g = 1 + 10¹² on [0, δ), 1 elsewhere, on [0, 1] with a uniform proposal and δ = 1/M: about
+/// 63 % of the outputs at M come from the one candidate (if any) that fell in [0, δ), which
+/// sits in one of M/1024 blocks. A selector that combined blocks with the wrong weights would
+/// put ~0.1 % there.
+fn spike_problem(delta: f64) -> Problem {
+    let domain = ris_lab::core::Domain::new(0.0, 1.0).unwrap();
+    let g = ris_lab::core::Func::from_fn("1 + 1e12 on [0, δ)", move |x| {
+        if x < delta { 1.0 + 1e12 } else { 1.0 }
+    });
+    Problem {
+        domain,
+        target: g.clone(),
+        integrand: g,
+        proposal: ris_lab::core::Proposal::parse("uniform", domain).unwrap(),
+        exact: None,
+    }
+}
+
+/// The exact probability that an output lies in [0, δ).
+fn exact_spike_probability(problem: &Problem, m: u64, delta: f64) -> f64 {
+    let e = ExactDensity::new(&problem.target, &problem.proposal, m).unwrap();
+    ris_lab::core::quadrature::integrate(|y| e.eval(y), 0.0, delta, 16, 8)
+}
+
+/// Outputs in [0, δ) among `n` batch draws (independent streams per output), by `draw`.
+fn spike_count(
+    n: u64,
+    seed: u64,
+    draw: &(dyn Fn(&mut rand_pcg::Pcg64) -> Option<f64> + Sync),
+    delta: f64,
+) -> u64 {
+    use rayon::prelude::*;
+    (0..n)
+        .into_par_iter()
+        .filter(|&k| {
+            let mut rng = ris_lab::core::parallel::chunk_rng(seed, k);
+            draw(&mut rng).is_some_and(|y| y < delta)
+        })
+        .count() as u64
+}
+
+/// M = 10⁶, N = 200 (977 blocks per output): the fraction of outputs in the spike against
+/// the exact density's, a binomial z-test at |z| < 5.3 (p ≈ 10⁻⁷). Teeth: the same test
+/// rejects a selector that picks a block uniformly instead of by its weight sum (it puts
+/// 1/977 of the outputs there), and one that keeps only the first block.
+#[test]
+fn batch_blocks_match_the_exact_density_at_m_1e6() {
+    use ris_lab::core::sir::{BLOCK, Scratch, Sir, select_cumulative};
+    const M: u64 = 1_000_000;
+    const N: u64 = 200;
+    let delta = 1.0 / M as f64;
+    let problem = spike_problem(delta);
+    let p = exact_spike_probability(&problem, M, delta);
+    assert!((0.6..0.66).contains(&p), "exact P(Y < δ) = {p}");
+    let sir = Sir::new(&problem.target, &problem.proposal, M).unwrap();
+    let core = |rng: &mut rand_pcg::Pcg64| sir.draw_batch(rng, &mut Scratch::default()).unwrap().y;
+    let k = spike_count(N, 31, &core, delta);
+    let z = binomial_z(k, N, p);
+    eprintln!("core: {k} of {N} in [0, δ), exact p = {p:.4}, z = {z:.2}");
+    assert!(z.abs() < Z_CRIT, "the core's block selection: z = {z}");
+
+    // A block chosen uniformly, then a candidate within it by weight.
+    let uniform_block = |rng: &mut rand_pcg::Pcg64| {
+        let mut s = Scratch::default();
+        let blocks = M.div_ceil(BLOCK as u64);
+        let chosen = rng.random_range(0..blocks);
+        let mut y = None;
+        for b in 0..blocks {
+            let n = (M - b * BLOCK as u64).min(BLOCK as u64) as usize;
+            let (sum, _) = sir.block(rng, n, &mut s).unwrap();
+            let u = rng.random::<f64>();
+            if b == chosen {
+                y = Some(s.xs()[select_cumulative(s.cum(), u * sum)]);
+            }
+        }
+        y
+    };
+    // Only the first block's candidates (M silently capped at one block).
+    let first_block = |rng: &mut rand_pcg::Pcg64| {
+        let capped = Sir::new(&problem.target, &problem.proposal, BLOCK as u64).unwrap();
+        capped.draw_batch(rng, &mut Scratch::default()).unwrap().y
+    };
+    for (name, wrong) in [
+        (
+            "uniform block",
+            &uniform_block as &(dyn Fn(&mut rand_pcg::Pcg64) -> Option<f64> + Sync),
+        ),
+        ("first block only", &first_block),
+    ] {
+        let k = spike_count(N, 31, wrong, delta);
+        let z = binomial_z(k, N, p);
+        eprintln!("{name}: {k} of {N} in [0, δ), z = {z:.2}");
+        assert!(
+            z.abs() > Z_CRIT,
+            "the wrong selector `{name}` was not caught"
+        );
+    }
+}
+
+/// M = 10⁹ with N = 2: a batch draw holds one block at a time (1024 candidates, whatever M),
+/// selects inside the support, and its mean weight (1/M)Σw agrees with E_p[w] within 6
+/// standard deviations of a mean of 10⁹ weights — the blocks' sums are combined with their
+/// right weights across 10⁶ blocks. g = 1 + x on [0, 1] with a uniform proposal (cheap
+/// candidates): E[w] = 3/2, Var[w] = 1/12 in closed form.
+#[test]
+fn batch_blocks_at_m_1e9() {
+    use ris_lab::core::sir::{Scratch, Sir};
+    const M: u64 = 1_000_000_000;
+    let domain = ris_lab::core::Domain::new(0.0, 1.0).unwrap();
+    let g = ris_lab::core::Func::from_fn("1 + x", |x| 1.0 + x);
+    let proposal = ris_lab::core::Proposal::parse("uniform", domain).unwrap();
+    let (mean, sd) = (1.5, (1.0 / 12.0 / M as f64).sqrt());
+    let sir = Sir::new(&g, &proposal, M).unwrap();
+    use rayon::prelude::*;
+    let draws: Vec<_> = (0..2u64)
+        .into_par_iter()
+        .map(|k| {
+            let mut rng = ris_lab::core::parallel::chunk_rng(1009, k);
+            sir.draw_batch(&mut rng, &mut Scratch::default()).unwrap()
+        })
+        .collect();
+    for d in draws {
+        let y = d.y.expect("g > 0 everywhere: no null sample");
+        assert!(domain.contains(y));
+        assert_eq!(d.g_y, 1.0 + y);
+        let z = (d.mean_weight - mean) / sd;
+        eprintln!(
+            "M = 10^9: y = {y:.6}, (1/M)Σw = {:.9}, z = {z:.2}",
+            d.mean_weight
+        );
+        assert!(z.abs() < 6.0, "mean weight off by {z} sd");
+    }
+}

@@ -913,3 +913,120 @@ fn leaving_the_explainer_shows_the_jobs_status_again_without_rerunning_it() {
     assert_eq!(shown.samples, 20_000);
     assert_eq!(h.state().generation(), generation, "no job reran");
 }
+
+/// What the app must show after an input of issue 10's list.
+enum Shows {
+    /// A picture for the new problem, no error.
+    Picture,
+    /// A picture, and a warning containing this.
+    Warning(&'static str),
+    /// The error containing this, and the last good picture.
+    Error(&'static str),
+}
+
+/// Every pathological input of issue 10, typed into the side panel one after another: the
+/// app keeps running, shows each problem's message, and keeps the last good picture when an
+/// input is refused.
+#[test]
+fn pathological_inputs_keep_the_app_running_and_say_why() {
+    use ris_lab::app::settings::ProposalKind;
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    settle(&mut h);
+    let deep = format!("{}x{}", "(".repeat(4000), ")".repeat(4000));
+    let signs = format!("{}x", "-".repeat(9000));
+    let tower = vec!["x"; 300].join("^");
+    let long = vec!["x"; 3000].join("+");
+    let typed = |h: &mut Harness<'static, RisLabApp>, label: &str, text: &str| {
+        h.get_by_role_and_label(Role::TextInput, label)
+            .set_text_value_accesskit(text);
+        h.run_steps(2);
+        settle(h);
+    };
+    typed(&mut h, "domain upper end", "1");
+    let cases: Vec<(&str, String, Shows)> = vec![
+        ("Target g(x) ≥ 0", "x^400".into(), Shows::Picture),
+        ("Target g(x) ≥ 0", "exp(-740*x)".into(), Shows::Picture),
+        ("Target g(x) ≥ 0", "exp(-1/x)".into(), Shows::Picture),
+        (
+            "Target g(x) ≥ 0",
+            "exp(-(x-0.5)^2/1e-14)".into(),
+            Shows::Picture,
+        ),
+        ("Target g(x) ≥ 0", deep, Shows::Error("nesting")),
+        ("Target g(x) ≥ 0", signs, Shows::Picture),
+        ("Target g(x) ≥ 0", tower, Shows::Error("nesting")),
+        ("Target g(x) ≥ 0", long, Shows::Picture),
+        ("Target g(x) ≥ 0", "1e400".into(), Shows::Error("too large")),
+        ("Target g(x) ≥ 0", "1".into(), Shows::Picture),
+    ];
+    let check = |h: &mut Harness<'static, RisLabApp>, what: &str, shows: &Shows| {
+        let st = h.state().shown_status();
+        let warnings = ris_lab::core::warning::messages(&st.warnings).join("; ");
+        let error = st.error.clone().unwrap_or_default();
+        match shows {
+            Shows::Picture => assert!(st.error.is_none(), "{what}: error {error}"),
+            Shows::Warning(w) => {
+                assert!(st.error.is_none(), "{what}: error {error}");
+                assert!(warnings.contains(w), "{what}: warnings `{warnings}`");
+            }
+            Shows::Error(e) => assert!(error.contains(e), "{what}: error `{error}`"),
+        }
+        let d = h.state().results.distribution.as_ref();
+        assert!(d.is_some(), "{what}: the last good picture is gone");
+        assert!(
+            d.unwrap().sample.density().iter().all(|v| v.is_finite()),
+            "{what}"
+        );
+    };
+    for (label, text, shows) in &cases {
+        let good = h
+            .state()
+            .results
+            .distribution
+            .as_ref()
+            .unwrap()
+            .sample
+            .config;
+        typed(&mut h, label, text);
+        let what = &text[..text.len().min(40)];
+        check(&mut h, what, shows);
+        if matches!(shows, Shows::Error(_)) {
+            assert_eq!(
+                h.state()
+                    .results
+                    .distribution
+                    .as_ref()
+                    .unwrap()
+                    .sample
+                    .config,
+                good,
+                "{what}: a refused input starts no job"
+            );
+        }
+    }
+    // Proposals: a narrow Gaussian, one narrower than f64 resolves, and a tabulated
+    // exponential that underflows over most of the domain.
+    h.state_mut().settings.proposal.kind = ProposalKind::Gauss;
+    h.run_steps(2);
+    typed(&mut h, "μ", "0.5");
+    typed(&mut h, "σ", "0.001");
+    check(&mut h, "gauss:0.5,0.001", &Shows::Picture);
+    typed(&mut h, "σ", "1e-300");
+    check(
+        &mut h,
+        "gauss:0.5,1e-300",
+        &Shows::Warning("narrower than f64"),
+    );
+    h.state_mut().settings.proposal.kind = ProposalKind::Expr;
+    h.run_steps(2);
+    typed(&mut h, "p(x) proportional to", "exp(-1000*x)");
+    check(
+        &mut h,
+        "expr:exp(-1000*x)",
+        &Shows::Warning("p = 0 where f ≠ 0"),
+    );
+    // A domain too narrow for f64.
+    typed(&mut h, "domain lower end", "1e-320");
+    typed(&mut h, "domain upper end", "2e-320");
+    check(&mut h, "[1e-320, 2e-320]", &Shows::Error("below"));
+}

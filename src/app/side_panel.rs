@@ -120,28 +120,32 @@ pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<P
     match s.proposal.kind {
         ProposalKind::UniformSub => {
             ui.horizontal(|ui| {
-                ui.label("lo");
+                let l = ui.label("lo").id;
                 edited |= ui
                     .add(egui::TextEdit::singleline(&mut s.proposal.lo).desired_width(60.0))
+                    .labelled_by(l)
                     .on_hover_text("Lower end of the proposal's interval (inside the domain).")
                     .changed();
-                ui.label("hi");
+                let l = ui.label("hi").id;
                 edited |= ui
                     .add(egui::TextEdit::singleline(&mut s.proposal.hi).desired_width(60.0))
+                    .labelled_by(l)
                     .on_hover_text("Upper end of the proposal's interval (inside the domain).")
                     .changed();
             });
         }
         ProposalKind::Gauss => {
             ui.horizontal(|ui| {
-                ui.label("μ");
+                let l = ui.label("μ").id;
                 edited |= ui
                     .add(egui::TextEdit::singleline(&mut s.proposal.mu).desired_width(60.0))
+                    .labelled_by(l)
                     .on_hover_text("Mean of the Gaussian before truncation to the domain.")
                     .changed();
-                ui.label("σ");
+                let l = ui.label("σ").id;
                 edited |= ui
                     .add(egui::TextEdit::singleline(&mut s.proposal.sigma).desired_width(60.0))
+                    .labelled_by(l)
                     .on_hover_text("Standard deviation of the Gaussian (> 0).")
                     .changed();
             });
@@ -162,15 +166,23 @@ pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<P
 
     ui.horizontal(|ui| {
         ui.label("Domain [");
-        edited |= ui
-            .add(egui::TextEdit::singleline(&mut s.domain_a).desired_width(50.0))
-            .on_hover_text("Lower end of the domain (an expression such as 0 or -pi).")
-            .changed();
+        let named = |r: egui::Response, name: &'static str| {
+            r.widget_info(|| egui::WidgetInfo::labeled(egui::Role::TextInput, true, name));
+            r
+        };
+        edited |= named(
+            ui.add(egui::TextEdit::singleline(&mut s.domain_a).desired_width(50.0)),
+            "domain lower end",
+        )
+        .on_hover_text("Lower end of the domain (an expression such as 0 or -pi).")
+        .changed();
         ui.label(",");
-        edited |= ui
-            .add(egui::TextEdit::singleline(&mut s.domain_b).desired_width(50.0))
-            .on_hover_text("Upper end of the domain (an expression such as pi/2).")
-            .changed();
+        edited |= named(
+            ui.add(egui::TextEdit::singleline(&mut s.domain_b).desired_width(50.0)),
+            "domain upper end",
+        )
+        .on_hover_text("Upper end of the domain (an expression such as pi/2).")
+        .changed();
         ui.label("]");
     });
     if edited {

@@ -229,6 +229,12 @@ impl Scratch {
     pub fn ws(&self) -> &[f64] {
         &self.ws
     }
+
+    /// Prefix sums of the last block's weights (divided by the largest weight when their
+    /// plain sum overflows).
+    pub fn cum(&self) -> &[f64] {
+        &self.cum
+    }
 }
 
 /// The index k with cum[k−1] ≤ target < cum[k] among the prefix sums `cum` of non-negative
