@@ -12,12 +12,12 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::JoinHandle;
 use std::time::Instant;
 
-use crate::core::density::Moments;
 use crate::core::density::kde::{KdeOptions, kde};
 use crate::core::density::{ExactDensity, Kde, NormalizedTarget, total_variation};
 use crate::core::estimators::{Estimate, Estimator, estimate, support_warnings_for};
 use crate::core::parallel::Control;
 use crate::core::sample::{SampleConfig, SampleResult, sample};
+use crate::core::sampling::Moments;
 use crate::core::scene::{SceneImage, SceneMethod};
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig, tradeoff};
 use crate::core::warning::{Warning, or_unresolved, push_unique};

@@ -777,7 +777,8 @@ fn spike_count(
 /// 1/977 of the outputs there), and one that keeps only the first block.
 #[test]
 fn batch_blocks_match_the_exact_density_at_m_1e6() {
-    use ris_lab::core::sir::{BLOCK, Scratch, Sir, select_cumulative};
+    use ris_lab::core::sampling::select_cumulative;
+    use ris_lab::core::sir::{BLOCK, Scratch, Sir};
     const M: u64 = 1_000_000;
     const N: u64 = 200;
     let delta = 1.0 / M as f64;

@@ -7,7 +7,7 @@
 //! random numbers exactly like a batch SIR draw with one candidate, so that RIS with M = 1
 //! and IS produce the same samples and the same estimate for the same seed.
 
-use crate::core::density::Moments;
+use crate::core::sampling::Moments;
 use std::fmt;
 use std::str::FromStr;
 use std::time::Instant;

@@ -8,11 +8,13 @@ use rand_pcg::Pcg64;
 
 use super::density::Curve;
 use super::density::exact::NormalizedTarget;
-use super::density::histogram::{Histogram, Moments};
+use super::density::histogram::Histogram;
 use super::error::{CoreError, Result};
 use super::parallel::{CHUNK, chunk_rng};
 use super::problem::Problem;
-use super::sir::{Method, Reservoir, Scratch, Sir};
+use super::sampling::Moments;
+use super::sampling::Reservoir;
+use super::sir::{Method, Scratch, Sir};
 
 /// Largest M the explainer accepts: one draw stays well under a millisecond.
 pub const MAX_EXPLAINER_M: u64 = super::sir::BLOCK as u64;

@@ -17,6 +17,7 @@ pub mod problem;
 pub mod proposal;
 pub mod quadrature;
 pub mod sample;
+pub mod sampling;
 pub mod scene;
 pub mod sir;
 pub mod stability;

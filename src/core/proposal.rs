@@ -9,6 +9,7 @@ use super::domain::{Domain, split_pair};
 use super::error::{CoreError, Result};
 use super::expr::Expr;
 use super::function::Func;
+use super::sampling::PiecewiseConstant1D;
 use super::warning::Reason;
 
 /// Cells of the table behind an `expr:` proposal.
@@ -30,10 +31,9 @@ enum Kind {
     Linear,
     /// Normal(mu, sigma) truncated to [a, b].
     Gauss(Gauss),
-    /// Piecewise-constant pdf on equal cells of [a, b].
-    Table(Table),
-    /// Piecewise-constant pdf on cells of any widths.
-    Piecewise(Piecewise),
+    /// Piecewise-constant pdf: an `expr:` proposal tabulated on equal cells, or cells of any
+    /// widths given by their masses.
+    Piecewise(PiecewiseConstant1D),
 }
 
 #[derive(Debug, Clone)]
@@ -49,25 +49,6 @@ struct Gauss {
     mass: f64,
     /// Φ(α) (or Q(α) when `upper`).
     start: f64,
-}
-
-#[derive(Debug, Clone)]
-struct Table {
-    /// Cell values (unnormalised pdf).
-    values: Vec<f64>,
-    /// cdf[k] = Σ_{i<k} values[i]; length cells + 1.
-    cdf: Vec<f64>,
-    cell: f64,
-}
-
-#[derive(Debug, Clone)]
-struct Piecewise {
-    /// Cell edges, increasing; length cells + 1, from a to b.
-    edges: Vec<f64>,
-    /// Probability density on each cell.
-    density: Vec<f64>,
-    /// cdf[k] = Σ_{i<k} mass[i] (unnormalised); length cells + 1.
-    cdf: Vec<f64>,
 }
 
 /// Standard normal upper tail Q(z) = P(Z > z).
@@ -134,7 +115,7 @@ impl Proposal {
             "expr" => {
                 let text = args.ok_or_else(|| bad("expected expr:EXPR".into()))?;
                 let f = Func::parse(text).map_err(|e| bad(e.to_string()))?;
-                Kind::Table(Table::new(&f, domain).map_err(|e| bad(e.to_string()))?)
+                Kind::Piecewise(tabulate(&f, domain).map_err(|e| bad(e.to_string()))?)
             }
             _ => {
                 return Err(bad(format!(
@@ -163,56 +144,12 @@ impl Proposal {
             spec: spec.clone(),
             reason,
         };
-        if masses.is_empty() || edges.len() != masses.len() + 1 {
-            return Err(bad(format!(
-                "{} edges for {} cells (need cells + 1 edges, at least one cell)",
-                edges.len(),
-                masses.len()
-            )));
-        }
-        if let Some(w) = edges
-            .windows(2)
-            .find(|w| !(w[1] > w[0]) || !w[0].is_finite() || !w[1].is_finite())
-        {
-            return Err(bad(format!(
-                "cell edges must be finite and increasing, got {} then {}",
-                w[0], w[1]
-            )));
-        }
-        if let Some((k, m)) = masses
-            .iter()
-            .enumerate()
-            .find(|(_, m)| !(**m >= 0.0) || !m.is_finite())
-        {
-            return Err(bad(format!(
-                "cell {} has mass {m} (masses must be finite and ≥ 0)",
-                k + 1
-            )));
-        }
-        let mut cdf = Vec::with_capacity(masses.len() + 1);
-        let mut acc = 0.0;
-        cdf.push(0.0);
-        for m in masses {
-            acc += m;
-            cdf.push(acc);
-        }
-        if !(acc > 0.0) || !acc.is_finite() {
-            return Err(bad("the masses have no positive, finite total".into()));
-        }
-        let density = masses
-            .iter()
-            .zip(edges.windows(2))
-            .map(|(m, w)| m / acc / (w[1] - w[0]))
-            .collect();
-        let domain = Domain::new(edges[0], edges[edges.len() - 1])?;
+        let table = PiecewiseConstant1D::new(edges, masses).map_err(bad)?;
+        let domain = Domain::new(table.lo(), table.hi())?;
         Ok(Proposal {
             spec,
             domain,
-            kind: Kind::Piecewise(Piecewise {
-                edges: edges.to_vec(),
-                density,
-                cdf,
-            }),
+            kind: Kind::Piecewise(table),
         })
     }
 
@@ -276,12 +213,7 @@ impl Proposal {
                     }
                 }
             }
-            Kind::Table(t) => {
-                for k in 1..t.values.len() {
-                    pts.push(lo + k as f64 * t.cell);
-                }
-            }
-            Kind::Piecewise(pw) => pts.extend_from_slice(&pw.edges),
+            Kind::Piecewise(pw) => pts.extend_from_slice(pw.edges()),
             _ => {}
         }
         pts.sort_by(f64::total_cmp);
@@ -316,26 +248,7 @@ impl Proposal {
                     0.0
                 }
             }
-            Kind::Table(t) => {
-                if x >= a && x <= b {
-                    let k = (((x - a) / t.cell) as usize).min(t.values.len() - 1);
-                    t.values[k] / (t.total() * t.cell)
-                } else {
-                    0.0
-                }
-            }
-            Kind::Piecewise(pw) => {
-                if x >= a && x <= b {
-                    let k = pw
-                        .edges
-                        .partition_point(|&e| e <= x)
-                        .saturating_sub(1)
-                        .min(pw.density.len() - 1);
-                    pw.density[k]
-                } else {
-                    0.0
-                }
-            }
+            Kind::Piecewise(pw) => pw.pdf(x),
         }
     }
 
@@ -347,41 +260,7 @@ impl Proposal {
             Kind::Uniform { lo, hi } => lo + (hi - lo) * u,
             Kind::Linear => a + (b - a) * u.sqrt(),
             Kind::Gauss(g) => g.inverse_cdf(u),
-            Kind::Table(t) => {
-                let target = u * t.total();
-                // Last k with cdf[k] <= target, skipping empty cells.
-                let k = t.cdf.partition_point(|&c| c <= target).saturating_sub(1);
-                let k = k.min(t.values.len() - 1);
-                let v = t.values[k];
-                let frac = if v > 0.0 {
-                    (target - t.cdf[k]) / v
-                } else {
-                    0.5
-                };
-                a + t.cell * (k as f64 + frac.clamp(0.0, 1.0))
-            }
-            Kind::Piecewise(pw) => {
-                let cells = pw.density.len();
-                let total = pw.cdf[cells];
-                let target = u * total;
-                // The cell with cdf[k] ≤ target < cdf[k + 1] (never an empty one).
-                let mut k = pw
-                    .cdf
-                    .partition_point(|&c| c <= target)
-                    .saturating_sub(1)
-                    .min(cells - 1);
-                while k > 0 && pw.cdf[k + 1] == pw.cdf[k] {
-                    k -= 1;
-                }
-                let mass = pw.cdf[k + 1] - pw.cdf[k];
-                let frac = if mass > 0.0 {
-                    (target - pw.cdf[k]) / mass
-                } else {
-                    0.5
-                };
-                let (lo, hi) = (pw.edges[k], pw.edges[k + 1]);
-                (lo + (hi - lo) * frac.clamp(0.0, 1.0)).min(hi)
-            }
+            Kind::Piecewise(pw) => pw.inverse_cdf(u),
         };
         let (lo, hi) = self.support();
         x.clamp(lo, hi)
@@ -448,61 +327,49 @@ impl Gauss {
     }
 }
 
-impl Table {
-    fn new(f: &Func, domain: Domain) -> Result<Table> {
-        f.check_on(&domain, "the proposal", true)?;
-        let n = TABLE_CELLS;
-        let cell = domain.width() / n as f64;
-        // Three-point Gauss–Legendre mean over each cell.
-        let r = (0.6f64).sqrt() * 0.5;
-        let nodes = [
-            (0.5 - r, 5.0 / 18.0),
-            (0.5, 8.0 / 18.0),
-            (0.5 + r, 5.0 / 18.0),
-        ];
-        let mut values = Vec::with_capacity(n);
-        for k in 0..n {
-            let mut v = 0.0;
-            for (t, w) in nodes {
-                let x = domain.a() + cell * (k as f64 + t);
-                let fx = f.eval(x);
-                if !fx.is_finite() {
-                    return Err(CoreError::NonFinite {
-                        what: format!("the proposal {}", f.text()),
-                        x,
-                        value: fx,
-                    });
-                }
-                if fx < 0.0 {
-                    return Err(CoreError::Negative {
-                        what: format!("the proposal {}", f.text()),
-                        x,
-                        value: fx,
-                    });
-                }
-                v += w * fx;
-            }
-            values.push(v);
-        }
-        let mut cdf = Vec::with_capacity(n + 1);
-        let mut acc = 0.0;
-        cdf.push(0.0);
-        for v in &values {
-            acc += v;
-            cdf.push(acc);
-        }
-        if !(acc > 0.0) || !acc.is_finite() {
-            return Err(CoreError::Proposal {
-                spec: f.text().to_string(),
-                reason: "the expression has no positive, finite mass on the domain".into(),
+/// The `expr:` proposal's table: the mean of f over each of [`TABLE_CELLS`] equal cells of
+/// the domain (three-point Gauss–Legendre), f finite and ≥ 0 at every node.
+fn tabulate(f: &Func, domain: Domain) -> Result<PiecewiseConstant1D> {
+    f.check_on(&domain, "the proposal", true)?;
+    let n = TABLE_CELLS;
+    let cell = domain.width() / n as f64;
+    let r = (0.6f64).sqrt() * 0.5;
+    let nodes = [
+        (0.5 - r, 5.0 / 18.0),
+        (0.5, 8.0 / 18.0),
+        (0.5 + r, 5.0 / 18.0),
+    ];
+    let xs: Vec<f64> = (0..n)
+        .flat_map(|k| nodes.map(|(t, _)| domain.a() + cell * (k as f64 + t)))
+        .collect();
+    let mut fx = vec![0.0; xs.len()];
+    f.eval_block(&xs, &mut fx, &mut Default::default());
+    for (&x, &v) in xs.iter().zip(&fx) {
+        if !v.is_finite() {
+            return Err(CoreError::NonFinite {
+                what: format!("the proposal {}", f.text()),
+                x,
+                value: v,
             });
         }
-        Ok(Table { values, cdf, cell })
+        if v < 0.0 {
+            return Err(CoreError::Negative {
+                what: format!("the proposal {}", f.text()),
+                x,
+                value: v,
+            });
+        }
     }
-
-    fn total(&self) -> f64 {
-        self.cdf[self.values.len()]
-    }
+    let values: Vec<f64> = fx
+        .chunks(3)
+        .map(|c| c.iter().zip(nodes).map(|(v, (_, w))| w * v).sum())
+        .collect();
+    PiecewiseConstant1D::equal_cells(domain.a(), domain.b(), &values).map_err(|_| {
+        CoreError::Proposal {
+            spec: f.text().to_string(),
+            reason: "the expression has no positive, finite mass on the domain".into(),
+        }
+    })
 }
 
 #[cfg(test)]

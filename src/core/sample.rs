@@ -4,11 +4,12 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::density::{Histogram, Moments};
+use super::density::Histogram;
 use super::error::{CoreError, Result};
 use super::limits;
 use super::parallel::{Control, Ticker, run_chunks};
 use super::problem::Problem;
+use super::sampling::Moments;
 use super::sir::{Method, Scratch, Sir};
 use super::warning::Warning;
 

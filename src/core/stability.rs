@@ -19,7 +19,8 @@ use super::preset::Presets;
 use super::problem::{Problem, ProblemSpec};
 use super::proposal::Proposal;
 use super::sample::{SampleConfig, sample};
-use super::sir::{Method, Reservoir, Scratch, Sir};
+use super::sampling::Reservoir;
+use super::sir::{Method, Scratch, Sir};
 use super::warning::{Warning, Zero, messages};
 
 /// The outcome of one extreme case.

@@ -2,7 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::histogram::{Histogram, Moments};
+use super::histogram::Histogram;
+use crate::core::sampling::Moments;
 
 /// How a kernel density estimate is formed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -6,7 +6,7 @@ pub mod histogram;
 pub mod kde;
 
 pub use exact::{ExactDensity, NormalizedTarget};
-pub use histogram::{Histogram, Moments};
+pub use histogram::Histogram;
 pub use kde::{Kde, KdeOptions};
 
 /// A curve tabulated on a grid.

@@ -12,10 +12,10 @@ use serde::Serialize;
 
 use super::render::{SceneImage, SceneMethod, render_for};
 use super::{Scene, reference};
-use crate::core::density::Moments;
 use crate::core::error::{CoreError, Result};
 use crate::core::estimators::Estimator;
 use crate::core::parallel::Control;
+use crate::core::sampling::Moments;
 use crate::core::tradeoff::{self, ModelFit};
 
 /// The scene with `count` of its occluders, spread evenly over its list (occluder
