@@ -8,9 +8,10 @@
 
 use proptest::prelude::*;
 use ris_lab::core::density::{ExactDensity, NormalizedTarget};
+use ris_lab::core::estimators::Estimator;
 use ris_lab::core::parallel::Control;
 use ris_lab::core::sample::{SampleConfig, sample};
-use ris_lab::core::scene::{Scene, SceneMethod, render};
+use ris_lab::core::scene::{Goal, Scene, render};
 use ris_lab::core::sir::Method;
 use ris_lab::core::{CoreError, Expr, Presets, ProblemSpec};
 
@@ -324,7 +325,7 @@ proptest! {
         match Scene::from_toml(&text, "p.toml") {
             Ok(s) => {
                 s.validate().unwrap();
-                let img = render(&s, SceneMethod::Ris, 3, 2, 4, 1, &Control::new());
+                let img = render(&s, Estimator::Ris, 3, Goal::Samples(2), 4, 1, &Control::new());
                 match img {
                     Ok(img) => prop_assert!(img.radiance.iter().all(|r| r.is_finite())),
                     Err(e) => prop_assert!(matches!(e, CoreError::NonFinite { .. }), "{e}"),

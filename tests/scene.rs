@@ -13,21 +13,31 @@
 //! reproducible; `unbiasedness_threshold_calibration` (ignored) checks the z tails.
 
 use ris_lab::core::CoreError;
+use ris_lab::core::estimators::Estimator;
 use ris_lab::core::parallel::Control;
 use ris_lab::core::scene::{
-    Emitter, RECEIVER_NORMAL, Scene, SceneMethod, Segment, efficiency, geometry, mse, reference,
-    reference_at, render, render_for,
+    Emitter, Goal, RECEIVER_NORMAL, Scene, Segment, efficiency, geometry, reference, reference_at,
+    render,
 };
 
 fn run(
     scene: &Scene,
-    method: SceneMethod,
+    method: Estimator,
     m: u64,
     spp: u64,
     pixels: usize,
     seed: u64,
 ) -> ris_lab::core::scene::SceneImage {
-    render(scene, method, m, spp, pixels, seed, &Control::new()).unwrap()
+    render(
+        scene,
+        method,
+        m,
+        Goal::Samples(spp),
+        pixels,
+        seed,
+        &Control::new(),
+    )
+    .unwrap()
 }
 
 /// The pixels of an 8-pixel receiver that the unbiasedness checks look at.
@@ -35,9 +45,9 @@ const SUBSET: [usize; 3] = [1, 4, 6];
 
 /// Pixel means of `SUBSET` within 5.5 s.e. of the reference (or exactly it where the
 /// sample variance is 0, as in an umbra).
-fn assert_unbiased(scene: &Scene, method: SceneMethod, m: u64, spp: u64, seed: u64) {
+fn assert_unbiased(scene: &Scene, method: Estimator, m: u64, spp: u64, seed: u64) {
     let img = run(scene, method, m, spp, 8, seed);
-    let reference = reference(scene, 8).unwrap();
+    let reference = reference(scene, 8, &Control::new()).unwrap();
     let scale = reference.iter().fold(0.0f64, |a, &b| a.max(b));
     let mut worst = 0.0f64;
     for i in SUBSET {
@@ -58,33 +68,33 @@ fn assert_unbiased(scene: &Scene, method: SceneMethod, m: u64, spp: u64, seed: u
 #[test]
 fn estimators_are_unbiased_on_penumbra() {
     let s = Scene::builtin("penumbra").unwrap();
-    assert_unbiased(&s, SceneMethod::Is, 1, 8192, 11);
-    assert_unbiased(&s, SceneMethod::Ris, 8, 8192, 12);
-    assert_unbiased(&s, SceneMethod::StreamingRis, 8, 8192, 13);
+    assert_unbiased(&s, Estimator::Is, 1, 8192, 11);
+    assert_unbiased(&s, Estimator::Ris, 8, 8192, 12);
+    assert_unbiased(&s, Estimator::StreamingRis, 8, 8192, 13);
 }
 
 #[test]
 fn estimators_are_unbiased_on_many_lights() {
     let s = Scene::builtin("many-lights").unwrap();
-    assert_unbiased(&s, SceneMethod::Is, 1, 16384, 21);
-    assert_unbiased(&s, SceneMethod::Ris, 8, 8192, 22);
-    assert_unbiased(&s, SceneMethod::StreamingRis, 8, 8192, 23);
+    assert_unbiased(&s, Estimator::Is, 1, 16384, 21);
+    assert_unbiased(&s, Estimator::Ris, 8, 8192, 22);
+    assert_unbiased(&s, Estimator::StreamingRis, 8, 8192, 23);
 }
 
 #[test]
 fn ris_with_one_candidate_is_importance_sampling() {
     for name in ["penumbra", "many-lights"] {
         let s = Scene::builtin(name).unwrap();
-        let is = run(&s, SceneMethod::Is, 1, 300, 32, 5);
-        let ris = run(&s, SceneMethod::Ris, 1, 300, 32, 5);
+        let is = run(&s, Estimator::Is, 1, 300, 32, 5);
+        let ris = run(&s, Estimator::Ris, 1, 300, 32, 5);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&is.radiance), bits(&ris.radiance), "{name}");
         assert_eq!(bits(&is.variance), bits(&ris.variance), "{name}");
-        assert_eq!(is.shadow_rays, ris.shadow_rays);
+        assert_eq!(is.shadow_tests, ris.shadow_tests);
         assert_eq!(is.occluder_tests, ris.occluder_tests);
         assert_eq!(is.candidates, ris.candidates);
         // A different seed gives a different image.
-        let other = run(&s, SceneMethod::Is, 1, 300, 32, 6);
+        let other = run(&s, Estimator::Is, 1, 300, 32, 6);
         assert_ne!(bits(&is.radiance), bits(&other.radiance));
     }
 }
@@ -92,7 +102,7 @@ fn ris_with_one_candidate_is_importance_sampling() {
 #[test]
 fn images_do_not_depend_on_the_thread_count() {
     let s = Scene::builtin("many-lights").unwrap();
-    for method in SceneMethod::ALL {
+    for method in [Estimator::Is, Estimator::Ris, Estimator::StreamingRis] {
         let on = |threads: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -163,7 +173,7 @@ fn emitters_are_one_sided() {
     assert_eq!(reference_at(&s, left), reference_at(&only_down, left));
     assert!(reference_at(&s, [0.6, 0.0]) > reference_at(&only_down, [0.6, 0.0]));
     // … and sampling agrees: left of it the image is that of the down-facing light alone.
-    let img = run(&s, SceneMethod::Ris, 4, 2000, 4, 3);
+    let img = run(&s, Estimator::Ris, 4, 2000, 4, 3);
     assert!(
         (img.radiance[0] - reference_at(&s, Scene::pixel_centre(0, 4))).abs()
             < 5.5 * img.std_error[0]
@@ -297,9 +307,9 @@ count = 10
 fn without_occluders_ris_variance_is_is_over_m() {
     for name in ["penumbra", "many-lights"] {
         let s = Scene::builtin(name).unwrap().without_occluders();
-        let is = run(&s, SceneMethod::Is, 1, 4096, 16, 31);
-        let ris = run(&s, SceneMethod::Ris, 8, 4096, 16, 32);
-        let st = run(&s, SceneMethod::StreamingRis, 8, 4096, 16, 33);
+        let is = run(&s, Estimator::Is, 1, 4096, 16, 31);
+        let ris = run(&s, Estimator::Ris, 8, 4096, 16, 32);
+        let st = run(&s, Estimator::StreamingRis, 8, 4096, 16, 33);
         let (vi, vr, vs) = (is.mean_variance(), ris.mean_variance(), st.mean_variance());
         println!(
             "{name}: Var IS {vi:.4e}, RIS(8) {vr:.4e} ({:.3} × IS/8), streaming {vs:.4e}",
@@ -324,13 +334,23 @@ fn without_occluders_ris_variance_is_is_over_m() {
 #[test]
 fn render_for_uses_the_budget() {
     let s = Scene::builtin("penumbra").unwrap();
-    let img = render_for(&s, SceneMethod::Ris, 4, 32, 1, 0.2, &Control::new()).unwrap();
+    let img = render(
+        &s,
+        Estimator::Ris,
+        4,
+        Goal::Seconds(0.2),
+        32,
+        1,
+        &Control::new(),
+    )
+    .unwrap();
     assert!(img.spp >= 2, "{}", img.spp);
     assert!(img.seconds < 0.6, "{}", img.seconds);
     assert_eq!(img.candidates, 4 * 32 * img.spp);
-    let r = reference(&s, 32).unwrap();
-    assert!(mse(&img, &r).unwrap() > 0.0);
-    assert!(efficiency(&img, &r).unwrap().is_finite());
+    let r = reference(&s, 32, &Control::new()).unwrap();
+    let err = img.mse(&r).unwrap();
+    assert!(err > 0.0);
+    assert!(efficiency(err, img.seconds).unwrap().is_finite());
 }
 
 /// Calibration of the 5.5 s.e. threshold (run in release with `--ignored --nocapture`):
@@ -344,13 +364,13 @@ fn unbiasedness_threshold_calibration() {
         .unwrap_or(300);
     for name in ["penumbra", "many-lights"] {
         let s = Scene::builtin(name).unwrap();
-        let reference = reference(&s, 8).unwrap();
+        let reference = reference(&s, 8, &Control::new()).unwrap();
         for (method, m) in [
-            (SceneMethod::Is, 1),
-            (SceneMethod::Ris, 8),
-            (SceneMethod::StreamingRis, 8),
+            (Estimator::Is, 1),
+            (Estimator::Ris, 8),
+            (Estimator::StreamingRis, 8),
         ] {
-            let spp = if name == "many-lights" && method == SceneMethod::Is {
+            let spp = if name == "many-lights" && method == Estimator::Is {
                 16384
             } else {
                 8192

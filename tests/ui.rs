@@ -12,8 +12,9 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use ris_lab::app::RisLabApp;
+use ris_lab::app::figure1::FigureEstimate;
 use ris_lab::app::headless;
-use ris_lab::app::settings::{FigureEstimate, Settings, ViewKind};
+use ris_lab::app::settings::{Settings, ViewKind};
 use ris_lab::core::Presets;
 
 mod common;
@@ -32,8 +33,8 @@ fn settings(preset: &str, n: u64) -> Settings {
     let presets = Presets::builtin().unwrap();
     s.apply_preset(presets.get(preset).unwrap());
     s.n = n;
-    s.figure.n = n;
-    s.integrate.n = n;
+    s.views.figure.n = n;
+    s.views.integrate.n = n;
     s.reproducible_display = true;
     s.dark = false;
     s
@@ -95,8 +96,9 @@ fn starts_on_every_preset() {
         let app = h.state();
         assert_eq!(app.shown_status().error, None, "preset {}", p.name);
         let d = app
-            .results
+            .views
             .distribution
+            .result
             .as_ref()
             .unwrap_or_else(|| panic!("no result for {}", p.name));
         assert_eq!(d.sample.n_done, 20_000);
@@ -110,8 +112,9 @@ fn moving_the_m_slider_changes_the_histogram() {
     settle(&mut h);
     let before = h
         .state()
-        .results
+        .views
         .distribution
+        .result
         .as_ref()
         .unwrap()
         .sample
@@ -122,7 +125,7 @@ fn moving_the_m_slider_changes_the_histogram() {
     settle(&mut h);
     let app = h.state();
     assert_eq!(app.settings.m, 64);
-    let after = &app.results.distribution.as_ref().unwrap().sample;
+    let after = &app.views.distribution.result.as_ref().unwrap().sample;
     assert_eq!(after.config.m, 64);
     assert_ne!(
         &after.hist, &before,
@@ -140,8 +143,9 @@ fn invalid_expression_shows_error_and_starts_no_job() {
     let generation = h.state().generation();
     let shown = h
         .state()
-        .results
+        .views
         .distribution
+        .result
         .as_ref()
         .unwrap()
         .sample
@@ -162,8 +166,9 @@ fn invalid_expression_shows_error_and_starts_no_job() {
     assert!(h.query_all_by_label_contains("expected `)`").count() >= 1);
     assert_eq!(
         h.state()
-            .results
+            .views
             .distribution
+            .result
             .as_ref()
             .unwrap()
             .sample
@@ -195,7 +200,7 @@ fn a_burst_of_200_changes_ends_with_the_last() {
     }
     let last_m = 1 + (199 * 37) % 500;
     settle(&mut h);
-    let d = &h.state().results.distribution.as_ref().unwrap().sample;
+    let d = &h.state().views.distribution.result.as_ref().unwrap().sample;
     assert_eq!(d.config.m, last_m);
     assert_eq!(d.n_done, 200_000);
     assert!(!h.state().is_busy());
@@ -230,7 +235,7 @@ fn snapshot_view(name: &str, mut s: Settings) {
 #[test]
 fn snapshot_distribution() {
     let mut s = settings("egsr2005-fig1", 100_000);
-    s.show_kde = true;
+    s.views.distribution.show_kde = true;
     snapshot_view("distribution", s);
 }
 
@@ -242,7 +247,7 @@ fn snapshot_figure1_exact() {
 #[test]
 fn snapshot_figure1_paper_kde() {
     let mut s = settings("egsr2005-fig1", 100_000);
-    s.figure.estimate = FigureEstimate::Kde;
+    s.views.figure.estimate = FigureEstimate::Kde;
     snapshot_view("figure1_kde", s);
 }
 
@@ -324,7 +329,7 @@ fn snapshot_tradeoff() {
         .build_ui(move |ui| {
             ui.ctx().set_theme(egui::Theme::Light);
             egui::CentralPanel::default().show(ui, |ui| {
-                ris_lab::app::tradeoff::show(ui, &mut s, Some(&t));
+                ris_lab::app::tradeoff::show(ui, &mut s.views.tradeoff, Some(&t));
             });
         });
     h.run_steps(4);
@@ -420,11 +425,14 @@ fn explainer_settings(preset: &str, m: u64) -> Settings {
 fn next_draw_adds_exactly_one_sample_to_the_explainer_histogram() {
     let mut h = logic_harness(explainer_settings("egsr2005-fig1", 8));
     h.run_steps(2);
-    assert_eq!(h.state().explainer.explainer().unwrap().draws(), 0);
+    assert_eq!(
+        h.state().views.explainer.state.explainer().unwrap().draws(),
+        0
+    );
     for k in 1..=3u64 {
         h.get_by_role_and_label(Role::Button, "Next draw").click();
         h.run_steps(2);
-        let ex = h.state().explainer.explainer().unwrap();
+        let ex = h.state().views.explainer.state.explainer().unwrap();
         assert_eq!(ex.draws(), k);
         assert_eq!(ex.histogram().total() + ex.null_draws(), k);
     }
@@ -449,7 +457,7 @@ fn the_explainer_selects_what_the_core_selects_for_the_seed() {
             h.get_by_role_and_label(Role::Button, "Next draw").click();
             h.run_steps(2);
             let core = sir.draw(method, &mut rng, &mut scratch).unwrap();
-            let ex = h.state().explainer.explainer().unwrap();
+            let ex = h.state().views.explainer.state.explainer().unwrap();
             let d = ex.last().unwrap();
             assert_eq!(d.y(), core.y, "{method:?} draw {}", d.index);
             assert!((d.mean_weight() - core.mean_weight).abs() <= 1e-12 * core.mean_weight);
@@ -466,7 +474,16 @@ fn streaming_steps_show_the_reservoir() {
     h.get_by_role_and_label(Role::Button, "Next candidate")
         .click();
     h.run_steps(2);
-    assert_eq!(h.state().explainer.explainer().unwrap().revealed(), 1);
+    assert_eq!(
+        h.state()
+            .views
+            .explainer
+            .state
+            .explainer()
+            .unwrap()
+            .revealed(),
+        1
+    );
     assert!(
         h.query_all_by_label_contains("replace with probability")
             .count()
@@ -476,7 +493,7 @@ fn streaming_steps_show_the_reservoir() {
         h.key_press(egui::Key::Comma);
         h.run_steps(1);
     }
-    let ex = h.state().explainer.explainer().unwrap();
+    let ex = h.state().views.explainer.state.explainer().unwrap();
     assert_eq!((ex.revealed(), ex.draws()), (4, 1));
     assert!(
         h.query_all_by_label_contains("RIS estimate of this draw")
@@ -488,7 +505,7 @@ fn streaming_steps_show_the_reservoir() {
 #[test]
 fn play_makes_draws_and_pause_stops_them() {
     let mut s = explainer_settings("egsr2005-fig1", 8);
-    s.explainer.speed = 1000.0;
+    s.views.explainer.speed = 1000.0;
     let mut h = logic_harness(s);
     h.run_steps(2);
     h.key_press(egui::Key::Space);
@@ -496,14 +513,17 @@ fn play_makes_draws_and_pause_stops_them() {
         h.step();
         std::thread::sleep(Duration::from_millis(5));
     }
-    assert!(h.state().explainer.playing);
-    let drawn = h.state().explainer.explainer().unwrap().draws();
+    assert!(h.state().views.explainer.state.playing);
+    let drawn = h.state().views.explainer.state.explainer().unwrap().draws();
     assert!(drawn > 10, "{drawn} draws at 1000/s in about 100 ms");
     h.get_by_role_and_label(Role::Button, "Pause").click();
     h.run_steps(2);
-    let stopped = h.state().explainer.explainer().unwrap().draws();
+    let stopped = h.state().views.explainer.state.explainer().unwrap().draws();
     h.run_steps(5);
-    assert_eq!(h.state().explainer.explainer().unwrap().draws(), stopped);
+    assert_eq!(
+        h.state().views.explainer.state.explainer().unwrap().draws(),
+        stopped
+    );
 }
 
 #[test]
@@ -594,7 +614,7 @@ fn the_lesson_steps_through_its_presets_without_errors() {
             }
         }
         assert!(h.query_by_label(&step.title).is_some(), "title of step {k}");
-        h.state_mut().settings.tradeoff.seconds_per_point = 0.01;
+        h.state_mut().settings.views.tradeoff.seconds_per_point = 0.01;
         settle(&mut h);
         assert_eq!(
             h.state().shown_status().error,
@@ -703,13 +723,16 @@ fn save_as_preset_writes_a_file_the_command_line_reads() {
 fn snapshot_explainer() {
     let mut s = explainer_settings("egsr2005-fig1", 8);
     s.seed = 2005;
-    s.explainer.start_draws = 200;
+    s.views.explainer.start_draws = 200;
     let Some(mut h) = render_harness(s, 1280.0, 800.0) else {
         return;
     };
     h.run_steps(4);
     assert_eq!(h.state().shown_status().error, None);
-    assert_eq!(h.state().explainer.explainer().unwrap().draws(), 200);
+    assert_eq!(
+        h.state().views.explainer.state.explainer().unwrap().draws(),
+        200
+    );
     h.snapshot("explainer");
 }
 
@@ -756,11 +779,11 @@ fn explainer_export_draws_k_times() {
 fn scene_settings() -> Settings {
     let mut s = settings("egsr2005-fig1", 20_000);
     s.view = ViewKind::Scene;
-    s.scene.scene = "penumbra".into();
-    s.scene.equal_time = false;
-    s.scene.spp = 16;
-    s.scene.pixels = 128;
-    s.scene.m = 8;
+    s.views.scene.scene = "penumbra".into();
+    s.views.scene.equal_time = false;
+    s.views.scene.spp = 16;
+    s.views.scene.pixels = 128;
+    s.views.scene.m = 8;
     s
 }
 
@@ -770,7 +793,7 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     settle(&mut h);
     let app = h.state();
     assert_eq!(app.shown_status().error, None);
-    let o = app.results.scene.as_ref().expect("a scene result");
+    let o = app.views.scene.result.as_ref().expect("a scene result");
     assert_eq!(o.runs.len(), 3);
     assert_eq!(o.reference.len(), 128);
     for r in &o.runs {
@@ -782,7 +805,7 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     h.get_by_role_and_label(Role::Slider, "scene M")
         .set_value_accesskit(32.0);
     settle(&mut h);
-    let o = h.state().results.scene.as_ref().unwrap();
+    let o = h.state().views.scene.result.as_ref().unwrap();
     assert!(o.runs.iter().any(|r| r.m == 32));
 }
 
@@ -802,7 +825,7 @@ fn a_receiver_point_opens_its_problem_in_the_distribution_view() {
     // ∫f of the point's problem is the scene's exact radiance there.
     let exact = ris_lab::core::scene::reference_at(&scene, [0.42, 0.0]);
     assert!((p.exact.unwrap() - exact).abs() <= 1e-9 * exact.max(1e-12));
-    assert!(app.results.distribution.is_some());
+    assert!(app.views.distribution.result.is_some());
     assert!(
         h.query_all_by_label_contains("Receiver point x = 0.42")
             .count()
@@ -811,7 +834,7 @@ fn a_receiver_point_opens_its_problem_in_the_distribution_view() {
     h.get_by_role_and_label(Role::Button, "Back to the preset")
         .click();
     settle(&mut h);
-    assert_eq!(h.state().settings.scene.point, None);
+    assert_eq!(h.state().settings.views.scene.point, None);
     assert_eq!(
         h.state().problem().clone().unwrap().exact,
         Some(1.0 + 3.0 * std::f64::consts::PI / 16.0)
@@ -822,7 +845,12 @@ fn a_receiver_point_opens_its_problem_in_the_distribution_view() {
 fn clicking_the_floor_opens_that_point() {
     let mut h = logic_harness(scene_settings());
     settle(&mut h);
-    let t = h.state().scene_floor.expect("the radiance plot is drawn");
+    let t = h
+        .state()
+        .views
+        .scene
+        .floor
+        .expect("the radiance plot is drawn");
     let pos = t.position_from_point(&egui_plot::PlotPoint::new(0.25, 0.5));
     h.hover_at(pos);
     h.step();
@@ -838,7 +866,7 @@ fn clicking_the_floor_opens_that_point() {
     h.run_steps(2);
     let app = h.state();
     assert_eq!(app.settings.view, ViewKind::Distribution);
-    let x = app.settings.scene.point.expect("a receiver point");
+    let x = app.settings.views.scene.point.expect("a receiver point");
     assert!((x - 0.25).abs() < 0.01, "clicked at x = 0.25, opened {x}");
 }
 
@@ -849,12 +877,13 @@ fn a_bad_scene_file_is_reported_in_the_view() {
     let path = dir.join("bad.toml");
     std::fs::write(&path, "name = \"bad\"\nalbedo = 0.5\n[[emitters]]\n").unwrap();
     let mut s = scene_settings();
-    s.scene.scene = path.display().to_string();
+    s.views.scene.scene = path.display().to_string();
     let mut h = logic_harness(s);
-    h.run_steps(3);
+    // The worker loads the scene: its error comes back as the job's result.
+    settle(&mut h);
     let err = h.state().shown_status().error.clone().unwrap_or_default();
     assert!(err.contains("bad.toml"), "{err}");
-    assert!(h.state().results.scene.is_none());
+    assert!(h.state().views.scene.result.is_none());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -971,7 +1000,7 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
             }
             Shows::Error(e) => assert!(error.contains(e), "{what}: error `{error}`"),
         }
-        let d = h.state().results.distribution.as_ref();
+        let d = h.state().views.distribution.result.as_ref();
         assert!(d.is_some(), "{what}: the last good picture is gone");
         assert!(
             d.unwrap().sample.density().iter().all(|v| v.is_finite()),
@@ -981,8 +1010,9 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
     for (label, text, shows) in &cases {
         let good = h
             .state()
-            .results
+            .views
             .distribution
+            .result
             .as_ref()
             .unwrap()
             .sample
@@ -993,8 +1023,9 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
         if matches!(shows, Shows::Error(_)) {
             assert_eq!(
                 h.state()
-                    .results
+                    .views
                     .distribution
+                    .result
                     .as_ref()
                     .unwrap()
                     .sample

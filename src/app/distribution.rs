@@ -2,9 +2,93 @@
 
 use egui::{Color32, RichText, Ui};
 use egui_plot::{Bar, BarChart, Legend, Line, LineStyle, Plot, PlotPoints};
+use serde::{Deserialize, Serialize};
 
 use super::settings::Settings;
-use crate::worker::DistributionOutput;
+use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::density::kde::KdeOptions;
+use crate::worker::{DistributionOutput, Job, Output};
+
+/// What the distribution view draws besides the histogram, target and exact density.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DistributionSettings {
+    pub show_proposal: bool,
+    pub show_kde: bool,
+    /// Reflect the samples at the domain ends in the KDE.
+    pub kde_reflect: bool,
+}
+
+impl Default for DistributionSettings {
+    fn default() -> Self {
+        DistributionSettings {
+            show_proposal: true,
+            show_kde: false,
+            kde_reflect: false,
+        }
+    }
+}
+
+/// The distribution view and its latest result.
+#[derive(Default)]
+pub struct DistributionView {
+    pub result: Option<Box<DistributionOutput>>,
+}
+
+impl View for DistributionView {
+    type Settings = DistributionSettings;
+    const TITLE: &'static str = "Distribution";
+    const CLI_NAME: &'static str = "distribution";
+
+    fn job(
+        &self,
+        own: &Self::Settings,
+        s: &Settings,
+        ctx: &ViewCtx,
+    ) -> Result<Option<Job>, String> {
+        Ok(Some(Job::Distribution {
+            problem: ctx.problem.clone()?,
+            config: s.sample_config(),
+            kde: own.show_kde.then_some(KdeOptions {
+                bandwidth: None,
+                reflect: own.kde_reflect,
+                points: 512,
+            }),
+        }))
+    }
+
+    fn receive(&mut self, output: Output) {
+        if let Output::Distribution(d) = output {
+            self.result = Some(d);
+        }
+    }
+
+    fn show(
+        &mut self,
+        ui: &mut Ui,
+        own: &mut Self::Settings,
+        _s: &Settings,
+        _ctx: &ViewCtx,
+    ) -> ViewResponse {
+        ViewResponse {
+            plot_rect: show(ui, own, self.result.as_deref()),
+            ..ViewResponse::default()
+        }
+    }
+
+    fn csv(&self, _own: &Self::Settings, _s: &Settings) -> Option<String> {
+        let d = self.result.as_ref()?;
+        Some(
+            crate::report::Distribution {
+                result: &d.sample,
+                exact: d.exact_bins.as_deref(),
+                target: d.target_bins.as_deref(),
+                warnings: &[],
+            }
+            .csv(),
+        )
+    }
+}
 
 /// Above this many bins the histogram is drawn as a step line instead of bars.
 pub const STEP_LINE_BINS: usize = 2000;
@@ -26,7 +110,7 @@ fn points(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
 }
 
 /// Options above the plot.
-pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
+pub fn options_ui(ui: &mut Ui, s: &mut DistributionSettings) {
     ui.horizontal(|ui| {
         ui.checkbox(&mut s.show_proposal, "proposal p")
             .on_hover_text("Draw the proposal density p.");
@@ -43,7 +127,11 @@ pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
 }
 
 /// Draws the view; returns the plot's screen rectangle.
-pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&DistributionOutput>) -> Option<egui::Rect> {
+fn show(
+    ui: &mut Ui,
+    s: &mut DistributionSettings,
+    out: Option<&DistributionOutput>,
+) -> Option<egui::Rect> {
     options_ui(ui, s);
     let Some(d) = out else {
         ui.label("Sampling…");

@@ -4,14 +4,168 @@
 
 use std::time::{Duration, Instant};
 
+use std::sync::Arc;
+
 use egui::{Color32, RichText, Ui};
 use egui_plot::{Bar, BarChart, HLine, Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
+use serde::{Deserialize, Serialize};
 
+use super::Status;
 use super::distribution::{EXACT, HISTOGRAM, PROPOSAL, TARGET};
-use super::settings::{Settings, StemHeights};
+use super::settings::Settings;
+use super::shortcuts::Command;
+use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::Problem;
 use crate::core::explainer::{ExplainedDraw, Explainer, MAX_EXPLAINER_M};
 use crate::core::sir::Method;
+use crate::worker::{Job, Output, ProblemSource};
+
+/// What the explainer's stem heights show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum StemHeights {
+    /// w_j = g(X_j)/p(X_j).
+    #[default]
+    Weight,
+    /// w_j / Σw, the probability that candidate j is selected.
+    Probability,
+}
+
+/// Settings of the explainer view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ExplainerSettings {
+    /// Draws per second while playing (1 … 1000).
+    pub speed: f64,
+    pub heights: StemHeights,
+    /// Bins of the running histogram.
+    pub bins: usize,
+    /// Draws made as soon as the explainer starts (for `ris-lab export --draws`).
+    #[serde(skip)]
+    pub start_draws: u64,
+    /// Time allowed for the start draws (an error when they do not fit).
+    #[serde(skip)]
+    pub start_budget: Option<std::time::Duration>,
+}
+
+impl Default for ExplainerSettings {
+    fn default() -> Self {
+        ExplainerSettings {
+            speed: 10.0,
+            heights: StemHeights::Weight,
+            bins: 32,
+            start_draws: 0,
+            start_budget: None,
+        }
+    }
+}
+
+/// The explainer view: its sampler, which draws on the UI thread (a fraction of a
+/// millisecond per draw), from the problem the app built.
+#[derive(Default)]
+pub struct ExplainerView {
+    pub state: ExplainerState,
+}
+
+impl View for ExplainerView {
+    type Settings = ExplainerSettings;
+    const TITLE: &'static str = "Explainer";
+    const CLI_NAME: &'static str = "explainer";
+
+    /// A receiver point's problem is built by the worker; an own problem needs no job.
+    fn job(
+        &self,
+        _own: &ExplainerSettings,
+        _s: &Settings,
+        ctx: &ViewCtx,
+    ) -> Result<Option<Job>, String> {
+        Ok(match ctx.problem {
+            Ok(p @ ProblemSource::ScenePoint { .. }) => Some(Job::Problem(p.clone())),
+            _ => None,
+        })
+    }
+
+    fn receive(&mut self, _output: Output) {}
+
+    fn update(&mut self, own: &ExplainerSettings, s: &Settings, ctx: &ViewCtx) -> bool {
+        self.state.sync(ctx.built, own, s);
+        self.state.tick(own.speed)
+    }
+
+    fn show(
+        &mut self,
+        ui: &mut Ui,
+        own: &mut ExplainerSettings,
+        s: &Settings,
+        _ctx: &ViewCtx,
+    ) -> ViewResponse {
+        let (rect, action) = show(ui, own, s, &self.state);
+        if let Some(a) = action {
+            self.state.act(a);
+        }
+        ViewResponse {
+            plot_rect: rect,
+            ..ViewResponse::default()
+        }
+    }
+
+    fn csv(&self, _own: &ExplainerSettings, _s: &Settings) -> Option<String> {
+        self.state
+            .explainer()
+            .and_then(crate::report::explainer_csv)
+    }
+
+    fn status(&self, _own: &ExplainerSettings, ctx: &ViewCtx) -> Option<Status> {
+        let (draws, nulls) = self
+            .state
+            .explainer()
+            .map(|e| (e.draws(), e.null_draws()))
+            .unwrap_or((0, 0));
+        let state = if self.state.playing {
+            "playing"
+        } else {
+            "paused"
+        };
+        Some(Status {
+            label: Some(format!("explainer {state}")),
+            samples: draws,
+            null_samples: nulls,
+            error: match ctx.built {
+                Err(e) => Some(e.clone()),
+                Ok(_) => self.state.error.clone(),
+            },
+            ..Status::default()
+        })
+    }
+
+    fn command(&mut self, cmd: Command, own: &mut ExplainerSettings, _s: &mut Settings) -> bool {
+        match cmd {
+            Command::PlayPause => self.state.act(ExplainerAction::TogglePlay),
+            Command::NextDraw => self.state.act(ExplainerAction::NextDraw),
+            Command::NextCandidate => self.state.act(ExplainerAction::NextCandidate),
+            Command::ResetExplainer => self.state.act(ExplainerAction::Reset),
+            Command::MoreN => own.speed = (own.speed * 10.0).min(1000.0),
+            Command::FewerN => own.speed = (own.speed / 10.0).max(1.0),
+            _ => return false,
+        }
+        true
+    }
+}
+
+/// What the sampler was built from: the problem (by identity: the sampler keeps the `Arc`,
+/// so no other problem can take its place), M, method, seed and bins.
+#[derive(Debug, Clone)]
+struct EngineKey(Option<Arc<Problem>>, u64, Method, u64, usize);
+
+impl PartialEq for EngineKey {
+    fn eq(&self, o: &Self) -> bool {
+        let same = match (&self.0, &o.0) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        same && (self.1, self.2, self.3, self.4) == (o.1, o.2, o.3, o.4)
+    }
+}
 
 /// Colour of the selected candidate (and of the bin it falls in).
 pub const SELECTED: Color32 = Color32::from_rgb(0xe0, 0x3e, 0x3e);
@@ -34,7 +188,7 @@ const FRAME_BUDGET: Duration = Duration::from_millis(4);
 pub struct ExplainerState {
     /// The sampler, or why it cannot run for the current parameters.
     pub engine: Option<Result<Explainer, String>>,
-    key: String,
+    key: Option<EngineKey>,
     /// Playing: draws are made at the speed of the settings.
     pub playing: bool,
     last_tick: Option<Instant>,
@@ -65,11 +219,19 @@ impl ExplainerState {
 
     /// Rebuilds the sampler when the problem, M, method, seed or bins changed (a new one
     /// has no draws; `start_draws` are made at once).
-    pub fn sync(&mut self, problem: &Result<Problem, String>, key: &str, s: &Settings) {
-        let key = format!(
-            "{key} {} {:?} {} {}",
-            s.m, s.method, s.seed, s.explainer.bins
-        );
+    pub fn sync(
+        &mut self,
+        problem: &Result<Arc<Problem>, String>,
+        own: &ExplainerSettings,
+        s: &Settings,
+    ) {
+        let key = Some(EngineKey(
+            problem.as_ref().ok().cloned(),
+            s.m,
+            s.method,
+            s.seed,
+            own.bins,
+        ));
         if self.key == key && self.engine.is_some() {
             return;
         }
@@ -79,22 +241,20 @@ impl ExplainerState {
         self.engine = Some(match problem {
             Err(e) => Err(e.clone()),
             Ok(p) => Explainer::new(
-                p.clone(),
+                Problem::clone(p),
                 s.m,
                 s.method,
                 s.seed,
-                s.explainer.bins.clamp(1, 1000),
+                own.bins.clamp(1, 1000),
             )
             .map_err(|e| e.to_string())
             .and_then(|mut ex| {
-                let want = s.explainer.start_draws;
-                let made = ex
-                    .run(want, s.explainer.start_budget)
-                    .map_err(|e| e.to_string())?;
+                let want = own.start_draws;
+                let made = ex.run(want, own.start_budget).map_err(|e| e.to_string())?;
                 if made < want {
                     return Err(format!(
                         "only {made} of the {want} draws fit in the time allowed ({:.1} s)",
-                        s.explainer.start_budget.unwrap_or_default().as_secs_f64()
+                        own.start_budget.unwrap_or_default().as_secs_f64()
                     ));
                 }
                 Ok(ex)
@@ -111,7 +271,7 @@ impl ExplainerState {
                 self.carry = 0.0;
             }
             ExplainerAction::Reset => {
-                self.key.clear();
+                self.key = None;
                 self.playing = false;
             }
             ExplainerAction::NextDraw | ExplainerAction::NextCandidate => {
@@ -177,9 +337,10 @@ fn points(xs: &[f64], ys: &[f64], scale: f64) -> PlotPoints<'static> {
 }
 
 /// Buttons and options above the plots; returns the action clicked.
-pub fn options_ui(
+fn options_ui(
     ui: &mut Ui,
-    s: &mut Settings,
+    own: &mut ExplainerSettings,
+    s: &Settings,
     state: &ExplainerState,
 ) -> Option<ExplainerAction> {
     let mut action = None;
@@ -223,7 +384,7 @@ pub fn options_ui(
     // A slider does not wrap inside a wrapped row: options go on a row of their own.
     ui.horizontal_wrapped(|ui| {
         ui.add(
-            egui::Slider::new(&mut s.explainer.speed, 1.0..=1000.0)
+            egui::Slider::new(&mut own.speed, 1.0..=1000.0)
                 .logarithmic(true)
                 .integer()
                 .text("draws/s"),
@@ -231,12 +392,12 @@ pub fn options_ui(
         .on_hover_text("Playing speed in draws per second.");
         ui.separator();
         ui.label("stem height");
-        ui.radio_value(&mut s.explainer.heights, StemHeights::Weight, "w = g/p")
+        ui.radio_value(&mut own.heights, StemHeights::Weight, "w = g/p")
             .on_hover_text("Stems as tall as the weights w_j = g(X_j)/p(X_j).");
-        ui.radio_value(&mut s.explainer.heights, StemHeights::Probability, "w/Σw")
+        ui.radio_value(&mut own.heights, StemHeights::Probability, "w/Σw")
             .on_hover_text("Stems as tall as the selection probabilities w_j/Σw.");
         ui.add(
-            egui::DragValue::new(&mut s.explainer.bins)
+            egui::DragValue::new(&mut own.bins)
                 .range(4..=200)
                 .prefix("bins "),
         )
@@ -246,12 +407,13 @@ pub fn options_ui(
 }
 
 /// Draws the view; returns the screen rectangle of its plots and the action clicked.
-pub fn show(
+fn show(
     ui: &mut Ui,
-    s: &mut Settings,
+    own: &mut ExplainerSettings,
+    s: &Settings,
     state: &ExplainerState,
 ) -> (Option<egui::Rect>, Option<ExplainerAction>) {
-    let action = options_ui(ui, s, state);
+    let action = options_ui(ui, own, s, state);
     let ex = match &state.engine {
         None => {
             ui.label("Preparing…");
@@ -286,7 +448,7 @@ pub fn show(
         (avail * 0.55, avail * 0.43)
     };
     let x_range = (ex.problem().domain.a(), ex.problem().domain.b());
-    stems_plot(ui, s, ex, stems_h, x_range);
+    stems_plot(ui, own, ex, stems_h, x_range);
     let falling = state.drop_progress();
     if falling.is_some() {
         ui.ctx().request_repaint();
@@ -372,10 +534,10 @@ fn draw_text(ui: &mut Ui, ex: &Explainer) {
     )));
 }
 
-fn stems_plot(ui: &mut Ui, s: &Settings, ex: &Explainer, height: f32, x: (f64, f64)) {
+fn stems_plot(ui: &mut Ui, own: &ExplainerSettings, ex: &Explainer, height: f32, x: (f64, f64)) {
     let d = ex.last();
     let revealed = ex.revealed();
-    let probability = s.explainer.heights == StemHeights::Probability;
+    let probability = own.heights == StemHeights::Probability;
     let (heights, selected, newcomer) = match d {
         Some(d) => stem_heights(d, revealed, ex.is_committed(), probability),
         None => (Vec::new(), None, None),

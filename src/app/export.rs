@@ -1,14 +1,11 @@
 //! Saving what the app shows: PNG screenshots of the window or of a plot, and CSV data,
 //! written atomically ([`crate::core::files::write_atomic`]).
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
-use super::Results;
-use super::settings::{Settings, ViewKind};
-use crate::core::explainer::Explainer;
+use super::settings::Settings;
 
 pub use crate::core::files::write_atomic;
 
@@ -130,10 +127,11 @@ impl Exporter {
         last
     }
 
-    /// Saves the current view's data as CSV; returns the message for the status bar.
-    pub fn save_csv(&self, s: &Settings, r: &Results) -> String {
+    /// Saves the current view's data (`csv`, None before a result) as CSV; returns the
+    /// message for the status bar.
+    pub fn save_csv(&self, s: &Settings, csv: Option<String>) -> String {
         let path = export_path(s, "data", "csv");
-        match csv_for(s.view, r) {
+        match csv {
             None => "nothing to save yet".into(),
             Some(text) => match write_atomic(&path, text.as_bytes()) {
                 Ok(p) => format!("saved {}", p.display()),
@@ -141,212 +139,4 @@ impl Exporter {
             },
         }
     }
-}
-
-impl Exporter {
-    /// Saves the explainer's last draw and running histogram as CSV.
-    pub fn save_explainer_csv(&self, s: &Settings, e: Option<&Explainer>) -> String {
-        let path = export_path(s, "explainer", "csv");
-        match e.and_then(explainer_csv) {
-            None => "nothing to save yet: make a draw first".into(),
-            Some(text) => match write_atomic(&path, text.as_bytes()) {
-                Ok(p) => format!("saved {}", p.display()),
-                Err(e) => format!("could not save: {e}"),
-            },
-        }
-    }
-}
-
-/// The explainer's last draw (one row per candidate) and running histogram as CSV text
-/// (None before the first draw).
-pub fn explainer_csv(e: &Explainer) -> Option<String> {
-    let d = e.last()?;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "# draw {}, M = {}, seed {}, sum of weights {}, estimate {}",
-        d.index + 1,
-        e.m(),
-        e.seed(),
-        d.weight_sum,
-        d.estimate
-    );
-    let _ = writeln!(out, "candidate,x,p,g,w,probability,selected");
-    for (j, (c, prob)) in d.candidates.iter().zip(d.probabilities()).enumerate() {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{}",
-            j + 1,
-            c.x,
-            c.p,
-            c.g,
-            c.w,
-            prob,
-            u8::from(d.selected == Some(j))
-        );
-    }
-    let h = e.histogram();
-    let _ = writeln!(out, "\nlo,hi,count,density");
-    for (k, dens) in e.density().iter().enumerate() {
-        let _ = writeln!(
-            out,
-            "{},{},{},{}",
-            h.edge(k),
-            h.edge(k + 1),
-            h.counts()[k],
-            dens
-        );
-    }
-    Some(out)
-}
-
-/// A CSV cell: the number, or empty when there is none.
-fn cell(v: Option<&f64>) -> String {
-    v.map(|v| v.to_string()).unwrap_or_default()
-}
-
-/// The data behind a view as CSV text (None before its first result).
-pub fn csv_for(view: ViewKind, r: &Results) -> Option<String> {
-    let mut out = String::new();
-    match view {
-        ViewKind::Distribution => {
-            let d = r.distribution.as_ref()?;
-            let h = &d.sample.hist;
-            let density = d.sample.density();
-            let _ = writeln!(out, "lo,hi,count,density,exact,target");
-            for (k, dens) in density.iter().enumerate() {
-                let exact = d
-                    .exact_bins
-                    .as_ref()
-                    .and_then(|e| e.get(k))
-                    .map(|v| v.to_string())
-                    .unwrap_or_default();
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{},{},{}",
-                    h.edge(k),
-                    h.edge(k + 1),
-                    h.counts()[k],
-                    dens,
-                    exact,
-                    cell(d.target_bins.as_ref().and_then(|t| t.get(k)))
-                );
-            }
-        }
-        ViewKind::Figure1 => {
-            let f = r.figure.as_ref()?;
-            let mut header = vec!["theta".to_string()];
-            for c in &f.curves {
-                header.push(format!("exact_m{}", c.m));
-                if c.kde.is_some() {
-                    header.push(format!("kde_x_m{}", c.m));
-                    header.push(format!("kde_m{}", c.m));
-                }
-            }
-            header.push("m_infinity".into());
-            let _ = writeln!(out, "{}", header.join(","));
-            let grid = f
-                .target
-                .as_ref()
-                .or_else(|| f.curves.iter().find_map(|c| c.exact.as_ref()))?;
-            for (i, x) in grid.xs.iter().enumerate() {
-                let mut row = vec![x.to_string()];
-                for c in &f.curves {
-                    row.push(cell(c.exact.as_ref().and_then(|e| e.ys.get(i))));
-                    if let Some(k) = &c.kde {
-                        row.push(cell(k.xs.get(i)));
-                        row.push(cell(k.ys.get(i)));
-                    }
-                }
-                row.push(cell(f.target.as_ref().and_then(|t| t.ys.get(i))));
-                let _ = writeln!(out, "{}", row.join(","));
-            }
-        }
-        ViewKind::Integrate => {
-            let i = r.integrate.as_ref()?;
-            let _ = writeln!(
-                out,
-                "method,n,m,estimate,std_error,exact,seconds,null_samples"
-            );
-            for s in &i.series {
-                for e in &s.steps {
-                    let _ = writeln!(
-                        out,
-                        "{},{},{},{},{},{},{},{}",
-                        e.estimator.name(),
-                        e.n,
-                        e.m,
-                        e.estimate,
-                        e.std_error,
-                        i.exact.map(|x| x.to_string()).unwrap_or_default(),
-                        e.seconds,
-                        e.null_samples
-                    );
-                }
-            }
-        }
-        ViewKind::Explainer => return None,
-        ViewKind::Scene => {
-            let o = r.scene.as_ref()?;
-            let mut header = vec!["x".to_string(), "reference".to_string()];
-            for run in &o.runs {
-                header.push(format!("{}_m{}", run.method.name(), run.m));
-                header.push(format!("{}_m{}_std_error", run.method.name(), run.m));
-            }
-            let _ = writeln!(out, "{}", header.join(","));
-            for i in 0..o.pixels {
-                let x = crate::core::scene::Scene::pixel_centre(i, o.pixels)[0];
-                let mut row = vec![x.to_string(), cell(o.reference.get(i))];
-                for run in &o.runs {
-                    row.push(cell(run.radiance.get(i)));
-                    row.push(cell(run.std_error.get(i)));
-                }
-                let _ = writeln!(out, "{}", row.join(","));
-            }
-            for run in &o.runs {
-                let _ = writeln!(
-                    out,
-                    "# {},m={},spp={},mse={},seconds={},shadow_tests={},efficiency={}",
-                    run.method.name(),
-                    run.m,
-                    run.spp,
-                    run.mse,
-                    run.seconds,
-                    run.shadow_tests,
-                    run.efficiency
-                );
-            }
-        }
-        ViewKind::Tradeoff => {
-            let t = r.tradeoff.as_ref()?;
-            let _ = writeln!(
-                out,
-                "method,m,n,variance_per_sample,seconds_per_sample,efficiency,tv_to_target"
-            );
-            for p in t.baselines.iter().chain(&t.sweep) {
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{},{},{},{}",
-                    p.estimator.name(),
-                    p.m,
-                    p.n,
-                    p.variance_per_sample,
-                    p.seconds_per_sample,
-                    cell(p.efficiency.as_ref()),
-                    p.tv_to_target.map(|v| v.to_string()).unwrap_or_default()
-                );
-            }
-            let _ = writeln!(
-                out,
-                "# t_x,{}\n# t_y,{}\n# predicted_optimal_m,{}\n# measured_optimal_m,{}",
-                t.t_x,
-                t.t_y,
-                t.predicted_optimal_m
-                    .map(|v| v.to_string())
-                    .unwrap_or_else(|| "inf".into()),
-                t.measured_optimal_m
-            );
-        }
-    }
-    Some(out)
 }

@@ -3,9 +3,166 @@
 
 use egui::{Color32, RichText, Ui};
 use egui_plot::{Legend, Line, Plot, PlotPoint, PlotPoints, Text};
+use serde::{Deserialize, Serialize};
 
-use super::settings::{FigureEstimate, PAPER_BANDWIDTH, Settings};
-use crate::worker::{Curve, FigureOutput};
+use super::settings::{Settings, parse_m_list};
+use super::shortcuts::Command;
+use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::Preset;
+use crate::core::density::kde::KdeOptions;
+use crate::report::cell;
+use crate::worker::{Curve, FigureOutput, Job, Output};
+
+/// How the finite-M curves of the figure view are estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum FigureEstimate {
+    /// The exact density (the truth).
+    #[default]
+    Exact,
+    /// A histogram of samples.
+    Histogram,
+    /// A kernel density estimate with a fixed bandwidth, as the paper's plot.
+    Kde,
+}
+
+/// Settings of the figure view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FigureSettings {
+    pub estimate: FigureEstimate,
+    /// Reflect samples at the domain ends in the KDE (removes the boundary artifact).
+    pub reflect: bool,
+    /// The finite M values, as typed ("1, 2, 8").
+    pub m_values: String,
+    /// Samples per M for histogram and KDE.
+    pub n: u64,
+    /// Kernel bandwidth for the KDE mode (0.045 reproduces the paper's curves).
+    pub bandwidth: f64,
+}
+
+impl Default for FigureSettings {
+    fn default() -> Self {
+        FigureSettings {
+            estimate: FigureEstimate::Exact,
+            reflect: false,
+            m_values: "1, 2, 8".into(),
+            n: 1_000_000,
+            bandwidth: PAPER_BANDWIDTH,
+        }
+    }
+}
+
+/// The Gaussian kernel bandwidth whose estimates reproduce the paper's M = 2 and M = 8
+/// peak heights (≈ 0.85 and ≈ 1.07 at θ ≈ π/12).
+pub const PAPER_BANDWIDTH: f64 = 0.045;
+
+/// The Figure 1 view and its latest result.
+#[derive(Default)]
+pub struct Figure1View {
+    pub result: Option<Box<FigureOutput>>,
+}
+
+impl View for Figure1View {
+    type Settings = FigureSettings;
+    const TITLE: &'static str = "Figure 1 (EGSR 2005)";
+    const CLI_NAME: &'static str = "figure1";
+
+    fn apply_preset(own: &mut FigureSettings, p: &Preset) {
+        own.m_values = p
+            .figure_m
+            .iter()
+            .map(|m| m.to_string())
+            .collect::<Vec<_>>()
+            .join(", ");
+    }
+
+    fn job(
+        &self,
+        own: &FigureSettings,
+        s: &Settings,
+        ctx: &ViewCtx,
+    ) -> Result<Option<Job>, String> {
+        let m_values = parse_m_list(&own.m_values)?;
+        let sampled = own.estimate != FigureEstimate::Exact;
+        Ok(Some(Job::Figure {
+            problem: ctx.problem.clone()?,
+            m_values,
+            n: if sampled { own.n.max(1) } else { 0 },
+            seed: s.seed,
+            bins: s.bins.max(1),
+            kde: KdeOptions {
+                bandwidth: Some(own.bandwidth),
+                reflect: own.reflect,
+                points: 512,
+            },
+        }))
+    }
+
+    fn receive(&mut self, output: Output) {
+        if let Output::Figure(f) = output {
+            self.result = Some(f);
+        }
+    }
+
+    fn show(
+        &mut self,
+        ui: &mut Ui,
+        own: &mut FigureSettings,
+        _s: &Settings,
+        _ctx: &ViewCtx,
+    ) -> ViewResponse {
+        ViewResponse {
+            plot_rect: show(ui, own, self.result.as_deref()),
+            ..ViewResponse::default()
+        }
+    }
+
+    fn csv(&self, _own: &FigureSettings, _s: &Settings) -> Option<String> {
+        self.result.as_deref().and_then(csv)
+    }
+
+    fn command(&mut self, cmd: Command, own: &mut FigureSettings, _s: &mut Settings) -> bool {
+        match cmd {
+            Command::MoreN => own.n = own.n.saturating_mul(10).min(100_000_000),
+            Command::FewerN => own.n = (own.n / 10).max(1_000),
+            _ => return false,
+        }
+        true
+    }
+}
+
+/// θ, each exact curve (and its KDE when sampled), and M = ∞, one row per grid point.
+fn csv(f: &FigureOutput) -> Option<String> {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let mut header = vec!["theta".to_string()];
+    for c in &f.curves {
+        header.push(format!("exact_m{}", c.m));
+        if c.kde.is_some() {
+            header.push(format!("kde_x_m{}", c.m));
+            header.push(format!("kde_m{}", c.m));
+        }
+    }
+    header.push("m_infinity".into());
+    let _ = writeln!(out, "{}", header.join(","));
+    let grid = f
+        .target
+        .as_ref()
+        .or_else(|| f.curves.iter().find_map(|c| c.exact.as_ref()))?;
+    for (i, x) in grid.xs.iter().enumerate() {
+        let mut row = vec![cell(Some(*x))];
+        for c in &f.curves {
+            row.push(cell(c.exact.as_ref().and_then(|e| e.ys.get(i).copied())));
+            if let Some(k) = &c.kde {
+                row.push(cell(k.xs.get(i).copied()));
+                row.push(cell(k.ys.get(i).copied()));
+            }
+        }
+        row.push(cell(f.target.as_ref().and_then(|t| t.ys.get(i).copied())));
+        let _ = writeln!(out, "{}", row.join(","));
+    }
+    Some(out)
+}
 
 /// The paper's colours: M = 1 orange, M = 2 red, M = 8 purple (others cycle), ∞ black.
 pub fn color_for(index: usize) -> Color32 {
@@ -53,48 +210,48 @@ fn value_at(c: &Curve, x: f64) -> f64 {
 }
 
 /// Options above the plot.
-pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
+pub fn options_ui(ui: &mut Ui, s: &mut FigureSettings) {
     ui.horizontal_wrapped(|ui| {
         ui.label("finite-M curves:");
-        ui.selectable_value(&mut s.figure.estimate, FigureEstimate::Exact, "exact")
+        ui.selectable_value(&mut s.estimate, FigureEstimate::Exact, "exact")
             .on_hover_text("The exact finite-M density, by quadrature (the truth).");
-        ui.selectable_value(&mut s.figure.estimate, FigureEstimate::Histogram, "histogram")
+        ui.selectable_value(&mut s.estimate, FigureEstimate::Histogram, "histogram")
             .on_hover_text("A histogram of N samples at each M.");
-        ui.selectable_value(&mut s.figure.estimate, FigureEstimate::Kde, "KDE as the paper")
+        ui.selectable_value(&mut s.estimate, FigureEstimate::Kde, "KDE as the paper")
             .on_hover_text("A Gaussian kernel density estimate with a fixed bandwidth, as the paper's plot: shows its artifacts.");
         ui.add_enabled(
-            s.figure.estimate == FigureEstimate::Kde,
-            egui::Checkbox::new(&mut s.figure.reflect, "boundary reflection"),
+            s.estimate == FigureEstimate::Kde,
+            egui::Checkbox::new(&mut s.reflect, "boundary reflection"),
         )
         .on_hover_text("Reflect samples at θ = 0 and π/2: removes the roll-off artifact.");
         ui.add_enabled(
-            s.figure.estimate == FigureEstimate::Kde,
-            egui::DragValue::new(&mut s.figure.bandwidth)
+            s.estimate == FigureEstimate::Kde,
+            egui::DragValue::new(&mut s.bandwidth)
                 .range(0.001..=1.0)
                 .speed(0.001)
                 .prefix("h = "),
         )
         .on_hover_text("Kernel bandwidth; 0.045 reproduces the paper's curves.");
-        if s.figure.estimate == FigureEstimate::Kde
-            && s.figure.bandwidth != PAPER_BANDWIDTH
+        if s.estimate == FigureEstimate::Kde
+            && s.bandwidth != PAPER_BANDWIDTH
             && ui
                 .small_button("paper's h")
                 .on_hover_text("Reset the bandwidth to 0.045.")
                 .clicked()
         {
-            s.figure.bandwidth = PAPER_BANDWIDTH;
+            s.bandwidth = PAPER_BANDWIDTH;
         }
         ui.label("M values");
-        ui.add(egui::TextEdit::singleline(&mut s.figure.m_values).desired_width(90.0))
+        ui.add(egui::TextEdit::singleline(&mut s.m_values).desired_width(90.0))
             .on_hover_text("The finite M to overlay, comma separated (∞ is always drawn).");
-        if let Err(e) = super::settings::parse_m_list(&s.figure.m_values) {
+        if let Err(e) = parse_m_list(&s.m_values) {
             ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
         }
     });
 }
 
 /// Draws the view; returns the plot's screen rectangle.
-pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&FigureOutput>) -> Option<egui::Rect> {
+fn show(ui: &mut Ui, s: &mut FigureSettings, out: Option<&FigureOutput>) -> Option<egui::Rect> {
     options_ui(ui, s);
     let Some(f) = out else {
         ui.label("Computing…");
@@ -112,9 +269,9 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&FigureOutput>) -> Option
         (Some(a), Some(b)) => (*a, *b),
         _ => return None,
     };
-    let kde_mode = s.figure.estimate == FigureEstimate::Kde;
-    let pad = if kde_mode && !s.figure.reflect {
-        3.0 * s.figure.bandwidth
+    let kde_mode = s.estimate == FigureEstimate::Kde;
+    let pad = if kde_mode && !s.reflect {
+        3.0 * s.bandwidth
     } else {
         0.0
     };
@@ -141,7 +298,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&FigureOutput>) -> Option
             for (i, c) in f.curves.iter().enumerate() {
                 let color = color_for(i);
                 let name = format!("M = {}", c.m);
-                let curve = match s.figure.estimate {
+                let curve = match s.estimate {
                     FigureEstimate::Exact => c.exact.clone(),
                     FigureEstimate::Histogram => c.histogram.clone(),
                     FigureEstimate::Kde => c.kde.as_ref().map(|k| Curve {

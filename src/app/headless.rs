@@ -122,7 +122,7 @@ pub fn export_png(
             return Err(HeadlessError::TooLarge { side, value, max });
         }
     }
-    settings.explainer.start_budget = Some(timeout);
+    settings.views.explainer.start_budget = Some(timeout);
     let mut h = harness_on(state, settings, width, height)?;
     h.step();
     let left = timeout.saturating_sub(started.elapsed());

@@ -3,10 +3,88 @@
 
 use egui::{RichText, Ui};
 use egui_plot::{Legend, Line, LineStyle, Plot};
+use serde::{Deserialize, Serialize};
 
 use super::figure1::color_for;
 use super::settings::Settings;
-use crate::worker::IntegrateOutput;
+use super::shortcuts::Command;
+use super::view::{View, ViewCtx, ViewResponse};
+use crate::worker::{IntegrateOutput, Job, Output};
+
+/// Settings of the integrate view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct IntegrateSettings {
+    pub n: u64,
+}
+
+impl Default for IntegrateSettings {
+    fn default() -> Self {
+        IntegrateSettings { n: 100_000 }
+    }
+}
+
+/// The integrate view and its latest result.
+#[derive(Default)]
+pub struct IntegrateView {
+    pub result: Option<Box<IntegrateOutput>>,
+}
+
+impl View for IntegrateView {
+    type Settings = IntegrateSettings;
+    const TITLE: &'static str = "Integrate";
+    const CLI_NAME: &'static str = "integrate";
+
+    fn job(
+        &self,
+        own: &IntegrateSettings,
+        s: &Settings,
+        ctx: &ViewCtx,
+    ) -> Result<Option<Job>, String> {
+        Ok(Some(Job::Integrate {
+            problem: ctx.problem.clone()?,
+            m: s.m.max(1),
+            n: own.n.max(1),
+            seed: s.seed,
+        }))
+    }
+
+    fn receive(&mut self, output: Output) {
+        if let Output::Integrate(i) = output {
+            self.result = Some(i);
+        }
+    }
+
+    fn show(
+        &mut self,
+        ui: &mut Ui,
+        own: &mut IntegrateSettings,
+        s: &Settings,
+        _ctx: &ViewCtx,
+    ) -> ViewResponse {
+        ViewResponse {
+            plot_rect: show(ui, own, s, self.result.as_deref()),
+            ..ViewResponse::default()
+        }
+    }
+
+    fn csv(&self, _own: &IntegrateSettings, _s: &Settings) -> Option<String> {
+        let r = self.result.as_ref()?;
+        Some(crate::report::estimates_csv(
+            r.series.iter().flat_map(|s| &s.steps),
+            r.exact,
+        ))
+    }
+
+    fn command(&mut self, cmd: Command, own: &mut IntegrateSettings, _s: &mut Settings) -> bool {
+        match cmd {
+            Command::MoreN => own.n = own.n.saturating_mul(10).min(10_000_000),
+            Command::FewerN => own.n = (own.n / 10).max(1_000),
+            _ => return false,
+        }
+        true
+    }
+}
 
 /// log10 axis labels: a grid mark at k shows 10^k.
 pub fn log_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
@@ -23,10 +101,10 @@ pub fn log_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f6
     }
 }
 
-pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
+fn options_ui(ui: &mut Ui, own: &mut IntegrateSettings, s: &Settings) {
     ui.horizontal(|ui| {
         ui.add(
-            egui::Slider::new(&mut s.integrate.n, 1_000..=10_000_000)
+            egui::Slider::new(&mut own.n, 1_000..=10_000_000)
                 .logarithmic(true)
                 .text("N (largest)"),
         )
@@ -35,8 +113,13 @@ pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
     });
 }
 
-pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&IntegrateOutput>) -> Option<egui::Rect> {
-    options_ui(ui, s);
+fn show(
+    ui: &mut Ui,
+    own: &mut IntegrateSettings,
+    s: &Settings,
+    out: Option<&IntegrateOutput>,
+) -> Option<egui::Rect> {
+    options_ui(ui, own, s);
     let Some(r) = out else {
         ui.label("Estimating…");
         return None;

@@ -1,50 +1,47 @@
-//! The desktop app: a side panel of parameters, one tab per view, a status bar. Views
-//! only draw; every computation runs in the [`Worker`].
+//! The desktop app: a side panel of parameters, one tab per view, a status bar.
+//!
+//! Data flows one way: the settings say which problem and which view; the view says which
+//! [`Job`] it needs; the [`Worker`] runs it and sends results back to that view, which draws
+//! them. The only work on the UI thread is building a problem the user typed (when its text
+//! changes: parsing and a 4097-point check) and the explainer's draws (a fraction of a
+//! millisecond each); scenes, receiver-point problems and every sampling run are the
+//! worker's. The parts: [`view`] (the view trait and the list of views), one file per view,
+//! [`commands`] (what keys and buttons do), [`toolbar`], [`header`] (what is above the plot),
+//! [`side_panel`], [`status`], [`export`] and [`headless`] (pictures and data), [`native`].
 
+pub mod commands;
 pub mod distribution;
 pub mod explainer;
 pub mod export;
 pub mod figure1;
+pub mod header;
 pub mod headless;
 pub mod integrate;
 pub mod lesson;
+pub mod native;
 pub mod scene;
 pub mod settings;
 pub mod shortcuts;
 pub mod side_panel;
 pub mod status;
+pub mod toolbar;
 pub mod tradeoff;
+pub mod view;
 
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::core::density::kde::KdeOptions;
 use crate::core::lesson::Lesson;
-use crate::core::sample::SampleConfig;
-use crate::core::scene::SceneMethod;
-use crate::core::tradeoff::TradeoffConfig;
-use crate::core::{Presets, Problem};
-use crate::worker::{
-    DistributionOutput, FigureOutput, IntegrateOutput, Job, JobResult, Output, Worker,
-};
-use egui::RichText;
-use explainer::{ExplainerAction, ExplainerState};
-use lesson::LessonNav;
-use settings::{FigureEstimate, Settings, ViewKind, ZOOM_RANGE, parse_m_list};
-use shortcuts::Command;
+use crate::core::scene::Scene;
+use crate::core::warning::Warning;
+use crate::core::{Presets, Problem, ProblemSpec};
+use crate::worker::{Job, JobResult, Output, ProblemSource, SceneSource, Worker};
+pub use native::run_native;
+use settings::{Settings, ViewKind};
+use view::{ViewCtx, Views};
 
 /// Key of the persisted settings in eframe's storage.
 pub const STORAGE_KEY: &str = "ris-lab-settings";
-
-/// The latest result of each view.
-#[derive(Default)]
-pub struct Results {
-    pub distribution: Option<Box<DistributionOutput>>,
-    pub figure: Option<Box<FigureOutput>>,
-    pub integrate: Option<Box<IntegrateOutput>>,
-    pub tradeoff: Option<Box<crate::core::tradeoff::Tradeoff>>,
-    pub scene: Option<Box<crate::worker::SceneOutput>>,
-}
 
 /// What the status bar shows.
 #[derive(Debug, Default, Clone)]
@@ -55,7 +52,7 @@ pub struct Status {
     pub samples: u64,
     pub samples_per_second: f64,
     pub null_samples: u64,
-    pub warnings: Vec<crate::core::warning::Warning>,
+    pub warnings: Vec<Warning>,
     /// The last job's error, or an input error that keeps a job from starting.
     pub error: Option<String>,
     /// The last export's outcome.
@@ -73,33 +70,43 @@ pub fn load_settings(storage: Option<&dyn eframe::Storage>) -> Settings {
         .unwrap_or_default()
 }
 
+/// Where the current problem comes from, and what was made of it.
+struct ProblemState {
+    /// The problem's text (for a problem built here) or the receiver point (built by the
+    /// worker): when it changes, the problem is made again.
+    key: Option<ProblemKey>,
+    source: Result<ProblemSource, String>,
+    built: Result<Arc<Problem>, String>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum ProblemKey {
+    Spec(ProblemSpec),
+    Point(String, f64),
+}
+
 /// The app.
 pub struct RisLabApp {
     pub settings: Settings,
     pub presets: Presets,
-    worker: Worker,
-    pub results: Results,
+    pub views: Views,
     pub status: Status,
-    problem: Result<Problem, String>,
-    problem_key: Option<String>,
-    /// The scene of the scene view, loaded when its name changes.
-    scene: Result<crate::core::scene::Scene, String>,
-    scene_key: Option<String>,
-    submitted_key: Option<String>,
+    worker: Worker,
+    problem: ProblemState,
+    /// The last scene the worker loaded, or why it could not (None before any).
+    scene: Option<Result<Arc<Scene>, String>>,
+    /// The last job submitted, and for which view.
+    submitted: Option<(ViewKind, Job)>,
     got_first_result: bool,
     pub exporter: export::Exporter,
     /// Screen rectangle of the current view's main plot (for "save plot").
     pub plot_rect: Option<egui::Rect>,
     /// Duration of the last `ui` call in milliseconds.
     pub last_frame_ms: f32,
-    /// The explainer view's step-through sampler.
-    pub explainer: ExplainerState,
     /// The lesson the header steps through.
     pub lesson: Lesson,
     /// The shortcuts overlay is open.
     pub show_shortcuts: bool,
-    /// How the scene view's radiance plot maps receiver x to the screen (last frame).
-    pub scene_floor: Option<egui_plot::PlotTransform>,
     /// Zoom factor last given to egui (None before the first frame).
     applied_zoom: Option<f32>,
     /// Full-screen state last requested from the window.
@@ -126,22 +133,22 @@ impl RisLabApp {
         RisLabApp {
             settings,
             presets,
-            worker,
-            results: Results::default(),
+            views: Views::default(),
             status: Status::default(),
-            problem: Err("not built yet".into()),
-            problem_key: None,
-            scene: Err("not loaded yet".into()),
-            scene_key: None,
-            submitted_key: None,
+            worker,
+            problem: ProblemState {
+                key: None,
+                source: Err("not built yet".into()),
+                built: Err("not built yet".into()),
+            },
+            scene: None,
+            submitted: None,
             got_first_result: false,
             exporter: export::Exporter::new(ctx),
             plot_rect: None,
             last_frame_ms: 0.0,
-            explainer: ExplainerState::default(),
             lesson: Lesson::builtin().unwrap_or_else(|_| Lesson::empty()),
             show_shortcuts: false,
-            scene_floor: None,
             applied_zoom: None,
             applied_fullscreen: None,
         }
@@ -164,209 +171,98 @@ impl RisLabApp {
 
     /// Whether the worker has finished the job for the current parameters.
     pub fn is_idle(&self) -> bool {
-        !self.worker.is_busy() && self.submitted_key.is_some()
+        !self.worker.is_busy() && self.submitted.is_some()
     }
 
-    /// The problem of the current settings, or why it is invalid.
-    pub fn problem(&self) -> &Result<Problem, String> {
-        &self.problem
+    /// The current problem, or why it is invalid (or not built yet).
+    pub fn problem(&self) -> &Result<Arc<Problem>, String> {
+        &self.problem.built
     }
 
-    /// Rebuilds the problem when its text changed (parsing and a 4097-point check: well
-    /// under a millisecond for expressions of usual size).
+    /// The scene the worker loaded last, or why it could not.
+    pub fn scene(&self) -> Result<Arc<Scene>, String> {
+        self.scene
+            .clone()
+            .unwrap_or_else(|| Err("no scene has been loaded yet".into()))
+    }
+
+    /// Why the last scene could not be loaded, if it could not.
+    pub fn scene_error(&self) -> Option<&str> {
+        match &self.scene {
+            Some(Err(e)) => Some(e),
+            _ => None,
+        }
+    }
+
+    /// Makes the problem again when its text (or the receiver point) changed: a problem
+    /// typed by the user is built here (parsing and a check on 4097 points, linear in the
+    /// expressions' length); a receiver point's problem is built by the worker.
     fn refresh_problem(&mut self) {
-        let scene_name = self.settings.scene.scene.trim().to_string();
-        if self.scene_key.as_deref() != Some(scene_name.as_str()) {
-            self.scene = crate::core::scene::Scene::load(&scene_name).map_err(|e| e.to_string());
-            self.scene_key = Some(scene_name);
-        }
-        let key = match self.settings.scene.point {
-            Some(x) => format!("scene {:?} point {x}", self.scene_key),
-            None => format!("{:?}", self.settings.spec()),
+        let sc = &self.settings.views.scene;
+        let key = match sc.point {
+            Some(x) => ProblemKey::Point(sc.scene.trim().to_string(), x),
+            None => ProblemKey::Spec(self.settings.spec()),
         };
-        if self.problem_key.as_ref() != Some(&key) {
-            self.problem = match (self.settings.scene.point, &self.scene) {
-                (Some(x), Ok(scene)) => {
-                    crate::core::scene::receiver_problem(scene, x).map_err(|e| e.to_string())
-                }
-                (Some(_), Err(e)) => Err(e.clone()),
-                (None, _) => self.settings.spec().build().map_err(|e| e.to_string()),
-            };
-            self.problem_key = Some(key);
+        if self.problem.key.as_ref() == Some(&key) {
+            return;
         }
-    }
-
-    /// The scene of the scene view, or why it cannot be loaded.
-    pub fn scene(&self) -> &Result<crate::core::scene::Scene, String> {
-        &self.scene
-    }
-
-    /// The scene view's job and its key.
-    fn scene_job(&self) -> Result<(String, Job), String> {
-        let s = &self.settings;
-        let scene = self.scene.clone()?;
-        let sc = &s.scene;
-        let job = Job::Scene {
-            scene: Box::new(scene),
-            methods: vec![SceneMethod::Is, SceneMethod::Ris, SceneMethod::StreamingRis],
-            m: sc.m.max(1),
-            spp: sc.spp.max(1),
-            pixels: crate::core::limits::PIXELS.clamp(sc.pixels as u64) as usize,
-            seed: s.seed,
-            equal_time: sc
-                .equal_time
-                .then_some(crate::core::limits::SECONDS.clamp(sc.seconds)),
-        };
-        Ok((
-            format!(
-                "scene {:?} {} {} {} {} {} {}",
-                self.scene_key, sc.m, sc.spp, sc.pixels, s.seed, sc.equal_time, sc.seconds
-            ),
-            job,
-        ))
-    }
-
-    /// The job the current view needs, with a key that changes whenever it must rerun.
-    fn desired_job(&self) -> Result<Option<(String, Job)>, String> {
-        let s = &self.settings;
-        if s.view == ViewKind::Explainer {
-            // The explainer draws on the UI thread, a fraction of a millisecond per draw.
-            return Ok(None);
-        }
-        if s.view == ViewKind::Scene {
-            return self.scene_job().map(Some);
-        }
-        let problem = self.problem.clone()?;
-        let spec = format!("{:?}", self.problem_key);
-        Ok(Some(match s.view {
-            ViewKind::Distribution => {
-                let config = SampleConfig {
-                    m: s.m.max(1),
-                    n: s.n.max(1),
-                    seed: s.seed,
-                    method: s.method,
-                    bins: s.bins.max(1),
-                };
-                let kde = s.show_kde.then_some(KdeOptions {
-                    bandwidth: None,
-                    reflect: s.kde_reflect,
-                    points: 512,
+        match &key {
+            ProblemKey::Spec(spec) => {
+                self.problem.built = spec.build().map(Arc::new).map_err(|e| e.to_string());
+                self.problem.source = self.problem.built.clone().map(ProblemSource::Built);
+            }
+            ProblemKey::Point(scene, x) => {
+                self.problem.built = Err("the receiver point's problem is being built".into());
+                self.problem.source = Ok(ProblemSource::ScenePoint {
+                    scene: SceneSource::Named(scene.clone()),
+                    x: *x,
                 });
-                (
-                    format!("dist {spec} {config:?} {kde:?}"),
-                    Job::Distribution {
-                        problem,
-                        config,
-                        kde,
-                    },
-                )
             }
-            ViewKind::Figure1 => {
-                let m_values = parse_m_list(&s.figure.m_values)?;
-                let sampled = s.figure.estimate != FigureEstimate::Exact;
-                let kde = KdeOptions {
-                    bandwidth: Some(s.figure.bandwidth),
-                    reflect: s.figure.reflect,
-                    points: 512,
-                };
-                let n = if sampled { s.figure.n.max(1) } else { 0 };
-                (
-                    format!("fig {spec} {m_values:?} {n} {} {} {kde:?}", s.seed, s.bins),
-                    Job::Figure {
-                        problem,
-                        m_values,
-                        n,
-                        seed: s.seed,
-                        bins: s.bins.max(1),
-                        kde,
-                    },
-                )
-            }
-            ViewKind::Integrate => {
-                let n = s.integrate.n.max(1);
-                (
-                    format!("int {spec} {} {n} {}", s.m, s.seed),
-                    Job::Integrate {
-                        problem,
-                        m: s.m.max(1),
-                        n,
-                        seed: s.seed,
-                    },
-                )
-            }
-            ViewKind::Tradeoff => {
-                let m_values = parse_m_list(&s.tradeoff.m_values)?;
-                let config = TradeoffConfig {
-                    m_values,
-                    seed: s.seed,
-                    seconds_per_point: s.tradeoff.seconds_per_point.clamp(0.01, 10.0),
-                    budget: Some(s.tradeoff.budget).filter(|b| *b > 0.0),
-                    target_error: Some(s.tradeoff.target_error).filter(|e| *e > 0.0),
-                    ..TradeoffConfig::default()
-                };
-                (
-                    format!("trade {spec} {config:?}"),
-                    Job::Tradeoff { problem, config },
-                )
-            }
-            ViewKind::Explainer => return Ok(None),
-            ViewKind::Scene => return Ok(None),
-        }))
+        }
+        self.problem.key = Some(key);
     }
 
-    /// What the status bar shows: the worker's job, or, in the explainer (which has no
-    /// job), its draws and the error that keeps it from drawing.
+    fn ctx(&self) -> ViewCtx<'_> {
+        ViewCtx {
+            problem: &self.problem.source,
+            built: &self.problem.built,
+        }
+    }
+
+    /// What the status bar shows: the worker's job, or the current view's own status
+    /// (the explainer has no job).
     pub fn shown_status(&self) -> Status {
-        if self.settings.view != ViewKind::Explainer {
-            return self.status.clone();
-        }
-        let (draws, nulls) = self
-            .explainer
-            .explainer()
-            .map(|e| (e.draws(), e.null_draws()))
-            .unwrap_or((0, 0));
-        let state = if self.explainer.playing {
-            "playing"
-        } else {
-            "paused"
-        };
-        Status {
-            label: Some(format!("explainer {state}")),
-            samples: draws,
-            null_samples: nulls,
-            error: match &self.problem {
-                Err(e) => Some(e.clone()),
-                Ok(_) => self.explainer.error.clone(),
+        match self
+            .views
+            .status(self.settings.view, &self.settings, &self.ctx())
+        {
+            Some(s) => Status {
+                message: self.status.message.clone(),
+                ..s
             },
-            message: self.status.message.clone(),
-            ..Status::default()
+            None => self.status.clone(),
         }
     }
 
-    /// Submits the job for the current settings if they changed; an invalid input is shown
-    /// and starts nothing (the last valid result stays on screen).
+    /// Submits the job the current view needs if it differs from the last one; an invalid
+    /// input is shown and starts nothing (the last valid result stays on screen).
     fn update_job(&mut self) {
         self.refresh_problem();
-        if self.settings.view == ViewKind::Explainer {
-            let key = format!("{:?}", self.problem_key);
-            self.explainer.sync(&self.problem, &key, &self.settings);
-        }
-        match self.desired_job() {
+        let kind = self.settings.view;
+        match self.views.job(kind, &self.settings, &self.ctx()) {
             Ok(None) => {}
-            Ok(Some((key, job))) => {
-                if self.submitted_key.as_ref() != Some(&key) {
+            Ok(Some(job)) => {
+                if self.submitted.as_ref() != Some(&(kind, job.clone())) {
                     self.status.error = None;
                     self.status.job = job.label();
                     self.status.busy = true;
                     self.status.progress = 0.0;
                     self.got_first_result = false;
-                    self.worker.submit(job);
-                    self.submitted_key = Some(key);
+                    self.worker.submit(job.clone());
+                    self.submitted = Some((kind, job));
                 }
             }
-            Err(e) => {
-                self.status.error = Some(e);
-            }
+            Err(e) => self.status.error = Some(e),
         }
     }
 
@@ -377,6 +273,8 @@ impl RisLabApp {
         self.status.busy = self.worker.is_busy();
     }
 
+    /// Takes a result of the current job: the problem and scene it built for the app, the
+    /// rest for the view that asked.
     fn apply(&mut self, r: JobResult) {
         if !self.got_first_result {
             self.got_first_result = true;
@@ -387,13 +285,31 @@ impl RisLabApp {
         self.status.samples_per_second = r.samples_per_second;
         self.status.null_samples = r.null_samples;
         self.status.warnings = r.warnings;
+        let Some((kind, job)) = &self.submitted else {
+            return;
+        };
         match r.output {
-            Output::Distribution(d) => self.results.distribution = Some(d),
-            Output::Figure(f) => self.results.figure = Some(f),
-            Output::Integrate(i) => self.results.integrate = Some(i),
-            Output::Tradeoff(t) => self.results.tradeoff = Some(t),
-            Output::Scene(o) => self.results.scene = Some(o),
-            Output::Error(e) => self.status.error = Some(e),
+            Output::Problem(p) => {
+                if matches!(self.problem.key, Some(ProblemKey::Point(..))) {
+                    self.problem.built = Ok(p);
+                }
+            }
+            Output::Error(e) => {
+                if matches!(job, Job::Scene { .. }) {
+                    self.scene = Some(Err(e.clone()));
+                }
+                if matches!(self.problem.key, Some(ProblemKey::Point(..)))
+                    && self.problem.built.is_err()
+                {
+                    self.problem.built = Err(e.clone());
+                }
+                self.status.error = Some(e);
+            }
+            Output::Scene(s) => {
+                self.scene = Some(Ok(s.clone()));
+                self.views.receive(*kind, Output::Scene(s));
+            }
+            other => self.views.receive(*kind, other),
         }
     }
 
@@ -405,299 +321,24 @@ impl RisLabApp {
         }
         self.status.busy = self.worker.is_busy();
     }
-
-    fn toolbar(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal_wrapped(|ui| {
-            for (k, v) in ViewKind::ALL.into_iter().enumerate() {
-                ui.selectable_value(&mut self.settings.view, v, v.title())
-                    .on_hover_text(format!("Show the {} view (key {}).", v.title(), k + 1));
-            }
-            ui.separator();
-            if ui
-                .button("Save window")
-                .on_hover_text("Save a PNG screenshot of the whole window (Ctrl+S).")
-                .clicked()
-            {
-                self.run(Command::Screenshot, ui.ctx());
-            }
-            if ui
-                .button("Save plot")
-                .on_hover_text("Save a PNG of the current plot alone.")
-                .clicked()
-            {
-                self.exporter
-                    .request_screenshot(ui.ctx(), self.plot_rect, &self.settings);
-            }
-            if ui
-                .button("Save CSV")
-                .on_hover_text("Save the data of the current view as CSV (Ctrl+E).")
-                .clicked()
-            {
-                self.run(Command::ExportCsv, ui.ctx());
-            }
-            ui.separator();
-            let label = if self.settings.dark {
-                "Light theme"
-            } else {
-                "Dark theme"
-            };
-            if ui
-                .button(label)
-                .on_hover_text("Switch between the dark and the light theme.")
-                .clicked()
-            {
-                self.settings.dark = !self.settings.dark;
-                ui.ctx().set_theme(if self.settings.dark {
-                    egui::Theme::Dark
-                } else {
-                    egui::Theme::Light
-                });
-            }
-            let panel = if self.settings.panel_hidden {
-                "Show panel"
-            } else {
-                "Hide panel"
-            };
-            if ui
-                .button(panel)
-                .on_hover_text("Collapse or restore the parameter panel (H).")
-                .clicked()
-            {
-                self.run(Command::TogglePanel, ui.ctx());
-            }
-            if ui
-                .selectable_label(self.settings.presentation.on, "Presentation")
-                .on_hover_text("Full screen with larger text, for a projector (F11).")
-                .clicked()
-            {
-                self.run(Command::TogglePresentation, ui.ctx());
-            }
-            if self.settings.presentation.on {
-                ui.add(
-                    egui::Slider::new(&mut self.settings.presentation.zoom, ZOOM_RANGE)
-                        .step_by(0.05)
-                        .text("zoom"),
-                )
-                .on_hover_text(
-                    "Text and widget size in presentation mode (Ctrl+Plus / Ctrl+Minus).",
-                );
-            }
-            if self.settings.lesson_step.is_none()
-                && !self.lesson.is_empty()
-                && ui
-                    .button("Lesson")
-                    .on_hover_text(
-                        "Step through the lesson: uniform Monte Carlo, importance sampling, SIR \
-                         as M grows, RIS, and where it fails (PageDown / PageUp).",
-                    )
-                    .clicked()
-            {
-                self.navigate(LessonNav::Start);
-            }
-            if ui
-                .button("Shortcuts")
-                .on_hover_text("List the keyboard shortcuts (? or F1).")
-                .clicked()
-            {
-                self.run(Command::ToggleShortcuts, ui.ctx());
-            }
-        });
-    }
-
-    /// Carries out a shortcut's command (buttons call this too).
-    pub fn run(&mut self, cmd: Command, ctx: &egui::Context) {
-        let s = &mut self.settings;
-        match cmd {
-            Command::HalveM => s.halve_m(),
-            Command::DoubleM => s.double_m(),
-            Command::MoreN | Command::FewerN => {
-                let up = cmd == Command::MoreN;
-                let scale = |n: &mut u64, lo: u64, hi: u64| {
-                    *n = if up {
-                        n.saturating_mul(10).min(hi)
-                    } else {
-                        (*n / 10).max(lo)
-                    };
-                };
-                match s.view {
-                    ViewKind::Figure1 => scale(&mut s.figure.n, 1_000, 100_000_000),
-                    ViewKind::Integrate => scale(&mut s.integrate.n, 1_000, 10_000_000),
-                    ViewKind::Explainer => {
-                        s.explainer.speed = if up {
-                            (s.explainer.speed * 10.0).min(1000.0)
-                        } else {
-                            (s.explainer.speed / 10.0).max(1.0)
-                        }
-                    }
-                    _ => scale(&mut s.n, 1_000, 100_000_000),
-                }
-            }
-            Command::PlayPause => {
-                if s.view == ViewKind::Explainer {
-                    self.explainer.act(ExplainerAction::TogglePlay);
-                }
-            }
-            Command::NextDraw | Command::NextCandidate | Command::ResetExplainer => {
-                if s.view == ViewKind::Explainer {
-                    self.update_job();
-                    self.explainer.act(match cmd {
-                        Command::NextDraw => ExplainerAction::NextDraw,
-                        Command::NextCandidate => ExplainerAction::NextCandidate,
-                        _ => ExplainerAction::Reset,
-                    });
-                }
-            }
-            Command::Reseed => s.seed = side_panel::fresh_seed(s.seed),
-            Command::View(k) => {
-                if let Some(v) = ViewKind::ALL.get(k) {
-                    s.view = *v;
-                }
-            }
-            Command::Screenshot => self.exporter.request_screenshot(ctx, None, s),
-            Command::ExportCsv => {
-                let outcome = if s.view == ViewKind::Explainer {
-                    self.exporter
-                        .save_explainer_csv(s, self.explainer.explainer())
-                } else {
-                    self.exporter.save_csv(s, &self.results)
-                };
-                self.status.message = Some(outcome);
-            }
-            Command::ToggleShortcuts => self.show_shortcuts = !self.show_shortcuts,
-            Command::TogglePresentation => s.presentation.on = !s.presentation.on,
-            Command::TogglePanel => s.panel_hidden = !s.panel_hidden,
-            Command::NextLessonStep => self.navigate(LessonNav::Next),
-            Command::PreviousLessonStep => self.navigate(LessonNav::Previous),
-            Command::Escape => {
-                if self.show_shortcuts {
-                    self.show_shortcuts = false;
-                } else {
-                    s.presentation.on = false;
-                }
-            }
-        }
-    }
-
-    /// Moves through the lesson: loads the step's preset, view, M and method.
-    pub fn navigate(&mut self, nav: LessonNav) {
-        let n = self.lesson.len();
-        if n == 0 {
-            return;
-        }
-        let current = self.settings.lesson_step;
-        let next = match (nav, current) {
-            (LessonNav::Start, _) => Some(0),
-            (LessonNav::End, _) => None,
-            (LessonNav::Next, None) => Some(0),
-            (LessonNav::Next, Some(k)) => Some((k + 1).min(n - 1)),
-            (LessonNav::Previous, None) => None,
-            (LessonNav::Previous, Some(k)) => Some(k.saturating_sub(1)),
-        };
-        self.settings.lesson_step = next;
-        let Some(k) = next else { return };
-        if Some(k) == current {
-            return;
-        }
-        let step = self.lesson.steps()[k].clone();
-        if let Ok(p) = self.presets.get(&step.preset).cloned() {
-            self.settings.apply_preset(&p);
-        }
-        if let Some(v) = ViewKind::from_cli_name(&step.view) {
-            self.settings.view = v;
-        }
-        if let Some(m) = step.m {
-            self.settings.m = m;
-        }
-        if let Some(method) = step.method {
-            self.settings.method = method;
-        }
-        self.explainer.playing = false;
-    }
-
-    /// Gives egui the zoom and the window the full-screen state the settings ask for; a
-    /// zoom changed with Ctrl+Plus/Minus while presenting is kept.
-    fn apply_presentation(&mut self, ctx: &egui::Context) {
-        let p = &mut self.settings.presentation;
-        p.zoom = p.zoom.clamp(*ZOOM_RANGE.start(), *ZOOM_RANGE.end());
-        let want = if p.on { p.zoom } else { 1.0 };
-        let actual = ctx.zoom_factor();
-        if p.on
-            && self.applied_zoom == Some(want)
-            && (actual - want).abs() > 1e-3
-            && ZOOM_RANGE.contains(&actual)
-        {
-            p.zoom = actual;
-            self.applied_zoom = Some(actual);
-        } else if self.applied_zoom != Some(want) {
-            ctx.set_zoom_factor(want);
-            self.applied_zoom = Some(want);
-        }
-        if self.applied_fullscreen != Some(p.on) {
-            if self.applied_fullscreen.is_some() || p.on {
-                ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(p.on));
-            }
-            self.applied_fullscreen = Some(p.on);
-        }
-    }
-
-    /// Shows the 1-D resampling problem of receiver point `x` of the scene in the
-    /// distribution view.
-    pub fn open_receiver_point(&mut self, x: f64) {
-        self.settings.scene.point = Some((x * 1e4).round() / 1e4);
-        self.settings.view = ViewKind::Distribution;
-        self.settings.lesson_step = None;
-    }
-
-    /// Writes the current problem as a preset file in the export folder.
-    fn save_preset(&mut self) {
-        let name = self.settings.save_name.trim().to_string();
-        let outcome = (|| -> Result<String, String> {
-            if name.is_empty()
-                || !name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-            {
-                return Err(format!(
-                    "`{name}` is not a preset name: use letters, digits, - and _"
-                ));
-            }
-            if let Err(e) = &self.problem {
-                return Err(format!("the problem is not valid: {e}"));
-            }
-            let preset = crate::core::Preset {
-                name: name.clone(),
-                title: name.clone(),
-                description: format!("saved from ris-lab: g = {}", self.settings.target.trim()),
-                caption: String::new(),
-                spec: self.settings.spec(),
-                m: self.settings.m,
-                figure_m: parse_m_list(&self.settings.figure.m_values)
-                    .unwrap_or_else(|_| vec![1, 2, 8]),
-            };
-            let text =
-                Presets::to_toml(std::slice::from_ref(&preset)).map_err(|e| e.to_string())?;
-            // The file must read back as it will on the command line.
-            let parsed = Presets::parse(&text, &name).map_err(|e| e.to_string())?;
-            let path =
-                std::path::Path::new(self.settings.export_dir.trim()).join(format!("{name}.toml"));
-            export::write_atomic(&path, text.as_bytes())
-                .map_err(|e| format!("could not save the preset: {e}"))?;
-            self.presets.extend(parsed);
-            self.settings.preset = name.clone();
-            Ok(format!(
-                "saved preset {}: ris-lab sample --preset-file {} --preset {name}",
-                path.display(),
-                path.display()
-            ))
-        })();
-        self.status.message = Some(outcome.unwrap_or_else(|e| e));
-    }
 }
 
 impl eframe::App for RisLabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let start = Instant::now();
         let ctx = ui.ctx().clone();
+        self.refresh_problem();
+        // A changed problem, M or seed rebuilds the explainer before any key acts on it.
+        let view_ctx = ViewCtx {
+            problem: &self.problem.source,
+            built: &self.problem.built,
+        };
+        if self
+            .views
+            .update(self.settings.view, &self.settings, &view_ctx)
+        {
+            ctx.request_repaint();
+        }
         for cmd in shortcuts::read(&ctx) {
             self.run(cmd, &ctx);
         }
@@ -717,7 +358,12 @@ impl eframe::App for RisLabApp {
                 .default_size(300.0)
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| {
-                        side_panel::show(ui, &mut self.settings, &self.presets, &self.problem);
+                        side_panel::show(
+                            ui,
+                            &mut self.settings,
+                            &self.presets,
+                            &self.problem.built,
+                        );
                         save = side_panel::save_preset_ui(ui, &mut self.settings);
                         side_panel::export_ui(ui, &mut self.settings);
                     });
@@ -726,95 +372,27 @@ impl eframe::App for RisLabApp {
                 self.save_preset();
             }
         }
-        // A changed problem or M rebuilds the explainer before it is drawn.
-        self.update_job();
-        if self.settings.view == ViewKind::Explainer
-            && self.explainer.tick(self.settings.explainer.speed)
-        {
-            ctx.request_repaint();
-        }
+        self.refresh_problem();
         let mut nav = None;
-        let mut action = None;
-        let mut scene_action = None;
+        let mut response = view::ViewResponse::default();
         egui::CentralPanel::default().show(ui, |ui| {
-            match (self.settings.scene.point, &self.scene) {
-                (Some(x), Ok(scene)) if self.settings.view == ViewKind::Distribution => {
-                    ui.horizontal_wrapped(|ui| {
-                        ui.heading(format!(
-                            "Receiver point x = {x} of the scene {}",
-                            scene.name
-                        ));
-                        if ui
-                            .button("Back to the scene")
-                            .on_hover_text("Return to the scene view.")
-                            .clicked()
-                        {
-                            self.settings.view = ViewKind::Scene;
-                        }
-                        if ui
-                            .button("Back to the preset")
-                            .on_hover_text("Show the preset's problem again.")
-                            .clicked()
-                        {
-                            self.settings.scene.point = None;
-                        }
-                    });
-                    ui.label(crate::core::scene::receiver_problem_label(scene, x));
-                    ui.label(
-                        "The target g (blue) is the unshadowed contribution that RIS resamples \
-                         towards; the histogram follows it. The true integrand also has \
-                         visibility: where occluders block the light, f = 0 though g > 0, and \
-                         the shadow ray of the selected candidate finds that out.",
-                    );
-                    ui.separator();
-                }
-                (_, Ok(scene))
-                    if self.settings.view == ViewKind::Scene
-                        && self.settings.lesson_step.is_none() =>
-                {
-                    ui.heading(format!("Direct lighting in flatland: {}", scene.name));
-                    ui.label(&scene.description);
-                    ui.separator();
-                }
-                _ => nav = lesson::header(ui, &self.settings, &self.presets, &self.lesson),
-            }
-            self.plot_rect = match self.settings.view {
-                ViewKind::Distribution => {
-                    distribution::show(ui, &mut self.settings, self.results.distribution.as_deref())
-                }
-                ViewKind::Figure1 => {
-                    figure1::show(ui, &mut self.settings, self.results.figure.as_deref())
-                }
-                ViewKind::Integrate => {
-                    integrate::show(ui, &mut self.settings, self.results.integrate.as_deref())
-                }
-                ViewKind::Tradeoff => {
-                    tradeoff::show(ui, &mut self.settings, self.results.tradeoff.as_deref())
-                }
-                ViewKind::Explainer => {
-                    let (rect, a) = explainer::show(ui, &mut self.settings, &self.explainer);
-                    action = a;
-                    rect
-                }
-                ViewKind::Scene => {
-                    if let Err(e) = &self.scene {
-                        ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
-                    }
-                    let r = scene::show(ui, &mut self.settings, self.results.scene.as_deref());
-                    scene_action = r.action;
-                    self.scene_floor = r.floor;
-                    r.rect
-                }
+            nav = header::show(ui, self);
+            let ctx = ViewCtx {
+                problem: &self.problem.source,
+                built: &self.problem.built,
             };
+            response = self
+                .views
+                .show(self.settings.view, ui, &mut self.settings, &ctx);
         });
-        if let Some(n) = nav {
-            self.navigate(n);
+        self.plot_rect = response.plot_rect;
+        match nav {
+            Some(header::HeaderAction::Lesson(n)) => self.navigate(n),
+            Some(header::HeaderAction::BackToScene) => self.settings.view = ViewKind::Scene,
+            Some(header::HeaderAction::BackToPreset) => self.settings.views.scene.point = None,
+            None => {}
         }
-        if let Some(a) = action {
-            self.update_job();
-            self.explainer.act(a);
-        }
-        if let Some(scene::SceneAction::OpenPoint(x)) = scene_action {
+        if let Some(x) = response.open_point {
             self.open_receiver_point(x);
         }
         if self.show_shortcuts {
@@ -828,57 +406,5 @@ impl eframe::App for RisLabApp {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, STORAGE_KEY, &self.settings);
-    }
-}
-
-/// Opens the app window; `preset` overrides the persisted preset. Without a display this
-/// returns an error suggesting `ris-lab export`.
-pub fn run_native(preset: Option<&str>) -> anyhow::Result<()> {
-    let has_display = std::env::var_os("DISPLAY").is_some()
-        || std::env::var_os("WAYLAND_DISPLAY").is_some()
-        || cfg!(any(target_os = "windows", target_os = "macos"));
-    if !has_display {
-        anyhow::bail!(
-            "no display found (DISPLAY and WAYLAND_DISPLAY are unset); \
-             use `ris-lab export --view figure1 --out figure1.png` to render views to PNG headless"
-        );
-    }
-    let preset = preset.map(str::to_string);
-    if let Some(name) = &preset {
-        // Fail early, on the command line, for an unknown preset.
-        Presets::builtin()?.get(name)?;
-    }
-    let options = |renderer| eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default()
-            .with_title("ris-lab")
-            .with_inner_size([1280.0, 800.0])
-            .with_min_inner_size([640.0, 400.0]),
-        persist_window: true,
-        renderer,
-        ..Default::default()
-    };
-    let creator = |preset: Option<String>| -> eframe::AppCreator<'static> {
-        Box::new(move |cc| {
-            let mut app = RisLabApp::new(cc);
-            if let Some(name) = &preset
-                && let Ok(p) = app.presets.get(name).cloned()
-            {
-                app.settings.apply_preset(&p);
-            }
-            Ok(Box::new(app))
-        })
-    };
-    // wgpu first; OpenGL (glow) when no wgpu adapter can draw to the window.
-    match eframe::run_native(
-        "ris-lab",
-        options(eframe::Renderer::Wgpu),
-        creator(preset.clone()),
-    ) {
-        Ok(()) => Ok(()),
-        Err(wgpu_err) => {
-            eprintln!("wgpu renderer unavailable ({wgpu_err}); trying OpenGL");
-            eframe::run_native("ris-lab", options(eframe::Renderer::Glow), creator(preset))
-                .map_err(|e| anyhow::anyhow!("cannot open the window: {e} (wgpu: {wgpu_err})"))
-        }
     }
 }

@@ -3,21 +3,155 @@
 //! as colour strips), their errors against time, and the numbers. Clicking the receiver
 //! opens that point's 1-D resampling problem in the distribution view.
 
+use std::sync::Arc;
+
 use egui::{Color32, RichText, Ui};
 use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use serde::{Deserialize, Serialize};
 
 use super::integrate::log_label;
 use super::settings::Settings;
-use crate::core::scene::{Scene, SceneMethod};
-use crate::worker::SceneOutput;
+use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::estimators::Estimator;
+use crate::core::limits;
+use crate::core::scene::Scene;
+use crate::worker::{Job, Output, SceneOutput, SceneSource};
 
 /// Colour of each method's curves.
-pub fn method_color(m: SceneMethod) -> Color32 {
+pub fn method_color(m: Estimator) -> Color32 {
     match m {
-        SceneMethod::Is => Color32::from_rgb(0x99, 0x99, 0x99),
-        SceneMethod::Ris => Color32::from_rgb(0xf2, 0x9e, 0x4c),
-        SceneMethod::StreamingRis => Color32::from_rgb(0x5c, 0xc2, 0x6b),
+        Estimator::Ris => Color32::from_rgb(0xf2, 0x9e, 0x4c),
+        Estimator::StreamingRis => Color32::from_rgb(0x5c, 0xc2, 0x6b),
+        _ => Color32::from_rgb(0x99, 0x99, 0x99),
     }
+}
+
+/// Settings of the scene view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SceneSettings {
+    /// A built-in scene's name or a scene file's path.
+    pub scene: String,
+    /// Candidates per sample of RIS and streaming RIS.
+    pub m: u64,
+    /// Equal time (each method renders for `seconds`) instead of equal samples (`spp`).
+    pub equal_time: bool,
+    pub seconds: f64,
+    pub spp: u64,
+    pub pixels: usize,
+    /// The receiver point whose 1-D problem the distribution view shows, if one was clicked.
+    pub point: Option<f64>,
+}
+
+impl Default for SceneSettings {
+    fn default() -> Self {
+        SceneSettings {
+            scene: "many-lights".into(),
+            m: 8,
+            equal_time: true,
+            seconds: 1.0,
+            spp: 64,
+            pixels: 256,
+            point: None,
+        }
+    }
+}
+
+/// The scene view: the loaded scene, its latest rendering, and how its radiance plot maps
+/// receiver x to the screen (for clicks, and for tests that click).
+#[derive(Default)]
+pub struct SceneView {
+    pub result: Option<Box<SceneOutput>>,
+    /// The scene of the last job (or why it could not be loaded).
+    pub scene: Option<Arc<Scene>>,
+    pub floor: Option<egui_plot::PlotTransform>,
+}
+
+impl View for SceneView {
+    type Settings = SceneSettings;
+    const TITLE: &'static str = "Scene (direct lighting)";
+    const CLI_NAME: &'static str = "scene";
+
+    fn job(
+        &self,
+        own: &SceneSettings,
+        s: &Settings,
+        _ctx: &ViewCtx,
+    ) -> Result<Option<Job>, String> {
+        Ok(Some(Job::Scene {
+            scene: SceneSource::Named(own.scene.trim().to_string()),
+            methods: vec![Estimator::Is, Estimator::Ris, Estimator::StreamingRis],
+            m: limits::M.clamp(own.m),
+            spp: limits::SPP.clamp(own.spp),
+            pixels: limits::PIXELS.clamp(own.pixels as u64) as usize,
+            seed: s.seed,
+            equal_time: own.equal_time.then_some(limits::SECONDS.clamp(own.seconds)),
+        }))
+    }
+
+    fn receive(&mut self, output: Output) {
+        match output {
+            Output::Scene(sc) => self.scene = Some(sc),
+            Output::Render(o) => self.result = Some(o),
+            _ => {}
+        }
+    }
+
+    fn show(
+        &mut self,
+        ui: &mut Ui,
+        own: &mut SceneSettings,
+        s: &Settings,
+        _ctx: &ViewCtx,
+    ) -> ViewResponse {
+        let r = show(ui, own, s.reproducible_display, self.result.as_deref());
+        self.floor = r.floor;
+        ViewResponse {
+            plot_rect: r.rect,
+            open_point: r.action.map(|SceneAction::OpenPoint(x)| x),
+        }
+    }
+
+    fn csv(&self, _own: &SceneSettings, _s: &Settings) -> Option<String> {
+        self.result.as_deref().map(csv)
+    }
+}
+
+/// The receiver's radiance per pixel (reference and each method with its standard error),
+/// then each method's totals as `# name,value` lines.
+fn csv(o: &SceneOutput) -> String {
+    use crate::report::cell;
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let mut header = vec!["x".to_string(), "reference".to_string()];
+    for run in &o.runs {
+        header.push(format!("{}_m{}", run.method.name(), run.m));
+        header.push(format!("{}_m{}_std_error", run.method.name(), run.m));
+    }
+    let _ = writeln!(out, "{}", header.join(","));
+    for i in 0..o.pixels {
+        let x = Scene::pixel_centre(i, o.pixels)[0];
+        let mut row = vec![cell(Some(x)), cell(o.reference.get(i).copied())];
+        for run in &o.runs {
+            row.push(cell(run.radiance.get(i).copied()));
+            row.push(cell(run.std_error.get(i).copied()));
+        }
+        let _ = writeln!(out, "{}", row.join(","));
+    }
+    for run in &o.runs {
+        let _ = writeln!(
+            out,
+            "# {},m={},spp={},mse={},seconds={},shadow_tests={},efficiency={}",
+            run.method.name(),
+            run.m,
+            run.spp,
+            cell(Some(run.mse)),
+            cell(Some(run.seconds)),
+            run.shadow_tests,
+            cell(run.efficiency)
+        );
+    }
+    out
 }
 
 /// Colour of the exact reference.
@@ -53,8 +187,7 @@ fn power_color(power: f64, lo: f64, hi: f64) -> Color32 {
 }
 
 /// Options above the plots.
-pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
-    let sc = &mut s.scene;
+fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
     ui.horizontal_wrapped(|ui| {
         ui.label("scene");
         egui::ComboBox::from_id_salt("scene name")
@@ -109,20 +242,25 @@ pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
 }
 
 /// Draws the view; returns the plots' screen rectangle and what the user did.
-pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&SceneOutput>) -> SceneResponse {
+fn show(
+    ui: &mut Ui,
+    s: &mut SceneSettings,
+    reproducible: bool,
+    out: Option<&SceneOutput>,
+) -> SceneResponse {
     options_ui(ui, s);
     let Some(o) = out else {
         ui.label("Rendering…");
         return SceneResponse::default();
     };
     let mut action = None;
-    let timed = !s.reproducible_display;
+    let timed = !reproducible;
     numbers(ui, o, timed);
     let top = ui.cursor().min;
     let avail = ui.available_height();
     let plots_h = (avail * 0.5).max(120.0);
     ui.columns(2, |cols| {
-        if let Some(a) = scene_plot(&mut cols[0], &o.scene, s.scene.point, plots_h) {
+        if let Some(a) = scene_plot(&mut cols[0], &o.scene, s.point, plots_h) {
             action = Some(a);
         }
         if timed {
@@ -133,7 +271,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&SceneOutput>) -> SceneRe
             );
         }
     });
-    let (a, floor) = radiance_plot(ui, o, s.scene.point, (avail * 0.32).max(100.0));
+    let (a, floor) = radiance_plot(ui, o, s.point, (avail * 0.32).max(100.0));
     if a.is_some() {
         action = a;
     }
@@ -150,8 +288,8 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
     let is_eff = o
         .runs
         .iter()
-        .find(|r| r.method == SceneMethod::Is)
-        .map(|r| r.efficiency);
+        .find(|r| r.method == Estimator::Is)
+        .and_then(|r| r.efficiency);
     egui::Grid::new("scene numbers")
         .striped(true)
         .show(ui, |ui| {
@@ -177,11 +315,11 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
                 ui.label(mono(r.shadow_tests.to_string()));
                 if timed {
                     ui.label(mono(format!("{:.2}", r.seconds)));
-                    ui.label(mono(format!("{:.3e}", r.efficiency)));
-                    match is_eff {
-                        Some(e) if e > 0.0 && e.is_finite() => {
-                            ui.label(mono(format!("{:.2}×", r.efficiency / e)))
-                        }
+                    ui.label(mono(crate::report::or_dash(r.efficiency, |v| {
+                        format!("{v:.3e}")
+                    })));
+                    match (r.efficiency, is_eff) {
+                        (Some(v), Some(e)) if e > 0.0 => ui.label(mono(format!("{:.2}×", v / e))),
                         _ => ui.label("—"),
                     };
                 } else {

@@ -1,63 +1,12 @@
-//! Everything the user sets, persisted between runs.
+//! Everything the user sets, persisted between runs: the problem and the shared parameters
+//! here, each view's own settings in [`Settings::views`].
 
 use serde::{Deserialize, Serialize};
 
+pub use super::view::{ViewKind, ViewSettings};
 use crate::core::limits;
 use crate::core::sir::Method;
 use crate::core::{Preset, ProblemSpec};
-
-/// The tabs of the central area (also `ris-lab export --view`, named by [`ViewKind::cli_name`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
-pub enum ViewKind {
-    #[default]
-    Distribution,
-    Figure1,
-    Integrate,
-    Tradeoff,
-    Explainer,
-    Scene,
-}
-
-impl ViewKind {
-    /// Every view, in tab order (keys 1, 2, … select them).
-    pub const ALL: [ViewKind; 6] = [
-        ViewKind::Distribution,
-        ViewKind::Figure1,
-        ViewKind::Integrate,
-        ViewKind::Tradeoff,
-        ViewKind::Explainer,
-        ViewKind::Scene,
-    ];
-
-    /// Tab title.
-    pub fn title(self) -> &'static str {
-        match self {
-            ViewKind::Distribution => "Distribution",
-            ViewKind::Figure1 => "Figure 1 (EGSR 2005)",
-            ViewKind::Integrate => "Integrate",
-            ViewKind::Tradeoff => "Trade-off",
-            ViewKind::Explainer => "Explainer",
-            ViewKind::Scene => "Scene (direct lighting)",
-        }
-    }
-
-    /// Name used on the command line (`--view`).
-    pub fn cli_name(self) -> &'static str {
-        match self {
-            ViewKind::Distribution => "distribution",
-            ViewKind::Figure1 => "figure1",
-            ViewKind::Integrate => "integrate",
-            ViewKind::Tradeoff => "tradeoff",
-            ViewKind::Explainer => "explainer",
-            ViewKind::Scene => "scene",
-        }
-    }
-
-    /// The view named `name` on the command line or in a lesson file.
-    pub fn from_cli_name(name: &str) -> Option<ViewKind> {
-        ViewKind::ALL.into_iter().find(|v| v.cli_name() == name)
-    }
-}
 
 /// The kinds of proposal the side panel offers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -157,153 +106,6 @@ impl ProposalSettings {
     }
 }
 
-/// How the finite-M curves of the figure view are estimated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum FigureEstimate {
-    /// The exact density (the truth).
-    #[default]
-    Exact,
-    /// A histogram of samples.
-    Histogram,
-    /// A kernel density estimate with a fixed bandwidth, as the paper's plot.
-    Kde,
-}
-
-/// Settings of the figure view.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct FigureSettings {
-    pub estimate: FigureEstimate,
-    /// Reflect samples at the domain ends in the KDE (removes the boundary artifact).
-    pub reflect: bool,
-    /// The finite M values, as typed ("1, 2, 8").
-    pub m_values: String,
-    /// Samples per M for histogram and KDE.
-    pub n: u64,
-    /// Kernel bandwidth for the KDE mode (0.045 reproduces the paper's curves).
-    pub bandwidth: f64,
-}
-
-impl Default for FigureSettings {
-    fn default() -> Self {
-        FigureSettings {
-            estimate: FigureEstimate::Exact,
-            reflect: false,
-            m_values: "1, 2, 8".into(),
-            n: 1_000_000,
-            bandwidth: PAPER_BANDWIDTH,
-        }
-    }
-}
-
-/// The Gaussian kernel bandwidth whose estimates reproduce the paper's M = 2 and M = 8
-/// peak heights (≈ 0.85 and ≈ 1.07 at θ ≈ π/12).
-pub const PAPER_BANDWIDTH: f64 = 0.045;
-
-/// Settings of the integrate view.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct IntegrateSettings {
-    pub n: u64,
-}
-
-impl Default for IntegrateSettings {
-    fn default() -> Self {
-        IntegrateSettings { n: 100_000 }
-    }
-}
-
-/// Settings of the trade-off view.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct TradeoffSettings {
-    pub m_values: String,
-    pub seconds_per_point: f64,
-    pub budget: f64,
-    pub target_error: f64,
-}
-
-impl Default for TradeoffSettings {
-    fn default() -> Self {
-        TradeoffSettings {
-            m_values: "1, 2, 4, 8, 16, 32, 64, 128".into(),
-            seconds_per_point: 0.1,
-            budget: 1.0,
-            target_error: 1e-3,
-        }
-    }
-}
-
-/// What the explainer's stem heights show.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum StemHeights {
-    /// w_j = g(X_j)/p(X_j).
-    #[default]
-    Weight,
-    /// w_j / Σw, the probability that candidate j is selected.
-    Probability,
-}
-
-/// Settings of the explainer view.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct ExplainerSettings {
-    /// Draws per second while playing (1 … 1000).
-    pub speed: f64,
-    pub heights: StemHeights,
-    /// Bins of the running histogram.
-    pub bins: usize,
-    /// Draws made as soon as the explainer starts (for `ris-lab export --draws`).
-    #[serde(skip)]
-    pub start_draws: u64,
-    /// Time allowed for the start draws (an error when they do not fit).
-    #[serde(skip)]
-    pub start_budget: Option<std::time::Duration>,
-}
-
-impl Default for ExplainerSettings {
-    fn default() -> Self {
-        ExplainerSettings {
-            speed: 10.0,
-            heights: StemHeights::Weight,
-            bins: 32,
-            start_draws: 0,
-            start_budget: None,
-        }
-    }
-}
-
-/// Settings of the scene view.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct SceneSettings {
-    /// A built-in scene's name or a scene file's path.
-    pub scene: String,
-    /// Candidates per sample of RIS and streaming RIS.
-    pub m: u64,
-    /// Equal time (each method renders for `seconds`) instead of equal samples (`spp`).
-    pub equal_time: bool,
-    pub seconds: f64,
-    pub spp: u64,
-    pub pixels: usize,
-    /// The receiver point whose 1-D problem the distribution view shows, if one was clicked.
-    pub point: Option<f64>,
-}
-
-impl Default for SceneSettings {
-    fn default() -> Self {
-        SceneSettings {
-            scene: "many-lights".into(),
-            m: 8,
-            equal_time: true,
-            seconds: 1.0,
-            spp: 64,
-            pixels: 256,
-            point: None,
-        }
-    }
-}
-
 /// Presentation mode: full screen and larger text, for a projector.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -343,16 +145,10 @@ pub struct Settings {
     pub bins: usize,
     pub seed: u64,
     pub method: Method,
-    pub show_kde: bool,
-    pub kde_reflect: bool,
-    pub show_proposal: bool,
     pub view: ViewKind,
     pub dark: bool,
-    pub figure: FigureSettings,
-    pub integrate: IntegrateSettings,
-    pub tradeoff: TradeoffSettings,
-    pub explainer: ExplainerSettings,
-    pub scene: SceneSettings,
+    /// Each view's own settings.
+    pub views: ViewSettings,
     pub presentation: PresentationSettings,
     /// The parameter panel is collapsed (H).
     pub panel_hidden: bool,
@@ -382,16 +178,9 @@ impl Default for Settings {
             bins: 64,
             seed: 2005,
             method: Method::Batch,
-            show_kde: false,
-            kde_reflect: false,
-            show_proposal: true,
             view: ViewKind::Distribution,
             dark: true,
-            figure: FigureSettings::default(),
-            integrate: IntegrateSettings::default(),
-            tradeoff: TradeoffSettings::default(),
-            explainer: ExplainerSettings::default(),
-            scene: SceneSettings::default(),
+            views: ViewSettings::default(),
             presentation: PresentationSettings::default(),
             panel_hidden: false,
             lesson_step: None,
@@ -411,7 +200,7 @@ impl Default for Settings {
 impl Settings {
     /// Loads a preset's problem and defaults (keeping N, seed, view and display choices).
     pub fn apply_preset(&mut self, p: &Preset) {
-        self.scene.point = None;
+        self.views.scene.point = None;
         self.preset = p.name.clone();
         self.target = p.spec.target.clone();
         self.integrand = p.spec.integrand.clone().unwrap_or_default();
@@ -420,12 +209,7 @@ impl Settings {
         self.domain_b = p.spec.domain[1].clone();
         self.exact = p.spec.exact.clone();
         self.m = p.m.max(1);
-        self.figure.m_values = p
-            .figure_m
-            .iter()
-            .map(|m| m.to_string())
-            .collect::<Vec<_>>()
-            .join(", ");
+        self.views.apply_preset(p);
     }
 
     /// Halves M (at least 1).
@@ -436,6 +220,17 @@ impl Settings {
     /// Doubles M (at most [`MAX_M`]).
     pub fn double_m(&mut self) {
         self.m = self.m.saturating_mul(2).min(MAX_M);
+    }
+
+    /// M, N, seed, method and bins as a sampling run's configuration (each at least 1).
+    pub fn sample_config(&self) -> crate::core::sample::SampleConfig {
+        crate::core::sample::SampleConfig {
+            m: self.m.max(1),
+            n: self.n.max(1),
+            seed: self.seed,
+            method: self.method,
+            bins: self.bins.max(1),
+        }
     }
 
     /// The problem as text.
@@ -497,7 +292,7 @@ mod tests {
     #[test]
     fn command_line_view_names_are_the_cli_names() {
         use clap::ValueEnum;
-        for v in ViewKind::ALL {
+        for &v in ViewKind::ALL {
             let name = v.to_possible_value().unwrap();
             assert_eq!(name.get_name(), v.cli_name());
             assert_eq!(ViewKind::from_cli_name(v.cli_name()), Some(v));

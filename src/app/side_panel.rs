@@ -44,7 +44,12 @@ fn expression_box(
 }
 
 /// Draws the panel; edits go straight into `settings`.
-pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<Problem, String>) {
+pub fn show(
+    ui: &mut Ui,
+    s: &mut Settings,
+    presets: &Presets,
+    problem: &Result<std::sync::Arc<Problem>, String>,
+) {
     ui.heading("ris-lab");
     ui.add_space(4.0);
     let current = presets
@@ -73,7 +78,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<P
         s.apply_preset(&p);
     }
     ui.separator();
-    if let Some(x) = s.scene.point {
+    if let Some(x) = s.views.scene.point {
         ui.label(
             RichText::new(format!(
                 "Showing the scene's receiver point x = {x}; editing a box below returns to \
@@ -186,7 +191,7 @@ pub fn show(ui: &mut Ui, s: &mut Settings, presets: &Presets, problem: &Result<P
         ui.label("]");
     });
     if edited {
-        s.scene.point = None;
+        s.views.scene.point = None;
         // A hand-edited problem is no longer the preset's; its exact value may not hold.
         if presets
             .get(&s.preset)

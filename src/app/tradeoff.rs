@@ -3,36 +3,116 @@
 
 use egui::{RichText, Ui};
 use egui_plot::{Legend, Line, LineStyle, Plot, Points, VLine};
+use serde::{Deserialize, Serialize};
 
 use super::figure1::color_for;
 use super::integrate::log_label;
-use super::settings::Settings;
-use crate::core::tradeoff::Tradeoff;
+use super::settings::{Settings, parse_m_list};
+use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::limits;
+use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
+use crate::worker::{Job, Output};
 
-pub fn options_ui(ui: &mut Ui, s: &mut Settings) {
+/// Settings of the trade-off view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TradeoffSettings {
+    pub m_values: String,
+    pub seconds_per_point: f64,
+    pub budget: f64,
+    pub target_error: f64,
+}
+
+impl Default for TradeoffSettings {
+    fn default() -> Self {
+        TradeoffSettings {
+            m_values: "1, 2, 4, 8, 16, 32, 64, 128".into(),
+            seconds_per_point: 0.1,
+            budget: 1.0,
+            target_error: 1e-3,
+        }
+    }
+}
+
+/// The trade-off view and its latest result.
+#[derive(Default)]
+pub struct TradeoffView {
+    pub result: Option<Box<Tradeoff>>,
+}
+
+impl View for TradeoffView {
+    type Settings = TradeoffSettings;
+    const TITLE: &'static str = "Trade-off";
+    const CLI_NAME: &'static str = "tradeoff";
+
+    fn job(
+        &self,
+        own: &TradeoffSettings,
+        s: &Settings,
+        ctx: &ViewCtx,
+    ) -> Result<Option<Job>, String> {
+        let config = TradeoffConfig {
+            m_values: parse_m_list(&own.m_values)?,
+            seed: s.seed,
+            seconds_per_point: limits::SECONDS.clamp(own.seconds_per_point),
+            budget: Some(own.budget).filter(|b| *b > 0.0),
+            target_error: Some(own.target_error).filter(|e| *e > 0.0),
+            ..TradeoffConfig::default()
+        };
+        Ok(Some(Job::Tradeoff {
+            problem: ctx.problem.clone()?,
+            config,
+        }))
+    }
+
+    fn receive(&mut self, output: Output) {
+        if let Output::Tradeoff(t) = output {
+            self.result = Some(t);
+        }
+    }
+
+    fn show(
+        &mut self,
+        ui: &mut Ui,
+        own: &mut TradeoffSettings,
+        _s: &Settings,
+        _ctx: &ViewCtx,
+    ) -> ViewResponse {
+        ViewResponse {
+            plot_rect: show(ui, own, self.result.as_deref()),
+            ..ViewResponse::default()
+        }
+    }
+
+    fn csv(&self, _own: &TradeoffSettings, _s: &Settings) -> Option<String> {
+        self.result.as_deref().map(crate::report::tradeoff_csv)
+    }
+}
+
+fn options_ui(ui: &mut Ui, s: &mut TradeoffSettings) {
     ui.horizontal_wrapped(|ui| {
         ui.label("M values");
-        ui.add(egui::TextEdit::singleline(&mut s.tradeoff.m_values).desired_width(180.0))
+        ui.add(egui::TextEdit::singleline(&mut s.m_values).desired_width(180.0))
             .on_hover_text("The M of the sweep, comma separated.");
-        if let Err(e) = super::settings::parse_m_list(&s.tradeoff.m_values) {
+        if let Err(e) = parse_m_list(&s.m_values) {
             ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
         }
         ui.add(
-            egui::DragValue::new(&mut s.tradeoff.seconds_per_point)
+            egui::DragValue::new(&mut s.seconds_per_point)
                 .range(0.01..=10.0)
                 .speed(0.01)
                 .prefix("s/point "),
         )
         .on_hover_text("Sampling time per measured point: longer is more precise.");
         ui.add(
-            egui::DragValue::new(&mut s.tradeoff.budget)
+            egui::DragValue::new(&mut s.budget)
                 .range(0.0..=1e6)
                 .speed(0.1)
                 .prefix("budget s "),
         )
         .on_hover_text("A time budget: the standard error each method reaches in it.");
         ui.add(
-            egui::DragValue::new(&mut s.tradeoff.target_error)
+            egui::DragValue::new(&mut s.target_error)
                 .range(0.0..=1e6)
                 .speed(1e-5)
                 .prefix("goal se "),
@@ -51,7 +131,9 @@ fn log_plot<'a>(id: &'a str, y: &'a str, height: f32) -> Plot<'a> {
         .y_axis_formatter(log_label)
 }
 
-pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&Tradeoff>) -> Option<egui::Rect> {
+/// Draws `out` with the view's options (also for pictures of a fixed result); returns the
+/// plots' screen rectangle.
+pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Option<egui::Rect> {
     options_ui(ui, s);
     let Some(t) = out else {
         ui.label("Measuring (the sweep takes a few seconds)…");
@@ -72,13 +154,10 @@ pub fn show(ui: &mut Ui, s: &mut Settings, out: Option<&Tradeoff>) -> Option<egu
     for a in &t.answers {
         let mut line = format!("{:<14} M = {:<5}", a.estimator.name(), a.m);
         if let Some(se) = a.std_error_at_budget {
-            line += &format!("  se in {} s ≈ {:.3e}", s.tradeoff.budget, se);
+            line += &format!("  se in {} s ≈ {:.3e}", s.budget, se);
         }
         if let Some(sec) = a.seconds_for_target {
-            line += &format!(
-                "  time to se {:.1e} ≈ {:.3} s",
-                s.tradeoff.target_error, sec
-            );
+            line += &format!("  time to se {:.1e} ≈ {:.3} s", s.target_error, sec);
         }
         ui.label(RichText::new(line).monospace().small());
     }

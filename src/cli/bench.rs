@@ -295,8 +295,9 @@ fn ui_bench() -> Result<()> {
             let deadline = Instant::now() + std::time::Duration::from_secs(10);
             while h
                 .state()
-                .results
+                .views
                 .distribution
+                .result
                 .as_ref()
                 .map(|d| d.sample.config.m)
                 != Some(want)
@@ -382,7 +383,7 @@ fn explainer_bench() -> Result<()> {
         m: 64,
         ..Settings::default()
     };
-    settings.explainer.speed = 1000.0;
+    settings.views.explainer.speed = 1000.0;
     let mut h = egui_kittest::Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
         .with_pixels_per_point(1.0)
@@ -398,7 +399,9 @@ fn explainer_bench() -> Result<()> {
     }
     let draws = h
         .state()
+        .views
         .explainer
+        .state
         .explainer()
         .map(|e| e.draws())
         .unwrap_or(0);

@@ -3,12 +3,13 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
+use ris_lab::app::figure1::FigureEstimate;
 use ris_lab::app::headless::export_png;
-use ris_lab::app::settings::{FigureEstimate, Settings, ViewKind};
-use ris_lab::core::explainer::MAX_EXPLAINER_M;
-use ris_lab::core::{CoreError, Presets};
+use ris_lab::app::settings::{Settings, ViewKind};
+use ris_lab::core::Presets;
+use ris_lab::core::limits;
 
 use super::parse;
 use super::sample::MethodArg;
@@ -117,43 +118,35 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     }
     if let Some(n) = args.n {
         s.n = n;
-        s.figure.n = n;
-        s.integrate.n = n;
+        s.views.figure.n = n;
+        s.views.integrate.n = n;
     }
-    s.figure.estimate = match args.estimate {
+    s.views.figure.estimate = match args.estimate {
         EstimateArg::Exact => FigureEstimate::Exact,
         EstimateArg::Histogram => FigureEstimate::Histogram,
         EstimateArg::Kde => FigureEstimate::Kde,
     };
-    s.figure.reflect = args.reflect;
-    s.show_kde = args.kde;
+    s.views.figure.reflect = args.reflect;
+    s.views.distribution.show_kde = args.kde;
     s.method = args.method.into();
     if s.view == ViewKind::Explainer {
-        if s.m > MAX_EXPLAINER_M {
-            bail!(CoreError::parameter(
-                "M",
-                format!(
-                    "the explainer shows at most M = {MAX_EXPLAINER_M} candidates, got {}",
-                    s.m
-                )
-            ));
-        }
-        s.explainer.start_draws = args.draws;
+        limits::EXPLAINER_M.check(s.m)?;
+        s.views.explainer.start_draws = args.draws;
     }
     if s.view == ViewKind::Scene {
         ris_lab::core::scene::Scene::load(&args.scene)?;
-        s.scene.scene = args.scene.clone();
-        s.scene.spp = args.spp;
-        s.scene.pixels = args.pixels as usize;
+        s.views.scene.scene = args.scene.clone();
+        s.views.scene.spp = args.spp;
+        s.views.scene.pixels = args.pixels as usize;
         if let Some(m) = args.m {
-            s.scene.m = m;
+            s.views.scene.m = m;
         }
         match args.time_budget {
             Some(t) => {
-                s.scene.equal_time = true;
-                s.scene.seconds = t;
+                s.views.scene.equal_time = true;
+                s.views.scene.seconds = t;
             }
-            None => s.scene.equal_time = false,
+            None => s.views.scene.equal_time = false,
         }
     } else {
         ris_lab::core::sample::SampleConfig {

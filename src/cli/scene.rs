@@ -6,10 +6,11 @@ use std::io::Write;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use ris_lab::core::CoreError;
+use ris_lab::core::estimators::Estimator;
 use ris_lab::core::limits;
 use ris_lab::core::scene::{
-    MSweep, Scene, SceneImage, SceneMethod, SweepConfig, m_sweep, mse, occluder_sweep, reference,
-    render, render_for,
+    Goal, MSweep, Scene, SceneImage, SweepConfig, efficiency, m_sweep, occluder_sweep, reference,
+    render,
 };
 use ris_lab::core::warning::{AbsentReason, Warning, messages, push_unique};
 use ris_lab::report::{json_num, or_dash};
@@ -27,12 +28,12 @@ pub enum SceneMethodChoice {
 }
 
 impl SceneMethodChoice {
-    fn methods(self) -> Vec<SceneMethod> {
+    fn methods(self) -> Vec<Estimator> {
         match self {
-            SceneMethodChoice::Is => vec![SceneMethod::Is],
-            SceneMethodChoice::Ris => vec![SceneMethod::Ris],
-            SceneMethodChoice::StreamingRis => vec![SceneMethod::StreamingRis],
-            SceneMethodChoice::All => SceneMethod::ALL.to_vec(),
+            SceneMethodChoice::Is => vec![Estimator::Is],
+            SceneMethodChoice::Ris => vec![Estimator::Ris],
+            SceneMethodChoice::StreamingRis => vec![Estimator::StreamingRis],
+            SceneMethodChoice::All => vec![Estimator::Is, Estimator::Ris, Estimator::StreamingRis],
         }
     }
 }
@@ -104,35 +105,39 @@ pub fn run(args: &SceneArgs) -> Result<()> {
     limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(args.spp))?;
     let methods = args.method.methods();
     let control = super::control();
+    let goal = match args.time_budget {
+        Some(t) => Goal::Seconds(t),
+        None => Goal::Samples(args.spp),
+    };
     let (reference, images) = with_threads(args.threads, || {
-        let reference = reference(&scene, pixels)?;
+        let reference = reference(&scene, pixels, &control)?;
         let images = methods
             .iter()
-            .map(|&method| match args.time_budget {
-                Some(t) => render_for(&scene, method, args.m, pixels, args.seed, t, &control),
-                None => {
-                    let total = pixels as u64 * args.spp;
-                    let _bar = progress::watch(&control, total, "samples", method.to_string());
-                    render(
-                        &scene, method, args.m, args.spp, pixels, args.seed, &control,
-                    )
-                }
+            .map(|&method| {
+                let _bar = match goal {
+                    Goal::Samples(spp) => Some(progress::watch(
+                        &control,
+                        pixels as u64 * spp,
+                        "samples",
+                        method.to_string(),
+                    )),
+                    Goal::Seconds(_) => None,
+                };
+                render(&scene, method, args.m, goal, pixels, args.seed, &control)
             })
             .collect::<ris_lab::core::Result<Vec<SceneImage>>>()?;
         Ok::<_, CoreError>((reference, images))
     })??;
     let errors: Vec<f64> = images
         .iter()
-        .map(|img| mse(img, &reference))
+        .map(|img| img.mse(&reference))
         .collect::<ris_lab::core::Result<_>>()?;
     let mut warnings = Vec::new();
     if reference.iter().all(|&r| r == 0.0) {
         warnings.push(Warning::DarkReceiver);
     }
     // 1/(MSE · seconds): absent when the error is exactly 0 (nothing to compare).
-    let eff = |i: usize| {
-        Some(1.0 / (errors[i] * images[i].seconds)).filter(|e| e.is_finite() && errors[i] > 0.0)
-    };
+    let eff = |i: usize| efficiency(errors[i], images[i].seconds);
     for (i, img) in images.iter().enumerate() {
         if eff(i).is_none() {
             push_unique(
@@ -146,7 +151,7 @@ pub fn run(args: &SceneArgs) -> Result<()> {
     }
     let is_eff = images
         .iter()
-        .position(|img| img.method == SceneMethod::Is)
+        .position(|img| img.method == Estimator::Is)
         .map(eff);
     let vs_is = |i: usize| match is_eff {
         Some(b) => eff(i).zip(b).map(|(e, b)| e / b),
@@ -166,7 +171,7 @@ pub fn run(args: &SceneArgs) -> Result<()> {
                         "spp": img.spp,
                         "mse": json_num(Some(errors[i])),
                         "seconds": img.seconds,
-                        "shadow_tests": img.shadow_rays,
+                        "shadow_tests": img.shadow_tests,
                         "occluder_tests": img.occluder_tests,
                         "candidates": img.candidates,
                         "null_samples": img.null_samples,
@@ -218,7 +223,7 @@ pub fn run(args: &SceneArgs) -> Result<()> {
                     img.spp,
                     errors[i],
                     img.seconds,
-                    img.shadow_rays,
+                    img.shadow_tests,
                     or_dash(eff(i), |v| format!("{v:.4e}")),
                     or_dash(vs_is(i), |v| format!("{v:.2}×"))
                 )?;
@@ -233,8 +238,8 @@ fn sweep_config(args: &SceneArgs, pixels: usize, m_values: Vec<u64>) -> Result<S
     limits::M_VALUES.check(m_values.len() as u64)?;
     Ok(SweepConfig {
         method: match args.method {
-            SceneMethodChoice::StreamingRis => SceneMethod::StreamingRis,
-            _ => SceneMethod::Ris,
+            SceneMethodChoice::StreamingRis => Estimator::StreamingRis,
+            _ => Estimator::Ris,
         },
         m_values,
         seconds_per_point: args.time_budget.unwrap_or(1.0),
@@ -251,7 +256,7 @@ fn point_json(p: &ris_lab::core::scene::SweepPoint, is_eff: f64) -> serde_json::
         "spp": p.spp,
         "mse": json_num(Some(p.mse)),
         "seconds": p.seconds,
-        "shadow_tests": p.shadow_rays,
+        "shadow_tests": p.shadow_tests,
         "variance_per_sample": json_num(Some(p.variance_per_sample)),
         "seconds_per_sample": p.seconds_per_sample,
         "efficiency": json_num(Some(p.efficiency)),
@@ -394,7 +399,7 @@ pub fn write_m_sweep(
             p.spp,
             p.mse,
             p.seconds,
-            p.shadow_rays,
+            p.shadow_tests,
             p.variance_per_sample,
             p.efficiency,
             p.efficiency / s.is.efficiency

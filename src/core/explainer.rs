@@ -10,6 +10,7 @@ use super::density::Curve;
 use super::density::exact::NormalizedTarget;
 use super::density::histogram::Histogram;
 use super::error::{CoreError, Result};
+use super::limits;
 use super::parallel::{CHUNK, chunk_rng};
 use super::problem::Problem;
 use super::sampling::Moments;
@@ -17,7 +18,10 @@ use super::sampling::Reservoir;
 use super::sir::{Method, Scratch, Sir};
 
 /// Largest M the explainer accepts: one draw stays well under a millisecond.
-pub const MAX_EXPLAINER_M: u64 = super::sir::BLOCK as u64;
+pub const MAX_EXPLAINER_M: u64 = limits::EXPLAINER_M.max;
+
+// A draw is one block of batch SIR, so that the explainer shows the core's own draw.
+const _: () = assert!(MAX_EXPLAINER_M as usize <= super::sir::BLOCK);
 
 /// Points of the p and g/∫g curves drawn behind the stems.
 const CURVE_POINTS: usize = 256;
@@ -130,20 +134,7 @@ pub struct Explainer {
 impl Explainer {
     /// An explainer with no draws yet; `bins` is the running histogram's bin count.
     pub fn new(problem: Problem, m: u64, method: Method, seed: u64, bins: usize) -> Result<Self> {
-        if m == 0 {
-            return Err(CoreError::parameter(
-                "M",
-                "at least one candidate is needed (M ≥ 1)",
-            ));
-        }
-        if m > MAX_EXPLAINER_M {
-            return Err(CoreError::parameter(
-                "M",
-                format!(
-                    "the explainer shows at most M = {MAX_EXPLAINER_M} candidates per draw, got {m}"
-                ),
-            ));
-        }
+        limits::EXPLAINER_M.check(m)?;
         if bins == 0 {
             return Err(CoreError::parameter("bins", "at least one bin is needed"));
         }

@@ -212,12 +212,30 @@ pub const OCCLUDERS: CountLimit = CountLimit {
     why: "every shadow ray tests every occluder",
 };
 
+/// The exact reference's work: pixels × emitters × (occluders + 1).
+pub const REFERENCE_WORK: CountLimit = CountLimit {
+    name: "pixels × emitters × (occluders + 1)",
+    min: 1,
+    max: 20_000_000_000,
+    why: "the exact reference integrates every emitter past every occluder at every pixel; \
+          this much takes about a minute",
+};
+
 /// Explainer draws made before a picture is exported.
 pub const DRAWS: CountLimit = CountLimit {
     name: "draws",
     min: 1,
     max: 10_000_000,
     why: "the explainer draws one output at a time for teaching",
+};
+
+/// Candidates per draw in the explainer (one block of batch SIR).
+pub const EXPLAINER_M: CountLimit = CountLimit {
+    name: "M",
+    min: 1,
+    max: 1024,
+    why: "the explainer shows every candidate of a draw and draws on the UI thread (one draw \
+          stays under a millisecond)",
 };
 
 /// Outputs of `bench`.

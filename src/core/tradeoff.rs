@@ -223,10 +223,31 @@ pub struct ModelFit {
     pub warnings: Vec<Warning>,
 }
 
+/// What the models are fitted to: one configuration's M, outputs, variance and cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measured {
+    pub m: u64,
+    /// Outputs (samples) the variance was measured on.
+    pub n: u64,
+    pub variance_per_sample: f64,
+    pub seconds_per_sample: f64,
+}
+
+impl From<&Point> for Measured {
+    fn from(p: &Point) -> Measured {
+        Measured {
+            m: p.m,
+            n: p.n,
+            variance_per_sample: p.variance_per_sample,
+            seconds_per_sample: p.seconds_per_sample,
+        }
+    }
+}
+
 /// Fits seconds per sample = T_y + M·T_x (relative errors weighted equally) and variance per
 /// sample = A + B/M (weighted by the inverse variance of each variance estimate) to the
 /// measured points of a sweep over M, and the optimum M* = √(B·T_y / (A·T_x)).
-pub fn fit_models(sweep: &[Point]) -> ModelFit {
+pub fn fit_models(sweep: &[Measured]) -> ModelFit {
     let mut warnings = Vec::new();
     let ms: Vec<f64> = sweep.iter().map(|p| p.m as f64).collect();
     // Cost: seconds per sample = T_y + M·T_x, relative errors weighted equally.
@@ -345,7 +366,7 @@ pub fn tradeoff(
         b,
         predicted_optimal_m,
         warnings: fit_warnings,
-    } = fit_models(&sweep);
+    } = fit_models(&sweep.iter().map(Measured::from).collect::<Vec<_>>());
     warnings.extend(fit_warnings);
     for p in sweep.iter().chain(&baselines) {
         if p.efficiency.is_none() {

@@ -151,7 +151,7 @@ pub fn emitter_offset(scene: &Scene, k: usize) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{SceneMethod, render};
+    use super::super::{Goal, render};
     use super::*;
     use crate::core::estimators::{Estimator, estimate};
     use crate::core::parallel::Control;
@@ -265,7 +265,16 @@ mod tests {
             &Control::new(),
         )
         .unwrap();
-        let img = render(&s, SceneMethod::Is, 1, n, pixels, 8, &Control::new()).unwrap();
+        let img = render(
+            &s,
+            Estimator::Is,
+            1,
+            Goal::Samples(n),
+            pixels,
+            8,
+            &Control::new(),
+        )
+        .unwrap();
         let (scene_mean, scene_var, scene_se) =
             (img.radiance[i], img.variance[i], img.std_error[i]);
         println!(

@@ -11,22 +11,32 @@
 //! and K occluders — milliseconds for the shipped scenes.
 
 use super::geometry::{Point, cross, sub};
-use super::{MAX_PIXELS, Scene};
+use rayon::prelude::*;
+
+use super::Scene;
 use crate::core::error::{CoreError, Result};
+use crate::core::limits;
+use crate::core::parallel::Control;
 
 /// The exact L_o at the centre of each of `pixels` receiver pixels
-/// ([`Scene::pixel_centre`]) of a valid scene.
-pub fn reference(scene: &Scene, pixels: usize) -> Result<Vec<f64>> {
+/// ([`Scene::pixel_centre`]) of a valid scene, in parallel; `control` can cancel it.
+pub fn reference(scene: &Scene, pixels: usize, control: &Control) -> Result<Vec<f64>> {
     scene.validate()?;
-    if pixels == 0 || pixels > MAX_PIXELS {
-        return Err(CoreError::parameter(
-            "pixels",
-            format!("{pixels}: between 1 and {MAX_PIXELS} receiver pixels are needed"),
-        ));
-    }
-    Ok((0..pixels)
-        .map(|i| reference_at(scene, Scene::pixel_centre(i, pixels)))
-        .collect())
+    limits::PIXELS.check(pixels as u64)?;
+    limits::REFERENCE_WORK.check(
+        (pixels as u64)
+            .saturating_mul(scene.emitters.len() as u64)
+            .saturating_mul(scene.occluders.len() as u64 + 1),
+    )?;
+    (0..pixels)
+        .into_par_iter()
+        .map(|i| {
+            if control.is_cancelled() {
+                return Err(CoreError::Cancelled);
+            }
+            Ok(reference_at(scene, Scene::pixel_centre(i, pixels)))
+        })
+        .collect()
 }
 
 /// The exact L_o at the receiver point `x` (on the floor, facing up); meaningful for a

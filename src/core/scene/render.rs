@@ -1,5 +1,5 @@
-//! Per-pixel estimators of the receiver's outgoing radiance: importance sampling of the
-//! lights by power, and RIS towards the unshadowed contribution (batch and streaming).
+//! The one progressive renderer of the receiver's outgoing radiance: importance sampling of
+//! the lights by power, and RIS towards the unshadowed contribution (batch and streaming).
 //!
 //! A candidate is a light drawn with probability ∝ power (alias table) and a uniform point
 //! y on it: density p(y) = L_e / Φ in the length measure, Φ = Σ power. Its target is the
@@ -8,101 +8,47 @@
 //! V(y) · (1/M) Σ w. A candidate with w = 0 (facing away, below the horizon) needs no shadow
 //! ray, nor does a RIS sample whose candidates all have w = 0 (a null sample).
 //!
-//! Outputs are numbered pixel-major (output j is sample j mod spp of pixel j / spp) and run
-//! in reproducible chunks ([`parallel::run_chunks`]), so an image depends only on the seed.
-//! A candidate consumes two uniform numbers (light, then position on it); IS consumes one
-//! more per sample, the selection number of a one-candidate batch draw, so RIS with M = 1
-//! reproduces IS sample for sample.
+//! A [`Renderer`] holds the scene prepared once ([`Prepared`]: lights, alias table,
+//! occluders) and accumulates passes into per-pixel moments: pass k uses the seed
+//! [`pass_seed`]`(seed, k)`, and the pass sizes follow one rule ([`Renderer::next_pass`]:
+//! 1, then doubling the samples so far, the last pass sized to what is left of the goal).
+//! The command line, the app's worker and the sweeps all render through it, so the same
+//! settings give the same image everywhere.
+//!
+//! Within a pass, outputs are numbered pixel-major (output j is sample j mod spp of pixel
+//! j / spp) and run in reproducible chunks ([`parallel::run_chunks`]), so an image depends
+//! only on the seed and the pass sizes. A candidate consumes two uniform numbers (light,
+//! then position on it); IS consumes one more per sample, the selection number of a
+//! one-candidate batch draw, so RIS with M = 1 reproduces IS sample for sample.
 
-use crate::core::sampling::Moments;
-use std::fmt;
-use std::str::FromStr;
+use std::sync::Arc;
 use std::time::Instant;
 
 use rand::Rng;
 use rand::RngExt;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
+use super::Scene;
 use super::geometry::{Occluders, Point, RECEIVER_NORMAL, geometry};
-use super::{MAX_PIXELS, Scene};
 use crate::core::error::{CoreError, Result};
-use crate::core::parallel::{self, Control};
-use crate::core::sampling::{AliasTable, Reservoir};
+use crate::core::estimators::Estimator;
+use crate::core::limits;
+use crate::core::parallel::{self, Control, Ticker};
+use crate::core::sampling::{AliasTable, Moments, Reservoir, prefix_sums, select_cumulative};
 
-/// Outputs between two looks at the cancel flag inside a chunk.
-const CANCEL_CHECK: u64 = 16;
-
-/// A per-pixel estimator of L_o.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SceneMethod {
-    /// Importance sampling: a light ∝ power, a uniform point on it, one shadow ray.
-    Is,
-    /// RIS, batch selection: M IS candidates resampled towards the unshadowed
-    /// contribution, one shadow ray for the chosen one.
-    Ris,
-    /// RIS with a weighted reservoir (O(1) memory, one extra uniform per candidate).
-    StreamingRis,
-}
-
-impl SceneMethod {
-    /// Every method.
-    pub const ALL: [SceneMethod; 3] =
-        [SceneMethod::Is, SceneMethod::Ris, SceneMethod::StreamingRis];
-
-    /// Short name: `is`, `ris` or `streaming-ris`.
-    pub fn name(self) -> &'static str {
-        match self {
-            SceneMethod::Is => "is",
-            SceneMethod::Ris => "ris",
-            SceneMethod::StreamingRis => "streaming-ris",
-        }
-    }
-
-    /// Whether the method resamples M candidates.
-    pub fn resamples(self) -> bool {
-        !matches!(self, SceneMethod::Is)
-    }
-}
-
-impl fmt::Display for SceneMethod {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for SceneMethod {
-    type Err = CoreError;
-
-    fn from_str(s: &str) -> Result<SceneMethod> {
-        let key = s.trim().to_ascii_lowercase();
-        SceneMethod::ALL
-            .into_iter()
-            .find(|m| m.name() == key)
-            .ok_or_else(|| {
-                CoreError::parameter(
-                    "method",
-                    format!(
-                        "unknown method `{}` (known: {})",
-                        s.trim(),
-                        SceneMethod::ALL.map(SceneMethod::name).join(", ")
-                    ),
-                )
-            })
-    }
-}
-
-/// A rendered receiver: per-pixel estimates of L_o and what they cost.
+/// What a rendering has accumulated: per-pixel estimates of L_o and what they cost.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SceneImage {
     /// The scene's name.
     pub scene: String,
-    /// The estimator used.
-    pub method: SceneMethod,
+    /// The estimator used (`is`, `ris` or `streaming-ris`).
+    pub method: Estimator,
     /// Candidates per sample (1 for IS).
     pub m: u64,
     /// Samples per pixel.
     pub spp: u64,
+    /// Passes the samples were taken in.
+    pub passes: u64,
     /// Mean radiance of each pixel.
     pub radiance: Vec<f64>,
     /// Standard error of each pixel's mean, √(variance / spp) (0 when spp = 1).
@@ -110,33 +56,19 @@ pub struct SceneImage {
     /// Sample variance of one sample of each pixel (0 when spp = 1).
     pub variance: Vec<f64>,
     /// Shadow rays traced (one per sample whose candidate can contribute).
-    pub shadow_rays: u64,
+    pub shadow_tests: u64,
     /// Ray–occluder intersection tests done by those rays (each stops at its first hit).
     pub occluder_tests: u64,
     /// Candidates drawn.
     pub candidates: u64,
     /// Samples whose candidates all had zero unshadowed contribution.
     pub null_samples: u64,
-    /// Wall-clock time of the rendering.
+    /// Rendering time (the passes only).
     pub seconds: f64,
 }
 
 impl SceneImage {
     /// Number of pixels.
-    /// Adds this image's per-pixel samples to `moments` (one per pixel).
-    pub fn merge_into(&self, moments: &mut [Moments]) {
-        for (mo, (&mean, &var)) in moments
-            .iter_mut()
-            .zip(self.radiance.iter().zip(&self.variance))
-        {
-            mo.merge(&Moments {
-                count: self.spp,
-                mean,
-                m2: var * self.spp.saturating_sub(1) as f64,
-            });
-        }
-    }
-
     pub fn pixels(&self) -> usize {
         self.radiance.len()
     }
@@ -149,22 +81,26 @@ impl SceneImage {
             self.variance.iter().sum::<f64>() / self.variance.len() as f64
         }
     }
+
+    /// Mean squared error against `reference` ([`mse`]).
+    pub fn mse(&self, reference: &[f64]) -> Result<f64> {
+        mse(&self.radiance, reference)
+    }
 }
 
-/// Mean squared error over the pixels of `image` against `reference` (same pixel count).
-pub fn mse(image: &SceneImage, reference: &[f64]) -> Result<f64> {
-    if image.radiance.len() != reference.len() || reference.is_empty() {
+/// Mean squared error over the pixels of `radiance` against `reference` (same pixel count).
+pub fn mse(radiance: &[f64], reference: &[f64]) -> Result<f64> {
+    if radiance.len() != reference.len() || reference.is_empty() {
         return Err(CoreError::parameter(
             "reference",
             format!(
                 "the image has {} pixels but the reference {}",
-                image.radiance.len(),
+                radiance.len(),
                 reference.len()
             ),
         ));
     }
-    let s: f64 = image
-        .radiance
+    let s: f64 = radiance
         .iter()
         .zip(reference)
         .map(|(a, b)| (a - b) * (a - b))
@@ -172,9 +108,29 @@ pub fn mse(image: &SceneImage, reference: &[f64]) -> Result<f64> {
     Ok(s / reference.len() as f64)
 }
 
-/// Efficiency 1 / (MSE · seconds) of `image` against `reference`.
-pub fn efficiency(image: &SceneImage, reference: &[f64]) -> Result<f64> {
-    Ok(1.0 / (mse(image, reference)? * image.seconds))
+/// Efficiency 1 / (MSE · seconds): None when it has no meaning (an error of exactly 0, or
+/// no time), which callers report as absent.
+pub fn efficiency(mse: f64, seconds: f64) -> Option<f64> {
+    Some(1.0 / (mse * seconds)).filter(|e| e.is_finite() && mse > 0.0 && seconds > 0.0)
+}
+
+/// The seed of pass `k` of a rendering with `seed` (pass 0 uses the seed itself).
+pub fn pass_seed(seed: u64, k: u64) -> u64 {
+    seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+}
+
+/// Checks a method, M and a pixel count for rendering.
+fn check(method: Estimator, m: u64, pixels: usize) -> Result<()> {
+    if method == Estimator::Uniform {
+        return Err(CoreError::parameter(
+            "method",
+            "the scene renders with is, ris or streaming-ris (uniform sampling of the \
+             emitters is not implemented)",
+        ));
+    }
+    limits::M.check(m)?;
+    limits::PIXELS.check(pixels as u64)?;
+    Ok(())
 }
 
 /// An emitter laid out for sampling.
@@ -192,19 +148,19 @@ struct Candidate {
     w: f64,
 }
 
-/// Counters and per-pixel moments of a run.
+/// Counters of a pass.
 #[derive(Debug, Clone, Default)]
 struct Tally {
-    rays: u64,
-    tests: u64,
+    shadow_tests: u64,
+    occluder_tests: u64,
     candidates: u64,
     nulls: u64,
 }
 
 impl Tally {
     fn add(&mut self, o: &Tally) {
-        self.rays += o.rays;
-        self.tests += o.tests;
+        self.shadow_tests += o.shadow_tests;
+        self.occluder_tests += o.occluder_tests;
         self.candidates += o.candidates;
         self.nulls += o.nulls;
     }
@@ -217,10 +173,19 @@ struct ChunkOut {
     tally: Tally,
 }
 
-/// A scene prepared for sampling.
-struct Prepared<'a> {
-    scene: &'a Scene,
-    /// The emitters of positive power.
+/// Buffers of one chunk's RIS samples.
+#[derive(Debug, Default)]
+struct Scratch {
+    ys: Vec<Point>,
+    ws: Vec<f64>,
+    cum: Vec<f64>,
+}
+
+/// A scene prepared for sampling: the lights of positive power, their alias table and the
+/// occluders, built once and shared by every pass.
+#[derive(Debug)]
+pub struct Prepared {
+    scene: Scene,
     lights: Vec<Light>,
     table: AliasTable,
     /// ρ/2 · Σ power: a candidate's weight is w = g/p = (ρ/2 L_e G)/(L_e / Σ power) =
@@ -229,8 +194,9 @@ struct Prepared<'a> {
     occluders: Occluders,
 }
 
-impl<'a> Prepared<'a> {
-    fn new(scene: &'a Scene) -> Result<Prepared<'a>> {
+impl Prepared {
+    /// Validates and prepares `scene`.
+    pub fn new(scene: &Scene) -> Result<Arc<Prepared>> {
         scene.validate()?;
         let lit: Vec<_> = scene.emitters.iter().filter(|e| e.power() > 0.0).collect();
         let powers: Vec<f64> = lit.iter().map(|e| e.power()).collect();
@@ -242,13 +208,18 @@ impl<'a> Prepared<'a> {
                 normal: e.segment.normal(),
             })
             .collect();
-        Ok(Prepared {
-            scene,
+        Ok(Arc::new(Prepared {
+            scene: scene.clone(),
             lights,
             table: AliasTable::new(&powers),
             weight_scale: 0.5 * scene.albedo * powers.iter().sum::<f64>(),
             occluders: Occluders::new(&scene.occluders),
-        })
+        }))
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
     }
 
     /// One IS candidate for receiver point x (two uniform numbers: the light, the point on
@@ -263,10 +234,10 @@ impl<'a> Prepared<'a> {
     }
 
     #[inline]
-    fn shadow(&self, x: Point, y: Point, tally: &mut Tally) -> bool {
+    fn visible(&self, x: Point, y: Point, tally: &mut Tally) -> bool {
         let (visible, tests) = self.occluders.visible(x, y);
-        tally.rays += 1;
-        tally.tests += tests;
+        tally.shadow_tests += 1;
+        tally.occluder_tests += tests;
         visible
     }
 
@@ -284,61 +255,39 @@ impl<'a> Prepared<'a> {
 
     /// One sample of L_o(x).
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     fn sample<R: Rng + ?Sized>(
         &self,
-        method: SceneMethod,
+        method: Estimator,
         m: u64,
         x: Point,
         rng: &mut R,
-        scratch: &mut (Vec<Point>, Vec<f64>),
+        s: &mut Scratch,
         tally: &mut Tally,
     ) -> f64 {
         match method {
-            SceneMethod::Is => {
-                let c = self.candidate(x, rng);
-                // The selection number of a one-candidate batch draw (stream alignment).
-                let _ = rng.random::<f64>();
-                tally.candidates += 1;
-                if c.w > 0.0 && self.shadow(x, c.y, tally) {
-                    c.w
-                } else {
-                    0.0
-                }
-            }
-            SceneMethod::Ris => {
-                let (ys, cum) = scratch;
-                ys.clear();
-                cum.clear();
-                let mut sum = 0.0;
+            Estimator::Ris => {
+                s.ys.clear();
+                s.ws.clear();
                 for _ in 0..m {
                     let c = self.candidate(x, rng);
-                    sum += c.w;
-                    ys.push(c.y);
-                    cum.push(sum);
+                    s.ys.push(c.y);
+                    s.ws.push(c.w);
                 }
+                let sum = prefix_sums(&s.ws, &mut s.cum);
                 tally.candidates += m;
                 let u = rng.random::<f64>();
                 if !(sum > 0.0) {
                     tally.nulls += 1;
                     return 0.0;
                 }
-                let target = u * sum;
-                let n = cum.len();
-                let mut k = cum.partition_point(|&c| c <= target);
-                if k >= n {
-                    k = n - 1;
-                    while k > 0 && cum[k] == cum[k - 1] {
-                        k -= 1;
-                    }
-                }
-                if self.shadow(x, ys[k], tally) {
+                let k = select_cumulative(&s.cum, u * sum);
+                if self.visible(x, s.ys[k], tally) {
                     sum / m as f64
                 } else {
                     0.0
                 }
             }
-            SceneMethod::StreamingRis => {
+            Estimator::StreamingRis => {
                 let mut r = Reservoir::<Point>::new();
                 for _ in 0..m {
                     let c = self.candidate(x, rng);
@@ -347,7 +296,7 @@ impl<'a> Prepared<'a> {
                 tally.candidates += m;
                 match r.sample() {
                     Some(&y) => {
-                        if self.shadow(x, y, tally) {
+                        if self.visible(x, y, tally) {
                             r.mean_weight()
                         } else {
                             0.0
@@ -359,6 +308,18 @@ impl<'a> Prepared<'a> {
                     }
                 }
             }
+            // IS (and nothing else reaches here: `check` refuses uniform sampling).
+            _ => {
+                let c = self.candidate(x, rng);
+                // The selection number of a one-candidate batch draw (stream alignment).
+                let _ = rng.random::<f64>();
+                tally.candidates += 1;
+                if c.w > 0.0 && self.visible(x, c.y, tally) {
+                    c.w
+                } else {
+                    0.0
+                }
+            }
         }
     }
 
@@ -366,7 +327,7 @@ impl<'a> Prepared<'a> {
     #[allow(clippy::too_many_arguments)]
     fn chunk<R: Rng + ?Sized>(
         &self,
-        method: SceneMethod,
+        method: Estimator,
         m: u64,
         spp: u64,
         pixels: usize,
@@ -376,10 +337,12 @@ impl<'a> Prepared<'a> {
         control: &Control,
     ) -> Result<ChunkOut> {
         let mut out = ChunkOut::default();
-        let mut scratch = (Vec::new(), Vec::new());
+        let mut scratch = Scratch::default();
         let mut current: Option<(usize, Moments)> = None;
+        let mut ticker = Ticker::default();
         for j in first..first + count {
-            if (j - first).is_multiple_of(CANCEL_CHECK) && control.is_cancelled() {
+            // A pass is never cut short (every pixel gets its samples): only cancelled.
+            if ticker.tick(control, j - first).is_err() {
                 return Err(CoreError::Cancelled);
             }
             let pixel = (j / spp) as usize;
@@ -401,7 +364,7 @@ impl<'a> Prepared<'a> {
             }
         }
         out.pixels.extend(current);
-        control.add_done(count);
+        ticker.finish(control, count);
         Ok(out)
     }
 
@@ -409,7 +372,7 @@ impl<'a> Prepared<'a> {
     #[allow(clippy::too_many_arguments)]
     fn pass(
         &self,
-        method: SceneMethod,
+        method: Estimator,
         m: u64,
         spp: u64,
         seed: u64,
@@ -418,9 +381,7 @@ impl<'a> Prepared<'a> {
         tally: &mut Tally,
     ) -> Result<()> {
         let pixels = moments.len();
-        let n = (pixels as u64).checked_mul(spp).ok_or_else(|| {
-            CoreError::parameter("spp", format!("{pixels} pixels × {spp} samples overflows"))
-        })?;
+        let n = limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(spp))?;
         let mut acc = (moments, tally);
         parallel::run_chunks(
             n,
@@ -450,157 +411,180 @@ impl<'a> Prepared<'a> {
     }
 }
 
-fn check_parameters(m: u64, pixels: usize) -> Result<()> {
-    if m == 0 {
-        return Err(CoreError::parameter(
-            "M",
-            "at least one candidate is needed (M ≥ 1)",
-        ));
-    }
-    if pixels == 0 || pixels > MAX_PIXELS {
-        return Err(CoreError::parameter(
-            "pixels",
-            format!("{pixels}: between 1 and {MAX_PIXELS} receiver pixels are needed"),
-        ));
-    }
-    Ok(())
+/// When a rendering is done: a number of samples per pixel, or a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Goal {
+    /// Equal samples: this many per pixel.
+    Samples(u64),
+    /// Equal time: this many seconds of rendering.
+    Seconds(f64),
 }
 
-fn image(
-    scene: &Scene,
-    method: SceneMethod,
+/// A progressive rendering: passes accumulated into per-pixel moments.
+#[derive(Debug, Clone)]
+pub struct Renderer {
+    prepared: Arc<Prepared>,
+    method: Estimator,
     m: u64,
-    spp: u64,
-    moments: &[Moments],
+    seed: u64,
+    moments: Vec<Moments>,
     tally: Tally,
+    spp: u64,
+    passes: u64,
     seconds: f64,
-) -> SceneImage {
-    let variance: Vec<f64> = moments.iter().map(Moments::variance).collect();
-    SceneImage {
-        scene: scene.name.clone(),
-        method,
-        m: if method.resamples() { m } else { 1 },
-        spp,
-        radiance: moments.iter().map(|mo| mo.mean).collect(),
-        std_error: variance.iter().map(|v| (v / spp as f64).sqrt()).collect(),
-        variance,
-        shadow_rays: tally.rays,
-        occluder_tests: tally.tests,
-        candidates: tally.candidates,
-        null_samples: tally.nulls,
-        seconds,
+    /// Samples per pixel and seconds of the last pass.
+    last: Option<(u64, f64)>,
+}
+
+impl Renderer {
+    /// A rendering of `pixels` receiver pixels with `method` (`m` candidates per sample for
+    /// RIS; ignored by IS); nothing is rendered yet.
+    pub fn new(
+        prepared: Arc<Prepared>,
+        method: Estimator,
+        m: u64,
+        pixels: usize,
+        seed: u64,
+    ) -> Result<Renderer> {
+        check(method, m, pixels)?;
+        Ok(Renderer {
+            prepared,
+            method,
+            m: if method.resampling().is_some() { m } else { 1 },
+            seed,
+            moments: vec![Moments::default(); pixels],
+            tally: Tally::default(),
+            spp: 0,
+            passes: 0,
+            seconds: 0.0,
+            last: None,
+        })
+    }
+
+    /// The method.
+    pub fn method(&self) -> Estimator {
+        self.method
+    }
+
+    /// Samples per pixel so far.
+    pub fn spp(&self) -> u64 {
+        self.spp
+    }
+
+    /// Seconds of rendering so far.
+    pub fn seconds(&self) -> f64 {
+        self.seconds
+    }
+
+    /// Samples so far whose candidates all had zero unshadowed contribution.
+    pub fn null_samples(&self) -> u64 {
+        self.tally.nulls
+    }
+
+    /// The size of the next pass towards `goal` (None when it is reached): one sample per
+    /// pixel first, then as many as are done so far (doubling the total), the last pass
+    /// sized to what is left — of the samples, or of the time at the last pass's rate.
+    pub fn next_pass(&self, goal: Goal) -> Option<u64> {
+        if self.passes == 0 {
+            return Some(1);
+        }
+        let doubled = self.spp;
+        let next = match goal {
+            Goal::Samples(total) => doubled.min(total.saturating_sub(self.spp)),
+            Goal::Seconds(budget) => {
+                let left = budget - self.seconds;
+                let (spp, secs) = self.last.unwrap_or((1, 0.0));
+                let per = secs / spp.max(1) as f64;
+                let fits = if per > 0.0 {
+                    (left / per).floor()
+                } else {
+                    f64::MAX
+                };
+                if !(left > 0.0) || !(fits >= 1.0) {
+                    0
+                } else {
+                    (doubled as f64).min(fits).min(u32::MAX as f64) as u64
+                }
+            }
+        };
+        (next > 0).then_some(next)
+    }
+
+    /// Renders one pass of `spp` samples per pixel.
+    pub fn pass(&mut self, spp: u64, control: &Control) -> Result<()> {
+        limits::SPP.check(spp)?;
+        let t = Instant::now();
+        self.prepared.pass(
+            self.method,
+            self.m,
+            spp,
+            pass_seed(self.seed, self.passes),
+            control,
+            &mut self.moments,
+            &mut self.tally,
+        )?;
+        let secs = t.elapsed().as_secs_f64();
+        self.spp += spp;
+        self.passes += 1;
+        self.seconds += secs;
+        self.last = Some((spp, secs));
+        Ok(())
+    }
+
+    /// Passes until `goal` is reached.
+    pub fn run(&mut self, goal: Goal, control: &Control) -> Result<()> {
+        match goal {
+            Goal::Seconds(t) => limits::SECONDS.check(t).map(|_| ())?,
+            Goal::Samples(n) => limits::SPP.check(n).map(|_| ())?,
+        }
+        while let Some(spp) = self.next_pass(goal) {
+            self.pass(spp, control)?;
+        }
+        Ok(())
+    }
+
+    /// What has been accumulated.
+    pub fn image(&self) -> SceneImage {
+        let variance: Vec<f64> = self.moments.iter().map(Moments::variance).collect();
+        SceneImage {
+            scene: self.prepared.scene.name.clone(),
+            method: self.method,
+            m: self.m,
+            spp: self.spp,
+            passes: self.passes,
+            radiance: self.moments.iter().map(|mo| mo.mean).collect(),
+            std_error: self
+                .moments
+                .iter()
+                .map(|mo| (mo.variance() / mo.count.max(1) as f64).sqrt())
+                .collect(),
+            variance,
+            shadow_tests: self.tally.shadow_tests,
+            occluder_tests: self.tally.occluder_tests,
+            candidates: self.tally.candidates,
+            null_samples: self.tally.nulls,
+            seconds: self.seconds,
+        }
     }
 }
 
-/// Renders `pixels` receiver pixels with `spp` samples each (`m` candidates per sample for
-/// RIS; ignored by IS) on the current rayon pool. The image depends only on the seed, not
-/// on the thread count; `control` can cancel the run and reports progress in samples.
+/// Renders `pixels` receiver pixels of `scene` towards `goal` with `method` (`m` candidates
+/// per sample for RIS) on the current rayon pool. With a number of samples the image
+/// depends only on the seed, never on the thread count; `control` can cancel the run and
+/// reports progress in samples.
+#[allow(clippy::too_many_arguments)]
 pub fn render(
     scene: &Scene,
-    method: SceneMethod,
+    method: Estimator,
     m: u64,
-    spp: u64,
+    goal: Goal,
     pixels: usize,
     seed: u64,
     control: &Control,
 ) -> Result<SceneImage> {
-    check_parameters(m, pixels)?;
-    if spp == 0 {
-        return Err(CoreError::parameter(
-            "spp",
-            "at least one sample per pixel is needed",
-        ));
-    }
-    let start = Instant::now();
-    let prepared = Prepared::new(scene)?;
-    let mut moments = vec![Moments::default(); pixels];
-    let mut tally = Tally::default();
-    prepared.pass(method, m, spp, seed, control, &mut moments, &mut tally)?;
-    Ok(image(
-        scene,
-        method,
-        m,
-        spp,
-        &moments,
-        tally,
-        start.elapsed().as_secs_f64(),
-    ))
-}
-
-/// The seed of pass `k` of [`render_for`] (pass 0 uses the seed itself).
-fn pass_seed(seed: u64, k: u64) -> u64 {
-    seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-}
-
-/// Renders for about `seconds_budget` seconds: passes that double the samples per pixel
-/// (1, 1, 2, 4, … more) while the next one is predicted to fit, then one last pass sized to
-/// the time left. The image's `spp` is the total reached and `seconds` the time used; the
-/// image is reproducible for a seed given the same sequence of passes (which depends on
-/// timing). At least one sample per pixel is always taken.
-pub fn render_for(
-    scene: &Scene,
-    method: SceneMethod,
-    m: u64,
-    pixels: usize,
-    seed: u64,
-    seconds_budget: f64,
-    control: &Control,
-) -> Result<SceneImage> {
-    check_parameters(m, pixels)?;
-    if !(seconds_budget > 0.0 && seconds_budget.is_finite()) {
-        return Err(CoreError::parameter(
-            "time budget",
-            format!("{seconds_budget} s: it must be a positive number of seconds"),
-        ));
-    }
-    let start = Instant::now();
-    let prepared = Prepared::new(scene)?;
-    let mut moments = vec![Moments::default(); pixels];
-    let mut tally = Tally::default();
-    let mut total_spp = 0u64;
-    let mut next = 1u64;
-    let mut k = 0u64;
-    loop {
-        let t0 = Instant::now();
-        prepared.pass(
-            method,
-            m,
-            next,
-            pass_seed(seed, k),
-            control,
-            &mut moments,
-            &mut tally,
-        )?;
-        let pass_seconds = t0.elapsed().as_secs_f64();
-        total_spp += next;
-        k += 1;
-        let per_spp = pass_seconds / next as f64;
-        let left = seconds_budget - start.elapsed().as_secs_f64();
-        if !(left > 0.0) {
-            break;
-        }
-        let fits = if per_spp > 0.0 {
-            (left / per_spp).floor()
-        } else {
-            f64::MAX
-        };
-        // Double the total if it fits, else fill the time left.
-        let want = total_spp as f64;
-        let spp = want.min(fits).min(u32::MAX as f64);
-        if !(spp >= 1.0) {
-            break;
-        }
-        next = spp as u64;
-    }
-    Ok(image(
-        scene,
-        method,
-        m,
-        total_spp,
-        &moments,
-        tally,
-        start.elapsed().as_secs_f64(),
-    ))
+    let mut r = Renderer::new(Prepared::new(scene)?, method, m, pixels, seed)?;
+    r.run(goal, control)?;
+    Ok(r.image())
 }
 
 #[cfg(test)]
@@ -611,40 +595,54 @@ mod tests {
         Scene::builtin("penumbra").unwrap()
     }
 
-    #[test]
-    fn names_round_trip() {
-        for m in SceneMethod::ALL {
-            assert_eq!(m.name().parse::<SceneMethod>().unwrap(), m);
-            assert_eq!(
-                serde_json::to_string(&m).unwrap(),
-                format!("\"{}\"", m.name())
-            );
-        }
-        assert!("nope".parse::<SceneMethod>().is_err());
+    fn samples(
+        scene: &Scene,
+        method: Estimator,
+        m: u64,
+        spp: u64,
+        pixels: usize,
+        seed: u64,
+        c: &Control,
+    ) -> Result<SceneImage> {
+        render(scene, method, m, Goal::Samples(spp), pixels, seed, c)
     }
 
     #[test]
     fn counts_add_up() {
         let s = scene();
         let c = Control::new();
-        let is = render(&s, SceneMethod::Is, 1, 10, 8, 1, &c).unwrap();
+        let is = samples(&s, Estimator::Is, 1, 10, 8, 1, &c).unwrap();
         assert_eq!(is.candidates, 80);
-        assert!(is.shadow_rays <= 80);
-        assert!(is.occluder_tests <= is.shadow_rays);
-        for method in [SceneMethod::Ris, SceneMethod::StreamingRis] {
-            let r = render(&s, method, 4, 10, 8, 1, &c).unwrap();
+        assert!(is.shadow_tests <= 80);
+        assert!(is.occluder_tests <= is.shadow_tests * s.occluders.len() as u64);
+        for method in [Estimator::Ris, Estimator::StreamingRis] {
+            let r = samples(&s, method, 4, 10, 8, 1, &c).unwrap();
             assert_eq!(r.candidates, 320);
-            assert_eq!(r.shadow_rays + r.null_samples, 80);
+            assert_eq!(r.shadow_tests + r.null_samples, 80);
             assert_eq!(r.m, 4);
         }
         assert_eq!(c.done(), 240);
     }
 
     #[test]
+    fn passes_double_up_to_the_goal() {
+        let s = scene();
+        let mut r = Renderer::new(Prepared::new(&s).unwrap(), Estimator::Is, 1, 4, 1).unwrap();
+        let mut sizes = Vec::new();
+        while let Some(n) = r.next_pass(Goal::Samples(10)) {
+            sizes.push(n);
+            r.pass(n, &Control::new()).unwrap();
+        }
+        assert_eq!(sizes, [1, 1, 2, 4, 2]);
+        assert_eq!(r.image().spp, 10);
+        assert_eq!(r.image().passes, 5);
+    }
+
+    #[test]
     fn pixels_span_chunks() {
         // 3 pixels × 5000 samples cross chunk boundaries inside pixels.
         let s = scene();
-        let img = render(&s, SceneMethod::Is, 1, 5000, 3, 2, &Control::new()).unwrap();
+        let img = samples(&s, Estimator::Is, 1, 5000, 3, 2, &Control::new()).unwrap();
         assert_eq!(img.candidates, 15_000);
         // Pixel 1 (x = 1/2) is in the umbra.
         assert_eq!((img.radiance[1], img.std_error[1]), (0.0, 0.0));
@@ -655,16 +653,20 @@ mod tests {
     fn bad_parameters_rejected() {
         let s = scene();
         let c = Control::new();
-        assert!(render(&s, SceneMethod::Ris, 0, 1, 4, 1, &c).is_err());
-        assert!(render(&s, SceneMethod::Ris, 1, 0, 4, 1, &c).is_err());
-        assert!(render(&s, SceneMethod::Ris, 1, 1, 0, 1, &c).is_err());
-        assert!(render_for(&s, SceneMethod::Is, 1, 4, 1, f64::NAN, &c).is_err());
-        assert!(render_for(&s, SceneMethod::Is, 1, 4, 1, 0.0, &c).is_err());
-        let img = render(&s, SceneMethod::Is, 1, 1, 4, 1, &c).unwrap();
-        assert!(mse(&img, &[0.0; 3]).is_err());
+        assert!(samples(&s, Estimator::Ris, 0, 1, 4, 1, &c).is_err());
+        assert!(samples(&s, Estimator::Ris, 1, 0, 4, 1, &c).is_err());
+        assert!(samples(&s, Estimator::Ris, 1, 1, 0, 1, &c).is_err());
+        assert!(samples(&s, Estimator::Uniform, 1, 1, 4, 1, &c).is_err());
+        let t = |secs| render(&s, Estimator::Is, 1, Goal::Seconds(secs), 4, 1, &c);
+        assert!(t(f64::NAN).is_err());
+        assert!(t(0.0).is_err());
+        let img = samples(&s, Estimator::Is, 1, 1, 4, 1, &c).unwrap();
+        assert!(img.mse(&[0.0; 3]).is_err());
         let mut bad = s.clone();
         bad.emitters[0].radiance = f64::NAN;
-        assert!(render(&bad, SceneMethod::Is, 1, 1, 4, 1, &c).is_err());
+        assert!(samples(&bad, Estimator::Is, 1, 1, 4, 1, &c).is_err());
+        assert_eq!(efficiency(0.0, 1.0), None);
+        assert_eq!(efficiency(2.0, 0.5), Some(1.0));
     }
 
     #[test]
@@ -672,14 +674,23 @@ mod tests {
         let c = Control::new();
         c.cancel();
         assert_eq!(
-            render(&scene(), SceneMethod::Ris, 4, 10, 8, 1, &c),
+            samples(&scene(), Estimator::Ris, 4, 10, 8, 1, &c),
             Err(CoreError::Cancelled)
         );
     }
 
     #[test]
-    fn render_for_reaches_some_samples() {
-        let img = render_for(&scene(), SceneMethod::Ris, 4, 16, 3, 0.05, &Control::new()).unwrap();
+    fn equal_time_reaches_some_samples() {
+        let img = render(
+            &scene(),
+            Estimator::Ris,
+            4,
+            Goal::Seconds(0.05),
+            16,
+            3,
+            &Control::new(),
+        )
+        .unwrap();
         assert!(img.spp >= 1);
         assert_eq!(img.candidates, 4 * 16 * img.spp);
         assert!(img.seconds > 0.0);

@@ -10,12 +10,12 @@
 
 use serde::Serialize;
 
-use super::render::{SceneImage, SceneMethod, render_for};
+use super::render::{Goal, Prepared, Renderer, efficiency};
 use super::{Scene, reference};
 use crate::core::error::{CoreError, Result};
 use crate::core::estimators::Estimator;
+use crate::core::limits;
 use crate::core::parallel::Control;
-use crate::core::sampling::Moments;
 use crate::core::tradeoff::{self, ModelFit};
 
 /// The scene with `count` of its occluders, spread evenly over its list (occluder
@@ -42,7 +42,7 @@ pub fn with_occluders(scene: &Scene, count: usize) -> Result<Scene> {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepConfig {
     /// The resampling method swept over M: `Ris` or `StreamingRis`.
-    pub method: SceneMethod,
+    pub method: Estimator,
     /// The M values (each ≥ 1).
     pub m_values: Vec<u64>,
     /// Rendering time of each configuration, in seconds.
@@ -56,7 +56,7 @@ pub struct SweepConfig {
 impl Default for SweepConfig {
     fn default() -> Self {
         SweepConfig {
-            method: SceneMethod::Ris,
+            method: Estimator::Ris,
             m_values: vec![1, 2, 4, 8, 16, 32, 64],
             seconds_per_point: 1.0,
             rounds: 4,
@@ -69,7 +69,7 @@ impl Default for SweepConfig {
 /// One configuration measured at equal time.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepPoint {
-    pub method: SceneMethod,
+    pub method: Estimator,
     /// Candidates per sample (1 for IS).
     pub m: u64,
     /// Samples per pixel reached.
@@ -83,9 +83,9 @@ pub struct SweepPoint {
     pub seconds_per_sample: f64,
     /// 1 / (variance per sample · seconds per sample).
     pub efficiency: f64,
-    /// 1 / (MSE · seconds) of the merged image (noisier).
+    /// 1 / (MSE · seconds) of the merged image (noisier; NaN when the error is 0).
     pub mse_efficiency: f64,
-    pub shadow_rays: u64,
+    pub shadow_tests: u64,
     pub occluder_tests: u64,
 }
 
@@ -122,94 +122,63 @@ impl MSweep {
     }
 }
 
-/// A configuration's merged rounds.
-struct Accumulated {
-    moments: Vec<Moments>,
-    seconds: f64,
+/// A configuration rendered in interleaved rounds, with the fastest round's rate.
+struct Configuration {
+    renderer: Renderer,
     /// The fastest round's seconds per sample: the least disturbed by the rest of the machine.
     fastest: f64,
-    spp: u64,
-    rays: u64,
-    tests: u64,
 }
 
-impl Accumulated {
-    fn new(pixels: usize) -> Accumulated {
-        Accumulated {
-            moments: vec![Moments::default(); pixels],
-            seconds: 0.0,
-            fastest: f64::INFINITY,
-            spp: 0,
-            rays: 0,
-            tests: 0,
-        }
-    }
-
-    fn add(&mut self, img: &SceneImage) {
-        img.merge_into(&mut self.moments);
-        self.seconds += img.seconds;
-        let samples = img.spp as f64 * self.moments.len() as f64;
+impl Configuration {
+    /// Renders until `budget` seconds in all, timing this round.
+    fn round(&mut self, budget: f64, control: &Control) -> Result<()> {
+        let (spp0, t0) = (self.renderer.spp(), self.renderer.seconds());
+        self.renderer.run(Goal::Seconds(budget), control)?;
+        let spp = self.renderer.spp() - spp0;
+        let samples = spp as f64 * self.renderer.image().pixels() as f64;
         if samples > 0.0 {
-            self.fastest = self.fastest.min(img.seconds / samples);
+            self.fastest = self.fastest.min((self.renderer.seconds() - t0) / samples);
         }
-        self.spp += img.spp;
-        self.rays += img.shadow_rays;
-        self.tests += img.occluder_tests;
+        Ok(())
     }
 
-    fn point(&self, method: SceneMethod, m: u64, reference: &[f64]) -> SweepPoint {
-        let pixels = self.moments.len() as f64;
-        let mse = self
-            .moments
-            .iter()
-            .zip(reference)
-            .map(|(mo, r)| (mo.mean - r) * (mo.mean - r))
-            .sum::<f64>()
-            / pixels;
-        let variance = self.moments.iter().map(Moments::variance).sum::<f64>() / pixels;
+    fn point(&self, reference: &[f64]) -> Result<SweepPoint> {
+        let img = self.renderer.image();
+        let mse = img.mse(reference)?;
+        let variance = img.mean_variance();
         let sps = if self.fastest.is_finite() {
             self.fastest
         } else {
-            self.seconds / (self.spp as f64 * pixels)
+            img.seconds / (img.spp as f64 * img.pixels() as f64)
         };
-        SweepPoint {
-            method,
-            m: if method.resamples() { m } else { 1 },
-            spp: self.spp,
-            seconds: self.seconds,
+        Ok(SweepPoint {
+            method: img.method,
+            m: img.m,
+            spp: img.spp,
+            seconds: img.seconds,
             mse,
             variance_per_sample: variance,
             seconds_per_sample: sps,
             efficiency: 1.0 / (variance * sps),
-            mse_efficiency: 1.0 / (mse * self.seconds),
-            shadow_rays: self.rays,
-            occluder_tests: self.tests,
-        }
+            mse_efficiency: efficiency(mse, img.seconds).unwrap_or(f64::NAN),
+            shadow_tests: img.shadow_tests,
+            occluder_tests: img.occluder_tests,
+        })
     }
 }
 
 fn check(cfg: &SweepConfig) -> Result<()> {
-    if !cfg.method.resamples() {
+    if cfg.method.resampling().is_none() {
         return Err(CoreError::parameter(
             "method",
             "the sweep over M needs ris or streaming-ris",
         ));
     }
-    if cfg.m_values.is_empty() || cfg.m_values.contains(&0) {
-        return Err(CoreError::parameter(
-            "M values",
-            "need one or more M, each ≥ 1",
-        ));
+    limits::M_VALUES.check(cfg.m_values.len() as u64)?;
+    for &m in &cfg.m_values {
+        limits::M.check(m)?;
     }
-    if !(cfg.seconds_per_point > 0.0 && cfg.seconds_per_point.is_finite()) {
-        return Err(CoreError::parameter(
-            "time budget",
-            format!(
-                "{} s: it must be a positive number of seconds",
-                cfg.seconds_per_point
-            ),
-        ));
-    }
+    limits::SECONDS.check(cfg.seconds_per_point)?;
     if cfg.rounds == 0 {
         return Err(CoreError::parameter("rounds", "at least one round"));
     }
@@ -217,55 +186,52 @@ fn check(cfg: &SweepConfig) -> Result<()> {
 }
 
 /// IS and `cfg.method` at each M of `cfg.m_values` on `scene`, each for
-/// `cfg.seconds_per_point` seconds, on the current rayon pool; the cost and variance models
-/// fitted with [`tradeoff::fit_models`].
+/// `cfg.seconds_per_point` seconds (in `cfg.rounds` interleaved rounds), on the current
+/// rayon pool; the cost and variance models fitted with [`tradeoff::fit_models`].
 pub fn m_sweep(scene: &Scene, cfg: &SweepConfig, control: &Control) -> Result<MSweep> {
     check(cfg)?;
-    let reference = reference(scene, cfg.pixels)?;
-    let mut configs = vec![(SceneMethod::Is, 1)];
+    let reference = reference(scene, cfg.pixels, control)?;
+    let prepared = Prepared::new(scene)?;
+    let mut configs = vec![(Estimator::Is, 1)];
     configs.extend(cfg.m_values.iter().map(|&m| (cfg.method, m)));
-    let mut acc: Vec<Accumulated> = configs
+    let mut runs = configs
         .iter()
-        .map(|_| Accumulated::new(cfg.pixels))
-        .collect();
+        .enumerate()
+        .map(|(k, &(method, m))| {
+            Ok(Configuration {
+                renderer: Renderer::new(
+                    prepared.clone(),
+                    method,
+                    m,
+                    cfg.pixels,
+                    cfg.seed.wrapping_add(k as u64),
+                )?,
+                fastest: f64::INFINITY,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
     let budget = cfg.seconds_per_point / cfg.rounds as f64;
     for round in 0..cfg.rounds {
-        for (k, &(method, m)) in configs.iter().enumerate() {
-            let seed = cfg
-                .seed
-                .wrapping_add(1000 * round as u64)
-                .wrapping_add(k as u64);
-            let img = render_for(scene, method, m, cfg.pixels, seed, budget, control)?;
-            acc[k].add(&img);
+        for run in runs.iter_mut() {
+            run.round(budget * (round + 1) as f64, control)?;
         }
     }
-    let mut points: Vec<SweepPoint> = configs
+    let mut points = runs
         .iter()
-        .zip(&acc)
-        .map(|(&(method, m), a)| a.point(method, m, &reference))
-        .collect();
+        .map(|r| r.point(&reference))
+        .collect::<Result<Vec<SweepPoint>>>()?;
     let ris = points.split_off(1);
     let is = points.remove(0);
-    let as_tradeoff: Vec<tradeoff::Point> = ris
+    let measured: Vec<tradeoff::Measured> = ris
         .iter()
-        .map(|p| tradeoff::Point {
-            estimator: match p.method {
-                SceneMethod::StreamingRis => Estimator::StreamingRis,
-                _ => Estimator::Ris,
-            },
+        .map(|p| tradeoff::Measured {
             m: p.m,
             n: p.spp * cfg.pixels as u64,
-            estimate: f64::NAN,
-            std_error: f64::NAN,
             variance_per_sample: p.variance_per_sample,
             seconds_per_sample: p.seconds_per_sample,
-            efficiency: Some(p.efficiency).filter(|e| e.is_finite()),
-            tv_to_target: None,
-            kl_to_target: None,
-            null_samples: 0,
         })
         .collect();
-    let fit = tradeoff::fit_models(&as_tradeoff);
+    let fit = tradeoff::fit_models(&measured);
     let best = ris
         .iter()
         .max_by(|p, q| p.efficiency.total_cmp(&q.efficiency))
@@ -347,7 +313,7 @@ mod tests {
         };
         assert!(m_sweep(&s, &bad, &Control::new()).is_err());
         let bad = SweepConfig {
-            method: SceneMethod::Is,
+            method: Estimator::Is,
             ..cfg.clone()
         };
         assert!(m_sweep(&s, &bad, &Control::new()).is_err());

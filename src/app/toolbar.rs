@@ -1,0 +1,108 @@
+//! The toolbar: one tab per view, saving pictures and data, theme, panel, presentation mode,
+//! lesson and the shortcuts list.
+
+use super::RisLabApp;
+use super::lesson::LessonNav;
+use super::settings::{ViewKind, ZOOM_RANGE};
+use super::shortcuts::Command;
+
+impl RisLabApp {
+    /// The row above the views: the tabs, export, theme, panel, presentation, lesson.
+    pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            for (k, &v) in ViewKind::ALL.iter().enumerate() {
+                ui.selectable_value(&mut self.settings.view, v, v.title())
+                    .on_hover_text(format!("Show the {} view (key {}).", v.title(), k + 1));
+            }
+            ui.separator();
+            if ui
+                .button("Save window")
+                .on_hover_text("Save a PNG screenshot of the whole window (Ctrl+S).")
+                .clicked()
+            {
+                self.run(Command::Screenshot, ui.ctx());
+            }
+            if ui
+                .button("Save plot")
+                .on_hover_text("Save a PNG of the current plot alone.")
+                .clicked()
+            {
+                self.exporter
+                    .request_screenshot(ui.ctx(), self.plot_rect, &self.settings);
+            }
+            if ui
+                .button("Save CSV")
+                .on_hover_text("Save the data of the current view as CSV (Ctrl+E).")
+                .clicked()
+            {
+                self.run(Command::ExportCsv, ui.ctx());
+            }
+            ui.separator();
+            let label = if self.settings.dark {
+                "Light theme"
+            } else {
+                "Dark theme"
+            };
+            if ui
+                .button(label)
+                .on_hover_text("Switch between the dark and the light theme.")
+                .clicked()
+            {
+                self.settings.dark = !self.settings.dark;
+                ui.ctx().set_theme(if self.settings.dark {
+                    egui::Theme::Dark
+                } else {
+                    egui::Theme::Light
+                });
+            }
+            let panel = if self.settings.panel_hidden {
+                "Show panel"
+            } else {
+                "Hide panel"
+            };
+            if ui
+                .button(panel)
+                .on_hover_text("Collapse or restore the parameter panel (H).")
+                .clicked()
+            {
+                self.run(Command::TogglePanel, ui.ctx());
+            }
+            if ui
+                .selectable_label(self.settings.presentation.on, "Presentation")
+                .on_hover_text("Full screen with larger text, for a projector (F11).")
+                .clicked()
+            {
+                self.run(Command::TogglePresentation, ui.ctx());
+            }
+            if self.settings.presentation.on {
+                ui.add(
+                    egui::Slider::new(&mut self.settings.presentation.zoom, ZOOM_RANGE)
+                        .step_by(0.05)
+                        .text("zoom"),
+                )
+                .on_hover_text(
+                    "Text and widget size in presentation mode (Ctrl+Plus / Ctrl+Minus).",
+                );
+            }
+            if self.settings.lesson_step.is_none()
+                && !self.lesson.is_empty()
+                && ui
+                    .button("Lesson")
+                    .on_hover_text(
+                        "Step through the lesson: uniform Monte Carlo, importance sampling, SIR \
+                         as M grows, RIS, and where it fails (PageDown / PageUp).",
+                    )
+                    .clicked()
+            {
+                self.navigate(LessonNav::Start);
+            }
+            if ui
+                .button("Shortcuts")
+                .on_hover_text("List the keyboard shortcuts (? or F1).")
+                .clicked()
+            {
+                self.run(Command::ToggleShortcuts, ui.ctx());
+            }
+        });
+    }
+}

@@ -1,0 +1,116 @@
+//! The Figure 1 job: the exact SIR output density at several M (EGSR 2005, Figure 1), and
+//! histograms and kernel density estimates of samples at each.
+
+use crate::core::density::kde::{KdeOptions, kde};
+use crate::core::density::{Curve, ExactDensity, Kde};
+use crate::core::sample::{SampleConfig, sample};
+use crate::core::warning::or_unresolved;
+use crate::core::{CoreError, Problem};
+
+use super::distribution::target_curve;
+use super::{Output, Sink, Stats};
+
+/// One finite M of a figure job.
+#[derive(Debug, Clone)]
+pub struct FigureCurve {
+    pub m: u64,
+    /// The exact density (None when it cannot be resolved; a warning says why).
+    pub exact: Option<Curve>,
+    /// Histogram density (bin centres) and KDE from `n` samples, when sampled.
+    pub histogram: Option<Curve>,
+    pub kde: Option<Kde>,
+}
+
+/// What a figure job shows.
+#[derive(Debug, Clone)]
+pub struct FigureOutput {
+    pub curves: Vec<FigureCurve>,
+    /// M = ∞: g/∫g (None when ∫g cannot be resolved).
+    pub target: Option<Curve>,
+    pub n: u64,
+}
+
+/// The exact curves of every M first, then a histogram and KDE of samples for each.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run(
+    problem: &Problem,
+    m_values: &[u64],
+    n: u64,
+    seed: u64,
+    bins: usize,
+    kde_opts: &KdeOptions,
+    sink: &Sink,
+) -> Result<(), CoreError> {
+    let mut warnings = Vec::new();
+    let (xs, target) = target_curve(problem, &mut warnings)?;
+    let target = target.map(|(_, c)| c);
+    let mut curves: Vec<FigureCurve> = Vec::new();
+    for &m in m_values {
+        sink.check()?;
+        let e = or_unresolved(
+            ExactDensity::new_cancellable(&problem.target, &problem.proposal, m, sink.control),
+            &mut warnings,
+        )?;
+        curves.push(FigureCurve {
+            m,
+            exact: e.map(|e| Curve {
+                ys: e.eval_many(&xs),
+                xs: xs.clone(),
+            }),
+            histogram: None,
+            kde: None,
+        });
+    }
+    let send = |curves: &Vec<FigureCurve>, progress: f32, done: bool, samples: u64| {
+        sink.send(
+            Output::Figure(Box::new(FigureOutput {
+                curves: curves.clone(),
+                target: target.clone(),
+                n,
+            })),
+            progress,
+            done,
+            Stats {
+                samples,
+                warnings: warnings.clone(),
+                ..Stats::default()
+            },
+        );
+    };
+    if n == 0 {
+        // Exact curves only: nothing to sample.
+        send(&curves, 1.0, true, 0);
+        return Ok(());
+    }
+    send(&curves, 0.1, false, 0);
+    let mut samples = 0;
+    let total = curves.len().max(1);
+    for i in 0..curves.len() {
+        let cfg = SampleConfig {
+            m: curves[i].m,
+            n,
+            seed,
+            method: crate::core::sir::Method::Batch,
+            bins,
+        };
+        let r = sample(problem, &cfg, sink.control, |_| {})?;
+        samples += r.n_done;
+        let dens = r.density();
+        curves[i].histogram = Some(Curve {
+            xs: (0..r.hist.bins()).map(|k| r.hist.center(k)).collect(),
+            ys: dens,
+        });
+        curves[i].kde = Some(kde(&r.fine, &r.moments, r.n_done, kde_opts));
+        let done = i + 1 == curves.len();
+        send(
+            &curves,
+            0.1 + 0.9 * (i + 1) as f32 / total as f32,
+            done,
+            samples,
+        );
+    }
+    if curves.is_empty() {
+        send(&curves, 1.0, true, 0);
+    }
+    Ok(())
+}

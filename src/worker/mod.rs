@@ -1,0 +1,538 @@
+//! The only bridge between the views and the core: jobs in, progressive results out.
+//!
+//! The app submits a [`Job`] with [`Worker::submit`]; the previous job is cancelled at once
+//! (its [`Control`] is checked inside chunks) and the new one runs on the rayon pool,
+//! sending partial results as it refines. Results carry the generation of their job;
+//! [`Worker::poll`] drops those of stale generations. A panic inside a job becomes an
+//! error result; the worker keeps running. What jobs are made from — scenes, receiver
+//! problems, exact references — is built here, off the UI thread, and kept for the next
+//! job ([`sources`]). One file per kind of job: [`distribution`], [`figure`],
+//! [`integrate`], [`tradeoff`], [`scene`].
+
+pub mod distribution;
+pub mod figure;
+pub mod integrate;
+pub mod job;
+pub mod scene;
+pub mod sources;
+pub mod tradeoff;
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+use crate::core::CoreError;
+use crate::core::parallel::Control;
+use crate::core::warning::Warning;
+
+pub use crate::core::density::Curve;
+pub use distribution::{DistributionOutput, refinement_stages};
+pub use figure::{FigureCurve, FigureOutput};
+pub use integrate::{Convergence, IntegrateOutput};
+pub use job::{Job, JobResult, Output, ProblemSource, SceneSource};
+pub use scene::{SceneOutput, SceneRun};
+use sources::Sources;
+
+struct Envelope {
+    generation: u64,
+    job: Job,
+    control: Arc<Control>,
+    submitted: Instant,
+}
+
+/// Runs jobs off the UI thread. `notify` is called after every result is sent (the app
+/// passes egui's `request_repaint`).
+pub struct Worker {
+    jobs: Option<Sender<Envelope>>,
+    results: Receiver<JobResult>,
+    generation: u64,
+    current: Option<Arc<Control>>,
+    busy: bool,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl Worker {
+    /// Starts the dispatcher thread.
+    pub fn new(notify: Arc<dyn Fn() + Send + Sync>) -> Worker {
+        let (job_tx, job_rx) = channel::<Envelope>();
+        let (res_tx, res_rx) = channel::<JobResult>();
+        let thread = std::thread::Builder::new()
+            .name("ris-lab worker".into())
+            .spawn(move || dispatch(job_rx, res_tx, notify))
+            .ok();
+        Worker {
+            jobs: Some(job_tx),
+            results: res_rx,
+            generation: 0,
+            current: None,
+            busy: false,
+            thread,
+        }
+    }
+
+    /// Cancels the running job and queues `job`; returns its generation.
+    pub fn submit(&mut self, job: Job) -> u64 {
+        self.cancel();
+        self.generation += 1;
+        let control = Arc::new(Control::new());
+        self.current = Some(control.clone());
+        self.busy = true;
+        let env = Envelope {
+            generation: self.generation,
+            job,
+            control,
+            submitted: Instant::now(),
+        };
+        if let Some(tx) = &self.jobs
+            && tx.send(env).is_err()
+        {
+            self.busy = false;
+        }
+        self.generation
+    }
+
+    /// Cancels the running job, if any.
+    pub fn cancel(&mut self) {
+        if let Some(c) = self.current.take() {
+            c.cancel();
+        }
+        self.busy = false;
+    }
+
+    /// The generation of the last submitted job.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Whether the last submitted job is still running.
+    pub fn is_busy(&self) -> bool {
+        self.busy
+    }
+
+    /// Results of the current generation received since the last poll (stale ones dropped).
+    pub fn poll(&mut self) -> Vec<JobResult> {
+        let mut out = Vec::new();
+        while let Ok(r) = self.results.try_recv() {
+            if r.generation == self.generation {
+                if r.done {
+                    self.busy = false;
+                }
+                out.push(r);
+            }
+        }
+        out
+    }
+
+    /// Blocks until the current job finishes (or `timeout` passes); returns its results.
+    pub fn wait(&mut self, timeout: std::time::Duration) -> Vec<JobResult> {
+        let deadline = Instant::now() + timeout;
+        let mut out = Vec::new();
+        while self.busy {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                break;
+            }
+            match self
+                .results
+                .recv_timeout(left.min(std::time::Duration::from_millis(50)))
+            {
+                Ok(r) if r.generation == self.generation => {
+                    if r.done {
+                        self.busy = false;
+                    }
+                    out.push(r);
+                }
+                Ok(_) => {}
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+                Err(_) => break,
+            }
+        }
+        out
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.cancel();
+        self.jobs = None; // closes the channel: the dispatcher exits
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn dispatch(
+    jobs: Receiver<Envelope>,
+    results: Sender<JobResult>,
+    notify: Arc<dyn Fn() + Send + Sync>,
+) {
+    let mut sources = Sources::default();
+    while let Ok(mut env) = jobs.recv() {
+        // Only the newest queued job matters.
+        while let Ok(newer) = jobs.try_recv() {
+            env = newer;
+        }
+        if env.control.is_cancelled() {
+            continue;
+        }
+        let sink = Sink {
+            generation: env.generation,
+            results: &results,
+            notify: &notify,
+            control: &env.control,
+            submitted: env.submitted,
+        };
+        let outcome = catch_unwind(AssertUnwindSafe(|| run(&env.job, &mut sources, &sink)));
+        let message = match outcome {
+            Ok(Ok(())) => None,
+            Ok(Err(CoreError::Cancelled)) => None,
+            Ok(Err(e)) => Some(e.to_string()),
+            Err(panic) => Some(format!(
+                "internal error in the {} job: {}",
+                env.job.label(),
+                panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "panic".into())
+            )),
+        };
+        if let Some(msg) = message {
+            sink.send(Output::Error(msg), 1.0, true, Stats::default());
+        }
+    }
+}
+
+/// What a result tells the status bar besides its output.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Stats {
+    pub samples: u64,
+    pub samples_per_second: f64,
+    pub nulls: u64,
+    pub warnings: Vec<Warning>,
+}
+
+/// Where a running job sends its results.
+pub(crate) struct Sink<'a> {
+    generation: u64,
+    results: &'a Sender<JobResult>,
+    notify: &'a Arc<dyn Fn() + Send + Sync>,
+    pub control: &'a Control,
+    submitted: Instant,
+}
+
+impl Sink<'_> {
+    /// Sends a (partial or final) result.
+    pub fn send(&self, output: Output, progress: f32, done: bool, stats: Stats) {
+        let _ = self.results.send(JobResult {
+            generation: self.generation,
+            output,
+            progress,
+            done,
+            samples: stats.samples,
+            samples_per_second: stats.samples_per_second,
+            null_samples: stats.nulls,
+            warnings: stats.warnings,
+            elapsed: self.submitted.elapsed().as_secs_f64(),
+        });
+        (self.notify)();
+    }
+
+    /// `Err(Cancelled)` once the job is cancelled.
+    pub fn check(&self) -> Result<(), CoreError> {
+        if self.control.is_cancelled() {
+            Err(CoreError::Cancelled)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
+    // The worker builds a receiver point's problem: the app is sent its scene and it first.
+    let mut problem = |p: &ProblemSource| -> Result<_, CoreError> {
+        if let ProblemSource::ScenePoint { scene, .. } = p {
+            let scene = sources.scene(scene)?;
+            sink.send(Output::Scene(scene), 0.0, false, Stats::default());
+        }
+        let mut fresh = false;
+        let built = sources.problem(p, &mut fresh)?;
+        if fresh {
+            sink.send(Output::Problem(built.clone()), 0.0, false, Stats::default());
+        }
+        Ok(built)
+    };
+    match job {
+        Job::Problem(p) => {
+            let built = problem(p)?;
+            sink.send(Output::Problem(built), 1.0, true, Stats::default());
+            Ok(())
+        }
+        Job::Distribution {
+            problem: p,
+            config,
+            kde,
+        } => distribution::run(&*problem(p)?, config, *kde, sink),
+        Job::Figure {
+            problem: p,
+            m_values,
+            n,
+            seed,
+            bins,
+            kde,
+        } => figure::run(&*problem(p)?, m_values, *n, *seed, *bins, kde, sink),
+        Job::Integrate {
+            problem: p,
+            m,
+            n,
+            seed,
+        } => integrate::run(&*problem(p)?, *m, *n, *seed, sink),
+        Job::Tradeoff { problem: p, config } => tradeoff::run(&*problem(p)?, config, sink),
+        Job::Scene { .. } => scene::run(job, sources, sink),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::density::kde::KdeOptions;
+    use crate::core::estimators::Estimator;
+    use crate::core::sample::SampleConfig;
+    use crate::core::sir::Method;
+    use crate::core::{Presets, Problem};
+    use std::time::Duration;
+
+    fn problem() -> Problem {
+        Presets::builtin()
+            .unwrap()
+            .get("egsr2005-fig1")
+            .unwrap()
+            .spec
+            .build()
+            .unwrap()
+    }
+
+    fn built(p: Problem) -> ProblemSource {
+        ProblemSource::Built(Arc::new(p))
+    }
+
+    fn dist_job(m: u64, n: u64) -> Job {
+        Job::Distribution {
+            problem: built(problem()),
+            config: SampleConfig {
+                m,
+                n,
+                seed: 1,
+                method: Method::Batch,
+                bins: 32,
+            },
+            kde: Some(KdeOptions::default()),
+        }
+    }
+
+    #[test]
+    fn stages_grow_to_n() {
+        assert_eq!(
+            refinement_stages(1000, 1_000_000),
+            vec![400, 3200, 25600, 204800, 1000000]
+        );
+        assert_eq!(refinement_stages(1, 100), vec![100]);
+    }
+
+    #[test]
+    fn last_of_many_jobs_wins() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        for i in 0..50 {
+            w.submit(dist_job(1 + i, 200_000));
+        }
+        let results = w.wait(Duration::from_secs(60));
+        let last = results.last().expect("a result");
+        assert!(last.done);
+        match &last.output {
+            Output::Distribution(d) => {
+                assert_eq!(d.sample.config.m, 50);
+                assert_eq!(d.sample.n_done, 200_000);
+                assert!(d.exact.is_some());
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(results.iter().all(|r| r.generation == w.generation()));
+    }
+
+    /// A job on `target` that the worker must turn into an error result, and then go on.
+    fn fails_then_recovers(target: crate::core::Func, expect: &str) {
+        let mut w = Worker::new(Arc::new(|| {}));
+        let mut p = problem();
+        p.target = target;
+        w.submit(Job::Distribution {
+            problem: built(p),
+            config: SampleConfig {
+                m: 4,
+                n: 10_000,
+                seed: 1,
+                method: Method::Batch,
+                bins: 8,
+            },
+            kde: None,
+        });
+        match w.wait(Duration::from_secs(30)).last().map(|r| &r.output) {
+            Some(Output::Error(msg)) => assert!(msg.contains(expect), "{msg}"),
+            other => panic!("{other:?}"),
+        }
+        w.submit(dist_job(2, 1000));
+        let r = w.wait(Duration::from_secs(30));
+        assert!(matches!(
+            r.last().map(|r| &r.output),
+            Some(Output::Distribution(_))
+        ));
+    }
+
+    #[test]
+    fn errors_are_results() {
+        fails_then_recovers(
+            crate::core::Func::from_fn("nan", |x| if x > 1.0 { f64::NAN } else { 1.0 }),
+            "NaN",
+        );
+    }
+
+    #[test]
+    fn panics_become_errors() {
+        fails_then_recovers(
+            crate::core::Func::from_fn("boom", |_| panic!("boom")),
+            "internal error",
+        );
+    }
+
+    fn scene_job(methods: Vec<Estimator>, m: u64, spp: u64, equal_time: Option<f64>) -> Job {
+        Job::Scene {
+            scene: SceneSource::Named("many-lights".into()),
+            methods,
+            m,
+            spp,
+            pixels: if equal_time.is_some() { 256 } else { 64 },
+            seed: 3,
+            equal_time,
+        }
+    }
+
+    /// The renderings among `results` (the loaded scene comes first).
+    fn scene_outputs(results: &[JobResult]) -> Vec<&SceneOutput> {
+        assert!(matches!(results[0].output, Output::Scene(_)));
+        results[1..]
+            .iter()
+            .map(|r| match &r.output {
+                Output::Render(s) => s.as_ref(),
+                other => panic!("{other:?}"),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn scene_job_finishes_in_method_order() {
+        use crate::core::scene::mse;
+        let mut w = Worker::new(Arc::new(|| {}));
+        let methods = vec![Estimator::Ris, Estimator::Is, Estimator::StreamingRis];
+        w.submit(scene_job(methods.clone(), 4, 16, None));
+        let results = w.wait(Duration::from_secs(60));
+        assert!(results.last().is_some_and(|r| r.done));
+        assert!(results.iter().filter(|r| r.done).count() == 1);
+        let outs = scene_outputs(&results);
+        // Passes of 1, 1, 2, 4, 8 spp for each of 3 methods.
+        assert_eq!(outs.len(), 15);
+        assert_eq!(outs[0].runs.len(), 1);
+        let last = outs[outs.len() - 1];
+        assert_eq!(last.reference.len(), 64);
+        let got: Vec<Estimator> = last.runs.iter().map(|r| r.method).collect();
+        assert_eq!(got, methods);
+        for run in &last.runs {
+            assert_eq!(run.spp, 16);
+            assert_eq!(run.m, if run.method == Estimator::Is { 1 } else { 4 });
+            assert_eq!(run.curve.len(), 5);
+            assert_eq!(run.curve.last().map(|c| c.1), Some(run.mse));
+            assert!(run.curve.windows(2).all(|c| c[0].0 <= c[1].0));
+            assert!(run.shadow_tests > 0 && run.shadow_tests <= 16 * 64);
+            let want = mse(&run.radiance, &last.reference).unwrap();
+            assert!(
+                (run.mse - want).abs() <= 1e-12 * want,
+                "{} vs {want}",
+                run.mse
+            );
+            let eff = run.efficiency.unwrap();
+            assert!((eff - 1.0 / (want * run.seconds)).abs() <= 1e-9 * eff);
+            assert!(run.std_error.iter().all(|s| s.is_finite() && *s >= 0.0));
+        }
+        // Progress grows to 1.
+        assert!(results.windows(2).all(|r| r[0].progress <= r[1].progress));
+        assert_eq!(results.last().map(|r| r.progress), Some(1.0));
+    }
+
+    #[test]
+    fn scene_job_ris_with_one_candidate_is_is() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        w.submit(scene_job(vec![Estimator::Is, Estimator::Ris], 1, 8, None));
+        let results = w.wait(Duration::from_secs(60));
+        let outs = scene_outputs(&results);
+        let last = outs[outs.len() - 1];
+        assert_eq!(last.runs[0].radiance, last.runs[1].radiance);
+        assert_eq!(last.runs[0].std_error, last.runs[1].std_error);
+        assert_eq!(last.runs[0].shadow_tests, last.runs[1].shadow_tests);
+    }
+
+    #[test]
+    fn scene_job_equal_time_and_first_result_soon() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        w.submit(scene_job(
+            vec![Estimator::Is, Estimator::Ris],
+            8,
+            1,
+            Some(0.15),
+        ));
+        let results = w.wait(Duration::from_secs(60));
+        assert!(results.last().is_some_and(|r| r.done));
+        // 256 pixels: the first pass (1 spp of IS) and the reference take milliseconds.
+        println!("first scene result after {:.4} s", results[0].elapsed);
+        assert!(results[0].elapsed < 1.0, "{}", results[0].elapsed);
+        let outs = scene_outputs(&results);
+        let last = outs[outs.len() - 1];
+        assert_eq!(last.runs.len(), 2);
+        for run in &last.runs {
+            assert!(run.spp > 1, "{}: {}", run.method, run.spp);
+            assert!(run.seconds < 0.5, "{}: {}", run.method, run.seconds);
+            assert!(run.curve.len() >= 2);
+            assert!(run.curve.iter().all(|c| c.0 <= run.seconds && c.1 > 0.0));
+        }
+        // A change of M reuses the cached reference: the first pass shows at once.
+        w.submit(scene_job(vec![Estimator::Ris], 16, 1, Some(0.05)));
+        let again = w.wait(Duration::from_secs(60));
+        println!(
+            "first result of the next job after {:.4} s",
+            again[0].elapsed
+        );
+        assert!(again[0].elapsed < 0.5, "{}", again[0].elapsed);
+    }
+
+    #[test]
+    fn scene_job_is_cancelled_and_bad_input_is_an_error() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        w.submit(scene_job(vec![Estimator::Ris], 64, 1 << 20, None));
+        std::thread::sleep(Duration::from_millis(50));
+        w.cancel();
+        // The next job runs only once the long one (minutes) has stopped.
+        let t = Instant::now();
+        w.submit(scene_job(vec![Estimator::Ris], 0, 4, None));
+        let r = w.wait(Duration::from_secs(20));
+        assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
+        match r.last().map(|r| &r.output) {
+            Some(Output::Error(msg)) => assert!(msg.contains("M"), "{msg}"),
+            other => panic!("{other:?}"),
+        }
+        assert!(!w.is_busy());
+        w.submit(scene_job(vec![Estimator::Is], 1, 4, Some(-1.0)));
+        match w.wait(Duration::from_secs(20)).last().map(|r| &r.output) {
+            Some(Output::Error(msg)) => assert!(msg.contains("time budget"), "{msg}"),
+            other => panic!("{other:?}"),
+        }
+    }
+}

@@ -1,0 +1,115 @@
+//! What jobs are made from, built on the worker's thread and kept for the next job: scenes
+//! (a file is parsed again only when its content changes), receiver-point problems and
+//! exact scene references.
+
+use std::sync::Arc;
+
+use crate::core::files::read_text;
+use crate::core::parallel::Control;
+use crate::core::scene::{Scene, receiver_problem, reference};
+use crate::core::{CoreError, Problem};
+
+use super::job::{ProblemSource, SceneSource};
+
+/// Entries kept in each cache.
+const KEEP: usize = 4;
+
+/// The worker's caches.
+#[derive(Default)]
+pub struct Sources {
+    /// (name or path, file content or "" for a built-in, the scene).
+    scenes: Vec<(String, String, Arc<Scene>)>,
+    /// (scene, x, the receiver problem).
+    points: Vec<(Arc<Scene>, f64, Arc<Problem>)>,
+    /// (scene, pixels, the exact reference).
+    references: Vec<(Arc<Scene>, usize, Arc<Vec<f64>>)>,
+}
+
+/// Puts `entry` first in `list`, keeping at most [`KEEP`].
+fn keep<T>(list: &mut Vec<T>, entry: T) {
+    list.insert(0, entry);
+    list.truncate(KEEP);
+}
+
+impl Sources {
+    /// The scene of `source`.
+    pub fn scene(&mut self, source: &SceneSource) -> Result<Arc<Scene>, CoreError> {
+        let name = match source {
+            SceneSource::Built(s) => return Ok(s.clone()),
+            SceneSource::Named(n) => n.trim(),
+        };
+        let builtin = Scene::builtin_names().contains(&name);
+        // A file is read (size-limited) each time, and parsed only when it changed.
+        let content = if builtin {
+            String::new()
+        } else {
+            let path = std::path::Path::new(name);
+            if !path.exists() {
+                // Scene::load says what is known.
+                return Scene::load(name).map(Arc::new);
+            }
+            read_text(path).map_err(|e| CoreError::parameter("scene", e.to_string()))?
+        };
+        if let Some((_, _, s)) = self
+            .scenes
+            .iter()
+            .find(|(n, c, _)| n == name && *c == content)
+        {
+            return Ok(s.clone());
+        }
+        let scene = Arc::new(if builtin {
+            Scene::builtin(name)?
+        } else {
+            Scene::from_toml(&content, name)?
+        });
+        self.scenes.retain(|(n, _, _)| n != name);
+        keep(&mut self.scenes, (name.to_string(), content, scene.clone()));
+        Ok(scene)
+    }
+
+    /// The problem of `source`; `fresh` is set when the worker built it (the app is sent it).
+    pub fn problem(
+        &mut self,
+        source: &ProblemSource,
+        fresh: &mut bool,
+    ) -> Result<Arc<Problem>, CoreError> {
+        *fresh = false;
+        match source {
+            ProblemSource::Built(p) => Ok(p.clone()),
+            ProblemSource::ScenePoint { scene, x } => {
+                let scene = self.scene(scene)?;
+                *fresh = true;
+                if let Some((_, _, p)) = self
+                    .points
+                    .iter()
+                    .find(|(s, px, _)| Arc::ptr_eq(s, &scene) && px == x)
+                {
+                    return Ok(p.clone());
+                }
+                let p = Arc::new(receiver_problem(&scene, *x)?);
+                keep(&mut self.points, (scene, *x, p.clone()));
+                Ok(p)
+            }
+        }
+    }
+
+    /// The exact reference of `scene` at `pixels` pixels (a change of M, method or budget
+    /// reuses it, so the first pass shows at once).
+    pub fn reference(
+        &mut self,
+        scene: &Arc<Scene>,
+        pixels: usize,
+        control: &Control,
+    ) -> Result<Arc<Vec<f64>>, CoreError> {
+        if let Some((_, _, r)) = self
+            .references
+            .iter()
+            .find(|(s, p, _)| *p == pixels && (Arc::ptr_eq(s, scene) || **s == **scene))
+        {
+            return Ok(r.clone());
+        }
+        let r = Arc::new(reference(scene, pixels, control)?);
+        keep(&mut self.references, (scene.clone(), pixels, r.clone()));
+        Ok(r)
+    }
+}
