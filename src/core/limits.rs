@@ -234,8 +234,8 @@ pub const EXPLAINER_M: CountLimit = CountLimit {
     name: "M",
     min: 1,
     max: 1024,
-    why: "the explainer shows every candidate of a draw and draws on the UI thread (one draw \
-          stays under a millisecond)",
+    why: "the explainer shows at most M = 1024 candidates: every candidate of a draw, drawn \
+          on the UI thread in under a millisecond",
 };
 
 /// Outputs of `bench`.

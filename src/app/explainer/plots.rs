@@ -1,0 +1,347 @@
+//! The explainer's drawings: the draw's numbers written out, the stems of the candidates,
+//! the running histogram the selected point falls into, and the running estimate.
+
+use egui::{RichText, Ui};
+use egui_plot::{Bar, BarChart, HLine, Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
+
+use super::super::distribution::{EXACT, HISTOGRAM, PROPOSAL, TARGET};
+use super::{
+    ExplainerSettings, LEGEND_MIN_HEIGHT, LEGIBLE_M, NEWCOMER, SELECTED, STEM, StemHeights,
+};
+use crate::core::explainer::{ExplainedDraw, Explainer};
+use crate::core::sir::Method;
+
+fn points(xs: &[f64], ys: &[f64], scale: f64) -> PlotPoints<'static> {
+    xs.iter()
+        .zip(ys)
+        .map(|(&x, &y)| [x, y * scale])
+        .collect::<Vec<_>>()
+        .into()
+}
+
+/// The draw's numbers written out.
+pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
+    let m = ex.m();
+    let mono = |t: String| RichText::new(t).monospace();
+    let Some(d) = ex.last() else {
+        ui.label(format!(
+            "No draw yet. Each draw takes M = {m} candidates X_j from p, weighs them by \
+             w_j = g(X_j)/p(X_j) and selects one with probability w_j/Σw."
+        ));
+        return;
+    };
+    let revealed = ex.revealed();
+    if d.method == Method::Streaming && !ex.is_committed() {
+        let j = revealed - 1;
+        let c = d.candidates[j];
+        let st = d.steps[j];
+        let pick = st
+            .pick
+            .map(|k| format!("X_{} = {:.4}", k + 1, d.candidates[k].x))
+            .unwrap_or_else(|| "none yet (all weights 0)".into());
+        ui.label(mono(format!(
+            "Draw {}: candidate {} of {m}: X = {:.4}, w = {:.4}, w_sum = {:.4}, \
+             replace with probability w/w_sum = {:.4}; u = {:.4} -> {}; current pick {pick}",
+            d.index + 1,
+            j + 1,
+            c.x,
+            c.w,
+            st.weight_sum,
+            st.replace_probability,
+            st.u,
+            if st.replaced { "replaced" } else { "kept" },
+        )));
+        return;
+    }
+    match d.selected {
+        Some(k) => {
+            let c = d.candidates[k];
+            let prob = c.w / d.weight_sum;
+            ui.label(mono(format!(
+                "Draw {}: M = {m}, Σw = {:.4}; selected X_{} = {:.4} (w = {:.4}, probability w/Σw = {:.4})",
+                d.index + 1,
+                d.weight_sum,
+                k + 1,
+                c.x,
+                c.w,
+                prob
+            )));
+            ui.label(mono(format!(
+                "RIS estimate of this draw: f(Y)/g(Y) · (1/M)Σw = {:.4} / {:.4} · {:.4} = {:.4}",
+                d.f_y,
+                c.g,
+                d.mean_weight(),
+                d.estimate
+            )));
+        }
+        None => {
+            ui.label(mono(format!(
+                "Draw {}: every weight is 0 (no candidate where g > 0): a null sample, estimate 0.",
+                d.index + 1
+            )));
+        }
+    }
+    let r = ex.estimate();
+    let exact = ex
+        .exact()
+        .map(|v| format!(", exact ∫f = {v:.4}"))
+        .unwrap_or_default();
+    ui.label(mono(format!(
+        "Running estimate after {} draws: {:.4} ± {:.4}{exact}",
+        r.draws, r.mean, r.std_error
+    )));
+}
+
+pub(super) fn stems_plot(
+    ui: &mut Ui,
+    own: &ExplainerSettings,
+    ex: &Explainer,
+    height: f32,
+    x: (f64, f64),
+) {
+    let d = ex.last();
+    let revealed = ex.revealed();
+    let probability = own.heights == StemHeights::Probability;
+    let (heights, selected, newcomer) = match d {
+        Some(d) => stem_heights(d, revealed, ex.is_committed(), probability),
+        None => (Vec::new(), None, None),
+    };
+    let max_h = heights.iter().map(|h| h.1).fold(0.0f64, f64::max);
+    let curve_max = ex
+        .target_curve()
+        .ys
+        .iter()
+        .chain(&ex.proposal_curve().ys)
+        .fold(0.0f64, |a, &b| a.max(b));
+    // p and g/∫g are drawn to the stems' scale (their shapes matter here, not their units).
+    let scale = if max_h > 0.0 && curve_max > 0.0 {
+        max_h / curve_max
+    } else {
+        1.0
+    };
+    let dense = ex.m() > LEGIBLE_M;
+    let bar_width = (x.1 - x.0) / if dense { 800.0 } else { 300.0 };
+    let y_label = if probability {
+        "w_j / Σw"
+    } else {
+        "w_j = g(X_j)/p(X_j)"
+    };
+    x_linked_plot("explainer stems", height, x)
+        .y_axis_label(y_label)
+        .show(ui, |plot| {
+            plot.line(
+                Line::new(
+                    "p (shape)",
+                    points(&ex.proposal_curve().xs, &ex.proposal_curve().ys, scale),
+                )
+                .color(PROPOSAL)
+                .style(LineStyle::dashed_loose())
+                .width(1.5),
+            );
+            plot.line(
+                Line::new(
+                    "g/∫g (shape)",
+                    points(&ex.target_curve().xs, &ex.target_curve().ys, scale),
+                )
+                .color(TARGET.gamma_multiply(0.6))
+                .width(1.5),
+            );
+            let alpha = if dense { 0.35 } else { 1.0 };
+            let bars: Vec<Bar> = heights
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| Some(*j) != selected && Some(*j) != newcomer)
+                .map(|(_, &(xj, h))| Bar::new(xj, h).width(bar_width))
+                .collect();
+            plot.bar_chart(BarChart::new("candidates", bars).color(STEM.gamma_multiply(alpha)));
+            if let Some(j) = newcomer {
+                let (xj, h) = heights[j];
+                plot.bar_chart(
+                    BarChart::new("newcomer", vec![Bar::new(xj, h).width(bar_width * 1.5)])
+                        .color(NEWCOMER),
+                );
+                plot.points(
+                    Points::new("newcomer", vec![[xj, h]])
+                        .radius(4.0)
+                        .color(NEWCOMER),
+                );
+            }
+            if let Some(k) = selected {
+                let (xk, h) = heights[k];
+                let name = if ex.is_committed() {
+                    "selected"
+                } else {
+                    "current pick"
+                };
+                plot.bar_chart(
+                    BarChart::new(name, vec![Bar::new(xk, h).width(bar_width * 2.0)])
+                        .color(SELECTED),
+                );
+                plot.points(Points::new(name, vec![[xk, h]]).radius(5.0).color(SELECTED));
+            }
+            if !dense {
+                let tops: Vec<[f64; 2]> = heights
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| Some(*j) != selected && Some(*j) != newcomer)
+                    .map(|(_, &(xj, h))| [xj, h])
+                    .collect();
+                plot.points(Points::new("candidates", tops).radius(3.0).color(STEM));
+            }
+        });
+}
+
+/// A plot over the domain whose x axis moves with the explainer's other x plot; short plots
+/// leave out their legend.
+fn x_linked_plot(name: &str, height: f32, x: (f64, f64)) -> Plot<'_> {
+    let plot = Plot::new(name)
+        .height(height)
+        .link_axis(egui::Id::unique("explainer x"), [true, false])
+        .include_x(x.0)
+        .include_x(x.1)
+        .include_y(0.0)
+        .allow_scroll(false);
+    if height >= LEGEND_MIN_HEIGHT {
+        plot.legend(Legend::default())
+    } else {
+        plot
+    }
+}
+
+/// (x, height) of every revealed candidate, the selected (or currently picked) one and the
+/// newcomer of a streaming step.
+fn stem_heights(
+    d: &ExplainedDraw,
+    revealed: usize,
+    committed: bool,
+    probability: bool,
+) -> (Vec<(f64, f64)>, Option<usize>, Option<usize>) {
+    let shown = &d.candidates[..revealed.min(d.candidates.len())];
+    let sum = if d.method == Method::Streaming && !committed {
+        d.steps[revealed - 1].weight_sum
+    } else {
+        d.weight_sum
+    };
+    let heights = shown
+        .iter()
+        .map(|c| {
+            let h = if probability {
+                if sum > 0.0 { c.w / sum } else { 0.0 }
+            } else {
+                c.w
+            };
+            (c.x, h)
+        })
+        .collect();
+    if d.method == Method::Streaming && !committed {
+        let st = d.steps[revealed - 1];
+        (heights, st.pick, Some(revealed - 1))
+    } else {
+        (heights, d.selected, None)
+    }
+}
+
+pub(super) fn histogram_plot(
+    ui: &mut Ui,
+    ex: &Explainer,
+    height: f32,
+    x: (f64, f64),
+    falling: Option<f32>,
+) {
+    let h = ex.histogram();
+    let density = ex.density();
+    let selected = ex.last().filter(|_| ex.is_committed()).and_then(|d| d.y());
+    let landed = selected
+        .and_then(|y| h.bin_of(y))
+        .filter(|_| falling.is_none());
+    let top = density
+        .iter()
+        .chain(&ex.target_curve().ys)
+        .fold(0.0f64, |a, &b| a.max(b));
+    x_linked_plot("explainer histogram", height, x)
+        .y_axis_label("density")
+        .show(ui, |plot| {
+            let bars: Vec<Bar> = density
+                .iter()
+                .enumerate()
+                .map(|(k, &y)| {
+                    let b = Bar::new(h.center(k), y).width(h.width());
+                    if Some(k) == landed {
+                        b.fill(SELECTED.gamma_multiply(0.8))
+                    } else {
+                        b
+                    }
+                })
+                .collect();
+            plot.bar_chart(
+                BarChart::new(format!("{} selected points", ex.draws()), bars)
+                    .color(HISTOGRAM.gamma_multiply(0.6)),
+            );
+            plot.line(
+                Line::new(
+                    "g/∫g",
+                    points(&ex.target_curve().xs, &ex.target_curve().ys, 1.0),
+                )
+                .color(TARGET)
+                .width(2.0),
+            );
+            plot.line(
+                Line::new(
+                    "p",
+                    points(&ex.proposal_curve().xs, &ex.proposal_curve().ys, 1.0),
+                )
+                .color(PROPOSAL)
+                .style(LineStyle::dashed_loose())
+                .width(1.5),
+            );
+            if let Some(y) = selected {
+                plot.vline(VLine::new("last selected", y).color(SELECTED).width(1.5));
+                if let (Some(t), Some(k)) = (falling, h.bin_of(y)) {
+                    // The point falls from the top of the plot onto its bin.
+                    let t = f64::from(t);
+                    let height = top * 1.05 * (1.0 - t * t) + density[k] * t * t;
+                    plot.points(
+                        Points::new("falling", vec![[y, height]])
+                            .radius(6.0)
+                            .color(SELECTED),
+                    );
+                }
+            }
+        });
+}
+
+pub(super) fn estimate_plot(ui: &mut Ui, ex: &Explainer) {
+    let hist = ex.history();
+    Plot::new("explainer estimate")
+        .legend(Legend::default())
+        .x_axis_label("draws")
+        .y_axis_label("running RIS estimate")
+        .allow_scroll(false)
+        .show(ui, |plot| {
+            let mean: Vec<[f64; 2]> = hist.iter().map(|r| [r.draws as f64, r.mean]).collect();
+            let hi: Vec<[f64; 2]> = hist
+                .iter()
+                .filter(|r| r.draws > 1)
+                .map(|r| [r.draws as f64, r.mean + 2.0 * r.std_error])
+                .collect();
+            let lo: Vec<[f64; 2]> = hist
+                .iter()
+                .filter(|r| r.draws > 1)
+                .map(|r| [r.draws as f64, r.mean - 2.0 * r.std_error])
+                .collect();
+            plot.line(Line::new("estimate", mean).color(HISTOGRAM).width(2.0));
+            plot.line(
+                Line::new("± 2 std errors", hi)
+                    .color(HISTOGRAM.gamma_multiply(0.5))
+                    .style(LineStyle::dashed_dense()),
+            );
+            plot.line(
+                Line::new("± 2 std errors", lo)
+                    .color(HISTOGRAM.gamma_multiply(0.5))
+                    .style(LineStyle::dashed_dense()),
+            );
+            if let Some(v) = ex.exact() {
+                plot.hline(HLine::new("exact ∫f", v).color(EXACT).width(1.5));
+            }
+        });
+}
