@@ -13,7 +13,7 @@ use super::function::Func;
 use super::limits;
 use super::parallel::Control;
 use super::proposal::Proposal;
-use super::sampling::{Reservoir, select_cumulative, split_exponent};
+use super::sampling::{Reservoir, prefix_sums, select_cumulative, split_exponent};
 
 /// Which form of resampling to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -197,34 +197,19 @@ impl<'a> Sir<'a> {
         s.ps.clear();
         s.ps.extend(s.xs.iter().map(|&x| self.proposal.pdf(x)));
         s.ws.clear();
-        s.cum.clear();
-        let mut sum = 0.0;
         for j in 0..n {
             let (g, p) = (s.gs[j], s.ps[j]);
             if !(g >= 0.0 && g.is_finite()) {
                 return Err(self.bad_target(s.xs[j], g));
             }
-            let w = if p > 0.0 {
+            s.ws.push(if p > 0.0 {
                 let w = g / p;
                 if w.is_finite() { w } else { f64::MAX }
             } else {
                 0.0
-            };
-            sum += w;
-            s.ws.push(w);
-            s.cum.push(sum);
+            });
         }
-        if !sum.is_infinite() {
-            return Ok((sum, 1.0));
-        }
-        // Rescale by the largest weight and redo the prefix sums.
-        let wmax = s.ws.iter().cloned().fold(0.0f64, f64::max);
-        let mut acc = 0.0;
-        for (c, w) in s.cum.iter_mut().zip(&s.ws) {
-            acc += *w / wmax;
-            *c = acc;
-        }
-        Ok((acc, wmax))
+        Ok(prefix_sums(&s.ws, &mut s.cum))
     }
 
     /// The batch draw for M ≤ [`BLOCK`], with what went into it: the candidates are left in

@@ -19,16 +19,27 @@ pub fn select_cumulative(cum: &[f64], target: f64) -> usize {
     k
 }
 
-/// Prefix sums of `weights` into `cum` (cleared first); returns the total.
+/// Prefix sums of `weights` (finite, ≥ 0) into `cum` (cleared first), and their total as
+/// (sum, scale), the true total being sum · scale: when the plain sum overflows, the weights
+/// are summed divided by the largest one (so a selection by `cum` stays exact).
 #[inline]
-pub fn prefix_sums(weights: &[f64], cum: &mut Vec<f64>) -> f64 {
+pub fn prefix_sums(weights: &[f64], cum: &mut Vec<f64>) -> (f64, f64) {
     cum.clear();
     let mut acc = 0.0;
     cum.extend(weights.iter().map(|w| {
         acc += w;
         acc
     }));
-    acc
+    if !acc.is_infinite() {
+        return (acc, 1.0);
+    }
+    let wmax = weights.iter().cloned().fold(0.0f64, f64::max);
+    let mut acc = 0.0;
+    for (c, w) in cum.iter_mut().zip(weights) {
+        acc += *w / wmax;
+        *c = acc;
+    }
+    (acc, wmax)
 }
 
 /// (m, e) with v = m · 2^e and m ∈ [1, 2), for a positive normal v.
@@ -45,7 +56,7 @@ mod tests {
     fn selects_by_cumulative_weight_and_never_a_zero_one() {
         let mut cum = Vec::new();
         let total = prefix_sums(&[1.0, 0.0, 3.0, 0.0], &mut cum);
-        assert_eq!(total, 4.0);
+        assert_eq!(total, (4.0, 1.0));
         assert_eq!(cum, [1.0, 1.0, 4.0, 4.0]);
         assert_eq!(select_cumulative(&cum, 0.0), 0);
         assert_eq!(select_cumulative(&cum, 0.999), 0);
@@ -54,6 +65,11 @@ mod tests {
         // Rounded up to the total: the last candidate with positive weight, not a zero one.
         assert_eq!(select_cumulative(&cum, 4.0), 2);
         assert_eq!(split_exponent(12.0), (1.5, 3));
+        // Beyond f64's range the sums are scaled by the largest weight.
+        let (sum, scale) = prefix_sums(&[f64::MAX, 0.0, f64::MAX / 2.0], &mut cum);
+        assert_eq!((sum, scale), (1.5, f64::MAX));
+        assert_eq!(select_cumulative(&cum, 0.9), 0);
+        assert_eq!(select_cumulative(&cum, 1.2), 2);
         assert_eq!(split_exponent(f64::MAX).1, 1023);
     }
 }

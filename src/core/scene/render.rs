@@ -273,7 +273,7 @@ impl Prepared {
                     s.ys.push(c.y);
                     s.ws.push(c.w);
                 }
-                let sum = prefix_sums(&s.ws, &mut s.cum);
+                let (sum, scale) = prefix_sums(&s.ws, &mut s.cum);
                 tally.candidates += m;
                 let u = rng.random::<f64>();
                 if !(sum > 0.0) {
@@ -282,7 +282,7 @@ impl Prepared {
                 }
                 let k = select_cumulative(&s.cum, u * sum);
                 if self.visible(x, s.ys[k], tally) {
-                    sum / m as f64
+                    (sum / m as f64) * scale
                 } else {
                     0.0
                 }
