@@ -1,5 +1,5 @@
 //! One writer per result type, for the command line and the app alike: CSV and JSON of
-//! sampled distributions, estimates and trade-off sweeps, and the tables the command line
+//! sampled distributions, estimates, trade-off sweeps and scene renderings, and the tables the command line
 //! prints. Numbers are written by [`Num`] (shortest exact text, exponent form for very small
 //! or large values); a number that is absent or not finite is an empty CSV cell, a JSON
 //! `null` or a `-` in a table, and the result's warnings say why.
@@ -10,12 +10,15 @@ use serde_json::{Value, json};
 
 use crate::core::Problem;
 use crate::core::estimators::Estimate;
+use crate::core::estimators::Estimator;
 use crate::core::explainer::Explainer;
 use crate::core::num::Num;
 use crate::core::sample::SampleResult;
+use crate::core::scene::{Goal, MSweep, Scene, Scored, SweepConfig, SweepPoint};
 use crate::core::sir::Method;
 use crate::core::tradeoff::Tradeoff;
 use crate::core::warning::{Warning, messages};
+use crate::worker::FigureOutput;
 
 /// A CSV cell: the number, or empty when it is absent or not finite.
 pub fn cell(v: Option<f64>) -> String {
@@ -299,6 +302,368 @@ pub fn explainer_csv(e: &Explainer) -> Option<String> {
             h.counts()[k],
             Num(*dens)
         );
+    }
+    Some(out)
+}
+
+/// Renderings of a scene's receiver, each scored against the exact reference.
+#[derive(Debug, Clone, Copy)]
+pub struct SceneRenders<'a> {
+    pub scene: &'a Scene,
+    /// The exact radiance of each pixel.
+    pub reference: &'a [f64],
+    pub runs: &'a [&'a Scored],
+    pub seed: u64,
+    pub goal: Goal,
+    pub warnings: &'a [Warning],
+}
+
+impl SceneRenders<'_> {
+    /// IS's efficiency, the base of the `vs IS` ratios (None without an IS run).
+    fn is_efficiency(&self) -> Option<Option<f64>> {
+        self.runs
+            .iter()
+            .find(|r| r.image.method == Estimator::Is)
+            .map(|r| r.efficiency)
+    }
+
+    /// The receiver's radiance per pixel (`x`, the reference, each method's mean and its
+    /// standard error), then each method's totals as `# name,key=value,...` lines.
+    pub fn csv(&self) -> String {
+        let mut out = String::new();
+        let mut header = vec!["x".to_string(), "reference".to_string()];
+        for run in self.runs {
+            let name = format!("{}_m{}", run.image.method.name(), run.image.m);
+            header.push(name.clone());
+            header.push(format!("{name}_std_error"));
+        }
+        let _ = writeln!(out, "{}", header.join(","));
+        let pixels = self.reference.len();
+        for i in 0..pixels {
+            let x = Scene::pixel_centre(i, pixels)[0];
+            let mut row = vec![cell(Some(x)), cell(Some(self.reference[i]))];
+            for run in self.runs {
+                row.push(cell(run.image.radiance.get(i).copied()));
+                row.push(cell(run.image.std_error.get(i).copied()));
+            }
+            let _ = writeln!(out, "{}", row.join(","));
+        }
+        let _ = writeln!(
+            out,
+            "# scene={},emitters={},occluders={},seed={},{}",
+            self.scene.name.replace(['\n', ','], " "),
+            self.scene.emitters.len(),
+            self.scene.occluders.len(),
+            self.seed,
+            match self.goal {
+                Goal::Samples(spp) => format!("spp={spp}"),
+                Goal::Seconds(t) => format!("time_budget={}", Num(t)),
+            }
+        );
+        for run in self.runs {
+            let img = &run.image;
+            let _ = writeln!(
+                out,
+                "# {},m={},spp={},mse={},seconds={},shadow_tests={},efficiency={}",
+                img.method.name(),
+                img.m,
+                img.spp,
+                cell(Some(run.mse)),
+                cell(Some(img.seconds)),
+                img.shadow_tests,
+                cell(run.efficiency)
+            );
+        }
+        for w in self.warnings {
+            let _ = writeln!(out, "# warning,\"{}\"", w.to_string().replace('"', "'"));
+        }
+        out
+    }
+
+    /// Each method's totals with the scene and the goal (no per-pixel arrays).
+    pub fn json(&self) -> Value {
+        let is_eff = self.is_efficiency();
+        let runs: Vec<_> = self
+            .runs
+            .iter()
+            .map(|r| {
+                let img = &r.image;
+                json!({
+                    "method": img.method.name(),
+                    "m": img.m,
+                    "spp": img.spp,
+                    "mse": json_num(Some(r.mse)),
+                    "seconds": img.seconds,
+                    "shadow_tests": img.shadow_tests,
+                    "occluder_tests": img.occluder_tests,
+                    "candidates": img.candidates,
+                    "null_samples": img.null_samples,
+                    "mean_variance": json_num(Some(img.mean_variance())),
+                    "efficiency": json_num(r.efficiency),
+                    "efficiency_vs_is": is_eff.map(|b| json_num(r.efficiency_vs(b))),
+                })
+            })
+            .collect();
+        let (time_budget, spp) = match self.goal {
+            Goal::Samples(spp) => (None, Some(spp)),
+            Goal::Seconds(t) => (Some(t), None),
+        };
+        json!({
+            "scene": self.scene.name,
+            "emitters": self.scene.emitters.len(),
+            "occluders": self.scene.occluders.len(),
+            "pixels": self.reference.len(),
+            "seed": self.seed,
+            "equal_time": time_budget.is_some(),
+            "time_budget": time_budget,
+            "spp": spp,
+            "runs": runs,
+            "warnings": messages(self.warnings),
+        })
+    }
+
+    /// The table of `ris-lab scene`.
+    pub fn table(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "scene {}: {} emitters, {} occluders, {} pixels; {} (seed {})",
+            self.scene.name,
+            self.scene.emitters.len(),
+            self.scene.occluders.len(),
+            self.reference.len(),
+            match self.goal {
+                Goal::Seconds(t) => format!("equal time, {t} s per method"),
+                Goal::Samples(spp) => format!("equal samples, {spp} per pixel"),
+            },
+            self.seed
+        );
+        let _ = writeln!(
+            out,
+            "{:<14} {:>4} {:>8} {:>11} {:>9} {:>13} {:>11} {:>7}",
+            "method", "M", "spp", "mse", "seconds", "shadow tests", "efficiency", "vs IS"
+        );
+        let is_eff = self.is_efficiency().flatten();
+        for r in self.runs {
+            let img = &r.image;
+            let _ = writeln!(
+                out,
+                "{:<14} {:>4} {:>8} {:>11.4e} {:>9.4} {:>13} {:>11} {:>7}",
+                img.method.name(),
+                img.m,
+                img.spp,
+                r.mse,
+                img.seconds,
+                img.shadow_tests,
+                or_dash(r.efficiency, |v| format!("{v:.4e}")),
+                or_dash(r.efficiency_vs(is_eff), |v| format!("{v:.2}×"))
+            );
+        }
+        out
+    }
+}
+
+fn point_json(p: &SweepPoint, is_eff: f64) -> Value {
+    json!({
+        "method": p.method.name(),
+        "m": p.m,
+        "spp": p.spp,
+        "mse": json_num(Some(p.mse)),
+        "seconds": p.seconds,
+        "shadow_tests": p.shadow_tests,
+        "variance_per_sample": json_num(Some(p.variance_per_sample)),
+        "seconds_per_sample": p.seconds_per_sample,
+        "efficiency": json_num(Some(p.efficiency)),
+        "mse_efficiency": json_num(Some(p.mse_efficiency)),
+        "efficiency_vs_is": json_num(Some(p.efficiency / is_eff)),
+    })
+}
+
+/// A sweep over M as JSON: the fitted cost model, IS and every M's point.
+pub fn m_sweep_json(s: &MSweep) -> Value {
+    json!({
+        "scene": s.scene,
+        "occluders": s.occluders,
+        "t_x": s.fit.t_x,
+        "t_y": s.fit.t_y,
+        "t_y_over_t_x": json_num(Some(s.cost_ratio())),
+        "a": s.fit.a,
+        "b": s.fit.b,
+        "predicted_m": json_num(s.fit.predicted_optimal_m),
+        "best_m": s.best_m,
+        "best_gain": json_num(Some(s.best_gain)),
+        "prediction_within_2": s.prediction_within_2(),
+        "is": point_json(&s.is, s.is.efficiency),
+        "ris": s.ris.iter().map(|p| point_json(p, s.is.efficiency)).collect::<Vec<_>>(),
+        "warnings": messages(&s.fit.warnings),
+    })
+}
+
+fn predicted(s: &MSweep) -> String {
+    s.fit
+        .predicted_optimal_m
+        .map(|m| format!("{m:.1}"))
+        .unwrap_or_else(|| "∞".into())
+}
+
+/// The table of a sweep over M (also printed by `ris-lab bench --scene`).
+pub fn m_sweep_table(s: &MSweep, seconds: f64, pixels: usize) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "scene {}: {} occluders, {pixels} pixels, equal time {seconds} s per configuration \
+         (efficiency = 1 / (variance per sample · seconds per sample))",
+        s.scene, s.occluders
+    );
+    let _ = writeln!(
+        out,
+        "{:<14} {:>4} {:>8} {:>11} {:>9} {:>13} {:>11} {:>11} {:>7}",
+        "method", "M", "spp", "mse", "seconds", "shadow tests", "var/sample", "efficiency", "vs IS"
+    );
+    for p in std::iter::once(&s.is).chain(&s.ris) {
+        let _ = writeln!(
+            out,
+            "{:<14} {:>4} {:>8} {:>11.4e} {:>9.3} {:>13} {:>11.4e} {:>11.4e} {:>6.2}×",
+            p.method.name(),
+            p.m,
+            p.spp,
+            p.mse,
+            p.seconds,
+            p.shadow_tests,
+            p.variance_per_sample,
+            p.efficiency,
+            p.efficiency / s.is.efficiency
+        );
+    }
+    let _ = writeln!(
+        out,
+        "best M = {} (efficiency {:.2}× IS); cost model: T_x = {:.1} ns, T_y = {:.1} ns \
+         (T_y/T_x = {:.1}), variance ≈ {:.4e} + {:.4e}/M, predicted M* = {}",
+        s.best_m,
+        s.best_gain,
+        s.fit.t_x * 1e9,
+        s.fit.t_y * 1e9,
+        s.cost_ratio(),
+        s.fit.a,
+        s.fit.b,
+        predicted(s)
+    );
+    for w in &s.fit.warnings {
+        let _ = writeln!(out, "warning: {w}");
+    }
+    out
+}
+
+/// Sweeps over M at several occluder counts as JSON.
+pub fn occluder_sweep_json(scene: &Scene, cfg: &SweepConfig, rows: &[MSweep]) -> Value {
+    json!({
+        "scene": scene.name,
+        "pixels": cfg.pixels,
+        "seconds_per_point": cfg.seconds_per_point,
+        "m_values": cfg.m_values,
+        "rows": rows.iter().map(m_sweep_json).collect::<Vec<_>>(),
+    })
+}
+
+/// The table of sweeps over M at several occluder counts: one row per count with the cost
+/// model's prediction and the measured best M.
+pub fn occluder_sweep_table(scene: &Scene, cfg: &SweepConfig, rows: &[MSweep]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "scene {}: occluders thinned evenly; {} at M = {:?} vs IS, {} s each, {} pixels",
+        scene.name, cfg.method, cfg.m_values, cfg.seconds_per_point, cfg.pixels
+    );
+    let _ = writeln!(
+        out,
+        "{:>9} {:>10} {:>10} {:>10} {:>11} {:>11} {:>11} {:>8}",
+        "occluders",
+        "T_x (ns)",
+        "T_y (ns)",
+        "T_y/T_x",
+        "predicted M*",
+        "best M",
+        "gain vs IS",
+        "within 2×"
+    );
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{:>9} {:>10.1} {:>10.1} {:>10.1} {:>11} {:>11} {:>10.2}× {:>8}",
+            r.occluders,
+            r.fit.t_x * 1e9,
+            r.fit.t_y * 1e9,
+            r.cost_ratio(),
+            predicted(r),
+            r.best_m,
+            r.best_gain,
+            match r.prediction_within_2() {
+                Some(true) => "yes",
+                Some(false) => "no",
+                None => "-",
+            }
+        );
+    }
+    out
+}
+
+/// Header of [`sweeps_csv`].
+pub const SWEEP_HEADER: &str = "occluders,method,m,spp,mse,seconds,shadow_tests,\
+                                variance_per_sample,seconds_per_sample,efficiency,efficiency_vs_is";
+
+/// Every measured point of sweeps over M (IS first in each), one row each.
+pub fn sweeps_csv(rows: &[MSweep]) -> String {
+    let mut out = format!("{SWEEP_HEADER}\n");
+    for s in rows {
+        for p in std::iter::once(&s.is).chain(&s.ris) {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{},{},{},{},{},{}",
+                s.occluders,
+                p.method.name(),
+                p.m,
+                p.spp,
+                cell(Some(p.mse)),
+                cell(Some(p.seconds)),
+                p.shadow_tests,
+                cell(Some(p.variance_per_sample)),
+                cell(Some(p.seconds_per_sample)),
+                cell(Some(p.efficiency)),
+                cell(Some(p.efficiency / s.is.efficiency))
+            );
+        }
+    }
+    out
+}
+
+/// θ, each exact curve (and its KDE when sampled), and M = ∞, one row per grid point.
+pub fn figure_csv(f: &FigureOutput) -> Option<String> {
+    let mut out = String::new();
+    let mut header = vec!["theta".to_string()];
+    for c in &f.curves {
+        header.push(format!("exact_m{}", c.m));
+        if c.kde.is_some() {
+            header.push(format!("kde_x_m{}", c.m));
+            header.push(format!("kde_m{}", c.m));
+        }
+    }
+    header.push("m_infinity".into());
+    let _ = writeln!(out, "{}", header.join(","));
+    let grid = f
+        .target
+        .as_ref()
+        .or_else(|| f.curves.iter().find_map(|c| c.exact.as_ref()))?;
+    for (i, x) in grid.xs.iter().enumerate() {
+        let mut row = vec![cell(Some(*x))];
+        for c in &f.curves {
+            row.push(cell(c.exact.as_ref().and_then(|e| e.ys.get(i).copied())));
+            if let Some(k) = &c.kde {
+                row.push(cell(k.xs.get(i).copied()));
+                row.push(cell(k.ys.get(i).copied()));
+            }
+        }
+        row.push(cell(f.target.as_ref().and_then(|t| t.ys.get(i).copied())));
+        let _ = writeln!(out, "{}", row.join(","));
     }
     Some(out)
 }

@@ -85,6 +85,48 @@ fn json_has_the_documented_keys() {
     assert!(runs(&doc)[0]["efficiency_vs_is"].is_null());
 }
 
+/// The per-pixel CSV: pixel centres, the exact reference (checked against the core's, which
+/// is independent of any sampling) and each method's mean, then the totals of the JSON.
+#[test]
+fn csv_has_one_row_per_pixel_and_the_totals_of_the_json() {
+    let args = [
+        "scene", "--scene", "penumbra", "--spp", "16", "--pixels", "8", "-m", "4",
+    ];
+    let out = ok(&[&args[..], &["--format", "csv"]].concat());
+    let doc = json(&[&args[..], &["--format", "json"]].concat());
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(
+        lines[0],
+        "x,reference,is_m1,is_m1_std_error,ris_m4,ris_m4_std_error,\
+         streaming-ris_m4,streaming-ris_m4_std_error"
+    );
+    let scene = ris_lab::core::scene::Scene::builtin("penumbra").unwrap();
+    let reference =
+        ris_lab::core::scene::reference(&scene, 8, &ris_lab::core::parallel::Control::new())
+            .unwrap();
+    for (i, line) in lines[1..9].iter().enumerate() {
+        let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        assert_eq!(cells.len(), 8, "{line}");
+        assert_eq!(cells[0], (i as f64 + 0.5) / 8.0, "{line}");
+        assert_eq!(cells[1], reference[i], "{line}");
+        assert!(
+            cells[2..].iter().all(|v| v.is_finite() && *v >= 0.0),
+            "{line}"
+        );
+    }
+    assert!(
+        lines[9].starts_with("# scene=penumbra,emitters=1,occluders=1,seed="),
+        "{out}"
+    );
+    for (line, run) in lines[10..].iter().zip(runs(&doc)) {
+        let mse = run["mse"].as_f64().unwrap();
+        let name = run["method"].as_str().unwrap();
+        assert!(line.starts_with(&format!("# {name},m=")), "{line}");
+        assert!(line.contains(&format!(",mse={mse},")), "{line} vs {mse}");
+    }
+    assert_eq!(lines.len(), 13, "{out}");
+}
+
 #[test]
 fn equal_samples_are_reproducible() {
     let args = |seed: &'static str| {

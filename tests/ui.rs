@@ -796,8 +796,8 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     let o = app.views.scene.result.as_ref().expect("a scene result");
     assert_eq!(o.runs.len(), 3);
     assert_eq!(o.reference.len(), 128);
-    for r in &o.runs {
-        assert_eq!(r.spp, 16);
+    for r in o.runs.iter().map(|r| &r.scored) {
+        assert_eq!(r.image.spp, 16);
         assert!(r.mse.is_finite() && r.mse > 0.0);
     }
     assert!(h.query_all_by_label_contains("vs IS").count() >= 1);
@@ -806,7 +806,7 @@ fn the_scene_view_renders_every_method_against_the_reference() {
         .set_value_accesskit(32.0);
     settle(&mut h);
     let o = h.state().views.scene.result.as_ref().unwrap();
-    assert!(o.runs.iter().any(|r| r.m == 32));
+    assert!(o.runs.iter().any(|r| r.scored.image.m == 32));
 }
 
 #[test]

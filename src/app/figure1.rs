@@ -10,7 +10,6 @@ use super::shortcuts::Command;
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::Preset;
 use crate::core::density::kde::KdeOptions;
-use crate::report::cell;
 use crate::worker::{Curve, FigureOutput, Job, Output};
 
 /// How the finite-M curves of the figure view are estimated.
@@ -118,7 +117,7 @@ impl View for Figure1View {
     }
 
     fn csv(&self, _own: &FigureSettings, _s: &Settings) -> Option<String> {
-        self.result.as_deref().and_then(csv)
+        self.result.as_deref().and_then(crate::report::figure_csv)
     }
 
     fn command(&mut self, cmd: Command, own: &mut FigureSettings, _s: &mut Settings) -> bool {
@@ -129,39 +128,6 @@ impl View for Figure1View {
         }
         true
     }
-}
-
-/// θ, each exact curve (and its KDE when sampled), and M = ∞, one row per grid point.
-fn csv(f: &FigureOutput) -> Option<String> {
-    use std::fmt::Write as _;
-    let mut out = String::new();
-    let mut header = vec!["theta".to_string()];
-    for c in &f.curves {
-        header.push(format!("exact_m{}", c.m));
-        if c.kde.is_some() {
-            header.push(format!("kde_x_m{}", c.m));
-            header.push(format!("kde_m{}", c.m));
-        }
-    }
-    header.push("m_infinity".into());
-    let _ = writeln!(out, "{}", header.join(","));
-    let grid = f
-        .target
-        .as_ref()
-        .or_else(|| f.curves.iter().find_map(|c| c.exact.as_ref()))?;
-    for (i, x) in grid.xs.iter().enumerate() {
-        let mut row = vec![cell(Some(*x))];
-        for c in &f.curves {
-            row.push(cell(c.exact.as_ref().and_then(|e| e.ys.get(i).copied())));
-            if let Some(k) = &c.kde {
-                row.push(cell(k.xs.get(i).copied()));
-                row.push(cell(k.ys.get(i).copied()));
-            }
-        }
-        row.push(cell(f.target.as_ref().and_then(|t| t.ys.get(i).copied())));
-        let _ = writeln!(out, "{}", row.join(","));
-    }
-    Some(out)
 }
 
 /// The paper's colours: M = 1 orange, M = 2 red, M = 8 purple (others cycle), ∞ black.

@@ -14,7 +14,7 @@ use super::settings::Settings;
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::estimators::Estimator;
 use crate::core::limits;
-use crate::core::scene::Scene;
+use crate::core::scene::{Goal, Scene, Scored};
 use crate::worker::{Job, Output, SceneOutput, SceneSource};
 
 /// Colour of each method's curves.
@@ -112,46 +112,27 @@ impl View for SceneView {
         }
     }
 
-    fn csv(&self, _own: &SceneSettings, _s: &Settings) -> Option<String> {
-        self.result.as_deref().map(csv)
+    fn csv(&self, own: &SceneSettings, s: &Settings) -> Option<String> {
+        let o = self.result.as_deref()?;
+        let runs: Vec<_> = o.runs.iter().map(|r| &r.scored).collect();
+        let warnings = Scored::warnings(&o.reference, runs.iter().copied());
+        let goal = if own.equal_time {
+            Goal::Seconds(own.seconds)
+        } else {
+            Goal::Samples(own.spp)
+        };
+        Some(
+            crate::report::SceneRenders {
+                scene: &o.scene,
+                reference: &o.reference,
+                runs: &runs,
+                seed: s.seed,
+                goal,
+                warnings: &warnings,
+            }
+            .csv(),
+        )
     }
-}
-
-/// The receiver's radiance per pixel (reference and each method with its standard error),
-/// then each method's totals as `# name,value` lines.
-fn csv(o: &SceneOutput) -> String {
-    use crate::report::cell;
-    use std::fmt::Write as _;
-    let mut out = String::new();
-    let mut header = vec!["x".to_string(), "reference".to_string()];
-    for run in &o.runs {
-        header.push(format!("{}_m{}", run.method.name(), run.m));
-        header.push(format!("{}_m{}_std_error", run.method.name(), run.m));
-    }
-    let _ = writeln!(out, "{}", header.join(","));
-    for i in 0..o.pixels {
-        let x = Scene::pixel_centre(i, o.pixels)[0];
-        let mut row = vec![cell(Some(x)), cell(o.reference.get(i).copied())];
-        for run in &o.runs {
-            row.push(cell(run.radiance.get(i).copied()));
-            row.push(cell(run.std_error.get(i).copied()));
-        }
-        let _ = writeln!(out, "{}", row.join(","));
-    }
-    for run in &o.runs {
-        let _ = writeln!(
-            out,
-            "# {},m={},spp={},mse={},seconds={},shadow_tests={},efficiency={}",
-            run.method.name(),
-            run.m,
-            run.spp,
-            cell(Some(run.mse)),
-            cell(Some(run.seconds)),
-            run.shadow_tests,
-            cell(run.efficiency)
-        );
-    }
-    out
 }
 
 /// Colour of the exact reference.
@@ -288,8 +269,8 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
     let is_eff = o
         .runs
         .iter()
-        .find(|r| r.method == Estimator::Is)
-        .and_then(|r| r.efficiency);
+        .find(|r| r.scored.image.method == Estimator::Is)
+        .and_then(|r| r.scored.efficiency);
     egui::Grid::new("scene numbers")
         .striped(true)
         .show(ui, |ui| {
@@ -306,15 +287,16 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
                 ui.label(RichText::new(h).strong());
             }
             ui.end_row();
-            for r in &o.runs {
+            for r in o.runs.iter().map(|r| &r.scored) {
+                let img = &r.image;
                 let mono = |t: String| RichText::new(t).monospace();
-                ui.label(RichText::new(r.method.name()).color(method_color(r.method)));
-                ui.label(r.m.to_string());
-                ui.label(r.spp.to_string());
+                ui.label(RichText::new(img.method.name()).color(method_color(img.method)));
+                ui.label(img.m.to_string());
+                ui.label(img.spp.to_string());
                 ui.label(mono(format!("{:.3e}", r.mse)));
-                ui.label(mono(r.shadow_tests.to_string()));
+                ui.label(mono(img.shadow_tests.to_string()));
                 if timed {
-                    ui.label(mono(format!("{:.2}", r.seconds)));
+                    ui.label(mono(format!("{:.2}", img.seconds)));
                     ui.label(mono(crate::report::or_dash(r.efficiency, |v| {
                         format!("{v:.3e}")
                     })));
@@ -426,13 +408,13 @@ fn radiance_plot(
         .include_y(0.0)
         .allow_scroll(false)
         .show(ui, |plot| {
-            for r in &o.runs {
+            for img in o.runs.iter().map(|r| &r.scored.image) {
                 plot.line(
                     Line::new(
-                        format!("{} (M = {})", r.method.name(), r.m),
-                        series(&r.radiance),
+                        format!("{} (M = {})", img.method.name(), img.m),
+                        series(&img.radiance),
                     )
-                    .color(method_color(r.method))
+                    .color(method_color(img.method))
                     .width(1.0),
                 );
             }
@@ -466,8 +448,8 @@ fn error_plot(ui: &mut Ui, o: &SceneOutput, height: f32) {
                     .map(|(t, e)| [t.log10(), e.log10()])
                     .collect();
                 plot.line(
-                    Line::new(r.method.name(), pts)
-                        .color(method_color(r.method))
+                    Line::new(r.scored.image.method.name(), pts)
+                        .color(method_color(r.scored.image.method))
                         .width(2.0),
                 );
             }
@@ -488,7 +470,10 @@ fn strips(ui: &mut Ui, o: &SceneOutput) {
     };
     let mut rows: Vec<(String, &[f64])> = vec![("reference".into(), &o.reference)];
     for r in &o.runs {
-        rows.push((r.method.name().to_string(), &r.radiance));
+        rows.push((
+            r.scored.image.method.name().to_string(),
+            &r.scored.image.radiance,
+        ));
     }
     for (name, values) in rows {
         ui.horizontal(|ui| {

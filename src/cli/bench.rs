@@ -64,8 +64,10 @@ fn scene_bench(seconds: f64) -> Result<()> {
         cfg.rounds
     );
     let s = m_sweep(&scene, &cfg, &super::control())?;
-    let mut out = std::io::stdout().lock();
-    super::scene::write_m_sweep(&mut out, &s, seconds, cfg.pixels)?;
+    print!(
+        "{}",
+        ris_lab::report::m_sweep_table(&s, seconds, cfg.pixels)
+    );
     println!(
         "RIS at the best M (M = {}) / IS, equal time: {:.2}×   (goal ≥ {SCENE_GOAL})",
         s.best_m, s.best_gain

@@ -174,7 +174,9 @@ pub fn real_in(limit: &RealLimit, s: &str) -> std::result::Result<f64, String> {
     limit.check(v).map_err(|e| e.to_string())
 }
 
-/// Value parsers for clap, one per limit of [`limits`] that a flag takes.
+/// Value parsers for clap, one per limit of [`limits`] that a flag takes (the export's are
+/// unused in a build without the app).
+#[cfg_attr(not(feature = "gui"), allow(dead_code))]
 pub mod parse {
     use super::{count_in, real_in};
     use ris_lab::core::limits;

@@ -9,12 +9,12 @@ use ris_lab::core::CoreError;
 use ris_lab::core::estimators::Estimator;
 use ris_lab::core::limits;
 use ris_lab::core::scene::{
-    Goal, MSweep, Scene, SceneImage, SweepConfig, efficiency, m_sweep, occluder_sweep, reference,
-    render,
+    Goal, Scene, SceneImage, Scored, SweepConfig, m_sweep, occluder_sweep, reference, render,
 };
-use ris_lab::core::warning::{AbsentReason, Warning, messages, push_unique};
-use ris_lab::report::{json_num, or_dash};
-use serde_json::json;
+use ris_lab::report::{
+    SceneRenders, m_sweep_json, m_sweep_table, occluder_sweep_json, occluder_sweep_table,
+    sweeps_csv,
+};
 
 use super::{DEFAULT_SEED, control, parse, print_warnings, progress, with_threads};
 
@@ -43,6 +43,8 @@ impl SceneMethodChoice {
 pub enum SceneFormat {
     Table,
     Json,
+    /// Per-pixel radiance of each method (sweeps: one row per measured point).
+    Csv,
 }
 
 /// Render a flatland direct-lighting scene with IS and RIS and compare with the reference.
@@ -128,107 +130,29 @@ pub fn run(args: &SceneArgs) -> Result<()> {
             .collect::<ris_lab::core::Result<Vec<SceneImage>>>()?;
         Ok::<_, CoreError>((reference, images))
     })??;
-    let errors: Vec<f64> = images
-        .iter()
-        .map(|img| img.mse(&reference))
-        .collect::<ris_lab::core::Result<_>>()?;
-    let mut warnings = Vec::new();
-    if reference.iter().all(|&r| r == 0.0) {
-        warnings.push(Warning::DarkReceiver);
-    }
-    // 1/(MSE · seconds): absent when the error is exactly 0 (nothing to compare).
-    let eff = |i: usize| efficiency(errors[i], images[i].seconds);
-    for (i, img) in images.iter().enumerate() {
-        if eff(i).is_none() {
-            push_unique(
-                &mut warnings,
-                Warning::Absent {
-                    quantity: format!("the efficiency of {}", img.method),
-                    reason: AbsentReason::ZeroError,
-                },
-            );
-        }
-    }
-    let is_eff = images
-        .iter()
-        .position(|img| img.method == Estimator::Is)
-        .map(eff);
-    let vs_is = |i: usize| match is_eff {
-        Some(b) => eff(i).zip(b).map(|(e, b)| e / b),
-        None => None,
+    let scored = images
+        .into_iter()
+        .map(|img| Scored::new(img, &reference))
+        .collect::<ris_lab::core::Result<Vec<_>>>()?;
+    let warnings = Scored::warnings(&reference, &scored);
+    let runs: Vec<&Scored> = scored.iter().collect();
+    let report = SceneRenders {
+        scene: &scene,
+        reference: &reference,
+        runs: &runs,
+        seed: args.seed,
+        goal,
+        warnings: &warnings,
     };
     print_warnings(&warnings);
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     match args.format {
         SceneFormat::Json => {
-            let runs: Vec<_> = images
-                .iter()
-                .enumerate()
-                .map(|(i, img)| {
-                    json!({
-                        "method": img.method.name(),
-                        "m": img.m,
-                        "spp": img.spp,
-                        "mse": json_num(Some(errors[i])),
-                        "seconds": img.seconds,
-                        "shadow_tests": img.shadow_tests,
-                        "occluder_tests": img.occluder_tests,
-                        "candidates": img.candidates,
-                        "null_samples": img.null_samples,
-                        "mean_variance": json_num(Some(img.mean_variance())),
-                        "efficiency": json_num(eff(i)),
-                        "efficiency_vs_is": is_eff.map(|_| json_num(vs_is(i))),
-                    })
-                })
-                .collect();
-            let doc = json!({
-                "scene": scene.name,
-                "emitters": scene.emitters.len(),
-                "occluders": scene.occluders.len(),
-                "pixels": pixels,
-                "seed": args.seed,
-                "equal_time": args.time_budget.is_some(),
-                "time_budget": args.time_budget,
-                "spp": if args.time_budget.is_some() { None } else { Some(args.spp) },
-                "runs": runs,
-                "warnings": messages(&warnings),
-            });
-            serde_json::to_writer_pretty(&mut out, &doc)?;
+            serde_json::to_writer_pretty(&mut out, &report.json())?;
             writeln!(out)?;
         }
-        SceneFormat::Table => {
-            writeln!(
-                out,
-                "scene {}: {} emitters, {} occluders, {pixels} pixels; {} (seed {})",
-                scene.name,
-                scene.emitters.len(),
-                scene.occluders.len(),
-                match args.time_budget {
-                    Some(t) => format!("equal time, {t} s per method"),
-                    None => format!("equal samples, {} per pixel", args.spp),
-                },
-                args.seed
-            )?;
-            writeln!(
-                out,
-                "{:<14} {:>4} {:>8} {:>11} {:>9} {:>13} {:>11} {:>7}",
-                "method", "M", "spp", "mse", "seconds", "shadow tests", "efficiency", "vs IS"
-            )?;
-            for (i, img) in images.iter().enumerate() {
-                writeln!(
-                    out,
-                    "{:<14} {:>4} {:>8} {:>11.4e} {:>9.4} {:>13} {:>11} {:>7}",
-                    img.method.name(),
-                    img.m,
-                    img.spp,
-                    errors[i],
-                    img.seconds,
-                    img.shadow_tests,
-                    or_dash(eff(i), |v| format!("{v:.4e}")),
-                    or_dash(vs_is(i), |v| format!("{v:.2}×"))
-                )?;
-            }
-        }
+        SceneFormat::Csv => write!(out, "{}", report.csv())?,
+        SceneFormat::Table => write!(out, "{}", report.table())?,
     }
     out.flush()?;
     Ok(())
@@ -249,48 +173,6 @@ fn sweep_config(args: &SceneArgs, pixels: usize, m_values: Vec<u64>) -> Result<S
     })
 }
 
-fn point_json(p: &ris_lab::core::scene::SweepPoint, is_eff: f64) -> serde_json::Value {
-    json!({
-        "method": p.method.name(),
-        "m": p.m,
-        "spp": p.spp,
-        "mse": json_num(Some(p.mse)),
-        "seconds": p.seconds,
-        "shadow_tests": p.shadow_tests,
-        "variance_per_sample": json_num(Some(p.variance_per_sample)),
-        "seconds_per_sample": p.seconds_per_sample,
-        "efficiency": json_num(Some(p.efficiency)),
-        "mse_efficiency": json_num(Some(p.mse_efficiency)),
-        "efficiency_vs_is": json_num(Some(p.efficiency / is_eff)),
-    })
-}
-
-fn sweep_json(s: &MSweep) -> serde_json::Value {
-    json!({
-        "scene": s.scene,
-        "occluders": s.occluders,
-        "t_x": s.fit.t_x,
-        "t_y": s.fit.t_y,
-        "t_y_over_t_x": json_num(Some(s.cost_ratio())),
-        "a": s.fit.a,
-        "b": s.fit.b,
-        "predicted_m": json_num(s.fit.predicted_optimal_m),
-        "best_m": s.best_m,
-        "best_gain": json_num(Some(s.best_gain)),
-        "prediction_within_2": s.prediction_within_2(),
-        "is": point_json(&s.is, s.is.efficiency),
-        "ris": s.ris.iter().map(|p| point_json(p, s.is.efficiency)).collect::<Vec<_>>(),
-        "warnings": messages(&s.fit.warnings),
-    })
-}
-
-fn predicted(s: &MSweep) -> String {
-    s.fit
-        .predicted_optimal_m
-        .map(|m| format!("{m:.1}"))
-        .unwrap_or_else(|| "∞".into())
-}
-
 fn sweeps(args: &SceneArgs, scene: &Scene, pixels: usize) -> Result<()> {
     let m_values = args
         .sweep_m
@@ -309,53 +191,11 @@ fn sweeps(args: &SceneArgs, scene: &Scene, pixels: usize) -> Result<()> {
         })??;
         match args.format {
             SceneFormat::Json => {
-                let doc = json!({
-                    "scene": scene.name,
-                    "pixels": pixels,
-                    "seconds_per_point": cfg.seconds_per_point,
-                    "m_values": cfg.m_values,
-                    "rows": rows.iter().map(sweep_json).collect::<Vec<_>>(),
-                });
-                serde_json::to_writer_pretty(&mut out, &doc)?;
+                serde_json::to_writer_pretty(&mut out, &occluder_sweep_json(scene, &cfg, &rows))?;
                 writeln!(out)?;
             }
-            SceneFormat::Table => {
-                writeln!(
-                    out,
-                    "scene {}: occluders thinned evenly; {} at M = {:?} vs IS, {} s each, {pixels} pixels",
-                    scene.name, cfg.method, cfg.m_values, cfg.seconds_per_point
-                )?;
-                writeln!(
-                    out,
-                    "{:>9} {:>10} {:>10} {:>10} {:>11} {:>11} {:>11} {:>8}",
-                    "occluders",
-                    "T_x (ns)",
-                    "T_y (ns)",
-                    "T_y/T_x",
-                    "predicted M*",
-                    "best M",
-                    "gain vs IS",
-                    "within 2×"
-                )?;
-                for r in &rows {
-                    writeln!(
-                        out,
-                        "{:>9} {:>10.1} {:>10.1} {:>10.1} {:>11} {:>11} {:>10.2}× {:>8}",
-                        r.occluders,
-                        r.fit.t_x * 1e9,
-                        r.fit.t_y * 1e9,
-                        r.cost_ratio(),
-                        predicted(r),
-                        r.best_m,
-                        r.best_gain,
-                        match r.prediction_within_2() {
-                            Some(true) => "yes",
-                            Some(false) => "no",
-                            None => "-",
-                        }
-                    )?;
-                }
-            }
+            SceneFormat::Csv => write!(out, "{}", sweeps_csv(&rows))?,
+            SceneFormat::Table => write!(out, "{}", occluder_sweep_table(scene, &cfg, &rows))?,
         }
         out.flush()?;
         return Ok(());
@@ -363,63 +203,12 @@ fn sweeps(args: &SceneArgs, scene: &Scene, pixels: usize) -> Result<()> {
     let s = with_threads(args.threads, || m_sweep(scene, &cfg, &control()))??;
     match args.format {
         SceneFormat::Json => {
-            serde_json::to_writer_pretty(&mut out, &sweep_json(&s))?;
+            serde_json::to_writer_pretty(&mut out, &m_sweep_json(&s))?;
             writeln!(out)?;
         }
-        SceneFormat::Table => write_m_sweep(&mut out, &s, cfg.seconds_per_point, pixels)?,
+        SceneFormat::Csv => write!(out, "{}", sweeps_csv(std::slice::from_ref(&s)))?,
+        SceneFormat::Table => write!(out, "{}", m_sweep_table(&s, cfg.seconds_per_point, pixels))?,
     }
     out.flush()?;
-    Ok(())
-}
-
-/// The table of a sweep over M (also printed by `ris-lab bench --scene`).
-pub fn write_m_sweep(
-    out: &mut impl Write,
-    s: &MSweep,
-    seconds: f64,
-    pixels: usize,
-) -> std::io::Result<()> {
-    writeln!(
-        out,
-        "scene {}: {} occluders, {pixels} pixels, equal time {seconds} s per configuration \
-         (efficiency = 1 / (variance per sample · seconds per sample))",
-        s.scene, s.occluders
-    )?;
-    writeln!(
-        out,
-        "{:<14} {:>4} {:>8} {:>11} {:>9} {:>13} {:>11} {:>11} {:>7}",
-        "method", "M", "spp", "mse", "seconds", "shadow tests", "var/sample", "efficiency", "vs IS"
-    )?;
-    for p in std::iter::once(&s.is).chain(&s.ris) {
-        writeln!(
-            out,
-            "{:<14} {:>4} {:>8} {:>11.4e} {:>9.3} {:>13} {:>11.4e} {:>11.4e} {:>6.2}×",
-            p.method.name(),
-            p.m,
-            p.spp,
-            p.mse,
-            p.seconds,
-            p.shadow_tests,
-            p.variance_per_sample,
-            p.efficiency,
-            p.efficiency / s.is.efficiency
-        )?;
-    }
-    writeln!(
-        out,
-        "best M = {} (efficiency {:.2}× IS); cost model: T_x = {:.1} ns, T_y = {:.1} ns \
-         (T_y/T_x = {:.1}), variance ≈ {:.4e} + {:.4e}/M, predicted M* = {}",
-        s.best_m,
-        s.best_gain,
-        s.fit.t_x * 1e9,
-        s.fit.t_y * 1e9,
-        s.cost_ratio(),
-        s.fit.a,
-        s.fit.b,
-        predicted(s)
-    )?;
-    for w in &s.fit.warnings {
-        writeln!(out, "warning: {w}")?;
-    }
     Ok(())
 }

@@ -444,24 +444,37 @@ mod tests {
         assert_eq!(outs[0].runs.len(), 1);
         let last = outs[outs.len() - 1];
         assert_eq!(last.reference.len(), 64);
-        let got: Vec<Estimator> = last.runs.iter().map(|r| r.method).collect();
+        let got: Vec<Estimator> = last.runs.iter().map(|r| r.scored.image.method).collect();
         assert_eq!(got, methods);
         for run in &last.runs {
-            assert_eq!(run.spp, 16);
-            assert_eq!(run.m, if run.method == Estimator::Is { 1 } else { 4 });
-            assert_eq!(run.curve.len(), 5);
-            assert_eq!(run.curve.last().map(|c| c.1), Some(run.mse));
-            assert!(run.curve.windows(2).all(|c| c[0].0 <= c[1].0));
-            assert!(run.shadow_tests > 0 && run.shadow_tests <= 16 * 64);
-            let want = mse(&run.radiance, &last.reference).unwrap();
-            assert!(
-                (run.mse - want).abs() <= 1e-12 * want,
-                "{} vs {want}",
-                run.mse
+            assert_eq!(run.scored.image.spp, 16);
+            assert_eq!(
+                run.scored.image.m,
+                if run.scored.image.method == Estimator::Is {
+                    1
+                } else {
+                    4
+                }
             );
-            let eff = run.efficiency.unwrap();
-            assert!((eff - 1.0 / (want * run.seconds)).abs() <= 1e-9 * eff);
-            assert!(run.std_error.iter().all(|s| s.is_finite() && *s >= 0.0));
+            assert_eq!(run.curve.len(), 5);
+            assert_eq!(run.curve.last().map(|c| c.1), Some(run.scored.mse));
+            assert!(run.curve.windows(2).all(|c| c[0].0 <= c[1].0));
+            assert!(run.scored.image.shadow_tests > 0 && run.scored.image.shadow_tests <= 16 * 64);
+            let want = mse(&run.scored.image.radiance, &last.reference).unwrap();
+            assert!(
+                (run.scored.mse - want).abs() <= 1e-12 * want,
+                "{} vs {want}",
+                run.scored.mse
+            );
+            let eff = run.scored.efficiency.unwrap();
+            assert!((eff - 1.0 / (want * run.scored.image.seconds)).abs() <= 1e-9 * eff);
+            assert!(
+                run.scored
+                    .image
+                    .std_error
+                    .iter()
+                    .all(|s| s.is_finite() && *s >= 0.0)
+            );
         }
         // Progress grows to 1.
         assert!(results.windows(2).all(|r| r[0].progress <= r[1].progress));
@@ -475,9 +488,18 @@ mod tests {
         let results = w.wait(Duration::from_secs(60));
         let outs = scene_outputs(&results);
         let last = outs[outs.len() - 1];
-        assert_eq!(last.runs[0].radiance, last.runs[1].radiance);
-        assert_eq!(last.runs[0].std_error, last.runs[1].std_error);
-        assert_eq!(last.runs[0].shadow_tests, last.runs[1].shadow_tests);
+        assert_eq!(
+            last.runs[0].scored.image.radiance,
+            last.runs[1].scored.image.radiance
+        );
+        assert_eq!(
+            last.runs[0].scored.image.std_error,
+            last.runs[1].scored.image.std_error
+        );
+        assert_eq!(
+            last.runs[0].scored.image.shadow_tests,
+            last.runs[1].scored.image.shadow_tests
+        );
     }
 
     #[test]
@@ -498,10 +520,24 @@ mod tests {
         let last = outs[outs.len() - 1];
         assert_eq!(last.runs.len(), 2);
         for run in &last.runs {
-            assert!(run.spp > 1, "{}: {}", run.method, run.spp);
-            assert!(run.seconds < 0.5, "{}: {}", run.method, run.seconds);
+            assert!(
+                run.scored.image.spp > 1,
+                "{}: {}",
+                run.scored.image.method,
+                run.scored.image.spp
+            );
+            assert!(
+                run.scored.image.seconds < 0.5,
+                "{}: {}",
+                run.scored.image.method,
+                run.scored.image.seconds
+            );
             assert!(run.curve.len() >= 2);
-            assert!(run.curve.iter().all(|c| c.0 <= run.seconds && c.1 > 0.0));
+            assert!(
+                run.curve
+                    .iter()
+                    .all(|c| c.0 <= run.scored.image.seconds && c.1 > 0.0)
+            );
         }
         // A change of M reuses the cached reference: the first pass shows at once.
         w.submit(scene_job(vec![Estimator::Ris], 16, 1, Some(0.05)));

@@ -6,10 +6,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::core::CoreError;
-use crate::core::estimators::Estimator;
 use crate::core::limits;
-use crate::core::scene::{Goal, Prepared, Renderer, Scene, efficiency, mse};
-use crate::core::warning::{AbsentReason, Warning, push_unique};
+use crate::core::scene::{Goal, Prepared, Renderer, Scene, Scored, mse};
 
 use super::sources::Sources;
 use super::{Job, Output, Sink, Stats};
@@ -17,23 +15,8 @@ use super::{Job, Output, Sink, Stats};
 /// One method's rendering of the receiver in a scene job, as far as it got.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneRun {
-    pub method: Estimator,
-    /// Candidates per sample (1 for IS).
-    pub m: u64,
-    /// Mean radiance of each pixel.
-    pub radiance: Vec<f64>,
-    /// Standard error of each pixel's mean (0 while spp = 1).
-    pub std_error: Vec<f64>,
-    /// Samples per pixel so far.
-    pub spp: u64,
-    /// Mean squared error of `radiance` against the reference.
-    pub mse: f64,
-    /// Rendering time so far (this method's passes only).
-    pub seconds: f64,
-    /// Shadow rays traced so far.
-    pub shadow_tests: u64,
-    /// 1 / (mse · seconds); None when the error is 0 (a warning says so).
-    pub efficiency: Option<f64>,
+    /// The image so far with its error and efficiency.
+    pub scored: Scored,
     /// (seconds, mse) after each progressive pass.
     pub curve: Vec<(f64, f64)>,
 }
@@ -120,40 +103,18 @@ fn send(
     begun: Instant,
     sink: &Sink,
 ) -> Result<(), CoreError> {
-    let mut warnings = Vec::new();
-    if reference.iter().all(|&r| r == 0.0) {
-        warnings.push(Warning::DarkReceiver);
-    }
     let mut runs = Vec::new();
     for (i, r) in renderers.iter().enumerate().filter(|(i, _)| started[*i]) {
-        let img = r.image();
-        let err = mse(&img.radiance, reference)?;
-        let eff = efficiency(err, img.seconds);
-        if eff.is_none() {
-            push_unique(
-                &mut warnings,
-                Warning::Absent {
-                    quantity: format!("the efficiency of {}", img.method),
-                    reason: AbsentReason::ZeroError,
-                },
-            );
-        }
         runs.push(SceneRun {
-            method: img.method,
-            m: img.m,
-            spp: img.spp,
-            mse: err,
-            seconds: img.seconds,
-            shadow_tests: img.shadow_tests,
-            efficiency: eff,
+            scored: Scored::new(r.image(), reference)?,
             curve: curves[i].clone(),
-            radiance: img.radiance,
-            std_error: img.std_error,
         });
     }
+    let warnings = Scored::warnings(reference, runs.iter().map(|r| &r.scored));
     let progress = match goal {
         Goal::Samples(total) => {
-            runs.iter().map(|r| r.spp as f64).sum::<f64>() / (total as f64 * renderers.len() as f64)
+            runs.iter().map(|r| r.scored.image.spp as f64).sum::<f64>()
+                / (total as f64 * renderers.len() as f64)
         }
         Goal::Seconds(budget) => {
             renderers
@@ -169,7 +130,10 @@ fn send(
                 / (budget * renderers.len() as f64)
         }
     };
-    let samples: u64 = runs.iter().map(|r| r.spp * r.radiance.len() as u64).sum();
+    let samples: u64 = runs
+        .iter()
+        .map(|r| r.scored.image.spp * r.scored.image.radiance.len() as u64)
+        .sum();
     let nulls = renderers.iter().map(Renderer::null_samples).sum();
     sink.send(
         Output::Render(Box::new(SceneOutput {

@@ -28,7 +28,9 @@ use super::limits;
 pub use geometry::{Point, RECEIVER_NORMAL, Segment, geometry};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at};
-pub use render::{Goal, Prepared, Renderer, SceneImage, efficiency, mse, pass_seed, render};
+pub use render::{
+    Goal, Prepared, Renderer, SceneImage, Scored, efficiency, mse, pass_seed, render,
+};
 pub use sweep::{MSweep, SweepConfig, SweepPoint, m_sweep, occluder_sweep, with_occluders};
 
 /// The shipped scenes: (name, TOML text), embedded at build time from `assets/scenes/`.

@@ -35,6 +35,7 @@ use crate::core::estimators::Estimator;
 use crate::core::limits;
 use crate::core::parallel::{self, Control, Ticker};
 use crate::core::sampling::{AliasTable, Moments, Reservoir, prefix_sums, select_cumulative};
+use crate::core::warning::{AbsentReason, Warning, push_unique};
 
 /// What a rendering has accumulated: per-pixel estimates of L_o and what they cost.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -106,6 +107,58 @@ pub fn mse(radiance: &[f64], reference: &[f64]) -> Result<f64> {
         .map(|(a, b)| (a - b) * (a - b))
         .sum();
     Ok(s / reference.len() as f64)
+}
+
+/// A rendering judged against the exact reference: its error and its efficiency.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scored {
+    pub image: SceneImage,
+    /// Mean squared error of the image against the reference.
+    pub mse: f64,
+    /// 1 / (mse · seconds); None when the error is exactly 0 ([`Scored::warnings`] says so).
+    pub efficiency: Option<f64>,
+}
+
+impl Scored {
+    /// Scores `image` against `reference` (same pixel count).
+    pub fn new(image: SceneImage, reference: &[f64]) -> Result<Self> {
+        let mse = image.mse(reference)?;
+        let efficiency = efficiency(mse, image.seconds);
+        Ok(Scored {
+            image,
+            mse,
+            efficiency,
+        })
+    }
+
+    /// What a reader of these scores must know: a receiver the emitters cannot light
+    /// (everything is 0) and each efficiency that is absent.
+    pub fn warnings<'a>(
+        reference: &[f64],
+        runs: impl IntoIterator<Item = &'a Scored>,
+    ) -> Vec<Warning> {
+        let mut warnings = Vec::new();
+        if reference.iter().all(|&r| r == 0.0) {
+            warnings.push(Warning::DarkReceiver);
+        }
+        for run in runs {
+            if run.efficiency.is_none() {
+                push_unique(
+                    &mut warnings,
+                    Warning::Absent {
+                        quantity: format!("the efficiency of {}", run.image.method),
+                        reason: AbsentReason::ZeroError,
+                    },
+                );
+            }
+        }
+        warnings
+    }
+
+    /// This efficiency relative to `base`'s (None when either is absent).
+    pub fn efficiency_vs(&self, base: Option<f64>) -> Option<f64> {
+        self.efficiency.zip(base).map(|(e, b)| e / b)
+    }
 }
 
 /// Efficiency 1 / (MSE · seconds): None when it has no meaning (an error of exactly 0, or
