@@ -448,11 +448,11 @@ impl SceneRenders<'_> {
             let img = &r.image;
             let _ = writeln!(
                 out,
-                "{:<14} {:>4} {:>8} {:>11.4e} {:>9.4} {:>13} {:>11} {:>7}",
+                "{:<14} {:>4} {:>8} {:>11} {:>9.4} {:>13} {:>11} {:>7}",
                 img.method.name(),
                 img.m,
                 img.spp,
-                r.mse,
+                or_dash(Some(r.mse), |v| format!("{v:.4e}")),
                 img.seconds,
                 img.shadow_tests,
                 or_dash(r.efficiency, |v| format!("{v:.4e}")),

@@ -16,9 +16,11 @@ use ris_lab::core::CoreError;
 use ris_lab::core::estimators::Estimator;
 use ris_lab::core::parallel::Control;
 use ris_lab::core::scene::{
-    Emitter, Goal, RECEIVER_NORMAL, Scene, Segment, efficiency, geometry, reference, reference_at,
-    render,
+    Emitter, Goal, RECEIVER_NORMAL, Scene, Scored, Segment, efficiency, geometry, reference,
+    reference_at, render,
 };
+use ris_lab::core::sir::BLOCK;
+use ris_lab::core::warning::{AbsentReason, Warning};
 
 fn run(
     scene: &Scene,
@@ -397,4 +399,95 @@ fn unbiasedness_threshold_calibration() {
             );
         }
     }
+}
+
+/// Batch RIS with more candidates than a block selects within blocks and then among them
+/// (a reservoir over the blocks' sums): still unbiased. With n = 2048 and skewness ≤ 2 a
+/// pixel fails falsely with probability < 1e-7 (see the module's note on thresholds).
+#[test]
+fn ris_is_unbiased_with_more_candidates_than_a_block() {
+    let s = Scene::builtin("penumbra").unwrap();
+    assert_unbiased(&s, Estimator::Ris, 2 * BLOCK as u64 + 1, 2048, 77);
+}
+
+#[test]
+fn a_time_budget_too_short_for_one_sample_per_pixel_is_refused() {
+    let s = Scene::builtin("penumbra").unwrap();
+    // 256 · 10^6 candidates cannot take a millisecond.
+    let e = render(
+        &s,
+        Estimator::Ris,
+        1_000_000,
+        Goal::Seconds(1e-3),
+        256,
+        1,
+        &Control::new(),
+    )
+    .unwrap_err();
+    let text = e.to_string();
+    assert!(matches!(e, CoreError::Parameter { .. }), "{e:?}");
+    assert!(
+        text.contains("one sample per pixel") && text.contains("M = 10^6"),
+        "{text}"
+    );
+}
+
+/// A scene whose single pixel is millions of emitter–occluder pairs: the reference looks at
+/// its control inside the pixel, so an expired deadline (or Ctrl+C) stops it.
+#[test]
+fn the_reference_stops_inside_a_pixel() {
+    let emitter = |k: usize| Emitter {
+        segment: Segment::new([k as f64 * 1e-3, 2.0], [k as f64 * 1e-3 + 1e-3, 2.0]),
+        radiance: 1.0,
+    };
+    let s = Scene {
+        name: "heavy".into(),
+        description: String::new(),
+        albedo: 0.5,
+        emitters: (0..2000).map(emitter).collect(),
+        occluders: (0..2000)
+            .map(|k| {
+                Segment::new(
+                    [-9.0 + k as f64 * 1e-3, 1.0],
+                    [-9.0 + k as f64 * 1e-3 + 5e-4, 1.0],
+                )
+            })
+            .collect(),
+        pixels: 1,
+    };
+    let c = Control::new();
+    c.set_deadline(Some(std::time::Duration::ZERO));
+    assert!(matches!(reference(&s, 1, &c), Err(CoreError::Deadline)));
+    c.cancel();
+    assert!(matches!(reference(&s, 1, &c), Err(CoreError::Cancelled)));
+}
+
+/// Radiance near f64::MAX makes squared errors overflow: the MSE and efficiency are absent
+/// and a warning says why.
+#[test]
+fn an_overflowing_error_is_absent_with_a_warning() {
+    let mut s = Scene::builtin("penumbra").unwrap();
+    s.emitters[0].radiance = 1e308;
+    let reference = reference(&s, 16, &Control::new()).unwrap();
+    let img = render(
+        &s,
+        Estimator::Is,
+        1,
+        Goal::Samples(4),
+        16,
+        1,
+        &Control::new(),
+    )
+    .unwrap();
+    let scored = Scored::new(img, &reference).unwrap();
+    assert!(!scored.mse.is_finite());
+    assert_eq!(scored.efficiency, None);
+    let w = Scored::warnings(&reference, [&scored]);
+    assert!(
+        w.contains(&Warning::Absent {
+            quantity: "the MSE of is".into(),
+            reason: AbsentReason::Overflow,
+        }),
+        "{w:?}"
+    );
 }

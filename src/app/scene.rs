@@ -293,7 +293,9 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
                 ui.label(RichText::new(img.method.name()).color(method_color(img.method)));
                 ui.label(img.m.to_string());
                 ui.label(img.spp.to_string());
-                ui.label(mono(format!("{:.3e}", r.mse)));
+                ui.label(mono(crate::report::or_dash(Some(r.mse), |v| {
+                    format!("{v:.3e}")
+                })));
                 ui.label(mono(img.shadow_tests.to_string()));
                 if timed {
                     ui.label(mono(format!("{:.2}", img.seconds)));

@@ -216,9 +216,9 @@ pub const OCCLUDERS: CountLimit = CountLimit {
 pub const REFERENCE_WORK: CountLimit = CountLimit {
     name: "pixels × emitters × (occluders + 1)",
     min: 1,
-    max: 20_000_000_000,
-    why: "the exact reference integrates every emitter past every occluder at every pixel; \
-          this much takes about a minute",
+    max: 2_000_000_000,
+    why: "the exact reference integrates every emitter past every occluder at every pixel \
+          (about 10 ns a pair); this much takes about 20 s of one core",
 };
 
 /// Explainer draws made before a picture is exported.

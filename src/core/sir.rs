@@ -13,7 +13,8 @@ use super::function::Func;
 use super::limits;
 use super::parallel::Control;
 use super::proposal::Proposal;
-use super::sampling::{Reservoir, prefix_sums, select_cumulative, split_exponent};
+use super::sampling::batch;
+use super::sampling::{Blocks, Reservoir, prefix_sums, select_batch, select_cumulative};
 
 /// Which form of resampling to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -43,9 +44,7 @@ impl Draw {
     };
 }
 
-/// Candidates per block of a batch draw: a batch draw holds at most this many candidates,
-/// whatever M.
-pub const BLOCK: usize = 1024;
+pub use super::sampling::BLOCK;
 
 /// The candidates of one block: points, proposal densities, targets, weights and the
 /// prefix sums of the weights.
@@ -106,13 +105,31 @@ pub struct Sir<'a> {
     target: &'a Func,
     proposal: &'a Proposal,
     m: u64,
-    /// Looked at every [`CHECK_BLOCKS`] blocks of a draw with large M.
+    /// Looked at every [`batch::CHECK_BLOCKS`] blocks of a draw with large M.
     control: Option<&'a Control>,
 }
 
-/// Blocks of candidates between two looks at the control inside one draw (about 65 000
-/// candidates, well under a millisecond).
-const CHECK_BLOCKS: u64 = 64;
+/// A resampler's candidates as [`Blocks`] for [`select_batch`].
+struct SirBlocks<'s, 'a> {
+    sir: &'s Sir<'a>,
+    s: &'s mut Scratch,
+}
+
+impl Blocks for SirBlocks<'_, '_> {
+    type Item = (f64, f64);
+
+    fn draw<R: Rng + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<(f64, f64)> {
+        self.sir.block(rng, n, self.s)
+    }
+
+    fn cum(&self) -> &[f64] {
+        &self.s.cum
+    }
+
+    fn item(&self, k: usize) -> ((f64, f64), f64) {
+        ((self.s.xs[k], self.s.gs[k]), self.s.ws[k])
+    }
+}
 
 impl<'a> Sir<'a> {
     /// A resampler drawing `m` candidates per output, within [`limits::M`].
@@ -131,18 +148,6 @@ impl<'a> Sir<'a> {
     pub fn with_control(mut self, control: &'a Control) -> Self {
         self.control = Some(control);
         self
-    }
-
-    /// Looks at the control (every `CHECK_BLOCKS` blocks of a long draw).
-    #[inline]
-    fn check(&self, blocks: u64) -> Result<()> {
-        if blocks.is_multiple_of(CHECK_BLOCKS)
-            && let Some(c) = self.control
-            && c.stop()?
-        {
-            return Err(CoreError::Deadline);
-        }
-        Ok(())
     }
 
     /// Candidates per output.
@@ -237,55 +242,15 @@ impl<'a> Sir<'a> {
         })
     }
 
-    /// One output by batch selection: M candidates, one chosen with probability w/Σw.
-    ///
-    /// Up to [`BLOCK`] candidates are held at once: for M ≤ BLOCK one uniform number after
-    /// the candidates selects among all of them by their prefix sums; beyond, each block of
-    /// candidates selects its own (with one uniform number) and the blocks' choices are
-    /// combined by a [`Reservoir`] weighted by the blocks' sums (one more uniform number
-    /// each), which chooses every candidate with the same probability w/Σw.
+    /// One output by batch selection: M candidates, one chosen with probability w/Σw, at
+    /// most [`BLOCK`] held at once ([`select_batch`]).
     pub fn draw_batch<R: Rng + ?Sized>(&self, rng: &mut R, s: &mut Scratch) -> Result<Draw> {
-        let m = self.m as usize;
-        if m <= BLOCK {
-            let d = self.draw_one_block(rng, s)?;
-            return Ok(match d.selected {
-                Some(k) => Draw {
-                    y: Some(s.xs[k]),
-                    g_y: s.gs[k],
-                    mean_weight: (d.sum / m as f64) * d.scale,
-                },
-                None => Draw::NULL,
-            });
-        }
-        let mut r = Reservoir::<(f64, f64)>::new();
-        let mut left = self.m;
-        let mut blocks = 0u64;
-        while left > 0 {
-            blocks += 1;
-            self.check(blocks)?;
-            let n = left.min(BLOCK as u64) as usize;
-            let (sum, scale) = self.block(rng, n, s)?;
-            let (u_select, u_keep) = (rng.random::<f64>(), rng.random::<f64>());
-            left -= n as u64;
-            if !(sum > 0.0) {
-                r.offer((0.0, 0.0), 0.0, 0, 0.0, n as u64, u_keep);
-                continue;
-            }
-            let k = select_cumulative(&s.cum, u_select * sum);
-            let (w, shift) = if scale == 1.0 {
-                (sum, 0)
-            } else {
-                let (mant, e) = split_exponent(scale);
-                (sum * mant, e)
-            };
-            r.offer((s.xs[k], s.gs[k]), w, shift, s.ws[k], n as u64, u_keep);
-        }
-        let mean_weight = r.mean_weight();
-        Ok(match r.into_sample() {
+        let sel = select_batch(&mut SirBlocks { sir: self, s }, self.m, rng, self.control)?;
+        Ok(match sel.item {
             Some((y, g_y)) => Draw {
                 y: Some(y),
                 g_y,
-                mean_weight,
+                mean_weight: sel.mean_weight,
             },
             None => Draw::NULL,
         })
@@ -296,7 +261,7 @@ impl<'a> Sir<'a> {
         let mut r = Reservoir::<(f64, f64)>::new();
         for j in 0..self.m {
             if j % BLOCK as u64 == BLOCK as u64 - 1 {
-                self.check(j / BLOCK as u64)?;
+                batch::look(self.control, j / BLOCK as u64)?;
             }
             let x = self.proposal.inverse_cdf(rng.random::<f64>());
             let (w, g) = self.weight(x)?;

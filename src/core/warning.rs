@@ -79,6 +79,8 @@ pub enum AbsentReason {
     ZeroDenominator,
     /// 1/(variance · seconds) with a variance of exactly 0.
     ZeroVariance,
+    /// The value is beyond f64's range.
+    Overflow,
 }
 
 /// A part of a result that could not be computed, and why.
@@ -211,6 +213,7 @@ impl fmt::Display for Warning {
                     AbsentReason::ZeroError => "the error is exactly 0",
                     AbsentReason::ZeroDenominator => "its denominator is 0 or not shown",
                     AbsentReason::ZeroVariance => "the variance is exactly 0",
+                    AbsentReason::Overflow => "it overflows f64 (beyond 1.8e308)",
                 };
                 write!(f, "{quantity} is not shown: {why}")
             }

@@ -258,7 +258,7 @@ fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
             sink.send(Output::Scene(scene), 0.0, false, Stats::default());
         }
         let mut fresh = false;
-        let built = sources.problem(p, &mut fresh)?;
+        let built = sources.problem(p, &mut fresh, sink.control)?;
         if fresh {
             sink.send(Output::Problem(built.clone()), 0.0, false, Stats::default());
         }

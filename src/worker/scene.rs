@@ -70,15 +70,17 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
     loop {
         let mut any = false;
         for i in 0..renderers.len() {
-            let Some(next) = renderers[i].next_pass(goal) else {
+            if renderers[i].next_pass(goal).is_none() {
                 continue;
-            };
+            }
             sink.check()?;
-            renderers[i].pass(next, sink.control)?;
-            started[i] = true;
             any = true;
-            let img = renderers[i].image();
-            curves[i].push((img.seconds, mse(&img.radiance, &reference)?));
+            // False when the time budget cut the pass: the renderer is done as it was.
+            if renderers[i].step(goal, sink.control)? {
+                started[i] = true;
+                let img = renderers[i].image();
+                curves[i].push((img.seconds, mse(&img.radiance, &reference)?));
+            }
             let done = renderers.iter().all(|r| r.next_pass(goal).is_none());
             send(
                 &renderers, &started, &curves, &scene, &reference, goal, done, begun, sink,

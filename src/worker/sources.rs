@@ -72,6 +72,7 @@ impl Sources {
         &mut self,
         source: &ProblemSource,
         fresh: &mut bool,
+        control: &Control,
     ) -> Result<Arc<Problem>, CoreError> {
         *fresh = false;
         match source {
@@ -86,7 +87,7 @@ impl Sources {
                 {
                     return Ok(p.clone());
                 }
-                let p = Arc::new(receiver_problem(&scene, *x)?);
+                let p = Arc::new(receiver_problem(&scene, *x, control)?);
                 keep(&mut self.points, (scene, *x, p.clone()));
                 Ok(p)
             }

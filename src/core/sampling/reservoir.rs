@@ -91,6 +91,12 @@ impl<T> Reservoir<T> {
         }
     }
 
+    /// Counts `count` items of weight 0 (never selected).
+    #[inline]
+    pub fn offer_none(&mut self, count: u64) {
+        self.seen += count;
+    }
+
     fn rescale(&mut self, shift: i32) {
         let f = pow2(self.shift - shift);
         self.sum *= f;

@@ -27,7 +27,7 @@ use super::limits;
 
 pub use geometry::{Point, RECEIVER_NORMAL, Segment, geometry};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
-pub use reference::{reference, reference_at};
+pub use reference::{reference, reference_at, reference_at_within};
 pub use render::{
     Goal, Prepared, Renderer, SceneImage, Scored, efficiency, mse, pass_seed, render,
 };

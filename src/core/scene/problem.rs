@@ -10,10 +10,11 @@
 use std::sync::Arc;
 
 use super::geometry::{Occluders, Point, RECEIVER_NORMAL, geometry};
-use super::{Scene, reference_at};
+use super::{Scene, reference_at_within};
 use crate::core::domain::Domain;
 use crate::core::error::{CoreError, Result};
 use crate::core::function::Func;
+use crate::core::parallel::Control;
 use crate::core::problem::Problem;
 use crate::core::proposal::Proposal;
 
@@ -72,8 +73,9 @@ impl Line {
 /// along the emitters (concatenated by arc length, in file order), target g = the
 /// unshadowed contribution ρ/2 · L_e · G, integrand f = g · V, proposal the scene's
 /// importance sampler in u (piecewise constant: L_e / Φ on each emitter), and exact value
-/// [`reference_at`]. For a valid scene and x ∈ [0, 1].
-pub fn receiver_problem(scene: &Scene, x: f64) -> Result<Problem> {
+/// [`reference_at`] (which `control` can stop on a huge scene). For a valid scene and
+/// x ∈ [0, 1].
+pub fn receiver_problem(scene: &Scene, x: f64, control: &Control) -> Result<Problem> {
     scene.validate()?;
     if !(0.0..=1.0).contains(&x) {
         return Err(CoreError::parameter(
@@ -122,7 +124,7 @@ pub fn receiver_problem(scene: &Scene, x: f64) -> Result<Problem> {
         target,
         integrand,
         proposal,
-        exact: Some(reference_at(scene, xp)),
+        exact: Some(reference_at_within(scene, xp, control)?),
     })
 }
 
@@ -151,10 +153,9 @@ pub fn emitter_offset(scene: &Scene, k: usize) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{Goal, render};
+    use super::super::{Goal, reference_at, render};
     use super::*;
     use crate::core::estimators::{Estimator, estimate};
-    use crate::core::parallel::Control;
     use crate::core::quadrature::composite;
 
     /// ∫ h over the problem's domain, split at the emitter ends.
@@ -173,7 +174,7 @@ mod tests {
             ("many-lights", 0.9),
         ] {
             let s = Scene::builtin(name).unwrap();
-            let p = receiver_problem(&s, x).unwrap();
+            let p = receiver_problem(&s, x, &Control::new()).unwrap();
             assert_eq!(p.domain.b(), emitter_offset(&s, s.emitters.len()));
             assert!((quad(&p, 20_000, |u| p.proposal.pdf(u)) - 1.0).abs() < 1e-12);
             // g is smooth on each emitter: ∫g is the unshadowed radiance to quadrature
@@ -201,14 +202,23 @@ mod tests {
         }
         // The Distribution view's exact finite-M density works on it.
         let s = Scene::builtin("many-lights").unwrap();
-        let p = receiver_problem(&s, 0.42).unwrap();
+        let p = receiver_problem(&s, 0.42, &Control::new()).unwrap();
         let t = std::time::Instant::now();
         let d = crate::core::density::ExactDensity::new(&p.target, &p.proposal, 8).unwrap();
         let mass = quad(&p, 20_000, |u| d.eval(u));
         println!("exact density M = 8: mass {mass} in {:?}", t.elapsed());
         assert!((mass - d.mass()).abs() < 1e-6 && d.mass() > 0.99, "{mass}");
-        assert!(receiver_problem(&Scene::builtin("penumbra").unwrap(), 1.5).is_err());
-        assert!(receiver_problem(&Scene::builtin("penumbra").unwrap(), f64::NAN).is_err());
+        assert!(
+            receiver_problem(&Scene::builtin("penumbra").unwrap(), 1.5, &Control::new()).is_err()
+        );
+        assert!(
+            receiver_problem(
+                &Scene::builtin("penumbra").unwrap(),
+                f64::NAN,
+                &Control::new()
+            )
+            .is_err()
+        );
         let label = receiver_problem_label(&Scene::builtin("many-lights").unwrap(), 0.42);
         assert!(
             label.starts_with("many-lights, receiver x = 0.42: u = arc length"),
@@ -249,7 +259,7 @@ mod tests {
         let s = Scene::builtin("many-lights").unwrap();
         let (pixels, i) = (1, 0);
         let x = Scene::pixel_centre(i, pixels)[0];
-        let p = receiver_problem(&s, x).unwrap();
+        let p = receiver_problem(&s, x, &Control::new()).unwrap();
         let exact = p.exact.unwrap();
         let (exact_var, kurtosis) = is_moments(&p, 100_000);
         let n = 1u64 << 19;

@@ -19,32 +19,76 @@ use crate::core::limits;
 use crate::core::parallel::Control;
 
 /// The exact L_o at the centre of each of `pixels` receiver pixels
-/// ([`Scene::pixel_centre`]) of a valid scene, in parallel; `control` can cancel it.
+/// ([`Scene::pixel_centre`]) of a valid scene, in parallel. `control` can cancel it
+/// ([`CoreError::Cancelled`]) or end it by its deadline ([`CoreError::Deadline`]), soon
+/// after either happens however large the scene.
 pub fn reference(scene: &Scene, pixels: usize, control: &Control) -> Result<Vec<f64>> {
     scene.validate()?;
     limits::PIXELS.check(pixels as u64)?;
-    limits::REFERENCE_WORK.check(
-        (pixels as u64)
-            .saturating_mul(scene.emitters.len() as u64)
-            .saturating_mul(scene.occluders.len() as u64 + 1),
+    check_work(scene, pixels)?;
+    let mut out = vec![0.0; pixels];
+    out.par_iter_mut().enumerate().try_for_each_init(
+        || Vec::with_capacity(scene.occluders.len()),
+        |blocked, (i, v)| {
+            *v = radiance_at(
+                scene,
+                Scene::pixel_centre(i, pixels),
+                blocked,
+                Some(control),
+            )?;
+            Ok(())
+        },
     )?;
-    (0..pixels)
-        .into_par_iter()
-        .map(|i| {
-            if control.is_cancelled() {
-                return Err(CoreError::Cancelled);
-            }
-            Ok(reference_at(scene, Scene::pixel_centre(i, pixels)))
-        })
-        .collect()
+    Ok(out)
+}
+
+/// The exact L_o at the receiver point `x` (on the floor, facing up); meaningful for a
+/// scene that passes [`Scene::validate`]. Stops like [`reference`].
+pub fn reference_at_within(scene: &Scene, x: Point, control: &Control) -> Result<f64> {
+    check_work(scene, 1)?;
+    radiance_at(scene, x, &mut Vec::new(), Some(control))
 }
 
 /// The exact L_o at the receiver point `x` (on the floor, facing up); meaningful for a
 /// scene that passes [`Scene::validate`].
 pub fn reference_at(scene: &Scene, x: Point) -> f64 {
+    radiance_at(scene, x, &mut Vec::new(), None).unwrap_or(f64::NAN)
+}
+
+/// Checks the work of a reference at `pixels` pixels against [`limits::REFERENCE_WORK`].
+fn check_work(scene: &Scene, pixels: usize) -> Result<()> {
+    limits::REFERENCE_WORK.check(
+        (pixels as u64)
+            .saturating_mul(scene.emitters.len() as u64)
+            .saturating_mul(scene.occluders.len() as u64 + 1),
+    )?;
+    Ok(())
+}
+
+/// Emitter–occluder pairs between two looks at the control (about a millisecond).
+const CHECK_PAIRS: usize = 1 << 18;
+
+/// L_o at `x`, with `blocked` as the buffer of shadow intervals; looks at `control` before
+/// the first emitter and then every [`CHECK_PAIRS`] emitter–occluder pairs.
+fn radiance_at(
+    scene: &Scene,
+    x: Point,
+    blocked: &mut Vec<(f64, f64)>,
+    control: Option<&Control>,
+) -> Result<f64> {
     let mut total = 0.0;
-    let mut blocked: Vec<(f64, f64)> = Vec::with_capacity(scene.occluders.len());
+    // Looks at the control first, then every CHECK_PAIRS pairs.
+    let mut pairs = CHECK_PAIRS;
     for e in &scene.emitters {
+        if pairs >= CHECK_PAIRS {
+            pairs = 0;
+            if let Some(c) = control
+                && c.stop()?
+            {
+                return Err(CoreError::Deadline);
+            }
+        }
+        pairs += scene.occluders.len() + 1;
         if !(e.radiance > 0.0) || !e.faces(x) {
             continue;
         }
@@ -66,14 +110,14 @@ pub fn reference_at(scene: &Scene, x: Point) -> f64 {
                 .iter()
                 .filter_map(|o| shadow_interval(x, o.a, o.b, a, d, lo, hi)),
         );
-        blocked.sort_by(|p, q| p.0.total_cmp(&q.0));
+        blocked.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
         let sin = |t: f64| {
             let v = [a[0] + t * d[0] - x[0], a[1] + t * d[1] - x[1]];
             v[0] / v[0].hypot(v[1])
         };
         let mut seen = 0.0;
         let mut from = lo;
-        for &(b0, b1) in &blocked {
+        for &(b0, b1) in blocked.iter() {
             if b0 > from {
                 seen += (sin(b0) - sin(from)).abs();
             }
@@ -84,7 +128,7 @@ pub fn reference_at(scene: &Scene, x: Point) -> f64 {
         }
         total += e.radiance * seen;
     }
-    0.5 * scene.albedo * total
+    Ok(0.5 * scene.albedo * total)
 }
 
 /// The parameters t ∈ [lo, hi] of the emitter points a + t d that the occluder p–q hides

@@ -22,7 +22,7 @@
 //! one-candidate batch draw, so RIS with M = 1 reproduces IS sample for sample.
 
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use rand::Rng;
 use rand::RngExt;
@@ -33,8 +33,12 @@ use super::geometry::{Occluders, Point, RECEIVER_NORMAL, geometry};
 use crate::core::error::{CoreError, Result};
 use crate::core::estimators::Estimator;
 use crate::core::limits;
+use crate::core::num::{Count, Num};
 use crate::core::parallel::{self, Control, Ticker};
-use crate::core::sampling::{AliasTable, Moments, Reservoir, prefix_sums, select_cumulative};
+use crate::core::sampling::batch::look;
+use crate::core::sampling::{
+    AliasTable, BLOCK, Blocks, Moments, Reservoir, prefix_sums, select_batch,
+};
 use crate::core::warning::{AbsentReason, Warning, push_unique};
 
 /// What a rendering has accumulated: per-pixel estimates of L_o and what they cost.
@@ -142,12 +146,27 @@ impl Scored {
             warnings.push(Warning::DarkReceiver);
         }
         for run in runs {
+            let method = run.image.method;
+            let overflow = !run.mse.is_finite();
+            if overflow {
+                push_unique(
+                    &mut warnings,
+                    Warning::Absent {
+                        quantity: format!("the MSE of {method}"),
+                        reason: AbsentReason::Overflow,
+                    },
+                );
+            }
             if run.efficiency.is_none() {
                 push_unique(
                     &mut warnings,
                     Warning::Absent {
-                        quantity: format!("the efficiency of {}", run.image.method),
-                        reason: AbsentReason::ZeroError,
+                        quantity: format!("the efficiency of {method}"),
+                        reason: if overflow {
+                            AbsentReason::ZeroDenominator
+                        } else {
+                            AbsentReason::ZeroError
+                        },
                     },
                 );
             }
@@ -161,10 +180,11 @@ impl Scored {
     }
 }
 
-/// Efficiency 1 / (MSE · seconds): None when it has no meaning (an error of exactly 0, or
-/// no time), which callers report as absent.
+/// Efficiency 1 / (MSE · seconds): None when it has no meaning (an error of exactly 0 or
+/// beyond f64's range, or no time), which callers report as absent.
 pub fn efficiency(mse: f64, seconds: f64) -> Option<f64> {
-    Some(1.0 / (mse * seconds)).filter(|e| e.is_finite() && mse > 0.0 && seconds > 0.0)
+    Some(1.0 / (mse * seconds))
+        .filter(|e| e.is_finite() && *e > 0.0 && mse.is_finite() && mse > 0.0 && seconds > 0.0)
 }
 
 /// The seed of pass `k` of a rendering with `seed` (pass 0 uses the seed itself).
@@ -226,12 +246,42 @@ struct ChunkOut {
     tally: Tally,
 }
 
-/// Buffers of one chunk's RIS samples.
+/// Buffers of one block of RIS candidates.
 #[derive(Debug, Default)]
 struct Scratch {
     ys: Vec<Point>,
     ws: Vec<f64>,
     cum: Vec<f64>,
+}
+
+/// The RIS candidates of receiver point `x` as [`Blocks`] for [`select_batch`].
+struct SceneBlocks<'a> {
+    prepared: &'a Prepared,
+    x: Point,
+    s: &'a mut Scratch,
+}
+
+impl Blocks for SceneBlocks<'_> {
+    type Item = Point;
+
+    fn draw<R: Rng + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<(f64, f64)> {
+        self.s.ys.clear();
+        self.s.ws.clear();
+        for _ in 0..n {
+            let c = self.prepared.candidate(self.x, rng);
+            self.s.ys.push(c.y);
+            self.s.ws.push(c.w);
+        }
+        Ok(prefix_sums(&self.s.ws, &mut self.s.cum))
+    }
+
+    fn cum(&self) -> &[f64] {
+        &self.s.cum
+    }
+
+    fn item(&self, k: usize) -> (Point, f64) {
+        (self.s.ys[k], self.s.ws[k])
+    }
 }
 
 /// A scene prepared for sampling: the lights of positive power, their alias table and the
@@ -306,8 +356,9 @@ impl Prepared {
         }
     }
 
-    /// One sample of L_o(x).
+    /// One sample of L_o(x); `control` is looked at during a sample with many candidates.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn sample<R: Rng + ?Sized>(
         &self,
         method: Estimator,
@@ -316,33 +367,36 @@ impl Prepared {
         rng: &mut R,
         s: &mut Scratch,
         tally: &mut Tally,
-    ) -> f64 {
-        match method {
+        control: &Control,
+    ) -> Result<f64> {
+        Ok(match method {
             Estimator::Ris => {
-                s.ys.clear();
-                s.ws.clear();
-                for _ in 0..m {
-                    let c = self.candidate(x, rng);
-                    s.ys.push(c.y);
-                    s.ws.push(c.w);
-                }
-                let (sum, scale) = prefix_sums(&s.ws, &mut s.cum);
+                let sel = select_batch(
+                    &mut SceneBlocks {
+                        prepared: self,
+                        x,
+                        s,
+                    },
+                    m,
+                    rng,
+                    Some(control),
+                )?;
                 tally.candidates += m;
-                let u = rng.random::<f64>();
-                if !(sum > 0.0) {
-                    tally.nulls += 1;
-                    return 0.0;
-                }
-                let k = select_cumulative(&s.cum, u * sum);
-                if self.visible(x, s.ys[k], tally) {
-                    (sum / m as f64) * scale
-                } else {
-                    0.0
+                match sel.item {
+                    Some(y) if self.visible(x, y, tally) => sel.mean_weight,
+                    Some(_) => 0.0,
+                    None => {
+                        tally.nulls += 1;
+                        0.0
+                    }
                 }
             }
             Estimator::StreamingRis => {
                 let mut r = Reservoir::<Point>::new();
-                for _ in 0..m {
+                for j in 0..m {
+                    if j % BLOCK as u64 == BLOCK as u64 - 1 {
+                        look(Some(control), j / BLOCK as u64)?;
+                    }
                     let c = self.candidate(x, rng);
                     r.add(c.y, c.w, rng.random::<f64>());
                 }
@@ -373,7 +427,7 @@ impl Prepared {
                     0.0
                 }
             }
-        }
+        })
     }
 
     /// Outputs [first, first + count) of a pass with `spp` samples per pixel.
@@ -394,13 +448,13 @@ impl Prepared {
         let mut current: Option<(usize, Moments)> = None;
         let mut ticker = Ticker::default();
         for j in first..first + count {
-            // A pass is never cut short (every pixel gets its samples): only cancelled.
-            if ticker.tick(control, j - first).is_err() {
-                return Err(CoreError::Cancelled);
+            // A pass is whole or nothing: the deadline ends it like a cancellation.
+            if ticker.tick(control, j - first)? {
+                return Err(CoreError::Deadline);
             }
             let pixel = (j / spp) as usize;
             let x = Scene::pixel_centre(pixel, pixels);
-            let c = self.sample(method, m, x, rng, &mut scratch, &mut out.tally);
+            let c = self.sample(method, m, x, rng, &mut scratch, &mut out.tally, control)?;
             if !c.is_finite() {
                 return Err(self.overflow(pixel, x, c));
             }
@@ -421,7 +475,9 @@ impl Prepared {
         Ok(out)
     }
 
-    /// One pass of `spp` samples per pixel, folded into `moments` and `tally`.
+    /// One pass of `spp` samples per pixel, folded into `moments` and `tally` only when it is
+    /// whole: a pass cut by the control's deadline is [`CoreError::Deadline`] and leaves them
+    /// as they were.
     #[allow(clippy::too_many_arguments)]
     fn pass(
         &self,
@@ -435,7 +491,7 @@ impl Prepared {
     ) -> Result<()> {
         let pixels = moments.len();
         let n = limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(spp))?;
-        let mut acc = (moments, tally);
+        let mut acc = (vec![Moments::default(); pixels], Tally::default(), 0u64);
         parallel::run_chunks(
             n,
             seed,
@@ -452,17 +508,31 @@ impl Prepared {
                     rng,
                     control,
                 )
+                .map(|out| (out, count))
             },
-            |(moments, tally), r: ChunkOut| {
+            |(moments, tally, done), (r, count): (ChunkOut, u64)| {
                 for (p, mo) in &r.pixels {
                     moments[*p].merge(mo);
                 }
                 tally.add(&r.tally);
+                *done += count;
             },
             |_, _| {},
-        )
+        )?;
+        let (pass, pass_tally, done) = acc;
+        if done < n {
+            return Err(CoreError::Deadline);
+        }
+        for (mo, p) in moments.iter_mut().zip(&pass) {
+            mo.merge(p);
+        }
+        tally.add(&pass_tally);
+        Ok(())
     }
 }
+
+/// The share of the time left that a pass towards a time budget is sized to fill.
+const FIT_SHARE: f64 = 0.85;
 
 /// When a rendering is done: a number of samples per pixel, or a time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -487,6 +557,8 @@ pub struct Renderer {
     seconds: f64,
     /// Samples per pixel and seconds of the last pass.
     last: Option<(u64, f64)>,
+    /// The time budget at which a pass was cut (dropped): that goal is reached.
+    cut_at: Option<f64>,
 }
 
 impl Renderer {
@@ -511,6 +583,7 @@ impl Renderer {
             passes: 0,
             seconds: 0.0,
             last: None,
+            cut_at: None,
         })
     }
 
@@ -538,6 +611,11 @@ impl Renderer {
     /// pixel first, then as many as are done so far (doubling the total), the last pass
     /// sized to what is left — of the samples, or of the time at the last pass's rate.
     pub fn next_pass(&self, goal: Goal) -> Option<u64> {
+        if let (Goal::Seconds(budget), Some(cut)) = (goal, self.cut_at)
+            && budget <= cut
+        {
+            return None;
+        }
         if self.passes == 0 {
             return Some(1);
         }
@@ -548,8 +626,10 @@ impl Renderer {
                 let left = budget - self.seconds;
                 let (spp, secs) = self.last.unwrap_or((1, 0.0));
                 let per = secs / spp.max(1) as f64;
+                // Sized to a share of what is left, so that timing noise rarely makes the
+                // budget cut (and drop) the pass.
                 let fits = if per > 0.0 {
-                    (left / per).floor()
+                    (FIT_SHARE * left / per).floor()
                 } else {
                     f64::MAX
                 };
@@ -563,7 +643,8 @@ impl Renderer {
         (next > 0).then_some(next)
     }
 
-    /// Renders one pass of `spp` samples per pixel.
+    /// Renders one pass of `spp` samples per pixel: whole, or not at all when `control`
+    /// stops it ([`CoreError::Cancelled`], [`CoreError::Deadline`]).
     pub fn pass(&mut self, spp: u64, control: &Control) -> Result<()> {
         limits::SPP.check(spp)?;
         let t = Instant::now();
@@ -584,15 +665,57 @@ impl Renderer {
         Ok(())
     }
 
+    /// Renders the next pass towards `goal` ([`Renderer::next_pass`]); false when the goal
+    /// is reached. With a time budget the pass ends at the budget at the latest: a pass
+    /// the budget cuts is dropped (the rendering keeps its earlier passes, and its
+    /// seconds count only those) and the goal is reached. A budget too short for the
+    /// first pass (one sample per pixel) is an error saying what takes the time.
+    pub fn step(&mut self, goal: Goal, control: &Control) -> Result<bool> {
+        let Some(spp) = self.next_pass(goal) else {
+            return Ok(false);
+        };
+        let Goal::Seconds(budget) = goal else {
+            self.pass(spp, control)?;
+            return Ok(true);
+        };
+        let left = Duration::from_secs_f64((budget - self.seconds).clamp(0.0, 1e9));
+        match control.within(left, || self.pass(spp, control)) {
+            Err(CoreError::Deadline) if !control.expired() => {
+                self.cut_at = Some(budget);
+                if self.passes == 0 {
+                    return Err(self.too_slow(budget));
+                }
+                Ok(false)
+            }
+            r => r.map(|()| true),
+        }
+    }
+
+    #[cold]
+    fn too_slow(&self, budget: f64) -> CoreError {
+        let m = match self.method.resampling() {
+            Some(_) => format!(" with M = {} candidates each", Count(self.m)),
+            None => String::new(),
+        };
+        CoreError::parameter(
+            "time budget",
+            format!(
+                "{} takes longer than {} s for one sample per pixel ({} pixels{m}); give it \
+                 more time, or fewer candidates or pixels",
+                self.method,
+                Num(budget),
+                self.moments.len()
+            ),
+        )
+    }
+
     /// Passes until `goal` is reached.
     pub fn run(&mut self, goal: Goal, control: &Control) -> Result<()> {
         match goal {
             Goal::Seconds(t) => limits::SECONDS.check(t).map(|_| ())?,
             Goal::Samples(n) => limits::SPP.check(n).map(|_| ())?,
         }
-        while let Some(spp) = self.next_pass(goal) {
-            self.pass(spp, control)?;
-        }
+        while self.step(goal, control)? {}
         Ok(())
     }
 
@@ -689,6 +812,23 @@ mod tests {
         assert_eq!(sizes, [1, 1, 2, 4, 2]);
         assert_eq!(r.image().spp, 10);
         assert_eq!(r.image().passes, 5);
+    }
+
+    /// A pass the deadline cuts is dropped whole: the rendering is as it was.
+    #[test]
+    fn a_cut_pass_leaves_the_rendering_as_it_was() {
+        let s = scene();
+        let mut r = Renderer::new(Prepared::new(&s).unwrap(), Estimator::Ris, 8, 16, 1).unwrap();
+        r.pass(2, &Control::new()).unwrap();
+        let before = r.image();
+        let c = Control::new();
+        c.set_deadline(Some(Duration::ZERO));
+        assert!(matches!(r.pass(4, &c), Err(CoreError::Deadline)));
+        assert_eq!(r.image(), before);
+        // A time budget that ends before the pass: the goal is reached with what was done.
+        let spent = r.seconds();
+        assert!(!r.step(Goal::Seconds(spent), &Control::new()).unwrap());
+        assert_eq!(r.image(), before);
     }
 
     #[test]

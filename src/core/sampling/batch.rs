@@ -1,0 +1,231 @@
+//! Batch resampling in blocks: one candidate of M chosen with probability w / Σw while at
+//! most [`BLOCK`] candidates are held at once, whatever M. SIR's batch draw and the scene's
+//! RIS both select through [`select_batch`].
+
+use rand::{Rng, RngExt};
+
+use super::{Reservoir, select_cumulative, split_exponent};
+use crate::core::error::{CoreError, Result};
+use crate::core::parallel::Control;
+
+/// Candidates per block of a batch draw: a batch draw holds at most this many candidates.
+pub const BLOCK: usize = 1024;
+
+/// Blocks of candidates between two looks at the control inside one draw (about 65 000
+/// candidates, well under a millisecond for a cheap target).
+pub const CHECK_BLOCKS: u64 = 64;
+
+/// The candidates of a batch draw, made one block at a time.
+pub trait Blocks {
+    /// What a chosen candidate yields.
+    type Item;
+
+    /// Makes the next `n` ≤ [`BLOCK`] candidates (each from the next uniform numbers of
+    /// `rng`, in order) and returns the sum of their weights as (sum, scale), the true sum
+    /// being sum · scale; [`Blocks::cum`] then holds the prefix sums of the weights divided
+    /// by scale.
+    fn draw<R: Rng + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<(f64, f64)>;
+
+    /// Prefix sums of the last block's (scaled) weights.
+    fn cum(&self) -> &[f64];
+
+    /// Candidate `k` of the last block and its weight.
+    fn item(&self, k: usize) -> (Self::Item, f64);
+}
+
+/// The outcome of a batch draw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Selection<T> {
+    /// The chosen candidate (None: every weight was 0).
+    pub item: Option<T>,
+    /// Σw / M, the RIS weight of the chosen candidate.
+    pub mean_weight: f64,
+}
+
+/// Looks at `control` (if any) before block `blocks` (1-based) of a long draw, every
+/// [`CHECK_BLOCKS`] blocks: `Err(Cancelled)` or `Err(Deadline)` to stop.
+#[inline]
+pub fn look(control: Option<&Control>, blocks: u64) -> Result<()> {
+    if blocks.is_multiple_of(CHECK_BLOCKS)
+        && let Some(c) = control
+        && c.stop()?
+    {
+        return Err(CoreError::Deadline);
+    }
+    Ok(())
+}
+
+/// Chooses one of `m` ≥ 1 candidates with probability w / Σw.
+///
+/// For M ≤ [`BLOCK`] one uniform number after the candidates selects among all of them by
+/// their prefix sums; beyond, each block selects its own candidate (one uniform number) and
+/// the blocks' choices are combined by a [`Reservoir`] weighted by the blocks' sums (one
+/// more uniform number each), which chooses every candidate with the same probability
+/// w / Σw. `control` is looked at every [`CHECK_BLOCKS`] blocks.
+pub fn select_batch<B: Blocks, R: Rng + ?Sized>(
+    blocks: &mut B,
+    m: u64,
+    rng: &mut R,
+    control: Option<&Control>,
+) -> Result<Selection<B::Item>> {
+    if m <= BLOCK as u64 {
+        let (sum, scale) = blocks.draw(rng, m as usize)?;
+        let u = rng.random::<f64>();
+        if !(sum > 0.0) {
+            return Ok(Selection {
+                item: None,
+                mean_weight: 0.0,
+            });
+        }
+        let k = select_cumulative(blocks.cum(), u * sum);
+        return Ok(Selection {
+            item: Some(blocks.item(k).0),
+            mean_weight: (sum / m as f64) * scale,
+        });
+    }
+    let mut r = Reservoir::<B::Item>::new();
+    let mut left = m;
+    let mut count = 0u64;
+    while left > 0 {
+        count += 1;
+        look(control, count)?;
+        let n = left.min(BLOCK as u64) as usize;
+        let (sum, scale) = blocks.draw(rng, n)?;
+        let (u_select, u_keep) = (rng.random::<f64>(), rng.random::<f64>());
+        left -= n as u64;
+        if !(sum > 0.0) {
+            r.offer_none(n as u64);
+            continue;
+        }
+        let k = select_cumulative(blocks.cum(), u_select * sum);
+        let (w, shift) = if scale == 1.0 {
+            (sum, 0)
+        } else {
+            let (mant, e) = split_exponent(scale);
+            (sum * mant, e)
+        };
+        let (item, own) = blocks.item(k);
+        r.offer(item, w, shift, own, n as u64, u_keep);
+    }
+    let mean_weight = r.mean_weight();
+    Ok(Selection {
+        item: r.into_sample(),
+        mean_weight,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::prefix_sums;
+    use super::*;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64;
+
+    /// Candidates 0, 1, 2, … with weights given by their index modulo a pattern.
+    struct Pattern {
+        weights: Vec<f64>,
+        next: usize,
+        first: usize,
+        ws: Vec<f64>,
+        cum: Vec<f64>,
+    }
+
+    impl Blocks for Pattern {
+        type Item = usize;
+        fn draw<R: Rng + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<(f64, f64)> {
+            self.first = self.next;
+            self.ws.clear();
+            for _ in 0..n {
+                let _ = rng.random::<f64>();
+                self.ws.push(self.weights[self.next % self.weights.len()]);
+                self.next += 1;
+            }
+            Ok(prefix_sums(&self.ws, &mut self.cum))
+        }
+        fn cum(&self) -> &[f64] {
+            &self.cum
+        }
+        fn item(&self, k: usize) -> (usize, f64) {
+            (self.first + k, self.ws[k])
+        }
+    }
+
+    fn pattern(weights: &[f64]) -> Pattern {
+        Pattern {
+            weights: weights.to_vec(),
+            next: 0,
+            first: 0,
+            ws: Vec::new(),
+            cum: Vec::new(),
+        }
+    }
+
+    /// Across blocks, each candidate's frequency is w / Σw. M = 2.5 blocks whose weights
+    /// are 1, 4 and 2 per block (tripled on odd candidates): the blocks carry 1/6, 2/3 and 1/6
+    /// of the mass and the odd candidates 3/4. Weighting the blocks by their candidate
+    /// counts (0.4, 0.4, 0.2) or equally (1/3 each) fails by more than 30 σ.
+    #[test]
+    fn chooses_in_proportion_across_blocks() {
+        let m = BLOCK * 5 / 2;
+        let weights: Vec<f64> = (0..m)
+            .map(|k| [1.0, 4.0, 2.0][k / BLOCK] * if k % 2 == 1 { 3.0 } else { 1.0 })
+            .collect();
+        let mut rng = Pcg64::seed_from_u64(7);
+        let trials = 40_000u32;
+        let mut odd = 0u32;
+        let mut per_block = [0u32; 3];
+        for _ in 0..trials {
+            let mut p = pattern(&weights);
+            let s = select_batch(&mut p, m as u64, &mut rng, None).unwrap();
+            let k = s.item.unwrap();
+            assert!((s.mean_weight - 12288.0 / m as f64).abs() < 1e-12);
+            odd += (k % 2) as u32;
+            per_block[k / BLOCK] += 1;
+        }
+        // 6 σ of the binomial counts: a correct selection fails about once in 10^8 runs.
+        let want = [
+            (odd, 0.75),
+            (per_block[0], 1.0 / 6.0),
+            (per_block[1], 2.0 / 3.0),
+        ];
+        for (got, p) in want {
+            let mean = trials as f64 * p;
+            let sd = (trials as f64 * p * (1.0 - p)).sqrt();
+            assert!((got as f64 - mean).abs() < 6.0 * sd, "{got} vs {mean}");
+        }
+    }
+
+    #[test]
+    fn zero_weights_choose_nothing() {
+        let mut rng = Pcg64::seed_from_u64(1);
+        for m in [1, BLOCK as u64, 3 * BLOCK as u64 + 5] {
+            let s = select_batch(&mut pattern(&[0.0]), m, &mut rng, None).unwrap();
+            assert_eq!(s.item, None);
+            assert_eq!(s.mean_weight, 0.0);
+        }
+    }
+
+    /// Weights near f64::MAX overflow every plain sum; the choice and Σw/M stay right.
+    #[test]
+    fn huge_weights_across_blocks() {
+        let mut rng = Pcg64::seed_from_u64(3);
+        let m = 4 * BLOCK as u64;
+        let s = select_batch(&mut pattern(&[f64::MAX]), m, &mut rng, None).unwrap();
+        assert!(s.item.is_some());
+        assert!(
+            (s.mean_weight / f64::MAX - 1.0).abs() < 1e-12,
+            "{}",
+            s.mean_weight
+        );
+    }
+
+    #[test]
+    fn a_cancelled_control_stops_a_long_draw() {
+        let c = Control::new();
+        c.cancel();
+        let mut rng = Pcg64::seed_from_u64(3);
+        let m = CHECK_BLOCKS * BLOCK as u64 * 2;
+        let r = select_batch(&mut pattern(&[1.0]), m, &mut rng, Some(&c));
+        assert!(matches!(r, Err(CoreError::Cancelled)), "{r:?}");
+    }
+}
