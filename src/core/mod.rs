@@ -19,6 +19,7 @@ pub mod quadrature;
 pub mod sample;
 pub mod sampling;
 pub mod scene;
+pub mod simd;
 pub mod sir;
 pub mod stability;
 pub mod tradeoff;
