@@ -109,11 +109,77 @@ fn same(a: f64, b: f64) -> bool {
     a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
 }
 
+impl E {
+    /// Whether evaluating the tree goes through a vector kernel rather than std: sin, cos,
+    /// exp, ln, or a power (whose exponent may be non-integer).
+    fn uses_kernels(&self) -> bool {
+        match self {
+            E::X | E::Num(_) => false,
+            E::Neg(a) => a.uses_kernels(),
+            E::Bin(c, a, b) => *c == '^' || a.uses_kernels() || b.uses_kernels(),
+            E::F1(f, a) => matches!(*f, "sin" | "cos" | "exp" | "ln") || a.uses_kernels(),
+            E::F2(_, a, b) => a.uses_kernels() || b.uses_kernels(),
+        }
+    }
+
+    /// The tree's value at x, walked directly, with the kernels where ris-lab uses them
+    /// and its rule for powers (a·a for 2, `powf` for other integers, the kernel else).
+    fn eval(&self, x: f64) -> f64 {
+        use ris_lab::core::simd::math;
+        match self {
+            E::X => x,
+            E::Num(v) => *v,
+            E::Neg(a) => -a.eval(x),
+            E::Bin(c, a, b) => {
+                let (a, b) = (a.eval(x), b.eval(x));
+                match c {
+                    '+' => a + b,
+                    '-' => a - b,
+                    '*' => a * b,
+                    '/' => a / b,
+                    _ if b == 2.0 => a * a,
+                    _ if b == b.trunc() => a.powf(b),
+                    _ => math::pow(a, b),
+                }
+            }
+            E::F1(f, a) => {
+                let a = a.eval(x);
+                match *f {
+                    "sin" => math::sin(a),
+                    "cos" => math::cos(a),
+                    "exp" => math::exp(a),
+                    "ln" => math::ln(a),
+                    "tan" => a.tan(),
+                    "sqrt" => a.sqrt(),
+                    "abs" => a.abs(),
+                    "atan" => a.atan(),
+                    "tanh" => a.tanh(),
+                    "floor" => a.floor(),
+                    "cbrt" => a.cbrt(),
+                    "log10" => a.log10(),
+                    other => unreachable!("no function {other} in F1"),
+                }
+            }
+            E::F2(f, a, b) => {
+                let (a, b) = (a.eval(x), b.eval(x));
+                match *f {
+                    "min" => a.min(b),
+                    "max" => a.max(b),
+                    _ => a.atan2(b),
+                }
+            }
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
 
-    /// Our parser and tape agree with exmex, an independent evaluator, on every tree, in
-    /// both spellings, bit for bit; the block evaluation agrees with the point one.
+    /// Our parser and tape agree bit for bit, in both spellings and block by block, with
+    /// exmex, an independent evaluator, on every tree that uses only std's functions; where
+    /// our vector kernels are used (sin, cos, exp, ln, x^y; each within a few ulp of std,
+    /// tested in `core::simd::math`), with the tree itself evaluated directly (no parser,
+    /// no tape, no constant folding) by the same kernels.
     #[test]
     fn expressions_evaluate_like_an_independent_evaluator(e in expr()) {
         use exmex::prelude::*;
@@ -132,9 +198,15 @@ proptest! {
             } else {
                 reference.eval(&[x]).unwrap()
             };
-            prop_assert!(same(ours.eval(x), want), "{full} at {x}: {} vs {want}", ours.eval(x));
-            prop_assert!(same(natural.eval(x), want), "{} at {x}", e.natural());
-            prop_assert!(same(block[i], want), "block {full} at {x}");
+            let v = ours.eval(x);
+            if e.uses_kernels() {
+                let want = e.eval(x);
+                prop_assert!(same(v, want), "{full} at {x}: {v} vs the tree's {want}");
+            } else {
+                prop_assert!(same(v, want), "{full} at {x}: {v} vs {want}");
+            }
+            prop_assert!(same(natural.eval(x), v), "{} at {x}", e.natural());
+            prop_assert!(same(block[i], v), "block {full} at {x}");
         }
     }
 

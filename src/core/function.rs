@@ -7,8 +7,10 @@ use super::domain::Domain;
 use super::error::{CoreError, Result};
 use super::expr::Expr;
 pub use super::expr::tape::Scratch as EvalScratch;
+use super::simd::{self, math};
 
-/// A built-in function: a name, the expression it equals, and its compiled Rust form.
+/// A built-in function: a name, the expression it equals, and its compiled Rust form (a
+/// point at a time, and a block at a time on the widest vector units: the same values).
 #[derive(Clone, Copy)]
 pub struct Builtin {
     /// Short name, usable as `builtin:NAME`.
@@ -17,43 +19,69 @@ pub struct Builtin {
     pub expression: &'static str,
     /// The function itself.
     pub eval: fn(f64) -> f64,
+    /// The function over a block: `out[i] = eval(xs[i])`.
+    pub block: fn(&[f64], &mut [f64]),
+}
+
+/// A [`Builtin`] from `|x| body`, written with the kernels as `m::sin`, `m::cos`, …: `eval`
+/// runs the body with the point kernels of [`math`], `block` with [`math::fast`] (which
+/// vectorise) and then fixes any point those could not do with `eval` — the same values.
+macro_rules! builtin {
+    ($name:literal, $expression:literal, |$x:ident| $body:expr) => {
+        Builtin {
+            name: $name,
+            expression: $expression,
+            eval: {
+                #[inline(always)]
+                fn eval($x: f64) -> f64 {
+                    use $crate::core::simd::math as m;
+                    $body
+                }
+                eval
+            },
+            block: {
+                fn block(xs: &[f64], out: &mut [f64]) {
+                    #[inline(always)]
+                    fn eval($x: f64) -> f64 {
+                        use $crate::core::simd::math as m;
+                        $body
+                    }
+                    simd::map_to(
+                        xs,
+                        out,
+                        #[inline(always)]
+                        |$x| {
+                            use $crate::core::simd::math::fast as m;
+                            $body
+                        },
+                    );
+                    math::fix_nans(xs, out, eval);
+                }
+                block
+            },
+        }
+    };
 }
 
 /// The built-in functions. An expression whose text (ignoring white space) equals one of these
 /// is evaluated by the Rust function instead of the interpreter.
 pub const BUILTINS: &[Builtin] = &[
-    Builtin {
-        name: "egsr-fig1",
-        expression: "cos(x)+sin(6*x)^4",
-        eval: |x| {
-            let s = (6.0 * x).sin();
-            let s2 = s * s;
-            x.cos() + s2 * s2
-        },
-    },
-    Builtin {
-        name: "cos-sin2",
-        expression: "cos(x)+sin(x)^2",
-        eval: |x| {
-            let s = x.sin();
-            x.cos() + s * s
-        },
-    },
-    Builtin {
-        name: "x2sinx",
-        expression: "x^2*sin(x)",
-        eval: |x| x * x * x.sin(),
-    },
-    Builtin {
-        name: "xsinx",
-        expression: "x*sin(x)",
-        eval: |x| x * x.sin(),
-    },
+    builtin!("egsr-fig1", "cos(x)+sin(6*x)^4", |x| {
+        let s = m::sin(6.0 * x);
+        let s2 = s * s;
+        m::cos(x) + s2 * s2
+    }),
+    builtin!("cos-sin2", "cos(x)+sin(x)^2", |x| {
+        let s = m::sin(x);
+        m::cos(x) + s * s
+    }),
+    builtin!("x2sinx", "x^2*sin(x)", |x| x * x * m::sin(x)),
+    builtin!("xsinx", "x*sin(x)", |x| x * m::sin(x)),
 ];
 
 #[derive(Clone)]
 enum Repr {
-    Builtin(fn(f64) -> f64),
+    Builtin(&'static Builtin),
     Expr(Expr),
     Closure(Arc<dyn Fn(f64) -> f64 + Send + Sync>),
 }
@@ -98,7 +126,7 @@ impl Func {
                 })?;
             return Ok(Func {
                 text: b.expression.to_string(),
-                repr: Repr::Builtin(b.eval),
+                repr: Repr::Builtin(b),
             });
         }
         let expr = Expr::parse(t)?;
@@ -106,7 +134,7 @@ impl Func {
         if let Some(b) = BUILTINS.iter().find(|b| squash(b.expression) == key) {
             return Ok(Func {
                 text: t.to_string(),
-                repr: Repr::Builtin(b.eval),
+                repr: Repr::Builtin(b),
             });
         }
         Ok(Func {
@@ -140,7 +168,7 @@ impl Func {
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {
         match &self.repr {
-            Repr::Builtin(f) => f(x),
+            Repr::Builtin(b) => (b.eval)(x),
             Repr::Expr(e) => e.eval(x),
             Repr::Closure(f) => f(x),
         }
@@ -150,7 +178,7 @@ impl Func {
     /// once per block of points, not once per point.
     pub fn eval_block(&self, xs: &[f64], out: &mut [f64], scratch: &mut EvalScratch) {
         match &self.repr {
-            Repr::Builtin(f) => xs.iter().zip(out.iter_mut()).for_each(|(x, o)| *o = f(*x)),
+            Repr::Builtin(b) => (b.block)(xs, out),
             Repr::Expr(e) => e.eval_block(xs, out, scratch),
             Repr::Closure(f) => xs.iter().zip(out.iter_mut()).for_each(|(x, o)| *o = f(*x)),
         }
@@ -199,6 +227,34 @@ mod tests {
                     "{} at {x}",
                     b.name
                 );
+            }
+        }
+    }
+
+    /// A block gives the point values bit for bit, also where the vector kernels cannot
+    /// reduce (|x| beyond `TRIG_LIMIT`, ±∞, NaN) and the second pass takes over, and at
+    /// every vector level.
+    #[test]
+    fn blocks_give_the_point_values() {
+        let mut xs: Vec<f64> = (0..3000).map(|i| -7.0 + 0.00471 * i as f64).collect();
+        xs.extend([1e7, -3e12, f64::INFINITY, f64::NAN, 0.0, -0.0, 1e-310]);
+        let mut exprs: Vec<String> = BUILTINS.iter().map(|b| b.expression.to_string()).collect();
+        exprs.push("exp(-x^2)*cos(3*x)^2+0.1".into());
+        exprs.push("ln(abs(x)+1)^1.5 + sin(x)*x^3".into());
+        for text in exprs {
+            let f = Func::parse(&text).unwrap();
+            for level in crate::core::simd::Level::available_levels() {
+                let mut out = vec![0.0; xs.len()];
+                crate::core::simd::with_level(level, || {
+                    f.eval_block(&xs, &mut out, &mut EvalScratch::default())
+                });
+                for (x, v) in xs.iter().zip(&out) {
+                    let want = f.eval(*x);
+                    assert!(
+                        v.to_bits() == want.to_bits() || (v.is_nan() && want.is_nan()),
+                        "{text} at {x} ({level}): {v} vs {want}"
+                    );
+                }
             }
         }
     }

@@ -10,6 +10,7 @@ use super::error::{CoreError, Result};
 use super::expr::Expr;
 use super::function::Func;
 use super::sampling::PiecewiseConstant1D;
+use super::simd::{self, math};
 use super::warning::Reason;
 
 /// Cells of the table behind an `expr:` proposal.
@@ -226,29 +227,39 @@ impl Proposal {
     pub fn pdf(&self, x: f64) -> f64 {
         let (a, b) = (self.domain.a(), self.domain.b());
         match &self.kind {
-            Kind::Uniform { lo, hi } => {
-                if x >= *lo && x <= *hi {
-                    1.0 / (hi - lo)
-                } else {
-                    0.0
-                }
-            }
-            Kind::Linear => {
-                if x >= a && x <= b {
-                    let w = b - a;
-                    2.0 * ((x - a) / w) / w
-                } else {
-                    0.0
-                }
-            }
-            Kind::Gauss(g) => {
-                if x >= a && x <= b {
-                    g.pdf(x)
-                } else {
-                    0.0
-                }
-            }
+            Kind::Uniform { lo, hi } => uniform_pdf(*lo, *hi, x),
+            Kind::Linear => linear_pdf(a, b, x),
+            Kind::Gauss(g) => g.pdf_on(a, b, x),
             Kind::Piecewise(pw) => pw.pdf(x),
+        }
+    }
+
+    /// `ps[i] = pdf(xs[i])` for a block (the same values), on the widest vector units.
+    pub fn pdf_block(&self, xs: &[f64], ps: &mut [f64]) {
+        let (a, b) = (self.domain.a(), self.domain.b());
+        match &self.kind {
+            Kind::Uniform { lo, hi } => {
+                let (lo, hi) = (*lo, *hi);
+                simd::map_to(
+                    xs,
+                    ps,
+                    #[inline(always)]
+                    |x| uniform_pdf(lo, hi, x),
+                )
+            }
+            Kind::Linear => simd::map_to(
+                xs,
+                ps,
+                #[inline(always)]
+                |x| linear_pdf(a, b, x),
+            ),
+            Kind::Gauss(g) => simd::map_to(
+                xs,
+                ps,
+                #[inline(always)]
+                |x| g.pdf_on(a, b, x),
+            ),
+            Kind::Piecewise(pw) => xs.iter().zip(ps).for_each(|(x, p)| *p = pw.pdf(*x)),
         }
     }
 
@@ -256,15 +267,70 @@ impl Proposal {
     #[inline]
     pub fn inverse_cdf(&self, u: f64) -> f64 {
         let (a, b) = (self.domain.a(), self.domain.b());
-        let x = match &self.kind {
-            Kind::Uniform { lo, hi } => lo + (hi - lo) * u,
-            Kind::Linear => a + (b - a) * u.sqrt(),
-            Kind::Gauss(g) => g.inverse_cdf(u),
-            Kind::Piecewise(pw) => pw.inverse_cdf(u),
-        };
         let (lo, hi) = self.support();
-        x.clamp(lo, hi)
+        match &self.kind {
+            Kind::Uniform { lo, hi } => uniform_x(*lo, *hi, u),
+            Kind::Linear => linear_x(a, b, u),
+            Kind::Gauss(g) => g.inverse_cdf(u).clamp(lo, hi),
+            Kind::Piecewise(pw) => pw.inverse_cdf(u).clamp(lo, hi),
+        }
     }
+
+    /// `xs[i] = inverse_cdf(us[i])` for a block (the same values); the uniform and linear
+    /// proposals on the widest vector units.
+    pub fn inverse_cdf_block(&self, us: &[f64], xs: &mut [f64]) {
+        let (a, b) = (self.domain.a(), self.domain.b());
+        match &self.kind {
+            Kind::Uniform { lo, hi } => {
+                let (lo, hi) = (*lo, *hi);
+                simd::map_to(
+                    us,
+                    xs,
+                    #[inline(always)]
+                    |u| uniform_x(lo, hi, u),
+                )
+            }
+            Kind::Linear => simd::map_to(
+                us,
+                xs,
+                #[inline(always)]
+                |u| linear_x(a, b, u),
+            ),
+            _ => us
+                .iter()
+                .zip(xs)
+                .for_each(|(u, x)| *x = self.inverse_cdf(*u)),
+        }
+    }
+}
+
+#[inline(always)]
+fn uniform_pdf(lo: f64, hi: f64, x: f64) -> f64 {
+    if x >= lo && x <= hi {
+        1.0 / (hi - lo)
+    } else {
+        0.0
+    }
+}
+
+#[inline(always)]
+fn linear_pdf(a: f64, b: f64, x: f64) -> f64 {
+    if x >= a && x <= b {
+        let w = b - a;
+        2.0 * ((x - a) / w) / w
+    } else {
+        0.0
+    }
+}
+
+#[inline(always)]
+fn uniform_x(lo: f64, hi: f64, u: f64) -> f64 {
+    (lo + (hi - lo) * u).clamp(lo, hi)
+}
+
+#[inline(always)]
+fn linear_x(a: f64, b: f64, u: f64) -> f64 {
+    (a + (b - a) * u.sqrt()).clamp(a, b)
 }
 
 impl Distribution<f64> for Proposal {
@@ -307,9 +373,14 @@ impl Gauss {
         })
     }
 
-    fn pdf(&self, x: f64) -> f64 {
+    /// The truncated density at x (0 outside [a, b]), with the exp kernel of
+    /// [`math`] so that a block of points vectorises.
+    #[inline(always)]
+    fn pdf_on(&self, a: f64, b: f64, x: f64) -> f64 {
         let z = (x - self.mu) / self.sigma;
-        (-0.5 * z * z).exp() / (self.sigma * (2.0 * std::f64::consts::PI).sqrt() * self.mass)
+        let p = math::exp(-0.5 * z * z)
+            / (self.sigma * (2.0 * std::f64::consts::PI).sqrt() * self.mass);
+        if x >= a && x <= b { p } else { 0.0 }
     }
 
     fn inverse_cdf(&self, u: f64) -> f64 {

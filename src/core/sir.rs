@@ -1,8 +1,10 @@
 //! Sampling importance resampling: M candidates from p, weights w = g/p, one output.
 //!
-//! Two forms with the same output distribution: [`Sir::draw_batch`] keeps the weights in a
-//! buffer and selects with one uniform number by a prefix-sum search; [`Sir::draw_streaming`]
-//! feeds the candidates through a [`Reservoir`] in O(1) memory.
+//! Two forms with the same output distribution: [`Sir::draw_batch`] keeps a block of weights
+//! and selects with one uniform number by a prefix-sum search ([`select_batch`]);
+//! [`Sir::draw_streaming`] feeds the candidates through a [`Reservoir`]. Either holds at
+//! most [`BLOCK`] candidates, made and weighed a block at a time on the machine's widest
+//! vector units ([`simd`]).
 
 use rand::Rng;
 use rand::RngExt;
@@ -13,8 +15,11 @@ use super::function::Func;
 use super::limits;
 use super::parallel::Control;
 use super::proposal::Proposal;
+use pulp::{Simd, WithSimd};
+
 use super::sampling::batch;
 use super::sampling::{Blocks, Reservoir, prefix_sums, select_batch, select_cumulative};
+use super::simd;
 
 /// Which form of resampling to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -51,6 +56,8 @@ pub use super::sampling::BLOCK;
 #[derive(Debug, Default, Clone)]
 pub struct Scratch {
     pub(crate) us: Vec<f64>,
+    /// The reservoir's uniform numbers of a streaming block.
+    keep: Vec<f64>,
     pub(crate) xs: Vec<f64>,
     pub(crate) ps: Vec<f64>,
     pub(crate) gs: Vec<f64>,
@@ -160,17 +167,10 @@ impl<'a> Sir<'a> {
     #[inline]
     pub fn weight(&self, x: f64) -> Result<(f64, f64)> {
         let g = self.target.eval(x);
-        if !(g >= 0.0 && g.is_finite()) {
+        if !valid(g) {
             return Err(self.bad_target(x, g));
         }
-        let p = self.proposal.pdf(x);
-        let w = if p > 0.0 {
-            let w = g / p;
-            if w.is_finite() { w } else { f64::MAX }
-        } else {
-            0.0
-        };
-        Ok((w, g))
+        Ok((weight(g, self.proposal.pdf(x)), g))
     }
 
     #[cold]
@@ -195,26 +195,36 @@ impl<'a> Sir<'a> {
     ) -> Result<(f64, f64)> {
         s.us.clear();
         s.us.extend((0..n).map(|_| rng.random::<f64>()));
-        s.xs.clear();
-        s.xs.extend(s.us.iter().map(|&u| self.proposal.inverse_cdf(u)));
+        self.weigh(s)?;
+        Ok(prefix_sums(&s.ws, &mut s.cum))
+    }
+
+    /// The candidates at the uniform numbers `s.us`: points, p, g and weights, each a
+    /// block loop on the widest vector units; the first point where g is negative, NaN or
+    /// ∞ is an error naming it.
+    fn weigh(&self, s: &mut Scratch) -> Result<()> {
+        let n = s.us.len();
+        s.xs.resize(n, 0.0);
+        self.proposal.inverse_cdf_block(&s.us, &mut s.xs);
         s.gs.resize(n, 0.0);
         self.target.eval_block(&s.xs, &mut s.gs, &mut s.eval);
-        s.ps.clear();
-        s.ps.extend(s.xs.iter().map(|&x| self.proposal.pdf(x)));
-        s.ws.clear();
-        for j in 0..n {
-            let (g, p) = (s.gs[j], s.ps[j]);
-            if !(g >= 0.0 && g.is_finite()) {
-                return Err(self.bad_target(s.xs[j], g));
-            }
-            s.ws.push(if p > 0.0 {
-                let w = g / p;
-                if w.is_finite() { w } else { f64::MAX }
-            } else {
-                0.0
-            });
+        s.ps.resize(n, 0.0);
+        self.proposal.pdf_block(&s.xs, &mut s.ps);
+        s.ws.resize(n, 0.0);
+        // A closure (inlined into the vector loop), not the function item, on purpose.
+        #[allow(clippy::redundant_closure)]
+        simd::zip_map(
+            &s.gs,
+            &s.ps,
+            &mut s.ws,
+            #[inline(always)]
+            |g, p| weight(g, p),
+        );
+        if !all_valid(&s.gs) {
+            let j = s.gs.iter().position(|g| !valid(*g)).unwrap_or(0);
+            return Err(self.bad_target(s.xs[j], s.gs[j]));
         }
-        Ok(prefix_sums(&s.ws, &mut s.cum))
+        Ok(())
     }
 
     /// The batch draw for M ≤ [`BLOCK`], with what went into it: the candidates are left in
@@ -256,16 +266,28 @@ impl<'a> Sir<'a> {
         })
     }
 
-    /// One output by streaming (reservoir) selection.
-    pub fn draw_streaming<R: Rng + ?Sized>(&self, rng: &mut R) -> Result<Draw> {
+    /// One output by streaming (reservoir) selection: the candidates are made and weighed a
+    /// block at a time (two uniform numbers each, for the point and for the reservoir's
+    /// choice, in that order), then offered to one reservoir in order.
+    pub fn draw_streaming<R: Rng + ?Sized>(&self, rng: &mut R, s: &mut Scratch) -> Result<Draw> {
         let mut r = Reservoir::<(f64, f64)>::new();
-        for j in 0..self.m {
-            if j % BLOCK as u64 == BLOCK as u64 - 1 {
-                batch::look(self.control, j / BLOCK as u64)?;
+        let mut left = self.m;
+        let mut blocks = 0u64;
+        while left > 0 {
+            blocks += 1;
+            batch::look(self.control, blocks)?;
+            let n = left.min(BLOCK as u64) as usize;
+            left -= n as u64;
+            s.us.clear();
+            s.keep.clear();
+            for _ in 0..n {
+                s.us.push(rng.random::<f64>());
+                s.keep.push(rng.random::<f64>());
             }
-            let x = self.proposal.inverse_cdf(rng.random::<f64>());
-            let (w, g) = self.weight(x)?;
-            r.add((x, g), w, rng.random::<f64>());
+            self.weigh(s)?;
+            for j in 0..n {
+                r.add((s.xs[j], s.gs[j]), s.ws[j], s.keep[j]);
+            }
         }
         let mean_weight = r.mean_weight();
         Ok(match r.into_sample() {
@@ -288,8 +310,39 @@ impl<'a> Sir<'a> {
     ) -> Result<Draw> {
         match method {
             Method::Batch => self.draw_batch(rng, s),
-            Method::Streaming => self.draw_streaming(rng),
+            Method::Streaming => self.draw_streaming(rng, s),
         }
+    }
+}
+
+/// Whether a target value can be resampled: finite and ≥ 0.
+#[inline(always)]
+fn valid(g: f64) -> bool {
+    g >= 0.0 && g.is_finite()
+}
+
+/// Whether every value of a block is [`valid`] (a vectorised test).
+#[inline(always)]
+fn all_valid(gs: &[f64]) -> bool {
+    struct All<'a>(&'a [f64]);
+    impl WithSimd for All<'_> {
+        type Output = bool;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) -> bool {
+            self.0.iter().fold(true, |ok, g| ok & valid(*g))
+        }
+    }
+    simd::dispatch(All(gs))
+}
+
+/// The resampling weight g/p of a valid g: 0 where p = 0, f64::MAX where g/p overflows.
+#[inline(always)]
+fn weight(g: f64, p: f64) -> f64 {
+    let w = g / p;
+    if p > 0.0 {
+        if w.is_finite() { w } else { f64::MAX }
+    } else {
+        0.0
     }
 }
 
@@ -298,6 +351,42 @@ mod tests {
     use super::*;
     use crate::core::domain::Domain;
     use crate::core::parallel::chunk_rng;
+    use crate::core::simd::{Level, with_level};
+
+    /// A seed gives the same outputs bit for bit at every vector level, batch and streaming,
+    /// for a built-in target, a user expression and a Gaussian proposal (so the statistical
+    /// tests, run at the widest level, hold for the others).
+    #[test]
+    fn every_vector_level_gives_the_same_outputs() {
+        let d = Domain::new(-1.5, 1.5).unwrap();
+        for (g, p, m) in [
+            ("cos(x)+sin(6*x)^4", "uniform", 32),
+            ("exp(-x^2)*cos(3*x)^2+0.1", "gauss:0.3,0.7", 2000),
+            ("(x+1.5)^2.5*ln(x+3)", "linear", 7),
+        ] {
+            let g = Func::parse(g).unwrap();
+            let p = Proposal::parse(p, d).unwrap();
+            let sir = Sir::new(&g, &p, m).unwrap();
+            let outputs = |level: Level| {
+                with_level(level, || {
+                    let mut rng = chunk_rng(11, 2);
+                    let mut s = Scratch::default();
+                    (0..200)
+                        .flat_map(|_| {
+                            let b = sir.draw_batch(&mut rng, &mut s).unwrap();
+                            let st = sir.draw_streaming(&mut rng, &mut s).unwrap();
+                            [b, st]
+                        })
+                        .map(|d| (d.y.map(f64::to_bits), d.mean_weight.to_bits()))
+                        .collect::<Vec<_>>()
+                })
+            };
+            let want = outputs(Level::Baseline);
+            for level in Level::available_levels() {
+                assert_eq!(outputs(level), want, "{} at {level}", g.text());
+            }
+        }
+    }
 
     #[test]
     fn zero_pdf_candidate_gets_zero_weight() {
@@ -371,7 +460,7 @@ mod tests {
         let mut scratch = Scratch::default();
         let mut saw = false;
         for _ in 0..10 {
-            if let Err(CoreError::NonFinite { x, .. }) = s.draw_streaming(&mut rng) {
+            if let Err(CoreError::NonFinite { x, .. }) = s.draw_streaming(&mut rng, &mut scratch) {
                 assert!(x > 0.5);
                 saw = true;
             }

@@ -3,7 +3,10 @@
 //! per point. Subexpressions without `x` are folded to constants when compiling, and an
 //! operation with a constant operand carries it inline (`x*3` is one step, not two).
 
+use pulp::{Simd, WithSimd};
+
 use super::Node;
+use crate::core::simd::{self, math};
 
 /// A function of one argument.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -65,13 +68,15 @@ impl Fun1 {
         })
     }
 
-    /// The value at `a`, as the f64 method of the same name computes it.
-    #[inline]
+    /// The value at `a`: sin, cos, exp and ln by the vector kernels of
+    /// [`simd::math`](crate::core::simd::math) (within 2 ulp of std), the others as the f64
+    /// method of the same name computes them.
+    #[inline(always)]
     pub fn apply(self, a: f64) -> f64 {
         use Fun1::*;
         match self {
-            Sin => a.sin(),
-            Cos => a.cos(),
+            Sin => math::sin(a),
+            Cos => math::cos(a),
             Tan => a.tan(),
             Asin => a.asin(),
             Acos => a.acos(),
@@ -82,8 +87,8 @@ impl Fun1 {
             Asinh => a.asinh(),
             Acosh => a.acosh(),
             Atanh => a.atanh(),
-            Exp => a.exp(),
-            Ln => a.ln(),
+            Exp => math::exp(a),
+            Ln => math::ln(a),
             Log2 => a.log2(),
             Log10 => a.log10(),
             Sqrt => a.sqrt(),
@@ -117,7 +122,7 @@ impl Fun2 {
     }
 
     /// The value at (a, b).
-    #[inline]
+    #[inline(always)]
     pub fn apply(self, a: f64, b: f64) -> f64 {
         match self {
             Fun2::Min => a.min(b),
@@ -139,7 +144,7 @@ pub enum Bin {
 }
 
 impl Bin {
-    #[inline]
+    #[inline(always)]
     pub fn apply(self, a: f64, b: f64) -> f64 {
         match self {
             Bin::Add => a + b,
@@ -158,10 +163,17 @@ impl Bin {
     }
 }
 
-/// a^b: a·a for b = 2 (the same value as `powf`, faster), `powf` otherwise.
-#[inline]
+/// a^b: a·a for b = 2 (the same value as `powf`, faster), `powf` for other integer b (so
+/// that 2^9 is 512 and (−2)^3 is −8 exactly), the vector kernel [`math::pow`] otherwise.
+#[inline(always)]
 pub fn pow(a: f64, b: f64) -> f64 {
-    if b == 2.0 { a * a } else { a.powf(b) }
+    if b == 2.0 {
+        a * a
+    } else if b == b.trunc() {
+        a.powf(b)
+    } else {
+        math::pow(a, b)
+    }
 }
 
 /// One step of the tape.
@@ -358,20 +370,39 @@ impl Tape {
         regs[0]
     }
 
-    /// The values at every point of `xs` into `out` (same length), a block at a time.
+    /// The values at every point of `xs` into `out` (same length), a block at a time, each
+    /// block's loops compiled for the machine's widest vector units ([`simd::dispatch`]).
     pub fn eval_block(&self, xs: &[f64], out: &mut [f64], scratch: &mut Scratch) {
         debug_assert_eq!(xs.len(), out.len());
-        for (xs, out) in xs.chunks(BLOCK).zip(out.chunks_mut(BLOCK)) {
-            self.run_block(xs, out, scratch);
+        if scratch.regs.len() < self.stack * BLOCK {
+            scratch.regs.resize(self.stack * BLOCK, 0.0);
         }
+        struct Run<'a> {
+            tape: &'a Tape,
+            xs: &'a [f64],
+            out: &'a mut [f64],
+            regs: &'a mut [f64],
+        }
+        impl WithSimd for Run<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: Simd>(self, _: S) {
+                for (xs, out) in self.xs.chunks(BLOCK).zip(self.out.chunks_mut(BLOCK)) {
+                    self.tape.run_block(xs, out, self.regs);
+                }
+            }
+        }
+        simd::dispatch(Run {
+            tape: self,
+            xs,
+            out,
+            regs: &mut scratch.regs,
+        });
     }
 
-    fn run_block(&self, xs: &[f64], out: &mut [f64], scratch: &mut Scratch) {
+    #[inline(always)]
+    fn run_block(&self, xs: &[f64], out: &mut [f64], regs: &mut [f64]) {
         let n = xs.len();
-        let regs = &mut scratch.regs;
-        if regs.len() < self.stack * BLOCK {
-            regs.resize(self.stack * BLOCK, 0.0);
-        }
         let mut sp = 0usize;
         for op in &self.ops {
             match *op {
@@ -386,9 +417,7 @@ impl Tape {
                 Op::Neg => regs[(sp - 1) * BLOCK..][..n]
                     .iter_mut()
                     .for_each(|v| *v = -*v),
-                Op::F1(f) => regs[(sp - 1) * BLOCK..][..n]
-                    .iter_mut()
-                    .for_each(|v| *v = f.apply(*v)),
+                Op::F1(f) => apply_fun1(f, &mut regs[(sp - 1) * BLOCK..][..n]),
                 Op::Bin(b) => {
                     sp -= 1;
                     let (lo, hi) = regs.split_at_mut(sp * BLOCK);
@@ -403,25 +432,50 @@ impl Tape {
                         Bin::Sub => a.iter_mut().for_each(|v| *v -= c),
                         Bin::Mul => a.iter_mut().for_each(|v| *v *= c),
                         Bin::Div => a.iter_mut().for_each(|v| *v /= c),
-                        _ => a.iter_mut().for_each(|v| *v = b.apply(*v, c)),
+                        Bin::Pow if c == 2.0 => a.iter_mut().for_each(|v| *v *= *v),
+                        Bin::Pow if c == c.trunc() => a.iter_mut().for_each(|v| *v = v.powf(c)),
+                        Bin::Pow => math::pow_block(a, c),
+                        Bin::Fun(f) => a.iter_mut().for_each(|v| *v = f.apply(*v, c)),
                     }
                 }
-                Op::CBin(c, b) => regs[(sp - 1) * BLOCK..][..n]
-                    .iter_mut()
-                    .for_each(|v| *v = b.apply(c, *v)),
+                Op::CBin(c, b) => {
+                    let a = &mut regs[(sp - 1) * BLOCK..][..n];
+                    match b {
+                        Bin::Sub => a.iter_mut().for_each(|v| *v = c - *v),
+                        Bin::Div => a.iter_mut().for_each(|v| *v = c / *v),
+                        _ => a.iter_mut().for_each(|v| *v = b.apply(c, *v)),
+                    }
+                }
             }
         }
         out.copy_from_slice(&regs[..n]);
     }
 }
 
+/// A function of one argument over a block in place, each case its own loop (so that the
+/// kernels' loops vectorise).
+#[inline(always)]
+fn apply_fun1(f: Fun1, a: &mut [f64]) {
+    match f {
+        Fun1::Sin => math::sin_block(a),
+        Fun1::Cos => math::cos_block(a),
+        Fun1::Exp => a.iter_mut().for_each(|v| *v = math::exp(*v)),
+        Fun1::Ln => a.iter_mut().for_each(|v| *v = math::ln(*v)),
+        Fun1::Sqrt => a.iter_mut().for_each(|v| *v = v.sqrt()),
+        Fun1::Abs => a.iter_mut().for_each(|v| *v = v.abs()),
+        _ => a.iter_mut().for_each(|v| *v = f.apply(*v)),
+    }
+}
+
+#[inline(always)]
 fn apply_bin(b: Bin, a: &mut [f64], bv: &[f64]) {
     match b {
         Bin::Add => a.iter_mut().zip(bv).for_each(|(x, y)| *x += y),
         Bin::Sub => a.iter_mut().zip(bv).for_each(|(x, y)| *x -= y),
         Bin::Mul => a.iter_mut().zip(bv).for_each(|(x, y)| *x *= y),
         Bin::Div => a.iter_mut().zip(bv).for_each(|(x, y)| *x /= y),
-        _ => a.iter_mut().zip(bv).for_each(|(x, y)| *x = b.apply(*x, *y)),
+        Bin::Pow => a.iter_mut().zip(bv).for_each(|(x, y)| *x = pow(*x, *y)),
+        Bin::Fun(f) => a.iter_mut().zip(bv).for_each(|(x, y)| *x = f.apply(*x, *y)),
     }
 }
 

@@ -10,6 +10,9 @@
 //! exp(y ln x) for x > 0 within (3 + 3 |y ln x|) ulp (the error of ln scaled by y), std's
 //! value elsewhere. Special values (±0, ±∞, NaN, negative arguments of ln) are std's.
 
+// fdlibm's coefficients are kept digit for digit as published.
+#![allow(clippy::excessive_precision, clippy::approx_constant)]
+
 /// |x| up to which [`sin`] and [`cos`] reduce exactly (2^20 · π/2).
 pub const TRIG_LIMIT: f64 = 1_647_099.0;
 
@@ -110,6 +113,8 @@ fn cos_reduced(x: f64) -> f64 {
 }
 
 /// sin(x), within 2 ulp of std's (std's own value beyond [`TRIG_LIMIT`] and for ±∞, NaN).
+/// For one point; a loop over a block uses [`sin_block`] or [`fast::sin`] (a libm call in
+/// a loop stops it vectorising).
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
     if x.abs() <= TRIG_LIMIT {
@@ -120,12 +125,63 @@ pub fn sin(x: f64) -> f64 {
 }
 
 /// cos(x), within 2 ulp of std's (std's own value beyond [`TRIG_LIMIT`] and for ±∞, NaN).
+/// For one point (see [`sin`]).
 #[inline(always)]
 pub fn cos(x: f64) -> f64 {
     if x.abs() <= TRIG_LIMIT {
         cos_reduced(x)
     } else {
         x.cos()
+    }
+}
+
+/// The kernels for loops: no libm call, NaN where the point version would call libm (so
+/// that a loop vectorises and a second pass can fix those points with [`fix_nans`]).
+pub mod fast {
+    use super::{TRIG_LIMIT, cos_reduced, sin_reduced};
+    pub use super::{exp, ln};
+
+    /// [`super::sin`] for |x| ≤ [`TRIG_LIMIT`], NaN elsewhere.
+    #[inline(always)]
+    pub fn sin(x: f64) -> f64 {
+        if x.abs() <= TRIG_LIMIT {
+            sin_reduced(x)
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// [`super::cos`] for |x| ≤ [`TRIG_LIMIT`], NaN elsewhere.
+    #[inline(always)]
+    pub fn cos(x: f64) -> f64 {
+        if x.abs() <= TRIG_LIMIT {
+            cos_reduced(x)
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// [`super::pow`] for 0 < x < ∞ and finite y, NaN elsewhere.
+    #[inline(always)]
+    pub fn pow(x: f64, y: f64) -> f64 {
+        if x > 0.0 && x < f64::INFINITY && y.is_finite() {
+            exp(y * ln(x))
+        } else {
+            f64::NAN
+        }
+    }
+}
+
+/// Replaces every NaN of `out` by `f` at the same point of `xs`: the second pass after a
+/// loop of [`fast`] kernels (`f` the point version; it gives NaN again where NaN is right).
+#[inline(always)]
+pub fn fix_nans(xs: &[f64], out: &mut [f64], f: impl Fn(f64) -> f64) {
+    if out.iter().fold(false, |any, v| any | v.is_nan()) {
+        for (x, o) in xs.iter().zip(out.iter_mut()) {
+            if o.is_nan() {
+                *o = f(*x);
+            }
+        }
     }
 }
 
@@ -147,6 +203,20 @@ pub fn cos_block(v: &mut [f64]) {
         v.iter_mut().for_each(|x| *x = cos_reduced(*x));
     } else {
         v.iter_mut().for_each(|x| *x = cos(*x));
+    }
+}
+
+/// a^c over a block in place for a constant c: the vector kernel when every a is in
+/// (0, ∞), else point by point with [`pow`] (the same values either way).
+#[inline(always)]
+pub fn pow_block(v: &mut [f64], c: f64) {
+    if c.is_finite()
+        && v.iter()
+            .fold(true, |ok, a| ok & (*a > 0.0) & (*a < f64::INFINITY))
+    {
+        v.iter_mut().for_each(|a| *a = exp(c * ln(*a)));
+    } else {
+        v.iter_mut().for_each(|a| *a = pow(*a, c));
     }
 }
 

@@ -7,6 +7,9 @@
 //! falls back to the best one it has. The loops use only IEEE operations in a fixed order
 //! (no fused multiply–add, no reassociation) and the kernels of [`math`] instead of libm, so
 //! every level computes the same bits: a seed gives the same samples on every CPU level.
+//!
+//! Closures given to [`map`] and the others should be `#[inline(always)]` (as should
+//! everything they call): a closure that is not inlined is compiled for the baseline only.
 
 pub mod math;
 
@@ -159,6 +162,24 @@ pub fn map(v: &mut [f64], f: impl Fn(f64) -> f64) {
     dispatch(Map(v, f))
 }
 
+/// `out[i] = f(xs[i])` for every i, at the current level (`out` as long as `xs`).
+#[inline(always)]
+pub fn map_to(xs: &[f64], out: &mut [f64], f: impl Fn(f64) -> f64) {
+    struct MapTo<'a, F>(&'a [f64], &'a mut [f64], F);
+    impl<F: Fn(f64) -> f64> WithSimd for MapTo<'_, F> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) {
+            let n = self.0.len().min(self.1.len());
+            let (xs, out) = (&self.0[..n], &mut self.1[..n]);
+            for i in 0..n {
+                out[i] = (self.2)(xs[i]);
+            }
+        }
+    }
+    dispatch(MapTo(xs, out, f))
+}
+
 /// `out[i] = f(a[i], b[i])` for every i, at the current level (`out` as long as `a`, `b`).
 #[inline(always)]
 pub fn zip_map(a: &[f64], b: &[f64], out: &mut [f64], f: impl Fn(f64, f64) -> f64) {
@@ -230,9 +251,11 @@ mod tests {
         let xs: Vec<f64> = (0..1000).map(|i| -50.0 + 0.1037 * i as f64).collect();
         let run = || {
             let mut v = xs.clone();
-            map(&mut v, |x| {
-                math::sin(x) * math::exp(0.01 * x) + math::ln(x.abs() + 1.0)
-            });
+            map(
+                &mut v,
+                #[inline(always)]
+                |x| math::sin(x) * math::exp(0.01 * x) + math::ln(x.abs() + 1.0),
+            );
             v
         };
         let want = with_level(Level::Baseline, run);
