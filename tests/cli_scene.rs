@@ -122,7 +122,14 @@ fn csv_has_one_row_per_pixel_and_the_totals_of_the_json() {
         let mse = run["mse"].as_f64().unwrap();
         let name = run["method"].as_str().unwrap();
         assert!(line.starts_with(&format!("# {name},m=")), "{line}");
-        assert!(line.contains(&format!(",mse={mse},")), "{line} vs {mse}");
+        // serde_json's float parser may be an ulp off; Rust's reads the CSV exactly.
+        let csv_mse: f64 = line
+            .split(",mse=")
+            .nth(1)
+            .and_then(|r| r.split(',').next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(f64::NAN);
+        assert!((csv_mse - mse).abs() <= 1e-15 * mse, "{line} vs {mse}");
     }
     assert_eq!(lines.len(), 13, "{out}");
 }

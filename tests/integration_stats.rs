@@ -463,27 +463,59 @@ enum Ris {
     WrongCandidateG,
 }
 
+/// The library's selection (`sampling::Total`), written out: the weights summed in 8
+/// interleaved lanes (lane l: the weights j ≡ l mod 8, in order), the lanes in order; the
+/// target u·Σw found among the lanes, then among the weights of its lane. Returns the
+/// chosen index and Σw.
+fn lane_pick(ws: &[f64], u: f64) -> (usize, f64) {
+    let mut lanes = [0.0f64; 8];
+    for (j, w) in ws.iter().enumerate() {
+        lanes[j % 8] += w;
+    }
+    let sum = lanes.iter().fold(0.0, |a, b| a + b);
+    let target = u * sum;
+    let (mut acc, mut lane) = (0.0, 0);
+    for (l, s) in lanes.iter().enumerate() {
+        if *s > 0.0 {
+            lane = l;
+            if target < acc + s {
+                break;
+            }
+            acc += s;
+        }
+    }
+    let mut k = lane;
+    for j in (lane..ws.len()).step_by(8) {
+        if ws[j] > 0.0 {
+            acc += ws[j];
+            k = j;
+            if target < acc {
+                break;
+            }
+        }
+    }
+    (k, sum)
+}
+
 /// Batch RIS of N outputs implemented here on the library's random stream (one chunk, so
 /// `chunk_rng(seed, 0)`), consuming random numbers exactly as `Sir::draw_batch` does.
 fn ris_here(p: &IntegralProblem, m: usize, seed: u64, variant: Ris) -> Run {
     let mut rng = chunk_rng(seed, 0);
-    let (mut xs, mut gs, mut cum) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut xs, mut gs, mut ws) = (Vec::new(), Vec::new(), Vec::new());
     let contributions: Vec<f64> = (0..N)
         .map(|_| {
             xs.clear();
             gs.clear();
-            cum.clear();
-            let mut sum = 0.0;
+            ws.clear();
             for _ in 0..m {
                 let x = p.proposal.inverse_cdf(rng.random::<f64>());
                 let g = p.g.eval(x);
-                sum += g / p.proposal.pdf(x);
                 xs.push(x);
                 gs.push(g);
-                cum.push(sum);
+                ws.push(g / p.proposal.pdf(x));
             }
             let u = rng.random::<f64>();
-            let k = cum.partition_point(|&c| c <= u * sum).min(m - 1);
+            let (k, sum) = lane_pick(&ws, u);
             let y = xs[k];
             let w_y = gs[k] / p.proposal.pdf(y);
             let mean_w = sum / m as f64;

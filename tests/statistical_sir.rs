@@ -758,7 +758,7 @@ fn exact_spike_probability(problem: &Problem, m: u64, delta: f64) -> f64 {
 fn spike_count(
     n: u64,
     seed: u64,
-    draw: &(dyn Fn(&mut rand_pcg::Pcg64) -> Option<f64> + Sync),
+    draw: &(dyn Fn(&mut ris_lab::core::parallel::ChunkRng) -> Option<f64> + Sync),
     delta: f64,
 ) -> u64 {
     use rayon::prelude::*;
@@ -777,7 +777,7 @@ fn spike_count(
 /// 1/977 of the outputs there), and one that keeps only the first block.
 #[test]
 fn batch_blocks_match_the_exact_density_at_m_1e6() {
-    use ris_lab::core::sampling::select_cumulative;
+    use ris_lab::core::sampling::Total;
     use ris_lab::core::sir::{BLOCK, Scratch, Sir};
     const M: u64 = 1_000_000;
     const N: u64 = 200;
@@ -786,37 +786,40 @@ fn batch_blocks_match_the_exact_density_at_m_1e6() {
     let p = exact_spike_probability(&problem, M, delta);
     assert!((0.6..0.66).contains(&p), "exact P(Y < δ) = {p}");
     let sir = Sir::new(&problem.target, &problem.proposal, M).unwrap();
-    let core = |rng: &mut rand_pcg::Pcg64| sir.draw_batch(rng, &mut Scratch::default()).unwrap().y;
+    let core = |rng: &mut ris_lab::core::parallel::ChunkRng| {
+        sir.draw_batch(rng, &mut Scratch::default()).unwrap().y
+    };
     let k = spike_count(N, 31, &core, delta);
     let z = binomial_z(k, N, p);
     eprintln!("core: {k} of {N} in [0, δ), exact p = {p:.4}, z = {z:.2}");
     assert!(z.abs() < Z_CRIT, "the core's block selection: z = {z}");
 
     // A block chosen uniformly, then a candidate within it by weight.
-    let uniform_block = |rng: &mut rand_pcg::Pcg64| {
+    let uniform_block = |rng: &mut ris_lab::core::parallel::ChunkRng| {
         let mut s = Scratch::default();
         let blocks = M.div_ceil(BLOCK as u64);
         let chosen = rng.random_range(0..blocks);
         let mut y = None;
         for b in 0..blocks {
             let n = (M - b * BLOCK as u64).min(BLOCK as u64) as usize;
-            let (sum, _) = sir.block(rng, n, &mut s).unwrap();
+            sir.block(rng, n, &mut s).unwrap();
             let u = rng.random::<f64>();
             if b == chosen {
-                y = Some(s.xs()[select_cumulative(s.cum(), u * sum)]);
+                y = Total::of(s.ws()).pick(s.ws(), u).map(|k| s.xs()[k]);
             }
         }
         y
     };
     // Only the first block's candidates (M silently capped at one block).
-    let first_block = |rng: &mut rand_pcg::Pcg64| {
+    let first_block = |rng: &mut ris_lab::core::parallel::ChunkRng| {
         let capped = Sir::new(&problem.target, &problem.proposal, BLOCK as u64).unwrap();
         capped.draw_batch(rng, &mut Scratch::default()).unwrap().y
     };
     for (name, wrong) in [
         (
             "uniform block",
-            &uniform_block as &(dyn Fn(&mut rand_pcg::Pcg64) -> Option<f64> + Sync),
+            &uniform_block
+                as &(dyn Fn(&mut ris_lab::core::parallel::ChunkRng) -> Option<f64> + Sync),
         ),
         ("first block only", &first_block),
     ] {

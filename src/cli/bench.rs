@@ -6,10 +6,13 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use rand::RngExt;
 use ris_lab::core::density::ExactDensity;
+use ris_lab::core::function::EvalScratch;
 use ris_lab::core::parallel::{Control, run_chunks};
 use ris_lab::core::sample::{SampleConfig, sample};
+use ris_lab::core::simd::{self, Level};
+use ris_lab::core::sir::BLOCK;
 use ris_lab::core::sir::Method;
-use ris_lab::core::{Presets, Problem};
+use ris_lab::core::{Presets, Problem, ProblemSpec};
 
 use super::{DEFAULT_SEED, parse, with_threads};
 
@@ -35,11 +38,23 @@ pub struct BenchArgs {
     /// time on many-lights (goal: RIS ≥ 1.5 × IS's efficiency at the best M).
     #[arg(long)]
     pub scene: bool,
+    /// Measure only this vector level (baseline, avx2, avx512; default: every level this CPU
+    /// has). `RIS_LAB_SIMD` sets the level of every other command.
+    #[arg(long, value_name = "LEVEL", value_parser = parse_level)]
+    pub simd: Option<Level>,
     /// Seconds per configuration of the scene benchmark.
     #[arg(long, value_parser = parse::seconds, allow_negative_numbers = true,
           default_value = "1", requires = "scene")]
     pub scene_seconds: f64,
 }
+
+/// Candidates per second of batch SIR on one thread at the widest level (issue 12's goal on
+/// the project's machine: half a vectorised C++ loop's 2.8·10^8).
+const BATCH_GOAL: f64 = 1.4e8;
+/// The same for streaming SIR.
+const STREAMING_GOAL: f64 = 1.0e8;
+/// The same for the user expression [`USER_TARGET`].
+const USER_GOAL: f64 = 5.6e7;
 
 /// The scene benchmark's goal: RIS's efficiency over IS's at the best M.
 const SCENE_GOAL: f64 = 1.5;
@@ -73,6 +88,15 @@ fn scene_bench(seconds: f64) -> Result<()> {
         s.best_m, s.best_gain
     );
     Ok(())
+}
+
+fn parse_level(s: &str) -> Result<Level, String> {
+    Level::from_name(s).ok_or_else(|| {
+        format!(
+            "`{}` is not a vector level (baseline, avx2, avx512)",
+            s.trim()
+        )
+    })
 }
 
 /// Arguments of the hidden child that measures its own peak memory.
@@ -112,6 +136,54 @@ fn floor(problem: &Problem, m: u64, n: u64) -> Result<f64> {
     Ok(sink)
 }
 
+/// The same work a block at a time: 1024 uniforms into a buffer, mapped into the domain,
+/// then g over the block ([`Func::eval_block`](ris_lab::core::Func::eval_block), on the
+/// current vector level) — the least any vectorised SIR must do.
+fn vector_floor(problem: &Problem, m: u64, n: u64) -> Result<f64> {
+    let (a, w) = (problem.domain.a(), problem.domain.width());
+    let g = &problem.target;
+    let mut sink = 0.0;
+    run_chunks(
+        n,
+        DEFAULT_SEED,
+        &Control::new(),
+        &mut sink,
+        |rng, _, count| {
+            let mut s = 0.0;
+            let mut left = count * m;
+            let (mut xs, mut gs) = (vec![0.0; BLOCK], vec![0.0; BLOCK]);
+            let mut scratch = EvalScratch::default();
+            while left > 0 {
+                let k = left.min(BLOCK as u64) as usize;
+                left -= k as u64;
+                for x in &mut xs[..k] {
+                    *x = a + w * rng.random::<f64>();
+                }
+                g.eval_block(&xs[..k], &mut gs[..k], &mut scratch);
+                s += gs[..k].iter().sum::<f64>();
+            }
+            Ok(s)
+        },
+        |acc, s| *acc += s,
+        |_, _| {},
+    )?;
+    Ok(sink)
+}
+
+/// The user expression of the benchmark (issue 12): a uniform proposal on [−2, 2].
+const USER_TARGET: &str = "exp(-x^2)*cos(3*x)^2+0.1";
+
+fn user_problem() -> Result<Problem> {
+    Ok(ProblemSpec {
+        target: USER_TARGET.into(),
+        integrand: None,
+        proposal: "uniform".into(),
+        domain: ["-2".into(), "2".into()],
+        exact: None,
+    }
+    .build()?)
+}
+
 fn rate(m: u64, n: u64, f: impl FnOnce() -> Result<()>) -> Result<f64> {
     let t = Instant::now();
     f()?;
@@ -142,61 +214,113 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         return scene_bench(args.scene_seconds);
     }
     let problem = fig1()?;
+    let user = user_problem()?;
     let (m, n) = (args.m, args.n);
     let cores = std::thread::available_parallelism()
         .map(|c| c.get())
         .unwrap_or(1);
-    println!("ris-lab bench: egsr2005-fig1, M = {m}, N = {n}, {cores} cores");
-    println!(
-        "{:<28} {:>16} {:>16}",
-        "candidates per second",
-        "1 thread",
-        format!("{cores} threads")
-    );
-    let sir = |method: Method| {
-        let problem = &problem;
-        move || -> Result<()> {
-            let cfg = SampleConfig {
-                m,
-                n,
-                seed: DEFAULT_SEED,
-                method,
-                bins: 64,
-            };
-            sample(problem, &cfg, &Control::new(), |_| {})?;
-            Ok(())
-        }
+    let levels = match &args.simd {
+        Some(l) => vec![simd::set_level(*l)],
+        None => Level::available_levels(),
     };
-    let mut rows = Vec::new();
-    for (name, which) in [
-        ("floor (uniforms + g)", 0),
-        ("batch SIR", 1),
-        ("streaming SIR", 2),
-    ] {
+    let widest = *levels.last().unwrap_or(&Level::Baseline);
+    println!(
+        "ris-lab bench: egsr2005-fig1 (g = cos θ + sin⁴ 6θ on [0, π/2], uniform proposal), \
+         M = {m}, N = {n}, {cores} cores; vector levels {}",
+        levels
+            .iter()
+            .map(|l| l.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    println!(
+        "{:<34} {:<9} {:>12} {:>12} {:>8}",
+        "candidates per second",
+        "level",
+        "1 thread",
+        format!("{cores} threads"),
+        "ratio"
+    );
+    let sir = |problem: &Problem, method: Method| -> Result<()> {
+        let cfg = SampleConfig {
+            m,
+            n,
+            seed: DEFAULT_SEED,
+            method,
+            bins: 64,
+        };
+        sample(problem, &cfg, &Control::new(), |_| {})?;
+        Ok(())
+    };
+    let measure = |which: usize| -> Result<[f64; 2]> {
         let mut r = [0.0; 2];
         for (i, threads) in [Some(1), None].into_iter().enumerate() {
             r[i] = with_threads(threads, || match which {
                 0 => rate(m, n, || floor(&problem, m, n).map(|_| ())),
-                1 => rate(m, n, sir(Method::Batch)),
-                _ => rate(m, n, sir(Method::Streaming)),
+                1 => rate(m, n, || vector_floor(&problem, m, n).map(|_| ())),
+                2 => rate(m, n, || sir(&problem, Method::Batch)),
+                3 => rate(m, n, || sir(&problem, Method::Streaming)),
+                _ => rate(m, n, || sir(&user, Method::Batch)),
             })??;
         }
-        println!("{name:<28} {:>16.3e} {:>16.3e}", r[0], r[1]);
-        rows.push(r);
+        Ok(r)
+    };
+    let row = |name: &str, level: &str, r: [f64; 2]| {
+        println!(
+            "{name:<34} {level:<9} {:>12.3e} {:>12.3e} {:>7.2}×",
+            r[0],
+            r[1],
+            r[1] / r[0]
+        );
+    };
+    let scalar = measure(0)?;
+    row("scalar floor (uniforms + g)", "-", scalar);
+    let mut best = [[0.0; 2]; 5];
+    for (which, name) in [
+        (1, "vector floor (uniform block + g)"),
+        (2, "batch SIR"),
+        (3, "streaming SIR"),
+        (4, "user expression, batch SIR"),
+    ] {
+        for &level in &levels {
+            simd::set_level(level);
+            let r = measure(which)?;
+            row(name, level.name(), r);
+            if level == widest {
+                best[which] = r;
+            }
+        }
     }
-    let floor1 = rows[0][0];
+    simd::set_level(widest);
+    println!("(user expression: g = {USER_TARGET} on [−2, 2], uniform proposal)");
     println!();
-    println!(
-        "batch SIR, all cores / floor, 1 thread: {:.2}   (goal ≥ 1.6)",
-        rows[1][1] / floor1
+    let goal = |what: &str, got: f64, want: f64| {
+        println!(
+            "{what:<52} {got:>10.3e}   (goal ≥ {want:.1e}: {})",
+            if got >= want { "met" } else { "not met" }
+        );
+    };
+    goal(
+        &format!("batch SIR, 1 thread, {widest}"),
+        best[2][0],
+        BATCH_GOAL,
+    );
+    goal(
+        &format!("streaming SIR, 1 thread, {widest}"),
+        best[3][0],
+        STREAMING_GOAL,
+    );
+    goal(
+        &format!("user expression, batch SIR, 1 thread, {widest}"),
+        best[4][0],
+        USER_GOAL,
     );
     println!(
-        "batch SIR, 1 thread  / floor, 1 thread: {:.2}   (goal ≥ 0.8)",
-        rows[1][0] / floor1
-    );
-    println!(
-        "streaming SIR, 1 thread / floor, 1 thread: {:.2}",
-        rows[2][0] / floor1
+        "batch SIR, {cores} threads / 1 thread: {:.2}   (goal ≥ 1.8); / vector floor, 1 \
+         thread: {:.2}; / scalar floor: {:.2}",
+        best[2][1] / best[2][0],
+        best[2][0] / best[1][0],
+        best[2][0] / scalar[0]
     );
     let t = Instant::now();
     let e = ExactDensity::new(&problem.target, &problem.proposal, 1_000_000)?;

@@ -12,7 +12,6 @@ use std::fmt;
 use std::str::FromStr;
 use std::time::Instant;
 
-use rand::Rng;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
@@ -20,9 +19,9 @@ use super::domain::Domain;
 use super::error::{CoreError, Result};
 use super::function::{Func, PROBE_POINTS};
 use super::limits;
-use super::parallel::{self, Control, Ticker};
+use super::parallel::{self, Control, Ticker, Uniforms};
 use super::proposal::Proposal;
-use super::sir::{Draw, Method, Scratch, Sir};
+use super::sir::{Draw, Draws, Method, Sir};
 use super::warning::{Warning, Zero};
 
 /// An estimator of ∫_a^b f(x) dx.
@@ -228,7 +227,7 @@ impl Context<'_> {
         }
     }
 
-    fn run<R: Rng + ?Sized>(
+    fn run<R: Uniforms + ?Sized>(
         &self,
         estimator: Estimator,
         rng: &mut R,
@@ -280,13 +279,13 @@ impl Context<'_> {
                 }
             }
             (Estimator::Ris | Estimator::StreamingRis, Some(sir)) => {
-                let mut scratch = Scratch::default();
+                let mut draws = Draws::default();
                 let method = estimator.resampling().unwrap_or(Method::Batch);
                 for i in 0..count {
                     if stop(i)? {
                         break;
                     }
-                    let draw = match sir.draw(method, rng, &mut scratch) {
+                    let draw = match draws.next(sir, method, rng, count - i) {
                         Ok(d) => d,
                         Err(CoreError::Deadline) => break,
                         Err(e) => return Err(e),

@@ -4,14 +4,13 @@
 //! [`crate::core::sample::sample`] with the same seed and method.
 
 use rand::RngExt;
-use rand_pcg::Pcg64;
 
 use super::density::Curve;
 use super::density::exact::NormalizedTarget;
 use super::density::histogram::Histogram;
 use super::error::{CoreError, Result};
 use super::limits;
-use super::parallel::{CHUNK, chunk_rng};
+use super::parallel::{CHUNK, ChunkRng, chunk_rng};
 use super::problem::Problem;
 use super::sampling::Moments;
 use super::sampling::Reservoir;
@@ -115,7 +114,7 @@ pub struct Explainer {
     m: u64,
     method: Method,
     seed: u64,
-    rng: Pcg64,
+    rng: ChunkRng,
     draws: u64,
     nulls: u64,
     histogram: Histogram,

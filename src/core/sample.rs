@@ -10,7 +10,7 @@ use super::limits;
 use super::parallel::{Control, Ticker, run_chunks};
 use super::problem::Problem;
 use super::sampling::Moments;
-use super::sir::{Method, Scratch, Sir};
+use super::sir::{Draws, Method, Sir};
 use super::warning::Warning;
 
 /// Bins of the fine histogram kept for kernel density estimates and quantiles.
@@ -120,7 +120,7 @@ pub fn sample(
         control,
         &mut acc,
         |rng, _, count| {
-            let mut scratch = Scratch::default();
+            let mut draws = Draws::default();
             let mut out = ChunkOut {
                 ys: Vec::with_capacity(count as usize),
                 nulls: 0,
@@ -131,7 +131,7 @@ pub fn sample(
                 if ticker.tick(control, i)? {
                     break;
                 }
-                match sir.draw(method, rng, &mut scratch) {
+                match draws.next(&sir, method, rng, count - i) {
                     Ok(d) => match d.y {
                         Some(y) => out.ys.push(y),
                         None => out.nulls += 1,

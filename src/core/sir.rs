@@ -6,19 +6,18 @@
 //! most [`BLOCK`] candidates, made and weighed a block at a time on the machine's widest
 //! vector units ([`simd`]).
 
-use rand::Rng;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use super::error::{CoreError, Result};
 use super::function::Func;
 use super::limits;
-use super::parallel::Control;
+use super::parallel::{Control, Uniforms};
 use super::proposal::Proposal;
 use pulp::{Simd, WithSimd};
 
 use super::sampling::batch;
-use super::sampling::{Blocks, Reservoir, prefix_sums, select_batch, select_cumulative};
+use super::sampling::{Blocks, Reservoir, Total, select_batch};
 use super::simd;
 
 /// Which form of resampling to run.
@@ -56,13 +55,15 @@ pub use super::sampling::BLOCK;
 #[derive(Debug, Default, Clone)]
 pub struct Scratch {
     pub(crate) us: Vec<f64>,
-    /// The reservoir's uniform numbers of a streaming block.
+    /// The reservoir's uniform numbers of a streaming block (or the selection numbers of a
+    /// group of batch draws).
     keep: Vec<f64>,
+    /// A streaming block's uniform numbers as drawn: (point, reservoir) pairs.
+    pairs: Vec<f64>,
     pub(crate) xs: Vec<f64>,
     pub(crate) ps: Vec<f64>,
     pub(crate) gs: Vec<f64>,
     pub(crate) ws: Vec<f64>,
-    pub(crate) cum: Vec<f64>,
     eval: crate::core::function::EvalScratch,
 }
 
@@ -85,12 +86,6 @@ impl Scratch {
     /// Weights g/p of the last block.
     pub fn ws(&self) -> &[f64] {
         &self.ws
-    }
-
-    /// Prefix sums of the last block's weights (divided by the largest weight when their
-    /// plain sum overflows).
-    pub fn cum(&self) -> &[f64] {
-        &self.cum
     }
 }
 
@@ -125,12 +120,12 @@ struct SirBlocks<'s, 'a> {
 impl Blocks for SirBlocks<'_, '_> {
     type Item = (f64, f64);
 
-    fn draw<R: Rng + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<(f64, f64)> {
+    fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()> {
         self.sir.block(rng, n, self.s)
     }
 
-    fn cum(&self) -> &[f64] {
-        &self.s.cum
+    fn weights(&self) -> &[f64] {
+        &self.s.ws
     }
 
     fn item(&self, k: usize) -> ((f64, f64), f64) {
@@ -184,19 +179,16 @@ impl<'a> Sir<'a> {
     }
 
     /// Draws `n` ≤ [`BLOCK`] candidates into `s` (one uniform number each, in order) with
-    /// their weights, and returns the sum of the weights as (sum, scale), the true sum being
-    /// sum · scale: when the plain sum overflows, the weights are summed divided by the
-    /// largest one. `s.cum` holds the prefix sums of the (scaled) weights.
-    pub fn block<R: Rng + ?Sized>(
+    /// their weights.
+    pub fn block<R: Uniforms + ?Sized>(
         &self,
         rng: &mut R,
         n: usize,
         s: &mut Scratch,
-    ) -> Result<(f64, f64)> {
-        s.us.clear();
-        s.us.extend((0..n).map(|_| rng.random::<f64>()));
-        self.weigh(s)?;
-        Ok(prefix_sums(&s.ws, &mut s.cum))
+    ) -> Result<()> {
+        s.us.resize(n, 0.0);
+        rng.fill_uniforms(&mut s.us);
+        self.weigh(s)
     }
 
     /// The candidates at the uniform numbers `s.us`: points, p, g and weights, each a
@@ -229,7 +221,7 @@ impl<'a> Sir<'a> {
 
     /// The batch draw for M ≤ [`BLOCK`], with what went into it: the candidates are left in
     /// `s`, the choice among them is returned with the uniform number that made it.
-    pub fn draw_one_block<R: Rng + ?Sized>(
+    pub fn draw_one_block<R: Uniforms + ?Sized>(
         &self,
         rng: &mut R,
         s: &mut Scratch,
@@ -241,20 +233,93 @@ impl<'a> Sir<'a> {
                 format!("a one-block draw holds at most {BLOCK} candidates, not {m}"),
             ));
         }
-        let (sum, scale) = self.block(rng, m, s)?;
+        self.block(rng, m, s)?;
         let u = rng.random::<f64>();
-        let selected = (sum > 0.0).then(|| select_cumulative(&s.cum, u * sum));
+        let t = Total::of(&s.ws);
         Ok(BlockDraw {
-            selected,
+            selected: t.pick(&s.ws, u),
             u,
-            sum,
-            scale,
+            sum: t.sum,
+            scale: t.scale,
         })
+    }
+
+    /// Outputs (`count` ≥ 1 of them) into `out` by `method`, with the same random numbers in
+    /// the same order as one [`Sir::draw`] after another, so the same outputs. While `count`
+    /// outputs' candidates fit in a block they are made and weighed together, which saves
+    /// the per-block work of small M.
+    pub fn draw_group<R: Uniforms + ?Sized>(
+        &self,
+        method: Method,
+        rng: &mut R,
+        s: &mut Scratch,
+        count: usize,
+        out: &mut Vec<Draw>,
+    ) -> Result<()> {
+        let m = self.m as usize;
+        if count <= 1 || m.saturating_mul(count) > BLOCK {
+            for _ in 0..count {
+                out.push(self.draw(method, rng, s)?);
+            }
+            return Ok(());
+        }
+        s.us.resize(m * count, 0.0);
+        s.keep.clear();
+        for j in 0..count {
+            match method {
+                Method::Batch => {
+                    rng.fill_uniforms(&mut s.us[j * m..(j + 1) * m]);
+                    s.keep.push(rng.random::<f64>());
+                }
+                Method::Streaming => {
+                    s.pairs.resize(2 * m, 0.0);
+                    rng.fill_uniforms(&mut s.pairs);
+                    for (i, p) in (j * m..).zip(s.pairs.chunks_exact(2)) {
+                        s.us[i] = p[0];
+                        s.keep.push(p[1]);
+                    }
+                }
+            }
+        }
+        self.weigh(s)?;
+        for j in 0..count {
+            let seg = j * m..(j + 1) * m;
+            out.push(match method {
+                Method::Batch => {
+                    let ws = &s.ws[seg.clone()];
+                    let t = Total::of(ws);
+                    match t.pick(ws, s.keep[j]) {
+                        Some(k) => Draw {
+                            y: Some(s.xs[seg.start + k]),
+                            g_y: s.gs[seg.start + k],
+                            mean_weight: (t.sum / m as f64) * t.scale,
+                        },
+                        None => Draw::NULL,
+                    }
+                }
+                Method::Streaming => {
+                    let mut r = Reservoir::<(f64, f64)>::new();
+                    for i in seg {
+                        r.add((s.xs[i], s.gs[i]), s.ws[i], s.keep[i]);
+                    }
+                    let mean_weight = r.mean_weight();
+                    match r.into_sample() {
+                        Some((y, g_y)) => Draw {
+                            y: Some(y),
+                            g_y,
+                            mean_weight,
+                        },
+                        None => Draw::NULL,
+                    }
+                }
+            });
+        }
+        Ok(())
     }
 
     /// One output by batch selection: M candidates, one chosen with probability w/Σw, at
     /// most [`BLOCK`] held at once ([`select_batch`]).
-    pub fn draw_batch<R: Rng + ?Sized>(&self, rng: &mut R, s: &mut Scratch) -> Result<Draw> {
+    pub fn draw_batch<R: Uniforms + ?Sized>(&self, rng: &mut R, s: &mut Scratch) -> Result<Draw> {
         let sel = select_batch(&mut SirBlocks { sir: self, s }, self.m, rng, self.control)?;
         Ok(match sel.item {
             Some((y, g_y)) => Draw {
@@ -269,7 +334,11 @@ impl<'a> Sir<'a> {
     /// One output by streaming (reservoir) selection: the candidates are made and weighed a
     /// block at a time (two uniform numbers each, for the point and for the reservoir's
     /// choice, in that order), then offered to one reservoir in order.
-    pub fn draw_streaming<R: Rng + ?Sized>(&self, rng: &mut R, s: &mut Scratch) -> Result<Draw> {
+    pub fn draw_streaming<R: Uniforms + ?Sized>(
+        &self,
+        rng: &mut R,
+        s: &mut Scratch,
+    ) -> Result<Draw> {
         let mut r = Reservoir::<(f64, f64)>::new();
         let mut left = self.m;
         let mut blocks = 0u64;
@@ -278,11 +347,13 @@ impl<'a> Sir<'a> {
             batch::look(self.control, blocks)?;
             let n = left.min(BLOCK as u64) as usize;
             left -= n as u64;
+            s.pairs.resize(2 * n, 0.0);
+            rng.fill_uniforms(&mut s.pairs);
             s.us.clear();
             s.keep.clear();
-            for _ in 0..n {
-                s.us.push(rng.random::<f64>());
-                s.keep.push(rng.random::<f64>());
+            for p in s.pairs.chunks_exact(2) {
+                s.us.push(p[0]);
+                s.keep.push(p[1]);
             }
             self.weigh(s)?;
             for j in 0..n {
@@ -302,7 +373,7 @@ impl<'a> Sir<'a> {
 
     /// One output by the chosen method.
     #[inline]
-    pub fn draw<R: Rng + ?Sized>(
+    pub fn draw<R: Uniforms + ?Sized>(
         &self,
         method: Method,
         rng: &mut R,
@@ -312,6 +383,44 @@ impl<'a> Sir<'a> {
             Method::Batch => self.draw_batch(rng, s),
             Method::Streaming => self.draw_streaming(rng, s),
         }
+    }
+}
+
+/// Outputs one at a time, made [`Sir::draw_group`] by group: the loops of sampling and
+/// estimation take their outputs from here.
+#[derive(Debug, Default)]
+pub struct Draws {
+    scratch: Scratch,
+    queue: Vec<Draw>,
+    next: usize,
+}
+
+impl Draws {
+    /// Outputs at most in the chunk: how many outputs' candidates fit in a block.
+    fn group(sir: &Sir, left: u64) -> usize {
+        let per = (BLOCK as u64 / sir.m.max(1)).max(1);
+        per.min(left.max(1)) as usize
+    }
+
+    /// The next output of `sir` by `method`; `left` ≥ 1 is how many the caller still wants
+    /// from `rng` (a group never draws beyond it).
+    #[inline]
+    pub fn next<R: Uniforms + ?Sized>(
+        &mut self,
+        sir: &Sir,
+        method: Method,
+        rng: &mut R,
+        left: u64,
+    ) -> Result<Draw> {
+        if self.next == self.queue.len() {
+            self.queue.clear();
+            self.next = 0;
+            let count = Draws::group(sir, left);
+            sir.draw_group(method, rng, &mut self.scratch, count, &mut self.queue)?;
+        }
+        let d = self.queue[self.next];
+        self.next += 1;
+        Ok(d)
     }
 }
 
@@ -352,6 +461,30 @@ mod tests {
     use crate::core::domain::Domain;
     use crate::core::parallel::chunk_rng;
     use crate::core::simd::{Level, with_level};
+
+    /// Outputs made by groups are the outputs made one at a time, bit for bit.
+    #[test]
+    fn groups_give_the_outputs_of_single_draws() {
+        let d = Domain::new(0.0, 1.5).unwrap();
+        let g = Func::parse("cos(x)+sin(6*x)^4").unwrap();
+        let p = Proposal::parse("gauss:0.7,0.4", d).unwrap();
+        for m in [1, 2, 5, 32, 300, 1024, 3000] {
+            let sir = Sir::new(&g, &p, m).unwrap();
+            for method in [Method::Batch, Method::Streaming] {
+                let mut rng = chunk_rng(5, m);
+                let mut s = Scratch::default();
+                let one: Vec<Draw> = (0..50)
+                    .map(|_| sir.draw(method, &mut rng, &mut s).unwrap())
+                    .collect();
+                let mut rng = chunk_rng(5, m);
+                let mut draws = Draws::default();
+                let grouped: Vec<Draw> = (0..50u64)
+                    .map(|i| draws.next(&sir, method, &mut rng, 50 - i).unwrap())
+                    .collect();
+                assert_eq!(one, grouped, "M = {m}, {method:?}");
+            }
+        }
+    }
 
     /// A seed gives the same outputs bit for bit at every vector level, batch and streaming,
     /// for a built-in target, a user expression and a Gaussian proposal (so the statistical

@@ -2,11 +2,11 @@
 //! most [`BLOCK`] candidates are held at once, whatever M. SIR's batch draw and the scene's
 //! RIS both select through [`select_batch`].
 
-use rand::{Rng, RngExt};
+use rand::RngExt;
 
-use super::{Reservoir, select_cumulative, split_exponent};
+use super::{Reservoir, Total, split_exponent};
 use crate::core::error::{CoreError, Result};
-use crate::core::parallel::Control;
+use crate::core::parallel::{Control, Uniforms};
 
 /// Candidates per block of a batch draw: a batch draw holds at most this many candidates.
 pub const BLOCK: usize = 1024;
@@ -21,13 +21,11 @@ pub trait Blocks {
     type Item;
 
     /// Makes the next `n` ≤ [`BLOCK`] candidates (each from the next uniform numbers of
-    /// `rng`, in order) and returns the sum of their weights as (sum, scale), the true sum
-    /// being sum · scale; [`Blocks::cum`] then holds the prefix sums of the weights divided
-    /// by scale.
-    fn draw<R: Rng + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<(f64, f64)>;
+    /// `rng`, in order) with their weights ([`Blocks::weights`]).
+    fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()>;
 
-    /// Prefix sums of the last block's (scaled) weights.
-    fn cum(&self) -> &[f64];
+    /// The last block's weights (finite, ≥ 0).
+    fn weights(&self) -> &[f64];
 
     /// Candidate `k` of the last block and its weight.
     fn item(&self, k: usize) -> (Self::Item, f64);
@@ -62,25 +60,25 @@ pub fn look(control: Option<&Control>, blocks: u64) -> Result<()> {
 /// the blocks' choices are combined by a [`Reservoir`] weighted by the blocks' sums (one
 /// more uniform number each), which chooses every candidate with the same probability
 /// w / Σw. `control` is looked at every [`CHECK_BLOCKS`] blocks.
-pub fn select_batch<B: Blocks, R: Rng + ?Sized>(
+pub fn select_batch<B: Blocks, R: Uniforms + ?Sized>(
     blocks: &mut B,
     m: u64,
     rng: &mut R,
     control: Option<&Control>,
 ) -> Result<Selection<B::Item>> {
     if m <= BLOCK as u64 {
-        let (sum, scale) = blocks.draw(rng, m as usize)?;
+        blocks.draw(rng, m as usize)?;
         let u = rng.random::<f64>();
-        if !(sum > 0.0) {
-            return Ok(Selection {
+        let t = Total::of(blocks.weights());
+        return Ok(match t.pick(blocks.weights(), u) {
+            Some(k) => Selection {
+                item: Some(blocks.item(k).0),
+                mean_weight: (t.sum / m as f64) * t.scale,
+            },
+            None => Selection {
                 item: None,
                 mean_weight: 0.0,
-            });
-        }
-        let k = select_cumulative(blocks.cum(), u * sum);
-        return Ok(Selection {
-            item: Some(blocks.item(k).0),
-            mean_weight: (sum / m as f64) * scale,
+            },
         });
     }
     let mut r = Reservoir::<B::Item>::new();
@@ -90,19 +88,19 @@ pub fn select_batch<B: Blocks, R: Rng + ?Sized>(
         count += 1;
         look(control, count)?;
         let n = left.min(BLOCK as u64) as usize;
-        let (sum, scale) = blocks.draw(rng, n)?;
+        blocks.draw(rng, n)?;
         let (u_select, u_keep) = (rng.random::<f64>(), rng.random::<f64>());
         left -= n as u64;
-        if !(sum > 0.0) {
+        let t = Total::of(blocks.weights());
+        let Some(k) = t.pick(blocks.weights(), u_select) else {
             r.offer_none(n as u64);
             continue;
-        }
-        let k = select_cumulative(blocks.cum(), u_select * sum);
-        let (w, shift) = if scale == 1.0 {
-            (sum, 0)
+        };
+        let (w, shift) = if t.scale == 1.0 {
+            (t.sum, 0)
         } else {
-            let (mant, e) = split_exponent(scale);
-            (sum * mant, e)
+            let (mant, e) = split_exponent(t.scale);
+            (t.sum * mant, e)
         };
         let (item, own) = blocks.item(k);
         r.offer(item, w, shift, own, n as u64, u_keep);
@@ -116,34 +114,32 @@ pub fn select_batch<B: Blocks, R: Rng + ?Sized>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::prefix_sums;
     use super::*;
     use rand::SeedableRng;
     use rand_pcg::Pcg64;
 
     /// Candidates 0, 1, 2, … with weights given by their index modulo a pattern.
     struct Pattern {
-        weights: Vec<f64>,
+        pattern: Vec<f64>,
         next: usize,
         first: usize,
         ws: Vec<f64>,
-        cum: Vec<f64>,
     }
 
     impl Blocks for Pattern {
         type Item = usize;
-        fn draw<R: Rng + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<(f64, f64)> {
+        fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()> {
             self.first = self.next;
             self.ws.clear();
             for _ in 0..n {
                 let _ = rng.random::<f64>();
-                self.ws.push(self.weights[self.next % self.weights.len()]);
+                self.ws.push(self.pattern[self.next % self.pattern.len()]);
                 self.next += 1;
             }
-            Ok(prefix_sums(&self.ws, &mut self.cum))
+            Ok(())
         }
-        fn cum(&self) -> &[f64] {
-            &self.cum
+        fn weights(&self) -> &[f64] {
+            &self.ws
         }
         fn item(&self, k: usize) -> (usize, f64) {
             (self.first + k, self.ws[k])
@@ -152,11 +148,10 @@ mod tests {
 
     fn pattern(weights: &[f64]) -> Pattern {
         Pattern {
-            weights: weights.to_vec(),
+            pattern: weights.to_vec(),
             next: 0,
             first: 0,
             ws: Vec::new(),
-            cum: Vec::new(),
         }
     }
 

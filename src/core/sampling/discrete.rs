@@ -1,45 +1,134 @@
-//! Discrete selection from cumulative weights: the one selection routine of batch SIR, the
-//! scene's RIS and the explainer.
+//! Discrete selection by weight: the one selection routine of batch SIR, the scene's RIS and
+//! the explainer ([`Total::of`] then [`Total::pick`]).
+//!
+//! The weights are summed in [`LANES`] interleaved lanes (lane l holds the weights j ≡ l
+//! mod LANES, each lane summed in order), so that the sum vectorises with the same bits at
+//! every vector level; a pick walks the lanes, then the weights of one lane. Candidate j is
+//! chosen with probability w_j / Σw, as by one prefix-sum search.
+
+use pulp::{Simd, WithSimd};
 
 use super::reservoir::pow2;
+use crate::core::simd;
 
-/// The index k with cum[k−1] ≤ target < cum[k] among the prefix sums `cum` of non-negative
-/// weights (so a zero weight is never chosen): the discrete selection of batch SIR. When
-/// rounding makes target ≥ the total, the last candidate with positive weight.
-#[inline]
-pub fn select_cumulative(cum: &[f64], target: f64) -> usize {
-    let n = cum.len();
-    let mut k = cum.partition_point(|&c| c <= target);
-    if k >= n {
-        k = n - 1;
-        while k > 0 && cum[k] == cum[k - 1] {
-            k -= 1;
-        }
-    }
-    k
+/// Interleaved partial sums of [`Total`].
+pub const LANES: usize = 8;
+
+/// The sum of a block of weights (finite, ≥ 0) as (sum, scale), the true total being
+/// sum · scale, with its lane sums (scaled alike): when the plain sum overflows, the
+/// weights are summed divided by the largest one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Total {
+    pub sum: f64,
+    pub scale: f64,
+    lanes: [f64; LANES],
 }
 
-/// Prefix sums of `weights` (finite, ≥ 0) into `cum` (cleared first), and their total as
-/// (sum, scale), the true total being sum · scale: when the plain sum overflows, the weights
-/// are summed divided by the largest one (so a selection by `cum` stays exact).
-#[inline]
-pub fn prefix_sums(weights: &[f64], cum: &mut Vec<f64>) -> (f64, f64) {
-    cum.clear();
-    let mut acc = 0.0;
-    cum.extend(weights.iter().map(|w| {
-        acc += w;
-        acc
-    }));
-    if !acc.is_infinite() {
-        return (acc, 1.0);
+/// The lane sums of `ws / scale`, on the current vector level.
+#[inline(always)]
+fn lane_sums(ws: &[f64], scale: f64) -> [f64; LANES] {
+    struct Lanes<'a>(&'a [f64], f64);
+    impl WithSimd for Lanes<'_> {
+        type Output = [f64; LANES];
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) -> [f64; LANES] {
+            let mut acc = [0.0; LANES];
+            let chunks = self.0.chunks_exact(LANES);
+            let rest = chunks.remainder();
+            if self.1 == 1.0 {
+                for c in chunks {
+                    for l in 0..LANES {
+                        acc[l] += c[l];
+                    }
+                }
+                for (l, w) in rest.iter().enumerate() {
+                    acc[l] += w;
+                }
+            } else {
+                for c in chunks {
+                    for l in 0..LANES {
+                        acc[l] += c[l] / self.1;
+                    }
+                }
+                for (l, w) in rest.iter().enumerate() {
+                    acc[l] += w / self.1;
+                }
+            }
+            acc
+        }
     }
-    let wmax = weights.iter().cloned().fold(0.0f64, f64::max);
-    let mut acc = 0.0;
-    for (c, w) in cum.iter_mut().zip(weights) {
-        acc += *w / wmax;
-        *c = acc;
+    simd::dispatch(Lanes(ws, scale))
+}
+
+impl Total {
+    /// The total of `ws`.
+    #[inline]
+    pub fn of(ws: &[f64]) -> Total {
+        let lanes = lane_sums(ws, 1.0);
+        let sum = lanes.iter().fold(0.0, |a, b| a + b);
+        if !sum.is_infinite() {
+            return Total {
+                sum,
+                scale: 1.0,
+                lanes,
+            };
+        }
+        let wmax = ws.iter().cloned().fold(0.0f64, f64::max);
+        let lanes = lane_sums(ws, wmax);
+        Total {
+            sum: lanes.iter().fold(0.0, |a, b| a + b),
+            scale: wmax,
+            lanes,
+        }
     }
-    (acc, wmax)
+
+    /// The true total sum · scale (∞ when it exceeds f64).
+    pub fn value(&self) -> f64 {
+        self.sum * self.scale
+    }
+
+    /// The weight chosen by `u` ∈ [0, 1): index j with probability w_j / Σw (None when every
+    /// weight is 0; a zero weight is never chosen). `ws` are the weights summed.
+    #[inline]
+    pub fn pick(&self, ws: &[f64], u: f64) -> Option<usize> {
+        if !(self.sum > 0.0) {
+            return None;
+        }
+        let target = u * self.sum;
+        let mut acc = 0.0;
+        let mut lane = LANES;
+        let mut caught = false;
+        for (l, s) in self.lanes.iter().enumerate() {
+            if *s > 0.0 {
+                lane = l;
+                if target < acc + s {
+                    caught = true;
+                    break;
+                }
+                acc += s;
+            }
+        }
+        let w = |j: usize| {
+            if self.scale == 1.0 {
+                ws[j]
+            } else {
+                ws[j] / self.scale
+            }
+        };
+        let mut last = None;
+        for j in (lane..ws.len()).step_by(LANES) {
+            if w(j) > 0.0 {
+                acc += w(j);
+                last = Some(j);
+                if caught && target < acc {
+                    return last;
+                }
+            }
+        }
+        // Rounding carried the target to the total (or to the end of the lane): the last
+        // positive weight of the lane.
+        last
+    }
 }
 
 /// (m, e) with v = m · 2^e and m ∈ [1, 2), for a positive normal v.
@@ -52,24 +141,41 @@ pub fn split_exponent(v: f64) -> (f64, i32) {
 mod tests {
     use super::*;
 
+    /// Each weight is chosen exactly over its share of [0, 1): sweeping u finely, the
+    /// counts are the weights (up to the sweep's resolution), zeros are never chosen.
     #[test]
-    fn selects_by_cumulative_weight_and_never_a_zero_one() {
-        let mut cum = Vec::new();
-        let total = prefix_sums(&[1.0, 0.0, 3.0, 0.0], &mut cum);
-        assert_eq!(total, (4.0, 1.0));
-        assert_eq!(cum, [1.0, 1.0, 4.0, 4.0]);
-        assert_eq!(select_cumulative(&cum, 0.0), 0);
-        assert_eq!(select_cumulative(&cum, 0.999), 0);
-        assert_eq!(select_cumulative(&cum, 1.0), 2);
-        assert_eq!(select_cumulative(&cum, 3.99), 2);
-        // Rounded up to the total: the last candidate with positive weight, not a zero one.
-        assert_eq!(select_cumulative(&cum, 4.0), 2);
-        assert_eq!(split_exponent(12.0), (1.5, 3));
+    fn picks_in_proportion_across_lanes() {
+        let ws: Vec<f64> = (0..37)
+            .map(|j| if j % 5 == 3 { 0.0 } else { (j % 7 + 1) as f64 })
+            .collect();
+        let t = Total::of(&ws);
+        let total: f64 = ws.iter().sum();
+        assert_eq!(t.value(), total);
+        let steps = 1_000_000;
+        let mut counts = vec![0u32; ws.len()];
+        for i in 0..steps {
+            let u = (i as f64 + 0.5) / steps as f64;
+            counts[t.pick(&ws, u).unwrap()] += 1;
+        }
+        for (j, (c, w)) in counts.iter().zip(&ws).enumerate() {
+            let want = w / total * steps as f64;
+            assert!((*c as f64 - want).abs() <= 1.0, "{j}: {c} vs {want}");
+        }
+        assert_eq!(Total::of(&[0.0; 9]).pick(&[0.0; 9], 0.3), None);
+        // The top of the range picks the last positive weight, never a zero after it.
+        let ws = [1.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(Total::of(&ws).pick(&ws, 1.0), Some(1));
         // Beyond f64's range the sums are scaled by the largest weight.
-        let (sum, scale) = prefix_sums(&[f64::MAX, 0.0, f64::MAX / 2.0], &mut cum);
-        assert_eq!((sum, scale), (1.5, f64::MAX));
-        assert_eq!(select_cumulative(&cum, 0.9), 0);
-        assert_eq!(select_cumulative(&cum, 1.2), 2);
+        let ws = [f64::MAX, 0.0, f64::MAX / 2.0];
+        let t = Total::of(&ws);
+        assert_eq!((t.sum, t.scale), (1.5, f64::MAX));
+        assert_eq!(t.pick(&ws, 0.6), Some(0));
+        assert_eq!(t.pick(&ws, 0.7), Some(2));
+    }
+
+    #[test]
+    fn exponents_split() {
+        assert_eq!(split_exponent(12.0), (1.5, 3));
         assert_eq!(split_exponent(f64::MAX).1, 1023);
     }
 }

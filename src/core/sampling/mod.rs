@@ -13,7 +13,7 @@ pub mod reservoir;
 
 pub use alias::AliasTable;
 pub use batch::{BLOCK, Blocks, Selection, select_batch};
-pub use discrete::{prefix_sums, select_cumulative, split_exponent};
+pub use discrete::{LANES, Total, split_exponent};
 pub use moments::Moments;
 pub use piecewise::PiecewiseConstant1D;
 pub use reservoir::Reservoir;

@@ -24,7 +24,6 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use rand::Rng;
 use rand::RngExt;
 use serde::Serialize;
 
@@ -34,11 +33,9 @@ use crate::core::error::{CoreError, Result};
 use crate::core::estimators::Estimator;
 use crate::core::limits;
 use crate::core::num::{Count, Num};
-use crate::core::parallel::{self, Control, Ticker};
+use crate::core::parallel::{self, Control, Ticker, Uniforms};
 use crate::core::sampling::batch::look;
-use crate::core::sampling::{
-    AliasTable, BLOCK, Blocks, Moments, Reservoir, prefix_sums, select_batch,
-};
+use crate::core::sampling::{AliasTable, BLOCK, Blocks, Moments, Reservoir, select_batch};
 use crate::core::warning::{AbsentReason, Warning, push_unique};
 
 /// What a rendering has accumulated: per-pixel estimates of L_o and what they cost.
@@ -251,7 +248,6 @@ struct ChunkOut {
 struct Scratch {
     ys: Vec<Point>,
     ws: Vec<f64>,
-    cum: Vec<f64>,
 }
 
 /// The RIS candidates of receiver point `x` as [`Blocks`] for [`select_batch`].
@@ -264,7 +260,7 @@ struct SceneBlocks<'a> {
 impl Blocks for SceneBlocks<'_> {
     type Item = Point;
 
-    fn draw<R: Rng + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<(f64, f64)> {
+    fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()> {
         self.s.ys.clear();
         self.s.ws.clear();
         for _ in 0..n {
@@ -272,11 +268,11 @@ impl Blocks for SceneBlocks<'_> {
             self.s.ys.push(c.y);
             self.s.ws.push(c.w);
         }
-        Ok(prefix_sums(&self.s.ws, &mut self.s.cum))
+        Ok(())
     }
 
-    fn cum(&self) -> &[f64] {
-        &self.s.cum
+    fn weights(&self) -> &[f64] {
+        &self.s.ws
     }
 
     fn item(&self, k: usize) -> (Point, f64) {
@@ -328,7 +324,7 @@ impl Prepared {
     /// One IS candidate for receiver point x (two uniform numbers: the light, the point on
     /// it). Its density in the length measure is p = L_e / Σ power.
     #[inline]
-    fn candidate<R: Rng + ?Sized>(&self, x: Point, rng: &mut R) -> Candidate {
+    fn candidate<R: Uniforms + ?Sized>(&self, x: Point, rng: &mut R) -> Candidate {
         let light = &self.lights[self.table.pick(rng.random::<f64>())];
         let t = rng.random::<f64>();
         let y = [light.a[0] + t * light.d[0], light.a[1] + t * light.d[1]];
@@ -359,7 +355,7 @@ impl Prepared {
     /// One sample of L_o(x); `control` is looked at during a sample with many candidates.
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    fn sample<R: Rng + ?Sized>(
+    fn sample<R: Uniforms + ?Sized>(
         &self,
         method: Estimator,
         m: u64,
@@ -432,7 +428,7 @@ impl Prepared {
 
     /// Outputs [first, first + count) of a pass with `spp` samples per pixel.
     #[allow(clippy::too_many_arguments)]
-    fn chunk<R: Rng + ?Sized>(
+    fn chunk<R: Uniforms + ?Sized>(
         &self,
         method: Estimator,
         m: u64,
