@@ -550,3 +550,54 @@ fn good_preset_file_is_used() {
     assert_eq!(doc["m"], 2);
     assert_eq!(doc["domain"][1], 3.0);
 }
+
+/// The binary gives the same samples at every vector level, forced with `RIS_LAB_SIMD`
+/// (so a CPU without AVX2 runs the baseline and gets what this one gets): a built-in
+/// target and a user expression, batch and streaming, byte for byte.
+#[test]
+fn every_vector_level_samples_the_same() {
+    let cases: [&[&str]; 3] = [
+        &["sample", "-n", "20000", "-m", "32", "--format", "csv"],
+        &[
+            "sample",
+            "-n",
+            "5000",
+            "-m",
+            "300",
+            "--method",
+            "streaming",
+            "--format",
+            "csv",
+        ],
+        &[
+            "sample",
+            "-n",
+            "5000",
+            "-m",
+            "16",
+            "--target",
+            "exp(-x^2)*cos(3*x)^2+0.1",
+            "--domain",
+            "-2,2",
+            "--proposal",
+            "gauss:0.2,0.8",
+            "--format",
+            "csv",
+        ],
+    ];
+    for args in cases {
+        let at = |level: &str| {
+            let o = common::bin()
+                .args(args)
+                .env("RIS_LAB_SIMD", level)
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{level}: {}", common::stderr(&o));
+            common::stdout(&o)
+        };
+        let want = at("baseline");
+        for level in ["avx2", "avx512", "auto"] {
+            assert_eq!(at(level), want, "{args:?} at {level}");
+        }
+    }
+}

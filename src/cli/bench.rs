@@ -444,6 +444,7 @@ fn ui_bench() -> Result<()> {
             percentile(&mut worker, 0.5)
         );
     }
+    converged(&mut h);
     // Drag M from 1 to 1000 over 400 frames while the worker runs (N = 10^7).
     h.state_mut().settings.n = 10_000_000;
     let mut times = Vec::new();
@@ -462,6 +463,62 @@ fn ui_bench() -> Result<()> {
     h.state_mut().worker_cancel();
     explainer_bench()
 }
+
+/// Time from a change of M to a converged picture: the progressive 64-bin histogram within
+/// total variation [`CONVERGED_TV`] of the exact density's bin averages (issue 12's goals:
+/// 0.1 s at M = 10³, 1 s at M = 10⁴).
+#[cfg(feature = "gui")]
+fn converged(h: &mut egui_kittest::Harness<'_, ris_lab::app::RisLabApp>) {
+    use ris_lab::core::density::total_variation;
+    h.state_mut().settings.n = 1_000_000;
+    h.state_mut().settings.bins = 64;
+    println!(
+        "\n{:>6} {:>30} {:>12}",
+        "M", "to TV(histogram, exact) ≤ 0.02", "goal"
+    );
+    for (m, goal) in [
+        (10u64, None),
+        (100, None),
+        (1000, Some(0.1)),
+        (10_000, Some(1.0)),
+    ] {
+        let mut times = Vec::new();
+        for trial in 0..5u64 {
+            let want = m + trial % 2;
+            h.state_mut().settings.m = want;
+            let t = Instant::now();
+            let deadline = t + std::time::Duration::from_secs(30);
+            let mut done = None;
+            while Instant::now() < deadline {
+                h.step();
+                let tv = h.state().views.distribution.result.as_ref().and_then(|d| {
+                    let exact = d.exact_bins.as_ref()?;
+                    (d.sample.config.m == want)
+                        .then(|| total_variation(&d.sample.density(), exact, d.sample.hist.width()))
+                });
+                if tv.is_some_and(|tv| tv <= CONVERGED_TV) {
+                    done = Some(t.elapsed().as_secs_f64());
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_micros(200));
+            }
+            times.push(done.unwrap_or(f64::INFINITY));
+        }
+        let median = percentile(&mut times, 0.5);
+        println!(
+            "{m:>6} {:>27.3} s {:>12}",
+            median,
+            match goal {
+                Some(g) => format!("≤ {g} s: {}", if median <= g { "met" } else { "not met" }),
+                None => "-".into(),
+            }
+        );
+    }
+}
+
+/// The total variation at which [`converged`] calls a picture converged.
+#[cfg(feature = "gui")]
+const CONVERGED_TV: f64 = 0.02;
 
 /// The explainer draws on the UI thread: what building it and one draw cost, and the frame
 /// time while it plays at full speed.
