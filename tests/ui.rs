@@ -16,6 +16,7 @@ use ris_lab::app::figure1::FigureEstimate;
 use ris_lab::app::headless;
 use ris_lab::app::settings::{Settings, ViewKind};
 use ris_lab::core::Presets;
+use ris_lab::core::parallel::Control;
 
 mod common;
 
@@ -214,7 +215,7 @@ fn export_writes_a_png_of_the_requested_size() {
     let out = std::env::temp_dir().join(format!("ris-lab-export-{}.png", std::process::id()));
     let mut s = settings("egsr2005-fig1", 20_000);
     s.view = ViewKind::Figure1;
-    headless::export_png(s, 640, 400, WAIT, &out).unwrap();
+    headless::export_png(s, 640, 400, WAIT, &out, &Control::new()).unwrap();
     assert_png_size(&out, 640, 400);
 }
 

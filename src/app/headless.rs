@@ -11,6 +11,7 @@ use thiserror::Error;
 use super::RisLabApp;
 use super::export::encode_png;
 use super::settings::Settings;
+use crate::core::parallel::Control;
 
 /// Why a headless render failed.
 #[derive(Debug, Error)]
@@ -45,6 +46,9 @@ pub enum HeadlessError {
     Write(#[from] crate::core::CoreError),
     #[error("the view's job did not finish within the timeout of {0} s")]
     Timeout(f64),
+    /// The control was cancelled (Ctrl+C on the command line).
+    #[error("cancelled")]
+    Cancelled,
     #[error("{0}")]
     Job(String),
 }
@@ -106,15 +110,27 @@ fn harness_on(
 /// Renders `settings.view` after its job has finished and writes a PNG of exactly
 /// `width`×`height` to `out` (atomically, only over a regular file); returns the file
 /// written (the target of a symlink). The image size is checked against the GPU first;
-/// the job (and the explainer's start draws) must finish within `timeout`.
+/// the job (and the explainer's start draws) must finish within `timeout`. Cancelling
+/// `control` stops the job and ends the export with [`HeadlessError::Cancelled`] at the
+/// next step (nothing is written); a step already under way (the explainer's start draws,
+/// the GPU's render) is not interrupted.
 pub fn export_png(
     mut settings: Settings,
     width: u32,
     height: u32,
     timeout: Duration,
     out: &Path,
+    control: &Control,
 ) -> Result<std::path::PathBuf, HeadlessError> {
+    let cancelled = || {
+        if control.is_cancelled() {
+            Err(HeadlessError::Cancelled)
+        } else {
+            Ok(())
+        }
+    };
     let started = std::time::Instant::now();
+    cancelled()?;
     let state = render_state()?;
     let max = max_side(&state);
     for (side, value) in [("width", width), ("height", height)] {
@@ -123,10 +139,23 @@ pub fn export_png(
         }
     }
     settings.views.explainer.start_budget = Some(timeout);
+    cancelled()?;
     let mut h = harness_on(state, settings, width, height)?;
     h.step();
-    let left = timeout.saturating_sub(started.elapsed());
-    h.state_mut().wait_for_worker(left);
+    // Waits in slices, to look at the control in between.
+    loop {
+        if control.is_cancelled() {
+            h.state_mut().worker_cancel();
+            return Err(HeadlessError::Cancelled);
+        }
+        let left = timeout.saturating_sub(started.elapsed());
+        h.state_mut()
+            .wait_for_worker(left.min(Duration::from_millis(50)));
+        if !h.state().is_busy() || left.is_zero() {
+            break;
+        }
+    }
+    cancelled()?;
     if h.state().is_busy() || started.elapsed() > timeout {
         return Err(HeadlessError::Timeout(timeout.as_secs_f64()));
     }
@@ -135,7 +164,9 @@ pub fn export_png(
     }
     // A few frames for plots to settle their bounds and layout.
     h.run_steps(4);
+    cancelled()?;
     let image = h.render().map_err(HeadlessError::Render)?;
+    cancelled()?;
     if image.width() != width || image.height() != height {
         return Err(HeadlessError::Size {
             got_w: image.width(),

@@ -9,9 +9,9 @@ use ris_lab::core::density::ExactDensity;
 use ris_lab::core::parallel::{Control, run_chunks};
 use ris_lab::core::sample::{SampleConfig, sample};
 use ris_lab::core::sir::Method;
-use ris_lab::core::{Presets, Problem};
+use ris_lab::core::{CoreError, Presets, Problem};
 
-use super::{DEFAULT_SEED, parse, with_threads};
+use super::{DEFAULT_SEED, check_cancelled, parse, with_threads};
 
 /// Measure speed (use a release build: `cargo run --release -- bench`).
 #[derive(Debug, Args)]
@@ -90,14 +90,14 @@ fn fig1() -> Result<Problem> {
 
 /// Draws M·N uniforms, maps them into the domain and evaluates g once each: the least any
 /// SIR implementation must do.
-fn floor(problem: &Problem, m: u64, n: u64) -> Result<f64> {
+fn floor(problem: &Problem, m: u64, n: u64, control: &Control) -> Result<f64> {
     let (a, w) = (problem.domain.a(), problem.domain.width());
     let g = &problem.target;
     let mut sink = 0.0;
     run_chunks(
         n,
         DEFAULT_SEED,
-        &Control::new(),
+        control,
         &mut sink,
         |rng, _, count| {
             let mut s = 0.0;
@@ -115,7 +115,7 @@ fn floor(problem: &Problem, m: u64, n: u64) -> Result<f64> {
 fn rate(m: u64, n: u64, f: impl FnOnce() -> Result<()>) -> Result<f64> {
     let t = Instant::now();
     f()?;
-    Ok((m * n) as f64 / t.elapsed().as_secs_f64())
+    Ok(m as f64 * n as f64 / t.elapsed().as_secs_f64())
 }
 
 /// Peak resident memory of this process (VmHWM), in MiB.
@@ -141,6 +141,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if args.scene {
         return scene_bench(args.scene_seconds);
     }
+    let control = super::control();
     let problem = fig1()?;
     let (m, n) = (args.m, args.n);
     let cores = std::thread::available_parallelism()
@@ -155,6 +156,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     );
     let sir = |method: Method| {
         let problem = &problem;
+        let control = &control;
         move || -> Result<()> {
             let cfg = SampleConfig {
                 m,
@@ -163,7 +165,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 method,
                 bins: 64,
             };
-            sample(problem, &cfg, &Control::new(), |_| {})?;
+            sample(problem, &cfg, control, |_| {})?;
             Ok(())
         }
     };
@@ -173,10 +175,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ("batch SIR", 1),
         ("streaming SIR", 2),
     ] {
+        check_cancelled(&control)?;
         let mut r = [0.0; 2];
         for (i, threads) in [Some(1), None].into_iter().enumerate() {
             r[i] = with_threads(threads, || match which {
-                0 => rate(m, n, || floor(&problem, m, n).map(|_| ())),
+                0 => rate(m, n, || floor(&problem, m, n, &control).map(|_| ())),
                 1 => rate(m, n, sir(Method::Batch)),
                 _ => rate(m, n, sir(Method::Streaming)),
             })??;
@@ -199,7 +202,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         rows[2][0] / floor1
     );
     let t = Instant::now();
-    let e = ExactDensity::new(&problem.target, &problem.proposal, 1_000_000)?;
+    let e = ExactDensity::new_cancellable(&problem.target, &problem.proposal, 1_000_000, &control)?;
     let ys: Vec<f64> = (0..512)
         .map(|i| problem.domain.width() * i as f64 / 511.0)
         .collect();
@@ -215,6 +218,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             .args(["bench-memory-child", "-m", "1000", "-n", "10000000"])
             .output()
             .context("running the memory measurement")?;
+        // Ctrl+C reaches the child too (same process group): the run is cancelled.
+        if control.is_cancelled() {
+            bail!(CoreError::Cancelled);
+        }
         if !out.status.success() {
             bail!(
                 "memory measurement failed: {}",
@@ -236,7 +243,7 @@ pub fn memory_child(args: &MemoryChildArgs) -> Result<()> {
         bins: 64,
     };
     let t = Instant::now();
-    let r = sample(&problem, &cfg, &Control::new(), |_| {})?;
+    let r = sample(&problem, &cfg, &super::control(), |_| {})?;
     println!(
         "peak memory, N = {}, M = {} (batch, all cores): {:.1} MiB in {:.1} s ({} outputs)",
         args.n,
@@ -274,14 +281,14 @@ fn ui_bench() -> Result<()> {
     if cfg!(debug_assertions) {
         eprintln!("warning: this is a debug build; run `cargo run --release -- bench --ui`");
     }
+    let control = super::control();
     let settings = Settings::default();
     let mut h = egui_kittest::Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
         .with_pixels_per_point(1.0)
         .build_eframe(move |cc| RisLabApp::with_settings(settings, &cc.egui_ctx));
     h.step();
-    h.state_mut()
-        .wait_for_worker(std::time::Duration::from_secs(60));
+    wait_or_cancel(&mut h, &control, std::time::Duration::from_secs(60))?;
     println!(
         "{:>6} {:>24} {:>24} {:>24}",
         "M", "first picture, median", "first picture, max", "worker's part, median"
@@ -289,6 +296,7 @@ fn ui_bench() -> Result<()> {
     for m in [1u64, 10, 100, 1000] {
         let (mut lat, mut worker) = (Vec::new(), Vec::new());
         for trial in 0..15u64 {
+            check_cancelled(&control)?;
             // Alternate between two values so that every trial is a change.
             let want = m + (trial % 2);
             h.state_mut().settings.m = want;
@@ -324,6 +332,10 @@ fn ui_bench() -> Result<()> {
     h.state_mut().settings.n = 10_000_000;
     let mut times = Vec::new();
     for i in 0..400u64 {
+        if control.is_cancelled() {
+            h.state_mut().worker_cancel();
+            bail!(CoreError::Cancelled);
+        }
         h.state_mut().settings.m = 1 + (i * 997) % 1000;
         times.push(frame(&mut h) * 1e3);
     }
@@ -336,13 +348,35 @@ fn ui_bench() -> Result<()> {
         max
     );
     h.state_mut().worker_cancel();
-    explainer_bench()
+    explainer_bench(&control)
+}
+
+/// Waits for the app's worker for up to `timeout`, in slices, stopping it on Ctrl+C.
+#[cfg(feature = "gui")]
+fn wait_or_cancel(
+    h: &mut egui_kittest::Harness<'_, ris_lab::app::RisLabApp>,
+    control: &Control,
+    timeout: std::time::Duration,
+) -> Result<()> {
+    let start = Instant::now();
+    loop {
+        if control.is_cancelled() {
+            h.state_mut().worker_cancel();
+            bail!(CoreError::Cancelled);
+        }
+        let left = timeout.saturating_sub(start.elapsed());
+        h.state_mut()
+            .wait_for_worker(left.min(std::time::Duration::from_millis(50)));
+        if !h.state().is_busy() || left.is_zero() {
+            return Ok(());
+        }
+    }
 }
 
 /// The explainer draws on the UI thread: what building it and one draw cost, and the frame
 /// time while it plays at full speed.
 #[cfg(feature = "gui")]
-fn explainer_bench() -> Result<()> {
+fn explainer_bench(control: &Control) -> Result<()> {
     use ris_lab::app::RisLabApp;
     use ris_lab::app::settings::{Settings, ViewKind};
     use ris_lab::core::ProblemSpec;
@@ -366,6 +400,7 @@ fn explainer_bench() -> Result<()> {
         let build = t.elapsed().as_secs_f64() / reps as f64 * 1e3;
         let mut per_draw = Vec::new();
         for m in [8u64, 64, 1024] {
+            check_cancelled(control)?;
             let mut e = Explainer::new(problem.clone(), m, Method::Streaming, 1, 32)?;
             let draws = (200_000 / m).max(50);
             let t = Instant::now();
@@ -396,6 +431,7 @@ fn explainer_bench() -> Result<()> {
         .run(ris_lab::app::shortcuts::Command::PlayPause, &ctx);
     let mut times = Vec::new();
     for _ in 0..300 {
+        check_cancelled(control)?;
         times.push(frame(&mut h) * 1e3);
         std::thread::sleep(std::time::Duration::from_millis(2));
     }

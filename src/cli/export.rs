@@ -3,13 +3,13 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use ris_lab::app::figure1::FigureEstimate;
-use ris_lab::app::headless::export_png;
+use ris_lab::app::headless::{HeadlessError, export_png};
 use ris_lab::app::settings::{Settings, ViewKind};
-use ris_lab::core::Presets;
 use ris_lab::core::limits;
+use ris_lab::core::{CoreError, Presets};
 
 use super::parse;
 use super::sample::MethodArg;
@@ -159,14 +159,32 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         .validate()?;
     }
     s.spec().build()?;
-    let written = export_png(
-        s,
-        args.width as u32,
-        args.height as u32,
-        Duration::from_secs_f64(args.timeout),
-        &args.out,
-    )
-    .with_context(|| format!("exporting {}", args.out.display()))?;
+    // The export runs on its own thread so that Ctrl+C ends the command at once, even in a
+    // step that does not look at the control (the GPU's render): the export sees the control
+    // cancelled and stops its job; this thread returns the cancellation (exit 130).
+    let control = super::control();
+    let (width, height) = (args.width as u32, args.height as u32);
+    let timeout = Duration::from_secs_f64(args.timeout);
+    let job = {
+        let control = control.clone();
+        let out = args.out.clone();
+        std::thread::Builder::new()
+            .name("export".into())
+            .spawn(move || export_png(s, width, height, timeout, &out, &control))
+            .context("starting the export")?
+    };
+    while !job.is_finished() {
+        super::check_cancelled(&control)?;
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let written = match job.join() {
+        Ok(Err(HeadlessError::Cancelled)) => bail!(CoreError::Cancelled),
+        Ok(r) => r.with_context(|| format!("exporting {}", args.out.display()))?,
+        Err(_) => bail!(
+            "exporting {}: the renderer stopped unexpectedly",
+            args.out.display()
+        ),
+    };
     eprintln!(
         "wrote {} ({}×{})",
         written.display(),

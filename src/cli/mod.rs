@@ -259,6 +259,15 @@ pub fn control() -> Arc<Control> {
         .clone()
 }
 
+/// `Err(Cancelled)` once `control` has been cancelled (Ctrl+C): for loops of a command that
+/// do not look at the control themselves.
+pub fn check_cancelled(control: &Control) -> Result<()> {
+    if control.is_cancelled() {
+        bail!(CoreError::Cancelled);
+    }
+    Ok(())
+}
+
 /// Exit code for an error: 130 when interrupted (Ctrl+C), 2 for bad input (anything the core
 /// rejected, a path that cannot be written), 1 otherwise.
 pub fn exit_code(e: &anyhow::Error) -> u8 {

@@ -4,8 +4,8 @@ use std::io::Write;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use ris_lab::core::parallel::Control;
-use ris_lab::core::stability::{Case, run_all, run_one};
+use ris_lab::core::CoreError;
+use ris_lab::core::stability::{Case, names, run_one};
 
 use super::integrate::TableFormat;
 
@@ -30,15 +30,25 @@ fn csv(s: &str) -> String {
 }
 
 pub fn run(args: &StabilityArgs) -> Result<()> {
-    let control = Control::new();
-    let cases: Vec<Case> = if args.cases.is_empty() {
-        run_all(&control)
+    // Ctrl+C stops the battery between cases and inside a case's sampling; a case cut
+    // short by it is not reported as a failure, the run ends as cancelled.
+    let control = super::control();
+    let chosen: Vec<String> = if args.cases.is_empty() {
+        names().into_iter().map(String::from).collect()
     } else {
-        args.cases
-            .iter()
-            .map(|n| run_one(n, &control))
-            .collect::<ris_lab::core::Result<_>>()?
+        args.cases.clone()
     };
+    let mut cases: Vec<Case> = Vec::with_capacity(chosen.len());
+    for name in &chosen {
+        if control.is_cancelled() {
+            bail!(CoreError::Cancelled);
+        }
+        let case = run_one(name, &control)?;
+        if control.is_cancelled() {
+            bail!(CoreError::Cancelled);
+        }
+        cases.push(case);
+    }
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     match args.format {
         TableFormat::Json => {
