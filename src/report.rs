@@ -16,7 +16,7 @@ use crate::core::num::Num;
 use crate::core::sample::SampleResult;
 use crate::core::scene::{Goal, MSweep, Scene, Scored, SweepConfig, SweepPoint};
 use crate::core::sir::Method;
-use crate::core::tradeoff::Tradeoff;
+use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
 use crate::core::warning::{Warning, messages};
 use crate::worker::FigureOutput;
 
@@ -167,7 +167,7 @@ pub fn estimate_json(r: &Estimate, exact: Option<f64>) -> Value {
     })
 }
 
-/// The table of `ris-lab integrate`.
+/// The table of `ris-lab integrate` (the estimates' warnings are printed apart).
 pub fn estimates_table(problem: &Problem, rows: &[Estimate]) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -180,7 +180,7 @@ pub fn estimates_table(problem: &Problem, rows: &[Estimate]) -> String {
         problem.target.text(),
         problem
             .exact
-            .map(|x| format!(", exact {x:.10}"))
+            .map(|x| format!(", exact {}", fixed(x, 10)))
             .unwrap_or_default()
     );
     let _ = writeln!(
@@ -192,22 +192,19 @@ pub fn estimates_table(problem: &Problem, rows: &[Estimate]) -> String {
         let z = problem
             .exact
             .map(|x| (r.estimate - x).abs() / r.std_error)
-            .filter(|z| r.std_error > 0.0 && z.is_finite());
+            .filter(|z| r.std_error > 0.0 && r.std_error.is_finite() && z.is_finite());
         let _ = writeln!(
             out,
             "{:<14} {:>14} {:>12} {:>9} {:>10} {:>6} {:>10.4} {:>8}",
             r.estimator.name(),
-            or_dash(Some(r.estimate), |v| format!("{v:.8}")),
+            or_dash(Some(r.estimate), |v| fixed(v, 8)),
             or_dash(Some(r.std_error), |v| format!("{v:.3e}")),
-            or_dash(z, |v| format!("{v:.2}")),
+            or_dash(z, |v| fixed(v, 2)),
             r.n,
             r.m,
             r.seconds,
             r.null_samples
         );
-        for w in &r.warnings {
-            let _ = writeln!(out, "{:<14} warning: {w}", "");
-        }
     }
     out
 }
@@ -236,20 +233,114 @@ pub fn tradeoff_csv(t: &Tradeoff) -> String {
             cell(p.kl_to_target)
         );
     }
-    let _ = writeln!(out, "# t_x,{}", Num(t.t_x));
-    let _ = writeln!(out, "# t_y,{}", Num(t.t_y));
-    let _ = writeln!(out, "# a,{}", Num(t.a));
-    let _ = writeln!(out, "# b,{}", Num(t.b));
+    let _ = writeln!(out, "# t_x,{}", cell(t.t_x));
+    let _ = writeln!(out, "# t_y,{}", cell(t.t_y));
+    let _ = writeln!(out, "# a,{}", cell(t.a));
+    let _ = writeln!(out, "# b,{}", cell(t.b));
+    // Without an optimum: `inf` when A = 0 (more candidates always pay), empty when the
+    // models are missing (a warning says why).
+    let predicted = match (t.predicted_optimal_m, t.a) {
+        (Some(v), _) => cell(Some(v)),
+        (None, Some(a)) if a == 0.0 => "inf".into(),
+        _ => String::new(),
+    };
+    let _ = writeln!(out, "# predicted_optimal_m,{predicted}");
     let _ = writeln!(
         out,
-        "# predicted_optimal_m,{}",
-        t.predicted_optimal_m
-            .map(|v| Num(v).to_string())
-            .unwrap_or_else(|| "inf".into())
+        "# measured_optimal_m,{}",
+        t.measured_optimal_m
+            .map_or(String::new(), |m| m.to_string())
     );
-    let _ = writeln!(out, "# measured_optimal_m,{}", t.measured_optimal_m);
     for w in &t.warnings {
         let _ = writeln!(out, "# warning,\"{}\"", w.to_string().replace('"', "'"));
+    }
+    out
+}
+
+/// `v` with `decimals` decimals when that is short (|v| between 1e-4 and 1e16, or 0), else
+/// as [`Num`] writes it: never hundreds of digits.
+pub fn fixed(v: f64, decimals: usize) -> String {
+    let a = v.abs();
+    if v == 0.0 || (1e-4..1e16).contains(&a) {
+        format!("{v:.decimals$}")
+    } else {
+        Num(v).to_string()
+    }
+}
+
+/// The table of `ris-lab tradeoff`: the measured points (baselines first), the fitted
+/// models and the answers to the budget and accuracy questions of `cfg`. Absent numbers are
+/// `-`; the warnings (printed apart) say why.
+pub fn tradeoff_table(t: &Tradeoff, cfg: &TradeoffConfig) -> String {
+    let mut out = String::new();
+    let e = |v: Option<f64>, d: usize| or_dash(v, |v| format!("{v:.d$e}"));
+    let _ = writeln!(
+        out,
+        "{:<14} {:>6} {:>10} {:>14} {:>13} {:>13} {:>12} {:>10}",
+        "method", "M", "N", "estimate", "var/sample", "s/sample", "efficiency", "TV(p_M,g)"
+    );
+    for p in t.baselines.iter().chain(&t.sweep) {
+        let _ = writeln!(
+            out,
+            "{:<14} {:>6} {:>10} {:>14} {:>13} {:>13} {:>12} {:>10}",
+            p.estimator.name(),
+            p.m,
+            p.n,
+            or_dash(Some(p.estimate), |v| fixed(v, 8)),
+            e(Some(p.variance_per_sample), 4),
+            e(Some(p.seconds_per_sample), 4),
+            e(p.efficiency, 4),
+            or_dash(p.tv_to_target, |v| format!("{v:.4}"))
+        );
+    }
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "cost model     T = N·(M·T_x + T_y): t_x = {} s, t_y = {} s",
+        e(t.t_x, 3),
+        e(t.t_y, 3)
+    );
+    let _ = writeln!(
+        out,
+        "variance model V = (A + B/M)/N:     A = {}, B = {}",
+        e(t.a, 4),
+        e(t.b, 4)
+    );
+    let predicted = match (t.predicted_optimal_m, t.a) {
+        (Some(v), _) => format!("{v:.1}"),
+        (None, Some(a)) if a == 0.0 => "∞ (A = 0)".into(),
+        _ => "-".into(),
+    };
+    let _ = writeln!(
+        out,
+        "predicted_optimal_m = {predicted}   measured_optimal_m = {}",
+        t.measured_optimal_m.map_or("-".into(), |m| m.to_string())
+    );
+    for a in &t.answers {
+        if let (Some(se), Some(n), Some(b)) = (a.std_error_at_budget, a.n_at_budget, cfg.budget) {
+            let _ = writeln!(
+                out,
+                "budget {:>8} s: {:<14} M = {:<5} N = {:<12} std error ≈ {}",
+                Num(b).to_string(),
+                a.estimator.name(),
+                a.m,
+                n,
+                e(Some(se), 3)
+            );
+        }
+        if let (Some(s), Some(n), Some(te)) =
+            (a.seconds_for_target, a.n_for_target, cfg.target_error)
+        {
+            let _ = writeln!(
+                out,
+                "error {:>9}: {:<14} M = {:<5} N = {:<12} time ≈ {} s",
+                e(Some(te), 3),
+                a.estimator.name(),
+                a.m,
+                n,
+                or_dash(Some(s), |v| fixed(v, 3))
+            );
+        }
     }
     out
 }

@@ -378,3 +378,211 @@ fn stability_json_exits_0() {
         assert_eq!(c["pass"], true, "{c}");
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Numbers that overflow, fits without points, questions beyond the limits
+// ---------------------------------------------------------------------------------------------
+
+/// Every `null` among `keys` of `v` is explained by a warning in `warnings` that mentions
+/// `word`.
+fn null_is_warned(v: &Value, keys: &[&str], warnings: &[String], word: &str) {
+    for key in keys {
+        if v[key].is_null() {
+            assert!(
+                warnings.iter().any(|w| w.contains(word)),
+                "`{key}` is null in {v} without a warning about `{word}`: {warnings:?}"
+            );
+        }
+    }
+}
+
+fn strings(v: &Value) -> Vec<String> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn an_overflowed_variance_is_warned_about() {
+    for f in ["1e200*x", "1e300*x"] {
+        let args = [
+            "integrate",
+            "-n",
+            "2000",
+            "-m",
+            "4",
+            "--domain",
+            "0,1",
+            "--proposal",
+            "uniform",
+            "--target",
+            "1",
+            "--f",
+            f,
+        ];
+        let v = json(&[&args[..], &["--format", "json"]].concat());
+        for r in v.as_array().unwrap() {
+            assert!(r["variance"].is_null(), "{r}");
+            let w = strings(&r["warnings"]);
+            null_is_warned(r, &["variance", "std_error"], &w, "variance");
+            assert!(w.iter().any(|w| w.contains("1.8e308")), "{w:?}");
+        }
+        // The table shows `-` and says why on stderr; no hundreds of digits.
+        let o = run(&args);
+        let (out, err) = (stdout(&o), common::stderr(&o));
+        assert!(o.status.success(), "{err}");
+        assert!(
+            err.contains("warning:") && err.contains("variance"),
+            "{err}"
+        );
+        assert!(!out.contains("warning"), "warnings belong on stderr: {out}");
+        assert!(out.lines().all(|l| l.len() < 200), "{out}");
+        let csv = ok(&[&args[..], &["--format", "csv"]].concat());
+        assert!(
+            csv.contains("1.8e308"),
+            "the CSV's warnings column says why: {csv}"
+        );
+    }
+    let base = [
+        "tradeoff",
+        "--seconds-per-point",
+        "0.05",
+        "--m-values",
+        "1,4",
+    ];
+    for extra in [
+        &["--f", "1e200*x"][..],
+        &[
+            "--target",
+            "1e300",
+            "--f",
+            "1e300",
+            "--proposal",
+            "gauss:0.5,0.02",
+        ][..],
+    ] {
+        let v = json(&[&base[..], extra, &["--format", "json"]].concat());
+        let w = strings(&v["warnings"]);
+        for p in v["sweep"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .chain(v["baselines"].as_array().unwrap())
+        {
+            null_is_warned(p, &["std_error", "variance_per_sample"], &w, "variance");
+            null_is_warned(p, &["efficiency"], &w, "efficiency");
+            assert!(
+                p["efficiency"] != 0.0,
+                "an overflow is not an efficiency of 0: {p}"
+            );
+        }
+        null_is_warned(&v, &["a", "b", "predicted_optimal_m"], &w, "model");
+        null_is_warned(&v, &["measured_optimal_m"], &w, "measured optimal M");
+    }
+}
+
+#[test]
+fn a_sweep_without_points_fits_nothing_and_says_why() {
+    let args = [
+        "tradeoff",
+        "--seconds-per-point",
+        "0.05",
+        "--m-values",
+        "1e10",
+    ];
+    let o = run(&args);
+    let (out, err) = (stdout(&o), common::stderr(&o));
+    assert!(o.status.success(), "{err}");
+    assert!(!out.contains("warning"), "warnings belong on stderr: {out}");
+    for bad in ["inf", "∞", "e-308"] {
+        assert!(!out.contains(bad), "`{bad}` in {out}");
+    }
+    assert!(out.contains("t_x = - s, t_y = - s"), "{out}");
+    assert!(out.contains("measured_optimal_m = -"), "{out}");
+    assert!(
+        err.contains("cost model") && err.contains("no measured point"),
+        "{err}"
+    );
+    assert!(!err.contains("fitted as 0"), "{err}");
+    let v = json(&[&args[..], &["--format", "json"]].concat());
+    assert_eq!(v["sweep"], Value::Array(vec![]));
+    for key in [
+        "t_x",
+        "t_y",
+        "a",
+        "b",
+        "predicted_optimal_m",
+        "measured_optimal_m",
+    ] {
+        assert!(v[key].is_null(), "`{key}` in {v}");
+    }
+    // One M value: a measured optimum, but no model through one point.
+    let v = json(&[
+        "tradeoff",
+        "--seconds-per-point",
+        "0.05",
+        "--m-values",
+        "4",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(v["measured_optimal_m"], 4, "{v}");
+    assert!(v["t_x"].is_null() && v["a"].is_null(), "{v}");
+    let w = strings(&v["warnings"]);
+    assert!(
+        w.iter()
+            .any(|w| w.contains("points at 1 M value and this needs 2")),
+        "{w:?}"
+    );
+}
+
+#[test]
+fn the_budget_is_a_time() {
+    let base = ["tradeoff", "--seconds-per-point", "0.02"];
+    for b in ["0", "-1", "1e300", "nan"] {
+        let arg = format!("--budget={b}");
+        let e = fails_one_line(
+            &[&base[..], &[arg.as_str()]].concat(),
+            &["budget (seconds)"],
+        );
+        assert!(!e.contains("standard error"), "{e}");
+    }
+}
+
+#[test]
+fn questions_beyond_the_limit_of_n_are_not_answered() {
+    let base = [
+        "tradeoff",
+        "--seconds-per-point",
+        "0.02",
+        "--m-values",
+        "1,4",
+    ];
+    for extra in [&["--target-error", "1e-300"][..], &["--budget", "3e9"][..]] {
+        let o = run(&[&base[..], extra].concat());
+        let (out, err) = (stdout(&o), common::stderr(&o));
+        assert!(o.status.success(), "{err}");
+        assert!(!out.contains(&u64::MAX.to_string()), "a saturated N: {out}");
+        assert!(!out.contains("N = "), "an answer beyond the limit: {out}");
+        assert!(
+            err.contains("not answered") && err.contains("10^12"),
+            "{err}"
+        );
+        let v = json(&[&base[..], extra, &["--format", "json"]].concat());
+        for a in v["answers"].as_array().unwrap() {
+            for key in ["n_at_budget", "n_for_target"] {
+                assert!(a[key].is_null(), "{a}");
+            }
+        }
+    }
+    let e = strings(
+        &json(&[&base[..], &["--target-error", "1e-300", "--format", "json"]].concat())["warnings"],
+    );
+    assert!(
+        e.iter()
+            .any(|w| w.contains("10^600") || w.contains("10^601")),
+        "{e:?}"
+    );
+}

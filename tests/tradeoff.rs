@@ -116,6 +116,17 @@ fn exact_model(ip: &IntegralProblem, exact: f64) -> (f64, f64) {
 /// What a check returns: `Err(reason)` when it fails.
 type Check = Result<(), String>;
 
+/// The fitted T_x, T_y, A and B, or why they are missing.
+fn fitted(t: &Tradeoff) -> Result<(f64, f64, f64, f64), String> {
+    match (t.t_x, t.t_y, t.a, t.b) {
+        (Some(t_x), Some(t_y), Some(a), Some(b)) => Ok((t_x, t_y, a, b)),
+        _ => Err(format!(
+            "models missing: t_x {:?}, t_y {:?}, A {:?}, B {:?}",
+            t.t_x, t.t_y, t.a, t.b
+        )),
+    }
+}
+
 /// `return Err(format!(…))` unless `cond`.
 macro_rules! ensure {
     ($cond:expr, $($fmt:tt)+) => {
@@ -155,29 +166,31 @@ fn check_structure(t: &Tradeoff, cfg: &TradeoffConfig) -> Check {
         kinds == [(Estimator::Uniform, 1), (Estimator::Is, 1)],
         "baselines {kinds:?}"
     );
-    ensure!(t.t_x > 0.0 && t.t_x.is_finite(), "t_x = {}", t.t_x);
-    ensure!(t.t_y >= 0.0 && t.t_y.is_finite(), "t_y = {}", t.t_y);
-    ensure!(t.a >= 0.0 && t.a.is_finite(), "A = {}", t.a);
-    ensure!(t.b >= 0.0 && t.b.is_finite(), "B = {}", t.b);
+    let (t_x, t_y, a, b) = fitted(t)?;
+    ensure!(t_x > 0.0 && t_x.is_finite(), "t_x = {t_x}");
+    ensure!(t_y >= 0.0 && t_y.is_finite(), "t_y = {t_y}");
+    ensure!(a >= 0.0 && a.is_finite(), "A = {a}");
+    ensure!(b >= 0.0 && b.is_finite(), "B = {b}");
     Ok(())
 }
 
 /// M* = √(B·T_y / (A·T_x)) (at least 1), and it maximises the model efficiency.
 fn check_optimum(t: &Tradeoff) -> Check {
+    let (t_x, t_y, a, b) = fitted(t)?;
     let Some(m_star) = t.predicted_optimal_m else {
-        ensure!(t.a == 0.0 || t.t_x == 0.0, "no M* with A = {}", t.a);
+        ensure!(a == 0.0 || t_x == 0.0, "no M* with A = {a}");
         return Ok(());
     };
-    ensure!(t.a > 0.0, "M* given with A = {}", t.a);
-    let raw = (t.b * t.t_y / (t.a * t.t_x)).sqrt();
+    ensure!(a > 0.0, "M* given with A = {a}");
+    let raw = (b * t_y / (a * t_x)).sqrt();
     ensure!(m_star.is_finite() && m_star >= 1.0, "M* = {m_star}");
     ensure!(
         rel(m_star, raw.max(1.0)) < 1e-12,
         "M* = {m_star}, recomputed {raw}"
     );
-    let eff = |m: f64| t.model_efficiency(m);
+    let eff = |m: f64| t.model_efficiency(m).unwrap_or(f64::NAN);
     // Exactly 1/(V(M)·T(M)) with the documented models.
-    let direct = 1.0 / ((t.a + t.b / m_star) * (m_star * t.t_x + t.t_y));
+    let direct = 1.0 / ((a + b / m_star) * (m_star * t_x + t_y));
     ensure!(
         rel(eff(m_star), direct) < 1e-12,
         "efficiency {} vs {direct}",
@@ -210,14 +223,21 @@ fn check_fit(t: &Tradeoff) -> Check {
     let worst = t
         .sweep
         .iter()
-        .map(|p| rel(t.model_variance(p.m as f64), p.variance_per_sample))
+        .map(|p| {
+            rel(
+                t.model_variance(p.m as f64).unwrap_or(f64::NAN),
+                p.variance_per_sample,
+            )
+        })
         .fold(0.0, f64::max);
     println!(
         "fit: worst relative residual {worst:.4}; N per point {:?}",
         t.sweep.iter().map(|p| p.n).collect::<Vec<_>>()
     );
     for p in &t.sweep {
-        let model = t.model_variance(p.m as f64);
+        let Some(model) = t.model_variance(p.m as f64) else {
+            return Err("no variance model".into());
+        };
         ensure!(
             rel(model, p.variance_per_sample) < TOL_FIT,
             "M = {}: model {model}, measured {}",
@@ -230,7 +250,9 @@ fn check_fit(t: &Tradeoff) -> Check {
 
 /// The measured optimum is a swept M with the largest measured efficiency.
 fn check_measured_optimum(t: &Tradeoff, cfg: &TradeoffConfig) -> Check {
-    let m = t.measured_optimal_m;
+    let Some(m) = t.measured_optimal_m else {
+        return Err("no measured optimum".into());
+    };
     ensure!(cfg.m_values.contains(&m), "M = {m} was not swept");
     let best = t
         .sweep
@@ -247,10 +269,13 @@ fn check_measured_optimum(t: &Tradeoff, cfg: &TradeoffConfig) -> Check {
 
 /// The budget and accuracy answers follow from the models.
 fn check_answers(t: &Tradeoff, cfg: &TradeoffConfig) -> Check {
-    let m_star = t
+    let Some(m_star) = t
         .predicted_optimal_m
         .map(|m| m.round().max(1.0) as u64)
-        .unwrap_or(t.measured_optimal_m);
+        .or(t.measured_optimal_m)
+    else {
+        return Err("no optimum".into());
+    };
     let expected: Vec<(Estimator, u64, f64, f64)> = t
         .baselines
         .iter()
@@ -258,8 +283,8 @@ fn check_answers(t: &Tradeoff, cfg: &TradeoffConfig) -> Check {
         .chain([(
             cfg.estimator,
             m_star,
-            t.model_variance(m_star as f64),
-            t.model_seconds(m_star as f64),
+            t.model_variance(m_star as f64).unwrap_or(f64::NAN),
+            t.model_seconds(m_star as f64).unwrap_or(f64::NAN),
         )])
         .collect();
     ensure!(
@@ -274,18 +299,18 @@ fn check_answers(t: &Tradeoff, cfg: &TradeoffConfig) -> Check {
             "{a:?}: expected {estimator} with M = {m}"
         );
         ensure!(s > 0.0 && v > 0.0, "{a:?}: v = {v}, s = {s}");
-        let (Some(n), Some(se)) = (a.n_at_budget, a.std_error_at_budget) else {
-            return Err(format!("{a:?}: no budget answer"));
-        };
-        // N at budget: as many outputs as fit, so N·s ≈ B within one output's time.
-        let spent = n as f64 * s;
-        ensure!(spent <= budget * (1.0 + 1e-12), "{a:?}: {spent} s");
-        ensure!(spent + s > budget, "{a:?}: one more output would still fit");
-        if n > 0 {
-            ensure!(rel(se, (v / n as f64).sqrt()) < 1e-12, "{a:?}: se² ≠ V/N");
-        } else {
-            // Not one output fits (possible for the RIS row if M* is huge).
-            ensure!(s > budget && se == f64::INFINITY, "{a:?}: n = 0");
+        match (a.n_at_budget, a.std_error_at_budget) {
+            (Some(n), Some(se)) => {
+                // N at budget: as many outputs as fit, so N·s ≈ B within one output's time.
+                let spent = n as f64 * s;
+                ensure!(n > 0, "{a:?}: an answer with no output");
+                ensure!(spent <= budget * (1.0 + 1e-12), "{a:?}: {spent} s");
+                ensure!(spent + s > budget, "{a:?}: one more output would still fit");
+                ensure!(rel(se, (v / n as f64).sqrt()) < 1e-12, "{a:?}: se² ≠ V/N");
+            }
+            // Not one output fits (possible for the RIS row if M* is huge): no answer.
+            (None, None) => ensure!(s > budget, "{a:?}: no budget answer"),
+            _ => return Err(format!("{a:?}: half a budget answer")),
         }
         // N for the target: the fewest outputs with V/N ≤ E².
         let (Some(n), Some(secs)) = (a.n_for_target, a.seconds_for_target) else {
@@ -333,7 +358,8 @@ fn check_against_exact(t: &Tradeoff, problem: &Problem) -> Check {
     let ip = problem.integral_problem();
     let exact = problem.exact.unwrap();
     let (a, b) = exact_model(&ip, exact);
-    println!("exact A = {a}, B = {b}; fitted A = {}, B = {}", t.a, t.b);
+    let (_, _, fit_a, fit_b) = fitted(t)?;
+    println!("exact A = {a}, B = {b}; fitted A = {fit_a}, B = {fit_b}");
     for p in t.sweep.iter().chain(&t.baselines) {
         let z = (p.estimate - exact) / p.std_error;
         ensure!(z.abs() < Z_ESTIMATE, "{} M = {}: z = {z}", p.estimator, p.m);
@@ -360,11 +386,10 @@ fn check_against_exact(t: &Tradeoff, problem: &Problem) -> Check {
     // 1/M ≥ 1/4, each within 8 % (≥ 7σ) of exact, so B within 25 % is safe even when the
     // error of V(1) is amplified by B < V(1). A (when not 0) is fixed by the large-M points:
     // within 8 % of A + B/256 of exact.
-    ensure!(rel(t.b, b) < 0.25, "B = {}, exact {b}", t.b);
+    ensure!(rel(fit_b, b) < 0.25, "B = {fit_b}, exact {b}");
     ensure!(
-        (t.a - a).abs() < TOL_EXACT * (a + b / 256.0),
-        "A = {}, exact {a}",
-        t.a
+        (fit_a - a).abs() < TOL_EXACT * (a + b / 256.0),
+        "A = {fit_a}, exact {a}"
     );
     Ok(())
 }
@@ -387,7 +412,11 @@ fn x2sinx_tradeoff_is_consistent() {
     check_consistency(&t, &cfg).unwrap();
     check_against_exact(&t, &problem).unwrap();
     // Here A > 0 (f/g = x is not constant), so an optimum M* is predicted.
-    assert!(t.a > 0.0 && t.predicted_optimal_m.is_some(), "A = {}", t.a);
+    assert!(
+        t.a.is_some_and(|a| a > 0.0) && t.predicted_optimal_m.is_some(),
+        "A = {:?}",
+        t.a
+    );
     // No support warnings (the cost fit may warn about T_y, which depends on timings).
     assert!(
         t.warnings
@@ -446,14 +475,18 @@ fn checks_reject_inconsistent_results() {
         assert!(all(&t).is_err(), "{what}: not rejected by all checks");
         println!("{what}: {}", r.unwrap_err());
     };
-    rejects("no T_x", &|t| check_structure(t, &cfg), &|t| t.t_x = 0.0);
-    rejects("negative B", &|t| check_structure(t, &cfg), &|t| t.b = -t.b);
+    rejects("no T_x", &|t| check_structure(t, &cfg), &|t| {
+        t.t_x = Some(0.0)
+    });
+    rejects("negative B", &|t| check_structure(t, &cfg), &|t| {
+        t.b = t.b.map(|b| -b)
+    });
     rejects("M* off by 50 %", &check_optimum, &|t| {
         t.predicted_optimal_m = t.predicted_optimal_m.map(|m| 1.5 * m)
     });
-    rejects("M* without A", &check_optimum, &|t| t.a = 0.0);
+    rejects("M* without A", &check_optimum, &|t| t.a = Some(0.0));
     // A wrong fit (B 30 % low) misses V(1) by 17 % > TOL_FIT.
-    rejects("B 30 % low", &check_fit, &|t| t.b *= 0.7);
+    rejects("B 30 % low", &check_fit, &|t| t.b = t.b.map(|b| 0.7 * b));
     // The model the wrong way round: V = B + A/M.
     rejects("A and B swapped", &check_fit, &|t| {
         std::mem::swap(&mut t.a, &mut t.b)
@@ -465,9 +498,9 @@ fn checks_reject_inconsistent_results() {
             let other = t
                 .sweep
                 .iter()
-                .find(|p| p.m != t.measured_optimal_m)
+                .find(|p| Some(p.m) != t.measured_optimal_m)
                 .unwrap();
-            t.measured_optimal_m = other.m;
+            t.measured_optimal_m = Some(other.m);
         },
     );
     rejects(

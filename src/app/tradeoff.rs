@@ -11,6 +11,7 @@ use super::settings::{Settings, parse_m_list};
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::limits;
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
+use crate::report::or_dash;
 use crate::worker::{Job, Output};
 
 /// Settings of the trade-off view.
@@ -139,15 +140,20 @@ pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Op
         ui.label("Measuring (the sweep takes a few seconds)…");
         return None;
     };
+    let e = |v: Option<f64>| or_dash(v, |v| format!("{v:.3e}"));
+    let predicted = match (t.predicted_optimal_m, t.a) {
+        (Some(m), _) => format!("{m:.1}"),
+        (None, Some(a)) if a == 0.0 => "∞".into(),
+        _ => "-".into(),
+    };
     ui.label(
         RichText::new(format!(
-            "T = N·(M·T_x + T_y): T_x = {:.3e} s, T_y = {:.3e} s    V = (A + B/M)/N: A = {:.3e}, B = {:.3e}    M* predicted = {}, measured best = {}",
-            t.t_x,
-            t.t_y,
-            t.a,
-            t.b,
-            t.predicted_optimal_m.map(|m| format!("{m:.1}")).unwrap_or_else(|| "∞".into()),
-            t.measured_optimal_m
+            "T = N·(M·T_x + T_y): T_x = {} s, T_y = {} s    V = (A + B/M)/N: A = {}, B = {}    M* predicted = {predicted}, measured best = {}",
+            e(t.t_x),
+            e(t.t_y),
+            e(t.a),
+            e(t.b),
+            t.measured_optimal_m.map_or("-".into(), |m| m.to_string())
         ))
         .monospace(),
     );
@@ -168,10 +174,9 @@ pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Op
         if let Some(m) = t.predicted_optimal_m {
             plot.vline(VLine::new("predicted M*", m.log10()).style(LineStyle::dashed_loose()));
         }
-        plot.vline(VLine::new(
-            "measured best M",
-            (t.measured_optimal_m as f64).log10(),
-        ));
+        if let Some(m) = t.measured_optimal_m {
+            plot.vline(VLine::new("measured best M", (m as f64).log10()));
+        }
     };
     ui.columns(2, |cols| {
         let r = log_plot("variance", "log10 variance per sample", h).show(&mut cols[0], |plot| {
@@ -183,7 +188,7 @@ pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Op
             plot.points(Points::new("measured", pts).radius(3.0).color(color_for(1)));
             let model: Vec<[f64; 2]> = lm
                 .iter()
-                .map(|x| [*x, t.model_variance(10f64.powf(*x)).log10()])
+                .filter_map(|x| t.model_variance(10f64.powf(*x)).map(|y| [*x, y.log10()]))
                 .collect();
             plot.line(Line::new("A + B/M", model).color(color_for(1)));
             for b in &t.baselines {
@@ -204,7 +209,7 @@ pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Op
             plot.points(Points::new("measured", pts).radius(3.0).color(color_for(0)));
             let model: Vec<[f64; 2]> = lm
                 .iter()
-                .map(|x| [*x, t.model_seconds(10f64.powf(*x)).log10()])
+                .filter_map(|x| t.model_seconds(10f64.powf(*x)).map(|y| [*x, y.log10()]))
                 .collect();
             plot.line(Line::new("M·T_x + T_y", model).color(color_for(0)));
             marks(plot);
@@ -220,7 +225,7 @@ pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Op
             plot.points(Points::new("measured", pts).radius(3.0).color(color_for(2)));
             let model: Vec<[f64; 2]> = lm
                 .iter()
-                .map(|x| [*x, t.model_efficiency(10f64.powf(*x)).log10()])
+                .filter_map(|x| t.model_efficiency(10f64.powf(*x)).map(|y| [*x, y.log10()]))
                 .collect();
             plot.line(Line::new("model", model).color(color_for(2)));
             for b in &t.baselines {
@@ -253,7 +258,7 @@ pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Op
                         )
                     })
                     .collect();
-                let best = t.sweep.iter().find(|p| p.m == t.measured_optimal_m);
+                let best = t.sweep.iter().find(|p| Some(p.m) == t.measured_optimal_m);
                 if let Some(p) = best {
                     rows.push((
                         format!("RIS, M = {}", p.m),

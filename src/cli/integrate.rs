@@ -6,10 +6,11 @@ use anyhow::Result;
 use clap::{Args, ValueEnum};
 use ris_lab::core::estimators::{Estimate, Estimator, estimate};
 use ris_lab::core::limits;
+use ris_lab::core::warning::push_unique;
 use ris_lab::core::{Preset, Problem};
 use ris_lab::report::{estimate_json, estimates_csv, estimates_table};
 
-use super::{DEFAULT_SEED, ProblemArgs, parse, progress, with_threads};
+use super::{DEFAULT_SEED, ProblemArgs, parse, print_warnings, progress, with_threads};
 
 /// Output format of `integrate` and `tradeoff`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -144,6 +145,12 @@ pub fn run(args: &IntegrateArgs) -> Result<()> {
             })
             .collect::<ris_lab::core::Result<Vec<_>>>()
     })??;
+    // Warnings go to stderr in every format (JSON and CSV also carry each estimate's own).
+    let mut warnings = Vec::new();
+    for w in results.iter().flat_map(|r| &r.warnings) {
+        push_unique(&mut warnings, w.clone());
+    }
+    print_warnings(&warnings);
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     match args.common.format {
         TableFormat::Json => {

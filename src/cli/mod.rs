@@ -217,6 +217,11 @@ pub mod parse {
         real_in(&limits::TIMEOUT, s)
     }
 
+    /// A time budget of the trade-off's questions within [`limits::BUDGET`].
+    pub fn budget(s: &str) -> Result<f64, String> {
+        real_in(&limits::BUDGET, s)
+    }
+
     /// A standard error within [`limits::TARGET_ERROR`].
     pub fn target_error(s: &str) -> Result<f64, String> {
         real_in(&limits::TARGET_ERROR, s)

@@ -7,7 +7,7 @@ use clap::Args;
 use ris_lab::core::estimators::Estimator;
 use ris_lab::core::limits;
 use ris_lab::core::tradeoff::{TradeoffConfig, tradeoff};
-use ris_lab::report::{or_dash, tradeoff_csv, tradeoff_json};
+use ris_lab::report::{tradeoff_csv, tradeoff_json, tradeoff_table};
 
 use super::integrate::{IntegralArgs, TableFormat};
 use super::{parse, print_warnings, progress};
@@ -28,8 +28,10 @@ pub struct TradeoffArgs {
     #[arg(long, value_parser = parse::seconds, allow_negative_numbers = true,
           default_value = "0.25")]
     pub seconds_per_point: f64,
-    /// A time budget in seconds: what standard error does each method reach?
-    #[arg(long, value_parser = parse::target_error, allow_negative_numbers = true)]
+    /// A time budget in seconds: what standard error does each method reach? (Predicted
+    /// from the sweep, not run.)
+    #[arg(long, value_name = "SECONDS", value_parser = parse::budget,
+          allow_negative_numbers = true)]
     pub budget: Option<f64>,
     /// A standard-error goal: how long does each method take?
     #[arg(long, value_parser = parse::target_error, allow_negative_numbers = true)]
@@ -59,9 +61,7 @@ pub fn run(args: &TradeoffArgs) -> Result<()> {
         let bar = progress::Bar::new(points, "points", "trade-off sweep".into());
         tradeoff(&ip, &cfg, &control, |done, _| bar.set(done as u64))
     })??;
-    if args.common.format != TableFormat::Table {
-        print_warnings(&t.warnings);
-    }
+    print_warnings(&t.warnings);
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     match args.common.format {
         TableFormat::Json => {
@@ -69,73 +69,7 @@ pub fn run(args: &TradeoffArgs) -> Result<()> {
             writeln!(out)?;
         }
         TableFormat::Csv => out.write_all(tradeoff_csv(&t).as_bytes())?,
-        TableFormat::Table => {
-            writeln!(
-                out,
-                "{:<14} {:>6} {:>10} {:>14} {:>13} {:>13} {:>12} {:>10}",
-                "method", "M", "N", "estimate", "var/sample", "s/sample", "efficiency", "TV(p_M,g)"
-            )?;
-            for p in t.baselines.iter().chain(&t.sweep) {
-                writeln!(
-                    out,
-                    "{:<14} {:>6} {:>10} {:>14} {:>13} {:>13.4e} {:>12} {:>10}",
-                    p.estimator.name(),
-                    p.m,
-                    p.n,
-                    or_dash(Some(p.estimate), |v| format!("{v:.8}")),
-                    or_dash(Some(p.variance_per_sample), |v| format!("{v:.4e}")),
-                    p.seconds_per_sample,
-                    or_dash(p.efficiency, |v| format!("{v:.4e}")),
-                    or_dash(p.tv_to_target, |v| format!("{v:.4}"))
-                )?;
-            }
-            writeln!(out)?;
-            writeln!(
-                out,
-                "cost model     T = N·(M·T_x + T_y): t_x = {:.3e} s, t_y = {:.3e} s",
-                t.t_x, t.t_y
-            )?;
-            writeln!(
-                out,
-                "variance model V = (A + B/M)/N:     A = {:.4e}, B = {:.4e}",
-                t.a, t.b
-            )?;
-            writeln!(
-                out,
-                "predicted_optimal_m = {}   measured_optimal_m = {}",
-                t.predicted_optimal_m
-                    .map(|v| format!("{v:.1}"))
-                    .unwrap_or_else(|| "∞ (A = 0)".into()),
-                t.measured_optimal_m
-            )?;
-            for a in &t.answers {
-                if let (Some(se), Some(n)) = (a.std_error_at_budget, a.n_at_budget) {
-                    writeln!(
-                        out,
-                        "budget {:>8} s: {:<14} M = {:<5} N = {:<12} std error ≈ {:.3e}",
-                        args.budget.unwrap_or_default(),
-                        a.estimator.name(),
-                        a.m,
-                        n,
-                        se
-                    )?;
-                }
-                if let (Some(s), Some(n)) = (a.seconds_for_target, a.n_for_target) {
-                    writeln!(
-                        out,
-                        "error {:>9.3e}: {:<14} M = {:<5} N = {:<12} time ≈ {:.3} s",
-                        args.target_error.unwrap_or_default(),
-                        a.estimator.name(),
-                        a.m,
-                        n,
-                        s
-                    )?;
-                }
-            }
-            for w in &t.warnings {
-                writeln!(out, "warning: {w}")?;
-            }
-        }
+        TableFormat::Table => out.write_all(tradeoff_table(&t, &cfg).as_bytes())?,
     }
     out.flush()?;
     Ok(())

@@ -23,7 +23,7 @@ use super::limits;
 use super::parallel::{self, Control, Ticker};
 use super::proposal::Proposal;
 use super::sir::{Draw, Method, Scratch, Sir};
-use super::warning::{Warning, Zero};
+use super::warning::{AbsentReason, Warning, Zero};
 
 /// An estimator of ∫_a^b f(x) dx.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -387,6 +387,24 @@ pub fn estimate_within(
     let variance = total.moments.variance();
     if n == 1 {
         warnings.push(Warning::NoStandardError);
+    }
+    // Every contribution is finite, but their mean or the sum of their squared deviations
+    // may not be (contributions near 1e200): say so rather than show an empty number.
+    let what = match ctx.sir {
+        Some(_) => format!("{estimator} at M = {m}"),
+        None => estimator.to_string(),
+    };
+    if !total.moments.mean.is_finite() {
+        warnings.push(Warning::Absent {
+            quantity: format!("the estimate of {what}"),
+            reason: AbsentReason::Overflow,
+        });
+    }
+    if !variance.is_finite() {
+        warnings.push(Warning::Absent {
+            quantity: format!("the variance (and with it the standard error) of {what}"),
+            reason: AbsentReason::Overflow,
+        });
     }
     if ctx.sir.is_some() && total.nulls == n {
         warnings.push(Warning::AllNull { outputs: n });

@@ -273,6 +273,16 @@ pub const TARGET_ERROR: RealLimit = RealLimit {
     why: "a standard error is a positive, finite number",
 };
 
+/// Trade-off: the time budget asked about (predicted from the sweep, not spent).
+pub const BUDGET: RealLimit = RealLimit {
+    name: "budget (seconds)",
+    min: 0.0,
+    min_exclusive: true,
+    max: 3.2e9,
+    why: "a budget is a positive time in seconds; a century (3.2e9 s) is the most a \
+          prediction is asked for",
+};
+
 /// Smallest and largest exported image side (the GPU may allow less, see
 /// `app::headless`).
 pub const IMAGE_SIDE: CountLimit = CountLimit {

@@ -10,6 +10,7 @@ use super::estimators::{Estimate, Estimator, IntegralProblem, estimate_within};
 use std::time::Duration;
 
 use super::limits;
+use super::num::{Count, Num};
 use super::parallel::{CHUNK, Control};
 use super::warning::{AbsentReason, Warning, or_unresolved, push_unique};
 
@@ -71,54 +72,60 @@ pub struct Point {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Answer {
     pub estimator: Estimator,
-    /// M used (the predicted optimum for RIS, rounded; 1 otherwise).
+    /// M used (for RIS the predicted optimum, rounded, or else the measured best M; 1
+    /// otherwise).
     pub m: u64,
-    /// Expected standard error after `budget` seconds.
+    /// Expected standard error after `budget` seconds (None without a budget, or when the
+    /// question has no answer: a warning says why).
     pub std_error_at_budget: Option<f64>,
-    /// Outputs that fit in the budget.
+    /// Outputs that fit in the budget (at most [`limits::N`]'s maximum).
     pub n_at_budget: Option<u64>,
-    /// Expected seconds to reach `target_error`.
+    /// Expected seconds to reach `target_error` (None as for `std_error_at_budget`).
     pub seconds_for_target: Option<f64>,
-    /// Outputs needed for `target_error`.
+    /// Outputs needed for `target_error` (at most [`limits::N`]'s maximum).
     pub n_for_target: Option<u64>,
 }
 
-/// The measured trade.
+/// The measured trade. A fitted quantity is `None` when the sweep has too few points for
+/// it (points at fewer than two M values; a [`Warning::Absent`] says so), never a stand-in.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Tradeoff {
-    /// The RIS sweep, in the order of `m_values`.
+    /// The RIS sweep, in the order of `m_values` (M values with no output in their time are
+    /// left out, with a [`Warning::FewOutputs`]).
     pub sweep: Vec<Point>,
     /// Uniform Monte Carlo and importance sampling, for comparison.
     pub baselines: Vec<Point>,
     /// Seconds per candidate (draw from p, evaluate g and p).
-    pub t_x: f64,
+    pub t_x: Option<f64>,
     /// Seconds per output beyond its candidates (select, evaluate f and g).
-    pub t_y: f64,
+    pub t_y: Option<f64>,
     /// Fitted variance model per sample: A + B/M.
-    pub a: f64,
-    pub b: f64,
-    /// √(B·T_y / (A·T_x)); `None` when A = 0 (more candidates always pay).
+    pub a: Option<f64>,
+    pub b: Option<f64>,
+    /// √(B·T_y / (A·T_x)); `None` when A = 0 (more candidates always pay) or when the
+    /// models could not be fitted.
     pub predicted_optimal_m: Option<f64>,
-    /// The M of the sweep with the highest measured efficiency.
-    pub measured_optimal_m: u64,
+    /// The M of the sweep with the highest measured efficiency; `None` when no point of
+    /// the sweep was measured.
+    pub measured_optimal_m: Option<u64>,
     pub answers: Vec<Answer>,
     pub warnings: Vec<Warning>,
 }
 
 impl Tradeoff {
-    /// Predicted variance per sample at M.
-    pub fn model_variance(&self, m: f64) -> f64 {
-        self.a + self.b / m
+    /// Predicted variance per sample at M (None without the variance model).
+    pub fn model_variance(&self, m: f64) -> Option<f64> {
+        Some(self.a? + self.b? / m)
     }
 
-    /// Predicted seconds per sample at M.
-    pub fn model_seconds(&self, m: f64) -> f64 {
-        m * self.t_x + self.t_y
+    /// Predicted seconds per sample at M (None without the cost model).
+    pub fn model_seconds(&self, m: f64) -> Option<f64> {
+        Some(m * self.t_x? + self.t_y?)
     }
 
-    /// Predicted efficiency at M.
-    pub fn model_efficiency(&self, m: f64) -> f64 {
-        1.0 / (self.model_variance(m) * self.model_seconds(m))
+    /// Predicted efficiency at M (None without both models).
+    pub fn model_efficiency(&self, m: f64) -> Option<f64> {
+        Some(1.0 / (self.model_variance(m)? * self.model_seconds(m)?))
     }
 }
 
@@ -160,9 +167,9 @@ fn point(e: &Estimate) -> Point {
         std_error: e.std_error,
         variance_per_sample: v,
         seconds_per_sample: sps,
-        efficiency: (v > 0.0 && sps > 0.0)
+        efficiency: (v > 0.0 && v.is_finite() && sps > 0.0)
             .then(|| 1.0 / (v * sps))
-            .filter(|e| e.is_finite()),
+            .filter(|e| e.is_finite() && *e > 0.0),
         tv_to_target: None,
         kl_to_target: None,
         null_samples: e.null_samples,
@@ -198,7 +205,7 @@ fn measure(
         push_unique(
             warnings,
             Warning::FewOutputs {
-                what: format!("{estimator} at M = {m}"),
+                what: format!("{estimator} at M = {}", Count(m)),
                 outputs,
                 wanted: cfg.min_n,
             },
@@ -246,8 +253,31 @@ impl From<&Point> for Measured {
 
 /// Fits seconds per sample = T_y + M·T_x (relative errors weighted equally) and variance per
 /// sample = A + B/M (weighted by the inverse variance of each variance estimate) to the
-/// measured points of a sweep over M, and the optimum M* = √(B·T_y / (A·T_x)).
+/// measured points of a sweep over M, and the optimum M* = √(B·T_y / (A·T_x)). The points
+/// should cover at least two M values (the trade-off checks, and leaves the models out
+/// otherwise).
 pub fn fit_models(sweep: &[Measured]) -> ModelFit {
+    let (t_x, t_y, warnings) = fit_cost(sweep);
+    let (a, b) = fit_variance(sweep);
+    ModelFit {
+        t_x,
+        t_y,
+        a,
+        b,
+        predicted_optimal_m: optimal_m(t_x, t_y, a, b),
+        warnings,
+    }
+}
+
+/// M* = √(B·T_y / (A·T_x)), at least 1; None when A = 0 or T_x = 0.
+fn optimal_m(t_x: f64, t_y: f64, a: f64, b: f64) -> Option<f64> {
+    (a > 0.0 && t_x > 0.0)
+        .then(|| (b * t_y / (a * t_x)).sqrt().max(1.0))
+        .filter(|m| m.is_finite())
+}
+
+/// T_x and T_y fitted to seconds per sample = T_y + M·T_x, with the warnings of the fit.
+fn fit_cost(sweep: &[Measured]) -> (f64, f64, Vec<Warning>) {
     let mut warnings = Vec::new();
     let ms: Vec<f64> = sweep.iter().map(|p| p.m as f64).collect();
     // Cost: seconds per sample = T_y + M·T_x, relative errors weighted equally.
@@ -262,34 +292,86 @@ pub fn fit_models(sweep: &[Measured]) -> ModelFit {
             .max_by(|p, q| p.0.total_cmp(q.0))
             .map(|(m, s)| (*m, *s))
             .unwrap_or((1.0, 0.0));
-        t_x = (s_max / m_max).max(f64::MIN_POSITIVE);
+        t_x = s_max / m_max;
         t_y = t_y.min(s_max);
         warnings.push(Warning::NoisyTiming);
     }
     if t_y <= 0.0 {
-        t_y = secs.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-3;
+        t_y = 0.0;
         warnings.push(Warning::ZeroOutputCost);
     }
-    // Variance: v = A + B·(1/M), weighted by the inverse variance of each estimate of v
-    // (≈ v²·2/(N−1) for near-normal contributions).
-    let inv: Vec<f64> = ms.iter().map(|m| 1.0 / m).collect();
+    (t_x, t_y, warnings)
+}
+
+/// A and B fitted to variance per sample = A + B/M, weighted by the inverse variance of each
+/// estimate of the variance (≈ v²·2/(N−1) for near-normal contributions).
+fn fit_variance(sweep: &[Measured]) -> (f64, f64) {
+    let inv: Vec<f64> = sweep.iter().map(|p| 1.0 / p.m as f64).collect();
     let vs: Vec<f64> = sweep.iter().map(|p| p.variance_per_sample).collect();
     let wv: Vec<f64> = sweep
         .iter()
         .map(|p| (p.n as f64) / (p.variance_per_sample * p.variance_per_sample).max(1e-300))
         .collect();
-    let (a, b) = fit_nonneg(&inv, &vs, &wv);
-    let predicted_optimal_m = if a > 0.0 && t_x > 0.0 {
-        Some((b * t_y / (a * t_x)).sqrt().max(1.0))
+    fit_nonneg(&inv, &vs, &wv)
+}
+
+/// Fewest distinct M values a model is fitted to.
+pub const FIT_MIN_M_VALUES: usize = 2;
+
+/// How many distinct M values `points` cover.
+fn distinct_m(points: &[Measured]) -> usize {
+    let mut ms: Vec<u64> = points.iter().map(|p| p.m).collect();
+    ms.sort_unstable();
+    ms.dedup();
+    ms.len()
+}
+
+/// The models of a sweep, each only when its points cover [`FIT_MIN_M_VALUES`] M values
+/// (the variance model only from points whose variance is finite); a [`Warning::Absent`]
+/// for each model left out.
+struct Models {
+    cost: Option<(f64, f64)>,
+    variance: Option<(f64, f64)>,
+    warnings: Vec<Warning>,
+}
+
+fn models(sweep: &[Point]) -> Models {
+    let mut warnings = Vec::new();
+    let measured: Vec<Measured> = sweep.iter().map(Measured::from).collect();
+    let too_few = |quantity: &str, points: &[Measured]| Warning::Absent {
+        quantity: quantity.to_string(),
+        reason: AbsentReason::TooFewPoints {
+            measured: distinct_m(points),
+            needed: FIT_MIN_M_VALUES,
+        },
+    };
+    let cost = if distinct_m(&measured) >= FIT_MIN_M_VALUES {
+        let (t_x, t_y, w) = fit_cost(&measured);
+        warnings.extend(w);
+        Some((t_x, t_y))
     } else {
+        warnings.push(too_few("the cost model (T_x, T_y)", &measured));
         None
     };
-    ModelFit {
-        t_x,
-        t_y,
-        a,
-        b,
-        predicted_optimal_m,
+    let finite: Vec<Measured> = measured
+        .into_iter()
+        .filter(|p| p.variance_per_sample.is_finite())
+        .collect();
+    let variance = if distinct_m(&finite) >= FIT_MIN_M_VALUES {
+        Some(fit_variance(&finite))
+    } else {
+        warnings.push(too_few("the variance model (A, B)", &finite));
+        None
+    };
+    if cost.is_none() || variance.is_none() {
+        warnings.push(Warning::Absent {
+            quantity: "the predicted optimal M".into(),
+            reason: AbsentReason::NoModel,
+        });
+    }
+    Models {
+        cost,
+        variance,
         warnings,
     }
 }
@@ -359,14 +441,11 @@ pub fn tradeoff(
         done += 1;
         progress(done, total);
     }
-    let ModelFit {
-        t_x,
-        t_y,
-        a,
-        b,
-        predicted_optimal_m,
+    let Models {
+        cost,
+        variance,
         warnings: fit_warnings,
-    } = fit_models(&sweep.iter().map(Measured::from).collect::<Vec<_>>());
+    } = models(&sweep);
     warnings.extend(fit_warnings);
     for p in sweep.iter().chain(&baselines) {
         if p.efficiency.is_none() {
@@ -374,20 +453,44 @@ pub fn tradeoff(
                 &mut warnings,
                 Warning::Absent {
                     quantity: format!("the efficiency of {} at M = {}", p.estimator, p.m),
-                    reason: AbsentReason::ZeroVariance,
+                    reason: if p.variance_per_sample.is_finite() {
+                        AbsentReason::ZeroVariance
+                    } else {
+                        AbsentReason::Overflow
+                    },
                 },
             );
         }
     }
-    // A zero variance is the best there is: such a point wins.
+    // A zero variance is the best there is: such a point wins; a variance that overflowed
+    // is not a measurement of efficiency.
     let measured_optimal_m = sweep
         .iter()
-        .max_by(|p, q| {
-            let e = |p: &Point| p.efficiency.unwrap_or(f64::INFINITY);
-            e(p).total_cmp(&e(q))
+        .filter_map(|p| match p.efficiency {
+            Some(e) => Some((p.m, e)),
+            None => (p.variance_per_sample == 0.0).then_some((p.m, f64::INFINITY)),
         })
-        .map(|p| p.m)
-        .unwrap_or(1);
+        .max_by(|p, q| p.1.total_cmp(&q.1))
+        .map(|(m, _)| m);
+    if measured_optimal_m.is_none() {
+        warnings.push(Warning::Absent {
+            quantity: "the measured optimal M".into(),
+            reason: if sweep.is_empty() {
+                AbsentReason::TooFewPoints {
+                    measured: 0,
+                    needed: 1,
+                }
+            } else {
+                AbsentReason::Overflow
+            },
+        });
+    }
+    let (t_x, t_y) = cost.unzip();
+    let (a, b) = variance.unzip();
+    let predicted_optimal_m = match (cost, variance) {
+        (Some((t_x, t_y)), Some((a, b))) => optimal_m(t_x, t_y, a, b),
+        _ => None,
+    };
     let mut out = Tradeoff {
         sweep,
         baselines,
@@ -400,47 +503,102 @@ pub fn tradeoff(
         answers: Vec::new(),
         warnings,
     };
-    out.answers = answers(&out, cfg);
+    let (answers, answer_warnings) = answers(&out, cfg);
+    out.answers = answers;
+    for w in answer_warnings {
+        push_unique(&mut out.warnings, w);
+    }
     Ok(out)
 }
 
-fn answers(t: &Tradeoff, cfg: &TradeoffConfig) -> Vec<Answer> {
+/// The answers to the budget and accuracy questions, one per baseline and one for the
+/// sweep's method at its optimum (the predicted M* with the models, else the measured best
+/// M with its own measurement), with the warnings of questions left unanswered: a method
+/// whose variance overflowed, a budget too short for one output, an N beyond
+/// [`limits::N`].
+fn answers(t: &Tradeoff, cfg: &TradeoffConfig) -> (Vec<Answer>, Vec<Warning>) {
     let mut rows: Vec<(Estimator, u64, f64, f64)> = t
         .baselines
         .iter()
         .map(|p| (p.estimator, 1, p.variance_per_sample, p.seconds_per_sample))
         .collect();
-    let m_star = t
-        .predicted_optimal_m
-        .map(|m| m.round().max(1.0) as u64)
-        .unwrap_or(t.measured_optimal_m);
-    let mf = m_star as f64;
-    rows.push((
-        cfg.estimator,
-        m_star,
-        t.model_variance(mf),
-        t.model_seconds(mf),
-    ));
-    rows.into_iter()
+    let modelled = t.predicted_optimal_m.map(|m| m.round().max(1.0) as u64);
+    let ris = match modelled.or(t.measured_optimal_m) {
+        Some(m) => {
+            let mf = m as f64;
+            match (t.model_variance(mf), t.model_seconds(mf)) {
+                (Some(v), Some(s)) => Some((cfg.estimator, m, v, s)),
+                _ => t
+                    .sweep
+                    .iter()
+                    .find(|p| p.m == m)
+                    .map(|p| (p.estimator, m, p.variance_per_sample, p.seconds_per_sample)),
+            }
+        }
+        None => None,
+    };
+    rows.extend(ris);
+    let mut warnings = Vec::new();
+    let answers = rows
+        .into_iter()
         .map(|(estimator, m, v, s)| {
-            let n_b = cfg.budget.map(|b| (b / s).floor().max(0.0) as u64);
-            let n_t = cfg.target_error.map(|e| (v / (e * e)).ceil() as u64);
-            Answer {
+            let what = if estimator.resampling().is_some() {
+                format!("{estimator} at M = {m}")
+            } else {
+                estimator.to_string()
+            };
+            let mut answer = Answer {
                 estimator,
                 m,
-                std_error_at_budget: n_b.map(|n| {
-                    if n > 0 {
-                        (v / n as f64).sqrt()
-                    } else {
-                        f64::INFINITY
-                    }
-                }),
-                n_at_budget: n_b,
-                seconds_for_target: n_t.map(|n| n as f64 * s),
-                n_for_target: n_t,
+                std_error_at_budget: None,
+                n_at_budget: None,
+                seconds_for_target: None,
+                n_for_target: None,
+            };
+            if !(v.is_finite() && s.is_finite() && s > 0.0) {
+                if cfg.budget.is_some() || cfg.target_error.is_some() {
+                    warnings.push(Warning::Absent {
+                        quantity: format!("the budget and error answers for {what}"),
+                        reason: AbsentReason::Overflow,
+                    });
+                }
+                return answer;
             }
+            if let Some(budget) = cfg.budget {
+                let n = (budget / s).floor();
+                if n < 1.0 {
+                    warnings.push(Warning::Absent {
+                        quantity: format!("the standard error of {what} after {} s", Num(budget)),
+                        reason: AbsentReason::NoOutput,
+                    });
+                } else if n > limits::N.max as f64 {
+                    warnings.push(Warning::TooManyOutputs {
+                        question: format!("{what} in a budget of {} s", Num(budget)),
+                        outputs_log10: budget.log10() - s.log10(),
+                        max: limits::N.max,
+                    });
+                } else {
+                    answer.n_at_budget = Some(n as u64);
+                    answer.std_error_at_budget = Some((v / n).sqrt());
+                }
+            }
+            if let Some(e) = cfg.target_error {
+                let n = (v / (e * e)).ceil().max(1.0);
+                if !(n <= limits::N.max as f64) {
+                    warnings.push(Warning::TooManyOutputs {
+                        question: format!("{what} to a standard error of {}", Num(e)),
+                        outputs_log10: v.log10() - 2.0 * e.log10(),
+                        max: limits::N.max,
+                    });
+                } else {
+                    answer.n_for_target = Some(n as u64);
+                    answer.seconds_for_target = Some(n * s);
+                }
+            }
+            answer
         })
-        .collect()
+        .collect();
+    (answers, warnings)
 }
 
 #[cfg(test)]

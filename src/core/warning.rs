@@ -40,6 +40,16 @@ pub enum Warning {
     NoisyTiming,
     /// The trade-off's per-output cost T_y fitted as 0.
     ZeroOutputCost,
+    /// A budget or accuracy question whose answer needs more outputs than one run may have
+    /// ([`crate::core::limits::N`]): not answered.
+    TooManyOutputs {
+        /// The method and the question, e.g. `is to a standard error of 1e-300`.
+        question: String,
+        /// log10 of the outputs the answer would need (which may be beyond f64, e.g.
+        /// 10^600 for a standard error of 1e-300).
+        outputs_log10: f64,
+        max: u64,
+    },
     /// A time budget allowed fewer outputs than a reliable estimate wants.
     FewOutputs {
         /// What was measured (e.g. `ris at M = 64`).
@@ -79,6 +89,16 @@ pub enum AbsentReason {
     ZeroDenominator,
     /// 1/(variance · seconds) with a variance of exactly 0.
     ZeroVariance,
+    /// The number exceeds the largest f64 (about 1.8e308), e.g. the variance of
+    /// contributions near 1e200, whose squares overflow.
+    Overflow,
+    /// A model fitted to a sweep over M needs points at `needed` M values; `measured` had
+    /// any (or, for the measured optimum, any point at all).
+    TooFewPoints { measured: usize, needed: usize },
+    /// The predicted optimum needs both the cost and the variance model.
+    NoModel,
+    /// Not one output fits in the time given.
+    NoOutput,
 }
 
 /// A part of a result that could not be computed, and why.
@@ -211,6 +231,24 @@ impl fmt::Display for Warning {
                     AbsentReason::ZeroError => "the error is exactly 0",
                     AbsentReason::ZeroDenominator => "its denominator is 0 or not shown",
                     AbsentReason::ZeroVariance => "the variance is exactly 0",
+                    AbsentReason::Overflow => {
+                        "it exceeds the largest number f64 holds (about 1.8e308)"
+                    }
+                    AbsentReason::TooFewPoints { measured: 0, .. } => {
+                        "the sweep has no measured point (give more seconds per point or \
+                         smaller M values)"
+                    }
+                    AbsentReason::TooFewPoints { measured, needed } => {
+                        return write!(
+                            f,
+                            "{quantity} is not shown: the sweep has points at {measured} M \
+                             value{} and this needs {needed} (give more M values or more \
+                             seconds per point)",
+                            if *measured == 1 { "" } else { "s" }
+                        );
+                    }
+                    AbsentReason::NoModel => "the cost or the variance model is missing",
+                    AbsentReason::NoOutput => "not one output fits in that time",
                 };
                 write!(f, "{quantity} is not shown: {why}")
             }
@@ -218,20 +256,45 @@ impl fmt::Display for Warning {
                 "timings too noisy to separate T_x from T_y (no growth with M measured); T_x \
                  taken from the largest M: use more seconds per point",
             ),
-            Warning::ZeroOutputCost => {
-                f.write_str("the per-output cost T_y fitted as 0; M* is then unbounded by cost")
+            Warning::ZeroOutputCost => f.write_str(
+                "the per-output cost T_y fitted as 0: by the cost model an output costs only \
+                 its candidates, so the predicted M* is 1",
+            ),
+            Warning::TooManyOutputs {
+                question,
+                outputs_log10,
+                max,
+            } => {
+                let n = 10f64.powf(*outputs_log10);
+                let about = if n.is_finite() {
+                    format!("{n:.2e}")
+                } else {
+                    format!("10^{outputs_log10:.0}")
+                };
+                write!(
+                    f,
+                    "{question}: not answered, it needs about N = {about} outputs, beyond the \
+                     {} one run may have",
+                    Count(*max)
+                )
             }
             Warning::FewOutputs {
                 what,
                 outputs,
                 wanted,
-            } => write!(
-                f,
-                "{what}: only {} outputs fit in the time per point (a reliable variance wants \
-                 {}); the point is noisy",
-                Count(*outputs),
-                Count(*wanted)
-            ),
+            } => match outputs {
+                0 => write!(
+                    f,
+                    "{what}: not one output fits in the time per point; the point is left out"
+                ),
+                _ => write!(
+                    f,
+                    "{what}: only {} outputs fit in the time per point (a reliable variance \
+                     wants {}); the point is noisy",
+                    Count(*outputs),
+                    Count(*wanted)
+                ),
+            },
             Warning::DarkReceiver => f.write_str(
                 "no light reaches the receiver (the exact reference is 0 at every pixel): every \
                  method is exact and their efficiencies are not comparable",
