@@ -7,8 +7,9 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use ris_lab::app::figure1::FigureEstimate;
 use ris_lab::app::headless::{HeadlessError, export_png};
-use ris_lab::app::settings::{Settings, ViewKind};
+use ris_lab::app::settings::{Settings, ViewKind, parse_m_list};
 use ris_lab::core::limits;
+use ris_lab::core::num::Count;
 use ris_lab::core::{CoreError, Presets};
 
 use super::parse;
@@ -157,6 +158,14 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             bins: s.bins,
         }
         .validate()?;
+    }
+    if s.view == ViewKind::Figure1 && s.views.figure.estimate != FigureEstimate::Exact {
+        // The sampled curves draw N outputs at each of the preset's M values: refused here
+        // (exit 2) rather than by the job.
+        for m in parse_m_list(&s.views.figure.m_values).map_err(CoreError::Preset)? {
+            limits::candidates(m, s.views.figure.n)
+                .with_context(|| format!("the figure's curve at M = {}", Count(m)))?;
+        }
     }
     s.spec().build()?;
     // The export runs on its own thread so that Ctrl+C ends the command at once, even in a

@@ -300,6 +300,15 @@ pub const FILE_BYTES: CountLimit = CountLimit {
     why: "scene and preset files are text written by hand or by ris-lab",
 };
 
+/// Presets in one preset file.
+pub const PRESETS: CountLimit = CountLimit {
+    name: "number of presets",
+    min: 0,
+    max: 50_000,
+    why: "every preset is checked as it loads (its expressions evaluated across the domain), \
+          which takes about a second per few thousand presets",
+};
+
 /// Nesting of arrays and tables in a TOML file.
 pub const TOML_NESTING: CountLimit = CountLimit {
     name: "nesting of [ ] and { }",

@@ -1,10 +1,16 @@
 //! Presets: named problems shipped as data (`assets/presets.toml`) or loaded from a file.
 
+use std::collections::{HashMap, HashSet};
+use std::fmt;
+
 use serde::{Deserialize, Serialize};
+use toml::Spanned;
 
 use super::error::{CoreError, Result};
+use super::expr::{Expr, shorten};
 use super::files::{check_toml_nesting, read_text};
 use super::limits;
+use super::num::Num;
 use super::problem::{Problem, ProblemSpec};
 
 /// The presets the program ships, embedded at build time from `assets/presets.toml`.
@@ -41,7 +47,8 @@ fn default_figure_m() -> Vec<u64> {
 }
 
 /// A preset as written in a file: [`Preset`]'s fields with [`ProblemSpec`]'s inline, and
-/// nothing else (an unknown key is an error naming its line, as in scene files).
+/// nothing else (an unknown key is an error naming its line, as in scene files). The fields
+/// checked after parsing keep their place in the file, for errors that name the line.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PresetEntry {
@@ -54,39 +61,134 @@ struct PresetEntry {
     #[serde(default)]
     integrand: Option<String>,
     proposal: String,
-    domain: [String; 2],
+    domain: Spanned<Vec<String>>,
     #[serde(default)]
-    exact: Option<String>,
-    #[serde(default = "default_m")]
-    m: u64,
-    #[serde(default = "default_figure_m")]
-    figure_m: Vec<u64>,
-}
-
-impl From<PresetEntry> for Preset {
-    fn from(e: PresetEntry) -> Preset {
-        Preset {
-            name: e.name,
-            title: e.title,
-            description: e.description,
-            caption: e.caption,
-            spec: ProblemSpec {
-                target: e.target,
-                integrand: e.integrand,
-                proposal: e.proposal,
-                domain: e.domain,
-                exact: e.exact,
-            },
-            m: e.m,
-            figure_m: e.figure_m,
-        }
-    }
+    exact: Option<Spanned<String>>,
+    #[serde(default)]
+    m: Option<Spanned<u64>>,
+    #[serde(default)]
+    figure_m: Option<Spanned<Vec<u64>>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PresetFile {
-    preset: Vec<PresetEntry>,
+    preset: Vec<Spanned<PresetEntry>>,
+}
+
+/// Line (1-based) of byte `offset` in `text`.
+fn line_of(text: &str, offset: usize) -> usize {
+    let end = offset.min(text.len());
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+/// `origin, line L: preset `name`: what`.
+fn at(text: &str, origin: &str, offset: usize, name: &str, what: impl fmt::Display) -> CoreError {
+    CoreError::Preset(format!(
+        "{origin}, line {}: preset `{}`: {what}",
+        line_of(text, offset),
+        shorten(name)
+    ))
+}
+
+/// The preset that `entry` describes, checked against the limits: a domain of exactly two
+/// ends, a finite exact value, M and the figure's M values within [`limits::M`] (at most
+/// [`limits::M_VALUES`] of them), and a problem that builds. Errors name `origin` and the
+/// line.
+fn checked(
+    entry: Spanned<PresetEntry>,
+    text: &str,
+    origin: &str,
+    built: &mut HashSet<ProblemSpec>,
+) -> Result<Preset> {
+    let start = entry.span().start;
+    let e = entry.into_inner();
+    let name = e.name;
+    let domain = match <[String; 2]>::try_from(e.domain.get_ref().clone()) {
+        Ok(d) => d,
+        Err(v) => {
+            return Err(at(
+                text,
+                origin,
+                e.domain.span().start,
+                &name,
+                format!(
+                    "domain must have exactly two ends, [\"A\", \"B\"]; it has {}",
+                    v.len()
+                ),
+            ));
+        }
+    };
+    let exact = match e.exact {
+        None => None,
+        Some(x) => {
+            let v = Expr::constant(x.get_ref())
+                .map_err(|err| at(text, origin, x.span().start, &name, format!("exact: {err}")))?;
+            if !v.is_finite() {
+                return Err(at(
+                    text,
+                    origin,
+                    x.span().start,
+                    &name,
+                    format!(
+                        "exact = `{}` is {}: the exact value of ∫f must be a finite number",
+                        shorten(x.get_ref()),
+                        Num(v)
+                    ),
+                ));
+            }
+            Some(x.into_inner())
+        }
+    };
+    let m = match e.m {
+        None => default_m(),
+        Some(m) => limits::M
+            .check(*m.get_ref())
+            .map_err(|err| at(text, origin, m.span().start, &name, format!("m: {err}")))?,
+    };
+    let figure_m = match e.figure_m {
+        None => default_figure_m(),
+        Some(f) => {
+            let offset = f.span().start;
+            let list = f.into_inner();
+            limits::M_VALUES
+                .check(list.len() as u64)
+                .and_then(|_| {
+                    list.iter()
+                        .try_for_each(|&m| limits::M.check(m).map(|_| ()))
+                })
+                .map_err(|err| at(text, origin, offset, &name, format!("figure_m: {err}")))?;
+            list
+        }
+    };
+    let preset = Preset {
+        name,
+        title: e.title,
+        description: e.description,
+        caption: e.caption,
+        spec: ProblemSpec {
+            target: e.target,
+            integrand: e.integrand,
+            proposal: e.proposal,
+            domain,
+            exact,
+        },
+        m,
+        figure_m,
+    };
+    // A problem already built for an earlier preset of the file is not built again.
+    if !built.contains(&preset.spec) {
+        preset
+            .spec
+            .build()
+            .map_err(|err| at(text, origin, start, &preset.name, err))?;
+        built.insert(preset.spec.clone());
+    }
+    Ok(preset)
 }
 
 #[derive(Debug, Serialize)]
@@ -115,6 +217,14 @@ impl Presets {
     /// Every preset must build into a valid problem.
     pub fn parse(text: &str, origin: &str) -> Result<Presets> {
         check_toml_nesting(text, origin)?;
+        // Counted before parsing too: the parsed document takes some kilobytes per preset.
+        let headers = text
+            .lines()
+            .filter(|l| l.trim_start().starts_with("[[preset]]"))
+            .count();
+        limits::PRESETS
+            .check(headers as u64)
+            .map_err(|e| CoreError::Preset(format!("{origin}: {e}")))?;
         let file: PresetFile = toml::from_str(text).map_err(|e| {
             let at = e
                 .span()
@@ -130,30 +240,19 @@ impl Presets {
                 e.message().split_whitespace().collect::<Vec<_>>().join(" ")
             ))
         })?;
-        let list: Vec<Preset> = file.preset.into_iter().map(Preset::from).collect();
-        for (i, p) in list.iter().enumerate() {
-            if list[..i].iter().any(|q| q.name == p.name) {
-                return Err(CoreError::Preset(format!(
-                    "{origin}: preset `{}` is defined twice",
-                    p.name
-                )));
+        limits::PRESETS
+            .check(file.preset.len() as u64)
+            .map_err(|e| CoreError::Preset(format!("{origin}: {e}")))?;
+        let mut names = HashSet::with_capacity(file.preset.len());
+        let mut list = Vec::with_capacity(file.preset.len());
+        let mut built = HashSet::new();
+        for entry in file.preset {
+            let start = entry.span().start;
+            let p = checked(entry, text, origin, &mut built)?;
+            if !names.insert(p.name.clone()) {
+                return Err(at(text, origin, start, &p.name, "defined twice"));
             }
-            p.spec
-                .build()
-                .map_err(|e| CoreError::Preset(format!("{origin}: preset `{}`: {e}", p.name)))?;
-            limits::M
-                .check(p.m)
-                .map_err(|e| CoreError::Preset(format!("{origin}: preset `{}`: {e}", p.name)))?;
-            limits::M_VALUES
-                .check(p.figure_m.len() as u64)
-                .and_then(|_| {
-                    p.figure_m
-                        .iter()
-                        .try_for_each(|&m| limits::M.check(m).map(|_| ()))
-                })
-                .map_err(|e| {
-                    CoreError::Preset(format!("{origin}: preset `{}`: figure_m: {e}", p.name))
-                })?;
+            list.push(p);
         }
         Ok(Presets { list })
     }
@@ -166,10 +265,19 @@ impl Presets {
 
     /// Adds (or replaces by name) presets from another list.
     pub fn extend(&mut self, other: Presets) {
+        let mut index: HashMap<String, usize> = self
+            .list
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p.name.clone(), i))
+            .collect();
         for p in other.list {
-            match self.list.iter_mut().find(|q| q.name == p.name) {
-                Some(q) => *q = p,
-                None => self.list.push(p),
+            match index.get(&p.name) {
+                Some(&i) => self.list[i] = p,
+                None => {
+                    index.insert(p.name.clone(), self.list.len());
+                    self.list.push(p);
+                }
             }
         }
     }
@@ -262,6 +370,84 @@ domain = ["0", "1"]
         let typo = bad_expr.replace("target = \"cos(\"", "target = \"x\"\ntargte = \"x\"");
         let e = Presets::parse(&typo, "t").unwrap_err().to_string();
         assert!(e.contains("targte") && e.contains("line 6"), "{e}");
+    }
+
+    /// A preset file of `n` presets named p0, p1, … with `extra` lines in each.
+    fn file_of(n: usize, extra: &str) -> String {
+        let mut s = String::new();
+        for i in 0..n {
+            s += &format!(
+                "[[preset]]\nname = \"p{i}\"\ntitle = \"t\"\ndescription = \"d\"\n\
+                 target = \"x+1\"\nproposal = \"uniform\"\n{extra}\n"
+            );
+            if !extra.contains("domain") {
+                s += "domain = [\"0\", \"1\"]\n";
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn values_are_checked_at_load_with_their_line() {
+        for (extra, words) in [
+            (
+                "exact = \"1e308*10\"",
+                &["line 7", "exact", "inf", "finite"][..],
+            ),
+            ("exact = \"0/0\"", &["line 7", "exact", "NaN", "finite"]),
+            (
+                "domain = [\"0\", \"1\", \"2\"]",
+                &["line 7", "exactly two ends", "3"],
+            ),
+            ("domain = [\"0\"]", &["line 7", "exactly two ends", "1"]),
+            ("figure_m = [0]", &["line 7", "figure_m", "M = 0"]),
+            (
+                "figure_m = [100000000000]",
+                &["line 7", "figure_m", "10^11"],
+            ),
+            ("m = 0", &["line 7", "M = 0"]),
+        ] {
+            let e = Presets::parse(&file_of(1, extra), "pf.toml")
+                .unwrap_err()
+                .to_string();
+            assert!(!e.contains('\n'), "{e}");
+            for w in words.iter().chain(&["pf.toml", "preset `p0`"]) {
+                assert!(e.contains(w), "{extra}: `{e}` should mention `{w}`");
+            }
+        }
+        // The second preset's error names the second preset's line.
+        let mut two = file_of(1, "");
+        two += &file_of(1, "exact = \"1/0\"").replace("p0", "p1");
+        let e = Presets::parse(&two, "t").unwrap_err().to_string();
+        assert!(e.contains("line 15") && e.contains("`p1`"), "{e}");
+        // A duplicate, with the line of its second definition.
+        let dup = file_of(2, "").replace("p1", "p0");
+        let e = Presets::parse(&dup, "t").unwrap_err().to_string();
+        assert!(e.contains("defined twice") && e.contains("line 9"), "{e}");
+        // A problem that ProblemSpec::build refuses the same way elsewhere.
+        let mut spec = Presets::builtin().unwrap().all()[0].spec.clone();
+        spec.exact = Some("1e308*10".into());
+        assert!(spec.build().unwrap_err().to_string().contains("finite"));
+    }
+
+    #[test]
+    fn many_presets_load_in_linear_time_up_to_the_limit() {
+        // 20 000 presets (2.3 MB): about 0.3 s in a debug build (the duplicate check and
+        // the extension by name were quadratic: 15 000 took 6 s).
+        let n = 20_000;
+        let p = Presets::parse(&file_of(n, ""), "big").unwrap();
+        assert_eq!(p.all().len(), n);
+        assert_eq!(p.get("p19999").unwrap().name, "p19999");
+        let mut all = Presets::builtin().unwrap();
+        let shipped = all.all().len();
+        all.extend(p);
+        assert_eq!(all.all().len(), shipped + n);
+        // One more than the limit is refused before it is parsed.
+        let over = limits::PRESETS.max as usize + 1;
+        let e = Presets::parse(&"[[preset]]\n".repeat(over), "huge")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("number of presets") && e.contains("huge"), "{e}");
     }
 
     #[test]

@@ -7,10 +7,11 @@ use super::error::{CoreError, Result};
 use super::estimators::IntegralProblem;
 use super::expr::Expr;
 use super::function::Func;
+use super::num::Num;
 use super::proposal::Proposal;
 
 /// A problem as text, the form presets, the command line and the app edit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct ProblemSpec {
     /// Target g (expression in x or `builtin:NAME`), g ≥ 0.
     pub target: String,
@@ -73,6 +74,15 @@ impl ProblemSpec {
         };
         let proposal = Proposal::parse(&self.proposal, domain)?;
         let exact = self.exact.as_deref().map(Expr::constant).transpose()?;
+        if let Some(v) = exact.filter(|v| !v.is_finite()) {
+            return Err(CoreError::parameter(
+                "exact",
+                format!(
+                    "the exact value of ∫f is {}; it must be a finite number",
+                    Num(v)
+                ),
+            ));
+        }
         Ok(Problem {
             domain,
             target,

@@ -153,6 +153,16 @@ pub fn excerpt(text: &str, position: usize) -> String {
     format!("{head}{body}{tail}")
 }
 
+/// User text as it is echoed in messages: whole when short, else its first characters, `…`
+/// and its length, so that no message grows with the input (one helper for every echo).
+pub fn shorten(text: &str) -> String {
+    let mut chars = text.char_indices();
+    match chars.nth(EXCERPT) {
+        None => text.to_string(),
+        Some((cut, _)) => format!("{}… ({} characters)", &text[..cut], text.chars().count()),
+    }
+}
+
 fn parse_error(text: &str, position: usize, reason: String) -> CoreError {
     CoreError::Parse {
         text: text.to_string(),
