@@ -245,6 +245,8 @@ pub fn tradeoff_csv(t: &Tradeoff) -> String {
         _ => String::new(),
     };
     let _ = writeln!(out, "# predicted_optimal_m,{predicted}");
+    let _ = writeln!(out, "# wall_seconds,{}", cell(Some(t.wall_seconds)));
+    let _ = writeln!(out, "# distance_seconds,{}", cell(Some(t.distance_seconds)));
     let _ = writeln!(
         out,
         "# measured_optimal_m,{}",
@@ -315,6 +317,16 @@ pub fn tradeoff_table(t: &Tradeoff, cfg: &TradeoffConfig) -> String {
         out,
         "predicted_optimal_m = {predicted}   measured_optimal_m = {}",
         t.measured_optimal_m.map_or("-".into(), |m| m.to_string())
+    );
+    let points = t.baselines.len() + t.sweep.len();
+    let _ = writeln!(
+        out,
+        "wall time {} s: {} points × {} s of sampling, {} s for the exact densities behind \
+         TV(p_M,g), the rest probing and fitting",
+        fixed(t.wall_seconds, 2),
+        points,
+        Num(cfg.seconds_per_point),
+        fixed(t.distance_seconds, 2)
     );
     for a in &t.answers {
         if let (Some(se), Some(n), Some(b)) = (a.std_error_at_budget, a.n_at_budget, cfg.budget) {

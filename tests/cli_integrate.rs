@@ -586,3 +586,31 @@ fn questions_beyond_the_limit_of_n_are_not_answered() {
         "{e:?}"
     );
 }
+
+#[test]
+fn the_sweep_reports_its_wall_time_and_what_the_seconds_per_point_cover() {
+    let args = [
+        "tradeoff",
+        "--seconds-per-point",
+        "0.01",
+        "--m-values",
+        "1,2,4",
+    ];
+    let v = json(&[&args[..], &["--format", "json"]].concat());
+    let (wall, distance) = (num(&v, "wall_seconds"), num(&v, "distance_seconds"));
+    // Five points of 0.01 s sampling each, plus the exact densities of three M values.
+    assert!(
+        wall >= 5.0 * 0.01 && distance > 0.0 && distance < wall,
+        "{v}"
+    );
+    let table = ok(&args);
+    assert!(
+        table.contains("wall time") && table.contains("5 points × 0.01 s"),
+        "{table}"
+    );
+    let help = ok(&["tradeoff", "--help"]);
+    assert!(
+        help.contains("exact output density") && help.contains("wall time"),
+        "{help}"
+    );
+}

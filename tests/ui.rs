@@ -303,6 +303,8 @@ fn fixed_tradeoff() -> ris_lab::core::tradeoff::Tradeoff {
         measured_optimal_m: Some(4),
         answers: Vec::new(),
         warnings: Vec::new(),
+        wall_seconds: 1.0,
+        distance_seconds: 0.1,
     }
 }
 

@@ -24,7 +24,10 @@ pub struct TradeoffArgs {
     /// Use streaming RIS in the sweep instead of batch RIS.
     #[arg(long)]
     pub streaming: bool,
-    /// Seconds of sampling per measured point (each point takes this long).
+    /// Seconds of sampling per measured point (the two baselines and each M). The sweep
+    /// takes longer than points × seconds: each M also computes the exact output density
+    /// for TV(p_M,g) (often longer than a short sampling time), and the support is probed
+    /// before each point. The wall time is reported.
     #[arg(long, value_parser = parse::seconds, allow_negative_numbers = true,
           default_value = "0.25")]
     pub seconds_per_point: f64,

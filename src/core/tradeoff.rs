@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::density::{ExactDensity, NormalizedTarget, kl_divergence, total_variation};
 use super::error::{CoreError, Result};
 use super::estimators::{Estimate, Estimator, IntegralProblem, estimate_within};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use super::limits;
 use super::num::{Count, Num};
@@ -22,7 +22,10 @@ pub struct TradeoffConfig {
     /// The RIS form swept: `Ris` or `StreamingRis`.
     pub estimator: Estimator,
     pub seed: u64,
-    /// Wall time aimed at for each point (N is chosen to fill it).
+    /// Sampling time of each point (N is chosen to fill it). The sweep takes longer than
+    /// the sum over its points: each RIS point also computes the exact output density at its
+    /// M for its distances to g/∫g, and the support is probed before each point
+    /// ([`Tradeoff::wall_seconds`] and [`Tradeoff::distance_seconds`] say how long).
     pub seconds_per_point: f64,
     /// Bounds on N per point.
     pub min_n: u64,
@@ -110,6 +113,11 @@ pub struct Tradeoff {
     pub measured_optimal_m: Option<u64>,
     pub answers: Vec<Answer>,
     pub warnings: Vec<Warning>,
+    /// Wall time of the whole sweep, in seconds.
+    pub wall_seconds: f64,
+    /// Of which computing the exact densities behind the distances to g/∫g (not part of
+    /// any point's sampling time).
+    pub distance_seconds: f64,
 }
 
 impl Tradeoff {
@@ -395,6 +403,8 @@ pub fn tradeoff(
             "the sweep needs ris or streaming-ris",
         ));
     }
+    let started = Instant::now();
+    let mut distance = Duration::ZERO;
     let mut warnings = Vec::new();
     let total = cfg.m_values.len() + 2;
     let mut done = 0;
@@ -427,6 +437,7 @@ pub fn tradeoff(
             push_unique(&mut warnings, w.clone());
         }
         let mut p = point(&e);
+        let distance_started = Instant::now();
         if let Some(tb) = &target_bins
             && let Some(exact) = or_unresolved(
                 ExactDensity::new_cancellable(&problem.g, &problem.proposal, m, control),
@@ -437,6 +448,7 @@ pub fn tradeoff(
             p.tv_to_target = Some(total_variation(&eb, tb, width));
             p.kl_to_target = Some(kl_divergence(&eb, tb, width));
         }
+        distance += distance_started.elapsed();
         sweep.push(p);
         done += 1;
         progress(done, total);
@@ -502,12 +514,15 @@ pub fn tradeoff(
         measured_optimal_m,
         answers: Vec::new(),
         warnings,
+        wall_seconds: 0.0,
+        distance_seconds: distance.as_secs_f64(),
     };
     let (answers, answer_warnings) = answers(&out, cfg);
     out.answers = answers;
     for w in answer_warnings {
         push_unique(&mut out.warnings, w);
     }
+    out.wall_seconds = started.elapsed().as_secs_f64();
     Ok(out)
 }
 
