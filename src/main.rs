@@ -83,14 +83,48 @@ fn usage_error(e: clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
     match e.kind() {
         ErrorKind::ValueValidation | ErrorKind::InvalidValue => {
-            let text = e.render().to_string();
-            let line = text.lines().next().unwrap_or("error: invalid value");
-            eprintln!("{line}");
+            eprintln!("{}", refusal_line(&e));
             ExitCode::from(2)
         }
         _ => {
             let _ = e.print();
             ExitCode::from(if e.use_stderr() { 2 } else { 0 })
+        }
+    }
+}
+
+/// The one line of a refused value: clap's own first line, with the value it echoes
+/// shortened as every echo of user text is (a value of 10 000 characters stays a short line).
+fn refusal_line(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue};
+    let context = |kind| match e.get(kind) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        _ => None,
+    };
+    let (Some(value), Some(arg)) = (
+        context(ContextKind::InvalidValue),
+        context(ContextKind::InvalidArg),
+    ) else {
+        let text = e.render().to_string();
+        return text
+            .lines()
+            .next()
+            .unwrap_or("error: invalid value")
+            .to_string();
+    };
+    let value = ris_lab::core::expr::shorten(&value);
+    match std::error::Error::source(e) {
+        Some(why) => format!("error: invalid value '{value}' for '{arg}': {why}"),
+        None => {
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: invalid value");
+            format!(
+                "error: invalid value '{value}' for '{arg}'{}",
+                first
+                    .rsplit_once("':")
+                    .map(|(_, r)| format!(":{r}"))
+                    .unwrap_or_default()
+            )
         }
     }
 }

@@ -536,7 +536,7 @@ impl SceneRenders<'_> {
             self.scene.occluders.len(),
             self.reference.len(),
             match self.goal {
-                Goal::Seconds(t) => format!("equal time, {t} s per method"),
+                Goal::Seconds(t) => format!("equal time, {} s per method", Num(t)),
                 Goal::Samples(spp) => format!("equal samples, {spp} per pixel"),
             },
             self.seed

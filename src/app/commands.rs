@@ -133,7 +133,8 @@ impl RisLabApp {
                     .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
             {
                 return Err(format!(
-                    "`{name}` is not a preset name: use letters, digits, - and _"
+                    "`{}` is not a preset name: use letters, digits, - and _",
+                    crate::core::expr::shorten(&name)
                 ));
             }
             if let Err(e) = self.problem() {

@@ -36,7 +36,7 @@ use crate::core::scene::Scene;
 use crate::core::warning::Warning;
 use crate::core::{Presets, Problem, ProblemSpec};
 use crate::worker::{Job, JobResult, Output, ProblemSource, SceneSource, Worker};
-pub use native::run_native;
+pub use native::{NoDisplay, run_native};
 use settings::{Settings, ViewKind};
 use view::{ViewCtx, Views};
 

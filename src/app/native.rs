@@ -3,15 +3,21 @@
 use super::RisLabApp;
 use crate::core::Presets;
 
+/// No display to open a window on: the command line reports it as a usage error (exit 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "no display found (DISPLAY and WAYLAND_DISPLAY are unset); use `ris-lab export --view \
+     figure1 --out figure1.png` to render views to PNG headless"
+)]
+pub struct NoDisplay;
+
+/// Opens the app in a window, on `preset` if given; [`NoDisplay`] without a display.
 pub fn run_native(preset: Option<&str>) -> anyhow::Result<()> {
     let has_display = std::env::var_os("DISPLAY").is_some()
         || std::env::var_os("WAYLAND_DISPLAY").is_some()
         || cfg!(any(target_os = "windows", target_os = "macos"));
     if !has_display {
-        anyhow::bail!(
-            "no display found (DISPLAY and WAYLAND_DISPLAY are unset); \
-             use `ris-lab export --view figure1 --out figure1.png` to render views to PNG headless"
-        );
+        return Err(NoDisplay.into());
     }
     let preset = preset.map(str::to_string);
     if let Some(name) = &preset {

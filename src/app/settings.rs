@@ -257,10 +257,12 @@ pub const MAX_M: u64 = limits::M.max;
 pub fn parse_m_list(text: &str) -> Result<Vec<u64>, String> {
     let mut out = Vec::new();
     for part in text.split([',', ' ', ';']).filter(|s| !s.trim().is_empty()) {
-        let v: u64 = part
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{}` is not a whole number", part.trim()))?;
+        let v: u64 = part.trim().parse().map_err(|_| {
+            format!(
+                "`{}` is not a whole number",
+                crate::core::expr::shorten(part.trim())
+            )
+        })?;
         out.push(limits::M.check(v).map_err(|e| e.to_string())?);
         if out.len() as u64 > limits::M_VALUES.max {
             return Err(limits::M_VALUES.refuse(out.len()).to_string());

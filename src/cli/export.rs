@@ -43,11 +43,11 @@ pub struct ExportArgs {
     /// Output PNG file.
     #[arg(long)]
     pub out: PathBuf,
-    /// Image width in pixels (up to the GPU's largest texture, 8192 or more).
+    /// Image width in pixels (256 … 4096, and at most the GPU's largest texture).
     #[arg(long, value_parser = parse::image_side, allow_negative_numbers = true,
           default_value = "1280")]
     pub width: u64,
-    /// Image height in pixels.
+    /// Image height in pixels (256 … 4096, and at most the GPU's largest texture).
     #[arg(long, value_parser = parse::image_side, allow_negative_numbers = true,
           default_value = "800")]
     pub height: u64,
@@ -58,7 +58,8 @@ pub struct ExportArgs {
     #[arg(short = 'n', long = "n", value_parser = parse::n, allow_negative_numbers = true)]
     pub n: Option<u64>,
     /// Random seed.
-    #[arg(long, default_value_t = super::DEFAULT_SEED)]
+    #[arg(long, value_parser = parse::seed, allow_negative_numbers = true,
+          default_value_t = super::DEFAULT_SEED)]
     pub seed: u64,
     /// Colour theme (light suits slides and papers).
     #[arg(long, value_enum, default_value = "light")]

@@ -59,7 +59,8 @@ pub struct IntegralArgs {
     #[arg(long)]
     pub g_abs_f: bool,
     /// Random seed (results do not depend on the thread count).
-    #[arg(long, default_value_t = DEFAULT_SEED)]
+    #[arg(long, value_parser = parse::seed, allow_negative_numbers = true,
+          default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = parse::threads, allow_negative_numbers = true)]

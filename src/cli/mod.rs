@@ -20,6 +20,7 @@ use std::sync::{Arc, OnceLock};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use ris_lab::core::domain::split_pair;
+use ris_lab::core::expr::shorten;
 use ris_lab::core::limits::{self, CountLimit, RealLimit};
 use ris_lab::core::parallel::Control;
 use ris_lab::core::warning::Warning;
@@ -101,7 +102,7 @@ impl ProblemArgs {
         }
         if let Some(d) = &self.domain {
             let (a, b) = split_pair(d).ok_or_else(|| {
-                CoreError::parameter("domain", format!("`{d}` is not of the form A,B"))
+                CoreError::parameter("domain", format!("`{}` is not of the form A,B", shorten(d)))
             })?;
             spec.domain = [a.to_string(), b.to_string()];
             spec.exact = None;
@@ -149,17 +150,13 @@ pub fn parse_count(s: &str) -> std::result::Result<u64, CountError> {
 
 /// Parses `s` as a count within `limit`; the error names the value, the range and why.
 pub fn count_in(limit: &CountLimit, s: &str) -> std::result::Result<u64, String> {
+    let shown = shorten(s.trim());
     match parse_count(s) {
         Ok(v) => limit.check(v).map_err(|e| e.to_string()),
-        Err(CountError::OutOfU64) => Err(limit.refuse(s.trim()).to_string()),
-        Err(CountError::Fraction) => Err(format!(
-            "{} = {} is not a whole number",
-            limit.name,
-            s.trim()
-        )),
+        Err(CountError::OutOfU64) => Err(limit.refuse(shown).to_string()),
+        Err(CountError::Fraction) => Err(format!("{} = {shown} is not a whole number", limit.name)),
         Err(CountError::NotANumber) => Err(format!(
-            "`{}` is not a count for {} (write 1000000, 1e6, 10^6 or 1_000_000)",
-            s.trim(),
+            "`{shown}` is not a count for {} (write 1000000, 1e6, 10^6 or 1_000_000)",
             limit.name
         )),
     }
@@ -170,7 +167,7 @@ pub fn real_in(limit: &RealLimit, s: &str) -> std::result::Result<f64, String> {
     let v: f64 = s
         .trim()
         .parse()
-        .map_err(|_| format!("`{}` is not a number for {}", s.trim(), limit.name))?;
+        .map_err(|_| format!("`{}` is not a number for {}", shorten(s.trim()), limit.name))?;
     limit.check(v).map_err(|e| e.to_string())
 }
 
@@ -200,6 +197,20 @@ pub mod parse {
         bench_n => limits::BENCH_N,
         image_side => limits::IMAGE_SIDE,
         occluders => limits::OCCLUDERS,
+    }
+
+    /// A random seed: a whole number within [`limits::SEED`] (0 … 2^64 − 1), written as
+    /// counts are (2005, 1e6, 10^6, 1_000); the refusal is one line naming the range.
+    pub fn seed(s: &str) -> Result<u64, String> {
+        let limit = &limits::SEED;
+        let shown = super::shorten(s.trim());
+        match super::parse_count(s) {
+            Ok(v) => Ok(v),
+            Err(_) => Err(format!(
+                "seed = {shown} is refused: {} = {}",
+                limit.why, limit.max
+            )),
+        }
     }
 
     /// One M of a list of M values (the refusal says which list).
@@ -274,7 +285,8 @@ pub fn check_cancelled(control: &Control) -> Result<()> {
 }
 
 /// Exit code for an error: 130 when interrupted (Ctrl+C), 2 for bad input (anything the core
-/// rejected, a path that cannot be written), 1 otherwise.
+/// rejected, a path that cannot be written, an image the GPU cannot render, no display for
+/// the app), 1 otherwise.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     if e.chain()
         .any(|c| matches!(c.downcast_ref::<CoreError>(), Some(CoreError::Cancelled)))
@@ -290,7 +302,8 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
                     | ris_lab::app::headless::HeadlessError::TooLarge { .. }
                     | ris_lab::app::headless::HeadlessError::Write(_)
             )
-        ) {
+        ) || c.downcast_ref::<ris_lab::app::NoDisplay>().is_some()
+        {
             return true;
         }
         c.downcast_ref::<CoreError>().is_some()

@@ -55,7 +55,8 @@ pub struct SampleArgs {
     #[arg(long, value_parser = parse::bins, allow_negative_numbers = true, default_value = "64")]
     pub bins: u64,
     /// Random seed; the output is the same for the same seed whatever the thread count.
-    #[arg(long, default_value_t = DEFAULT_SEED)]
+    #[arg(long, value_parser = parse::seed, allow_negative_numbers = true,
+          default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Batch (buffered weights) or streaming (weighted reservoir) resampling.
     #[arg(long, value_enum, default_value = "batch")]

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::{CoreError, Result};
-use super::expr::Expr;
+use super::expr::{Expr, shorten};
 use super::num::Num;
 
 /// Narrowest domain: densities on it stay below 1e300.
@@ -63,7 +63,10 @@ impl Domain {
     /// Parses `A,B` where A and B are constant expressions (`0,pi/2`).
     pub fn parse(text: &str) -> Result<Domain> {
         let (a, b) = split_pair(text).ok_or_else(|| {
-            CoreError::parameter("domain", format!("`{text}` is not of the form A,B"))
+            CoreError::parameter(
+                "domain",
+                format!("`{}` is not of the form A,B", shorten(text)),
+            )
         })?;
         let end = |t: &str, which: &str| {
             Expr::constant(t)

@@ -2,7 +2,7 @@
 
 use thiserror::Error;
 
-use super::expr::excerpt;
+use super::expr::{excerpt, shorten};
 use super::num::Num;
 use super::warning::Unresolved;
 
@@ -27,10 +27,10 @@ pub enum CoreError {
     #[error("invalid domain [{}, {}]: {reason}", Num(*a), Num(*b))]
     Domain { a: f64, b: f64, reason: String },
     /// A proposal specification that is malformed or impossible.
-    #[error("invalid proposal `{spec}`: {reason}")]
+    #[error("invalid proposal `{}`: {reason}", shorten(spec))]
     Proposal { spec: String, reason: String },
     /// A count, size or time outside its limit (see [`crate::core::limits`]).
-    #[error("{name} = {value} is out of range {range}: {why}")]
+    #[error("{name} = {} is out of range {range}: {why}", shorten(value))]
     OutOfRange {
         name: String,
         value: String,

@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use super::domain::Domain;
 use super::error::{CoreError, Result};
+use super::expr::shorten;
 use super::function::{Func, PROBE_POINTS};
 use super::limits;
 use super::parallel::{self, Control, Ticker};
@@ -92,7 +93,7 @@ impl FromStr for Estimator {
                     "estimator",
                     format!(
                         "unknown estimator `{}` (known: {})",
-                        s.trim(),
+                        shorten(s.trim()),
                         Estimator::ALL.map(Estimator::name).join(", ")
                     ),
                 )
@@ -178,7 +179,7 @@ impl Context<'_> {
     #[cold]
     fn bad_f(&self, x: f64, value: f64) -> CoreError {
         CoreError::NonFinite {
-            what: format!("f = {}", self.problem.f.text()),
+            what: format!("f = {}", shorten(self.problem.f.text())),
             x,
             value,
         }
@@ -189,7 +190,7 @@ impl Context<'_> {
         CoreError::NonFinite {
             what: format!(
                 "the weighted contribution of f = {} (f is finite but the weight overflows)",
-                self.problem.f.text()
+                shorten(self.problem.f.text())
             ),
             x,
             value,

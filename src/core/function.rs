@@ -5,8 +5,8 @@ use std::sync::Arc;
 
 use super::domain::Domain;
 use super::error::{CoreError, Result};
-use super::expr::Expr;
 pub use super::expr::tape::Scratch as EvalScratch;
+use super::expr::{Expr, check_length, shorten};
 
 /// A built-in function: a name, the expression it equals, and its compiled Rust form.
 #[derive(Clone, Copy)]
@@ -78,6 +78,7 @@ fn squash(s: &str) -> String {
 impl Func {
     /// Parses an expression in `x`, or `builtin:NAME`.
     pub fn parse(text: &str) -> Result<Func> {
+        check_length(text)?;
         let t = text.trim();
         if let Some(name) = t.strip_prefix("builtin:") {
             let b = BUILTINS
@@ -88,7 +89,7 @@ impl Func {
                     position: 8,
                     reason: format!(
                         "unknown built-in `{}` (known: {})",
-                        name.trim(),
+                        shorten(name.trim()),
                         BUILTINS
                             .iter()
                             .map(|b| b.name)
@@ -163,14 +164,14 @@ impl Func {
             let v = self.eval(x);
             if !v.is_finite() {
                 return Err(CoreError::NonFinite {
-                    what: format!("{what} = {}", self.text),
+                    what: format!("{what} = {}", shorten(&self.text)),
                     x,
                     value: v,
                 });
             }
             if non_negative && v < 0.0 {
                 return Err(CoreError::Negative {
-                    what: format!("{what} = {}", self.text),
+                    what: format!("{what} = {}", shorten(&self.text)),
                     x,
                     value: v,
                 });

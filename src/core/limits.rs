@@ -288,8 +288,17 @@ pub const BUDGET: RealLimit = RealLimit {
 pub const IMAGE_SIDE: CountLimit = CountLimit {
     name: "image size",
     min: 256,
-    max: 16_384,
-    why: "the app's layout needs 256 pixels; the GPU's texture size bounds the other end",
+    max: 4096,
+    why: "the app's layout needs 256 pixels; larger images than 4096 pixels a side time out \
+          on a software rasteriser (Mesa's lavapipe) and are more than papers and slides need",
+};
+
+/// A random seed.
+pub const SEED: CountLimit = CountLimit {
+    name: "seed",
+    min: 0,
+    max: u64::MAX,
+    why: "a seed is a whole number from 0 to 2^64 − 1",
 };
 
 /// Bytes of a scene or preset file.

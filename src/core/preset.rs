@@ -196,6 +196,9 @@ struct PresetFileOut<'a> {
     preset: &'a [Preset],
 }
 
+/// Preset names listed in the refusal of an unknown one.
+pub const NAMES_SHOWN: usize = 20;
+
 /// A list of presets.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Presets {
@@ -292,16 +295,23 @@ impl Presets {
         &self.list
     }
 
-    /// The preset called `name`, or an error listing the known ones.
+    /// The preset called `name`, or an error listing the known ones (the first
+    /// [`NAMES_SHOWN`] of them, each shortened).
     pub fn get(&self, name: &str) -> Result<&Preset> {
         self.list.iter().find(|p| p.name == name).ok_or_else(|| {
+            let mut known = self
+                .list
+                .iter()
+                .take(NAMES_SHOWN)
+                .map(|p| shorten(&p.name))
+                .collect::<Vec<_>>()
+                .join(", ");
+            if self.list.len() > NAMES_SHOWN {
+                known += &format!(" and {} more", self.list.len() - NAMES_SHOWN);
+            }
             CoreError::Preset(format!(
-                "unknown preset `{name}` (known: {})",
-                self.list
-                    .iter()
-                    .map(|p| p.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                "unknown preset `{}` (known: {known})",
+                shorten(name)
             ))
         })
     }

@@ -7,8 +7,9 @@ use statrs::function::erf::{erfc, erfc_inv};
 
 use super::domain::{Domain, split_pair};
 use super::error::{CoreError, Result};
-use super::expr::Expr;
+use super::expr::{Expr, check_length, shorten};
 use super::function::Func;
+use super::num::Num;
 use super::sampling::PiecewiseConstant1D;
 use super::warning::Reason;
 
@@ -64,6 +65,7 @@ fn upper_tail_inv(q: f64) -> f64 {
 impl Proposal {
     /// Parses `uniform`, `uniform:LO,HI`, `linear`, `gauss:MU,SIGMA` or `expr:EXPR` on `domain`.
     pub fn parse(spec: &str, domain: Domain) -> Result<Proposal> {
+        check_length(spec)?;
         let spec = spec.trim();
         let bad = |reason: String| CoreError::Proposal {
             spec: spec.to_string(),
@@ -76,7 +78,7 @@ impl Proposal {
         let pair = |args: Option<&str>, what: &str| -> Result<(f64, f64)> {
             let args = args.ok_or_else(|| bad(format!("expected {name}:{what}")))?;
             let (l, r) = split_pair(args)
-                .ok_or_else(|| bad(format!("expected {name}:{what}, got `{args}`")))?;
+                .ok_or_else(|| bad(format!("expected {name}:{what}, got `{}`", shorten(args))))?;
             let l = Expr::constant(l).map_err(|e| bad(e.to_string()))?;
             let r = Expr::constant(r).map_err(|e| bad(e.to_string()))?;
             Ok((l, r))
@@ -90,13 +92,19 @@ impl Proposal {
                 Some(_) => {
                     let (lo, hi) = pair(args, "LO,HI")?;
                     if !(lo < hi) {
-                        return Err(bad(format!("need LO < HI, got {lo} and {hi}")));
+                        return Err(bad(format!(
+                            "need LO < HI, got {} and {}",
+                            Num(lo),
+                            Num(hi)
+                        )));
                     }
                     if lo < domain.a() || hi > domain.b() {
                         return Err(bad(format!(
-                            "[{lo}, {hi}] is not inside the domain [{}, {}]",
-                            domain.a(),
-                            domain.b()
+                            "[{}, {}] is not inside the domain [{}, {}]",
+                            Num(lo),
+                            Num(hi),
+                            Num(domain.a()),
+                            Num(domain.b())
                         )));
                     }
                     Kind::Uniform { lo, hi }
@@ -119,7 +127,8 @@ impl Proposal {
             }
             _ => {
                 return Err(bad(format!(
-                    "unknown proposal `{name}` (known: uniform, uniform:LO,HI, linear, gauss:MU,SIGMA, expr:EXPR)"
+                    "unknown proposal `{}` (known: uniform, uniform:LO,HI, linear, gauss:MU,SIGMA, expr:EXPR)",
+                    shorten(name)
                 )));
             }
         };
@@ -277,7 +286,9 @@ impl Gauss {
     fn new(mu: f64, sigma: f64, domain: Domain) -> std::result::Result<Gauss, String> {
         if !(sigma > 0.0) || !sigma.is_finite() || !mu.is_finite() {
             return Err(format!(
-                "need finite MU and SIGMA > 0, got {mu} and {sigma}"
+                "need finite MU and SIGMA > 0, got {} and {}",
+                Num(mu),
+                Num(sigma)
             ));
         }
         let alpha = (domain.a() - mu) / sigma;
@@ -291,9 +302,11 @@ impl Gauss {
         let mass = (start - end).abs();
         if !(mass > 1e-300) {
             return Err(format!(
-                "the normal ({mu}, {sigma}) has no representable mass on [{}, {}]",
-                domain.a(),
-                domain.b()
+                "the normal ({}, {}) has no representable mass on [{}, {}]",
+                Num(mu),
+                Num(sigma),
+                Num(domain.a()),
+                Num(domain.b())
             ));
         }
         Ok(Gauss {

@@ -55,21 +55,28 @@ impl PartialEq for Expr {
     }
 }
 
+/// Refuses a text longer than [`limits::EXPRESSION_CHARS`], counted as given (before any
+/// trimming: spaces count too).
+pub fn check_length(text: &str) -> Result<()> {
+    let chars = text.chars().count();
+    if chars > limits::EXPRESSION_CHARS.max as usize {
+        return Err(parse_error(
+            text,
+            limits::EXPRESSION_CHARS.max as usize,
+            format!(
+                "the expression has {chars} characters, more than the limit of {} ({})",
+                limits::EXPRESSION_CHARS.max,
+                limits::EXPRESSION_CHARS.why
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl Expr {
     /// Parses `text`; errors say at which character and why.
     pub fn parse(text: &str) -> Result<Expr> {
-        let chars = text.chars().count();
-        if chars > limits::EXPRESSION_CHARS.max as usize {
-            return Err(parse_error(
-                text,
-                limits::EXPRESSION_CHARS.max as usize,
-                format!(
-                    "the expression has {chars} characters, more than the limit of {} ({})",
-                    limits::EXPRESSION_CHARS.max,
-                    limits::EXPRESSION_CHARS.why
-                ),
-            ));
-        }
+        check_length(text)?;
         let tokens = lex(text)?;
         let mut parser = Parser {
             text,
@@ -200,7 +207,7 @@ impl Kind {
     fn describe(&self) -> String {
         match self {
             Kind::Num(v) => format!("number {}", super::num::Num(*v)),
-            Kind::Ident(s) => format!("`{s}`"),
+            Kind::Ident(s) => format!("`{}`", shorten(s)),
             Kind::Op(c) => format!("operator `{c}`"),
             Kind::Open => "`(`".into(),
             Kind::Close => "`)`".into(),
@@ -248,9 +255,13 @@ fn lex(text: &str) -> Result<Vec<Token>> {
             let s: String = chars[i..j].iter().collect();
             let v: f64 = s
                 .parse()
-                .map_err(|_| parse_error(text, at, format!("`{s}` is not a number")))?;
+                .map_err(|_| parse_error(text, at, format!("`{}` is not a number", shorten(&s))))?;
             if !v.is_finite() {
-                return Err(parse_error(text, at, format!("`{s}` is too large for f64")));
+                return Err(parse_error(
+                    text,
+                    at,
+                    format!("`{}` is too large for f64", shorten(&s)),
+                ));
             }
             out.push(Token {
                 kind: Kind::Num(v),
@@ -437,19 +448,20 @@ impl Parser<'_> {
                 let binary = Fun2::from_name(&name);
                 if unary.is_none() && binary.is_none() {
                     return self.err(format!(
-                        "unknown name `{name}` (the variable is `x`; functions: {}, {}; constants: pi, e)",
+                        "unknown name `{}` (the variable is `x`; functions: {}, {}; constants: pi, e)",
+                        shorten(&name),
                         UNARY_FUNCTIONS.join(" "),
                         BINARY_FUNCTIONS.join(" ")
                     ));
                 }
                 self.enter()?;
                 self.pos += 1;
-                self.expect(Kind::Open, &format!("`(` after `{name}`"))?;
+                self.expect(Kind::Open, &format!("`(` after `{}`", shorten(&name)))?;
                 let a = self.expr()?;
                 let node = if let Some(f) = binary {
                     self.expect(
                         Kind::Comma,
-                        &format!("`,` between the two arguments of `{name}`"),
+                        &format!("`,` between the two arguments of `{}`", shorten(&name)),
                     )?;
                     let b = self.expr()?;
                     Node::Call2(f, a, b)

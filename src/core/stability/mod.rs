@@ -88,7 +88,11 @@ pub fn run_one(name: &str, control: &Control) -> Result<Case> {
         .ok_or_else(|| {
             CoreError::parameter(
                 "case",
-                format!("unknown case `{key}` (known: {})", names().join(", ")),
+                format!(
+                    "unknown case `{}` (known: {})",
+                    crate::core::expr::shorten(key),
+                    names().join(", ")
+                ),
             )
         })
 }
