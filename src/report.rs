@@ -241,7 +241,7 @@ pub fn tradeoff_csv(t: &Tradeoff) -> String {
     // models are missing (a warning says why).
     let predicted = match (t.predicted_optimal_m, t.a) {
         (Some(v), _) => cell(Some(v)),
-        (None, Some(a)) if a == 0.0 => "inf".into(),
+        (None, Some(0.0)) => "inf".into(),
         _ => String::new(),
     };
     let _ = writeln!(out, "# predicted_optimal_m,{predicted}");
@@ -310,7 +310,7 @@ pub fn tradeoff_table(t: &Tradeoff, cfg: &TradeoffConfig) -> String {
     );
     let predicted = match (t.predicted_optimal_m, t.a) {
         (Some(v), _) => format!("{v:.1}"),
-        (None, Some(a)) if a == 0.0 => "∞ (A = 0)".into(),
+        (None, Some(0.0)) => "∞ (A = 0)".into(),
         _ => "-".into(),
     };
     let _ = writeln!(

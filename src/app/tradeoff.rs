@@ -143,7 +143,7 @@ pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Op
     let e = |v: Option<f64>| or_dash(v, |v| format!("{v:.3e}"));
     let predicted = match (t.predicted_optimal_m, t.a) {
         (Some(m), _) => format!("{m:.1}"),
-        (None, Some(a)) if a == 0.0 => "∞".into(),
+        (None, Some(0.0)) => "∞".into(),
         _ => "-".into(),
     };
     ui.label(
