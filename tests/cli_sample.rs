@@ -550,3 +550,156 @@ fn good_preset_file_is_used() {
     assert_eq!(doc["m"], 2);
     assert_eq!(doc["domain"][1], 3.0);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Targets at the ends of f64: far domains, subnormal values, spikes, narrow proposals
+// ---------------------------------------------------------------------------------------------
+
+fn column(v: &Value, key: &str) -> Vec<f64> {
+    v[key]
+        .as_array()
+        .unwrap_or_else(|| panic!("no `{key}` column in {v}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn warnings_of(v: &Value) -> Vec<String> {
+    v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn a_domain_far_from_0_is_normalised() {
+    let v: Value = serde_json::from_str(&ok(&[
+        "sample",
+        "-n",
+        "2000",
+        "-m",
+        "4",
+        "--bins",
+        "4",
+        "--target",
+        "1",
+        "--proposal",
+        "uniform",
+        "--domain",
+        "1e300,1.0000000000001e300",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    let w = warnings_of(&v);
+    assert!(w.iter().all(|w| !w.contains("is 0 at all")), "{w:?}");
+    let width = 1.0000000000001e300 - 1e300;
+    for key in ["target", "exact"] {
+        let col = column(&v, key);
+        let mass: f64 = col.iter().map(|d| d * width / 4.0).sum();
+        assert!((mass - 1.0).abs() < 1e-6, "{key}: mass {mass}: {col:?}");
+    }
+}
+
+#[test]
+fn a_positive_target_too_small_to_normalise_is_not_called_0() {
+    for target in ["1e-320", "5e-324*x"] {
+        let v: Value = serde_json::from_str(&ok(&[
+            "sample",
+            "-n",
+            "2000",
+            "-m",
+            "4",
+            "--bins",
+            "4",
+            "--target",
+            target,
+            "--proposal",
+            "uniform",
+            "--domain",
+            "0,1",
+            "--format",
+            "json",
+        ]))
+        .unwrap();
+        assert!(v["target"].is_null(), "{v}");
+        let w = warnings_of(&v);
+        assert!(
+            w.iter().all(|w| !w.contains("is 0 at all")),
+            "{target}: {w:?}"
+        );
+        assert!(
+            w.iter()
+                .any(|w| w.contains("positive") && w.contains("underflows")),
+            "{target}: {w:?}"
+        );
+    }
+}
+
+#[test]
+fn a_spike_narrower_than_a_bin_keeps_its_mass_in_the_bins() {
+    for bins in ["3", "4", "64"] {
+        let v: Value = serde_json::from_str(&ok(&[
+            "sample",
+            "-n",
+            "2000",
+            "-m",
+            "4",
+            "--bins",
+            bins,
+            "--target",
+            "exp(-(x-0.5)^2/1e-14)",
+            "--proposal",
+            "uniform",
+            "--domain",
+            "0,1",
+            "--format",
+            "json",
+        ]))
+        .unwrap();
+        let k: f64 = bins.parse().unwrap();
+        let target = column(&v, "target");
+        let mass: f64 = target.iter().map(|d| d / k).sum();
+        assert!((mass - 1.0).abs() < 1e-6, "{bins} bins: target mass {mass}");
+        // SIR output has the spike's small mass (nearly every draw is a null sample).
+        let exact: f64 = column(&v, "exact").iter().map(|d| d / k).sum();
+        assert!(
+            exact > 0.0 && exact < 1e-3,
+            "{bins} bins: exact mass {exact}"
+        );
+    }
+}
+
+#[test]
+fn a_kde_bandwidth_below_the_limit_is_raised_and_said() {
+    let v: Value = serde_json::from_str(&ok(&[
+        "sample",
+        "-n",
+        "20000",
+        "-m",
+        "4",
+        "--bins",
+        "4",
+        "--proposal",
+        "gauss:0.5,1e-10",
+        "--domain",
+        "0,1",
+        "--target",
+        "1",
+        "--kde",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    let h = v["kde"]["bandwidth"].as_f64().unwrap();
+    // The documented minimum: a quarter of one of the 4096 fine bins.
+    assert!(h >= 0.25 / 4096.0, "bandwidth {h}");
+    let w = warnings_of(&v);
+    assert!(
+        w.iter().any(|w| w.contains("rule-of-thumb KDE bandwidth")),
+        "{w:?}"
+    );
+    assert!(w.iter().any(|w| w.contains("fall between")), "{w:?}");
+}

@@ -123,6 +123,22 @@ pub fn run(args: &SampleArgs) -> Result<()> {
         .map(|t| t.bin_averages(a, b, config.bins));
         Ok((result, exact, target, warnings))
     })??;
+    let mut warnings = warnings;
+    let estimate = (args.kde && args.format == SampleFormat::Json).then(|| {
+        kde(
+            &result.fine,
+            &result.moments,
+            result.n_done,
+            &KdeOptions {
+                bandwidth: args.bandwidth,
+                reflect: args.reflect,
+                points: 512,
+            },
+        )
+    });
+    for w in estimate.iter().flat_map(|k| &k.warnings) {
+        push_unique(&mut warnings, w.clone());
+    }
     let report = Distribution {
         result: &result,
         exact: exact.as_deref(),
@@ -135,17 +151,7 @@ pub fn run(args: &SampleArgs) -> Result<()> {
         SampleFormat::Csv => out.write_all(report.csv().as_bytes())?,
         SampleFormat::Json => {
             let mut doc = report.json(&problem, &preset.name);
-            if args.kde {
-                let k = kde(
-                    &result.fine,
-                    &result.moments,
-                    result.n_done,
-                    &KdeOptions {
-                        bandwidth: args.bandwidth,
-                        reflect: args.reflect,
-                        points: 512,
-                    },
-                );
+            if let Some(k) = estimate {
                 let ys: Vec<_> = k.ys.iter().map(|y| json_num(Some(*y))).collect();
                 doc["kde"] = json!({"bandwidth": k.bandwidth, "x": k.xs, "y": ys});
             }

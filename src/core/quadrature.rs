@@ -47,8 +47,14 @@ pub fn composite(breakpoints: &[f64], panels: usize, order: usize) -> Vec<(f64, 
         let k = ((panels as f64 * (b - a) / total).ceil() as usize).max(1);
         let h = (b - a) / k as f64;
         for i in 0..k {
+            // Each end computed from a (not the previous end plus h), so that the panels
+            // tile [a, b] even where h is below the spacing of f64 there.
             let pa = a + h * i as f64;
-            let pb = if i + 1 == k { b } else { pa + h };
+            let pb = if i + 1 == k {
+                b
+            } else {
+                a + h * (i + 1) as f64
+            };
             let (c, r) = (0.5 * (pa + pb), 0.5 * (pb - pa));
             for &(t, wt) in rule {
                 out.push((c + r * t, r * wt));
@@ -210,7 +216,11 @@ pub fn adaptive<const K: usize>(
         let h = (b - a) / k as f64;
         for i in 0..k {
             let pa = a + h * i as f64;
-            let pb = if i + 1 == k { b } else { pa + h };
+            let pb = if i + 1 == k {
+                b
+            } else {
+                a + h * (i + 1) as f64
+            };
             first.push((pa, pb));
         }
     }
@@ -331,6 +341,21 @@ mod tests {
             };
             assert!((s - exact).abs() < 1e-13, "n={n}: {s} vs {exact}");
         }
+    }
+
+    #[test]
+    fn panels_tile_an_interval_narrower_than_their_count_of_f64_steps() {
+        // [1e300, 1e300 + 1e287] holds about 650 f64 values: 2048 panels of h = 1e287/2048
+        // each round to 0 width if each end is the previous end plus h.
+        let (a, b) = (1e300, 1.0000000000001e300);
+        let w: f64 = composite(&[a, b], 2048, 6).iter().map(|n| n.1).sum();
+        assert!((w / (b - a) - 1.0).abs() < 1e-12, "{w} vs {}", b - a);
+        let r = adaptive(&|_| [1.0], &[a, b], 2048, MAX_ADAPTIVE_PANELS, 1e-12, &[]);
+        assert!(
+            (r.totals[0] / (b - a) - 1.0).abs() < 1e-12,
+            "{:?}",
+            r.totals
+        );
     }
 
     #[test]

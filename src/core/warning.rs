@@ -60,6 +60,16 @@ pub enum Warning {
     /// A scene's exact reference is 0 at every pixel: no light reaches the receiver, so
     /// every error is 0 and the comparison says nothing.
     DarkReceiver,
+    /// Silverman's bandwidth fell outside the allowed range: the KDE uses `used`.
+    BandwidthClamped {
+        rule: f64,
+        used: f64,
+        min: f64,
+        max: f64,
+    },
+    /// The KDE's kernel is narrower than half its grid's spacing: its peaks fall between
+    /// the points where it is tabulated.
+    KernelNarrowerThanGrid { bandwidth: f64, spacing: f64 },
     /// A value that is NaN or ±∞ reached an output.
     NonFinite {
         quantity: String,
@@ -125,6 +135,9 @@ pub enum Reason {
     /// g was 0 at every quadrature node and probe point: ∫g is 0 as far as f64 can tell (a
     /// spike narrower than `spacing` anywhere else would be missed).
     NoMass { nodes: usize, spacing: f64 },
+    /// g is positive (at most `largest`) but so small that its integral underflows f64: the
+    /// normalised g/∫g cannot be formed.
+    Underflow { largest: f64 },
     /// The proposal is narrower than f64 resolves where it lives: every candidate is (nearly)
     /// the same point.
     ProposalTooNarrow { sigma: f64, spacing: f64, at: f64 },
@@ -151,6 +164,12 @@ impl fmt::Display for Reason {
                 "g is 0 at all {nodes} quadrature nodes and probe points, so ∫g = 0 as far as \
                  can be seen (a spike narrower than {} would be missed)",
                 Num(*spacing)
+            ),
+            Reason::Underflow { largest } => write!(
+                f,
+                "g is positive but at most {} where the quadrature looked, so small that ∫g \
+                 underflows f64; multiply g by a constant (g/∫g does not change)",
+                Num(*largest)
             ),
             Reason::ProposalTooNarrow { sigma, spacing, at } => write!(
                 f,
@@ -298,6 +317,27 @@ impl fmt::Display for Warning {
             Warning::DarkReceiver => f.write_str(
                 "no light reaches the receiver (the exact reference is 0 at every pixel): every \
                  method is exact and their efficiencies are not comparable",
+            ),
+            Warning::BandwidthClamped {
+                rule,
+                used,
+                min,
+                max,
+            } => write!(
+                f,
+                "the rule-of-thumb KDE bandwidth {} is outside the allowed range [{}, {}] (a \
+                 quarter of a fine bin to 100 domain widths): the KDE uses {}",
+                Num(*rule),
+                Num(*min),
+                Num(*max),
+                Num(*used)
+            ),
+            Warning::KernelNarrowerThanGrid { bandwidth, spacing } => write!(
+                f,
+                "the KDE's bandwidth {} is narrower than half the spacing {} of the points it is \
+                 tabulated at: its peaks fall between them (the values shown miss them)",
+                Num(*bandwidth),
+                Num(*spacing)
             ),
             Warning::NonFinite { quantity, value, x } => match x {
                 Some(x) => write!(f, "{quantity} is {} at x = {}", Num(*value), Num(*x)),

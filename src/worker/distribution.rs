@@ -138,6 +138,9 @@ pub(crate) fn run(
             for w in r.warnings() {
                 push_unique(&mut all, w);
             }
+            for w in k.iter().flat_map(|k| &k.warnings) {
+                push_unique(&mut all, w.clone());
+            }
             let out = DistributionOutput {
                 sample: r.clone(),
                 exact: exact.as_ref().map(|e| e.0.clone()),

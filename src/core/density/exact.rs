@@ -26,7 +26,7 @@ use crate::core::error::{CoreError, Result};
 use crate::core::function::{Func, PROBE_POINTS};
 use crate::core::parallel::Control;
 use crate::core::proposal::Proposal;
-use crate::core::quadrature::{MAX_ADAPTIVE_PANELS, adaptive, composite, gauss_legendre};
+use crate::core::quadrature::{MAX_ADAPTIVE_PANELS, adaptive, gauss_legendre};
 use crate::core::warning::{Part, Reason, Unresolved};
 
 /// Panels the x quadrature starts from (16 nodes each).
@@ -66,14 +66,22 @@ fn check_value(g: &Func, x: f64, v: f64) -> Result<()> {
     Ok(())
 }
 
-/// Averages of `f` over `bins` equal bins of [lo, hi], each bin split at `breaks` inside it
-/// (when there are few) and integrated by Gauss–Legendre.
+/// Panels one bin may be refined into when its average is taken.
+const BIN_PANELS: usize = 128;
+/// Relative tolerance of one bin's integral.
+const BIN_TOL: f64 = 1e-9;
+
+/// Averages of `f` over `bins` equal bins of [lo, hi]: each bin (split at `breaks` inside it,
+/// when there are few) integrated by the adaptive rule, which refines towards the `hints`
+/// inside it (sorted points where f may be large), so that a spike narrower than a bin still
+/// has its mass in the bins.
 fn bin_averages(
     f: &(dyn Fn(f64) -> f64 + Sync),
     lo: f64,
     hi: f64,
     bins: usize,
     breaks: &[f64],
+    hints: &[f64],
 ) -> Vec<f64> {
     let bins = bins.max(1);
     let width = (hi - lo) / bins as f64;
@@ -81,18 +89,41 @@ fn bin_averages(
         .into_par_iter()
         .map(|k| {
             let a = lo + width * k as f64;
-            let b = if k + 1 == bins { hi } else { a + width };
+            let b = if k + 1 == bins {
+                hi
+            } else {
+                lo + width * (k + 1) as f64
+            };
+            if !(b > a) {
+                return f(a);
+            }
             let start = breaks.partition_point(|&x| x <= a);
             let end = breaks.partition_point(|&x| x < b);
-            let mut pts = vec![a];
+            let mut seeds = vec![a];
             if end - start <= 8 {
-                pts.extend_from_slice(&breaks[start..end]);
+                seeds.extend_from_slice(&breaks[start..end]);
             }
-            pts.push(b);
-            let panels = if end - start <= 8 { pts.len() - 1 } else { 16 };
-            let nodes = composite(&pts, panels.max(2), 6);
-            nodes.iter().map(|&(x, w)| w * f(x)).sum::<f64>() / (b - a)
+            seeds.push(b);
+            let inside =
+                &hints[hints.partition_point(|&x| x < a)..hints.partition_point(|&x| x <= b)];
+            let hinted: Vec<(f64, [f64; 1])> = inside.iter().map(|&x| (x, [f(x)])).collect();
+            let panels = if end - start <= 8 {
+                seeds.len() - 1
+            } else {
+                16
+            };
+            let r = adaptive(&|x| [f(x)], &seeds, panels, BIN_PANELS, BIN_TOL, &hinted);
+            r.totals[0] / (b - a)
         })
+        .collect()
+}
+
+/// The points of `hinted` where the value `v` says g > 0, sorted (for bin averages).
+fn positive_at<const K: usize>(hinted: &[(f64, [f64; K])], g: usize) -> Vec<f64> {
+    hinted
+        .iter()
+        .filter(|(_, v)| v[g] > 0.0)
+        .map(|(x, _)| *x)
         .collect()
 }
 
@@ -123,6 +154,8 @@ pub struct NormalizedTarget {
     g: Func,
     domain: Domain,
     z: f64,
+    /// Points where g was seen to be positive, for the bin averages.
+    hints: Vec<f64>,
 }
 
 impl NormalizedTarget {
@@ -167,10 +200,16 @@ impl NormalizedTarget {
             .map(|(x, v)| (x, [v]))
             .collect();
         let bad = std::cell::Cell::new(None);
+        // The largest value of g seen: a g that is positive but whose integral underflows
+        // is told apart from a g that is 0.
+        let largest = std::cell::Cell::new(hinted.iter().map(|h| h.1[0]).fold(0.0, f64::max));
         let f = |x: f64| {
             let v = g.eval(x);
             if bad.get().is_none() && check_value(g, x, v).is_err() {
                 bad.set(Some((x, v)));
+            }
+            if v > largest.get() {
+                largest.set(v);
             }
             [if v.is_finite() { v } else { 0.0 }]
         };
@@ -191,6 +230,11 @@ impl NormalizedTarget {
                 reason,
             })
         };
+        if !(z > 0.0) && largest.get() > 0.0 {
+            return Err(unresolved(Reason::Underflow {
+                largest: largest.get(),
+            }));
+        }
         if !(z > 0.0) {
             return Err(unresolved(Reason::NoMass {
                 nodes: r.nodes.len() + hinted.len(),
@@ -207,6 +251,7 @@ impl NormalizedTarget {
             g: g.clone(),
             domain,
             z,
+            hints: positive_at(&hinted, 0),
         })
     }
 
@@ -229,7 +274,8 @@ impl NormalizedTarget {
         }
     }
 
-    /// Bin averages over `bins` equal bins of [lo, hi].
+    /// Bin averages over `bins` equal bins of [lo, hi], each integrated adaptively (towards
+    /// the points where g was seen to be positive).
     pub fn bin_averages(&self, lo: f64, hi: f64, bins: usize) -> Vec<f64> {
         bin_averages(
             &|x| self.eval(x),
@@ -237,6 +283,7 @@ impl NormalizedTarget {
             hi,
             bins,
             &[self.domain.a(), self.domain.b()],
+            &self.hints,
         )
     }
 }
@@ -277,6 +324,8 @@ pub struct ExactDensity {
     u_lo: f64,
     u_hi: f64,
     nodes: Vec<UNode>,
+    /// Points where g was seen to be positive on the support of p, for the bin averages.
+    hints: Vec<f64>,
 }
 
 impl ExactDensity {
@@ -375,6 +424,7 @@ impl ExactDensity {
             u_lo: 0.0,
             u_hi: 0.0,
             nodes: Vec::new(),
+            hints: positive_at(&hinted, 1),
         };
         if ln_c == f64::NEG_INFINITY {
             // g = 0 on the support of p: every draw is a null sample.
@@ -561,7 +611,7 @@ impl ExactDensity {
             return self.eval_many(&centres);
         }
         let breaks = self.proposal.breakpoints();
-        bin_averages(&|x| self.eval(x), lo, hi, bins, &breaks)
+        bin_averages(&|x| self.eval(x), lo, hi, bins, &breaks, &self.hints)
     }
 
     /// The number of u nodes behind the density (for the memory bound).

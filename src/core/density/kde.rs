@@ -3,7 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::histogram::Histogram;
+use crate::core::limits;
 use crate::core::sampling::Moments;
+use crate::core::warning::Warning;
 
 /// How a kernel density estimate is formed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -32,6 +34,10 @@ pub struct Kde {
     pub xs: Vec<f64>,
     pub ys: Vec<f64>,
     pub bandwidth: f64,
+    /// Why the estimate may mislead: a rule-of-thumb bandwidth moved into
+    /// [`limits::bandwidth`], a kernel narrower than the grid.
+    #[serde(skip)]
+    pub warnings: Vec<Warning>,
 }
 
 /// Silverman's rule of thumb 0.9 · min(sd, IQR/1.34) · n^(−1/5) (the IQR from `fine`).
@@ -51,19 +57,41 @@ pub fn silverman(fine: &Histogram, moments: &Moments) -> f64 {
 
 /// The estimate from samples binned in `fine` (bins much narrower than the bandwidth),
 /// normalised by `n` draws (null samples included, so the estimate's mass matches the
-/// histogram's). Without reflection the grid extends 3 bandwidths past the domain.
+/// histogram's). Without reflection the grid extends 3 bandwidths past the domain. Silverman's
+/// bandwidth (without `opts.bandwidth`) is moved into [`limits::bandwidth`], with a warning.
 pub fn kde(fine: &Histogram, moments: &Moments, n: u64, opts: &KdeOptions) -> Kde {
-    let h = opts
-        .bandwidth
-        .filter(|h| *h > 0.0)
-        .unwrap_or_else(|| silverman(fine, moments));
     let (a, b) = (fine.lo(), fine.hi());
+    let mut warnings = Vec::new();
+    let h = match opts.bandwidth.filter(|h| *h > 0.0) {
+        Some(h) => h,
+        None => {
+            let rule = silverman(fine, moments);
+            let limit = limits::bandwidth(b - a, fine.bins());
+            let h = limit.clamp(rule);
+            if h != rule {
+                warnings.push(Warning::BandwidthClamped {
+                    rule,
+                    used: h,
+                    min: limit.min,
+                    max: limit.max,
+                });
+            }
+            h
+        }
+    };
     let (lo, hi) = if opts.reflect {
         (a, b)
     } else {
         (a - 3.0 * h, b + 3.0 * h)
     };
     let points = opts.points.max(2);
+    let spacing = (hi - lo) / (points - 1) as f64;
+    if h < 0.5 * spacing {
+        warnings.push(Warning::KernelNarrowerThanGrid {
+            bandwidth: h,
+            spacing,
+        });
+    }
     let xs: Vec<f64> = (0..points)
         .map(|i| lo + (hi - lo) * i as f64 / (points - 1) as f64)
         .collect();
@@ -99,6 +127,7 @@ pub fn kde(fine: &Histogram, moments: &Moments, n: u64, opts: &KdeOptions) -> Kd
         xs,
         ys,
         bandwidth: h,
+        warnings,
     }
 }
 
