@@ -345,7 +345,14 @@ proptest! {
         proposal in proposal(),
         domain in domain(),
         m in prop_oneof![Just("8"), Just("0"), Just("99999999999999"), Just("\"x\"")],
-        extra in prop_oneof![Just(""), Just("colour = 1\n"), Just("figure_m = [1, 0]\n")],
+        extra in prop_oneof![
+            Just(""),
+            Just("colour = 1\n"),
+            Just("figure_m = [1, 0]\n"),
+            Just("exact = \"1e308*10\"\n"),
+            Just("exact = \"0/0\"\n"),
+            Just("exact = \"2\"\n"),
+        ],
     ) {
         let text = format!(
             "[[preset]]\nname = \"p\"\ntitle = \"t\"\ndescription = \"d\"\ntarget = {target:?}\n\
@@ -355,13 +362,49 @@ proptest! {
         match Presets::parse(&text, "p.toml") {
             Ok(p) => {
                 for preset in p.all() {
-                    preset.spec.build().unwrap();
+                    let built = preset.spec.build().unwrap();
+                    // An exact value is a finite number, or the file was refused.
+                    prop_assert!(built.exact.is_none_or(f64::is_finite), "{:?}", built.exact);
                 }
             }
             Err(e) => {
                 let msg = e.to_string();
                 prop_assert!(!msg.contains('\n') && msg.contains("p.toml"), "{msg}");
             }
+        }
+    }
+}
+
+// ------------------------------------------------------------------ echoes of user text
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// A refused problem's message stays short whatever the length of the text it echoes
+    /// (up to ten times the expression limit, spaces included).
+    #[test]
+    fn refusals_of_long_texts_stay_short(
+        piece in "[-x+*/( )e9a]{1,12}",
+        reps in 1usize..10_000,
+        field in 0usize..3,
+    ) {
+        let text = piece.repeat(reps);
+        let mut spec = ProblemSpec {
+            target: "x".into(),
+            integrand: None,
+            proposal: "uniform".into(),
+            domain: ["0".into(), "1".into()],
+            exact: None,
+        };
+        match field {
+            0 => spec.target = text,
+            1 => spec.proposal = format!("expr:{text}"),
+            _ => spec.domain[1] = text,
+        }
+        if let Err(e) = spec.build() {
+            let msg = e.to_string();
+            // A fixed text (the list of functions) and at most three shortened echoes.
+            prop_assert!(msg.chars().count() < 800, "{} characters: {msg:.300}", msg.chars().count());
         }
     }
 }

@@ -421,7 +421,7 @@ fn x2sinx_tradeoff_is_consistent() {
     assert!(
         t.warnings
             .iter()
-            .all(|w| matches!(w, Warning::ZeroOutputCost | Warning::NoisyTiming)),
+            .all(|w| matches!(w, Warning::ZeroOutputCost { .. } | Warning::NoisyTiming)),
         "{:?}",
         t.warnings
     );

@@ -263,9 +263,11 @@ impl From<&Point> for Measured {
 /// sample = A + B/M (weighted by the inverse variance of each variance estimate) to the
 /// measured points of a sweep over M, and the optimum M* = √(B·T_y / (A·T_x)). The points
 /// should cover at least two M values (the trade-off checks, and leaves the models out
-/// otherwise).
+/// otherwise). A T_y that fits as 0 is replaced by a floor of a thousandth of the cheapest
+/// point's seconds per sample, which the [`Warning::ZeroOutputCost`] states (the trade-off
+/// itself keeps T_y = 0).
 pub fn fit_models(sweep: &[Measured]) -> ModelFit {
-    let (t_x, t_y, warnings) = fit_cost(sweep);
+    let (t_x, t_y, warnings) = fit_cost(sweep, true);
     let (a, b) = fit_variance(sweep);
     ModelFit {
         t_x,
@@ -284,8 +286,9 @@ fn optimal_m(t_x: f64, t_y: f64, a: f64, b: f64) -> Option<f64> {
         .filter(|m| m.is_finite())
 }
 
-/// T_x and T_y fitted to seconds per sample = T_y + M·T_x, with the warnings of the fit.
-fn fit_cost(sweep: &[Measured]) -> (f64, f64, Vec<Warning>) {
+/// T_x and T_y fitted to seconds per sample = T_y + M·T_x, with the warnings of the fit; with
+/// `floor`, a T_y fitted as 0 is replaced by a thousandth of the cheapest point's time.
+fn fit_cost(sweep: &[Measured], floor: bool) -> (f64, f64, Vec<Warning>) {
     let mut warnings = Vec::new();
     let ms: Vec<f64> = sweep.iter().map(|p| p.m as f64).collect();
     // Cost: seconds per sample = T_y + M·T_x, relative errors weighted equally.
@@ -305,8 +308,10 @@ fn fit_cost(sweep: &[Measured]) -> (f64, f64, Vec<Warning>) {
         warnings.push(Warning::NoisyTiming);
     }
     if t_y <= 0.0 {
-        t_y = 0.0;
-        warnings.push(Warning::ZeroOutputCost);
+        let cheapest = secs.iter().cloned().fold(f64::INFINITY, f64::min);
+        let used = (floor && cheapest.is_finite()).then(|| cheapest * 1e-3);
+        t_y = used.unwrap_or(0.0);
+        warnings.push(Warning::ZeroOutputCost { floor: used });
     }
     (t_x, t_y, warnings)
 }
@@ -354,7 +359,7 @@ fn models(sweep: &[Point]) -> Models {
         },
     };
     let cost = if distinct_m(&measured) >= FIT_MIN_M_VALUES {
-        let (t_x, t_y, w) = fit_cost(&measured);
+        let (t_x, t_y, w) = fit_cost(&measured, false);
         warnings.extend(w);
         Some((t_x, t_y))
     } else {

@@ -38,8 +38,8 @@ pub enum Warning {
     },
     /// The trade-off's timings did not separate T_x from T_y.
     NoisyTiming,
-    /// The trade-off's per-output cost T_y fitted as 0.
-    ZeroOutputCost,
+    /// The per-output cost T_y fitted as 0: kept as 0, or replaced by `floor` seconds.
+    ZeroOutputCost { floor: Option<f64> },
     /// A budget or accuracy question whose answer needs more outputs than one run may have
     /// ([`crate::core::limits::N`]): not answered.
     TooManyOutputs {
@@ -275,9 +275,15 @@ impl fmt::Display for Warning {
                 "timings too noisy to separate T_x from T_y (no growth with M measured); T_x \
                  taken from the largest M: use more seconds per point",
             ),
-            Warning::ZeroOutputCost => f.write_str(
+            Warning::ZeroOutputCost { floor: None } => f.write_str(
                 "the per-output cost T_y fitted as 0: by the cost model an output costs only \
                  its candidates, so the predicted M* is 1",
+            ),
+            Warning::ZeroOutputCost { floor: Some(t) } => write!(
+                f,
+                "the per-output cost T_y fitted as 0; a floor of {} s (a thousandth of the \
+                 cheapest point's time per sample) is used instead, and M* rests on it",
+                Num(*t)
             ),
             Warning::TooManyOutputs {
                 question,

@@ -583,7 +583,16 @@ impl ExactDensity {
         let mf = self.m as f64;
         let s_lo = self.u_lo.exp();
         let t_lo = (self.u_lo + lw).exp();
-        let mut integral = t_lo * (1.0 - 0.5 * t_lo - 0.5 * (mf - 1.0) * self.mu * s_lo);
+        // Below u_lo, L^{M−1} = 1 − (M−1)μs to 1e-10, and with s = t/ŵ(y) the piece is
+        // ∫₀^{t_lo} e^{−t} dt − (M−1)μ s_lo · (1 − e^{−t_lo}(1 + t_lo))/t_lo, in closed form:
+        // also when ŵ(y) is far above every weight at the x nodes (a proposal's tail), where
+        // t_lo is large and the piece holds all the mass.
+        let q = if t_lo < 1e-4 {
+            t_lo * (0.5 - t_lo / 3.0)
+        } else {
+            -((-t_lo).exp_m1() + t_lo * (-t_lo).exp()) / t_lo
+        };
+        let mut integral = -(-t_lo).exp_m1() - (mf - 1.0) * self.mu * s_lo * q;
         for n in &self.nodes {
             let t = (n.u + lw).exp();
             if t > CUTOFF {
@@ -636,6 +645,25 @@ mod tests {
             Proposal::parse("uniform", d).unwrap(),
             d,
         )
+    }
+
+    #[test]
+    fn a_proposal_tail_beyond_every_node_weighs_all_its_candidates() {
+        // g = 1/4 on [0, 1e12] with p = N(0.1, 1): at y = 29 the weight g/p is ~10^180 times
+        // the largest weight at the x nodes, so a candidate there always wins: p_M ≈ M·p.
+        let d = Domain::new(0.0, 1e12).unwrap();
+        let g = Func::parse("abs(-0.25)").unwrap();
+        let p = Proposal::parse("gauss:0.1,1", d).unwrap();
+        let e = ExactDensity::new(&g, &p, 2).unwrap();
+        for y in [28.8, 29.4, 30.6, 35.0] {
+            let v = e.eval(y);
+            assert!(v.is_finite() && v >= 0.0, "p_2({y}) = {v}");
+            assert!((v / (2.0 * p.pdf(y)) - 1.0).abs() < 1e-9, "p_2({y}) = {v}");
+        }
+        let bins = e.bin_averages(0.0, 1e12, 8);
+        let mass: f64 = bins.iter().map(|v| v * 1.25e11).sum();
+        assert!(bins.iter().all(|v| v.is_finite() && *v >= 0.0), "{bins:?}");
+        assert!((mass - 1.0).abs() < 1e-6, "mass {mass}");
     }
 
     #[test]
