@@ -309,7 +309,7 @@ fn fit_cost(sweep: &[Measured], floor: bool) -> (f64, f64, Vec<Warning>) {
     }
     if t_y <= 0.0 {
         let cheapest = secs.iter().cloned().fold(f64::INFINITY, f64::min);
-        let used = (floor && cheapest.is_finite()).then(|| cheapest * 1e-3);
+        let used = (floor && cheapest.is_finite()).then_some(cheapest * 1e-3);
         t_y = used.unwrap_or(0.0);
         warnings.push(Warning::ZeroOutputCost { floor: used });
     }
