@@ -16,6 +16,7 @@ use ris_lab::app::figure1::FigureEstimate;
 use ris_lab::app::headless;
 use ris_lab::app::settings::{Settings, ViewKind};
 use ris_lab::core::Presets;
+use ris_lab::core::parallel::Control;
 
 mod common;
 
@@ -214,7 +215,7 @@ fn export_writes_a_png_of_the_requested_size() {
     let out = std::env::temp_dir().join(format!("ris-lab-export-{}.png", std::process::id()));
     let mut s = settings("egsr2005-fig1", 20_000);
     s.view = ViewKind::Figure1;
-    headless::export_png(s, 640, 400, WAIT, &out).unwrap();
+    headless::export_png(s, 640, 400, WAIT, &out, &Control::new()).unwrap();
     assert_png_size(&out, 640, 400);
 }
 
@@ -294,14 +295,16 @@ fn fixed_tradeoff() -> ris_lab::core::tradeoff::Tradeoff {
             point(Estimator::Uniform, 1, 5.65, 1.2e-8, None),
             point(Estimator::Is, 1, 1.13, 2.9e-8, None),
         ],
-        t_x,
-        t_y,
-        a,
-        b,
+        t_x: Some(t_x),
+        t_y: Some(t_y),
+        a: Some(a),
+        b: Some(b),
         predicted_optimal_m: Some((b * t_y / (a * t_x)).sqrt()),
-        measured_optimal_m: 4,
+        measured_optimal_m: Some(4),
         answers: Vec::new(),
         warnings: Vec::new(),
+        wall_seconds: 1.0,
+        distance_seconds: 0.1,
     }
 }
 

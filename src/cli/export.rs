@@ -3,13 +3,14 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use ris_lab::app::figure1::FigureEstimate;
-use ris_lab::app::headless::export_png;
-use ris_lab::app::settings::{Settings, ViewKind};
-use ris_lab::core::Presets;
+use ris_lab::app::headless::{HeadlessError, export_png};
+use ris_lab::app::settings::{Settings, ViewKind, parse_m_list};
 use ris_lab::core::limits;
+use ris_lab::core::num::Count;
+use ris_lab::core::{CoreError, Presets};
 
 use super::parse;
 use super::sample::MethodArg;
@@ -42,11 +43,11 @@ pub struct ExportArgs {
     /// Output PNG file.
     #[arg(long)]
     pub out: PathBuf,
-    /// Image width in pixels (up to the GPU's largest texture, 8192 or more).
+    /// Image width in pixels (256 … 4096, and at most the GPU's largest texture).
     #[arg(long, value_parser = parse::image_side, allow_negative_numbers = true,
           default_value = "1280")]
     pub width: u64,
-    /// Image height in pixels.
+    /// Image height in pixels (256 … 4096, and at most the GPU's largest texture).
     #[arg(long, value_parser = parse::image_side, allow_negative_numbers = true,
           default_value = "800")]
     pub height: u64,
@@ -57,7 +58,8 @@ pub struct ExportArgs {
     #[arg(short = 'n', long = "n", value_parser = parse::n, allow_negative_numbers = true)]
     pub n: Option<u64>,
     /// Random seed.
-    #[arg(long, default_value_t = super::DEFAULT_SEED)]
+    #[arg(long, value_parser = parse::seed, allow_negative_numbers = true,
+          default_value_t = super::DEFAULT_SEED)]
     pub seed: u64,
     /// Colour theme (light suits slides and papers).
     #[arg(long, value_enum, default_value = "light")]
@@ -158,15 +160,41 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         }
         .validate()?;
     }
+    if s.view == ViewKind::Figure1 && s.views.figure.estimate != FigureEstimate::Exact {
+        // The sampled curves draw N outputs at each of the preset's M values: refused here
+        // (exit 2) rather than by the job.
+        for m in parse_m_list(&s.views.figure.m_values).map_err(CoreError::Preset)? {
+            limits::candidates(m, s.views.figure.n)
+                .with_context(|| format!("the figure's curve at M = {}", Count(m)))?;
+        }
+    }
     s.spec().build()?;
-    let written = export_png(
-        s,
-        args.width as u32,
-        args.height as u32,
-        Duration::from_secs_f64(args.timeout),
-        &args.out,
-    )
-    .with_context(|| format!("exporting {}", args.out.display()))?;
+    // The export runs on its own thread so that Ctrl+C ends the command at once, even in a
+    // step that does not look at the control (the GPU's render): the export sees the control
+    // cancelled and stops its job; this thread returns the cancellation (exit 130).
+    let control = super::control();
+    let (width, height) = (args.width as u32, args.height as u32);
+    let timeout = Duration::from_secs_f64(args.timeout);
+    let job = {
+        let control = control.clone();
+        let out = args.out.clone();
+        std::thread::Builder::new()
+            .name("export".into())
+            .spawn(move || export_png(s, width, height, timeout, &out, &control))
+            .context("starting the export")?
+    };
+    while !job.is_finished() {
+        super::check_cancelled(&control)?;
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let written = match job.join() {
+        Ok(Err(HeadlessError::Cancelled)) => bail!(CoreError::Cancelled),
+        Ok(r) => r.with_context(|| format!("exporting {}", args.out.display()))?,
+        Err(_) => bail!(
+            "exporting {}: the renderer stopped unexpectedly",
+            args.out.display()
+        ),
+    };
     eprintln!(
         "wrote {} ({}×{})",
         written.display(),

@@ -67,7 +67,8 @@ pub struct SceneArgs {
     #[arg(long, value_parser = parse::pixels, allow_negative_numbers = true)]
     pub pixels: Option<u64>,
     /// Random seed (results do not depend on the thread count).
-    #[arg(long, default_value_t = DEFAULT_SEED)]
+    #[arg(long, value_parser = parse::seed, allow_negative_numbers = true,
+          default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Seconds per method: render each for equal time instead of equal samples (with a
     /// sweep: seconds per configuration, default 1).

@@ -17,12 +17,13 @@ use serde::{Deserialize, Serialize};
 
 use super::domain::Domain;
 use super::error::{CoreError, Result};
+use super::expr::shorten;
 use super::function::{Func, PROBE_POINTS};
 use super::limits;
 use super::parallel::{self, Control, Ticker, Uniforms};
 use super::proposal::Proposal;
 use super::sir::{Draw, Draws, Method, Sir};
-use super::warning::{Warning, Zero};
+use super::warning::{AbsentReason, Warning, Zero};
 
 /// An estimator of ∫_a^b f(x) dx.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -91,7 +92,7 @@ impl FromStr for Estimator {
                     "estimator",
                     format!(
                         "unknown estimator `{}` (known: {})",
-                        s.trim(),
+                        shorten(s.trim()),
                         Estimator::ALL.map(Estimator::name).join(", ")
                     ),
                 )
@@ -177,7 +178,7 @@ impl Context<'_> {
     #[cold]
     fn bad_f(&self, x: f64, value: f64) -> CoreError {
         CoreError::NonFinite {
-            what: format!("f = {}", self.problem.f.text()),
+            what: format!("f = {}", shorten(self.problem.f.text())),
             x,
             value,
         }
@@ -188,7 +189,7 @@ impl Context<'_> {
         CoreError::NonFinite {
             what: format!(
                 "the weighted contribution of f = {} (f is finite but the weight overflows)",
-                self.problem.f.text()
+                shorten(self.problem.f.text())
             ),
             x,
             value,
@@ -386,6 +387,24 @@ pub fn estimate_within(
     let variance = total.moments.variance();
     if n == 1 {
         warnings.push(Warning::NoStandardError);
+    }
+    // Every contribution is finite, but their mean or the sum of their squared deviations
+    // may not be (contributions near 1e200): say so rather than show an empty number.
+    let what = match ctx.sir {
+        Some(_) => format!("{estimator} at M = {m}"),
+        None => estimator.to_string(),
+    };
+    if !total.moments.mean.is_finite() {
+        warnings.push(Warning::Absent {
+            quantity: format!("the estimate of {what}"),
+            reason: AbsentReason::Overflow,
+        });
+    }
+    if !variance.is_finite() {
+        warnings.push(Warning::Absent {
+            quantity: format!("the variance (and with it the standard error) of {what}"),
+            reason: AbsentReason::Overflow,
+        });
     }
     if ctx.sir.is_some() && total.nulls == n {
         warnings.push(Warning::AllNull { outputs: n });

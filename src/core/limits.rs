@@ -273,13 +273,32 @@ pub const TARGET_ERROR: RealLimit = RealLimit {
     why: "a standard error is a positive, finite number",
 };
 
+/// Trade-off: the time budget asked about (predicted from the sweep, not spent).
+pub const BUDGET: RealLimit = RealLimit {
+    name: "budget (seconds)",
+    min: 0.0,
+    min_exclusive: true,
+    max: 3.2e9,
+    why: "a budget is a positive time in seconds; a century (3.2e9 s) is the most a \
+          prediction is asked for",
+};
+
 /// Smallest and largest exported image side (the GPU may allow less, see
 /// `app::headless`).
 pub const IMAGE_SIDE: CountLimit = CountLimit {
     name: "image size",
     min: 256,
-    max: 16_384,
-    why: "the app's layout needs 256 pixels; the GPU's texture size bounds the other end",
+    max: 4096,
+    why: "the app's layout needs 256 pixels; larger images than 4096 pixels a side time out \
+          on a software rasteriser (Mesa's lavapipe) and are more than papers and slides need",
+};
+
+/// A random seed.
+pub const SEED: CountLimit = CountLimit {
+    name: "seed",
+    min: 0,
+    max: u64::MAX,
+    why: "a seed is a whole number from 0 to 2^64 − 1",
 };
 
 /// Bytes of a scene or preset file.
@@ -288,6 +307,15 @@ pub const FILE_BYTES: CountLimit = CountLimit {
     min: 0,
     max: 16 * 1024 * 1024,
     why: "scene and preset files are text written by hand or by ris-lab",
+};
+
+/// Presets in one preset file.
+pub const PRESETS: CountLimit = CountLimit {
+    name: "number of presets",
+    min: 0,
+    max: 50_000,
+    why: "every preset is checked as it loads (its expressions evaluated across the domain), \
+          which takes about a second per few thousand presets",
 };
 
 /// Nesting of arrays and tables in a TOML file.

@@ -38,8 +38,18 @@ pub enum Warning {
     },
     /// The trade-off's timings did not separate T_x from T_y.
     NoisyTiming,
-    /// The trade-off's per-output cost T_y fitted as 0.
-    ZeroOutputCost,
+    /// The per-output cost T_y fitted as 0: kept as 0, or replaced by `floor` seconds.
+    ZeroOutputCost { floor: Option<f64> },
+    /// A budget or accuracy question whose answer needs more outputs than one run may have
+    /// ([`crate::core::limits::N`]): not answered.
+    TooManyOutputs {
+        /// The method and the question, e.g. `is to a standard error of 1e-300`.
+        question: String,
+        /// log10 of the outputs the answer would need (which may be beyond f64, e.g.
+        /// 10^600 for a standard error of 1e-300).
+        outputs_log10: f64,
+        max: u64,
+    },
     /// A time budget allowed fewer outputs than a reliable estimate wants.
     FewOutputs {
         /// What was measured (e.g. `ris at M = 64`).
@@ -50,6 +60,16 @@ pub enum Warning {
     /// A scene's exact reference is 0 at every pixel: no light reaches the receiver, so
     /// every error is 0 and the comparison says nothing.
     DarkReceiver,
+    /// Silverman's bandwidth fell outside the allowed range: the KDE uses `used`.
+    BandwidthClamped {
+        rule: f64,
+        used: f64,
+        min: f64,
+        max: f64,
+    },
+    /// The KDE's kernel is narrower than half its grid's spacing: its peaks fall between
+    /// the points where it is tabulated.
+    KernelNarrowerThanGrid { bandwidth: f64, spacing: f64 },
     /// A value that is NaN or ±∞ reached an output.
     NonFinite {
         quantity: String,
@@ -79,8 +99,16 @@ pub enum AbsentReason {
     ZeroDenominator,
     /// 1/(variance · seconds) with a variance of exactly 0.
     ZeroVariance,
-    /// The value is beyond f64's range.
+    /// The number exceeds the largest f64 (about 1.8e308), e.g. the variance of
+    /// contributions near 1e200, whose squares overflow.
     Overflow,
+    /// A model fitted to a sweep over M needs points at `needed` M values; `measured` had
+    /// any (or, for the measured optimum, any point at all).
+    TooFewPoints { measured: usize, needed: usize },
+    /// The predicted optimum needs both the cost and the variance model.
+    NoModel,
+    /// Not one output fits in the time given.
+    NoOutput,
 }
 
 /// A part of a result that could not be computed, and why.
@@ -107,6 +135,9 @@ pub enum Reason {
     /// g was 0 at every quadrature node and probe point: ∫g is 0 as far as f64 can tell (a
     /// spike narrower than `spacing` anywhere else would be missed).
     NoMass { nodes: usize, spacing: f64 },
+    /// g is positive (at most `largest`) but so small that its integral underflows f64: the
+    /// normalised g/∫g cannot be formed.
+    Underflow { largest: f64 },
     /// The proposal is narrower than f64 resolves where it lives: every candidate is (nearly)
     /// the same point.
     ProposalTooNarrow { sigma: f64, spacing: f64, at: f64 },
@@ -133,6 +164,12 @@ impl fmt::Display for Reason {
                 "g is 0 at all {nodes} quadrature nodes and probe points, so ∫g = 0 as far as \
                  can be seen (a spike narrower than {} would be missed)",
                 Num(*spacing)
+            ),
+            Reason::Underflow { largest } => write!(
+                f,
+                "g is positive but at most {} where the quadrature looked, so small that ∫g \
+                 underflows f64; multiply g by a constant (g/∫g does not change)",
+                Num(*largest)
             ),
             Reason::ProposalTooNarrow { sigma, spacing, at } => write!(
                 f,
@@ -213,7 +250,24 @@ impl fmt::Display for Warning {
                     AbsentReason::ZeroError => "the error is exactly 0",
                     AbsentReason::ZeroDenominator => "its denominator is 0 or not shown",
                     AbsentReason::ZeroVariance => "the variance is exactly 0",
-                    AbsentReason::Overflow => "it overflows f64 (beyond 1.8e308)",
+                    AbsentReason::Overflow => {
+                        "it exceeds the largest number f64 holds (about 1.8e308)"
+                    }
+                    AbsentReason::TooFewPoints { measured: 0, .. } => {
+                        "the sweep has no measured point (give more seconds per point or \
+                         smaller M values)"
+                    }
+                    AbsentReason::TooFewPoints { measured, needed } => {
+                        return write!(
+                            f,
+                            "{quantity} is not shown: the sweep has points at {measured} M \
+                             value{} and this needs {needed} (give more M values or more \
+                             seconds per point)",
+                            if *measured == 1 { "" } else { "s" }
+                        );
+                    }
+                    AbsentReason::NoModel => "the cost or the variance model is missing",
+                    AbsentReason::NoOutput => "not one output fits in that time",
                 };
                 write!(f, "{quantity} is not shown: {why}")
             }
@@ -221,23 +275,75 @@ impl fmt::Display for Warning {
                 "timings too noisy to separate T_x from T_y (no growth with M measured); T_x \
                  taken from the largest M: use more seconds per point",
             ),
-            Warning::ZeroOutputCost => {
-                f.write_str("the per-output cost T_y fitted as 0; M* is then unbounded by cost")
+            Warning::ZeroOutputCost { floor: None } => f.write_str(
+                "the per-output cost T_y fitted as 0: by the cost model an output costs only \
+                 its candidates, so the predicted M* is 1",
+            ),
+            Warning::ZeroOutputCost { floor: Some(t) } => write!(
+                f,
+                "the per-output cost T_y fitted as 0; a floor of {} s (a thousandth of the \
+                 cheapest point's time per sample) is used instead, and M* rests on it",
+                Num(*t)
+            ),
+            Warning::TooManyOutputs {
+                question,
+                outputs_log10,
+                max,
+            } => {
+                let n = 10f64.powf(*outputs_log10);
+                let about = if n.is_finite() {
+                    format!("{n:.2e}")
+                } else {
+                    format!("10^{outputs_log10:.0}")
+                };
+                write!(
+                    f,
+                    "{question}: not answered, it needs about N = {about} outputs, beyond the \
+                     {} one run may have",
+                    Count(*max)
+                )
             }
             Warning::FewOutputs {
                 what,
                 outputs,
                 wanted,
-            } => write!(
-                f,
-                "{what}: only {} outputs fit in the time per point (a reliable variance wants \
-                 {}); the point is noisy",
-                Count(*outputs),
-                Count(*wanted)
-            ),
+            } => match outputs {
+                0 => write!(
+                    f,
+                    "{what}: not one output fits in the time per point; the point is left out"
+                ),
+                _ => write!(
+                    f,
+                    "{what}: only {} outputs fit in the time per point (a reliable variance \
+                     wants {}); the point is noisy",
+                    Count(*outputs),
+                    Count(*wanted)
+                ),
+            },
             Warning::DarkReceiver => f.write_str(
                 "no light reaches the receiver (the exact reference is 0 at every pixel): every \
                  method is exact and their efficiencies are not comparable",
+            ),
+            Warning::BandwidthClamped {
+                rule,
+                used,
+                min,
+                max,
+            } => write!(
+                f,
+                "the rule-of-thumb KDE bandwidth {} is outside the allowed range [{}, {}] (a \
+                 quarter of a fine bin to 100 domain widths): the KDE uses {}",
+                Num(*rule),
+                Num(*min),
+                Num(*max),
+                Num(*used)
+            ),
+            Warning::KernelNarrowerThanGrid { bandwidth, spacing } => write!(
+                f,
+                "the KDE's bandwidth {} is narrower than half the spacing {} of the points it is \
+                 tabulated at: its peaks fall between them (the values shown miss them)",
+                Num(*bandwidth),
+                Num(*spacing)
             ),
             Warning::NonFinite { quantity, value, x } => match x {
                 Some(x) => write!(f, "{quantity} is {} at x = {}", Num(*value), Num(*x)),
