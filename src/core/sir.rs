@@ -299,9 +299,10 @@ impl<'a> Sir<'a> {
                 }
                 Method::Streaming => {
                     let mut r = Reservoir::<(f64, f64)>::new();
-                    for i in seg {
-                        r.add((s.xs[i], s.gs[i]), s.ws[i], s.keep[i]);
-                    }
+                    let first = seg.start;
+                    r.add_block(&s.ws[seg.clone()], &s.keep[seg], |j| {
+                        (s.xs[first + j], s.gs[first + j])
+                    });
                     let mean_weight = r.mean_weight();
                     match r.into_sample() {
                         Some((y, g_y)) => Draw {
@@ -356,9 +357,7 @@ impl<'a> Sir<'a> {
                 s.keep.push(p[1]);
             }
             self.weigh(s)?;
-            for j in 0..n {
-                r.add((s.xs[j], s.gs[j]), s.ws[j], s.keep[j]);
-            }
+            r.add_block(&s.ws, &s.keep, |j| (s.xs[j], s.gs[j]));
         }
         let mean_weight = r.mean_weight();
         Ok(match r.into_sample() {

@@ -56,6 +56,17 @@ impl<T> Reservoir<T> {
     /// one by one and `item` were the one their own reservoir kept.
     #[inline]
     pub fn offer(&mut self, item: T, w: f64, shift: i32, own: f64, count: u64, u: f64) -> bool {
+        let taken = self.offer_weights(w, shift, own, count, u);
+        if taken {
+            self.sample = Some(item);
+        }
+        taken
+    }
+
+    /// [`Reservoir::offer`]'s arithmetic without the item: whether the item would be taken
+    /// (its weight is then kept as the sample's).
+    #[inline]
+    fn offer_weights(&mut self, w: f64, shift: i32, own: f64, count: u64, u: f64) -> bool {
         self.seen += count;
         if !(w > 0.0) {
             return false;
@@ -79,7 +90,6 @@ impl<T> Reservoir<T> {
         }
         self.sum = sum;
         if u * sum < ws {
-            self.sample = Some(item);
             self.sample_weight = if self.shift == 0 {
                 own
             } else {
@@ -88,6 +98,42 @@ impl<T> Reservoir<T> {
             true
         } else {
             false
+        }
+    }
+
+    /// Offers items `0..ws.len()` with weights `ws` (finite, ≥ 0) and fresh uniform
+    /// numbers `us`, in order, exactly as [`Reservoir::add`] one after another would (the same
+    /// choices, the same sums); `item(j)` makes the item j if it is kept. While the sum needs
+    /// no rescaling this is one tight loop without calls.
+    #[inline]
+    pub fn add_block(&mut self, ws: &[f64], us: &[f64], item: impl Fn(usize) -> T) {
+        let n = ws.len().min(us.len());
+        if self.shift == 0 {
+            let (mut sum, mut pick, mut own) = (self.sum, usize::MAX, 0.0);
+            for j in 0..n {
+                let w = ws[j];
+                let s = sum + w;
+                // As in `offer`: a zero weight leaves the sum and is never taken.
+                if us[j] * s < w {
+                    pick = j;
+                    own = w;
+                }
+                sum = s;
+            }
+            if sum.is_finite() {
+                self.sum = sum;
+                self.seen += n as u64;
+                if pick != usize::MAX {
+                    self.sample = Some(item(pick));
+                    self.sample_weight = own;
+                }
+                return;
+            }
+        }
+        for j in 0..n {
+            if self.offer_weights(ws[j], 0, ws[j], 1, us[j]) {
+                self.sample = Some(item(j));
+            }
         }
     }
 
@@ -160,6 +206,33 @@ impl<T> Reservoir<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A block is offered exactly as its items one by one: the same choices and sums, also
+    /// with zero weights and with sums that need rescaling beyond f64's range.
+    #[test]
+    fn blocks_are_offered_like_single_items() {
+        let mut u = 0.137f64;
+        let mut next = || {
+            u = (u * 997.0 + 0.31).fract();
+            u
+        };
+        for ws in [
+            vec![0.5, 0.0, 2.0, 1.0, 0.0, 3.0, 0.25, 7.0],
+            vec![f64::MAX, 1.0, f64::MAX, 0.0, f64::MAX / 3.0, 5.0],
+            vec![0.0; 5],
+        ] {
+            let us: Vec<f64> = ws.iter().map(|_| next()).collect();
+            let (mut a, mut b) = (Reservoir::<usize>::new(), Reservoir::<usize>::new());
+            // A first block, then the same block again (the second starts from a sum).
+            for _ in 0..2 {
+                for (j, (w, u)) in ws.iter().zip(&us).enumerate() {
+                    a.add(j, *w, *u);
+                }
+                b.add_block(&ws, &us, |j| j);
+                assert_eq!(a, b, "{ws:?}");
+            }
+        }
+    }
     use crate::core::parallel::chunk_rng;
     use rand::RngExt;
 

@@ -8,12 +8,12 @@ pub type Point = [f64; 2];
 /// The receiver's unit normal: the floor faces up (+y).
 pub const RECEIVER_NORMAL: Point = [0.0, 1.0];
 
-#[inline]
+#[inline(always)]
 pub(crate) fn sub(a: Point, b: Point) -> Point {
     [a[0] - b[0], a[1] - b[1]]
 }
 
-#[inline]
+#[inline(always)]
 pub(crate) fn dot(a: Point, b: Point) -> f64 {
     a[0] * b[0] + a[1] * b[1]
 }
@@ -98,7 +98,7 @@ pub(crate) fn crosses(x: Point, r: Point, p: Point, e: Point) -> bool {
 /// The 2D geometry term G = cos θ_x cos θ_y / |x − y| between a point `x` with unit normal
 /// `nx` and a point `y` with unit normal `ny`; each cosine is clamped at 0, so G = 0 when
 /// either point faces away from the other (and when x = y).
-#[inline]
+#[inline(always)]
 pub fn geometry(x: Point, nx: Point, y: Point, ny: Point) -> f64 {
     let d = sub(y, x);
     let r2 = dot(d, d);

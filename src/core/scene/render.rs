@@ -34,8 +34,11 @@ use crate::core::estimators::Estimator;
 use crate::core::limits;
 use crate::core::num::{Count, Num};
 use crate::core::parallel::{self, Control, Ticker, Uniforms};
+use pulp::{Simd, WithSimd};
+
 use crate::core::sampling::batch::look;
 use crate::core::sampling::{AliasTable, BLOCK, Blocks, Moments, Reservoir, select_batch};
+use crate::core::simd;
 use crate::core::warning::{AbsentReason, Warning, push_unique};
 
 /// What a rendering has accumulated: per-pixel estimates of L_o and what they cost.
@@ -246,6 +249,13 @@ struct ChunkOut {
 /// Buffers of one block of RIS candidates.
 #[derive(Debug, Default)]
 struct Scratch {
+    /// Uniform numbers as drawn.
+    us: Vec<f64>,
+    /// Two per candidate (light, point on it), in order.
+    pairs: Vec<f64>,
+    /// The reservoir's numbers of a streaming block.
+    keep: Vec<f64>,
+    picks: Vec<u32>,
     ys: Vec<Point>,
     ws: Vec<f64>,
 }
@@ -261,13 +271,9 @@ impl Blocks for SceneBlocks<'_> {
     type Item = Point;
 
     fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()> {
-        self.s.ys.clear();
-        self.s.ws.clear();
-        for _ in 0..n {
-            let c = self.prepared.candidate(self.x, rng);
-            self.s.ys.push(c.y);
-            self.s.ws.push(c.w);
-        }
+        self.s.pairs.resize(2 * n, 0.0);
+        rng.fill_uniforms(&mut self.s.pairs);
+        self.prepared.candidates(self.x, self.s);
         Ok(())
     }
 
@@ -332,6 +338,54 @@ impl Prepared {
         Candidate { y, w }
     }
 
+    /// The candidates at the uniform pairs `s.pairs` (as [`Prepared::candidate`] makes them
+    /// from the same numbers, the same values) into `s.ys` and `s.ws`: the lights picked,
+    /// then points and weights in one loop on the widest vector units.
+    fn candidates(&self, x: Point, s: &mut Scratch) {
+        let n = s.pairs.len() / 2;
+        s.picks.clear();
+        s.picks.extend(
+            s.pairs
+                .chunks_exact(2)
+                .map(|p| self.table.pick(p[0]) as u32),
+        );
+        s.ys.resize(n, [0.0; 2]);
+        s.ws.resize(n, 0.0);
+        struct Make<'a> {
+            p: &'a Prepared,
+            x: Point,
+            pairs: &'a [f64],
+            picks: &'a [u32],
+            ys: &'a mut [Point],
+            ws: &'a mut [f64],
+        }
+        impl WithSimd for Make<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: Simd>(self, _: S) {
+                let n = self.ws.len();
+                let (picks, ys, ws) = (&self.picks[..n], &mut self.ys[..n], &mut self.ws[..n]);
+                let pairs = &self.pairs[..2 * n];
+                for j in 0..n {
+                    let light = &self.p.lights[picks[j] as usize];
+                    let t = pairs[2 * j + 1];
+                    let y = [light.a[0] + t * light.d[0], light.a[1] + t * light.d[1]];
+                    ys[j] = y;
+                    ws[j] =
+                        self.p.weight_scale * geometry(self.x, RECEIVER_NORMAL, y, light.normal);
+                }
+            }
+        }
+        simd::dispatch(Make {
+            p: self,
+            x,
+            pairs: &s.pairs,
+            picks: &s.picks,
+            ys: &mut s.ys,
+            ws: &mut s.ws,
+        });
+    }
+
     #[inline]
     fn visible(&self, x: Point, y: Point, tally: &mut Tally) -> bool {
         let (visible, tests) = self.occluders.visible(x, y);
@@ -388,13 +442,25 @@ impl Prepared {
                 }
             }
             Estimator::StreamingRis => {
+                // Three numbers per candidate, in order: the light, the point, the reservoir's.
                 let mut r = Reservoir::<Point>::new();
-                for j in 0..m {
-                    if j % BLOCK as u64 == BLOCK as u64 - 1 {
-                        look(Some(control), j / BLOCK as u64)?;
+                let (mut left, mut blocks) = (m, 0u64);
+                while left > 0 {
+                    blocks += 1;
+                    look(Some(control), blocks)?;
+                    let n = left.min(BLOCK as u64) as usize;
+                    left -= n as u64;
+                    s.us.resize(3 * n, 0.0);
+                    rng.fill_uniforms(&mut s.us);
+                    s.pairs.clear();
+                    s.keep.clear();
+                    for c in s.us.chunks_exact(3) {
+                        s.pairs.extend_from_slice(&c[..2]);
+                        s.keep.push(c[2]);
                     }
-                    let c = self.candidate(x, rng);
-                    r.add(c.y, c.w, rng.random::<f64>());
+                    self.candidates(x, s);
+                    let ys = &s.ys;
+                    r.add_block(&s.ws, &s.keep, |j| ys[j]);
                 }
                 tally.candidates += m;
                 match r.sample() {
