@@ -40,7 +40,22 @@ enum Command {
     BenchMemoryChild(cli::bench::MemoryChildArgs),
 }
 
+/// Without `XDG_RUNTIME_DIR` (a headless session, CI), Mesa's Vulkan device-select layer probes
+/// for a Wayland display and libwayland prints `error: XDG_RUNTIME_DIR is invalid …` twice on
+/// stderr, which would break the promise of one `error:` line. The layer only reorders adapters
+/// (the headless renderer picks its own), so it is switched off there. This runs first, while
+/// the process has one thread, which is what makes changing the environment sound.
+fn quiet_display_probe() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        // SAFETY: no other thread exists yet (nothing has been spawned before `main` runs this).
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_display_probe();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => return usage_error(e),
