@@ -12,7 +12,7 @@ use super::error::{CoreError, Result};
 /// Outputs per chunk; each chunk owns one random stream.
 pub const CHUNK: u64 = 4096;
 
-/// Chunks processed in parallel before their results are folded.
+/// Chunks processed in parallel at most before their results are folded.
 const BATCH: u64 = 64;
 
 fn splitmix64(mut z: u64) -> u64 {
@@ -270,8 +270,8 @@ pub fn run_chunks<A, R, W, F, P>(
     control: &Control,
     acc: &mut A,
     work: W,
-    mut fold: F,
-    mut after_batch: P,
+    fold: F,
+    after_batch: P,
 ) -> Result<()>
 where
     R: Send,
@@ -279,33 +279,81 @@ where
     F: FnMut(&mut A, R),
     P: FnMut(&mut A, u64),
 {
-    let chunks = n.div_ceil(CHUNK);
-    let mut start = 0;
-    while start < chunks {
+    run_chunk_range(
+        0..n,
+        seed,
+        control,
+        acc,
+        |rng, k, skip, count| {
+            debug_assert_eq!(skip, 0);
+            work(rng, k, count)
+        },
+        fold,
+        after_batch,
+    )
+}
+
+/// [`run_chunks`] for the outputs `range` only: `work(rng, chunk, skip, count)` makes the
+/// chunk's outputs `skip .. skip + count` (drawing and dropping the first `skip`, so that
+/// they are the outputs a run from 0 makes there). A run can so be continued where a
+/// complete earlier one stopped, with the same outputs as one run. Batches of chunks grow
+/// from one per thread while they take under [`BATCH_SECONDS`], so that the first results
+/// show early even when a chunk is long; the results do not depend on the batching.
+pub fn run_chunk_range<A, R, W, F, P>(
+    range: std::ops::Range<u64>,
+    seed: u64,
+    control: &Control,
+    acc: &mut A,
+    work: W,
+    mut fold: F,
+    mut after_batch: P,
+) -> Result<()>
+where
+    R: Send,
+    W: Fn(&mut ChunkRng, u64, u64, u64) -> Result<R> + Sync,
+    F: FnMut(&mut A, R),
+    P: FnMut(&mut A, u64),
+{
+    let (first, end_out) = (range.start, range.end);
+    if first >= end_out {
+        return Ok(());
+    }
+    let chunks_end = end_out.div_ceil(CHUNK);
+    let mut start = first / CHUNK;
+    let mut batch = rayon::current_num_threads().max(1) as u64;
+    while start < chunks_end {
         if control.stop()? {
             break;
         }
-        let end = (start + BATCH).min(chunks);
+        let end = (start + batch).min(chunks_end);
+        let t = Instant::now();
         let results: Vec<Result<R>> = (start..end)
             .into_par_iter()
             .map(|k| {
                 if control.is_cancelled() {
                     return Err(CoreError::Cancelled);
                 }
-                let count = CHUNK.min(n - k * CHUNK);
+                let lo = (k * CHUNK).max(first);
+                let hi = ((k + 1) * CHUNK).min(end_out);
                 let mut rng = chunk_rng(seed, k);
-                work(&mut rng, k, count)
+                work(&mut rng, k, lo - k * CHUNK, hi - lo)
             })
             .collect();
         for r in results {
             fold(acc, r?);
         }
-        let outputs_done = (end * CHUNK).min(n);
+        let outputs_done = (end * CHUNK).min(end_out);
         after_batch(acc, outputs_done);
+        if t.elapsed().as_secs_f64() < BATCH_SECONDS {
+            batch = (batch * 2).min(BATCH);
+        }
         start = end;
     }
     Ok(())
 }
+
+/// A batch of chunks that takes less than this is followed by one twice as large.
+const BATCH_SECONDS: f64 = 0.025;
 
 #[cfg(test)]
 mod tests {

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::density::Histogram;
 use super::error::{CoreError, Result};
 use super::limits;
-use super::parallel::{Control, Ticker, run_chunks};
+use super::parallel::{Control, Ticker, run_chunk_range};
 use super::problem::Problem;
 use super::sampling::Moments;
 use super::sir::{Draws, Method, Sir};
@@ -97,12 +97,10 @@ pub fn sample(
     problem: &Problem,
     config: &SampleConfig,
     control: &Control,
-    mut progress: impl FnMut(&SampleResult),
+    progress: impl FnMut(&SampleResult),
 ) -> Result<SampleResult> {
     config.validate()?;
-    let sir = Sir::new(&problem.target, &problem.proposal, config.m)?.with_control(control);
     let (a, b) = (problem.domain.a(), problem.domain.b());
-    let start = Instant::now();
     let mut acc = SampleResult {
         config: *config,
         n_done: 0,
@@ -113,14 +111,40 @@ pub fn sample(
         seconds: 0.0,
         hints: Vec::new(),
     };
+    sample_more(problem, &mut acc, config.n, control, progress)?;
+    Ok(acc)
+}
+
+/// Continues a complete `result` (its `n_done` outputs all drawn) to `upto` outputs: the
+/// outputs it adds are those a run of `upto` makes after the first `n_done`, so the result
+/// is that run's (histograms, moments and hints alike). `result.config.n` becomes `upto`.
+pub fn sample_more(
+    problem: &Problem,
+    result: &mut SampleResult,
+    upto: u64,
+    control: &Control,
+    mut progress: impl FnMut(&SampleResult),
+) -> Result<()> {
+    let config = SampleConfig {
+        n: upto,
+        ..result.config
+    };
+    config.validate()?;
+    let sir = Sir::new(&problem.target, &problem.proposal, config.m)?.with_control(control);
+    let start = Instant::now();
+    let before = result.seconds;
+    result.config = config;
     let method = config.method;
-    run_chunks(
-        config.n,
+    run_chunk_range(
+        result.n_done..upto,
         config.seed,
         control,
-        &mut acc,
-        |rng, _, count| {
+        result,
+        |rng, _, skip, count| {
             let mut draws = Draws::default();
+            for i in 0..skip {
+                draws.next(&sir, method, rng, skip + count - i)?;
+            }
             let mut out = ChunkOut {
                 ys: Vec::with_capacity(count as usize),
                 nulls: 0,
@@ -155,12 +179,12 @@ pub fn sample(
             acc.n_done += out.ys.len() as u64 + out.nulls;
         },
         |acc, _| {
-            acc.seconds = start.elapsed().as_secs_f64();
+            acc.seconds = before + start.elapsed().as_secs_f64();
             progress(acc)
         },
     )?;
-    acc.seconds = start.elapsed().as_secs_f64();
-    Ok(acc)
+    result.seconds = before + start.elapsed().as_secs_f64();
+    Ok(())
 }
 
 #[cfg(test)]
@@ -179,6 +203,26 @@ mod tests {
             seed: 42,
             method,
             bins: 32,
+        }
+    }
+
+    /// A run continued stage by stage (also from inside a chunk) is the run made at once:
+    /// the same histograms, moments and hints, bit for bit.
+    #[test]
+    fn continued_runs_are_one_run() {
+        let p = problem("egsr2005-fig1");
+        for method in [Method::Batch, Method::Streaming] {
+            let whole = sample(&p, &cfg(8, 10_000, method), &Control::new(), |_| {}).unwrap();
+            let mut r = sample(&p, &cfg(8, 37, method), &Control::new(), |_| {}).unwrap();
+            for upto in [4096, 4097, 9000, 10_000] {
+                sample_more(&p, &mut r, upto, &Control::new(), |_| {}).unwrap();
+            }
+            assert_eq!(r.n_done, whole.n_done);
+            assert_eq!(r.hist.counts(), whole.hist.counts());
+            assert_eq!(r.fine.counts(), whole.fine.counts());
+            assert_eq!(r.moments, whole.moments);
+            assert_eq!(r.hints, whole.hints);
+            assert_eq!(r.config, whole.config);
         }
     }
 

@@ -6,7 +6,7 @@ use std::time::Instant;
 use crate::core::density::kde::{KdeOptions, kde};
 use crate::core::density::{Curve, ExactDensity, Kde, NormalizedTarget, total_variation};
 use crate::core::estimators::{Estimator, support_warnings_for};
-use crate::core::sample::{SampleConfig, SampleResult, sample};
+use crate::core::sample::{SampleConfig, SampleResult, sample, sample_more};
 use crate::core::warning::{Warning, or_unresolved, push_unique};
 use crate::core::{CoreError, Problem};
 
@@ -65,7 +65,8 @@ pub(crate) fn target_curve(
 }
 
 /// N for the successive refinements of a sampling job: the first small enough to show
-/// within about ten milliseconds (about 4·10⁵ candidates), then ×8 up to `n`.
+/// within about ten milliseconds (about 4·10⁵ candidates), then ×8 up to `n` (each stage
+/// continues the one before).
 pub fn refinement_stages(m: u64, n: u64) -> Vec<u64> {
     let first = (400_000 / m.max(1)).max(256).min(n.max(1));
     let mut stages = vec![first];
@@ -119,11 +120,12 @@ pub(crate) fn run(
     let stages = refinement_stages(config.m, config.n);
     let last = stages.len() - 1;
     let started = Instant::now();
+    // Each stage continues the last one (the result is the run of N made at once).
+    let mut acc: Option<SampleResult> = None;
     for (i, &n) in stages.iter().enumerate() {
         sink.check()?;
-        let cfg = SampleConfig { n, ..*config };
         let is_last = i == last;
-        // Within the last (long) stage, send partial results as chunks complete.
+        // Within a stage, send partial results as chunks complete.
         let mut last_sent = Instant::now();
         let send = |r: &SampleResult,
                     exact: &Option<(Curve, Vec<f64>)>,
@@ -174,12 +176,24 @@ pub(crate) fn run(
                 },
             );
         };
-        let r = sample(problem, &cfg, sink.control, |partial| {
-            if is_last && partial.n_done < n && last_sent.elapsed().as_secs_f64() > 0.05 {
+        let mut partial_send = |partial: &SampleResult| {
+            if partial.n_done < n && last_sent.elapsed().as_secs_f64() > 0.05 {
                 send(partial, &exact, false, &warnings);
                 last_sent = Instant::now();
             }
-        })?;
+        };
+        let r = match acc.take() {
+            None => sample(
+                problem,
+                &SampleConfig { n, ..*config },
+                sink.control,
+                &mut partial_send,
+            )?,
+            Some(mut r) => {
+                sample_more(problem, &mut r, n, sink.control, &mut partial_send)?;
+                r
+            }
+        };
         if !exact_tried {
             // The first picture goes out before the exact density (up to tens of ms).
             send(&r, &exact, false, &warnings);
@@ -208,6 +222,7 @@ pub(crate) fn run(
             });
         }
         send(&r, &exact, is_last, &warnings);
+        acc = Some(r);
     }
     Ok(())
 }
