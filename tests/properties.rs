@@ -172,8 +172,18 @@ impl E {
     }
 }
 
+/// `cases` random cases from a fixed seed: CI runs the same cases every time (a failure is
+/// reproducible from the log), and a new seed is a deliberate change.
+fn fixed(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5EED_2005),
+        ..ProptestConfig::default()
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(512))]
+    #![proptest_config(fixed(512))]
 
     /// Our parser and tape agree bit for bit, in both spellings and block by block, with
     /// exmex, an independent evaluator, on every tree that uses only std's functions; where
@@ -271,7 +281,7 @@ fn target() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    #![proptest_config(fixed(96))]
 
     /// A problem is refused with a typed error, or SIR runs on it: every output in the
     /// domain, the counts adding up, and the exact density either bounded and finite or
@@ -388,7 +398,7 @@ fn scene_text() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(fixed(256))]
 
     /// A scene file loads into a valid scene that renders finite radiance, or is refused
     /// with one line naming the file.
@@ -450,7 +460,7 @@ proptest! {
 // ------------------------------------------------------------------ echoes of user text
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(fixed(64))]
 
     /// A refused problem's message stays short whatever the length of the text it echoes
     /// (up to ten times the expression limit, spaces included).
