@@ -14,7 +14,7 @@ use crate::core::estimators::Estimator;
 use crate::core::explainer::Explainer;
 use crate::core::num::Num;
 use crate::core::sample::SampleResult;
-use crate::core::scene::{Goal, MSweep, Scene, Scored, SweepConfig, SweepPoint};
+use crate::core::scene::{Goal, MSweep, Reuse, Scene, Scored, SweepConfig, SweepPoint};
 use crate::core::sir::Method;
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
 use crate::core::warning::{Warning, messages};
@@ -412,6 +412,8 @@ pub fn explainer_csv(e: &Explainer) -> Option<String> {
 /// Renderings of a scene's receiver, each scored against the exact reference.
 #[derive(Debug, Clone, Copy)]
 pub struct SceneRenders<'a> {
+    /// ReSTIR's reuse settings, when a ReSTIR run is among the runs.
+    pub reuse: Option<Reuse>,
     pub scene: &'a Scene,
     /// The exact radiance of each pixel.
     pub reference: &'a [f64],
@@ -467,15 +469,21 @@ impl SceneRenders<'_> {
             let img = &run.image;
             let _ = writeln!(
                 out,
-                "# {},m={},spp={},mse={},seconds={},shadow_tests={},efficiency={}",
+                "# {},m={},spp={},runs={},mse={},seconds={},shadow_tests={},bias={},bias_se={},efficiency={}",
                 img.method.name(),
                 img.m,
                 img.spp,
+                run.runs,
                 cell(Some(run.mse)),
-                cell(Some(img.seconds)),
+                cell(Some(run.seconds)),
                 img.shadow_tests,
+                cell(Some(run.bias)),
+                cell(run.bias_se),
                 cell(run.efficiency)
             );
+        }
+        if let Some(reuse) = self.reuse {
+            let _ = writeln!(out, "# restir,\"{}\"", reuse.label());
         }
         for w in self.warnings {
             let _ = writeln!(out, "# warning,\"{}\"", w.to_string().replace('"', "'"));
@@ -495,8 +503,11 @@ impl SceneRenders<'_> {
                     "method": img.method.name(),
                     "m": img.m,
                     "spp": img.spp,
+                    "runs": r.runs,
                     "mse": json_num(Some(r.mse)),
-                    "seconds": img.seconds,
+                    "seconds": r.seconds,
+                    "bias": json_num(Some(r.bias)),
+                    "bias_se": json_num(r.bias_se),
                     "shadow_tests": img.shadow_tests,
                     "occluder_tests": img.occluder_tests,
                     "candidates": img.candidates,
@@ -520,6 +531,15 @@ impl SceneRenders<'_> {
             "equal_time": time_budget.is_some(),
             "time_budget": time_budget,
             "spp": spp,
+            "restir": self.reuse.map(|r| json!({
+                "spatial": r.spatial.map(|s| json!({
+                    "k": s.k, "radius": s.radius, "iterations": s.iterations,
+                })),
+                "temporal": r.temporal.is_some(),
+                "confidence_cap": r.temporal,
+                "visibility_reuse": r.visibility,
+                "mis": r.mis.name(),
+            })),
             "runs": runs,
             "warnings": messages(self.warnings),
         })
@@ -541,22 +561,44 @@ impl SceneRenders<'_> {
             },
             self.seed
         );
+        let runs = self.runs.iter().map(|r| r.runs).max().unwrap_or(1);
+        if runs > 1 {
+            let _ = writeln!(
+                out,
+                "{runs} independent runs per method: mse and seconds are their means, bias the \
+                 mean signed error against the reference ± its standard error"
+            );
+        }
+        if let Some(reuse) = self.reuse {
+            let _ = writeln!(out, "restir: {}", reuse.label());
+        }
         let _ = writeln!(
             out,
-            "{:<14} {:>4} {:>8} {:>11} {:>9} {:>13} {:>11} {:>7}",
-            "method", "M", "spp", "mse", "seconds", "shadow tests", "efficiency", "vs IS"
+            "{:<14} {:>4} {:>8} {:>11} {:>11} {:>10} {:>9} {:>13} {:>11} {:>7}",
+            "method",
+            "M",
+            "spp",
+            "mse",
+            "bias",
+            "± se",
+            "seconds",
+            "shadow tests",
+            "efficiency",
+            "vs IS"
         );
         let is_eff = self.is_efficiency().flatten();
         for r in self.runs {
             let img = &r.image;
             let _ = writeln!(
                 out,
-                "{:<14} {:>4} {:>8} {:>11} {:>9.4} {:>13} {:>11} {:>7}",
+                "{:<14} {:>4} {:>8} {:>11} {:>11} {:>10} {:>9.4} {:>13} {:>11} {:>7}",
                 img.method.name(),
                 img.m,
                 img.spp,
                 or_dash(Some(r.mse), |v| format!("{v:.4e}")),
-                img.seconds,
+                or_dash(Some(r.bias), |v| format!("{v:+.3e}")),
+                or_dash(r.bias_se, |v| format!("{v:.2e}")),
+                r.seconds,
                 img.shadow_tests,
                 or_dash(r.efficiency, |v| format!("{v:.4e}")),
                 or_dash(r.efficiency_vs(is_eff), |v| format!("{v:.2}×"))

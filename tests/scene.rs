@@ -16,8 +16,8 @@ use ris_lab::core::CoreError;
 use ris_lab::core::estimators::Estimator;
 use ris_lab::core::parallel::Control;
 use ris_lab::core::scene::{
-    Emitter, Goal, RECEIVER_NORMAL, Scene, Scored, Segment, efficiency, geometry, reference,
-    reference_at, render,
+    Emitter, Goal, Mis, Prepared, RECEIVER_NORMAL, Renderer, Reuse, Scene, Scored, Segment,
+    Spatial, efficiency, geometry, reference, reference_at, render, render_with,
 };
 use ris_lab::core::sir::BLOCK;
 use ris_lab::core::warning::{AbsentReason, Warning};
@@ -490,4 +490,127 @@ fn an_overflowing_error_is_absent_with_a_warning() {
         }),
         "{w:?}"
     );
+}
+
+/// The t statistic of ReSTIR's bias over `runs` independent renderings (spp frames of
+/// `pixels` pixels each): the mean over the runs of each image's mean signed error against
+/// the exact reference, over its standard error.
+///
+/// Threshold: each run's mean signed error averages `pixels` × `spp` correlated frame values,
+/// so it is close to normal; with 64 runs the statistic follows Student's t with 63 degrees of
+/// freedom, for which P(|t| > 6.5) ≈ 2e-8 (a normal tail would give 8e-11). Six unbiased
+/// configurations are checked, so the test fails falsely with probability < 1e-6. The biased
+/// mode (uniform weights with visibility reuse) is the wrong implementation the test must
+/// catch: there t ≈ −40 on penumbra and ≈ −90 on many-lights.
+fn restir_bias_t(scene: &Scene, reuse: Reuse, pixels: usize, spp: u64, seed: u64) -> f64 {
+    let reference = reference(scene, pixels, &Control::new()).unwrap();
+    let images = (0..64)
+        .map(|r| {
+            render_with(
+                scene,
+                Estimator::Restir,
+                8,
+                reuse,
+                Goal::Samples(spp),
+                pixels,
+                seed + 1000 * r,
+                &Control::new(),
+            )
+            .unwrap()
+        })
+        .collect();
+    let s = Scored::of_runs(images, &reference).unwrap();
+    s.bias / s.bias_se.unwrap()
+}
+
+const RESTIR_T: f64 = 6.5;
+
+fn reuse(spatial: Option<(u32, u32, u32)>, temporal: bool, visibility: bool, mis: Mis) -> Reuse {
+    Reuse {
+        spatial: spatial.map(|(k, radius, iterations)| Spatial {
+            k,
+            radius,
+            iterations,
+        }),
+        temporal: temporal.then_some(20.0),
+        visibility,
+        mis,
+    }
+}
+
+#[test]
+fn restir_unbiased_modes_are_unbiased_and_uniform_weights_darken() {
+    let penumbra = Scene::builtin("penumbra").unwrap();
+    let many = Scene::builtin("many-lights").unwrap();
+    let unbiased = [
+        (
+            &penumbra,
+            reuse(Some((4, 16, 1)), false, true, Mis::Pairwise),
+        ),
+        (&penumbra, reuse(Some((3, 8, 2)), true, true, Mis::Balance)),
+        (
+            &penumbra,
+            reuse(Some((4, 8, 2)), true, false, Mis::Pairwise),
+        ),
+        (&many, reuse(Some((3, 8, 2)), true, true, Mis::Pairwise)),
+        (&many, reuse(Some((4, 16, 1)), false, true, Mis::Balance)),
+        (&many, reuse(None, true, true, Mis::Pairwise)),
+    ];
+    for (k, (scene, r)) in unbiased.into_iter().enumerate() {
+        let t = restir_bias_t(scene, r, 32, 8, 7 + k as u64);
+        eprintln!("{} with {}: t = {t:.2}", scene.name, r.label());
+        assert!(
+            t.abs() < RESTIR_T,
+            "{} with {}: t = {t}",
+            scene.name,
+            r.label()
+        );
+    }
+    // Uniform (1/M) weights with visibility reuse count the confidence of occluded
+    // neighbours: the images come out darker, and the test sees it.
+    for scene in [&penumbra, &many] {
+        let r = reuse(Some((4, 16, 1)), false, true, Mis::Uniform);
+        let t = restir_bias_t(scene, r, 32, 8, 3);
+        eprintln!("{} with {}: t = {t:.2}", scene.name, r.label());
+        assert!(t < -RESTIR_T, "{} with {}: t = {t}", scene.name, r.label());
+    }
+}
+
+/// A ReSTIR image depends on the seed and the number of frames only: not on the threads,
+/// nor (up to the rounding of merged means) on how the frames were split into passes.
+#[test]
+fn restir_images_do_not_depend_on_threads_or_passes() {
+    let scene = Scene::builtin("penumbra").unwrap();
+    let r = reuse(Some((3, 8, 2)), true, true, Mis::Pairwise);
+    let one = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                render_with(
+                    &scene,
+                    Estimator::Restir,
+                    4,
+                    r,
+                    Goal::Samples(6),
+                    40,
+                    5,
+                    &Control::new(),
+                )
+                .unwrap()
+            })
+    };
+    let (a, b) = (one(1), one(3));
+    assert_eq!(a.radiance, b.radiance);
+    let mut split = Renderer::new(Prepared::new(&scene).unwrap(), Estimator::Restir, 4, 40, 5)
+        .unwrap()
+        .with_reuse(r)
+        .unwrap();
+    split.pass(2, &Control::new()).unwrap();
+    split.pass(4, &Control::new()).unwrap();
+    // The same frame values; only the order of the moment merges differs (rounding).
+    for (s, a) in split.image().radiance.iter().zip(&a.radiance) {
+        assert!((s - a).abs() <= 1e-12 * a.abs().max(1e-300), "{s} vs {a}");
+    }
 }

@@ -123,6 +123,7 @@ impl View for SceneView {
         };
         Some(
             crate::report::SceneRenders {
+                reuse: None,
                 scene: &o.scene,
                 reference: &o.reference,
                 runs: &runs,

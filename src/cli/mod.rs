@@ -197,6 +197,23 @@ pub mod parse {
         bench_n => limits::BENCH_N,
         image_side => limits::IMAGE_SIDE,
         occluders => limits::OCCLUDERS,
+        runs => limits::RUNS,
+    }
+
+    /// The spatial reuse of ReSTIR: `K,RADIUS,ITERATIONS` or `off`.
+    pub fn spatial(s: &str) -> Result<SpatialChoice, String> {
+        ris_lab::core::scene::Spatial::parse(s)
+            .map(SpatialChoice)
+            .map_err(|e| e.to_string())
+    }
+
+    /// Spatial reuse as parsed: None is `off`.
+    #[derive(Debug, Clone, Copy)]
+    pub struct SpatialChoice(pub Option<ris_lab::core::scene::Spatial>);
+
+    /// A confidence cap within [`limits::CONFIDENCE_CAP`].
+    pub fn confidence_cap(s: &str) -> Result<f64, String> {
+        real_in(&limits::CONFIDENCE_CAP, s)
     }
 
     /// A random seed: a whole number within [`limits::SEED`] (0 … 2^64 − 1), written as

@@ -9,7 +9,8 @@ use ris_lab::core::CoreError;
 use ris_lab::core::estimators::Estimator;
 use ris_lab::core::limits;
 use ris_lab::core::scene::{
-    Goal, Scene, SceneImage, Scored, SweepConfig, m_sweep, occluder_sweep, reference, render,
+    DEFAULT_CONFIDENCE_CAP, Goal, Mis, Reuse, Scene, SceneImage, Scored, SweepConfig, m_sweep,
+    occluder_sweep, pass_seed, reference, render_with,
 };
 use ris_lab::report::{
     SceneRenders, m_sweep_json, m_sweep_table, occluder_sweep_json, occluder_sweep_table,
@@ -24,6 +25,8 @@ pub enum SceneMethodChoice {
     Is,
     Ris,
     StreamingRis,
+    /// RIS with reservoir reuse across pixels and passes (see --spatial, --temporal, --mis).
+    Restir,
     All,
 }
 
@@ -33,7 +36,56 @@ impl SceneMethodChoice {
             SceneMethodChoice::Is => vec![Estimator::Is],
             SceneMethodChoice::Ris => vec![Estimator::Ris],
             SceneMethodChoice::StreamingRis => vec![Estimator::StreamingRis],
-            SceneMethodChoice::All => vec![Estimator::Is, Estimator::Ris, Estimator::StreamingRis],
+            SceneMethodChoice::Restir => vec![Estimator::Restir],
+            SceneMethodChoice::All => vec![
+                Estimator::Is,
+                Estimator::Ris,
+                Estimator::StreamingRis,
+                Estimator::Restir,
+            ],
+        }
+    }
+}
+
+/// A switch that can be given bare (`--temporal`), as `on` or as `off`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Switch {
+    On,
+    Off,
+}
+
+/// The reuse options of ReSTIR, their defaults the best settings measured on many-lights.
+#[derive(Debug, Args)]
+pub struct ReuseArgs {
+    /// ReSTIR's spatial reuse: K neighbours within RADIUS pixels, ITERATIONS times per pass
+    /// (or `off`).
+    #[arg(long, value_parser = parse::spatial, value_name = "K,RADIUS,ITERATIONS|off",
+          default_value = "3,8,2")]
+    pub spatial: parse::SpatialChoice,
+    /// ReSTIR's temporal reuse: each pixel's reservoir of the previous pass joins the next.
+    #[arg(long, value_enum, num_args = 0..=1, default_value = "on", default_missing_value = "on")]
+    pub temporal: Switch,
+    /// The previous pass's reservoir counts for at most C × M candidates.
+    #[arg(long, value_parser = parse::confidence_cap, value_name = "C",
+          default_value_t = DEFAULT_CONFIDENCE_CAP)]
+    pub confidence_cap: f64,
+    /// Trace each initial sample's shadow ray before reuse (occluded samples do not spread).
+    #[arg(long, value_enum, num_args = 0..=1, default_value = "on", default_missing_value = "on")]
+    pub visibility_reuse: Switch,
+    /// MIS weights of the combinations: uniform (1/M, biased), balance (unbiased, O(k²)) or
+    /// pairwise (unbiased, O(k)).
+    #[arg(long, value_parser = |s: &str| s.parse::<Mis>().map_err(|e| e.to_string()),
+          default_value = "pairwise")]
+    pub mis: Mis,
+}
+
+impl ReuseArgs {
+    pub fn reuse(&self) -> Reuse {
+        Reuse {
+            spatial: self.spatial.0,
+            temporal: (self.temporal == Switch::On).then_some(self.confidence_cap),
+            visibility: self.visibility_reuse == Switch::On,
+            mis: self.mis,
         }
     }
 }
@@ -88,9 +140,24 @@ pub struct SceneArgs {
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = parse::threads, allow_negative_numbers = true)]
     pub threads: Option<u64>,
+    /// Repeat every rendering with this many independent seeds: MSE and seconds are
+    /// averaged, and the bias (mean signed error against the reference) gets a standard error.
+    #[arg(long, value_parser = parse::runs, allow_negative_numbers = true, default_value = "1")]
+    pub runs: u64,
+    #[command(flatten)]
+    pub reuse: ReuseArgs,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: SceneFormat,
+}
+
+/// The seed of run `r` of `--runs` (run 0 is the seed itself).
+fn run_seed(seed: u64, r: u64) -> u64 {
+    if r == 0 {
+        seed
+    } else {
+        pass_seed(seed ^ 0x52_554E_5321, r)
+    }
 }
 
 /// The sweeps' M values when only --sweep-occluders is given.
@@ -112,6 +179,9 @@ pub fn run(args: &SceneArgs) -> Result<()> {
         Some(t) => Goal::Seconds(t),
         None => Goal::Samples(args.spp),
     };
+    let reuse = args.reuse.reuse();
+    reuse.check()?;
+    let runs = args.runs;
     let (reference, images) = with_threads(args.threads, || {
         let reference = reference(&scene, pixels, &control)?;
         let images = methods
@@ -120,24 +190,30 @@ pub fn run(args: &SceneArgs) -> Result<()> {
                 let _bar = match goal {
                     Goal::Samples(spp) => Some(progress::watch(
                         &control,
-                        pixels as u64 * spp,
+                        pixels as u64 * spp * runs,
                         "samples",
                         method.to_string(),
                     )),
                     Goal::Seconds(_) => None,
                 };
-                render(&scene, method, args.m, goal, pixels, args.seed, &control)
+                (0..runs)
+                    .map(|r| {
+                        let seed = run_seed(args.seed, r);
+                        render_with(&scene, method, args.m, reuse, goal, pixels, seed, &control)
+                    })
+                    .collect::<ris_lab::core::Result<Vec<SceneImage>>>()
             })
-            .collect::<ris_lab::core::Result<Vec<SceneImage>>>()?;
+            .collect::<ris_lab::core::Result<Vec<Vec<SceneImage>>>>()?;
         Ok::<_, CoreError>((reference, images))
     })??;
     let scored = images
         .into_iter()
-        .map(|img| Scored::new(img, &reference))
+        .map(|imgs| Scored::of_runs(imgs, &reference))
         .collect::<ris_lab::core::Result<Vec<_>>>()?;
     let warnings = Scored::warnings(&reference, &scored);
     let runs: Vec<&Scored> = scored.iter().collect();
     let report = SceneRenders {
+        reuse: methods.contains(&Estimator::Restir).then_some(reuse),
         scene: &scene,
         reference: &reference,
         runs: &runs,

@@ -37,10 +37,13 @@ pub enum Estimator {
     Ris,
     /// Resampled importance sampling with streaming (reservoir) SIR.
     StreamingRis,
+    /// RIS whose reservoirs are reused across receiver pixels and passes (ReSTIR): a scene
+    /// method only ([`crate::core::scene::Reuse`]); the 1-D estimators refuse it.
+    Restir,
 }
 
 impl Estimator {
-    /// Every estimator, in the order of increasing sophistication.
+    /// Every estimator of a 1-D integral, in the order of increasing sophistication.
     pub const ALL: [Estimator; 4] = [
         Estimator::Uniform,
         Estimator::Is,
@@ -55,6 +58,7 @@ impl Estimator {
             Estimator::Is => "is",
             Estimator::Ris => "ris",
             Estimator::StreamingRis => "streaming-ris",
+            Estimator::Restir => "restir",
         }
     }
 
@@ -62,7 +66,7 @@ impl Estimator {
     pub fn resampling(self) -> Option<Method> {
         match self {
             Estimator::Uniform | Estimator::Is => None,
-            Estimator::Ris => Some(Method::Batch),
+            Estimator::Ris | Estimator::Restir => Some(Method::Batch),
             Estimator::StreamingRis => Some(Method::Streaming),
         }
     }
@@ -86,6 +90,7 @@ impl FromStr for Estimator {
         let key = s.trim().to_ascii_lowercase();
         Estimator::ALL
             .into_iter()
+            .chain([Estimator::Restir])
             .find(|e| e.name() == key)
             .ok_or_else(|| {
                 CoreError::parameter(
@@ -93,7 +98,7 @@ impl FromStr for Estimator {
                     format!(
                         "unknown estimator `{}` (known: {})",
                         shorten(s.trim()),
-                        Estimator::ALL.map(Estimator::name).join(", ")
+                        Estimator::ALL.map(Estimator::name).join(", ") + ", restir (scenes)"
                     ),
                 )
             })
@@ -303,6 +308,12 @@ impl Context<'_> {
             (Estimator::Ris | Estimator::StreamingRis, None) => {
                 return Err(CoreError::parameter("M", "RIS needs a resampler"));
             }
+            (Estimator::Restir, _) => {
+                return Err(CoreError::parameter(
+                    "estimator",
+                    "restir is a scene method",
+                ));
+            }
         }
         ticker.finish(control, out.moments.count);
         Ok(out)
@@ -338,6 +349,13 @@ pub fn estimate_within(
 ) -> Result<Estimate> {
     limits::N.check(n)?;
     limits::M.check(m)?;
+    if estimator == Estimator::Restir {
+        return Err(CoreError::parameter(
+            "estimator",
+            "restir reuses reservoirs across the pixels of a scene; a 1-D integral has one \
+             domain and no neighbours (use ris or streaming-ris)",
+        ));
+    }
     if problem.proposal.domain() != problem.domain {
         let (pd, d) = (problem.proposal.domain(), problem.domain);
         return Err(CoreError::parameter(

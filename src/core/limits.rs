@@ -362,6 +362,50 @@ pub fn bandwidth(width: f64, fine_bins: usize) -> RealLimit {
     }
 }
 
+/// Neighbours per spatial reuse step of ReSTIR (0: no spatial reuse).
+pub const REUSE_NEIGHBOURS: CountLimit = CountLimit {
+    name: "spatial neighbours",
+    min: 0,
+    max: 32,
+    why: "the balance heuristic evaluates every neighbour's target at every neighbour's \
+          sample (k² work per pixel); beyond 32 neighbours reuse costs more than it gives",
+};
+
+/// Radius, in pixels, of the window spatial reuse picks neighbours from.
+pub const REUSE_RADIUS: CountLimit = CountLimit {
+    name: "spatial radius (pixels)",
+    min: 1,
+    max: 65_536,
+    why: "neighbours are picked among the receiver's pixels",
+};
+
+/// Spatial reuse iterations per pass of ReSTIR.
+pub const REUSE_ITERATIONS: CountLimit = CountLimit {
+    name: "spatial iterations",
+    min: 0,
+    max: 16,
+    why: "each iteration resamples every pixel again; a few iterations already spread a \
+          sample across the receiver",
+};
+
+/// The confidence cap of temporal reuse, in multiples of M.
+pub const CONFIDENCE_CAP: RealLimit = RealLimit {
+    name: "confidence cap",
+    min: 0.0,
+    min_exclusive: true,
+    max: 1e6,
+    why: "the previous pass's reservoir counts for at most this many times M candidates \
+          (20 is the usual choice); a larger cap lets an old sample stay for ever",
+};
+
+/// Independent repetitions of a scene rendering (`scene --runs`).
+pub const RUNS: CountLimit = CountLimit {
+    name: "runs",
+    min: 1,
+    max: 10_000,
+    why: "every run renders every method again",
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;

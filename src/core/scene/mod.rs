@@ -15,6 +15,7 @@ mod geometry;
 mod problem;
 mod reference;
 mod render;
+mod restir;
 mod sweep;
 
 use std::path::Path;
@@ -29,8 +30,9 @@ pub use geometry::{Point, RECEIVER_NORMAL, Segment, geometry};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at, reference_at_within};
 pub use render::{
-    Goal, Prepared, Renderer, SceneImage, Scored, efficiency, mse, pass_seed, render,
+    Goal, Prepared, Renderer, SceneImage, Scored, efficiency, mse, pass_seed, render, render_with,
 };
+pub use restir::{DEFAULT_CONFIDENCE_CAP, Mis, Reuse, Spatial};
 pub use sweep::{MSweep, SweepConfig, SweepPoint, m_sweep, occluder_sweep, with_occluders};
 
 /// The shipped scenes: (name, TOML text), embedded at build time from `assets/scenes/`.

@@ -29,6 +29,7 @@ use serde::Serialize;
 
 use super::Scene;
 use super::geometry::{Occluders, Point, RECEIVER_NORMAL, geometry};
+use super::restir::{self, History, Reuse};
 use crate::core::error::{CoreError, Result};
 use crate::core::estimators::Estimator;
 use crate::core::limits;
@@ -113,12 +114,26 @@ pub fn mse(radiance: &[f64], reference: &[f64]) -> Result<f64> {
     Ok(s / reference.len() as f64)
 }
 
-/// A rendering judged against the exact reference: its error and its efficiency.
+/// A rendering judged against the exact reference, over one or more independent runs (the
+/// same settings, independent seeds): its error, its bias and its efficiency.
+///
+/// Efficiency is 1 / (MSE · seconds) of the final images, MSE and seconds averaged over the
+/// runs. Reuse (ReSTIR) correlates pixels and passes, so a per-pass variance is not the error
+/// of the image: only the images' error against the reference is.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scored {
+    /// The first run's image.
     pub image: SceneImage,
-    /// Mean squared error of the image against the reference.
+    /// Independent runs scored.
+    pub runs: u64,
+    /// Mean squared error of the images against the reference, averaged over the runs.
     pub mse: f64,
+    /// Rendering seconds per run, averaged over the runs.
+    pub seconds: f64,
+    /// Mean over the pixels of the signed error (image − reference), averaged over the runs.
+    pub bias: f64,
+    /// The standard error of `bias` over the runs (None with one run).
+    pub bias_se: Option<f64>,
     /// 1 / (mse · seconds); None when the error is exactly 0 ([`Scored::warnings`] says so).
     pub efficiency: Option<f64>,
 }
@@ -126,12 +141,32 @@ pub struct Scored {
 impl Scored {
     /// Scores `image` against `reference` (same pixel count).
     pub fn new(image: SceneImage, reference: &[f64]) -> Result<Self> {
-        let mse = image.mse(reference)?;
-        let efficiency = efficiency(mse, image.seconds);
+        Scored::of_runs(vec![image], reference)
+    }
+
+    /// Scores independent runs of one method (at least one; same pixel counts).
+    pub fn of_runs(images: Vec<SceneImage>, reference: &[f64]) -> Result<Self> {
+        let mut moments = Moments::default();
+        let (mut mse_sum, mut seconds) = (0.0, 0.0);
+        for img in &images {
+            mse_sum += img.mse(reference)?;
+            seconds += img.seconds;
+            let signed: f64 = img.radiance.iter().zip(reference).map(|(a, b)| a - b).sum();
+            moments.add(signed / reference.len() as f64);
+        }
+        let runs = images.len() as u64;
+        let Some(image) = images.into_iter().next() else {
+            return Err(CoreError::parameter("runs", "no run to score"));
+        };
+        let (mse, seconds) = (mse_sum / runs as f64, seconds / runs as f64);
         Ok(Scored {
             image,
+            runs,
             mse,
-            efficiency,
+            seconds,
+            bias: moments.mean,
+            bias_se: (runs > 1).then(|| (moments.variance() / runs as f64).sqrt()),
+            efficiency: efficiency(mse, seconds),
         })
     }
 
@@ -208,10 +243,12 @@ fn check(method: Estimator, m: u64, pixels: usize) -> Result<()> {
 
 /// An emitter laid out for sampling.
 #[derive(Debug, Clone, Copy)]
-struct Light {
+pub(super) struct Light {
     a: Point,
     d: Point,
-    normal: Point,
+    pub(super) normal: Point,
+    /// ρ/2 · L_e: the unshadowed contribution of a point y on it is this × G(x, y).
+    pub(super) scale: f64,
 }
 
 /// One candidate: an emitter point, w = g/p (g the unshadowed contribution).
@@ -223,15 +260,15 @@ struct Candidate {
 
 /// Counters of a pass.
 #[derive(Debug, Clone, Default)]
-struct Tally {
-    shadow_tests: u64,
-    occluder_tests: u64,
-    candidates: u64,
-    nulls: u64,
+pub(super) struct Tally {
+    pub(super) shadow_tests: u64,
+    pub(super) occluder_tests: u64,
+    pub(super) candidates: u64,
+    pub(super) nulls: u64,
 }
 
 impl Tally {
-    fn add(&mut self, o: &Tally) {
+    pub(super) fn add(&mut self, o: &Tally) {
         self.shadow_tests += o.shadow_tests;
         self.occluder_tests += o.occluder_tests;
         self.candidates += o.candidates;
@@ -248,7 +285,7 @@ struct ChunkOut {
 
 /// Buffers of one block of RIS candidates.
 #[derive(Debug, Default)]
-struct Scratch {
+pub(super) struct Scratch {
     /// Uniform numbers as drawn.
     us: Vec<f64>,
     /// Two per candidate (light, point on it), in order.
@@ -260,15 +297,16 @@ struct Scratch {
     ws: Vec<f64>,
 }
 
-/// The RIS candidates of receiver point `x` as [`Blocks`] for [`select_batch`].
-struct SceneBlocks<'a> {
-    prepared: &'a Prepared,
-    x: Point,
-    s: &'a mut Scratch,
+/// The RIS candidates of receiver point `x` as [`Blocks`] for [`select_batch`]: an item is
+/// the point and the index of its light.
+pub(super) struct SceneBlocks<'a> {
+    pub(super) prepared: &'a Prepared,
+    pub(super) x: Point,
+    pub(super) s: &'a mut Scratch,
 }
 
 impl Blocks for SceneBlocks<'_> {
-    type Item = Point;
+    type Item = (Point, u32);
 
     fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()> {
         self.s.pairs.resize(2 * n, 0.0);
@@ -281,8 +319,8 @@ impl Blocks for SceneBlocks<'_> {
         &self.s.ws
     }
 
-    fn item(&self, k: usize) -> (Point, f64) {
-        (self.s.ys[k], self.s.ws[k])
+    fn item(&self, k: usize) -> ((Point, u32), f64) {
+        ((self.s.ys[k], self.s.picks[k]), self.s.ws[k])
     }
 }
 
@@ -291,7 +329,7 @@ impl Blocks for SceneBlocks<'_> {
 #[derive(Debug)]
 pub struct Prepared {
     scene: Scene,
-    lights: Vec<Light>,
+    pub(super) lights: Vec<Light>,
     table: AliasTable,
     /// ρ/2 · Σ power: a candidate's weight is w = g/p = (ρ/2 L_e G)/(L_e / Σ power) =
     /// this × G.
@@ -311,6 +349,7 @@ impl Prepared {
                 a: e.segment.a,
                 d: e.segment.direction(),
                 normal: e.segment.normal(),
+                scale: 0.5 * scene.albedo * e.radiance,
             })
             .collect();
         Ok(Arc::new(Prepared {
@@ -386,8 +425,16 @@ impl Prepared {
         });
     }
 
+    /// The target of RIS at receiver point x: the unshadowed contribution ρ/2 · L_e · G of
+    /// point y on light `light`.
     #[inline]
-    fn visible(&self, x: Point, y: Point, tally: &mut Tally) -> bool {
+    pub(super) fn target(&self, x: Point, y: Point, light: u32) -> f64 {
+        let l = &self.lights[light as usize];
+        l.scale * geometry(x, RECEIVER_NORMAL, y, l.normal)
+    }
+
+    #[inline]
+    pub(super) fn visible(&self, x: Point, y: Point, tally: &mut Tally) -> bool {
         let (visible, tests) = self.occluders.visible(x, y);
         tally.shadow_tests += 1;
         tally.occluder_tests += tests;
@@ -395,7 +442,7 @@ impl Prepared {
     }
 
     #[cold]
-    fn overflow(&self, pixel: usize, x: Point, value: f64) -> CoreError {
+    pub(super) fn overflow(&self, pixel: usize, x: Point, value: f64) -> CoreError {
         CoreError::NonFinite {
             what: format!(
                 "the contribution to pixel {pixel} of scene `{}`",
@@ -433,7 +480,7 @@ impl Prepared {
                 )?;
                 tally.candidates += m;
                 match sel.item {
-                    Some(y) if self.visible(x, y, tally) => sel.mean_weight,
+                    Some((y, _)) if self.visible(x, y, tally) => sel.mean_weight,
                     Some(_) => 0.0,
                     None => {
                         tally.nulls += 1;
@@ -593,6 +640,10 @@ impl Prepared {
     }
 }
 
+/// Mixed into the seed of ReSTIR's frames, whose streams are drawn per pixel group rather
+/// than per output.
+const RESTIR_SEED: u64 = 0x5265_5354_4952_2020;
+
 /// The share of the time left that a pass towards a time budget is sized to fill.
 const FIT_SHARE: f64 = 0.85;
 
@@ -621,6 +672,10 @@ pub struct Renderer {
     last: Option<(u64, f64)>,
     /// The time budget at which a pass was cut (dropped): that goal is reached.
     cut_at: Option<f64>,
+    /// How ReSTIR reuses reservoirs (used by [`Estimator::Restir`] only).
+    reuse: Reuse,
+    /// ReSTIR's reservoirs carried from frame to frame.
+    history: History,
 }
 
 impl Renderer {
@@ -646,7 +701,21 @@ impl Renderer {
             seconds: 0.0,
             last: None,
             cut_at: None,
+            reuse: Reuse::default(),
+            history: History::default(),
         })
+    }
+
+    /// The same rendering with ReSTIR's reuse settings `reuse` (checked).
+    pub fn with_reuse(mut self, reuse: Reuse) -> Result<Renderer> {
+        reuse.check()?;
+        self.reuse = reuse;
+        Ok(self)
+    }
+
+    /// The reuse settings (meaningful for [`Estimator::Restir`]).
+    pub fn reuse(&self) -> Reuse {
+        self.reuse
     }
 
     /// The method.
@@ -710,20 +779,58 @@ impl Renderer {
     pub fn pass(&mut self, spp: u64, control: &Control) -> Result<()> {
         limits::SPP.check(spp)?;
         let t = Instant::now();
-        self.prepared.pass(
-            self.method,
-            self.m,
-            spp,
-            pass_seed(self.seed, self.passes),
-            control,
-            &mut self.moments,
-            &mut self.tally,
-        )?;
+        if self.method == Estimator::Restir {
+            self.restir_pass(spp, control)?;
+        } else {
+            self.prepared.pass(
+                self.method,
+                self.m,
+                spp,
+                pass_seed(self.seed, self.passes),
+                control,
+                &mut self.moments,
+                &mut self.tally,
+            )?;
+        }
         let secs = t.elapsed().as_secs_f64();
         self.spp += spp;
         self.passes += 1;
         self.seconds += secs;
         self.last = Some((spp, secs));
+        Ok(())
+    }
+
+    /// `spp` frames of ReSTIR, one sample per pixel each, folded in only when all are done
+    /// (a stopped pass leaves the rendering, its reservoirs included, as it was). Frame f of
+    /// the rendering has the seed [`pass_seed`]`(seed ^ RESTIR_SEED, f)`, so the image
+    /// depends on the number of frames, not on how they were split into passes.
+    fn restir_pass(&mut self, spp: u64, control: &Control) -> Result<()> {
+        let pixels = self.moments.len();
+        limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(spp))?;
+        let mut history = self.history.clone();
+        let mut pass = vec![Moments::default(); pixels];
+        let mut tally = Tally::default();
+        for f in 0..spp {
+            let seed = pass_seed(self.seed ^ RESTIR_SEED, self.spp + f);
+            let (values, t) = restir::frame(
+                &self.prepared,
+                self.reuse,
+                self.m,
+                pixels,
+                seed,
+                &mut history,
+                control,
+            )?;
+            for (mo, v) in pass.iter_mut().zip(values) {
+                mo.add(v);
+            }
+            tally.add(&t);
+        }
+        for (mo, p) in self.moments.iter_mut().zip(&pass) {
+            mo.merge(p);
+        }
+        self.tally.add(&tally);
+        self.history = history;
         Ok(())
     }
 
@@ -820,7 +927,31 @@ pub fn render(
     seed: u64,
     control: &Control,
 ) -> Result<SceneImage> {
-    let mut r = Renderer::new(Prepared::new(scene)?, method, m, pixels, seed)?;
+    render_with(
+        scene,
+        method,
+        m,
+        Reuse::default(),
+        goal,
+        pixels,
+        seed,
+        control,
+    )
+}
+
+/// [`render`] with ReSTIR's reuse settings `reuse` (used by [`Estimator::Restir`] only).
+#[allow(clippy::too_many_arguments)]
+pub fn render_with(
+    scene: &Scene,
+    method: Estimator,
+    m: u64,
+    reuse: Reuse,
+    goal: Goal,
+    pixels: usize,
+    seed: u64,
+    control: &Control,
+) -> Result<SceneImage> {
+    let mut r = Renderer::new(Prepared::new(scene)?, method, m, pixels, seed)?.with_reuse(reuse)?;
     r.run(goal, control)?;
     Ok(r.image())
 }

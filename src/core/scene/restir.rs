@@ -1,0 +1,549 @@
+//! Reservoir reuse in flatland (ReSTIR; Bitterli et al. 2020, GRIS: Lin et al. 2022, the
+//! SIGGRAPH 2023 course "A Gentle Introduction to ReSTIR" by Wyman et al.).
+//!
+//! Each pass of a ReSTIR rendering is one *frame*: every pixel i runs RIS with M candidates
+//! towards its target p̂_i(y) = ρ/2 · L_e · G(x_i, y) and keeps a reservoir (sample y, unbiased
+//! contribution weight W, confidence c = M); optionally its sample's shadow ray is traced at
+//! once (*visibility reuse*: W = 0 when occluded, so occluded samples do not spread); the
+//! reservoir is combined with the same pixel's reservoir of the previous frame (*temporal*,
+//! its confidence capped at `cap` × M), then, for a number of iterations, with k neighbours
+//! picked uniformly within a radius (*spatial*). The pixel's value of the frame is
+//! f(y) · W = p̂_i(y) V_i(y) W, with one shadow ray for the final sample unless its
+//! visibility is already known. The frames are averaged into the image.
+//!
+//! A combination resamples its inputs q (sample y_q, weight W_q, confidence c_q, owner pixel
+//! o_q) with weights w_q = m_q(y_q) · T_i(y_q) · W_q and keeps y ∝ w_q with W = Σw / T_i(y),
+//! c = Σc. The identity shift maps a point on an emitter to itself (Jacobian 1). T_r is the
+//! resampling target of pixel r: p̂_r, or p̂_r · V_r with visibility reuse in an unbiased mode
+//! (the support of a visibility-tested reservoir is where the sample is visible, and unbiased
+//! weights must vanish outside each input's support; this costs shadow rays from the other
+//! pixels). The MIS weights m:
+//! - `uniform`: c_q / Σc (the "1/M" weights); biased where the inputs' supports differ —
+//!   with visibility reuse a lit pixel counts the confidence of occluded neighbours and
+//!   darkens near shadow boundaries.
+//! - `balance`: the generalized balance heuristic c_q T_q(y_q) / Σ_r c_r T_r(y_q); unbiased,
+//!   O(k²) target evaluations (and shadow rays with visibility reuse).
+//! - `pairwise`: pairwise MIS with confidence weights, O(k): the canonical input (index 0,
+//!   the pixel's own) is paired with each of the n neighbours j; pair j gets the share
+//!   s_j = (c_j + c_0/n) / Σc of the unit and splits it by the balance heuristic with the
+//!   counts c_j and c_0/n. The weights add up to 1 wherever T_0 > 0, which covers the
+//!   integrand, so the result is unbiased; with equal targets m_q = c_q / Σc.
+//!
+//! Frames are sequential (each needs the previous one); inside a frame, pixels are processed
+//! in fixed groups of [`PIXEL_GROUP`] with their own random streams, so a rendering depends
+//! only on the seed and the number of frames, never on the threads or the pass sizes.
+
+use std::fmt;
+use std::str::FromStr;
+
+use rand::RngExt;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::Scene;
+use super::geometry::Point;
+use super::render::{Prepared, SceneBlocks, Scratch, Tally};
+use crate::core::error::{CoreError, Result};
+use crate::core::limits;
+use crate::core::parallel::{ChunkRng, Control, chunk_rng};
+use crate::core::sampling::select_batch;
+
+/// Pixels per random stream (and per task) within a stage of a frame.
+pub const PIXEL_GROUP: usize = 16;
+
+/// The MIS weights of a combination of reservoirs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mis {
+    /// c_q / Σc: biased where the supports differ.
+    Uniform,
+    /// The generalized balance heuristic, unbiased, O(k²).
+    Balance,
+    /// Pairwise MIS with confidence weights, unbiased, O(k).
+    #[default]
+    Pairwise,
+}
+
+impl Mis {
+    pub const ALL: [Mis; 3] = [Mis::Uniform, Mis::Balance, Mis::Pairwise];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Mis::Uniform => "uniform",
+            Mis::Balance => "balance",
+            Mis::Pairwise => "pairwise",
+        }
+    }
+
+    /// Whether the weights give an unbiased estimate.
+    pub fn unbiased(self) -> bool {
+        self != Mis::Uniform
+    }
+}
+
+impl fmt::Display for Mis {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Mis {
+    type Err = CoreError;
+
+    fn from_str(s: &str) -> Result<Mis> {
+        let key = s.trim().to_ascii_lowercase();
+        Mis::ALL
+            .into_iter()
+            .find(|m| m.name() == key)
+            .ok_or_else(|| {
+                CoreError::parameter(
+                    "mis",
+                    format!(
+                        "unknown MIS weights `{}` (known: uniform, balance, pairwise)",
+                        crate::core::expr::shorten(s.trim())
+                    ),
+                )
+            })
+    }
+}
+
+/// Spatial reuse: `k` neighbours within `radius` pixels, `iterations` times per frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Spatial {
+    pub k: u32,
+    pub radius: u32,
+    pub iterations: u32,
+}
+
+impl Spatial {
+    /// Parses `K,RADIUS,ITERATIONS` (each a whole number within its limit) or `off`.
+    pub fn parse(s: &str) -> Result<Option<Spatial>> {
+        let text = s.trim();
+        if text.eq_ignore_ascii_case("off") || text.eq_ignore_ascii_case("none") {
+            return Ok(None);
+        }
+        let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+        let bad = || {
+            CoreError::parameter(
+                "spatial",
+                format!(
+                    "`{}` is not K,RADIUS,ITERATIONS (e.g. 3,8,2) or off",
+                    crate::core::expr::shorten(text)
+                ),
+            )
+        };
+        let [k, r, i] = parts.as_slice() else {
+            return Err(bad());
+        };
+        let num = |t: &str, limit: &limits::CountLimit| -> Result<u32> {
+            let v: u64 = t.parse().map_err(|_| bad())?;
+            Ok(limit.check(v)? as u32)
+        };
+        let s = Spatial {
+            k: num(k, &limits::REUSE_NEIGHBOURS)?,
+            radius: num(r, &limits::REUSE_RADIUS)?,
+            iterations: num(i, &limits::REUSE_ITERATIONS)?,
+        };
+        Ok((s.k > 0 && s.iterations > 0).then_some(s))
+    }
+}
+
+/// How ReSTIR reuses reservoirs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Reuse {
+    /// Spatial reuse (None: off).
+    pub spatial: Option<Spatial>,
+    /// Temporal reuse with this confidence cap, in multiples of M (None: off).
+    pub temporal: Option<f64>,
+    /// Trace each initial sample's shadow ray before reuse.
+    pub visibility: bool,
+    pub mis: Mis,
+}
+
+/// The course's default confidence cap (20 × M).
+pub const DEFAULT_CONFIDENCE_CAP: f64 = 20.0;
+
+impl Default for Reuse {
+    /// The best settings measured on `many-lights` (see the README's scene section).
+    fn default() -> Self {
+        Reuse {
+            spatial: Some(Spatial {
+                k: 3,
+                radius: 8,
+                iterations: 2,
+            }),
+            temporal: Some(DEFAULT_CONFIDENCE_CAP),
+            visibility: true,
+            mis: Mis::Pairwise,
+        }
+    }
+}
+
+impl Reuse {
+    /// Checks the settings against the limits.
+    pub fn check(&self) -> Result<()> {
+        if let Some(s) = self.spatial {
+            limits::REUSE_NEIGHBOURS.check(s.k as u64)?;
+            limits::REUSE_RADIUS.check(s.radius as u64)?;
+            limits::REUSE_ITERATIONS.check(s.iterations as u64)?;
+        }
+        if let Some(cap) = self.temporal {
+            limits::CONFIDENCE_CAP.check(cap)?;
+        }
+        Ok(())
+    }
+
+    /// A short description, e.g. `spatial 3,8,2 · temporal ×20 · visibility · pairwise`.
+    pub fn label(&self) -> String {
+        let mut parts = Vec::new();
+        match self.spatial {
+            Some(s) if s.k > 0 && s.iterations > 0 => {
+                parts.push(format!("spatial {},{},{}", s.k, s.radius, s.iterations))
+            }
+            _ => parts.push("no spatial".to_string()),
+        }
+        match self.temporal {
+            Some(cap) => parts.push(format!("temporal ×{}", crate::core::num::Num(cap))),
+            None => parts.push("no temporal".to_string()),
+        }
+        if self.visibility {
+            parts.push("visibility".to_string());
+        }
+        parts.push(self.mis.name().to_string());
+        parts.join(" · ")
+    }
+
+    /// Whether resampling targets include visibility (visibility reuse, unbiased weights).
+    fn visible_targets(&self) -> bool {
+        self.visibility && self.mis.unbiased()
+    }
+}
+
+/// A pixel's reservoir between the stages of a frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct Res {
+    y: Point,
+    light: u32,
+    /// The unbiased contribution weight (0: no sample, or it was found occluded).
+    w: f64,
+    /// Confidence: the candidates this reservoir stands for.
+    c: f64,
+}
+
+/// One input of a combination: a reservoir and the pixel it belongs to.
+#[derive(Debug, Clone, Copy)]
+struct Input {
+    r: Res,
+    owner: usize,
+}
+
+/// The state a ReSTIR rendering carries from frame to frame.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(super) struct History {
+    /// The final reservoir of every pixel in the last frame (empty before the first).
+    prev: Vec<Res>,
+}
+
+/// What a frame needs to know.
+struct Frame<'a> {
+    p: &'a Prepared,
+    reuse: Reuse,
+    m: u64,
+    pixels: usize,
+    control: &'a Control,
+}
+
+impl Frame<'_> {
+    fn x(&self, i: usize) -> Point {
+        Scene::pixel_centre(i, self.pixels)
+    }
+
+    /// Runs `f(pixel, rng, tally)` for every pixel, in fixed groups with their own streams
+    /// under `seed`; the results in pixel order and the counters.
+    fn stage<T: Send>(
+        &self,
+        seed: u64,
+        f: impl Fn(usize, &mut ChunkRng, &mut Scratch, &mut Tally) -> Result<T> + Sync,
+    ) -> Result<(Vec<T>, Tally)> {
+        let groups = self.pixels.div_ceil(PIXEL_GROUP);
+        let parts: Vec<(Vec<T>, Tally)> = (0..groups)
+            .into_par_iter()
+            .map(|g| {
+                if self.control.stop()? {
+                    return Err(CoreError::Deadline);
+                }
+                let mut rng = chunk_rng(seed, g as u64);
+                let (mut tally, mut scratch) = (Tally::default(), Scratch::default());
+                let end = ((g + 1) * PIXEL_GROUP).min(self.pixels);
+                let out = (g * PIXEL_GROUP..end)
+                    .map(|i| f(i, &mut rng, &mut scratch, &mut tally))
+                    .collect::<Result<Vec<T>>>()?;
+                Ok((out, tally))
+            })
+            .collect::<Result<_>>()?;
+        let mut tally = Tally::default();
+        let mut out = Vec::with_capacity(self.pixels);
+        for (o, t) in parts {
+            out.extend(o);
+            tally.add(&t);
+        }
+        Ok((out, tally))
+    }
+
+    /// Pixel i's RIS reservoir of M candidates, visibility-tested with visibility reuse.
+    fn initial(
+        &self,
+        i: usize,
+        rng: &mut ChunkRng,
+        s: &mut Scratch,
+        tally: &mut Tally,
+    ) -> Result<Res> {
+        let x = self.x(i);
+        let sel = select_batch(
+            &mut SceneBlocks {
+                prepared: self.p,
+                x,
+                s,
+            },
+            self.m,
+            rng,
+            Some(self.control),
+        )?;
+        tally.candidates += self.m;
+        let c = self.m as f64;
+        let Some((y, light)) = sel.item else {
+            tally.nulls += 1;
+            return Ok(Res {
+                c,
+                ..Res::default()
+            });
+        };
+        let target = self.p.target(x, y, light);
+        let mut w = if target > 0.0 {
+            sel.mean_weight / target
+        } else {
+            0.0
+        };
+        if self.reuse.visibility && w > 0.0 && !self.p.visible(x, y, tally) {
+            w = 0.0;
+        }
+        Ok(Res { y, light, w, c })
+    }
+
+    /// The resampling target of pixel `r` at the sample of input `q`. With visible targets
+    /// the shadow ray from x_r is traced unless q belongs to r (its sample is then known to
+    /// be visible from x_r: a reservoir with W > 0 only holds such samples).
+    fn target(&self, r: usize, q: &Input, tally: &mut Tally) -> f64 {
+        let x = self.x(r);
+        let t = self.p.target(x, q.r.y, q.r.light);
+        if t > 0.0
+            && self.reuse.visible_targets()
+            && r != q.owner
+            && !self.p.visible(x, q.r.y, tally)
+        {
+            0.0
+        } else {
+            t
+        }
+    }
+
+    /// Combines `inputs` (input 0 is pixel i's own) into pixel i's new reservoir.
+    fn combine(&self, i: usize, inputs: &[Input], rng: &mut ChunkRng, tally: &mut Tally) -> Res {
+        let n = inputs.len();
+        let c_sum: f64 = inputs.iter().map(|q| q.r.c).sum();
+        // Resampling weights w_q = m_q(y_q) T_i(y_q) W_q; an input without a sample (W = 0)
+        // gives nothing, though its confidence and target still count in the others' m.
+        let mut ws = [0.0f64; limits::REUSE_NEIGHBOURS.max as usize + 2];
+        let mut total = 0.0;
+        let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+        for (qi, q) in inputs.iter().enumerate() {
+            if !(q.r.w > 0.0) {
+                continue;
+            }
+            let t_i = self.target(i, q, tally);
+            if t_i == 0.0 {
+                continue;
+            }
+            let m = match self.reuse.mis {
+                Mis::Uniform => q.r.c / c_sum,
+                Mis::Balance => {
+                    let mut den = 0.0;
+                    let mut own = 0.0;
+                    for (ri, r) in inputs.iter().enumerate() {
+                        let t = if ri == 0 {
+                            t_i
+                        } else {
+                            self.target(r.owner, q, tally)
+                        };
+                        if ri == qi {
+                            own = r.r.c * t;
+                        }
+                        den += r.r.c * t;
+                    }
+                    ratio(own, den)
+                }
+                Mis::Pairwise if n == 1 => 1.0,
+                Mis::Pairwise => {
+                    let k = (n - 1) as f64;
+                    let c0 = inputs[0].r.c / k;
+                    if qi == 0 {
+                        inputs[1..]
+                            .iter()
+                            .map(|j| {
+                                let share = (j.r.c + c0) / c_sum;
+                                let t_j = self.target(j.owner, q, tally);
+                                share * ratio(c0 * t_i, j.r.c * t_j + c0 * t_i)
+                            })
+                            .sum()
+                    } else {
+                        let share = (q.r.c + c0) / c_sum;
+                        let t_q = self.target(q.owner, q, tally);
+                        share * ratio(q.r.c * t_q, q.r.c * t_q + c0 * t_i)
+                    }
+                }
+            };
+            ws[qi] = m * t_i * q.r.w;
+            total += ws[qi];
+        }
+        let base = Res {
+            c: c_sum,
+            ..inputs[0].r
+        };
+        if !(total > 0.0) || !total.is_finite() {
+            return Res { w: 0.0, ..base };
+        }
+        let u = rng.random::<f64>() * total;
+        let mut acc = 0.0;
+        let mut pick = None;
+        for (qi, &w) in ws[..n].iter().enumerate() {
+            if w > 0.0 {
+                pick = Some(qi);
+                acc += w;
+                if u < acc {
+                    break;
+                }
+            }
+        }
+        let Some(qi) = pick else {
+            return Res { w: 0.0, ..base };
+        };
+        let q = &inputs[qi];
+        // T_i(y) > 0 for the kept sample (its weight was positive), known without a new ray.
+        let t = self.p.target(self.x(i), q.r.y, q.r.light);
+        Res {
+            y: q.r.y,
+            light: q.r.light,
+            w: total / t,
+            c: c_sum,
+        }
+    }
+
+    /// k distinct neighbours of pixel i within the radius, uniformly (Floyd's sampling).
+    fn neighbours(&self, i: usize, s: Spatial, rng: &mut ChunkRng, out: &mut Vec<usize>) {
+        out.clear();
+        let r = s.radius as usize;
+        let lo = i.saturating_sub(r);
+        let hi = (i + r).min(self.pixels - 1);
+        let window = hi - lo; // pixels in [lo, hi] other than i
+        let k = (s.k as usize).min(window);
+        let to_pixel = |t: usize| if lo + t >= i { lo + t + 1 } else { lo + t };
+        for j in window - k..window {
+            let t = rng.random_range(0..=j);
+            let p = to_pixel(t);
+            out.push(if out.contains(&p) { to_pixel(j) } else { p });
+        }
+    }
+
+    /// Pixel i's value of the frame: f(y) W = p̂_i(y) V_i(y) W.
+    fn shade(&self, i: usize, r: &Res, tally: &mut Tally) -> Result<f64> {
+        if !(r.w > 0.0) {
+            return Ok(0.0);
+        }
+        let x = self.x(i);
+        let t = self.p.target(x, r.y, r.light);
+        // With visible targets a kept sample is visible from x_i; otherwise trace the ray.
+        let visible = self.reuse.visible_targets() || self.p.visible(x, r.y, tally);
+        let v = if visible { t * r.w } else { 0.0 };
+        if !v.is_finite() {
+            return Err(self.p.overflow(i, x, v));
+        }
+        Ok(v)
+    }
+}
+
+/// Renders one frame (pass `frame` of the rendering under `seed`): each pixel's value, the
+/// counters, and `history` advanced. `history` is left unchanged when the control stops it.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn frame(
+    p: &Prepared,
+    reuse: Reuse,
+    m: u64,
+    pixels: usize,
+    seed: u64,
+    history: &mut History,
+    control: &Control,
+) -> Result<(Vec<f64>, Tally)> {
+    let f = Frame {
+        p,
+        reuse,
+        m,
+        pixels,
+        control,
+    };
+    let stage_seed = |stage: u64| super::render::pass_seed(seed, stage + 1);
+    let prev = &history.prev;
+    let cap = reuse.temporal.map(|c| c * m as f64);
+    // Initial candidates, visibility reuse, temporal reuse.
+    let (mut cur, mut tally) = f.stage(stage_seed(0), |i, rng, s, tally| {
+        let own = f.initial(i, rng, s, tally)?;
+        Ok(match (cap, prev.get(i)) {
+            (Some(cap), Some(old)) => {
+                let old = Res {
+                    c: old.c.min(cap),
+                    ..*old
+                };
+                f.combine(
+                    i,
+                    &[Input { r: own, owner: i }, Input { r: old, owner: i }],
+                    rng,
+                    tally,
+                )
+            }
+            _ => own,
+        })
+    })?;
+    // Spatial reuse, from the previous iteration's reservoirs.
+    if let Some(s) = reuse
+        .spatial
+        .filter(|s| s.k > 0 && s.iterations > 0 && pixels > 1)
+    {
+        for it in 0..s.iterations as u64 {
+            let from = &cur;
+            let (next, t) = f.stage(stage_seed(1 + it), |i, rng, _, tally| {
+                let mut picked = Vec::with_capacity(s.k as usize);
+                f.neighbours(i, s, rng, &mut picked);
+                let mut inputs = Vec::with_capacity(picked.len() + 1);
+                inputs.push(Input {
+                    r: from[i],
+                    owner: i,
+                });
+                inputs.extend(picked.iter().map(|&j| Input {
+                    r: from[j],
+                    owner: j,
+                }));
+                Ok(f.combine(i, &inputs, rng, tally))
+            })?;
+            tally.add(&t);
+            cur = next;
+        }
+    }
+    let mut values = Vec::with_capacity(pixels);
+    for (i, r) in cur.iter().enumerate() {
+        values.push(f.shade(i, r, &mut tally)?);
+    }
+    control.add_done(pixels as u64);
+    if reuse.temporal.is_some() {
+        history.prev = cur;
+    }
+    Ok((values, tally))
+}
