@@ -20,11 +20,16 @@ fn table_lists_every_method() {
         "{out}"
     );
     assert!(lines[0].contains("equal samples, 8 per pixel"), "{out}");
+    // With ReSTIR among the methods, its reuse settings come before the header.
+    assert!(lines[1].starts_with("restir: spatial 3,8,2"), "{out}");
+    let lines = &lines[1..];
     for col in [
         "method",
         "M",
         "spp",
         "mse",
+        "bias",
+        "± se",
         "seconds",
         "shadow tests",
         "efficiency",
@@ -36,7 +41,7 @@ fn table_lists_every_method() {
         .iter()
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
-    assert_eq!(methods, ["is", "ris", "streaming-ris"]);
+    assert_eq!(methods, ["is", "ris", "streaming-ris", "restir"]);
     assert!(lines[2].ends_with("1.00×"), "{out}");
     let ris: Vec<&str> = lines[3].split_whitespace().collect();
     assert_eq!((ris[1], ris[2]), ("8", "8"), "{out}");
@@ -53,13 +58,20 @@ fn json_has_the_documented_keys() {
     assert_eq!(doc["equal_time"], false);
     assert_eq!(doc["spp"], 16);
     let r = runs(&doc);
-    assert_eq!(r.len(), 3);
-    for (run, method) in r.iter().zip(["is", "ris", "streaming-ris"]) {
+    assert_eq!(r.len(), 4);
+    assert_eq!(doc["restir"]["mis"], "pairwise");
+    assert_eq!(doc["restir"]["spatial"]["k"], 3);
+    assert_eq!(doc["restir"]["confidence_cap"], 20.0);
+    for (run, method) in r.iter().zip(["is", "ris", "streaming-ris", "restir"]) {
         assert_eq!(run["method"], method);
+        assert_eq!(run["runs"], 1);
+        // One run: the bias is there, its standard error is absent.
+        assert!(run["bias"].is_f64() && run["bias_se"].is_null(), "{run}");
         for key in [
             "m",
             "spp",
             "mse",
+            "bias",
             "seconds",
             "shadow_tests",
             "efficiency",
@@ -98,7 +110,7 @@ fn csv_has_one_row_per_pixel_and_the_totals_of_the_json() {
     assert_eq!(
         lines[0],
         "x,reference,is_m1,is_m1_std_error,ris_m4,ris_m4_std_error,\
-         streaming-ris_m4,streaming-ris_m4_std_error"
+         streaming-ris_m4,streaming-ris_m4_std_error,restir_m4,restir_m4_std_error"
     );
     let scene = ris_lab::core::scene::Scene::builtin("penumbra").unwrap();
     let reference =
@@ -106,7 +118,7 @@ fn csv_has_one_row_per_pixel_and_the_totals_of_the_json() {
             .unwrap();
     for (i, line) in lines[1..9].iter().enumerate() {
         let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
-        assert_eq!(cells.len(), 8, "{line}");
+        assert_eq!(cells.len(), 10, "{line}");
         assert_eq!(cells[0], (i as f64 + 0.5) / 8.0, "{line}");
         assert_eq!(cells[1], reference[i], "{line}");
         assert!(
@@ -131,7 +143,8 @@ fn csv_has_one_row_per_pixel_and_the_totals_of_the_json() {
             .unwrap_or(f64::NAN);
         assert!((csv_mse - mse).abs() <= 1e-15 * mse, "{line} vs {mse}");
     }
-    assert_eq!(lines.len(), 13, "{out}");
+    assert!(lines[14].starts_with("# restir,\"spatial 3,8,2"), "{out}");
+    assert_eq!(lines.len(), 15, "{out}");
 }
 
 #[test]
@@ -271,6 +284,25 @@ fn bad_input_is_one_line_and_exit_2() {
     assert_mentions(&e, &["M values"]);
     let e = fails_one_line(&["scene", "--scene", "penumbra", "--sweep-occluders", "5"]);
     assert_mentions(&e, &["occluder count", "5", "only 1"]);
+    // ReSTIR's reuse options.
+    let e = fails_one_line(&["scene", "--method", "restir", "--spatial", "3,8"]);
+    assert_mentions(&e, &["3,8", "K,RADIUS,ITERATIONS"]);
+    let e = fails_one_line(&["scene", "--method", "restir", "--spatial", "33,8,1"]);
+    assert_mentions(&e, &["spatial neighbours", "33", "32"]);
+    let e = fails_one_line(&["scene", "--method", "restir", "--spatial", "3,0,1"]);
+    assert_mentions(&e, &["spatial radius", "0"]);
+    let e = fails_one_line(&["scene", "--method", "restir", "--spatial", "3,8,99"]);
+    assert_mentions(&e, &["spatial iterations", "99"]);
+    let e = fails_one_line(&["scene", "--method", "restir", "--confidence-cap", "0"]);
+    assert_mentions(&e, &["confidence cap", "0"]);
+    let e = fails_one_line(&["scene", "--method", "restir", "--confidence-cap", "nan"]);
+    assert_mentions(&e, &["confidence cap"]);
+    let e = fails_one_line(&["scene", "--method", "restir", "--mis", "magic"]);
+    assert_mentions(&e, &["magic", "pairwise"]);
+    let e = fails_one_line(&["scene", "--runs", "0"]);
+    assert_mentions(&e, &["runs", "0"]);
+    let e = fails_one_line(&["scene", "--runs", "1e9"]);
+    assert_mentions(&e, &["runs", "10000"]);
 
     let dir = std::env::temp_dir().join(format!("ris-lab-cli-scene-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -490,3 +490,38 @@ proptest! {
         }
     }
 }
+
+// ------------------------------------------------------------------ ReSTIR's options
+
+proptest! {
+    #![proptest_config(fixed(512))]
+
+    /// `--spatial` and `--mis` texts parse into settings within the limits, or are refused
+    /// with a message; parsed settings pass the reuse check.
+    #[test]
+    fn reuse_options_parse_within_limits_or_are_refused(
+        text in prop_oneof![
+            "[0-9]{1,6},[0-9]{1,6},[0-9]{1,3}",
+            "[-0-9, .e]{0,16}",
+            "(off|OFF|none| off )",
+        ],
+        mis in "[a-zA-Z ]{0,10}",
+    ) {
+        use ris_lab::core::limits;
+        use ris_lab::core::scene::{Mis, Reuse, Spatial};
+        match Spatial::parse(&text) {
+            Ok(Some(s)) => {
+                prop_assert!(s.k >= 1 && s.k as u64 <= limits::REUSE_NEIGHBOURS.max);
+                prop_assert!(limits::REUSE_RADIUS.contains(s.radius as u64));
+                prop_assert!(s.iterations >= 1 && s.iterations as u64 <= limits::REUSE_ITERATIONS.max);
+                let r = Reuse { spatial: Some(s), ..Reuse::default() };
+                prop_assert!(r.check().is_ok());
+            }
+            Ok(None) => {}
+            Err(e) => prop_assert!(!e.to_string().is_empty() && e.to_string().len() < 400),
+        }
+        if let Err(e) = mis.parse::<Mis>() {
+            prop_assert!(e.to_string().contains("pairwise"));
+        }
+    }
+}
