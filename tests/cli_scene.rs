@@ -21,7 +21,7 @@ fn table_lists_every_method() {
     );
     assert!(lines[0].contains("equal samples, 8 per pixel"), "{out}");
     // With ReSTIR among the methods, its reuse settings come before the header.
-    assert!(lines[1].starts_with("restir: spatial 3,8,2"), "{out}");
+    assert!(lines[1].starts_with("restir: spatial 2,8,1"), "{out}");
     let lines = &lines[1..];
     for col in [
         "method",
@@ -60,8 +60,9 @@ fn json_has_the_documented_keys() {
     let r = runs(&doc);
     assert_eq!(r.len(), 4);
     assert_eq!(doc["restir"]["mis"], "pairwise");
-    assert_eq!(doc["restir"]["spatial"]["k"], 3);
-    assert_eq!(doc["restir"]["confidence_cap"], 20.0);
+    assert_eq!(doc["restir"]["spatial"]["k"], 2);
+    assert_eq!(doc["restir"]["temporal"], false);
+    assert!(doc["restir"]["confidence_cap"].is_null());
     for (run, method) in r.iter().zip(["is", "ris", "streaming-ris", "restir"]) {
         assert_eq!(run["method"], method);
         assert_eq!(run["runs"], 1);
@@ -143,7 +144,7 @@ fn csv_has_one_row_per_pixel_and_the_totals_of_the_json() {
             .unwrap_or(f64::NAN);
         assert!((csv_mse - mse).abs() <= 1e-15 * mse, "{line} vs {mse}");
     }
-    assert!(lines[14].starts_with("# restir,\"spatial 3,8,2"), "{out}");
+    assert!(lines[14].starts_with("# restir,\"spatial 2,8,1"), "{out}");
     assert_eq!(lines.len(), 15, "{out}");
 }
 

@@ -54,23 +54,23 @@ pub enum Switch {
     Off,
 }
 
-/// The reuse options of ReSTIR, their defaults the best settings measured on many-lights.
+/// The reuse options of ReSTIR; the defaults are [`Reuse::default`]'s.
 #[derive(Debug, Args)]
 pub struct ReuseArgs {
     /// ReSTIR's spatial reuse: K neighbours within RADIUS pixels, ITERATIONS times per pass
     /// (or `off`).
     #[arg(long, value_parser = parse::spatial, value_name = "K,RADIUS,ITERATIONS|off",
-          default_value = "3,8,2")]
+          default_value = "2,8,1")]
     pub spatial: parse::SpatialChoice,
     /// ReSTIR's temporal reuse: each pixel's reservoir of the previous pass joins the next.
-    #[arg(long, value_enum, num_args = 0..=1, default_value = "on", default_missing_value = "on")]
+    #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
     pub temporal: Switch,
     /// The previous pass's reservoir counts for at most C × M candidates.
     #[arg(long, value_parser = parse::confidence_cap, value_name = "C",
           default_value_t = DEFAULT_CONFIDENCE_CAP)]
     pub confidence_cap: f64,
     /// Trace each initial sample's shadow ray before reuse (occluded samples do not spread).
-    #[arg(long, value_enum, num_args = 0..=1, default_value = "on", default_missing_value = "on")]
+    #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
     pub visibility_reuse: Switch,
     /// MIS weights of the combinations: uniform (1/M, biased), balance (unbiased, O(k²)) or
     /// pairwise (unbiased, O(k)).

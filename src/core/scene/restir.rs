@@ -38,7 +38,7 @@ use std::str::FromStr;
 
 use rand::RngExt;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::Scene;
 use super::geometry::Point;
@@ -52,7 +52,7 @@ use crate::core::sampling::select_batch;
 pub const PIXEL_GROUP: usize = 16;
 
 /// The MIS weights of a combination of reservoirs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Mis {
     /// c_q / Σc: biased where the supports differ.
@@ -108,7 +108,7 @@ impl FromStr for Mis {
 }
 
 /// Spatial reuse: `k` neighbours within `radius` pixels, `iterations` times per frame.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Spatial {
     pub k: u32,
     pub radius: u32,
@@ -149,7 +149,8 @@ impl Spatial {
 }
 
 /// How ReSTIR reuses reservoirs.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Reuse {
     /// Spatial reuse (None: off).
     pub spatial: Option<Spatial>,
@@ -164,16 +165,21 @@ pub struct Reuse {
 pub const DEFAULT_CONFIDENCE_CAP: f64 = 20.0;
 
 impl Default for Reuse {
-    /// The best settings measured on `many-lights` (see the README's scene section).
+    /// Two neighbours within 8 pixels, once per pass, pairwise MIS; no temporal reuse and no
+    /// visibility reuse. On `many-lights` (`ris-lab bench --scene`) no unbiased setting beat
+    /// RIS at equal time: shadow rays cost 36 candidates there, visibility-aware reuse
+    /// needs two more rays per neighbour, and temporal reuse of a still scene re-weights the
+    /// same candidates while it correlates the passes. This one costs no extra ray and came
+    /// within the noise of the best.
     fn default() -> Self {
         Reuse {
             spatial: Some(Spatial {
-                k: 3,
+                k: 2,
                 radius: 8,
-                iterations: 2,
+                iterations: 1,
             }),
-            temporal: Some(DEFAULT_CONFIDENCE_CAP),
-            visibility: true,
+            temporal: None,
+            visibility: false,
             mis: Mis::Pairwise,
         }
     }
@@ -193,7 +199,7 @@ impl Reuse {
         Ok(())
     }
 
-    /// A short description, e.g. `spatial 3,8,2 · temporal ×20 · visibility · pairwise`.
+    /// A short description, e.g. `spatial 2,8,1 · temporal ×20 · visibility · pairwise`.
     pub fn label(&self) -> String {
         let mut parts = Vec::new();
         match self.spatial {
