@@ -797,7 +797,11 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     let app = h.state();
     assert_eq!(app.shown_status().error, None);
     let o = app.views.scene.result.as_ref().expect("a scene result");
-    assert_eq!(o.runs.len(), 3);
+    assert_eq!(o.runs.len(), 4);
+    assert_eq!(
+        o.runs[3].scored.image.method,
+        ris_lab::core::estimators::Estimator::Restir
+    );
     assert_eq!(o.reference.len(), 128);
     for r in o.runs.iter().map(|r| &r.scored) {
         assert_eq!(r.image.spp, 16);
@@ -810,6 +814,24 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     settle(&mut h);
     let o = h.state().views.scene.result.as_ref().unwrap();
     assert!(o.runs.iter().any(|r| r.scored.image.m == 32));
+    // ReSTIR's controls rerun it with the new reuse, and runs give the bias a standard error.
+    h.get_by_role_and_label(Role::Slider, "neighbours k")
+        .set_value_accesskit(4.0);
+    h.get_by_role_and_label(Role::Slider, "runs")
+        .set_value_accesskit(3.0);
+    settle(&mut h);
+    let o = h.state().views.scene.result.as_ref().unwrap();
+    assert_eq!(o.reuse.and_then(|r| r.spatial).map(|s| s.k), Some(4));
+    assert!(
+        o.runs
+            .iter()
+            .all(|r| r.scored.runs == 3 && r.scored.bias_se.is_some())
+    );
+    assert!(h.query_all_by_label_contains("restir error").count() >= 1);
+    // Without ReSTIR, three methods.
+    h.get_by_label("ReSTIR").click();
+    settle(&mut h);
+    assert_eq!(h.state().views.scene.result.as_ref().unwrap().runs.len(), 3);
 }
 
 #[test]

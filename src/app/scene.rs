@@ -1,6 +1,7 @@
 //! The scene view: flatland direct lighting. The scene to scale, the receiver's radiance by
-//! importance sampling, RIS and streaming RIS against the exact reference (as curves and
-//! as colour strips), their errors against time, and the numbers. Clicking the receiver
+//! importance sampling, RIS, streaming RIS and ReSTIR against the exact reference (as curves
+//! and as colour strips), their signed errors averaged over independent runs (bias strips),
+//! their errors against time, and the numbers. Clicking the receiver
 //! opens that point's 1-D resampling problem in the distribution view.
 
 use std::sync::Arc;
@@ -14,7 +15,7 @@ use super::settings::Settings;
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::estimators::Estimator;
 use crate::core::limits;
-use crate::core::scene::{Goal, Scene, Scored};
+use crate::core::scene::{Goal, Mis, Reuse, Scene, Scored, Spatial};
 use crate::worker::{Job, Output, SceneOutput, SceneSource};
 
 /// Colour of each method's curves.
@@ -22,9 +23,13 @@ pub fn method_color(m: Estimator) -> Color32 {
     match m {
         Estimator::Ris => Color32::from_rgb(0xf2, 0x9e, 0x4c),
         Estimator::StreamingRis => Color32::from_rgb(0x5c, 0xc2, 0x6b),
+        Estimator::Restir => Color32::from_rgb(0xcc, 0x79, 0xa7),
         _ => Color32::from_rgb(0x99, 0x99, 0x99),
     }
 }
+
+/// The most independent runs the app renders at once (each method's runs share its time).
+pub const MAX_APP_RUNS: u64 = 16;
 
 /// Settings of the scene view.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,6 +46,12 @@ pub struct SceneSettings {
     pub pixels: usize,
     /// The receiver point whose 1-D problem the distribution view shows, if one was clicked.
     pub point: Option<f64>,
+    /// Render with ReSTIR too.
+    pub restir: bool,
+    /// How ReSTIR reuses reservoirs.
+    pub reuse: Reuse,
+    /// Independent renderings of every method; their signed errors are averaged (the bias).
+    pub runs: u64,
 }
 
 impl Default for SceneSettings {
@@ -53,6 +64,9 @@ impl Default for SceneSettings {
             spp: 64,
             pixels: 256,
             point: None,
+            restir: true,
+            reuse: Reuse::default(),
+            runs: 1,
         }
     }
 }
@@ -78,9 +92,15 @@ impl View for SceneView {
         s: &Settings,
         _ctx: &ViewCtx,
     ) -> Result<Option<Job>, String> {
+        let mut methods = vec![Estimator::Is, Estimator::Ris, Estimator::StreamingRis];
+        if own.restir {
+            methods.push(Estimator::Restir);
+        }
         Ok(Some(Job::Scene {
             scene: SceneSource::Named(own.scene.trim().to_string()),
-            methods: vec![Estimator::Is, Estimator::Ris, Estimator::StreamingRis],
+            methods,
+            reuse: own.reuse,
+            runs: limits::RUNS.clamp(own.runs).min(MAX_APP_RUNS),
             m: limits::M.clamp(own.m),
             spp: limits::SPP.clamp(own.spp),
             pixels: limits::PIXELS.clamp(own.pixels as u64) as usize,
@@ -123,7 +143,7 @@ impl View for SceneView {
         };
         Some(
             crate::report::SceneRenders {
-                reuse: None,
+                reuse: o.reuse,
                 scene: &o.scene,
                 reference: &o.reference,
                 runs: &runs,
@@ -220,6 +240,76 @@ fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
             )
             .on_hover_text("Samples per pixel of each method.");
         }
+        ui.add(egui::Slider::new(&mut sc.runs, 1..=MAX_APP_RUNS).text("runs"))
+            .on_hover_text(
+                "Independent renderings of every method (sharing its time). The bias strip \
+                 shows their signed error averaged: noise shrinks with more runs, bias stays.",
+            );
+    });
+    reuse_ui(ui, sc);
+}
+
+/// ReSTIR's reuse controls.
+fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().slider_width = 90.0;
+        ui.checkbox(&mut sc.restir, "ReSTIR")
+            .on_hover_text("Also render with reservoir reuse across pixels and passes.");
+        if !sc.restir {
+            return;
+        }
+        let r = &mut sc.reuse;
+        let mut spatial = r.spatial.unwrap_or(Spatial {
+            k: 0,
+            radius: 8,
+            iterations: 1,
+        });
+        ui.add(egui::Slider::new(&mut spatial.k, 0..=16).text("neighbours k"))
+            .on_hover_text("Spatial reuse: neighbours combined per iteration (0: none).");
+        ui.add(
+            egui::Slider::new(&mut spatial.radius, 1..=64)
+                .logarithmic(true)
+                .text("radius (pixels)"),
+        )
+        .on_hover_text("Neighbours are picked uniformly within this many pixels.");
+        ui.add(egui::Slider::new(&mut spatial.iterations, 1..=4).text("iterations"))
+            .on_hover_text("Spatial reuse passes per frame.");
+        r.spatial = (spatial.k > 0).then_some(spatial);
+        let mut temporal = r.temporal.is_some();
+        ui.checkbox(&mut temporal, "temporal")
+            .on_hover_text("Combine each pixel's reservoir with its own from the previous pass.");
+        if temporal {
+            let mut cap = r
+                .temporal
+                .unwrap_or(crate::core::scene::DEFAULT_CONFIDENCE_CAP);
+            ui.add(
+                egui::Slider::new(&mut cap, 1.0..=100.0)
+                    .logarithmic(true)
+                    .text("cap ×M"),
+            )
+            .on_hover_text("The previous reservoir counts for at most this many times M.");
+            r.temporal = Some(cap);
+        } else {
+            r.temporal = None;
+        }
+        ui.checkbox(&mut r.visibility, "visibility reuse")
+            .on_hover_text(
+                "Trace each initial sample's shadow ray before reuse, so occluded samples do not \
+             spread (the unbiased weights then trace rays from the neighbours too).",
+            );
+        egui::ComboBox::from_label("MIS weights")
+            .selected_text(r.mis.name())
+            .show_ui(ui, |ui| {
+                for m in Mis::ALL {
+                    let tip = match m {
+                        Mis::Uniform => "c/Σc: biased where supports differ (darkens shadows)",
+                        Mis::Balance => "generalized balance heuristic: unbiased, O(k²)",
+                        Mis::Pairwise => "pairwise MIS: unbiased, O(k)",
+                    };
+                    ui.selectable_value(&mut r.mis, m, m.name())
+                        .on_hover_text(tip);
+                }
+            });
     });
 }
 
@@ -239,8 +329,11 @@ fn show(
     let timed = !reproducible;
     numbers(ui, o, timed);
     let top = ui.cursor().min;
-    let avail = ui.available_height();
-    let plots_h = (avail * 0.5).max(120.0);
+    // The strips (reference, each method's radiance and signed error, a caption) keep
+    // their rows; the plots share what is left, 60 : 40.
+    let strips_h = STRIP_ROW * (2 * o.runs.len() + 2) as f32 + 8.0;
+    let avail = (ui.available_height() - strips_h).max(0.0);
+    let plots_h = (avail * 0.55).max(120.0);
     ui.columns(2, |cols| {
         if let Some(a) = scene_plot(&mut cols[0], &o.scene, s.point, plots_h) {
             action = Some(a);
@@ -253,7 +346,7 @@ fn show(
             );
         }
     });
-    let (a, floor) = radiance_plot(ui, o, s.point, (avail * 0.32).max(100.0));
+    let (a, floor) = radiance_plot(ui, o, s.point, (avail * 0.35).max(100.0));
     if a.is_some() {
         action = a;
     }
@@ -280,6 +373,7 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
                 "M",
                 "spp",
                 "MSE",
+                "bias ± se",
                 "shadow tests",
                 "seconds",
                 "efficiency 1/(MSE·s)",
@@ -297,9 +391,13 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
                 ui.label(mono(crate::report::or_dash(Some(r.mse), |v| {
                     format!("{v:.3e}")
                 })));
+                ui.label(mono(match r.bias_se {
+                    Some(se) => format!("{:+.2e} ± {se:.1e}", r.bias),
+                    None => format!("{:+.2e}", r.bias),
+                }));
                 ui.label(mono(img.shadow_tests.to_string()));
                 if timed {
-                    ui.label(mono(format!("{:.2}", img.seconds)));
+                    ui.label(mono(format!("{:.2}", r.seconds)));
                     ui.label(mono(crate::report::or_dash(r.efficiency, |v| {
                         format!("{v:.3e}")
                     })));
@@ -320,7 +418,9 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
         RichText::new(
             "RIS draws M candidates by light power, weighs them by the unshadowed contribution \
              g and traces one shadow ray for the one it keeps: it pays off when shadow rays \
-             cost much more than candidates. Click the floor to see one point's problem.",
+             cost much more than candidates. ReSTIR then combines each pixel's reservoir with \
+             its neighbours' (spatial) and its own from the last pass (temporal). Click the \
+             floor to see one point's problem.",
         )
         .small()
         .weak(),
@@ -459,8 +559,85 @@ fn error_plot(ui: &mut Ui, o: &SceneOutput, height: f32) {
         });
 }
 
+/// The colour of a signed error `e` on a scale of ±`scale`: blue below 0 (too dark), red
+/// above (too bright), grey at 0.
+fn signed_color(e: f64, scale: f64) -> Color32 {
+    let t = if scale > 0.0 {
+        (e / scale).clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    let grey = 128.0;
+    let (r, g, b) = if t < 0.0 {
+        (
+            grey * (1.0 + t),
+            grey * (1.0 + t),
+            grey + (255.0 - grey) * -t,
+        )
+    } else {
+        (
+            grey + (255.0 - grey) * t,
+            grey * (1.0 - t),
+            grey * (1.0 - t),
+        )
+    };
+    Color32::from_rgb(r.round() as u8, g.round() as u8, b.round() as u8)
+}
+
+/// The height of one strip row with its spacing, in points.
+const STRIP_ROW: f32 = 14.0;
+
+/// A row of cells: `name`, then one cell per pixel coloured by `color`.
+fn strip_row(ui: &mut Ui, name: String, values: &[f64], color: impl Fn(f64) -> Color32) {
+    ui.horizontal(|ui| {
+        let h = STRIP_ROW - 2.0;
+        ui.add_sized([110.0, h], egui::Label::new(RichText::new(name).small()));
+        let w = ui.available_width().max(16.0);
+        let (rect, _) = ui.allocate_exact_size(egui::vec2(w, h), egui::Sense::hover());
+        let n = values.len().max(1);
+        let cell = rect.width() / n as f32;
+        let painter = ui.painter_at(rect);
+        for (i, &v) in values.iter().enumerate() {
+            let x0 = rect.left() + cell * i as f32;
+            let r = egui::Rect::from_min_max(
+                egui::pos2(x0, rect.top()),
+                egui::pos2(x0 + cell + 0.5, rect.bottom()),
+            );
+            painter.rect_filled(r, 0.0, color(v));
+        }
+    });
+}
+
+/// The signed error of every method per pixel, averaged over the runs: noise that shrinks
+/// as runs are added, and bias that does not (ReSTIR's uniform weights with visibility
+/// reuse: blue, too dark, near shadow boundaries).
+fn bias_strips(ui: &mut Ui, o: &SceneOutput) {
+    let Some(runs) = o.runs.first().map(|r| r.scored.runs) else {
+        return;
+    };
+    // One scale for all methods: a tenth of the brightest reference pixel.
+    let scale = 0.1 * o.reference.iter().copied().fold(0.0f64, f64::max);
+    ui.label(
+        RichText::new(format!(
+            "signed error (image − exact) averaged over {runs} run{}: blue too dark, red too \
+             bright, full colour at ±{:.2e} (a tenth of the brightest pixel)",
+            if runs == 1 { "" } else { "s" },
+            scale
+        ))
+        .small()
+        .weak(),
+    );
+    for r in &o.runs {
+        let name = format!("{} error", r.scored.image.method.name());
+        strip_row(ui, name, &r.signed_error, |e| signed_color(e, scale));
+    }
+}
+
 /// One row of coloured cells per method and for the reference: the receiver as it looks.
 fn strips(ui: &mut Ui, o: &SceneOutput) {
+    // The strips come last in the view: their tight spacing changes nothing after them.
+    ui.spacing_mut().item_spacing.y = 2.0;
+    ui.spacing_mut().interact_size.y = STRIP_ROW - 2.0;
     let peak = o.reference.iter().copied().fold(0.0f64, f64::max);
     let tone = |v: f64| -> Color32 {
         let t = if peak > 0.0 {
@@ -479,21 +656,7 @@ fn strips(ui: &mut Ui, o: &SceneOutput) {
         ));
     }
     for (name, values) in rows {
-        ui.horizontal(|ui| {
-            ui.add_sized([110.0, 16.0], egui::Label::new(RichText::new(name).small()));
-            let w = ui.available_width().max(16.0);
-            let (rect, _) = ui.allocate_exact_size(egui::vec2(w, 16.0), egui::Sense::hover());
-            let n = values.len().max(1);
-            let cell = rect.width() / n as f32;
-            let painter = ui.painter_at(rect);
-            for (i, &v) in values.iter().enumerate() {
-                let x0 = rect.left() + cell * i as f32;
-                let r = egui::Rect::from_min_max(
-                    egui::pos2(x0, rect.top()),
-                    egui::pos2(x0 + cell + 0.5, rect.bottom()),
-                );
-                painter.rect_filled(r, 0.0, tone(v));
-            }
-        });
+        strip_row(ui, name, values, tone);
     }
+    bias_strips(ui, o);
 }

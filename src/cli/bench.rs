@@ -99,7 +99,7 @@ const RESTIR_GOAL: f64 = 6.0;
 fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()> {
     use ris_lab::core::estimators::Estimator;
     use ris_lab::core::scene::{
-        Goal, Mis, Reuse, Scored, Spatial, pass_seed, reference, render_with,
+        Goal, Mis, Reuse, Scored, Spatial, reference, render_with, run_seed,
     };
     const RUNS: u64 = 4;
     let control = super::control();
@@ -115,7 +115,7 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
                     reuse,
                     Goal::Seconds(seconds),
                     pixels,
-                    pass_seed(DEFAULT_SEED, r),
+                    run_seed(DEFAULT_SEED, r),
                     &control,
                 )
             })

@@ -10,7 +10,7 @@ use ris_lab::core::estimators::Estimator;
 use ris_lab::core::limits;
 use ris_lab::core::scene::{
     DEFAULT_CONFIDENCE_CAP, Goal, Mis, Reuse, Scene, SceneImage, Scored, SweepConfig, m_sweep,
-    occluder_sweep, pass_seed, reference, render_with,
+    occluder_sweep, reference, render_with, run_seed,
 };
 use ris_lab::report::{
     SceneRenders, m_sweep_json, m_sweep_table, occluder_sweep_json, occluder_sweep_table,
@@ -149,15 +149,6 @@ pub struct SceneArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: SceneFormat,
-}
-
-/// The seed of run `r` of `--runs` (run 0 is the seed itself).
-fn run_seed(seed: u64, r: u64) -> u64 {
-    if r == 0 {
-        seed
-    } else {
-        pass_seed(seed ^ 0x52_554E_5321, r)
-    }
 }
 
 /// The sweeps' M values when only --sweep-occluders is given.

@@ -7,7 +7,7 @@ use crate::core::Problem;
 use crate::core::density::kde::KdeOptions;
 use crate::core::estimators::Estimator;
 use crate::core::sample::SampleConfig;
-use crate::core::scene::Scene;
+use crate::core::scene::{Reuse, Scene};
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
 use crate::core::warning::Warning;
 
@@ -108,6 +108,10 @@ pub enum Job {
         seed: u64,
         /// Seconds per method (equal time); `None` = equal samples (`spp`).
         equal_time: Option<f64>,
+        /// How ReSTIR reuses reservoirs (when it is among the methods).
+        reuse: Reuse,
+        /// Independent renderings of every method (their signed errors averaged: the bias).
+        runs: u64,
     },
 }
 

@@ -414,6 +414,8 @@ mod tests {
             pixels: if equal_time.is_some() { 256 } else { 64 },
             seed: 3,
             equal_time,
+            reuse: crate::core::scene::Reuse::default(),
+            runs: 1,
         }
     }
 
@@ -479,6 +481,34 @@ mod tests {
         // Progress grows to 1.
         assert!(results.windows(2).all(|r| r[0].progress <= r[1].progress));
         assert_eq!(results.last().map(|r| r.progress), Some(1.0));
+    }
+
+    /// ReSTIR among the methods, three runs each: every method's score is over three
+    /// images, run 0 is the job's seed (the same image as a one-run job), and the signed
+    /// error strip is the runs' mean error.
+    #[test]
+    fn scene_job_with_restir_and_runs() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        let methods = vec![Estimator::Is, Estimator::Restir];
+        let mut job = scene_job(methods.clone(), 4, 8, None);
+        if let Job::Scene { runs, .. } = &mut job {
+            *runs = 3;
+        }
+        w.submit(job);
+        let results = w.wait(Duration::from_secs(60));
+        let last = *scene_outputs(&results).last().unwrap();
+        assert_eq!(last.reuse, Some(crate::core::scene::Reuse::default()));
+        w.submit(scene_job(methods, 4, 8, None));
+        let one = w.wait(Duration::from_secs(60));
+        let one = *scene_outputs(&one).last().unwrap();
+        for (run, single) in last.runs.iter().zip(&one.runs) {
+            assert_eq!(run.scored.runs, 3);
+            assert!(run.scored.bias_se.is_some());
+            assert_eq!(run.scored.image.radiance, single.scored.image.radiance);
+            let mean: f64 = run.signed_error.iter().sum::<f64>() / run.signed_error.len() as f64;
+            assert!((mean - run.scored.bias).abs() <= 1e-9 * (1.0 + run.scored.bias.abs()));
+        }
+        assert_eq!(last.runs[1].scored.image.method, Estimator::Restir);
     }
 
     #[test]

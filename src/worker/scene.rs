@@ -1,13 +1,14 @@
 //! The scene job: every method renders the receiver with the core's [`Renderer`], the
-//! methods taking turns pass by pass (so all of them show early), towards equal samples or
-//! equal time, against the exact reference.
+//! methods (and each method's independent runs) taking turns pass by pass (so all of them
+//! show early), towards equal samples or equal time, against the exact reference.
 
 use std::sync::Arc;
 use std::time::Instant;
 
 use crate::core::CoreError;
+use crate::core::estimators::Estimator;
 use crate::core::limits;
-use crate::core::scene::{Goal, Prepared, Renderer, Scene, Scored, mse};
+use crate::core::scene::{Goal, Prepared, Renderer, Reuse, Scene, Scored, mse, run_seed};
 
 use super::sources::Sources;
 use super::{Job, Output, Sink, Stats};
@@ -15,10 +16,12 @@ use super::{Job, Output, Sink, Stats};
 /// One method's rendering of the receiver in a scene job, as far as it got.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneRun {
-    /// The image so far with its error and efficiency.
+    /// The images so far (one per run) with their error, bias and efficiency.
     pub scored: Scored,
-    /// (seconds, mse) after each progressive pass.
+    /// (seconds, mse) of the first run after each progressive pass.
     pub curve: Vec<(f64, f64)>,
+    /// Each pixel's signed error (image − reference), averaged over the runs so far.
+    pub signed_error: Vec<f64>,
 }
 
 /// What a scene job shows.
@@ -30,6 +33,8 @@ pub struct SceneOutput {
     pub reference: Arc<Vec<f64>>,
     /// One per method that has rendered at least one pass, in the job's method order.
     pub runs: Vec<SceneRun>,
+    /// ReSTIR's reuse settings, when ReSTIR is among the methods.
+    pub reuse: Option<Reuse>,
 }
 
 /// Runs a [`Job::Scene`].
@@ -42,6 +47,8 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
         pixels,
         seed,
         equal_time,
+        reuse,
+        runs,
     } = job
     else {
         return Err(CoreError::parameter("job", "not a scene job"));
@@ -56,35 +63,54 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
         Some(t) => Goal::Seconds(limits::SECONDS.check(*t)?),
         None => Goal::Samples(limits::SPP.check(*spp)?),
     };
+    let runs = limits::RUNS.check(*runs)?;
+    reuse.check()?;
     let scene = sources.scene(scene)?;
     sink.send(Output::Scene(scene.clone()), 0.0, false, Stats::default());
     let prepared = Prepared::new(&scene)?;
+    // renderers[method][run]
     let mut renderers = methods
         .iter()
-        .map(|&method| Renderer::new(prepared.clone(), method, *m, *pixels, *seed))
+        .map(|&method| {
+            (0..runs)
+                .map(|r| {
+                    Renderer::new(prepared.clone(), method, *m, *pixels, run_seed(*seed, r))?
+                        .with_reuse(*reuse)
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let reference = sources.reference(&scene, *pixels, sink.control)?;
     let mut curves: Vec<Vec<(f64, f64)>> = vec![Vec::new(); renderers.len()];
-    let mut started: Vec<bool> = vec![false; renderers.len()];
     let begun = Instant::now();
+    let out = Out {
+        scene: &scene,
+        reference: &reference,
+        reuse: methods.contains(&Estimator::Restir).then_some(*reuse),
+        goal,
+        begun,
+    };
+    // Methods take turns pass by pass; within a method, its runs take turns too.
     loop {
         let mut any = false;
         for i in 0..renderers.len() {
-            if renderers[i].next_pass(goal).is_none() {
-                continue;
+            for r in 0..renderers[i].len() {
+                if renderers[i][r].next_pass(goal).is_none() {
+                    continue;
+                }
+                sink.check()?;
+                any = true;
+                // False when the time budget cut the pass: the renderer is done as it was.
+                if renderers[i][r].step(goal, sink.control)? && r == 0 {
+                    let img = renderers[i][0].image();
+                    curves[i].push((img.seconds, mse(&img.radiance, &reference)?));
+                }
+                let done = renderers
+                    .iter()
+                    .flatten()
+                    .all(|x| x.next_pass(goal).is_none());
+                out.send(&renderers, &curves, done, sink)?;
             }
-            sink.check()?;
-            any = true;
-            // False when the time budget cut the pass: the renderer is done as it was.
-            if renderers[i].step(goal, sink.control)? {
-                started[i] = true;
-                let img = renderers[i].image();
-                curves[i].push((img.seconds, mse(&img.radiance, &reference)?));
-            }
-            let done = renderers.iter().all(|r| r.next_pass(goal).is_none());
-            send(
-                &renderers, &started, &curves, &scene, &reference, goal, done, begun, sink,
-            )?;
         }
         if !any {
             return Ok(());
@@ -92,66 +118,89 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
     }
 }
 
-/// Sends what every started renderer has so far.
-#[allow(clippy::too_many_arguments)]
-fn send(
-    renderers: &[Renderer],
-    started: &[bool],
-    curves: &[Vec<(f64, f64)>],
-    scene: &Arc<Scene>,
-    reference: &Arc<Vec<f64>>,
+/// What every send of a job shares.
+struct Out<'a> {
+    scene: &'a Arc<Scene>,
+    reference: &'a Arc<Vec<f64>>,
+    reuse: Option<Reuse>,
     goal: Goal,
-    done: bool,
     begun: Instant,
-    sink: &Sink,
-) -> Result<(), CoreError> {
-    let mut runs = Vec::new();
-    for (i, r) in renderers.iter().enumerate().filter(|(i, _)| started[*i]) {
-        runs.push(SceneRun {
-            scored: Scored::new(r.image(), reference)?,
-            curve: curves[i].clone(),
-        });
-    }
-    let warnings = Scored::warnings(reference, runs.iter().map(|r| &r.scored));
-    let progress = match goal {
-        Goal::Samples(total) => {
-            runs.iter().map(|r| r.scored.image.spp as f64).sum::<f64>()
-                / (total as f64 * renderers.len() as f64)
-        }
-        Goal::Seconds(budget) => {
-            renderers
+}
+
+impl Out<'_> {
+    /// Sends what every method has so far (the runs that have rendered a pass).
+    fn send(
+        &self,
+        renderers: &[Vec<Renderer>],
+        curves: &[Vec<(f64, f64)>],
+        done: bool,
+        sink: &Sink,
+    ) -> Result<(), CoreError> {
+        let reference = self.reference;
+        let mut runs = Vec::new();
+        for (i, method) in renderers.iter().enumerate() {
+            let images: Vec<_> = method
                 .iter()
-                .map(|r| {
-                    if r.next_pass(goal).is_none() {
-                        budget
-                    } else {
-                        r.seconds().min(budget)
-                    }
-                })
-                .sum::<f64>()
-                / (budget * renderers.len() as f64)
+                .filter(|r| r.spp() > 0)
+                .map(Renderer::image)
+                .collect();
+            if images.is_empty() {
+                continue;
+            }
+            let mut signed_error = vec![0.0; reference.len()];
+            for img in &images {
+                for ((e, v), r) in signed_error
+                    .iter_mut()
+                    .zip(&img.radiance)
+                    .zip(reference.iter())
+                {
+                    *e += (v - r) / images.len() as f64;
+                }
+            }
+            runs.push(SceneRun {
+                scored: Scored::of_runs(images, reference)?,
+                curve: curves[i].clone(),
+                signed_error,
+            });
         }
-    };
-    let samples: u64 = runs
-        .iter()
-        .map(|r| r.scored.image.spp * r.scored.image.radiance.len() as u64)
-        .sum();
-    let nulls = renderers.iter().map(Renderer::null_samples).sum();
-    sink.send(
-        Output::Render(Box::new(SceneOutput {
-            scene: scene.clone(),
-            pixels: reference.len(),
-            reference: reference.clone(),
-            runs,
-        })),
-        (progress as f32).clamp(0.0, 1.0),
-        done,
-        Stats {
-            samples,
-            samples_per_second: samples as f64 / begun.elapsed().as_secs_f64().max(1e-9),
-            nulls,
-            warnings,
-        },
-    );
-    Ok(())
+        let warnings = Scored::warnings(reference, runs.iter().map(|r| &r.scored));
+        let all: Vec<&Renderer> = renderers.iter().flatten().collect();
+        let progress = match self.goal {
+            Goal::Samples(total) => {
+                all.iter().map(|r| r.spp() as f64).sum::<f64>() / (total as f64 * all.len() as f64)
+            }
+            Goal::Seconds(budget) => {
+                all.iter()
+                    .map(|r| {
+                        if r.next_pass(self.goal).is_none() {
+                            budget
+                        } else {
+                            r.seconds().min(budget)
+                        }
+                    })
+                    .sum::<f64>()
+                    / (budget * all.len() as f64)
+            }
+        };
+        let samples: u64 = all.iter().map(|r| r.spp() * reference.len() as u64).sum();
+        let nulls = all.iter().map(|r| r.null_samples()).sum();
+        sink.send(
+            Output::Render(Box::new(SceneOutput {
+                scene: self.scene.clone(),
+                pixels: reference.len(),
+                reference: reference.clone(),
+                runs,
+                reuse: self.reuse,
+            })),
+            (progress as f32).clamp(0.0, 1.0),
+            done,
+            Stats {
+                samples,
+                samples_per_second: samples as f64 / self.begun.elapsed().as_secs_f64().max(1e-9),
+                nulls,
+                warnings,
+            },
+        );
+        Ok(())
+    }
 }

@@ -31,6 +31,7 @@ pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at, reference_at_within};
 pub use render::{
     Goal, Prepared, Renderer, SceneImage, Scored, efficiency, mse, pass_seed, render, render_with,
+    run_seed,
 };
 pub use restir::{DEFAULT_CONFIDENCE_CAP, Mis, Reuse, Spatial};
 pub use sweep::{MSweep, SweepConfig, SweepPoint, m_sweep, occluder_sweep, with_occluders};

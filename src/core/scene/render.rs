@@ -227,6 +227,16 @@ pub fn pass_seed(seed: u64, k: u64) -> u64 {
     seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
 }
 
+/// The seed of independent run `r` of a rendering with `seed` (run 0 uses the seed itself),
+/// for `scene --runs` and the app's runs alike.
+pub fn run_seed(seed: u64, r: u64) -> u64 {
+    if r == 0 {
+        seed
+    } else {
+        pass_seed(seed ^ 0x52_554E_5321, r)
+    }
+}
+
 /// Checks a method, M and a pixel count for rendering.
 fn check(method: Estimator, m: u64, pixels: usize) -> Result<()> {
     if method == Estimator::Uniform {
