@@ -10,6 +10,7 @@ pub mod files;
 pub mod function;
 pub mod lesson;
 pub mod limits;
+pub mod merge;
 pub mod num;
 pub mod parallel;
 pub mod preset;
