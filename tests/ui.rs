@@ -615,6 +615,8 @@ fn the_lesson_steps_through_its_presets_without_errors() {
             if let Some(m) = step.m {
                 assert_eq!(app.settings.m, m);
             }
+            assert_eq!(app.settings.views.explainer.merge, step.merge);
+            assert_eq!(app.settings.views.explainer.merge_bugs, step.bugs);
         }
         assert!(h.query_by_label(&step.title).is_some(), "title of step {k}");
         h.state_mut().settings.views.tradeoff.seconds_per_point = 0.01;
@@ -737,6 +739,23 @@ fn snapshot_explainer() {
         200
     );
     h.snapshot("explainer");
+}
+
+#[test]
+fn snapshot_explainer_merge() {
+    let mut s = explainer_settings("egsr2005-fig1", 4);
+    s.seed = 2005;
+    s.views.explainer.merge = true;
+    let Some(mut h) = render_harness(s, 1280.0, 800.0) else {
+        return;
+    };
+    h.run_steps(2);
+    if let Some(Some(Ok(m))) = Some(h.state_mut().views.explainer.merge.engine.as_mut()) {
+        m.run(500).unwrap();
+    }
+    h.run_steps(4);
+    assert_eq!(h.state().shown_status().error, None);
+    h.snapshot("explainer_merge");
 }
 
 #[test]
@@ -1085,4 +1104,48 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
     typed(&mut h, "domain lower end", "1e-320");
     typed(&mut h, "domain upper end", "2e-320");
     check(&mut h, "[1e-320, 2e-320]", &Shows::Error("below"));
+}
+
+/// The explainer's merge step: Next merge fills three reservoirs and merges them, the table
+/// shows each input, and a bug switch restarts the merge with the bug (the estimate darkens).
+#[test]
+fn the_merge_step_merges_and_its_bug_switches_darken() {
+    let mut s = settings("egsr2005-fig1", 20_000);
+    s.view = ViewKind::Explainer;
+    s.m = 4;
+    s.views.explainer.merge = true;
+    let mut h = logic_harness(s);
+    settle(&mut h);
+    h.get_by_role_and_label(Role::Button, "Next merge").click();
+    settle(&mut h);
+    let engine = |h: &Harness<'_, RisLabApp>| {
+        h.state()
+            .views
+            .explainer
+            .merge
+            .engine
+            .as_ref()
+            .and_then(|e| e.as_ref().ok())
+            .map(|m| (m.draws(), m.bugs()))
+    };
+    assert_eq!(engine(&h).map(|e| e.0), Some(1));
+    assert!(h.query_all_by_label_contains("uniform on the left").count() >= 1);
+    assert!(
+        h.query_all_by_label_contains("W = w(y)/(P(y) g(y))")
+            .count()
+            >= 1
+    );
+    h.get_by_label("bug: count M where p = 0").click();
+    settle(&mut h);
+    let (draws, bugs) = engine(&h).unwrap();
+    assert_eq!(draws, 0);
+    assert!(bugs.count_unsupported);
+    // Many merges with the bug: the running estimate is darker than ∫f (measured in the core).
+    if let Some(Some(Ok(m))) = Some(h.state_mut().views.explainer.merge.engine.as_mut()) {
+        m.run(20_000).unwrap();
+        let (mean, se) = m.estimate();
+        let exact = 1.0 + 3.0 * std::f64::consts::PI / 16.0;
+        assert!((mean - exact) / se < -10.0, "{mean} ± {se}");
+    }
+    assert_eq!(h.state().shown_status().error, None);
 }

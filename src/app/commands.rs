@@ -86,6 +86,9 @@ impl RisLabApp {
         if let Some(method) = step.method {
             self.settings.method = method;
         }
+        self.settings.views.explainer.merge = step.merge;
+        self.settings.views.explainer.merge_bugs = step.bugs;
+        self.views.explainer.merge.playing = false;
         self.views.explainer.state.playing = false;
     }
 

@@ -35,6 +35,12 @@ pub struct LessonStep {
     /// Batch or streaming resampling (default: unchanged).
     #[serde(default)]
     pub method: Option<Method>,
+    /// The explainer shows the merge step of reservoir reuse (default: one draw).
+    #[serde(default)]
+    pub merge: bool,
+    /// The merge step's bug switches (default: none).
+    #[serde(default)]
+    pub bugs: crate::core::merge::MergeBugs,
     /// Two or three sentences of what to look at.
     pub text: String,
 }
@@ -113,15 +119,23 @@ mod tests {
     use super::*;
 
     #[test]
-    fn shipped_lesson_goes_from_monte_carlo_to_failures() {
+    fn shipped_lesson_goes_from_monte_carlo_to_reuse_and_its_bias() {
         let l = Lesson::builtin().unwrap();
         assert!(l.len() >= 8);
         let first = &l.steps()[0];
         assert_eq!(first.preset, "x2sinx-uniform");
+        // Step 11 is where RIS pays (rendering); reuse and its bias come after it.
+        assert_eq!(l.steps()[10].view, "scene");
+        assert!(l.steps()[11..].iter().any(|s| s.view == "scene"));
+        assert!(
+            l.steps()[11..]
+                .iter()
+                .any(|s| s.merge && s.bugs == Default::default())
+        );
         let last = l.steps().last().unwrap();
-        assert_eq!(
-            last.view, "scene",
-            "the lesson ends where RIS pays: rendering"
+        assert!(
+            last.merge && last.bugs.count_unsupported,
+            "the lesson ends with reuse's bias"
         );
         assert!(l.steps().iter().any(|s| s.preset == "too-few-candidates"));
         assert!(l.steps().iter().any(|s| s.preset == "missing-support"));

@@ -4,6 +4,7 @@
 
 use std::time::{Duration, Instant};
 
+pub mod merge;
 mod plots;
 
 use std::sync::Arc;
@@ -17,6 +18,7 @@ use super::shortcuts::Command;
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::Problem;
 use crate::core::explainer::{Explainer, MAX_EXPLAINER_M};
+use crate::core::merge::MergeBugs;
 use crate::core::sir::Method;
 use crate::worker::{Job, Output, ProblemSource};
 
@@ -45,6 +47,10 @@ pub struct ExplainerSettings {
     /// Time allowed for the start draws (an error when they do not fit).
     #[serde(skip)]
     pub start_budget: Option<std::time::Duration>,
+    /// Show the merge step (reservoirs from three proposals merged) instead of one draw.
+    pub merge: bool,
+    /// The merge's switches that reproduce published bugs.
+    pub merge_bugs: MergeBugs,
 }
 
 impl Default for ExplainerSettings {
@@ -55,6 +61,8 @@ impl Default for ExplainerSettings {
             bins: 32,
             start_draws: 0,
             start_budget: None,
+            merge: false,
+            merge_bugs: MergeBugs::default(),
         }
     }
 }
@@ -64,6 +72,8 @@ impl Default for ExplainerSettings {
 #[derive(Default)]
 pub struct ExplainerView {
     pub state: ExplainerState,
+    /// The merge step's state.
+    pub merge: merge::MergeState,
 }
 
 impl View for ExplainerView {
@@ -87,6 +97,10 @@ impl View for ExplainerView {
     fn receive(&mut self, _output: Output) {}
 
     fn update(&mut self, own: &ExplainerSettings, s: &Settings, ctx: &ViewCtx) -> bool {
+        if own.merge {
+            self.merge.sync(ctx.built, s.m, own.merge_bugs, s.seed);
+            return self.merge.tick(own.speed);
+        }
         self.state.sync(ctx.built, own, s);
         self.state.tick(own.speed)
     }
@@ -98,7 +112,16 @@ impl View for ExplainerView {
         s: &Settings,
         _ctx: &ViewCtx,
     ) -> ViewResponse {
-        let (rect, action) = show(ui, own, s, &self.state);
+        let (rect, action) = if own.merge {
+            merge_toggle(ui, own);
+            let h = ui.available_height() * 0.5;
+            (
+                merge::show(ui, &mut own.merge_bugs, &mut self.merge, h),
+                None,
+            )
+        } else {
+            show(ui, own, s, &self.state)
+        };
         if let Some(a) = action {
             self.state.act(a);
         }
@@ -114,7 +137,27 @@ impl View for ExplainerView {
             .and_then(crate::report::explainer_csv)
     }
 
-    fn status(&self, _own: &ExplainerSettings, ctx: &ViewCtx) -> Option<Status> {
+    fn status(&self, own: &ExplainerSettings, ctx: &ViewCtx) -> Option<Status> {
+        if own.merge {
+            let merges = match &self.merge.engine {
+                Some(Ok(m)) => m.draws(),
+                _ => 0,
+            };
+            let state = if self.merge.playing {
+                "playing"
+            } else {
+                "paused"
+            };
+            return Some(Status {
+                label: Some(format!("merge {state}")),
+                samples: merges,
+                error: match ctx.built {
+                    Err(e) => Some(e.clone()),
+                    Ok(_) => self.merge.error.clone(),
+                },
+                ..Status::default()
+            });
+        }
         let (draws, nulls) = self
             .state
             .explainer()
@@ -138,6 +181,17 @@ impl View for ExplainerView {
     }
 
     fn command(&mut self, cmd: Command, own: &mut ExplainerSettings, _s: &mut Settings) -> bool {
+        if own.merge {
+            match cmd {
+                Command::PlayPause => self.merge.act(merge::MergeAction::TogglePlay),
+                Command::NextDraw => self.merge.act(merge::MergeAction::Next),
+                Command::ResetExplainer => self.merge.act(merge::MergeAction::Reset),
+                Command::MoreN => own.speed = (own.speed * 10.0).min(1000.0),
+                Command::FewerN => own.speed = (own.speed / 10.0).max(1.0),
+                _ => return false,
+            }
+            return true;
+        }
         match cmd {
             Command::PlayPause => self.state.act(ExplainerAction::TogglePlay),
             Command::NextDraw => self.state.act(ExplainerAction::NextDraw),
@@ -181,7 +235,7 @@ pub const LEGIBLE_M: u64 = 64;
 const LEGEND_MIN_HEIGHT: f32 = 170.0;
 
 /// Longest time the explainer may spend drawing in one frame while playing.
-const FRAME_BUDGET: Duration = Duration::from_millis(4);
+pub(super) const FRAME_BUDGET: Duration = Duration::from_millis(4);
 
 /// The explainer's sampler and its play state (owned by the app).
 #[derive(Debug, Default)]
@@ -328,6 +382,15 @@ impl ExplainerState {
     }
 }
 
+/// The switch between one draw and the merge step.
+fn merge_toggle(ui: &mut Ui, own: &mut ExplainerSettings) {
+    ui.checkbox(&mut own.merge, "Merge reservoirs (reuse)")
+        .on_hover_text(
+            "Instead of one draw: three reservoirs filled from different proposals and merged one \
+         step at a time, as ReSTIR merges a pixel's reservoir with its neighbours'.",
+        );
+}
+
 /// Buttons and options above the plots; returns the action clicked.
 fn options_ui(
     ui: &mut Ui,
@@ -405,6 +468,7 @@ fn show(
     s: &Settings,
     state: &ExplainerState,
 ) -> (Option<egui::Rect>, Option<ExplainerAction>) {
+    merge_toggle(ui, own);
     let action = options_ui(ui, own, s, state);
     let ex = match &state.engine {
         None => {

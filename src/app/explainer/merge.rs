@@ -1,0 +1,381 @@
+//! The explainer's merge step: three reservoirs from different proposals merged one step at
+//! a time ([`crate::core::merge`]), each input's numbers and the merged W written out, the
+//! running estimate against ∫f, and two switches that reproduce published bugs.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Legend, Line, Plot, Points};
+
+use super::super::distribution::TARGET;
+use super::{FRAME_BUDGET, SELECTED};
+use crate::core::Problem;
+use crate::core::merge::{MergeBugs, Merger};
+
+/// One colour per input (Okabe–Ito reddish purple, orange, bluish green: none is the
+/// target's blue or the merged sample's red).
+const INPUT_COLORS: [Color32; 3] = [
+    Color32::from_rgb(0xcc, 0x79, 0xa7),
+    Color32::from_rgb(0xe6, 0x9f, 0x00),
+    Color32::from_rgb(0x00, 0x9e, 0x73),
+];
+
+/// What the merger was built from (the problem by identity).
+#[derive(Debug, Clone)]
+struct Key(Arc<Problem>, u64, MergeBugs, u64);
+
+impl PartialEq for Key {
+    fn eq(&self, o: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &o.0) && (self.1, self.2, self.3) == (o.1, o.2, o.3)
+    }
+}
+
+/// The merge demonstration's state: the merger, ∫f to compare with, and play.
+#[derive(Debug, Default)]
+pub struct MergeState {
+    pub engine: Option<Result<Merger, String>>,
+    key: Option<Key>,
+    /// ∫f: the problem's exact value, or a quadrature of f.
+    exact: Option<f64>,
+    pub playing: bool,
+    last_tick: Option<Instant>,
+    carry: f64,
+    pub error: Option<String>,
+}
+
+/// What the user asked of the merge this frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MergeAction {
+    Next,
+    TogglePlay,
+    Reset,
+}
+
+impl MergeState {
+    /// Rebuilds the merger when the problem, M, the switches or the seed changed.
+    pub fn sync(
+        &mut self,
+        problem: &Result<Arc<Problem>, String>,
+        m: u64,
+        bugs: MergeBugs,
+        seed: u64,
+    ) {
+        let Ok(p) = problem else {
+            self.key = None;
+            self.engine = problem.as_ref().err().map(|e| Err(e.clone()));
+            return;
+        };
+        let key = Some(Key(p.clone(), m, bugs, seed));
+        if self.key == key && self.engine.is_some() {
+            return;
+        }
+        self.key = key;
+        self.error = None;
+        self.carry = 0.0;
+        let (a, b) = (p.domain.a(), p.domain.b());
+        // 64 panels of an 8-point rule: 512 evaluations, well under a millisecond.
+        self.exact = p
+            .exact
+            .or_else(|| {
+                let f = &p.integrand;
+                Some(crate::core::quadrature::integrate(
+                    |x| f.eval(x),
+                    a,
+                    b,
+                    64,
+                    8,
+                ))
+            })
+            .filter(|v| v.is_finite());
+        self.engine =
+            Some(Merger::new(Problem::clone(p), m, bugs, seed).map_err(|e| e.to_string()));
+    }
+
+    pub fn act(&mut self, action: MergeAction) {
+        match action {
+            MergeAction::TogglePlay => {
+                self.playing = !self.playing;
+                self.last_tick = None;
+                self.carry = 0.0;
+            }
+            MergeAction::Reset => {
+                self.key = None;
+                self.playing = false;
+            }
+            MergeAction::Next => {
+                self.playing = false;
+                if let Some(Ok(m)) = &mut self.engine {
+                    self.error = m.next_merge().err().map(|e| e.to_string());
+                }
+            }
+        }
+    }
+
+    /// While playing, makes the merges `speed` per second calls for (within a few
+    /// milliseconds a frame); returns whether to repaint.
+    pub fn tick(&mut self, speed: f64) -> bool {
+        if !self.playing {
+            return false;
+        }
+        let now = Instant::now();
+        let dt = self
+            .last_tick
+            .map(|t| now.duration_since(t).as_secs_f64())
+            .unwrap_or(0.0)
+            .min(0.25);
+        self.last_tick = Some(now);
+        self.carry += dt * speed.clamp(1.0, 1000.0);
+        if let Some(Ok(m)) = &mut self.engine {
+            let start = Instant::now();
+            while self.carry >= 1.0 && start.elapsed() < FRAME_BUDGET {
+                if let Err(e) = m.next_merge() {
+                    self.error = Some(e.to_string());
+                    self.playing = false;
+                    break;
+                }
+                self.carry -= 1.0;
+            }
+            self.carry = self.carry.min(1.0);
+        }
+        true
+    }
+}
+
+/// The merge panel: buttons and switches, the plot, the numbers; returns the plot's rect.
+pub fn show(
+    ui: &mut Ui,
+    bugs: &mut MergeBugs,
+    state: &mut MergeState,
+    height: f32,
+) -> Option<egui::Rect> {
+    let mut action = None;
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("Next merge")
+            .on_hover_text("Fill three reservoirs from their proposals, then merge them (. key).")
+            .clicked()
+        {
+            action = Some(MergeAction::Next);
+        }
+        let play = if state.playing { "Pause" } else { "Play" };
+        if ui
+            .button(play)
+            .on_hover_text("Merge continuously (Space).")
+            .clicked()
+        {
+            action = Some(MergeAction::TogglePlay);
+        }
+        if ui
+            .button("Reset")
+            .on_hover_text("Start again from the seed (Home).")
+            .clicked()
+        {
+            action = Some(MergeAction::Reset);
+        }
+        ui.separator();
+        ui.checkbox(&mut bugs.count_unsupported, "bug: count M where p = 0")
+            .on_hover_text(
+                "Counts the confidence M of inputs that could not have drawn the sample \
+                 (in ReSTIR: neighbours whose target is 0 there) — NVIDIA-RTX/RTXDI issue 42. \
+                 The estimate darkens.",
+            );
+        ui.checkbox(
+            &mut bugs.wsum_as_weight,
+            "bug: keep w_sum as the sample's weight",
+        )
+        .on_hover_text(
+            "On merge, stores the input's w_sum as the kept sample's weight, so P(y) is \
+                 the input's probability, not the sample's — mmp/pbrt-v4 issue 250. The \
+                 estimate darkens.",
+        );
+    });
+    if let Some(a) = action {
+        state.act(a);
+    }
+    let exact = state.exact;
+    let merger = match &state.engine {
+        None => {
+            ui.label("Preparing…");
+            return None;
+        }
+        Some(Err(e)) => {
+            ui.label(
+                RichText::new(format!("The merge cannot run: {e}."))
+                    .color(ui.visuals().error_fg_color),
+            );
+            return None;
+        }
+        Some(Ok(m)) => m,
+    };
+    if let Some(e) = &state.error {
+        ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
+    }
+    let mono = |t: String| RichText::new(t).monospace();
+    let Some(d) = merger.last() else {
+        ui.label(format!(
+            "Press Next merge. Three inputs each draw M = {} candidates from their own proposal \
+             towards g and keep one in a reservoir; merging adds each input's kept sample with \
+             the weight w_sum of its reservoir. A candidate x of input q weighs \
+             g(x) / (Z(x) p_q(x)), with Z(x) the confidence of the inputs that could have drawn \
+             x, so the inputs' MIS weights M_q / Z add up to 1.",
+            merger.m()
+        ));
+        return None;
+    };
+    egui::Grid::new("merge inputs")
+        .striped(true)
+        .show(ui, |ui| {
+            for h in [
+                "input",
+                "confidence M",
+                "w_sum",
+                "kept y",
+                "w(y)",
+                "MIS m(y)",
+                "merge step",
+            ] {
+                ui.label(RichText::new(h).strong());
+            }
+            ui.end_row();
+            for (q, (input, step)) in d.inputs.iter().zip(&d.steps).enumerate() {
+                ui.label(RichText::new(&input.label).color(INPUT_COLORS[q % 3]));
+                ui.label(mono(input.m.to_string()));
+                ui.label(mono(format!("{:.4}", input.w_sum)));
+                match input.sample() {
+                    Some((y, w)) => {
+                        ui.label(mono(format!("{y:.4}")));
+                        ui.label(mono(format!("{w:.4}")));
+                    }
+                    None => {
+                        ui.label("none");
+                        ui.label("—");
+                    }
+                }
+                ui.label(mono(
+                    input.mis_weight.map_or("—".into(), |m| format!("{m:.3}")),
+                ));
+                ui.label(mono(if input.kept.is_none() {
+                    "nothing to add".to_string()
+                } else {
+                    format!(
+                        "keep with {:.4}/{:.4} = {:.3}; u = {:.3} → {}",
+                        step.weight,
+                        step.w_sum,
+                        step.p_keep,
+                        step.u,
+                        if step.kept_new { "kept" } else { "not kept" }
+                    )
+                }));
+                ui.end_row();
+            }
+        });
+    match d.sample {
+        Some((y, q, stored)) => {
+            ui.label(mono(format!(
+                "merged: y = {y:.4} from input {}, w_sum = {:.4}, stored weight {stored:.4}, \
+                 P(y) = {stored:.4}/{:.4} = {:.4}, W = w(y)/(P(y) g(y)) = {:.4}{}, f(y)·W = {:.4}",
+                q + 1,
+                d.w_sum,
+                d.w_sum,
+                d.p_selected,
+                d.ucw,
+                if bugs.wsum_as_weight {
+                    ""
+                } else {
+                    " (= w_sum / g(y))"
+                },
+                d.estimate
+            )));
+        }
+        None => {
+            ui.label("merged: no sample (every weight was 0): the estimate is 0.");
+        }
+    }
+    let (mean, se) = merger.estimate();
+    let verdict = match exact {
+        Some(e) if se.is_finite() && se > 0.0 => {
+            let z = (mean - e) / se;
+            format!(
+                "; bias {:+.4} = {z:+.1} standard errors{}",
+                mean - e,
+                if z.abs() > 5.0 {
+                    if z < 0.0 {
+                        " — darker than ∫f: biased"
+                    } else {
+                        " — brighter than ∫f: biased"
+                    }
+                } else {
+                    " (consistent with none)"
+                }
+            )
+        }
+        _ => String::new(),
+    };
+    ui.label(mono(format!(
+        "{} merges: mean estimate {mean:.4} ± {}; ∫f = {}{verdict}",
+        merger.draws(),
+        if se.is_finite() {
+            format!("{se:.4}")
+        } else {
+            "—".into()
+        },
+        exact.map_or("unknown".to_string(), |e| format!("{e:.4}")),
+    )));
+    let (a, b) = (merger.problem().domain.a(), merger.problem().domain.b());
+    let target = &merger.problem().target;
+    let g: Vec<[f64; 2]> = (0..=200)
+        .map(|i| {
+            let x = a + (b - a) * i as f64 / 200.0;
+            [x, target.eval(x)]
+        })
+        .collect();
+    let gmax = g.iter().map(|p| p[1]).fold(0.0f64, f64::max).max(1e-300);
+    let wmax = d
+        .inputs
+        .iter()
+        .flat_map(|i| i.candidates.iter().map(|c| c.1))
+        .fold(0.0f64, f64::max)
+        .max(1e-300);
+    let resp = Plot::new("merge plot")
+        .height(height.max(120.0))
+        .legend(Legend::default().position(egui_plot::Corner::RightTop))
+        .x_axis_label("x")
+        .y_axis_label("weight w (g scaled to the largest)")
+        .include_y(0.0)
+        .include_x(a)
+        .include_x(b)
+        .allow_scroll(false)
+        .show(ui, |plot| {
+            plot.line(
+                Line::new(
+                    "target g",
+                    g.iter()
+                        .map(|p| [p[0], p[1] / gmax * wmax])
+                        .collect::<Vec<_>>(),
+                )
+                .color(TARGET)
+                .width(1.5),
+            );
+            for (q, input) in d.inputs.iter().enumerate() {
+                let c = INPUT_COLORS[q % 3];
+                let pts: Vec<[f64; 2]> = input.candidates.iter().map(|&(x, w)| [x, w]).collect();
+                plot.points(
+                    Points::new(format!("input {} candidates", q + 1), pts)
+                        .color(c.gamma_multiply(0.5))
+                        .radius(2.5),
+                );
+                if let Some((y, w)) = input.sample() {
+                    plot.line(Line::new("", vec![[y, 0.0], [y, w]]).color(c).width(3.0));
+                }
+            }
+            if let Some((y, _, _)) = d.sample {
+                plot.vline(
+                    egui_plot::VLine::new("merged sample", y)
+                        .color(SELECTED)
+                        .width(2.0),
+                );
+            }
+        });
+    Some(resp.response.rect)
+}
