@@ -543,10 +543,9 @@ pub(super) fn frame(
             cur = next;
         }
     }
-    let mut values = Vec::with_capacity(pixels);
-    for (i, r) in cur.iter().enumerate() {
-        values.push(f.shade(i, r, &mut tally)?);
-    }
+    // Shading traces a shadow ray per pixel (without visibility reuse): on every core too.
+    let (values, t) = f.stage(stage_seed(0), |i, _, _, tally| f.shade(i, &cur[i], tally))?;
+    tally.add(&t);
     control.add_done(pixels as u64);
     if reuse.temporal.is_some() {
         history.prev = cur;
