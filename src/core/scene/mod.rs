@@ -12,10 +12,12 @@
 //! only occluders do. Scenes are TOML data; the shipped ones live in `assets/scenes/`.
 
 mod geometry;
+mod prepared;
 mod problem;
 mod reference;
 mod render;
 mod restir;
+mod score;
 mod sweep;
 
 use std::path::Path;
@@ -27,13 +29,12 @@ use super::files::{check_toml_nesting, read_text};
 use super::limits;
 
 pub use geometry::{Point, RECEIVER_NORMAL, Segment, geometry};
+pub use prepared::Prepared;
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at, reference_at_within};
-pub use render::{
-    Goal, Prepared, Renderer, SceneImage, Scored, efficiency, mse, pass_seed, render, render_with,
-    run_seed,
-};
+pub use render::{Goal, Renderer, SceneImage, pass_seed, render, render_with, run_seed};
 pub use restir::{DEFAULT_CONFIDENCE_CAP, Mis, Reuse, Spatial};
+pub use score::{Scored, efficiency, mse};
 pub use sweep::{MSweep, SweepConfig, SweepPoint, m_sweep, occluder_sweep, with_occluders};
 
 /// The shipped scenes: (name, TOML text), embedded at build time from `assets/scenes/`.

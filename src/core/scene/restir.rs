@@ -42,7 +42,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Scene;
 use super::geometry::Point;
-use super::render::{Prepared, SceneBlocks, Scratch, Tally};
+use super::prepared::{Prepared, SceneBlocks, Scratch, Tally};
 use crate::core::error::{CoreError, Result};
 use crate::core::limits;
 use crate::core::parallel::{ChunkRng, Control, chunk_rng};

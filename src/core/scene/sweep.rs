@@ -10,7 +10,9 @@
 
 use serde::Serialize;
 
-use super::render::{Goal, Prepared, Renderer, efficiency};
+use super::prepared::Prepared;
+use super::render::{Goal, Renderer};
+use super::score::efficiency;
 use super::{Scene, reference};
 use crate::core::error::{CoreError, Result};
 use crate::core::estimators::Estimator;
