@@ -1,5 +1,7 @@
 //! `ris-lab bench`: candidates per second of SIR against a floor loop, and peak memory.
 
+mod scene;
+
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -55,187 +57,6 @@ const BATCH_GOAL: f64 = 1.4e8;
 const STREAMING_GOAL: f64 = 1.0e8;
 /// The same for the user expression [`USER_TARGET`].
 const USER_GOAL: f64 = 5.6e7;
-
-/// The scene benchmark's goal: RIS's efficiency over IS's at the best M.
-const SCENE_GOAL: f64 = 1.5;
-
-fn scene_bench(seconds: f64) -> Result<()> {
-    use ris_lab::core::scene::{Scene, SweepConfig, m_sweep};
-    let scene = Scene::builtin("many-lights")?;
-    let cfg = SweepConfig {
-        seconds_per_point: seconds,
-        pixels: scene.pixels,
-        seed: DEFAULT_SEED,
-        ..SweepConfig::default()
-    };
-    let cores = std::thread::available_parallelism()
-        .map(|c| c.get())
-        .unwrap_or(1);
-    println!(
-        "ris-lab bench --scene: {} emitters, {} occluders, M = {:?}, {} rounds, {cores} cores",
-        scene.emitters.len(),
-        scene.occluders.len(),
-        cfg.m_values,
-        cfg.rounds
-    );
-    let s = m_sweep(&scene, &cfg, &super::control())?;
-    print!(
-        "{}",
-        ris_lab::report::m_sweep_table(&s, seconds, cfg.pixels)
-    );
-    println!(
-        "RIS at the best M (M = {}) / IS, equal time: {:.2}×   (goal ≥ {SCENE_GOAL})",
-        s.best_m, s.best_gain
-    );
-    restir_sweep(&scene, seconds)
-}
-
-/// ReSTIR's goal: the best unbiased setting's efficiency over IS's at equal time.
-const RESTIR_GOAL: f64 = 6.0;
-
-/// ReSTIR against IS at equal time on `scene`, over neighbours k, radius, iterations, the
-/// confidence cap, visibility reuse and the MIS weights. Reuse correlates pixels and passes,
-/// so each efficiency is 1 / (MSE · seconds) of final images, averaged over independent runs.
-fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()> {
-    use ris_lab::core::estimators::Estimator;
-    use ris_lab::core::scene::{
-        Goal, Mis, Reuse, Scored, Spatial, reference, render_with, run_seed,
-    };
-    const RUNS: u64 = 4;
-    let control = super::control();
-    let pixels = scene.pixels;
-    let reference = reference(scene, pixels, &control)?;
-    let score = |method: Estimator, m: u64, reuse: Reuse| -> Result<Scored> {
-        let images = (0..RUNS)
-            .map(|r| {
-                render_with(
-                    scene,
-                    method,
-                    m,
-                    reuse,
-                    Goal::Seconds(seconds),
-                    pixels,
-                    run_seed(DEFAULT_SEED, r),
-                    &control,
-                )
-            })
-            .collect::<ris_lab::core::Result<Vec<_>>>()?;
-        Ok(Scored::of_runs(images, &reference)?)
-    };
-    let sp = |k, radius, iterations| {
-        Some(Spatial {
-            k,
-            radius,
-            iterations,
-        })
-    };
-    let plain = Reuse {
-        spatial: None,
-        temporal: None,
-        visibility: true,
-        mis: Mis::Pairwise,
-    };
-    let mut configs = vec![("no reuse (= RIS)", plain)];
-    for (k, r, it) in [
-        (1, 8, 1),
-        (2, 4, 1),
-        (2, 8, 1),
-        (4, 8, 1),
-        (8, 8, 1),
-        (2, 32, 1),
-        (2, 8, 2),
-        (3, 8, 2),
-    ] {
-        configs.push((
-            "spatial",
-            Reuse {
-                spatial: sp(k, r, it),
-                ..plain
-            },
-        ));
-    }
-    for cap in [1.0, 5.0, 20.0] {
-        configs.push((
-            "temporal",
-            Reuse {
-                temporal: Some(cap),
-                ..plain
-            },
-        ));
-        configs.push((
-            "spatial + temporal",
-            Reuse {
-                spatial: sp(2, 8, 1),
-                temporal: Some(cap),
-                ..plain
-            },
-        ));
-    }
-    configs.push((
-        "balance",
-        Reuse {
-            spatial: sp(2, 8, 1),
-            mis: Mis::Balance,
-            ..plain
-        },
-    ));
-    configs.push((
-        "uniform (biased)",
-        Reuse {
-            spatial: sp(2, 8, 1),
-            mis: Mis::Uniform,
-            ..plain
-        },
-    ));
-    configs.push(("default (no vis. reuse)", Reuse::default()));
-    configs.push((
-        "no vis. reuse, k = 8",
-        Reuse {
-            spatial: sp(8, 16, 1),
-            ..Reuse::default()
-        },
-    ));
-    println!(
-        "\nReSTIR at equal time ({} s per run, {RUNS} runs each, M = 8; efficiency = 1 / (MSE of \
-         the final images · seconds); bias/se is Student's t with {} degrees of freedom, so \
-         |t| < 6 is no evidence of bias)",
-        ris_lab::core::num::Num(seconds),
-        RUNS - 1
-    );
-    let is = score(Estimator::Is, 1, plain)?;
-    let is_eff = is.efficiency;
-    println!(
-        "{:<24} {:<52} {:>11} {:>8} {:>7} {:>7}",
-        "", "settings", "mse", "bias/se", "frames", "vs IS"
-    );
-    let mut best: Option<(f64, String)> = None;
-    for (what, reuse) in configs {
-        let s = score(Estimator::Restir, 8, reuse)?;
-        let vs = s.efficiency_vs(is_eff);
-        let t = s.bias_se.filter(|se| *se > 0.0).map(|se| s.bias / se);
-        println!(
-            "{:<24} {:<52} {:>11.4e} {:>8} {:>7} {:>7}",
-            what,
-            reuse.label(),
-            s.mse,
-            t.map(|t| format!("{t:+.2}")).unwrap_or_else(|| "-".into()),
-            s.image.spp,
-            vs.map(|v| format!("{v:.2}×")).unwrap_or_else(|| "-".into())
-        );
-        if reuse.mis.unbiased()
-            && let Some(v) = vs
-            && best.as_ref().is_none_or(|(b, _)| v > *b)
-        {
-            best = Some((v, reuse.label()));
-        }
-    }
-    if let Some((v, label)) = best {
-        println!(
-            "best unbiased ReSTIR / IS, equal time: {v:.2}× ({label})   (goal ≥ {RESTIR_GOAL})"
-        );
-    }
-    Ok(())
-}
 
 fn parse_level(s: &str) -> Result<Level, String> {
     Level::from_name(s).ok_or_else(|| {
@@ -358,7 +179,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         bail!("this build has no app (build with the `gui` feature)");
     }
     if args.scene {
-        return scene_bench(args.scene_seconds);
+        return scene::scene_bench(args.scene_seconds);
     }
     let control = super::control();
     let problem = fig1()?;
