@@ -508,6 +508,8 @@ impl SceneRenders<'_> {
                     "seconds": r.seconds,
                     "bias": json_num(Some(r.bias)),
                     "bias_se": json_num(r.bias_se),
+                    "frame_mse": json_num(Some(r.frame_mse)),
+                    "frame_efficiency": json_num(r.frame_efficiency),
                     "shadow_tests": img.shadow_tests,
                     "occluder_tests": img.occluder_tests,
                     "candidates": img.candidates,

@@ -614,3 +614,27 @@ fn restir_images_do_not_depend_on_threads_or_passes() {
         assert!((s - a).abs() <= 1e-12 * a.abs().max(1e-300), "{s} vs {a}");
     }
 }
+
+/// One sample per pixel: the frame error is the image's error; more samples: the frame error
+/// is each pixel's mean squared deviation of its samples from the reference, which an
+/// independent computation from the per-pixel moments reproduces.
+#[test]
+fn frame_error_is_the_error_of_one_sample() {
+    let scene = Scene::builtin("penumbra").unwrap();
+    let reference = reference(&scene, 16, &Control::new()).unwrap();
+    let one = run(&scene, Estimator::Is, 1, 1, 16, 4);
+    let s = Scored::new(one, &reference).unwrap();
+    assert_eq!(s.frame_mse, s.mse);
+    let many = run(&scene, Estimator::Ris, 4, 400, 16, 4);
+    let s = Scored::new(many.clone(), &reference).unwrap();
+    let want: f64 = (0..16)
+        .map(|i| {
+            let n = 400.0;
+            many.variance[i] * (n - 1.0) / n + (many.radiance[i] - reference[i]).powi(2)
+        })
+        .sum::<f64>()
+        / 16.0;
+    assert!((s.frame_mse - want).abs() <= 1e-12 * want);
+    // One sample's error is far larger than the 400-sample mean's.
+    assert!(s.frame_mse > 50.0 * s.mse, "{} vs {}", s.frame_mse, s.mse);
+}

@@ -147,30 +147,42 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
     println!(
         "\nReSTIR at equal time ({} s per run, {RUNS} runs each, M = 8; efficiency = 1 / (MSE of \
          the final images · seconds); bias/se is Student's t with {} degrees of freedom, so \
-         |t| < 6 is no evidence of bias)",
+         |t| < 6 is no evidence of bias; `frame vs IS` compares one frame's error · time, what \
+         a real-time renderer shows)",
         ris_lab::core::num::Num(seconds),
         RUNS - 1
     );
     let is = score(Estimator::Is, 1, plain)?;
-    let is_eff = is.efficiency;
+    let (is_eff, is_frame) = (is.efficiency, is.frame_efficiency);
     println!(
-        "{:<24} {:<52} {:>11} {:>8} {:>7} {:>7}",
-        "", "settings", "mse", "bias/se", "frames", "vs IS"
+        "{:<24} {:<52} {:>11} {:>8} {:>7} {:>7} {:>12}",
+        "", "settings", "mse", "bias/se", "frames", "vs IS", "frame vs IS"
     );
     let mut best: Option<(f64, String)> = None;
+    let mut best_frame: Option<(f64, String)> = None;
     for (what, reuse) in configs {
         let s = score(Estimator::Restir, 8, reuse)?;
         let vs = s.efficiency_vs(is_eff);
+        let frame = s.frame_efficiency_vs(is_frame);
         let t = s.bias_se.filter(|se| *se > 0.0).map(|se| s.bias / se);
         println!(
-            "{:<24} {:<52} {:>11.4e} {:>8} {:>7} {:>7}",
+            "{:<24} {:<52} {:>11.4e} {:>8} {:>7} {:>7} {:>12}",
             what,
             reuse.label(),
             s.mse,
             t.map(|t| format!("{t:+.2}")).unwrap_or_else(|| "-".into()),
             s.image.spp,
-            vs.map(|v| format!("{v:.2}×")).unwrap_or_else(|| "-".into())
+            vs.map(|v| format!("{v:.2}×")).unwrap_or_else(|| "-".into()),
+            frame
+                .map(|v| format!("{v:.2}×"))
+                .unwrap_or_else(|| "-".into())
         );
+        if reuse.mis.unbiased()
+            && let Some(v) = frame
+            && best_frame.as_ref().is_none_or(|(b, _)| v > *b)
+        {
+            best_frame = Some((v, reuse.label()));
+        }
         if reuse.mis.unbiased()
             && let Some(v) = vs
             && best.as_ref().is_none_or(|(b, _)| v > *b)
@@ -182,6 +194,9 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
         println!(
             "best unbiased ReSTIR / IS, equal time: {v:.2}× ({label})   (goal ≥ {RESTIR_GOAL})"
         );
+    }
+    if let Some((v, label)) = best_frame {
+        println!("best unbiased ReSTIR / IS, one frame at equal time per frame: {v:.2}× ({label})");
     }
     Ok(())
 }

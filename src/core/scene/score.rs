@@ -26,6 +26,20 @@ pub fn mse(radiance: &[f64], reference: &[f64]) -> Result<f64> {
     Ok(s / reference.len() as f64)
 }
 
+/// The mean over an image's samples and pixels of (sample − reference)²: each pixel's
+/// population variance of its samples plus its squared error, (n−1)/n · s² + (mean − ref)².
+fn frame_mse(img: &SceneImage, reference: &[f64]) -> f64 {
+    let n = img.spp.max(1) as f64;
+    let s: f64 = img
+        .variance
+        .iter()
+        .zip(&img.radiance)
+        .zip(reference)
+        .map(|((v, m), r)| v * (n - 1.0) / n + (m - r) * (m - r))
+        .sum();
+    s / reference.len().max(1) as f64
+}
+
 /// A rendering judged against the exact reference, over one or more independent runs (the
 /// same settings, independent seeds): its error, its bias and its efficiency.
 ///
@@ -48,6 +62,12 @@ pub struct Scored {
     pub bias_se: Option<f64>,
     /// 1 / (mse · seconds); None when the error is exactly 0 ([`Scored::warnings`] says so).
     pub efficiency: Option<f64>,
+    /// The mean squared error of one sample per pixel (one pass of one sample, one ReSTIR
+    /// frame) against the reference, averaged over the samples and the runs: what a
+    /// real-time renderer, which shows every frame, is judged by.
+    pub frame_mse: f64,
+    /// 1 / (frame_mse · seconds per frame): the efficiency of one frame.
+    pub frame_efficiency: Option<f64>,
 }
 
 impl Scored {
@@ -59,10 +79,12 @@ impl Scored {
     /// Scores independent runs of one method (at least one; same pixel counts).
     pub fn of_runs(images: Vec<SceneImage>, reference: &[f64]) -> Result<Self> {
         let mut moments = Moments::default();
-        let (mut mse_sum, mut seconds) = (0.0, 0.0);
+        let (mut mse_sum, mut seconds, mut frame_sum, mut frame_secs) = (0.0, 0.0, 0.0, 0.0);
         for img in &images {
             mse_sum += img.mse(reference)?;
             seconds += img.seconds;
+            frame_sum += frame_mse(img, reference);
+            frame_secs += img.seconds / img.spp.max(1) as f64;
             let signed: f64 = img.radiance.iter().zip(reference).map(|(a, b)| a - b).sum();
             moments.add(signed / reference.len() as f64);
         }
@@ -71,6 +93,7 @@ impl Scored {
             return Err(CoreError::parameter("runs", "no run to score"));
         };
         let (mse, seconds) = (mse_sum / runs as f64, seconds / runs as f64);
+        let (frame_mse, frame_secs) = (frame_sum / runs as f64, frame_secs / runs as f64);
         Ok(Scored {
             image,
             runs,
@@ -78,6 +101,8 @@ impl Scored {
             seconds,
             bias: moments.mean,
             bias_se: (runs > 1).then(|| (moments.variance() / runs as f64).sqrt()),
+            frame_mse,
+            frame_efficiency: efficiency(frame_mse, frame_secs),
             efficiency: efficiency(mse, seconds),
         })
     }
@@ -124,6 +149,11 @@ impl Scored {
     /// This efficiency relative to `base`'s (None when either is absent).
     pub fn efficiency_vs(&self, base: Option<f64>) -> Option<f64> {
         self.efficiency.zip(base).map(|(e, b)| e / b)
+    }
+
+    /// This frame efficiency relative to `base`'s (None when either is absent).
+    pub fn frame_efficiency_vs(&self, base: Option<f64>) -> Option<f64> {
+        self.frame_efficiency.zip(base).map(|(e, b)| e / b)
     }
 }
 
