@@ -54,7 +54,7 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
     let control = super::super::control();
     let pixels = scene.pixels;
     let reference = reference(scene, pixels, &control)?;
-    let score = |method: Estimator, m: u64, reuse: Reuse| -> Result<Scored> {
+    let score = |method: Estimator, m: u64, reuse: Reuse, row: u64| -> Result<Scored> {
         let images = (0..RUNS)
             .map(|r| {
                 render_with(
@@ -64,7 +64,7 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
                     reuse,
                     Goal::Seconds(seconds),
                     pixels,
-                    run_seed(DEFAULT_SEED, r),
+                    run_seed(DEFAULT_SEED, row * RUNS + r),
                     &control,
                 )
             })
@@ -146,13 +146,14 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
     ));
     println!(
         "\nReSTIR at equal time ({} s per run, {RUNS} runs each, M = 8; efficiency = 1 / (MSE of \
-         the final images · seconds); bias/se is Student's t with {} degrees of freedom, so \
-         |t| < 6 is no evidence of bias; `frame vs IS` compares one frame's error · time, what \
+         the final images · seconds); bias/se is Student's t with {} degrees of freedom \
+         over runs with seeds of their own, so |t| < 10 is no evidence of bias (P(|t| > 10) ≈ \
+         0.2 % per row); `frame vs IS` compares one frame's error · time, what \
          a real-time renderer shows)",
         ris_lab::core::num::Num(seconds),
         RUNS - 1
     );
-    let is = score(Estimator::Is, 1, plain)?;
+    let is = score(Estimator::Is, 1, plain, 0)?;
     let (is_eff, is_frame) = (is.efficiency, is.frame_efficiency);
     println!(
         "{:<24} {:<52} {:>11} {:>8} {:>7} {:>7} {:>12}",
@@ -160,8 +161,8 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
     );
     let mut best: Option<(f64, String)> = None;
     let mut best_frame: Option<(f64, String)> = None;
-    for (what, reuse) in configs {
-        let s = score(Estimator::Restir, 8, reuse)?;
+    for (row, (what, reuse)) in configs.into_iter().enumerate() {
+        let s = score(Estimator::Restir, 8, reuse, row as u64 + 1)?;
         let vs = s.efficiency_vs(is_eff);
         let frame = s.frame_efficiency_vs(is_frame);
         let t = s.bias_se.filter(|se| *se > 0.0).map(|se| s.bias / se);
