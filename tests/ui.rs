@@ -652,6 +652,19 @@ fn presentation_mode_persists_its_zoom() {
     h.run_steps(2);
     assert!(h.state().settings.presentation.on);
     assert_eq!(h.ctx.zoom_factor(), 1.5, "the default presentation zoom");
+    // Presentation mode hides the parameter panel; H brings it back (and hides it again).
+    assert!(!h.state().settings.panel_visible());
+    assert!(h.query_by_label("Target g(x) ≥ 0").is_none());
+    h.key_press(egui::Key::H);
+    h.run_steps(2);
+    assert!(h.state().settings.panel_visible());
+    assert!(h.query_by_label("Target g(x) ≥ 0").is_some());
+    h.key_press(egui::Key::H);
+    h.run_steps(2);
+    assert!(!h.state().settings.panel_visible());
+    // 1280 points at zoom 1.5 are 853: the toolbar's tools are in its menu.
+    h.get_by_label("More…").click();
+    h.run_steps(2);
     h.get_by_role_and_label(Role::Slider, "zoom")
         .set_value_accesskit(2.0);
     h.run_steps(3);
@@ -1063,4 +1076,174 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
     typed(&mut h, "domain lower end", "1e-320");
     typed(&mut h, "domain upper end", "2e-320");
     check(&mut h, "[1e-320, 2e-320]", &Shows::Error("below"));
+}
+
+/// The settings of `view` for the layout tests: small jobs that finish in a second.
+fn layout_settings(view: ViewKind, preset: &str) -> Settings {
+    let mut s = match view {
+        ViewKind::Scene => scene_settings(),
+        _ => settings(preset, 20_000),
+    };
+    s.view = view;
+    s.views.integrate.n = 10_000;
+    s.views.tradeoff.m_values = "1, 2, 4, 8, 16, 32, 64, 128".into();
+    s.views.tradeoff.seconds_per_point = 0.01;
+    s.views.explainer.start_draws = 50;
+    s
+}
+
+/// The plots drawn in the last frame: every plot drawn through the palette's legend helper,
+/// or the view's plot rectangle (the scene view draws its own).
+fn drawn_plots(h: &Harness<'static, RisLabApp>) -> Vec<(String, egui::Rect)> {
+    let mut plots: Vec<(String, egui::Rect)> = ris_lab::app::style::frame_plots(&h.ctx)
+        .into_iter()
+        .map(|p| (p.name, p.plot))
+        .collect();
+    if plots.is_empty()
+        && let Some(r) = h.state().plot_rect
+    {
+        plots.push(("view".into(), r));
+    }
+    plots
+}
+
+/// Every view fits the projectors of a classroom: at 1024×768, 1280×720, 1280×800 and
+/// 1920×1080 pixels, at zoom 1, 1.5 and 2 in presentation mode (panel hidden, and at 1.5
+/// with the panel brought back by H) and out of it, every plot lies inside the window with
+/// a usable size. The window's pixels are `size / zoom` points.
+#[test]
+fn every_view_fits_every_projector() {
+    use ris_lab::app::style::COMPACT_HEIGHT;
+    const SIZES: [(f32, f32); 4] = [
+        (1024.0, 768.0),
+        (1280.0, 720.0),
+        (1280.0, 800.0),
+        (1920.0, 1080.0),
+    ];
+    // (presentation, zoom, panel shown in presentation)
+    const MODES: [(bool, f32, bool); 5] = [
+        (false, 1.0, false),
+        (true, 1.0, false),
+        (true, 1.5, false),
+        (true, 2.0, false),
+        (true, 1.5, true),
+    ];
+    for view in ViewKind::ALL.iter().copied() {
+        let mut h = logic_harness(layout_settings(view, "x2sinx"));
+        settle(&mut h);
+        assert_eq!(h.state().shown_status().error, None, "{view:?}");
+        for (w, ht) in SIZES {
+            for (on, zoom, panel) in MODES {
+                {
+                    let p = &mut h.state_mut().settings.presentation;
+                    p.on = on;
+                    p.zoom = zoom;
+                    p.show_panel = panel;
+                }
+                // The zoom first: egui rescales the window once when the zoom changes.
+                h.run_steps(2);
+                assert_eq!(h.ctx.zoom_factor(), zoom);
+                h.set_size(egui::vec2(w / zoom, ht / zoom));
+                h.run_steps(3);
+                let case =
+                    format!("{view:?} at {w}×{ht}, zoom {zoom}, presentation {on}, panel {panel}");
+                // A short window shows one plot (or the table) at a time: each is checked.
+                let picks: &[&str] = match view {
+                    ViewKind::Explainer => {
+                        &["candidates", "histogram", "running estimate", "numbers"]
+                    }
+                    ViewKind::Tradeoff => &["variance", "cost", "efficiency", "error vs time"],
+                    ViewKind::Integrate => &["convergence plot", "table"],
+                    _ => &[],
+                };
+                // The scene view (src/app/scene.rs, reworked on main for ReSTIR) does not yet
+                // fold its controls away in a short window: it is checked in the others.
+                if view == ViewKind::Scene && h.ctx.content_rect().height() < COMPACT_HEIGHT {
+                    continue;
+                }
+                let picker = h.query_all_by_label("show:").next().is_some();
+                if !picker {
+                    assert_plots_fit(&h, &case, false);
+                    continue;
+                }
+                for name in picks {
+                    h.query_all_by_label(name)
+                        .next()
+                        .unwrap_or_else(|| panic!("{case}: no choice {name}"))
+                        .click();
+                    h.run_steps(2);
+                    assert_plots_fit(
+                        &h,
+                        &format!("{case}, {name}"),
+                        ["table", "numbers"].contains(name),
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Asserts that every plot drawn in the last frame lies inside the window with a usable size
+/// (and that there is one, unless `may_be_none`).
+fn assert_plots_fit(h: &Harness<'static, RisLabApp>, case: &str, may_be_none: bool) {
+    let screen = h.ctx.content_rect();
+    let plots = drawn_plots(h);
+    assert!(may_be_none || !plots.is_empty(), "{case}: no plot drawn");
+    for (name, r) in plots {
+        assert!(
+            screen.expand(0.5).contains_rect(r),
+            "{case}: plot {name} at {r:?} is not inside the window {screen:?}; all: {:?}",
+            drawn_plots(h)
+        );
+        assert!(
+            r.width() >= 140.0 && r.height() >= 60.0,
+            "{case}: plot {name} is too small to use: {r:?} in the window {screen:?}"
+        );
+    }
+}
+
+/// Legends never cover data: on every shipped preset, in every view with a legend, each
+/// legend lies outside its plot's rectangle (where all the data are drawn), and no plot
+/// draws egui_plot's legend inside itself (its entries are AccessKit check boxes).
+#[test]
+fn legends_lie_outside_the_data_on_every_preset() {
+    let views = [
+        ViewKind::Distribution,
+        ViewKind::Figure1,
+        ViewKind::Integrate,
+        ViewKind::Explainer,
+    ];
+    for p in Presets::builtin().unwrap().all() {
+        for view in views {
+            let mut h = logic_harness(layout_settings(view, &p.name));
+            settle(&mut h);
+            h.run_steps(2);
+            let case = format!("{view:?} on {}", p.name);
+            let plots = ris_lab::app::style::frame_plots(&h.ctx);
+            assert!(!plots.is_empty(), "{case}: no plot drawn");
+            for pl in &plots {
+                let legend = pl
+                    .legend
+                    .unwrap_or_else(|| panic!("{case}: plot {} has no legend", pl.name));
+                let overlap = legend.intersect(pl.plot);
+                assert!(
+                    overlap.width() <= 0.0 || overlap.height() <= 0.0,
+                    "{case}: the legend of {} ({legend:?}) overlaps its plot ({:?})",
+                    pl.name,
+                    pl.plot
+                );
+            }
+            for node in h.query_all_by_role(Role::CheckBox) {
+                let r = node.rect();
+                for pl in &plots {
+                    let overlap = r.intersect(pl.plot);
+                    assert!(
+                        overlap.width() <= 0.0 || overlap.height() <= 0.0,
+                        "{case}: a check box at {r:?} lies inside plot {}",
+                        pl.name
+                    );
+                }
+            }
+        }
+    }
 }

@@ -35,7 +35,7 @@ impl RisLabApp {
             }
             Command::ToggleShortcuts => self.show_shortcuts = !self.show_shortcuts,
             Command::TogglePresentation => s.presentation.on = !s.presentation.on,
-            Command::TogglePanel => s.panel_hidden = !s.panel_hidden,
+            Command::TogglePanel => s.toggle_panel(),
             Command::NextLessonStep => self.navigate(LessonNav::Next),
             Command::PreviousLessonStep => self.navigate(LessonNav::Previous),
             Command::Escape => {

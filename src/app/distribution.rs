@@ -1,7 +1,10 @@
 //! The distribution view: target, proposal, histogram, exact finite-M density and KDE.
 
-use egui::{Color32, RichText, Ui};
-use egui_plot::{Bar, BarChart, Legend, Line, LineStyle, Plot, PlotPoints};
+use super::style::{
+    EXACT, HISTOGRAM, INTEGRAND, KDE, LegendEntry, PROPOSAL, Swatch, TARGET, plot_with_legend,
+};
+use egui::{RichText, Ui};
+use egui_plot::{Bar, BarChart, Line, LineStyle, Plot, PlotPoints};
 use serde::{Deserialize, Serialize};
 
 use super::settings::Settings;
@@ -93,14 +96,6 @@ impl View for DistributionView {
 /// Above this many bins the histogram is drawn as a step line instead of bars.
 pub const STEP_LINE_BINS: usize = 2000;
 
-/// Colours of the distribution view's curves.
-pub const TARGET: Color32 = Color32::from_rgb(0x4d, 0xa6, 0xff);
-pub const PROPOSAL: Color32 = Color32::from_rgb(0x99, 0x99, 0x99);
-pub const HISTOGRAM: Color32 = Color32::from_rgb(0xf2, 0x9e, 0x4c);
-pub const EXACT: Color32 = Color32::from_rgb(0xe0, 0x3e, 0x3e);
-pub const KDE: Color32 = Color32::from_rgb(0x5c, 0xc2, 0x6b);
-pub const INTEGRAND: Color32 = Color32::from_rgb(0x9b, 0x59, 0xb6);
-
 fn points(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
     xs.iter()
         .zip(ys)
@@ -134,7 +129,7 @@ fn show(
 ) -> Option<egui::Rect> {
     options_ui(ui, s);
     let Some(d) = out else {
-        ui.label("Sampling…");
+        ui.label("Sampling: the first picture comes within a second (change M, N or the problem in the side panel at any time).");
         return None;
     };
     let r = &d.sample;
@@ -161,72 +156,101 @@ fn show(
     });
     let density = r.density();
     let width = r.hist.width();
-    let resp = Plot::new("distribution")
-        .legend(Legend::default())
+    let mut legend = vec![LegendEntry::new("histogram", HISTOGRAM, Swatch::Block)];
+    if s.show_proposal {
+        legend.push(LegendEntry::new("proposal p", PROPOSAL, Swatch::Dashed));
+    }
+    if d.integrand.is_some() {
+        legend.push(LegendEntry::new(
+            "integrand f/∫g",
+            INTEGRAND,
+            Swatch::Dotted,
+        ));
+    }
+    if d.target.is_some() {
+        legend.push(LegendEntry::new(
+            "target g/∫g (M = ∞)",
+            TARGET,
+            Swatch::Solid,
+        ));
+    }
+    if d.exact.is_some() {
+        legend.push(LegendEntry::new(
+            format!("exact p_M, M = {}", r.config.m),
+            EXACT,
+            Swatch::Solid,
+        ));
+    }
+    if let Some(k) = d.kde.as_ref().filter(|_| s.show_kde) {
+        legend.push(LegendEntry::new(
+            format!("KDE (h = {:.3})", k.bandwidth),
+            KDE,
+            Swatch::Solid,
+        ));
+    }
+    let plot = Plot::new("distribution")
         .x_axis_label("x")
         .y_axis_label("density")
-        .include_y(0.0)
-        .show(ui, |plot| {
-            if r.hist.bins() <= STEP_LINE_BINS {
-                let bars: Vec<Bar> = density
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &y)| Bar::new(r.hist.center(k), y).width(width))
-                    .collect();
-                plot.bar_chart(
-                    BarChart::new("histogram", bars).color(HISTOGRAM.gamma_multiply(0.6)),
-                );
-            } else {
-                let mut pts = Vec::with_capacity(2 * density.len() + 2);
-                for (k, &y) in density.iter().enumerate() {
-                    pts.push([r.hist.edge(k), y]);
-                    pts.push([r.hist.edge(k + 1), y]);
-                }
-                plot.line(Line::new("histogram", pts).color(HISTOGRAM).width(1.0));
+        .include_y(0.0);
+    let resp = plot_with_legend(ui, "distribution", plot, None, &legend, |plot| {
+        if r.hist.bins() <= STEP_LINE_BINS {
+            let bars: Vec<Bar> = density
+                .iter()
+                .enumerate()
+                .map(|(k, &y)| Bar::new(r.hist.center(k), y).width(width))
+                .collect();
+            plot.bar_chart(BarChart::new("histogram", bars).color(HISTOGRAM.gamma_multiply(0.6)));
+        } else {
+            let mut pts = Vec::with_capacity(2 * density.len() + 2);
+            for (k, &y) in density.iter().enumerate() {
+                pts.push([r.hist.edge(k), y]);
+                pts.push([r.hist.edge(k + 1), y]);
             }
-            if s.show_proposal {
-                plot.line(
-                    Line::new("proposal p", points(&d.proposal.xs, &d.proposal.ys))
-                        .color(PROPOSAL)
-                        .style(LineStyle::dashed_loose())
-                        .width(1.5),
-                );
-            }
-            if let Some(f) = &d.integrand {
-                plot.line(
-                    Line::new("integrand f/∫g", points(&f.xs, &f.ys))
-                        .color(INTEGRAND)
-                        .style(LineStyle::dotted_dense())
-                        .width(1.5),
-                );
-            }
-            if let Some(t) = &d.target {
-                plot.line(
-                    Line::new("target g/∫g (M = ∞)", points(&t.xs, &t.ys))
-                        .color(TARGET)
-                        .width(2.0),
-                );
-            }
-            if let Some(e) = &d.exact {
-                plot.line(
-                    Line::new(
-                        format!("exact p_M, M = {}", r.config.m),
-                        points(&e.xs, &e.ys),
-                    )
-                    .color(EXACT)
-                    .width(2.0),
-                );
-            }
-            if let Some(k) = d.kde.as_ref().filter(|_| s.show_kde) {
-                plot.line(
-                    Line::new(
-                        format!("KDE (h = {:.3})", k.bandwidth),
-                        points(&k.xs, &k.ys),
-                    )
-                    .color(KDE)
+            plot.line(Line::new("histogram", pts).color(HISTOGRAM).width(1.0));
+        }
+        if s.show_proposal {
+            plot.line(
+                Line::new("proposal p", points(&d.proposal.xs, &d.proposal.ys))
+                    .color(PROPOSAL)
+                    .style(LineStyle::dashed_loose())
                     .width(1.5),
-                );
-            }
-        });
+            );
+        }
+        if let Some(f) = &d.integrand {
+            plot.line(
+                Line::new("integrand f/∫g", points(&f.xs, &f.ys))
+                    .color(INTEGRAND)
+                    .style(LineStyle::dotted_dense())
+                    .width(1.5),
+            );
+        }
+        if let Some(t) = &d.target {
+            plot.line(
+                Line::new("target g/∫g (M = ∞)", points(&t.xs, &t.ys))
+                    .color(TARGET)
+                    .width(2.0),
+            );
+        }
+        if let Some(e) = &d.exact {
+            plot.line(
+                Line::new(
+                    format!("exact p_M, M = {}", r.config.m),
+                    points(&e.xs, &e.ys),
+                )
+                .color(EXACT)
+                .width(2.0),
+            );
+        }
+        if let Some(k) = d.kde.as_ref().filter(|_| s.show_kde) {
+            plot.line(
+                Line::new(
+                    format!("KDE (h = {:.3})", k.bandwidth),
+                    points(&k.xs, &k.ys),
+                )
+                .color(KDE)
+                .width(1.5),
+            );
+        }
+    });
     Some(resp.response.rect)
 }

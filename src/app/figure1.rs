@@ -1,12 +1,13 @@
 //! EGSR 2005 Figure 1: the SIR output density for M = 1, 2, 8 and ∞, overlaid and labelled,
 //! estimated exactly, by histogram, or by a fixed-bandwidth KDE as the paper's plot was.
 
-use egui::{Color32, RichText, Ui};
-use egui_plot::{Legend, Line, Plot, PlotPoint, PlotPoints, Text};
+use egui::{RichText, Ui};
+use egui_plot::{Line, Plot, PlotPoint, PlotPoints, Text};
 use serde::{Deserialize, Serialize};
 
 use super::settings::{Settings, parse_m_list};
 use super::shortcuts::Command;
+use super::style::{LegendEntry, Swatch, figure1_m_colour, foreground, plot_with_legend};
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::Preset;
 use crate::core::density::kde::KdeOptions;
@@ -130,27 +131,8 @@ impl View for Figure1View {
     }
 }
 
-/// The paper's colours: M = 1 orange, M = 2 red, M = 8 purple (others cycle), ∞ black.
-pub fn color_for(index: usize) -> Color32 {
-    const C: [Color32; 6] = [
-        Color32::from_rgb(0xf0, 0x8c, 0x00),
-        Color32::from_rgb(0xd6, 0x1f, 0x1f),
-        Color32::from_rgb(0x8e, 0x3c, 0xc8),
-        Color32::from_rgb(0x1f, 0x8f, 0x4f),
-        Color32::from_rgb(0x1f, 0x6f, 0xd6),
-        Color32::from_rgb(0x8c, 0x6d, 0x31),
-    ];
-    C[index % C.len()]
-}
-
-/// The M = ∞ curve: black on light backgrounds, near-white on dark ones.
-pub fn infinity_color(ui: &Ui) -> Color32 {
-    if ui.visuals().dark_mode {
-        Color32::from_gray(235)
-    } else {
-        Color32::BLACK
-    }
-}
+/// Below this plot height the caption gives way to a hover text.
+const CAPTION_MIN_PLOT_HEIGHT: f32 = 220.0;
 
 /// Two sentences on where the paper's M = 2 and M = 8 artifacts come from.
 pub const CAPTION: &str = "The paper's finite-M curves are kernel density estimates of samples: \
@@ -220,7 +202,7 @@ pub fn options_ui(ui: &mut Ui, s: &mut FigureSettings) {
 fn show(ui: &mut Ui, s: &mut FigureSettings, out: Option<&FigureOutput>) -> Option<egui::Rect> {
     options_ui(ui, s);
     let Some(f) = out else {
-        ui.label("Computing…");
+        ui.label("Computing the exact densities (a second or two)…");
         return None;
     };
     let Some(grid) = f
@@ -248,73 +230,107 @@ fn show(ui: &mut Ui, s: &mut FigureSettings, out: Option<&FigureOutput>) -> Opti
         .flat_map(|c| c.ys.iter())
         .cloned()
         .fold(0.0, f64::max);
-    let inf_color = infinity_color(ui);
-    // Caption below the plot: reserve its height first.
-    let caption_h = 70.0;
-    let plot_h = (ui.available_height() - caption_h).max(150.0);
-    let resp = Plot::new("figure1")
-        .legend(Legend::default())
-        .height(plot_h)
+    let inf_color = foreground(ui);
+    // Caption below the plot: reserve its height first (laid out at this width, so that
+    // it is never cut at a projector's zoom).
+    let caption = RichText::new(CAPTION).small();
+    let caption_h = egui::WidgetText::from(caption.clone())
+        .into_galley(
+            ui,
+            Some(egui::TextWrapMode::Wrap),
+            ui.available_width(),
+            egui::TextStyle::Small,
+        )
+        .size()
+        .y
+        + 2.0 * ui.spacing().item_spacing.y;
+    let mut legend: Vec<LegendEntry> = f
+        .curves
+        .iter()
+        .enumerate()
+        .map(|(i, c)| LegendEntry::new(format!("M = {}", c.m), figure1_m_colour(i), Swatch::Solid))
+        .collect();
+    if f.target.is_some() {
+        legend.push(LegendEntry::new("M = ∞", inf_color, Swatch::Solid));
+    }
+    // Short of room (a projector's zoom) the caption becomes a hover text under the plot.
+    let full_caption = ui.available_height() - caption_h >= CAPTION_MIN_PLOT_HEIGHT;
+    let caption_h = if full_caption {
+        caption_h
+    } else {
+        ui.text_style_height(&egui::TextStyle::Body) + 2.0 * ui.spacing().item_spacing.y
+    };
+    let total_h = ui.available_height() - caption_h;
+    let plot = Plot::new("figure1")
         .x_axis_label("θ")
         .y_axis_label("density of Y")
         .default_x_bounds(a - pad, b + pad)
-        .default_y_bounds(0.0, (ymax * 1.2).max(1e-12))
-        .show(ui, |plot| {
-            let n = f.curves.len();
-            for (i, c) in f.curves.iter().enumerate() {
-                let color = color_for(i);
-                let name = format!("M = {}", c.m);
-                let curve = match s.estimate {
-                    FigureEstimate::Exact => c.exact.clone(),
-                    FigureEstimate::Histogram => c.histogram.clone(),
-                    FigureEstimate::Kde => c.kde.as_ref().map(|k| Curve {
-                        xs: k.xs.clone(),
-                        ys: k.ys.clone(),
-                    }),
-                };
-                let Some(curve) = curve else { continue };
-                plot.line(
-                    Line::new(name.clone(), points(&curve))
-                        .color(color)
-                        .width(2.0),
-                );
-                // Label next to the curve, spread along θ so labels do not collide.
-                let x = a + (b - a) * (0.55 + 0.4 * (i as f64 + 0.5) / n.max(1) as f64);
-                let y = value_at(&curve, x) + 0.07 * ymax;
-                // An unnamed item stays out of the legend.
-                plot.text(
-                    Text::new(
-                        "",
-                        PlotPoint::new(x, y),
-                        RichText::new(name).color(color).size(16.0).strong(),
-                    )
-                    .color(color),
-                );
-            }
-            if let Some(target) = &f.target {
-                plot.line(
-                    Line::new("M = ∞", points(target))
-                        .color(inf_color)
-                        .width(2.0),
-                );
-                let peak = target
-                    .ys
-                    .iter()
-                    .enumerate()
-                    .max_by(|p, q| p.1.total_cmp(q.1))
-                    .map(|(i, _)| i)
-                    .unwrap_or(0);
-                let (px, py) = (target.xs[peak], target.ys[peak]);
-                plot.text(
-                    Text::new(
-                        "",
-                        PlotPoint::new(px + 0.08 * (b - a), py + 0.03 * ymax),
-                        RichText::new("M = ∞").color(inf_color).size(16.0).strong(),
-                    )
-                    .color(inf_color),
-                );
-            }
-        });
-    ui.label(RichText::new(CAPTION).small());
+        .default_y_bounds(0.0, (ymax * 1.2).max(1e-12));
+    let resp = plot_with_legend(ui, "figure1", plot, Some(total_h), &legend, |plot| {
+        let n = f.curves.len();
+        for (i, c) in f.curves.iter().enumerate() {
+            let color = figure1_m_colour(i);
+            let name = format!("M = {}", c.m);
+            let curve = match s.estimate {
+                FigureEstimate::Exact => c.exact.clone(),
+                FigureEstimate::Histogram => c.histogram.clone(),
+                FigureEstimate::Kde => c.kde.as_ref().map(|k| Curve {
+                    xs: k.xs.clone(),
+                    ys: k.ys.clone(),
+                }),
+            };
+            let Some(curve) = curve else { continue };
+            plot.line(
+                Line::new(name.clone(), points(&curve))
+                    .color(color)
+                    .width(2.0),
+            );
+            // Label next to the curve, spread along θ so labels do not collide.
+            let x = a + (b - a) * (0.55 + 0.4 * (i as f64 + 0.5) / n.max(1) as f64);
+            let y = value_at(&curve, x) + 0.07 * ymax;
+            // An unnamed item stays out of the legend.
+            plot.text(
+                Text::new(
+                    "",
+                    PlotPoint::new(x, y),
+                    RichText::new(name).color(color).size(16.0).strong(),
+                )
+                .color(color),
+            );
+        }
+        if let Some(target) = &f.target {
+            plot.line(
+                Line::new("M = ∞", points(target))
+                    .color(inf_color)
+                    .width(2.0),
+            );
+            let peak = target
+                .ys
+                .iter()
+                .enumerate()
+                .max_by(|p, q| p.1.total_cmp(q.1))
+                .map(|(i, _)| i)
+                .unwrap_or(0);
+            let (px, py) = (target.xs[peak], target.ys[peak]);
+            plot.text(
+                Text::new(
+                    "",
+                    PlotPoint::new(px + 0.08 * (b - a), py + 0.03 * ymax),
+                    RichText::new("M = ∞").color(inf_color).size(16.0).strong(),
+                )
+                .color(inf_color),
+            );
+        }
+    });
+    if full_caption {
+        ui.label(caption);
+    } else {
+        ui.label(
+            RichText::new("Why the paper's curves differ (hover)")
+                .small()
+                .underline(),
+        )
+        .on_hover_text(CAPTION);
+    }
     Some(resp.response.rect)
 }

@@ -2,12 +2,12 @@
 //! and how |error| and the standard error fall with N (log–log).
 
 use egui::{RichText, Ui};
-use egui_plot::{Legend, Line, LineStyle, Plot};
+use egui_plot::{Line, LineStyle, Plot};
 use serde::{Deserialize, Serialize};
 
-use super::figure1::color_for;
 use super::settings::Settings;
 use super::shortcuts::Command;
+use super::style::{LegendEntry, Swatch, estimator_colour, foreground, plot_with_legend};
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::worker::{IntegrateOutput, Job, Output};
 
@@ -121,9 +121,94 @@ fn show(
 ) -> Option<egui::Rect> {
     options_ui(ui, own, s);
     let Some(r) = out else {
-        ui.label("Estimating…");
+        ui.label("Estimating with every method at N = 100, 1000, … (a few seconds)…");
         return None;
     };
+    // Short of room (a projector's zoom): the table or the plot, a click apart.
+    let shown = if super::style::compact(ui) {
+        Some(super::style::pick_one(
+            ui,
+            "integrate shown",
+            &["table", "convergence plot"],
+        ))
+    } else {
+        None
+    };
+    if shown.is_none_or(|k| k == 0) {
+        // Wide tables scroll sideways rather than being cut at the window's edge.
+        egui::ScrollArea::horizontal().show(ui, |ui| table(ui, r, s));
+    }
+    for w in &r.warnings {
+        ui.label(RichText::new(format!("warning: {w}")).color(ui.visuals().warn_fg_color));
+    }
+    if shown == Some(0) {
+        return None;
+    }
+    ui.label(
+        RichText::new("Solid: |estimate − exact|; dashed: the reported standard error. Both should fall as 1/√N.")
+            .small(),
+    );
+    let mut legend: Vec<LegendEntry> = r
+        .series
+        .iter()
+        .map(|series| {
+            LegendEntry::new(
+                series.estimator.name(),
+                estimator_colour(series.estimator),
+                Swatch::Solid,
+            )
+        })
+        .collect();
+    legend.push(LegendEntry::new(
+        "solid: |error|",
+        foreground(ui),
+        Swatch::Solid,
+    ));
+    legend.push(LegendEntry::new(
+        "dashed: std error",
+        foreground(ui),
+        Swatch::Dashed,
+    ));
+    let plot = Plot::new("convergence")
+        .x_axis_label("log10 N")
+        .y_axis_label("log10 error")
+        .x_axis_formatter(log_label)
+        .y_axis_formatter(log_label);
+    let resp = plot_with_legend(ui, "convergence", plot, None, &legend, |plot| {
+        for series in &r.series {
+            let color = estimator_colour(series.estimator);
+            let name = series.estimator.name();
+            let se: Vec<[f64; 2]> = series
+                .steps
+                .iter()
+                .filter(|e| e.std_error > 0.0)
+                .map(|e| [(e.n as f64).log10(), e.std_error.log10()])
+                .collect();
+            plot.line(
+                Line::new(format!("{name} std error"), se)
+                    .color(color)
+                    .style(LineStyle::dashed_dense()),
+            );
+            if let Some(x) = r.exact {
+                let err: Vec<[f64; 2]> = series
+                    .steps
+                    .iter()
+                    .filter(|e| (e.estimate - x).abs() > 0.0)
+                    .map(|e| [(e.n as f64).log10(), (e.estimate - x).abs().log10()])
+                    .collect();
+                plot.line(
+                    Line::new(format!("{name} |error|"), err)
+                        .color(color)
+                        .width(2.0),
+                );
+            }
+        }
+    });
+    Some(resp.response.rect)
+}
+
+/// The table of estimates, one row per method.
+fn table(ui: &mut Ui, r: &IntegrateOutput, s: &Settings) {
     egui::Grid::new("estimates").striped(true).show(ui, |ui| {
         for h in [
             "method",
@@ -143,7 +228,11 @@ fn show(
             let Some(e) = series.steps.last() else {
                 continue;
             };
-            ui.label(e.estimator.name());
+            ui.label(
+                RichText::new(e.estimator.name())
+                    .color(estimator_colour(e.estimator))
+                    .strong(),
+            );
             ui.label(RichText::new(format!("{:.8}", e.estimate)).monospace());
             ui.label(RichText::new(format!("{:.2e}", e.std_error)).monospace());
             match r.exact {
@@ -174,48 +263,4 @@ fn show(
             ui.end_row();
         }
     });
-    for w in &r.warnings {
-        ui.label(RichText::new(format!("warning: {w}")).color(ui.visuals().warn_fg_color));
-    }
-    ui.label(
-        RichText::new("Solid: |estimate − exact|; dashed: the reported standard error. Both should fall as 1/√N.")
-            .small(),
-    );
-    let resp = Plot::new("convergence")
-        .legend(Legend::default())
-        .x_axis_label("log10 N")
-        .y_axis_label("log10 error")
-        .x_axis_formatter(log_label)
-        .y_axis_formatter(log_label)
-        .show(ui, |plot| {
-            for (i, series) in r.series.iter().enumerate() {
-                let color = color_for(i);
-                let name = series.estimator.name();
-                let se: Vec<[f64; 2]> = series
-                    .steps
-                    .iter()
-                    .filter(|e| e.std_error > 0.0)
-                    .map(|e| [(e.n as f64).log10(), e.std_error.log10()])
-                    .collect();
-                plot.line(
-                    Line::new(format!("{name} std error"), se)
-                        .color(color)
-                        .style(LineStyle::dashed_dense()),
-                );
-                if let Some(x) = r.exact {
-                    let err: Vec<[f64; 2]> = series
-                        .steps
-                        .iter()
-                        .filter(|e| (e.estimate - x).abs() > 0.0)
-                        .map(|e| [(e.n as f64).log10(), (e.estimate - x).abs().log10()])
-                        .collect();
-                    plot.line(
-                        Line::new(format!("{name} |error|"), err)
-                            .color(color)
-                            .width(2.0),
-                    );
-                }
-            }
-        });
-    Some(resp.response.rect)
 }

@@ -49,7 +49,7 @@ pub fn header(ui: &mut Ui, s: &Settings, presets: &Presets, lesson: &Lesson) -> 
                 );
             });
             ui.heading(&step.title);
-            ui.label(&step.text);
+            super::style::caption(ui, &step.text);
         }
         None => {
             if let Ok(p) = presets.get(&s.preset)
@@ -57,7 +57,7 @@ pub fn header(ui: &mut Ui, s: &Settings, presets: &Presets, lesson: &Lesson) -> 
             {
                 ui.heading(&p.title);
                 if !p.caption.is_empty() {
-                    ui.label(&p.caption);
+                    super::style::caption(ui, &p.caption);
                 }
             } else {
                 ui.heading("Your own problem");

@@ -24,6 +24,7 @@ pub mod settings;
 pub mod shortcuts;
 pub mod side_panel;
 pub mod status;
+pub mod style;
 pub mod toolbar;
 pub mod tradeoff;
 pub mod view;
@@ -343,6 +344,7 @@ impl eframe::App for RisLabApp {
             self.run(cmd, &ctx);
         }
         self.apply_presentation(&ctx);
+        style::begin_frame(&ctx);
         if let Some(msg) = self.exporter.poll() {
             self.status.message = Some(msg);
         }
@@ -351,7 +353,7 @@ impl eframe::App for RisLabApp {
         egui::Panel::bottom("status").show(ui, |ui| {
             status::show(ui, &self.shown_status(), self.settings.reproducible_display)
         });
-        if !self.settings.panel_hidden {
+        if self.settings.panel_visible() {
             let mut save = false;
             egui::Panel::left("parameters")
                 .resizable(true)

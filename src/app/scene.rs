@@ -17,13 +17,9 @@ use crate::core::limits;
 use crate::core::scene::{Goal, Scene, Scored};
 use crate::worker::{Job, Output, SceneOutput, SceneSource};
 
-/// Colour of each method's curves.
+/// Colour of each method's curves: the app's one estimator palette.
 pub fn method_color(m: Estimator) -> Color32 {
-    match m {
-        Estimator::Ris => Color32::from_rgb(0xf2, 0x9e, 0x4c),
-        Estimator::StreamingRis => Color32::from_rgb(0x5c, 0xc2, 0x6b),
-        _ => Color32::from_rgb(0x99, 0x99, 0x99),
-    }
+    super::style::estimator_colour(m)
 }
 
 /// Settings of the scene view.
@@ -136,7 +132,7 @@ impl View for SceneView {
 }
 
 /// Colour of the exact reference.
-pub const REFERENCE: Color32 = Color32::from_rgb(0x4d, 0xa6, 0xff);
+pub const REFERENCE: Color32 = super::style::REFERENCE;
 
 /// What the view drew and what the user did in it.
 #[derive(Debug, Clone, Default)]
@@ -329,7 +325,7 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
 /// The marker of the receiver point whose problem was opened.
 fn chosen_point(x: f64) -> VLine {
     VLine::new("chosen point", x)
-        .color(Color32::RED)
+        .color(super::style::SELECTED)
         .style(LineStyle::dashed_dense())
 }
 

@@ -113,6 +113,9 @@ pub struct PresentationSettings {
     pub on: bool,
     /// UI zoom factor while presenting (1 = normal size).
     pub zoom: f32,
+    /// The parameter panel is shown while presenting (H); off by default, so that the
+    /// plots have the projector's whole width.
+    pub show_panel: bool,
 }
 
 impl Default for PresentationSettings {
@@ -120,6 +123,7 @@ impl Default for PresentationSettings {
         PresentationSettings {
             on: false,
             zoom: 1.5,
+            show_panel: false,
         }
     }
 }
@@ -198,6 +202,25 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// Whether the parameter panel is shown: outside presentation mode unless collapsed (H),
+    /// in presentation mode only when H brought it back.
+    pub fn panel_visible(&self) -> bool {
+        if self.presentation.on {
+            self.presentation.show_panel
+        } else {
+            !self.panel_hidden
+        }
+    }
+
+    /// Shows or hides the panel in the current mode (H).
+    pub fn toggle_panel(&mut self) {
+        if self.presentation.on {
+            self.presentation.show_panel = !self.presentation.show_panel;
+        } else {
+            self.panel_hidden = !self.panel_hidden;
+        }
+    }
+
     /// Loads a preset's problem and defaults (keeping N, seed, view and display choices).
     pub fn apply_preset(&mut self, p: &Preset) {
         self.views.scene.point = None;

@@ -15,94 +15,115 @@ impl RisLabApp {
                     .on_hover_text(format!("Show the {} view (key {}).", v.title(), k + 1));
             }
             ui.separator();
-            if ui
-                .button("Save window")
-                .on_hover_text("Save a PNG screenshot of the whole window (Ctrl+S).")
-                .clicked()
-            {
-                self.run(Command::Screenshot, ui.ctx());
-            }
-            if ui
-                .button("Save plot")
-                .on_hover_text("Save a PNG of the current plot alone.")
-                .clicked()
-            {
-                self.exporter
-                    .request_screenshot(ui.ctx(), self.plot_rect, &self.settings);
-            }
-            if ui
-                .button("Save CSV")
-                .on_hover_text("Save the data of the current view as CSV (Ctrl+E).")
-                .clicked()
-            {
-                self.run(Command::ExportCsv, ui.ctx());
-            }
-            ui.separator();
-            let label = if self.settings.dark {
-                "Light theme"
+            if ui.max_rect().width() >= COMPACT_BELOW {
+                self.tools(ui);
             } else {
-                "Dark theme"
-            };
-            if ui
-                .button(label)
-                .on_hover_text("Switch between the dark and the light theme.")
-                .clicked()
-            {
-                self.settings.dark = !self.settings.dark;
-                ui.ctx().set_theme(if self.settings.dark {
-                    egui::Theme::Dark
-                } else {
-                    egui::Theme::Light
-                });
-            }
-            let panel = if self.settings.panel_hidden {
-                "Show panel"
-            } else {
-                "Hide panel"
-            };
-            if ui
-                .button(panel)
-                .on_hover_text("Collapse or restore the parameter panel (H).")
-                .clicked()
-            {
-                self.run(Command::TogglePanel, ui.ctx());
-            }
-            if ui
-                .selectable_label(self.settings.presentation.on, "Presentation")
-                .on_hover_text("Full screen with larger text, for a projector (F11).")
-                .clicked()
-            {
-                self.run(Command::TogglePresentation, ui.ctx());
-            }
-            if self.settings.presentation.on {
-                ui.add(
-                    egui::Slider::new(&mut self.settings.presentation.zoom, ZOOM_RANGE)
-                        .step_by(0.05)
-                        .text("zoom"),
-                )
-                .on_hover_text(
-                    "Text and widget size in presentation mode (Ctrl+Plus / Ctrl+Minus).",
-                );
-            }
-            if self.settings.lesson_step.is_none()
-                && !self.lesson.is_empty()
-                && ui
-                    .button("Lesson")
-                    .on_hover_text(
-                        "Step through the lesson: uniform Monte Carlo, importance sampling, SIR \
-                         as M grows, RIS, and where it fails (PageDown / PageUp).",
-                    )
+                // A narrow window (a projector's zoom): the tools go into a menu, so that the
+                // toolbar keeps to one or two rows and leaves the height to the plots.
+                if ui
+                    .selectable_label(self.settings.presentation.on, "Presentation")
+                    .on_hover_text("Full screen with larger text, for a projector (F11).")
                     .clicked()
-            {
-                self.navigate(LessonNav::Start);
-            }
-            if ui
-                .button("Shortcuts")
-                .on_hover_text("List the keyboard shortcuts (? or F1).")
-                .clicked()
-            {
-                self.run(Command::ToggleShortcuts, ui.ctx());
+                {
+                    self.run(Command::TogglePresentation, ui.ctx());
+                }
+                ui.menu_button("More…", |ui| self.tools(ui))
+                    .response
+                    .on_hover_text("Save, theme, panel, zoom, lesson and shortcuts.");
             }
         });
     }
+
+    /// Saving pictures and data, theme, panel, presentation mode, lesson, shortcuts.
+    fn tools(&mut self, ui: &mut egui::Ui) {
+        if ui
+            .button("Save window")
+            .on_hover_text("Save a PNG screenshot of the whole window (Ctrl+S).")
+            .clicked()
+        {
+            self.run(Command::Screenshot, ui.ctx());
+        }
+        if ui
+            .button("Save plot")
+            .on_hover_text("Save a PNG of the current plot alone.")
+            .clicked()
+        {
+            self.exporter
+                .request_screenshot(ui.ctx(), self.plot_rect, &self.settings);
+        }
+        if ui
+            .button("Save CSV")
+            .on_hover_text("Save the data of the current view as CSV (Ctrl+E).")
+            .clicked()
+        {
+            self.run(Command::ExportCsv, ui.ctx());
+        }
+        ui.separator();
+        let label = if self.settings.dark {
+            "Light theme"
+        } else {
+            "Dark theme"
+        };
+        if ui
+            .button(label)
+            .on_hover_text("Switch between the dark and the light theme.")
+            .clicked()
+        {
+            self.settings.dark = !self.settings.dark;
+            ui.ctx().set_theme(if self.settings.dark {
+                egui::Theme::Dark
+            } else {
+                egui::Theme::Light
+            });
+        }
+        let panel = if !self.settings.panel_visible() {
+            "Show panel"
+        } else {
+            "Hide panel"
+        };
+        if ui
+            .button(panel)
+            .on_hover_text("Collapse or restore the parameter panel (H).")
+            .clicked()
+        {
+            self.run(Command::TogglePanel, ui.ctx());
+        }
+        if ui
+            .selectable_label(self.settings.presentation.on, "Presentation")
+            .on_hover_text("Full screen with larger text, for a projector (F11).")
+            .clicked()
+        {
+            self.run(Command::TogglePresentation, ui.ctx());
+        }
+        if self.settings.presentation.on {
+            ui.add(
+                egui::Slider::new(&mut self.settings.presentation.zoom, ZOOM_RANGE)
+                    .step_by(0.05)
+                    .text("zoom"),
+            )
+            .on_hover_text("Text and widget size in presentation mode (Ctrl+Plus / Ctrl+Minus).");
+        }
+        if self.settings.lesson_step.is_none()
+            && !self.lesson.is_empty()
+            && ui
+                .button("Lesson")
+                .on_hover_text(
+                    "Step through the lesson: uniform Monte Carlo, importance sampling, SIR \
+                     as M grows, RIS, and where it fails (PageDown / PageUp).",
+                )
+                .clicked()
+        {
+            self.navigate(LessonNav::Start);
+        }
+        if ui
+            .button("Shortcuts")
+            .on_hover_text("List the keyboard shortcuts (? or F1).")
+            .clicked()
+        {
+            self.run(Command::ToggleShortcuts, ui.ctx());
+        }
+    }
 }
+
+/// Below this toolbar width (in points) the tools go into a menu.
+const COMPACT_BELOW: f32 = 1000.0;

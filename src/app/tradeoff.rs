@@ -2,13 +2,17 @@
 //! predicted and measured best M, and the standard error each method reaches in time.
 
 use egui::{RichText, Ui};
-use egui_plot::{Legend, Line, LineStyle, Plot, Points, VLine};
+use egui_plot::{Line, LineStyle, Plot, Points, VLine};
 use serde::{Deserialize, Serialize};
 
-use super::figure1::color_for;
 use super::integrate::log_label;
 use super::settings::{Settings, parse_m_list};
+use super::style::{
+    LegendEntry, Swatch, compact, estimator_colour, foreground, pick_one, plot_with_legend,
+    unbroken,
+};
 use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::estimators::Estimator;
 use crate::core::limits;
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
 use crate::report::or_dash;
@@ -122,159 +126,470 @@ fn options_ui(ui: &mut Ui, s: &mut TradeoffSettings) {
     });
 }
 
-fn log_plot<'a>(id: &'a str, y: &'a str, height: f32) -> Plot<'a> {
+fn log_plot<'a>(id: &'a str, y: &'a str) -> Plot<'a> {
     Plot::new(id)
-        .height(height)
-        .legend(Legend::default())
         .x_axis_label("log10 M")
         .y_axis_label(y)
         .x_axis_formatter(log_label)
         .y_axis_formatter(log_label)
 }
 
-/// Draws `out` with the view's options (also for pictures of a fixed result); returns the
-/// plots' screen rectangle.
-pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Option<egui::Rect> {
-    options_ui(ui, s);
-    let Some(t) = out else {
-        ui.label("Measuring (the sweep takes a few seconds)…");
-        return None;
-    };
-    let e = |v: Option<f64>| or_dash(v, |v| format!("{v:.3e}"));
+/// Where the predicted M* stands against the swept M values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MStarPlace {
+    /// Within the swept range: the sweep can confirm it.
+    Inside,
+    /// Above the largest swept M; `extended` is the sweep with powers of two added up to
+    /// at least 2·M* (None when that would pass the limits on M or on the number of values).
+    Above {
+        largest: u64,
+        extended: Option<Vec<u64>>,
+    },
+    /// Below the smallest swept M (M* < 1 when the smallest is 1: more candidates never pay).
+    Below { smallest: u64 },
+}
+
+/// Where `m_star` lies against `swept` (which must not be empty; None when it is).
+pub fn m_star_place(swept: &[u64], m_star: f64) -> Option<MStarPlace> {
+    let lo = *swept.iter().min()?;
+    let hi = *swept.iter().max()?;
+    if !m_star.is_finite() || m_star > hi as f64 {
+        let goal = if m_star.is_finite() {
+            2.0 * m_star
+        } else {
+            // Unbounded (A = 0): a decade more shows the trend.
+            10.0 * hi as f64
+        };
+        let mut out = swept.to_vec();
+        let mut m = hi.max(1);
+        let extended = loop {
+            if m as f64 >= goal {
+                break Some(out);
+            }
+            let Some(next) = m.checked_mul(2).filter(|n| limits::M.contains(*n)) else {
+                break None;
+            };
+            m = next;
+            out.push(m);
+            if out.len() as u64 > limits::M_VALUES.max {
+                break None;
+            }
+        };
+        Some(MStarPlace::Above {
+            largest: hi,
+            extended,
+        })
+    } else if m_star < lo as f64 {
+        Some(MStarPlace::Below { smallest: lo })
+    } else {
+        Some(MStarPlace::Inside)
+    }
+}
+
+/// Per method, what the budget and the error goal come to.
+fn answer_lines(s: &TradeoffSettings, t: &Tradeoff) -> Vec<(Estimator, String)> {
+    t.answers
+        .iter()
+        .map(|a| {
+            let mut line = format!("{:<14} M = {:<5}", a.estimator.name(), a.m);
+            if let Some(se) = a.std_error_at_budget {
+                line += &format!("  se in {} s ≈ {:.3e}", s.budget, se);
+            }
+            if let Some(sec) = a.seconds_for_target {
+                line += &format!("  time to se {:.1e} ≈ {:.3} s", s.target_error, sec);
+            }
+            (a.estimator, line)
+        })
+        .collect()
+}
+
+/// The headline: measured best M, predicted M* and where M* lies; returns a new sweep
+/// when the user asked to extend it.
+fn headline(ui: &mut Ui, s: &TradeoffSettings, t: &Tradeoff) -> Option<Vec<u64>> {
+    let mut extend = None;
+    let measured = t
+        .measured_optimal_m
+        .map_or("-".to_string(), |m| m.to_string());
     let predicted = match (t.predicted_optimal_m, t.a) {
         (Some(m), _) => format!("{m:.1}"),
         (None, Some(0.0)) => "∞".into(),
         _ => "-".into(),
     };
-    ui.label(
-        RichText::new(format!(
-            "T = N·(M·T_x + T_y): T_x = {} s, T_y = {} s    V = (A + B/M)/N: A = {}, B = {}    M* predicted = {predicted}, measured best = {}",
-            e(t.t_x),
-            e(t.t_y),
-            e(t.a),
-            e(t.b),
-            t.measured_optimal_m.map_or("-".into(), |m| m.to_string())
-        ))
-        .monospace(),
-    );
-    for a in &t.answers {
-        let mut line = format!("{:<14} M = {:<5}", a.estimator.name(), a.m);
-        if let Some(se) = a.std_error_at_budget {
-            line += &format!("  se in {} s ≈ {:.3e}", s.budget, se);
+    ui.horizontal_wrapped(|ui| {
+        ui.add(
+            egui::Label::new(
+                RichText::new(format!("best M measured: {measured}"))
+                    .heading()
+                    .strong(),
+            )
+            .wrap_mode(egui::TextWrapMode::Extend),
+        );
+        ui.add_space(16.0);
+        ui.add(
+            egui::Label::new(RichText::new(format!("predicted M* = {predicted}")).heading())
+                .wrap_mode(egui::TextWrapMode::Extend),
+        );
+    });
+    let swept: Vec<u64> =
+        parse_m_list(&s.m_values).unwrap_or_else(|_| t.sweep.iter().map(|p| p.m).collect());
+    let m_star = match (t.predicted_optimal_m, t.a) {
+        (Some(m), _) => Some(m),
+        (None, Some(0.0)) => Some(f64::INFINITY),
+        _ => None,
+    };
+    let warn = ui.visuals().warn_fg_color;
+    match m_star.and_then(|m| m_star_place(&swept, m)) {
+        Some(MStarPlace::Above { largest, extended }) => {
+            ui.horizontal_wrapped(|ui| {
+                ui.label(
+                    RichText::new(format!(
+                        "M* = {predicted} lies above the swept M (largest {largest}): the sweep cannot confirm it."
+                    ))
+                    .color(warn),
+                );
+                match extended {
+                    Some(e) => {
+                        let last = e.last().copied().unwrap_or(largest);
+                        if ui
+                            .button(format!("Extend the sweep to M = {last}"))
+                            .on_hover_text("Adds powers of two up to twice M* and measures again.")
+                            .clicked()
+                        {
+                            extend = Some(e);
+                        }
+                    }
+                    None => {
+                        ui.label("(extending it would pass the limits on M: add larger M by hand)");
+                    }
+                }
+            });
         }
-        if let Some(sec) = a.seconds_for_target {
-            line += &format!("  time to se {:.1e} ≈ {:.3} s", s.target_error, sec);
+        Some(MStarPlace::Below { smallest }) => {
+            ui.label(
+                RichText::new(format!(
+                    "M* = {predicted} lies below the swept M (smallest {smallest}){}",
+                    if smallest <= 1 {
+                        ": more candidates do not pay for their cost here."
+                    } else {
+                        ": add smaller M to the sweep."
+                    }
+                ))
+                .color(warn),
+            );
         }
-        ui.label(RichText::new(line).monospace().small());
+        Some(MStarPlace::Inside) | None => {}
     }
+    if let (Some(best), Some(hi)) = (t.measured_optimal_m, swept.iter().max())
+        && best == *hi
+        && swept.len() > 1
+    {
+        ui.label(
+            RichText::new(
+                "The best measured M is the largest swept: the optimum may lie beyond it.",
+            )
+            .color(warn),
+        );
+    }
+    let e = |v: Option<f64>| or_dash(v, |v| format!("{v:.3e}"));
+    let model = [
+        "T = N·(M·T_x + T_y): ".to_string(),
+        format!("T_x = {} s, ", e(t.t_x)),
+        format!("T_y = {} s    ", e(t.t_y)),
+        "V = (A + B/M)/N: ".into(),
+        format!("A = {}, ", e(t.a)),
+        format!("B = {}    ", e(t.b)),
+        "M* = √(B·T_y / (A·T_x))".into(),
+    ];
+    if compact(ui) {
+        let mut hover = model.concat();
+        for line in answer_lines(s, t) {
+            hover += "\n";
+            hover += &line.1;
+        }
+        ui.label(
+            RichText::new("the fitted models and the budget's answers (hover)")
+                .small()
+                .underline(),
+        )
+        .on_hover_text(RichText::new(hover).monospace());
+    } else {
+        unbroken(ui, &model);
+        for (estimator, line) in answer_lines(s, t) {
+            ui.add(
+                egui::Label::new(
+                    RichText::new(line)
+                        .monospace()
+                        .small()
+                        .color(estimator_colour(estimator)),
+                )
+                .wrap_mode(egui::TextWrapMode::Truncate),
+            );
+        }
+    }
+    extend
+}
+
+/// Draws `out` with the view's options (also for pictures of a fixed result); returns the
+/// plots' screen rectangle.
+pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Option<egui::Rect> {
+    if compact(ui) && out.is_some() {
+        // Short of room: the sweep's options fold away, the headline and a plot stay.
+        ui.collapsing(format!("sweep: M = {}", s.m_values), |ui| options_ui(ui, s));
+    } else {
+        options_ui(ui, s);
+    }
+    let Some(t) = out else {
+        ui.label(format!(
+            "Measuring RIS at M = {} ({} s per point, then uniform MC and IS): the plots appear when the sweep ends.",
+            s.m_values, s.seconds_per_point
+        ));
+        return None;
+    };
+    if let Some(e) = headline(ui, s, t) {
+        s.m_values = e.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
+    }
+    let avail = ui.available_height();
+    let row_h = (avail - ui.spacing().item_spacing.y) / 2.0;
+    let mut rect: Option<egui::Rect> = None;
+    let mut grow = |r: egui::Rect| rect = Some(rect.map_or(r, |old| old.union(r)));
+    if row_h >= TWO_ROWS_MIN_HEIGHT && !compact(ui) {
+        // A 2×2 grid of fixed cells: a wide axis label or legend in one cell cannot widen
+        // the others past the window.
+        let area = ui.available_rect_before_wrap();
+        let gap = ui.spacing().item_spacing;
+        let cell = egui::vec2((area.width() - gap.x) / 2.0, row_h);
+        for k in 0..PLOT_NAMES.len() {
+            let (row, col) = ((k / 2) as f32, (k % 2) as f32);
+            let min = area.min + egui::vec2(col * (cell.x + gap.x), row * (cell.y + gap.y));
+            let mut child = ui.new_child(
+                egui::UiBuilder::new()
+                    .max_rect(egui::Rect::from_min_size(min, cell))
+                    .layout(egui::Layout::top_down(egui::Align::Min)),
+            );
+            child.set_clip_rect(child.max_rect().intersect(ui.clip_rect()));
+            grow(one_plot(&mut child, k, row_h, t));
+        }
+        ui.advance_cursor_after_rect(area);
+    } else {
+        // Short of room (a projector's zoom): one plot at a time, the others a click away.
+        let k = pick_one(ui, "tradeoff plot shown", &PLOT_NAMES);
+        let h = ui.available_height();
+        grow(one_plot(ui, k, h, t));
+    }
+    rect
+}
+
+/// The four plots, in the order of the grid.
+const PLOT_NAMES: [&str; 4] = ["variance", "cost", "efficiency", "error vs time"];
+
+/// Below this height a row of two plots (legend included) is too short: the view shows one
+/// plot at a time.
+const TWO_ROWS_MIN_HEIGHT: f32 = 150.0;
+
+/// Draws plot `k` of [`PLOT_NAMES`] `h` tall (legend included); returns its rectangle.
+fn one_plot(ui: &mut Ui, k: usize, h: f32, t: &Tradeoff) -> egui::Rect {
     let lm: Vec<f64> = t.sweep.iter().map(|p| (p.m as f64).log10()).collect();
-    let h = ((ui.available_height() - 20.0) / 2.0).max(120.0);
-    let mut rect = None;
-    let marks = |plot: &mut egui_plot::PlotUi| {
+    let fg = foreground(ui);
+    let marks = move |plot: &mut egui_plot::PlotUi| {
         if let Some(m) = t.predicted_optimal_m {
-            plot.vline(VLine::new("predicted M*", m.log10()).style(LineStyle::dashed_loose()));
+            plot.vline(
+                VLine::new("predicted M*", m.log10())
+                    .color(fg)
+                    .style(LineStyle::dashed_loose()),
+            );
         }
         if let Some(m) = t.measured_optimal_m {
-            plot.vline(VLine::new("measured best M", (m as f64).log10()));
+            plot.vline(VLine::new("measured best M", (m as f64).log10()).color(fg));
         }
     };
-    ui.columns(2, |cols| {
-        let r = log_plot("variance", "log10 variance per sample", h).show(&mut cols[0], |plot| {
-            let pts: Vec<[f64; 2]> = lm
-                .iter()
-                .zip(&t.sweep)
-                .map(|(x, p)| [*x, p.variance_per_sample.log10()])
-                .collect();
-            plot.points(Points::new("measured", pts).radius(3.0).color(color_for(1)));
-            let model: Vec<[f64; 2]> = lm
-                .iter()
-                .filter_map(|x| t.model_variance(10f64.powf(*x)).map(|y| [*x, y.log10()]))
-                .collect();
-            plot.line(Line::new("A + B/M", model).color(color_for(1)));
-            for b in &t.baselines {
-                plot.hline(
-                    egui_plot::HLine::new(b.estimator.name(), b.variance_per_sample.log10())
-                        .style(LineStyle::dotted_dense()),
-                );
-            }
-            marks(plot);
-        });
-        rect = Some(r.response.rect);
-        log_plot("cost", "log10 seconds per sample", h).show(&mut cols[1], |plot| {
-            let pts: Vec<[f64; 2]> = lm
-                .iter()
-                .zip(&t.sweep)
-                .map(|(x, p)| [*x, p.seconds_per_sample.log10()])
-                .collect();
-            plot.points(Points::new("measured", pts).radius(3.0).color(color_for(0)));
-            let model: Vec<[f64; 2]> = lm
-                .iter()
-                .filter_map(|x| t.model_seconds(10f64.powf(*x)).map(|y| [*x, y.log10()]))
-                .collect();
-            plot.line(Line::new("M·T_x + T_y", model).color(color_for(0)));
-            marks(plot);
-        });
-    });
-    ui.columns(2, |cols| {
-        log_plot("efficiency", "log10 efficiency 1/(V·T)", h).show(&mut cols[0], |plot| {
-            let pts: Vec<[f64; 2]> = lm
-                .iter()
-                .zip(&t.sweep)
-                .filter_map(|(x, p)| p.efficiency.map(|e| [*x, e.log10()]))
-                .collect();
-            plot.points(Points::new("measured", pts).radius(3.0).color(color_for(2)));
-            let model: Vec<[f64; 2]> = lm
-                .iter()
-                .filter_map(|x| t.model_efficiency(10f64.powf(*x)).map(|y| [*x, y.log10()]))
-                .collect();
-            plot.line(Line::new("model", model).color(color_for(2)));
-            for b in &t.baselines {
-                if let Some(e) = b.efficiency {
+    let mark_entries = |mut v: Vec<LegendEntry>| {
+        if t.predicted_optimal_m.is_some() {
+            v.push(LegendEntry::new("predicted M*", fg, Swatch::Dashed));
+        }
+        if t.measured_optimal_m.is_some() {
+            v.push(LegendEntry::new("best M", fg, Swatch::Solid));
+        }
+        v
+    };
+    let baseline_entries = |mut v: Vec<LegendEntry>, efficiency: bool| {
+        for b in t
+            .baselines
+            .iter()
+            .filter(|b| !efficiency || b.efficiency.is_some())
+        {
+            v.push(LegendEntry::new(
+                b.estimator.name(),
+                estimator_colour(b.estimator),
+                Swatch::Dotted,
+            ));
+        }
+        v
+    };
+    let ris = estimator_colour(Estimator::Ris);
+    let measured = |f: &dyn Fn(&crate::core::tradeoff::Point) -> Option<f64>| -> Vec<[f64; 2]> {
+        lm.iter()
+            .zip(&t.sweep)
+            .filter_map(|(x, p)| f(p).map(|y| [*x, y.log10()]))
+            .collect()
+    };
+    let model = |f: &dyn Fn(f64) -> Option<f64>| -> Vec<[f64; 2]> {
+        lm.iter()
+            .filter_map(|x| f(10f64.powf(*x)).map(|y| [*x, y.log10()]))
+            .collect()
+    };
+    match k {
+        0 => {
+            let legend = mark_entries(baseline_entries(
+                vec![
+                    LegendEntry::new("ris measured", ris, Swatch::Block),
+                    LegendEntry::new("A + B/M", ris, Swatch::Solid),
+                ],
+                false,
+            ));
+            let pts = measured(&|p| Some(p.variance_per_sample));
+            let line = model(&|m| t.model_variance(m));
+            let plot = log_plot("variance", "log10 variance per sample");
+            plot_with_legend(ui, "variance", plot, Some(h), &legend, move |plot| {
+                plot.points(Points::new("ris measured", pts).radius(3.0).color(ris));
+                plot.line(Line::new("A + B/M", line).color(ris));
+                for b in &t.baselines {
                     plot.hline(
-                        egui_plot::HLine::new(b.estimator.name(), e.log10())
+                        egui_plot::HLine::new(b.estimator.name(), b.variance_per_sample.log10())
+                            .color(estimator_colour(b.estimator))
                             .style(LineStyle::dotted_dense()),
                     );
                 }
-            }
-            marks(plot);
-        });
-        Plot::new("error vs time")
-            .height(h)
-            .legend(Legend::default())
-            .x_axis_label("log10 seconds")
-            .y_axis_label("log10 standard error")
-            .x_axis_formatter(log_label)
-            .y_axis_formatter(log_label)
-            .show(&mut cols[1], |plot| {
-                let ts: Vec<f64> = (0..=50).map(|i| -3.0 + 5.0 * i as f64 / 50.0).collect();
-                let mut rows: Vec<(String, f64, f64)> = t
-                    .baselines
-                    .iter()
-                    .map(|b| {
-                        (
-                            b.estimator.name().to_string(),
-                            b.variance_per_sample,
-                            b.seconds_per_sample,
-                        )
-                    })
-                    .collect();
-                let best = t.sweep.iter().find(|p| Some(p.m) == t.measured_optimal_m);
-                if let Some(p) = best {
-                    rows.push((
-                        format!("RIS, M = {}", p.m),
-                        p.variance_per_sample,
-                        p.seconds_per_sample,
-                    ));
+                marks(plot);
+            })
+            .response
+            .rect
+        }
+        1 => {
+            let legend = mark_entries(vec![
+                LegendEntry::new("ris measured", ris, Swatch::Block),
+                LegendEntry::new("M·T_x + T_y", ris, Swatch::Solid),
+            ]);
+            let pts = measured(&|p| Some(p.seconds_per_sample));
+            let line = model(&|m| t.model_seconds(m));
+            let plot = log_plot("cost", "log10 seconds per sample");
+            plot_with_legend(ui, "cost", plot, Some(h), &legend, move |plot| {
+                plot.points(Points::new("ris measured", pts).radius(3.0).color(ris));
+                plot.line(Line::new("M·T_x + T_y", line).color(ris));
+                marks(plot);
+            })
+            .response
+            .rect
+        }
+        2 => {
+            let legend = mark_entries(baseline_entries(
+                vec![
+                    LegendEntry::new("ris measured", ris, Swatch::Block),
+                    LegendEntry::new("model", ris, Swatch::Solid),
+                ],
+                true,
+            ));
+            let pts = measured(&|p| p.efficiency);
+            let line = model(&|m| t.model_efficiency(m));
+            let plot = log_plot("efficiency", "log10 efficiency 1/(V·T)");
+            plot_with_legend(ui, "efficiency", plot, Some(h), &legend, move |plot| {
+                plot.points(Points::new("ris measured", pts).radius(3.0).color(ris));
+                plot.line(Line::new("model", line).color(ris));
+                for b in &t.baselines {
+                    if let Some(e) = b.efficiency {
+                        plot.hline(
+                            egui_plot::HLine::new(b.estimator.name(), e.log10())
+                                .color(estimator_colour(b.estimator))
+                                .style(LineStyle::dotted_dense()),
+                        );
+                    }
                 }
-                for (i, (name, v, sps)) in rows.into_iter().enumerate() {
+                marks(plot);
+            })
+            .response
+            .rect
+        }
+        _ => {
+            let mut rows: Vec<(String, Estimator, f64, f64)> = t
+                .baselines
+                .iter()
+                .map(|b| {
+                    (
+                        b.estimator.name().to_string(),
+                        b.estimator,
+                        b.variance_per_sample,
+                        b.seconds_per_sample,
+                    )
+                })
+                .collect();
+            if let Some(p) = t.sweep.iter().find(|p| Some(p.m) == t.measured_optimal_m) {
+                rows.push((
+                    format!("ris, M = {}", p.m),
+                    Estimator::Ris,
+                    p.variance_per_sample,
+                    p.seconds_per_sample,
+                ));
+            }
+            let legend: Vec<LegendEntry> = rows
+                .iter()
+                .map(|(name, e, _, _)| {
+                    LegendEntry::new(name.clone(), estimator_colour(*e), Swatch::Solid)
+                })
+                .collect();
+            let plot = Plot::new("error vs time")
+                .x_axis_label("log10 seconds")
+                .y_axis_label("log10 standard error")
+                .x_axis_formatter(log_label)
+                .y_axis_formatter(log_label);
+            plot_with_legend(ui, "error vs time", plot, Some(h), &legend, move |plot| {
+                let ts: Vec<f64> = (0..=50).map(|i| -3.0 + 5.0 * i as f64 / 50.0).collect();
+                for (name, e, v, sps) in rows {
                     // se(T) = √(v · s_per_sample / T)
                     let pts: Vec<[f64; 2]> = ts
                         .iter()
                         .map(|lt| [*lt, 0.5 * (v * sps / 10f64.powf(*lt)).log10()])
                         .collect();
-                    plot.line(Line::new(name, pts).color(color_for(i)).width(2.0));
+                    plot.line(Line::new(name, pts).color(estimator_colour(e)).width(2.0));
                 }
-            });
-    });
-    rect
+            })
+            .response
+            .rect
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn m_star_outside_the_sweep_is_noticed_and_the_sweep_extended() {
+        let swept = [1, 2, 4, 8, 16, 32, 64, 128];
+        assert_eq!(m_star_place(&swept, 12.3), Some(MStarPlace::Inside));
+        assert_eq!(
+            m_star_place(&swept, 147.0),
+            Some(MStarPlace::Above {
+                largest: 128,
+                extended: Some(vec![1, 2, 4, 8, 16, 32, 64, 128, 256, 512]),
+            })
+        );
+        assert_eq!(
+            m_star_place(&[4, 8], 2.0),
+            Some(MStarPlace::Below { smallest: 4 })
+        );
+        match m_star_place(&swept, f64::INFINITY) {
+            Some(MStarPlace::Above {
+                extended: Some(e), ..
+            }) => assert_eq!(e.last(), Some(&2048)),
+            other => panic!("{other:?}"),
+        }
+        // Past the limit on M: no automatic extension.
+        assert_eq!(
+            m_star_place(&[limits::M.max], 1e12),
+            Some(MStarPlace::Above {
+                largest: limits::M.max,
+                extended: None
+            })
+        );
+        assert_eq!(m_star_place(&[], 3.0), None);
+    }
 }

@@ -8,7 +8,7 @@ mod plots;
 
 use std::sync::Arc;
 
-use egui::{Color32, RichText, Ui};
+use egui::{RichText, Ui};
 use serde::{Deserialize, Serialize};
 
 use super::Status;
@@ -167,18 +167,14 @@ impl PartialEq for EngineKey {
     }
 }
 
-/// Colour of the selected candidate (and of the bin it falls in).
-pub const SELECTED: Color32 = Color32::from_rgb(0xe0, 0x3e, 0x3e);
-/// Colour of the candidate the reservoir just received.
-pub const NEWCOMER: Color32 = Color32::from_rgb(0x5c, 0xc2, 0x6b);
-/// Colour of the other candidates.
-pub const STEM: Color32 = Color32::from_rgb(0x4d, 0xa6, 0xff);
-
 /// Above this M the stems are drawn as a thin, translucent "density of stems".
 pub const LEGIBLE_M: u64 = 64;
 
 /// Plots shorter than this (at a projector's zoom) leave out their legend.
-const LEGEND_MIN_HEIGHT: f32 = 170.0;
+const LEGEND_MIN_HEIGHT: f32 = 110.0;
+
+/// Below this height the stems and the histogram do not both fit: one plot at a time.
+const TWO_PLOTS_MIN_HEIGHT: f32 = 200.0;
 
 /// Longest time the explainer may spend drawing in one frame while playing.
 const FRAME_BUDGET: Duration = Duration::from_millis(4);
@@ -289,6 +285,17 @@ impl ExplainerState {
         }
     }
 
+    /// Makes `k` draws at once, without the falling animation (for animated exports).
+    pub fn advance(&mut self, k: u64) -> Result<u64, String> {
+        self.playing = false;
+        self.dropped_at = None;
+        match &mut self.engine {
+            Some(Ok(e)) => e.run(k, None).map_err(|e| e.to_string()),
+            Some(Err(e)) => Err(e.clone()),
+            None => Err("the explainer is not ready".into()),
+        }
+    }
+
     /// How far (0 … 1) the selected point has fallen into the histogram; None when no
     /// fall is under way (while playing, points land at once).
     pub fn drop_progress(&self) -> Option<f32> {
@@ -373,28 +380,36 @@ fn options_ui(
             action = Some(ExplainerAction::Reset);
         }
     });
-    // A slider does not wrap inside a wrapped row: options go on a row of their own.
-    ui.horizontal_wrapped(|ui| {
-        ui.add(
-            egui::Slider::new(&mut own.speed, 1.0..=1000.0)
-                .logarithmic(true)
-                .integer()
-                .text("draws/s"),
-        )
-        .on_hover_text("Playing speed in draws per second.");
-        ui.separator();
-        ui.label("stem height");
-        ui.radio_value(&mut own.heights, StemHeights::Weight, "w = g/p")
-            .on_hover_text("Stems as tall as the weights w_j = g(X_j)/p(X_j).");
-        ui.radio_value(&mut own.heights, StemHeights::Probability, "w/Σw")
-            .on_hover_text("Stems as tall as the selection probabilities w_j/Σw.");
-        ui.add(
-            egui::DragValue::new(&mut own.bins)
-                .range(4..=200)
-                .prefix("bins "),
-        )
-        .on_hover_text("Bins of the running histogram.");
-    });
+    // A slider does not wrap inside a wrapped row: options go on a row of their own (folded
+    // away in a short window).
+    let mut options = |ui: &mut Ui| {
+        ui.horizontal_wrapped(|ui| {
+            ui.add(
+                egui::Slider::new(&mut own.speed, 1.0..=1000.0)
+                    .logarithmic(true)
+                    .integer()
+                    .text("draws/s"),
+            )
+            .on_hover_text("Playing speed in draws per second.");
+            ui.separator();
+            ui.label("stem height");
+            ui.radio_value(&mut own.heights, StemHeights::Weight, "w = g/p")
+                .on_hover_text("Stems as tall as the weights w_j = g(X_j)/p(X_j).");
+            ui.radio_value(&mut own.heights, StemHeights::Probability, "w/Σw")
+                .on_hover_text("Stems as tall as the selection probabilities w_j/Σw.");
+            ui.add(
+                egui::DragValue::new(&mut own.bins)
+                    .range(4..=200)
+                    .prefix("bins "),
+            )
+            .on_hover_text("Bins of the running histogram.");
+        });
+    };
+    if super::style::compact(ui) {
+        ui.collapsing("speed, stem height, bins", options);
+    } else {
+        options(ui);
+    }
     action
 }
 
@@ -428,26 +443,47 @@ fn show(
     if let Some(e) = &state.error {
         ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
     }
-    plots::draw_text(ui, ex);
+    let compact = super::style::compact(ui);
+    if compact {
+        plots::summary_line(ui, ex);
+    } else {
+        plots::draw_text(ui, ex);
+    }
     let top = ui.cursor().min;
     let avail = ui.available_height();
-    // Proportions, not minimum sizes: at a projector's zoom the plots must still fit. When
-    // the room is short the convergence plot gives way (its numbers stay in the text).
-    let with_estimate = avail >= 420.0;
-    let (stems_h, hist_h) = if with_estimate {
-        (avail * 0.42, avail * 0.28)
-    } else {
-        (avail * 0.55, avail * 0.43)
-    };
     let x_range = (ex.problem().domain.a(), ex.problem().domain.b());
-    plots::stems_plot(ui, own, ex, stems_h, x_range);
     let falling = state.drop_progress();
     if falling.is_some() {
         ui.ctx().request_repaint();
     }
-    plots::histogram_plot(ui, ex, hist_h, x_range, falling);
-    if with_estimate {
-        plots::estimate_plot(ui, ex);
+    // Proportions, not minimum sizes: at a projector's zoom the plots must still fit. When
+    // the room is short the convergence plot gives way (its numbers stay in the text); when
+    // it is very short one plot is shown at a time, the others a click away.
+    if avail >= TWO_PLOTS_MIN_HEIGHT && !compact {
+        let with_estimate = avail >= 420.0;
+        let (stems_h, hist_h) = if with_estimate {
+            (avail * 0.42, avail * 0.28)
+        } else {
+            (avail * 0.55, avail * 0.43)
+        };
+        plots::stems_plot(ui, own, ex, stems_h, x_range);
+        plots::histogram_plot(ui, ex, hist_h, x_range, falling);
+        if with_estimate {
+            plots::estimate_plot(ui, ex);
+        }
+    } else {
+        let k = super::style::pick_one(
+            ui,
+            "explainer plot shown",
+            &["candidates", "histogram", "running estimate", "numbers"],
+        );
+        let h = ui.available_height();
+        match k {
+            0 => plots::stems_plot(ui, own, ex, h, x_range),
+            1 => plots::histogram_plot(ui, ex, h, x_range, falling),
+            2 => plots::estimate_plot(ui, ex),
+            _ => plots::draw_text(ui, ex),
+        }
     }
     let rect = egui::Rect::from_min_max(top, ui.min_rect().max);
     (Some(rect), action)

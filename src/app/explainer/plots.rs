@@ -2,12 +2,14 @@
 //! the running histogram the selected point falls into, and the running estimate.
 
 use egui::{RichText, Ui};
-use egui_plot::{Bar, BarChart, HLine, Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
+use egui_plot::{Bar, BarChart, HLine, Line, LineStyle, Plot, PlotPoints, Points, VLine};
 
-use super::super::distribution::{EXACT, HISTOGRAM, PROPOSAL, TARGET};
-use super::{
-    ExplainerSettings, LEGEND_MIN_HEIGHT, LEGIBLE_M, NEWCOMER, SELECTED, STEM, StemHeights,
+use super::super::style::{
+    CANDIDATE, EXACT, HISTOGRAM, LegendEntry, NEWCOMER, PROPOSAL, SELECTED, Swatch, TARGET,
+    estimator_colour, plot_with_legend, unbroken,
 };
+use super::{ExplainerSettings, LEGEND_MIN_HEIGHT, LEGIBLE_M, StemHeights};
+use crate::core::estimators::Estimator;
 use crate::core::explainer::{ExplainedDraw, Explainer};
 use crate::core::sir::Method;
 
@@ -25,7 +27,8 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
     let mono = |t: String| RichText::new(t).monospace();
     let Some(d) = ex.last() else {
         ui.label(format!(
-            "No draw yet. Each draw takes M = {m} candidates X_j from p, weighs them by \
+            "No draw yet: press Next draw (or the . key) for the first, Play (Space) to keep \
+             drawing. Each draw takes M = {m} candidates X_j from p, weighs them by \
              w_j = g(X_j)/p(X_j) and selects one with probability w_j/Σw."
         ));
         return;
@@ -39,40 +42,52 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
             .pick
             .map(|k| format!("X_{} = {:.4}", k + 1, d.candidates[k].x))
             .unwrap_or_else(|| "none yet (all weights 0)".into());
-        ui.label(mono(format!(
-            "Draw {}: candidate {} of {m}: X = {:.4}, w = {:.4}, w_sum = {:.4}, \
-             replace with probability w/w_sum = {:.4}; u = {:.4} -> {}; current pick {pick}",
-            d.index + 1,
-            j + 1,
-            c.x,
-            c.w,
-            st.weight_sum,
-            st.replace_probability,
-            st.u,
-            if st.replaced { "replaced" } else { "kept" },
-        )));
+        unbroken(
+            ui,
+            &[
+                format!("Draw {}: ", d.index + 1),
+                format!("candidate {} of {m}: ", j + 1),
+                format!("X = {:.4}, ", c.x),
+                format!("w = {:.4}, ", c.w),
+                format!("w_sum = {:.4}, ", st.weight_sum),
+                format!(
+                    "replace with probability w/w_sum = {:.4}; ",
+                    st.replace_probability
+                ),
+                format!(
+                    "u = {:.4} -> {}; ",
+                    st.u,
+                    if st.replaced { "replaced" } else { "kept" }
+                ),
+                format!("current pick {pick}"),
+            ],
+        );
         return;
     }
     match d.selected {
         Some(k) => {
             let c = d.candidates[k];
             let prob = c.w / d.weight_sum;
-            ui.label(mono(format!(
-                "Draw {}: M = {m}, Σw = {:.4}; selected X_{} = {:.4} (w = {:.4}, probability w/Σw = {:.4})",
-                d.index + 1,
-                d.weight_sum,
-                k + 1,
-                c.x,
-                c.w,
-                prob
-            )));
-            ui.label(mono(format!(
-                "RIS estimate of this draw: f(Y)/g(Y) · (1/M)Σw = {:.4} / {:.4} · {:.4} = {:.4}",
-                d.f_y,
-                c.g,
-                d.mean_weight(),
-                d.estimate
-            )));
+            unbroken(
+                ui,
+                &[
+                    format!("Draw {}: ", d.index + 1),
+                    format!("M = {m}, "),
+                    format!("Σw = {:.4}; ", d.weight_sum),
+                    format!("selected X_{} = {:.4} ", k + 1, c.x),
+                    format!("(w = {:.4}, ", c.w),
+                    format!("probability w/Σw = {prob:.4})"),
+                ],
+            );
+            unbroken(
+                ui,
+                &[
+                    "RIS estimate of this draw: ".into(),
+                    "f(Y)/g(Y) · (1/M)Σw ".into(),
+                    format!("= {:.4} / {:.4} · {:.4} ", d.f_y, c.g, d.mean_weight()),
+                    format!("= {:.4}", d.estimate),
+                ],
+            );
         }
         None => {
             ui.label(mono(format!(
@@ -82,14 +97,36 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
         }
     }
     let r = ex.estimate();
-    let exact = ex
-        .exact()
-        .map(|v| format!(", exact ∫f = {v:.4}"))
-        .unwrap_or_default();
-    ui.label(mono(format!(
-        "Running estimate after {} draws: {:.4} ± {:.4}{exact}",
-        r.draws, r.mean, r.std_error
-    )));
+    let mut pieces = vec![
+        format!("Running estimate after {} draws: ", r.draws),
+        format!("{:.4} ± {:.4}", r.mean, r.std_error),
+    ];
+    if let Some(v) = ex.exact() {
+        pieces.push(format!(", exact ∫f = {v:.4}"));
+    }
+    unbroken(ui, &pieces);
+}
+
+/// The draw in one line (a short window; the whole text is the "numbers" choice).
+pub(super) fn summary_line(ui: &mut Ui, ex: &Explainer) {
+    let text = match ex.last() {
+        None => "No draw yet: press Next draw (the . key) or Play (Space).".to_string(),
+        Some(d) => {
+            let r = ex.estimate();
+            let y = d
+                .y()
+                .map(|y| format!("Y = {y:.4}"))
+                .unwrap_or_else(|| "a null sample".into());
+            format!(
+                "Draw {}: {y}, estimate {:.4}; running {:.4} ± {:.4}",
+                d.index + 1,
+                d.estimate,
+                r.mean,
+                r.std_error
+            )
+        }
+    };
+    ui.add(egui::Label::new(RichText::new(text).monospace()).truncate());
 }
 
 pub(super) fn stems_plot(
@@ -126,86 +163,96 @@ pub(super) fn stems_plot(
     } else {
         "w_j = g(X_j)/p(X_j)"
     };
-    x_linked_plot("explainer stems", height, x)
-        .y_axis_label(y_label)
-        .show(ui, |plot| {
-            plot.line(
-                Line::new(
-                    "p (shape)",
-                    points(&ex.proposal_curve().xs, &ex.proposal_curve().ys, scale),
-                )
-                .color(PROPOSAL)
-                .style(LineStyle::dashed_loose())
-                .width(1.5),
+    let mut legend = vec![
+        LegendEntry::new("p (shape)", PROPOSAL, Swatch::Dashed),
+        LegendEntry::new("g/∫g (shape)", TARGET, Swatch::Solid),
+        LegendEntry::new("candidates", CANDIDATE, Swatch::Block),
+    ];
+    if newcomer.is_some() {
+        legend.push(LegendEntry::new("newcomer", NEWCOMER, Swatch::Block));
+    }
+    if selected.is_some() {
+        let name = if ex.is_committed() {
+            "selected"
+        } else {
+            "current pick"
+        };
+        legend.push(LegendEntry::new(name, SELECTED, Swatch::Block));
+    }
+    if height < LEGEND_MIN_HEIGHT {
+        legend.clear();
+    }
+    let plot = x_linked_plot("explainer stems", x).y_axis_label(y_label);
+    plot_with_legend(ui, "explainer stems", plot, Some(height), &legend, |plot| {
+        plot.line(
+            Line::new(
+                "p (shape)",
+                points(&ex.proposal_curve().xs, &ex.proposal_curve().ys, scale),
+            )
+            .color(PROPOSAL)
+            .style(LineStyle::dashed_loose())
+            .width(1.5),
+        );
+        plot.line(
+            Line::new(
+                "g/∫g (shape)",
+                points(&ex.target_curve().xs, &ex.target_curve().ys, scale),
+            )
+            .color(TARGET.gamma_multiply(0.6))
+            .width(1.5),
+        );
+        let alpha = if dense { 0.35 } else { 1.0 };
+        let bars: Vec<Bar> = heights
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| Some(*j) != selected && Some(*j) != newcomer)
+            .map(|(_, &(xj, h))| Bar::new(xj, h).width(bar_width))
+            .collect();
+        plot.bar_chart(BarChart::new("candidates", bars).color(CANDIDATE.gamma_multiply(alpha)));
+        if let Some(j) = newcomer {
+            let (xj, h) = heights[j];
+            plot.bar_chart(
+                BarChart::new("newcomer", vec![Bar::new(xj, h).width(bar_width * 1.5)])
+                    .color(NEWCOMER),
             );
-            plot.line(
-                Line::new(
-                    "g/∫g (shape)",
-                    points(&ex.target_curve().xs, &ex.target_curve().ys, scale),
-                )
-                .color(TARGET.gamma_multiply(0.6))
-                .width(1.5),
+            plot.points(
+                Points::new("newcomer", vec![[xj, h]])
+                    .radius(4.0)
+                    .color(NEWCOMER),
             );
-            let alpha = if dense { 0.35 } else { 1.0 };
-            let bars: Vec<Bar> = heights
+        }
+        if let Some(k) = selected {
+            let (xk, h) = heights[k];
+            let name = if ex.is_committed() {
+                "selected"
+            } else {
+                "current pick"
+            };
+            plot.bar_chart(
+                BarChart::new(name, vec![Bar::new(xk, h).width(bar_width * 2.0)]).color(SELECTED),
+            );
+            plot.points(Points::new(name, vec![[xk, h]]).radius(5.0).color(SELECTED));
+        }
+        if !dense {
+            let tops: Vec<[f64; 2]> = heights
                 .iter()
                 .enumerate()
                 .filter(|(j, _)| Some(*j) != selected && Some(*j) != newcomer)
-                .map(|(_, &(xj, h))| Bar::new(xj, h).width(bar_width))
+                .map(|(_, &(xj, h))| [xj, h])
                 .collect();
-            plot.bar_chart(BarChart::new("candidates", bars).color(STEM.gamma_multiply(alpha)));
-            if let Some(j) = newcomer {
-                let (xj, h) = heights[j];
-                plot.bar_chart(
-                    BarChart::new("newcomer", vec![Bar::new(xj, h).width(bar_width * 1.5)])
-                        .color(NEWCOMER),
-                );
-                plot.points(
-                    Points::new("newcomer", vec![[xj, h]])
-                        .radius(4.0)
-                        .color(NEWCOMER),
-                );
-            }
-            if let Some(k) = selected {
-                let (xk, h) = heights[k];
-                let name = if ex.is_committed() {
-                    "selected"
-                } else {
-                    "current pick"
-                };
-                plot.bar_chart(
-                    BarChart::new(name, vec![Bar::new(xk, h).width(bar_width * 2.0)])
-                        .color(SELECTED),
-                );
-                plot.points(Points::new(name, vec![[xk, h]]).radius(5.0).color(SELECTED));
-            }
-            if !dense {
-                let tops: Vec<[f64; 2]> = heights
-                    .iter()
-                    .enumerate()
-                    .filter(|(j, _)| Some(*j) != selected && Some(*j) != newcomer)
-                    .map(|(_, &(xj, h))| [xj, h])
-                    .collect();
-                plot.points(Points::new("candidates", tops).radius(3.0).color(STEM));
-            }
-        });
+            plot.points(Points::new("candidates", tops).radius(3.0).color(CANDIDATE));
+        }
+    });
 }
 
-/// A plot over the domain whose x axis moves with the explainer's other x plot; short plots
-/// leave out their legend.
-fn x_linked_plot(name: &str, height: f32, x: (f64, f64)) -> Plot<'_> {
-    let plot = Plot::new(name)
-        .height(height)
+/// A plot over the domain whose x axis moves with the explainer's other x plot.
+fn x_linked_plot(name: &str, x: (f64, f64)) -> Plot<'_> {
+    Plot::new(name)
         .link_axis(egui::Id::unique("explainer x"), [true, false])
         .include_x(x.0)
         .include_x(x.1)
         .include_y(0.0)
-        .allow_scroll(false);
-    if height >= LEGEND_MIN_HEIGHT {
-        plot.legend(Legend::default())
-    } else {
-        plot
-    }
+        .allow_scroll(false)
 }
 
 /// (x, height) of every revealed candidate, the selected (or currently picked) one and the
@@ -258,9 +305,29 @@ pub(super) fn histogram_plot(
         .iter()
         .chain(&ex.target_curve().ys)
         .fold(0.0f64, |a, &b| a.max(b));
-    x_linked_plot("explainer histogram", height, x)
-        .y_axis_label("density")
-        .show(ui, |plot| {
+    let mut legend = vec![
+        LegendEntry::new(
+            format!("{} selected points", ex.draws()),
+            HISTOGRAM,
+            Swatch::Block,
+        ),
+        LegendEntry::new("g/∫g", TARGET, Swatch::Solid),
+        LegendEntry::new("p", PROPOSAL, Swatch::Dashed),
+    ];
+    if selected.is_some() {
+        legend.push(LegendEntry::new("last selected", SELECTED, Swatch::Solid));
+    }
+    if height < LEGEND_MIN_HEIGHT {
+        legend.clear();
+    }
+    let plot = x_linked_plot("explainer histogram", x).y_axis_label("density");
+    plot_with_legend(
+        ui,
+        "explainer histogram",
+        plot,
+        Some(height),
+        &legend,
+        |plot| {
             let bars: Vec<Bar> = density
                 .iter()
                 .enumerate()
@@ -307,41 +374,66 @@ pub(super) fn histogram_plot(
                     );
                 }
             }
-        });
+        },
+    );
 }
 
 pub(super) fn estimate_plot(ui: &mut Ui, ex: &Explainer) {
     let hist = ex.history();
-    Plot::new("explainer estimate")
-        .legend(Legend::default())
+    let colour = estimator_colour(match ex.method() {
+        Method::Batch => Estimator::Ris,
+        Method::Streaming => Estimator::StreamingRis,
+    });
+    let mut legend = vec![
+        LegendEntry::new("running estimate", colour, Swatch::Solid),
+        LegendEntry::new("± 2 std errors", colour, Swatch::Dashed),
+    ];
+    if ex.exact().is_some() {
+        legend.push(LegendEntry::new("exact ∫f", EXACT, Swatch::Solid));
+    }
+    // Before the first draws the axes start at 0 draws and show the exact value.
+    let mut plot = Plot::new("explainer estimate")
         .x_axis_label("draws")
         .y_axis_label("running RIS estimate")
-        .allow_scroll(false)
-        .show(ui, |plot| {
-            let mean: Vec<[f64; 2]> = hist.iter().map(|r| [r.draws as f64, r.mean]).collect();
-            let hi: Vec<[f64; 2]> = hist
-                .iter()
-                .filter(|r| r.draws > 1)
-                .map(|r| [r.draws as f64, r.mean + 2.0 * r.std_error])
-                .collect();
-            let lo: Vec<[f64; 2]> = hist
-                .iter()
-                .filter(|r| r.draws > 1)
-                .map(|r| [r.draws as f64, r.mean - 2.0 * r.std_error])
-                .collect();
-            plot.line(Line::new("estimate", mean).color(HISTOGRAM).width(2.0));
-            plot.line(
-                Line::new("± 2 std errors", hi)
-                    .color(HISTOGRAM.gamma_multiply(0.5))
-                    .style(LineStyle::dashed_dense()),
-            );
-            plot.line(
-                Line::new("± 2 std errors", lo)
-                    .color(HISTOGRAM.gamma_multiply(0.5))
-                    .style(LineStyle::dashed_dense()),
-            );
-            if let Some(v) = ex.exact() {
-                plot.hline(HLine::new("exact ∫f", v).color(EXACT).width(1.5));
-            }
-        });
+        .include_x(0.0)
+        .include_x(10.0)
+        .allow_scroll(false);
+    if let Some(v) = ex.exact() {
+        plot = plot.include_y(0.0).include_y(1.5 * v);
+    }
+    let empty = hist.is_empty();
+    plot_with_legend(ui, "explainer estimate", plot, None, &legend, |plot| {
+        if empty {
+            plot.text(egui_plot::Text::new(
+                "",
+                egui_plot::PlotPoint::new(5.0, ex.exact().unwrap_or(0.5) * 0.5),
+                RichText::new("press Next draw: the estimate of each draw is averaged here"),
+            ));
+        }
+        let mean: Vec<[f64; 2]> = hist.iter().map(|r| [r.draws as f64, r.mean]).collect();
+        let hi: Vec<[f64; 2]> = hist
+            .iter()
+            .filter(|r| r.draws > 1)
+            .map(|r| [r.draws as f64, r.mean + 2.0 * r.std_error])
+            .collect();
+        let lo: Vec<[f64; 2]> = hist
+            .iter()
+            .filter(|r| r.draws > 1)
+            .map(|r| [r.draws as f64, r.mean - 2.0 * r.std_error])
+            .collect();
+        plot.line(Line::new("estimate", mean).color(colour).width(2.0));
+        plot.line(
+            Line::new("± 2 std errors", hi)
+                .color(colour.gamma_multiply(0.6))
+                .style(LineStyle::dashed_dense()),
+        );
+        plot.line(
+            Line::new("± 2 std errors", lo)
+                .color(colour.gamma_multiply(0.6))
+                .style(LineStyle::dashed_dense()),
+        );
+        if let Some(v) = ex.exact() {
+            plot.hline(HLine::new("exact ∫f", v).color(EXACT).width(1.5));
+        }
+    });
 }
