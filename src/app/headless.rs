@@ -11,6 +11,7 @@ use thiserror::Error;
 use super::RisLabApp;
 use super::export::encode_png;
 use super::settings::Settings;
+use crate::core::limits;
 use crate::core::parallel::Control;
 
 /// Why a headless render failed.
@@ -115,66 +116,229 @@ fn harness_on(
 /// next step (nothing is written); a step already under way (the explainer's start draws,
 /// the GPU's render) is not interrupted.
 pub fn export_png(
-    mut settings: Settings,
+    settings: Settings,
     width: u32,
     height: u32,
     timeout: Duration,
     out: &Path,
     control: &Control,
 ) -> Result<std::path::PathBuf, HeadlessError> {
-    let cancelled = || {
-        if control.is_cancelled() {
-            Err(HeadlessError::Cancelled)
-        } else {
-            Ok(())
-        }
-    };
     let started = std::time::Instant::now();
-    cancelled()?;
-    let state = render_state()?;
-    let max = max_side(&state);
-    for (side, value) in [("width", width), ("height", height)] {
-        if value > max {
-            return Err(HeadlessError::TooLarge { side, value, max });
-        }
-    }
-    settings.views.explainer.start_budget = Some(timeout);
-    cancelled()?;
-    let mut h = harness_on(state, settings, width, height)?;
-    h.step();
-    // Waits in slices, to look at the control in between.
-    loop {
-        if control.is_cancelled() {
-            h.state_mut().worker_cancel();
-            return Err(HeadlessError::Cancelled);
-        }
-        let left = timeout.saturating_sub(started.elapsed());
-        h.state_mut()
-            .wait_for_worker(left.min(Duration::from_millis(50)));
-        if !h.state().is_busy() || left.is_zero() {
-            break;
-        }
-    }
-    cancelled()?;
-    if h.state().is_busy() || started.elapsed() > timeout {
-        return Err(HeadlessError::Timeout(timeout.as_secs_f64()));
-    }
-    if let Some(e) = h.state().shown_status().error {
-        return Err(HeadlessError::Job(e));
-    }
-    // A few frames for plots to settle their bounds and layout.
-    h.run_steps(4);
-    cancelled()?;
-    let image = h.render().map_err(HeadlessError::Render)?;
-    cancelled()?;
-    if image.width() != width || image.height() != height {
-        return Err(HeadlessError::Size {
-            got_w: image.width(),
-            got_h: image.height(),
-            want_w: width,
-            want_h: height,
-        });
-    }
+    let mut r = Recorder::new(settings, width, height, timeout, control)?;
+    let image = r.frame(started)?;
     let bytes = encode_png(&image).map_err(HeadlessError::Render)?;
     Ok(crate::core::files::write_atomic(out, &bytes)?)
+}
+
+/// What changes from one frame of an animated export to the next.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Animation {
+    /// One frame per M: the side panel's M (Distribution, Explainer) or, in Figure 1, the
+    /// one finite M drawn against M = ∞.
+    M(Vec<u64>),
+    /// The explainer playing: `frames` frames, the first after `step` draws, each further
+    /// one `step` draws later, the last at `draws` draws.
+    Draws { frames: u64, step: u64, draws: u64 },
+}
+
+impl Animation {
+    /// The explainer's `draws` spread over at most [`limits::GIF_FRAMES`] frames.
+    pub fn draws(draws: u64) -> Animation {
+        let draws = draws.max(1);
+        let step = draws.div_ceil(limits::GIF_FRAMES.max);
+        Animation::Draws {
+            frames: draws.div_ceil(step),
+            step,
+            draws,
+        }
+    }
+
+    /// How many frames it makes.
+    pub fn frames(&self) -> u64 {
+        match self {
+            Animation::M(ms) => ms.len() as u64,
+            Animation::Draws { frames, .. } => *frames,
+        }
+    }
+
+    /// The settings of frame `k` (`base` as given for the first frame).
+    fn apply(&self, k: usize, s: &mut Settings) {
+        match self {
+            Animation::M(ms) => {
+                let m = ms.get(k).copied().unwrap_or(1);
+                if s.view == super::settings::ViewKind::Figure1 {
+                    s.views.figure.m_values = m.to_string();
+                } else {
+                    s.m = m;
+                }
+            }
+            Animation::Draws { step, draws, .. } => {
+                s.views.explainer.start_draws = (*step).min(*draws);
+            }
+        }
+    }
+}
+
+/// Renders `animation` of `settings.view` (one picture per frame, each after its job has
+/// finished, by the same path as [`export_png`]) and writes a GIF that loops forever with
+/// `delay_ms` between frames; returns the file written. Frames are encoded as they are
+/// rendered, so memory holds one frame at a time. `timeout` bounds the whole export.
+#[allow(clippy::too_many_arguments)]
+pub fn export_gif(
+    mut settings: Settings,
+    animation: &Animation,
+    width: u32,
+    height: u32,
+    delay_ms: u64,
+    timeout: Duration,
+    out: &Path,
+    control: &Control,
+) -> Result<std::path::PathBuf, HeadlessError> {
+    use image::codecs::gif::{GifEncoder, Repeat};
+    let started = std::time::Instant::now();
+    let frames = limits::GIF_FRAMES.check(animation.frames())? as usize;
+    let delay_ms = limits::FRAME_DELAY_MS.check(delay_ms)?;
+    animation.apply(0, &mut settings);
+    let mut r = Recorder::new(settings, width, height, timeout, control)?;
+    let mut bytes = Vec::new();
+    {
+        // Speed 10 of 30: NeuQuant on a tenth of the pixels, good enough for flat plots.
+        let mut enc = GifEncoder::new_with_speed(&mut bytes, 10);
+        enc.set_repeat(Repeat::Infinite)
+            .map_err(|e| HeadlessError::Render(e.to_string()))?;
+        let delay = image::Delay::from_numer_denom_ms(delay_ms as u32, 1);
+        for k in 0..frames {
+            if k > 0 {
+                match animation {
+                    Animation::Draws { step, draws, .. } => {
+                        let done = (*step * k as u64).min(*draws);
+                        let next = (*step * (k as u64 + 1)).min(*draws);
+                        r.h.state_mut()
+                            .views
+                            .explainer
+                            .state
+                            .advance(next - done)
+                            .map_err(HeadlessError::Job)?;
+                    }
+                    Animation::M(_) => {
+                        let mut s = r.h.state().settings.clone();
+                        animation.apply(k, &mut s);
+                        r.h.state_mut().settings = s;
+                    }
+                }
+            }
+            let image = r.frame(started)?;
+            enc.encode_frame(image::Frame::from_parts(image, 0, 0, delay))
+                .map_err(|e| HeadlessError::Render(e.to_string()))?;
+        }
+    }
+    Ok(crate::core::files::write_atomic(out, &bytes)?)
+}
+
+/// The harness of an export and what bounds it.
+struct Recorder<'c> {
+    h: Harness<'static, RisLabApp>,
+    width: u32,
+    height: u32,
+    timeout: Duration,
+    control: &'c Control,
+}
+
+impl<'c> Recorder<'c> {
+    /// Checks the size against the GPU and starts the app (presentation mode and its zoom
+    /// as `settings` say: the window is `width`×`height` pixels at any zoom).
+    fn new(
+        mut settings: Settings,
+        width: u32,
+        height: u32,
+        timeout: Duration,
+        control: &'c Control,
+    ) -> Result<Recorder<'c>, HeadlessError> {
+        let cancelled = || {
+            if control.is_cancelled() {
+                Err(HeadlessError::Cancelled)
+            } else {
+                Ok(())
+            }
+        };
+        cancelled()?;
+        let state = render_state()?;
+        let max = max_side(&state);
+        for (side, value) in [("width", width), ("height", height)] {
+            if value > max {
+                return Err(HeadlessError::TooLarge { side, value, max });
+            }
+        }
+        settings.views.explainer.start_budget = Some(timeout);
+        cancelled()?;
+        let zoom = if settings.presentation.on {
+            settings.presentation.zoom.clamp(
+                *super::settings::ZOOM_RANGE.start(),
+                *super::settings::ZOOM_RANGE.end(),
+            )
+        } else {
+            1.0
+        };
+        settings.presentation.zoom = zoom;
+        let mut h = harness_on(state, settings, width, height)?;
+        if zoom != 1.0 {
+            // The harness's size is in points: at zoom z the window holds 1/z as many.
+            h.set_size(egui::vec2(width as f32 / zoom, height as f32 / zoom));
+        }
+        Ok(Recorder {
+            h,
+            width,
+            height,
+            timeout,
+            control,
+        })
+    }
+
+    /// Waits for the current job, lets the plots settle and renders one picture.
+    fn frame(&mut self, started: std::time::Instant) -> Result<image::RgbaImage, HeadlessError> {
+        let control = self.control;
+        let cancelled = || {
+            if control.is_cancelled() {
+                Err(HeadlessError::Cancelled)
+            } else {
+                Ok(())
+            }
+        };
+        let h = &mut self.h;
+        h.step();
+        // Waits in slices, to look at the control in between.
+        loop {
+            if control.is_cancelled() {
+                h.state_mut().worker_cancel();
+                return Err(HeadlessError::Cancelled);
+            }
+            let left = self.timeout.saturating_sub(started.elapsed());
+            h.state_mut()
+                .wait_for_worker(left.min(Duration::from_millis(50)));
+            if !h.state().is_busy() || left.is_zero() {
+                break;
+            }
+        }
+        cancelled()?;
+        if h.state().is_busy() || started.elapsed() > self.timeout {
+            return Err(HeadlessError::Timeout(self.timeout.as_secs_f64()));
+        }
+        if let Some(e) = h.state().shown_status().error {
+            return Err(HeadlessError::Job(e));
+        }
+        // A few frames for plots to settle their bounds and layout.
+        h.run_steps(4);
+        cancelled()?;
+        let image = h.render().map_err(HeadlessError::Render)?;
+        cancelled()?;
+        if image.width() != self.width || image.height() != self.height {
+            return Err(HeadlessError::Size {
+                got_w: image.width(),
+                got_h: image.height(),
+                want_w: self.width,
+                want_h: self.height,
+            });
+        }
+        Ok(image)
+    }
 }

@@ -6,7 +6,7 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use ris_lab::app::figure1::FigureEstimate;
-use ris_lab::app::headless::{HeadlessError, export_png};
+use ris_lab::app::headless::{Animation, HeadlessError, export_gif, export_png};
 use ris_lab::app::settings::{Settings, ViewKind, parse_m_list};
 use ris_lab::core::limits;
 use ris_lab::core::num::Count;
@@ -28,7 +28,8 @@ pub enum EstimateArg {
     Kde,
 }
 
-/// Render a view to a PNG file, headless (wgpu; Mesa's lavapipe/llvmpipe without a GPU).
+/// Render a view to a PNG file, or an animation of it to a GIF file, headless (wgpu; Mesa's
+/// lavapipe/llvmpipe without a GPU).
 #[derive(Debug, Args)]
 pub struct ExportArgs {
     /// Preset to show.
@@ -40,9 +41,29 @@ pub struct ExportArgs {
     /// The view to render.
     #[arg(long, value_enum, default_value = "distribution")]
     pub view: ViewKind,
-    /// Output PNG file.
+    /// Output file: a PNG, or a GIF with --animate-m or --animate.
     #[arg(long)]
     pub out: PathBuf,
+    /// Figure 1 or Distribution view: write a GIF with one frame per M (Figure 1 draws that
+    /// M against M = ∞; Distribution sets the side panel's M).
+    #[arg(long, value_delimiter = ',', value_parser = parse::m_value,
+          allow_negative_numbers = true, value_name = "M,M,...")]
+    pub animate_m: Option<Vec<u64>>,
+    /// Explainer view: write a GIF of the explainer playing its --draws draws (one frame per
+    /// draw, or per few draws: at most 120 frames).
+    #[arg(long)]
+    pub animate: bool,
+    /// Delay between the frames of a GIF, in milliseconds (20 … 60000).
+    #[arg(long, value_name = "MS", value_parser = parse::frame_delay,
+          allow_negative_numbers = true, default_value = "500")]
+    pub frame_delay: u64,
+    /// Render in presentation mode (larger text, parameter panel hidden).
+    #[arg(long)]
+    pub presentation: bool,
+    /// Presentation mode's zoom (0.5 … 4).
+    #[arg(long, value_parser = parse::zoom, allow_negative_numbers = true,
+          default_value = "1.5")]
+    pub zoom: f64,
     /// Image width in pixels (256 … 4096, and at most the GPU's largest texture).
     #[arg(long, value_parser = parse::image_side, allow_negative_numbers = true,
           default_value = "1280")]
@@ -100,9 +121,65 @@ pub struct ExportArgs {
     pub timeout: f64,
 }
 
+/// The animation asked for, or why the flags do not fit together (a bad input, exit 2).
+fn animation(args: &ExportArgs) -> Result<Option<Animation>> {
+    let refuse = |reason: String| CoreError::Parameter {
+        name: "animation".into(),
+        reason,
+    };
+    let gif_out = args
+        .out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
+    let a = match (&args.animate_m, args.animate) {
+        (Some(_), true) => {
+            return Err(refuse("give --animate-m or --animate, not both".into()).into());
+        }
+        (Some(ms), false) => {
+            if !matches!(args.view, ViewKind::Figure1 | ViewKind::Distribution) {
+                return Err(refuse(format!(
+                    "--animate-m works with --view figure1 or distribution, not {}",
+                    args.view.cli_name()
+                ))
+                .into());
+            }
+            limits::GIF_FRAMES.check(ms.len() as u64)?;
+            Some(Animation::M(ms.clone()))
+        }
+        (None, true) => {
+            if args.view != ViewKind::Explainer {
+                return Err(refuse(format!(
+                    "--animate works with --view explainer (use --animate-m for {})",
+                    args.view.cli_name()
+                ))
+                .into());
+            }
+            Some(Animation::draws(args.draws))
+        }
+        (None, false) => None,
+    };
+    if a.is_some() && !gif_out {
+        return Err(refuse(format!(
+            "an animation is written as a GIF: give --out a name ending in .gif, not {}",
+            args.out.display()
+        ))
+        .into());
+    }
+    if a.is_none() && gif_out {
+        return Err(refuse(
+            "--out ends in .gif: add --animate-m M,M,... (figure1, distribution) or --animate \
+             (explainer) for an animation, or name a .png"
+                .into(),
+        )
+        .into());
+    }
+    Ok(a)
+}
+
 pub fn run(args: &ExportArgs) -> Result<()> {
-    // The output path is checked before any work.
+    // The output path and the flags are checked before any work.
     ris_lab::core::files::output_target(&args.out)?;
+    let animation = animation(args)?;
     let mut presets = Presets::builtin()?;
     if let Some(p) = &args.preset_file {
         presets.extend(Presets::from_file(p)?);
@@ -115,6 +192,8 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         ..Settings::default()
     };
     s.apply_preset(preset);
+    s.presentation.on = args.presentation;
+    s.presentation.zoom = args.zoom as f32;
     if let Some(m) = args.m {
         s.m = m;
     }
@@ -151,19 +230,27 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             None => s.views.scene.equal_time = false,
         }
     } else {
-        ris_lab::core::sample::SampleConfig {
-            m: s.m,
-            n: s.n,
-            seed: s.seed,
-            method: s.method,
-            bins: s.bins,
+        let mut ms = vec![s.m];
+        if s.view == ViewKind::Distribution {
+            ms.extend(args.animate_m.iter().flatten());
         }
-        .validate()?;
+        for m in ms {
+            ris_lab::core::sample::SampleConfig {
+                m,
+                n: s.n,
+                seed: s.seed,
+                method: s.method,
+                bins: s.bins,
+            }
+            .validate()?;
+        }
     }
     if s.view == ViewKind::Figure1 && s.views.figure.estimate != FigureEstimate::Exact {
         // The sampled curves draw N outputs at each of the preset's M values: refused here
         // (exit 2) rather than by the job.
-        for m in parse_m_list(&s.views.figure.m_values).map_err(CoreError::Preset)? {
+        let mut ms = parse_m_list(&s.views.figure.m_values).map_err(CoreError::Preset)?;
+        ms.extend(args.animate_m.iter().flatten());
+        for m in ms {
             limits::candidates(m, s.views.figure.n)
                 .with_context(|| format!("the figure's curve at M = {}", Count(m)))?;
         }
@@ -175,12 +262,16 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     let control = super::control();
     let (width, height) = (args.width as u32, args.height as u32);
     let timeout = Duration::from_secs_f64(args.timeout);
+    let delay = args.frame_delay;
     let job = {
         let control = control.clone();
         let out = args.out.clone();
         std::thread::Builder::new()
             .name("export".into())
-            .spawn(move || export_png(s, width, height, timeout, &out, &control))
+            .spawn(move || match &animation {
+                None => export_png(s, width, height, timeout, &out, &control),
+                Some(a) => export_gif(s, a, width, height, delay, timeout, &out, &control),
+            })
             .context("starting the export")?
     };
     while !job.is_finished() {

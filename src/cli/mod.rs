@@ -197,6 +197,7 @@ pub mod parse {
         bench_n => limits::BENCH_N,
         image_side => limits::IMAGE_SIDE,
         occluders => limits::OCCLUDERS,
+        frame_delay => limits::FRAME_DELAY_MS,
     }
 
     /// A random seed: a whole number within [`limits::SEED`] (0 … 2^64 − 1), written as
@@ -221,6 +222,11 @@ pub mod parse {
     /// Seconds of a time budget within [`limits::SECONDS`].
     pub fn seconds(s: &str) -> Result<f64, String> {
         real_in(&limits::SECONDS, s)
+    }
+
+    /// A presentation zoom within [`limits::ZOOM`].
+    pub fn zoom(s: &str) -> Result<f64, String> {
+        real_in(&limits::ZOOM, s)
     }
 
     /// A timeout within [`limits::TIMEOUT`].

@@ -293,6 +293,34 @@ pub const IMAGE_SIDE: CountLimit = CountLimit {
           on a software rasteriser (Mesa's lavapipe) and are more than papers and slides need",
 };
 
+/// Frames of an animated export (`ris-lab export --animate-m`, `--animate`).
+pub const GIF_FRAMES: CountLimit = CountLimit {
+    name: "frames",
+    min: 1,
+    max: 120,
+    why: "each frame is rendered and colour-quantised in turn (about a second each on a \
+          software rasteriser) and a GIF of more frames grows past what a slide should carry; \
+          the explainer's draws are spread over at most this many frames",
+};
+
+/// Delay between the frames of an animated export, in milliseconds.
+pub const FRAME_DELAY_MS: CountLimit = CountLimit {
+    name: "frame delay (ms)",
+    min: 20,
+    max: 60_000,
+    why: "browsers and slide programs show GIF frames shorter than 20 ms at 100 ms instead, \
+          and a frame longer than a minute is a still picture",
+};
+
+/// The zoom of presentation mode (also of `ris-lab export --presentation --zoom`).
+pub const ZOOM: RealLimit = RealLimit {
+    name: "zoom",
+    min: 0.5,
+    min_exclusive: false,
+    max: 4.0,
+    why: "below half size text is unreadable, above 4× a 1024×768 projector holds no plot",
+};
+
 /// A random seed.
 pub const SEED: CountLimit = CountLimit {
     name: "seed",

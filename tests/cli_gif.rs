@@ -1,0 +1,182 @@
+#![cfg(feature = "gui")]
+//! `ris-lab export` of animations: the GIFs decode with one frame per M (or per few draws),
+//! loop forever, and hostile flags are one `error:` line with exit code 2.
+//!
+//! Rendering needs a wgpu adapter (Mesa's lavapipe without a GPU); without one the tests
+//! that render skip with the reason printed, unless `RIS_LAB_REQUIRE_GPU_TESTS` is set.
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::{assert_mentions, fails_one_line};
+use image::AnimationDecoder;
+use image::codecs::gif::GifDecoder;
+
+fn out(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("ris-lab-gif-{}-{name}", std::process::id()))
+}
+
+/// Whether rendering tests can run (an adapter exists, or it is required and missing).
+fn can_render() -> bool {
+    match ris_lab::app::headless::render_state() {
+        Ok(_) => true,
+        Err(e) => {
+            assert!(
+                std::env::var_os("RIS_LAB_REQUIRE_GPU_TESTS").is_none(),
+                "RIS_LAB_REQUIRE_GPU_TESTS is set but there is no wgpu adapter: {e}"
+            );
+            eprintln!("skipping a rendering test: {e}");
+            false
+        }
+    }
+}
+
+/// Decodes `path` as a GIF: (frames, width, height, delays in ms); loops forever.
+fn decode(path: &PathBuf) -> (usize, u32, u32, Vec<u32>) {
+    let bytes = std::fs::read(path).unwrap();
+    // NETSCAPE2.0 application extension with a loop count of 0: loop forever.
+    assert!(
+        bytes.windows(11).any(|w| w == b"NETSCAPE2.0"),
+        "the GIF must loop"
+    );
+    let dec = GifDecoder::new(std::io::Cursor::new(bytes)).unwrap();
+    let frames = dec.into_frames().collect_frames().unwrap();
+    let (w, h) = frames[0].buffer().dimensions();
+    let delays = frames
+        .iter()
+        .map(|f| {
+            let (n, d) = f.delay().numer_denom_ms();
+            n / d.max(1)
+        })
+        .collect();
+    (frames.len(), w, h, delays)
+}
+
+#[test]
+fn figure1_sweep_has_one_frame_per_m() {
+    if !can_render() {
+        return;
+    }
+    let path = out("fig1.gif");
+    let p = path.to_str().unwrap();
+    common::ok(&[
+        "export",
+        "--view",
+        "figure1",
+        "--animate-m",
+        "1,2,8",
+        "--frame-delay",
+        "300",
+        "--width",
+        "640",
+        "--height",
+        "400",
+        "--out",
+        p,
+    ]);
+    let (frames, w, h, delays) = decode(&path);
+    assert_eq!((frames, w, h), (3, 640, 400));
+    assert!(delays.iter().all(|d| *d == 300), "{delays:?}");
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
+fn distribution_sweep_and_explainer_playing() {
+    if !can_render() {
+        return;
+    }
+    let path = out("dist.gif");
+    let p = path.to_str().unwrap();
+    common::ok(&[
+        "export",
+        "--view",
+        "distribution",
+        "-n",
+        "2e4",
+        "--animate-m",
+        "1,4",
+        "--width",
+        "512",
+        "--height",
+        "320",
+        "--out",
+        p,
+    ]);
+    assert_eq!(decode(&path).0, 2);
+    // 300 draws are spread over 100 frames of 3 draws (at most 120 frames).
+    let path2 = out("play.gif");
+    let p2 = path2.to_str().unwrap();
+    common::ok(&[
+        "export",
+        "--view",
+        "explainer",
+        "-m",
+        "8",
+        "--draws",
+        "300",
+        "--animate",
+        "--width",
+        "512",
+        "--height",
+        "320",
+        "--frame-delay",
+        "40",
+        "--out",
+        p2,
+    ]);
+    let (frames, _, _, delays) = decode(&path2);
+    assert_eq!(frames, 100);
+    assert!(delays.iter().all(|d| *d == 40));
+    std::fs::remove_file(&path).unwrap();
+    std::fs::remove_file(&path2).unwrap();
+}
+
+#[test]
+fn hostile_animation_flags_are_one_line_exit_2() {
+    let path = out("bad.gif");
+    let p = path.to_str().unwrap();
+    let png = out("bad.png");
+    let png = png.to_str().unwrap();
+    let cases: &[(&[&str], &[&str])] = &[
+        (&["--animate-m", "0,2"], &["M = 0"]),
+        (&["--animate-m", "1,x"], &["M values"]),
+        (
+            &["--animate-m", "1,2", "--frame-delay", "5"],
+            &["frame delay (ms) = 5", "20 … 60000"],
+        ),
+        (
+            &["--animate-m", "1,2", "--frame-delay", "-1"],
+            &["frame delay"],
+        ),
+        (
+            &["--view", "integrate", "--animate-m", "1,2"],
+            &["figure1 or distribution"],
+        ),
+        (&["--view", "figure1", "--animate"], &["--view explainer"]),
+        (
+            &["--view", "explainer", "--animate", "--animate-m", "1"],
+            &["not both"],
+        ),
+        (&["--view", "explainer"], &[".gif", "--animate"]),
+        (
+            &["--zoom", "9", "--presentation"],
+            &["zoom = 9", "[0.5, 4]"],
+        ),
+    ];
+    for (extra, words) in cases {
+        let mut args = vec!["export", "--out", p];
+        args.extend_from_slice(extra);
+        let line = fails_one_line(&args);
+        assert_mentions(&line, words);
+    }
+    // More than 120 values of M.
+    let many: Vec<String> = (1..=121).map(|m| m.to_string()).collect();
+    let many = many.join(",");
+    let line = fails_one_line(&["export", "--out", p, "--animate-m", &many]);
+    assert_mentions(&line, &["frames = 121", "1 … 120"]);
+    // An animation into a PNG name.
+    let line = fails_one_line(&["export", "--out", png, "--animate-m", "1,2"]);
+    assert_mentions(&line, &["GIF", ".gif"]);
+    assert!(!path.exists());
+}
