@@ -1247,3 +1247,52 @@ fn legends_lie_outside_the_data_on_every_preset() {
         }
     }
 }
+
+/// Record GIF in the explainer writes an animated GIF into the export folder (in the
+/// background, by the headless export's path) and says so in the status bar.
+#[test]
+fn record_gif_writes_an_animation_of_the_explainer() {
+    if !have_adapter() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("ris-lab-gif-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut s = explainer_settings("egsr2005-fig1", 8);
+    s.export_dir = dir.display().to_string();
+    let mut h = logic_harness(s);
+    h.run_steps(2);
+    h.get_by_label("Record GIF").click();
+    h.run_steps(1);
+    let msg = h.state().status.message.clone().unwrap_or_default();
+    assert!(msg.starts_with("recording "), "{msg}");
+    let deadline = std::time::Instant::now() + WAIT;
+    while std::time::Instant::now() < deadline {
+        h.step();
+        if h.state()
+            .status
+            .message
+            .as_deref()
+            .is_some_and(|m| !m.starts_with("recording"))
+        {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let msg = h.state().status.message.clone().unwrap_or_default();
+    assert!(msg.starts_with("saved "), "{msg}");
+    let gifs: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().extension().is_some_and(|x| x == "gif"))
+        .collect();
+    assert_eq!(gifs.len(), 1);
+    use image::AnimationDecoder;
+    let file = std::io::BufReader::new(std::fs::File::open(gifs[0].path()).unwrap());
+    let frames = image::codecs::gif::GifDecoder::new(file)
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap();
+    assert_eq!(frames.len(), 100, "one frame per draw");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -51,6 +51,10 @@ enum Event {
     Done(String),
 }
 
+/// Size (pixels) and frame delay (ms) of the GIFs the app records.
+const GIF_SIZE: (u32, u32) = (960, 600);
+const GIF_DELAY_MS: u64 = 500;
+
 /// Collects screenshots from egui and saves them off the UI thread.
 pub struct Exporter {
     tx: Sender<Event>,
@@ -125,6 +129,43 @@ impl Exporter {
             }
         }
         last
+    }
+
+    /// Records an animated GIF of the current view (Figure 1 and Distribution: M = 1, 2, 4,
+    /// … 256; the Explainer: 100 draws from its seed) in the export folder, on a thread, by
+    /// the same headless path as `ris-lab export --animate-m` / `--animate`; the outcome
+    /// arrives through [`Exporter::poll`]. Returns the message for the status bar now.
+    pub fn record_gif(&self, s: &Settings) -> String {
+        use super::settings::ViewKind;
+        let animation = match s.view {
+            ViewKind::Figure1 | ViewKind::Distribution => {
+                super::headless::Animation::M((0..=8).map(|k| 1u64 << k).collect())
+            }
+            ViewKind::Explainer => super::headless::Animation::draws(100),
+            _ => return "Record GIF works in Figure 1, Distribution and the Explainer".into(),
+        };
+        let path = export_path(s, "animation", "gif");
+        let shown = path.display().to_string();
+        let (settings, tx, ctx) = (s.clone(), self.tx.clone(), self.ctx.clone());
+        std::thread::spawn(move || {
+            let control = crate::core::parallel::Control::new();
+            let msg = match super::headless::export_gif(
+                settings,
+                &animation,
+                GIF_SIZE.0,
+                GIF_SIZE.1,
+                GIF_DELAY_MS,
+                std::time::Duration::from_secs(600),
+                &path,
+                &control,
+            ) {
+                Ok(p) => format!("saved {}", p.display()),
+                Err(e) => format!("could not record the GIF: {e}"),
+            };
+            let _ = tx.send(Event::Done(msg));
+            ctx.request_repaint();
+        });
+        format!("recording {shown} (in the background)…")
     }
 
     /// Saves the current view's data (`csv`, None before a result) as CSV; returns the

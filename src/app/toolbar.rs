@@ -51,6 +51,21 @@ impl RisLabApp {
             self.exporter
                 .request_screenshot(ui.ctx(), self.plot_rect, &self.settings);
         }
+        let animated = matches!(
+            self.settings.view,
+            ViewKind::Figure1 | ViewKind::Distribution | ViewKind::Explainer
+        );
+        if ui
+            .add_enabled(animated, egui::Button::new("Record GIF"))
+            .on_hover_text(
+                "Save an animated GIF: M = 1, 2, 4 … 256 (Figure 1, Distribution) or 100 draws \
+                 of the explainer, rendered in the background.",
+            )
+            .on_disabled_hover_text("Record GIF works in Figure 1, Distribution and the Explainer.")
+            .clicked()
+        {
+            self.status.message = Some(self.exporter.record_gif(&self.settings));
+        }
         if ui
             .button("Save CSV")
             .on_hover_text("Save the data of the current view as CSV (Ctrl+E).")
