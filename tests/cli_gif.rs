@@ -128,6 +128,46 @@ fn distribution_sweep_and_explainer_playing() {
     let (frames, _, _, delays) = decode(&path2);
     assert_eq!(frames, 100);
     assert!(delays.iter().all(|d| *d == 40));
+    // Frames store only what changed: the last one, composed, is the picture of the same
+    // 300 draws exported as a PNG (up to the GIF's 256-colour quantisation).
+    let png = out("play-last.png");
+    common::ok(&[
+        "export",
+        "--view",
+        "explainer",
+        "-m",
+        "8",
+        "--draws",
+        "300",
+        "--width",
+        "512",
+        "--height",
+        "320",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    let want = image::open(&png).unwrap().to_rgba8();
+    let bytes = std::fs::read(&path2).unwrap();
+    let last = GifDecoder::new(std::io::Cursor::new(bytes))
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap()
+        .pop()
+        .unwrap()
+        .into_buffer();
+    let diff: u64 = want
+        .as_raw()
+        .iter()
+        .zip(last.as_raw())
+        .map(|(a, b)| u64::from(a.abs_diff(*b)))
+        .sum();
+    let mean = diff as f64 / want.as_raw().len() as f64;
+    assert!(
+        mean < 3.0,
+        "the last frame differs from the PNG by {mean:.2} per channel"
+    );
+    std::fs::remove_file(&png).unwrap();
     std::fs::remove_file(&path).unwrap();
     std::fs::remove_file(&path2).unwrap();
 }

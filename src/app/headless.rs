@@ -194,19 +194,20 @@ pub fn export_gif(
     out: &Path,
     control: &Control,
 ) -> Result<std::path::PathBuf, HeadlessError> {
-    use image::codecs::gif::{GifEncoder, Repeat};
     let started = std::time::Instant::now();
     let frames = limits::GIF_FRAMES.check(animation.frames())? as usize;
     let delay_ms = limits::FRAME_DELAY_MS.check(delay_ms)?;
     animation.apply(0, &mut settings);
     let mut r = Recorder::new(settings, width, height, timeout, control)?;
+    let gif_err = |e: gif::EncodingError| HeadlessError::Render(e.to_string());
     let mut bytes = Vec::new();
     {
-        // Speed 10 of 30: NeuQuant on a tenth of the pixels, good enough for flat plots.
-        let mut enc = GifEncoder::new_with_speed(&mut bytes, 10);
-        enc.set_repeat(Repeat::Infinite)
-            .map_err(|e| HeadlessError::Render(e.to_string()))?;
-        let delay = image::Delay::from_numer_denom_ms(delay_ms as u32, 1);
+        let (w16, h16) = (gif_side(width)?, gif_side(height)?);
+        let mut enc = gif::Encoder::new(&mut bytes, w16, h16, &[]).map_err(gif_err)?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(gif_err)?;
+        // GIF delays are in hundredths of a second.
+        let delay = u16::try_from(delay_ms.div_ceil(10)).unwrap_or(u16::MAX);
+        let mut previous: Option<image::RgbaImage> = None;
         for k in 0..frames {
             if k > 0 {
                 match animation {
@@ -228,11 +229,53 @@ pub fn export_gif(
                 }
             }
             let image = r.frame(started)?;
-            enc.encode_frame(image::Frame::from_parts(image, 0, 0, delay))
-                .map_err(|e| HeadlessError::Render(e.to_string()))?;
+            // Only the rectangle that changed since the previous frame is stored (the rest
+            // is kept), which makes a playing explainer several times smaller.
+            let (x0, y0, x1, y1) = match &previous {
+                None => (0, 0, width, height),
+                Some(p) => changed_rect(p, &image).unwrap_or((0, 0, 1, 1)),
+            };
+            let mut sub = image::imageops::crop_imm(&image, x0, y0, x1 - x0, y1 - y0)
+                .to_image()
+                .into_raw();
+            // Speed 10 of 30: NeuQuant on a tenth of the pixels, good enough for flat plots.
+            let mut frame =
+                gif::Frame::from_rgba_speed(gif_side(x1 - x0)?, gif_side(y1 - y0)?, &mut sub, 10);
+            frame.left = gif_side(x0)?;
+            frame.top = gif_side(y0)?;
+            frame.delay = delay;
+            frame.dispose = gif::DisposalMethod::Keep;
+            enc.write_frame(&frame).map_err(gif_err)?;
+            previous = Some(image);
         }
     }
     Ok(crate::core::files::write_atomic(out, &bytes)?)
+}
+
+/// A side or offset of a GIF (at most 65535; export sides are at most 4096).
+fn gif_side(v: u32) -> Result<u16, HeadlessError> {
+    u16::try_from(v)
+        .map_err(|_| HeadlessError::Render(format!("{v} pixels is too large for a GIF")))
+}
+
+/// The smallest rectangle (x0, y0, x1, y1), ends excluded, holding every pixel in which `b`
+/// differs from `a` (same size); None when they are equal.
+fn changed_rect(a: &image::RgbaImage, b: &image::RgbaImage) -> Option<(u32, u32, u32, u32)> {
+    let (w, h) = b.dimensions();
+    if a.dimensions() != (w, h) {
+        return Some((0, 0, w, h));
+    }
+    let row = |y: u32| {
+        let n = (4 * w) as usize;
+        let s = (y as usize) * n;
+        (&a.as_raw()[s..s + n], &b.as_raw()[s..s + n])
+    };
+    let y0 = (0..h).find(|&y| row(y).0 != row(y).1)?;
+    let y1 = (y0..h).rev().find(|&y| row(y).0 != row(y).1)? + 1;
+    let col_differs = |x: u32| (y0..y1).any(|y| a.get_pixel(x, y) != b.get_pixel(x, y));
+    let x0 = (0..w).find(|&x| col_differs(x))?;
+    let x1 = (x0..w).rev().find(|&x| col_differs(x))? + 1;
+    Some((x0, y0, x1, y1))
 }
 
 /// The harness of an export and what bounds it.
