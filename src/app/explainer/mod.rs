@@ -459,7 +459,7 @@ fn show(
     // Proportions, not minimum sizes: at a projector's zoom the plots must still fit. When
     // the room is short the convergence plot gives way (its numbers stay in the text); when
     // it is very short one plot is shown at a time, the others a click away.
-    if avail >= TWO_PLOTS_MIN_HEIGHT && !compact {
+    if avail >= TWO_PLOTS_MIN_HEIGHT {
         let with_estimate = avail >= 420.0;
         let (stems_h, hist_h) = if with_estimate {
             (avail * 0.42, avail * 0.28)

@@ -107,7 +107,8 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
     unbroken(ui, &pieces);
 }
 
-/// The draw in one line (a short window; the whole text is the "numbers" choice).
+/// The draw in one line (a short window): the whole text on hover, or as the "numbers"
+/// choice when one plot is shown at a time.
 pub(super) fn summary_line(ui: &mut Ui, ex: &Explainer) {
     let text = match ex.last() {
         None => "No draw yet: press Next draw (the . key) or Play (Space).".to_string(),
@@ -126,7 +127,8 @@ pub(super) fn summary_line(ui: &mut Ui, ex: &Explainer) {
             )
         }
     };
-    ui.add(egui::Label::new(RichText::new(text).monospace()).truncate());
+    ui.add(egui::Label::new(RichText::new(text).monospace()).truncate())
+        .on_hover_ui(|ui| draw_text(ui, ex));
 }
 
 pub(super) fn stems_plot(
@@ -288,6 +290,15 @@ fn stem_heights(
     }
 }
 
+/// "1 selected point", "20 selected points".
+fn selected_points(n: u64) -> String {
+    if n == 1 {
+        "1 selected point".into()
+    } else {
+        format!("{n} selected points")
+    }
+}
+
 pub(super) fn histogram_plot(
     ui: &mut Ui,
     ex: &Explainer,
@@ -306,11 +317,7 @@ pub(super) fn histogram_plot(
         .chain(&ex.target_curve().ys)
         .fold(0.0f64, |a, &b| a.max(b));
     let mut legend = vec![
-        LegendEntry::new(
-            format!("{} selected points", ex.draws()),
-            HISTOGRAM,
-            Swatch::Block,
-        ),
+        LegendEntry::new(selected_points(ex.draws()), HISTOGRAM, Swatch::Block),
         LegendEntry::new("g/∫g", TARGET, Swatch::Solid),
         LegendEntry::new("p", PROPOSAL, Swatch::Dashed),
     ];
@@ -341,7 +348,7 @@ pub(super) fn histogram_plot(
                 })
                 .collect();
             plot.bar_chart(
-                BarChart::new(format!("{} selected points", ex.draws()), bars)
+                BarChart::new(selected_points(ex.draws()), bars)
                     .color(HISTOGRAM.gamma_multiply(0.6)),
             );
             plot.line(
