@@ -1211,6 +1211,7 @@ fn legends_lie_outside_the_data_on_every_preset() {
         ViewKind::Distribution,
         ViewKind::Figure1,
         ViewKind::Integrate,
+        ViewKind::Tradeoff,
         ViewKind::Explainer,
     ];
     for p in Presets::builtin().unwrap().all() {

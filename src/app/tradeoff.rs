@@ -126,9 +126,14 @@ fn options_ui(ui: &mut Ui, s: &mut TradeoffSettings) {
     });
 }
 
-fn log_plot<'a>(id: &'a str, y: &'a str) -> Plot<'a> {
-    Plot::new(id)
-        .x_axis_label("log10 M")
+fn log_plot<'a>(id: &'a str, y: &'a str, t: &Tradeoff) -> Plot<'a> {
+    let plot = Plot::new(id);
+    // The predicted M* is on the plot even when it lies beyond the swept M.
+    let plot = match t.predicted_optimal_m.filter(|m| m.is_finite() && *m > 0.0) {
+        Some(m) => plot.include_x(m.log10() + 0.1),
+        None => plot,
+    };
+    plot.x_axis_label("log10 M")
         .y_axis_label(y)
         .x_axis_formatter(log_label)
         .y_axis_formatter(log_label)
@@ -448,7 +453,7 @@ fn one_plot(ui: &mut Ui, k: usize, h: f32, t: &Tradeoff) -> egui::Rect {
             ));
             let pts = measured(&|p| Some(p.variance_per_sample));
             let line = model(&|m| t.model_variance(m));
-            let plot = log_plot("variance", "log10 variance per sample");
+            let plot = log_plot("variance", "log10 variance per sample", t);
             plot_with_legend(ui, "variance", plot, Some(h), &legend, move |plot| {
                 plot.points(Points::new("ris measured", pts).radius(3.0).color(ris));
                 plot.line(Line::new("A + B/M", line).color(ris));
@@ -471,7 +476,7 @@ fn one_plot(ui: &mut Ui, k: usize, h: f32, t: &Tradeoff) -> egui::Rect {
             ]);
             let pts = measured(&|p| Some(p.seconds_per_sample));
             let line = model(&|m| t.model_seconds(m));
-            let plot = log_plot("cost", "log10 seconds per sample");
+            let plot = log_plot("cost", "log10 seconds per sample", t);
             plot_with_legend(ui, "cost", plot, Some(h), &legend, move |plot| {
                 plot.points(Points::new("ris measured", pts).radius(3.0).color(ris));
                 plot.line(Line::new("M·T_x + T_y", line).color(ris));
@@ -490,7 +495,7 @@ fn one_plot(ui: &mut Ui, k: usize, h: f32, t: &Tradeoff) -> egui::Rect {
             ));
             let pts = measured(&|p| p.efficiency);
             let line = model(&|m| t.model_efficiency(m));
-            let plot = log_plot("efficiency", "log10 efficiency 1/(V·T)");
+            let plot = log_plot("efficiency", "log10 efficiency 1/(V·T)", t);
             plot_with_legend(ui, "efficiency", plot, Some(h), &legend, move |plot| {
                 plot.points(Points::new("ris measured", pts).radius(3.0).color(ris));
                 plot.line(Line::new("model", line).color(ris));
