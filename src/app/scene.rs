@@ -18,14 +18,9 @@ use crate::core::limits;
 use crate::core::scene::{Goal, Mis, Reuse, Scene, Scored, Spatial};
 use crate::worker::{Job, Output, SceneOutput, SceneSource};
 
-/// Colour of each method's curves.
+/// Colour of each method's curves: the app's one estimator palette.
 pub fn method_color(m: Estimator) -> Color32 {
-    match m {
-        Estimator::Ris => Color32::from_rgb(0xf2, 0x9e, 0x4c),
-        Estimator::StreamingRis => Color32::from_rgb(0x5c, 0xc2, 0x6b),
-        Estimator::Restir => Color32::from_rgb(0xcc, 0x79, 0xa7),
-        _ => Color32::from_rgb(0x99, 0x99, 0x99),
-    }
+    super::style::estimator_colour(m)
 }
 
 /// The most independent runs the app renders at once (each method's runs share its time).
@@ -157,7 +152,7 @@ impl View for SceneView {
 }
 
 /// Colour of the exact reference.
-pub const REFERENCE: Color32 = Color32::from_rgb(0x4d, 0xa6, 0xff);
+pub const REFERENCE: Color32 = super::style::REFERENCE;
 
 /// What the view drew and what the user did in it.
 #[derive(Debug, Clone, Default)]
@@ -430,7 +425,7 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
 /// The marker of the receiver point whose problem was opened.
 fn chosen_point(x: f64) -> VLine {
     VLine::new("chosen point", x)
-        .color(Color32::RED)
+        .color(super::style::SELECTED)
         .style(LineStyle::dashed_dense())
 }
 

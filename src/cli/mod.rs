@@ -198,6 +198,7 @@ pub mod parse {
         image_side => limits::IMAGE_SIDE,
         occluders => limits::OCCLUDERS,
         runs => limits::RUNS,
+        frame_delay => limits::FRAME_DELAY_MS,
     }
 
     /// The spatial reuse of ReSTIR: `K,RADIUS,ITERATIONS` or `off`.
@@ -238,6 +239,11 @@ pub mod parse {
     /// Seconds of a time budget within [`limits::SECONDS`].
     pub fn seconds(s: &str) -> Result<f64, String> {
         real_in(&limits::SECONDS, s)
+    }
+
+    /// A presentation zoom within [`limits::ZOOM`].
+    pub fn zoom(s: &str) -> Result<f64, String> {
+        real_in(&limits::ZOOM, s)
     }
 
     /// A timeout within [`limits::TIMEOUT`].

@@ -6,20 +6,18 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use egui::{Color32, RichText, Ui};
-use egui_plot::{Legend, Line, Plot, Points};
+use egui_plot::{Line, Plot, Points};
 
-use super::super::distribution::TARGET;
-use super::{FRAME_BUDGET, SELECTED};
+use super::super::style::{self, SELECTED, TARGET};
+use super::FRAME_BUDGET;
 use crate::core::Problem;
 use crate::core::merge::{MergeBugs, Merger};
 
-/// One colour per input (Okabe–Ito reddish purple, orange, bluish green: none is the
-/// target's blue or the merged sample's red).
-const INPUT_COLORS: [Color32; 3] = [
-    Color32::from_rgb(0xcc, 0x79, 0xa7),
-    Color32::from_rgb(0xe6, 0x9f, 0x00),
-    Color32::from_rgb(0x00, 0x9e, 0x73),
-];
+/// One colour per input, from the palette (none is the target's or the merged sample's).
+const INPUT_COLORS: [Color32; 3] = [style::REDDISH_PURPLE, style::ORANGE, style::BLUISH_GREEN];
+
+/// One input as drawn: its candidates (x, w) and its kept sample.
+type InputMarks = (Vec<[f64; 2]>, Option<(f64, f64)>);
 
 /// What the merger was built from (the problem by identity).
 #[derive(Debug, Clone)]
@@ -337,45 +335,69 @@ pub fn show(
         .flat_map(|i| i.candidates.iter().map(|c| c.1))
         .fold(0.0f64, f64::max)
         .max(1e-300);
-    let resp = Plot::new("merge plot")
-        .height(height.max(120.0))
-        .legend(Legend::default().position(egui_plot::Corner::RightTop))
+    let curve: Vec<[f64; 2]> = g.iter().map(|p| [p[0], p[1] / gmax * wmax]).collect();
+    let inputs: Vec<InputMarks> = d
+        .inputs
+        .iter()
+        .map(|i| {
+            (
+                i.candidates.iter().map(|&(x, w)| [x, w]).collect(),
+                i.sample(),
+            )
+        })
+        .collect();
+    let merged = d.sample.map(|(y, _, _)| y);
+    let mut entries = vec![style::LegendEntry::new(
+        "target g (scaled)",
+        TARGET,
+        style::Swatch::Solid,
+    )];
+    for q in 0..inputs.len() {
+        entries.push(style::LegendEntry::new(
+            format!("input {} (candidates, kept)", q + 1),
+            INPUT_COLORS[q % 3],
+            style::Swatch::Block,
+        ));
+    }
+    entries.push(style::LegendEntry::new(
+        "merged sample",
+        SELECTED,
+        style::Swatch::Solid,
+    ));
+    let plot = Plot::new("merge plot")
         .x_axis_label("x")
-        .y_axis_label("weight w (g scaled to the largest)")
+        .y_axis_label("weight w")
         .include_y(0.0)
         .include_x(a)
         .include_x(b)
-        .allow_scroll(false)
-        .show(ui, |plot| {
-            plot.line(
-                Line::new(
-                    "target g",
-                    g.iter()
-                        .map(|p| [p[0], p[1] / gmax * wmax])
-                        .collect::<Vec<_>>(),
-                )
-                .color(TARGET)
-                .width(1.5),
-            );
-            for (q, input) in d.inputs.iter().enumerate() {
+        .allow_scroll(false);
+    let resp = style::plot_with_legend(
+        ui,
+        "merge plot",
+        plot,
+        Some(height.max(120.0)),
+        &entries,
+        move |plot| {
+            plot.line(Line::new("target g", curve).color(TARGET).width(1.5));
+            for (q, (pts, kept)) in inputs.into_iter().enumerate() {
                 let c = INPUT_COLORS[q % 3];
-                let pts: Vec<[f64; 2]> = input.candidates.iter().map(|&(x, w)| [x, w]).collect();
                 plot.points(
                     Points::new(format!("input {} candidates", q + 1), pts)
                         .color(c.gamma_multiply(0.5))
                         .radius(2.5),
                 );
-                if let Some((y, w)) = input.sample() {
+                if let Some((y, w)) = kept {
                     plot.line(Line::new("", vec![[y, 0.0], [y, w]]).color(c).width(3.0));
                 }
             }
-            if let Some((y, _, _)) = d.sample {
+            if let Some(y) = merged {
                 plot.vline(
                     egui_plot::VLine::new("merged sample", y)
                         .color(SELECTED)
                         .width(2.0),
                 );
             }
-        });
+        },
+    );
     Some(resp.response.rect)
 }
