@@ -1187,6 +1187,21 @@ fn every_view_fits_every_projector() {
 /// (and that there is one, unless `may_be_none`).
 fn assert_plots_fit(h: &Harness<'static, RisLabApp>, case: &str, may_be_none: bool) {
     let screen = h.ctx.content_rect();
+    // No control is cut at the window's right edge (views scroll down, never sideways).
+    for role in [
+        Role::Button,
+        Role::Slider,
+        Role::CheckBox,
+        Role::RadioButton,
+    ] {
+        for node in h.query_all_by_role(role) {
+            let r = node.rect();
+            assert!(
+                r.max.x <= screen.max.x + 0.5,
+                "{case}: a {role:?} at {r:?} passes the window's right edge {screen:?}: {node:?}"
+            );
+        }
+    }
     let plots = drawn_plots(h);
     assert!(may_be_none || !plots.is_empty(), "{case}: no plot drawn");
     for (name, r) in plots {

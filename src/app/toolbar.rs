@@ -111,6 +111,11 @@ impl RisLabApp {
             self.run(Command::TogglePresentation, ui.ctx());
         }
         if self.settings.presentation.on {
+            // A slider does not wrap in a wrapped row: it starts a row when it does not fit.
+            let slider_w = ui.spacing().slider_width + 4.0 * ui.spacing().interact_size.x;
+            if ui.available_size_before_wrap().x < slider_w {
+                ui.end_row();
+            }
             ui.add(
                 egui::Slider::new(&mut self.settings.presentation.zoom, ZOOM_RANGE)
                     .step_by(0.05)
