@@ -847,9 +847,9 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     let o = h.state().views.scene.result.as_ref().unwrap();
     assert!(o.runs.iter().any(|r| r.scored.image.m == 32));
     // ReSTIR's controls rerun it with the new reuse, and runs give the bias a standard error.
-    h.get_by_role_and_label(Role::Slider, "neighbours k")
+    h.get_by_role_and_label(Role::SpinButton, "neighbours k")
         .set_value_accesskit(4.0);
-    h.get_by_role_and_label(Role::Slider, "runs")
+    h.get_by_role_and_label(Role::SpinButton, "runs")
         .set_value_accesskit(3.0);
     settle(&mut h);
     let o = h.state().views.scene.result.as_ref().unwrap();

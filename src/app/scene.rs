@@ -235,19 +235,36 @@ fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
             )
             .on_hover_text("Samples per pixel of each method.");
         }
-        ui.add(egui::Slider::new(&mut sc.runs, 1..=MAX_APP_RUNS).text("runs"))
-            .on_hover_text(
-                "Independent renderings of every method (sharing its time). The bias strip \
-                 shows their signed error averaged: noise shrinks with more runs, bias stays.",
-            );
     });
     reuse_ui(ui, sc);
 }
 
 /// ReSTIR's reuse controls.
 fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
+    // Labelled drag values, not sliders: a wrapped row wraps them, so the controls stay
+    // inside a projector's window.
+    fn number<N: egui::emath::Numeric>(
+        ui: &mut Ui,
+        label: &str,
+        value: &mut N,
+        range: std::ops::RangeInclusive<N>,
+        tip: &str,
+    ) {
+        let l = ui.label(label);
+        ui.add(egui::DragValue::new(value).range(range))
+            .labelled_by(l.id)
+            .on_hover_text(tip);
+    }
     ui.horizontal_wrapped(|ui| {
-        ui.spacing_mut().slider_width = 90.0;
+        number(
+            ui,
+            "runs",
+            &mut sc.runs,
+            1..=MAX_APP_RUNS,
+            "Independent renderings of every method (sharing its time). The error strips show \
+             their signed error averaged: noise shrinks with more runs, bias stays.",
+        );
+        ui.separator();
         ui.checkbox(&mut sc.restir, "ReSTIR")
             .on_hover_text("Also render with reservoir reuse across pixels and passes.");
         if !sc.restir {
@@ -259,16 +276,27 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
             radius: 8,
             iterations: 1,
         });
-        ui.add(egui::Slider::new(&mut spatial.k, 0..=16).text("neighbours k"))
-            .on_hover_text("Spatial reuse: neighbours combined per iteration (0: none).");
-        ui.add(
-            egui::Slider::new(&mut spatial.radius, 1..=64)
-                .logarithmic(true)
-                .text("radius (pixels)"),
-        )
-        .on_hover_text("Neighbours are picked uniformly within this many pixels.");
-        ui.add(egui::Slider::new(&mut spatial.iterations, 1..=4).text("iterations"))
-            .on_hover_text("Spatial reuse passes per frame.");
+        number(
+            ui,
+            "neighbours k",
+            &mut spatial.k,
+            0..=16,
+            "Spatial reuse: neighbours combined per iteration (0: none).",
+        );
+        number(
+            ui,
+            "radius (pixels)",
+            &mut spatial.radius,
+            1..=64,
+            "Neighbours are picked uniformly within this many pixels.",
+        );
+        number(
+            ui,
+            "iterations",
+            &mut spatial.iterations,
+            1..=4,
+            "Spatial reuse passes per frame.",
+        );
         r.spatial = (spatial.k > 0).then_some(spatial);
         let mut temporal = r.temporal.is_some();
         ui.checkbox(&mut temporal, "temporal")
@@ -277,12 +305,13 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
             let mut cap = r
                 .temporal
                 .unwrap_or(crate::core::scene::DEFAULT_CONFIDENCE_CAP);
-            ui.add(
-                egui::Slider::new(&mut cap, 1.0..=100.0)
-                    .logarithmic(true)
-                    .text("cap ×M"),
-            )
-            .on_hover_text("The previous reservoir counts for at most this many times M.");
+            number(
+                ui,
+                "cap ×M",
+                &mut cap,
+                1.0..=100.0,
+                "The previous reservoir counts for at most this many times M.",
+            );
             r.temporal = Some(cap);
         } else {
             r.temporal = None;
@@ -290,7 +319,7 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
         ui.checkbox(&mut r.visibility, "visibility reuse")
             .on_hover_text(
                 "Trace each initial sample's shadow ray before reuse, so occluded samples do not \
-             spread (the unbiased weights then trace rays from the neighbours too).",
+                 spread (the unbiased weights then trace rays from the neighbours too).",
             );
         egui::ComboBox::from_label("MIS weights")
             .selected_text(r.mis.name())

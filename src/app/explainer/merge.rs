@@ -143,12 +143,14 @@ impl MergeState {
 /// The merge panel: buttons and switches, the plot, the numbers; returns the plot's rect.
 pub fn show(
     ui: &mut Ui,
+    merge: &mut bool,
     bugs: &mut MergeBugs,
     state: &mut MergeState,
     height: f32,
 ) -> Option<egui::Rect> {
     let mut action = None;
     ui.horizontal_wrapped(|ui| {
+        super::merge_toggle(ui, merge);
         if ui
             .button("Next merge")
             .on_hover_text("Fill three reservoirs from their proposals, then merge them (. key).")

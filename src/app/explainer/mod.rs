@@ -113,10 +113,9 @@ impl View for ExplainerView {
         _ctx: &ViewCtx,
     ) -> ViewResponse {
         let (rect, action) = if own.merge {
-            merge_toggle(ui, own);
             let h = ui.available_height() * 0.5;
             (
-                merge::show(ui, &mut own.merge_bugs, &mut self.merge, h),
+                merge::show(ui, &mut own.merge, &mut own.merge_bugs, &mut self.merge, h),
                 None,
             )
         } else {
@@ -390,8 +389,8 @@ impl ExplainerState {
 }
 
 /// The switch between one draw and the merge step.
-fn merge_toggle(ui: &mut Ui, own: &mut ExplainerSettings) {
-    ui.checkbox(&mut own.merge, "Merge reservoirs (reuse)")
+pub(super) fn merge_toggle(ui: &mut Ui, merge: &mut bool) {
+    ui.checkbox(merge, "Merge reservoirs (reuse)")
         .on_hover_text(
             "Instead of one draw: three reservoirs filled from different proposals and merged one \
          step at a time, as ReSTIR merges a pixel's reservoir with its neighbours'.",
@@ -407,6 +406,7 @@ fn options_ui(
 ) -> Option<ExplainerAction> {
     let mut action = None;
     ui.horizontal_wrapped(|ui| {
+        merge_toggle(ui, &mut own.merge);
         if ui
             .button("Next draw")
             .on_hover_text("Draw M candidates, select one and add it to the histogram (. key).")
@@ -483,7 +483,6 @@ fn show(
     s: &Settings,
     state: &ExplainerState,
 ) -> (Option<egui::Rect>, Option<ExplainerAction>) {
-    merge_toggle(ui, own);
     let action = options_ui(ui, own, s, state);
     let ex = match &state.engine {
         None => {
