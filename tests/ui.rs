@@ -1198,7 +1198,6 @@ fn drawn_plots(h: &Harness<'static, RisLabApp>) -> Vec<(String, egui::Rect)> {
 /// a usable size. The window's pixels are `size / zoom` points.
 #[test]
 fn every_view_fits_every_projector() {
-    use ris_lab::app::style::COMPACT_HEIGHT;
     const SIZES: [(f32, f32); 4] = [
         (1024.0, 768.0),
         (1280.0, 720.0),
@@ -1239,13 +1238,9 @@ fn every_view_fits_every_projector() {
                     }
                     ViewKind::Tradeoff => &["variance", "cost", "efficiency", "error vs time"],
                     ViewKind::Integrate => &["convergence plot", "table"],
+                    ViewKind::Scene => &["table", "radiance", "scene and MSE", "strips"],
                     _ => &[],
                 };
-                // The scene view (src/app/scene.rs, reworked on main for ReSTIR) does not yet
-                // fold its controls away in a short window: it is checked in the others.
-                if view == ViewKind::Scene && h.ctx.content_rect().height() < COMPACT_HEIGHT {
-                    continue;
-                }
                 let picker = h.query_all_by_label("show:").next().is_some();
                 if !picker {
                     assert_plots_fit(&h, &case, false);
@@ -1260,7 +1255,7 @@ fn every_view_fits_every_projector() {
                     assert_plots_fit(
                         &h,
                         &format!("{case}, {name}"),
-                        ["table", "numbers"].contains(name),
+                        ["table", "numbers", "strips"].contains(name),
                     );
                 }
             }
@@ -1313,6 +1308,7 @@ fn legends_lie_outside_the_data_on_every_preset() {
         ViewKind::Integrate,
         ViewKind::Tradeoff,
         ViewKind::Explainer,
+        ViewKind::Scene,
     ];
     for p in Presets::builtin().unwrap().all() {
         for view in views {

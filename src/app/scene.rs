@@ -7,7 +7,9 @@
 use std::sync::Arc;
 
 use egui::{Color32, RichText, Ui};
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{Line, LineStyle, Plot, PlotPoints, VLine};
+
+use super::style::{self, LegendEntry, OCCLUDER, Swatch};
 use serde::{Deserialize, Serialize};
 
 use super::integrate::log_label;
@@ -344,42 +346,95 @@ fn show(
     reproducible: bool,
     out: Option<&SceneOutput>,
 ) -> SceneResponse {
-    options_ui(ui, s);
+    let compact = style::compact(ui);
+    if compact && out.is_some() {
+        // Short of room: the options fold away, and the table, the plots and the strips
+        // are shown one at a time.
+        ui.collapsing(format!("scene {}, M = {}", s.scene, s.m), |ui| {
+            options_ui(ui, s)
+        });
+    } else {
+        options_ui(ui, s);
+    }
     let Some(o) = out else {
         ui.label("Rendering…");
         return SceneResponse::default();
     };
     let mut action = None;
     let timed = !reproducible;
-    numbers(ui, o, timed);
-    let top = ui.cursor().min;
-    // The strips (reference, each method's radiance and signed error, a caption) keep
-    // their rows; the plots share what is left, 60 : 40.
-    let strips_h = STRIP_ROW * (2 * o.runs.len() + 2) as f32 + 8.0;
-    let avail = (ui.available_height() - strips_h).max(0.0);
-    let plots_h = (avail * 0.55).max(120.0);
-    ui.columns(2, |cols| {
-        if let Some(a) = scene_plot(&mut cols[0], &o.scene, s.point, plots_h) {
-            action = Some(a);
-        }
-        if timed {
-            error_plot(&mut cols[1], o, plots_h);
-        } else {
-            cols[1].label(
-                "(MSE against time is hidden in reproducible renders: it depends on the clock.)",
-            );
-        }
-    });
-    let (a, floor) = radiance_plot(ui, o, s.point, (avail * 0.35).max(100.0));
-    if a.is_some() {
-        action = a;
+    // The table (a header, a row per method and a two-line caption), the plots and a few
+    // strip rows: when they do not fit (a short window or a projector's zoom), the table,
+    // the plots and the strips are shown one at a time.
+    let row = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
+    let table_h = row * (o.runs.len() + 1) as f32 + 2.0 * row;
+    let fits = ui.available_height() >= table_h + PLOTS_MIN_HEIGHT + STRIPS_MIN_HEIGHT;
+    let shown = if compact || !fits {
+        Some(style::pick_one(
+            ui,
+            "scene shown",
+            &["table", "radiance", "scene and MSE", "strips"],
+        ))
+    } else {
+        None
+    };
+    let part = |k: usize| shown.is_none_or(|p| p == k);
+    if part(0) {
+        egui::ScrollArea::horizontal()
+            .id_salt("scene numbers")
+            .show(ui, |ui| numbers(ui, o, timed));
     }
-    strips(ui, o);
-    let rect = egui::Rect::from_min_max(top, ui.min_rect().max);
+    let top = ui.cursor().min;
+    // Together, the plots get PLOTS_MIN_HEIGHT first and the strips (reference, each
+    // method's radiance and signed error, a caption) what is left, scrolling when it is less
+    // than all their rows; one at a time, each gets the whole height.
+    let strips_h = STRIP_ROW * (2 * o.runs.len() + 2) as f32 + 8.0;
+    let total = ui.available_height();
+    let (drawing_h, radiance_h) = match shown {
+        None => {
+            let avail = total
+                - strips_h
+                    .min(total - PLOTS_MIN_HEIGHT)
+                    .max(STRIPS_MIN_HEIGHT);
+            // The radiance plot is the one to read values from: it gets the larger share.
+            ((avail * 0.42).max(130.0), (avail * 0.52).max(130.0))
+        }
+        Some(_) => (total, total),
+    };
+    if part(2) {
+        ui.columns(2, |cols| {
+            if let Some(a) = scene_plot(&mut cols[0], &o.scene, s.point, drawing_h) {
+                action = Some(a);
+            }
+            if timed {
+                error_plot(&mut cols[1], o, drawing_h);
+            } else {
+                cols[1].label(
+                    "(MSE against time is hidden in reproducible renders: it depends on the \
+                     clock.)",
+                );
+            }
+        });
+    }
+    let mut floor = None;
+    if part(1) {
+        let (a, f) = radiance_plot(ui, o, s.point, radiance_h);
+        if a.is_some() {
+            action = a;
+        }
+        floor = Some(f);
+    }
+    if part(3) {
+        egui::ScrollArea::vertical()
+            .id_salt("scene strips")
+            .max_height(ui.available_height().max(STRIPS_MIN_HEIGHT))
+            .show(ui, |ui| strips(ui, o));
+    }
+    // Only the table: nothing to save as a plot.
+    let rect = (shown != Some(0)).then(|| egui::Rect::from_min_max(top, ui.min_rect().max));
     SceneResponse {
-        rect: Some(rect),
+        rect,
         action,
-        floor: Some(floor),
+        floor,
     }
 }
 
@@ -438,7 +493,8 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
                 ui.end_row();
             }
         });
-    ui.label(
+    style::caption(
+        ui,
         RichText::new(
             "RIS draws M candidates by light power, weighs them by the unshadowed contribution \
              g and traces one shadow ray for the one it keeps: it pays off when shadow rays \
@@ -476,38 +532,41 @@ fn scene_plot(ui: &mut Ui, scene: &Scene, point: Option<f64>, height: f32) -> Op
         .filter(|p| *p > 0.0)
         .fold(f64::INFINITY, f64::min);
     let hi = powers.iter().copied().fold(0.0f64, f64::max);
-    let resp = Plot::new("scene drawing")
-        .height(height)
+    let entries = [
+        LegendEntry::new("occluders", OCCLUDER, Swatch::Solid),
+        LegendEntry::new(
+            "emitters (red … yellow by power)",
+            power_color(hi, lo, hi),
+            Swatch::Solid,
+        ),
+        LegendEntry::new("receiver (click a point)", REFERENCE, Swatch::Solid),
+    ];
+    let plot = Plot::new("scene drawing")
         .data_aspect(1.0)
-        .legend(Legend::default())
         .allow_scroll(false)
-        .allow_double_click_reset(true)
-        .show(ui, |plot| {
-            for (k, o) in scene.occluders.iter().enumerate() {
-                let name = if k == 0 { "occluders" } else { "" };
-                plot.line(
-                    Line::new(name, vec![o.a, o.b])
-                        .color(Color32::from_gray(110))
-                        .width(1.5),
-                );
-            }
-            for (k, e) in scene.emitters.iter().enumerate() {
-                let name = if k == 0 { "emitters (by power)" } else { "" };
-                plot.line(
-                    Line::new(name, vec![e.segment.a, e.segment.b])
-                        .color(power_color(powers[k], lo, hi))
-                        .width(3.0),
-                );
-            }
+        .allow_double_click_reset(true);
+    let resp = style::plot_with_legend(ui, "scene drawing", plot, Some(height), &entries, |plot| {
+        for (k, o) in scene.occluders.iter().enumerate() {
+            let name = if k == 0 { "occluders" } else { "" };
+            plot.line(Line::new(name, vec![o.a, o.b]).color(OCCLUDER).width(1.5));
+        }
+        for (k, e) in scene.emitters.iter().enumerate() {
+            let name = if k == 0 { "emitters (by power)" } else { "" };
             plot.line(
-                Line::new("receiver (click a point)", vec![[0.0, 0.0], [1.0, 0.0]])
-                    .color(REFERENCE)
-                    .width(4.0),
+                Line::new(name, vec![e.segment.a, e.segment.b])
+                    .color(power_color(powers[k], lo, hi))
+                    .width(3.0),
             );
-            if let Some(x) = point {
-                plot.vline(chosen_point(x));
-            }
-        });
+        }
+        plot.line(
+            Line::new("receiver (click a point)", vec![[0.0, 0.0], [1.0, 0.0]])
+                .color(REFERENCE)
+                .width(4.0),
+        );
+        if let Some(x) = point {
+            plot.vline(chosen_point(x));
+        }
+    });
     clicked_x(&resp).map(SceneAction::OpenPoint)
 }
 
@@ -527,14 +586,30 @@ fn radiance_plot(
             .collect::<Vec<_>>()
             .into()
     };
-    let resp = Plot::new("scene radiance")
-        .height(height)
-        .legend(Legend::default())
+    let mut entries: Vec<LegendEntry> = o
+        .runs
+        .iter()
+        .map(|r| {
+            let img = &r.scored.image;
+            LegendEntry::new(
+                format!("{} (M = {})", img.method.name(), img.m),
+                method_color(img.method),
+                Swatch::Solid,
+            )
+        })
+        .collect();
+    entries.push(LegendEntry::new(
+        "reference (exact)",
+        REFERENCE,
+        Swatch::Solid,
+    ));
+    let plot = Plot::new("scene radiance")
         .x_axis_label("receiver x")
         .y_axis_label("outgoing radiance")
         .include_y(0.0)
-        .allow_scroll(false)
-        .show(ui, |plot| {
+        .allow_scroll(false);
+    let resp =
+        style::plot_with_legend(ui, "scene radiance", plot, Some(height), &entries, |plot| {
             for img in o.runs.iter().map(|r| &r.scored.image) {
                 plot.line(
                     Line::new(
@@ -558,15 +633,27 @@ fn radiance_plot(
 }
 
 fn error_plot(ui: &mut Ui, o: &SceneOutput, height: f32) {
-    Plot::new("scene mse vs time")
-        .height(height)
-        .legend(Legend::default())
+    let entries: Vec<LegendEntry> = o
+        .runs
+        .iter()
+        .map(|r| {
+            let m = r.scored.image.method;
+            LegendEntry::new(m.name(), method_color(m), Swatch::Solid)
+        })
+        .collect();
+    let plot = Plot::new("scene mse vs time")
         .x_axis_label("seconds (log)")
         .y_axis_label("MSE (log)")
         .x_axis_formatter(log_label)
         .y_axis_formatter(log_label)
-        .allow_scroll(false)
-        .show(ui, |plot| {
+        .allow_scroll(false);
+    style::plot_with_legend(
+        ui,
+        "scene mse vs time",
+        plot,
+        Some(height),
+        &entries,
+        |plot| {
             for r in &o.runs {
                 let pts: Vec<[f64; 2]> = r
                     .curve
@@ -580,7 +667,8 @@ fn error_plot(ui: &mut Ui, o: &SceneOutput, height: f32) {
                         .width(2.0),
                 );
             }
-        });
+        },
+    );
 }
 
 /// The colour of a signed error `e` on a scale of ±`scale`: blue below 0 (too dark), red
@@ -607,6 +695,13 @@ fn signed_color(e: f64, scale: f64) -> Color32 {
     };
     Color32::from_rgb(r.round() as u8, g.round() as u8, b.round() as u8)
 }
+
+/// The least height the plots need, in points (their floors of 130 each and spacing).
+const PLOTS_MIN_HEIGHT: f32 = 275.0;
+
+/// The least height the strips are shown in beside the plots (they scroll in it), in
+/// points: below it the view shows the table, the plots or the strips, picked by the user.
+const STRIPS_MIN_HEIGHT: f32 = 4.0 * STRIP_ROW;
 
 /// The height of one strip row with its spacing, in points.
 const STRIP_ROW: f32 = 14.0;

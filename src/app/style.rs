@@ -58,6 +58,8 @@ pub const KDE: Color32 = BLUISH_GREEN;
 /// The scene's receiver and its exact reference radiance (drawn on the receiver's colour;
 /// the scene's plots hold the estimators' colours and the selected point's vermillion).
 pub const REFERENCE: Color32 = SKY_BLUE;
+/// The scene's occluders.
+pub const OCCLUDER: Color32 = DARK_GREY;
 /// The integrand f (when it differs from g).
 pub const INTEGRAND: Color32 = REDDISH_PURPLE;
 /// The candidates of a draw (the explainer's stems).
