@@ -158,20 +158,15 @@ pub fn show(
         {
             action = Some(MergeAction::Next);
         }
-        let play = if state.playing { "Pause" } else { "Play" };
-        if ui
-            .button(play)
-            .on_hover_text("Merge continuously (Space).")
-            .clicked()
-        {
-            action = Some(MergeAction::TogglePlay);
-        }
-        if ui
-            .button("Reset")
-            .on_hover_text("Start again from the seed (Home).")
-            .clicked()
-        {
-            action = Some(MergeAction::Reset);
+        match super::transport(
+            ui,
+            state.playing,
+            "Merge continuously (Space).",
+            "Start again from the seed (Home).",
+        ) {
+            Some(super::Transport::TogglePlay) => action = Some(MergeAction::TogglePlay),
+            Some(super::Transport::Reset) => action = Some(MergeAction::Reset),
+            None => {}
         }
         ui.separator();
         ui.checkbox(&mut bugs.count_unsupported, "bug: count M where p = 0")

@@ -397,6 +397,30 @@ pub(super) fn merge_toggle(ui: &mut Ui, merge: &mut bool) {
         );
 }
 
+/// What the Play/Pause and Reset buttons ask for.
+pub(super) enum Transport {
+    TogglePlay,
+    Reset,
+}
+
+/// The Play/Pause and Reset buttons of a step-by-step panel, with their hover texts.
+pub(super) fn transport(
+    ui: &mut Ui,
+    playing: bool,
+    play_tip: &str,
+    reset_tip: &str,
+) -> Option<Transport> {
+    let mut clicked = None;
+    let play = if playing { "Pause" } else { "Play" };
+    if ui.button(play).on_hover_text(play_tip).clicked() {
+        clicked = Some(Transport::TogglePlay);
+    }
+    if ui.button("Reset").on_hover_text(reset_tip).clicked() {
+        clicked = Some(Transport::Reset);
+    }
+    clicked
+}
+
 /// Buttons and options above the plots; returns the action clicked.
 fn options_ui(
     ui: &mut Ui,
@@ -427,20 +451,15 @@ fn options_ui(
         {
             action = Some(ExplainerAction::NextCandidate);
         }
-        let play = if state.playing { "Pause" } else { "Play" };
-        if ui
-            .button(play)
-            .on_hover_text("Draw continuously at the chosen speed (Space).")
-            .clicked()
-        {
-            action = Some(ExplainerAction::TogglePlay);
-        }
-        if ui
-            .button("Reset")
-            .on_hover_text("Forget every draw and start again from the seed (Home).")
-            .clicked()
-        {
-            action = Some(ExplainerAction::Reset);
+        match transport(
+            ui,
+            state.playing,
+            "Draw continuously at the chosen speed (Space).",
+            "Forget every draw and start again from the seed (Home).",
+        ) {
+            Some(Transport::TogglePlay) => action = Some(ExplainerAction::TogglePlay),
+            Some(Transport::Reset) => action = Some(ExplainerAction::Reset),
+            None => {}
         }
     });
     // A slider does not wrap inside a wrapped row: options go on a row of their own (folded
