@@ -341,6 +341,14 @@ fn egsr2005_fig1_unbiased_with_honest_errors() {
     check_case(&fig1());
 }
 
+/// g = sin¹⁶(2πx) + 0.01 on [0, 1] from `mix:` two Gaussians and a uniform: 12870/65536 + 0.01.
+#[test]
+fn mixture_proposal_unbiased_with_honest_errors() {
+    let c = preset_case("two-peaks-mixture");
+    assert!((c.exact - (12870.0 / 65536.0 + 0.01)).abs() < 1e-15);
+    check_case(&c);
+}
+
 #[test]
 fn signed_integrand_unbiased_with_honest_errors() {
     check_case(&signed());

@@ -264,6 +264,18 @@ fn proposal() -> impl Strategy<Value = String> {
         Just("expr:exp(-1000*x)".to_string()),
         Just("expr:1+x".to_string()),
         Just("expr:x-5".to_string()),
+        Just("mix:0.5*uniform,0.5*gauss:0.3,0.1".to_string()),
+        Just("mix:1*gauss:0.5,1e-300,1*uniform".to_string()),
+        Just("mix:0*uniform,0*linear".to_string()),
+        (prop::collection::vec((0u32..4, 0u32..5), 1..20)).prop_map(|parts| {
+            let comp = ["uniform", "linear", "gauss:0.5,0.01", "uniform:0,0.5"];
+            let body: Vec<String> = parts
+                .iter()
+                .map(|(w, c)| format!("{w}*{}", comp[*c as usize % comp.len()]))
+                .collect();
+            format!("mix:{}", body.join(","))
+        }),
+        "[ -~]{0,40}".prop_map(|junk| format!("mix:{junk}")),
     ]
 }
 

@@ -259,6 +259,14 @@ fn gauss() -> Problem {
 }
 
 /// g = max(x − 0.5, 0) on [0, 1], uniform proposal: P(w = 0) = 1/2, P(null) = 2^−M.
+/// Two peaks from the shipped mixture of two Gaussians and a uniform (`mix:`).
+fn mixture() -> Problem {
+    Presets::builtin()
+        .unwrap()
+        .problem("two-peaks-mixture")
+        .unwrap()
+}
+
 fn half_zero() -> Problem {
     spec("max(x-0.5, 0)", "uniform", "0", "1")
 }
@@ -318,6 +326,134 @@ fn gof_gauss_batch() {
 #[test]
 fn gof_gauss_streaming() {
     gof_all_m(&gauss(), Method::Streaming, GAUSS_BINS, 4000);
+}
+
+/// A mixture proposal (balance-heuristic weights g / Σ cᵢpᵢ), batch: χ² of N = 2·10⁵ outputs
+/// (40 bins) against p_M, M ∈ {1, 2, 8, 32}; each rejects at p < 10⁻⁷. Weighting by one
+/// component's pdf instead fails (`a_mixture_weighted_by_one_component_is_rejected`).
+#[test]
+fn gof_mixture_batch() {
+    gof_all_m(&mixture(), Method::Batch, GAUSS_BINS, 5000);
+}
+
+/// As `gof_mixture_batch`, with the streaming (reservoir) form.
+#[test]
+fn gof_mixture_streaming() {
+    gof_all_m(&mixture(), Method::Streaming, GAUSS_BINS, 6000);
+}
+
+/// The check above has power against the classic mixture mistake: candidates from the
+/// mixture but weighted g / pᵢ by the component that drew them (not the balance heuristic's
+/// g / Σ cᵢpᵢ). The outputs of that SIR at M = 8 are rejected against p_M.
+#[test]
+fn a_mixture_weighted_by_one_component_is_rejected() {
+    use rand::{RngExt, SeedableRng};
+    let problem = mixture();
+    let domain = problem.domain;
+    let parts = [
+        (
+            0.45,
+            ris_lab::core::Proposal::parse("gauss:0.25,0.04", domain).unwrap(),
+        ),
+        (
+            0.45,
+            ris_lab::core::Proposal::parse("gauss:0.75,0.04", domain).unwrap(),
+        ),
+        (
+            0.1,
+            ris_lab::core::Proposal::parse("uniform", domain).unwrap(),
+        ),
+    ];
+    let (m, n) = (8u64, N_GOF);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(77);
+    let mut hist = Histogram::new(domain.a(), domain.b(), GAUSS_BINS);
+    for _ in 0..n {
+        let mut r = ris_lab::core::sampling::Reservoir::<f64>::new();
+        for _ in 0..m {
+            let u = rng.random::<f64>();
+            let (i, _) = parts
+                .iter()
+                .enumerate()
+                .scan(0.0, |acc, (i, (c, _))| {
+                    *acc += c;
+                    Some((i, *acc))
+                })
+                .find(|(_, acc)| u < *acc)
+                .unwrap_or((2, 1.0));
+            let x = parts[i].1.inverse_cdf(rng.random::<f64>());
+            let w = problem.target.eval(x) / parts[i].1.pdf(x);
+            r.add(x, w, rng.random::<f64>());
+        }
+        if let Some(y) = r.into_sample() {
+            hist.add(y);
+        }
+    }
+    let t = chi_square_gof(
+        &cells(&hist, 0, false),
+        &exact_cells(&problem, m, GAUSS_BINS),
+    );
+    eprintln!("component weights: {t}");
+    assert!(t.rejects(), "the wrong weights were not caught: {t}");
+}
+
+/// SIR outputs at M = 2·`half` on `problem` as ReSTIR makes them: two reservoirs of `half`
+/// candidates each, merged (`fair`: by [`Reservoir::merge`]; otherwise the wrong merge that
+/// keeps either input's sample with probability ½, whatever their weight sums).
+fn merged_outputs(problem: &Problem, half: u64, n: u64, seed: u64, fair: bool) -> Histogram {
+    use rand::SeedableRng;
+    use ris_lab::core::sampling::Reservoir;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let (a, b) = (problem.domain.a(), problem.domain.b());
+    let mut hist = Histogram::new(a, b, FIG1_BINS);
+    let fill = |rng: &mut rand_pcg::Pcg64| {
+        let mut r = Reservoir::<f64>::new();
+        for _ in 0..half {
+            let x = problem.proposal.inverse_cdf(rng.random::<f64>());
+            let w = problem.target.eval(x) / problem.proposal.pdf(x);
+            r.add(x, w, rng.random::<f64>());
+        }
+        r
+    };
+    for _ in 0..n {
+        let (mut first, second) = (fill(&mut rng), fill(&mut rng));
+        let u = rng.random::<f64>();
+        let y = if fair {
+            first.merge(second, u);
+            first.into_sample()
+        } else if u < 0.5 {
+            first.into_sample()
+        } else {
+            second.into_sample()
+        };
+        if let Some(y) = y {
+            hist.add(y);
+        }
+    }
+    hist
+}
+
+/// Merging two reservoirs of 4 candidates is one reservoir over the 8 concatenated
+/// candidates: N = 2·10⁵ merged outputs on egsr2005-fig1 fit the exact p_8 (χ², 48 bins,
+/// rejects at p < 10⁻⁷), while the merge that ignores the inputs' weight sums is rejected.
+#[test]
+fn merged_reservoirs_are_one_reservoir_over_both_streams() {
+    let problem = fig1();
+    let exact = exact_cells(&problem, 8, FIG1_BINS);
+    let fair = chi_square_gof(
+        &cells(&merged_outputs(&problem, 4, N_GOF, 8100, true), 0, false),
+        &exact,
+    );
+    eprintln!("merge: {fair}");
+    assert!(!fair.rejects(), "merged outputs do not fit p_8: {fair}");
+    let wrong = chi_square_gof(
+        &cells(&merged_outputs(&problem, 4, N_GOF, 8200, false), 0, false),
+        &exact,
+    );
+    eprintln!("merge by ½: {wrong}");
+    assert!(
+        wrong.rejects(),
+        "the unweighted merge was not caught: {wrong}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------

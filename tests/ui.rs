@@ -1113,6 +1113,27 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
         "expr:exp(-1000*x)",
         &Shows::Warning("p = 0 where f ≠ 0"),
     );
+    // Mixtures: a good one draws, a malformed one and one with a negative weight say why.
+    h.state_mut().settings.proposal.kind = ProposalKind::Mix;
+    h.run_steps(2);
+    typed(
+        &mut h,
+        "components W·P, …",
+        "0.5*uniform, 0.5*gauss:0.3,0.1",
+    );
+    check(
+        &mut h,
+        "mix:0.5*uniform, 0.5*gauss:0.3,0.1",
+        &Shows::Picture,
+    );
+    typed(&mut h, "components W·P, …", "0.5*uniform, gauss:0.3");
+    check(
+        &mut h,
+        "mix: a piece without a weight",
+        &Shows::Error("gauss"),
+    );
+    typed(&mut h, "components W·P, …", "-1*uniform");
+    check(&mut h, "mix: a negative weight", &Shows::Error("weight"));
     // A domain too narrow for f64.
     typed(&mut h, "domain lower end", "1e-320");
     typed(&mut h, "domain upper end", "2e-320");

@@ -17,15 +17,17 @@ pub enum ProposalKind {
     Linear,
     Gauss,
     Expr,
+    Mix,
 }
 
 impl ProposalKind {
-    pub const ALL: [ProposalKind; 5] = [
+    pub const ALL: [ProposalKind; 6] = [
         ProposalKind::Uniform,
         ProposalKind::UniformSub,
         ProposalKind::Linear,
         ProposalKind::Gauss,
         ProposalKind::Expr,
+        ProposalKind::Mix,
     ];
 
     pub fn label(self) -> &'static str {
@@ -35,6 +37,7 @@ impl ProposalKind {
             ProposalKind::Linear => "linear (p ~ x − a)",
             ProposalKind::Gauss => "truncated Gaussian",
             ProposalKind::Expr => "expression",
+            ProposalKind::Mix => "mixture (many proposals)",
         }
     }
 }
@@ -49,6 +52,8 @@ pub struct ProposalSettings {
     pub mu: String,
     pub sigma: String,
     pub expr: String,
+    /// A mixture's components, `W1*P1, W2*P2, …`.
+    pub mix: String,
 }
 
 impl Default for ProposalSettings {
@@ -60,6 +65,7 @@ impl Default for ProposalSettings {
             mu: "0.5".into(),
             sigma: "0.2".into(),
             expr: "1+x".into(),
+            mix: "0.5*uniform, 0.5*gauss:0.3,0.1".into(),
         }
     }
 }
@@ -73,6 +79,7 @@ impl ProposalSettings {
             ProposalKind::Linear => "linear".into(),
             ProposalKind::Gauss => format!("gauss:{},{}", self.mu.trim(), self.sigma.trim()),
             ProposalKind::Expr => format!("expr:{}", self.expr.trim()),
+            ProposalKind::Mix => format!("mix:{}", self.mix.trim()),
         }
     }
 
@@ -99,6 +106,10 @@ impl ProposalSettings {
             ("expr", _) => {
                 s.kind = ProposalKind::Expr;
                 s.expr = args.into();
+            }
+            ("mix", _) => {
+                s.kind = ProposalKind::Mix;
+                s.mix = args.into();
             }
             _ => s.kind = ProposalKind::Uniform,
         }
@@ -309,6 +320,7 @@ mod tests {
             "linear",
             "gauss:0.5,0.1",
             "expr:1+x",
+            "mix:0.45*gauss:0.25,0.04, 0.45*gauss:0.75,0.04, 0.1*uniform",
         ] {
             assert_eq!(ProposalSettings::from_spec(spec).spec(), spec);
         }

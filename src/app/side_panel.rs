@@ -166,6 +166,22 @@ pub fn show(
             edited |= r.0;
             field_error |= r.1;
         }
+        ProposalKind::Mix => {
+            let l = ui.label("components W·P, …").id;
+            edited |= ui
+                .add(
+                    egui::TextEdit::singleline(&mut s.proposal.mix)
+                        .code_editor()
+                        .desired_width(f32::INFINITY),
+                )
+                .labelled_by(l)
+                .on_hover_text(
+                    "Weights and proposals, e.g. 0.5*uniform, 0.5*gauss:0.3,0.1: a candidate \
+                     comes from component i with probability wᵢ/Σw, and its weight is \
+                     g / Σ cᵢpᵢ (the balance heuristic).",
+                )
+                .changed();
+        }
         _ => {}
     }
 

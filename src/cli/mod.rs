@@ -46,7 +46,8 @@ pub struct ProblemArgs {
         allow_hyphen_values = true
     )]
     pub target: Option<String>,
-    /// Proposal: uniform | uniform:LO,HI | linear | gauss:MU,SIGMA | expr:EXPR.
+    /// Proposal: uniform | uniform:LO,HI | linear | gauss:MU,SIGMA | expr:EXPR, or a
+    /// mixture mix:W1*P1,W2*P2,… (e.g. mix:0.5*uniform,0.5*gauss:0.3,0.1).
     #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
     pub proposal: Option<String>,
     /// Domain A,B (expressions allowed: 0,pi/2).

@@ -426,6 +426,14 @@ pub const CONFIDENCE_CAP: RealLimit = RealLimit {
           (20 is the usual choice); a larger cap lets an old sample stay for ever",
 };
 
+/// Components of a mixture proposal (`mix:W1*P1,W2*P2,…`).
+pub const MIX_COMPONENTS: CountLimit = CountLimit {
+    name: "mixture components",
+    min: 1,
+    max: 16,
+    why: "every candidate's density sums every component's",
+};
+
 /// Independent repetitions of a scene rendering (`scene --runs`).
 pub const RUNS: CountLimit = CountLimit {
     name: "runs",

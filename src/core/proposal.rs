@@ -36,6 +36,68 @@ enum Kind {
     /// Piecewise-constant pdf: an `expr:` proposal tabulated on equal cells, or cells of any
     /// widths given by their masses.
     Piecewise(PiecewiseConstant1D),
+    /// A mixture Σ cᵢ pᵢ (Σ cᵢ = 1): a candidate comes from component i with probability cᵢ
+    /// and its pdf is the mixture's, so w = g / Σ cᵢpᵢ is the balance heuristic's weight.
+    Mix(Mixture),
+}
+
+#[derive(Debug, Clone)]
+struct Mixture {
+    /// The components with their normalised weights cᵢ > 0.
+    parts: Vec<(f64, Proposal)>,
+    /// c₀ + … + cᵢ₋₁ for each component (the first 0).
+    starts: Vec<f64>,
+}
+
+impl Mixture {
+    /// The component chosen by `u` ∈ [0, 1) and the uniform number left for it, (u − Cᵢ)/cᵢ.
+    #[inline]
+    fn component(&self, u: f64) -> (&Proposal, f64) {
+        let i = self
+            .starts
+            .partition_point(|s| *s <= u)
+            .saturating_sub(1)
+            .min(self.parts.len() - 1);
+        let (c, p) = &self.parts[i];
+        (
+            p,
+            ((u - self.starts[i]) / c).clamp(0.0, 1.0 - f64::EPSILON / 2.0),
+        )
+    }
+
+    #[inline]
+    fn pdf(&self, x: f64) -> f64 {
+        self.parts.iter().map(|(c, p)| c * p.pdf(x)).sum()
+    }
+}
+
+/// Splits a mixture's `W1*P1,W2*P2,…` into its components: a piece starts a component when
+/// it reads `NUMBER*NAME` with NAME a proposal's name; any other piece (a proposal's own
+/// parameters) belongs to the component before it.
+fn mixture_parts(args: &str) -> std::result::Result<Vec<(String, String)>, String> {
+    let mut parts: Vec<(String, String)> = Vec::new();
+    for piece in args.split(',') {
+        let starts = piece.split_once('*').filter(|(w, rest)| {
+            let name = rest.trim().split(':').next().unwrap_or("").trim();
+            !w.trim().is_empty()
+                && Expr::constant(w.trim()).is_ok()
+                && ["uniform", "linear", "gauss", "expr", "mix"].contains(&name)
+        });
+        match (starts, parts.last_mut()) {
+            (Some((w, rest)), _) => parts.push((w.trim().to_string(), rest.trim().to_string())),
+            (None, Some(last)) => {
+                last.1.push(',');
+                last.1.push_str(piece.trim());
+            }
+            (None, None) => {
+                return Err(format!(
+                    "expected mix:W1*P1,W2*P2,… (a weight, `*`, a proposal), got `{}`",
+                    shorten(piece.trim())
+                ));
+            }
+        }
+    }
+    Ok(parts)
 }
 
 #[derive(Debug, Clone)]
@@ -64,7 +126,8 @@ fn upper_tail_inv(q: f64) -> f64 {
 }
 
 impl Proposal {
-    /// Parses `uniform`, `uniform:LO,HI`, `linear`, `gauss:MU,SIGMA` or `expr:EXPR` on `domain`.
+    /// Parses `uniform`, `uniform:LO,HI`, `linear`, `gauss:MU,SIGMA`, `expr:EXPR` or a
+    /// mixture of these, `mix:W1*P1,W2*P2,…` (weights ≥ 0, normalised), on `domain`.
     pub fn parse(spec: &str, domain: Domain) -> Result<Proposal> {
         check_length(spec)?;
         let spec = spec.trim();
@@ -126,9 +189,13 @@ impl Proposal {
                 let f = Func::parse(text).map_err(|e| bad(e.to_string()))?;
                 Kind::Piecewise(tabulate(&f, domain).map_err(|e| bad(e.to_string()))?)
             }
+            "mix" => {
+                let args = args.ok_or_else(|| bad("expected mix:W1*P1,W2*P2,…".into()))?;
+                Kind::Mix(mixture(args, domain).map_err(bad)?)
+            }
             _ => {
                 return Err(bad(format!(
-                    "unknown proposal `{}` (known: uniform, uniform:LO,HI, linear, gauss:MU,SIGMA, expr:EXPR)",
+                    "unknown proposal `{}` (known: uniform, uniform:LO,HI, linear, gauss:MU,SIGMA, expr:EXPR, mix:W1*P1,W2*P2,…)",
                     shorten(name)
                 )));
             }
@@ -197,6 +264,7 @@ impl Proposal {
                     at: *lo,
                 })
             }
+            Kind::Mix(m) => m.parts.iter().find_map(|(_, p)| p.too_narrow()),
             _ => None,
         }
     }
@@ -205,6 +273,13 @@ impl Proposal {
     pub fn support(&self) -> (f64, f64) {
         match &self.kind {
             Kind::Uniform { lo, hi } => (*lo, *hi),
+            Kind::Mix(m) => m
+                .parts
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |s, (_, p)| {
+                    let (lo, hi) = p.support();
+                    (s.0.min(lo), s.1.max(hi))
+                }),
             _ => (self.domain.a(), self.domain.b()),
         }
     }
@@ -224,6 +299,11 @@ impl Proposal {
                 }
             }
             Kind::Piecewise(pw) => pts.extend_from_slice(pw.edges()),
+            Kind::Mix(m) => {
+                for (_, p) in &m.parts {
+                    pts.extend(p.breakpoints());
+                }
+            }
             _ => {}
         }
         pts.sort_by(f64::total_cmp);
@@ -240,6 +320,7 @@ impl Proposal {
             Kind::Linear => linear_pdf(a, b, x),
             Kind::Gauss(g) => g.pdf_on(a, b, x),
             Kind::Piecewise(pw) => pw.pdf(x),
+            Kind::Mix(m) => m.pdf(x),
         }
     }
 
@@ -269,10 +350,23 @@ impl Proposal {
                 |x| g.pdf_on(a, b, x),
             ),
             Kind::Piecewise(pw) => xs.iter().zip(ps).for_each(|(x, p)| *p = pw.pdf(*x)),
+            Kind::Mix(m) => {
+                // Component by component, on each one's own block loop.
+                ps.fill(0.0);
+                let mut part = vec![0.0; xs.len()];
+                for (c, p) in &m.parts {
+                    p.pdf_block(xs, &mut part);
+                    for (acc, v) in ps.iter_mut().zip(&part) {
+                        *acc += c * v;
+                    }
+                }
+            }
         }
     }
 
-    /// The point with CDF value `u` ∈ [0, 1): an exact sample when `u` is uniform.
+    /// The point with CDF value `u` ∈ [0, 1): an exact sample when `u` is uniform. (A
+    /// mixture chooses its component by `u` and maps what is left of `u` through that
+    /// component's inverse CDF: an exact sample, monotone within each component.)
     #[inline]
     pub fn inverse_cdf(&self, u: f64) -> f64 {
         let (a, b) = (self.domain.a(), self.domain.b());
@@ -282,6 +376,10 @@ impl Proposal {
             Kind::Linear => linear_x(a, b, u),
             Kind::Gauss(g) => g.inverse_cdf(u).clamp(lo, hi),
             Kind::Piecewise(pw) => pw.inverse_cdf(u).clamp(lo, hi),
+            Kind::Mix(m) => {
+                let (p, v) = m.component(u);
+                p.inverse_cdf(v).clamp(lo, hi)
+            }
         }
     }
 
@@ -411,6 +509,40 @@ impl Gauss {
     }
 }
 
+/// The mixture `W1*P1,W2*P2,…` on `domain`.
+fn mixture(args: &str, domain: Domain) -> std::result::Result<Mixture, String> {
+    let parts = mixture_parts(args)?;
+    super::limits::MIX_COMPONENTS
+        .check(parts.len() as u64)
+        .map_err(|e| e.to_string())?;
+    let mut out = Vec::with_capacity(parts.len());
+    for (w, spec) in parts {
+        let c = Expr::constant(&w).map_err(|e| e.to_string())?;
+        if !(c >= 0.0) || !c.is_finite() {
+            return Err(format!("a weight must be finite and ≥ 0, got {}", Num(c)));
+        }
+        if spec.trim_start().starts_with("mix") {
+            return Err("a mixture's components cannot be mixtures".into());
+        }
+        let p = Proposal::parse(&spec, domain).map_err(|e| e.to_string())?;
+        if c > 0.0 {
+            out.push((c, p));
+        }
+    }
+    let total: f64 = out.iter().map(|(c, _)| c).sum();
+    if !(total > 0.0) || !total.is_finite() {
+        return Err("the weights must have a positive, finite sum".into());
+    }
+    let mut starts = Vec::with_capacity(out.len());
+    let mut acc = 0.0;
+    for (c, _) in &mut out {
+        *c /= total;
+        starts.push(acc);
+        acc += *c;
+    }
+    Ok(Mixture { parts: out, starts })
+}
+
 /// The `expr:` proposal's table: the mean of f over each of [`TABLE_CELLS`] equal cells of
 /// the domain (three-point Gauss–Legendre), f finite and ≥ 0 at every node.
 fn tabulate(f: &Func, domain: Domain) -> Result<PiecewiseConstant1D> {
@@ -481,6 +613,11 @@ mod tests {
             ("gauss:0.3,0.2", dom(0.0, 1.0)),
             ("gauss:5,0.5", dom(0.0, 1.0)),
             ("expr:x^2+0.1", dom(-1.0, 1.0)),
+            ("mix:0.5*uniform,0.5*gauss:0.3,0.1", dom(0.0, 1.0)),
+            (
+                "mix:1*uniform:0,0.2, 3*uniform:0.6,1, 1*linear",
+                dom(0.0, 1.0),
+            ),
         ] {
             let p = Proposal::parse(spec, d).unwrap();
             let m = integrate(&p, 200_000);
@@ -583,8 +720,51 @@ mod tests {
             "expr:0",
             "expr:sin(",
             "linear:3",
+            "mix",
+            "mix:",
+            "mix:uniform",
+            "mix:0.5*uniform,gauss:0.3,0.1",
+            "mix:-1*uniform,2*linear",
+            "mix:0*uniform",
+            "mix:nan*uniform",
+            "mix:1e400*uniform",
+            "mix:1*mix:1*uniform",
+            "mix:1*nope",
+            "mix:1*gauss:0.3",
+            "mix:1*uniform:0.5,2",
         ] {
             assert!(Proposal::parse(s, d).is_err(), "{s}");
+        }
+        let many = vec!["1*uniform"; 17].join(",");
+        let e = Proposal::parse(&format!("mix:{many}"), d).unwrap_err();
+        assert!(e.to_string().contains("mixture components"), "{e}");
+        assert!(Proposal::parse(&format!("mix:{}", vec!["1*uniform"; 16].join(",")), d).is_ok());
+    }
+
+    /// A mixture draws component i with probability cᵢ and then from that component: over
+    /// 200 000 draws of 0.25·U(0, 0.2) + 0.75·U(0.6, 1), the share below 0.2 is 0.25 within
+    /// 6 σ, nothing falls in the gap, and the pdf is the weighted sum (balance heuristic).
+    /// Choosing the components with equal probability misses by 258 σ.
+    #[test]
+    fn mixture_samples_its_components_by_weight() {
+        let p = Proposal::parse("mix:1*uniform:0,0.2,3*uniform:0.6,1", dom(0.0, 1.0)).unwrap();
+        assert!((p.pdf(0.1) - 0.25 / 0.2).abs() < 1e-12);
+        assert!((p.pdf(0.8) - 0.75 / 0.4).abs() < 1e-12);
+        assert_eq!(p.pdf(0.4), 0.0);
+        assert_eq!(p.support(), (0.0, 1.0));
+        assert!(p.breakpoints().contains(&0.2) && p.breakpoints().contains(&0.6));
+        let n = 200_000;
+        let us: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
+        let mut xs = vec![0.0; n];
+        p.inverse_cdf_block(&us, &mut xs);
+        let below = xs.iter().filter(|x| **x <= 0.2).count() as f64;
+        assert!(xs.iter().all(|x| *x <= 0.2 || *x >= 0.6));
+        let sd = (n as f64 * 0.25 * 0.75).sqrt();
+        assert!((below - 0.25 * n as f64).abs() < 6.0 * sd, "{below}");
+        let mut ps = vec![0.0; n];
+        p.pdf_block(&xs, &mut ps);
+        for (x, q) in xs.iter().zip(&ps) {
+            assert_eq!(*q, p.pdf(*x));
         }
     }
 }

@@ -552,3 +552,43 @@ pub(super) fn frame(
     }
     Ok((values, tally))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::scene::Scene;
+
+    /// The confidences of the pixels' reservoirs after `frames` frames of temporal reuse
+    /// alone with confidence cap `cap` (× M).
+    fn confidences(cap: f64, frames: u64) -> Vec<f64> {
+        let p = Prepared::new(&Scene::builtin("penumbra").unwrap()).unwrap();
+        let reuse = Reuse {
+            spatial: None,
+            temporal: Some(cap),
+            visibility: false,
+            mis: Mis::Pairwise,
+        };
+        let (m, pixels) = (4u64, 32usize);
+        let mut history = History::default();
+        let control = Control::new();
+        for t in 0..frames {
+            frame(&p, reuse, m, pixels, t, &mut history, &control).unwrap();
+        }
+        history.prev.iter().map(|r| r.c).collect()
+    }
+
+    /// Each frame adds M to the temporal input's confidence, which the cap clips at C·M: after
+    /// ten frames of M = 4 with C = 3 every lit pixel stands for 4 + 12 = 16 candidates, not
+    /// the 40 an uncapped history reaches (so an old sample cannot stay for ever).
+    #[test]
+    fn the_confidence_cap_bounds_m() {
+        let capped = confidences(3.0, 10);
+        let free = confidences(1000.0, 10);
+        assert!(capped.iter().all(|c| *c <= 16.0), "{capped:?}");
+        assert!(
+            capped.iter().filter(|c| **c == 16.0).count() > 16,
+            "{capped:?}"
+        );
+        assert!(free.contains(&40.0), "{free:?}");
+    }
+}
