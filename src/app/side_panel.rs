@@ -177,8 +177,8 @@ pub fn show(
                 .labelled_by(l)
                 .on_hover_text(
                     "Weights and proposals, e.g. 0.5*uniform, 0.5*gauss:0.3,0.1: a candidate \
-                     comes from component i with probability wᵢ/Σw, and its weight is \
-                     g / Σ cᵢpᵢ (the balance heuristic).",
+                     comes from component i with probability w / Σw, and its weight is \
+                     g / Σ c·p over the components (the balance heuristic).",
                 )
                 .changed();
         }
