@@ -106,14 +106,29 @@ impl Uniforms for ChunkRng {
                 self.refill();
             }
             let k = (RNG_BUFFER - self.next).min(out.len() - i);
-            let src = &self.buf[self.next..self.next + k];
-            for (o, v) in out[i..i + k].iter_mut().zip(src) {
-                *o = (v >> 11) as f64 * UNIT;
-            }
+            to_unit(&self.buf[self.next..self.next + k], &mut out[i..i + k]);
             self.next += k;
             i += k;
         }
     }
+}
+
+/// `out[i]` = the uniform number of `bits[i]`, as `random::<f64>()` makes it (the top 53
+/// bits times 2⁻⁵³), on the widest vector units: baseline x86-64 has no vector u64 → f64
+/// conversion, AVX-512 has one.
+#[inline]
+fn to_unit(bits: &[u64], out: &mut [f64]) {
+    struct ToUnit<'a>(&'a [u64], &'a mut [f64]);
+    impl pulp::WithSimd for ToUnit<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _: S) {
+            for (o, v) in self.1.iter_mut().zip(self.0) {
+                *o = (v >> 11) as f64 * UNIT;
+            }
+        }
+    }
+    super::simd::dispatch(ToUnit(bits, out))
 }
 
 /// The random stream of chunk `chunk` under `seed`, independent of every other chunk's

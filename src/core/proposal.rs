@@ -432,12 +432,13 @@ fn linear_pdf(a: f64, b: f64, x: f64) -> f64 {
 
 #[inline(always)]
 fn uniform_x(lo: f64, hi: f64, u: f64) -> f64 {
-    (lo + (hi - lo) * u).clamp(lo, hi)
+    // max/min, not clamp: clamp asserts lo ≤ hi on every call, which keeps the loop scalar.
+    (lo + (hi - lo) * u).max(lo).min(hi)
 }
 
 #[inline(always)]
 fn linear_x(a: f64, b: f64, u: f64) -> f64 {
-    (a + (b - a) * u.sqrt()).clamp(a, b)
+    (a + (b - a) * u.sqrt()).max(a).min(b)
 }
 
 impl Distribution<f64> for Proposal {

@@ -265,19 +265,24 @@ impl<'a> Sir<'a> {
         }
         s.us.resize(m * count, 0.0);
         s.keep.clear();
-        for j in 0..count {
-            match method {
-                Method::Batch => {
-                    rng.fill_uniforms(&mut s.us[j * m..(j + 1) * m]);
-                    s.keep.push(rng.random::<f64>());
+        // The same numbers in the same order as one draw after another, made in one call:
+        // batch, M for the candidates and one to select; streaming, a (point, reservoir)
+        // pair per candidate.
+        match method {
+            Method::Batch => {
+                s.pairs.resize((m + 1) * count, 0.0);
+                rng.fill_uniforms(&mut s.pairs);
+                for (j, c) in s.pairs.chunks_exact(m + 1).enumerate() {
+                    s.us[j * m..(j + 1) * m].copy_from_slice(&c[..m]);
+                    s.keep.push(c[m]);
                 }
-                Method::Streaming => {
-                    s.pairs.resize(2 * m, 0.0);
-                    rng.fill_uniforms(&mut s.pairs);
-                    for (i, p) in (j * m..).zip(s.pairs.chunks_exact(2)) {
-                        s.us[i] = p[0];
-                        s.keep.push(p[1]);
-                    }
+            }
+            Method::Streaming => {
+                s.pairs.resize(2 * m * count, 0.0);
+                rng.fill_uniforms(&mut s.pairs);
+                for (u, p) in s.us.iter_mut().zip(s.pairs.chunks_exact(2)) {
+                    *u = p[0];
+                    s.keep.push(p[1]);
                 }
             }
         }
