@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use ris_lab::core::density::kde::{KdeOptions, kde};
 use ris_lab::core::density::{ExactDensity, NormalizedTarget};
-use ris_lab::core::estimators::{Estimator, support_warnings_for};
+use ris_lab::core::estimators::{Estimator, support_warnings_for, unsampled};
 use ris_lab::core::limits;
 use ris_lab::core::sample::{FINE_BINS, SampleConfig, sample};
 use ris_lab::core::sir::Method;
@@ -103,6 +103,10 @@ pub fn run(args: &SampleArgs) -> Result<()> {
         let (a, b) = (problem.domain.a(), problem.domain.b());
         let mut warnings = result.warnings();
         for w in support_warnings_for(&problem.integral_problem(), Estimator::Ris) {
+            push_unique(&mut warnings, w);
+        }
+        let drawn = result.n_done.saturating_mul(config.m);
+        if let Some(w) = unsampled(&problem.target, &problem.proposal, problem.domain, drawn) {
             push_unique(&mut warnings, w);
         }
         let exact = or_unresolved(

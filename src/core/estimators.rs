@@ -427,6 +427,16 @@ pub fn estimate_within(
     if ctx.sir.is_some() && total.nulls == n {
         warnings.push(Warning::AllNull { outputs: n });
     }
+    if estimator.uses_proposal()
+        && let Some(w) = unsampled(
+            &problem.f,
+            &problem.proposal,
+            problem.domain,
+            n.saturating_mul(m_used),
+        )
+    {
+        warnings.push(w);
+    }
     Ok(Estimate {
         estimator,
         estimate: total.moments.mean,
@@ -550,6 +560,87 @@ fn ranges(xs: &[f64], flagged: &[bool]) -> Vec<(f64, f64)> {
             Some(prev) if prev.1 >= lo => prev.1 = hi,
             _ => out.push((lo, hi)),
         }
+    }
+    out
+}
+
+/// Fewer expected candidates than this in a region make it "never sampled".
+const UNSAMPLED_EXPECTED: f64 = 0.01;
+/// A share of ∫|f| at least this large, never sampled, is worth a warning.
+const UNSAMPLED_SHARE: f64 = 0.01;
+
+/// The part of `domain` a run of `candidates` draws from `proposal` almost surely never
+/// sees, if it holds at least 1 % of ∫|f|: the probe grid's cells are taken from the one where p is
+/// smallest against |f| upwards while the run expects fewer than 0.01 candidates in all of
+/// them together. (A proposal whose ratio |f|/p stays within a factor C of its mean can
+/// only be warned about below C candidates: ordinary proposals never are.)
+pub fn unsampled(
+    f: &Func,
+    proposal: &Proposal,
+    domain: Domain,
+    candidates: u64,
+) -> Option<Warning> {
+    let points = 2 * PROBE_POINTS - 1;
+    let xs: Vec<f64> = domain.probe_grid(points).collect();
+    let mut cells: Vec<(f64, f64, usize)> = Vec::with_capacity(points);
+    let mut f_total = 0.0;
+    for (k, w) in xs.windows(2).enumerate() {
+        let (mid, h) = (0.5 * (w[0] + w[1]), w[1] - w[0]);
+        let (f, p) = (f.eval(mid).abs() * h, proposal.pdf(mid) * h);
+        if !(f.is_finite() && p.is_finite()) {
+            return None;
+        }
+        f_total += f;
+        if f > 0.0 && p > 0.0 {
+            cells.push((f, p, k));
+        }
+    }
+    if !(f_total > 0.0) || !f_total.is_finite() {
+        return None;
+    }
+    cells.sort_by(|a, b| (a.1 / a.0).total_cmp(&(b.1 / b.0)));
+    let budget = UNSAMPLED_EXPECTED / candidates.max(1) as f64;
+    let (mut mass, mut share) = (0.0, 0.0);
+    let mut flagged = vec![false; xs.len()];
+    for (f, p, k) in cells {
+        if mass + p > budget {
+            break;
+        }
+        mass += p;
+        share += f / f_total;
+        flagged[k] = true;
+        flagged[k + 1] = true;
+    }
+    if share < UNSAMPLED_SHARE {
+        return None;
+    }
+    let step = domain.width() / (points - 1) as f64;
+    Some(Warning::Unsampled {
+        ranges: cell_ranges(&xs, &flagged),
+        share,
+        mass,
+        candidates,
+        decimals: (-step.log10()).ceil().clamp(4.0, 15.0) as usize,
+    })
+}
+
+/// Merged ranges of the flagged points (each flagged cell flags both its ends).
+fn cell_ranges(xs: &[f64], flagged: &[bool]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut i = 0;
+    while i < xs.len() {
+        if !flagged[i] {
+            i += 1;
+            continue;
+        }
+        let first = i;
+        while i + 1 < xs.len() && flagged[i + 1] {
+            i += 1;
+        }
+        if i > first {
+            out.push((xs[first], xs[i]));
+        }
+        i += 1;
     }
     out
 }
@@ -696,6 +787,59 @@ mod tests {
         // The biased estimate is ∫_0^1 f.
         let exact01 = 2.0 * 1f64.sin() + 1f64.cos() - 2.0;
         assert!((is.estimate - exact01).abs() < 5.0 * is.std_error);
+    }
+
+    /// A Gaussian on one of two peaks never sees the other (half of ∫f, p's mass there
+    /// ~1e-7): IS and RIS say so, with the range and the share; the mixture over both peaks,
+    /// the uniform proposal, and uniform sampling do not.
+    #[test]
+    fn a_proposal_that_misses_a_peak_warns() {
+        let d = Domain::new(0.0, 1.0).unwrap();
+        let g = Func::parse("sin(2*pi*x)^16+0.01").unwrap();
+        let problem = |spec: &str| {
+            IntegralProblem::new(g.clone(), g.clone(), Proposal::parse(spec, d).unwrap())
+        };
+        let narrow = problem("gauss:0.25,0.04");
+        for (e, m) in [(Estimator::Is, 1), (Estimator::Ris, 8)] {
+            let r = run(&narrow, e, m, 10_000, 3);
+            let w = r
+                .warnings
+                .iter()
+                .find_map(|w| match w {
+                    Warning::Unsampled {
+                        ranges,
+                        share,
+                        mass,
+                        candidates,
+                        ..
+                    } => Some((ranges.clone(), *share, *mass, *candidates)),
+                    _ => None,
+                })
+                .unwrap_or_else(|| panic!("{e}: no warning in {:?}", r.warnings));
+            assert!((0.45..0.55).contains(&w.1), "{e}: share {}", w.1);
+            assert!(w.2 * 10_000.0 * m as f64 <= 0.01, "{e}: mass {}", w.2);
+            assert_eq!(w.3, 10_000 * m);
+            assert!(w.0.iter().any(|(lo, hi)| *lo < 0.75 && *hi > 0.75), "{w:?}");
+            // The estimate is half the integral, with a small standard error: the lie the
+            // warning is for.
+            assert!(r.estimate < 0.11 && r.std_error < 0.01, "{r:?}");
+        }
+        let nothing = |p: &IntegralProblem, e: Estimator, m: u64, n: u64| {
+            let r = run(p, e, m, n, 3);
+            assert!(
+                !r.warnings
+                    .iter()
+                    .any(|w| matches!(w, Warning::Unsampled { .. })),
+                "{e}: {:?}",
+                r.warnings
+            );
+        };
+        let mix = problem("mix:0.45*gauss:0.25,0.04,0.45*gauss:0.75,0.04,0.1*uniform");
+        nothing(&mix, Estimator::Is, 1, 10_000);
+        nothing(&mix, Estimator::Ris, 8, 1000);
+        // |f|/p stays below 4.9 × its mean under the uniform: no warning from 5 candidates on.
+        nothing(&problem("uniform"), Estimator::Is, 1, 6);
+        nothing(&narrow, Estimator::Uniform, 1, 10_000);
     }
 
     #[test]

@@ -24,6 +24,21 @@ pub enum Warning {
         /// Decimal places that resolve the probe grid, for display.
         decimals: usize,
     },
+    /// p > 0 where f has a share of its integral, but so little of p's mass lies there that
+    /// the run's candidates almost surely never land there (fewer than 0.01 expected): the
+    /// estimate misses that share, and its standard error cannot tell (the textbook failure
+    /// of a narrow proposal).
+    Unsampled {
+        /// The ranges (probe-grid cells, merged).
+        ranges: Vec<(f64, f64)>,
+        /// Their share of ∫|f| (by the probe grid's midpoint rule).
+        share: f64,
+        /// The proposal's probability of them.
+        mass: f64,
+        /// Candidates the run drew from the proposal.
+        candidates: u64,
+        decimals: usize,
+    },
     /// N = 1: no variance, hence no standard error.
     NoStandardError,
     /// Every output was a null sample (all candidate weights were 0).
@@ -235,6 +250,22 @@ impl fmt::Display for Warning {
                     describe_ranges(ranges, *decimals)
                 ),
             },
+            Warning::Unsampled {
+                ranges,
+                share,
+                mass,
+                candidates,
+                decimals,
+            } => write!(
+                f,
+                "p puts {:.2e} of its mass on {}, where f has {:.1} % of its integral: {} \
+                 candidates almost surely never land there, so the estimate misses that part \
+                 (and its standard error cannot show it)",
+                mass,
+                describe_ranges(ranges, *decimals),
+                100.0 * share,
+                Count(*candidates)
+            ),
             Warning::NoStandardError => {
                 f.write_str("N = 1: the variance and standard error cannot be estimated")
             }

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use crate::core::density::kde::{KdeOptions, kde};
 use crate::core::density::{Curve, ExactDensity, Kde, NormalizedTarget, total_variation};
-use crate::core::estimators::{Estimator, support_warnings_for};
+use crate::core::estimators::{Estimator, support_warnings_for, unsampled};
 use crate::core::sample::{SampleConfig, SampleResult, sample, sample_more};
 use crate::core::warning::{Warning, or_unresolved, push_unique};
 use crate::core::{CoreError, Problem};
@@ -199,6 +199,12 @@ pub(crate) fn run(
             send(&r, &exact, false, &warnings);
             sink.check()?;
             for w in support_warnings_for(&problem.integral_problem(), Estimator::Ris) {
+                push_unique(&mut warnings, w);
+            }
+            // Judged for the whole run the job is making (N outputs of M candidates).
+            let planned = config.n.saturating_mul(config.m);
+            if let Some(w) = unsampled(&problem.target, &problem.proposal, problem.domain, planned)
+            {
                 push_unique(&mut warnings, w);
             }
             exact_tried = true;
