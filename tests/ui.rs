@@ -1199,7 +1199,7 @@ fn layout_settings(view: ViewKind, preset: &str) -> Settings {
 }
 
 /// The plots drawn in the last frame: every plot drawn through the palette's legend helper,
-/// or the view's plot rectangle (the scene view draws its own).
+/// or, when there is none, the view's plot rectangle (e.g. the scene's strips alone).
 fn drawn_plots(h: &Harness<'static, RisLabApp>) -> Vec<(String, egui::Rect)> {
     let mut plots: Vec<(String, egui::Rect)> = ris_lab::app::style::frame_plots(&h.ctx)
         .into_iter()
