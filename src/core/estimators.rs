@@ -536,24 +536,31 @@ pub fn support_gaps(problem: &IntegralProblem) -> SupportGaps {
     }
 }
 
-/// Merged ranges of runs of at least two flagged points, each widened to its unflagged
-/// neighbours.
-fn ranges(xs: &[f64], flagged: &[bool]) -> Vec<(f64, f64)> {
-    let mut out: Vec<(f64, f64)> = Vec::new();
+/// Runs of at least two flagged points, as index pairs (first, last).
+fn runs(flagged: &[bool]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
     let mut i = 0;
-    while i < xs.len() {
+    while i < flagged.len() {
         if !flagged[i] {
             i += 1;
             continue;
         }
         let first = i;
-        while i < xs.len() && flagged[i] {
+        while i < flagged.len() && flagged[i] {
             i += 1;
         }
-        let last = i - 1;
-        if last == first {
-            continue;
+        if i - 1 > first {
+            out.push((first, i - 1));
         }
+    }
+    out
+}
+
+/// Merged ranges of runs of at least two flagged points, each widened to its unflagged
+/// neighbours.
+fn ranges(xs: &[f64], flagged: &[bool]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for (first, last) in runs(flagged) {
         let lo = xs[first.saturating_sub(1)];
         let hi = xs[(last + 1).min(xs.len() - 1)];
         match out.last_mut() {
@@ -616,33 +623,16 @@ pub fn unsampled(
     }
     let step = domain.width() / (points - 1) as f64;
     Some(Warning::Unsampled {
-        ranges: cell_ranges(&xs, &flagged),
+        // Each flagged cell flags both its ends: its runs are the cells' ranges, unwidened.
+        ranges: runs(&flagged)
+            .into_iter()
+            .map(|(first, last)| (xs[first], xs[last]))
+            .collect(),
         share,
         mass,
         candidates,
         decimals: (-step.log10()).ceil().clamp(4.0, 15.0) as usize,
     })
-}
-
-/// Merged ranges of the flagged points (each flagged cell flags both its ends).
-fn cell_ranges(xs: &[f64], flagged: &[bool]) -> Vec<(f64, f64)> {
-    let mut out: Vec<(f64, f64)> = Vec::new();
-    let mut i = 0;
-    while i < xs.len() {
-        if !flagged[i] {
-            i += 1;
-            continue;
-        }
-        let first = i;
-        while i + 1 < xs.len() && flagged[i + 1] {
-            i += 1;
-        }
-        if i > first {
-            out.push((xs[first], xs[i]));
-        }
-        i += 1;
-    }
-    out
 }
 
 /// All support warnings of the problem: p = 0 where f ≠ 0 (biases IS and RIS) and
