@@ -66,14 +66,20 @@ macro_rules! builtin {
 /// The built-in functions. An expression whose text (ignoring white space) equals one of these
 /// is evaluated by the Rust function instead of the interpreter.
 pub const BUILTINS: &[Builtin] = &[
+    // One reduction of x instead of two (x and 6x): sin 6x = 2 sin 3x cos 3x with
+    // sin 3x = s (3 − 4s²) and cos 3x = c (4c² − 3). Each factor keeps its relative accuracy
+    // where it vanishes (s, c are accurate relatively), so g does too, also near π/2 where
+    // cos x and sin 6x both go to 0; `the_paper_target_is_accurate` measures it against std
+    // (18 ulp, the two-reduction form 15.5).
     builtin!("egsr-fig1", "cos(x)+sin(6*x)^4", |x| {
-        let s = m::sin(6.0 * x);
-        let s2 = s * s;
-        m::cos(x) + s2 * s2
+        let (s, c) = m::sin_cos(x);
+        let s6 = 2.0 * (s * (3.0 - 4.0 * (s * s))) * (c * (4.0 * (c * c) - 3.0));
+        let q = s6 * s6;
+        c + q * q
     }),
     builtin!("cos-sin2", "cos(x)+sin(x)^2", |x| {
-        let s = m::sin(x);
-        m::cos(x) + s * s
+        let (s, c) = m::sin_cos(x);
+        c + s * s
     }),
     builtin!("x2sinx", "x^2*sin(x)", |x| x * x * m::sin(x)),
     builtin!("xsinx", "x*sin(x)", |x| x * m::sin(x)),
@@ -230,6 +236,29 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The paper's target through one reduction and the multiple-angle identities, against
+    /// std's cos(x) + sin(6x)⁴ with 6x formed exactly (a double-double, so the reference is
+    /// not off by the rounding of 6x), in ulps of |cos x| + sin⁴ 6x (that is g on [0, π/2];
+    /// beyond, where g crosses 0, no formula does better than that scale). Measured:
+    /// 17.9 ulp, where sin 3x = s (3 − 4s²) cancels; the two-reduction form
+    /// cos x + sin(6x)⁴ it replaced measures 15.5 (the rounding of 6x, raised to the 4th
+    /// power). A wrong identity (e.g. sin 3x = s (3 − 3s²)) is off by O(1) and fails.
+    #[test]
+    fn the_paper_target_is_accurate() {
+        let b = BUILTINS.iter().find(|b| b.name == "egsr-fig1").unwrap();
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let x = -0.5 + 3.0 * i as f64 / 200_000.0;
+            let (hi, lo) = (6.0 * x, (6.0f64).mul_add(x, -6.0 * x));
+            let s6 = hi.sin() + lo * hi.cos();
+            let want = x.cos() + s6.powi(4);
+            let scale = x.cos().abs() + s6.powi(4);
+            let ulp = f64::EPSILON * scale.max(f64::MIN_POSITIVE);
+            worst = worst.max(((b.eval)(x) - want).abs() / ulp);
+        }
+        assert!(worst <= 24.0, "worst {worst} ulp");
     }
 
     /// A block gives the point values bit for bit, also where the vector kernels cannot

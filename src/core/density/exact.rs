@@ -27,6 +27,7 @@ use crate::core::function::{Func, PROBE_POINTS};
 use crate::core::parallel::Control;
 use crate::core::proposal::Proposal;
 use crate::core::quadrature::{MAX_ADAPTIVE_PANELS, adaptive, gauss_legendre};
+use crate::core::simd::{self, math};
 use crate::core::warning::{Part, Reason, Unresolved};
 
 /// Panels the x quadrature starts from (16 nodes each).
@@ -41,6 +42,8 @@ const U_PANEL: f64 = 0.5;
 const U_ORDER: usize = 8;
 /// Below s·ŵ = TAYLOR, 1 − exp(−sŵ) is summed from its third-order Taylor series.
 const TAYLOR: f64 = 1e-5;
+/// From s·ŵ = ONE_FROM on, 1 − exp(−sŵ) is 1 in f64 (e^{−38} < 2^{−54}).
+const ONE_FROM: f64 = 38.0;
 /// Above s·ŵ = CUTOFF, exp(−sŵ) is zero in f64.
 const CUTOFF: f64 = 745.0;
 /// ln ŵ from which ŵ is a normal f64 (with room: s = e^u stays finite in the band).
@@ -297,6 +300,26 @@ struct UNode {
     power: f64,
 }
 
+/// u below which s = e^u is kept as a number for [`ExactDensity::eval`] (e^u ≤ e^700, so
+/// s · ŵ with a normal ŵ ≤ 1 stays finite).
+const MAX_LN_S: f64 = 700.0;
+
+/// ln [`CUTOFF`].
+const LN_CUTOFF: f64 = 6.613_384_218_379_56;
+
+/// Σ weight · t e^{−t} with t = exp(u + lw) over the u nodes, on the vector units.
+fn node_sum(us: &[f64], weights: &[f64], lw: f64) -> f64 {
+    simd::sum_zip(
+        us,
+        weights,
+        #[inline(always)]
+        |u, w| {
+            let t = math::exp(u + lw);
+            w * t * math::exp(-t)
+        },
+    )
+}
+
 /// ln(e^a + e^b), exact for −∞ operands.
 fn log_add(a: f64, b: f64) -> f64 {
     if a == f64::NEG_INFINITY {
@@ -323,7 +346,12 @@ pub struct ExactDensity {
     p0: f64,
     u_lo: f64,
     u_hi: f64,
-    nodes: Vec<UNode>,
+    /// The u nodes by increasing u: u, and the quadrature weight times L(e^u)^{M−1}
+    /// (apart, so that [`ExactDensity::eval`] sums them on the vector units).
+    node_u: Vec<f64>,
+    node_weight: Vec<f64>,
+    /// e^u of the nodes, when every one is finite (else empty).
+    node_s: Vec<f64>,
     /// Points where g was seen to be positive on the support of p, for the bin averages.
     hints: Vec<f64>,
 }
@@ -423,7 +451,9 @@ impl ExactDensity {
             p0: 1.0,
             u_lo: 0.0,
             u_hi: 0.0,
-            nodes: Vec::new(),
+            node_u: Vec::new(),
+            node_weight: Vec::new(),
+            node_s: Vec::new(),
             hints: positive_at(&hinted, 1),
         };
         if ln_c == f64::NEG_INFINITY {
@@ -481,27 +511,42 @@ impl ExactDensity {
         let panels = ((u_hi - u_lo) / U_PANEL).ceil().max(1.0) as usize;
         let h = (u_hi - u_lo) / panels as f64;
         let rule = gauss_legendre(U_ORDER);
-        let (ln_taylor, ln_cutoff) = (TAYLOR.ln(), CUTOFF.ln());
+        let (ln_taylor, ln_one, ln_ln2) = (TAYLOR.ln(), ONE_FROM.ln(), 2f64.ln().ln());
         // ŵ itself where it is a normal number: there s·ŵ is one product (s = e^u is finite
         // wherever such a ŵ is in the middle band), below it exp(u + ln ŵ).
         let wh: Vec<f64> = pos.iter().map(|p| p.0.exp()).collect();
+        let (lws, qs): (Vec<f64>, Vec<f64>) = pos.iter().copied().unzip();
         let i_normal = pos.partition_point(|p| p.0 < LINEAR_FROM);
+        // Σ q (1 − e^{−s ŵ}) over the nodes between the Taylor part and the cutoff, on the
+        // vector units (this is most of the preparation's time).
         let one_minus_l = |u: f64| -> f64 {
             let i_lo = pos.partition_point(|p| u + p.0 < ln_taylor);
-            let i_hi = pos.partition_point(|p| u + p.0 <= ln_cutoff);
+            let i_hi = pos.partition_point(|p| u + p.0 <= ln_one);
             let taylor = (u + la[0][i_lo]).exp() - 0.5 * (2.0 * u + la[1][i_lo]).exp()
                 + (3.0 * u + la[2][i_lo]).exp() / 6.0;
             let split = i_normal.clamp(i_lo, i_hi);
-            let tiny: f64 = pos[i_lo..split]
-                .iter()
-                .map(|&(lw, qi)| -qi * (-(u + lw).exp()).exp_m1())
-                .sum();
+            let tiny = simd::sum_zip(
+                &lws[i_lo..split],
+                &qs[i_lo..split],
+                #[inline(always)]
+                |lw, qi| -qi * math::exp_m1(-math::exp(u + lw)),
+            );
             let s = u.exp();
-            let normal: f64 = pos[split..i_hi]
-                .iter()
-                .zip(&wh[split..i_hi])
-                .map(|(&(_, qi), &w)| -qi * (-s * w).exp_m1())
-                .sum();
+            // From s·ŵ = ln 2 on, 1 − e^{−sŵ} ≥ 1/2 has no cancellation: one exp, not
+            // exp_m1's exp, ln and division.
+            let mid = split.max(pos.partition_point(|p| u + p.0 < ln_ln2));
+            let mid = mid.min(i_hi);
+            let normal = simd::sum_zip(
+                &wh[split..mid],
+                &qs[split..mid],
+                #[inline(always)]
+                |w, qi| -qi * math::exp_m1(-s * w),
+            ) + simd::sum_zip(
+                &wh[mid..i_hi],
+                &qs[mid..i_hi],
+                #[inline(always)]
+                |w, qi| qi * (1.0 - math::exp(-s * w)),
+            );
             let top = q_pos - qc[i_hi];
             taylor + tiny + normal + top
         };
@@ -530,7 +575,11 @@ impl ExactDensity {
                 nodes.truncate(last + 1);
             }
         }
-        me.nodes = nodes;
+        me.node_u = nodes.iter().map(|n| n.u).collect();
+        me.node_weight = nodes.iter().map(|n| n.omega * n.power).collect();
+        if nodes.last().is_none_or(|n| n.u < MAX_LN_S) {
+            me.node_s = nodes.iter().map(|n| n.u.exp()).collect();
+        }
         Ok(me)
     }
 
@@ -593,13 +642,23 @@ impl ExactDensity {
             -((-t_lo).exp_m1() + t_lo * (-t_lo).exp()) / t_lo
         };
         let mut integral = -(-t_lo).exp_m1() - (mf - 1.0) * self.mu * s_lo * q;
-        for n in &self.nodes {
-            let t = (n.u + lw).exp();
-            if t > CUTOFF {
-                break;
-            }
-            integral += n.omega * t * (-t).exp() * n.power;
-        }
+        // Beyond t = CUTOFF, t e^{−t} is 0 in f64.
+        let k = self.node_u.partition_point(|&u| u + lw <= LN_CUTOFF);
+        integral += if lw >= LINEAR_FROM && !self.node_s.is_empty() {
+            // t = s · ŵ(y): one product a node instead of an exp.
+            let wy = lw.exp();
+            simd::sum_zip(
+                &self.node_s[..k],
+                &self.node_weight[..k],
+                #[inline(always)]
+                |s, w| {
+                    let t = s * wy;
+                    w * t * math::exp(-t)
+                },
+            )
+        } else {
+            node_sum(&self.node_u[..k], &self.node_weight[..k], lw)
+        };
         if self.p0 > 0.0 {
             integral += self.p0.powf(mf - 1.0) * (-(self.u_hi + lw).exp()).exp();
         }
@@ -625,7 +684,7 @@ impl ExactDensity {
 
     /// The number of u nodes behind the density (for the memory bound).
     pub fn nodes(&self) -> usize {
-        self.nodes.len()
+        self.node_u.len()
     }
 }
 

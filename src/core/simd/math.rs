@@ -1,14 +1,16 @@
-//! sin, cos, exp, ln and pow written without branches or libm calls, so that a loop over a
-//! block of points vectorises at every [`Level`](super::Level) and gives the same bits at
-//! each. The algorithms and coefficients are fdlibm's (as in musl): argument reduction by
+//! sin, cos, exp, e^x − 1, ln and pow written without branches or libm calls, so that a loop
+//! over a block of points vectorises at every [`Level`](super::Level) and gives the same bits
+//! at each. The algorithms and coefficients are fdlibm's (as in musl): argument reduction by
 //! π/2 in three parts, exp by 2^k · e^r with a rational approximation, ln by the exponent
-//! and a polynomial in s = f/(2 + f).
+//! and a polynomial in s = f/(2 + f); e^x − 1 is Kahan's from exp and ln. [`sin_cos`] gives
+//! both values of one reduction.
 //!
 //! Accuracy against `std` (measured by the tests below over the ranges given): sin and cos
 //! within 2 ulp for |x| ≤ [`TRIG_LIMIT`] (beyond it they are std's: the reduction is only
-//! exact below); exp within 2 ulp, ln within 2 ulp over the whole f64 range; pow(x, y) =
-//! exp(y ln x) for x > 0 within (3 + 3 |y ln x|) ulp (the error of ln scaled by y), std's
-//! value elsewhere. Special values (±0, ±∞, NaN, negative arguments of ln) are std's.
+//! exact below); exp within 2 ulp, e^x − 1 within 4 (measured 2), ln within 2 ulp over the
+//! whole f64 range; pow(x, y) = exp(y ln x) for x > 0 within (3 + 3 |y ln x|) ulp (the error
+//! of ln scaled by y), std's value elsewhere. Special values (±0, ±∞, NaN, negative
+//! arguments of ln) are std's.
 
 // fdlibm's coefficients are kept digit for digit as published.
 #![allow(clippy::excessive_precision, clippy::approx_constant)]
@@ -112,6 +114,28 @@ fn cos_reduced(x: f64) -> f64 {
     if (n + 1) & 2 == 0 { v } else { -v }
 }
 
+/// (sin x, cos x) from one reduction (|x| ≤ [`TRIG_LIMIT`]; any values elsewhere): the
+/// same bits as [`sin_reduced`] and [`cos_reduced`], at the price of one of them.
+#[inline(always)]
+fn sin_cos_reduced(x: f64) -> (f64, f64) {
+    let (r, n) = reduce(x);
+    let (s, c) = (sin_kernel(r), cos_kernel(r));
+    let (a, b) = if n & 1 == 0 { (s, c) } else { (c, s) };
+    let sin = if n & 2 == 0 { a } else { -a };
+    let cos = if (n + 1) & 2 == 0 { b } else { -b };
+    (if x.abs() < 1e-9 { x } else { sin }, cos)
+}
+
+/// (sin x, cos x): the values of [`sin`] and [`cos`], bit for bit, for the work of one.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() <= TRIG_LIMIT {
+        sin_cos_reduced(x)
+    } else {
+        (x.sin(), x.cos())
+    }
+}
+
 /// sin(x), within 2 ulp of std's (std's own value beyond [`TRIG_LIMIT`] and for ±∞, NaN).
 /// For one point; a loop over a block uses [`sin_block`] or [`fast::sin`] (a libm call in
 /// a loop stops it vectorising).
@@ -138,8 +162,18 @@ pub fn cos(x: f64) -> f64 {
 /// The kernels for loops: no libm call, NaN where the point version would call libm (so
 /// that a loop vectorises and a second pass can fix those points with [`fix_nans`]).
 pub mod fast {
-    use super::{TRIG_LIMIT, cos_reduced, sin_reduced};
-    pub use super::{exp, ln};
+    use super::{TRIG_LIMIT, cos_reduced, sin_cos_reduced, sin_reduced};
+    pub use super::{exp, exp_m1, ln};
+
+    /// [`super::sin_cos`] for |x| ≤ [`TRIG_LIMIT`], NaN (both) elsewhere.
+    #[inline(always)]
+    pub fn sin_cos(x: f64) -> (f64, f64) {
+        if x.abs() <= TRIG_LIMIT {
+            sin_cos_reduced(x)
+        } else {
+            (f64::NAN, f64::NAN)
+        }
+    }
 
     /// [`super::sin`] for |x| ≤ [`TRIG_LIMIT`], NaN elsewhere.
     #[inline(always)]
@@ -250,6 +284,20 @@ pub fn exp(x: f64) -> f64 {
     let k2 = ki - k1;
     let e = y * pow2i(k1.clamp(-1022, 1023)) * pow2i(k2.clamp(-1022, 1023));
     if x.is_nan() { x } else { e }
+}
+
+/// e^x − 1 for every x, accurate also where it is tiny (Kahan's: with u = e^x rounded,
+/// (u − 1) · (x / ln u), whose rounding errors cancel; x itself where u rounds to 1), within
+/// 4 ulp of std's `exp_m1` (measured by the tests below: 2). No branch, so a loop over a
+/// block vectorises.
+#[inline(always)]
+pub fn exp_m1(x: f64) -> f64 {
+    let u = exp(x);
+    let um1 = u - 1.0;
+    let r = um1 * (x / ln(u));
+    let r = if um1 == -1.0 { -1.0 } else { r };
+    let r = if u == f64::INFINITY { u } else { r };
+    if u == 1.0 || x.is_nan() { x } else { r }
 }
 
 /// ln x within 2 ulp of std's, for every x (−∞ at 0, NaN below 0 and for NaN, ∞ at ∞).
@@ -460,6 +508,50 @@ mod tests {
     /// The tests above see a wrong kernel (checked by replacing S1 by −0.1666 and LG1 by
     /// 0.6666: the sin and ln tests then report 2.9·10^11 and 6·10^9 ulp); and the kernels
     /// are not std's functions under another name.
+    /// One reduction gives both values, bit for bit those of `sin` and `cos`, also beyond
+    /// the reduction's range and at ±0, ±∞, NaN; the loop kernel is NaN where it cannot reduce.
+    #[test]
+    fn sin_cos_is_sin_and_cos() {
+        let mut xs = points(-2.0 * TRIG_LIMIT, 2.0 * TRIG_LIMIT, 50_001);
+        xs.extend(points(-10.0, 10.0, 50_001));
+        xs.extend([
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-12,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ]);
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        for x in xs {
+            let (s, c) = sin_cos(x);
+            assert!(same(s, sin(x)) && same(c, cos(x)), "{x}");
+            let (fs, fc) = fast::sin_cos(x);
+            assert!(same(fs, fast::sin(x)) && same(fc, fast::cos(x)), "{x}");
+        }
+    }
+
+    #[test]
+    fn exp_m1_within_4_ulp() {
+        let mut xs = points(-750.0, 710.0, 200_001);
+        xs.extend(points(-1e-3, 1e-3, 100_001));
+        xs.extend(points(-1.0, 1.0, 100_001));
+        xs.extend(points(-40.0, -30.0, 10_001));
+        let (w, at) = worst(exp_m1, f64::exp_m1, &xs);
+        assert!(w <= 4, "exp_m1: {w} ulp at {at}");
+        for x in [0.0, -0.0, 1e-300, -1e-300, 5e-324, 710.0, 1e300, -1e300] {
+            let (a, b) = (exp_m1(x), x.exp_m1());
+            assert!(
+                a == b && a.is_sign_negative() == b.is_sign_negative(),
+                "{x}: {a} vs {b}"
+            );
+        }
+        assert_eq!(exp_m1(f64::INFINITY), f64::INFINITY);
+        assert_eq!(exp_m1(f64::NEG_INFINITY), -1.0);
+        assert!(exp_m1(f64::NAN).is_nan());
+    }
+
     #[test]
     fn kernels_are_not_std_in_disguise() {
         // The vector kernel differs from std somewhere (else the tests would prove nothing).

@@ -216,6 +216,39 @@ pub fn zip_in_place(a: &mut [f64], b: &[f64], f: impl Fn(f64, f64) -> f64) {
     dispatch(ZipIn(a, b, f))
 }
 
+/// Partial sums of [`sum_zip`].
+const SUM_LANES: usize = 8;
+
+/// Σ f(a[i], b[i]) over the common length, at the current level: [`SUM_LANES`] interleaved
+/// partial sums (lane l holds the terms i ≡ l mod 8, each in order), added in order at the
+/// end, so that the sum vectorises and gives the same bits at every level.
+#[inline(always)]
+pub fn sum_zip(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
+    struct Sum<'a, F>(&'a [f64], &'a [f64], F);
+    impl<F: Fn(f64, f64) -> f64> WithSimd for Sum<'_, F> {
+        type Output = f64;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) -> f64 {
+            let n = self.0.len().min(self.1.len());
+            let full = n / SUM_LANES * SUM_LANES;
+            let mut acc = [0.0; SUM_LANES];
+            for (ac, bc) in self.0[..full]
+                .chunks_exact(SUM_LANES)
+                .zip(self.1[..full].chunks_exact(SUM_LANES))
+            {
+                for l in 0..SUM_LANES {
+                    acc[l] += (self.2)(ac[l], bc[l]);
+                }
+            }
+            for (l, (x, y)) in self.0[full..n].iter().zip(&self.1[full..n]).enumerate() {
+                acc[l] += (self.2)(*x, *y);
+            }
+            acc.iter().fold(0.0, |s, v| s + v)
+        }
+    }
+    dispatch(Sum(a, b, f))
+}
+
 /// Runs `f` with the level forced, restoring the previous one after (tests only: the level
 /// is global, so tests that change it take this lock).
 #[cfg(test)]
@@ -243,6 +276,33 @@ mod tests {
         assert!(Level::best().available());
         assert!(Level::Baseline.available());
         assert_eq!(Level::available_levels().last(), Some(&Level::best()));
+    }
+
+    /// The lane sum is the sum (to rounding) at every length, and the same bits at every
+    /// level; a wrong tail (a term dropped) would be off by that term.
+    #[test]
+    fn sum_zip_sums_every_term_with_the_same_bits() {
+        for n in [0usize, 1, 7, 8, 9, 63, 64, 1001] {
+            let a: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+            let b: Vec<f64> = (0..n).map(|i| 0.5 + (i % 3) as f64).collect();
+            let run = || {
+                sum_zip(
+                    &a,
+                    &b,
+                    #[inline(always)]
+                    |x, y| x * y,
+                )
+            };
+            let want: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            let base = with_level(Level::Baseline, run);
+            assert!(
+                (base - want).abs() <= 1e-12 * want.abs(),
+                "{n}: {base} vs {want}"
+            );
+            for l in Level::available_levels() {
+                assert_eq!(with_level(l, run).to_bits(), base.to_bits(), "{n} {l}");
+            }
+        }
     }
 
     /// The loops compute the same bits at every level.
