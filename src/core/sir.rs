@@ -64,6 +64,8 @@ pub struct Scratch {
     pub(crate) ps: Vec<f64>,
     pub(crate) gs: Vec<f64>,
     pub(crate) ws: Vec<f64>,
+    /// The weight totals of a group of batch draws, one per output.
+    totals: Vec<Total>,
     eval: crate::core::function::EvalScratch,
 }
 
@@ -287,13 +289,15 @@ impl<'a> Sir<'a> {
             }
         }
         self.weigh(s)?;
+        if method == Method::Batch {
+            Total::of_each(&s.ws, m, &mut s.totals);
+        }
         for j in 0..count {
             let seg = j * m..(j + 1) * m;
             out.push(match method {
                 Method::Batch => {
-                    let ws = &s.ws[seg.clone()];
-                    let t = Total::of(ws);
-                    match t.pick(ws, s.keep[j]) {
+                    let t = s.totals[j];
+                    match t.pick(&s.ws[seg.clone()], s.keep[j]) {
                         Some(k) => Draw {
                             y: Some(s.xs[seg.start + k]),
                             g_y: s.gs[seg.start + k],

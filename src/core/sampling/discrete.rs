@@ -24,6 +24,34 @@ pub struct Total {
     lanes: [f64; LANES],
 }
 
+/// The lane sums of `ws / scale` (inlined into the caller's vector level).
+#[inline(always)]
+fn lanes_of(ws: &[f64], scale: f64) -> [f64; LANES] {
+    let mut acc = [0.0; LANES];
+    let chunks = ws.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    if scale == 1.0 {
+        for c in chunks {
+            for l in 0..LANES {
+                acc[l] += c[l];
+            }
+        }
+        for (l, w) in rest.iter().enumerate() {
+            acc[l] += w;
+        }
+    } else {
+        for c in chunks {
+            for l in 0..LANES {
+                acc[l] += c[l] / scale;
+            }
+        }
+        for (l, w) in rest.iter().enumerate() {
+            acc[l] += w / scale;
+        }
+    }
+    acc
+}
+
 /// The lane sums of `ws / scale`, on the current vector level.
 #[inline(always)]
 fn lane_sums(ws: &[f64], scale: f64) -> [f64; LANES] {
@@ -32,47 +60,57 @@ fn lane_sums(ws: &[f64], scale: f64) -> [f64; LANES] {
         type Output = [f64; LANES];
         #[inline(always)]
         fn with_simd<S: Simd>(self, _: S) -> [f64; LANES] {
-            let mut acc = [0.0; LANES];
-            let chunks = self.0.chunks_exact(LANES);
-            let rest = chunks.remainder();
-            if self.1 == 1.0 {
-                for c in chunks {
-                    for l in 0..LANES {
-                        acc[l] += c[l];
-                    }
-                }
-                for (l, w) in rest.iter().enumerate() {
-                    acc[l] += w;
-                }
-            } else {
-                for c in chunks {
-                    for l in 0..LANES {
-                        acc[l] += c[l] / self.1;
-                    }
-                }
-                for (l, w) in rest.iter().enumerate() {
-                    acc[l] += w / self.1;
-                }
-            }
-            acc
+            lanes_of(self.0, self.1)
         }
     }
     simd::dispatch(Lanes(ws, scale))
+}
+
+/// Lane sums to a [`Total`], or None when their sum overflows (then the weights must be
+/// summed scaled).
+#[inline(always)]
+fn unscaled(lanes: [f64; LANES]) -> Option<Total> {
+    let sum = lanes.iter().fold(0.0, |a, b| a + b);
+    (!sum.is_infinite()).then_some(Total {
+        sum,
+        scale: 1.0,
+        lanes,
+    })
 }
 
 impl Total {
     /// The total of `ws`.
     #[inline]
     pub fn of(ws: &[f64]) -> Total {
-        let lanes = lane_sums(ws, 1.0);
-        let sum = lanes.iter().fold(0.0, |a, b| a + b);
-        if !sum.is_infinite() {
-            return Total {
-                sum,
-                scale: 1.0,
-                lanes,
-            };
+        if let Some(t) = unscaled(lane_sums(ws, 1.0)) {
+            return t;
         }
+        Total::scaled(ws)
+    }
+
+    /// The totals of `ws`'s consecutive segments of `m` weights (the last one may be
+    /// shorter) into `out`, in one pass on the current vector level: each is
+    /// [`Total::of`] its segment, bit for bit — the group of outputs of batch SIR pays one
+    /// dispatch, not one per output.
+    pub fn of_each(ws: &[f64], m: usize, out: &mut Vec<Total>) {
+        struct Each<'a>(&'a [f64], usize, &'a mut Vec<Total>);
+        impl WithSimd for Each<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: Simd>(self, _: S) {
+                for seg in self.0.chunks(self.1.max(1)) {
+                    self.2
+                        .push(unscaled(lanes_of(seg, 1.0)).unwrap_or_else(|| Total::scaled(seg)));
+                }
+            }
+        }
+        out.clear();
+        simd::dispatch(Each(ws, m, out))
+    }
+
+    /// The total of weights whose plain sum overflows: summed divided by the largest.
+    #[cold]
+    fn scaled(ws: &[f64]) -> Total {
         let wmax = ws.iter().cloned().fold(0.0f64, f64::max);
         let lanes = lane_sums(ws, wmax);
         Total {
@@ -143,6 +181,21 @@ mod tests {
 
     /// Each weight is chosen exactly over its share of [0, 1): sweeping u finely, the
     /// counts are the weights (up to the sweep's resolution), zeros are never chosen.
+    /// The totals of a group's segments are each segment's own total, bit for bit, also for
+    /// a short last segment and a segment whose plain sum overflows.
+    #[test]
+    fn totals_of_segments_are_the_segments_totals() {
+        let mut ws: Vec<f64> = (0..203).map(|i| ((i * 37) % 11) as f64 * 0.3).collect();
+        ws[40..45].copy_from_slice(&[f64::MAX; 5]);
+        for m in [1usize, 3, 8, 32, 50, 203, 500] {
+            let mut got = Vec::new();
+            Total::of_each(&ws, m, &mut got);
+            let want: Vec<Total> = ws.chunks(m).map(Total::of).collect();
+            assert_eq!(got, want, "m = {m}");
+            assert!(got.iter().any(|t| t.scale != 1.0) || m < 2, "m = {m}");
+        }
+    }
+
     #[test]
     fn picks_in_proportion_across_lanes() {
         let ws: Vec<f64> = (0..37)
