@@ -10,7 +10,7 @@ use super::density::exact::NormalizedTarget;
 use super::density::histogram::Histogram;
 use super::error::{CoreError, Result};
 use super::limits;
-use super::parallel::{CHUNK, ChunkRng, chunk_rng};
+use super::parallel::{ChunkRng, chunk_rng, sample_chunk};
 use super::problem::Problem;
 use super::sampling::Moments;
 use super::sampling::Reservoir;
@@ -299,8 +299,9 @@ impl Explainer {
     /// Draws the next output with the same random numbers as `sample` would.
     fn generate(&mut self) -> Result<()> {
         let index = self.draws;
-        if index > 0 && index.is_multiple_of(CHUNK) {
-            self.rng = chunk_rng(self.seed, index / CHUNK);
+        let chunk = sample_chunk(self.m);
+        if index > 0 && index.is_multiple_of(chunk) {
+            self.rng = chunk_rng(self.seed, index / chunk);
         }
         let sir = Sir::new(&self.problem.target, &self.problem.proposal, self.m)?;
         let proposal = &self.problem.proposal;
@@ -425,21 +426,28 @@ mod tests {
 
     #[test]
     fn draws_are_the_outputs_of_sample() {
-        // 5000 draws cross a chunk boundary (4096), where the stream changes.
-        for method in [Method::Batch, Method::Streaming] {
-            let p = problem("egsr2005-fig1");
-            let mut e = Explainer::new(p.clone(), 8, method, 77, 64).unwrap();
-            e.run(5000, None).unwrap();
-            let config = SampleConfig {
-                m: 8,
-                n: 5000,
-                seed: 77,
-                method,
-                bins: 64,
-            };
-            let r = sample(&p, &config, &Control::new(), |_| {}).unwrap();
-            assert_eq!(e.histogram().counts(), r.hist.counts(), "{method:?}");
-            assert_eq!(e.draws(), 5000);
+        // The draws cross chunk boundaries, where the stream changes: at 4096 for M = 8, every
+        // 436 outputs for M = 300 (chunks hold fewer outputs beyond M = 32).
+        for (m, n) in [(8, 5000), (300, 1000)] {
+            for method in [Method::Batch, Method::Streaming] {
+                let p = problem("egsr2005-fig1");
+                let mut e = Explainer::new(p.clone(), m, method, 77, 64).unwrap();
+                e.run(n, None).unwrap();
+                let config = SampleConfig {
+                    m,
+                    n,
+                    seed: 77,
+                    method,
+                    bins: 64,
+                };
+                let r = sample(&p, &config, &Control::new(), |_| {}).unwrap();
+                assert_eq!(
+                    e.histogram().counts(),
+                    r.hist.counts(),
+                    "{method:?} M = {m}"
+                );
+                assert_eq!(e.draws(), n);
+            }
         }
     }
 

@@ -12,6 +12,18 @@ use super::error::{CoreError, Result};
 /// Outputs per chunk; each chunk owns one random stream.
 pub const CHUNK: u64 = 4096;
 
+/// Candidates a chunk of a sampling run holds (at most [`CHUNK`] outputs of M = 32).
+const CHUNK_CANDIDATES: u64 = CHUNK * 32;
+
+/// Outputs per chunk of a sampling run with `m` candidates each: [`CHUNK`] up to M = 32,
+/// beyond it about [`CHUNK_CANDIDATES`] / M (at least one), so that a chunk is about a
+/// millisecond of one core at every M and a run's pictures can come once a frame (with
+/// 4096 outputs a chunk at M = 10⁴ took 0.2 s). It depends on M alone: the outputs of a
+/// seed do not depend on the thread count.
+pub fn sample_chunk(m: u64) -> u64 {
+    (CHUNK_CANDIDATES / m.max(1)).clamp(1, CHUNK)
+}
+
 /// Chunks processed in parallel at most before their results are folded.
 const BATCH: u64 = 64;
 
@@ -296,6 +308,7 @@ where
 {
     run_chunk_range(
         0..n,
+        CHUNK,
         seed,
         control,
         acc,
@@ -308,14 +321,16 @@ where
     )
 }
 
-/// [`run_chunks`] for the outputs `range` only: `work(rng, chunk, skip, count)` makes the
-/// chunk's outputs `skip .. skip + count` (drawing and dropping the first `skip`, so that
+/// [`run_chunks`] for the outputs `range` only, in chunks of `chunk` outputs (≥ 1):
+/// `work(rng, chunk, skip, count)` makes the chunk's outputs `skip .. skip + count` (drawing and dropping the first `skip`, so that
 /// they are the outputs a run from 0 makes there). A run can so be continued where a
 /// complete earlier one stopped, with the same outputs as one run. Batches of chunks grow
 /// from one per thread while they take under [`BATCH_SECONDS`], so that the first results
 /// show early even when a chunk is long; the results do not depend on the batching.
+#[allow(clippy::too_many_arguments)]
 pub fn run_chunk_range<A, R, W, F, P>(
     range: std::ops::Range<u64>,
+    chunk: u64,
     seed: u64,
     control: &Control,
     acc: &mut A,
@@ -333,8 +348,9 @@ where
     if first >= end_out {
         return Ok(());
     }
-    let chunks_end = end_out.div_ceil(CHUNK);
-    let mut start = first / CHUNK;
+    let chunk = chunk.max(1);
+    let chunks_end = end_out.div_ceil(chunk);
+    let mut start = first / chunk;
     let mut batch = rayon::current_num_threads().max(1) as u64;
     while start < chunks_end {
         if control.stop()? {
@@ -348,16 +364,16 @@ where
                 if control.is_cancelled() {
                     return Err(CoreError::Cancelled);
                 }
-                let lo = (k * CHUNK).max(first);
-                let hi = ((k + 1) * CHUNK).min(end_out);
+                let lo = (k * chunk).max(first);
+                let hi = ((k + 1) * chunk).min(end_out);
                 let mut rng = chunk_rng(seed, k);
-                work(&mut rng, k, lo - k * CHUNK, hi - lo)
+                work(&mut rng, k, lo - k * chunk, hi - lo)
             })
             .collect();
         for r in results {
             fold(acc, r?);
         }
-        let outputs_done = (end * CHUNK).min(end_out);
+        let outputs_done = end.saturating_mul(chunk).min(end_out);
         after_batch(acc, outputs_done);
         if t.elapsed().as_secs_f64() < BATCH_SECONDS {
             batch = (batch * 2).min(BATCH);
@@ -367,8 +383,10 @@ where
     Ok(())
 }
 
-/// A batch of chunks that takes less than this is followed by one twice as large.
-const BATCH_SECONDS: f64 = 0.025;
+/// A batch of chunks that takes less than this is followed by one twice as large: batches
+/// stay under about half a frame of a 60 Hz display, so a progressive picture can be sent
+/// (after each batch) once a frame.
+const BATCH_SECONDS: f64 = 1.0 / 240.0;
 
 #[cfg(test)]
 mod tests {

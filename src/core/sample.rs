@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::density::Histogram;
 use super::error::{CoreError, Result};
 use super::limits;
-use super::parallel::{Control, Ticker, run_chunk_range};
+use super::parallel::{Control, Ticker, run_chunk_range, sample_chunk};
 use super::problem::Problem;
 use super::sampling::Moments;
 use super::sir::{Draws, Method, Sir};
@@ -137,6 +137,7 @@ pub fn sample_more(
     let method = config.method;
     run_chunk_range(
         result.n_done..upto,
+        sample_chunk(config.m),
         config.seed,
         control,
         result,
@@ -226,23 +227,39 @@ mod tests {
         }
     }
 
+    /// Also beyond M = 32, where a chunk holds fewer outputs (M = 1000: 131 a chunk).
     #[test]
     fn reproducible_across_threads() {
         let p = problem("egsr2005-fig1");
-        for method in [Method::Batch, Method::Streaming] {
-            let run = |t| {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build()
-                    .unwrap()
-                    .install(|| sample(&p, &cfg(8, 50_000, method), &Control::new(), |_| {}))
-                    .unwrap()
-            };
-            let (a, b) = (run(1), run(2));
-            assert_eq!(a.hist, b.hist);
-            assert_eq!(a.moments, b.moments);
-            assert_eq!(a.n_done, 50_000);
+        for (m, n) in [(8, 50_000), (1000, 1_500)] {
+            for method in [Method::Batch, Method::Streaming] {
+                let run = |t| {
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(t)
+                        .build()
+                        .unwrap()
+                        .install(|| sample(&p, &cfg(m, n, method), &Control::new(), |_| {}))
+                        .unwrap()
+                };
+                let (a, b, c) = (run(1), run(2), run(3));
+                assert_eq!(a.hist, b.hist);
+                assert_eq!(a.hist, c.hist);
+                assert_eq!(a.moments, b.moments);
+                assert_eq!(a.n_done, n);
+            }
         }
+    }
+
+    #[test]
+    fn chunks_hold_about_the_same_candidates_at_every_m() {
+        use crate::core::parallel::{CHUNK, sample_chunk};
+        assert_eq!(sample_chunk(1), CHUNK);
+        assert_eq!(sample_chunk(32), CHUNK);
+        assert_eq!(sample_chunk(1000), 131);
+        assert_eq!(sample_chunk(10_000), 13);
+        assert_eq!(sample_chunk(1 << 17), 1);
+        assert_eq!(sample_chunk(u64::MAX), 1);
+        assert_eq!(sample_chunk(0), CHUNK);
     }
 
     #[test]

@@ -15,6 +15,10 @@ use super::{Output, Sink, Stats};
 /// Points at which exact densities and targets are tabulated for plotting.
 pub const CURVE_POINTS: usize = 512;
 
+/// Seconds between the pictures sent within a stage: two a frame of a 60 Hz display, so the
+/// histogram grows smoothly and each frame shows what is at most half a frame old.
+const PARTIAL_EVERY: f64 = 1.0 / 120.0;
+
 /// What a distribution job shows.
 #[derive(Debug, Clone)]
 pub struct DistributionOutput {
@@ -177,7 +181,7 @@ pub(crate) fn run(
             );
         };
         let mut partial_send = |partial: &SampleResult| {
-            if partial.n_done < n && last_sent.elapsed().as_secs_f64() > 0.05 {
+            if partial.n_done < n && last_sent.elapsed().as_secs_f64() > PARTIAL_EVERY {
                 send(partial, &exact, false, &warnings);
                 last_sent = Instant::now();
             }

@@ -467,7 +467,10 @@ fn wait_or_cancel(
 
 /// Time from a change of M to a converged picture: the progressive 64-bin histogram within
 /// total variation [`CONVERGED_TV`] of the exact density's bin averages (issue 12's goals:
-/// 0.1 s at M = 10³, 1 s at M = 10⁴).
+/// 0.1 s at M = 10³, 1 s at M = 10⁴), as a user sees it: the UI is painted
+/// [`DISPLAY_HZ`] times a second, as eframe paints on such a display (a UI polled in a
+/// busy loop would take a core from the worker that no real window takes), and the time
+/// is that of the first frame that shows the converged picture.
 #[cfg(feature = "gui")]
 fn converged(
     h: &mut egui_kittest::Harness<'_, ris_lab::app::RisLabApp>,
@@ -477,7 +480,7 @@ fn converged(
     h.state_mut().settings.n = 1_000_000;
     h.state_mut().settings.bins = 64;
     println!(
-        "\n{:>6} {:>30} {:>12}",
+        "\n{:>6} {:>30} {:>12}   (UI painted at {DISPLAY_HZ} frames/s)",
         "M", "to TV(histogram, exact) ≤ 0.02", "goal"
     );
     for (m, goal) in [
@@ -494,8 +497,10 @@ fn converged(
             let t = Instant::now();
             let deadline = t + std::time::Duration::from_secs(30);
             let mut done = None;
+            let mut frames = 0u32;
             while Instant::now() < deadline {
                 h.step();
+                frames += 1;
                 let tv = h.state().views.distribution.result.as_ref().and_then(|d| {
                     let exact = d.exact_bins.as_ref()?;
                     (d.sample.config.m == want)
@@ -505,7 +510,8 @@ fn converged(
                     done = Some(t.elapsed().as_secs_f64());
                     break;
                 }
-                std::thread::sleep(std::time::Duration::from_micros(200));
+                let next = t + std::time::Duration::from_secs_f64(frames as f64 / DISPLAY_HZ);
+                std::thread::sleep(next.saturating_duration_since(Instant::now()));
             }
             times.push(done.unwrap_or(f64::INFINITY));
         }
@@ -525,6 +531,10 @@ fn converged(
 /// The total variation at which [`converged`] calls a picture converged.
 #[cfg(feature = "gui")]
 const CONVERGED_TV: f64 = 0.02;
+
+/// Frames per second of the display [`converged`] paints on.
+#[cfg(feature = "gui")]
+const DISPLAY_HZ: f64 = 60.0;
 
 /// The explainer draws on the UI thread: what building it and one draw cost, and the frame
 /// time while it plays at full speed.
