@@ -479,8 +479,11 @@ fn converged(
     use ris_lab::core::density::total_variation;
     h.state_mut().settings.n = 1_000_000;
     h.state_mut().settings.bins = 64;
+    let seed0 = h.state().settings.seed;
+    /// Trials (seeds) per M.
+    const TRIALS: u64 = 7;
     println!(
-        "\n{:>6} {:>30} {:>12}   (UI painted at {DISPLAY_HZ} frames/s)",
+        "\n{:>6} {:>30} {:>12}   (UI painted at {DISPLAY_HZ} frames/s; median of {TRIALS} seeds)",
         "M", "to TV(histogram, exact) ≤ 0.02", "goal"
     );
     for (m, goal) in [
@@ -489,11 +492,15 @@ fn converged(
         (1000, Some(0.1)),
         (10_000, Some(1.0)),
     ] {
-        let mut times = Vec::new();
-        for trial in 0..5u64 {
+        let (mut times, mut frame_counts) = (Vec::new(), Vec::new());
+        for trial in 0..TRIALS {
             check_cancelled(control)?;
-            let want = m + trial % 2;
+            // A seed of its own for every trial: when the picture converges depends on the
+            // outputs drawn, so the median is over realisations, not over one run repeated.
+            let want = m;
             h.state_mut().settings.m = want;
+            let seed = seed0.wrapping_add(trial + 1);
+            h.state_mut().settings.seed = seed;
             let t = Instant::now();
             let deadline = t + std::time::Duration::from_secs(30);
             let mut done = None;
@@ -503,28 +510,31 @@ fn converged(
                 frames += 1;
                 let tv = h.state().views.distribution.result.as_ref().and_then(|d| {
                     let exact = d.exact_bins.as_ref()?;
-                    (d.sample.config.m == want)
+                    (d.sample.config.m == want && d.sample.config.seed == seed)
                         .then(|| total_variation(&d.sample.density(), exact, d.sample.hist.width()))
                 });
                 if tv.is_some_and(|tv| tv <= CONVERGED_TV) {
-                    done = Some(t.elapsed().as_secs_f64());
+                    done = Some((t.elapsed().as_secs_f64(), frames - 1));
                     break;
                 }
                 let next = t + std::time::Duration::from_secs_f64(frames as f64 / DISPLAY_HZ);
                 std::thread::sleep(next.saturating_duration_since(Instant::now()));
             }
-            times.push(done.unwrap_or(f64::INFINITY));
+            times.push(done.map_or(f64::INFINITY, |d| d.0));
+            frame_counts.push(done.map_or(f64::INFINITY, |d| d.1 as f64));
         }
         let median = percentile(&mut times, 0.5);
         println!(
-            "{m:>6} {:>27.3} s {:>12}",
+            "{m:>6} {:>19.3} s (frame {:>2}) {:>12}",
             median,
+            percentile(&mut frame_counts, 0.5),
             match goal {
                 Some(g) => format!("≤ {g} s: {}", if median <= g { "met" } else { "not met" }),
                 None => "-".into(),
             }
         );
     }
+    h.state_mut().settings.seed = seed0;
     Ok(())
 }
 

@@ -320,6 +320,46 @@ fn node_sum(us: &[f64], weights: &[f64], lw: f64) -> f64 {
     )
 }
 
+/// 1 − e^{−x} for 0 ≤ x ≤ ln 2, without cancellation, exp or division: x · P(x) with P the
+/// Taylor series of (1 − e^{−x})/x = Σ (−x)^k/(k+1)! to k = 15 (the first term left out is
+/// below 10⁻¹⁸ of P on the range, P ∈ [0.72, 1]). Within 2 ulp of std's −(−x).exp_m1() (`one_minus_exp_neg_within_2_ulp`).
+#[inline(always)]
+fn one_minus_exp_neg(x: f64) -> f64 {
+    // 1/(k+1)! for k = 0 … 15.
+    const C: [f64; 16] = [
+        1.0,
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+        1.0 / 39916800.0,
+        1.0 / 479001600.0,
+        1.0 / 6227020800.0,
+        1.0 / 87178291200.0,
+        1.0 / 1307674368000.0,
+        1.0 / 20922789888000.0,
+    ];
+    // Estrin's scheme in y = −x (four levels deep instead of Horner's fifteen, so a vector
+    // of lanes does not wait on one long chain): every partial sum is positive (the pairs
+    // c_2i − c_2i+1·x are, for x < 1), so none cancels.
+    let y = -x;
+    let (y2, y4) = (y * y, (y * y) * (y * y));
+    let y8 = y4 * y4;
+    let p = |i: usize| C[2 * i] + C[2 * i + 1] * y;
+    let q0 = p(0) + p(1) * y2;
+    let q1 = p(2) + p(3) * y2;
+    let q2 = p(4) + p(5) * y2;
+    let q3 = p(6) + p(7) * y2;
+    let r0 = q0 + q1 * y4;
+    let r1 = q2 + q3 * y4;
+    x * (r0 + r1 * y8)
+}
+
 /// ln(e^a + e^b), exact for −∞ operands.
 fn log_add(a: f64, b: f64) -> f64 {
     if a == f64::NEG_INFINITY {
@@ -532,15 +572,15 @@ impl ExactDensity {
                 |lw, qi| -qi * math::exp_m1(-math::exp(u + lw)),
             );
             let s = u.exp();
-            // From s·ŵ = ln 2 on, 1 − e^{−sŵ} ≥ 1/2 has no cancellation: one exp, not
-            // exp_m1's exp, ln and division.
+            // Below s·ŵ = ln 2 by a polynomial, from there on 1 − e^{−sŵ} ≥ 1/2 has no
+            // cancellation: one exp.
             let mid = split.max(pos.partition_point(|p| u + p.0 < ln_ln2));
             let mid = mid.min(i_hi);
             let normal = simd::sum_zip(
                 &wh[split..mid],
                 &qs[split..mid],
                 #[inline(always)]
-                |w, qi| -qi * math::exp_m1(-s * w),
+                |w, qi| qi * one_minus_exp_neg(s * w),
             ) + simd::sum_zip(
                 &wh[mid..i_hi],
                 &qs[mid..i_hi],
@@ -694,6 +734,26 @@ pub const FINE_BINS: usize = 4096;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_minus_exp_neg_within_2_ulp() {
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let x = std::f64::consts::LN_2 * i as f64 / 200_000.0;
+            let want = -(-x).exp_m1();
+            let got = one_minus_exp_neg(x);
+            if want > 0.0 {
+                worst = worst.max((got - want).abs() / (f64::EPSILON * want));
+            } else {
+                assert_eq!(got, 0.0);
+            }
+        }
+        for x in [1e-300f64, 1e-20, 1e-10, 1e-5] {
+            let want = -(-x).exp_m1();
+            worst = worst.max((one_minus_exp_neg(x) - want).abs() / (f64::EPSILON * want));
+        }
+        assert!(worst <= 2.0, "{worst} ulp");
+    }
     use crate::core::quadrature::integrate;
     use std::f64::consts::{FRAC_PI_2, PI};
 
