@@ -36,7 +36,29 @@ pub(super) fn scene_bench(seconds: f64) -> Result<()> {
         "RIS at the best M (M = {}) / IS, equal time: {:.2}×   (goal ≥ {SCENE_GOAL})",
         s.best_m, s.best_gain
     );
+    if let Some(bound) = visibility_bound(&s) {
+        println!(
+            "bound for any method that picks a pixel's sample without knowing its visibility \
+             and traces one shadow ray for it: efficiency ≤ V_IS·T_IS / (A·T_y) = {bound:.2}× \
+             IS (A = {:.4e}, the variance left as M → ∞: the visibility's)",
+            s.fit.a
+        );
+    }
     restir_sweep(&scene, seconds)
+}
+
+/// The most any method can gain over IS at equal time when it chooses each pixel's sample
+/// from an unshadowed target and pays one shadow ray for it: its variance per sample is at
+/// least the model's A (RIS's variance as M → ∞, what the binary visibility leaves) and its
+/// time per sample at least T_y, against IS's measured V_IS and T_IS. Reuse without
+/// visibility (spatial or temporal, with any MIS weights) is such a method; beating the
+/// bound takes visibility-aware reuse, which traces more rays per sample. `None` when the
+/// fit gives no positive A or T_y.
+fn visibility_bound(s: &ris_lab::core::scene::MSweep) -> Option<f64> {
+    let (a, t_y) = (s.fit.a, s.fit.t_y);
+    (a > 0.0 && t_y > 0.0)
+        .then(|| s.is.variance_per_sample * s.is.seconds_per_sample / (a * t_y))
+        .filter(|b| b.is_finite())
 }
 
 /// ReSTIR's goal: the best unbiased setting's efficiency over IS's at equal time.
