@@ -172,6 +172,91 @@ fn distribution_sweep_and_explainer_playing() {
     std::fs::remove_file(&path2).unwrap();
 }
 
+/// Mean absolute difference per channel of two pictures of the same size.
+fn mean_diff(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let diff: u64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| u64::from(x.abs_diff(*y)))
+        .sum();
+    diff as f64 / a.as_raw().len() as f64
+}
+
+/// The Explainer's merge step exports as a PNG after --draws merges and as a GIF of one frame
+/// per merge whose last frame is that PNG; the merge and each bug switch change the picture.
+#[test]
+fn merge_step_exports_and_animates() {
+    if !can_render() {
+        return;
+    }
+    let size = ["--width", "1024", "--height", "640", "-m", "8"];
+    let png = |name: &str, extra: &[&str]| {
+        let path = out(name);
+        let mut args = vec![
+            "export",
+            "--view",
+            "explainer",
+            "--out",
+            path.to_str().unwrap(),
+        ];
+        args.extend_from_slice(&size);
+        args.extend_from_slice(extra);
+        common::ok(&args);
+        let img = image::open(&path).unwrap().to_rgba8();
+        std::fs::remove_file(&path).unwrap();
+        img
+    };
+    let merged = png("merge.png", &["--merge", "--draws", "6"]);
+    let one_draw = png("draw.png", &["--draws", "6"]);
+    let buggy = png(
+        "merge-bug.png",
+        &["--merge", "--draws", "6", "--merge-bug", "wsum-as-weight"],
+    );
+    let changed = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        a.pixels().zip(b.pixels()).filter(|(x, y)| x != y).count() as f64
+            / (a.width() * a.height()) as f64
+    };
+    // Measured: 29 % of the pixels differ from one draw's picture, 0.56 % with the bug (its
+    // numbers and its switch).
+    assert!(changed(&merged, &one_draw) > 0.1, "--merge changed nothing");
+    assert!(
+        changed(&merged, &buggy) > 0.002,
+        "--merge-bug changed nothing"
+    );
+    let gif = out("merge.gif");
+    let mut args = vec![
+        "export",
+        "--view",
+        "explainer",
+        "--merge",
+        "--animate",
+        "--draws",
+        "6",
+        "--out",
+        gif.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&size);
+    common::ok(&args);
+    assert_eq!(decode(&gif).0, 6);
+    let bytes = std::fs::read(&gif).unwrap();
+    let last = GifDecoder::new(std::io::Cursor::new(bytes))
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap()
+        .pop()
+        .unwrap()
+        .into_buffer();
+    let d = mean_diff(&merged, &last);
+    assert!(
+        d < 3.0,
+        "the last frame differs from the PNG by {d:.2} per channel"
+    );
+    std::fs::remove_file(&gif).unwrap();
+}
+
 #[test]
 fn hostile_animation_flags_are_one_line_exit_2() {
     let path = out("bad.gif");
@@ -218,5 +303,20 @@ fn hostile_animation_flags_are_one_line_exit_2() {
     // An animation into a PNG name.
     let line = fails_one_line(&["export", "--out", png, "--animate-m", "1,2"]);
     assert_mentions(&line, &["GIF", ".gif"]);
+    // The merge step's flags outside the explainer, or a bug switch without the merge.
+    let line = fails_one_line(&["export", "--out", png, "--view", "figure1", "--merge"]);
+    assert_mentions(&line, &["--merge", "--view explainer", "figure1"]);
+    let line = fails_one_line(&[
+        "export",
+        "--out",
+        png,
+        "--view",
+        "explainer",
+        "--merge-bug",
+        "wsum-as-weight",
+    ]);
+    assert_mentions(&line, &["--merge-bug", "add --merge"]);
+    let line = fails_one_line(&["export", "--out", png, "--merge", "--merge-bug", "nope"]);
+    assert_mentions(&line, &["nope"]);
     assert!(!path.exists());
 }

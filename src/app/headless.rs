@@ -214,12 +214,14 @@ pub fn export_gif(
                     Animation::Draws { step, draws, .. } => {
                         let done = (*step * k as u64).min(*draws);
                         let next = (*step * (k as u64 + 1)).min(*draws);
-                        r.h.state_mut()
-                            .views
-                            .explainer
-                            .state
-                            .advance(next - done)
-                            .map_err(HeadlessError::Job)?;
+                        let merge = r.h.state().settings.views.explainer.merge;
+                        let view = &mut r.h.state_mut().views.explainer;
+                        if merge {
+                            view.merge.advance(next - done)
+                        } else {
+                            view.state.advance(next - done)
+                        }
+                        .map_err(HeadlessError::Job)?;
                     }
                     Animation::M(_) => {
                         let mut s = r.h.state().settings.clone();

@@ -28,6 +28,15 @@ pub enum EstimateArg {
     Kde,
 }
 
+/// A published bug the explainer's merge step can reproduce.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MergeBugArg {
+    /// Count the confidence M of inputs whose target is 0 at the sample (RTXDI issue 42).
+    CountUnsupported,
+    /// Store the input's w_sum as the kept sample's weight (pbrt-v4 issue 250).
+    WsumAsWeight,
+}
+
 /// Render a view to a PNG file, or an animation of it to a GIF file, headless (wgpu; Mesa's
 /// lavapipe/llvmpipe without a GPU).
 #[derive(Debug, Args)]
@@ -49,8 +58,8 @@ pub struct ExportArgs {
     #[arg(long, value_delimiter = ',', value_parser = parse::m_value,
           allow_negative_numbers = true, value_name = "M,M,...")]
     pub animate_m: Option<Vec<u64>>,
-    /// Explainer view: write a GIF of the explainer playing its --draws draws (one frame per
-    /// draw, or per few draws: at most 120 frames).
+    /// Explainer view: write a GIF of the explainer playing its --draws draws (with --merge,
+    /// merges), one frame per draw or per few draws: at most 120 frames.
     #[arg(long)]
     pub animate: bool,
     /// Delay between the frames of a GIF, in milliseconds (20 … 60000).
@@ -94,9 +103,17 @@ pub struct ExportArgs {
     /// Distribution view: overlay the kernel density estimate.
     #[arg(long)]
     pub kde: bool,
-    /// Explainer view: number of draws made before the picture is taken.
+    /// Explainer view: number of draws (with --merge: merges) made before the picture is
+    /// taken.
     #[arg(long, value_parser = parse::draws, allow_negative_numbers = true, default_value = "1")]
     pub draws: u64,
+    /// Explainer view: show the merge step of reservoir reuse (three reservoirs from
+    /// different proposals merged) instead of one draw; with --animate, one frame per merge.
+    #[arg(long)]
+    pub merge: bool,
+    /// With --merge: reproduce a published bug (repeat for both).
+    #[arg(long, value_enum, value_name = "BUG")]
+    pub merge_bug: Vec<MergeBugArg>,
     /// Explainer view: batch or streaming resampling.
     #[arg(long, value_enum, default_value = "batch")]
     pub method: MethodArg,
@@ -210,9 +227,31 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     s.views.figure.reflect = args.reflect;
     s.views.distribution.show_kde = args.kde;
     s.method = args.method.into();
+    if (args.merge || !args.merge_bug.is_empty()) && s.view != ViewKind::Explainer {
+        return Err(CoreError::Parameter {
+            name: "merge".into(),
+            reason: format!(
+                "--merge and --merge-bug work with --view explainer, not {}",
+                args.view.cli_name()
+            ),
+        }
+        .into());
+    }
+    if !args.merge_bug.is_empty() && !args.merge {
+        return Err(CoreError::Parameter {
+            name: "merge-bug".into(),
+            reason: "--merge-bug reproduces a bug of the merge step: add --merge".into(),
+        }
+        .into());
+    }
     if s.view == ViewKind::Explainer {
         limits::EXPLAINER_M.check(s.m)?;
         s.views.explainer.start_draws = args.draws;
+        s.views.explainer.merge = args.merge;
+        s.views.explainer.merge_bugs.count_unsupported =
+            args.merge_bug.contains(&MergeBugArg::CountUnsupported);
+        s.views.explainer.merge_bugs.wsum_as_weight =
+            args.merge_bug.contains(&MergeBugArg::WsumAsWeight);
     }
     if s.view == ViewKind::Scene {
         ris_lab::core::scene::Scene::load(&args.scene)?;

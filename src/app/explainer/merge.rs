@@ -19,13 +19,14 @@ const INPUT_COLORS: [Color32; 3] = [style::REDDISH_PURPLE, style::ORANGE, style:
 /// One input as drawn: its candidates (x, w) and its kept sample.
 type InputMarks = (Vec<[f64; 2]>, Option<(f64, f64)>);
 
-/// What the merger was built from (the problem by identity).
+/// What the merger was built from (the problem by identity; M, the switches, the seed and
+/// the merges made at the start).
 #[derive(Debug, Clone)]
-struct Key(Arc<Problem>, u64, MergeBugs, u64);
+struct Key(Arc<Problem>, u64, MergeBugs, u64, u64);
 
 impl PartialEq for Key {
     fn eq(&self, o: &Self) -> bool {
-        Arc::ptr_eq(&self.0, &o.0) && (self.1, self.2, self.3) == (o.1, o.2, o.3)
+        Arc::ptr_eq(&self.0, &o.0) && (self.1, self.2, self.3, self.4) == (o.1, o.2, o.3, o.4)
     }
 }
 
@@ -51,20 +52,22 @@ pub enum MergeAction {
 }
 
 impl MergeState {
-    /// Rebuilds the merger when the problem, M, the switches or the seed changed.
+    /// Rebuilds the merger when the problem, M, the switches or the seed changed, and makes
+    /// `start` merges at once (`ris-lab export --merge --draws`), within `budget` when given.
     pub fn sync(
         &mut self,
         problem: &Result<Arc<Problem>, String>,
         m: u64,
         bugs: MergeBugs,
         seed: u64,
+        (start, budget): (u64, Option<std::time::Duration>),
     ) {
         let Ok(p) = problem else {
             self.key = None;
             self.engine = problem.as_ref().err().map(|e| Err(e.clone()));
             return;
         };
-        let key = Some(Key(p.clone(), m, bugs, seed));
+        let key = Some(Key(p.clone(), m, bugs, seed, start));
         if self.key == key && self.engine.is_some() {
             return;
         }
@@ -86,8 +89,34 @@ impl MergeState {
                 ))
             })
             .filter(|v| v.is_finite());
-        self.engine =
-            Some(Merger::new(Problem::clone(p), m, bugs, seed).map_err(|e| e.to_string()));
+        self.engine = Some(
+            Merger::new(Problem::clone(p), m, bugs, seed)
+                .map_err(|e| e.to_string())
+                .and_then(|mut merger| {
+                    let began = Instant::now();
+                    for made in 0..start {
+                        if budget.is_some_and(|b| began.elapsed() >= b) {
+                            return Err(format!(
+                                "only {made} of the {start} merges fit in the time allowed \
+                                 ({:.1} s)",
+                                budget.unwrap_or_default().as_secs_f64()
+                            ));
+                        }
+                        merger.next_merge().map_err(|e| e.to_string())?;
+                    }
+                    Ok(merger)
+                }),
+        );
+    }
+
+    /// `k` more merges at once (the frames of an exported animation); returns `k`.
+    pub fn advance(&mut self, k: u64) -> Result<u64, String> {
+        self.playing = false;
+        match &mut self.engine {
+            Some(Ok(m)) => m.run(k).map(|_| k).map_err(|e| e.to_string()),
+            Some(Err(e)) => Err(e.clone()),
+            None => Err("the merge has not started".into()),
+        }
     }
 
     pub fn act(&mut self, action: MergeAction) {

@@ -41,7 +41,8 @@ pub struct ExplainerSettings {
     pub heights: StemHeights,
     /// Bins of the running histogram.
     pub bins: usize,
-    /// Draws made as soon as the explainer starts (for `ris-lab export --draws`).
+    /// Draws (or merges, with `merge`) made as soon as the explainer starts (for
+    /// `ris-lab export --draws`).
     #[serde(skip)]
     pub start_draws: u64,
     /// Time allowed for the start draws (an error when they do not fit).
@@ -98,7 +99,13 @@ impl View for ExplainerView {
 
     fn update(&mut self, own: &ExplainerSettings, s: &Settings, ctx: &ViewCtx) -> bool {
         if own.merge {
-            self.merge.sync(ctx.built, s.m, own.merge_bugs, s.seed);
+            self.merge.sync(
+                ctx.built,
+                s.m,
+                own.merge_bugs,
+                s.seed,
+                (own.start_draws, own.start_budget),
+            );
             return self.merge.tick(own.speed);
         }
         self.state.sync(ctx.built, own, s);
