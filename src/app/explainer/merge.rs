@@ -38,8 +38,7 @@ pub struct MergeState {
     /// ∫f: the problem's exact value, or a quadrature of f.
     exact: Option<f64>,
     pub playing: bool,
-    last_tick: Option<Instant>,
-    carry: f64,
+    clock: super::PlayClock,
     pub error: Option<String>,
 }
 
@@ -73,7 +72,7 @@ impl MergeState {
         }
         self.key = key;
         self.error = None;
-        self.carry = 0.0;
+        self.clock.restart();
         let (a, b) = (p.domain.a(), p.domain.b());
         // 64 panels of an 8-point rule: 512 evaluations, well under a millisecond.
         self.exact = p
@@ -123,8 +122,7 @@ impl MergeState {
         match action {
             MergeAction::TogglePlay => {
                 self.playing = !self.playing;
-                self.last_tick = None;
-                self.carry = 0.0;
+                self.clock.restart();
             }
             MergeAction::Reset => {
                 self.key = None;
@@ -145,25 +143,19 @@ impl MergeState {
         if !self.playing {
             return false;
         }
-        let now = Instant::now();
-        let dt = self
-            .last_tick
-            .map(|t| now.duration_since(t).as_secs_f64())
-            .unwrap_or(0.0)
-            .min(0.25);
-        self.last_tick = Some(now);
-        self.carry += dt * speed.clamp(1.0, 1000.0);
+        let due = self.clock.due(speed);
         if let Some(Ok(m)) = &mut self.engine {
             let start = Instant::now();
-            while self.carry >= 1.0 && start.elapsed() < FRAME_BUDGET {
+            let mut done = 0;
+            while done < due && start.elapsed() < FRAME_BUDGET {
                 if let Err(e) = m.next_merge() {
                     self.error = Some(e.to_string());
                     self.playing = false;
                     break;
                 }
-                self.carry -= 1.0;
+                done += 1;
             }
-            self.carry = self.carry.min(1.0);
+            self.clock.made(done);
         }
         true
     }

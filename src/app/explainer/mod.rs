@@ -239,6 +239,43 @@ const TWO_PLOTS_MIN_HEIGHT: f32 = 200.0;
 /// Longest time the explainer may spend drawing in one frame while playing.
 pub(super) const FRAME_BUDGET: Duration = Duration::from_millis(4);
 
+/// The clock of a playing panel (the draw and the merge step): how many steps a speed in
+/// steps per second calls for since the last frame, a fraction carried to the next; a slow
+/// frame is not caught up later.
+#[derive(Debug, Default)]
+pub(super) struct PlayClock {
+    last_tick: Option<Instant>,
+    carry: f64,
+}
+
+impl PlayClock {
+    /// Counts from the next frame on (when play starts).
+    pub(super) fn restart(&mut self) {
+        self.last_tick = None;
+        self.carry = 0.0;
+    }
+
+    /// The whole steps due at this frame at `speed` (1 … 1000) steps per second; at most a
+    /// quarter of a second counts, however long the frame was.
+    pub(super) fn due(&mut self, speed: f64) -> u64 {
+        let now = Instant::now();
+        let dt = self
+            .last_tick
+            .map(|t| now.duration_since(t).as_secs_f64())
+            .unwrap_or(0.0)
+            .min(0.25);
+        self.last_tick = Some(now);
+        self.carry += dt * speed.clamp(1.0, 1000.0);
+        self.carry.floor() as u64
+    }
+
+    /// `done` of the due steps were made (the frame's budget may stop short): what is left
+    /// carries over, at most one step.
+    pub(super) fn made(&mut self, done: u64) {
+        self.carry = (self.carry - done as f64).min(1.0);
+    }
+}
+
 /// The explainer's sampler and its play state (owned by the app).
 #[derive(Debug, Default)]
 pub struct ExplainerState {
@@ -247,8 +284,7 @@ pub struct ExplainerState {
     key: Option<EngineKey>,
     /// Playing: draws are made at the speed of the settings.
     pub playing: bool,
-    last_tick: Option<Instant>,
-    carry: f64,
+    clock: PlayClock,
     /// The last step's error (a NaN from the user's expression, say).
     pub error: Option<String>,
     /// When the selected point of a single step started falling into the histogram.
@@ -293,7 +329,7 @@ impl ExplainerState {
         }
         self.key = key;
         self.error = None;
-        self.carry = 0.0;
+        self.clock.restart();
         self.engine = Some(match problem {
             Err(e) => Err(e.clone()),
             Ok(p) => Explainer::new(
@@ -323,8 +359,7 @@ impl ExplainerState {
         match action {
             ExplainerAction::TogglePlay => {
                 self.playing = !self.playing;
-                self.last_tick = None;
-                self.carry = 0.0;
+                self.clock.restart();
             }
             ExplainerAction::Reset => {
                 self.key = None;
@@ -369,27 +404,17 @@ impl ExplainerState {
         if !self.playing {
             return false;
         }
-        let now = Instant::now();
-        let dt = self
-            .last_tick
-            .map(|t| now.duration_since(t).as_secs_f64())
-            .unwrap_or(0.0)
-            .min(0.25);
-        self.last_tick = Some(now);
-        self.carry += dt * speed.clamp(1.0, 1000.0);
-        let due = self.carry.floor();
-        if due >= 1.0
+        let due = self.clock.due(speed);
+        if due >= 1
             && let Some(Ok(e)) = &mut self.engine
         {
-            match e.run(due as u64, Some(FRAME_BUDGET)) {
-                Ok(done) => self.carry -= done as f64,
+            match e.run(due, Some(FRAME_BUDGET)) {
+                Ok(done) => self.clock.made(done),
                 Err(err) => {
                     self.error = Some(err.to_string());
                     self.playing = false;
                 }
             }
-            // Behind after a slow frame: do not try to catch up later.
-            self.carry = self.carry.min(1.0);
         }
         true
     }
@@ -576,4 +601,34 @@ fn show(
     }
     let rect = egui::Rect::from_min_max(top, ui.min_rect().max);
     (Some(rect), action)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PlayClock;
+    use std::time::{Duration, Instant};
+
+    /// Steps come at the speed asked, a frame's fraction is carried, a frame that could not
+    /// make its steps is not caught up later, and a long pause counts as a quarter second.
+    #[test]
+    fn the_play_clock_keeps_time_without_catching_up() {
+        let mut c = PlayClock::default();
+        assert_eq!(c.due(100.0), 0, "the first frame only starts the clock");
+        // 0.2 s at 10 a second: 2 steps (a stall of up to 0.1 s on a busy machine changes
+        // nothing), and what is left is the stall's fraction.
+        c.last_tick = Some(Instant::now() - Duration::from_millis(200));
+        assert_eq!(c.due(10.0), 2);
+        c.made(2);
+        assert!((0.0..1.0).contains(&c.carry), "{}", c.carry);
+        // A slow frame made 1 of 30 due steps: at most one is carried.
+        c.carry = 30.2;
+        c.made(1);
+        assert_eq!(c.carry, 1.0);
+        // A pause of a minute counts a quarter second: 250 steps at 1000 a second.
+        c.carry = 0.0;
+        c.last_tick = Some(Instant::now() - Duration::from_secs(60));
+        assert_eq!(c.due(5000.0), 250);
+        c.restart();
+        assert_eq!((c.last_tick, c.carry), (None, 0.0));
+    }
 }
