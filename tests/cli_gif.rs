@@ -147,22 +147,7 @@ fn distribution_sweep_and_explainer_playing() {
         png.to_str().unwrap(),
     ]);
     let want = image::open(&png).unwrap().to_rgba8();
-    let bytes = std::fs::read(&path2).unwrap();
-    let last = GifDecoder::new(std::io::Cursor::new(bytes))
-        .unwrap()
-        .into_frames()
-        .collect_frames()
-        .unwrap()
-        .pop()
-        .unwrap()
-        .into_buffer();
-    let diff: u64 = want
-        .as_raw()
-        .iter()
-        .zip(last.as_raw())
-        .map(|(a, b)| u64::from(a.abs_diff(*b)))
-        .sum();
-    let mean = diff as f64 / want.as_raw().len() as f64;
+    let mean = mean_diff(&want, &last_frame(&path2));
     assert!(
         mean < 3.0,
         "the last frame differs from the PNG by {mean:.2} per channel"
@@ -170,6 +155,20 @@ fn distribution_sweep_and_explainer_playing() {
     std::fs::remove_file(&png).unwrap();
     std::fs::remove_file(&path).unwrap();
     std::fs::remove_file(&path2).unwrap();
+}
+
+/// The last frame of the GIF at `path`, composed over the frames before it (frames store
+/// only what changed).
+fn last_frame(path: &PathBuf) -> image::RgbaImage {
+    let bytes = std::fs::read(path).unwrap();
+    GifDecoder::new(std::io::Cursor::new(bytes))
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap()
+        .pop()
+        .unwrap()
+        .into_buffer()
 }
 
 /// Mean absolute difference per channel of two pictures of the same size.
@@ -240,16 +239,7 @@ fn merge_step_exports_and_animates() {
     args.extend_from_slice(&size);
     common::ok(&args);
     assert_eq!(decode(&gif).0, 6);
-    let bytes = std::fs::read(&gif).unwrap();
-    let last = GifDecoder::new(std::io::Cursor::new(bytes))
-        .unwrap()
-        .into_frames()
-        .collect_frames()
-        .unwrap()
-        .pop()
-        .unwrap()
-        .into_buffer();
-    let d = mean_diff(&merged, &last);
+    let d = mean_diff(&merged, &last_frame(&gif));
     assert!(
         d < 3.0,
         "the last frame differs from the PNG by {d:.2} per channel"
