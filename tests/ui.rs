@@ -137,6 +137,38 @@ fn moving_the_m_slider_changes_the_histogram() {
     assert!(peak(&after.hist) > peak(&before));
 }
 
+/// Values beyond a slider's range (typed in "M exactly", from a preset or `ris-lab export`)
+/// are kept, not pulled back into the slider's range: M = 3·10⁶ is sampled at 3·10⁶, and the
+/// scene's spp and pixels beyond their sliders stay as set.
+#[test]
+fn sliders_keep_values_beyond_their_range() {
+    let mut s = settings("egsr2005-fig1", 200);
+    s.m = 3_000_000;
+    s.views.integrate.n = 500;
+    s.views.scene.spp = 10_000;
+    s.views.scene.pixels = 2048;
+    s.views.scene.m = 512;
+    let mut h = logic_harness(s);
+    settle(&mut h);
+    let app = h.state();
+    assert_eq!(app.settings.m, 3_000_000);
+    assert_eq!(app.settings.n, 200);
+    let d = app.views.distribution.result.as_ref().unwrap();
+    assert_eq!((d.sample.config.m, d.sample.config.n), (3_000_000, 200));
+    for view in [ViewKind::Integrate, ViewKind::Scene] {
+        h.state_mut().worker_cancel();
+        h.state_mut().settings.view = view;
+        h.run_steps(3);
+    }
+    h.state_mut().worker_cancel();
+    let s = &h.state().settings;
+    assert_eq!(s.views.integrate.n, 500);
+    assert_eq!(
+        (s.views.scene.spp, s.views.scene.pixels, s.views.scene.m),
+        (10_000, 2048, 512)
+    );
+}
+
 #[test]
 fn invalid_expression_shows_error_and_starts_no_job() {
     let mut h = logic_harness(settings("egsr2005-fig1", 20_000));

@@ -105,6 +105,9 @@ fn options_ui(ui: &mut Ui, own: &mut IntegrateSettings, s: &Settings) {
     ui.horizontal(|ui| {
         ui.add(
             egui::Slider::new(&mut own.n, 1_000..=10_000_000)
+                // The range is the slider's, not a limit: a value set elsewhere (M exactly,
+                // a preset, `ris-lab export`) stays as it is.
+                .clamping(egui::SliderClamping::Edits)
                 .logarithmic(true)
                 .text("N (largest)"),
         )

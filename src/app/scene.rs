@@ -204,6 +204,9 @@ fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
             .on_hover_text("A scene name or the path of a scene TOML file.");
         ui.add(
             egui::Slider::new(&mut sc.pixels, 16..=1024)
+                // The range is the slider's, not a limit: a value set elsewhere (M exactly,
+                // a preset, `ris-lab export`) stays as it is.
+                .clamping(egui::SliderClamping::Edits)
                 .logarithmic(true)
                 .text("pixels"),
         )
@@ -214,6 +217,7 @@ fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
         ui.spacing_mut().slider_width = 120.0;
         ui.add(
             egui::Slider::new(&mut sc.m, 1..=256)
+                .clamping(egui::SliderClamping::Edits)
                 .logarithmic(true)
                 .text("scene M"),
         )
@@ -225,6 +229,7 @@ fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
         if sc.equal_time {
             ui.add(
                 egui::Slider::new(&mut sc.seconds, 0.1..=10.0)
+                    .clamping(egui::SliderClamping::Edits)
                     .logarithmic(true)
                     .text("s per method"),
             )
@@ -232,6 +237,7 @@ fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
         } else {
             ui.add(
                 egui::Slider::new(&mut sc.spp, 1..=4096)
+                    .clamping(egui::SliderClamping::Edits)
                     .logarithmic(true)
                     .text("spp"),
             )

@@ -228,6 +228,9 @@ pub fn show(
 
     ui.add(
         egui::Slider::new(&mut s.m, 1..=1_000_000)
+            // The range is the slider's, not a limit: a value set elsewhere (M exactly,
+            // a preset, `ris-lab export`) stays as it is.
+            .clamping(egui::SliderClamping::Edits)
             .logarithmic(true)
             .text("M"),
     )
@@ -245,12 +248,14 @@ pub fn show(
     });
     ui.add(
         egui::Slider::new(&mut s.n, 1_000..=100_000_000)
+            .clamping(egui::SliderClamping::Edits)
             .logarithmic(true)
             .text("N"),
     )
     .on_hover_text("Output samples per run (refined progressively up to this many).");
     ui.add(
         egui::Slider::new(&mut s.bins, 4..=crate::core::limits::BINS.max as usize)
+            .clamping(egui::SliderClamping::Edits)
             .logarithmic(true)
             .text("bins"),
     )
