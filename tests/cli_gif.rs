@@ -293,6 +293,13 @@ fn hostile_animation_flags_are_one_line_exit_2() {
     // An animation into a PNG name.
     let line = fails_one_line(&["export", "--out", png, "--animate-m", "1,2"]);
     assert_mentions(&line, &["GIF", ".gif"]);
+    // Any other name than .png or .gif (a .jpg would hold PNG data).
+    for name in ["fig.jpg", "fig", "fig.png.txt"] {
+        let other = out(name);
+        let line = fails_one_line(&["export", "--out", other.to_str().unwrap()]);
+        assert_mentions(&line, &[".png", ".gif"]);
+        assert!(!other.exists());
+    }
     // The merge step's flags outside the explainer, or a bug switch without the merge.
     let line = fails_one_line(&["export", "--out", png, "--view", "figure1", "--merge"]);
     assert_mentions(&line, &["--merge", "--view explainer", "figure1"]);
@@ -306,6 +313,20 @@ fn hostile_animation_flags_are_one_line_exit_2() {
         "wsum-as-weight",
     ]);
     assert_mentions(&line, &["--merge-bug", "add --merge"]);
+    // Merges that could not finish in the export's time: refused before any work.
+    let line = fails_one_line(&[
+        "export",
+        "--out",
+        png,
+        "--view",
+        "explainer",
+        "--merge",
+        "-m",
+        "1024",
+        "--draws",
+        "1e7",
+    ]);
+    assert_mentions(&line, &["merge candidates", "30720000000", "10^9"]);
     let line = fails_one_line(&["export", "--out", png, "--merge", "--merge-bug", "nope"]);
     assert_mentions(&line, &["nope"]);
     assert!(!path.exists());

@@ -144,10 +144,19 @@ fn animation(args: &ExportArgs) -> Result<Option<Animation>> {
         name: "animation".into(),
         reason,
     };
-    let gif_out = args
-        .out
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
+    let ext = args.out.extension().and_then(|e| e.to_str()).unwrap_or("");
+    let gif_out = ext.eq_ignore_ascii_case("gif");
+    if !gif_out && !ext.eq_ignore_ascii_case("png") {
+        return Err(CoreError::Parameter {
+            name: "--out".into(),
+            reason: format!(
+                "{} would hold PNG data under another name: name a .png (a picture) or a \
+                 .gif (an animation)",
+                args.out.display()
+            ),
+        }
+        .into());
+    }
     let a = match (&args.animate_m, args.animate) {
         (Some(_), true) => {
             return Err(refuse("give --animate-m or --animate, not both".into()).into());
@@ -247,6 +256,9 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     if s.view == ViewKind::Explainer {
         limits::EXPLAINER_M.check(s.m)?;
         s.views.explainer.start_draws = args.draws;
+        if args.merge {
+            limits::merge_candidates(s.m, args.draws)?;
+        }
         s.views.explainer.merge = args.merge;
         s.views.explainer.merge_bugs.count_unsupported =
             args.merge_bug.contains(&MergeBugArg::CountUnsupported);

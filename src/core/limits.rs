@@ -229,6 +229,24 @@ pub const DRAWS: CountLimit = CountLimit {
     why: "the explainer draws one output at a time for teaching",
 };
 
+/// Candidates the explainer's merges draw before an exported picture (three inputs of M
+/// each per merge).
+pub const MERGE_CANDIDATES: CountLimit = CountLimit {
+    name: "merge candidates (3 × M × merges)",
+    min: 1,
+    max: 1_000_000_000,
+    why: "a merge records every candidate of its three inputs for the picture (some 40 ns \
+          each): 10⁹ take about 40 s, 10⁵ merges at M = 1024 more than any lesson shows",
+};
+
+/// `merges` merges of three inputs of `m` candidates each, within [`MERGE_CANDIDATES`].
+pub fn merge_candidates(m: u64, merges: u64) -> Result<u64> {
+    match m.checked_mul(3).and_then(|c| c.checked_mul(merges)) {
+        Some(c) => MERGE_CANDIDATES.check(c),
+        None => Err(MERGE_CANDIDATES.refuse(format!("3 × {} × {}", Count(m), Count(merges)))),
+    }
+}
+
 /// Candidates per draw in the explainer (one block of batch SIR).
 pub const EXPLAINER_M: CountLimit = CountLimit {
     name: "M",
