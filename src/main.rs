@@ -128,6 +128,13 @@ fn refusal_line(e: &clap::Error) -> String {
             .to_string();
     };
     let value = ris_lab::core::expr::shorten(&value);
+    // A value outside a fixed set of choices: say the choices.
+    if let Some(ContextValue::Strings(valid)) = e.get(ContextKind::ValidValue) {
+        return format!(
+            "error: invalid value '{value}' for '{arg}': expected one of {}",
+            valid.join(", ")
+        );
+    }
     match std::error::Error::source(e) {
         Some(why) => format!("error: invalid value '{value}' for '{arg}': {why}"),
         None => {

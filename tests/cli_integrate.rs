@@ -248,9 +248,18 @@ fn bad_integrate_inputs_exit_2_with_one_error_line() {
     fails_one_line(&with(&["--f", "x+"]), &["x+"]);
     fails_one_line(&with(&["--proposal", "gauss:0,-1"]), &["gauss:0,-1"]);
     fails_one_line(&with(&["--domain", "2,1"]), &["[2, 1]"]);
-    // Unknown values are found by the argument parser, which adds usage hints.
-    let e = fails(&with(&["--method", "nope"]));
-    assert!(e.contains("nope"), "{e}");
+    // An unknown choice is one line that names the choices.
+    fails_one_line(
+        &with(&["--method", "nope"]),
+        &[
+            "nope",
+            "--method",
+            "expected one of",
+            "uniform",
+            "is",
+            "ris",
+        ],
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
