@@ -16,6 +16,17 @@ use crate::core::merge::{MergeBugs, Merger};
 /// One colour per input, from the palette (none is the target's or the merged sample's).
 const INPUT_COLORS: [Color32; 3] = [style::REDDISH_PURPLE, style::ORANGE, style::BLUISH_GREEN];
 
+/// A number of the panel: four decimals between 10⁻³ and 10⁶, else four significant digits
+/// with an exponent (never hundreds of digits on a domain of ±10³⁰⁰, never 0.0000 for a
+/// value of 10⁻³⁰⁰).
+fn f4(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// One input as drawn: its candidates (x, w) and its kept sample.
 type InputMarks = (Vec<[f64; 2]>, Option<(f64, f64)>);
 
@@ -257,11 +268,11 @@ pub fn show(
             for (q, (input, step)) in d.inputs.iter().zip(&d.steps).enumerate() {
                 ui.label(RichText::new(&input.label).color(INPUT_COLORS[q % 3]));
                 ui.label(mono(input.m.to_string()));
-                ui.label(mono(format!("{:.4}", input.w_sum)));
+                ui.label(mono(f4(input.w_sum)));
                 match input.sample() {
                     Some((y, w)) => {
-                        ui.label(mono(format!("{y:.4}")));
-                        ui.label(mono(format!("{w:.4}")));
+                        ui.label(mono(f4(y)));
+                        ui.label(mono(f4(w)));
                     }
                     None => {
                         ui.label("none");
@@ -275,9 +286,9 @@ pub fn show(
                     "nothing to add".to_string()
                 } else {
                     format!(
-                        "keep with {:.4}/{:.4} = {:.3}; u = {:.3} → {}",
-                        step.weight,
-                        step.w_sum,
+                        "keep with {}/{} = {:.3}; u = {:.3} → {}",
+                        f4(step.weight),
+                        f4(step.w_sum),
                         step.p_keep,
                         step.u,
                         if step.kept_new { "kept" } else { "not kept" }
@@ -289,19 +300,22 @@ pub fn show(
     match d.sample {
         Some((y, q, stored)) => {
             ui.label(mono(format!(
-                "merged: y = {y:.4} from input {}, w_sum = {:.4}, stored weight {stored:.4}, \
-                 P(y) = {stored:.4}/{:.4} = {:.4}, W = w(y)/(P(y) g(y)) = {:.4}{}, f(y)·W = {:.4}",
+                "merged: y = {} from input {}, w_sum = {}, stored weight {}, \
+                 P(y) = {}/{} = {:.4}, W = w(y)/(P(y) g(y)) = {}{}, f(y)·W = {}",
+                f4(y),
                 q + 1,
-                d.w_sum,
-                d.w_sum,
+                f4(d.w_sum),
+                f4(stored),
+                f4(stored),
+                f4(d.w_sum),
                 d.p_selected,
-                d.ucw,
+                f4(d.ucw),
                 if bugs.wsum_as_weight {
                     ""
                 } else {
                     " (= w_sum / g(y))"
                 },
-                d.estimate
+                f4(d.estimate)
             )));
         }
         None => {
@@ -313,8 +327,9 @@ pub fn show(
         Some(e) if se.is_finite() && se > 0.0 => {
             let z = (mean - e) / se;
             format!(
-                "; bias {:+.4} = {z:+.1} standard errors{}",
-                mean - e,
+                "; bias {}{} = {z:+.1} standard errors{}",
+                if mean >= e { "+" } else { "" },
+                f4(mean - e),
                 if z.abs() > 5.0 {
                     if z < 0.0 {
                         " — darker than ∫f: biased"
@@ -329,14 +344,11 @@ pub fn show(
         _ => String::new(),
     };
     ui.label(mono(format!(
-        "{} merges: mean estimate {mean:.4} ± {}; ∫f = {}{verdict}",
+        "{} merges: mean estimate {} ± {}; ∫f = {}{verdict}",
         merger.draws(),
-        if se.is_finite() {
-            format!("{se:.4}")
-        } else {
-            "—".into()
-        },
-        exact.map_or("unknown".to_string(), |e| format!("{e:.4}")),
+        f4(mean),
+        if se.is_finite() { f4(se) } else { "—".into() },
+        exact.map_or("unknown".to_string(), f4),
     )));
     let (a, b) = (merger.problem().domain.a(), merger.problem().domain.b());
     let target = &merger.problem().target;
