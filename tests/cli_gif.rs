@@ -190,19 +190,17 @@ fn merge_step_exports_and_animates() {
     if !can_render() {
         return;
     }
-    let size = ["--width", "1024", "--height", "640", "-m", "8"];
-    let png = |name: &str, extra: &[&str]| {
-        let path = out(name);
-        let mut args = vec![
-            "export",
-            "--view",
-            "explainer",
-            "--out",
-            path.to_str().unwrap(),
-        ];
-        args.extend_from_slice(&size);
+    // The Explainer at 1024×640 (where the merge panel's numbers show) into `path`.
+    let export = |path: &PathBuf, extra: &[&str]| {
+        let mut args = vec!["export", "--view", "explainer", "--out"];
+        args.push(path.to_str().unwrap());
+        args.extend_from_slice(&["--width", "1024", "--height", "640", "-m", "8"]);
         args.extend_from_slice(extra);
         common::ok(&args);
+    };
+    let png = |name: &str, extra: &[&str]| {
+        let path = out(name);
+        export(&path, extra);
         let img = image::open(&path).unwrap().to_rgba8();
         std::fs::remove_file(&path).unwrap();
         img
@@ -225,19 +223,7 @@ fn merge_step_exports_and_animates() {
         "--merge-bug changed nothing"
     );
     let gif = out("merge.gif");
-    let mut args = vec![
-        "export",
-        "--view",
-        "explainer",
-        "--merge",
-        "--animate",
-        "--draws",
-        "6",
-        "--out",
-        gif.to_str().unwrap(),
-    ];
-    args.extend_from_slice(&size);
-    common::ok(&args);
+    export(&gif, &["--merge", "--animate", "--draws", "6"]);
     assert_eq!(decode(&gif).0, 6);
     let d = mean_diff(&merged, &last_frame(&gif));
     assert!(
@@ -300,34 +286,39 @@ fn hostile_animation_flags_are_one_line_exit_2() {
         assert_mentions(&line, &[".png", ".gif"]);
         assert!(!other.exists());
     }
-    // The merge step's flags outside the explainer, or a bug switch without the merge.
-    let line = fails_one_line(&["export", "--out", png, "--view", "figure1", "--merge"]);
-    assert_mentions(&line, &["--merge", "--view explainer", "figure1"]);
-    let line = fails_one_line(&[
-        "export",
-        "--out",
-        png,
-        "--view",
-        "explainer",
-        "--merge-bug",
-        "wsum-as-weight",
-    ]);
-    assert_mentions(&line, &["--merge-bug", "add --merge"]);
-    // Merges that could not finish in the export's time: refused before any work.
-    let line = fails_one_line(&[
-        "export",
-        "--out",
-        png,
-        "--view",
-        "explainer",
-        "--merge",
-        "-m",
-        "1024",
-        "--draws",
-        "1e7",
-    ]);
-    assert_mentions(&line, &["merge candidates", "30720000000", "10^9"]);
-    let line = fails_one_line(&["export", "--out", png, "--merge", "--merge-bug", "nope"]);
-    assert_mentions(&line, &["nope"]);
+    // Into a .png: the merge step's flags outside the explainer, a bug switch without the
+    // merge, merges that could not finish in the export's time (refused before any work),
+    // an unknown bug.
+    let png_cases: &[(&[&str], &[&str])] = &[
+        (
+            &["--view", "figure1", "--merge"],
+            &["--merge", "--view explainer", "figure1"],
+        ),
+        (
+            &["--view", "explainer", "--merge-bug", "wsum-as-weight"],
+            &["--merge-bug", "add --merge"],
+        ),
+        (
+            &[
+                "--view",
+                "explainer",
+                "--merge",
+                "-m",
+                "1024",
+                "--draws",
+                "1e7",
+            ],
+            &["merge candidates", "30720000000", "10^9"],
+        ),
+        (
+            &["--merge", "--merge-bug", "nope"],
+            &["nope", "expected one of"],
+        ),
+    ];
+    for (extra, words) in png_cases {
+        let mut args = vec!["export", "--out", png];
+        args.extend_from_slice(extra);
+        assert_mentions(&fails_one_line(&args), words);
+    }
     assert!(!path.exists());
 }
