@@ -796,7 +796,7 @@ fn snapshot_explainer_merge() {
     };
     h.run_steps(2);
     if let Some(Some(Ok(m))) = Some(h.state_mut().views.explainer.merge.engine.as_mut()) {
-        m.run(500).unwrap();
+        m.run(500, None).unwrap();
     }
     h.run_steps(4);
     assert_eq!(h.state().shown_status().error, None);
@@ -1208,7 +1208,7 @@ fn the_merge_step_merges_and_its_bug_switches_darken() {
     assert!(bugs.count_unsupported);
     // Many merges with the bug: the running estimate is darker than ∫f (measured in the core).
     if let Some(Some(Ok(m))) = Some(h.state_mut().views.explainer.merge.engine.as_mut()) {
-        m.run(20_000).unwrap();
+        m.run(20_000, None).unwrap();
         let (mean, se) = m.estimate();
         let exact = 1.0 + 3.0 * std::f64::consts::PI / 16.0;
         assert!((mean - exact) / se < -10.0, "{mean} ± {se}");

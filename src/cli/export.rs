@@ -147,14 +147,14 @@ fn animation(args: &ExportArgs) -> Result<Option<Animation>> {
     let ext = args.out.extension().and_then(|e| e.to_str()).unwrap_or("");
     let gif_out = ext.eq_ignore_ascii_case("gif");
     if !gif_out && !ext.eq_ignore_ascii_case("png") {
-        return Err(CoreError::Parameter {
-            name: "--out".into(),
-            reason: format!(
+        return Err(CoreError::parameter(
+            "--out",
+            format!(
                 "{} would hold PNG data under another name: name a .png (a picture) or a \
                  .gif (an animation)",
                 args.out.display()
             ),
-        }
+        )
         .into());
     }
     let a = match (&args.animate_m, args.animate) {
@@ -237,20 +237,20 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     s.views.distribution.show_kde = args.kde;
     s.method = args.method.into();
     if (args.merge || !args.merge_bug.is_empty()) && s.view != ViewKind::Explainer {
-        return Err(CoreError::Parameter {
-            name: "merge".into(),
-            reason: format!(
+        return Err(CoreError::parameter(
+            "merge",
+            format!(
                 "--merge and --merge-bug work with --view explainer, not {}",
                 args.view.cli_name()
             ),
-        }
+        )
         .into());
     }
     if !args.merge_bug.is_empty() && !args.merge {
-        return Err(CoreError::Parameter {
-            name: "merge-bug".into(),
-            reason: "--merge-bug reproduces a bug of the merge step: add --merge".into(),
-        }
+        return Err(CoreError::parameter(
+            "merge-bug",
+            "--merge-bug reproduces a bug of the merge step: add --merge",
+        )
         .into());
     }
     if s.view == ViewKind::Explainer {

@@ -299,12 +299,21 @@ impl Merger {
             .ok_or_else(|| CoreError::parameter("merge", "no merge"))
     }
 
-    /// `k` more merges.
-    pub fn run(&mut self, k: u64) -> Result<()> {
-        for _ in 0..k {
+    /// Up to `k` more merges, stopping after `budget` when given (as [`Explainer::run`]
+    /// does); returns how many were made.
+    ///
+    /// [`Explainer::run`]: crate::core::explainer::Explainer::run
+    pub fn run(&mut self, k: u64, budget: Option<std::time::Duration>) -> Result<u64> {
+        let start = std::time::Instant::now();
+        let mut done = 0;
+        while done < k {
             self.next_merge()?;
+            done += 1;
+            if budget.is_some_and(|b| start.elapsed() >= b) {
+                break;
+            }
         }
-        Ok(())
+        Ok(done)
     }
 }
 
@@ -330,7 +339,7 @@ mod tests {
 
     fn z_score(bugs: MergeBugs) -> f64 {
         let mut m = Merger::new(problem(), 4, bugs, 11).unwrap();
-        m.run(100_000).unwrap();
+        m.run(100_000, None).unwrap();
         let (mean, se) = m.estimate();
         (mean - EXACT) / se
     }

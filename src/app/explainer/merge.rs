@@ -103,16 +103,12 @@ impl MergeState {
             Merger::new(Problem::clone(p), m, bugs, seed)
                 .map_err(|e| e.to_string())
                 .and_then(|mut merger| {
-                    let began = Instant::now();
-                    for made in 0..start {
-                        if budget.is_some_and(|b| began.elapsed() >= b) {
-                            return Err(format!(
-                                "only {made} of the {start} merges fit in the time allowed \
-                                 ({:.1} s)",
-                                budget.unwrap_or_default().as_secs_f64()
-                            ));
-                        }
-                        merger.next_merge().map_err(|e| e.to_string())?;
+                    let made = merger.run(start, budget).map_err(|e| e.to_string())?;
+                    if made < start {
+                        return Err(format!(
+                            "only {made} of the {start} merges fit in the time allowed ({:.1} s)",
+                            budget.unwrap_or_default().as_secs_f64()
+                        ));
                     }
                     Ok(merger)
                 }),
@@ -123,7 +119,7 @@ impl MergeState {
     pub fn advance(&mut self, k: u64) -> Result<u64, String> {
         self.playing = false;
         match &mut self.engine {
-            Some(Ok(m)) => m.run(k).map(|_| k).map_err(|e| e.to_string()),
+            Some(Ok(m)) => m.run(k, None).map_err(|e| e.to_string()),
             Some(Err(e)) => Err(e.clone()),
             None => Err("the merge has not started".into()),
         }
