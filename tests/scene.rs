@@ -535,6 +535,15 @@ fn reuse(spatial: Option<(u32, u32, u32)>, temporal: bool, visibility: bool, mis
         temporal: temporal.then_some(20.0),
         visibility,
         mis,
+        visibility_cache: 0,
+    }
+}
+
+/// `r` with a visibility cache of `bins` bins per light.
+fn cached(r: Reuse, bins: u32) -> Reuse {
+    Reuse {
+        visibility_cache: bins,
+        ..r
     }
 }
 
@@ -637,4 +646,84 @@ fn frame_error_is_the_error_of_one_sample() {
     assert!((s.frame_mse - want).abs() <= 1e-12 * want);
     // One sample's error is far larger than the 400-sample mean's.
     assert!(s.frame_mse > 50.0 * s.mse, "{} vs {}", s.frame_mse, s.mse);
+}
+
+/// The visibility cache changes which samples are drawn, not what they are worth: every
+/// unbiased setting stays unbiased with it, after enough frames for the cache to have
+/// learned (128 frames). Temporal reuse is the case to watch: its reservoirs carry samples
+/// whose own shadow rays taught the cache, so its MIS weights must not read the cache.
+/// Threshold as in [`restir_unbiased_modes_are_unbiased_and_uniform_weights_darken`]: four
+/// more configurations keep the chance of a false failure of both tests under 10⁻⁶.
+/// A wrong unbiased contribution weight (W = Σw / (M p̂) without the cache's estimate in
+/// p̂) fails here with t ≈ −163 on penumbra; MIS weights that read the cache under temporal
+/// reuse give t ≈ +5 on many-lights (against +1.2), a bias this test can only just see.
+#[test]
+fn restir_with_a_visibility_cache_is_unbiased() {
+    let penumbra = Scene::builtin("penumbra").unwrap();
+    let many = Scene::builtin("many-lights").unwrap();
+    let configs = [
+        (
+            &penumbra,
+            cached(reuse(None, false, false, Mis::Pairwise), 8),
+        ),
+        (
+            &penumbra,
+            cached(reuse(Some((3, 8, 2)), true, true, Mis::Balance), 8),
+        ),
+        (
+            &many,
+            cached(reuse(Some((2, 4, 1)), false, false, Mis::Pairwise), 4),
+        ),
+        (
+            &many,
+            cached(reuse(Some((2, 8, 1)), true, true, Mis::Pairwise), 4),
+        ),
+    ];
+    for (k, (scene, r)) in configs.into_iter().enumerate() {
+        let t = restir_bias_t(scene, r, 32, 128, 70 + k as u64);
+        eprintln!("{} with {}: t = {t:.2}", scene.name, r.label());
+        assert!(
+            t.abs() < RESTIR_T,
+            "{} with {}: t = {t}",
+            scene.name,
+            r.label()
+        );
+    }
+}
+
+/// What the cache is for: on penumbra (one light, one occluder edge) a pixel learns which
+/// part of the light it sees, and after 1024 frames its image's error is at most 0.6 of
+/// that of the same rendering without the cache (measured 0.30 … 0.36 over three sets of
+/// seeds; 0.44 after 256 frames). Compared against the exact reference over the same
+/// frames, so a cache that learns nothing (a constant estimate: ratio 1) fails.
+#[test]
+fn the_visibility_cache_lowers_the_error_at_equal_frames() {
+    const FRAMES: u64 = 1024;
+    const BINS: u32 = 16;
+    const SEED: u64 = 900;
+    let scene = Scene::builtin("penumbra").unwrap();
+    let pixels = 64;
+    let reference = reference(&scene, pixels, &Control::new()).unwrap();
+    let mse_with = |bins: u32| {
+        let r = cached(reuse(None, false, false, Mis::Pairwise), bins);
+        let images: Vec<_> = (0..8)
+            .map(|run| {
+                render_with(
+                    &scene,
+                    Estimator::Restir,
+                    8,
+                    r,
+                    Goal::Samples(FRAMES),
+                    pixels,
+                    SEED + run,
+                    &Control::new(),
+                )
+                .unwrap()
+            })
+            .collect();
+        Scored::of_runs(images, &reference).unwrap().mse
+    };
+    let (without, with) = (mse_with(0), mse_with(BINS));
+    eprintln!("mse without the cache {without:.4e}, with 16 bins {with:.4e}");
+    assert!(with < 0.5 * without, "{with} vs {without}");
 }

@@ -329,6 +329,15 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
                 "Trace each initial sample's shadow ray before reuse, so occluded samples do not \
                  spread (the unbiased weights then trace rays from the neighbours too).",
             );
+        number(
+            ui,
+            "visibility cache bins",
+            &mut r.visibility_cache,
+            0..=64,
+            "Each pixel learns from its own shadow rays how visible each of this many pieces \
+             of every light is, and weighs candidates by it (0: off). Unbiased: the estimate \
+             is never 0.",
+        );
         egui::ComboBox::from_label("MIS weights")
             .selected_text(r.mis.name())
             .show_ui(ui, |ui| {

@@ -199,6 +199,7 @@ pub mod parse {
         image_side => limits::IMAGE_SIDE,
         occluders => limits::OCCLUDERS,
         runs => limits::RUNS,
+        visibility_cache => limits::VISIBILITY_CACHE_BINS,
         frame_delay => limits::FRAME_DELAY_MS,
     }
 

@@ -77,6 +77,11 @@ pub struct ReuseArgs {
     #[arg(long, value_parser = |s: &str| s.parse::<Mis>().map_err(|e| e.to_string()),
           default_value = "pairwise")]
     pub mis: Mis,
+    /// ReSTIR's visibility cache: each pixel learns, from its own shadow rays, how visible
+    /// each of BINS pieces of every light is, and its resampling targets weigh candidates by
+    /// that (0: off). Unbiased with any settings.
+    #[arg(long, value_parser = parse::visibility_cache, value_name = "BINS", default_value = "0")]
+    pub visibility_cache: u64,
 }
 
 impl ReuseArgs {
@@ -86,6 +91,7 @@ impl ReuseArgs {
             temporal: (self.temporal == Switch::On).then_some(self.confidence_cap),
             visibility: self.visibility_reuse == Switch::On,
             mis: self.mis,
+            visibility_cache: self.visibility_cache as u32,
         }
     }
 }

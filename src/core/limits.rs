@@ -434,6 +434,22 @@ pub const REUSE_ITERATIONS: CountLimit = CountLimit {
           sample across the receiver",
 };
 
+/// Bins per light of ReSTIR's visibility cache (0: no cache).
+pub const VISIBILITY_CACHE_BINS: CountLimit = CountLimit {
+    name: "visibility cache bins",
+    min: 0,
+    max: 1024,
+    why: "finer bins than a light's shadow pattern only learn more slowly",
+};
+
+/// Cells of a ReSTIR visibility cache: pixels × lights × bins per light.
+pub const VISIBILITY_CACHE_CELLS: CountLimit = CountLimit {
+    name: "visibility cache cells (pixels × lights × bins)",
+    min: 0,
+    max: 1 << 22,
+    why: "each cell holds 17 bytes (68 MiB at most), and a pass keeps a copy to fall back on",
+};
+
 /// The confidence cap of temporal reuse, in multiples of M.
 pub const CONFIDENCE_CAP: RealLimit = RealLimit {
     name: "confidence cap",

@@ -70,7 +70,7 @@ const RESTIR_GOAL: f64 = 6.0;
 fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()> {
     use ris_lab::core::estimators::Estimator;
     use ris_lab::core::scene::{
-        Goal, Mis, Reuse, Scored, Spatial, reference, render_with, run_seed,
+        DEFAULT_CONFIDENCE_CAP, Goal, Mis, Reuse, Scored, Spatial, reference, render_with, run_seed,
     };
     const RUNS: u64 = 4;
     let control = super::super::control();
@@ -105,6 +105,7 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
         temporal: None,
         visibility: true,
         mis: Mis::Pairwise,
+        visibility_cache: 0,
     };
     let mut configs = vec![("no reuse (= RIS)", plain)];
     for (k, r, it) in [
@@ -166,8 +167,48 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
             ..Reuse::default()
         },
     ));
+    let mut configs: Vec<(&str, u64, Reuse)> =
+        configs.into_iter().map(|(what, r)| (what, 8, r)).collect();
+    let no_reuse = Reuse {
+        spatial: None,
+        visibility: false,
+        ..plain
+    };
+    configs.push(("no reuse (= RIS)", 32, no_reuse));
+    // The visibility cache: visibility-aware targets without more shadow rays.
+    for (m, bins) in [(16, 16), (32, 8), (32, 16), (64, 16)] {
+        configs.push((
+            "visibility cache",
+            m,
+            Reuse {
+                visibility_cache: bins,
+                ..no_reuse
+            },
+        ));
+    }
+    for (m, k, radius) in [(16, 4, 2), (32, 2, 2), (32, 2, 8)] {
+        configs.push((
+            "cache + spatial",
+            m,
+            Reuse {
+                spatial: sp(k, radius, 1),
+                visibility_cache: 16,
+                ..no_reuse
+            },
+        ));
+    }
+    configs.push((
+        "cache + temporal",
+        32,
+        Reuse {
+            temporal: Some(DEFAULT_CONFIDENCE_CAP),
+            visibility: true,
+            visibility_cache: 16,
+            ..no_reuse
+        },
+    ));
     println!(
-        "\nReSTIR at equal time ({} s per run, {RUNS} runs each, M = 8; efficiency = 1 / (MSE of \
+        "\nReSTIR at equal time ({} s per run, {RUNS} runs each; efficiency = 1 / (MSE of \
          the final images · seconds); bias/se is Student's t with {} degrees of freedom \
          over runs with seeds of their own, so |t| < 10 is no evidence of bias (P(|t| > 10) ≈ \
          0.2 % per row); `frame vs IS` compares one frame's error · time, what \
@@ -178,19 +219,20 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
     let is = score(Estimator::Is, 1, plain, 0)?;
     let (is_eff, is_frame) = (is.efficiency, is.frame_efficiency);
     println!(
-        "{:<24} {:<52} {:>11} {:>8} {:>7} {:>7} {:>12}",
-        "", "settings", "mse", "bias/se", "frames", "vs IS", "frame vs IS"
+        "{:<24} {:>3} {:<62} {:>11} {:>8} {:>7} {:>7} {:>12}",
+        "", "M", "settings", "mse", "bias/se", "frames", "vs IS", "frame vs IS"
     );
     let mut best: Option<(f64, String)> = None;
     let mut best_frame: Option<(f64, String)> = None;
-    for (row, (what, reuse)) in configs.into_iter().enumerate() {
-        let s = score(Estimator::Restir, 8, reuse, row as u64 + 1)?;
+    for (row, (what, m, reuse)) in configs.into_iter().enumerate() {
+        let s = score(Estimator::Restir, m, reuse, row as u64 + 1)?;
         let vs = s.efficiency_vs(is_eff);
         let frame = s.frame_efficiency_vs(is_frame);
         let t = s.bias_se.filter(|se| *se > 0.0).map(|se| s.bias / se);
         println!(
-            "{:<24} {:<52} {:>11.4e} {:>8} {:>7} {:>7} {:>12}",
+            "{:<24} {:>3} {:<62} {:>11.4e} {:>8} {:>7} {:>7} {:>12}",
             what,
+            m,
             reuse.label(),
             s.mse,
             t.map(|t| format!("{t:+.2}")).unwrap_or_else(|| "-".into()),
@@ -204,13 +246,13 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
             && let Some(v) = frame
             && best_frame.as_ref().is_none_or(|(b, _)| v > *b)
         {
-            best_frame = Some((v, reuse.label()));
+            best_frame = Some((v, format!("M = {m} · {}", reuse.label())));
         }
         if reuse.mis.unbiased()
             && let Some(v) = vs
             && best.as_ref().is_none_or(|(b, _)| v > *b)
         {
-            best = Some((v, reuse.label()));
+            best = Some((v, format!("M = {m} · {}", reuse.label())));
         }
     }
     if let Some((v, label)) = best {

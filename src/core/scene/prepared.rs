@@ -85,20 +85,50 @@ pub(super) struct Scratch {
 }
 
 /// The RIS candidates of receiver point `x` as [`Blocks`] for [`select_batch`]: an item is
-/// the point and the index of its light.
+/// the point, the index of its light and its place t ∈ [0, 1) along the light. With a
+/// `guide` (a [`super::restir`] visibility cache's row for x) each weight is multiplied by
+/// the guide's estimate of the candidate's visibility.
 pub(super) struct SceneBlocks<'a> {
     pub(super) prepared: &'a Prepared,
     pub(super) x: Point,
     pub(super) s: &'a mut Scratch,
+    pub(super) guide: Option<Guide<'a>>,
+}
+
+/// Estimated visibilities of the lights from one receiver point: `bins` cells per light,
+/// light-major.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Guide<'a> {
+    pub(super) cells: &'a [f64],
+    pub(super) bins: usize,
+}
+
+impl Guide<'_> {
+    /// The cell of place t on `light`.
+    #[inline]
+    pub(super) fn cell(bins: usize, light: u32, t: f64) -> usize {
+        light as usize * bins + ((t * bins as f64) as usize).min(bins - 1)
+    }
+
+    #[inline]
+    pub(super) fn at(&self, light: u32, t: f64) -> f64 {
+        self.cells[Self::cell(self.bins, light, t)]
+    }
 }
 
 impl Blocks for SceneBlocks<'_> {
-    type Item = (Point, u32);
+    type Item = (Point, u32, f64);
 
     fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()> {
         self.s.pairs.resize(2 * n, 0.0);
         rng.fill_uniforms(&mut self.s.pairs);
         self.prepared.candidates(self.x, self.s);
+        if let Some(g) = self.guide {
+            let s = &mut *self.s;
+            for (j, w) in s.ws.iter_mut().enumerate() {
+                *w *= g.at(s.picks[j], s.pairs[2 * j + 1]);
+            }
+        }
         Ok(())
     }
 
@@ -106,8 +136,11 @@ impl Blocks for SceneBlocks<'_> {
         &self.s.ws
     }
 
-    fn item(&self, k: usize) -> ((Point, u32), f64) {
-        ((self.s.ys[k], self.s.picks[k]), self.s.ws[k])
+    fn item(&self, k: usize) -> ((Point, u32, f64), f64) {
+        (
+            (self.s.ys[k], self.s.picks[k], self.s.pairs[2 * k + 1]),
+            self.s.ws[k],
+        )
     }
 }
 
@@ -260,6 +293,7 @@ impl Prepared {
                         prepared: self,
                         x,
                         s,
+                        guide: None,
                     },
                     m,
                     rng,
@@ -267,7 +301,7 @@ impl Prepared {
                 )?;
                 tally.candidates += m;
                 match sel.item {
-                    Some((y, _)) if self.visible(x, y, tally) => sel.mean_weight,
+                    Some((y, _, _)) if self.visible(x, y, tally) => sel.mean_weight,
                     Some(_) => 0.0,
                     None => {
                         tally.nulls += 1;

@@ -175,6 +175,13 @@ impl Renderer {
     /// The same rendering with ReSTIR's reuse settings `reuse` (checked).
     pub fn with_reuse(mut self, reuse: Reuse) -> Result<Renderer> {
         reuse.check()?;
+        if reuse.visibility_cache > 0 {
+            restir::cache_cells(
+                self.moments.len(),
+                self.prepared.lights.len(),
+                reuse.visibility_cache,
+            )?;
+        }
         self.reuse = reuse;
         Ok(self)
     }

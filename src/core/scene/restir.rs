@@ -29,6 +29,15 @@
 //!   counts c_j and c_0/n. The weights add up to 1 wherever T_0 > 0, which covers the
 //!   integrand, so the result is unbiased; with equal targets m_q = c_q / Σc.
 //!
+//! A *visibility cache* ([`VisCache`], `Reuse::visibility_cache` bins per light) makes the
+//! targets visibility-aware without more shadow rays: each pixel counts how many of its own
+//! shadow rays into each bin of each light were unoccluded, and its targets, those of the
+//! initial RIS and of every combination, are p̂_i · Ṽ_i with Ṽ_i the cache's estimate, never
+//! 0. A result is unbiased for any resampling target that is positive on the integrand's
+//! support (the target cancels from its expectation), so the cache only has to stay out of
+//! the MIS weights where they would depend on the samples they weigh: under temporal reuse
+//! (see [`Frame::cache_in_mis`]).
+//!
 //! Frames are sequential (each needs the previous one); inside a frame, pixels are processed
 //! in fixed groups of [`PIXEL_GROUP`] with their own random streams, so a rendering depends
 //! only on the seed and the number of frames, never on the threads or the pass sizes.
@@ -42,7 +51,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Scene;
 use super::geometry::Point;
-use super::prepared::{Prepared, SceneBlocks, Scratch, Tally};
+use super::prepared::{Guide, Prepared, SceneBlocks, Scratch, Tally};
 use crate::core::error::{CoreError, Result};
 use crate::core::limits;
 use crate::core::parallel::{ChunkRng, Control, chunk_rng};
@@ -159,18 +168,23 @@ pub struct Reuse {
     /// Trace each initial sample's shadow ray before reuse.
     pub visibility: bool,
     pub mis: Mis,
+    /// Bins per light of a visibility cache whose estimates multiply the resampling
+    /// targets (0: off).
+    pub visibility_cache: u32,
 }
 
 /// The course's default confidence cap (20 × M).
 pub const DEFAULT_CONFIDENCE_CAP: f64 = 20.0;
 
 impl Default for Reuse {
-    /// Two neighbours within 8 pixels, once per pass, pairwise MIS; no temporal reuse and no
-    /// visibility reuse. On `many-lights` (`ris-lab bench --scene`) no unbiased setting beat
-    /// RIS at equal time: shadow rays cost 36 candidates there, visibility-aware reuse
-    /// needs two more rays per neighbour, and temporal reuse of a still scene re-weights the
-    /// same candidates while it correlates the passes. This one costs no extra ray and came
-    /// within the noise of the best.
+    /// Two neighbours within 8 pixels, once per pass, pairwise MIS; no temporal reuse, no
+    /// visibility reuse and no visibility cache. On `many-lights` (`ris-lab bench --scene`)
+    /// no unbiased setting without the cache beat RIS at equal time: shadow rays cost some
+    /// 40 candidates there, visibility-aware reuse needs two more rays per neighbour, and
+    /// temporal reuse of a still scene re-weights the same candidates while it correlates
+    /// the passes. This one costs no extra ray and came within the noise of the best. The
+    /// cache is off because it pays from M ≈ 16 and needs frames to learn, while the
+    /// scene's default M is 8.
     fn default() -> Self {
         Reuse {
             spatial: Some(Spatial {
@@ -181,6 +195,7 @@ impl Default for Reuse {
             temporal: None,
             visibility: false,
             mis: Mis::Pairwise,
+            visibility_cache: 0,
         }
     }
 }
@@ -196,6 +211,7 @@ impl Reuse {
         if let Some(cap) = self.temporal {
             limits::CONFIDENCE_CAP.check(cap)?;
         }
+        limits::VISIBILITY_CACHE_BINS.check(self.visibility_cache as u64)?;
         Ok(())
     }
 
@@ -215,6 +231,9 @@ impl Reuse {
         if self.visibility {
             parts.push("visibility".to_string());
         }
+        if self.visibility_cache > 0 {
+            parts.push(format!("cache {}", self.visibility_cache));
+        }
         parts.push(self.mis.name().to_string());
         parts.join(" · ")
     }
@@ -230,6 +249,8 @@ impl Reuse {
 pub(super) struct Res {
     y: Point,
     light: u32,
+    /// The sample's place along its light, in [0, 1).
+    t: f64,
     /// The unbiased contribution weight (0: no sample, or it was found occluded).
     w: f64,
     /// Confidence: the candidates this reservoir stands for.
@@ -248,6 +269,104 @@ struct Input {
 pub(super) struct History {
     /// The final reservoir of every pixel in the last frame (empty before the first).
     prev: Vec<Res>,
+    /// The visibility cache, as the frames so far have taught it (None: off).
+    cache: Option<VisCache>,
+}
+
+/// A shadow ray's outcome from a pixel: the light, the place along it, visible or not.
+type Obs = Option<(u32, f64, bool)>;
+
+/// Learned visibility (a *visibility cache*): for each pixel, light and bin along the light,
+/// the shadow rays the pixel has traced into the bin and how many of them were unoccluded,
+/// the same counts for the pixel's tile of [`CACHE_TILE`] pixels, and an estimate of the
+/// bin's visibility from them. Every shadow ray of a frame teaches the cache after the
+/// frame, so a frame's targets depend only on earlier frames.
+///
+/// The estimate is ε + (1 − ε)(lit + 2v)/(seen + 2) with v = (lit_tile + 1)/(seen_tile + 2):
+/// the tile's rate (Laplace's rule) is the prior, worth two rays of the pixel's own, so a
+/// pixel learns from its neighbours until it has seen enough itself (12 % less error after
+/// 4000 frames on many-lights than a prior of ½ alone). The floor ε = [`CACHE_FLOOR`] keeps
+/// it above 0: a target multiplied by it keeps the unshadowed target's support, which
+/// unbiased weights need, and a bin that was unlucky keeps being drawn.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(super) struct VisCache {
+    bins: usize,
+    lights: usize,
+    pixels: usize,
+    seen: Vec<u32>,
+    lit: Vec<u32>,
+    /// The same counts per tile of [`CACHE_TILE`] pixels.
+    tile_seen: Vec<u32>,
+    tile_lit: Vec<u32>,
+    est: Vec<f64>,
+}
+
+/// Pixels per tile of the visibility cache's prior.
+pub const CACHE_TILE: usize = 8;
+
+/// What the tile's rate weighs in a pixel's estimate, in rays of the pixel's own.
+const TILE_PRIOR_RAYS: f64 = 2.0;
+
+/// The visibility cache's lowest estimate.
+pub const CACHE_FLOOR: f64 = 0.05;
+
+impl VisCache {
+    fn new(bins: usize, lights: usize, pixels: usize) -> VisCache {
+        let cells = pixels * lights * bins;
+        VisCache {
+            bins,
+            lights,
+            pixels,
+            seen: vec![0; cells],
+            lit: vec![0; cells],
+            tile_seen: vec![0; pixels.div_ceil(CACHE_TILE) * lights * bins],
+            tile_lit: vec![0; pixels.div_ceil(CACHE_TILE) * lights * bins],
+            est: vec![Self::estimate(0, 0, 0.5); cells],
+        }
+    }
+
+    fn estimate(seen: u32, lit: u32, prior: f64) -> f64 {
+        let w = TILE_PRIOR_RAYS;
+        CACHE_FLOOR + (1.0 - CACHE_FLOOR) * (lit as f64 + w * prior) / (seen as f64 + w)
+    }
+
+    fn guide(&self, pixel: usize) -> Guide<'_> {
+        let row = pixel * self.lights * self.bins;
+        Guide {
+            cells: &self.est[row..row + self.lights * self.bins],
+            bins: self.bins,
+        }
+    }
+
+    fn observe(&mut self, pixel: usize, obs: Obs) {
+        if let Some((light, t, visible)) = obs {
+            let row = self.lights * self.bins;
+            let cell = Guide::cell(self.bins, light, t);
+            let tile = pixel / CACHE_TILE;
+            let tc = tile * row + cell;
+            self.tile_seen[tc] = self.tile_seen[tc].saturating_add(1);
+            self.tile_lit[tc] = self.tile_lit[tc].saturating_add(visible as u32);
+            let c = pixel * row + cell;
+            self.seen[c] = self.seen[c].saturating_add(1);
+            self.lit[c] = self.lit[c].saturating_add(visible as u32);
+            let prior = (self.tile_lit[tc] as f64 + 1.0) / (self.tile_seen[tc] as f64 + 2.0);
+            for p in tile * CACHE_TILE..((tile + 1) * CACHE_TILE).min(self.pixels) {
+                let c = p * row + cell;
+                self.est[c] = Self::estimate(self.seen[c], self.lit[c], prior);
+            }
+        }
+    }
+}
+
+/// The cells of a visibility cache of `bins` bins per light for `pixels` pixels and `lights`
+/// lights, within [`limits::VISIBILITY_CACHE_CELLS`].
+pub fn cache_cells(pixels: usize, lights: usize, bins: u32) -> Result<u64> {
+    limits::VISIBILITY_CACHE_BINS.check(bins as u64)?;
+    limits::VISIBILITY_CACHE_CELLS.check(
+        (pixels as u64)
+            .saturating_mul(lights as u64)
+            .saturating_mul(bins as u64),
+    )
 }
 
 /// What a frame needs to know.
@@ -257,9 +376,39 @@ struct Frame<'a> {
     m: u64,
     pixels: usize,
     control: &'a Control,
+    cache: Option<&'a VisCache>,
 }
 
 impl Frame<'_> {
+    /// The cache's estimate of the visibility of place t on `light` from pixel r (1 without).
+    fn est(&self, r: usize, light: u32, t: f64) -> f64 {
+        match self.cache {
+            Some(c) => c.guide(r).at(light, t),
+            None => 1.0,
+        }
+    }
+
+    /// Whether the MIS weights' targets carry the cache's estimates. A combination's result
+    /// is unbiased for any resampling target T_i > 0 on the support (T_i cancels out of its
+    /// expectation), but its MIS weights must not depend on the samples they weigh. With
+    /// temporal reuse the reservoirs carry samples whose own shadow rays taught the cache,
+    /// so there the MIS weights use the targets without it (read there, the cache biases
+    /// many-lights by +5 standard errors in `tests/scene.rs`); without temporal reuse every
+    /// sample of a frame is newer than the cache, and the cache makes better MIS weights
+    /// (a neighbour's sample that pixel i is not likely to see weighs less).
+    fn cache_in_mis(&self) -> bool {
+        self.cache.is_some() && self.reuse.temporal.is_none()
+    }
+
+    /// The cache's estimate in the MIS target of pixel r at q's sample (1 when not used).
+    fn mis_est(&self, r: usize, q: &Input) -> f64 {
+        if self.cache_in_mis() {
+            self.est(r, q.r.light, q.r.t)
+        } else {
+            1.0
+        }
+    }
+
     fn x(&self, i: usize) -> Point {
         Scene::pixel_centre(i, self.pixels)
     }
@@ -303,13 +452,14 @@ impl Frame<'_> {
         rng: &mut ChunkRng,
         s: &mut Scratch,
         tally: &mut Tally,
-    ) -> Result<Res> {
+    ) -> Result<(Res, Obs)> {
         let x = self.x(i);
         let sel = select_batch(
             &mut SceneBlocks {
                 prepared: self.p,
                 x,
                 s,
+                guide: self.cache.map(|c| c.guide(i)),
             },
             self.m,
             rng,
@@ -317,23 +467,31 @@ impl Frame<'_> {
         )?;
         tally.candidates += self.m;
         let c = self.m as f64;
-        let Some((y, light)) = sel.item else {
+        let Some((y, light, t)) = sel.item else {
             tally.nulls += 1;
-            return Ok(Res {
-                c,
-                ..Res::default()
-            });
+            return Ok((
+                Res {
+                    c,
+                    ..Res::default()
+                },
+                None,
+            ));
         };
-        let target = self.p.target(x, y, light);
+        let target = self.p.target(x, y, light) * self.est(i, light, t);
         let mut w = if target > 0.0 {
             sel.mean_weight / target
         } else {
             0.0
         };
-        if self.reuse.visibility && w > 0.0 && !self.p.visible(x, y, tally) {
-            w = 0.0;
+        let mut obs = None;
+        if self.reuse.visibility && w > 0.0 {
+            let visible = self.p.visible(x, y, tally);
+            obs = Some((light, t, visible));
+            if !visible {
+                w = 0.0;
+            }
         }
-        Ok(Res { y, light, w, c })
+        Ok((Res { y, light, t, w, c }, obs))
     }
 
     /// The resampling target of pixel `r` at the sample of input `q`. With visible targets
@@ -341,7 +499,7 @@ impl Frame<'_> {
     /// be visible from x_r: a reservoir with W > 0 only holds such samples).
     fn target(&self, r: usize, q: &Input, tally: &mut Tally) -> f64 {
         let x = self.x(r);
-        let t = self.p.target(x, q.r.y, q.r.light);
+        let t = self.p.target(x, q.r.y, q.r.light) * self.mis_est(r, q);
         if t > 0.0
             && self.reuse.visible_targets()
             && r != q.owner
@@ -408,7 +566,13 @@ impl Frame<'_> {
                     }
                 }
             };
-            ws[qi] = m * t_i * q.r.w;
+            // T_i carries the cache's estimate, here or already in the MIS targets.
+            let est = if self.cache_in_mis() {
+                1.0
+            } else {
+                self.est(i, q.r.light, q.r.t)
+            };
+            ws[qi] = m * t_i * est * q.r.w;
             total += ws[qi];
         }
         let base = Res {
@@ -435,10 +599,11 @@ impl Frame<'_> {
         };
         let q = &inputs[qi];
         // T_i(y) > 0 for the kept sample (its weight was positive), known without a new ray.
-        let t = self.p.target(self.x(i), q.r.y, q.r.light);
+        let t = self.p.target(self.x(i), q.r.y, q.r.light) * self.est(i, q.r.light, q.r.t);
         Res {
             y: q.r.y,
             light: q.r.light,
+            t: q.r.t,
             w: total / t,
             c: c_sum,
         }
@@ -461,19 +626,24 @@ impl Frame<'_> {
     }
 
     /// Pixel i's value of the frame: f(y) W = p̂_i(y) V_i(y) W.
-    fn shade(&self, i: usize, r: &Res, tally: &mut Tally) -> Result<f64> {
+    fn shade(&self, i: usize, r: &Res, tally: &mut Tally) -> Result<(f64, Obs)> {
         if !(r.w > 0.0) {
-            return Ok(0.0);
+            return Ok((0.0, None));
         }
         let x = self.x(i);
         let t = self.p.target(x, r.y, r.light);
         // With visible targets a kept sample is visible from x_i; otherwise trace the ray.
-        let visible = self.reuse.visible_targets() || self.p.visible(x, r.y, tally);
+        let (visible, obs) = if self.reuse.visible_targets() {
+            (true, None)
+        } else {
+            let v = self.p.visible(x, r.y, tally);
+            (v, Some((r.light, r.t, v)))
+        };
         let v = if visible { t * r.w } else { 0.0 };
         if !v.is_finite() {
             return Err(self.p.overflow(i, x, v));
         }
-        Ok(v)
+        Ok((v, obs))
     }
 }
 
@@ -489,35 +659,51 @@ pub(super) fn frame(
     history: &mut History,
     control: &Control,
 ) -> Result<(Vec<f64>, Tally)> {
+    if reuse.visibility_cache > 0 {
+        let bins = reuse.visibility_cache as usize;
+        let fits = matches!(&history.cache,
+            Some(c) if c.bins == bins && c.pixels == pixels && c.lights == p.lights.len());
+        if !fits {
+            cache_cells(pixels, p.lights.len(), reuse.visibility_cache)?;
+            history.cache = Some(VisCache::new(bins, p.lights.len(), pixels));
+        }
+    } else {
+        history.cache = None;
+    }
     let f = Frame {
         p,
         reuse,
         m,
         pixels,
         control,
+        cache: history.cache.as_ref(),
     };
     let stage_seed = |stage: u64| super::render::pass_seed(seed, stage + 1);
     let prev = &history.prev;
     let cap = reuse.temporal.map(|c| c * m as f64);
     // Initial candidates, visibility reuse, temporal reuse.
-    let (mut cur, mut tally) = f.stage(stage_seed(0), |i, rng, s, tally| {
-        let own = f.initial(i, rng, s, tally)?;
-        Ok(match (cap, prev.get(i)) {
-            (Some(cap), Some(old)) => {
-                let old = Res {
-                    c: old.c.min(cap),
-                    ..*old
-                };
-                f.combine(
-                    i,
-                    &[Input { r: own, owner: i }, Input { r: old, owner: i }],
-                    rng,
-                    tally,
-                )
-            }
-            _ => own,
-        })
+    let (first, mut tally) = f.stage(stage_seed(0), |i, rng, s, tally| {
+        let (own, obs) = f.initial(i, rng, s, tally)?;
+        Ok((
+            match (cap, prev.get(i)) {
+                (Some(cap), Some(old)) => {
+                    let old = Res {
+                        c: old.c.min(cap),
+                        ..*old
+                    };
+                    f.combine(
+                        i,
+                        &[Input { r: own, owner: i }, Input { r: old, owner: i }],
+                        rng,
+                        tally,
+                    )
+                }
+                _ => own,
+            },
+            obs,
+        ))
     })?;
+    let (mut cur, mut seen): (Vec<Res>, Vec<Obs>) = first.into_iter().unzip();
     // Spatial reuse, from the previous iteration's reservoirs.
     if let Some(s) = reuse
         .spatial
@@ -544,9 +730,16 @@ pub(super) fn frame(
         }
     }
     // Shading traces a shadow ray per pixel (without visibility reuse): on every core too.
-    let (values, t) = f.stage(stage_seed(0), |i, _, _, tally| f.shade(i, &cur[i], tally))?;
+    let (shaded, t) = f.stage(stage_seed(0), |i, _, _, tally| f.shade(i, &cur[i], tally))?;
     tally.add(&t);
     control.add_done(pixels as u64);
+    let (values, shade_seen): (Vec<f64>, Vec<Obs>) = shaded.into_iter().unzip();
+    if let Some(c) = history.cache.as_mut() {
+        for (i, (a, b)) in seen.drain(..).zip(shade_seen).enumerate() {
+            c.observe(i, a);
+            c.observe(i, b);
+        }
+    }
     if reuse.temporal.is_some() {
         history.prev = cur;
     }
@@ -567,6 +760,7 @@ mod tests {
             temporal: Some(cap),
             visibility: false,
             mis: Mis::Pairwise,
+            visibility_cache: 0,
         };
         let (m, pixels) = (4u64, 32usize);
         let mut history = History::default();
