@@ -681,34 +681,45 @@ pub(super) fn frame(
     let stage_seed = |stage: u64| super::render::pass_seed(seed, stage + 1);
     let prev = &history.prev;
     let cap = reuse.temporal.map(|c| c * m as f64);
-    // Initial candidates, visibility reuse, temporal reuse.
+    let spatial = reuse
+        .spatial
+        .filter(|s| s.k > 0 && s.iterations > 0 && pixels > 1);
+    // Initial candidates, visibility reuse, temporal reuse; without spatial reuse the
+    // reservoir is final and is shaded in the same stage (one meeting of the threads per
+    // frame instead of two, the same values: shading draws no random numbers).
     let (first, mut tally) = f.stage(stage_seed(0), |i, rng, s, tally| {
         let (own, obs) = f.initial(i, rng, s, tally)?;
-        Ok((
-            match (cap, prev.get(i)) {
-                (Some(cap), Some(old)) => {
-                    let old = Res {
-                        c: old.c.min(cap),
-                        ..*old
-                    };
-                    f.combine(
-                        i,
-                        &[Input { r: own, owner: i }, Input { r: old, owner: i }],
-                        rng,
-                        tally,
-                    )
-                }
-                _ => own,
-            },
-            obs,
-        ))
+        let r = match (cap, prev.get(i)) {
+            (Some(cap), Some(old)) => {
+                let old = Res {
+                    c: old.c.min(cap),
+                    ..*old
+                };
+                f.combine(
+                    i,
+                    &[Input { r: own, owner: i }, Input { r: old, owner: i }],
+                    rng,
+                    tally,
+                )
+            }
+            _ => own,
+        };
+        let shaded = match spatial {
+            None => Some(f.shade(i, &r, tally)?),
+            Some(_) => None,
+        };
+        Ok((r, obs, shaded))
     })?;
-    let (mut cur, mut seen): (Vec<Res>, Vec<Obs>) = first.into_iter().unzip();
-    // Spatial reuse, from the previous iteration's reservoirs.
-    if let Some(s) = reuse
-        .spatial
-        .filter(|s| s.k > 0 && s.iterations > 0 && pixels > 1)
-    {
+    let mut cur = Vec::with_capacity(pixels);
+    let mut seen = Vec::with_capacity(pixels);
+    let mut shaded = Vec::with_capacity(pixels);
+    for (r, obs, sh) in first {
+        cur.push(r);
+        seen.push(obs);
+        shaded.extend(sh);
+    }
+    // Spatial reuse, from the previous iteration's reservoirs, then shading.
+    if let Some(s) = spatial {
         for it in 0..s.iterations as u64 {
             let from = &cur;
             let (next, t) = f.stage(stage_seed(1 + it), |i, rng, _, tally| {
@@ -728,10 +739,11 @@ pub(super) fn frame(
             tally.add(&t);
             cur = next;
         }
+        // Shading traces a shadow ray per pixel (without visibility reuse): on every core.
+        let t;
+        (shaded, t) = f.stage(stage_seed(0), |i, _, _, tally| f.shade(i, &cur[i], tally))?;
+        tally.add(&t);
     }
-    // Shading traces a shadow ray per pixel (without visibility reuse): on every core too.
-    let (shaded, t) = f.stage(stage_seed(0), |i, _, _, tally| f.shade(i, &cur[i], tally))?;
-    tally.add(&t);
     control.add_done(pixels as u64);
     let (values, shade_seen): (Vec<f64>, Vec<Obs>) = shaded.into_iter().unzip();
     if let Some(c) = history.cache.as_mut() {
