@@ -3,8 +3,9 @@
 
 use crate::core::density::kde::{KdeOptions, kde};
 use crate::core::density::{Curve, ExactDensity, Kde};
+use crate::core::estimators::{Estimator, support_warnings_for};
 use crate::core::sample::{SampleConfig, sample};
-use crate::core::warning::or_unresolved;
+use crate::core::warning::{or_unresolved, push_unique};
 use crate::core::{CoreError, Problem};
 
 use super::distribution::target_curve;
@@ -44,6 +45,11 @@ pub(crate) fn run(
     let mut warnings = Vec::new();
     let (xs, target) = target_curve(problem, &mut warnings)?;
     let target = target.map(|(_, c)| c);
+    // Where p = 0 but g > 0 the curves are 0 too, and a spike of p narrower than the
+    // curves' grid is not drawn at all: said as the Distribution view says it.
+    for w in support_warnings_for(&problem.integral_problem(), Estimator::Ris) {
+        push_unique(&mut warnings, w);
+    }
     let mut curves: Vec<FigureCurve> = Vec::new();
     for &m in m_values {
         sink.check()?;

@@ -405,6 +405,34 @@ mod tests {
         );
     }
 
+    /// A proposal that is a spike far narrower than Figure 1's grid: its exact curves are
+    /// flat zero on the grid, and the figure says why (p = 0 where g > 0), as the
+    /// Distribution view does. Without the support check the warnings are empty.
+    #[test]
+    fn figure_jobs_warn_of_support_gaps() {
+        let mut p = problem();
+        p.proposal = crate::core::Proposal::parse("gauss:0.5,1e-8", p.domain).unwrap();
+        let mut w = Worker::new(Arc::new(|| {}));
+        w.submit(Job::Figure {
+            problem: built(p),
+            m_values: vec![1, 2],
+            n: 0,
+            seed: 1,
+            bins: 32,
+            kde: KdeOptions::default(),
+        });
+        let results = w.wait(Duration::from_secs(60));
+        let last = results.last().expect("a result");
+        assert!(last.done, "{:?}", last.output);
+        assert!(
+            last.warnings
+                .iter()
+                .any(|w| matches!(w, crate::core::warning::Warning::SupportGap { .. })),
+            "{:?}",
+            last.warnings
+        );
+    }
+
     fn scene_job(methods: Vec<Estimator>, m: u64, spp: u64, equal_time: Option<f64>) -> Job {
         Job::Scene {
             scene: SceneSource::Named("many-lights".into()),
