@@ -167,6 +167,31 @@ fn export_refusals_exit_2() {
     assert!(!std::path::Path::new(out).exists());
 }
 
+/// Figure 1 draws its own M values: the side panel's M (here 10¹⁰, with the default
+/// N = 20 000 far beyond the M·N limit) does not stop an export of its exact curves.
+#[cfg(feature = "gui")]
+#[test]
+fn figure1_export_ignores_the_side_panels_m() {
+    let out = std::env::temp_dir().join(format!("ris-lab-fig1-m-{}.png", std::process::id()));
+    let o = common::bin()
+        .args([
+            "export",
+            "--view",
+            "figure1",
+            "--estimate",
+            "exact",
+            "-m",
+            "1e10",
+        ])
+        .args(["--width", "256", "--height", "256", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.exists());
+    let _ = std::fs::remove_file(&out);
+}
+
 #[cfg(feature = "gui")]
 #[test]
 fn gui_without_a_display_exits_2_with_one_line() {

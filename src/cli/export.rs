@@ -280,7 +280,8 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             }
             None => s.views.scene.equal_time = false,
         }
-    } else {
+    } else if s.view != ViewKind::Figure1 {
+        // Figure 1 draws its own M values (checked below), not the side panel's M.
         let mut ms = vec![s.m];
         if s.view == ViewKind::Distribution {
             ms.extend(args.animate_m.iter().flatten());
