@@ -576,3 +576,29 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(fixed(256))]
+
+    /// An exported merge step's work, 3 × M × merges candidates, is accepted exactly when it
+    /// is within its limit (products beyond u64 included), and refused with the limit's name
+    /// (0 merges too, though `--draws` already refuses 0).
+    #[test]
+    fn merge_exports_are_bounded_or_refused(
+        m in prop_oneof![1u64..=64, 1u64..=10_000_000, Just(u64::MAX)],
+        merges in prop_oneof![0u64..=1000, 0u64..=1_000_000_000_000, Just(u64::MAX)],
+    ) {
+        use ris_lab::core::limits;
+        let want = 3u128 * m as u128 * merges as u128;
+        match limits::merge_candidates(m, merges) {
+            Ok(c) => {
+                prop_assert!((1..=limits::MERGE_CANDIDATES.max as u128).contains(&want));
+                prop_assert_eq!(c as u128, want);
+            }
+            Err(e) => {
+                prop_assert!(want == 0 || want > limits::MERGE_CANDIDATES.max as u128, "{e}");
+                prop_assert!(e.to_string().contains("merge candidates"), "{e}");
+            }
+        }
+    }
+}
