@@ -183,8 +183,8 @@ impl Default for Reuse {
     /// 40 candidates there, visibility-aware reuse needs two more rays per neighbour, and
     /// temporal reuse of a still scene re-weights the same candidates while it correlates
     /// the passes. This one costs no extra ray and came within the noise of the best. The
-    /// cache is off because it pays from M ≈ 16 and needs frames to learn, while the
-    /// scene's default M is 8.
+    /// cache is off, so that the default is the published algorithm: it gains most from
+    /// M ≈ 16 on (the scene's default M is 8) and needs frames to learn.
     fn default() -> Self {
         Reuse {
             spatial: Some(Spatial {
