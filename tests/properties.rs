@@ -589,14 +589,16 @@ proptest! {
         merges in prop_oneof![0u64..=1000, 0u64..=1_000_000_000_000, Just(u64::MAX)],
     ) {
         use ris_lab::core::limits;
-        let want = 3u128 * m as u128 * merges as u128;
+        // Exact in u128 unless both are near u64::MAX (None: far beyond any limit).
+        let want = (m as u128).checked_mul(merges as u128).and_then(|p| p.checked_mul(3));
+        let fits = want.is_some_and(|w| (1..=limits::MERGE_CANDIDATES.max as u128).contains(&w));
         match limits::merge_candidates(m, merges) {
             Ok(c) => {
-                prop_assert!((1..=limits::MERGE_CANDIDATES.max as u128).contains(&want));
-                prop_assert_eq!(c as u128, want);
+                prop_assert!(fits);
+                prop_assert_eq!(Some(c as u128), want);
             }
             Err(e) => {
-                prop_assert!(want == 0 || want > limits::MERGE_CANDIDATES.max as u128, "{e}");
+                prop_assert!(!fits, "{e}");
                 prop_assert!(e.to_string().contains("merge candidates"), "{e}");
             }
         }

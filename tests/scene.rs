@@ -525,6 +525,21 @@ fn restir_bias_t(scene: &Scene, reuse: Reuse, pixels: usize, spp: u64, seed: u64
 
 const RESTIR_T: f64 = 6.5;
 
+/// [`restir_bias_t`] within ±[`RESTIR_T`] for every configuration, 32 pixels and `frames`
+/// frames each, configuration k with its own seeds from `first_seed` + k.
+fn assert_restir_unbiased(configs: &[(&Scene, Reuse)], frames: u64, first_seed: u64) {
+    for (k, (scene, r)) in configs.iter().enumerate() {
+        let t = restir_bias_t(scene, *r, 32, frames, first_seed + k as u64);
+        eprintln!("{} with {}: t = {t:.2}", scene.name, r.label());
+        assert!(
+            t.abs() < RESTIR_T,
+            "{} with {}: t = {t}",
+            scene.name,
+            r.label()
+        );
+    }
+}
+
 fn reuse(spatial: Option<(u32, u32, u32)>, temporal: bool, visibility: bool, mis: Mis) -> Reuse {
     Reuse {
         spatial: spatial.map(|(k, radius, iterations)| Spatial {
@@ -565,16 +580,7 @@ fn restir_unbiased_modes_are_unbiased_and_uniform_weights_darken() {
         (&many, reuse(Some((4, 16, 1)), false, true, Mis::Balance)),
         (&many, reuse(None, true, true, Mis::Pairwise)),
     ];
-    for (k, (scene, r)) in unbiased.into_iter().enumerate() {
-        let t = restir_bias_t(scene, r, 32, 8, 7 + k as u64);
-        eprintln!("{} with {}: t = {t:.2}", scene.name, r.label());
-        assert!(
-            t.abs() < RESTIR_T,
-            "{} with {}: t = {t}",
-            scene.name,
-            r.label()
-        );
-    }
+    assert_restir_unbiased(&unbiased, 8, 7);
     // Uniform (1/M) weights with visibility reuse count the confidence of occluded
     // neighbours: the images come out darker, and the test sees it.
     for scene in [&penumbra, &many] {
@@ -679,16 +685,7 @@ fn restir_with_a_visibility_cache_is_unbiased() {
             cached(reuse(Some((2, 8, 1)), true, true, Mis::Pairwise), 4),
         ),
     ];
-    for (k, (scene, r)) in configs.into_iter().enumerate() {
-        let t = restir_bias_t(scene, r, 32, 128, 70 + k as u64);
-        eprintln!("{} with {}: t = {t:.2}", scene.name, r.label());
-        assert!(
-            t.abs() < RESTIR_T,
-            "{} with {}: t = {t}",
-            scene.name,
-            r.label()
-        );
-    }
+    assert_restir_unbiased(&configs, 128, 70);
 }
 
 /// What the cache is for: on penumbra (one light, one occluder edge) a pixel learns which
