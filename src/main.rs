@@ -127,13 +127,21 @@ fn refusal_line(e: &clap::Error) -> String {
             .unwrap_or("error: invalid value")
             .to_string();
     };
+    let choices = match e.get(ContextKind::ValidValue) {
+        Some(ContextValue::Strings(valid)) if !valid.is_empty() => Some(valid.join(", ")),
+        _ => None,
+    };
+    // An option given last without its value.
+    if value.is_empty() && std::error::Error::source(e).is_none() {
+        return match choices {
+            Some(c) => format!("error: '{arg}' needs a value: one of {c}"),
+            None => format!("error: '{arg}' needs a value"),
+        };
+    }
     let value = ris_lab::core::expr::shorten(&value);
     // A value outside a fixed set of choices: say the choices.
-    if let Some(ContextValue::Strings(valid)) = e.get(ContextKind::ValidValue) {
-        return format!(
-            "error: invalid value '{value}' for '{arg}': expected one of {}",
-            valid.join(", ")
-        );
+    if let Some(valid) = choices {
+        return format!("error: invalid value '{value}' for '{arg}': expected one of {valid}");
     }
     match std::error::Error::source(e) {
         Some(why) => format!("error: invalid value '{value}' for '{arg}': {why}"),

@@ -541,6 +541,7 @@ impl SceneRenders<'_> {
                 "confidence_cap": r.temporal,
                 "visibility_reuse": r.visibility,
                 "mis": r.mis.name(),
+                "visibility_cache": r.visibility_cache,
             })),
             "runs": runs,
             "warnings": messages(self.warnings),

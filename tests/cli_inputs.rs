@@ -206,3 +206,66 @@ fn gui_without_a_display_exits_2_with_one_line() {
     assert!(!line.contains('\n') && line.starts_with("error:"), "{err}");
     assert_mentions(line, &["no display", "export"]);
 }
+
+/// ReSTIR's options at the edges (hostile review): negative numbers and missing values are
+/// one line like every other refusal; a radiance whose resampling weights overflow f64 is
+/// an error naming the pixel, not an image of silent zeros; a visibility cache is sized
+/// (and refused) only for ReSTIR, which uses it, and the JSON says what was used.
+#[test]
+fn restir_options_at_the_edges() {
+    for (args, words) in [
+        (
+            &["--visibility-cache", "-1"][..],
+            &["--visibility-cache", "-1", "0 … 1024"][..],
+        ),
+        (&["--confidence-cap", "-1"], &["--confidence-cap", "-1"]),
+        (&["--spatial", "-1"], &["--spatial", "K,RADIUS,ITERATIONS"]),
+        (&["--mis", "-1"], &["--mis", "pairwise"]),
+        (
+            &["--visibility-cache"],
+            &["--visibility-cache", "needs a value"],
+        ),
+        (&["--method"], &["needs a value", "restir"]),
+    ] {
+        let mut all = vec!["scene", "--method", "restir"];
+        all.extend(args);
+        let line = fails_one_line(&all);
+        assert_mentions(&line, words);
+        short(&line);
+    }
+    let scene = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/scenes/penumbra.toml"
+    ))
+    .unwrap()
+    .replace("radiance = 10.0", "radiance = 1e308");
+    let hot = temp("hot.toml", &scene);
+    let line = fails_one_line(&["scene", "--scene", &hot, "--method", "restir", "--spp", "4"]);
+    assert_mentions(&line, &["contribution to pixel", "penumbra"]);
+    // 256 pixels × 64 lights × 1024 bins is beyond the cache's cells: RIS does not care.
+    ok(&[
+        "scene",
+        "--method",
+        "ris",
+        "--spp",
+        "1",
+        "--visibility-cache",
+        "1024",
+    ]);
+    let json = ok(&[
+        "scene",
+        "--scene",
+        "penumbra",
+        "--method",
+        "restir",
+        "--spp",
+        "2",
+        "--pixels",
+        "8",
+        "--visibility-cache",
+        "8",
+        "--format",
+        "json",
+    ]);
+    assert!(json.contains("\"visibility_cache\": 8"), "{json}");
+}

@@ -60,14 +60,14 @@ pub struct ReuseArgs {
     /// ReSTIR's spatial reuse: K neighbours within RADIUS pixels, ITERATIONS times per pass
     /// (or `off`).
     #[arg(long, value_parser = parse::spatial, value_name = "K,RADIUS,ITERATIONS|off",
-          default_value = "2,8,1")]
+          default_value = "2,8,1", allow_hyphen_values = true)]
     pub spatial: parse::SpatialChoice,
     /// ReSTIR's temporal reuse: each pixel's reservoir of the previous pass joins the next.
     #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
     pub temporal: Switch,
     /// The previous pass's reservoir counts for at most C × M candidates.
     #[arg(long, value_parser = parse::confidence_cap, value_name = "C",
-          default_value_t = DEFAULT_CONFIDENCE_CAP)]
+          default_value_t = DEFAULT_CONFIDENCE_CAP, allow_negative_numbers = true)]
     pub confidence_cap: f64,
     /// Trace each initial sample's shadow ray before reuse (occluded samples do not spread).
     #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
@@ -75,12 +75,13 @@ pub struct ReuseArgs {
     /// MIS weights of the combinations: uniform (1/M, biased), balance (unbiased, O(k²)) or
     /// pairwise (unbiased, O(k)).
     #[arg(long, value_parser = |s: &str| s.parse::<Mis>().map_err(|e| e.to_string()),
-          default_value = "pairwise")]
+          default_value = "pairwise", allow_hyphen_values = true)]
     pub mis: Mis,
     /// ReSTIR's visibility cache: each pixel learns, from its own shadow rays, how visible
     /// each of BINS pieces of every light is, and its resampling targets weigh candidates by
     /// that (0: off). Unbiased with any settings.
-    #[arg(long, value_parser = parse::visibility_cache, value_name = "BINS", default_value = "0")]
+    #[arg(long, value_parser = parse::visibility_cache, value_name = "BINS", default_value = "0",
+          allow_negative_numbers = true)]
     pub visibility_cache: u64,
 }
 

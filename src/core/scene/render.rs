@@ -175,7 +175,7 @@ impl Renderer {
     /// The same rendering with ReSTIR's reuse settings `reuse` (checked).
     pub fn with_reuse(mut self, reuse: Reuse) -> Result<Renderer> {
         reuse.check()?;
-        if reuse.visibility_cache > 0 {
+        if self.method == Estimator::Restir && reuse.visibility_cache > 0 {
             restir::cache_cells(
                 self.moments.len(),
                 self.prepared.lights.len(),

@@ -512,7 +512,15 @@ impl Frame<'_> {
     }
 
     /// Combines `inputs` (input 0 is pixel i's own) into pixel i's new reservoir.
-    fn combine(&self, i: usize, inputs: &[Input], rng: &mut ChunkRng, tally: &mut Tally) -> Res {
+    /// A sum of resampling weights beyond f64 (radiances near 10³⁰⁸) is an error, not a
+    /// reservoir silently emptied.
+    fn combine(
+        &self,
+        i: usize,
+        inputs: &[Input],
+        rng: &mut ChunkRng,
+        tally: &mut Tally,
+    ) -> Result<Res> {
         let n = inputs.len();
         let c_sum: f64 = inputs.iter().map(|q| q.r.c).sum();
         // Resampling weights w_q = m_q(y_q) T_i(y_q) W_q; an input without a sample (W = 0)
@@ -579,8 +587,11 @@ impl Frame<'_> {
             c: c_sum,
             ..inputs[0].r
         };
-        if !(total > 0.0) || !total.is_finite() {
-            return Res { w: 0.0, ..base };
+        if !total.is_finite() {
+            return Err(self.p.overflow(i, self.x(i), total));
+        }
+        if !(total > 0.0) {
+            return Ok(Res { w: 0.0, ..base });
         }
         let u = rng.random::<f64>() * total;
         let mut acc = 0.0;
@@ -595,18 +606,18 @@ impl Frame<'_> {
             }
         }
         let Some(qi) = pick else {
-            return Res { w: 0.0, ..base };
+            return Ok(Res { w: 0.0, ..base });
         };
         let q = &inputs[qi];
         // T_i(y) > 0 for the kept sample (its weight was positive), known without a new ray.
         let t = self.p.target(self.x(i), q.r.y, q.r.light) * self.est(i, q.r.light, q.r.t);
-        Res {
+        Ok(Res {
             y: q.r.y,
             light: q.r.light,
             t: q.r.t,
             w: total / t,
             c: c_sum,
-        }
+        })
     }
 
     /// k distinct neighbours of pixel i within the radius, uniformly (Floyd's sampling).
@@ -700,7 +711,7 @@ pub(super) fn frame(
                     &[Input { r: own, owner: i }, Input { r: old, owner: i }],
                     rng,
                     tally,
-                )
+                )?
             }
             _ => own,
         };
@@ -734,7 +745,7 @@ pub(super) fn frame(
                     r: from[j],
                     owner: j,
                 }));
-                Ok(f.combine(i, &inputs, rng, tally))
+                f.combine(i, &inputs, rng, tally)
             })?;
             tally.add(&t);
             cur = next;
