@@ -172,7 +172,8 @@ impl Renderer {
         })
     }
 
-    /// The same rendering with ReSTIR's reuse settings `reuse` (checked).
+    /// The same rendering with ReSTIR's reuse settings `reuse` (checked, the visibility
+    /// cache's size included: the frames build it without another look).
     pub fn with_reuse(mut self, reuse: Reuse) -> Result<Renderer> {
         reuse.check()?;
         if self.method == Estimator::Restir && reuse.visibility_cache > 0 {

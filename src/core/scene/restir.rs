@@ -313,21 +313,22 @@ pub const CACHE_FLOOR: f64 = 0.05;
 impl VisCache {
     fn new(bins: usize, lights: usize, pixels: usize) -> VisCache {
         let cells = pixels * lights * bins;
+        let tile_cells = pixels.div_ceil(CACHE_TILE) * lights * bins;
         VisCache {
             bins,
             lights,
             pixels,
             seen: vec![0; cells],
             lit: vec![0; cells],
-            tile_seen: vec![0; pixels.div_ceil(CACHE_TILE) * lights * bins],
-            tile_lit: vec![0; pixels.div_ceil(CACHE_TILE) * lights * bins],
+            tile_seen: vec![0; tile_cells],
+            tile_lit: vec![0; tile_cells],
             est: vec![Self::estimate(0, 0, 0.5); cells],
         }
     }
 
     fn estimate(seen: u32, lit: u32, prior: f64) -> f64 {
-        let w = TILE_PRIOR_RAYS;
-        CACHE_FLOOR + (1.0 - CACHE_FLOOR) * (lit as f64 + w * prior) / (seen as f64 + w)
+        let (w, floor) = (TILE_PRIOR_RAYS, CACHE_FLOOR);
+        floor + (1.0 - floor) * (lit as f64 + w * prior) / (seen as f64 + w)
     }
 
     fn guide(&self, pixel: usize) -> Guide<'_> {
@@ -359,9 +360,9 @@ impl VisCache {
 }
 
 /// The cells of a visibility cache of `bins` bins per light for `pixels` pixels and `lights`
-/// lights, within [`limits::VISIBILITY_CACHE_CELLS`].
+/// lights, within [`limits::VISIBILITY_CACHE_CELLS`] (the bins themselves are checked with
+/// the other settings, by [`Reuse::check`]).
 pub fn cache_cells(pixels: usize, lights: usize, bins: u32) -> Result<u64> {
-    limits::VISIBILITY_CACHE_BINS.check(bins as u64)?;
     limits::VISIBILITY_CACHE_CELLS.check(
         (pixels as u64)
             .saturating_mul(lights as u64)
@@ -675,7 +676,7 @@ pub(super) fn frame(
         let fits = matches!(&history.cache,
             Some(c) if c.bins == bins && c.pixels == pixels && c.lights == p.lights.len());
         if !fits {
-            cache_cells(pixels, p.lights.len(), reuse.visibility_cache)?;
+            // Its size was checked with the settings (`Renderer::with_reuse`).
             history.cache = Some(VisCache::new(bins, p.lights.len(), pixels));
         }
     } else {
