@@ -13,19 +13,10 @@ use super::FRAME_BUDGET;
 use crate::core::Problem;
 use crate::core::merge::{MergeBugs, Merger};
 
+use super::f4;
+
 /// One colour per input, from the palette (none is the target's or the merged sample's).
 const INPUT_COLORS: [Color32; 3] = [style::REDDISH_PURPLE, style::ORANGE, style::BLUISH_GREEN];
-
-/// A number of the panel: four decimals between 10⁻³ and 10⁶, else four significant digits
-/// with an exponent (never hundreds of digits on a domain of ±10³⁰⁰, never 0.0000 for a
-/// value of 10⁻³⁰⁰).
-fn f4(v: f64) -> String {
-    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
-        format!("{v:.4}")
-    } else {
-        format!("{v:.3e}")
-    }
-}
 
 /// One input as drawn: its candidates (x, w) and its kept sample.
 type InputMarks = (Vec<[f64; 2]>, Option<(f64, f64)>);

@@ -603,9 +603,21 @@ fn show(
     (Some(rect), action)
 }
 
+/// A number of the explainer's panels: four decimals between 10⁻³ and 10⁶, else four
+/// significant digits with an exponent (never hundreds of digits on a domain of ±10³⁰⁰,
+/// never 0.0000 for a value of 10⁻³⁰⁰). Probabilities and uniforms, in [0, 1], keep their
+/// four decimals.
+pub(super) fn f4(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::PlayClock;
+    use super::{PlayClock, f4};
     use std::time::{Duration, Instant};
 
     /// Steps come at the speed asked, a frame's fraction is carried, a frame that could not
@@ -630,5 +642,17 @@ mod tests {
         assert_eq!(c.due(5000.0), 250);
         c.restart();
         assert_eq!((c.last_tick, c.carry), (None, 0.0));
+    }
+
+    /// The panels' numbers stay short at the ends of f64 and keep four decimals between.
+    #[test]
+    fn panel_numbers_stay_short() {
+        assert_eq!(f4(0.0), "0.0000");
+        assert_eq!(f4(0.5), "0.5000");
+        assert_eq!(f4(-123.456_78), "-123.4568");
+        assert_eq!(f4(1e300), "1.000e300");
+        assert_eq!(f4(-2.5e-300), "-2.500e-300");
+        assert_eq!(f4(1e-4), "1.000e-4");
+        assert!(f4(f64::MAX).len() < 12);
     }
 }

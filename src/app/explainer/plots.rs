@@ -8,7 +8,7 @@ use super::super::style::{
     CANDIDATE, EXACT, HISTOGRAM, LegendEntry, NEWCOMER, PROPOSAL, SELECTED, Swatch, TARGET,
     estimator_colour, plot_with_legend, unbroken,
 };
-use super::{ExplainerSettings, LEGEND_MIN_HEIGHT, LEGIBLE_M, StemHeights};
+use super::{ExplainerSettings, LEGEND_MIN_HEIGHT, LEGIBLE_M, StemHeights, f4};
 use crate::core::estimators::Estimator;
 use crate::core::explainer::{ExplainedDraw, Explainer};
 use crate::core::sir::Method;
@@ -40,16 +40,16 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
         let st = d.steps[j];
         let pick = st
             .pick
-            .map(|k| format!("X_{} = {:.4}", k + 1, d.candidates[k].x))
+            .map(|k| format!("X_{} = {}", k + 1, f4(d.candidates[k].x)))
             .unwrap_or_else(|| "none yet (all weights 0)".into());
         unbroken(
             ui,
             &[
                 format!("Draw {}: ", d.index + 1),
                 format!("candidate {} of {m}: ", j + 1),
-                format!("X = {:.4}, ", c.x),
-                format!("w = {:.4}, ", c.w),
-                format!("w_sum = {:.4}, ", st.weight_sum),
+                format!("X = {}, ", f4(c.x)),
+                format!("w = {}, ", f4(c.w)),
+                format!("w_sum = {}, ", f4(st.weight_sum)),
                 format!(
                     "replace with probability w/w_sum = {:.4}; ",
                     st.replace_probability
@@ -73,9 +73,9 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
                 &[
                     format!("Draw {}: ", d.index + 1),
                     format!("M = {m}, "),
-                    format!("Σw = {:.4}; ", d.weight_sum),
-                    format!("selected X_{} = {:.4} ", k + 1, c.x),
-                    format!("(w = {:.4}, ", c.w),
+                    format!("Σw = {}; ", f4(d.weight_sum)),
+                    format!("selected X_{} = {} ", k + 1, f4(c.x)),
+                    format!("(w = {}, ", f4(c.w)),
                     format!("probability w/Σw = {prob:.4})"),
                 ],
             );
@@ -84,8 +84,8 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
                 &[
                     "RIS estimate of this draw: ".into(),
                     "f(Y)/g(Y) · (1/M)Σw ".into(),
-                    format!("= {:.4} / {:.4} · {:.4} ", d.f_y, c.g, d.mean_weight()),
-                    format!("= {:.4}", d.estimate),
+                    format!("= {} / {} · {} ", f4(d.f_y), f4(c.g), f4(d.mean_weight())),
+                    format!("= {}", f4(d.estimate)),
                 ],
             );
         }
@@ -99,10 +99,10 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
     let r = ex.estimate();
     let mut pieces = vec![
         format!("Running estimate after {} draws: ", r.draws),
-        format!("{:.4} ± {:.4}", r.mean, r.std_error),
+        format!("{} ± {}", f4(r.mean), f4(r.std_error)),
     ];
     if let Some(v) = ex.exact() {
-        pieces.push(format!(", exact ∫f = {v:.4}"));
+        pieces.push(format!(", exact ∫f = {}", f4(v)));
     }
     unbroken(ui, &pieces);
 }
@@ -116,14 +116,14 @@ pub(super) fn summary_line(ui: &mut Ui, ex: &Explainer) {
             let r = ex.estimate();
             let y = d
                 .y()
-                .map(|y| format!("Y = {y:.4}"))
+                .map(|y| format!("Y = {}", f4(y)))
                 .unwrap_or_else(|| "a null sample".into());
             format!(
-                "Draw {}: {y}, estimate {:.4}; running {:.4} ± {:.4}",
+                "Draw {}: {y}, estimate {}; running {} ± {}",
                 d.index + 1,
-                d.estimate,
-                r.mean,
-                r.std_error
+                f4(d.estimate),
+                f4(r.mean),
+                f4(r.std_error)
             )
         }
     };
