@@ -138,6 +138,9 @@ pub struct ExportArgs {
     pub timeout: f64,
 }
 
+/// How long a cancelled export may take to stop before the command ends anyway.
+const EXIT_GRACE: Duration = Duration::from_secs(2);
+
 /// The animation asked for, or why the flags do not fit together (a bad input, exit 2).
 fn animation(args: &ExportArgs) -> Result<Option<Animation>> {
     let refuse = |reason: String| CoreError::Parameter {
@@ -308,9 +311,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         }
     }
     s.spec().build()?;
-    // The export runs on its own thread so that Ctrl+C ends the command at once, even in a
-    // step that does not look at the control (the GPU's render): the export sees the control
-    // cancelled and stops its job; this thread returns the cancellation (exit 130).
+    // The export runs on its own thread so that Ctrl+C ends the command within
+    // [`EXIT_GRACE`], even in a step that does not look at the control (the GPU's render):
+    // the export sees the control cancelled and stops its job; this thread returns the
+    // cancellation (exit 130).
     let control = super::control();
     let (width, height) = (args.width as u32, args.height as u32);
     let timeout = Duration::from_secs_f64(args.timeout);
@@ -327,7 +331,17 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             .context("starting the export")?
     };
     while !job.is_finished() {
-        super::check_cancelled(&control)?;
+        if let Err(e) = super::check_cancelled(&control) {
+            // The export stops at its next look at the control. Wait for that a little:
+            // leaving while it is inside the GPU driver's start-up tears the driver down
+            // under it (wgpu's EGL start panicked with BadDisplay and the heap was
+            // corrupted, once in three CI runs).
+            let until = std::time::Instant::now() + EXIT_GRACE;
+            while !job.is_finished() && std::time::Instant::now() < until {
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            return Err(e);
+        }
         std::thread::sleep(Duration::from_millis(20));
     }
     let written = match job.join() {
