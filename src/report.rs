@@ -542,6 +542,7 @@ impl SceneRenders<'_> {
                 "visibility_reuse": r.visibility,
                 "mis": r.mis.name(),
                 "visibility_cache": r.visibility_cache,
+                "cache_proposal": r.cache_proposal,
             })),
             "runs": runs,
             "warnings": messages(self.warnings),

@@ -226,6 +226,15 @@ fn restir_options_at_the_edges() {
             &["--visibility-cache", "needs a value"],
         ),
         (&["--method"], &["needs a value", "restir"]),
+        // The learned proposal needs the cache it learns from.
+        (
+            &["--cache-proposal"],
+            &["cache proposal", "visibility cache"],
+        ),
+        (
+            &["--cache-proposal", "maybe"],
+            &["--cache-proposal", "maybe"],
+        ),
     ] {
         let mut all = vec!["scene", "--method", "restir"];
         all.extend(args);
@@ -241,6 +250,21 @@ fn restir_options_at_the_edges() {
     .replace("radiance = 10.0", "radiance = 1e308");
     let hot = temp("hot.toml", &scene);
     let line = fails_one_line(&["scene", "--scene", &hot, "--method", "restir", "--spp", "4"]);
+    assert_mentions(&line, &["contribution to pixel", "penumbra"]);
+    // The proposal's weights overflow there too: it falls back to the power proposal, and
+    // the contribution is the same one-line error, not a NaN.
+    let line = fails_one_line(&[
+        "scene",
+        "--scene",
+        &hot,
+        "--method",
+        "restir",
+        "--spp",
+        "4",
+        "--visibility-cache",
+        "4",
+        "--cache-proposal",
+    ]);
     assert_mentions(&line, &["contribution to pixel", "penumbra"]);
     // 256 pixels × 64 lights × 1024 bins is beyond the cache's cells: RIS does not care.
     ok(&[
@@ -264,8 +288,10 @@ fn restir_options_at_the_edges() {
         "8",
         "--visibility-cache",
         "8",
+        "--cache-proposal",
         "--format",
         "json",
     ]);
     assert!(json.contains("\"visibility_cache\": 8"), "{json}");
+    assert!(json.contains("\"cache_proposal\": true"), "{json}");
 }

@@ -541,26 +541,34 @@ proptest! {
 proptest! {
     #![proptest_config(fixed(64))]
 
-    /// A visibility cache of any size a user can ask for is either within its limits, and a
-    /// few frames render to finite values, or refused before any work with an error naming
-    /// the limit. Its memory (pixels × lights × bins cells) is bounded by the one table.
+    /// A visibility cache of any size a user can ask for, with or without its learned
+    /// proposal (which needs the cache), is either within its limits, and a few frames
+    /// render to finite values, or refused before any work with an error naming the cache.
+    /// Its memory (pixels × lights × bins cells) is bounded by the one table.
     #[test]
     fn visibility_caches_are_bounded_or_refused(
         pixels in prop_oneof![1usize..=64, 1usize..=65_536],
         bins in prop_oneof![0u32..=32, 0u32..=5_000],
         many in any::<bool>(),
+        proposal in any::<bool>(),
     ) {
         use ris_lab::core::limits;
         use ris_lab::core::scene::{Prepared, Renderer, Reuse};
         let scene = Scene::builtin(if many { "many-lights" } else { "penumbra" }).unwrap();
         let lights = scene.emitters.iter().filter(|e| e.power() > 0.0).count() as u64;
-        let reuse = Reuse { visibility_cache: bins, spatial: None, ..Reuse::default() };
+        let reuse = Reuse {
+            visibility_cache: bins,
+            cache_proposal: proposal,
+            spatial: None,
+            ..Reuse::default()
+        };
         let renderer = Renderer::new(Prepared::new(&scene).unwrap(), Estimator::Restir, 2, pixels, 1)
             .unwrap()
             .with_reuse(reuse);
         let cells = pixels as u64 * lights * bins as u64;
         let fits = limits::VISIBILITY_CACHE_BINS.contains(bins as u64)
-            && limits::VISIBILITY_CACHE_CELLS.contains(cells);
+            && limits::VISIBILITY_CACHE_CELLS.contains(cells)
+            && (bins > 0 || !proposal);
         match renderer {
             Ok(mut r) => {
                 prop_assert!(fits, "{pixels} pixels × {lights} lights × {bins} bins accepted");

@@ -551,6 +551,15 @@ fn reuse(spatial: Option<(u32, u32, u32)>, temporal: bool, visibility: bool, mis
         visibility,
         mis,
         visibility_cache: 0,
+        cache_proposal: false,
+    }
+}
+
+/// `r` with a visibility cache of `bins` bins per light that also learns a proposal.
+fn proposed(r: Reuse, bins: u32) -> Reuse {
+    Reuse {
+        cache_proposal: true,
+        ..cached(r, bins)
     }
 }
 
@@ -596,7 +605,15 @@ fn restir_unbiased_modes_are_unbiased_and_uniform_weights_darken() {
 #[test]
 fn restir_images_do_not_depend_on_threads_or_passes() {
     let scene = Scene::builtin("penumbra").unwrap();
-    let r = reuse(Some((3, 8, 2)), true, true, Mis::Pairwise);
+    let plain = reuse(Some((3, 8, 2)), true, true, Mis::Pairwise);
+    // The cache learns tile by tile in parallel, and its proposal is rebuilt in parallel.
+    let learned = proposed(reuse(Some((3, 8, 2)), false, false, Mis::Pairwise), 8);
+    for r in [plain, learned] {
+        same_with_any_threads_or_passes(&scene, r);
+    }
+}
+
+fn same_with_any_threads_or_passes(scene: &Scene, r: Reuse) {
     let one = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -604,7 +621,7 @@ fn restir_images_do_not_depend_on_threads_or_passes() {
             .unwrap()
             .install(|| {
                 render_with(
-                    &scene,
+                    scene,
                     Estimator::Restir,
                     4,
                     r,
@@ -618,7 +635,7 @@ fn restir_images_do_not_depend_on_threads_or_passes() {
     };
     let (a, b) = (one(1), one(3));
     assert_eq!(a.radiance, b.radiance);
-    let mut split = Renderer::new(Prepared::new(&scene).unwrap(), Estimator::Restir, 4, 40, 5)
+    let mut split = Renderer::new(Prepared::new(scene).unwrap(), Estimator::Restir, 4, 40, 5)
         .unwrap()
         .with_reuse(r)
         .unwrap();
@@ -686,6 +703,68 @@ fn restir_with_a_visibility_cache_is_unbiased() {
         ),
     ];
     assert_restir_unbiased(&configs, 128, 70);
+}
+
+/// The cache's learned proposal draws the candidates, and the mixture's density weighs
+/// them: with it every unbiased setting stays unbiased (128 frames, the proposal rebuilt
+/// after frames 1, 2, 4, … 128). Threshold as above; four more configurations keep the
+/// chance of a false failure of the three tests under 10⁻⁶. A wrong density (the learned
+/// proposal's alone, without the power proposal's share) fails here with t ≈ −37 on
+/// penumbra; measured with the right one: t = 2.41, 1.08, 0.96, −1.28.
+#[test]
+fn restir_with_a_learned_proposal_is_unbiased() {
+    let penumbra = Scene::builtin("penumbra").unwrap();
+    let many = Scene::builtin("many-lights").unwrap();
+    let configs = [
+        (
+            &penumbra,
+            proposed(reuse(None, false, false, Mis::Pairwise), 8),
+        ),
+        (
+            &penumbra,
+            proposed(reuse(Some((3, 8, 2)), true, true, Mis::Balance), 8),
+        ),
+        (&many, proposed(reuse(None, false, false, Mis::Pairwise), 4)),
+        (
+            &many,
+            proposed(reuse(Some((2, 8, 1)), true, false, Mis::Pairwise), 4),
+        ),
+    ];
+    assert_restir_unbiased(&configs, 128, 90);
+}
+
+/// What the learned proposal is for: on many-lights, after 1024 frames of 4 candidates,
+/// the image's error with it is at most 0.7 of the error with the cache alone (measured
+/// 0.44). Against the exact reference; a proposal that learns nothing (the power
+/// proposal: ratio 1) fails, and so does the wrong density above (ratio 6.3).
+#[test]
+fn the_learned_proposal_lowers_the_error_at_equal_frames() {
+    const FRAMES: u64 = 1024;
+    let scene = Scene::builtin("many-lights").unwrap();
+    let pixels = 32;
+    let reference = reference(&scene, pixels, &Control::new()).unwrap();
+    let mse_with = |r: Reuse| {
+        let images: Vec<_> = (0..8)
+            .map(|run| {
+                render_with(
+                    &scene,
+                    Estimator::Restir,
+                    4,
+                    r,
+                    Goal::Samples(FRAMES),
+                    pixels,
+                    1300 + run,
+                    &Control::new(),
+                )
+                .unwrap()
+            })
+            .collect();
+        Scored::of_runs(images, &reference).unwrap().mse
+    };
+    let plain = reuse(None, false, false, Mis::Pairwise);
+    let (alone, with) = (mse_with(cached(plain, 16)), mse_with(proposed(plain, 16)));
+    eprintln!("mse with the cache alone {alone:.4e}, with its proposal {with:.4e}");
+    assert!(with < 0.7 * alone, "{with} vs {alone}");
 }
 
 /// What the cache is for: on penumbra (one light, one occluder edge) a pixel learns which

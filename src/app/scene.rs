@@ -338,6 +338,15 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
              of every light is, and weighs candidates by it (0: off). Unbiased: the estimate \
              is never 0.",
         );
+        // The learned proposal needs the cache; without it the switch is off and greyed.
+        r.cache_proposal &= r.visibility_cache > 0;
+        ui.add_enabled(
+            r.visibility_cache > 0,
+            egui::Checkbox::new(&mut r.cache_proposal, "cache proposal"),
+        )
+        .on_hover_text(
+            "Draw the candidates where the cache expects light (each pixel's pieces weighted              by their estimated shadowed contribution, mixed with the power proposal): a few              candidates then do the work of many. Unbiased.",
+        );
         egui::ComboBox::from_label("MIS weights")
             .selected_text(r.mis.name())
             .show_ui(ui, |ui| {

@@ -83,6 +83,11 @@ pub struct ReuseArgs {
     #[arg(long, value_parser = parse::visibility_cache, value_name = "BINS", default_value = "0",
           allow_negative_numbers = true)]
     pub visibility_cache: u64,
+    /// Draw ReSTIR's initial candidates from a proposal the visibility cache learns: each
+    /// pixel's cells weighted by their estimated shadowed contribution, mixed with the power
+    /// proposal. Needs --visibility-cache; unbiased.
+    #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
+    pub cache_proposal: Switch,
 }
 
 impl ReuseArgs {
@@ -93,6 +98,7 @@ impl ReuseArgs {
             visibility: self.visibility_reuse == Switch::On,
             mis: self.mis,
             visibility_cache: self.visibility_cache as u32,
+            cache_proposal: self.cache_proposal == Switch::On,
         }
     }
 }

@@ -446,8 +446,10 @@ pub const VISIBILITY_CACHE_BINS: CountLimit = CountLimit {
 pub const VISIBILITY_CACHE_CELLS: CountLimit = CountLimit {
     name: "visibility cache cells (pixels × lights × bins)",
     min: 0,
-    max: 1 << 22,
-    why: "each cell holds 17 bytes (68 MiB at most), and a pass keeps a copy to fall back on",
+    max: 1 << 21,
+    why: "each cell holds 17 bytes and, with the cache's learned proposal, 32 more; a pass \
+          keeps a copy of the counts to fall back on and a rebuilt proposal replaces the \
+          old one, so the cells take 2 × 49 bytes each at most (~200 MiB)",
 };
 
 /// The confidence cap of temporal reuse, in multiples of M.

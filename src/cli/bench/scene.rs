@@ -106,6 +106,7 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
         visibility: true,
         mis: Mis::Pairwise,
         visibility_cache: 0,
+        cache_proposal: false,
     };
     let mut configs = vec![("no reuse (= RIS)", plain)];
     for (k, r, it) in [
@@ -182,6 +183,19 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
             m,
             Reuse {
                 visibility_cache: bins,
+                ..no_reuse
+            },
+        ));
+    }
+    // The cache's learned proposal: candidates drawn where the cache expects light, so a
+    // few of them do.
+    for (m, bins) in [(4, 16), (8, 16), (4, 32)] {
+        configs.push((
+            "cache proposal",
+            m,
+            Reuse {
+                visibility_cache: bins,
+                cache_proposal: true,
                 ..no_reuse
             },
         ));

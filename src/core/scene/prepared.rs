@@ -36,6 +36,10 @@ pub(super) struct Light {
     pub(super) normal: Point,
     /// ρ/2 · L_e: the unshadowed contribution of a point y on it is this × G(x, y).
     pub(super) scale: f64,
+    /// The length of the emitter.
+    length: f64,
+    /// The power proposal's density on it, L_e / Φ.
+    density: f64,
 }
 
 /// One candidate: an emitter point, w = g/p (g the unshadowed contribution).
@@ -87,7 +91,8 @@ pub(super) struct Scratch {
 /// The RIS candidates of receiver point `x` as [`Blocks`] for [`select_batch`]: an item is
 /// the point, the index of its light and its place t ∈ [0, 1) along the light. With a
 /// `guide` (a [`super::restir`] visibility cache's row for x) each weight is multiplied by
-/// the guide's estimate of the candidate's visibility.
+/// the guide's estimate of the candidate's visibility, and with the guide's learned
+/// proposal the candidates come from it (mixed with the power proposal).
 pub(super) struct SceneBlocks<'a> {
     pub(super) prepared: &'a Prepared,
     pub(super) x: Point,
@@ -101,7 +106,14 @@ pub(super) struct SceneBlocks<'a> {
 pub(super) struct Guide<'a> {
     pub(super) cells: &'a [f64],
     pub(super) bins: usize,
+    /// A proposal over the cells, learned with the estimates (see [`super::restir`]).
+    pub(super) proposal: Option<&'a AliasTable>,
 }
+
+/// The share of the candidates that a learned proposal leaves to the power proposal, whose
+/// density is positive wherever the target is: it keeps the mixture's support and bounds
+/// the weights where the learned proposal is poor.
+pub(super) const DEFENSIVE: f64 = 0.25;
 
 impl Guide<'_> {
     /// The cell of place t on `light`.
@@ -122,6 +134,12 @@ impl Blocks for SceneBlocks<'_> {
     fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()> {
         self.s.pairs.resize(2 * n, 0.0);
         rng.fill_uniforms(&mut self.s.pairs);
+        if let Some(g) = self.guide
+            && let Some(table) = g.proposal
+        {
+            self.prepared.learned_candidates(self.x, self.s, g, table);
+            return Ok(());
+        }
         self.prepared.candidates(self.x, self.s);
         if let Some(g) = self.guide {
             let s = &mut *self.s;
@@ -170,6 +188,8 @@ impl Prepared {
                 d: e.segment.direction(),
                 normal: e.segment.normal(),
                 scale: 0.5 * scene.albedo * e.radiance,
+                length: e.segment.length(),
+                density: e.radiance / powers.iter().sum::<f64>(),
             })
             .collect();
         Ok(Arc::new(Prepared {
@@ -243,6 +263,58 @@ impl Prepared {
             ys: &mut s.ys,
             ws: &mut s.ws,
         });
+    }
+
+    /// The candidates at the uniform pairs `s.pairs` from the mixture of the power proposal
+    /// (share [`DEFENSIVE`]) and the learned proposal `table` over the guide's cells (a cell,
+    /// then a uniform place in it). A candidate's place t is written back into its pair, and
+    /// its weight is the guided target p̂ · Ṽ over the mixture's density at y,
+    /// DEFENSIVE · L_e/Φ + (1 − DEFENSIVE) · P(cell) · bins / length.
+    fn learned_candidates(&self, x: Point, s: &mut Scratch, g: Guide<'_>, table: &AliasTable) {
+        let n = s.pairs.len() / 2;
+        s.picks.resize(n, 0);
+        s.ys.resize(n, [0.0; 2]);
+        s.ws.resize(n, 0.0);
+        let bins = g.bins;
+        for j in 0..n {
+            let (u, v) = (s.pairs[2 * j], s.pairs[2 * j + 1]);
+            let (light, t, drawn) = if u < DEFENSIVE {
+                (self.table.pick(u / DEFENSIVE), v, None)
+            } else {
+                let (c, pc) = table.pick_with_probability((u - DEFENSIVE) / (1.0 - DEFENSIVE));
+                let t = ((c % bins) as f64 + v) / bins as f64;
+                (c / bins, t.min(1.0), Some((c, pc)))
+            };
+            let l = &self.lights[light];
+            let y = [l.a[0] + t * l.d[0], l.a[1] + t * l.d[1]];
+            let cell = Guide::cell(bins, light as u32, t);
+            // The drawn cell's probability came with it, unless rounding moved t out of it.
+            let pc = match drawn {
+                Some((c, pc)) if c == cell => pc,
+                _ => table.probability(cell),
+            };
+            let density = DEFENSIVE * l.density + (1.0 - DEFENSIVE) * pc * bins as f64 / l.length;
+            let target = l.scale * geometry(x, RECEIVER_NORMAL, y, l.normal) * g.cells[cell];
+            s.picks[j] = light as u32;
+            s.pairs[2 * j + 1] = t;
+            s.ys[j] = y;
+            s.ws[j] = if target > 0.0 { target / density } else { 0.0 };
+        }
+    }
+
+    /// The weights of a learned proposal at receiver point x from a guide's estimates `est`
+    /// (`bins` cells per light) into `out`: each cell's estimate × the unshadowed target at
+    /// its centre × its length, about the cell's share of the shadowed integrand.
+    pub(super) fn cell_weights(&self, x: Point, est: &[f64], bins: usize, out: &mut Vec<f64>) {
+        out.clear();
+        for (l, est) in self.lights.iter().zip(est.chunks_exact(bins)) {
+            let length = l.length / bins as f64;
+            for (b, e) in est.iter().enumerate() {
+                let t = (b as f64 + 0.5) / bins as f64;
+                let y = [l.a[0] + t * l.d[0], l.a[1] + t * l.d[1]];
+                out.push(e * l.scale * geometry(x, RECEIVER_NORMAL, y, l.normal) * length);
+            }
+        }
     }
 
     /// The target of RIS at receiver point x: the unshadowed contribution ρ/2 · L_e · G of

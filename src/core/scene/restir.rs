@@ -36,7 +36,8 @@
 //! 0. A result is unbiased for any resampling target that is positive on the integrand's
 //! support (the target cancels from its expectation), so the cache only has to stay out of
 //! the MIS weights where they would depend on the samples they weigh: under temporal reuse
-//! (see [`Frame::cache_in_mis`]).
+//! (see [`Frame::cache_in_mis`]). With `Reuse::cache_proposal` the cache also learns where
+//! to draw the initial candidates from (see [`VisCache`]).
 //!
 //! Frames are sequential (each needs the previous one); inside a frame, pixels are processed
 //! in fixed groups of [`PIXEL_GROUP`] with their own random streams, so a rendering depends
@@ -44,6 +45,7 @@
 
 use std::fmt;
 use std::str::FromStr;
+use std::sync::Arc;
 
 use rand::RngExt;
 use rayon::prelude::*;
@@ -55,7 +57,7 @@ use super::prepared::{Guide, Prepared, SceneBlocks, Scratch, Tally};
 use crate::core::error::{CoreError, Result};
 use crate::core::limits;
 use crate::core::parallel::{ChunkRng, Control, chunk_rng};
-use crate::core::sampling::select_batch;
+use crate::core::sampling::{AliasTable, select_batch};
 
 /// Pixels per random stream (and per task) within a stage of a frame.
 pub const PIXEL_GROUP: usize = 16;
@@ -171,6 +173,9 @@ pub struct Reuse {
     /// Bins per light of a visibility cache whose estimates multiply the resampling
     /// targets (0: off).
     pub visibility_cache: u32,
+    /// Draw the initial candidates from a proposal the visibility cache learns (see
+    /// [`VisCache`]); needs the cache.
+    pub cache_proposal: bool,
 }
 
 /// The course's default confidence cap (20 × M).
@@ -196,6 +201,7 @@ impl Default for Reuse {
             visibility: false,
             mis: Mis::Pairwise,
             visibility_cache: 0,
+            cache_proposal: false,
         }
     }
 }
@@ -212,6 +218,12 @@ impl Reuse {
             limits::CONFIDENCE_CAP.check(cap)?;
         }
         limits::VISIBILITY_CACHE_BINS.check(self.visibility_cache as u64)?;
+        if self.cache_proposal && self.visibility_cache == 0 {
+            return Err(CoreError::parameter(
+                "cache proposal",
+                "a proposal learned from the visibility cache needs the cache (visibility cache bins > 0)",
+            ));
+        }
         Ok(())
     }
 
@@ -233,6 +245,9 @@ impl Reuse {
         }
         if self.visibility_cache > 0 {
             parts.push(format!("cache {}", self.visibility_cache));
+            if self.cache_proposal {
+                parts.push("cache proposal".to_string());
+            }
         }
         parts.push(self.mis.name().to_string());
         parts.join(" · ")
@@ -265,7 +280,7 @@ struct Input {
 }
 
 /// The state a ReSTIR rendering carries from frame to frame.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub(super) struct History {
     /// The final reservoir of every pixel in the last frame (empty before the first).
     prev: Vec<Res>,
@@ -288,7 +303,15 @@ type Obs = Option<(u32, f64, bool)>;
 /// 4000 frames on many-lights than a prior of ½ alone). The floor ε = [`CACHE_FLOOR`] keeps
 /// it above 0: a target multiplied by it keeps the unshadowed target's support, which
 /// unbiased weights need, and a bin that was unlucky keeps being drawn.
-#[derive(Debug, Clone, Default, PartialEq)]
+///
+/// With a *learned proposal* the cache also keeps, for each pixel, an alias table over its
+/// cells with weights Ṽ · p̂(cell's centre) · the cell's length (≈ the cell's share of the
+/// shadowed integrand). The initial candidates come from the mixture of the power proposal
+/// (share [`super::prepared::DEFENSIVE`], which covers every point where p̂ > 0) and that
+/// table (a cell, then a uniform place in it), weighted by their exact mixture density. The
+/// tables are rebuilt after frames 1, 2, 4, … and then every [`PROPOSAL_REBUILD`] frames:
+/// like the targets, they depend only on earlier frames.
+#[derive(Debug, Clone, Default)]
 pub(super) struct VisCache {
     bins: usize,
     lights: usize,
@@ -299,6 +322,47 @@ pub(super) struct VisCache {
     tile_seen: Vec<u32>,
     tile_lit: Vec<u32>,
     est: Vec<f64>,
+    /// Whether the cache learns a proposal.
+    proposal: bool,
+    /// The frames that taught it.
+    frames: u64,
+    /// Each pixel's learned proposal (empty before the first rebuild; None where all of a
+    /// pixel's weights are 0), shared with the copies a pass makes.
+    tables: Arc<Vec<Option<AliasTable>>>,
+}
+
+/// Frames between rebuilds of the learned proposals, once the frames reach it (before,
+/// they are rebuilt after frames 1, 2, 4, …, while the cache learns fastest).
+pub const PROPOSAL_REBUILD: u64 = 128;
+
+/// One tile's share of a visibility cache, to teach it in parallel with the other tiles.
+struct TileCells<'a> {
+    seen: &'a mut [u32],
+    lit: &'a mut [u32],
+    est: &'a mut [f64],
+    tile_seen: &'a mut [u32],
+    tile_lit: &'a mut [u32],
+}
+
+impl TileCells<'_> {
+    /// Counts the shadow ray `obs` of the tile's pixel `local` and updates the estimates of
+    /// the tile's pixels at its cell (their prior changed).
+    fn observe(&mut self, bins: usize, row: usize, local: usize, obs: Obs) {
+        let Some((light, t, visible)) = obs else {
+            return;
+        };
+        let cell = Guide::cell(bins, light, t);
+        self.tile_seen[cell] = self.tile_seen[cell].saturating_add(1);
+        self.tile_lit[cell] = self.tile_lit[cell].saturating_add(visible as u32);
+        let c = local * row + cell;
+        self.seen[c] = self.seen[c].saturating_add(1);
+        self.lit[c] = self.lit[c].saturating_add(visible as u32);
+        let prior = (self.tile_lit[cell] as f64 + 1.0) / (self.tile_seen[cell] as f64 + 2.0);
+        for p in 0..self.est.len() / row {
+            let c = p * row + cell;
+            self.est[c] = VisCache::estimate(self.seen[c], self.lit[c], prior);
+        }
+    }
 }
 
 /// Pixels per tile of the visibility cache's prior.
@@ -311,7 +375,7 @@ const TILE_PRIOR_RAYS: f64 = 2.0;
 pub const CACHE_FLOOR: f64 = 0.05;
 
 impl VisCache {
-    fn new(bins: usize, lights: usize, pixels: usize) -> VisCache {
+    fn new(bins: usize, lights: usize, pixels: usize, proposal: bool) -> VisCache {
         let cells = pixels * lights * bins;
         let tile_cells = pixels.div_ceil(CACHE_TILE) * lights * bins;
         VisCache {
@@ -323,6 +387,9 @@ impl VisCache {
             tile_seen: vec![0; tile_cells],
             tile_lit: vec![0; tile_cells],
             est: vec![Self::estimate(0, 0, 0.5); cells],
+            proposal,
+            frames: 0,
+            tables: Arc::default(),
         }
     }
 
@@ -332,30 +399,65 @@ impl VisCache {
     }
 
     fn guide(&self, pixel: usize) -> Guide<'_> {
-        let row = pixel * self.lights * self.bins;
+        let n = self.lights * self.bins;
+        let row = pixel * n;
         Guide {
-            cells: &self.est[row..row + self.lights * self.bins],
+            cells: &self.est[row..row + n],
             bins: self.bins,
+            proposal: self.tables.get(pixel).and_then(Option::as_ref),
         }
     }
 
-    fn observe(&mut self, pixel: usize, obs: Obs) {
-        if let Some((light, t, visible)) = obs {
-            let row = self.lights * self.bins;
-            let cell = Guide::cell(self.bins, light, t);
-            let tile = pixel / CACHE_TILE;
-            let tc = tile * row + cell;
-            self.tile_seen[tc] = self.tile_seen[tc].saturating_add(1);
-            self.tile_lit[tc] = self.tile_lit[tc].saturating_add(visible as u32);
-            let c = pixel * row + cell;
-            self.seen[c] = self.seen[c].saturating_add(1);
-            self.lit[c] = self.lit[c].saturating_add(visible as u32);
-            let prior = (self.tile_lit[tc] as f64 + 1.0) / (self.tile_seen[tc] as f64 + 2.0);
-            for p in tile * CACHE_TILE..((tile + 1) * CACHE_TILE).min(self.pixels) {
-                let c = p * row + cell;
-                self.est[c] = Self::estimate(self.seen[c], self.lit[c], prior);
-            }
+    /// Teaches the cache a frame's shadow rays, two per pixel at most (`first[i]`, then
+    /// `second[i]`, for pixel i), tile by tile in parallel: a tile's cells depend only on
+    /// its own pixels' rays, taken in pixel order, so the result does not depend on the
+    /// threads. Then the frame is counted and the learned proposals rebuilt when due.
+    fn learn(&mut self, p: &Prepared, first: &[Obs], second: &[Obs]) {
+        let (bins, row) = (self.bins, self.lights * self.bins);
+        let span = CACHE_TILE * row;
+        self.seen
+            .par_chunks_mut(span)
+            .zip(self.lit.par_chunks_mut(span))
+            .zip(self.est.par_chunks_mut(span))
+            .zip(self.tile_seen.par_chunks_mut(row))
+            .zip(self.tile_lit.par_chunks_mut(row))
+            .enumerate()
+            .for_each(|(tile, ((((seen, lit), est), tile_seen), tile_lit))| {
+                let mut cells = TileCells {
+                    seen,
+                    lit,
+                    est,
+                    tile_seen,
+                    tile_lit,
+                };
+                let start = tile * CACHE_TILE;
+                for local in 0..cells.est.len() / row {
+                    for obs in [first.get(start + local), second.get(start + local)] {
+                        cells.observe(bins, row, local, obs.copied().flatten());
+                    }
+                }
+            });
+        self.frames += 1;
+        let due = self.frames.is_power_of_two() || self.frames.is_multiple_of(PROPOSAL_REBUILD);
+        if self.proposal && due {
+            self.rebuild(p);
         }
+    }
+
+    /// Rebuilds every pixel's learned proposal from the current estimates.
+    fn rebuild(&mut self, p: &Prepared) {
+        let (n, pixels, bins) = (self.lights * self.bins, self.pixels, self.bins);
+        let tables = self
+            .est
+            .par_chunks(n)
+            .enumerate()
+            .map_init(Vec::new, |weights, (i, est)| {
+                p.cell_weights(Scene::pixel_centre(i, pixels), est, bins, weights);
+                let total: f64 = weights.iter().sum();
+                (total > 0.0 && total.is_finite()).then(|| AliasTable::new(weights))
+            })
+            .collect();
+        self.tables = Arc::new(tables);
     }
 }
 
@@ -674,10 +776,16 @@ pub(super) fn frame(
     if reuse.visibility_cache > 0 {
         let bins = reuse.visibility_cache as usize;
         let fits = matches!(&history.cache,
-            Some(c) if c.bins == bins && c.pixels == pixels && c.lights == p.lights.len());
+            Some(c) if c.bins == bins && c.pixels == pixels && c.lights == p.lights.len()
+                && c.proposal == reuse.cache_proposal);
         if !fits {
             // Its size was checked with the settings (`Renderer::with_reuse`).
-            history.cache = Some(VisCache::new(bins, p.lights.len(), pixels));
+            history.cache = Some(VisCache::new(
+                bins,
+                p.lights.len(),
+                pixels,
+                reuse.cache_proposal,
+            ));
         }
     } else {
         history.cache = None;
@@ -759,10 +867,7 @@ pub(super) fn frame(
     control.add_done(pixels as u64);
     let (values, shade_seen): (Vec<f64>, Vec<Obs>) = shaded.into_iter().unzip();
     if let Some(c) = history.cache.as_mut() {
-        for (i, (a, b)) in seen.drain(..).zip(shade_seen).enumerate() {
-            c.observe(i, a);
-            c.observe(i, b);
-        }
+        c.learn(p, &seen, &shade_seen);
     }
     if reuse.temporal.is_some() {
         history.prev = cur;
@@ -785,6 +890,7 @@ mod tests {
             visibility: false,
             mis: Mis::Pairwise,
             visibility_cache: 0,
+            cache_proposal: false,
         };
         let (m, pixels) = (4u64, 32usize);
         let mut history = History::default();
