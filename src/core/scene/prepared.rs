@@ -42,6 +42,20 @@ pub(super) struct Light {
     density: f64,
 }
 
+impl Light {
+    /// The point at place t ∈ [0, 1] along the emitter.
+    #[inline(always)]
+    fn point(&self, t: f64) -> Point {
+        [self.a[0] + t * self.d[0], self.a[1] + t * self.d[1]]
+    }
+
+    /// The unshadowed contribution ρ/2 · L_e · G(x, y) of its point y to receiver point x.
+    #[inline(always)]
+    fn target(&self, x: Point, y: Point) -> f64 {
+        self.scale * geometry(x, RECEIVER_NORMAL, y, self.normal)
+    }
+}
+
 /// One candidate: an emitter point, w = g/p (g the unshadowed contribution).
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
@@ -212,7 +226,7 @@ impl Prepared {
     fn candidate<R: Uniforms + ?Sized>(&self, x: Point, rng: &mut R) -> Candidate {
         let light = &self.lights[self.table.pick(rng.random::<f64>())];
         let t = rng.random::<f64>();
-        let y = [light.a[0] + t * light.d[0], light.a[1] + t * light.d[1]];
+        let y = light.point(t);
         let w = self.weight_scale * geometry(x, RECEIVER_NORMAL, y, light.normal);
         Candidate { y, w }
     }
@@ -248,7 +262,7 @@ impl Prepared {
                 for j in 0..n {
                     let light = &self.p.lights[picks[j] as usize];
                     let t = pairs[2 * j + 1];
-                    let y = [light.a[0] + t * light.d[0], light.a[1] + t * light.d[1]];
+                    let y = light.point(t);
                     ys[j] = y;
                     ws[j] =
                         self.p.weight_scale * geometry(self.x, RECEIVER_NORMAL, y, light.normal);
@@ -286,7 +300,7 @@ impl Prepared {
                 (c / bins, t.min(1.0), Some((c, pc)))
             };
             let l = &self.lights[light];
-            let y = [l.a[0] + t * l.d[0], l.a[1] + t * l.d[1]];
+            let y = l.point(t);
             let cell = Guide::cell(bins, light as u32, t);
             // The drawn cell's probability came with it, unless rounding moved t out of it.
             let pc = match drawn {
@@ -294,7 +308,7 @@ impl Prepared {
                 _ => table.probability(cell),
             };
             let density = DEFENSIVE * l.density + (1.0 - DEFENSIVE) * pc * bins as f64 / l.length;
-            let target = l.scale * geometry(x, RECEIVER_NORMAL, y, l.normal) * g.cells[cell];
+            let target = l.target(x, y) * g.cells[cell];
             s.picks[j] = light as u32;
             s.pairs[2 * j + 1] = t;
             s.ys[j] = y;
@@ -311,8 +325,7 @@ impl Prepared {
             let length = l.length / bins as f64;
             for (b, e) in est.iter().enumerate() {
                 let t = (b as f64 + 0.5) / bins as f64;
-                let y = [l.a[0] + t * l.d[0], l.a[1] + t * l.d[1]];
-                out.push(e * l.scale * geometry(x, RECEIVER_NORMAL, y, l.normal) * length);
+                out.push(e * l.scale * geometry(x, RECEIVER_NORMAL, l.point(t), l.normal) * length);
             }
         }
     }
@@ -322,7 +335,7 @@ impl Prepared {
     #[inline]
     pub(super) fn target(&self, x: Point, y: Point, light: u32) -> f64 {
         let l = &self.lights[light as usize];
-        l.scale * geometry(x, RECEIVER_NORMAL, y, l.normal)
+        l.target(x, y)
     }
 
     #[inline]
