@@ -64,9 +64,15 @@ fn visibility_bound(s: &ris_lab::core::scene::MSweep) -> Option<f64> {
 /// ReSTIR's goal: the best unbiased setting's efficiency over IS's at equal time.
 const RESTIR_GOAL: f64 = 6.0;
 
+/// Mixed into the seeds of IS's pace runs, so that they are not the rows' own runs.
+const PACE_STREAM: u64 = 0x9ace_0f15;
+
 /// ReSTIR against IS at equal time on `scene`, over neighbours k, radius, iterations, the
 /// confidence cap, visibility reuse and the MIS weights. Reuse correlates pixels and passes,
 /// so each efficiency is 1 / (MSE · seconds) of final images, averaged over independent runs.
+/// Each row is compared with IS at the load of its own runs: IS's efficiency is its
+/// variance per pass (from the IS row, which does not depend on the load) over its seconds
+/// per pass, timed just before each of the row's runs.
 fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()> {
     use ris_lab::core::estimators::Estimator;
     use ris_lab::core::scene::{
@@ -76,22 +82,31 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
     let control = super::super::control();
     let pixels = scene.pixels;
     let reference = reference(scene, pixels, &control)?;
-    let score = |method: Estimator, m: u64, reuse: Reuse, row: u64| -> Result<Scored> {
-        let images = (0..RUNS)
-            .map(|r| {
-                render_with(
-                    scene,
-                    method,
-                    m,
-                    reuse,
-                    Goal::Seconds(seconds),
-                    pixels,
-                    run_seed(DEFAULT_SEED, row * RUNS + r),
-                    &control,
-                )
-            })
-            .collect::<ris_lab::core::Result<Vec<_>>>()?;
-        Ok(Scored::of_runs(images, &reference)?)
+    let render = |method: Estimator, m: u64, reuse: Reuse, goal: Goal, seed: u64| {
+        render_with(scene, method, m, reuse, goal, pixels, seed, &control)
+    };
+    // IS's seconds per pass over a short run, between a row's runs: the machine's load at
+    // that moment, to compare the row with IS as if both had run under the same load.
+    let pace_seconds = (seconds / 4.0).clamp(0.05, 1.0);
+    let is_pace = |seed: u64| -> ris_lab::core::Result<f64> {
+        let img = render(
+            Estimator::Is,
+            1,
+            Reuse::default(),
+            Goal::Seconds(pace_seconds),
+            seed,
+        )?;
+        Ok(img.seconds / img.spp.max(1) as f64)
+    };
+    // A row's runs, each after a pace run of IS; the row's score and IS's mean pace.
+    let score = |method: Estimator, m: u64, reuse: Reuse, row: u64| -> Result<(Scored, f64)> {
+        let (mut images, mut pace) = (Vec::new(), 0.0);
+        for r in 0..RUNS {
+            let seed = run_seed(DEFAULT_SEED, row * RUNS + r);
+            pace += is_pace(seed ^ PACE_STREAM)? / RUNS as f64;
+            images.push(render(method, m, reuse, Goal::Seconds(seconds), seed)?);
+        }
+        Ok((Scored::of_runs(images, &reference)?, pace))
     };
     let sp = |k, radius, iterations| {
         Some(Spatial {
@@ -226,25 +241,29 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
          the final images · seconds); bias/se is Student's t with {} degrees of freedom \
          over runs with seeds of their own, so |t| < 10 is no evidence of bias (P(|t| > 10) ≈ \
          0.2 % per row); `frame vs IS` compares one frame's error · time, what \
-         a real-time renderer shows)",
+         a real-time renderer shows; before each run IS runs {} s, and `IS pace` is its time \
+         per pass then over its time before the IS row: both `vs IS` are taken at that load, \
+         which this shared machine moves by tens of per cent)",
         ris_lab::core::num::Num(seconds),
-        RUNS - 1
+        RUNS - 1,
+        ris_lab::core::num::Num(pace_seconds),
     );
-    let is = score(Estimator::Is, 1, plain, 0)?;
-    let (is_eff, is_frame) = (is.efficiency, is.frame_efficiency);
+    let (is, is_pace) = score(Estimator::Is, 1, plain, 0)?;
     println!(
-        "{:<24} {:>3} {:<62} {:>11} {:>8} {:>7} {:>7} {:>12}",
-        "", "M", "settings", "mse", "bias/se", "frames", "vs IS", "frame vs IS"
+        "{:<24} {:>3} {:<62} {:>11} {:>8} {:>7} {:>7} {:>12} {:>7}",
+        "", "M", "settings", "mse", "bias/se", "frames", "vs IS", "frame vs IS", "IS pace"
     );
     let mut best: Option<(f64, String)> = None;
     let mut best_frame: Option<(f64, String)> = None;
     for (row, (what, m, reuse)) in configs.into_iter().enumerate() {
-        let s = score(Estimator::Restir, m, reuse, row as u64 + 1)?;
-        let vs = s.efficiency_vs(is_eff);
-        let frame = s.frame_efficiency_vs(is_frame);
+        let (s, pace) = score(Estimator::Restir, m, reuse, row as u64 + 1)?;
+        // IS's efficiencies, rescaled to the load measured between this row's runs.
+        let load = is_pace / pace;
+        let vs = s.efficiency_vs(is.efficiency.map(|e| e * load));
+        let frame = s.frame_efficiency_vs(is.frame_efficiency.map(|e| e * load));
         let t = s.bias_se.filter(|se| *se > 0.0).map(|se| s.bias / se);
         println!(
-            "{:<24} {:>3} {:<62} {:>11.4e} {:>8} {:>7} {:>7} {:>12}",
+            "{:<24} {:>3} {:<62} {:>11.4e} {:>8} {:>7} {:>7} {:>12} {:>7.2}",
             what,
             m,
             reuse.label(),
@@ -254,7 +273,8 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
             vs.map(|v| format!("{v:.2}×")).unwrap_or_else(|| "-".into()),
             frame
                 .map(|v| format!("{v:.2}×"))
-                .unwrap_or_else(|| "-".into())
+                .unwrap_or_else(|| "-".into()),
+            pace / is_pace
         );
         if reuse.mis.unbiased()
             && let Some(v) = frame
