@@ -64,9 +64,6 @@ fn visibility_bound(s: &ris_lab::core::scene::MSweep) -> Option<f64> {
 /// ReSTIR's goal: the best unbiased setting's efficiency over IS's at equal time.
 const RESTIR_GOAL: f64 = 6.0;
 
-/// Mixed into the seeds of IS's pace runs, so that they are not the rows' own runs.
-const PACE_STREAM: u64 = 0x9ace_0f15;
-
 /// ReSTIR against IS at equal time on `scene`, over neighbours k, radius, iterations, the
 /// confidence cap, visibility reuse and the MIS weights. Reuse correlates pixels and passes,
 /// so each efficiency is 1 / (MSE · seconds) of final images, averaged over independent runs.
@@ -103,7 +100,8 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
         let (mut images, mut pace) = (Vec::new(), 0.0);
         for r in 0..RUNS {
             let seed = run_seed(DEFAULT_SEED, row * RUNS + r);
-            pace += is_pace(seed ^ PACE_STREAM)? / RUNS as f64;
+            // Only the pace run's time is used, so it may share the run's seed.
+            pace += is_pace(seed)? / RUNS as f64;
             images.push(render(method, m, reuse, Goal::Seconds(seconds), seed)?);
         }
         Ok((Scored::of_runs(images, &reference)?, pace))
@@ -242,7 +240,7 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
          over runs with seeds of their own, so |t| < 10 is no evidence of bias (P(|t| > 10) ≈ \
          0.2 % per row); `frame vs IS` compares one frame's error · time, what \
          a real-time renderer shows; before each run IS runs {} s, and `IS pace` is its time \
-         per pass then over its time before the IS row: both `vs IS` are taken at that load, \
+         per pass then over its time before the IS row's runs: both `vs IS` are taken at that load, \
          which this shared machine moves by tens of per cent)",
         ris_lab::core::num::Num(seconds),
         RUNS - 1,
