@@ -20,6 +20,7 @@ use rand::RngExt;
 
 use super::Scene;
 use super::geometry::{Occluders, Point, RECEIVER_NORMAL, geometry};
+use super::restir::{Rays, estimate};
 use crate::core::error::{CoreError, Result};
 use crate::core::estimators::Estimator;
 use crate::core::limits;
@@ -114,11 +115,12 @@ pub(super) struct SceneBlocks<'a> {
     pub(super) guide: Option<Guide<'a>>,
 }
 
-/// Estimated visibilities of the lights from one receiver point: `bins` cells per light,
-/// light-major.
+/// Estimated visibilities of the lights from one receiver point: a visibility cache's rays
+/// from the point's pixel and from its tile into `bins` cells per light, light-major.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Guide<'a> {
-    pub(super) cells: &'a [f64],
+    pub(super) own: &'a [Rays],
+    pub(super) tile: &'a [Rays],
     pub(super) bins: usize,
     /// A proposal over the cells, learned with the estimates (see [`super::restir`]).
     pub(super) proposal: Option<&'a AliasTable>,
@@ -136,9 +138,16 @@ impl Guide<'_> {
         light as usize * bins + ((t * bins as f64) as usize).min(bins - 1)
     }
 
+    /// The estimated visibility of cell `cell`.
+    #[inline]
+    pub(super) fn est(&self, cell: usize) -> f64 {
+        estimate(self.own[cell], self.tile[cell])
+    }
+
+    /// The estimated visibility of place t on `light`.
     #[inline]
     pub(super) fn at(&self, light: u32, t: f64) -> f64 {
-        self.cells[Self::cell(self.bins, light, t)]
+        self.est(Self::cell(self.bins, light, t))
     }
 }
 
@@ -308,7 +317,7 @@ impl Prepared {
                 _ => table.probability(cell),
             };
             let density = DEFENSIVE * l.density + (1.0 - DEFENSIVE) * pc * bins as f64 / l.length;
-            let target = l.target(x, y) * g.cells[cell];
+            let target = l.target(x, y) * g.est(cell);
             s.picks[j] = light as u32;
             s.pairs[2 * j + 1] = t;
             s.ys[j] = y;
@@ -316,15 +325,17 @@ impl Prepared {
         }
     }
 
-    /// The weights of a learned proposal at receiver point x from a guide's estimates `est`
-    /// (`bins` cells per light) into `out`: each cell's estimate × the unshadowed target at
-    /// its centre × its length, about the cell's share of the shadowed integrand.
-    pub(super) fn cell_weights(&self, x: Point, est: &[f64], bins: usize, out: &mut Vec<f64>) {
+    /// The weights of a learned proposal at receiver point x from its pixel's guide into
+    /// `out`: each cell's estimate × the unshadowed target at its centre × its length, about
+    /// the cell's share of the shadowed integrand.
+    pub(super) fn cell_weights(&self, x: Point, g: Guide<'_>, out: &mut Vec<f64>) {
         out.clear();
-        for (l, est) in self.lights.iter().zip(est.chunks_exact(bins)) {
+        let bins = g.bins;
+        for (li, l) in self.lights.iter().enumerate() {
             let length = l.length / bins as f64;
-            for (b, e) in est.iter().enumerate() {
+            for b in 0..bins {
                 let t = (b as f64 + 0.5) / bins as f64;
+                let e = g.est(li * bins + b);
                 out.push(e * l.scale * geometry(x, RECEIVER_NORMAL, l.point(t), l.normal) * length);
             }
         }

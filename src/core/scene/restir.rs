@@ -291,18 +291,21 @@ pub(super) struct History {
 /// A shadow ray's outcome from a pixel: the light, the place along it, visible or not.
 type Obs = Option<(u32, f64, bool)>;
 
-/// Learned visibility (a *visibility cache*): for each pixel, light and bin along the light,
-/// the shadow rays the pixel has traced into the bin and how many of them were unoccluded,
-/// the same counts for the pixel's tile of [`CACHE_TILE`] pixels, and an estimate of the
-/// bin's visibility from them. Every shadow ray of a frame teaches the cache after the
-/// frame, so a frame's targets depend only on earlier frames.
+/// Learned visibility (a *visibility cache*): for each pixel, light and bin along the light
+/// (a *cell*), the shadow rays the pixel has traced into the cell and how many of them were
+/// unoccluded, and the same counts for the pixel's tile of [`CACHE_TILE`] pixels. Every
+/// shadow ray of a frame teaches the cache after the frame, so a frame's targets depend only
+/// on earlier frames.
 ///
-/// The estimate is ε + (1 − ε)(lit + 2v)/(seen + 2) with v = (lit_tile + 1)/(seen_tile + 2):
-/// the tile's rate (Laplace's rule) is the prior, worth two rays of the pixel's own, so a
+/// A cell's estimate of the visibility, ε + (1 − ε)(lit + 2v)/(seen + 2) with
+/// v = (lit_tile + 1)/(seen_tile + 2) ([`estimate`]), is computed where it is read: the
+/// tile's rate (Laplace's rule) is the prior, worth two rays of the pixel's own, so a
 /// pixel learns from its neighbours until it has seen enough itself (12 % less error after
 /// 4000 frames on many-lights than a prior of ½ alone). The floor ε = [`CACHE_FLOOR`] keeps
 /// it above 0: a target multiplied by it keeps the unshadowed target's support, which
-/// unbiased weights need, and a bin that was unlucky keeps being drawn.
+/// unbiased weights need, and a bin that was unlucky keeps being drawn. Stored, the
+/// estimates would have to be rewritten for all the tile's pixels at every ray, and they
+/// would double the memory the candidates read from at random.
 ///
 /// With a *learned proposal* the cache also keeps, for each pixel, an alias table over its
 /// cells with weights Ṽ · p̂(cell's centre) · the cell's length (≈ the cell's share of the
@@ -316,12 +319,10 @@ pub(super) struct VisCache {
     bins: usize,
     lights: usize,
     pixels: usize,
-    seen: Vec<u32>,
-    lit: Vec<u32>,
-    /// The same counts per tile of [`CACHE_TILE`] pixels.
-    tile_seen: Vec<u32>,
-    tile_lit: Vec<u32>,
-    est: Vec<f64>,
+    /// Each pixel's rays, pixel-major then light-major.
+    own: Vec<Rays>,
+    /// Each tile's rays, tile-major then light-major.
+    tile: Vec<Rays>,
     /// Whether the cache learns a proposal.
     proposal: bool,
     /// The frames that taught it.
@@ -331,39 +332,31 @@ pub(super) struct VisCache {
     tables: Arc<Vec<Option<AliasTable>>>,
 }
 
+/// Shadow rays into one cell of a visibility cache: how many, and how many were unoccluded.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(super) struct Rays {
+    seen: u32,
+    lit: u32,
+}
+
+impl Rays {
+    fn add(&mut self, visible: bool) {
+        self.seen = self.seen.saturating_add(1);
+        self.lit = self.lit.saturating_add(visible as u32);
+    }
+}
+
+/// A cell's estimated visibility from a pixel's rays `own` into it and its tile's `tile`.
+#[inline]
+pub(super) fn estimate(own: Rays, tile: Rays) -> f64 {
+    let (w, floor) = (TILE_PRIOR_RAYS, CACHE_FLOOR);
+    let prior = (tile.lit as f64 + 1.0) / (tile.seen as f64 + 2.0);
+    floor + (1.0 - floor) * (own.lit as f64 + w * prior) / (own.seen as f64 + w)
+}
+
 /// Frames between rebuilds of the learned proposals, once the frames reach it (before,
 /// they are rebuilt after frames 1, 2, 4, …, while the cache learns fastest).
 pub const PROPOSAL_REBUILD: u64 = 128;
-
-/// One tile's share of a visibility cache, to teach it in parallel with the other tiles.
-struct TileCells<'a> {
-    seen: &'a mut [u32],
-    lit: &'a mut [u32],
-    est: &'a mut [f64],
-    tile_seen: &'a mut [u32],
-    tile_lit: &'a mut [u32],
-}
-
-impl TileCells<'_> {
-    /// Counts the shadow ray `obs` of the tile's pixel `local` and updates the estimates of
-    /// the tile's pixels at its cell (their prior changed).
-    fn observe(&mut self, bins: usize, row: usize, local: usize, obs: Obs) {
-        let Some((light, t, visible)) = obs else {
-            return;
-        };
-        let cell = Guide::cell(bins, light, t);
-        self.tile_seen[cell] = self.tile_seen[cell].saturating_add(1);
-        self.tile_lit[cell] = self.tile_lit[cell].saturating_add(visible as u32);
-        let c = local * row + cell;
-        self.seen[c] = self.seen[c].saturating_add(1);
-        self.lit[c] = self.lit[c].saturating_add(visible as u32);
-        let prior = (self.tile_lit[cell] as f64 + 1.0) / (self.tile_seen[cell] as f64 + 2.0);
-        for p in 0..self.est.len() / row {
-            let c = p * row + cell;
-            self.est[c] = VisCache::estimate(self.seen[c], self.lit[c], prior);
-        }
-    }
-}
 
 /// Pixels per tile of the visibility cache's prior.
 pub const CACHE_TILE: usize = 8;
@@ -376,67 +369,45 @@ pub const CACHE_FLOOR: f64 = 0.05;
 
 impl VisCache {
     fn new(bins: usize, lights: usize, pixels: usize, proposal: bool) -> VisCache {
-        let cells = pixels * lights * bins;
-        let tile_cells = pixels.div_ceil(CACHE_TILE) * lights * bins;
+        let row = lights * bins;
         VisCache {
             bins,
             lights,
             pixels,
-            seen: vec![0; cells],
-            lit: vec![0; cells],
-            tile_seen: vec![0; tile_cells],
-            tile_lit: vec![0; tile_cells],
-            est: vec![Self::estimate(0, 0, 0.5); cells],
+            own: vec![Rays::default(); pixels * row],
+            tile: vec![Rays::default(); pixels.div_ceil(CACHE_TILE) * row],
             proposal,
             frames: 0,
             tables: Arc::default(),
         }
     }
 
-    fn estimate(seen: u32, lit: u32, prior: f64) -> f64 {
-        let (w, floor) = (TILE_PRIOR_RAYS, CACHE_FLOOR);
-        floor + (1.0 - floor) * (lit as f64 + w * prior) / (seen as f64 + w)
-    }
-
     fn guide(&self, pixel: usize) -> Guide<'_> {
         let n = self.lights * self.bins;
-        let row = pixel * n;
+        let (row, tile) = (pixel * n, pixel / CACHE_TILE * n);
         Guide {
-            cells: &self.est[row..row + n],
+            own: &self.own[row..row + n],
+            tile: &self.tile[tile..tile + n],
             bins: self.bins,
             proposal: self.tables.get(pixel).and_then(Option::as_ref),
         }
     }
 
     /// Teaches the cache a frame's shadow rays, two per pixel at most (`first[i]`, then
-    /// `second[i]`, for pixel i), tile by tile in parallel: a tile's cells depend only on
-    /// its own pixels' rays, taken in pixel order, so the result does not depend on the
-    /// threads. Then the frame is counted and the learned proposals rebuilt when due.
+    /// `second[i]`, for pixel i). Then the frame is counted and the learned proposals
+    /// rebuilt when due.
     fn learn(&mut self, p: &Prepared, first: &[Obs], second: &[Obs]) {
-        let (bins, row) = (self.bins, self.lights * self.bins);
-        let span = CACHE_TILE * row;
-        self.seen
-            .par_chunks_mut(span)
-            .zip(self.lit.par_chunks_mut(span))
-            .zip(self.est.par_chunks_mut(span))
-            .zip(self.tile_seen.par_chunks_mut(row))
-            .zip(self.tile_lit.par_chunks_mut(row))
-            .enumerate()
-            .for_each(|(tile, ((((seen, lit), est), tile_seen), tile_lit))| {
-                let mut cells = TileCells {
-                    seen,
-                    lit,
-                    est,
-                    tile_seen,
-                    tile_lit,
+        let row = self.lights * self.bins;
+        for i in 0..self.pixels {
+            for obs in [first.get(i), second.get(i)] {
+                let Some(&Some((light, t, visible))) = obs else {
+                    continue;
                 };
-                let start = tile * CACHE_TILE;
-                for local in 0..cells.est.len() / row {
-                    for obs in [first.get(start + local), second.get(start + local)] {
-                        cells.observe(bins, row, local, obs.copied().flatten());
-                    }
-                }
-            });
+                let cell = Guide::cell(self.bins, light, t);
+                self.own[i * row + cell].add(visible);
+                self.tile[i / CACHE_TILE * row + cell].add(visible);
+            }
+        }
         self.frames += 1;
         let due = self.frames.is_power_of_two() || self.frames.is_multiple_of(PROPOSAL_REBUILD);
         if self.proposal && due {
@@ -446,13 +417,11 @@ impl VisCache {
 
     /// Rebuilds every pixel's learned proposal from the current estimates.
     fn rebuild(&mut self, p: &Prepared) {
-        let (n, pixels, bins) = (self.lights * self.bins, self.pixels, self.bins);
-        let tables = self
-            .est
-            .par_chunks(n)
-            .enumerate()
-            .map_init(Vec::new, |weights, (i, est)| {
-                p.cell_weights(Scene::pixel_centre(i, pixels), est, bins, weights);
+        let pixels = self.pixels;
+        let tables = (0..pixels)
+            .into_par_iter()
+            .map_init(Vec::new, |weights, i| {
+                p.cell_weights(Scene::pixel_centre(i, pixels), self.guide(i), weights);
                 let total: f64 = weights.iter().sum();
                 (total > 0.0 && total.is_finite()).then(|| AliasTable::new(weights))
             })
