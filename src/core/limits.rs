@@ -447,9 +447,10 @@ pub const VISIBILITY_CACHE_CELLS: CountLimit = CountLimit {
     name: "visibility cache cells (pixels × lights × bins)",
     min: 0,
     max: 1 << 21,
-    why: "each cell holds 17 bytes and, with the cache's learned proposal, 32 more; a pass \
-          keeps a copy of the counts to fall back on and a rebuilt proposal replaces the \
-          old one, so the cells take 2 × 49 bytes each at most (~200 MiB)",
+    why: "each cell holds 8 bytes of the pixel's counts, up to 8 of its tile's and, with \
+          the cache's learned proposal, 32 more; a pass keeps a copy of the counts to fall \
+          back on and a rebuilt proposal replaces the old one, so the cells take 2 × 48 \
+          bytes each at most (~200 MiB)",
 };
 
 /// The confidence cap of temporal reuse, in multiples of M.

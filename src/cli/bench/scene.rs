@@ -201,8 +201,8 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
         ));
     }
     // The cache's learned proposal: candidates drawn where the cache expects light, so a
-    // few of them do.
-    for (m, bins) in [(4, 16), (8, 16), (4, 32)] {
+    // few of them do (one, at best: its cost is the shadow ray's).
+    for (m, bins) in [(1, 32), (4, 32), (1, 16), (4, 16)] {
         configs.push((
             "cache proposal",
             m,

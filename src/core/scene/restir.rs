@@ -297,15 +297,18 @@ type Obs = Option<(u32, f64, bool)>;
 /// shadow ray of a frame teaches the cache after the frame, so a frame's targets depend only
 /// on earlier frames.
 ///
-/// A cell's estimate of the visibility, ε + (1 − ε)(lit + 2v)/(seen + 2) with
-/// v = (lit_tile + 1)/(seen_tile + 2) ([`estimate`]), is computed where it is read: the
-/// tile's rate (Laplace's rule) is the prior, worth two rays of the pixel's own, so a
-/// pixel learns from its neighbours until it has seen enough itself (12 % less error after
-/// 4000 frames on many-lights than a prior of ½ alone). The floor ε = [`CACHE_FLOOR`] keeps
-/// it above 0: a target multiplied by it keeps the unshadowed target's support, which
-/// unbiased weights need, and a bin that was unlucky keeps being drawn. Stored, the
-/// estimates would have to be rewritten for all the tile's pixels at every ray, and they
-/// would double the memory the candidates read from at random.
+/// A cell's estimate of the visibility is computed where it is read ([`estimate`]), from
+/// three levels of counts, each the prior of the next, worth two rays of its own:
+/// the tile's rate over the cell's *group* of [`CACHE_GROUP`] neighbouring bins (Laplace's
+/// rule), then the pixel's rate over the group, then the pixel's rate in the cell. A pixel
+/// so learns from its neighbours and from the neighbouring bins until it has seen enough
+/// itself: at M = 1, 32 bins and 2048 frames on many-lights the groups cut the error by
+/// 18 % (1.35e-2 against 1.66e-2 with the tile's rate in the cell as the only prior, itself
+/// 12 % better than a prior of ½). The floor ε = [`CACHE_FLOOR`] keeps it above 0: a target
+/// multiplied by it keeps the unshadowed target's support, which unbiased weights need, and
+/// a bin that was unlucky keeps being drawn. Stored, the estimates would have to be
+/// rewritten for all the tile's pixels at every ray, and they would double the memory the
+/// candidates read from at random.
 ///
 /// With a *learned proposal* the cache also keeps, for each pixel, an alias table over its
 /// cells with weights Ṽ · p̂(cell's centre) · the cell's length (≈ the cell's share of the
@@ -340,18 +343,33 @@ pub(super) struct Rays {
 }
 
 impl Rays {
+    /// The rays of `cells` together: [seen, lit].
+    #[inline]
+    fn sum(cells: &[Rays]) -> [f64; 2] {
+        cells.iter().fold([0.0, 0.0], |[s, l], r| {
+            [s + r.seen as f64, l + r.lit as f64]
+        })
+    }
+
     fn add(&mut self, visible: bool) {
         self.seen = self.seen.saturating_add(1);
         self.lit = self.lit.saturating_add(visible as u32);
     }
 }
 
-/// A cell's estimated visibility from a pixel's rays `own` into it and its tile's `tile`.
+/// The estimated visibility of cell `cell` (of `bins` per light) from a pixel whose rays
+/// into its cells are `own` and whose tile's are `tile` (see [`VisCache`]).
 #[inline]
-pub(super) fn estimate(own: Rays, tile: Rays) -> f64 {
-    let (w, floor) = (TILE_PRIOR_RAYS, CACHE_FLOOR);
-    let prior = (tile.lit as f64 + 1.0) / (tile.seen as f64 + 2.0);
-    floor + (1.0 - floor) * (own.lit as f64 + w * prior) / (own.seen as f64 + w)
+pub(super) fn estimate(own: &[Rays], tile: &[Rays], bins: usize, cell: usize) -> f64 {
+    let b = cell % bins;
+    let lo = cell - b % CACHE_GROUP;
+    let hi = (lo + CACHE_GROUP).min(cell - b + bins);
+    let ([own_seen, own_lit], [tile_seen, tile_lit]) =
+        (Rays::sum(&own[lo..hi]), Rays::sum(&tile[lo..hi]));
+    let rate = |seen: f64, lit: f64, prior: f64| (lit + PRIOR_RAYS * prior) / (seen + PRIOR_RAYS);
+    let group = rate(own_seen, own_lit, (tile_lit + 1.0) / (tile_seen + 2.0));
+    let r = own[cell];
+    CACHE_FLOOR + (1.0 - CACHE_FLOOR) * rate(r.seen as f64, r.lit as f64, group)
 }
 
 /// Frames between rebuilds of the learned proposals, once the frames reach it (before,
@@ -361,8 +379,12 @@ pub const PROPOSAL_REBUILD: u64 = 128;
 /// Pixels per tile of the visibility cache's prior.
 pub const CACHE_TILE: usize = 8;
 
-/// What the tile's rate weighs in a pixel's estimate, in rays of the pixel's own.
-const TILE_PRIOR_RAYS: f64 = 2.0;
+/// Neighbouring bins of a light whose rays together are the prior of each (see
+/// [`VisCache`]).
+pub const CACHE_GROUP: usize = 4;
+
+/// What a prior weighs in a rate of the visibility cache, in rays.
+const PRIOR_RAYS: f64 = 2.0;
 
 /// The visibility cache's lowest estimate.
 pub const CACHE_FLOOR: f64 = 0.05;
@@ -848,6 +870,42 @@ pub(super) fn frame(
 mod tests {
     use super::*;
     use crate::core::scene::Scene;
+
+    /// The estimate's three levels: with no rays it is the prior ½ above the floor; the
+    /// tile's rays into any bin of the cell's group move it, those into the next group do
+    /// not; the pixel's own rays in the group outweigh the tile's, and its rays in the cell
+    /// outweigh the group's. A group is cut at the light's last bin.
+    #[test]
+    fn the_estimate_learns_from_the_tile_the_group_and_the_cell() {
+        let bins = 6; // groups of 4 and 2 bins per light
+        let est = |own: &[Rays], tile: &[Rays], cell| estimate(own, tile, bins, cell);
+        let none = vec![Rays::default(); 2 * bins];
+        let half = CACHE_FLOOR + (1.0 - CACHE_FLOOR) * 0.5;
+        assert_eq!(est(&none, &none, 0), half);
+        let rays = |seen, lit| Rays { seen, lit };
+        // The tile saw bin 3 (group 0) occluded 98 times: every bin of group 0 darkens.
+        let mut tile = none.clone();
+        tile[3] = rays(98, 0);
+        for cell in 0..4 {
+            assert!(est(&none, &tile, cell) < 0.1, "{cell}");
+        }
+        // Bins 4 and 5 are the light's second group, and bin 6 starts the next light.
+        for cell in [4, 5, 6] {
+            assert_eq!(est(&none, &tile, cell), half, "{cell}");
+        }
+        // The pixel's own 20 lit rays into bin 1 outweigh the tile's prior in the group…
+        let mut own = none.clone();
+        own[1] = rays(20, 20);
+        assert!(est(&own, &tile, 0) > 0.8, "{}", est(&own, &tile, 0));
+        // …and 40 occluded rays into bin 0 itself outweigh the group's rate.
+        own[0] = rays(40, 0);
+        assert!(est(&own, &tile, 0) < 0.15, "{}", est(&own, &tile, 0));
+        assert!(est(&own, &tile, 2) > 0.3, "{}", est(&own, &tile, 2));
+        // All lit: the estimate nears 1 and never exceeds it.
+        let lit = vec![rays(u32::MAX, u32::MAX); 2 * bins];
+        let e = est(&lit, &lit, 5);
+        assert!(e <= 1.0 && e > 0.999, "{e}");
+    }
 
     /// The confidences of the pixels' reservoirs after `frames` frames of temporal reuse
     /// alone with confidence cap `cap` (× M).
