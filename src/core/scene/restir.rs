@@ -305,11 +305,11 @@ type Obs = Option<(u32, f64, bool)>;
 /// itself: at M = 1 and 2048 frames on many-lights the groups cut the error by 29 % with
 /// 32 bins (1.35e-2 against 1.92e-2 with the tile's rate in the cell as the only prior,
 /// itself 12 % better than a prior of ½) and by 11 % with 16 bins (both with a defensive
-/// share of 0.05; 1.41e-2 with the 0.1 kept). The floor ε = [`CACHE_FLOOR`] keeps it above 0: a target
-/// multiplied by it keeps the unshadowed target's support, which unbiased weights need, and
-/// a bin that was unlucky keeps being drawn. Stored, the estimates would have to be
-/// rewritten for all the tile's pixels at every ray, and they would double the memory the
-/// candidates read from at random.
+/// share of 0.05; 1.41e-2 with the 0.1 kept). The floor ε = [`CACHE_FLOOR`] keeps it
+/// above 0: a target multiplied by it keeps the unshadowed target's support, which unbiased
+/// weights need, and a bin that was unlucky keeps being drawn. Stored, the estimates would
+/// have to be rewritten for all the tile's pixels at every ray, and they would double the
+/// memory the candidates read from at random.
 ///
 /// With a *learned proposal* the cache also keeps, for each pixel, an alias table over its
 /// cells with weights Ṽ · p̂(cell's centre) · the cell's length (≈ the cell's share of the
