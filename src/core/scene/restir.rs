@@ -368,7 +368,8 @@ pub(super) fn estimate(own: &[Rays], tile: &[Rays], bins: usize, cell: usize) ->
     let ([own_seen, own_lit], [tile_seen, tile_lit]) =
         (Rays::sum(&own[lo..hi]), Rays::sum(&tile[lo..hi]));
     let rate = |seen: f64, lit: f64, prior: f64| (lit + PRIOR_RAYS * prior) / (seen + PRIOR_RAYS);
-    let group = rate(own_seen, own_lit, (tile_lit + 1.0) / (tile_seen + 2.0));
+    // With PRIOR_RAYS = 2 the tile's rate under the prior ½ is Laplace's rule.
+    let group = rate(own_seen, own_lit, rate(tile_seen, tile_lit, 0.5));
     let r = own[cell];
     CACHE_FLOOR + (1.0 - CACHE_FLOOR) * rate(r.seen as f64, r.lit as f64, group)
 }
