@@ -6,7 +6,7 @@
 
 use serde_json::Value;
 
-mod common;
+use crate::common;
 use common::{json, ok, run, stdout};
 
 const EXACT_X2SINX: f64 = 2.469_483_380_397_012;

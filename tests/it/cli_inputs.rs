@@ -1,7 +1,7 @@
 //! Hostile inputs at the command line: every refusal is exit code 2 with one short `error:`
 //! line that echoes the user's text shortened and writes numbers as `Num` does.
 
-mod common;
+use crate::common;
 
 use common::{assert_mentions, fails_one_line, ok};
 
@@ -19,9 +19,7 @@ fn short(line: &str) {
 
 /// A file under the temporary directory, unique to this test process.
 fn temp(name: &str, text: &str) -> String {
-    let dir = std::env::temp_dir().join(format!("ris-lab-inputs-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
+    let path = common::kept_dir("inputs").join(name);
     std::fs::write(&path, text).unwrap();
     path.to_str().unwrap().to_string()
 }
@@ -142,7 +140,8 @@ fn preset_values_are_refused_at_load_with_their_line() {
 #[cfg(feature = "gui")]
 #[test]
 fn export_refusals_exit_2() {
-    let out = std::env::temp_dir().join(format!("ris-lab-inputs-{}.png", std::process::id()));
+    let dir = common::temp_dir("inputs");
+    let out = dir.path().join("out.png");
     let out = out.to_str().unwrap();
     for side in ["--width", "--height"] {
         let line = fails_one_line(&["export", "--out", out, side, "8192"]);
@@ -172,7 +171,8 @@ fn export_refusals_exit_2() {
 #[cfg(feature = "gui")]
 #[test]
 fn figure1_export_ignores_the_side_panels_m() {
-    let out = std::env::temp_dir().join(format!("ris-lab-fig1-m-{}.png", std::process::id()));
+    let dir = common::temp_dir("fig1-m");
+    let out = dir.path().join("out.png");
     let o = common::bin()
         .args([
             "export",

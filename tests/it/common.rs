@@ -1,7 +1,5 @@
 //! Running the `ris-lab` binary from integration tests.
 
-#![allow(dead_code)] // each test file uses a different part
-
 use std::process::{Command, Output};
 
 /// A command for the binary under test.
@@ -84,4 +82,19 @@ pub fn assert_mentions(line: &str, words: &[&str]) {
     for w in words {
         assert!(line.contains(w), "`{line}` should mention `{w}`");
     }
+}
+
+/// A new empty directory of this test's own, removed when the value is dropped. The
+/// tests share one process, so a directory named after the process id would be shared.
+pub fn temp_dir(tag: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("ris-lab-{tag}-"))
+        .tempdir()
+        .expect("a temporary directory")
+}
+
+/// A new empty directory of this test's own that stays after the test (for files a helper
+/// returns by path).
+pub fn kept_dir(tag: &str) -> std::path::PathBuf {
+    temp_dir(tag).keep()
 }

@@ -1,7 +1,7 @@
 //! Ctrl+C (SIGINT) stops every long-running command with exit code 130 and one
 //! `error: cancelled` line, also when SIGINT was inherited as ignored.
 
-mod common;
+use crate::common;
 
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -113,8 +113,8 @@ fn bench_stops_on_sigint() {
 #[cfg(feature = "gui")]
 #[test]
 fn export_stops_on_sigint() {
-    let dir = std::env::temp_dir().join(format!("ris-lab-sigint-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("sigint");
+    let dir = dir.path();
     let out = dir.join("f.png");
     let out = out.to_str().unwrap();
     let args = [

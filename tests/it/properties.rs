@@ -4,7 +4,8 @@
 //! warnings where a part is missing). Nothing panics, hangs or grows without bound.
 //!
 //! Cases per property are set in each `proptest!` block (the totals are printed in the
-//! closing note of issue 10); failures are shrunk and persisted by proptest as usual.
+//! closing note of issue 10); each run draws them from a new seed, which a failure prints
+//! ([`cases`]); failures are shrunk and persisted by proptest as usual.
 
 use proptest::prelude::*;
 use ris_lab::core::density::{ExactDensity, NormalizedTarget};
@@ -172,18 +173,39 @@ impl E {
     }
 }
 
-/// `cases` random cases from a fixed seed: CI runs the same cases every time (a failure is
-/// reproducible from the log), and a new seed is a deliberate change.
-fn fixed(cases: u32) -> ProptestConfig {
+/// `cases` random cases from this run's seed ([`seed`]): every run tries new cases, and a
+/// failing test's output (which cargo test and nextest show) names the seed that
+/// reproduces it. The regression file `properties.proptest-regressions` beside this file
+/// keeps the cases that once failed; proptest replays them first, whatever the seed.
+fn cases(cases: u32) -> ProptestConfig {
+    let seed = seed();
+    eprintln!("proptest seed {seed:#x}: rerun with RIS_LAB_PROPTEST_SEED={seed:#x}");
     ProptestConfig {
         cases,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5EED_2005),
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
         ..ProptestConfig::default()
     }
 }
 
+/// The run's seed: `RIS_LAB_PROPTEST_SEED` (decimal or 0x-hex) when set, else drawn once
+/// per process from the operating system.
+fn seed() -> u64 {
+    static SEED: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+    *SEED.get_or_init(|| {
+        let given = std::env::var("RIS_LAB_PROPTEST_SEED").ok().map(|v| {
+            let v = v.trim().to_ascii_lowercase();
+            match v.strip_prefix("0x") {
+                Some(hex) => u64::from_str_radix(hex, 16),
+                None => v.parse(),
+            }
+            .expect("RIS_LAB_PROPTEST_SEED is a whole number (decimal or 0x-hex)")
+        });
+        given.unwrap_or_else(rand::random)
+    })
+}
+
 proptest! {
-    #![proptest_config(fixed(512))]
+    #![proptest_config(cases(512))]
 
     /// Our parser and tape agree bit for bit, in both spellings and block by block, with
     /// exmex, an independent evaluator, on every tree that uses only std's functions; where
@@ -293,7 +315,7 @@ fn target() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(fixed(96))]
+    #![proptest_config(cases(96))]
 
     /// A problem is refused with a typed error, or SIR runs on it: every output in the
     /// domain, the counts adding up, and the exact density either bounded and finite or
@@ -410,7 +432,7 @@ fn scene_text() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(fixed(256))]
+    #![proptest_config(cases(256))]
 
     /// A scene file loads into a valid scene that renders finite radiance, or is refused
     /// with one line naming the file.
@@ -472,7 +494,7 @@ proptest! {
 // ------------------------------------------------------------------ echoes of user text
 
 proptest! {
-    #![proptest_config(fixed(64))]
+    #![proptest_config(cases(64))]
 
     /// A refused problem's message stays short whatever the length of the text it echoes
     /// (up to ten times the expression limit, spaces included).
@@ -506,7 +528,7 @@ proptest! {
 // ------------------------------------------------------------------ ReSTIR's options
 
 proptest! {
-    #![proptest_config(fixed(512))]
+    #![proptest_config(cases(512))]
 
     /// `--spatial` and `--mis` texts parse into settings within the limits, or are refused
     /// with a message; parsed settings pass the reuse check.
@@ -539,7 +561,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(fixed(64))]
+    #![proptest_config(cases(64))]
 
     /// A visibility cache of any size a user can ask for, with or without its learned
     /// proposal (which needs the cache), is either within its limits, and a few frames
@@ -586,7 +608,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(fixed(256))]
+    #![proptest_config(cases(256))]
 
     /// An exported merge step's work, 3 × M × merges candidates, is accepted exactly when it
     /// is within its limit (products beyond u64 included), and refused with the limit's name

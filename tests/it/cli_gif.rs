@@ -1,11 +1,10 @@
-#![cfg(feature = "gui")]
 //! `ris-lab export` of animations: the GIFs decode with one frame per M (or per few draws),
 //! loop forever, and hostile flags are one `error:` line with exit code 2.
 //!
 //! Rendering needs a wgpu adapter (Mesa's lavapipe without a GPU); without one the tests
 //! that render skip with the reason printed, unless `RIS_LAB_REQUIRE_GPU_TESTS` is set.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 
@@ -13,8 +12,10 @@ use common::{assert_mentions, fails_one_line};
 use image::AnimationDecoder;
 use image::codecs::gif::GifDecoder;
 
+/// A path `name` in a new directory of this test's own (left for the OS to clean, as a
+/// failing test's output is worth looking at).
 fn out(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("ris-lab-gif-{}-{name}", std::process::id()))
+    common::kept_dir("gif").join(name)
 }
 
 /// Whether rendering tests can run (an adapter exists, or it is required and missing).

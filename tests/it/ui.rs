@@ -1,4 +1,3 @@
-#![cfg(feature = "gui")]
 //! UI tests of the desktop app, driven through egui_kittest (AccessKit queries, simulated
 //! input) and rendered offscreen with wgpu for snapshots and export.
 //!
@@ -18,7 +17,7 @@ use ris_lab::app::settings::{Settings, ViewKind};
 use ris_lab::core::Presets;
 use ris_lab::core::parallel::Control;
 
-mod common;
+use crate::common;
 
 const WAIT: Duration = Duration::from_secs(120);
 
@@ -244,7 +243,8 @@ fn export_writes_a_png_of_the_requested_size() {
     if !have_adapter() {
         return;
     }
-    let out = std::env::temp_dir().join(format!("ris-lab-export-{}.png", std::process::id()));
+    let dir = common::temp_dir("export");
+    let out = dir.path().join("out.png");
     let mut s = settings("egsr2005-fig1", 20_000);
     s.view = ViewKind::Figure1;
     headless::export_png(s, 640, 400, WAIT, &out, &Control::new()).unwrap();
@@ -408,8 +408,8 @@ fn settings_persist_and_a_corrupt_state_falls_back_to_defaults() {
 
 #[test]
 fn save_plot_writes_a_png_and_a_bad_folder_is_reported() {
-    let dir = std::env::temp_dir().join(format!("ris-lab-shots-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("shots");
+    let dir = dir.path();
     let mut s = settings("egsr2005-fig1", 20_000);
     s.export_dir = dir.display().to_string();
     let Some(mut h) = render_harness(s, 1280.0, 800.0) else {
@@ -446,7 +446,6 @@ fn save_plot_writes_a_png_and_a_bad_folder_is_reported() {
     h.step();
     let msg = h.state().status.message.clone().unwrap_or_default();
     assert!(msg.starts_with("could not save"), "{msg}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 fn explainer_settings(preset: &str, m: u64) -> Settings {
@@ -723,8 +722,8 @@ fn presentation_mode_persists_its_zoom() {
 
 #[test]
 fn save_as_preset_writes_a_file_the_command_line_reads() {
-    let dir = std::env::temp_dir().join(format!("ris-lab-preset-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("preset");
+    let dir = dir.path();
     let mut s = settings("egsr2005-fig1", 20_000);
     s.export_dir = dir.display().to_string();
     s.target = "1+x^2".into();
@@ -766,7 +765,6 @@ fn save_as_preset_writes_a_file_the_command_line_reads() {
     let msg = h.state().status.message.clone().unwrap_or_default();
     assert!(msg.contains("not a preset name"), "{msg}");
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -808,7 +806,8 @@ fn explainer_export_draws_k_times() {
     if !have_adapter() {
         return;
     }
-    let out = std::env::temp_dir().join(format!("ris-lab-explainer-{}.png", std::process::id()));
+    let dir = common::temp_dir("explainer");
+    let out = dir.path().join("out.png");
     let out_s = out.to_str().unwrap();
     common::ok(&[
         "export",
@@ -961,8 +960,8 @@ fn clicking_the_floor_opens_that_point() {
 
 #[test]
 fn a_bad_scene_file_is_reported_in_the_view() {
-    let dir = std::env::temp_dir().join(format!("ris-lab-scene-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("scene");
+    let dir = dir.path();
     let path = dir.join("bad.toml");
     std::fs::write(&path, "name = \"bad\"\nalbedo = 0.5\n[[emitters]]\n").unwrap();
     let mut s = scene_settings();
@@ -973,7 +972,6 @@ fn a_bad_scene_file_is_reported_in_the_view() {
     let err = h.state().shown_status().error.clone().unwrap_or_default();
     assert!(err.contains("bad.toml"), "{err}");
     assert!(h.state().views.scene.result.is_none());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -990,7 +988,8 @@ fn snapshot_scene() {
 
 #[test]
 fn scene_export_writes_a_png_and_rejects_a_bad_scene() {
-    let out = std::env::temp_dir().join(format!("ris-lab-scene-{}.png", std::process::id()));
+    let dir = common::temp_dir("scene-export");
+    let out = dir.path().join("out.png");
     let out_s = out.to_str().unwrap();
     let err = common::fails(&[
         "export",
@@ -1405,8 +1404,8 @@ fn record_gif_writes_an_animation_of_the_explainer() {
     if !have_adapter() {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("ris-lab-gif-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("gif");
+    let dir = dir.path();
     let mut s = explainer_settings("egsr2005-fig1", 8);
     s.export_dir = dir.display().to_string();
     let mut h = logic_harness(s);
@@ -1444,5 +1443,4 @@ fn record_gif_writes_an_animation_of_the_explainer() {
         .collect_frames()
         .unwrap();
     assert_eq!(frames.len(), 100, "one frame per draw");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

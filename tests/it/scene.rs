@@ -247,15 +247,14 @@ fn invalid_scene_files_are_rejected() {
     assert!(e.contains("no emitters"), "{e}");
 
     // From disk: the path is named.
-    let dir = std::env::temp_dir().join(format!("ris-lab-scene-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::common::temp_dir("scene");
+    let dir = dir.path();
     let path = dir.join("bad.toml");
     std::fs::write(&path, GOOD.replace("radiance = 3.0", "radiance = -1")).unwrap();
     let e = Scene::load(path.to_str().unwrap()).unwrap_err().to_string();
     assert!(e.contains("bad.toml") && e.contains("emitter 1"), "{e}");
     std::fs::write(&path, GOOD).unwrap();
     assert_eq!(Scene::load(path.to_str().unwrap()).unwrap().name, "ok");
-    std::fs::remove_dir_all(&dir).unwrap();
     let e = Scene::load("no-such-scene").unwrap_err().to_string();
     assert!(e.contains("penumbra") && e.contains("many-lights"), "{e}");
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use serde_json::Value;
 
-mod common;
+use crate::common;
 use common::{assert_mentions, fails, fails_one_line, ok};
 
 const PRESETS: [&str; 6] = [
@@ -118,10 +118,7 @@ struct TempFile(PathBuf);
 
 impl TempFile {
     fn new(tag: &str, contents: &str) -> TempFile {
-        let path = std::env::temp_dir().join(format!(
-            "ris-lab-cli-sample-{}-{tag}.toml",
-            std::process::id()
-        ));
+        let path = common::kept_dir("cli-sample").join(format!("{tag}.toml"));
         std::fs::write(&path, contents).expect("writing a temp file");
         TempFile(path)
     }

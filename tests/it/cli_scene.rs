@@ -4,7 +4,7 @@
 
 use serde_json::Value;
 
-mod common;
+use crate::common;
 use common::{assert_mentions, fails_one_line, json, ok};
 
 fn runs(doc: &Value) -> &Vec<Value> {
@@ -305,8 +305,8 @@ fn bad_input_is_one_line_and_exit_2() {
     let e = fails_one_line(&["scene", "--runs", "1e9"]);
     assert_mentions(&e, &["runs", "10000"]);
 
-    let dir = std::env::temp_dir().join(format!("ris-lab-cli-scene-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("cli-scene");
+    let dir = dir.path();
     let unparsable = dir.join("unparsable.toml");
     std::fs::write(&unparsable, "albedo = 0.5\n[[emitter]\na = [0, 1]\n").unwrap();
     let e = fails_one_line(&["scene", "--scene", unparsable.to_str().unwrap()]);
@@ -337,5 +337,4 @@ fn bad_input_is_one_line_and_exit_2() {
     .unwrap();
     let out = ok(&["scene", "--scene", good.to_str().unwrap(), "--spp", "4"]);
     assert!(out.starts_with("scene good:"), "{out}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
