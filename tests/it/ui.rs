@@ -427,7 +427,7 @@ fn save_plot_writes_a_png_and_a_bad_folder_is_reported() {
     }
     let msg = h.state().status.message.clone().unwrap_or_default();
     assert!(msg.starts_with("saved "), "{msg}");
-    let pngs: Vec<_> = std::fs::read_dir(&dir)
+    let pngs: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .filter_map(|e| e.ok())
         .filter(|e| e.path().extension().is_some_and(|x| x == "png"))
@@ -764,7 +764,7 @@ fn save_as_preset_writes_a_file_the_command_line_reads() {
     h.run_steps(2);
     let msg = h.state().status.message.clone().unwrap_or_default();
     assert!(msg.contains("not a preset name"), "{msg}");
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    assert_eq!(std::fs::read_dir(dir).unwrap().count(), 1);
 }
 
 #[test]
@@ -1429,7 +1429,7 @@ fn record_gif_writes_an_animation_of_the_explainer() {
     }
     let msg = h.state().status.message.clone().unwrap_or_default();
     assert!(msg.starts_with("saved "), "{msg}");
-    let gifs: Vec<_> = std::fs::read_dir(&dir)
+    let gifs: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .filter_map(|e| e.ok())
         .filter(|e| e.path().extension().is_some_and(|x| x == "gif"))
