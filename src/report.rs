@@ -10,12 +10,12 @@ use serde_json::{Value, json};
 
 use crate::core::Problem;
 use crate::core::estimators::Estimate;
-use crate::core::estimators::Estimator;
 use crate::core::explainer::Explainer;
 use crate::core::num::Num;
 use crate::core::sample::SampleResult;
-use crate::core::scene::{Goal, MSweep, Reuse, Scene, Scored, SweepConfig, SweepPoint};
-use crate::core::sir::Method;
+use crate::core::scene::{
+    Goal, MSweep, MethodSettings, Scene, SceneMethod, Scored, SweepConfig, SweepPoint,
+};
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
 use crate::core::warning::{Warning, messages};
 use crate::worker::FigureOutput;
@@ -41,14 +41,6 @@ pub fn or_dash(v: Option<f64>, format: impl Fn(f64) -> String) -> String {
     match v {
         Some(v) if v.is_finite() => format(v),
         _ => "-".into(),
-    }
-}
-
-/// The name of a resampling method in outputs.
-pub fn method_name(m: Method) -> &'static str {
-    match m {
-        Method::Batch => "batch",
-        Method::Streaming => "streaming",
     }
 }
 
@@ -105,7 +97,7 @@ impl Distribution<'_> {
             "m": r.config.m,
             "n": r.n_done,
             "seed": r.config.seed,
-            "method": method_name(r.config.method),
+            "method": r.config.method.name(),
             "null_samples": r.null_samples,
             "seconds": r.seconds,
             "candidates_per_second": r.candidates() as f64 / r.seconds.max(1e-12),
@@ -412,8 +404,9 @@ pub fn explainer_csv(e: &Explainer) -> Option<String> {
 /// Renderings of a scene's receiver, each scored against the exact reference.
 #[derive(Debug, Clone, Copy)]
 pub struct SceneRenders<'a> {
-    /// ReSTIR's reuse settings, when a ReSTIR run is among the runs.
-    pub reuse: Option<Reuse>,
+    /// What the methods read (M, the guide, ReSTIR's reuse): the report names the guide's
+    /// and the reuse's settings when a method among the runs uses them.
+    pub settings: MethodSettings,
     pub scene: &'a Scene,
     /// The exact radiance of each pixel.
     pub reference: &'a [f64],
@@ -428,8 +421,26 @@ impl SceneRenders<'_> {
     fn is_efficiency(&self) -> Option<Option<f64>> {
         self.runs
             .iter()
-            .find(|r| r.image.method == Estimator::Is)
+            .find(|r| r.image.method == SceneMethod::Is)
             .map(|r| r.efficiency)
+    }
+
+    /// The reuse settings, when a ReSTIR run is among the runs.
+    fn reuse(&self) -> Option<crate::core::scene::Reuse> {
+        self.has(SceneMethod::Restir).then_some(self.settings.reuse)
+    }
+
+    /// The guide's settings, when a run among them is guided.
+    fn guide(&self) -> Option<crate::core::scene::GuideSettings> {
+        let reuse = self.settings.reuse;
+        self.runs
+            .iter()
+            .any(|r| r.image.method.guided(&reuse))
+            .then_some(self.settings.guide)
+    }
+
+    fn has(&self, method: SceneMethod) -> bool {
+        self.runs.iter().any(|r| r.image.method == method)
     }
 
     /// The receiver's radiance per pixel (`x`, the reference, each method's mean and its
@@ -482,8 +493,11 @@ impl SceneRenders<'_> {
                 cell(run.efficiency)
             );
         }
-        if let Some(reuse) = self.reuse {
+        if let Some(reuse) = self.reuse() {
             let _ = writeln!(out, "# restir,\"{}\"", reuse.label());
+        }
+        if let Some(guide) = self.guide() {
+            let _ = writeln!(out, "# guide,\"{}\"", guide.label());
         }
         for w in self.warnings {
             let _ = writeln!(out, "# warning,\"{}\"", w.to_string().replace('"', "'"));
@@ -533,7 +547,7 @@ impl SceneRenders<'_> {
             "equal_time": time_budget.is_some(),
             "time_budget": time_budget,
             "spp": spp,
-            "restir": self.reuse.map(|r| json!({
+            "restir": self.reuse().map(|r| json!({
                 "spatial": r.spatial.map(|s| json!({
                     "k": s.k, "radius": s.radius, "iterations": s.iterations,
                 })),
@@ -541,8 +555,12 @@ impl SceneRenders<'_> {
                 "confidence_cap": r.temporal,
                 "visibility_reuse": r.visibility,
                 "mis": r.mis.name(),
-                "visibility_cache": r.visibility_cache,
-                "cache_proposal": r.cache_proposal,
+                "guide": r.guide,
+            })),
+            "guide": self.guide().map(|g| json!({
+                "bins": g.bins,
+                "defensive": g.defensive,
+                "rebuild": g.rebuild,
             })),
             "runs": runs,
             "warnings": messages(self.warnings),
@@ -573,8 +591,11 @@ impl SceneRenders<'_> {
                  mean signed error against the reference ± its standard error"
             );
         }
-        if let Some(reuse) = self.reuse {
+        if let Some(reuse) = self.reuse() {
             let _ = writeln!(out, "restir: {}", reuse.label());
+        }
+        if let Some(guide) = self.guide() {
+            let _ = writeln!(out, "guided: {}", guide.label());
         }
         let _ = writeln!(
             out,

@@ -1,5 +1,6 @@
 //! The scene view: flatland direct lighting. The scene to scale, the receiver's radiance by
-//! importance sampling, RIS, streaming RIS and ReSTIR against the exact reference (as curves
+//! importance sampling, RIS, streaming RIS, guided sampling and ReSTIR against the exact
+//! reference (as curves
 //! and as colour strips), their signed errors averaged over independent runs (bias strips),
 //! their errors against time, and the numbers. Clicking the receiver
 //! opens that point's 1-D resampling problem in the distribution view.
@@ -15,14 +16,15 @@ use serde::{Deserialize, Serialize};
 use super::integrate::log_label;
 use super::settings::Settings;
 use super::view::{View, ViewCtx, ViewResponse};
-use crate::core::estimators::Estimator;
 use crate::core::limits;
-use crate::core::scene::{Goal, Mis, Reuse, Scene, Scored, Spatial};
+use crate::core::scene::{
+    Goal, GuideSettings, MethodSettings, Mis, Reuse, Scene, SceneMethod, Scored, Spatial,
+};
 use crate::worker::{Job, Output, SceneOutput, SceneSource};
 
-/// Colour of each method's curves: the app's one estimator palette.
-pub fn method_color(m: Estimator) -> Color32 {
-    super::style::estimator_colour(m)
+/// Colour of each method's curves: the app's one palette.
+pub fn method_color(m: SceneMethod) -> Color32 {
+    super::style::scene_method_colour(m)
 }
 
 /// The most independent runs the app renders at once (each method's runs share its time).
@@ -34,7 +36,7 @@ pub const MAX_APP_RUNS: u64 = 16;
 pub struct SceneSettings {
     /// A built-in scene's name or a scene file's path.
     pub scene: String,
-    /// Candidates per sample of RIS and streaming RIS.
+    /// Candidates per sample of RIS, streaming RIS, guided sampling and ReSTIR.
     pub m: u64,
     /// Equal time (each method renders for `seconds`) instead of equal samples (`spp`).
     pub equal_time: bool,
@@ -43,6 +45,10 @@ pub struct SceneSettings {
     pub pixels: usize,
     /// The receiver point whose 1-D problem the distribution view shows, if one was clicked.
     pub point: Option<f64>,
+    /// Render with guided sampling too.
+    pub guided: bool,
+    /// How the guide learns and draws (guided sampling, and ReSTIR with the guide).
+    pub guide: GuideSettings,
     /// Render with ReSTIR too.
     pub restir: bool,
     /// How ReSTIR reuses reservoirs.
@@ -61,6 +67,8 @@ impl Default for SceneSettings {
             spp: 64,
             pixels: 256,
             point: None,
+            guided: false,
+            guide: GuideSettings::default(),
             restir: true,
             reuse: Reuse::default(),
             runs: 1,
@@ -89,16 +97,23 @@ impl View for SceneView {
         s: &Settings,
         _ctx: &ViewCtx,
     ) -> Result<Option<Job>, String> {
-        let mut methods = vec![Estimator::Is, Estimator::Ris, Estimator::StreamingRis];
-        if own.restir {
-            methods.push(Estimator::Restir);
-        }
+        let methods = SceneMethod::ALL
+            .into_iter()
+            .filter(|m| match m {
+                SceneMethod::Is | SceneMethod::Ris | SceneMethod::StreamingRis => true,
+                SceneMethod::Guided => own.guided,
+                SceneMethod::Restir => own.restir,
+            })
+            .collect();
         Ok(Some(Job::Scene {
             scene: SceneSource::Named(own.scene.trim().to_string()),
             methods,
-            reuse: own.reuse,
+            settings: MethodSettings {
+                m: Some(limits::M.clamp(own.m)),
+                guide: own.guide,
+                reuse: own.reuse,
+            },
             runs: limits::RUNS.clamp(own.runs).min(MAX_APP_RUNS),
-            m: limits::M.clamp(own.m),
             spp: limits::SPP.clamp(own.spp),
             pixels: limits::PIXELS.clamp(own.pixels as u64) as usize,
             seed: s.seed,
@@ -140,7 +155,7 @@ impl View for SceneView {
         };
         Some(
             crate::report::SceneRenders {
-                reuse: o.reuse,
+                settings: o.settings,
                 scene: &o.scene,
                 reference: &o.reference,
                 runs: &runs,
@@ -273,11 +288,20 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
              their signed error averaged: noise shrinks with more runs, bias stays.",
         );
         ui.separator();
+        ui.checkbox(&mut sc.guided, "guided").on_hover_text(
+            "Also render with guided sampling: candidates from a proposal learned from the \
+                 rendering's own shadow rays, no reservoir reused.",
+        );
         ui.checkbox(&mut sc.restir, "ReSTIR")
-            .on_hover_text("Also render with reservoir reuse across pixels and passes.");
-        if !sc.restir {
-            return;
-        }
+            .on_hover_text("Also render with reservoir reuse across pixels and frames.");
+    });
+    if sc.guided || (sc.restir && sc.reuse.guide) {
+        guide_ui(ui, &mut sc.guide);
+    }
+    if !sc.restir {
+        return;
+    }
+    ui.horizontal_wrapped(|ui| {
         let r = &mut sc.reuse;
         let mut spatial = r.spatial.unwrap_or(Spatial {
             k: 0,
@@ -308,7 +332,7 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
         r.spatial = (spatial.k > 0).then_some(spatial);
         let mut temporal = r.temporal.is_some();
         ui.checkbox(&mut temporal, "temporal")
-            .on_hover_text("Combine each pixel's reservoir with its own from the previous pass.");
+            .on_hover_text("Combine each pixel's reservoir with its own from the previous frame.");
         if temporal {
             let mut cap = r
                 .temporal
@@ -329,23 +353,9 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
                 "Trace each initial sample's shadow ray before reuse, so occluded samples do not \
                  spread (the unbiased weights then trace rays from the neighbours too).",
             );
-        number(
-            ui,
-            "visibility cache bins",
-            &mut r.visibility_cache,
-            0..=64,
-            "Each pixel learns from its own shadow rays how visible each of this many pieces \
-             of every light is, and weighs candidates by it (0: off). Unbiased: the estimate \
-             is never 0.",
-        );
-        // The learned proposal needs the cache; without it the switch is off and greyed.
-        r.cache_proposal &= r.visibility_cache > 0;
-        ui.add_enabled(
-            r.visibility_cache > 0,
-            egui::Checkbox::new(&mut r.cache_proposal, "cache proposal"),
-        )
-        .on_hover_text(
-            "Draw the candidates where the cache expects light (each pixel's pieces weighted              by their estimated shadowed contribution, mixed with the power proposal): a few              candidates then do the work of many. Unbiased.",
+        ui.checkbox(&mut r.guide, "guide").on_hover_text(
+            "ReSTIR uses the guide (the row below): candidates from its learned proposal and \
+             its visibility estimates in the resampling targets. Unbiased.",
         );
         egui::ComboBox::from_label("MIS weights")
             .selected_text(r.mis.name())
@@ -360,6 +370,31 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
                         .on_hover_text(tip);
                 }
             });
+    });
+}
+
+/// The guide's controls.
+fn guide_ui(ui: &mut Ui, g: &mut GuideSettings) {
+    ui.horizontal_wrapped(|ui| {
+        let l = ui.label("guide bins");
+        ui.add(egui::DragValue::new(&mut g.bins).range(1..=64))
+            .labelled_by(l.id)
+            .on_hover_text(
+                "Each pixel learns from its own shadow rays how visible each of this many \
+                 pieces of every light is.",
+            );
+        let l = ui.label("defensive share");
+        ui.add(
+            egui::DragValue::new(&mut g.defensive)
+                .range(0.01..=1.0)
+                .speed(0.01),
+        )
+        .labelled_by(l.id)
+        .on_hover_text(
+            "The share of candidates from the power proposal; the rest come from the \
+                 learned one (1: the guide only weighs the targets). Positive, so the \
+                 estimate stays unbiased.",
+        );
     });
 }
 
@@ -466,7 +501,7 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
     let is_eff = o
         .runs
         .iter()
-        .find(|r| r.scored.image.method == Estimator::Is)
+        .find(|r| r.scored.image.method == SceneMethod::Is)
         .and_then(|r| r.scored.efficiency);
     egui::Grid::new("scene numbers")
         .striped(true)
@@ -522,9 +557,10 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
         RichText::new(
             "RIS draws M candidates by light power, weighs them by the unshadowed contribution \
              g and traces one shadow ray for the one it keeps: it pays off when shadow rays \
-             cost much more than candidates. ReSTIR then combines each pixel's reservoir with \
-             its neighbours' (spatial) and its own from the last pass (temporal). Click the \
-             floor to see one point's problem.",
+             cost much more than candidates. Guided sampling draws them where the pixel's own \
+             shadow rays found light. ReSTIR combines each pixel's reservoir with its \
+             neighbours' (spatial) and its own from the last frame (temporal). Click the floor \
+             to see one point's problem.",
         )
         .small()
         .weak(),

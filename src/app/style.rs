@@ -16,6 +16,7 @@ use egui::{Color32, Id, Rect, RichText, Stroke, Ui};
 use egui_plot::{Plot, PlotResponse, PlotUi};
 
 use crate::core::estimators::Estimator;
+use crate::core::scene::SceneMethod;
 
 /// Okabe–Ito orange.
 pub const ORANGE: Color32 = Color32::from_rgb(0xe6, 0x9f, 0x00);
@@ -29,6 +30,9 @@ pub const BLUE: Color32 = Color32::from_rgb(0x00, 0x72, 0xb2);
 pub const VERMILLION: Color32 = Color32::from_rgb(0xd5, 0x5e, 0x00);
 /// Okabe–Ito reddish purple.
 pub const REDDISH_PURPLE: Color32 = Color32::from_rgb(0xcc, 0x79, 0xa7);
+/// Okabe–Ito yellow darkened to mid luminance (the palette's own #f0e442 does not read on
+/// the light theme).
+pub const OLIVE_YELLOW: Color32 = Color32::from_rgb(0xa0, 0x9a, 0x00);
 /// A neutral grey (Okabe–Ito's black does not read on the dark theme).
 pub const GREY: Color32 = Color32::from_rgb(0x99, 0x99, 0x99);
 /// A darker grey, for what stays in the background.
@@ -44,6 +48,8 @@ pub const RIS: Color32 = ORANGE;
 pub const STREAMING_RIS: Color32 = BLUISH_GREEN;
 /// ReSTIR (spatiotemporal reservoir reuse).
 pub const RESTIR: Color32 = REDDISH_PURPLE;
+/// Guided sampling (the scene's learned proposal).
+pub const GUIDED: Color32 = OLIVE_YELLOW;
 
 /// The target g/∫g (the M = ∞ density).
 pub const TARGET: Color32 = SKY_BLUE;
@@ -76,7 +82,18 @@ pub fn estimator_colour(e: Estimator) -> Color32 {
         Estimator::Is => IS,
         Estimator::Ris => RIS,
         Estimator::StreamingRis => STREAMING_RIS,
-        Estimator::Restir => RESTIR,
+    }
+}
+
+/// The colour of a scene method: the 1-D estimators' colours for IS and RIS, its own for
+/// guided sampling and ReSTIR.
+pub fn scene_method_colour(m: SceneMethod) -> Color32 {
+    match m {
+        SceneMethod::Is => IS,
+        SceneMethod::Ris => RIS,
+        SceneMethod::StreamingRis => STREAMING_RIS,
+        SceneMethod::Guided => GUIDED,
+        SceneMethod::Restir => RESTIR,
     }
 }
 
@@ -314,8 +331,10 @@ mod tests {
             .iter()
             .map(|e| estimator_colour(*e))
             .collect();
-        cs.push(RESTIR);
+        cs.extend([GUIDED, RESTIR]);
         distinct("estimators", &cs);
+        let scene: Vec<Color32> = SceneMethod::ALL.map(scene_method_colour).to_vec();
+        distinct("scene methods", &scene);
     }
 
     #[test]
@@ -335,7 +354,7 @@ mod tests {
         distinct("explainer estimate", &[RIS, STREAMING_RIS, EXACT]);
         distinct(
             "scene radiance",
-            &[IS, RIS, STREAMING_RIS, RESTIR, REFERENCE, SELECTED],
+            &[IS, RIS, STREAMING_RIS, GUIDED, RESTIR, REFERENCE, SELECTED],
         );
         distinct(
             "figure 1",

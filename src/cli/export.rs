@@ -13,7 +13,6 @@ use ris_lab::core::num::Count;
 use ris_lab::core::{CoreError, Presets};
 
 use super::parse;
-use super::sample::MethodArg;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ThemeArg {
@@ -115,8 +114,8 @@ pub struct ExportArgs {
     #[arg(long, value_enum, value_name = "BUG")]
     pub merge_bug: Vec<MergeBugArg>,
     /// Explainer view: batch or streaming resampling.
-    #[arg(long, value_enum, default_value = "batch")]
-    pub method: MethodArg,
+    #[arg(long, value_parser = parse::method(), default_value = "batch")]
+    pub method: ris_lab::core::sir::Method,
     /// Scene view: a built-in scene's name or a scene file's path.
     #[arg(long, default_value = "many-lights")]
     pub scene: String,
@@ -238,7 +237,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     };
     s.views.figure.reflect = args.reflect;
     s.views.distribution.show_kde = args.kde;
-    s.method = args.method.into();
+    s.method = args.method;
     if (args.merge || !args.merge_bug.is_empty()) && s.view != ViewKind::Explainer {
         return Err(CoreError::parameter(
             "merge",

@@ -20,27 +20,8 @@ pub enum TableFormat {
     Json,
 }
 
-/// Which estimators to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MethodChoice {
-    Uniform,
-    Is,
-    Ris,
-    StreamingRis,
-    All,
-}
-
-impl MethodChoice {
-    pub fn estimators(self) -> Vec<Estimator> {
-        match self {
-            MethodChoice::Uniform => vec![Estimator::Uniform],
-            MethodChoice::Is => vec![Estimator::Is],
-            MethodChoice::Ris => vec![Estimator::Ris],
-            MethodChoice::StreamingRis => vec![Estimator::StreamingRis],
-            MethodChoice::All => Estimator::ALL.to_vec(),
-        }
-    }
-}
+/// Which estimators to run: one of [`Estimator::ALL`], or all of them.
+pub type MethodChoice = parse::Choice<Estimator>;
 
 /// The integrand and problem shared by `integrate` and `tradeoff`.
 #[derive(Debug, Args)]
@@ -116,7 +97,8 @@ pub struct IntegrateArgs {
     #[command(flatten)]
     pub common: IntegralArgs,
     /// Estimators to run.
-    #[arg(long, value_enum, default_value = "all")]
+    #[arg(long, value_parser = parse::one_of(&Estimator::ALL, Estimator::name, true),
+          default_value = "all")]
     pub method: MethodChoice,
     /// Candidates per output for RIS (default: the preset's M).
     #[arg(short = 'm', long = "m", value_parser = parse::m, allow_negative_numbers = true)]
@@ -131,7 +113,7 @@ pub fn run(args: &IntegrateArgs) -> Result<()> {
     let (preset, problem) = args.common.resolve()?;
     let m = args.m.unwrap_or(preset.m);
     limits::M.check(m)?;
-    let estimators = args.method.estimators();
+    let estimators = args.method.values(&Estimator::ALL);
     if estimators.iter().any(|e| e.resampling().is_some()) {
         limits::candidates(m, args.n)?;
     }

@@ -199,7 +199,8 @@ pub mod parse {
         image_side => limits::IMAGE_SIDE,
         occluders => limits::OCCLUDERS,
         runs => limits::RUNS,
-        visibility_cache => limits::VISIBILITY_CACHE_BINS,
+        guide_bins => limits::GUIDE_BINS,
+        rebuild => limits::GUIDE_REBUILD,
         frame_delay => limits::FRAME_DELAY_MS,
     }
 
@@ -213,6 +214,68 @@ pub mod parse {
     /// Spatial reuse as parsed: None is `off`.
     #[derive(Debug, Clone, Copy)]
     pub struct SpatialChoice(pub Option<ris_lab::core::scene::Spatial>);
+
+    /// A parser for one of `all` by its `name`, or (with `all_too`) `all` of them: clap
+    /// lists the names in the help and in a refusal, from the core's one list.
+    pub fn one_of<T: Copy + Send + Sync + 'static>(
+        all: &'static [T],
+        name: fn(T) -> &'static str,
+        all_too: bool,
+    ) -> impl clap::builder::TypedValueParser<Value = Choice<T>> {
+        use clap::builder::TypedValueParser;
+        let mut names: Vec<&'static str> = all.iter().map(|&v| name(v)).collect();
+        if all_too {
+            names.push("all");
+        }
+        clap::builder::PossibleValuesParser::new(names).try_map(move |s: String| {
+            if s == "all" {
+                return Ok(Choice::All);
+            }
+            all.iter()
+                .copied()
+                .find(|&v| name(v) == s)
+                .map(Choice::One)
+                .ok_or_else(|| format!("unknown value `{s}`"))
+        })
+    }
+
+    /// A resampling form of [`Method::ALL`](ris_lab::core::sir::Method::ALL).
+    pub fn method() -> impl clap::builder::TypedValueParser<Value = ris_lab::core::sir::Method> {
+        use clap::builder::TypedValueParser;
+        use ris_lab::core::sir::Method;
+        one_of(&Method::ALL, Method::name, false)
+            .try_map(|c: Choice<Method>| c.one().ok_or("a single resampling form, not all"))
+    }
+
+    /// One value of a list, or all of them.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Choice<T> {
+        One(T),
+        All,
+    }
+
+    impl<T: Copy> Choice<T> {
+        /// The chosen values, in the list's order.
+        pub fn values(self, all: &[T]) -> Vec<T> {
+            match self {
+                Choice::One(v) => vec![v],
+                Choice::All => all.to_vec(),
+            }
+        }
+
+        /// The one value (None for `all`).
+        pub fn one(self) -> Option<T> {
+            match self {
+                Choice::One(v) => Some(v),
+                Choice::All => None,
+            }
+        }
+    }
+
+    /// A defensive share within [`limits::GUIDE_DEFENSIVE`].
+    pub fn defensive(s: &str) -> Result<f64, String> {
+        real_in(&limits::GUIDE_DEFENSIVE, s)
+    }
 
     /// A confidence cap within [`limits::CONFIDENCE_CAP`].
     pub fn confidence_cap(s: &str) -> Result<f64, String> {

@@ -23,22 +23,6 @@ pub enum SampleFormat {
     Json,
 }
 
-/// Resampling form.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MethodArg {
-    Batch,
-    Streaming,
-}
-
-impl From<MethodArg> for Method {
-    fn from(m: MethodArg) -> Method {
-        match m {
-            MethodArg::Batch => Method::Batch,
-            MethodArg::Streaming => Method::Streaming,
-        }
-    }
-}
-
 /// Draw N SIR outputs and print their histogram beside the exact density and the target.
 #[derive(Debug, Args)]
 pub struct SampleArgs {
@@ -59,8 +43,8 @@ pub struct SampleArgs {
           default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Batch (buffered weights) or streaming (weighted reservoir) resampling.
-    #[arg(long, value_enum, default_value = "batch")]
-    pub method: MethodArg,
+    #[arg(long, value_parser = parse::method(), default_value = "batch")]
+    pub method: Method,
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = parse::threads, allow_negative_numbers = true)]
     pub threads: Option<u64>,
@@ -84,7 +68,7 @@ pub fn run(args: &SampleArgs) -> Result<()> {
         m: args.m.unwrap_or(preset.m),
         n: args.n,
         seed: args.seed,
-        method: args.method.into(),
+        method: args.method,
         bins: args.bins as usize,
     };
     config.validate()?;

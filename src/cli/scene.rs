@@ -1,16 +1,18 @@
-//! `ris-lab scene`: flatland direct lighting by IS, RIS and streaming RIS against the exact
-//! reference, at equal samples or equal time; sweeps over M and over the occluder count.
+//! `ris-lab scene`: flatland direct lighting by every scene method (IS, RIS, streaming RIS,
+//! guided sampling, ReSTIR) against the exact reference, at equal samples or equal time;
+//! sweeps over M and over the occluder count.
 
 use std::io::Write;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use ris_lab::core::CoreError;
-use ris_lab::core::estimators::Estimator;
 use ris_lab::core::limits;
+use ris_lab::core::sampling::run_seed;
+use ris_lab::core::scene::guide::DEFAULT_REBUILD;
 use ris_lab::core::scene::{
-    DEFAULT_CONFIDENCE_CAP, Goal, Mis, Reuse, Scene, SceneImage, Scored, SweepConfig, m_sweep,
-    occluder_sweep, reference, render_with, run_seed,
+    DEFAULT_CONFIDENCE_CAP, Goal, GuideSettings, MethodSettings, Mis, Reuse, Scene, SceneImage,
+    SceneMethod, Scored, SweepConfig, m_sweep, occluder_sweep, reference, render,
 };
 use ris_lab::report::{
     SceneRenders, m_sweep_json, m_sweep_table, occluder_sweep_json, occluder_sweep_table,
@@ -19,33 +21,8 @@ use ris_lab::report::{
 
 use super::{DEFAULT_SEED, control, parse, print_warnings, progress, with_threads};
 
-/// Which estimators to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum SceneMethodChoice {
-    Is,
-    Ris,
-    StreamingRis,
-    /// RIS with reservoir reuse across pixels and passes (see --spatial, --temporal, --mis).
-    Restir,
-    All,
-}
-
-impl SceneMethodChoice {
-    fn methods(self) -> Vec<Estimator> {
-        match self {
-            SceneMethodChoice::Is => vec![Estimator::Is],
-            SceneMethodChoice::Ris => vec![Estimator::Ris],
-            SceneMethodChoice::StreamingRis => vec![Estimator::StreamingRis],
-            SceneMethodChoice::Restir => vec![Estimator::Restir],
-            SceneMethodChoice::All => vec![
-                Estimator::Is,
-                Estimator::Ris,
-                Estimator::StreamingRis,
-                Estimator::Restir,
-            ],
-        }
-    }
-}
+/// Which methods to run: one of [`SceneMethod::ALL`], or all of them.
+pub type SceneMethodChoice = parse::Choice<SceneMethod>;
 
 /// A switch that can be given bare (`--temporal`), as `on` or as `off`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -57,15 +34,15 @@ pub enum Switch {
 /// The reuse options of ReSTIR; the defaults are [`Reuse::default`]'s.
 #[derive(Debug, Args)]
 pub struct ReuseArgs {
-    /// ReSTIR's spatial reuse: K neighbours within RADIUS pixels, ITERATIONS times per pass
+    /// ReSTIR's spatial reuse: K neighbours within RADIUS pixels, ITERATIONS times per frame
     /// (or `off`).
     #[arg(long, value_parser = parse::spatial, value_name = "K,RADIUS,ITERATIONS|off",
           default_value = "2,8,1", allow_hyphen_values = true)]
     pub spatial: parse::SpatialChoice,
-    /// ReSTIR's temporal reuse: each pixel's reservoir of the previous pass joins the next.
+    /// ReSTIR's temporal reuse: each pixel's reservoir of the previous frame joins the next.
     #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
     pub temporal: Switch,
-    /// The previous pass's reservoir counts for at most C × M candidates.
+    /// The previous frame's reservoir counts for at most C × M candidates.
     #[arg(long, value_parser = parse::confidence_cap, value_name = "C",
           default_value_t = DEFAULT_CONFIDENCE_CAP, allow_negative_numbers = true)]
     pub confidence_cap: f64,
@@ -77,17 +54,10 @@ pub struct ReuseArgs {
     #[arg(long, value_parser = |s: &str| s.parse::<Mis>().map_err(|e| e.to_string()),
           default_value = "pairwise", allow_hyphen_values = true)]
     pub mis: Mis,
-    /// ReSTIR's visibility cache: each pixel learns, from its own shadow rays, how visible
-    /// each of BINS pieces of every light is, and its resampling targets weigh candidates by
-    /// that (0: off). Unbiased with any settings.
-    #[arg(long, value_parser = parse::visibility_cache, value_name = "BINS", default_value = "0",
-          allow_negative_numbers = true)]
-    pub visibility_cache: u64,
-    /// Draw ReSTIR's initial candidates from a proposal the visibility cache learns: each
-    /// pixel's cells weighted by their estimated shadowed contribution, mixed with the power
-    /// proposal. Needs --visibility-cache; unbiased.
+    /// ReSTIR uses the guide (see --bins, --defensive, --rebuild): its learned proposal for
+    /// the initial candidates and its visibility estimates in the resampling targets.
     #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
-    pub cache_proposal: Switch,
+    pub guide: Switch,
 }
 
 impl ReuseArgs {
@@ -97,8 +67,36 @@ impl ReuseArgs {
             temporal: (self.temporal == Switch::On).then_some(self.confidence_cap),
             visibility: self.visibility_reuse == Switch::On,
             mis: self.mis,
-            visibility_cache: self.visibility_cache as u32,
-            cache_proposal: self.cache_proposal == Switch::On,
+            guide: self.guide == Switch::On,
+        }
+    }
+}
+
+/// The guide's options (guided sampling, and ReSTIR with --guide); the defaults are
+/// [`GuideSettings::default`]'s.
+#[derive(Debug, Args)]
+pub struct GuideArgs {
+    /// Bins per light of the guide's visibility cache.
+    #[arg(long, value_parser = parse::guide_bins, value_name = "BINS", default_value = "32",
+          allow_negative_numbers = true)]
+    pub bins: u64,
+    /// The share of candidates drawn from the power proposal rather than the learned one,
+    /// in (0, 1] (1: the guide only weighs the targets).
+    #[arg(long, value_parser = parse::defensive, value_name = "SHARE", default_value = "0.1",
+          allow_negative_numbers = true)]
+    pub defensive: f64,
+    /// Frames between rebuilds of the learned proposal (after frames 1, 2, 4, …).
+    #[arg(long, value_parser = parse::rebuild, value_name = "FRAMES",
+          default_value_t = DEFAULT_REBUILD, allow_negative_numbers = true)]
+    pub rebuild: u64,
+}
+
+impl GuideArgs {
+    pub fn guide(&self) -> GuideSettings {
+        GuideSettings {
+            bins: self.bins as u32,
+            defensive: self.defensive,
+            rebuild: self.rebuild,
         }
     }
 }
@@ -112,19 +110,20 @@ pub enum SceneFormat {
     Csv,
 }
 
-/// Render a flatland direct-lighting scene with IS and RIS and compare with the reference.
+/// Render a flatland direct-lighting scene by each method and compare with the reference.
 #[derive(Debug, Args)]
 pub struct SceneArgs {
     /// A built-in scene (penumbra, many-lights) or the path of a scene file (TOML).
     #[arg(long, default_value = "many-lights", value_name = "NAME|PATH")]
     pub scene: String,
-    /// Estimators to run.
-    #[arg(long, value_enum, default_value = "all")]
+    /// Methods to run (guided: adaptive importance sampling from the rendering's own shadow
+    /// rays; restir: reservoir reuse), or all.
+    #[arg(long, value_parser = parse::one_of(&SceneMethod::ALL, SceneMethod::name, true),
+          default_value = "all")]
     pub method: SceneMethodChoice,
-    /// Candidates per sample for RIS.
-    #[arg(short = 'm', long = "m", value_parser = parse::m, allow_negative_numbers = true,
-          default_value = "8")]
-    pub m: u64,
+    /// Candidates per sample (default: 8, and 1 for guided sampling).
+    #[arg(short = 'm', long = "m", value_parser = parse::m, allow_negative_numbers = true)]
+    pub m: Option<u64>,
     /// Samples per pixel (equal samples; ignored with --time-budget).
     #[arg(long, value_parser = parse::spp, allow_negative_numbers = true, default_value = "64")]
     pub spp: u64,
@@ -159,6 +158,8 @@ pub struct SceneArgs {
     pub runs: u64,
     #[command(flatten)]
     pub reuse: ReuseArgs,
+    #[command(flatten)]
+    pub guide: GuideArgs,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: SceneFormat,
@@ -177,14 +178,20 @@ pub fn run(args: &SceneArgs) -> Result<()> {
         return sweeps(args, &scene, pixels);
     }
     limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(args.spp))?;
-    let methods = args.method.methods();
+    let methods = args.method.values(&SceneMethod::ALL);
     let control = super::control();
     let goal = match args.time_budget {
         Some(t) => Goal::Seconds(t),
         None => Goal::Samples(args.spp),
     };
-    let reuse = args.reuse.reuse();
-    reuse.check()?;
+    let settings = MethodSettings {
+        m: args.m,
+        guide: args.guide.guide(),
+        reuse: args.reuse.reuse(),
+    };
+    for &method in &methods {
+        settings.check(method)?;
+    }
     let runs = args.runs;
     let (reference, images) = with_threads(args.threads, || {
         let reference = reference(&scene, pixels, &control)?;
@@ -203,7 +210,7 @@ pub fn run(args: &SceneArgs) -> Result<()> {
                 (0..runs)
                     .map(|r| {
                         let seed = run_seed(args.seed, r);
-                        render_with(&scene, method, args.m, reuse, goal, pixels, seed, &control)
+                        render(&scene, method, &settings, goal, pixels, seed, &control)
                     })
                     .collect::<ris_lab::core::Result<Vec<SceneImage>>>()
             })
@@ -217,7 +224,7 @@ pub fn run(args: &SceneArgs) -> Result<()> {
     let warnings = Scored::warnings(&reference, &scored);
     let runs: Vec<&Scored> = scored.iter().collect();
     let report = SceneRenders {
-        reuse: methods.contains(&Estimator::Restir).then_some(reuse),
+        settings,
         scene: &scene,
         reference: &reference,
         runs: &runs,
@@ -243,8 +250,17 @@ fn sweep_config(args: &SceneArgs, pixels: usize, m_values: Vec<u64>) -> Result<S
     limits::M_VALUES.check(m_values.len() as u64)?;
     Ok(SweepConfig {
         method: match args.method {
-            SceneMethodChoice::StreamingRis => Estimator::StreamingRis,
-            _ => Estimator::Ris,
+            parse::Choice::One(SceneMethod::StreamingRis) => SceneMethod::StreamingRis,
+            parse::Choice::One(SceneMethod::Ris) | parse::Choice::All => SceneMethod::Ris,
+            parse::Choice::One(
+                m @ (SceneMethod::Is | SceneMethod::Guided | SceneMethod::Restir),
+            ) => {
+                return Err(CoreError::parameter(
+                    "method",
+                    format!("the sweeps over M run ris or streaming-ris against is, not {m}"),
+                )
+                .into());
+            }
         },
         m_values,
         seconds_per_point: args.time_budget.unwrap_or(1.0),

@@ -20,9 +20,11 @@ use super::error::{CoreError, Result};
 use super::expr::shorten;
 use super::function::{Func, PROBE_POINTS};
 use super::limits;
-use super::parallel::{self, Control, Ticker, Uniforms};
+use super::parallel::{self, Control, Ticker};
 use super::proposal::Proposal;
-use super::sir::{Draw, Draws, Method, Sir};
+use super::sampling::ris_estimate;
+use super::sampling::rng::Uniforms;
+use super::sir::{self, Draw, Draws, Method, Sir};
 use super::warning::{AbsentReason, Warning, Zero};
 
 /// An estimator of ∫_a^b f(x) dx.
@@ -37,9 +39,6 @@ pub enum Estimator {
     Ris,
     /// Resampled importance sampling with streaming (reservoir) SIR.
     StreamingRis,
-    /// RIS whose reservoirs are reused across receiver pixels and passes (ReSTIR): a scene
-    /// method only ([`crate::core::scene::Reuse`]); the 1-D estimators refuse it.
-    Restir,
 }
 
 impl Estimator {
@@ -58,7 +57,6 @@ impl Estimator {
             Estimator::Is => "is",
             Estimator::Ris => "ris",
             Estimator::StreamingRis => "streaming-ris",
-            Estimator::Restir => "restir",
         }
     }
 
@@ -66,14 +64,17 @@ impl Estimator {
     pub fn resampling(self) -> Option<Method> {
         match self {
             Estimator::Uniform | Estimator::Is => None,
-            Estimator::Ris | Estimator::Restir => Some(Method::Batch),
+            Estimator::Ris => Some(Method::Batch),
             Estimator::StreamingRis => Some(Method::Streaming),
         }
     }
 
     /// Whether the estimator draws from the proposal p.
     pub fn uses_proposal(self) -> bool {
-        !matches!(self, Estimator::Uniform)
+        match self {
+            Estimator::Uniform => false,
+            Estimator::Is | Estimator::Ris | Estimator::StreamingRis => true,
+        }
     }
 }
 
@@ -90,7 +91,6 @@ impl FromStr for Estimator {
         let key = s.trim().to_ascii_lowercase();
         Estimator::ALL
             .into_iter()
-            .chain([Estimator::Restir])
             .find(|e| e.name() == key)
             .ok_or_else(|| {
                 CoreError::parameter(
@@ -98,7 +98,7 @@ impl FromStr for Estimator {
                     format!(
                         "unknown estimator `{}` (known: {})",
                         shorten(s.trim()),
-                        Estimator::ALL.map(Estimator::name).join(", ") + ", restir (scenes)"
+                        Estimator::ALL.map(Estimator::name).join(", ")
                     ),
                 )
             })
@@ -201,10 +201,7 @@ impl Context<'_> {
         }
     }
 
-    /// The contribution of a resampled output: f(Y)/g(Y) · (1/M)Σw.
-    ///
-    /// It is evaluated as f(Y)/p(Y) · ((1/M)Σw / w(Y)), which is the same quantity; with
-    /// M = 1 the ratio is exactly 1, so the contribution is bit for bit the IS one.
+    /// The contribution of a resampled output: f(Y)/g(Y) · (1/M)Σw ([`ris_estimate`]).
     #[inline]
     fn resampled(&self, draw: &Draw) -> Result<Option<f64>> {
         let Some(y) = draw.y else {
@@ -217,15 +214,8 @@ impl Context<'_> {
             return Ok(Some(0.0));
         }
         let fy = self.f(y)?;
-        // The same rounding as `Sir::weight`, so that w(Y) is the weight used in the draw.
-        let w = {
-            let w = g / p;
-            if w.is_finite() { w } else { f64::MAX }
-        };
-        let mut c = (fy / p) * (draw.mean_weight / w);
-        if !c.is_finite() {
-            c = (fy / g) * draw.mean_weight;
-        }
+        // The same rounding as the selection's weights, so that w(Y) is the weight it used.
+        let c = ris_estimate(fy, g, p, sir::weight(g, p), draw.mean_weight);
         if c.is_finite() {
             Ok(Some(c))
         } else {
@@ -308,12 +298,6 @@ impl Context<'_> {
             (Estimator::Ris | Estimator::StreamingRis, None) => {
                 return Err(CoreError::parameter("M", "RIS needs a resampler"));
             }
-            (Estimator::Restir, _) => {
-                return Err(CoreError::parameter(
-                    "estimator",
-                    "restir is a scene method",
-                ));
-            }
         }
         ticker.finish(control, out.moments.count);
         Ok(out)
@@ -349,13 +333,6 @@ pub fn estimate_within(
 ) -> Result<Estimate> {
     limits::N.check(n)?;
     limits::M.check(m)?;
-    if estimator == Estimator::Restir {
-        return Err(CoreError::parameter(
-            "estimator",
-            "restir reuses reservoirs across the pixels of a scene; a 1-D integral has one \
-             domain and no neighbours (use ris or streaming-ris)",
-        ));
-    }
     if problem.proposal.domain() != problem.domain {
         let (pd, d) = (problem.proposal.domain(), problem.domain);
         return Err(CoreError::parameter(

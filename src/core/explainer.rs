@@ -3,17 +3,16 @@
 //! estimate of that draw. For teaching: the explainer's draw k is output k of
 //! [`crate::core::sample::sample`] with the same seed and method.
 
-use rand::RngExt;
-
 use super::density::Curve;
 use super::density::exact::NormalizedTarget;
 use super::density::histogram::Histogram;
 use super::error::{CoreError, Result};
 use super::limits;
-use super::parallel::{ChunkRng, chunk_rng, sample_chunk};
+use super::parallel::sample_chunk;
 use super::problem::Problem;
 use super::sampling::Moments;
-use super::sampling::Reservoir;
+use super::sampling::ris_estimate;
+use super::sampling::rng::{ChunkRng, chunk_rng};
 use super::sir::{Method, Scratch, Sir};
 
 /// Largest M the explainer accepts: one draw stays well under a millisecond.
@@ -304,7 +303,6 @@ impl Explainer {
             self.rng = chunk_rng(self.seed, index / chunk);
         }
         let sir = Sir::new(&self.problem.target, &self.problem.proposal, self.m)?;
-        let proposal = &self.problem.proposal;
         let m = self.m as usize;
         let mut candidates = Vec::with_capacity(m);
         let mut steps = Vec::new();
@@ -325,40 +323,48 @@ impl Explainer {
                 (d.selected, Some(d.u), sum)
             }
             Method::Streaming => {
-                let mut r = Reservoir::<usize>::new();
-                for j in 0..m {
-                    let x = proposal.inverse_cdf(self.rng.random::<f64>());
-                    let (w, g) = sir.weight(x)?;
-                    candidates.push(Candidate {
-                        x,
-                        p: proposal.pdf(x),
-                        g,
-                        w,
-                    });
-                    let u = self.rng.random::<f64>();
-                    let replaced = r.add(j, w, u);
-                    let weight_sum = r.weight_sum();
-                    steps.push(ReservoirStep {
-                        weight_sum,
-                        replace_probability: if weight_sum > 0.0 {
-                            w / weight_sum
-                        } else {
-                            0.0
-                        },
-                        u,
-                        replaced,
-                        pick: r.sample().copied(),
-                    });
-                }
-                (r.sample().copied(), None, r.weight_sum())
+                // The core's own streamed draw, one candidate a block, watched step by step.
+                let mut pick = None;
+                let draw = sir.stream(
+                    &mut self.rng,
+                    &mut self.scratch,
+                    1,
+                    |sc, r, picked, keep| {
+                        let j = candidates.len();
+                        let w = sc.ws()[0];
+                        candidates.push(Candidate {
+                            x: sc.xs()[0],
+                            p: sc.ps()[0],
+                            g: sc.gs()[0],
+                            w,
+                        });
+                        if picked.is_some() {
+                            pick = Some(j);
+                        }
+                        let weight_sum = r.weight_sum();
+                        steps.push(ReservoirStep {
+                            weight_sum,
+                            replace_probability: if weight_sum > 0.0 {
+                                w / weight_sum
+                            } else {
+                                0.0
+                            },
+                            u: keep[0],
+                            replaced: picked.is_some(),
+                            pick,
+                        });
+                    },
+                )?;
+                let weight_sum = steps.last().map_or(0.0, |s| s.weight_sum);
+                debug_assert_eq!(draw.y.is_some(), pick.is_some());
+                (pick, None, weight_sum)
             }
         };
         let (f_y, estimate) = match selected {
             Some(k) => {
                 let c = candidates[k];
                 let f = self.problem.integrand.eval(c.x);
-                let mean_w = weight_sum / m as f64;
-                let e = if c.g > 0.0 { f / c.g * mean_w } else { 0.0 };
+                let e = ris_estimate(f, c.g, c.p, c.w, weight_sum / m as f64);
                 if !e.is_finite() {
                     return Err(CoreError::NonFinite {
                         what: format!(

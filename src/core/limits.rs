@@ -434,23 +434,46 @@ pub const REUSE_ITERATIONS: CountLimit = CountLimit {
           sample across the receiver",
 };
 
-/// Bins per light of ReSTIR's visibility cache (0: no cache).
-pub const VISIBILITY_CACHE_BINS: CountLimit = CountLimit {
-    name: "visibility cache bins",
-    min: 0,
+/// Bins per light of the guide's visibility cache (guided sampling, and ReSTIR with
+/// `--guide`).
+pub const GUIDE_BINS: CountLimit = CountLimit {
+    name: "guide bins (per light)",
+    min: 1,
     max: 1024,
     why: "finer bins than a light's shadow pattern only learn more slowly",
 };
 
-/// Cells of a ReSTIR visibility cache: pixels × lights × bins per light.
-pub const VISIBILITY_CACHE_CELLS: CountLimit = CountLimit {
-    name: "visibility cache cells (pixels × lights × bins)",
+/// Cells of a guide: pixels × lights × bins per light.
+pub const GUIDE_CELLS: CountLimit = CountLimit {
+    name: "guide cells (pixels × lights × bins)",
     min: 0,
     max: 1 << 21,
     why: "each cell holds 8 bytes of the pixel's counts, up to 8 of its tile's and, with \
-          the cache's learned proposal, 32 more; a pass keeps a copy of the counts to fall \
-          back on and a rebuilt proposal replaces the old one, so the cells take 2 × 48 \
-          bytes each at most (~200 MiB)",
+          the learned proposal, 32 more; a pass keeps a copy of the counts to fall back on \
+          and a rebuilt proposal replaces the old one, so the cells take 2 × 48 bytes each \
+          at most (~200 MiB)",
+};
+
+/// The guide's defensive share: the probability that a candidate comes from the power
+/// proposal rather than the learned one.
+pub const GUIDE_DEFENSIVE: RealLimit = RealLimit {
+    name: "defensive share",
+    min: 0.0,
+    min_exclusive: true,
+    max: 1.0,
+    why: "the power proposal's share must be positive, so that the mixture's density is \
+          positive wherever the target is (the estimate stays unbiased and its weights \
+          bounded); 1 draws every candidate from it (the guide then weighs the targets only)",
+};
+
+/// Frames between rebuilds of the guide's learned proposal (after the first rebuilds at
+/// frames 1, 2, 4, …).
+pub const GUIDE_REBUILD: CountLimit = CountLimit {
+    name: "rebuild interval (frames)",
+    min: 1,
+    max: 1_000_000,
+    why: "a rebuild builds one table per pixel over all its cells; every frame is the \
+          fastest schedule, and a proposal rebuilt less than once in 10^6 frames never is",
 };
 
 /// The confidence cap of temporal reuse, in multiples of M.
@@ -459,7 +482,7 @@ pub const CONFIDENCE_CAP: RealLimit = RealLimit {
     min: 0.0,
     min_exclusive: true,
     max: 1e6,
-    why: "the previous pass's reservoir counts for at most this many times M candidates \
+    why: "the previous frame's reservoir counts for at most this many times M candidates \
           (20 is the usual choice); a larger cap lets an old sample stay for ever",
 };
 

@@ -28,9 +28,9 @@ use serde::{Deserialize, Serialize};
 use super::Problem;
 use super::error::{CoreError, Result};
 use super::limits;
-use super::parallel::{ChunkRng, chunk_rng};
 use super::proposal::Proposal;
 use super::sampling::Moments;
+use super::sampling::rng::{ChunkRng, chunk_rng};
 
 /// The published bugs the merge can reproduce.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -12,22 +12,45 @@ use serde::{Deserialize, Serialize};
 use super::error::{CoreError, Result};
 use super::function::Func;
 use super::limits;
-use super::parallel::{Control, Uniforms};
+use super::parallel::Control;
 use super::proposal::Proposal;
+use super::sampling::rng::Uniforms;
 use pulp::{Simd, WithSimd};
 
-use super::sampling::batch;
-use super::sampling::{Blocks, Reservoir, Total, select_batch};
+use super::sampling::{Blocks, Reservoir, Total, select_batch, select_streaming};
 use super::simd;
 
-/// Which form of resampling to run.
+/// Which form of resampling to run. Written kebab-case in files (`batch`, `streaming`);
+/// files written before that (`Batch`, `Streaming`) still load.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// Weights in a buffer, one uniform number per output.
     #[default]
+    #[serde(alias = "Batch")]
     Batch,
     /// Weighted reservoir, one uniform number per candidate, O(1) memory.
+    #[serde(alias = "Streaming")]
     Streaming,
+}
+
+impl Method {
+    /// Both forms, in the order the command line and the app list them.
+    pub const ALL: [Method; 2] = [Method::Batch, Method::Streaming];
+
+    /// The name on the command line, in files and in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Batch => "batch",
+            Method::Streaming => "streaming",
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// One SIR output: the selected point (None for a null sample, when every weight was
@@ -58,7 +81,7 @@ pub struct Scratch {
     /// The reservoir's uniform numbers of a streaming block (or the selection numbers of a
     /// group of batch draws).
     keep: Vec<f64>,
-    /// A streaming block's uniform numbers as drawn: (point, reservoir) pairs.
+    /// A group of draws' uniform numbers as drawn (see [`Sir::draw_group`]).
     pairs: Vec<f64>,
     pub(crate) xs: Vec<f64>,
     pub(crate) ps: Vec<f64>,
@@ -121,9 +144,14 @@ struct SirBlocks<'s, 'a> {
 
 impl Blocks for SirBlocks<'_, '_> {
     type Item = (f64, f64);
+    const UNIFORMS: usize = 1;
 
-    fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()> {
-        self.sir.block(rng, n, self.s)
+    fn uniforms(&mut self) -> &mut Vec<f64> {
+        &mut self.s.us
+    }
+
+    fn make(&mut self) -> Result<()> {
+        self.sir.weigh(self.s)
     }
 
     fn weights(&self) -> &[f64] {
@@ -341,39 +369,46 @@ impl<'a> Sir<'a> {
         })
     }
 
-    /// One output by streaming (reservoir) selection: the candidates are made and weighed a
-    /// block at a time (two uniform numbers each, for the point and for the reservoir's
-    /// choice, in that order), then offered to one reservoir in order.
+    /// One output by streaming (reservoir) selection ([`select_streaming`]): the candidates
+    /// are made and weighed a block at a time (two uniform numbers each, for the point and
+    /// for the reservoir's choice, in that order), then offered to one reservoir in order.
     pub fn draw_streaming<R: Uniforms + ?Sized>(
         &self,
         rng: &mut R,
         s: &mut Scratch,
     ) -> Result<Draw> {
-        let mut r = Reservoir::<(f64, f64)>::new();
-        let mut left = self.m;
-        let mut blocks = 0u64;
-        while left > 0 {
-            blocks += 1;
-            batch::look(self.control, blocks)?;
-            let n = left.min(BLOCK as u64) as usize;
-            left -= n as u64;
-            s.pairs.resize(2 * n, 0.0);
-            rng.fill_uniforms(&mut s.pairs);
-            s.us.clear();
-            s.keep.clear();
-            for p in s.pairs.chunks_exact(2) {
-                s.us.push(p[0]);
-                s.keep.push(p[1]);
-            }
-            self.weigh(s)?;
-            r.add_block(&s.ws, &s.keep, |j| (s.xs[j], s.gs[j]));
-        }
-        let mean_weight = r.mean_weight();
-        Ok(match r.into_sample() {
+        self.stream(rng, s, BLOCK, |_, _, _, _| {})
+    }
+
+    /// [`Sir::draw_streaming`] `block` candidates at a time, with `observe(scratch,
+    /// reservoir, picked, keep)` after each block: the block's candidates are in the scratch,
+    /// `picked` is the one the reservoir took last, if it took one, and `keep` the block's
+    /// reservoir numbers (the explainer streams one candidate a block).
+    pub fn stream<R: Uniforms + ?Sized>(
+        &self,
+        rng: &mut R,
+        s: &mut Scratch,
+        block: usize,
+        mut observe: impl FnMut(&Scratch, &Reservoir<(f64, f64)>, Option<usize>, &[f64]),
+    ) -> Result<Draw> {
+        let mut keep = std::mem::take(&mut s.keep);
+        let mut blocks = SirBlocks { sir: self, s };
+        let sel = select_streaming(
+            &mut blocks,
+            self.m,
+            rng,
+            self.control,
+            &mut keep,
+            block,
+            |b, r, picked, keep| observe(b.s, r, picked, keep),
+        );
+        s.keep = keep;
+        let sel = sel?;
+        Ok(match sel.item {
             Some((y, g_y)) => Draw {
                 y: Some(y),
                 g_y,
-                mean_weight,
+                mean_weight: sel.mean_weight,
             },
             None => Draw::NULL,
         })
@@ -454,7 +489,7 @@ fn all_valid(gs: &[f64]) -> bool {
 
 /// The resampling weight g/p of a valid g: 0 where p = 0, f64::MAX where g/p overflows.
 #[inline(always)]
-fn weight(g: f64, p: f64) -> f64 {
+pub(crate) fn weight(g: f64, p: f64) -> f64 {
     let w = g / p;
     if p > 0.0 {
         if w.is_finite() { w } else { f64::MAX }
@@ -467,7 +502,7 @@ fn weight(g: f64, p: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::core::domain::Domain;
-    use crate::core::parallel::chunk_rng;
+    use crate::core::sampling::rng::chunk_rng;
     use crate::core::simd::{Level, with_level};
 
     /// Outputs made by groups are the outputs made one at a time, bit for bit.

@@ -5,9 +5,8 @@ use std::sync::Arc;
 
 use crate::core::Problem;
 use crate::core::density::kde::KdeOptions;
-use crate::core::estimators::Estimator;
 use crate::core::sample::SampleConfig;
-use crate::core::scene::{Reuse, Scene};
+use crate::core::scene::{MethodSettings, Scene, SceneMethod};
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
 use crate::core::warning::Warning;
 
@@ -98,18 +97,16 @@ pub enum Job {
     /// methods taking turns, pass by pass), against the exact reference.
     Scene {
         scene: SceneSource,
-        /// The estimators, in the order of [`SceneOutput::runs`].
-        methods: Vec<Estimator>,
-        /// Candidates per sample for the resampling methods.
-        m: u64,
+        /// The methods, in the order of [`SceneOutput::runs`].
+        methods: Vec<SceneMethod>,
+        /// What the methods read: M, the guide, ReSTIR's reuse.
+        settings: MethodSettings,
         /// Samples per pixel of each method (equal samples; ignored with `equal_time`).
         spp: u64,
         pixels: usize,
         seed: u64,
         /// Seconds per method (equal time); `None` = equal samples (`spp`).
         equal_time: Option<f64>,
-        /// How ReSTIR reuses reservoirs (when it is among the methods).
-        reuse: Reuse,
         /// Independent renderings of every method (their signed errors averaged: the bias).
         runs: u64,
     },

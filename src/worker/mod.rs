@@ -298,8 +298,8 @@ fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
 mod tests {
     use super::*;
     use crate::core::density::kde::KdeOptions;
-    use crate::core::estimators::Estimator;
     use crate::core::sample::SampleConfig;
+    use crate::core::scene::SceneMethod;
     use crate::core::sir::Method;
     use crate::core::{Presets, Problem};
     use std::time::Duration;
@@ -433,16 +433,15 @@ mod tests {
         );
     }
 
-    fn scene_job(methods: Vec<Estimator>, m: u64, spp: u64, equal_time: Option<f64>) -> Job {
+    fn scene_job(methods: Vec<SceneMethod>, m: u64, spp: u64, equal_time: Option<f64>) -> Job {
         Job::Scene {
             scene: SceneSource::Named("many-lights".into()),
             methods,
-            m,
+            settings: crate::core::scene::MethodSettings::with_m(m),
             spp,
             pixels: if equal_time.is_some() { 256 } else { 64 },
             seed: 3,
             equal_time,
-            reuse: crate::core::scene::Reuse::default(),
             runs: 1,
         }
     }
@@ -463,7 +462,7 @@ mod tests {
     fn scene_job_finishes_in_method_order() {
         use crate::core::scene::mse;
         let mut w = Worker::new(Arc::new(|| {}));
-        let methods = vec![Estimator::Ris, Estimator::Is, Estimator::StreamingRis];
+        let methods = vec![SceneMethod::Ris, SceneMethod::Is, SceneMethod::StreamingRis];
         w.submit(scene_job(methods.clone(), 4, 16, None));
         let results = w.wait(Duration::from_secs(60));
         assert!(results.last().is_some_and(|r| r.done));
@@ -474,13 +473,13 @@ mod tests {
         assert_eq!(outs[0].runs.len(), 1);
         let last = outs[outs.len() - 1];
         assert_eq!(last.reference.len(), 64);
-        let got: Vec<Estimator> = last.runs.iter().map(|r| r.scored.image.method).collect();
+        let got: Vec<SceneMethod> = last.runs.iter().map(|r| r.scored.image.method).collect();
         assert_eq!(got, methods);
         for run in &last.runs {
             assert_eq!(run.scored.image.spp, 16);
             assert_eq!(
                 run.scored.image.m,
-                if run.scored.image.method == Estimator::Is {
+                if run.scored.image.method == SceneMethod::Is {
                     1
                 } else {
                     4
@@ -517,7 +516,7 @@ mod tests {
     #[test]
     fn scene_job_with_restir_and_runs() {
         let mut w = Worker::new(Arc::new(|| {}));
-        let methods = vec![Estimator::Is, Estimator::Restir];
+        let methods = vec![SceneMethod::Is, SceneMethod::Restir];
         let mut job = scene_job(methods.clone(), 4, 8, None);
         if let Job::Scene { runs, .. } = &mut job {
             *runs = 3;
@@ -525,7 +524,7 @@ mod tests {
         w.submit(job);
         let results = w.wait(Duration::from_secs(60));
         let last = *scene_outputs(&results).last().unwrap();
-        assert_eq!(last.reuse, Some(crate::core::scene::Reuse::default()));
+        assert_eq!(last.settings.reuse, crate::core::scene::Reuse::default());
         w.submit(scene_job(methods, 4, 8, None));
         let one = w.wait(Duration::from_secs(60));
         let one = *scene_outputs(&one).last().unwrap();
@@ -536,13 +535,18 @@ mod tests {
             let mean: f64 = run.signed_error.iter().sum::<f64>() / run.signed_error.len() as f64;
             assert!((mean - run.scored.bias).abs() <= 1e-9 * (1.0 + run.scored.bias.abs()));
         }
-        assert_eq!(last.runs[1].scored.image.method, Estimator::Restir);
+        assert_eq!(last.runs[1].scored.image.method, SceneMethod::Restir);
     }
 
     #[test]
     fn scene_job_ris_with_one_candidate_is_is() {
         let mut w = Worker::new(Arc::new(|| {}));
-        w.submit(scene_job(vec![Estimator::Is, Estimator::Ris], 1, 8, None));
+        w.submit(scene_job(
+            vec![SceneMethod::Is, SceneMethod::Ris],
+            1,
+            8,
+            None,
+        ));
         let results = w.wait(Duration::from_secs(60));
         let outs = scene_outputs(&results);
         let last = outs[outs.len() - 1];
@@ -564,7 +568,7 @@ mod tests {
     fn scene_job_equal_time_and_first_result_soon() {
         let mut w = Worker::new(Arc::new(|| {}));
         w.submit(scene_job(
-            vec![Estimator::Is, Estimator::Ris],
+            vec![SceneMethod::Is, SceneMethod::Ris],
             8,
             1,
             Some(0.15),
@@ -598,7 +602,7 @@ mod tests {
             );
         }
         // A change of M reuses the cached reference: the first pass shows at once.
-        w.submit(scene_job(vec![Estimator::Ris], 16, 1, Some(0.05)));
+        w.submit(scene_job(vec![SceneMethod::Ris], 16, 1, Some(0.05)));
         let again = w.wait(Duration::from_secs(60));
         println!(
             "first result of the next job after {:.4} s",
@@ -610,12 +614,12 @@ mod tests {
     #[test]
     fn scene_job_is_cancelled_and_bad_input_is_an_error() {
         let mut w = Worker::new(Arc::new(|| {}));
-        w.submit(scene_job(vec![Estimator::Ris], 64, 1 << 20, None));
+        w.submit(scene_job(vec![SceneMethod::Ris], 64, 1 << 20, None));
         std::thread::sleep(Duration::from_millis(50));
         w.cancel();
         // The next job runs only once the long one (minutes) has stopped.
         let t = Instant::now();
-        w.submit(scene_job(vec![Estimator::Ris], 0, 4, None));
+        w.submit(scene_job(vec![SceneMethod::Ris], 0, 4, None));
         let r = w.wait(Duration::from_secs(20));
         assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
         match r.last().map(|r| &r.output) {
@@ -623,7 +627,7 @@ mod tests {
             other => panic!("{other:?}"),
         }
         assert!(!w.is_busy());
-        w.submit(scene_job(vec![Estimator::Is], 1, 4, Some(-1.0)));
+        w.submit(scene_job(vec![SceneMethod::Is], 1, 4, Some(-1.0)));
         match w.wait(Duration::from_secs(20)).last().map(|r| &r.output) {
             Some(Output::Error(msg)) => assert!(msg.contains("time budget"), "{msg}"),
             other => panic!("{other:?}"),

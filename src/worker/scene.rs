@@ -6,9 +6,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::core::CoreError;
-use crate::core::estimators::Estimator;
 use crate::core::limits;
-use crate::core::scene::{Goal, Prepared, Renderer, Reuse, Scene, Scored, mse, run_seed};
+use crate::core::sampling::run_seed;
+use crate::core::scene::{Goal, MethodSettings, Prepared, Renderer, Scene, Scored, mse};
 
 use super::sources::Sources;
 use super::{Job, Output, Sink, Stats};
@@ -33,8 +33,8 @@ pub struct SceneOutput {
     pub reference: Arc<Vec<f64>>,
     /// One per method that has rendered at least one pass, in the job's method order.
     pub runs: Vec<SceneRun>,
-    /// ReSTIR's reuse settings, when ReSTIR is among the methods.
-    pub reuse: Option<Reuse>,
+    /// What the methods read (M, the guide, ReSTIR's reuse).
+    pub settings: MethodSettings,
 }
 
 /// Runs a [`Job::Scene`].
@@ -42,12 +42,11 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
     let Job::Scene {
         scene,
         methods,
-        m,
+        settings,
         spp,
         pixels,
         seed,
         equal_time,
-        reuse,
         runs,
     } = job
     else {
@@ -64,7 +63,9 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
         None => Goal::Samples(limits::SPP.check(*spp)?),
     };
     let runs = limits::RUNS.check(*runs)?;
-    reuse.check()?;
+    for &method in methods {
+        settings.check(method)?;
+    }
     let scene = sources.scene(scene)?;
     sink.send(Output::Scene(scene.clone()), 0.0, false, Stats::default());
     let prepared = Prepared::new(&scene)?;
@@ -74,8 +75,13 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
         .map(|&method| {
             (0..runs)
                 .map(|r| {
-                    Renderer::new(prepared.clone(), method, *m, *pixels, run_seed(*seed, r))?
-                        .with_reuse(*reuse)
+                    Renderer::new(
+                        prepared.clone(),
+                        method,
+                        settings,
+                        *pixels,
+                        run_seed(*seed, r),
+                    )
                 })
                 .collect::<Result<Vec<_>, _>>()
         })
@@ -86,7 +92,7 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
     let out = Out {
         scene: &scene,
         reference: &reference,
-        reuse: methods.contains(&Estimator::Restir).then_some(*reuse),
+        settings: *settings,
         goal,
         begun,
     };
@@ -122,7 +128,7 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
 struct Out<'a> {
     scene: &'a Arc<Scene>,
     reference: &'a Arc<Vec<f64>>,
-    reuse: Option<Reuse>,
+    settings: MethodSettings,
     goal: Goal,
     begun: Instant,
 }
@@ -190,7 +196,7 @@ impl Out<'_> {
                 pixels: reference.len(),
                 reference: reference.clone(),
                 runs,
-                reuse: self.reuse,
+                settings: self.settings,
             })),
             (progress as f32).clamp(0.0, 1.0),
             done,

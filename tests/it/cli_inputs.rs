@@ -212,29 +212,20 @@ fn gui_without_a_display_exits_2_with_one_line() {
 /// an error naming the pixel, not an image of silent zeros; a visibility cache is sized
 /// (and refused) only for ReSTIR, which uses it, and the JSON says what was used.
 #[test]
-fn restir_options_at_the_edges() {
+fn restir_and_guide_options_at_the_edges() {
     for (args, words) in [
-        (
-            &["--visibility-cache", "-1"][..],
-            &["--visibility-cache", "-1", "0 … 1024"][..],
-        ),
+        (&["--bins", "-1"][..], &["--bins", "-1", "1 … 1024"][..]),
+        (&["--bins", "0"], &["guide bins", "1 … 1024"]),
+        (&["--bins"], &["--bins", "needs a value"]),
+        (&["--defensive", "0"], &["defensive share", "(0, 1]"]),
+        (&["--defensive", "nan"], &["defensive share"]),
+        (&["--defensive", "1.5"], &["defensive share", "(0, 1]"]),
+        (&["--rebuild", "0"], &["rebuild interval", "1 … 10^6"]),
         (&["--confidence-cap", "-1"], &["--confidence-cap", "-1"]),
         (&["--spatial", "-1"], &["--spatial", "K,RADIUS,ITERATIONS"]),
         (&["--mis", "-1"], &["--mis", "pairwise"]),
-        (
-            &["--visibility-cache"],
-            &["--visibility-cache", "needs a value"],
-        ),
-        (&["--method"], &["needs a value", "restir"]),
-        // The learned proposal needs the cache it learns from.
-        (
-            &["--cache-proposal"],
-            &["cache proposal", "visibility cache"],
-        ),
-        (
-            &["--cache-proposal", "maybe"],
-            &["--cache-proposal", "maybe"],
-        ),
+        (&["--method"], &["needs a value", "restir", "guided"]),
+        (&["--guide", "maybe"], &["--guide", "maybe"]),
     ] {
         let mut all = vec!["scene", "--method", "restir"];
         all.extend(args);
@@ -252,46 +243,35 @@ fn restir_options_at_the_edges() {
     let line = fails_one_line(&["scene", "--scene", &hot, "--method", "restir", "--spp", "4"]);
     assert_mentions(&line, &["contribution to pixel", "penumbra"]);
     // The proposal's weights overflow there too: it falls back to the power proposal, and
-    // the contribution is the same one-line error, not a NaN.
+    // the combination's sum is the same one-line error, not a NaN.
     let line = fails_one_line(&[
-        "scene",
-        "--scene",
-        &hot,
-        "--method",
-        "restir",
-        "--spp",
-        "4",
-        "--visibility-cache",
-        "4",
-        "--cache-proposal",
+        "scene", "--scene", &hot, "--method", "restir", "--guide", "--spp", "4", "--bins", "4",
     ]);
     assert_mentions(&line, &["contribution to pixel", "penumbra"]);
-    // 256 pixels × 64 lights × 1024 bins is beyond the cache's cells: RIS does not care.
-    ok(&[
-        "scene",
-        "--method",
-        "ris",
-        "--spp",
-        "1",
-        "--visibility-cache",
-        "1024",
+    // Guided sampling combines nothing: its radiance is finite, and the MSE that overflows
+    // is absent with a warning saying so.
+    let o = common::run(&[
+        "scene", "--scene", &hot, "--method", "guided", "--spp", "4", "--bins", "4",
     ]);
+    let err = common::stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert_mentions(
+        &err,
+        &["MSE of guided is not shown", "exceeds the largest number"],
+    );
+    assert!(!common::stdout(&o).contains("NaN"));
+    // 256 pixels × 64 lights × 1024 bins is beyond the guide's cells: RIS does not care.
+    ok(&["scene", "--method", "ris", "--spp", "1", "--bins", "1024"]);
+    let line = fails_one_line(&[
+        "scene", "--method", "guided", "--spp", "1", "--bins", "1024",
+    ]);
+    assert_mentions(&line, &["guide cells", "2097152"]);
     let json = ok(&[
-        "scene",
-        "--scene",
-        "penumbra",
-        "--method",
-        "restir",
-        "--spp",
-        "2",
-        "--pixels",
-        "8",
-        "--visibility-cache",
-        "8",
-        "--cache-proposal",
-        "--format",
-        "json",
+        "scene", "--scene", "penumbra", "--method", "restir", "--guide", "--spp", "2", "--pixels",
+        "8", "--bins", "8", "--format", "json",
     ]);
-    assert!(json.contains("\"visibility_cache\": 8"), "{json}");
-    assert!(json.contains("\"cache_proposal\": true"), "{json}");
+    let doc: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(doc["restir"]["guide"], true, "{json}");
+    assert_eq!(doc["guide"]["bins"], 8, "{json}");
+    assert_eq!(doc["guide"]["defensive"], 0.1, "{json}");
 }

@@ -20,9 +20,14 @@ fn table_lists_every_method() {
         "{out}"
     );
     assert!(lines[0].contains("equal samples, 8 per pixel"), "{out}");
-    // With ReSTIR among the methods, its reuse settings come before the header.
+    // With ReSTIR among the methods, its reuse settings come before the header, and the
+    // guide's with guided sampling.
     assert!(lines[1].starts_with("restir: spatial 2,8,1"), "{out}");
-    let lines = &lines[1..];
+    assert!(
+        lines[2].starts_with("guided: guide 32 bins · defensive 0.1"),
+        "{out}"
+    );
+    let lines = &lines[2..];
     for col in [
         "method",
         "M",
@@ -41,10 +46,13 @@ fn table_lists_every_method() {
         .iter()
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
-    assert_eq!(methods, ["is", "ris", "streaming-ris", "restir"]);
+    assert_eq!(methods, ["is", "ris", "streaming-ris", "guided", "restir"]);
     assert!(lines[2].ends_with("1.00×"), "{out}");
     let ris: Vec<&str> = lines[3].split_whitespace().collect();
     assert_eq!((ris[1], ris[2]), ("8", "8"), "{out}");
+    // Without -m, guided sampling takes its own M = 1.
+    let guided: Vec<&str> = lines[5].split_whitespace().collect();
+    assert_eq!(guided[1], "1", "{out}");
 }
 
 #[test]
@@ -58,12 +66,17 @@ fn json_has_the_documented_keys() {
     assert_eq!(doc["equal_time"], false);
     assert_eq!(doc["spp"], 16);
     let r = runs(&doc);
-    assert_eq!(r.len(), 4);
+    assert_eq!(r.len(), 5);
     assert_eq!(doc["restir"]["mis"], "pairwise");
+    assert_eq!(doc["restir"]["guide"], false);
+    assert_eq!(doc["guide"]["bins"], 32);
     assert_eq!(doc["restir"]["spatial"]["k"], 2);
     assert_eq!(doc["restir"]["temporal"], false);
     assert!(doc["restir"]["confidence_cap"].is_null());
-    for (run, method) in r.iter().zip(["is", "ris", "streaming-ris", "restir"]) {
+    for (run, method) in r
+        .iter()
+        .zip(["is", "ris", "streaming-ris", "guided", "restir"])
+    {
         assert_eq!(run["method"], method);
         assert_eq!(run["runs"], 1);
         // One run: the bias is there, its standard error is absent.
@@ -111,7 +124,8 @@ fn csv_has_one_row_per_pixel_and_the_totals_of_the_json() {
     assert_eq!(
         lines[0],
         "x,reference,is_m1,is_m1_std_error,ris_m4,ris_m4_std_error,\
-         streaming-ris_m4,streaming-ris_m4_std_error,restir_m4,restir_m4_std_error"
+         streaming-ris_m4,streaming-ris_m4_std_error,guided_m4,guided_m4_std_error,\
+         restir_m4,restir_m4_std_error"
     );
     let scene = ris_lab::core::scene::Scene::builtin("penumbra").unwrap();
     let reference =
@@ -119,7 +133,7 @@ fn csv_has_one_row_per_pixel_and_the_totals_of_the_json() {
             .unwrap();
     for (i, line) in lines[1..9].iter().enumerate() {
         let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
-        assert_eq!(cells.len(), 10, "{line}");
+        assert_eq!(cells.len(), 12, "{line}");
         assert_eq!(cells[0], (i as f64 + 0.5) / 8.0, "{line}");
         assert_eq!(cells[1], reference[i], "{line}");
         assert!(
@@ -144,8 +158,9 @@ fn csv_has_one_row_per_pixel_and_the_totals_of_the_json() {
             .unwrap_or(f64::NAN);
         assert!((csv_mse - mse).abs() <= 1e-15 * mse, "{line} vs {mse}");
     }
-    assert!(lines[14].starts_with("# restir,\"spatial 2,8,1"), "{out}");
-    assert_eq!(lines.len(), 15, "{out}");
+    assert!(lines[15].starts_with("# restir,\"spatial 2,8,1"), "{out}");
+    assert!(lines[16].starts_with("# guide,\"guide 32 bins"), "{out}");
+    assert_eq!(lines.len(), 17, "{out}");
 }
 
 #[test]

@@ -58,7 +58,8 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use rand::RngExt;
 use rayon::prelude::*;
 use ris_lab::core::estimators::{Estimate, Estimator, IntegralProblem, estimate};
-use ris_lab::core::parallel::{CHUNK, Control, chunk_rng};
+use ris_lab::core::parallel::{CHUNK, Control};
+use ris_lab::core::sampling::rng::chunk_rng;
 use ris_lab::core::{Domain, Func, Presets, Proposal};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 

@@ -9,10 +9,9 @@
 
 use proptest::prelude::*;
 use ris_lab::core::density::{ExactDensity, NormalizedTarget};
-use ris_lab::core::estimators::Estimator;
 use ris_lab::core::parallel::Control;
 use ris_lab::core::sample::{SampleConfig, sample};
-use ris_lab::core::scene::{Goal, Scene, render};
+use ris_lab::core::scene::{Goal, MethodSettings, Scene, SceneMethod, render};
 use ris_lab::core::sir::Method;
 use ris_lab::core::{CoreError, Expr, Presets, ProblemSpec};
 
@@ -441,7 +440,8 @@ proptest! {
         match Scene::from_toml(&text, "p.toml") {
             Ok(s) => {
                 s.validate().unwrap();
-                let img = render(&s, Estimator::Ris, 3, Goal::Samples(2), 4, 1, &Control::new());
+                let settings = MethodSettings::with_m(3);
+                let img = render(&s, SceneMethod::Ris, &settings, Goal::Samples(2), 4, 1, &Control::new());
                 match img {
                     Ok(img) => prop_assert!(img.radiance.iter().all(|r| r.is_finite())),
                     Err(e) => prop_assert!(matches!(e, CoreError::NonFinite { .. }), "{e}"),
@@ -568,29 +568,30 @@ proptest! {
     /// render to finite values, or refused before any work with an error naming the cache.
     /// Its memory (pixels × lights × bins cells) is bounded by the one table.
     #[test]
-    fn visibility_caches_are_bounded_or_refused(
+    fn guides_are_bounded_or_refused(
         pixels in prop_oneof![1usize..=64, 1usize..=65_536],
         bins in prop_oneof![0u32..=32, 0u32..=5_000],
         many in any::<bool>(),
-        proposal in any::<bool>(),
+        defensive in prop_oneof![Just(0.1), Just(1.0), -1.0f64..=2.0],
+        rebuild in prop_oneof![Just(128u64), 0u64..=4, any::<u64>()],
+        restir in any::<bool>(),
     ) {
         use ris_lab::core::limits;
-        use ris_lab::core::scene::{Prepared, Renderer, Reuse};
+        use ris_lab::core::scene::{GuideSettings, Prepared, Renderer, Reuse};
         let scene = Scene::builtin(if many { "many-lights" } else { "penumbra" }).unwrap();
-        let lights = scene.emitters.iter().filter(|e| e.power() > 0.0).count() as u64;
-        let reuse = Reuse {
-            visibility_cache: bins,
-            cache_proposal: proposal,
-            spatial: None,
-            ..Reuse::default()
+        let lights = scene.emitters.len() as u64;
+        let settings = MethodSettings {
+            m: Some(2),
+            guide: GuideSettings { bins, defensive, rebuild },
+            reuse: Reuse { spatial: None, guide: true, ..Reuse::default() },
         };
-        let renderer = Renderer::new(Prepared::new(&scene).unwrap(), Estimator::Restir, 2, pixels, 1)
-            .unwrap()
-            .with_reuse(reuse);
+        let method = if restir { SceneMethod::Restir } else { SceneMethod::Guided };
+        let renderer = Renderer::new(Prepared::new(&scene).unwrap(), method, &settings, pixels, 1);
         let cells = pixels as u64 * lights * bins as u64;
-        let fits = limits::VISIBILITY_CACHE_BINS.contains(bins as u64)
-            && limits::VISIBILITY_CACHE_CELLS.contains(cells)
-            && (bins > 0 || !proposal);
+        let fits = limits::GUIDE_BINS.contains(bins as u64)
+            && limits::GUIDE_CELLS.contains(cells)
+            && limits::GUIDE_DEFENSIVE.check(defensive).is_ok()
+            && limits::GUIDE_REBUILD.contains(rebuild);
         match renderer {
             Ok(mut r) => {
                 prop_assert!(fits, "{pixels} pixels × {lights} lights × {bins} bins accepted");
@@ -601,7 +602,11 @@ proptest! {
             }
             Err(e) => {
                 prop_assert!(!fits);
-                prop_assert!(e.to_string().contains("visibility cache"), "{e}");
+                let msg = e.to_string();
+                prop_assert!(
+                    msg.contains("guide") || msg.contains("defensive") || msg.contains("rebuild"),
+                    "{msg}"
+                );
             }
         }
     }

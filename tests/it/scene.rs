@@ -13,33 +13,44 @@
 //! reproducible; `unbiasedness_threshold_calibration` (ignored) checks the z tails.
 
 use ris_lab::core::CoreError;
-use ris_lab::core::estimators::Estimator;
 use ris_lab::core::parallel::Control;
+use ris_lab::core::scene::geometry::geometry;
 use ris_lab::core::scene::{
-    Emitter, Goal, Mis, Prepared, RECEIVER_NORMAL, Renderer, Reuse, Scene, Scored, Segment,
-    Spatial, efficiency, geometry, reference, reference_at, render, render_with,
+    Emitter, Goal, GuideSettings, MethodSettings, Mis, Prepared, RECEIVER_NORMAL, Renderer, Reuse,
+    Scene, SceneImage, SceneMethod, Scored, Segment, Spatial, efficiency, reference, reference_at,
+    render,
 };
 use ris_lab::core::sir::BLOCK;
 use ris_lab::core::warning::{AbsentReason, Warning};
 
 fn run(
     scene: &Scene,
-    method: Estimator,
+    method: SceneMethod,
     m: u64,
     spp: u64,
     pixels: usize,
     seed: u64,
-) -> ris_lab::core::scene::SceneImage {
-    render(
+) -> SceneImage {
+    render_in(
         scene,
         method,
-        m,
+        &MethodSettings::with_m(m),
         Goal::Samples(spp),
         pixels,
         seed,
-        &Control::new(),
     )
-    .unwrap()
+}
+
+/// `render` with a fresh control, unwrapped.
+fn render_in(
+    scene: &Scene,
+    method: SceneMethod,
+    settings: &MethodSettings,
+    goal: Goal,
+    pixels: usize,
+    seed: u64,
+) -> SceneImage {
+    render(scene, method, settings, goal, pixels, seed, &Control::new()).unwrap()
 }
 
 /// The pixels of an 8-pixel receiver that the unbiasedness checks look at.
@@ -47,7 +58,7 @@ const SUBSET: [usize; 3] = [1, 4, 6];
 
 /// Pixel means of `SUBSET` within 5.5 s.e. of the reference (or exactly it where the
 /// sample variance is 0, as in an umbra).
-fn assert_unbiased(scene: &Scene, method: Estimator, m: u64, spp: u64, seed: u64) {
+fn assert_unbiased(scene: &Scene, method: SceneMethod, m: u64, spp: u64, seed: u64) {
     let img = run(scene, method, m, spp, 8, seed);
     let reference = reference(scene, 8, &Control::new()).unwrap();
     let scale = reference.iter().fold(0.0f64, |a, &b| a.max(b));
@@ -70,25 +81,25 @@ fn assert_unbiased(scene: &Scene, method: Estimator, m: u64, spp: u64, seed: u64
 #[test]
 fn estimators_are_unbiased_on_penumbra() {
     let s = Scene::builtin("penumbra").unwrap();
-    assert_unbiased(&s, Estimator::Is, 1, 8192, 11);
-    assert_unbiased(&s, Estimator::Ris, 8, 8192, 12);
-    assert_unbiased(&s, Estimator::StreamingRis, 8, 8192, 13);
+    assert_unbiased(&s, SceneMethod::Is, 1, 8192, 11);
+    assert_unbiased(&s, SceneMethod::Ris, 8, 8192, 12);
+    assert_unbiased(&s, SceneMethod::StreamingRis, 8, 8192, 13);
 }
 
 #[test]
 fn estimators_are_unbiased_on_many_lights() {
     let s = Scene::builtin("many-lights").unwrap();
-    assert_unbiased(&s, Estimator::Is, 1, 16384, 21);
-    assert_unbiased(&s, Estimator::Ris, 8, 8192, 22);
-    assert_unbiased(&s, Estimator::StreamingRis, 8, 8192, 23);
+    assert_unbiased(&s, SceneMethod::Is, 1, 16384, 21);
+    assert_unbiased(&s, SceneMethod::Ris, 8, 8192, 22);
+    assert_unbiased(&s, SceneMethod::StreamingRis, 8, 8192, 23);
 }
 
 #[test]
 fn ris_with_one_candidate_is_importance_sampling() {
     for name in ["penumbra", "many-lights"] {
         let s = Scene::builtin(name).unwrap();
-        let is = run(&s, Estimator::Is, 1, 300, 32, 5);
-        let ris = run(&s, Estimator::Ris, 1, 300, 32, 5);
+        let is = run(&s, SceneMethod::Is, 1, 300, 32, 5);
+        let ris = run(&s, SceneMethod::Ris, 1, 300, 32, 5);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&is.radiance), bits(&ris.radiance), "{name}");
         assert_eq!(bits(&is.variance), bits(&ris.variance), "{name}");
@@ -96,7 +107,7 @@ fn ris_with_one_candidate_is_importance_sampling() {
         assert_eq!(is.occluder_tests, ris.occluder_tests);
         assert_eq!(is.candidates, ris.candidates);
         // A different seed gives a different image.
-        let other = run(&s, Estimator::Is, 1, 300, 32, 6);
+        let other = run(&s, SceneMethod::Is, 1, 300, 32, 6);
         assert_ne!(bits(&is.radiance), bits(&other.radiance));
     }
 }
@@ -104,7 +115,7 @@ fn ris_with_one_candidate_is_importance_sampling() {
 #[test]
 fn images_do_not_depend_on_the_thread_count() {
     let s = Scene::builtin("many-lights").unwrap();
-    for method in [Estimator::Is, Estimator::Ris, Estimator::StreamingRis] {
+    for method in [SceneMethod::Is, SceneMethod::Ris, SceneMethod::StreamingRis] {
         let on = |threads: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -175,7 +186,7 @@ fn emitters_are_one_sided() {
     assert_eq!(reference_at(&s, left), reference_at(&only_down, left));
     assert!(reference_at(&s, [0.6, 0.0]) > reference_at(&only_down, [0.6, 0.0]));
     // … and sampling agrees: left of it the image is that of the down-facing light alone.
-    let img = run(&s, Estimator::Ris, 4, 2000, 4, 3);
+    let img = run(&s, SceneMethod::Ris, 4, 2000, 4, 3);
     assert!(
         (img.radiance[0] - reference_at(&s, Scene::pixel_centre(0, 4))).abs()
             < 5.5 * img.std_error[0]
@@ -308,9 +319,9 @@ count = 10
 fn without_occluders_ris_variance_is_is_over_m() {
     for name in ["penumbra", "many-lights"] {
         let s = Scene::builtin(name).unwrap().without_occluders();
-        let is = run(&s, Estimator::Is, 1, 4096, 16, 31);
-        let ris = run(&s, Estimator::Ris, 8, 4096, 16, 32);
-        let st = run(&s, Estimator::StreamingRis, 8, 4096, 16, 33);
+        let is = run(&s, SceneMethod::Is, 1, 4096, 16, 31);
+        let ris = run(&s, SceneMethod::Ris, 8, 4096, 16, 32);
+        let st = run(&s, SceneMethod::StreamingRis, 8, 4096, 16, 33);
         let (vi, vr, vs) = (is.mean_variance(), ris.mean_variance(), st.mean_variance());
         println!(
             "{name}: Var IS {vi:.4e}, RIS(8) {vr:.4e} ({:.3} × IS/8), streaming {vs:.4e}",
@@ -335,16 +346,14 @@ fn without_occluders_ris_variance_is_is_over_m() {
 #[test]
 fn render_for_uses_the_budget() {
     let s = Scene::builtin("penumbra").unwrap();
-    let img = render(
+    let img = render_in(
         &s,
-        Estimator::Ris,
-        4,
+        SceneMethod::Ris,
+        &MethodSettings::with_m(4),
         Goal::Seconds(0.2),
         32,
         1,
-        &Control::new(),
-    )
-    .unwrap();
+    );
     assert!(img.spp >= 2, "{}", img.spp);
     assert!(img.seconds < 0.6, "{}", img.seconds);
     assert_eq!(img.candidates, 4 * 32 * img.spp);
@@ -367,11 +376,11 @@ fn unbiasedness_threshold_calibration() {
         let s = Scene::builtin(name).unwrap();
         let reference = reference(&s, 8, &Control::new()).unwrap();
         for (method, m) in [
-            (Estimator::Is, 1),
-            (Estimator::Ris, 8),
-            (Estimator::StreamingRis, 8),
+            (SceneMethod::Is, 1),
+            (SceneMethod::Ris, 8),
+            (SceneMethod::StreamingRis, 8),
         ] {
-            let spp = if name == "many-lights" && method == Estimator::Is {
+            let spp = if name == "many-lights" && method == SceneMethod::Is {
                 16384
             } else {
                 8192
@@ -406,17 +415,18 @@ fn unbiasedness_threshold_calibration() {
 #[test]
 fn ris_is_unbiased_with_more_candidates_than_a_block() {
     let s = Scene::builtin("penumbra").unwrap();
-    assert_unbiased(&s, Estimator::Ris, 2 * BLOCK as u64 + 1, 2048, 77);
+    assert_unbiased(&s, SceneMethod::Ris, 2 * BLOCK as u64 + 1, 2048, 77);
 }
 
 #[test]
 fn a_time_budget_too_short_for_one_sample_per_pixel_is_refused() {
     let s = Scene::builtin("penumbra").unwrap();
     // 256 · 10^6 candidates cannot take a millisecond.
+    let settings = MethodSettings::with_m(1_000_000);
     let e = render(
         &s,
-        Estimator::Ris,
-        1_000_000,
+        SceneMethod::Ris,
+        &settings,
         Goal::Seconds(1e-3),
         256,
         1,
@@ -468,16 +478,7 @@ fn an_overflowing_error_is_absent_with_a_warning() {
     let mut s = Scene::builtin("penumbra").unwrap();
     s.emitters[0].radiance = 1e308;
     let reference = reference(&s, 16, &Control::new()).unwrap();
-    let img = render(
-        &s,
-        Estimator::Is,
-        1,
-        Goal::Samples(4),
-        16,
-        1,
-        &Control::new(),
-    )
-    .unwrap();
+    let img = run(&s, SceneMethod::Is, 1, 4, 16, 1);
     let scored = Scored::new(img, &reference).unwrap();
     assert!(!scored.mse.is_finite());
     assert_eq!(scored.efficiency, None);
@@ -501,21 +502,18 @@ fn an_overflowing_error_is_absent_with_a_warning() {
 /// configurations are checked, so the test fails falsely with probability < 1e-6. The biased
 /// mode (uniform weights with visibility reuse) is the wrong implementation the test must
 /// catch: there t ≈ −40 on penumbra and ≈ −90 on many-lights.
-fn restir_bias_t(scene: &Scene, reuse: Reuse, pixels: usize, spp: u64, seed: u64) -> f64 {
+fn restir_bias_t(scene: &Scene, c: Config, pixels: usize, spp: u64, seed: u64) -> f64 {
     let reference = reference(scene, pixels, &Control::new()).unwrap();
     let images = (0..64)
         .map(|r| {
-            render_with(
+            render_in(
                 scene,
-                Estimator::Restir,
-                8,
-                reuse,
+                c.method,
+                &c.settings,
                 Goal::Samples(spp),
                 pixels,
                 seed + 1000 * r,
-                &Control::new(),
             )
-            .unwrap()
         })
         .collect();
     let s = Scored::of_runs(images, &reference).unwrap();
@@ -526,21 +524,31 @@ const RESTIR_T: f64 = 6.5;
 
 /// [`restir_bias_t`] within ±[`RESTIR_T`] for every configuration, 32 pixels and `frames`
 /// frames each, configuration k with its own seeds from `first_seed` + k.
-fn assert_restir_unbiased(configs: &[(&Scene, Reuse)], frames: u64, first_seed: u64) {
-    for (k, (scene, r)) in configs.iter().enumerate() {
-        let t = restir_bias_t(scene, *r, 32, frames, first_seed + k as u64);
-        eprintln!("{} with {}: t = {t:.2}", scene.name, r.label());
-        assert!(
-            t.abs() < RESTIR_T,
-            "{} with {}: t = {t}",
-            scene.name,
-            r.label()
-        );
+fn assert_restir_unbiased(configs: &[(&Scene, Config)], frames: u64, first_seed: u64) {
+    for (k, (scene, c)) in configs.iter().enumerate() {
+        let t = restir_bias_t(scene, *c, 32, frames, first_seed + k as u64);
+        let label = c.label();
+        eprintln!("{} with {label}: t = {t:.2}", scene.name);
+        assert!(t.abs() < RESTIR_T, "{} with {label}: t = {t}", scene.name);
     }
 }
 
-fn reuse(spatial: Option<(u32, u32, u32)>, temporal: bool, visibility: bool, mis: Mis) -> Reuse {
-    Reuse {
+/// A method rendering in frames and what it reads.
+#[derive(Debug, Clone, Copy)]
+struct Config {
+    method: SceneMethod,
+    settings: MethodSettings,
+}
+
+impl Config {
+    fn label(&self) -> String {
+        format!("{} {}", self.method, self.settings.label(self.method))
+    }
+}
+
+/// ReSTIR at M = 8 with these reuse settings (a confidence cap of 20 with temporal reuse).
+fn reuse(spatial: Option<(u32, u32, u32)>, temporal: bool, visibility: bool, mis: Mis) -> Config {
+    let reuse = Reuse {
         spatial: spatial.map(|(k, radius, iterations)| Spatial {
             k,
             radius,
@@ -549,25 +557,44 @@ fn reuse(spatial: Option<(u32, u32, u32)>, temporal: bool, visibility: bool, mis
         temporal: temporal.then_some(20.0),
         visibility,
         mis,
-        visibility_cache: 0,
-        cache_proposal: false,
+        guide: false,
+    };
+    Config {
+        method: SceneMethod::Restir,
+        settings: MethodSettings {
+            m: Some(8),
+            reuse,
+            ..MethodSettings::default()
+        },
     }
 }
 
-/// `r` with a visibility cache of `bins` bins per light that also learns a proposal.
-fn proposed(r: Reuse, bins: u32) -> Reuse {
-    Reuse {
-        cache_proposal: true,
-        ..cached(r, bins)
-    }
+/// `c` with a guide of `bins` bins per light that also learns a proposal (the method's
+/// guide: ReSTIR with `--guide`, or guided sampling when `c` reuses nothing).
+fn proposed(c: Config, bins: u32) -> Config {
+    guided(c, bins, GuideSettings::default().defensive)
 }
 
-/// `r` with a visibility cache of `bins` bins per light.
-fn cached(r: Reuse, bins: u32) -> Reuse {
-    Reuse {
-        visibility_cache: bins,
-        ..r
-    }
+/// `c` with a guide of `bins` bins per light that only weighs the targets (the old
+/// visibility cache without its proposal).
+fn cached(c: Config, bins: u32) -> Config {
+    guided(c, bins, 1.0)
+}
+
+fn guided(c: Config, bins: u32, defensive: f64) -> Config {
+    let mut settings = c.settings;
+    settings.guide = GuideSettings {
+        bins,
+        defensive,
+        ..GuideSettings::default()
+    };
+    settings.reuse.guide = true;
+    let method = if settings.reuse.reuses() {
+        SceneMethod::Restir
+    } else {
+        SceneMethod::Guided
+    };
+    Config { method, settings }
 }
 
 #[test]
@@ -612,32 +639,22 @@ fn restir_images_do_not_depend_on_threads_or_passes() {
     }
 }
 
-fn same_with_any_threads_or_passes(scene: &Scene, r: Reuse) {
+fn same_with_any_threads_or_passes(scene: &Scene, c: Config) {
+    let settings = MethodSettings {
+        m: Some(4),
+        ..c.settings
+    };
     let one = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| {
-                render_with(
-                    scene,
-                    Estimator::Restir,
-                    4,
-                    r,
-                    Goal::Samples(6),
-                    40,
-                    5,
-                    &Control::new(),
-                )
-                .unwrap()
-            })
+            .install(|| render_in(scene, c.method, &settings, Goal::Samples(6), 40, 5))
     };
     let (a, b) = (one(1), one(3));
     assert_eq!(a.radiance, b.radiance);
-    let mut split = Renderer::new(Prepared::new(scene).unwrap(), Estimator::Restir, 4, 40, 5)
-        .unwrap()
-        .with_reuse(r)
-        .unwrap();
+    let p = Prepared::new(scene).unwrap();
+    let mut split = Renderer::new(p, c.method, &settings, 40, 5).unwrap();
     split.pass(2, &Control::new()).unwrap();
     split.pass(4, &Control::new()).unwrap();
     // The same frame values; only the order of the moment merges differs (rounding).
@@ -653,10 +670,10 @@ fn same_with_any_threads_or_passes(scene: &Scene, r: Reuse) {
 fn frame_error_is_the_error_of_one_sample() {
     let scene = Scene::builtin("penumbra").unwrap();
     let reference = reference(&scene, 16, &Control::new()).unwrap();
-    let one = run(&scene, Estimator::Is, 1, 1, 16, 4);
+    let one = run(&scene, SceneMethod::Is, 1, 1, 16, 4);
     let s = Scored::new(one, &reference).unwrap();
     assert_eq!(s.frame_mse, s.mse);
-    let many = run(&scene, Estimator::Ris, 4, 400, 16, 4);
+    let many = run(&scene, SceneMethod::Ris, 4, 400, 16, 4);
     let s = Scored::new(many.clone(), &reference).unwrap();
     let want: f64 = (0..16)
         .map(|i| {
@@ -742,20 +759,15 @@ fn the_learned_proposal_lowers_the_error_at_equal_frames() {
     let scene = Scene::builtin("many-lights").unwrap();
     let pixels = 32;
     let reference = reference(&scene, pixels, &Control::new()).unwrap();
-    let mse_with = |r: Reuse| {
+    let mse_with = |c: Config| {
+        let settings = MethodSettings {
+            m: Some(4),
+            ..c.settings
+        };
         let images: Vec<_> = (0..8)
             .map(|run| {
-                render_with(
-                    &scene,
-                    Estimator::Restir,
-                    4,
-                    r,
-                    Goal::Samples(FRAMES),
-                    pixels,
-                    1300 + run,
-                    &Control::new(),
-                )
-                .unwrap()
+                let goal = Goal::Samples(FRAMES);
+                render_in(&scene, c.method, &settings, goal, pixels, 1300 + run)
             })
             .collect();
         Scored::of_runs(images, &reference).unwrap().mse
@@ -780,20 +792,12 @@ fn the_visibility_cache_lowers_the_error_at_equal_frames() {
     let pixels = 64;
     let reference = reference(&scene, pixels, &Control::new()).unwrap();
     let mse_with = |bins: u32| {
-        let r = cached(reuse(None, false, false, Mis::Pairwise), bins);
+        let plain = reuse(None, false, false, Mis::Pairwise);
+        let c = if bins > 0 { cached(plain, bins) } else { plain };
         let images: Vec<_> = (0..8)
             .map(|run| {
-                render_with(
-                    &scene,
-                    Estimator::Restir,
-                    8,
-                    r,
-                    Goal::Samples(FRAMES),
-                    pixels,
-                    SEED + run,
-                    &Control::new(),
-                )
-                .unwrap()
+                let goal = Goal::Samples(FRAMES);
+                render_in(&scene, c.method, &c.settings, goal, pixels, SEED + run)
             })
             .collect();
         Scored::of_runs(images, &reference).unwrap().mse

@@ -894,14 +894,14 @@ fn exact_spike_probability(problem: &Problem, m: u64, delta: f64) -> f64 {
 fn spike_count(
     n: u64,
     seed: u64,
-    draw: &(dyn Fn(&mut ris_lab::core::parallel::ChunkRng) -> Option<f64> + Sync),
+    draw: &(dyn Fn(&mut ris_lab::core::sampling::ChunkRng) -> Option<f64> + Sync),
     delta: f64,
 ) -> u64 {
     use rayon::prelude::*;
     (0..n)
         .into_par_iter()
         .filter(|&k| {
-            let mut rng = ris_lab::core::parallel::chunk_rng(seed, k);
+            let mut rng = ris_lab::core::sampling::chunk_rng(seed, k);
             draw(&mut rng).is_some_and(|y| y < delta)
         })
         .count() as u64
@@ -922,7 +922,7 @@ fn batch_blocks_match_the_exact_density_at_m_1e6() {
     let p = exact_spike_probability(&problem, M, delta);
     assert!((0.6..0.66).contains(&p), "exact P(Y < δ) = {p}");
     let sir = Sir::new(&problem.target, &problem.proposal, M).unwrap();
-    let core = |rng: &mut ris_lab::core::parallel::ChunkRng| {
+    let core = |rng: &mut ris_lab::core::sampling::ChunkRng| {
         sir.draw_batch(rng, &mut Scratch::default()).unwrap().y
     };
     let k = spike_count(N, 31, &core, delta);
@@ -931,7 +931,7 @@ fn batch_blocks_match_the_exact_density_at_m_1e6() {
     assert!(z.abs() < Z_CRIT, "the core's block selection: z = {z}");
 
     // A block chosen uniformly, then a candidate within it by weight.
-    let uniform_block = |rng: &mut ris_lab::core::parallel::ChunkRng| {
+    let uniform_block = |rng: &mut ris_lab::core::sampling::ChunkRng| {
         let mut s = Scratch::default();
         let blocks = M.div_ceil(BLOCK as u64);
         let chosen = rng.random_range(0..blocks);
@@ -947,7 +947,7 @@ fn batch_blocks_match_the_exact_density_at_m_1e6() {
         y
     };
     // Only the first block's candidates (M silently capped at one block).
-    let first_block = |rng: &mut ris_lab::core::parallel::ChunkRng| {
+    let first_block = |rng: &mut ris_lab::core::sampling::ChunkRng| {
         let capped = Sir::new(&problem.target, &problem.proposal, BLOCK as u64).unwrap();
         capped.draw_batch(rng, &mut Scratch::default()).unwrap().y
     };
@@ -955,7 +955,7 @@ fn batch_blocks_match_the_exact_density_at_m_1e6() {
         (
             "uniform block",
             &uniform_block
-                as &(dyn Fn(&mut ris_lab::core::parallel::ChunkRng) -> Option<f64> + Sync),
+                as &(dyn Fn(&mut ris_lab::core::sampling::ChunkRng) -> Option<f64> + Sync),
         ),
         ("first block only", &first_block),
     ] {
@@ -987,7 +987,7 @@ fn batch_blocks_at_m_1e9() {
     let draws: Vec<_> = (0..2u64)
         .into_par_iter()
         .map(|k| {
-            let mut rng = ris_lab::core::parallel::chunk_rng(1009, k);
+            let mut rng = ris_lab::core::sampling::chunk_rng(1009, k);
             sir.draw_batch(&mut rng, &mut Scratch::default()).unwrap()
         })
         .collect();

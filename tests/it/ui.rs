@@ -475,7 +475,7 @@ fn next_draw_adds_exactly_one_sample_to_the_explainer_histogram() {
 
 #[test]
 fn the_explainer_selects_what_the_core_selects_for_the_seed() {
-    use ris_lab::core::parallel::chunk_rng;
+    use ris_lab::core::sampling::rng::chunk_rng;
     use ris_lab::core::sir::{Method, Scratch, Sir};
     for method in [Method::Batch, Method::Streaming] {
         let mut s = explainer_settings("egsr2005-fig1", 8);
@@ -863,7 +863,7 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     assert_eq!(o.runs.len(), 4);
     assert_eq!(
         o.runs[3].scored.image.method,
-        ris_lab::core::estimators::Estimator::Restir
+        ris_lab::core::scene::SceneMethod::Restir
     );
     assert_eq!(o.reference.len(), 128);
     for r in o.runs.iter().map(|r| &r.scored) {
@@ -884,7 +884,7 @@ fn the_scene_view_renders_every_method_against_the_reference() {
         .set_value_accesskit(3.0);
     settle(&mut h);
     let o = h.state().views.scene.result.as_ref().unwrap();
-    assert_eq!(o.reuse.and_then(|r| r.spatial).map(|s| s.k), Some(4));
+    assert_eq!(o.settings.reuse.spatial.map(|s| s.k), Some(4));
     assert!(
         o.runs
             .iter()

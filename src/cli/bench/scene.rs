@@ -1,5 +1,6 @@
-//! `ris-lab bench --scene`: RIS over M against IS at equal time on many-lights, then
-//! ReSTIR's settings against IS at equal time over independent runs.
+//! `ris-lab bench --scene`: RIS over M against IS at equal time on many-lights, then guided
+//! sampling and ReSTIR's settings against IS and RIS at its best M, at equal time over
+//! independent runs.
 
 use anyhow::Result;
 
@@ -44,7 +45,7 @@ pub(super) fn scene_bench(seconds: f64) -> Result<()> {
             s.fit.a
         );
     }
-    restir_sweep(&scene, seconds)
+    reuse_and_guiding(&scene, seconds, s.best_m)
 }
 
 /// The most any method can gain over IS at equal time when it chooses each pixel's sample
@@ -61,50 +62,22 @@ fn visibility_bound(s: &ris_lab::core::scene::MSweep) -> Option<f64> {
         .filter(|b| b.is_finite())
 }
 
-/// ReSTIR's goal: the best unbiased setting's efficiency over IS's at equal time.
-const RESTIR_GOAL: f64 = 6.0;
+/// The goal of guided sampling and of ReSTIR on many-lights: the best unbiased setting's
+/// efficiency over IS's at equal time.
+const REUSE_GOAL: f64 = 6.0;
 
-/// ReSTIR against IS at equal time on `scene`, over neighbours k, radius, iterations, the
-/// confidence cap, visibility reuse and the MIS weights. Reuse correlates pixels and passes,
-/// so each efficiency is 1 / (MSE · seconds) of final images, averaged over independent runs.
-/// Each row is compared with IS at the load of its own runs: IS's efficiency is its
-/// variance per pass (from the IS row, which does not depend on the load) over its seconds
-/// per pass, timed just before each of the row's runs.
-fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()> {
-    use ris_lab::core::estimators::Estimator;
+/// One row of the reuse and guiding sweep: a label, a method and what it reads.
+struct Row {
+    what: &'static str,
+    method: ris_lab::core::scene::SceneMethod,
+    settings: ris_lab::core::scene::MethodSettings,
+}
+
+/// The rows: RIS at the sweep's best M, ReSTIR's reuse settings, guided sampling, and
+/// ReSTIR with the guide.
+fn rows(best_m: u64) -> Vec<Row> {
     use ris_lab::core::scene::{
-        DEFAULT_CONFIDENCE_CAP, Goal, Mis, Reuse, Scored, Spatial, reference, render_with, run_seed,
-    };
-    const RUNS: u64 = 4;
-    let control = super::super::control();
-    let pixels = scene.pixels;
-    let reference = reference(scene, pixels, &control)?;
-    let render = |method: Estimator, m: u64, reuse: Reuse, goal: Goal, seed: u64| {
-        render_with(scene, method, m, reuse, goal, pixels, seed, &control)
-    };
-    // IS's seconds per pass over a short run, between a row's runs: the machine's load at
-    // that moment, to compare the row with IS as if both had run under the same load.
-    let pace_seconds = (seconds / 4.0).clamp(0.05, 1.0);
-    let is_pace = |seed: u64| -> ris_lab::core::Result<f64> {
-        let img = render(
-            Estimator::Is,
-            1,
-            Reuse::default(),
-            Goal::Seconds(pace_seconds),
-            seed,
-        )?;
-        Ok(img.seconds / img.spp.max(1) as f64)
-    };
-    // A row's runs, each after a pace run of IS; the row's score and IS's mean pace.
-    let score = |method: Estimator, m: u64, reuse: Reuse, row: u64| -> Result<(Scored, f64)> {
-        let (mut images, mut pace) = (Vec::new(), 0.0);
-        for r in 0..RUNS {
-            let seed = run_seed(DEFAULT_SEED, row * RUNS + r);
-            // Only the pace run's time is used, so it may share the run's seed.
-            pace += is_pace(seed)? / RUNS as f64;
-            images.push(render(method, m, reuse, Goal::Seconds(seconds), seed)?);
-        }
-        Ok((Scored::of_runs(images, &reference)?, pace))
+        DEFAULT_CONFIDENCE_CAP, GuideSettings, MethodSettings, Mis, Reuse, SceneMethod, Spatial,
     };
     let sp = |k, radius, iterations| {
         Some(Spatial {
@@ -118,22 +91,29 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
         temporal: None,
         visibility: true,
         mis: Mis::Pairwise,
-        visibility_cache: 0,
-        cache_proposal: false,
+        guide: false,
     };
-    let mut configs = vec![("no reuse (= RIS)", plain)];
-    for (k, r, it) in [
-        (1, 8, 1),
-        (2, 4, 1),
-        (2, 8, 1),
-        (4, 8, 1),
-        (8, 8, 1),
-        (2, 32, 1),
-        (2, 8, 2),
-        (3, 8, 2),
-    ] {
-        configs.push((
+    let with = |m: u64, reuse: Reuse, guide: GuideSettings| MethodSettings {
+        m: Some(m),
+        guide,
+        reuse,
+    };
+    let g = GuideSettings::default();
+    let restir = |what, m, reuse| Row {
+        what,
+        method: SceneMethod::Restir,
+        settings: with(m, reuse, g),
+    };
+    let mut rows = vec![Row {
+        what: "ris, best M of the sweep",
+        method: SceneMethod::Ris,
+        settings: MethodSettings::with_m(best_m),
+    }];
+    rows.push(restir("reuse none (= RIS)", 8, plain));
+    for (k, r, it) in [(1, 8, 1), (2, 8, 1), (4, 8, 1), (2, 32, 1), (2, 8, 2)] {
+        rows.push(restir(
             "spatial",
+            8,
             Reuse {
                 spatial: sp(k, r, it),
                 ..plain
@@ -141,156 +121,203 @@ fn restir_sweep(scene: &ris_lab::core::scene::Scene, seconds: f64) -> Result<()>
         ));
     }
     for cap in [1.0, 5.0, 20.0] {
-        configs.push((
+        rows.push(restir(
             "temporal",
+            8,
             Reuse {
                 temporal: Some(cap),
                 ..plain
             },
         ));
-        configs.push((
-            "spatial + temporal",
-            Reuse {
-                spatial: sp(2, 8, 1),
-                temporal: Some(cap),
-                ..plain
-            },
-        ));
+        let both = Reuse {
+            spatial: sp(2, 8, 1),
+            temporal: Some(cap),
+            ..plain
+        };
+        rows.push(restir("spatial + temporal", 8, both));
     }
-    configs.push((
-        "balance",
-        Reuse {
-            spatial: sp(2, 8, 1),
-            mis: Mis::Balance,
-            ..plain
-        },
-    ));
-    configs.push((
-        "uniform (biased)",
-        Reuse {
-            spatial: sp(2, 8, 1),
-            mis: Mis::Uniform,
-            ..plain
-        },
-    ));
-    configs.push(("default (no vis. reuse)", Reuse::default()));
-    configs.push((
-        "no vis. reuse, k = 8",
-        Reuse {
-            spatial: sp(8, 16, 1),
-            ..Reuse::default()
-        },
-    ));
-    let mut configs: Vec<(&str, u64, Reuse)> =
-        configs.into_iter().map(|(what, r)| (what, 8, r)).collect();
-    let no_reuse = Reuse {
-        spatial: None,
-        visibility: false,
+    let balance = Reuse {
+        spatial: sp(2, 8, 1),
+        mis: Mis::Balance,
         ..plain
     };
-    configs.push(("no reuse (= RIS)", 32, no_reuse));
-    // The visibility cache: visibility-aware targets without more shadow rays.
-    for (m, bins) in [(16, 16), (32, 8), (32, 16), (64, 16)] {
-        configs.push((
-            "visibility cache",
-            m,
-            Reuse {
-                visibility_cache: bins,
-                ..no_reuse
-            },
-        ));
+    rows.push(restir("balance", 8, balance));
+    let uniform = Reuse {
+        spatial: sp(2, 8, 1),
+        mis: Mis::Uniform,
+        ..plain
+    };
+    rows.push(restir("uniform (biased)", 8, uniform));
+    rows.push(restir("default (no vis. reuse)", 8, Reuse::default()));
+    let wide = Reuse {
+        spatial: sp(8, 16, 1),
+        ..Reuse::default()
+    };
+    rows.push(restir("no vis. reuse, k = 8", 8, wide));
+    // Guided sampling: the learned proposal and Ṽ in the target, no reservoir reused.
+    let guided = |what, m, guide| Row {
+        what,
+        method: SceneMethod::Guided,
+        settings: with(m, Reuse::default(), guide),
+    };
+    for (m, bins) in [(1, 32), (2, 32), (4, 32), (1, 16), (4, 16)] {
+        rows.push(guided("guided", m, GuideSettings { bins, ..g }));
     }
-    // The cache's learned proposal: candidates drawn where the cache expects light, so a
-    // few of them do (one, at best: its cost is the shadow ray's).
-    for (m, bins) in [(1, 32), (4, 32), (1, 16), (4, 16)] {
-        configs.push((
-            "cache proposal",
-            m,
-            Reuse {
-                visibility_cache: bins,
-                cache_proposal: true,
-                ..no_reuse
-            },
-        ));
+    for defensive in [0.05, 0.25] {
+        rows.push(guided("guided", 1, GuideSettings { defensive, ..g }));
     }
-    for (m, k, radius) in [(16, 4, 2), (32, 2, 2), (32, 2, 8)] {
-        configs.push((
-            "cache + spatial",
-            m,
-            Reuse {
-                spatial: sp(k, radius, 1),
-                visibility_cache: 16,
-                ..no_reuse
-            },
-        ));
-    }
-    configs.push((
-        "cache + temporal",
-        32,
-        Reuse {
-            temporal: Some(DEFAULT_CONFIDENCE_CAP),
-            visibility: true,
-            visibility_cache: 16,
-            ..no_reuse
-        },
+    rows.push(guided(
+        "guided, rebuild 32",
+        1,
+        GuideSettings { rebuild: 32, ..g },
     ));
+    // The guide's targets alone (every candidate from the power proposal).
+    for (m, bins) in [(16, 16), (32, 16)] {
+        let targets = GuideSettings {
+            bins,
+            defensive: 1.0,
+            ..g
+        };
+        rows.push(guided("guided, targets only", m, targets));
+    }
+    // ReSTIR with the guide.
+    let guided_reuse = Reuse {
+        spatial: None,
+        visibility: false,
+        guide: true,
+        ..plain
+    };
+    for (m, k, radius) in [(1, 2, 2), (4, 2, 8)] {
+        let reuse = Reuse {
+            spatial: sp(k, radius, 1),
+            ..guided_reuse
+        };
+        rows.push(restir("restir + guide, spatial", m, reuse));
+    }
+    let temporal = Reuse {
+        temporal: Some(DEFAULT_CONFIDENCE_CAP),
+        visibility: true,
+        ..guided_reuse
+    };
+    rows.push(restir("restir + guide, temporal", 4, temporal));
+    rows
+}
+
+/// Guided sampling and ReSTIR against IS and against RIS at its best M, at equal time on
+/// `scene`. Reuse correlates pixels and frames, so each efficiency is 1 / (MSE · seconds)
+/// of final images, averaged over independent runs. Each row is compared with IS at the
+/// load of its own runs: IS's efficiency is its variance per pass (from the IS row, which
+/// does not depend on the load) over its seconds per pass, timed just before each of the
+/// row's runs.
+fn reuse_and_guiding(scene: &ris_lab::core::scene::Scene, seconds: f64, best_m: u64) -> Result<()> {
+    use ris_lab::core::sampling::run_seed;
+    use ris_lab::core::scene::{Goal, MethodSettings, SceneMethod, Scored, reference, render};
+    const RUNS: u64 = 4;
+    let control = super::super::control();
+    let pixels = scene.pixels;
+    let reference = reference(scene, pixels, &control)?;
+    let render = |method, settings: &MethodSettings, goal, seed| {
+        render(scene, method, settings, goal, pixels, seed, &control)
+    };
+    // IS's seconds per pass over a short run, between a row's runs: the machine's load at
+    // that moment, to compare the row with IS as if both had run under the same load.
+    let pace_seconds = (seconds / 4.0).clamp(0.05, 1.0);
+    let is_settings = MethodSettings::default();
+    let is_pace = |seed: u64| -> ris_lab::core::Result<f64> {
+        let img = render(
+            SceneMethod::Is,
+            &is_settings,
+            Goal::Seconds(pace_seconds),
+            seed,
+        )?;
+        Ok(img.seconds / img.spp.max(1) as f64)
+    };
+    // A row's runs, each after a pace run of IS; the row's score and IS's mean pace.
+    let score = |method, settings: &MethodSettings, row: u64| -> Result<(Scored, f64)> {
+        let (mut images, mut pace) = (Vec::new(), 0.0);
+        for r in 0..RUNS {
+            let seed = run_seed(DEFAULT_SEED, row * RUNS + r);
+            // Only the pace run's time is used, so it may share the run's seed.
+            pace += is_pace(seed)? / RUNS as f64;
+            images.push(render(method, settings, Goal::Seconds(seconds), seed)?);
+        }
+        Ok((Scored::of_runs(images, &reference)?, pace))
+    };
     println!(
-        "\nReSTIR at equal time ({} s per run, {RUNS} runs each; efficiency = 1 / (MSE of \
-         the final images · seconds); bias/se is Student's t with {} degrees of freedom \
-         over runs with seeds of their own, so |t| < 10 is no evidence of bias (P(|t| > 10) ≈ \
-         0.2 % per row); `frame vs IS` compares one frame's error · time, what \
-         a real-time renderer shows; before each run IS runs {} s, and `IS pace` is its time \
-         per pass then over its time before the IS row's runs: both `vs IS` are taken at that load, \
-         which this shared machine moves by tens of per cent)",
+        "\nGuided sampling and ReSTIR at equal time ({} s per run, {RUNS} runs each; \
+         efficiency = 1 / (MSE of the final images · seconds); bias/se is Student's t with {} \
+         degrees of freedom over runs with seeds of their own, so |t| < 10 is no evidence of \
+         bias (P(|t| > 10) ≈ 0.2 % per row); `frame vs IS` compares one frame's error · time, \
+         what a real-time renderer shows; before each run IS runs {} s, and `IS pace` is its \
+         time per pass then over its time before the IS row's runs: both `vs IS` are taken at \
+         that load, which this shared machine moves by tens of per cent)",
         ris_lab::core::num::Num(seconds),
         RUNS - 1,
         ris_lab::core::num::Num(pace_seconds),
     );
-    let (is, is_pace) = score(Estimator::Is, 1, plain, 0)?;
+    let (is, is_pace) = score(SceneMethod::Is, &is_settings, 0)?;
     println!(
-        "{:<24} {:>3} {:<62} {:>11} {:>8} {:>7} {:>7} {:>12} {:>7}",
-        "", "M", "settings", "mse", "bias/se", "frames", "vs IS", "frame vs IS", "IS pace"
+        "{:<26} {:<7} {:<66} {:>11} {:>8} {:>7} {:>7} {:>12} {:>7}",
+        "", "method", "settings", "mse", "bias/se", "frames", "vs IS", "frame vs IS", "IS pace"
     );
-    let mut best: Option<(f64, String)> = None;
+    let mut ris_best = None;
+    let mut best: [Option<(f64, String)>; 2] = [None, None];
     let mut best_frame: Option<(f64, String)> = None;
-    for (row, (what, m, reuse)) in configs.into_iter().enumerate() {
-        let (s, pace) = score(Estimator::Restir, m, reuse, row as u64 + 1)?;
+    for (row, r) in rows(best_m).into_iter().enumerate() {
+        let (s, pace) = score(r.method, &r.settings, row as u64 + 1)?;
         // IS's efficiencies, rescaled to the load measured between this row's runs.
         let load = is_pace / pace;
         let vs = s.efficiency_vs(is.efficiency.map(|e| e * load));
         let frame = s.frame_efficiency_vs(is.frame_efficiency.map(|e| e * load));
         let t = s.bias_se.filter(|se| *se > 0.0).map(|se| s.bias / se);
+        let label = r.settings.label(r.method);
+        let dash = |v: Option<f64>| v.map(|v| format!("{v:.2}×")).unwrap_or_else(|| "-".into());
         println!(
-            "{:<24} {:>3} {:<62} {:>11.4e} {:>8} {:>7} {:>7} {:>12} {:>7.2}",
-            what,
-            m,
-            reuse.label(),
+            "{:<26} {:<7} {:<66} {:>11.4e} {:>8} {:>7} {:>7} {:>12} {:>7.2}",
+            r.what,
+            r.method.name(),
+            label,
             s.mse,
             t.map(|t| format!("{t:+.2}")).unwrap_or_else(|| "-".into()),
             s.image.spp,
-            vs.map(|v| format!("{v:.2}×")).unwrap_or_else(|| "-".into()),
-            frame
-                .map(|v| format!("{v:.2}×"))
-                .unwrap_or_else(|| "-".into()),
+            dash(vs),
+            dash(frame),
             pace / is_pace
         );
-        if reuse.mis.unbiased()
+        let unbiased = r.method != SceneMethod::Restir || r.settings.reuse.mis.unbiased();
+        let slot = match r.method {
+            SceneMethod::Ris => {
+                ris_best = vs;
+                continue;
+            }
+            SceneMethod::Guided => 0,
+            SceneMethod::Restir => 1,
+            SceneMethod::Is | SceneMethod::StreamingRis => continue,
+        };
+        if !unbiased {
+            continue;
+        }
+        if r.method == SceneMethod::Restir
             && let Some(v) = frame
             && best_frame.as_ref().is_none_or(|(b, _)| v > *b)
         {
-            best_frame = Some((v, format!("M = {m} · {}", reuse.label())));
+            best_frame = Some((v, label.clone()));
         }
-        if reuse.mis.unbiased()
-            && let Some(v) = vs
-            && best.as_ref().is_none_or(|(b, _)| v > *b)
+        if let Some(v) = vs
+            && best[slot].as_ref().is_none_or(|(b, _)| v > *b)
         {
-            best = Some((v, format!("M = {m} · {}", reuse.label())));
+            best[slot] = Some((v, label));
         }
     }
-    if let Some((v, label)) = best {
-        println!(
-            "best unbiased ReSTIR / IS, equal time: {v:.2}× ({label})   (goal ≥ {RESTIR_GOAL})"
-        );
+    for (name, b) in ["guided sampling", "unbiased ReSTIR"].into_iter().zip(best) {
+        if let Some((v, label)) = b {
+            let over_ris = ris_best.map(|r| format!("{:.2}×", v / r));
+            println!(
+                "best {name} / IS, equal time: {v:.2}× (goal ≥ {REUSE_GOAL}); / RIS at M = \
+                 {best_m}: {} ({label})",
+                over_ris.unwrap_or_else(|| "-".into())
+            );
+        }
     }
     if let Some((v, label)) = best_frame {
         println!("best unbiased ReSTIR / IS, one frame at equal time per frame: {v:.2}× ({label})");

@@ -1,28 +1,38 @@
-//! Batch resampling in blocks: one candidate of M chosen with probability w / Σw while at
-//! most [`BLOCK`] candidates are held at once, whatever M. SIR's batch draw and the scene's
-//! RIS both select through [`select_batch`].
+//! Resampling in blocks: one candidate of M chosen with probability w / Σw while at most
+//! [`BLOCK`] candidates are held at once, whatever M, by batch selection ([`select_batch`]:
+//! a block of weights and one uniform number) or streaming selection ([`select_streaming`]:
+//! a weighted reservoir and one uniform number per candidate). SIR's draws, the scene's RIS
+//! and the explainer's streamed draw all select through these two.
 
 use rand::RngExt;
 
+use super::rng::Uniforms;
 use super::{Reservoir, Total, split_exponent};
 use crate::core::error::{CoreError, Result};
-use crate::core::parallel::{Control, Uniforms};
+use crate::core::parallel::Control;
 
-/// Candidates per block of a batch draw: a batch draw holds at most this many candidates.
+/// Candidates per block of a draw: a draw holds at most this many candidates.
 pub const BLOCK: usize = 1024;
 
 /// Blocks of candidates between two looks at the control inside one draw (about 65 000
 /// candidates, well under a millisecond for a cheap target).
 pub const CHECK_BLOCKS: u64 = 64;
 
-/// The candidates of a batch draw, made one block at a time.
+/// The candidates of a draw, made one block at a time from uniform numbers.
 pub trait Blocks {
     /// What a chosen candidate yields.
     type Item;
 
-    /// Makes the next `n` ≤ [`BLOCK`] candidates (each from the next uniform numbers of
-    /// `rng`, in order) with their weights ([`Blocks::weights`]).
-    fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()>;
+    /// Uniform numbers one candidate is made from.
+    const UNIFORMS: usize;
+
+    /// The buffer a selection writes the next block's uniform numbers into before
+    /// [`Blocks::make`]: [`Blocks::UNIFORMS`] per candidate, candidate after candidate.
+    fn uniforms(&mut self) -> &mut Vec<f64>;
+
+    /// Makes the candidates of the numbers in [`Blocks::uniforms`], with their weights
+    /// ([`Blocks::weights`]).
+    fn make(&mut self) -> Result<()>;
 
     /// The last block's weights (finite, ≥ 0).
     fn weights(&self) -> &[f64];
@@ -31,12 +41,22 @@ pub trait Blocks {
     fn item(&self, k: usize) -> (Self::Item, f64);
 }
 
-/// The outcome of a batch draw.
+/// Makes the next `n` ≤ [`BLOCK`] candidates of `blocks` from the next uniform numbers of
+/// `rng`.
+#[inline]
+fn draw<B: Blocks, R: Uniforms + ?Sized>(blocks: &mut B, rng: &mut R, n: usize) -> Result<()> {
+    let us = blocks.uniforms();
+    us.resize(B::UNIFORMS * n, 0.0);
+    rng.fill_uniforms(us);
+    blocks.make()
+}
+
+/// The outcome of a draw.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Selection<T> {
     /// The chosen candidate (None: every weight was 0).
     pub item: Option<T>,
-    /// Σw / M, the RIS weight of the chosen candidate.
+    /// Σw / M, the mean weight: the chosen candidate's RIS estimate is f/g there times this.
     pub mean_weight: f64,
 }
 
@@ -67,7 +87,7 @@ pub fn select_batch<B: Blocks, R: Uniforms + ?Sized>(
     control: Option<&Control>,
 ) -> Result<Selection<B::Item>> {
     if m <= BLOCK as u64 {
-        blocks.draw(rng, m as usize)?;
+        draw(blocks, rng, m as usize)?;
         let u = rng.random::<f64>();
         let t = Total::of(blocks.weights());
         return Ok(match t.pick(blocks.weights(), u) {
@@ -88,7 +108,7 @@ pub fn select_batch<B: Blocks, R: Uniforms + ?Sized>(
         count += 1;
         look(control, count)?;
         let n = left.min(BLOCK as u64) as usize;
-        blocks.draw(rng, n)?;
+        draw(blocks, rng, n)?;
         let (u_select, u_keep) = (rng.random::<f64>(), rng.random::<f64>());
         left -= n as u64;
         let t = Total::of(blocks.weights());
@@ -112,6 +132,52 @@ pub fn select_batch<B: Blocks, R: Uniforms + ?Sized>(
     })
 }
 
+/// Chooses one of `m` ≥ 1 candidates with probability w / Σw by streaming them through a
+/// [`Reservoir`]: the candidates are made `block` ≤ [`BLOCK`] at a time, each from its
+/// [`Blocks::UNIFORMS`] numbers followed by one more for the reservoir's choice, and offered
+/// in order. `observe(blocks, reservoir, picked, keep)` runs after each block (`picked`: the
+/// block's candidate the reservoir took last, if it took one; `keep`: the block's reservoir
+/// numbers), for a caller who shows the stream step by step; `keep` is the buffer of those
+/// numbers. `control` is looked at every [`CHECK_BLOCKS`] blocks.
+pub fn select_streaming<B: Blocks, R: Uniforms + ?Sized>(
+    blocks: &mut B,
+    m: u64,
+    rng: &mut R,
+    control: Option<&Control>,
+    keep: &mut Vec<f64>,
+    block: usize,
+    mut observe: impl FnMut(&B, &Reservoir<B::Item>, Option<usize>, &[f64]),
+) -> Result<Selection<B::Item>> {
+    let mut r = Reservoir::<B::Item>::new();
+    let (mut left, mut count) = (m, 0u64);
+    let block = block.clamp(1, BLOCK) as u64;
+    let k = B::UNIFORMS;
+    while left > 0 {
+        count += 1;
+        look(control, count)?;
+        let n = left.min(block) as usize;
+        left -= n as u64;
+        // (k + 1) numbers per candidate as drawn; the candidates' own k moved to the front.
+        let us = blocks.uniforms();
+        us.resize((k + 1) * n, 0.0);
+        rng.fill_uniforms(us);
+        keep.clear();
+        for j in 0..n {
+            keep.push(us[j * (k + 1) + k]);
+            us.copy_within(j * (k + 1)..j * (k + 1) + k, j * k);
+        }
+        us.truncate(k * n);
+        blocks.make()?;
+        let picked = r.add_block(blocks.weights(), keep, |j| blocks.item(j).0);
+        observe(blocks, &r, picked, keep);
+    }
+    let mean_weight = r.mean_weight();
+    Ok(Selection {
+        item: r.into_sample(),
+        mean_weight,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,16 +189,20 @@ mod tests {
         pattern: Vec<f64>,
         next: usize,
         first: usize,
+        us: Vec<f64>,
         ws: Vec<f64>,
     }
 
     impl Blocks for Pattern {
         type Item = usize;
-        fn draw<R: Uniforms + ?Sized>(&mut self, rng: &mut R, n: usize) -> Result<()> {
+        const UNIFORMS: usize = 1;
+        fn uniforms(&mut self) -> &mut Vec<f64> {
+            &mut self.us
+        }
+        fn make(&mut self) -> Result<()> {
             self.first = self.next;
             self.ws.clear();
-            for _ in 0..n {
-                let _ = rng.random::<f64>();
+            for _ in 0..self.us.len() {
                 self.ws.push(self.pattern[self.next % self.pattern.len()]);
                 self.next += 1;
             }
@@ -151,6 +221,7 @@ mod tests {
             pattern: weights.to_vec(),
             next: 0,
             first: 0,
+            us: Vec::new(),
             ws: Vec::new(),
         }
     }

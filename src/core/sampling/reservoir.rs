@@ -104,9 +104,15 @@ impl<T> Reservoir<T> {
     /// Offers items `0..ws.len()` with weights `ws` (finite, ≥ 0) and fresh uniform
     /// numbers `us`, in order, exactly as [`Reservoir::add`] one after another would (the same
     /// choices, the same sums); `item(j)` makes the item j if it is kept. While the sum needs
-    /// no rescaling this is one tight loop without calls.
+    /// no rescaling this is one tight loop without calls. Returns the last item of the block
+    /// that was kept, if one was.
     #[inline]
-    pub fn add_block(&mut self, ws: &[f64], us: &[f64], item: impl Fn(usize) -> T) {
+    pub fn add_block(
+        &mut self,
+        ws: &[f64],
+        us: &[f64],
+        item: impl Fn(usize) -> T,
+    ) -> Option<usize> {
         let n = ws.len().min(us.len());
         if self.shift == 0 {
             let (mut sum, mut pick, mut own) = (self.sum, usize::MAX, 0.0);
@@ -126,15 +132,19 @@ impl<T> Reservoir<T> {
                 if pick != usize::MAX {
                     self.sample = Some(item(pick));
                     self.sample_weight = own;
+                    return Some(pick);
                 }
-                return;
+                return None;
             }
         }
+        let mut picked = None;
         for j in 0..n {
             if self.offer_weights(ws[j], 0, ws[j], 1, us[j]) {
                 self.sample = Some(item(j));
+                picked = Some(j);
             }
         }
+        picked
     }
 
     /// Counts `count` items of weight 0 (never selected).
@@ -233,7 +243,7 @@ mod tests {
             }
         }
     }
-    use crate::core::parallel::chunk_rng;
+    use crate::core::sampling::chunk_rng;
     use rand::RngExt;
 
     #[test]

@@ -1,5 +1,6 @@
 //! Flatland direct lighting: a receiver segment lit by emitter segments past opaque
-//! occluder segments, rendered per receiver pixel by importance sampling and RIS.
+//! occluder segments, rendered per receiver pixel by importance sampling, RIS, guided
+//! sampling and ReSTIR, against an exact reference.
 //!
 //! The receiver is the floor y = 0, x ∈ [0, 1], facing up, Lambertian with albedo ρ (2D
 //! BRDF ρ/2). Its outgoing radiance at x is
@@ -8,602 +9,60 @@
 //!
 //! over emitter points y, with G = cos θ_x cos θ_y / |x − y| ([`geometry`]) and V the
 //! binary visibility through the occluders. Emitters emit on the right of a → b only
-//! ([`Segment::normal`]); they do not block light (neither each other's nor their own),
-//! only occluders do. Scenes are TOML data; the shipped ones live in `assets/scenes/`.
+//! ([`Segment::normal`]); they do not block light, only occluders do.
+//!
+//! # The rooms
+//! - [`file`]: the scene as data — emitters, occluders, the TOML file and its checks;
+//!   [`geometry`]: points, segments, G and shadow rays.
+//! - [`reference`]: the exact L_o, without sampling; [`problem`]: one receiver point as a
+//!   1-D resampling problem.
+//! - [`lights`]: the scene prepared for sampling — the one model of a light, the power
+//!   proposal, the occluders.
+//! - [`render`]: the one progressive renderer (frames and passes are defined there), with
+//!   independent samples (IS, RIS) and frames (guided sampling, ReSTIR).
+//! - [`reuse`]: ReSTIR's reservoirs, their temporal and spatial reuse and MIS weights.
+//! - [`guide`]: the visibility cache and the proposal learned from it.
+//! - [`score`], [`sweep`]: renderings judged against the reference; equal-time sweeps.
+//! - [`method`]: the list of methods and the settings they read.
+//!
+//! # Glossary
+//! One meaning per symbol, in the documentation and in the code:
+//! - x — a receiver point (a pixel's centre); y — an emitter point; t ∈ [0, 1) — y's place
+//!   along its light; u — arc length along the emitters laid end to end ([`problem`]).
+//! - g — the unshadowed contribution ρ/2 · L_e(y) · G(x, y) (p̂ in the ReSTIR papers): the
+//!   RIS target. `target` in the code.
+//! - V — binary visibility; Ṽ — the guide's estimate of it, in [0.05, 1] (`visibility`).
+//! - f = g · V — the integrand; L_o(x) = ∫ f dy.
+//! - T — a resampling target: g, or g · Ṽ with a guide (· V in ReSTIR's visible targets).
+//! - p — a candidate's density in the length measure: the power proposal's L_e / Φ, or a
+//!   guided mixture's.
+//! - w = T / p — a candidate's resampling weight (`ws`); (1/M) Σw is the mean weight.
+//! - W — a sample's unbiased contribution weight, E[f(y) W] = ∫ f: (1/M) Σw / T(y) after
+//!   RIS, Σ_q w_q / T_i(y) after a combination (`ucw`).
+//! - M — candidates per sample (per initial reservoir); c — a reservoir's confidence, the
+//!   candidates it stands for; m_q — input q's MIS weight in a combination.
+//! - Φ — the total emitted power Σ L_e · length.
 
-mod geometry;
-mod prepared;
-mod problem;
-mod reference;
-mod render;
-mod restir;
-mod score;
-mod sweep;
+pub mod file;
+pub mod geometry;
+pub mod guide;
+pub mod lights;
+pub mod method;
+pub mod problem;
+pub mod reference;
+pub mod render;
+pub mod reuse;
+pub mod score;
+pub mod sweep;
 
-use std::path::Path;
-
-use serde::{Deserialize, Serialize};
-
-use super::error::{CoreError, Result};
-use super::files::{check_toml_nesting, read_text};
-use super::limits;
-
-pub use geometry::{Point, RECEIVER_NORMAL, Segment, geometry};
-pub use prepared::Prepared;
+pub use file::{BUILTIN_SCENES, DEFAULT_PIXELS, Emitter, MAX_PIXELS, RECEIVER, Scene};
+pub use geometry::{Point, RECEIVER_NORMAL, Segment};
+pub use guide::GuideSettings;
+pub use lights::Prepared;
+pub use method::{MethodSettings, SceneMethod};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at, reference_at_within};
-pub use render::{Goal, Renderer, SceneImage, pass_seed, render, render_with, run_seed};
-pub use restir::{DEFAULT_CONFIDENCE_CAP, Mis, Reuse, Spatial};
+pub use render::{Goal, Renderer, SceneImage, render};
+pub use reuse::{DEFAULT_CONFIDENCE_CAP, Mis, Reuse, Spatial};
 pub use score::{Scored, efficiency, mse};
 pub use sweep::{MSweep, SweepConfig, SweepPoint, m_sweep, occluder_sweep, with_occluders};
-
-/// The shipped scenes: (name, TOML text), embedded at build time from `assets/scenes/`.
-pub const BUILTIN_SCENES: [(&str, &str); 2] = [
-    (
-        "penumbra",
-        include_str!("../../../assets/scenes/penumbra.toml"),
-    ),
-    (
-        "many-lights",
-        include_str!("../../../assets/scenes/many-lights.toml"),
-    ),
-];
-
-/// Receiver pixels of a scene file that does not say.
-pub const DEFAULT_PIXELS: usize = 256;
-
-/// The receiver: the floor from (0, 0) to (1, 0), facing up ([`RECEIVER_NORMAL`]).
-pub const RECEIVER: Segment = Segment::new([0.0, 0.0], [1.0, 0.0]);
-
-/// A light source: a segment with constant radiance, emitting on its normal side.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Emitter {
-    /// Where it is; it emits to the right of a → b.
-    pub segment: Segment,
-    /// Emitted radiance L_e ≥ 0.
-    pub radiance: f64,
-}
-
-impl Emitter {
-    /// Radiance × length, the weight of the emitter when IS picks a light.
-    pub fn power(&self) -> f64 {
-        self.radiance * self.segment.length()
-    }
-
-    /// Whether `p` lies strictly on the emitting side of the emitter's line.
-    pub fn faces(&self, p: Point) -> bool {
-        geometry::dot(self.segment.normal(), geometry::sub(p, self.segment.a)) > 0.0
-    }
-}
-
-/// A flatland direct-lighting scene.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Scene {
-    /// Identifier (the built-in name, or the file's `name`).
-    pub name: String,
-    /// One line about what the scene shows.
-    pub description: String,
-    /// Albedo ρ ∈ [0, 1] of the receiver.
-    pub albedo: f64,
-    /// The light sources.
-    pub emitters: Vec<Emitter>,
-    /// Opaque segments that block light.
-    pub occluders: Vec<Segment>,
-    /// Default number of receiver pixels.
-    pub pixels: usize,
-}
-
-// ---------------------------------------------------------------------------------------
-// File format
-
-fn default_pixels() -> usize {
-    DEFAULT_PIXELS
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SceneFile {
-    name: Option<String>,
-    #[serde(default)]
-    description: String,
-    albedo: f64,
-    #[serde(default = "default_pixels")]
-    pixels: usize,
-    #[serde(default)]
-    emitter: Vec<toml::Spanned<EmitterSpec>>,
-    #[serde(default)]
-    occluder: Vec<toml::Spanned<SegmentSpec>>,
-    #[serde(default)]
-    emitter_row: Vec<toml::Spanned<EmitterRowSpec>>,
-    #[serde(default)]
-    occluder_row: Vec<toml::Spanned<RowSpec>>,
-}
-
-/// A point of a scene file: exactly two numbers `[x, y]`.
-fn point<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Point, D::Error> {
-    let v = Vec::<f64>::deserialize(d)?;
-    match v[..] {
-        [x, y] => Ok([x, y]),
-        _ => Err(serde::de::Error::custom(format!(
-            "a point is [x, y], two numbers, not {}",
-            v.len()
-        ))),
-    }
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct EmitterSpec {
-    #[serde(deserialize_with = "point")]
-    a: Point,
-    #[serde(deserialize_with = "point")]
-    b: Point,
-    radiance: f64,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SegmentSpec {
-    #[serde(deserialize_with = "point")]
-    a: Point,
-    #[serde(deserialize_with = "point")]
-    b: Point,
-}
-
-/// `count` copies of the segment a–b, the k-th translated by k · `step`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RowSpec {
-    #[serde(deserialize_with = "point")]
-    a: Point,
-    #[serde(deserialize_with = "point")]
-    b: Point,
-    #[serde(deserialize_with = "point")]
-    step: Point,
-    count: u64,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct EmitterRowSpec {
-    #[serde(deserialize_with = "point")]
-    a: Point,
-    #[serde(deserialize_with = "point")]
-    b: Point,
-    #[serde(deserialize_with = "point")]
-    step: Point,
-    count: u64,
-    radiance: f64,
-}
-
-/// Most receiver pixels a scene or a rendering may ask for ([`limits::PIXELS`]).
-pub const MAX_PIXELS: usize = limits::PIXELS.max as usize;
-
-/// The text before byte offset `at` (rounded down to a character boundary).
-fn before(text: &str, at: usize) -> &str {
-    let mut at = at.min(text.len());
-    while !text.is_char_boundary(at) {
-        at -= 1;
-    }
-    &text[..at]
-}
-
-/// The 1-based line of byte offset `at` in `text`.
-fn line_of(text: &str, at: usize) -> usize {
-    before(text, at).matches('\n').count() + 1
-}
-
-fn spanned_line<T>(text: &str, s: &toml::Spanned<T>) -> usize {
-    line_of(text, s.span().start)
-}
-
-fn scene_error(reason: String) -> CoreError {
-    CoreError::Parameter {
-        name: "scene".into(),
-        reason,
-    }
-}
-
-/// Why a segment is unusable, if it is.
-fn segment_problem(s: &Segment) -> Option<String> {
-    for (end, p) in [("a", s.a), ("b", s.b)] {
-        for (axis, v) in ["x", "y"].into_iter().zip(p) {
-            if !v.is_finite() {
-                return Some(format!(
-                    "coordinate {end}.{axis} is {v} (coordinates must be finite)"
-                ));
-            }
-        }
-    }
-    if !(s.length() > 0.0) {
-        return Some(format!(
-            "zero-length segment (a = b = [{}, {}])",
-            s.a[0], s.a[1]
-        ));
-    }
-    None
-}
-
-/// Why an emitter is unusable, if it is.
-fn emitter_problem(e: &Emitter) -> Option<String> {
-    if let Some(p) = segment_problem(&e.segment) {
-        return Some(p);
-    }
-    if e.radiance.is_nan() || e.radiance.is_infinite() {
-        return Some(format!(
-            "radiance is {} (it must be finite and ≥ 0)",
-            e.radiance
-        ));
-    }
-    if e.radiance < 0.0 {
-        return Some(format!("negative radiance {} (it must be ≥ 0)", e.radiance));
-    }
-    if !e.power().is_finite() {
-        return Some(format!(
-            "radiance × length overflows ({} × {})",
-            e.radiance,
-            e.segment.length()
-        ));
-    }
-    if !e.faces(RECEIVER.a) && !e.faces(RECEIVER.b) {
-        return Some(format!(
-            "faces away from the whole receiver (an emitter emits to the right of a → b; \
-             swap a = [{}, {}] and b = [{}, {}])",
-            e.segment.a[0], e.segment.a[1], e.segment.b[0], e.segment.b[1]
-        ));
-    }
-    None
-}
-
-fn scene_problem(albedo: f64, pixels: usize, emitters: &[Emitter]) -> Option<String> {
-    if !(0.0..=1.0).contains(&albedo) {
-        return Some(format!("albedo {albedo} is outside [0, 1]"));
-    }
-    if pixels == 0 {
-        return Some("pixels = 0: at least one receiver pixel is needed".into());
-    }
-    if let Err(e) = limits::PIXELS.check(pixels as u64) {
-        return Some(e.to_string());
-    }
-    if let Err(e) = limits::EMITTERS.check(emitters.len() as u64) {
-        return Some(e.to_string());
-    }
-    let total: f64 = emitters.iter().map(Emitter::power).sum();
-    if !(total > 0.0) {
-        return Some(if emitters.is_empty() {
-            "no emitters: add at least one [[emitter]]".into()
-        } else {
-            "every emitter has radiance 0: the scene is dark".into()
-        });
-    }
-    if !total.is_finite() {
-        return Some("the total emitted power overflows".into());
-    }
-    None
-}
-
-/// "emitter 3 (line 14)" and similar.
-fn located(kind: &str, index: usize, line: Option<usize>) -> String {
-    match line {
-        Some(l) => format!("{kind} {} (line {l})", index + 1),
-        None => format!("{kind} {}", index + 1),
-    }
-}
-
-impl Scene {
-    /// Parses a scene file; `origin` (a path or a built-in's asset name) names it in errors.
-    /// Every segment must have finite coordinates and positive length, every emitter a
-    /// finite radiance ≥ 0 and a side facing the receiver, the albedo must lie in [0, 1].
-    pub fn from_toml(text: &str, origin: &str) -> Result<Scene> {
-        check_toml_nesting(text, origin).map_err(|e| scene_error(e.to_string()))?;
-        let file: SceneFile = toml::from_str(text).map_err(|e| {
-            let at = e
-                .span()
-                .map(|s| {
-                    let head = before(text, s.start);
-                    let line = head.matches('\n').count() + 1;
-                    let col = head.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-                    format!(" at line {line}, column {col}")
-                })
-                .unwrap_or_default();
-            scene_error(format!(
-                "{origin}{at}: invalid TOML: {}",
-                e.message().split_whitespace().collect::<Vec<_>>().join(" ")
-            ))
-        })?;
-        let fail =
-            |what: String, problem: String| scene_error(format!("{origin}: {what}: {problem}"));
-        // Rows are counted before they are expanded: a file of a few bytes may ask for
-        // billions of segments.
-        let emitters_asked = file
-            .emitter_row
-            .iter()
-            .map(|r| r.get_ref().count)
-            .fold(file.emitter.len() as u64, u64::saturating_add);
-        let occluders_asked = file
-            .occluder_row
-            .iter()
-            .map(|r| r.get_ref().count)
-            .fold(file.occluder.len() as u64, u64::saturating_add);
-        for (limit, n) in [
-            (limits::EMITTERS, emitters_asked),
-            (limits::OCCLUDERS, occluders_asked),
-        ] {
-            limit
-                .check(n)
-                .map_err(|e| scene_error(format!("{origin}: {e}")))?;
-        }
-
-        let mut emitters = Vec::with_capacity(file.emitter.len());
-        for (i, s) in file.emitter.iter().enumerate() {
-            let spec = s.get_ref();
-            let e = Emitter {
-                segment: Segment::new(spec.a, spec.b),
-                radiance: spec.radiance,
-            };
-            if let Some(p) = emitter_problem(&e) {
-                return Err(fail(located("emitter", i, Some(spanned_line(text, s))), p));
-            }
-            emitters.push(e);
-        }
-        for (i, s) in file.emitter_row.iter().enumerate() {
-            let r = s.get_ref();
-            let row = located("emitter_row", i, Some(spanned_line(text, s)));
-            let segs = expand_row(r.a, r.b, r.step, r.count).map_err(|p| fail(row.clone(), p))?;
-            for (k, seg) in segs.into_iter().enumerate() {
-                let e = Emitter {
-                    segment: seg,
-                    radiance: r.radiance,
-                };
-                if let Some(p) = emitter_problem(&e) {
-                    return Err(fail(format!("{row}, segment {}", k + 1), p));
-                }
-                emitters.push(e);
-            }
-        }
-
-        let mut occluders = Vec::with_capacity(file.occluder.len());
-        for (i, s) in file.occluder.iter().enumerate() {
-            let spec = s.get_ref();
-            let seg = Segment::new(spec.a, spec.b);
-            if let Some(p) = segment_problem(&seg) {
-                return Err(fail(located("occluder", i, Some(spanned_line(text, s))), p));
-            }
-            occluders.push(seg);
-        }
-        for (i, s) in file.occluder_row.iter().enumerate() {
-            let r = s.get_ref();
-            let row = located("occluder_row", i, Some(spanned_line(text, s)));
-            let segs = expand_row(r.a, r.b, r.step, r.count).map_err(|p| fail(row.clone(), p))?;
-            for (k, seg) in segs.into_iter().enumerate() {
-                if let Some(p) = segment_problem(&seg) {
-                    return Err(fail(format!("{row}, segment {}", k + 1), p));
-                }
-                occluders.push(seg);
-            }
-        }
-
-        if let Some(p) = scene_problem(file.albedo, file.pixels, &emitters) {
-            return Err(scene_error(format!("{origin}: {p}")));
-        }
-        let name = file.name.unwrap_or_else(|| {
-            Path::new(origin)
-                .file_stem()
-                .map_or_else(|| origin.to_string(), |s| s.to_string_lossy().into_owned())
-        });
-        Ok(Scene {
-            name,
-            description: file.description,
-            albedo: file.albedo,
-            emitters,
-            occluders,
-            pixels: file.pixels,
-        })
-    }
-
-    /// The shipped scene called `name` ("penumbra" or "many-lights").
-    pub fn builtin(name: &str) -> Result<Scene> {
-        let (_, text) = BUILTIN_SCENES
-            .iter()
-            .find(|(n, _)| *n == name)
-            .ok_or_else(|| {
-                scene_error(format!(
-                    "unknown scene `{name}` (built-in: {})",
-                    Scene::builtin_names().join(", ")
-                ))
-            })?;
-        Scene::from_toml(text, &format!("assets/scenes/{name}.toml"))
-    }
-
-    /// Names of the shipped scenes.
-    pub fn builtin_names() -> Vec<&'static str> {
-        BUILTIN_SCENES.iter().map(|(n, _)| *n).collect()
-    }
-
-    /// A built-in scene by name, otherwise a scene file at the path `name_or_path`.
-    pub fn load(name_or_path: &str) -> Result<Scene> {
-        if BUILTIN_SCENES.iter().any(|(n, _)| *n == name_or_path) {
-            return Scene::builtin(name_or_path);
-        }
-        let path = Path::new(name_or_path);
-        if !path.exists() {
-            return Err(scene_error(format!(
-                "`{name_or_path}` is neither a built-in scene ({}) nor an existing file",
-                Scene::builtin_names().join(", ")
-            )));
-        }
-        let text = read_text(path).map_err(|e| scene_error(e.to_string()))?;
-        Scene::from_toml(&text, &path.display().to_string())
-    }
-
-    /// The same scene with every occluder removed (V ≡ 1).
-    pub fn without_occluders(&self) -> Scene {
-        Scene {
-            name: format!("{} (no occluders)", self.name),
-            occluders: Vec::new(),
-            ..self.clone()
-        }
-    }
-
-    /// Checks what [`Scene::from_toml`] checks, for a scene built in code.
-    pub fn validate(&self) -> Result<()> {
-        let fail =
-            |what: String, p: String| scene_error(format!("scene `{}`: {what}: {p}", self.name));
-        for (i, e) in self.emitters.iter().enumerate() {
-            if let Some(p) = emitter_problem(e) {
-                return Err(fail(located("emitter", i, None), p));
-            }
-        }
-        for (i, s) in self.occluders.iter().enumerate() {
-            if let Some(p) = segment_problem(s) {
-                return Err(fail(located("occluder", i, None), p));
-            }
-        }
-        if let Some(p) = scene_problem(self.albedo, self.pixels, &self.emitters) {
-            return Err(scene_error(format!("scene `{}`: {p}", self.name)));
-        }
-        Ok(())
-    }
-
-    /// Total emitted power Σ radiance × length.
-    pub fn total_power(&self) -> f64 {
-        self.emitters.iter().map(Emitter::power).sum()
-    }
-
-    /// The receiver point at the centre of pixel `i` of `pixels`: ((i + ½)/pixels, 0).
-    pub fn pixel_centre(i: usize, pixels: usize) -> Point {
-        [(i as f64 + 0.5) / pixels as f64, 0.0]
-    }
-
-    /// Whether the open segment from `x` to `y` passes no occluder (one shadow ray).
-    pub fn visible(&self, x: Point, y: Point) -> bool {
-        !self.occluders.iter().any(|o| o.blocks(x, y))
-    }
-}
-
-/// The segments of a row, checking the row's own parameters.
-fn expand_row(
-    a: Point,
-    b: Point,
-    step: Point,
-    count: u64,
-) -> std::result::Result<Vec<Segment>, String> {
-    if count == 0 {
-        return Err("count = 0 generates no segment".into());
-    }
-    for (axis, v) in ["x", "y"].into_iter().zip(step) {
-        if !v.is_finite() {
-            return Err(format!("step.{axis} is {v} (the step must be finite)"));
-        }
-    }
-    Ok((0..count)
-        .map(|k| {
-            let o = [k as f64 * step[0], k as f64 * step[1]];
-            Segment::new([a[0] + o[0], a[1] + o[1]], [b[0] + o[0], b[1] + o[1]])
-        })
-        .collect())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    const MINIMAL: &str = r#"
-name = "t"
-albedo = 0.5
-[[emitter]]
-a = [0.0, 1.0]
-b = [1.0, 1.0]
-radiance = 1.0
-"#;
-
-    #[test]
-    fn hostile_files_are_refused_before_work() {
-        // A point needs exactly two coordinates.
-        let three = MINIMAL.replace("a = [0.0, 1.0]", "a = [0.0, 1.0, 7.0]");
-        let e = Scene::from_toml(&three, "t.toml").unwrap_err().to_string();
-        assert!(e.contains("two numbers") && e.contains("line 5"), "{e}");
-        // Rows are counted before they are expanded.
-        let rows = format!(
-            "{MINIMAL}{}",
-            "[[occluder_row]]\na = [0.1, 0.5]\nb = [0.2, 0.5]\nstep = [0.0, 0.0]\ncount = 1000000000\n"
-        );
-        let e = Scene::from_toml(&rows, "t.toml").unwrap_err().to_string();
-        assert!(e.contains("occluders") && e.contains("out of range"), "{e}");
-        let deep = format!("{MINIMAL}x = {}{}", "[".repeat(10_000), "]".repeat(10_000));
-        let e = Scene::from_toml(&deep, "t.toml").unwrap_err().to_string();
-        assert!(e.contains("nest"), "{e}");
-    }
-
-    #[test]
-    fn builtins_load() {
-        for name in Scene::builtin_names() {
-            let s = Scene::builtin(name).unwrap();
-            assert_eq!(s.name, name);
-            s.validate().unwrap();
-            assert!(!s.description.is_empty());
-        }
-        let m = Scene::builtin("many-lights").unwrap();
-        assert!(m.emitters.len() >= 64);
-        assert!(m.occluders.len() >= 200);
-        let powers: Vec<f64> = m.emitters.iter().map(Emitter::power).collect();
-        let (lo, hi) = powers
-            .iter()
-            .fold((f64::MAX, 0.0f64), |(l, h), &p| (l.min(p), h.max(p)));
-        assert!(hi / lo > 100.0, "{lo} .. {hi}");
-        let p = Scene::builtin("penumbra").unwrap();
-        assert_eq!((p.emitters.len(), p.occluders.len()), (1, 1));
-        assert!(Scene::builtin("nope").is_err());
-        assert_eq!(Scene::load("penumbra").unwrap(), p);
-    }
-
-    #[test]
-    fn minimal_file_defaults() {
-        let s = Scene::from_toml(MINIMAL, "x/y.toml").unwrap();
-        assert_eq!(s.pixels, DEFAULT_PIXELS);
-        assert!(s.occluders.is_empty());
-        let unnamed = MINIMAL.replace("name = \"t\"", "");
-        assert_eq!(Scene::from_toml(&unnamed, "x/y.toml").unwrap().name, "y");
-        assert_eq!(s.without_occluders().emitters, s.emitters);
-    }
-
-    #[test]
-    fn rows_expand() {
-        let text = format!(
-            "{MINIMAL}\n[[occluder_row]]\na = [0.0, 0.5]\nb = [0.1, 0.5]\nstep = [0.2, 0.0]\ncount = 3\n"
-        );
-        let s = Scene::from_toml(&text, "t").unwrap();
-        assert_eq!(s.occluders.len(), 3);
-        assert_eq!(s.occluders[2].a, [0.4, 0.5]);
-        let bad = text.replace("count = 3", "count = 0");
-        let e = Scene::from_toml(&bad, "t").unwrap_err().to_string();
-        assert!(
-            e.contains("occluder_row 1 (line 9)") && e.contains("count = 0"),
-            "{e}"
-        );
-    }
-
-    #[test]
-    fn orientation_mistake_is_caught() {
-        let text = MINIMAL.replace(
-            "a = [0.0, 1.0]\nb = [1.0, 1.0]",
-            "a = [1.0, 1.0]\nb = [0.0, 1.0]",
-        );
-        let e = Scene::from_toml(&text, "t").unwrap_err().to_string();
-        assert!(
-            e.contains("emitter 1 (line 4)") && e.contains("faces away"),
-            "{e}"
-        );
-    }
-
-    #[test]
-    fn code_built_scene_is_validated() {
-        let mut s = Scene::from_toml(MINIMAL, "t").unwrap();
-        s.occluders.push(Segment::new([0.1, f64::NAN], [0.2, 0.3]));
-        let e = s.validate().unwrap_err().to_string();
-        assert!(e.contains("occluder 1") && e.contains("a.y is NaN"), "{e}");
-        s.occluders.clear();
-        s.albedo = 1.5;
-        assert!(s.validate().unwrap_err().to_string().contains("albedo 1.5"));
-    }
-}

@@ -9,8 +9,10 @@
 
 use std::sync::Arc;
 
-use super::geometry::{Occluders, Point, RECEIVER_NORMAL, geometry};
-use super::{Scene, reference_at_within};
+use super::file::Scene;
+use super::geometry::Point;
+use super::lights::Prepared;
+use super::reference::reference_at_within;
 use crate::core::domain::Domain;
 use crate::core::error::{CoreError, Result};
 use crate::core::function::Func;
@@ -18,54 +20,44 @@ use crate::core::parallel::Control;
 use crate::core::problem::Problem;
 use crate::core::proposal::Proposal;
 
-/// The emitters of a scene laid end to end by arc length.
-#[derive(Debug, Clone)]
+/// The lights of a scene laid end to end by arc length, in file order.
+#[derive(Debug)]
 struct Line {
-    /// (start, direction, unit normal, radiance) of each emitter, in file order.
-    emitters: Vec<(Point, Point, Point, f64)>,
+    p: Arc<Prepared>,
     /// Arc-length offsets U_k; length emitters + 1, from 0 to the total length.
     offsets: Vec<f64>,
 }
 
 impl Line {
-    fn new(scene: &Scene) -> Line {
-        let mut offsets = Vec::with_capacity(scene.emitters.len() + 1);
+    fn new(p: Arc<Prepared>) -> Line {
+        let mut offsets = Vec::with_capacity(p.lights.len() + 1);
         let mut at = 0.0;
         offsets.push(at);
-        for e in &scene.emitters {
-            at += e.segment.length();
+        for l in &p.lights {
+            at += l.length;
             offsets.push(at);
         }
-        Line {
-            emitters: scene
-                .emitters
-                .iter()
-                .map(|e| {
-                    (
-                        e.segment.a,
-                        e.segment.direction(),
-                        e.segment.normal(),
-                        e.radiance,
-                    )
-                })
-                .collect(),
-            offsets,
-        }
+        Line { p, offsets }
     }
 
-    /// The emitter point at arc length u, its normal and its radiance.
+    /// The light and the emitter point at arc length u.
     #[inline]
-    fn at(&self, u: f64) -> (Point, Point, f64) {
-        let n = self.emitters.len();
+    fn at(&self, u: f64) -> (u32, Point) {
+        let n = self.p.lights.len();
         let k = self
             .offsets
             .partition_point(|&o| o <= u)
             .saturating_sub(1)
             .min(n - 1);
-        let (a, d, normal, radiance) = self.emitters[k];
         let len = self.offsets[k + 1] - self.offsets[k];
         let t = ((u - self.offsets[k]) / len).clamp(0.0, 1.0);
-        ([a[0] + t * d[0], a[1] + t * d[1]], normal, radiance)
+        (k as u32, self.p.lights[k].point(t))
+    }
+
+    /// g at arc length u from receiver point x.
+    fn target(&self, x: Point, u: f64) -> f64 {
+        let (light, y) = self.at(u);
+        self.p.target(x, y, light)
     }
 }
 
@@ -83,7 +75,7 @@ pub fn receiver_problem(scene: &Scene, x: f64, control: &Control) -> Result<Prob
             format!("x = {x} is not on the receiver [0, 1]"),
         ));
     }
-    let line = Arc::new(Line::new(scene));
+    let line = Arc::new(Line::new(Prepared::new(scene)?));
     let masses: Vec<f64> = scene.emitters.iter().map(|e| e.power()).collect();
     let proposal = Proposal::piecewise_constant(
         &line.offsets,
@@ -94,25 +86,19 @@ pub fn receiver_problem(scene: &Scene, x: f64, control: &Control) -> Result<Prob
         ),
     )?;
     let domain = Domain::new(0.0, line.offsets[line.offsets.len() - 1])?;
-    let half_albedo = 0.5 * scene.albedo;
     let xp: Point = [x, 0.0];
-    let unshadowed = {
+    let target = {
         let line = line.clone();
-        move |u: f64| {
-            let (y, n, radiance) = line.at(u);
-            half_albedo * radiance * geometry(xp, RECEIVER_NORMAL, y, n)
-        }
+        Func::from_fn(
+            format!("g(u) = ρ/2 · L_e · G at x = {x} (unshadowed)"),
+            move |u| line.target(xp, u),
+        )
     };
-    let occluders = Arc::new(Occluders::new(&scene.occluders));
-    let target = Func::from_fn(
-        format!("g(u) = ρ/2 · L_e · G at x = {x} (unshadowed)"),
-        unshadowed.clone(),
-    );
     let integrand = Func::from_fn(
         format!("f(u) = ρ/2 · L_e · G · V at x = {x} (with visibility)"),
         move |u| {
-            let g = unshadowed(u);
-            if g > 0.0 && occluders.visible(xp, line.at(u).0).0 {
+            let g = line.target(xp, u);
+            if g > 0.0 && line.p.occluders.visible(xp, line.at(u).1).0 {
                 g
             } else {
                 0.0
@@ -275,10 +261,11 @@ mod tests {
             &Control::new(),
         )
         .unwrap();
+        let settings = crate::core::scene::MethodSettings::default();
         let img = render(
             &s,
-            Estimator::Is,
-            1,
+            crate::core::scene::SceneMethod::Is,
+            &settings,
             Goal::Samples(n),
             pixels,
             8,

@@ -191,7 +191,7 @@ mod tests {
             for &(t, w) in &nodes {
                 let y = s.point(t);
                 if scene.visible(x, y) {
-                    total += w * len * e.radiance * geometry(x, [0.0, 1.0], y, n);
+                    total += w * len * e.radiance * geometry::geometry(x, [0.0, 1.0], y, n);
                 }
             }
         }

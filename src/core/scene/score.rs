@@ -6,6 +6,13 @@ use crate::core::error::{CoreError, Result};
 use crate::core::sampling::Moments;
 use crate::core::warning::{AbsentReason, Warning, push_unique};
 
+impl SceneImage {
+    /// Mean squared error against `reference` ([`mse`]).
+    pub fn mse(&self, reference: &[f64]) -> Result<f64> {
+        mse(&self.radiance, reference)
+    }
+}
+
 /// Mean squared error over the pixels of `radiance` against `reference` (same pixel count).
 pub fn mse(radiance: &[f64], reference: &[f64]) -> Result<f64> {
     if radiance.len() != reference.len() || reference.is_empty() {

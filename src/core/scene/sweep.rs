@@ -10,12 +10,13 @@
 
 use serde::Serialize;
 
-use super::prepared::Prepared;
+use super::file::Scene;
+use super::lights::Prepared;
+use super::method::{MethodSettings, SceneMethod};
+use super::reference::reference;
 use super::render::{Goal, Renderer};
 use super::score::efficiency;
-use super::{Scene, reference};
 use crate::core::error::{CoreError, Result};
-use crate::core::estimators::Estimator;
 use crate::core::limits;
 use crate::core::parallel::Control;
 use crate::core::tradeoff::{self, ModelFit};
@@ -44,7 +45,7 @@ pub fn with_occluders(scene: &Scene, count: usize) -> Result<Scene> {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepConfig {
     /// The resampling method swept over M: `Ris` or `StreamingRis`.
-    pub method: Estimator,
+    pub method: SceneMethod,
     /// The M values (each ≥ 1).
     pub m_values: Vec<u64>,
     /// Rendering time of each configuration, in seconds.
@@ -58,7 +59,7 @@ pub struct SweepConfig {
 impl Default for SweepConfig {
     fn default() -> Self {
         SweepConfig {
-            method: Estimator::Ris,
+            method: SceneMethod::Ris,
             m_values: vec![1, 2, 4, 8, 16, 32, 64],
             seconds_per_point: 1.0,
             rounds: 4,
@@ -71,7 +72,7 @@ impl Default for SweepConfig {
 /// One configuration measured at equal time.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepPoint {
-    pub method: Estimator,
+    pub method: SceneMethod,
     /// Candidates per sample (1 for IS).
     pub m: u64,
     /// Samples per pixel reached.
@@ -170,11 +171,14 @@ impl Configuration {
 }
 
 fn check(cfg: &SweepConfig) -> Result<()> {
-    if cfg.method.resampling().is_none() {
-        return Err(CoreError::parameter(
-            "method",
-            "the sweep over M needs ris or streaming-ris",
-        ));
+    match cfg.method {
+        SceneMethod::Ris | SceneMethod::StreamingRis => {}
+        SceneMethod::Is | SceneMethod::Guided | SceneMethod::Restir => {
+            return Err(CoreError::parameter(
+                "method",
+                "the sweep over M needs ris or streaming-ris",
+            ));
+        }
     }
     limits::M_VALUES.check(cfg.m_values.len() as u64)?;
     for &m in &cfg.m_values {
@@ -194,7 +198,7 @@ pub fn m_sweep(scene: &Scene, cfg: &SweepConfig, control: &Control) -> Result<MS
     check(cfg)?;
     let reference = reference(scene, cfg.pixels, control)?;
     let prepared = Prepared::new(scene)?;
-    let mut configs = vec![(Estimator::Is, 1)];
+    let mut configs = vec![(SceneMethod::Is, 1)];
     configs.extend(cfg.m_values.iter().map(|&m| (cfg.method, m)));
     let mut runs = configs
         .iter()
@@ -204,7 +208,7 @@ pub fn m_sweep(scene: &Scene, cfg: &SweepConfig, control: &Control) -> Result<MS
                 renderer: Renderer::new(
                     prepared.clone(),
                     method,
-                    m,
+                    &MethodSettings::with_m(m),
                     cfg.pixels,
                     cfg.seed.wrapping_add(k as u64),
                 )?,
@@ -315,7 +319,7 @@ mod tests {
         };
         assert!(m_sweep(&s, &bad, &Control::new()).is_err());
         let bad = SweepConfig {
-            method: Estimator::Is,
+            method: SceneMethod::Is,
             ..cfg.clone()
         };
         assert!(m_sweep(&s, &bad, &Control::new()).is_err());

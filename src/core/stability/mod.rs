@@ -19,10 +19,11 @@ use serde::Serialize;
 
 use crate::core::error::{CoreError, Result};
 use crate::core::estimators::Estimate;
-use crate::core::parallel::{Control, chunk_rng};
+use crate::core::parallel::Control;
 use crate::core::preset::Presets;
 use crate::core::problem::{Problem, ProblemSpec};
 use crate::core::sample::SampleConfig;
+use crate::core::sampling::rng::chunk_rng;
 use crate::core::sir::{Method, Scratch, Sir};
 
 pub use estimates::*;
@@ -180,13 +181,6 @@ pub(super) fn sample_config(
         seed,
         method,
         bins,
-    }
-}
-
-pub(super) fn method_name(m: Method) -> &'static str {
-    match m {
-        Method::Batch => "batch",
-        Method::Streaming => "streaming",
     }
 }
 

@@ -9,16 +9,15 @@ use crate::core::domain::Domain;
 use crate::core::error::Result;
 use crate::core::estimators::{Estimate, Estimator, IntegralProblem, estimate};
 use crate::core::function::Func;
-use crate::core::parallel::{Control, chunk_rng};
+use crate::core::parallel::Control;
 use crate::core::proposal::Proposal;
 use crate::core::sample::sample;
 use crate::core::sampling::Reservoir;
+use crate::core::sampling::rng::chunk_rng;
 use crate::core::sir::{Method, Scratch, Sir};
 
 use super::stats::*;
-use super::{
-    Case, SEED, Z_MAX, direct_draws, finish, method_name, preset_problem, sample_config, show, spec,
-};
+use super::{Case, SEED, Z_MAX, direct_draws, finish, preset_problem, sample_config, show, spec};
 
 // ---------------------------------------------------------------------------------------------
 // 1. pdf-zero-candidate
@@ -103,7 +102,7 @@ pub fn all_weights_zero(control: &Control) -> Case {
             pass &= below == 0 && z.abs() < Z_MAX && s.hist.total() + s.null_samples == n;
             obs.push(format!(
                 "sample() {}: {below} outputs below 0.9, nulls {:.4} (z {z:+.2})",
-                method_name(method),
+                method.name(),
                 s.null_samples as f64 / n as f64
             ));
         }
@@ -291,7 +290,7 @@ pub fn target_zero_on_half(control: &Control) -> Case {
             pass &= below == 0 && z.abs() < Z_MAX && s.hist.total() + s.null_samples == n;
             obs.push(format!(
                 "sample() {}: {below} below 0.5, nulls {:.5} (z {z:+.2})",
-                method_name(method),
+                method.name(),
                 s.null_samples as f64 / n as f64
             ));
         }

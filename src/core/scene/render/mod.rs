@@ -1,13 +1,24 @@
-//! The one progressive renderer of the receiver's outgoing radiance by importance sampling
-//! of the lights, RIS (batch and streaming) and ReSTIR, over a scene prepared once
-//! ([`Prepared`], in `prepared.rs`, which makes the samples).
+//! The one progressive renderer of the receiver's outgoing radiance, for every method
+//! ([`SceneMethod`]), over a scene prepared once ([`Prepared`]).
 //!
-//! A [`Renderer`] holds the prepared scene and accumulates passes into per-pixel moments:
-//! pass k uses the seed [`pass_seed`]`(seed, k)`, and the pass sizes follow one rule
-//! ([`Renderer::next_pass`]: 1, then doubling the samples so far, the last pass sized to what
-//! is left of the goal). ReSTIR's passes are frames of [`super::restir`], carrying the
-//! pixels' reservoirs from frame to frame. The command line, the app's worker and the sweeps
-//! all render through it, so the same settings give the same image everywhere.
+//! Two words, defined here once:
+//! - a *frame* is one sample per pixel. Guided sampling and ReSTIR render frame by frame
+//!   ([`frames`]), each frame inheriting from the last (the guide's counts, the
+//!   reservoirs); IS and RIS draw every sample independently ([`independent`]).
+//! - a *pass* is what the progressive rendering adds to the image at once: `spp` samples
+//!   per pixel (for guided sampling and ReSTIR, `spp` frames), folded in only when whole.
+//!
+//! A [`Renderer`] accumulates passes into per-pixel moments. The pass sizes follow one rule
+//! ([`Renderer::next_pass`]: 1, then doubling the samples so far, the last pass sized to
+//! what is left of the goal). Independent samples of pass k use the seed
+//! [`derive_seed`]`(seed, k)`; frame f the seed [`derive_seed`]`(seed ^ FRAME_SEED, f)`, so a
+//! rendering in frames depends on the number of frames, not on how they were split into
+//! passes. The command line, the app's worker and the sweeps all render through it, so the
+//! same settings give the same image everywhere.
+
+mod blocks;
+mod frames;
+mod independent;
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -15,26 +26,24 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 
 use super::Scene;
-use super::prepared::{Prepared, Tally};
-use super::restir::{self, History, Reuse};
-use super::score::mse;
+use super::lights::{Prepared, Tally};
+use super::method::{MethodSettings, SceneMethod};
 use crate::core::error::{CoreError, Result};
-use crate::core::estimators::Estimator;
 use crate::core::limits;
 use crate::core::num::{Count, Num};
 use crate::core::parallel::Control;
-use crate::core::sampling::Moments;
+use crate::core::sampling::{Moments, derive_seed};
 
 /// What a rendering has accumulated: per-pixel estimates of L_o and what they cost.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SceneImage {
     /// The scene's name.
     pub scene: String,
-    /// The estimator used (`is`, `ris` or `streaming-ris`).
-    pub method: Estimator,
+    /// The method.
+    pub method: SceneMethod,
     /// Candidates per sample (1 for IS).
     pub m: u64,
-    /// Samples per pixel.
+    /// Samples per pixel (frames, for a method that renders in frames).
     pub spp: u64,
     /// Passes the samples were taken in.
     pub passes: u64,
@@ -70,45 +79,11 @@ impl SceneImage {
             self.variance.iter().sum::<f64>() / self.variance.len() as f64
         }
     }
-
-    /// Mean squared error against `reference` ([`mse`]).
-    pub fn mse(&self, reference: &[f64]) -> Result<f64> {
-        mse(&self.radiance, reference)
-    }
 }
 
-/// The seed of pass `k` of a rendering with `seed` (pass 0 uses the seed itself).
-pub fn pass_seed(seed: u64, k: u64) -> u64 {
-    seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-}
-
-/// The seed of independent run `r` of a rendering with `seed` (run 0 uses the seed itself),
-/// for `scene --runs` and the app's runs alike.
-pub fn run_seed(seed: u64, r: u64) -> u64 {
-    if r == 0 {
-        seed
-    } else {
-        pass_seed(seed ^ 0x52_554E_5321, r)
-    }
-}
-
-/// Checks a method, M and a pixel count for rendering.
-fn check(method: Estimator, m: u64, pixels: usize) -> Result<()> {
-    if method == Estimator::Uniform {
-        return Err(CoreError::parameter(
-            "method",
-            "the scene renders with is, ris or streaming-ris (uniform sampling of the \
-             emitters is not implemented)",
-        ));
-    }
-    limits::M.check(m)?;
-    limits::PIXELS.check(pixels as u64)?;
-    Ok(())
-}
-
-/// Mixed into the seed of ReSTIR's frames, whose streams are drawn per pixel group rather
-/// than per output.
-const RESTIR_SEED: u64 = 0x5265_5354_4952_2020;
+/// Mixed into the seed of frames, whose streams are drawn per pixel group rather than per
+/// output.
+const FRAME_SEED: u64 = 0x5265_5354_4952_2020;
 
 /// The share of the time left that a pass towards a time budget is sized to fill.
 const FIT_SHARE: f64 = 0.85;
@@ -126,7 +101,8 @@ pub enum Goal {
 #[derive(Debug, Clone)]
 pub struct Renderer {
     prepared: Arc<Prepared>,
-    method: Estimator,
+    method: SceneMethod,
+    settings: MethodSettings,
     m: u64,
     seed: u64,
     moments: Vec<Moments>,
@@ -138,27 +114,31 @@ pub struct Renderer {
     last: Option<(u64, f64)>,
     /// The time budget at which a pass was cut (dropped): that goal is reached.
     cut_at: Option<f64>,
-    /// How ReSTIR reuses reservoirs (used by [`Estimator::Restir`] only).
-    reuse: Reuse,
-    /// ReSTIR's reservoirs carried from frame to frame.
-    history: History,
+    /// What a rendering in frames carries from frame to frame.
+    history: frames::History,
 }
 
 impl Renderer {
-    /// A rendering of `pixels` receiver pixels with `method` (`m` candidates per sample for
-    /// RIS; ignored by IS); nothing is rendered yet.
+    /// A rendering of `pixels` receiver pixels with `method` and what it reads of
+    /// `settings` (checked, the guide's size included: the frames build it without another
+    /// look); nothing is rendered yet.
     pub fn new(
         prepared: Arc<Prepared>,
-        method: Estimator,
-        m: u64,
+        method: SceneMethod,
+        settings: &MethodSettings,
         pixels: usize,
         seed: u64,
     ) -> Result<Renderer> {
-        check(method, m, pixels)?;
+        settings.check(method)?;
+        limits::PIXELS.check(pixels as u64)?;
+        if method.guided(&settings.reuse) {
+            settings.guide.cells(pixels, prepared.light_count())?;
+        }
         Ok(Renderer {
             prepared,
             method,
-            m: if method.resampling().is_some() { m } else { 1 },
+            settings: *settings,
+            m: settings.m_of(method),
             seed,
             moments: vec![Moments::default(); pixels],
             tally: Tally::default(),
@@ -167,33 +147,17 @@ impl Renderer {
             seconds: 0.0,
             last: None,
             cut_at: None,
-            reuse: Reuse::default(),
-            history: History::default(),
+            history: frames::History::default(),
         })
     }
 
-    /// The same rendering with ReSTIR's reuse settings `reuse` (checked, the visibility
-    /// cache's size included: the frames build it without another look).
-    pub fn with_reuse(mut self, reuse: Reuse) -> Result<Renderer> {
-        reuse.check()?;
-        if self.method == Estimator::Restir && reuse.visibility_cache > 0 {
-            restir::cache_cells(
-                self.moments.len(),
-                self.prepared.lights.len(),
-                reuse.visibility_cache,
-            )?;
-        }
-        self.reuse = reuse;
-        Ok(self)
-    }
-
-    /// The reuse settings (meaningful for [`Estimator::Restir`]).
-    pub fn reuse(&self) -> Reuse {
-        self.reuse
+    /// The settings it renders with.
+    pub fn settings(&self) -> &MethodSettings {
+        &self.settings
     }
 
     /// The method.
-    pub fn method(&self) -> Estimator {
+    pub fn method(&self) -> SceneMethod {
         self.method
     }
 
@@ -253,18 +217,18 @@ impl Renderer {
     pub fn pass(&mut self, spp: u64, control: &Control) -> Result<()> {
         limits::SPP.check(spp)?;
         let t = Instant::now();
-        if self.method == Estimator::Restir {
-            self.restir_pass(spp, control)?;
+        if self.method.in_frames() {
+            self.frames(spp, control)?;
         } else {
-            self.prepared.pass(
-                self.method,
-                self.m,
+            independent::Pass {
+                p: &self.prepared,
+                method: self.method,
+                m: self.m,
                 spp,
-                pass_seed(self.seed, self.passes),
+                seed: derive_seed(self.seed, self.passes),
                 control,
-                &mut self.moments,
-                &mut self.tally,
-            )?;
+            }
+            .run(&mut self.moments, &mut self.tally)?;
         }
         let secs = t.elapsed().as_secs_f64();
         self.spp += spp;
@@ -274,27 +238,25 @@ impl Renderer {
         Ok(())
     }
 
-    /// `spp` frames of ReSTIR, one sample per pixel each, folded in only when all are done
-    /// (a stopped pass leaves the rendering, its reservoirs included, as it was). Frame f of
-    /// the rendering has the seed [`pass_seed`]`(seed ^ RESTIR_SEED, f)`, so the image
-    /// depends on the number of frames, not on how they were split into passes.
-    fn restir_pass(&mut self, spp: u64, control: &Control) -> Result<()> {
+    /// `spp` frames, folded in only when all are done (a stopped pass leaves the rendering,
+    /// its history included, as it was). Frame f of the rendering has the seed
+    /// [`derive_seed`]`(seed ^ FRAME_SEED, f)`.
+    fn frames(&mut self, spp: u64, control: &Control) -> Result<()> {
         let pixels = self.moments.len();
         limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(spp))?;
         let mut history = self.history.clone();
         let mut pass = vec![Moments::default(); pixels];
         let mut tally = Tally::default();
         for f in 0..spp {
-            let seed = pass_seed(self.seed ^ RESTIR_SEED, self.spp + f);
-            let (values, t) = restir::frame(
-                &self.prepared,
-                self.reuse,
-                self.m,
+            let spec = frames::FrameSpec {
+                p: &self.prepared,
+                method: self.method,
+                settings: &self.settings,
                 pixels,
-                seed,
-                &mut history,
+                seed: derive_seed(self.seed ^ FRAME_SEED, self.spp + f),
                 control,
-            )?;
+            };
+            let (values, t) = frames::frame(&spec, &mut history)?;
             for (mo, v) in pass.iter_mut().zip(values) {
                 mo.add(v);
             }
@@ -336,9 +298,10 @@ impl Renderer {
 
     #[cold]
     fn too_slow(&self, budget: f64) -> CoreError {
-        let m = match self.method.resampling() {
-            Some(_) => format!(" with M = {} candidates each", Count(self.m)),
-            None => String::new(),
+        let m = if self.method.resamples() {
+            format!(" with M = {} candidates each", Count(self.m))
+        } else {
+            String::new()
         };
         CoreError::parameter(
             "time budget",
@@ -387,45 +350,20 @@ impl Renderer {
     }
 }
 
-/// Renders `pixels` receiver pixels of `scene` towards `goal` with `method` (`m` candidates
-/// per sample for RIS) on the current rayon pool. With a number of samples the image
+/// Renders `pixels` receiver pixels of `scene` towards `goal` with `method` and what it
+/// reads of `settings`, on the current rayon pool. With a number of samples the image
 /// depends only on the seed, never on the thread count; `control` can cancel the run and
 /// reports progress in samples.
-#[allow(clippy::too_many_arguments)]
 pub fn render(
     scene: &Scene,
-    method: Estimator,
-    m: u64,
+    method: SceneMethod,
+    settings: &MethodSettings,
     goal: Goal,
     pixels: usize,
     seed: u64,
     control: &Control,
 ) -> Result<SceneImage> {
-    render_with(
-        scene,
-        method,
-        m,
-        Reuse::default(),
-        goal,
-        pixels,
-        seed,
-        control,
-    )
-}
-
-/// [`render`] with ReSTIR's reuse settings `reuse` (used by [`Estimator::Restir`] only).
-#[allow(clippy::too_many_arguments)]
-pub fn render_with(
-    scene: &Scene,
-    method: Estimator,
-    m: u64,
-    reuse: Reuse,
-    goal: Goal,
-    pixels: usize,
-    seed: u64,
-    control: &Control,
-) -> Result<SceneImage> {
-    let mut r = Renderer::new(Prepared::new(scene)?, method, m, pixels, seed)?.with_reuse(reuse)?;
+    let mut r = Renderer::new(Prepared::new(scene)?, method, settings, pixels, seed)?;
     r.run(goal, control)?;
     Ok(r.image())
 }
@@ -441,25 +379,39 @@ mod tests {
 
     fn samples(
         scene: &Scene,
-        method: Estimator,
+        method: SceneMethod,
         m: u64,
         spp: u64,
         pixels: usize,
         seed: u64,
         c: &Control,
     ) -> Result<SceneImage> {
-        render(scene, method, m, Goal::Samples(spp), pixels, seed, c)
+        let settings = MethodSettings::with_m(m);
+        render(
+            scene,
+            method,
+            &settings,
+            Goal::Samples(spp),
+            pixels,
+            seed,
+            c,
+        )
+    }
+
+    fn renderer(method: SceneMethod, m: u64, pixels: usize) -> Renderer {
+        let p = Prepared::new(&scene()).unwrap();
+        Renderer::new(p, method, &MethodSettings::with_m(m), pixels, 1).unwrap()
     }
 
     #[test]
     fn counts_add_up() {
         let s = scene();
         let c = Control::new();
-        let is = samples(&s, Estimator::Is, 1, 10, 8, 1, &c).unwrap();
+        let is = samples(&s, SceneMethod::Is, 1, 10, 8, 1, &c).unwrap();
         assert_eq!(is.candidates, 80);
         assert!(is.shadow_tests <= 80);
         assert!(is.occluder_tests <= is.shadow_tests * s.occluders.len() as u64);
-        for method in [Estimator::Ris, Estimator::StreamingRis] {
+        for method in [SceneMethod::Ris, SceneMethod::StreamingRis] {
             let r = samples(&s, method, 4, 10, 8, 1, &c).unwrap();
             assert_eq!(r.candidates, 320);
             assert_eq!(r.shadow_tests + r.null_samples, 80);
@@ -470,8 +422,7 @@ mod tests {
 
     #[test]
     fn passes_double_up_to_the_goal() {
-        let s = scene();
-        let mut r = Renderer::new(Prepared::new(&s).unwrap(), Estimator::Is, 1, 4, 1).unwrap();
+        let mut r = renderer(SceneMethod::Is, 1, 4);
         let mut sizes = Vec::new();
         while let Some(n) = r.next_pass(Goal::Samples(10)) {
             sizes.push(n);
@@ -485,8 +436,7 @@ mod tests {
     /// A pass the deadline cuts is dropped whole: the rendering is as it was.
     #[test]
     fn a_cut_pass_leaves_the_rendering_as_it_was() {
-        let s = scene();
-        let mut r = Renderer::new(Prepared::new(&s).unwrap(), Estimator::Ris, 8, 16, 1).unwrap();
+        let mut r = renderer(SceneMethod::Ris, 8, 16);
         r.pass(2, &Control::new()).unwrap();
         let before = r.image();
         let c = Control::new();
@@ -503,29 +453,43 @@ mod tests {
     fn pixels_span_chunks() {
         // 3 pixels × 5000 samples cross chunk boundaries inside pixels.
         let s = scene();
-        let img = samples(&s, Estimator::Is, 1, 5000, 3, 2, &Control::new()).unwrap();
+        let img = samples(&s, SceneMethod::Is, 1, 5000, 3, 2, &Control::new()).unwrap();
         assert_eq!(img.candidates, 15_000);
         // Pixel 1 (x = 1/2) is in the umbra.
         assert_eq!((img.radiance[1], img.std_error[1]), (0.0, 0.0));
         assert!(img.radiance[0] > 0.0 && img.std_error[0] > 0.0);
     }
 
+    fn samples_for(s: &Scene, seconds: f64, c: &Control) -> Result<SceneImage> {
+        let settings = MethodSettings::default();
+        render(
+            s,
+            SceneMethod::Is,
+            &settings,
+            Goal::Seconds(seconds),
+            4,
+            1,
+            c,
+        )
+    }
+
     #[test]
     fn bad_parameters_rejected() {
         let s = scene();
         let c = Control::new();
-        assert!(samples(&s, Estimator::Ris, 0, 1, 4, 1, &c).is_err());
-        assert!(samples(&s, Estimator::Ris, 1, 0, 4, 1, &c).is_err());
-        assert!(samples(&s, Estimator::Ris, 1, 1, 0, 1, &c).is_err());
-        assert!(samples(&s, Estimator::Uniform, 1, 1, 4, 1, &c).is_err());
-        let t = |secs| render(&s, Estimator::Is, 1, Goal::Seconds(secs), 4, 1, &c);
+        assert!(samples(&s, SceneMethod::Ris, 0, 1, 4, 1, &c).is_err());
+        assert!(samples(&s, SceneMethod::Ris, 1, 0, 4, 1, &c).is_err());
+        assert!(samples(&s, SceneMethod::Ris, 1, 1, 0, 1, &c).is_err());
+        // Uniform sampling of the emitters is no scene method.
+        assert!("uniform".parse::<SceneMethod>().is_err());
+        let t = |secs| samples_for(&s, secs, &c);
         assert!(t(f64::NAN).is_err());
         assert!(t(0.0).is_err());
-        let img = samples(&s, Estimator::Is, 1, 1, 4, 1, &c).unwrap();
+        let img = samples(&s, SceneMethod::Is, 1, 1, 4, 1, &c).unwrap();
         assert!(img.mse(&[0.0; 3]).is_err());
         let mut bad = s.clone();
         bad.emitters[0].radiance = f64::NAN;
-        assert!(samples(&bad, Estimator::Is, 1, 1, 4, 1, &c).is_err());
+        assert!(samples(&bad, SceneMethod::Is, 1, 1, 4, 1, &c).is_err());
         assert_eq!(efficiency(0.0, 1.0), None);
         assert_eq!(efficiency(2.0, 0.5), Some(1.0));
     }
@@ -535,21 +499,23 @@ mod tests {
         let c = Control::new();
         c.cancel();
         assert_eq!(
-            samples(&scene(), Estimator::Ris, 4, 10, 8, 1, &c),
+            samples(&scene(), SceneMethod::Ris, 4, 10, 8, 1, &c),
             Err(CoreError::Cancelled)
         );
     }
 
     #[test]
     fn equal_time_reaches_some_samples() {
+        let settings = MethodSettings::with_m(4);
+        let c = Control::new();
         let img = render(
             &scene(),
-            Estimator::Ris,
-            4,
+            SceneMethod::Ris,
+            &settings,
             Goal::Seconds(0.05),
             16,
             3,
-            &Control::new(),
+            &c,
         )
         .unwrap();
         assert!(img.spp >= 1);

@@ -1,0 +1,327 @@
+//! Frames of guided sampling and ReSTIR: one sample per pixel, and what the next frame
+//! inherits (the reservoirs, the guide).
+//!
+//! A frame runs, for every pixel i: RIS with M candidates towards the resampling target T_i
+//! (g_i, or g_i · Ṽ_i with a guide), kept as a reservoir (y, W, c = M); for ReSTIR, then,
+//! optionally its sample's shadow ray at once (*visibility reuse*: W = 0 when occluded, so
+//! occluded samples do not spread), the combination with the same pixel's reservoir of the
+//! previous frame (*temporal*, its confidence capped at cap × M) and, for some iterations,
+//! with k neighbours (*spatial*, [`super::super::reuse`]). The pixel's value is f(y) · W =
+//! g_i(y) V_i(y) W, with one shadow ray for the final sample unless its visibility is known.
+//! After the frame the guide learns its shadow rays.
+//!
+//! Pixels are processed in fixed groups of [`PIXEL_GROUP`] with their own random streams,
+//! so a frame depends only on its seed, never on the threads.
+
+use rayon::prelude::*;
+
+use super::blocks::SceneBlocks;
+use crate::core::error::{CoreError, Result};
+use crate::core::parallel::Control;
+use crate::core::sampling::{ChunkRng, chunk_rng, derive_seed, select_batch};
+use crate::core::scene::guide::{Guide, Ray};
+use crate::core::scene::lights::{Candidates, Prepared, Tally};
+use crate::core::scene::method::{MethodSettings, SceneMethod};
+use crate::core::scene::reuse::combine::{Combiner, Input, PixelReservoir};
+
+/// Pixels per random stream (and per task) within a stage of a frame.
+pub const PIXEL_GROUP: usize = 16;
+
+/// What a rendering in frames carries from one frame to the next.
+#[derive(Debug, Clone, Default)]
+pub(super) struct History {
+    /// The final reservoir of every pixel in the last frame (empty before the first, and
+    /// without temporal reuse).
+    prev: Vec<PixelReservoir>,
+    /// The guide, as the frames so far have taught it (None: not guided).
+    guide: Option<Guide>,
+}
+
+/// One frame to render.
+pub(super) struct FrameSpec<'a> {
+    pub(super) p: &'a Prepared,
+    pub(super) method: SceneMethod,
+    pub(super) settings: &'a MethodSettings,
+    pub(super) pixels: usize,
+    pub(super) seed: u64,
+    pub(super) control: &'a Control,
+}
+
+/// What a frame's stages need.
+struct Frame<'a> {
+    comb: Combiner<'a>,
+    m: u64,
+    control: &'a Control,
+}
+
+impl Frame<'_> {
+    /// Runs `f(pixel, rng, candidates, tally)` for every pixel, in fixed groups with their
+    /// own streams under `seed`; the results in pixel order and the counters.
+    fn stage<T: Send>(
+        &self,
+        seed: u64,
+        f: impl Fn(usize, &mut ChunkRng, &mut Candidates, &mut Tally) -> Result<T> + Sync,
+    ) -> Result<(Vec<T>, Tally)> {
+        let pixels = self.comb.pixels;
+        let groups = pixels.div_ceil(PIXEL_GROUP);
+        let parts: Vec<(Vec<T>, Tally)> = (0..groups)
+            .into_par_iter()
+            .map(|g| {
+                if self.control.stop()? {
+                    return Err(CoreError::Deadline);
+                }
+                let mut rng = chunk_rng(seed, g as u64);
+                let (mut tally, mut candidates) = (Tally::default(), Candidates::default());
+                let end = ((g + 1) * PIXEL_GROUP).min(pixels);
+                let out = (g * PIXEL_GROUP..end)
+                    .map(|i| f(i, &mut rng, &mut candidates, &mut tally))
+                    .collect::<Result<Vec<T>>>()?;
+                Ok((out, tally))
+            })
+            .collect::<Result<_>>()?;
+        let mut tally = Tally::default();
+        let mut out = Vec::with_capacity(pixels);
+        for (o, t) in parts {
+            out.extend(o);
+            tally.add(&t);
+        }
+        Ok((out, tally))
+    }
+
+    /// Pixel i's RIS reservoir of M candidates, visibility-tested with visibility reuse.
+    fn initial(
+        &self,
+        i: usize,
+        rng: &mut ChunkRng,
+        c: &mut Candidates,
+        tally: &mut Tally,
+    ) -> Result<(PixelReservoir, Ray)> {
+        let comb = &self.comb;
+        let x = comb.x(i);
+        let sel = select_batch(
+            &mut SceneBlocks {
+                p: comb.p,
+                x,
+                c,
+                guide: comb.guide.map(|g| g.pixel(i)),
+            },
+            self.m,
+            rng,
+            Some(self.control),
+        )?;
+        tally.candidates += self.m;
+        let confidence = self.m as f64;
+        let Some((y, light, t)) = sel.item else {
+            tally.nulls += 1;
+            let empty = PixelReservoir {
+                c: confidence,
+                ..PixelReservoir::default()
+            };
+            return Ok((empty, None));
+        };
+        // W = (1/M) Σw / T_i(y).
+        let target = comb.p.target(x, y, light) * comb.visibility(i, light, t);
+        let mut ucw = if target > 0.0 {
+            sel.mean_weight / target
+        } else {
+            0.0
+        };
+        let mut ray = None;
+        if comb.reuse.visibility && ucw > 0.0 {
+            let visible = comb.p.visible(x, y, tally);
+            ray = Some((light, t, visible));
+            if !visible {
+                ucw = 0.0;
+            }
+        }
+        let r = PixelReservoir {
+            y,
+            light,
+            t,
+            ucw,
+            c: confidence,
+        };
+        Ok((r, ray))
+    }
+
+    /// Pixel i's value of the frame: f(y) W = g_i(y) V_i(y) W.
+    fn shade(&self, i: usize, r: &PixelReservoir, tally: &mut Tally) -> Result<(f64, Ray)> {
+        if !(r.ucw > 0.0) {
+            return Ok((0.0, None));
+        }
+        let comb = &self.comb;
+        let x = comb.x(i);
+        let g = comb.p.target(x, r.y, r.light);
+        // With visible targets a kept sample is visible from x_i; otherwise trace the ray.
+        let (visible, ray) = if comb.reuse.visible_targets() {
+            (true, None)
+        } else {
+            let v = comb.p.visible(x, r.y, tally);
+            (v, Some((r.light, r.t, v)))
+        };
+        let v = if visible { g * r.ucw } else { 0.0 };
+        if !v.is_finite() {
+            return Err(comb.p.overflow(i, x, v));
+        }
+        Ok((v, ray))
+    }
+}
+
+/// Renders one frame: each pixel's value, the counters, and `history` advanced. `history`
+/// is left unchanged when the control stops it.
+pub(super) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<f64>, Tally)> {
+    let (p, pixels, settings) = (spec.p, spec.pixels, spec.settings);
+    if spec.method.guided(&settings.reuse) {
+        let lights = p.light_count();
+        let fits = matches!(&history.guide, Some(g) if g.fits(settings.guide, lights, pixels));
+        if !fits {
+            // Its size was checked with the settings (`Renderer::new`).
+            history.guide = Some(Guide::new(settings.guide, lights, pixels));
+        }
+    } else {
+        history.guide = None;
+    }
+    // Guided sampling reuses nothing: its frame is ReSTIR's without the reuse steps.
+    let reuse = match spec.method {
+        SceneMethod::Restir => settings.reuse,
+        _ => crate::core::scene::Reuse {
+            spatial: None,
+            temporal: None,
+            visibility: false,
+            ..settings.reuse
+        },
+    };
+    let f = Frame {
+        comb: Combiner {
+            p,
+            pixels,
+            reuse,
+            guide: history.guide.as_ref(),
+        },
+        m: settings.m_of(spec.method),
+        control: spec.control,
+    };
+    let stage_seed = |stage: u64| derive_seed(spec.seed, stage + 1);
+    let prev = &history.prev;
+    let cap = reuse.temporal.map(|c| c * f.m as f64);
+    let spatial = reuse
+        .spatial
+        .filter(|s| s.k > 0 && s.iterations > 0 && pixels > 1);
+    // Initial candidates, visibility reuse, temporal reuse; without spatial reuse the
+    // reservoir is final and is shaded in the same stage (one meeting of the threads per
+    // frame instead of two, the same values: shading draws no random numbers).
+    let (first, mut tally) = f.stage(stage_seed(0), |i, rng, c, tally| {
+        let (own, ray) = f.initial(i, rng, c, tally)?;
+        let r = match (cap, prev.get(i)) {
+            (Some(cap), Some(old)) => {
+                let old = PixelReservoir {
+                    c: old.c.min(cap),
+                    ..*old
+                };
+                let inputs = [Input { r: own, owner: i }, Input { r: old, owner: i }];
+                f.comb.combine(i, &inputs, rng, tally)?
+            }
+            _ => own,
+        };
+        let shaded = match spatial {
+            None => Some(f.shade(i, &r, tally)?),
+            Some(_) => None,
+        };
+        Ok((r, ray, shaded))
+    })?;
+    let mut cur = Vec::with_capacity(pixels);
+    let mut rays = Vec::with_capacity(pixels);
+    let mut shaded = Vec::with_capacity(pixels);
+    for (r, ray, sh) in first {
+        cur.push(r);
+        rays.push(ray);
+        shaded.extend(sh);
+    }
+    // Spatial reuse, from the previous iteration's reservoirs, then shading.
+    if let Some(s) = spatial {
+        for it in 0..s.iterations as u64 {
+            let from = &cur;
+            let (next, t) = f.stage(stage_seed(1 + it), |i, rng, _, tally| {
+                let mut picked = Vec::with_capacity(s.k as usize);
+                f.comb.neighbours(i, s, rng, &mut picked);
+                let mut inputs = Vec::with_capacity(picked.len() + 1);
+                inputs.push(Input {
+                    r: from[i],
+                    owner: i,
+                });
+                inputs.extend(picked.iter().map(|&j| Input {
+                    r: from[j],
+                    owner: j,
+                }));
+                f.comb.combine(i, &inputs, rng, tally)
+            })?;
+            tally.add(&t);
+            cur = next;
+        }
+        // Shading traces a shadow ray per pixel (without visibility reuse): on every core.
+        let t;
+        (shaded, t) = f.stage(stage_seed(0), |i, _, _, tally| f.shade(i, &cur[i], tally))?;
+        tally.add(&t);
+    }
+    spec.control.add_done(pixels as u64);
+    let (values, shade_rays): (Vec<f64>, Vec<Ray>) = shaded.into_iter().unzip();
+    if let Some(g) = history.guide.as_mut() {
+        g.learn(p, &rays, &shade_rays);
+    }
+    if reuse.temporal.is_some() {
+        history.prev = cur;
+    }
+    Ok((values, tally))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::scene::{Mis, Reuse, Scene};
+
+    /// The confidences of the pixels' reservoirs after `frames` frames of temporal reuse
+    /// alone with confidence cap `cap` (× M).
+    fn confidences(cap: f64, frames: u64) -> Vec<f64> {
+        let p = Prepared::new(&Scene::builtin("penumbra").unwrap()).unwrap();
+        let settings = MethodSettings {
+            m: Some(4),
+            reuse: Reuse {
+                spatial: None,
+                temporal: Some(cap),
+                visibility: false,
+                mis: Mis::Pairwise,
+                guide: false,
+            },
+            ..MethodSettings::default()
+        };
+        let mut history = History::default();
+        let control = Control::new();
+        for t in 0..frames {
+            let spec = FrameSpec {
+                p: &p,
+                method: SceneMethod::Restir,
+                settings: &settings,
+                pixels: 32,
+                seed: t,
+                control: &control,
+            };
+            frame(&spec, &mut history).unwrap();
+        }
+        history.prev.iter().map(|r| r.c).collect()
+    }
+
+    /// Each frame adds M to the temporal input's confidence, which the cap clips at C·M: after
+    /// ten frames of M = 4 with C = 3 every lit pixel stands for 4 + 12 = 16 candidates, not
+    /// the 40 an uncapped history reaches (so an old sample cannot stay for ever).
+    #[test]
+    fn the_confidence_cap_bounds_m() {
+        let capped = confidences(3.0, 10);
+        let free = confidences(1000.0, 10);
+        assert!(capped.iter().all(|c| *c <= 16.0), "{capped:?}");
+        assert!(
+            capped.iter().filter(|c| **c == 16.0).count() > 16,
+            "{capped:?}"
+        );
+        assert!(free.contains(&40.0), "{free:?}");
+    }
+}

@@ -1,0 +1,233 @@
+//! One combination of reservoirs (see [`super`] for the MIS weights), and the choice of
+//! spatial neighbours.
+
+use rand::RngExt;
+
+use super::{Mis, Reuse, Spatial};
+use crate::core::error::Result;
+use crate::core::limits;
+use crate::core::sampling::ChunkRng;
+use crate::core::scene::Scene;
+use crate::core::scene::geometry::Point;
+use crate::core::scene::guide::Guide;
+use crate::core::scene::lights::{Prepared, Tally};
+
+/// A pixel's reservoir between the stages of a frame: its sample (a point on a light, and
+/// its place t ∈ [0, 1) along it), the sample's unbiased contribution weight W and its
+/// confidence c.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct PixelReservoir {
+    pub(crate) y: Point,
+    pub(crate) light: u32,
+    pub(crate) t: f64,
+    /// W (0: no sample, or it was found occluded): E[f(y) · W] = ∫f.
+    pub(crate) ucw: f64,
+    /// c: the candidates this reservoir stands for.
+    pub(crate) c: f64,
+}
+
+/// One input of a combination: a reservoir and the pixel it belongs to.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Input {
+    pub(crate) r: PixelReservoir,
+    pub(crate) owner: usize,
+}
+
+/// What a combination needs to know: the scene, the pixels, the reuse settings and the
+/// guide the frame reads (None without one).
+pub(crate) struct Combiner<'a> {
+    pub(crate) p: &'a Prepared,
+    pub(crate) pixels: usize,
+    pub(crate) reuse: Reuse,
+    pub(crate) guide: Option<&'a Guide>,
+}
+
+impl Combiner<'_> {
+    /// The receiver point of pixel i.
+    pub(crate) fn x(&self, i: usize) -> Point {
+        Scene::pixel_centre(i, self.pixels)
+    }
+
+    /// Ṽ of place t on `light` from pixel r (1 without a guide).
+    pub(crate) fn visibility(&self, r: usize, light: u32, t: f64) -> f64 {
+        match self.guide {
+            Some(g) => g.pixel(r).visibility(light, t),
+            None => 1.0,
+        }
+    }
+
+    /// Whether the MIS weights' targets carry the guide's Ṽ. A combination's result is
+    /// unbiased for any resampling target T_i > 0 on the support (T_i cancels out of its
+    /// expectation), but its MIS weights must not depend on the samples they weigh. With
+    /// temporal reuse the reservoirs carry samples whose own shadow rays taught the guide,
+    /// so there the MIS weights use the targets without Ṽ (read there, Ṽ biases many-lights
+    /// by +5 standard errors in `tests/it/scene.rs`); without temporal reuse every sample of
+    /// a frame is newer than the guide, and Ṽ makes better MIS weights (a neighbour's sample
+    /// that pixel i is not likely to see weighs less).
+    pub(crate) fn guide_in_mis(&self) -> bool {
+        self.guide.is_some() && self.reuse.temporal.is_none()
+    }
+
+    /// Ṽ in the MIS target of pixel r at q's sample (1 when not used).
+    fn mis_visibility(&self, r: usize, q: &Input) -> f64 {
+        if self.guide_in_mis() {
+            self.visibility(r, q.r.light, q.r.t)
+        } else {
+            1.0
+        }
+    }
+
+    /// The MIS target T_r of pixel `r` at the sample of input `q`. With visible targets the
+    /// shadow ray from x_r is traced unless q belongs to r (its sample is then known to be
+    /// visible from x_r: a reservoir with W > 0 only holds such samples).
+    fn target(&self, r: usize, q: &Input, tally: &mut Tally) -> f64 {
+        let x = self.x(r);
+        let t = self.p.target(x, q.r.y, q.r.light) * self.mis_visibility(r, q);
+        if t > 0.0
+            && self.reuse.visible_targets()
+            && r != q.owner
+            && !self.p.visible(x, q.r.y, tally)
+        {
+            0.0
+        } else {
+            t
+        }
+    }
+
+    /// m_q(y_q): input `qi`'s MIS weight among `inputs`, whose own target at pixel i is `t_i`.
+    fn mis_weight(&self, inputs: &[Input], qi: usize, t_i: f64, tally: &mut Tally) -> f64 {
+        let n = inputs.len();
+        let q = &inputs[qi];
+        let c_sum: f64 = inputs.iter().map(|q| q.r.c).sum();
+        let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+        match self.reuse.mis {
+            Mis::Uniform => q.r.c / c_sum,
+            Mis::Balance => {
+                let mut den = 0.0;
+                let mut own = 0.0;
+                for (ri, r) in inputs.iter().enumerate() {
+                    let t = if ri == 0 {
+                        t_i
+                    } else {
+                        self.target(r.owner, q, tally)
+                    };
+                    if ri == qi {
+                        own = r.r.c * t;
+                    }
+                    den += r.r.c * t;
+                }
+                ratio(own, den)
+            }
+            Mis::Pairwise if n == 1 => 1.0,
+            Mis::Pairwise => {
+                let k = (n - 1) as f64;
+                let c0 = inputs[0].r.c / k;
+                if qi == 0 {
+                    inputs[1..]
+                        .iter()
+                        .map(|j| {
+                            let share = (j.r.c + c0) / c_sum;
+                            let t_j = self.target(j.owner, q, tally);
+                            share * ratio(c0 * t_i, j.r.c * t_j + c0 * t_i)
+                        })
+                        .sum()
+                } else {
+                    let share = (q.r.c + c0) / c_sum;
+                    let t_q = self.target(q.owner, q, tally);
+                    share * ratio(q.r.c * t_q, q.r.c * t_q + c0 * t_i)
+                }
+            }
+        }
+    }
+
+    /// Combines `inputs` (input 0 is pixel i's own) into pixel i's new reservoir.
+    /// A sum of resampling weights beyond f64 (radiances near 10³⁰⁸) is an error, not a
+    /// reservoir silently emptied.
+    pub(crate) fn combine(
+        &self,
+        i: usize,
+        inputs: &[Input],
+        rng: &mut ChunkRng,
+        tally: &mut Tally,
+    ) -> Result<PixelReservoir> {
+        let n = inputs.len();
+        let c_sum: f64 = inputs.iter().map(|q| q.r.c).sum();
+        // Resampling weights w_q = m_q(y_q) T_i(y_q) W_q; an input without a sample (W = 0)
+        // gives nothing, though its confidence and target still count in the others' m.
+        let mut ws = [0.0f64; limits::REUSE_NEIGHBOURS.max as usize + 2];
+        let mut total = 0.0;
+        for (qi, q) in inputs.iter().enumerate() {
+            if !(q.r.ucw > 0.0) {
+                continue;
+            }
+            let t_i = self.target(i, q, tally);
+            if t_i == 0.0 {
+                continue;
+            }
+            let m = self.mis_weight(inputs, qi, t_i, tally);
+            // T_i carries the guide's Ṽ, here or already in the MIS targets.
+            let v = if self.guide_in_mis() {
+                1.0
+            } else {
+                self.visibility(i, q.r.light, q.r.t)
+            };
+            ws[qi] = m * t_i * v * q.r.ucw;
+            total += ws[qi];
+        }
+        let base = PixelReservoir {
+            c: c_sum,
+            ..inputs[0].r
+        };
+        if !total.is_finite() {
+            return Err(self.p.overflow(i, self.x(i), total));
+        }
+        if !(total > 0.0) {
+            return Ok(PixelReservoir { ucw: 0.0, ..base });
+        }
+        let u = rng.random::<f64>() * total;
+        let mut acc = 0.0;
+        let mut pick = None;
+        for (qi, &w) in ws[..n].iter().enumerate() {
+            if w > 0.0 {
+                pick = Some(qi);
+                acc += w;
+                if u < acc {
+                    break;
+                }
+            }
+        }
+        let Some(qi) = pick else {
+            return Ok(PixelReservoir { ucw: 0.0, ..base });
+        };
+        let q = &inputs[qi];
+        // T_i(y) > 0 for the kept sample (its weight was positive), known without a new ray.
+        let t = self.p.target(self.x(i), q.r.y, q.r.light) * self.visibility(i, q.r.light, q.r.t);
+        Ok(PixelReservoir {
+            ucw: total / t,
+            c: c_sum,
+            ..q.r
+        })
+    }
+
+    /// k distinct neighbours of pixel i within the radius, uniformly (Floyd's sampling).
+    pub(crate) fn neighbours(
+        &self,
+        i: usize,
+        s: Spatial,
+        rng: &mut ChunkRng,
+        out: &mut Vec<usize>,
+    ) {
+        out.clear();
+        let r = s.radius as usize;
+        let lo = i.saturating_sub(r);
+        let hi = (i + r).min(self.pixels - 1);
+        let window = hi - lo; // pixels in [lo, hi] other than i
+        let k = (s.k as usize).min(window);
+        let to_pixel = |t: usize| if lo + t >= i { lo + t + 1 } else { lo + t };
+        for j in window - k..window {
+            let t = rng.random_range(0..=j);
+            let p = to_pixel(t);
+            out.push(if out.contains(&p) { to_pixel(j) } else { p });
+        }
+    }
+}
