@@ -16,6 +16,7 @@ mod cli_signals;
 mod integration_stats;
 mod properties;
 mod scene;
+mod scene_bias;
 mod stability;
 mod statistical_sir;
 mod tradeoff;

@@ -1,16 +1,9 @@
-//! Flatland direct lighting: unbiasedness against the exact reference, RIS(M = 1) = IS,
-//! geometry, scene-file errors, the no-occluder variance prediction, and (ignored) a
-//! calibration of the z-score threshold. The equal-time benchmark is `ris-lab bench
-//! --scene` (and `ris-lab scene --sweep-m`, `--sweep-occluders`).
-//!
-//! Statistical thresholds: an unbiasedness check compares a pixel mean of n samples with
-//! the exact value at 5.5 standard errors. For a normal mean it fails falsely with
-//! probability 3.8e-8; the skewness γ of one sample adds about 1.1e-6 · γ/√n (the Edgeworth
-//! term (γ/6√n)(2z² + 1)φ(z) at z = 5.5). Measured skewness: ≤ 2 for penumbra and for RIS
-//! on many-lights, ≈ 10 for IS on many-lights (rare picks of weak lamps near the floor).
-//! With n = 8192 (16384 for IS on many-lights) and 3 pixels × 3 methods per test, each
-//! test fails falsely with probability < 8e-7. Seeds are fixed, so outcomes are
-//! reproducible; `unbiasedness_threshold_calibration` (ignored) checks the z tails.
+//! Flatland direct lighting: RIS(M = 1) = IS bit for bit, images independent of the threads
+//! and of how frames are split into passes, geometry, scene-file errors, the no-occluder
+//! variance prediction, time budgets, the error of one frame, and what the guide is for
+//! (less error at equal frames). Unbiasedness, pixel by pixel and with the power to see a
+//! 1 % error, is `scene_bias.rs`; the equal-time benchmark is `ris-lab bench --scene` (and
+//! `ris-lab scene --sweep-m`, `--sweep-occluders`).
 
 use ris_lab::core::CoreError;
 use ris_lab::core::parallel::Control;
@@ -20,7 +13,6 @@ use ris_lab::core::scene::{
     Scene, SceneImage, SceneMethod, Scored, Segment, Spatial, efficiency, reference, reference_at,
     render,
 };
-use ris_lab::core::sir::BLOCK;
 use ris_lab::core::warning::{AbsentReason, Warning};
 
 fn run(
@@ -51,47 +43,6 @@ fn render_in(
     seed: u64,
 ) -> SceneImage {
     render(scene, method, settings, goal, pixels, seed, &Control::new()).unwrap()
-}
-
-/// The pixels of an 8-pixel receiver that the unbiasedness checks look at.
-const SUBSET: [usize; 3] = [1, 4, 6];
-
-/// Pixel means of `SUBSET` within 5.5 s.e. of the reference (or exactly it where the
-/// sample variance is 0, as in an umbra).
-fn assert_unbiased(scene: &Scene, method: SceneMethod, m: u64, spp: u64, seed: u64) {
-    let img = run(scene, method, m, spp, 8, seed);
-    let reference = reference(scene, 8, &Control::new()).unwrap();
-    let scale = reference.iter().fold(0.0f64, |a, &b| a.max(b));
-    let mut worst = 0.0f64;
-    for i in SUBSET {
-        let (est, exact, se) = (img.radiance[i], reference[i], img.std_error[i]);
-        let d = (est - exact).abs();
-        assert!(
-            d <= 5.5 * se + 1e-12 * scale,
-            "{} {method} M={m} pixel {i}: {est} ± {se} vs exact {exact}",
-            scene.name
-        );
-        if se > 0.0 {
-            worst = worst.max(d / se);
-        }
-    }
-    println!("{} {method} M={m}: worst |z| = {worst:.2}", scene.name);
-}
-
-#[test]
-fn estimators_are_unbiased_on_penumbra() {
-    let s = Scene::builtin("penumbra").unwrap();
-    assert_unbiased(&s, SceneMethod::Is, 1, 8192, 11);
-    assert_unbiased(&s, SceneMethod::Ris, 8, 8192, 12);
-    assert_unbiased(&s, SceneMethod::StreamingRis, 8, 8192, 13);
-}
-
-#[test]
-fn estimators_are_unbiased_on_many_lights() {
-    let s = Scene::builtin("many-lights").unwrap();
-    assert_unbiased(&s, SceneMethod::Is, 1, 16384, 21);
-    assert_unbiased(&s, SceneMethod::Ris, 8, 8192, 22);
-    assert_unbiased(&s, SceneMethod::StreamingRis, 8, 8192, 23);
 }
 
 #[test]
@@ -354,68 +305,16 @@ fn render_for_uses_the_budget() {
         32,
         1,
     );
-    assert!(img.spp >= 2, "{}", img.spp);
-    assert!(img.seconds < 0.6, "{}", img.seconds);
+    // The first pass (one sample per pixel) always completes; a pass the budget would cut is
+    // dropped, so the rendering's seconds never exceed the budget. (How many passes fit
+    // depends on the machine: `ris-lab bench --scene` measures that.)
+    assert!(img.spp >= 1, "{}", img.spp);
+    assert!(img.seconds <= 0.2, "{}", img.seconds);
     assert_eq!(img.candidates, 4 * 32 * img.spp);
     let r = reference(&s, 32, &Control::new()).unwrap();
     let err = img.mse(&r).unwrap();
     assert!(err > 0.0);
     assert!(efficiency(err, img.seconds).unwrap().is_finite());
-}
-
-/// Calibration of the 5.5 s.e. threshold (run in release with `--ignored --nocapture`):
-/// z-scores of the unbiasedness checks over many seeds, against the normal tails.
-#[test]
-#[ignore = "slow calibration of the z-score tails over 300 seeds; run with --ignored"]
-fn unbiasedness_threshold_calibration() {
-    let seeds: u64 = std::env::var("SCENE_CALIBRATION_SEEDS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(300);
-    for name in ["penumbra", "many-lights"] {
-        let s = Scene::builtin(name).unwrap();
-        let reference = reference(&s, 8, &Control::new()).unwrap();
-        for (method, m) in [
-            (SceneMethod::Is, 1),
-            (SceneMethod::Ris, 8),
-            (SceneMethod::StreamingRis, 8),
-        ] {
-            let spp = if name == "many-lights" && method == SceneMethod::Is {
-                16384
-            } else {
-                8192
-            };
-            let mut zs = Vec::new();
-            for seed in 0..seeds {
-                let img = run(&s, method, m, spp, 8, 1_000_000 + seed);
-                for i in SUBSET {
-                    if img.std_error[i] > 0.0 {
-                        zs.push((img.radiance[i] - reference[i]) / img.std_error[i]);
-                    }
-                }
-            }
-            let n = zs.len() as f64;
-            let frac = |t: f64| zs.iter().filter(|z| z.abs() > t).count() as f64 / n;
-            let mean = zs.iter().sum::<f64>() / n;
-            let max = zs.iter().fold(0.0f64, |a, z| a.max(z.abs()));
-            println!(
-                "{name:<12} {method:<14} n = {n}: mean z {mean:+.3}, P(|z|>2) {:.4} (normal 0.0455), \
-                 P(|z|>3) {:.5} (0.0027), P(|z|>4) {:.6} (6.3e-5), max |z| {max:.2}",
-                frac(2.0),
-                frac(3.0),
-                frac(4.0)
-            );
-        }
-    }
-}
-
-/// Batch RIS with more candidates than a block selects within blocks and then among them
-/// (a reservoir over the blocks' sums): still unbiased. With n = 2048 and skewness ≤ 2 a
-/// pixel fails falsely with probability < 1e-7 (see the module's note on thresholds).
-#[test]
-fn ris_is_unbiased_with_more_candidates_than_a_block() {
-    let s = Scene::builtin("penumbra").unwrap();
-    assert_unbiased(&s, SceneMethod::Ris, 2 * BLOCK as u64 + 1, 2048, 77);
 }
 
 #[test]
@@ -492,58 +391,11 @@ fn an_overflowing_error_is_absent_with_a_warning() {
     );
 }
 
-/// The t statistic of ReSTIR's bias over `runs` independent renderings (spp frames of
-/// `pixels` pixels each): the mean over the runs of each image's mean signed error against
-/// the exact reference, over its standard error.
-///
-/// Threshold: each run's mean signed error averages `pixels` × `spp` correlated frame values,
-/// so it is close to normal; with 64 runs the statistic follows Student's t with 63 degrees of
-/// freedom, for which P(|t| > 6.5) ≈ 2e-8 (a normal tail would give 8e-11). Six unbiased
-/// configurations are checked, so the test fails falsely with probability < 1e-6. The biased
-/// mode (uniform weights with visibility reuse) is the wrong implementation the test must
-/// catch: there t ≈ −40 on penumbra and ≈ −90 on many-lights.
-fn restir_bias_t(scene: &Scene, c: Config, pixels: usize, spp: u64, seed: u64) -> f64 {
-    let reference = reference(scene, pixels, &Control::new()).unwrap();
-    let images = (0..64)
-        .map(|r| {
-            render_in(
-                scene,
-                c.method,
-                &c.settings,
-                Goal::Samples(spp),
-                pixels,
-                seed + 1000 * r,
-            )
-        })
-        .collect();
-    let s = Scored::of_runs(images, &reference).unwrap();
-    s.bias / s.bias_se.unwrap()
-}
-
-const RESTIR_T: f64 = 6.5;
-
-/// [`restir_bias_t`] within ±[`RESTIR_T`] for every configuration, 32 pixels and `frames`
-/// frames each, configuration k with its own seeds from `first_seed` + k.
-fn assert_restir_unbiased(configs: &[(&Scene, Config)], frames: u64, first_seed: u64) {
-    for (k, (scene, c)) in configs.iter().enumerate() {
-        let t = restir_bias_t(scene, *c, 32, frames, first_seed + k as u64);
-        let label = c.label();
-        eprintln!("{} with {label}: t = {t:.2}", scene.name);
-        assert!(t.abs() < RESTIR_T, "{} with {label}: t = {t}", scene.name);
-    }
-}
-
 /// A method rendering in frames and what it reads.
 #[derive(Debug, Clone, Copy)]
 struct Config {
     method: SceneMethod,
     settings: MethodSettings,
-}
-
-impl Config {
-    fn label(&self) -> String {
-        format!("{} {}", self.method, self.settings.label(self.method))
-    }
 }
 
 /// ReSTIR at M = 8 with these reuse settings (a confidence cap of 20 with temporal reuse).
@@ -595,35 +447,6 @@ fn guided(c: Config, bins: u32, defensive: f64) -> Config {
         SceneMethod::Guided
     };
     Config { method, settings }
-}
-
-#[test]
-fn restir_unbiased_modes_are_unbiased_and_uniform_weights_darken() {
-    let penumbra = Scene::builtin("penumbra").unwrap();
-    let many = Scene::builtin("many-lights").unwrap();
-    let unbiased = [
-        (
-            &penumbra,
-            reuse(Some((4, 16, 1)), false, true, Mis::Pairwise),
-        ),
-        (&penumbra, reuse(Some((3, 8, 2)), true, true, Mis::Balance)),
-        (
-            &penumbra,
-            reuse(Some((4, 8, 2)), true, false, Mis::Pairwise),
-        ),
-        (&many, reuse(Some((3, 8, 2)), true, true, Mis::Pairwise)),
-        (&many, reuse(Some((4, 16, 1)), false, true, Mis::Balance)),
-        (&many, reuse(None, true, true, Mis::Pairwise)),
-    ];
-    assert_restir_unbiased(&unbiased, 8, 7);
-    // Uniform (1/M) weights with visibility reuse count the confidence of occluded
-    // neighbours: the images come out darker, and the test sees it.
-    for scene in [&penumbra, &many] {
-        let r = reuse(Some((4, 16, 1)), false, true, Mis::Uniform);
-        let t = restir_bias_t(scene, r, 32, 8, 3);
-        eprintln!("{} with {}: t = {t:.2}", scene.name, r.label());
-        assert!(t < -RESTIR_T, "{} with {}: t = {t}", scene.name, r.label());
-    }
 }
 
 /// A ReSTIR image depends on the seed and the number of frames only: not on the threads,
@@ -687,68 +510,6 @@ fn frame_error_is_the_error_of_one_sample() {
     assert!(s.frame_mse > 50.0 * s.mse, "{} vs {}", s.frame_mse, s.mse);
 }
 
-/// The visibility cache changes which samples are drawn, not what they are worth: every
-/// unbiased setting stays unbiased with it, after enough frames for the cache to have
-/// learned (128 frames). Temporal reuse is the case to watch: its reservoirs carry samples
-/// whose own shadow rays taught the cache, so its MIS weights must not read the cache.
-/// Threshold as in [`restir_unbiased_modes_are_unbiased_and_uniform_weights_darken`]: four
-/// more configurations keep the chance of a false failure of both tests under 10⁻⁶.
-/// A wrong unbiased contribution weight (W = Σw / (M p̂) without the cache's estimate in
-/// p̂) fails here with t ≈ −163 on penumbra; MIS weights that read the cache under temporal
-/// reuse give t ≈ +5 on many-lights (against +1.2), a bias this test can only just see.
-#[test]
-fn restir_with_a_visibility_cache_is_unbiased() {
-    let penumbra = Scene::builtin("penumbra").unwrap();
-    let many = Scene::builtin("many-lights").unwrap();
-    let configs = [
-        (
-            &penumbra,
-            cached(reuse(None, false, false, Mis::Pairwise), 8),
-        ),
-        (
-            &penumbra,
-            cached(reuse(Some((3, 8, 2)), true, true, Mis::Balance), 8),
-        ),
-        (
-            &many,
-            cached(reuse(Some((2, 4, 1)), false, false, Mis::Pairwise), 4),
-        ),
-        (
-            &many,
-            cached(reuse(Some((2, 8, 1)), true, true, Mis::Pairwise), 4),
-        ),
-    ];
-    assert_restir_unbiased(&configs, 128, 70);
-}
-
-/// The cache's learned proposal draws the candidates, and the mixture's density weighs
-/// them: with it every unbiased setting stays unbiased (128 frames, the proposal rebuilt
-/// after frames 1, 2, 4, … 128). Threshold as above; four more configurations keep the
-/// chance of a false failure of the three tests under 10⁻⁶. A wrong density (the learned
-/// proposal's alone, without the power proposal's share) fails here with t ≈ −37 on
-/// penumbra; measured with the right one: t = 2.41, 1.08, 0.96, −1.28.
-#[test]
-fn restir_with_a_learned_proposal_is_unbiased() {
-    let penumbra = Scene::builtin("penumbra").unwrap();
-    let many = Scene::builtin("many-lights").unwrap();
-    let configs = [
-        (
-            &penumbra,
-            proposed(reuse(None, false, false, Mis::Pairwise), 8),
-        ),
-        (
-            &penumbra,
-            proposed(reuse(Some((3, 8, 2)), true, true, Mis::Balance), 8),
-        ),
-        (&many, proposed(reuse(None, false, false, Mis::Pairwise), 4)),
-        (
-            &many,
-            proposed(reuse(Some((2, 8, 1)), true, false, Mis::Pairwise), 4),
-        ),
-    ];
-    assert_restir_unbiased(&configs, 128, 90);
-}
-
 /// What the learned proposal is for: on many-lights, after 1024 frames of 4 candidates,
 /// the image's error with it is at most 0.7 of the error with the cache alone (measured
 /// 0.44). Against the exact reference; a proposal that learns nothing (the power
@@ -779,7 +540,7 @@ fn the_learned_proposal_lowers_the_error_at_equal_frames() {
 }
 
 /// What the cache is for: on penumbra (one light, one occluder edge) a pixel learns which
-/// part of the light it sees, and after 1024 frames its image's error is at most 0.6 of
+/// part of the light it sees, and after 1024 frames its image's error is at most 0.5 of
 /// that of the same rendering without the cache (measured 0.30 … 0.36 over three sets of
 /// seeds; 0.44 after 256 frames). Compared against the exact reference over the same
 /// frames, so a cache that learns nothing (a constant estimate: ratio 1) fails.

@@ -6,7 +6,7 @@ use rand::RngExt;
 use super::{Mis, Reuse, Spatial};
 use crate::core::error::Result;
 use crate::core::limits;
-use crate::core::sampling::ChunkRng;
+use crate::core::sampling::{ChunkRng, Total};
 use crate::core::scene::Scene;
 use crate::core::scene::geometry::Point;
 use crate::core::scene::guide::Guide;
@@ -155,7 +155,6 @@ impl Combiner<'_> {
         // Resampling weights w_q = m_q(y_q) T_i(y_q) W_q; an input without a sample (W = 0)
         // gives nothing, though its confidence and target still count in the others' m.
         let mut ws = [0.0f64; limits::REUSE_NEIGHBOURS.max as usize + 2];
-        let mut total = 0.0;
         for (qi, q) in inputs.iter().enumerate() {
             if !(q.r.ucw > 0.0) {
                 continue;
@@ -172,38 +171,28 @@ impl Combiner<'_> {
                 self.visibility(i, q.r.light, q.r.t)
             };
             ws[qi] = m * t_i * v * q.r.ucw;
-            total += ws[qi];
+            if !ws[qi].is_finite() {
+                return Err(self.p.overflow(i, self.x(i), ws[qi]));
+            }
         }
         let base = PixelReservoir {
             c: c_sum,
             ..inputs[0].r
         };
-        if !total.is_finite() {
-            return Err(self.p.overflow(i, self.x(i), total));
+        // The one weighted pick (lane sums: the same bits at every vector level).
+        let total = Total::of(&ws[..n]);
+        let sum = total.value();
+        if !sum.is_finite() {
+            return Err(self.p.overflow(i, self.x(i), sum));
         }
-        if !(total > 0.0) {
-            return Ok(PixelReservoir { ucw: 0.0, ..base });
-        }
-        let u = rng.random::<f64>() * total;
-        let mut acc = 0.0;
-        let mut pick = None;
-        for (qi, &w) in ws[..n].iter().enumerate() {
-            if w > 0.0 {
-                pick = Some(qi);
-                acc += w;
-                if u < acc {
-                    break;
-                }
-            }
-        }
-        let Some(qi) = pick else {
+        let Some(qi) = total.pick(&ws[..n], rng.random::<f64>()) else {
             return Ok(PixelReservoir { ucw: 0.0, ..base });
         };
         let q = &inputs[qi];
         // T_i(y) > 0 for the kept sample (its weight was positive), known without a new ray.
         let t = self.p.target(self.x(i), q.r.y, q.r.light) * self.visibility(i, q.r.light, q.r.t);
         Ok(PixelReservoir {
-            ucw: total / t,
+            ucw: sum / t,
             c: c_sum,
             ..q.r
         })
