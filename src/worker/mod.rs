@@ -560,6 +560,8 @@ mod tests {
         );
     }
 
+    /// Equal time, and the first rendering early: what is asserted is the work done before
+    /// each result (counts), never how many seconds it took (that is `ris-lab bench`'s).
     #[test]
     fn scene_job_equal_time_and_first_result_soon() {
         let mut w = Worker::new(Arc::new(|| {}));
@@ -571,10 +573,19 @@ mod tests {
         ));
         let results = w.wait(Duration::from_secs(60));
         assert!(results.last().is_some_and(|r| r.done));
-        // 256 pixels: the first pass (1 spp of IS) and the reference take milliseconds.
         println!("first scene result after {:.4} s", results[0].elapsed);
-        assert!(results[0].elapsed < 1.0, "{}", results[0].elapsed);
         let outs = scene_outputs(&results);
+        // The first rendering is sent after one pass of one sample per pixel of the first
+        // method, before any other method has run: the earliest result there can be.
+        assert_eq!(
+            outs[0].runs.len(),
+            1,
+            "first rendering: {} runs",
+            outs[0].runs.len()
+        );
+        assert_eq!(outs[0].runs[0].scored.image.method, Estimator::Is);
+        assert_eq!(outs[0].runs[0].scored.image.spp, 1);
+        assert!(!results[1].done);
         let last = outs[outs.len() - 1];
         assert_eq!(last.runs.len(), 2);
         for run in &last.runs {
@@ -584,12 +595,6 @@ mod tests {
                 run.scored.image.method,
                 run.scored.image.spp
             );
-            assert!(
-                run.scored.image.seconds < 0.5,
-                "{}: {}",
-                run.scored.image.method,
-                run.scored.image.seconds
-            );
             assert!(run.curve.len() >= 2);
             assert!(
                 run.curve
@@ -597,14 +602,20 @@ mod tests {
                     .all(|c| c.0 <= run.scored.image.seconds && c.1 > 0.0)
             );
         }
-        // A change of M reuses the cached reference: the first pass shows at once.
+        // A change of M reuses the cached reference (the same allocation, not a recomputed
+        // copy), so the next job's first rendering needs only its own first pass.
         w.submit(scene_job(vec![Estimator::Ris], 16, 1, Some(0.05)));
         let again = w.wait(Duration::from_secs(60));
         println!(
             "first result of the next job after {:.4} s",
             again[0].elapsed
         );
-        assert!(again[0].elapsed < 0.5, "{}", again[0].elapsed);
+        let next = scene_outputs(&again);
+        assert!(
+            Arc::ptr_eq(&next[0].reference, &last.reference),
+            "the reference was computed again"
+        );
+        assert_eq!(next[0].runs[0].scored.image.spp, 1);
     }
 
     #[test]
@@ -613,11 +624,10 @@ mod tests {
         w.submit(scene_job(vec![Estimator::Ris], 64, 1 << 20, None));
         std::thread::sleep(Duration::from_millis(50));
         w.cancel();
-        // The next job runs only once the long one (minutes) has stopped.
-        let t = Instant::now();
+        // The next job runs only once the long one (M = 64 at 2²⁰ spp: hours) has stopped,
+        // so its answer arriving at all shows the cancellation (the wait is a hang guard).
         w.submit(scene_job(vec![Estimator::Ris], 0, 4, None));
-        let r = w.wait(Duration::from_secs(20));
-        assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
+        let r = w.wait(Duration::from_secs(60));
         match r.last().map(|r| &r.output) {
             Some(Output::Error(msg)) => assert!(msg.contains("M"), "{msg}"),
             other => panic!("{other:?}"),

@@ -298,8 +298,20 @@ fn tradeoff_json_has_the_models_sweep_and_answers() {
         assert_eq!(p["m"], m);
         assert_eq!(p["estimator"], "ris");
     }
-    let measured = v["measured_optimal_m"].as_u64().unwrap();
-    assert!([1, 2, 4].contains(&measured), "{v}");
+    // The measured optimum is the swept M whose reported efficiency is the largest, and each
+    // efficiency is 1/(variance per sample · seconds per sample) of its own point (both read
+    // from the report: this holds whatever the timings were).
+    let efficiency = |p: &Value| {
+        let e = num(p, "efficiency");
+        let direct = 1.0 / (num(p, "variance_per_sample") * num(p, "seconds_per_sample"));
+        assert!((e - direct).abs() <= 1e-12 * direct, "{p}");
+        e
+    };
+    let best = sweep
+        .iter()
+        .max_by(|a, b| efficiency(a).total_cmp(&efficiency(b)))
+        .unwrap();
+    assert_eq!(v["measured_optimal_m"], best["m"], "{v}");
     let answers = v["answers"].as_array().unwrap();
     assert!(!answers.is_empty());
     for a in answers {
@@ -370,21 +382,24 @@ fn bad_tradeoff_inputs_exit_2_with_one_error_line() {
 // stability
 // ---------------------------------------------------------------------------------------------
 
+/// `ris-lab stability` runs every case of the library's list, in its order, and each passes.
 #[test]
 fn stability_json_exits_0() {
     let help = ok(&["--help"]);
-    if !help
-        .lines()
-        .any(|l| l.trim_start().starts_with("stability"))
-    {
-        eprintln!("skipped: the `stability` subcommand does not exist yet");
-        return;
-    }
+    assert!(
+        help.lines()
+            .any(|l| l.trim_start().starts_with("stability")),
+        "no `stability` subcommand in\n{help}"
+    );
     let v = json(&["stability", "--format", "json"]);
     let cases = v.as_array().expect("a JSON list of cases");
-    assert!(!cases.is_empty());
+    let names: Vec<&str> = cases.iter().filter_map(|c| c["name"].as_str()).collect();
+    assert_eq!(names, ris_lab::core::stability::names(), "{v}");
     for c in cases {
         assert_eq!(c["pass"], true, "{c}");
+        for key in ["expected", "observed"] {
+            assert!(c[key].as_str().is_some_and(|t| !t.is_empty()), "{c}");
+        }
     }
 }
 

@@ -12,7 +12,9 @@
 //!
 //! Each point samples for its `seconds_per_point` (the budget is strict: the sweep stops each
 //! point when its time is up) on a thread pool of its own, long enough that it has
-//! N ≥ `min_n` = 16 384 outputs (asserted; far more at small M). The
+//! N ≥ `min_n` = 16 384 outputs on this machine (far more at small M; not asserted, since N
+//! is what fits in the time: with fewer outputs every variance tolerance below widens by
+//! √(16 383/(N − 1)), keeping its number of σ, and the shortfall must be warned about). The
 //! contributions are bounded with excess kurtosis κ ≤ 0 (measured −0.74 … −0.02 at M = 1
 //! and 32 for these two presets), so a sample variance has a relative standard deviation of
 //! at most √((2 + κ)/(N − 1)) ≤ √(2/16 383) = 1.1 % (1.35 % even if κ were 1). Hence, over
@@ -44,6 +46,25 @@ use ris_lab::core::{Presets, Problem};
 const TOL_EXACT: f64 = 0.08;
 /// Relative tolerance of the fitted model against each measured variance (≥ 9 σ).
 const TOL_FIT: f64 = 0.10;
+/// N per point the two tolerances above are stated for (`TradeoffConfig::default().min_n`).
+const N_STATED: u64 = 16_384;
+
+/// How much wider the variance tolerances are for the fewest outputs any point of `t` got
+/// (at least 1): a sample variance's relative s.d. grows as 1/√(N − 1), so the tolerances keep
+/// their ≥ 7 σ at any N instead of assuming the N a fast machine reaches.
+fn tolerance_scale(t: &Tradeoff) -> f64 {
+    let fewest = t
+        .sweep
+        .iter()
+        .chain(&t.baselines)
+        .map(|p| p.n)
+        .min()
+        .unwrap_or(0);
+    ((N_STATED - 1) as f64 / (fewest.max(2) - 1) as f64)
+        .sqrt()
+        .max(1.0)
+}
+
 /// Standard errors allowed between a sweep estimate and the exact integral.
 const Z_ESTIMATE: f64 = 6.0;
 
@@ -148,7 +169,20 @@ fn check_structure(t: &Tradeoff, cfg: &TradeoffConfig) -> Check {
             p.m == m && p.estimator == cfg.estimator,
             "{p:?} for M = {m}"
         );
-        ensure!(p.n >= cfg.min_n, "M = {m}: N = {}", p.n);
+        // N is what fitted in the point's time, so it is not asserted (a slow or busy
+        // machine gets fewer outputs; the tolerances below widen with 1/√N instead). What
+        // must hold whatever the timings: fewer than `min_n` outputs is warned about.
+        ensure!(p.n >= 2, "M = {m}: N = {}", p.n);
+        let warned = t.warnings.iter().any(|w| {
+            matches!(w, Warning::FewOutputs { outputs, wanted, .. }
+                if *outputs == p.n && *wanted == cfg.min_n)
+        });
+        ensure!(
+            warned == (p.n < cfg.min_n),
+            "M = {m}: N = {} against min_n = {}, warned: {warned}",
+            p.n,
+            cfg.min_n
+        );
         ensure!(
             p.variance_per_sample > 0.0 && p.variance_per_sample.is_finite(),
             "{p:?}"
@@ -239,7 +273,7 @@ fn check_fit(t: &Tradeoff) -> Check {
             return Err("no variance model".into());
         };
         ensure!(
-            rel(model, p.variance_per_sample) < TOL_FIT,
+            rel(model, p.variance_per_sample) < TOL_FIT * tolerance_scale(t),
             "M = {}: model {model}, measured {}",
             p.m,
             p.variance_per_sample
@@ -359,6 +393,7 @@ fn check_against_exact(t: &Tradeoff, problem: &Problem) -> Check {
     let exact = problem.exact.unwrap();
     let (a, b) = exact_model(&ip, exact);
     let (_, _, fit_a, fit_b) = fitted(t)?;
+    let tol_exact = TOL_EXACT * tolerance_scale(t);
     println!("exact A = {a}, B = {b}; fitted A = {fit_a}, B = {fit_b}");
     for p in t.sweep.iter().chain(&t.baselines) {
         let z = (p.estimate - exact) / p.std_error;
@@ -373,7 +408,7 @@ fn check_against_exact(t: &Tradeoff, problem: &Problem) -> Check {
     for p in &t.sweep {
         let v = a + b / p.m as f64;
         ensure!(
-            rel(p.variance_per_sample, v) < TOL_EXACT,
+            rel(p.variance_per_sample, v) < tol_exact,
             "M = {}: measured {}, exact {v}",
             p.m,
             p.variance_per_sample
@@ -381,14 +416,17 @@ fn check_against_exact(t: &Tradeoff, problem: &Problem) -> Check {
     }
     // The IS baseline has V(1) too.
     let v_is = t.baselines[1].variance_per_sample;
-    ensure!(rel(v_is, a + b) < TOL_EXACT, "IS: {v_is}, exact {}", a + b);
+    ensure!(rel(v_is, a + b) < tol_exact, "IS: {v_is}, exact {}", a + b);
     // Fitted B against exact: B ≈ (V(1) − V(∞))·(M/(M−1)) is carried by the points with
     // 1/M ≥ 1/4, each within 8 % (≥ 7σ) of exact, so B within 25 % is safe even when the
     // error of V(1) is amplified by B < V(1). A (when not 0) is fixed by the large-M points:
     // within 8 % of A + B/256 of exact.
-    ensure!(rel(fit_b, b) < 0.25, "B = {fit_b}, exact {b}");
     ensure!(
-        (fit_a - a).abs() < TOL_EXACT * (a + b / 256.0),
+        rel(fit_b, b) < 0.25 * tolerance_scale(t),
+        "B = {fit_b}, exact {b}"
+    );
+    ensure!(
+        (fit_a - a).abs() < tol_exact * (a + b / 256.0),
         "A = {fit_a}, exact {a}"
     );
     Ok(())
@@ -417,11 +455,13 @@ fn x2sinx_tradeoff_is_consistent() {
         "A = {:?}",
         t.a
     );
-    // No support warnings (the cost fit may warn about T_y, which depends on timings).
+    // No support warnings (the cost fit may warn about T_y, and a slow machine about too few
+    // outputs, both of which depend on timings).
     assert!(
-        t.warnings
-            .iter()
-            .all(|w| matches!(w, Warning::ZeroOutputCost { .. } | Warning::NoisyTiming)),
+        t.warnings.iter().all(|w| matches!(
+            w,
+            Warning::ZeroOutputCost { .. } | Warning::NoisyTiming | Warning::FewOutputs { .. }
+        )),
         "{:?}",
         t.warnings
     );

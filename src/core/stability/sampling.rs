@@ -11,6 +11,7 @@ use crate::core::estimators::{Estimate, Estimator, IntegralProblem, estimate};
 use crate::core::function::Func;
 use crate::core::parallel::{Control, chunk_rng};
 use crate::core::proposal::Proposal;
+use crate::core::quadrature;
 use crate::core::sample::sample;
 use crate::core::sampling::Reservoir;
 use crate::core::sir::{Method, Scratch, Sir};
@@ -123,15 +124,38 @@ pub fn all_weights_zero(control: &Control) -> Case {
 // ---------------------------------------------------------------------------------------------
 
 /// Streaming RIS with a million candidates per output and four outputs.
+///
+/// Judged against the exact standard deviation, not the reported one: from N = 4 outputs
+/// the reported s.e. is a 3-degree-of-freedom estimate (P(|t₃| > 5) = 1.5 %), which is why a
+/// sound check cannot use it. Here f = g, so each output's estimate is (1/M)Σw, a mean of
+/// M = 10⁶ independent weights w = g/p, and the estimate over N outputs has the exact
+/// variance Var_p(w)/(M·N) with Var_p(w) = ∫g²/p − (∫g)² (quadrature, independent of the
+/// sampler). A mean of 4·10⁶ bounded weights is normal to far better than needed, so
+/// |z| < `Z_MAX` = 5 fails a correct sampler with probability 5.7·10⁻⁷. The exact relative
+/// s.d. is 2.4·10⁻⁴, so a bias of 1 % (≈ 41 s.d.) or anything above 7.3 s.d. = 0.18 % (the
+/// 99 %-power point, 5 + 2.33 s.d.) fails. Measured with `SEED`: z = +0.16 (exact s.d.
+/// 3.78·10⁻⁴); an estimator 1 % high (the estimate times 1.01, applied by hand) gives
+/// z = +42.2. The escape hatch this replaces (`within 5 reported s.e. || relative error <
+/// 1e-2`) passed that 1 % bias.
 pub fn m_1e6(control: &Control) -> Case {
     let (m, n) = (1_000_000, 4);
     let exact = 1.0 + 3.0 * std::f64::consts::PI / 16.0;
     let expected = format!(
-        "egsr2005-fig1, streaming RIS, M = 10^6, N = 4: finite and within 5 s.e. (or relative \
-         1e-2) of 1 + 3π/16 = {exact:.7}"
+        "egsr2005-fig1, streaming RIS, M = 10^6, N = 4: finite and within {Z_MAX} exact standard \
+         deviations √(Var_p(g/p)/(M·N)) of 1 + 3π/16 = {exact:.7}"
     );
     let body = || {
         let (problem, _) = preset_problem("egsr2005-fig1")?;
+        let (a, b) = (problem.domain.a(), problem.domain.b());
+        let g = &problem.target;
+        let g2_over_p = quadrature::integrate(
+            |x| g.eval(x).powi(2) / problem.proposal.pdf(x),
+            a,
+            b,
+            4096,
+            8,
+        );
+        let sd = ((g2_over_p - exact * exact) / (m * n) as f64).sqrt();
         let r = estimate(
             &problem.integral_problem(),
             Estimator::StreamingRis,
@@ -140,13 +164,13 @@ pub fn m_1e6(control: &Control) -> Case {
             SEED,
             control,
         )?;
-        let rel = relative_error(r.estimate, exact);
-        let pass = r.estimate.is_finite()
-            && (within_se(r.estimate, r.std_error, exact, Z_MAX) || rel < 1e-2);
+        let z = (r.estimate - exact) / sd;
+        let pass = r.estimate.is_finite() && sd > 0.0 && z.abs() < Z_MAX;
         Ok((
             format!(
-                "{}, relative error {rel:.2e}, {} candidates in {:.3} s",
+                "{}; exact s.d. {sd:.3e} (relative {:.2e}), z = {z:+.2}; {} candidates in {:.3} s",
                 show(&r, exact),
+                sd / exact,
                 m * n,
                 r.seconds
             ),
@@ -166,11 +190,17 @@ pub fn huge_tiny_weights(control: &Control) -> Case {
     let exact = 0.5 * 1e300 + 0.5 * 1e-300;
     let big_value = f64::MAX / 4.0;
     let big_exact = 0.5 * big_value;
+    // f = g, so an RIS estimate is the mean of M·N weights g/p, which are (up to 1e-300)
+    // 2c or 0 with probability ½ each (c = 1e300 or f64::MAX/4): mean c, coefficient of
+    // variation 1, so the estimate's exact relative s.d. is 1/√(M·N) = 1.25·10⁻³, and
+    // `Z_MAX` of them (6.25·10⁻³) fails a correct sampler with probability 5.7·10⁻⁷.
+    let rel_tol = Z_MAX / ((m * n) as f64).sqrt();
     let expected = format!(
-        "g = f = 1e300 on [0, 0.5), 1e-300 on [0.5, 1], uniform, M = 64: every SIR output < 0.5; \
-         RIS ≈ 5e299 (relative 1e-2), finite. With f64::MAX/4 on [0, 0.5): Σw overflows \
-         (Reservoir::weight_sum = ∞) but selection still lands < 0.5, mean_weight is finite and \
-         RIS ≈ f64::MAX/8 = {big_exact:.4e} (relative 1e-2)"
+        "g = f = 1e300 on [0, 0.5), 1e-300 on [0.5, 1], uniform, M = 64, N = 10^4: every SIR \
+         output < 0.5; RIS ≈ 5e299 within {Z_MAX} exact s.d. (relative {rel_tol:.2e}), finite. \
+         With f64::MAX/4 on [0, 0.5): Σw overflows (Reservoir::weight_sum = ∞) but selection \
+         still lands < 0.5, mean_weight is finite and RIS ≈ f64::MAX/8 = {big_exact:.4e} \
+         (relative {rel_tol:.2e})"
     );
     let body = || {
         let d = Domain::new(0.0, 1.0)?;
@@ -218,7 +248,7 @@ pub fn huge_tiny_weights(control: &Control) -> Case {
             for e in [Estimator::Ris, Estimator::StreamingRis] {
                 let r = estimate(&ip, e, m, n, SEED, control)?;
                 let rel = relative_error(r.estimate, exact);
-                pass &= r.estimate.is_finite() && rel < 1e-2;
+                pass &= r.estimate.is_finite() && rel < rel_tol;
                 line.push_str(&format!(
                     "; {} {:.4e} (rel {rel:.1e}, s.e. {:.2e})",
                     e.name(),
