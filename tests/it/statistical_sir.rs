@@ -1,29 +1,68 @@
 //! Statistical tests of SIR output against the exact finite-M density.
 //!
-//! Every test uses fixed seeds, so it is deterministic; the thresholds are chosen so that a
-//! correct implementation would fail with probability below 10⁻⁶ per `#[test]` if the seeds
-//! were drawn at random: each individual check rejects at p < α = 10⁻⁷ (chi-square quantile
-//! χ²_{dof}(1 − 10⁻⁷), or |z| > 5.3 for binomial z-tests, two-sided p ≈ 1.2·10⁻⁷), and no
-//! `#[test]` makes more than 6 checks that a correct sampler could fail by chance (≤ 6·10⁻⁷
-//! per test; 39 such checks in the file, ≈ 4·10⁻⁶ for the whole file).
+//! # What "1 % wrong" means, and what the tests detect
 //!
-//! Chi-square cells are the bins of the histogram `sample()` returns, plus one cell for null
-//! samples when their probability is positive (above 10⁻⁹; below that it is quadrature
-//! round-off and null samples must not occur at all); bin probabilities are the exact
-//! density's bin averages times the bin width. Cells with expected count below 5 are merged
-//! with their neighbours; cells of probability zero are dropped (and any sample in one is a
-//! rejection).
+//! A sampler is *1 % wrong* when its output density is q = p_M·(1 + 0.01) on the lower half
+//! of p_M's mass and p_M·(1 − 0.01) on the upper half (a relative error of 1 % everywhere,
+//! of the lowest frequency). Its CDF is off by δ = 0.005 at the median. The main test of
+//! each case is a Kolmogorov–Smirnov test against the exact CDF (the exact density's bin
+//! integrals on `KS_BINS` = 240 bins, summed; the null-sample cell, when its probability is
+//! positive, after the last bin): D = max_k |F_N(e_k) − F(e_k)| over the bin edges e_k.
 //!
-//! Power (χ² noncentrality λ = N Σ (p_i − q_i)²/q_i at N = 2·10⁵, 40–48 bins): p_M vs p_{M+1}
-//! gives λ ≈ 2·10³ at M = 2, 340–590 at M = 3, 13–54 at M = 7; a shift that changes the output
-//! density at least as much as going from 3 to 4 candidates is detected with certainty.
+//! * **False failures.** Under a correct sampler, P(√N·D > c) ≤ 2 exp(−2c²) for every N
+//!   (the Dvoretzky–Kiefer–Wolfowitz inequality with Massart's 1990 constant; D over bin
+//!   edges is at most the continuous statistic, and a CDF with jumps only makes it smaller).
+//!   At α = `ALPHA` = 10⁻⁸ this gives c = √(ln(2/α)/2) = 3.091.
+//! * **Power.** If sup|F_q − F_p| = δ at an edge t, then F_N(t) is a binomial proportion
+//!   with s.d. ≤ 0.5/√N, so P(reject) ≥ Φ(2(δ√N − c)). At N = `N_KS` = 1.6·10⁶ the test
+//!   detects with probability ≥ 0.99 every output distribution whose CDF is off by
+//!   δ₉₉ = (c + 1.163)/√N = 3.36·10⁻³ somewhere: the ±ε step above for ε ≥ 0.67 %. The 1 %
+//!   step (δ = 0.005) is detected with probability ≥ Φ(6.5) = 1 − 5·10⁻¹¹.
+//! * **Shown.** Each KS check is repeated, in the same test, on a deliberately 1 %-wrong
+//!   sampler: the core's own outputs, each output in the upper half of the cells dropped with
+//!   probability 1 − (1 − ε′)/(1 + ε) (binomial thinning of the cell counts, fixed seed), whose
+//!   output density is exactly the 1 % wrong q above (ε = 0.01, ε′ = ε·P(A)/(1 − P(A)) with
+//!   A the cells below the edge nearest the median). That arm must reject; the power bound
+//!   Φ(2(δ√N′ − c)) ≥ 1 − 10⁻⁹ is asserted with it, so the arm itself fails falsely with
+//!   probability < 10⁻⁹. `a_target_two_percent_high_on_half_the_outputs_is_rejected` adds
+//!   a realistic 1 % bug: the core run on a target 2 % too high on one half of the outputs
+//!   (weights × 1.02 there, output density ≈ ±1 %), with its exact law from ExactDensity.
+//!   Measured values are printed (`--no-capture`) and quoted in each test's doc comment.
+//!   The same reach also separates p_7 from p_8 (CDF distance 5.9·10⁻³), which the χ² at
+//!   N = 2·10⁵ could not.
+//!
+//! The χ² test on the bins merged to 40–48 cells is kept beside the KS (it sees errors that
+//! oscillate faster than the CDF shows); for the 1 % step at N = 1.6·10⁶ its noncentrality is
+//! λ = N·ε² = 160 against a critical value of 110 (39 dof) or 123 (47 dof): with the normal
+//! approximation of the noncentral χ² it detects the step with probability ≥ 0.99 from
+//! ε ≈ 0.93 % on, but this is not asserted (the KS is the stated test). Tests at
+//! N = `N_GOF` = 2·10⁵ (the merge, batch against streaming, large M, the wrong selectors)
+//! keep their χ²; their power is stated in their doc comments.
+//!
+//! # False-failure budget (seeds drawn at random; the fixed seeds make each run the same)
+//!
+//! Every check rejects a correct sampler with probability ≤ α = 10⁻⁸ (χ² quantile
+//! χ²_dof(1 − 10⁻⁸), KS as above, |z| > `Z_CRIT` = 5.73 for binomial z-tests), except the
+//! block test at M = 10⁶ (|z| < 5.73 on N = 200 outputs: the exact binomial tail is
+//! ≤ 1.7·10⁻⁸ for its spike probability in [0.6, 0.66]) and the
+//! 10⁹-candidate test (|z| < 6, 2·10⁻⁹ each); each must-reject KS arm is asserted to have
+//! power ≥ 1 − 10⁻⁹. `false_failure_budget_is_below_1e_6` counts the checks (83 at 10⁻⁸,
+//! 35 arms) and asserts the union bound, ≈ 9·10⁻⁷, below 10⁻⁶. (Before the KS tests the
+//! file made 39 checks at 10⁻⁷, ≈ 4·10⁻⁶.)
+//!
+//! Chi-square cells are the bins of the histogram `sample()` returns (merged), plus one cell
+//! for null samples when their probability is positive (above 10⁻⁹; below that it is
+//! quadrature round-off and null samples must not occur at all); bin probabilities are the
+//! exact density's bin averages times the bin width. Cells with expected count below 5 are
+//! merged with their neighbours; cells of probability zero are dropped (and any sample in one
+//! is a rejection).
 
 use rand::RngExt;
 use ris_lab::core::density::{ExactDensity, Histogram, NormalizedTarget, total_variation};
 use ris_lab::core::parallel::{Control, run_chunks};
 use ris_lab::core::sample::{SampleConfig, SampleResult, sample};
 use ris_lab::core::sir::Method;
-use ris_lab::core::{Presets, Problem, ProblemSpec};
+use ris_lab::core::{Func, Presets, Problem, ProblemSpec};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
 
 // ---------------------------------------------------------------------------------------------
@@ -31,10 +70,10 @@ use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
 // ---------------------------------------------------------------------------------------------
 
 /// Per-check significance level: a correct sampler is rejected with probability α.
-const ALPHA: f64 = 1e-7;
+const ALPHA: f64 = 1e-8;
 
-/// |z| above which a binomial proportion is rejected (two-sided p = 1.16·10⁻⁷).
-const Z_CRIT: f64 = 5.3;
+/// |z| above which a binomial proportion is rejected (two-sided p = 1.0·10⁻⁸).
+const Z_CRIT: f64 = 5.73;
 
 /// Minimum expected count per chi-square cell (smaller cells are merged).
 const MIN_EXPECTED: f64 = 5.0;
@@ -42,8 +81,165 @@ const MIN_EXPECTED: f64 = 5.0;
 /// Null-sample probabilities below this are quadrature round-off, taken as zero.
 const NULL_ROUNDOFF: f64 = 1e-9;
 
-/// Outputs per goodness-of-fit run.
+/// Outputs per χ² run of the tests that are not KS tests.
 const N_GOF: u64 = 200_000;
+
+/// Outputs per KS run: δ√N − c ≥ 3.2 for the 1 % step (δ = 0.005), see the module notes.
+const N_KS: u64 = 1_600_000;
+
+/// Bins of the KS runs: 5 × 48, 6 × 40 and 12 × 20, so the χ² bins are whole groups of them.
+const KS_BINS: usize = 240;
+
+/// The relative density error of the deliberately wrong samplers.
+const ONE_PERCENT: f64 = 0.01;
+
+/// Power every must-reject KS arm is asserted to have: it fails by chance with probability
+/// ≤ 10⁻⁹.
+const ARM_POWER: f64 = 1.0 - 1e-9;
+
+/// KS critical value of √N·D at α (DKW–Massart: P(√N·D > c) ≤ 2 exp(−2c²)).
+fn ks_c() -> f64 {
+    ((2.0 / ALPHA).ln() / 2.0).sqrt()
+}
+
+/// Lower bound on the KS test's power against a distribution whose CDF is off by `delta`
+/// at a bin edge, with `n` outputs: Φ(2(δ√N − c)) (the binomial proportion at that edge has
+/// s.d. ≤ 0.5/√N).
+fn ks_power(delta: f64, n: u64) -> f64 {
+    let z = 2.0 * (delta * (n as f64).sqrt() - ks_c());
+    Normal::new(0.0, 1.0).unwrap().cdf(z)
+}
+
+/// The CDF error the KS test detects with probability ≥ 0.99 at `n` outputs.
+fn ks_delta_99(n: u64) -> f64 {
+    (ks_c() + 2.326_347_874 / 2.0) / (n as f64).sqrt()
+}
+
+/// A Kolmogorov–Smirnov test of binned counts against cell probabilities.
+#[derive(Debug, Clone, Copy)]
+struct Ks {
+    /// max_k |F_N(e_k) − F(e_k)| over the cell boundaries.
+    d: f64,
+    n: u64,
+    /// A count in a cell of probability zero (an outright rejection).
+    impossible: bool,
+}
+
+impl Ks {
+    fn new(observed: &[u64], probs: &[f64]) -> Ks {
+        assert_eq!(observed.len(), probs.len());
+        let total: f64 = probs.iter().sum();
+        assert!(
+            (total - 1.0).abs() < 1e-6,
+            "cell probabilities sum to {total}, not 1"
+        );
+        let n: u64 = observed.iter().sum();
+        let (mut f_n, mut f, mut d) = (0u64, 0.0, 0.0f64);
+        let mut impossible = false;
+        for (&o, &p) in observed.iter().zip(probs) {
+            impossible |= p <= 0.0 && o > 0;
+            f_n += o;
+            f += p;
+            d = d.max((f_n as f64 / n as f64 - f).abs());
+        }
+        Ks { d, n, impossible }
+    }
+
+    fn scaled(&self) -> f64 {
+        self.d * (self.n as f64).sqrt()
+    }
+
+    fn rejects(&self) -> bool {
+        self.impossible || !(self.scaled() <= ks_c())
+    }
+}
+
+impl std::fmt::Display for Ks {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "KS √N·D = {:.3} (D = {:.2e}, N = {}; critical {:.3} at α = {ALPHA:e})",
+            self.scaled(),
+            self.d,
+            self.n,
+            ks_c()
+        )
+    }
+}
+
+/// A deliberately 1 % wrong sampler made from a correct one's cell counts: A = the cells
+/// below the boundary nearest the median of `probs`; each output outside A is dropped with
+/// probability 1 − (1 − ε′)/(1 + ε) (ε = 1 %, ε′ = ε·P(A)/(1 − P(A))), so the survivors have
+/// exactly the density p·(1 + ε) on A and p·(1 − ε′) elsewhere. Returns the thinned counts
+/// and the wrong distribution's CDF error at that boundary, δ = ε·P(A).
+fn one_percent_wrong(counts: &[u64], probs: &[f64], seed: u64) -> (Vec<u64>, f64) {
+    use rand::SeedableRng;
+    use rand_distr::{Binomial, Distribution};
+    let mut cum = 0.0;
+    let (mut split, mut p_a, mut best) = (0, 0.0, f64::INFINITY);
+    for (k, p) in probs.iter().enumerate() {
+        cum += p;
+        if (cum - 0.5).abs() < best {
+            (split, p_a, best) = (k + 1, cum, (cum - 0.5).abs());
+        }
+    }
+    let eps_out = ONE_PERCENT * p_a / (1.0 - p_a);
+    let keep = (1.0 - eps_out) / (1.0 + ONE_PERCENT);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let thinned = counts
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| {
+            if k < split || c == 0 {
+                c
+            } else {
+                Binomial::new(c, keep).unwrap().sample(&mut rng)
+            }
+        })
+        .collect();
+    (thinned, ONE_PERCENT * p_a)
+}
+
+/// The KS test of `counts` against `probs`, and of the 1 %-wrong sampler made from them;
+/// asserts that the first passes, that the arm's power bound is ≥ `ARM_POWER` and that the
+/// arm is rejected.
+fn ks_with_wrong_arm(what: &str, counts: &[u64], probs: &[f64], seed: u64) -> Ks {
+    let t = Ks::new(counts, probs);
+    let (thinned, delta) = one_percent_wrong(counts, probs, seed ^ 0x5eed);
+    let wrong = Ks::new(&thinned, probs);
+    let power = ks_power(delta, wrong.n);
+    eprintln!(
+        "{what}: {t}; 1 % wrong (δ = {delta:.4}, power ≥ 1 − {:.1e}): {wrong}",
+        1.0 - power
+    );
+    assert!(!t.rejects(), "{what}: output does not fit: {t}");
+    assert!(power >= ARM_POWER, "{what}: the 1 % arm has power {power}");
+    assert!(
+        wrong.rejects(),
+        "{what}: the 1 % wrong sampler was not caught: {wrong}"
+    );
+    t
+}
+
+/// Sums each group of `k` consecutive cells (a trailing null cell, beyond `bins · k`, is kept).
+fn coarsen(cells: &[u64], bins: usize, k: usize) -> Vec<u64> {
+    let mut out: Vec<u64> = cells[..bins * k]
+        .chunks(k)
+        .map(|c| c.iter().sum())
+        .collect();
+    out.extend_from_slice(&cells[bins * k..]);
+    out
+}
+
+/// As [`coarsen`], for cell probabilities.
+fn coarsen_probs(probs: &[f64], bins: usize, k: usize) -> Vec<f64> {
+    let mut out: Vec<f64> = probs[..bins * k]
+        .chunks(k)
+        .map(|c| c.iter().sum())
+        .collect();
+    out.extend_from_slice(&probs[bins * k..]);
+    out
+}
 
 /// The outcome of a chi-square test.
 #[derive(Debug, Clone, Copy)]
@@ -226,19 +422,19 @@ fn run(problem: &Problem, m: u64, n: u64, seed: u64, method: Method, bins: usize
     sample(problem, &config, &Control::new(), |_| {}).unwrap()
 }
 
-/// Samples with the core and tests the histogram against the exact finite-M density.
-fn gof_exact(
-    problem: &Problem,
-    m: u64,
-    n: u64,
-    seed: u64,
-    method: Method,
-    bins: usize,
-) -> ChiSquare {
-    let probs = exact_cells(problem, m, bins);
-    let r = run(problem, m, n, seed, method, bins);
-    let obs = result_cells(&r, probs.len() > bins);
-    chi_square_gof(&obs, &probs)
+/// Samples N = `N_KS` outputs with the core on `KS_BINS` bins and tests them against the
+/// exact finite-M density: the KS test with its 1 %-wrong arm ([`ks_with_wrong_arm`]), and
+/// the χ² on the bins merged into `bins` (2 checks at α, 1 arm).
+fn gof_exact(problem: &Problem, m: u64, seed: u64, method: Method, bins: usize) -> (Ks, ChiSquare) {
+    let probs = exact_cells(problem, m, KS_BINS);
+    let r = run(problem, m, N_KS, seed, method, KS_BINS);
+    let obs = result_cells(&r, probs.len() > KS_BINS);
+    let what = format!("{method:?} M={m}");
+    let ks = ks_with_wrong_arm(&what, &obs, &probs, seed);
+    let k = KS_BINS / bins;
+    let chi2 = chi_square_gof(&coarsen(&obs, bins, k), &coarsen_probs(&probs, bins, k));
+    eprintln!("{what}: {chi2}");
+    (ks, chi2)
 }
 
 /// The paper's Figure 1: g = cos θ + sin⁴ 6θ on [0, π/2], uniform proposal.
@@ -290,53 +486,62 @@ const GAUSS_BINS: usize = 40;
 // 1. Goodness of fit against the exact finite-M density
 // ---------------------------------------------------------------------------------------------
 
-/// Checks M ∈ {1, 2, 8, 32} (4 checks, each rejecting at p < 10⁻⁷).
+/// Checks M ∈ {1, 2, 8, 32}: per M a KS test (N = 1.6·10⁶, 240 bins) and a χ² test on
+/// `bins` merged bins, each rejecting a correct sampler with probability ≤ 10⁻⁸, and the KS
+/// test's 1 %-wrong arm, which must reject (8 checks, 4 arms).
 fn gof_all_m(problem: &Problem, method: Method, bins: usize, seed: u64) {
     for (i, m) in [1u64, 2, 8, 32].into_iter().enumerate() {
-        let t = gof_exact(problem, m, N_GOF, seed + i as u64, method, bins);
-        eprintln!("{method:?} M={m}: {t}");
+        let (_, chi2) = gof_exact(problem, m, seed + i as u64, method, bins);
         assert!(
-            !t.rejects(),
-            "{method:?}, M = {m}: output does not fit p_M: {t}"
+            !chi2.rejects(),
+            "{method:?}, M = {m}: output does not fit p_M: {chi2}"
         );
     }
 }
 
-/// egsr2005-fig1, batch: χ² of N = 2·10⁵ outputs (48 bins) against p_M, M ∈ {1, 2, 8, 32};
-/// each rejects at p < 10⁻⁷.
+/// egsr2005-fig1, batch, M ∈ {1, 2, 8, 32}: KS of N = 1.6·10⁶ outputs against the exact
+/// CDF, which detects a CDF error of 3.36·10⁻³ (a ±0.67 % density step at the median) with
+/// probability ≥ 0.99, and χ² on 48 bins; each rejects a correct sampler with probability
+/// ≤ 10⁻⁸. Shown to reject the 1 %-wrong sampler (thinned core outputs, module notes) at every
+/// M: √N·D = 6.73, 6.54, 6.76, 5.73 (M = 1, 2, 8, 32; the correct sampler 0.60, 0.72, 0.98, 0.91)
+/// against the critical 3.091 (the correct sampler's values in the same line of output).
 #[test]
 fn gof_fig1_batch() {
     gof_all_m(&fig1(), Method::Batch, FIG1_BINS, 1000);
 }
 
-/// As `gof_fig1_batch`, with the streaming (reservoir) form.
+/// As `gof_fig1_batch`, with the streaming (reservoir) form. 1 %-wrong arm:
+/// 6.93, 6.25, 5.87, 6.11 (M = 1, 2, 8, 32; the correct sampler 1.00, 0.43, 0.69, 1.06).
 #[test]
 fn gof_fig1_streaming() {
     gof_all_m(&fig1(), Method::Streaming, FIG1_BINS, 2000);
 }
 
-/// Gaussian proposal, batch: χ² of N = 2·10⁵ outputs (40 bins) against p_M,
-/// M ∈ {1, 2, 8, 32}; each rejects at p < 10⁻⁷.
+/// Gaussian proposal, batch: as `gof_fig1_batch` (χ² on 40 bins). 1 %-wrong arm:
+/// 6.15, 6.71, 6.79, 6.08 (M = 1, 2, 8, 32; the correct sampler 0.66, 1.09, 0.90, 0.80).
 #[test]
 fn gof_gauss_batch() {
     gof_all_m(&gauss(), Method::Batch, GAUSS_BINS, 3000);
 }
 
-/// As `gof_gauss_batch`, with the streaming (reservoir) form.
+/// As `gof_gauss_batch`, with the streaming (reservoir) form. 1 %-wrong arm:
+/// 5.91, 6.73, 6.20, 7.03 (M = 1, 2, 8, 32; the correct sampler 0.70, 1.24, 0.67, 0.94).
 #[test]
 fn gof_gauss_streaming() {
     gof_all_m(&gauss(), Method::Streaming, GAUSS_BINS, 4000);
 }
 
-/// A mixture proposal (balance-heuristic weights g / Σ cᵢpᵢ), batch: χ² of N = 2·10⁵ outputs
-/// (40 bins) against p_M, M ∈ {1, 2, 8, 32}; each rejects at p < 10⁻⁷. Weighting by one
-/// component's pdf instead fails (`a_mixture_weighted_by_one_component_is_rejected`).
+/// A mixture proposal (balance-heuristic weights g / Σ cᵢpᵢ), batch: as `gof_fig1_batch`
+/// (χ² on 40 bins). Weighting by one component's pdf instead fails
+/// (`a_mixture_weighted_by_one_component_is_rejected`). 1 %-wrong arm: 6.57, 5.92, 6.11, 6.55 (M =
+/// 1, 2, 8, 32; the correct sampler 0.78, 0.68, 0.64, 0.80).
 #[test]
 fn gof_mixture_batch() {
     gof_all_m(&mixture(), Method::Batch, GAUSS_BINS, 5000);
 }
 
-/// As `gof_mixture_batch`, with the streaming (reservoir) form.
+/// As `gof_mixture_batch`, with the streaming (reservoir) form. 1 %-wrong arm:
+/// 5.93, 6.20, 5.89, 5.67 (M = 1, 2, 8, 32; the correct sampler 0.95, 0.80, 0.70, 0.90).
 #[test]
 fn gof_mixture_streaming() {
     gof_all_m(&mixture(), Method::Streaming, GAUSS_BINS, 6000);
@@ -434,7 +639,10 @@ fn merged_outputs(problem: &Problem, half: u64, n: u64, seed: u64, fair: bool) -
 
 /// Merging two reservoirs of 4 candidates is one reservoir over the 8 concatenated
 /// candidates: N = 2·10⁵ merged outputs on egsr2005-fig1 fit the exact p_8 (χ², 48 bins,
-/// rejects at p < 10⁻⁷), while the merge that ignores the inputs' weight sums is rejected.
+/// rejects a correct merge with probability ≤ 10⁻⁸), while the merge that ignores the inputs'
+/// weight sums is rejected. Power: the χ² detects the 1 % step of the module notes only from
+/// ε ≈ 2.6 % on (λ = Nε² ≈ 136 needed on 47 dof, normal approximation of the noncentral χ²);
+/// 1 % would need N ≈ 1.4·10⁶ merged outputs (≈ 7 s of this single-threaded loop).
 #[test]
 fn merged_reservoirs_are_one_reservoir_over_both_streams() {
     let problem = fig1();
@@ -461,8 +669,10 @@ fn merged_reservoirs_are_one_reservoir_over_both_streams() {
 // ---------------------------------------------------------------------------------------------
 
 /// Two-sample χ² homogeneity test of batch vs streaming histograms (N = 2·10⁵ each, different
-/// seeds so the samples are independent) at M = 8, on both problems; each rejects at
-/// p < 10⁻⁷ (2 checks).
+/// seeds so the samples are independent) at M = 8, on both problems; each rejects equal
+/// distributions with probability ≤ 10⁻⁸ (2 checks). Power: a ±ε step between the two
+/// forms from ε ≈ 3.7 % (two samples of 2·10⁵ are one of 10⁵ against a known law); the
+/// 1 %-level claim is each form's KS against the exact density (`gof_*`).
 #[test]
 fn batch_and_streaming_agree() {
     for (name, problem, bins) in [("fig1", fig1(), FIG1_BINS), ("gauss", gauss(), GAUSS_BINS)] {
@@ -502,16 +712,24 @@ fn proposal_cells(name: &str, problem: &Problem, bins: usize) -> Vec<f64> {
     }
 }
 
-/// With one candidate the output is the proposal: χ² of N = 2·10⁵ outputs against p's own
-/// bin probabilities (from its CDF, not from the core), both problems, both methods; each
-/// rejects at p < 10⁻⁷ (4 checks).
+/// With one candidate the output is the proposal: N = 1.6·10⁶ outputs against p's own CDF
+/// (uniform bins for fig1, the normal CDF renormalised to the truncation for gauss; not the
+/// core's), both problems, both methods: KS (detects a CDF error of 3.36·10⁻³ with
+/// probability ≥ 0.99) and χ² on 48 / 40 merged bins, each rejecting a correct sampler with
+/// probability ≤ 10⁻⁸ (8 checks), and the KS's 1 %-wrong arm rejected at each (4 arms;
+/// measured: √N·D = 6.02, 6.43, 6.05, 6.40 on the arm (fig1 batch, streaming, gauss batch,
+/// streaming), 0.80, 1.04, 0.80, 1.02 on the core).
 #[test]
 fn m1_reproduces_proposal() {
     for (name, problem, bins) in [("fig1", fig1(), FIG1_BINS), ("gauss", gauss(), GAUSS_BINS)] {
-        let probs = proposal_cells(name, &problem, bins);
+        let probs = proposal_cells(name, &problem, KS_BINS);
         for (i, method) in [Method::Batch, Method::Streaming].into_iter().enumerate() {
-            let r = run(&problem, 1, N_GOF, 6000 + i as u64, method, bins);
-            let t = chi_square_gof(&result_cells(&r, false), &probs);
+            let seed = 6000 + i as u64;
+            let r = run(&problem, 1, N_KS, seed, method, KS_BINS);
+            let obs = result_cells(&r, false);
+            ks_with_wrong_arm(&format!("{name} {method:?} M=1 vs p"), &obs, &probs, seed);
+            let k = KS_BINS / bins;
+            let t = chi_square_gof(&coarsen(&obs, bins, k), &coarsen_probs(&probs, bins, k));
             eprintln!("{name} {method:?} M=1 vs p: {t}");
             assert!(
                 !t.rejects(),
@@ -526,7 +744,9 @@ fn m1_reproduces_proposal() {
 // ---------------------------------------------------------------------------------------------
 
 /// At M = 1000 the exact density is within total variation 10⁻³ of g/∫g (both problems),
-/// and N = 10⁵ fig1 outputs (batch) fit the bins of g/∫g (χ², rejecting at p < 10⁻⁷).
+/// and N = 10⁵ fig1 outputs (batch) fit the bins of g/∫g (χ², rejecting at ≤ 10⁻⁸; power:
+/// the ±ε step from ε ≈ 3.7 %, and see below for why no N here could do better against
+/// g/∫g itself).
 ///
 /// Why N = 10⁵ cannot tell p_1000 from g/∫g: the bin probabilities differ by at most
 /// 2·TV ≲ 2·10⁻³ in total, so the expected counts move by ~TV·N while their noise is ~√N;
@@ -684,10 +904,10 @@ fn mirror_sample(
 }
 
 /// Power: on the Gaussian-proposal problem at M = 8, N = 2·10⁵, the goodness-of-fit test of
-/// section 1 must REJECT (p < 10⁻⁷) each wrong selector (a)–(d) while accepting (at the same
-/// α) the core `sample()` in both forms and the correct mirror, all with the same seed, M,
-/// N and bins; and (e) a sampler drawing M − 1 candidates is rejected against p_M at M = 3
-/// (3 checks that must pass at p ≥ 10⁻⁷, 5 that must reject at p < 10⁻⁷). The correct
+/// section 1's χ² must REJECT (α = 10⁻⁸) each wrong selector (a)–(d) while accepting (at the
+/// same α) the core `sample()` in both forms and the correct mirror, all with the same seed,
+/// M, N and bins; and (e) a sampler drawing M − 1 candidates is rejected against p_M at M = 3
+/// (3 checks that must pass, 5 that must reject, by margins of hundreds of σ). The correct
 /// mirror consumes the streams exactly as the core's batch form does, so (with the current
 /// core) it reproduces the core's histogram: the wrong mirrors differ from the core only by
 /// their bug.
@@ -749,9 +969,98 @@ fn wrong_selectors_are_rejected() {
     assert!(t.rejects(), "M − 1 candidates at M = 3 not caught: {t}");
 }
 
+/// Cumulative sums of cell probabilities (the CDF at the cell boundaries).
+fn cdf(probs: &[f64]) -> Vec<f64> {
+    probs
+        .iter()
+        .scan(0.0, |acc, p| {
+            *acc += p;
+            Some(*acc)
+        })
+        .collect()
+}
+
+/// The largest CDF difference of two sets of cell probabilities.
+fn cdf_distance(p: &[f64], q: &[f64]) -> f64 {
+    cdf(p)
+        .iter()
+        .zip(cdf(q))
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+}
+
+/// A realistic 1 % bug, and the KS test's reach in candidates. The core itself, run on a
+/// target 2 % too high below the median y½ of p_32 (g′ = 1.02·g there: every weight in that
+/// half × 1.02), gauss problem, M = 32, N = 1.6·10⁶, batch. Its exact output law is
+/// ExactDensity(g′, p, 32), so its CDF error δ against p_32 and the KS power are computed,
+/// not guessed: δ = 0.00470 (the output density ≈ ±1 % on the two halves), power
+/// ≥ 1 − 5.4·10⁻⁹ (asserted ≥ 1 − 10⁻⁸); √N·D = 6.12 against p_32 (rejected;
+/// critical 3.091) and 0.91 against its own law (accepted: 1 check at α = 10⁻⁸, which
+/// shows the mutation is the one described).
+///
+/// Also printed: the CDF distance of p_{M−1} from p_M, i.e. whether one candidate too few is
+/// within the KS test's 99 % reach δ₉₉ = 3.36·10⁻³ (it is at M = 8: distance 5.86·10⁻³ of p_7 from
+/// p_8, detected with certainty; it is not at M = 32: 4.7·10⁻⁴ of p_31 from p_32).
+#[test]
+fn a_target_two_percent_high_on_half_the_outputs_is_rejected() {
+    const M: u64 = 32;
+    let problem = gauss();
+    let probs = exact_cells(&problem, M, KS_BINS);
+    let (a, b) = (problem.domain.a(), problem.domain.b());
+    let split = cdf(&probs).iter().position(|&f| f >= 0.5).unwrap();
+    let y_half = a + (b - a) * split as f64 / KS_BINS as f64;
+    let g = problem.target.clone();
+    let high = Func::from_fn("g, × 1.02 below the median of p_32", move |x| {
+        if x < y_half {
+            1.02 * g.eval(x)
+        } else {
+            g.eval(x)
+        }
+    });
+    let wrong = Problem {
+        domain: problem.domain,
+        target: high.clone(),
+        integrand: high,
+        proposal: problem.proposal.clone(),
+        exact: None,
+    };
+    let q = exact_cells(&wrong, M, KS_BINS);
+    let delta = cdf_distance(&probs, &q);
+    let power = ks_power(delta, N_KS);
+    let r = run(&wrong, M, N_KS, 8300, Method::Batch, KS_BINS);
+    let obs = result_cells(&r, false);
+    let (against_p, own) = (Ks::new(&obs, &probs), Ks::new(&obs, &q));
+    eprintln!(
+        "weights × 1.02 below y½ = {y_half:.4}: δ = {delta:.5}, power ≥ 1 − {:.1e}; \
+         vs p_32: {against_p}; vs its own law: {own}",
+        1.0 - power
+    );
+    for m in [8u64, 32] {
+        let d = cdf_distance(
+            &exact_cells(&problem, m - 1, KS_BINS),
+            &exact_cells(&problem, m, KS_BINS),
+        );
+        eprintln!(
+            "M − 1 = {} for M = {m}: CDF distance {d:.2e} (δ₉₉ = {:.2e}), power ≥ {:.3}",
+            m - 1,
+            ks_delta_99(N_KS),
+            ks_power(d, N_KS)
+        );
+    }
+    assert!(
+        !own.rejects(),
+        "the mutated sampler does not fit its own law: {own}"
+    );
+    assert!(power >= 1.0 - 1e-8, "power {power} against the 2 % target");
+    assert!(
+        against_p.rejects(),
+        "weights × 1.02 on half the outputs not caught: {against_p}"
+    );
+}
+
 /// Forgetting to divide by p is harmless when p is uniform (fig1), and the test knows it:
-/// the `NoDivideByP` mirror passes there (1 check at p < 10⁻⁷), while the off-by-one and
-/// stale-sum selectors are still rejected (p < 10⁻⁷) at M = 8.
+/// the `NoDivideByP` mirror passes there (1 check at α = 10⁻⁸), while the off-by-one and
+/// stale-sum selectors are still rejected at M = 8.
 #[test]
 fn no_divide_by_p_is_harmless_for_uniform_p() {
     const M: u64 = 8;
@@ -781,10 +1090,15 @@ fn no_divide_by_p_is_harmless_for_uniform_p() {
 // 6. Mass: null samples
 // ---------------------------------------------------------------------------------------------
 
-/// g = max(x − 0.5, 0) on [0, 1], uniform p, M ∈ {1, 2, 4}, N = 2·10⁵: the exact null
+/// g = max(x − 0.5, 0) on [0, 1], uniform p, M ∈ {1, 2, 4}, N = 1.6·10⁶: the exact null
 /// probability is 2^−M (to 10⁻⁹); the observed null fraction passes a binomial z-test at
-/// |z| < 5.3 (p ≈ 1.2·10⁻⁷); and the histogram with the null cell fits p_M (χ², p < 10⁻⁷),
-/// with no sample where g = 0 (6 checks per method).
+/// |z| < 5.73 (p = 10⁻⁸; it detects a relative error of the null probability of
+/// (5.73 + 2.33)/√(N·2^−M/(1 − 2^−M)) with probability ≥ 0.99: 0.66 % at M = 1, 1.1 % at
+/// M = 2, 2.5 % at M = 4; the KS test sees the same error as a CDF error at b); the KS test
+/// (null cell last) and the χ² on 20 merged bins with the null cell fit p_M (≤ 10⁻⁸ each),
+/// with the KS's 1 %-wrong arm rejected (√N·D = 6.26, 6.86, 5.41 batch and 6.04, 6.87, 6.32
+/// streaming at M = 1, 2, 4 against 3.091; the core 0.42, 0.62, 1.40 and 0.99, 0.84, 0.85); no
+/// sample where g = 0 (9 checks, 3 arms per method).
 fn null_mass(method: Method, seed: u64) {
     let problem = half_zero();
     let bins = 20;
@@ -798,7 +1112,7 @@ fn null_mass(method: Method, seed: u64) {
         );
         assert!((exact.mass() - (1.0 - want)).abs() < 1e-9);
 
-        let r = run(&problem, m, N_GOF, seed + i as u64, method, bins);
+        let r = run(&problem, m, N_KS, seed + i as u64, method, KS_BINS);
         let z = binomial_z(r.null_samples, r.n_done, p_null);
         eprintln!(
             "{method:?} M={m}: null fraction {:.5} vs {p_null:.5}, z = {z:.2}",
@@ -811,10 +1125,18 @@ fn null_mass(method: Method, seed: u64) {
 
         let obs = result_cells(&r, true);
         assert!(
-            obs[..bins / 2].iter().all(|&c| c == 0),
-            "samples where g = 0: {obs:?}"
+            obs[..KS_BINS / 2].iter().all(|&c| c == 0),
+            "samples where g = 0"
         );
-        let t = chi_square_gof(&obs, &exact_cells(&problem, m, bins));
+        let probs = exact_cells(&problem, m, KS_BINS);
+        ks_with_wrong_arm(
+            &format!("{method:?} M={m} with null cell"),
+            &obs,
+            &probs,
+            seed,
+        );
+        let k = KS_BINS / bins;
+        let t = chi_square_gof(&coarsen(&obs, bins, k), &coarsen_probs(&probs, bins, k));
         eprintln!("{method:?} M={m} with null cell: {t}");
         assert!(
             !t.rejects(),
@@ -860,6 +1182,74 @@ fn helpers_behave() {
     let h = chi_square_homogeneity(&[10, 20, 30], &[10, 20, 30]);
     assert!(h.stat.abs() < 1e-12 && h.dof == 2);
     assert!((binomial_z(50, 100, 0.5)).abs() < 1e-12);
+    // KS: the critical value is the DKW–Massart quantile, 2·exp(−2c²) = α.
+    assert!((2.0 * (-2.0 * ks_c().powi(2)).exp() / ALPHA - 1.0).abs() < 1e-9);
+    assert!((ks_c() - 3.0905).abs() < 1e-3);
+    let t = Ks::new(&[25, 25, 50], &[0.25, 0.25, 0.5]);
+    assert!(t.d.abs() < 1e-15 && !t.rejects(), "{t}");
+    assert!(Ks::new(&[10, 10, 1], &[0.5, 0.5, 0.0]).rejects());
+    // |F_N − F| is largest after the second cell: 0.6 − 0.5.
+    assert!((Ks::new(&[30, 30, 40], &[0.25, 0.25, 0.5]).d - 0.1).abs() < 1e-12);
+    // The 1 % step at N_KS: δ√N − c ≥ 3 (the arms' power), and δ₉₉ ≤ 0.005·0.7.
+    assert!(0.005 * (0.995 * N_KS as f64).sqrt() - ks_c() > 3.2);
+    assert!(ks_delta_99(N_KS) < 0.0034);
+    assert!((ks_power(ks_delta_99(N_KS), N_KS) - 0.99).abs() < 1e-9);
+    // The thinned sampler: all of A kept, the rest thinned to (1 − ε′)/(1 + ε).
+    let (thin, delta) = one_percent_wrong(&[500_000, 500_000], &[0.5, 0.5], 1);
+    assert_eq!(thin[0], 500_000);
+    let keep = 0.99 / 1.01;
+    let z = (thin[1] as f64 - 500_000.0 * keep) / (500_000.0 * keep * (1.0 - keep)).sqrt();
+    assert!(
+        z.abs() < Z_CRIT && (delta - 0.005).abs() < 1e-15,
+        "{thin:?}, z = {z}"
+    );
+    assert_eq!(coarsen(&[1, 2, 3, 4, 9], 2, 2), vec![3, 7, 9]);
+}
+
+/// The file's false-failure probability for a correct implementation, seeds drawn at random
+/// (union bound over every check that a correct sampler could fail by chance):
+/// * at α = 10⁻⁸: 6 `gof_*` × 4 M × (KS, χ²) = 48; `m1_reproduces_proposal` 4 × 2 = 8;
+///   `null_mass_*` 2 × 3 M × (z, KS, χ²) = 18; merge 1; batch vs streaming 2; large M 1;
+///   wrong selectors 3 (core × 2, correct mirror); no-divide-by-p 1; the 2 % target's own
+///   law 1: 83 checks;
+/// * the block test at M = 10⁶: |z| < 5.73 on N = 200, whose exact binomial tail is summed
+///   here for spike probabilities across [0.6, 0.66] (the range that test asserts); the two
+///   10⁹-candidate means, |z| < 6: 2 · 2·10⁻⁹;
+/// * the 34 must-reject KS arms of [`ks_with_wrong_arm`] (6 × 4 + 4 + 6), each asserted to
+///   have power ≥ 1 − 10⁻⁹, and the 2 % target's arm (≥ 1 − 10⁻⁸). The χ² must-reject arms
+///   reject by hundreds of σ (λ in the thousands): negligible.
+///
+/// Total ≈ 9·10⁻⁷ < 10⁻⁶ (printed).
+#[test]
+fn false_failure_budget_is_below_1e_6() {
+    use statrs::distribution::{Binomial, Discrete};
+    let at_alpha = (48 + 8 + 18 + 1 + 2 + 1 + 3 + 1 + 1) as f64 * ALPHA;
+    let normal = Normal::new(0.0, 1.0).unwrap();
+    let n = 200u64;
+    let blocks = (0..=60)
+        .map(|i| {
+            let p = 0.6 + 0.001 * i as f64;
+            let (mean, sd) = (n as f64 * p, (n as f64 * p * (1.0 - p)).sqrt());
+            let b = Binomial::new(p, n).unwrap();
+            (0..=n)
+                .filter(|&k| (k as f64 - mean).abs() >= Z_CRIT * sd)
+                .map(|k| b.pmf(k))
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max);
+    let huge_m = 2.0 * 2.0 * normal.sf(6.0);
+    let arms = 34.0 * (1.0 - ARM_POWER) + 1e-8;
+    let total = at_alpha + blocks + huge_m + arms;
+    println!(
+        "at α: {at_alpha:.2e}, blocks {blocks:.2e}, M = 10⁹ {huge_m:.2e}, arms {arms:.2e}: \
+         total {total:.2e}"
+    );
+    assert!(blocks < 2e-8, "{blocks:e}");
+    assert!(total < 1e-6, "{total:e}");
+    assert!(
+        (2.0 * normal.sf(Z_CRIT) / ALPHA - 1.0).abs() < 0.05,
+        "Z_CRIT"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -908,7 +1298,10 @@ fn spike_count(
 }
 
 /// M = 10⁶, N = 200 (977 blocks per output): the fraction of outputs in the spike against
-/// the exact density's, a binomial z-test at |z| < 5.3 (p ≈ 10⁻⁷). Teeth: the same test
+/// the exact density's, a binomial z-test at |z| < 5.73 (exact binomial tail ≤ 1.7·10⁻⁸).
+/// Power: only a spike probability off by ≥ 8.06 s.d. = 0.27 (of ≈ 0.63) is detected with
+/// probability ≥ 0.99 at N = 200 (each output costs 10⁶ candidates); the bugs it is for are
+/// gross: a block chosen uniformly puts 1/977 of the outputs there. Teeth: the same test
 /// rejects a selector that picks a block uniformly instead of by its weight sum (it puts
 /// 1/977 of the outputs there), and one that keeps only the first block.
 #[test]
