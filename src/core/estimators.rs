@@ -671,6 +671,22 @@ mod tests {
         estimate(p, e, m, n, seed, &Control::new()).unwrap()
     }
 
+    // The statistical checks of this module (fixed seeds; the rates are for random ones):
+    // each accepts |estimate − exact| < `Z` s.e., two-sided p = 2·10⁻⁹ per check under
+    // normality (N ≥ 3000 means of bounded contributions; the skew correction at 6σ is
+    // below 2×), 11 such checks: ≤ 5·10⁻⁸ for the file. A check detects a bias of
+    // (`Z` + 2.33) s.e. with probability ≥ 0.99; each test's doc says what that is for it.
+    // The 1 %-level claim for every estimator is tests/it/integration_stats.rs; here
+    // `classic_problem_all_estimators` reaches it for IS and both RIS forms.
+
+    /// |z| bound of the checks.
+    const Z: f64 = 6.0;
+
+    /// Whether `r` is within `Z` of its s.e. of `exact`.
+    fn within(r: &Estimate, exact: f64) -> bool {
+        (r.estimate - exact).abs() < Z * r.std_error
+    }
+
     #[test]
     fn names_round_trip() {
         for e in Estimator::ALL {
@@ -686,8 +702,16 @@ mod tests {
         ));
     }
 
+    /// Every estimator on x2sinx, N = 3·10⁵, M = 8: within 6 s.e. of 4 sin 2 − 2 cos 2 − 2.
+    /// Reach (bias detected with probability ≥ 0.99, 8.33 s.e.): IS 0.66 % of the integral,
+    /// batch and streaming RIS 0.47 %, uniform sampling 1.5 % (its contributions vary most;
+    /// see integration_stats.rs for 0.73 %). Shown: for IS and both RIS forms the estimate
+    /// and s.e. × 1.01 and × 0.99 (an estimator 1 % off) are rejected, with 1 % of the
+    /// integral asserted ≥ 11.6 s.e. so that they cannot pass by chance (measured: 1 % is
+    /// 12.7 s.e. for IS, 17.7 for both RIS forms; z of the arms ±12.2 … ±19.6).
     #[test]
     fn classic_problem_all_estimators() {
+        const N: u64 = 300_000;
         let p = classic();
         let exact = exact_classic();
         assert!((exact - 2.469_483_4).abs() < 1e-6);
@@ -697,46 +721,67 @@ mod tests {
             support_warnings(&p)
         );
         for e in Estimator::ALL {
-            let r = run(&p, e, 8, 20_000, 42);
-            assert!(
-                (r.estimate - exact).abs() < 5.0 * r.std_error,
-                "{e}: {} ± {}",
-                r.estimate,
-                r.std_error
+            let r = run(&p, e, 8, N, 42);
+            println!(
+                "{e}: z = {:+.2}, 1 % = {:.1} s.e.",
+                (r.estimate - exact) / r.std_error,
+                0.01 * exact / r.std_error
             );
+            assert!(within(&r, exact), "{e}: {} ± {}", r.estimate, r.std_error);
+            if e != Estimator::Uniform {
+                assert!(0.01 * exact >= (Z + 5.61) * r.std_error, "{e}: {r:?}");
+                for f in [1.01, 0.99] {
+                    let wrong = Estimate {
+                        estimate: r.estimate * f,
+                        std_error: r.std_error * f,
+                        ..r.clone()
+                    };
+                    println!(
+                        "{e} × {f}: z = {:+.2}",
+                        (wrong.estimate - exact) / wrong.std_error
+                    );
+                    assert!(!within(&wrong, exact), "{e} × {f} passes");
+                }
+            }
             assert!(r.std_error > 0.0);
-            assert_eq!(r.n, 20_000);
+            assert_eq!(r.n, N);
             assert_eq!(r.m, if e.resampling().is_some() { 8 } else { 1 });
             assert!(r.warnings.is_empty(), "{e}: {:?}", r.warnings);
         }
     }
 
+    /// RIS with M = 1 is IS bit for bit; streaming RIS with M = 1 (other random numbers)
+    /// agrees with IS within 6 s.e. of the difference, N = 3·10⁴ each: reach 8.33 s.e. of
+    /// the difference, 2.9 % of the integral.
     #[test]
     fn ris_with_one_candidate_is_importance_sampling() {
         let p = classic();
-        let is = run(&p, Estimator::Is, 1, 20_000, 7);
-        let ris = run(&p, Estimator::Ris, 1, 20_000, 7);
+        let is = run(&p, Estimator::Is, 1, 30_000, 7);
+        let ris = run(&p, Estimator::Ris, 1, 30_000, 7);
         assert_eq!(is.estimate.to_bits(), ris.estimate.to_bits());
         assert_eq!(is.variance.to_bits(), ris.variance.to_bits());
         assert_eq!(ris.null_samples, 0);
         // Streaming with M = 1 uses other random numbers: agreement in distribution only.
-        let st = run(&p, Estimator::StreamingRis, 1, 20_000, 7);
+        let st = run(&p, Estimator::StreamingRis, 1, 30_000, 7);
         let se = (is.std_error.powi(2) + st.std_error.powi(2)).sqrt();
-        assert!((st.estimate - is.estimate).abs() < 5.0 * se);
+        assert!((st.estimate - is.estimate).abs() < Z * se);
     }
 
+    /// RIS at M = 32 has a lower variance than IS (exactly 0.46 of it; the sample variances
+    /// at N = 3·10⁴ have relative s.d. below 1 %), and its estimate is within 6 s.e. (reach
+    /// 8.33 s.e. = 1.4 % of the integral).
     #[test]
     fn ris_reduces_variance() {
         let p = classic();
-        let is = run(&p, Estimator::Is, 1, 20_000, 3);
-        let ris = run(&p, Estimator::Ris, 32, 20_000, 3);
+        let is = run(&p, Estimator::Is, 1, 30_000, 3);
+        let ris = run(&p, Estimator::Ris, 32, 30_000, 3);
         assert!(
             ris.variance < is.variance,
             "{} vs {}",
             ris.variance,
             is.variance
         );
-        assert!((ris.estimate - exact_classic()).abs() < 5.0 * ris.std_error);
+        assert!(within(&ris, exact_classic()));
     }
 
     #[test]
@@ -758,6 +803,9 @@ mod tests {
         }
     }
 
+    /// A proposal on [0, 1] of [0, 2] is warned about, and IS then estimates ∫_0^1 f (within
+    /// 6 s.e. at N = 3000: reach 8.33 s.e. = 16 % of ∫_0^1 f, ample for a warning test whose
+    /// wrong answer, ∫_0^2 f, is 11 times as large).
     #[test]
     fn partial_proposal_warns() {
         let d = Domain::new(0.0, 2.0).unwrap();
@@ -769,14 +817,19 @@ mod tests {
         let w = support_warnings(&p);
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(w[0].to_string().contains("[1.0000, 2.0000]"), "{w:?}");
-        let is = run(&p, Estimator::Is, 1, 2000, 1);
+        let is = run(&p, Estimator::Is, 1, 3000, 1);
         assert_eq!(is.warnings, w);
         let ris = run(&p, Estimator::Ris, 4, 2000, 1);
         assert_eq!(ris.warnings, w);
         assert!(run(&p, Estimator::Uniform, 1, 2000, 1).warnings.is_empty());
         // The biased estimate is ∫_0^1 f.
         let exact01 = 2.0 * 1f64.sin() + 1f64.cos() - 2.0;
-        assert!((is.estimate - exact01).abs() < 5.0 * is.std_error);
+        println!(
+            "∫_0^1 f: z = {:+.2}, s.e. {:.2e}",
+            (is.estimate - exact01) / is.std_error,
+            is.std_error
+        );
+        assert!(within(&is, exact01));
     }
 
     /// A Gaussian on one of two peaks never sees the other (half of ∫f, p's mass there
@@ -857,6 +910,8 @@ mod tests {
         assert!(support_warnings(&q).is_empty());
     }
 
+    /// f = x − 1 on [0, 2], g = |f| + 0.1, uniform: every estimator within 6 s.e. of 0 at
+    /// N = 1.2·10⁴ (reach 8.33 s.e. = 0.078–0.088, i.e. 8–9 % of ∫|f| = 1).
     #[test]
     fn signed_integrand() {
         let d = Domain::new(0.0, 2.0).unwrap();
@@ -867,13 +922,13 @@ mod tests {
         );
         assert!(support_warnings(&p).is_empty());
         for e in Estimator::ALL {
-            let r = run(&p, e, 8, 8000, 5);
-            assert!(
-                r.estimate.abs() < 5.0 * r.std_error,
-                "{e}: {} ± {}",
-                r.estimate,
-                r.std_error
+            let r = run(&p, e, 8, 12_000, 5);
+            println!(
+                "{e}: z = {:+.2}, reach {:.2e}",
+                r.estimate / r.std_error,
+                8.33 * r.std_error
             );
+            assert!(within(&r, 0.0), "{e}: {} ± {}", r.estimate, r.std_error);
         }
     }
 

@@ -44,7 +44,36 @@
 //! * The RIS-versus-IS variance test and the teeth tests are deterministic with margins of
 //!   dozens of standard deviations (see each).
 //!
-//! Total ≈ 6·10⁻⁷ < 10⁻⁶.
+//! * The signed integrand runs K = `K_SIGNED` = 1600 seeds (see Power): (a) gains
+//!   4 · 400 estimates (≈ 4·10⁻⁸ more, its IS dominating), (c)'s window is safer still.
+//! * The 1 % arms of (b) (below): 24 must-reject checks, each with a margin asserted
+//!   ≥ `Z_POOLED` + 5.61 pooled s.e., so each fails by chance with probability ≤ 10⁻⁸
+//!   (≤ 2.4·10⁻⁷ in all; in fact ≈ 6·10⁻⁹, only the signed integrand's margins, 12.0–12.9,
+//!   being near the bound); the M = 100 off-by-one arm likewise.
+//!
+//! Total ≈ 6.4·10⁻⁷ + 2.5·10⁻⁷ < 10⁻⁶ (≈ 6.5·10⁻⁷ with the arms' actual margins).
+//!
+//! # Power: a bias of 1 % of the integral
+//!
+//! Check (b) detects a bias b with probability ≥ 0.99 when |b| ≥ (`Z_POOLED` + 2.33) pooled
+//! s.e. ([`bias_99`]); `check_case` prints that reach as a fraction of |I| and asserts, for IS
+//! and both RIS forms, that 1 % of |I| is at least `Z_POOLED` + 5.61 = 11.6 pooled s.e., i.e.
+//! detected with probability ≥ 1 − 10⁻⁸. Measured 99 % reaches (fraction of |I|):
+//!
+//! | integrand | uniform | IS | RIS | streaming RIS |
+//! |---|---|---|---|---|
+//! | x2sinx | 0.73 % | 0.33 % | 0.22 % | 0.22 % |
+//! | egsr2005-fig1 | 0.36 % | 0.36 % | 0.064 % | 0.064 % |
+//! | two-peaks-mixture | 1.17 % | 0.11 % | 0.019 % | 0.019 % |
+//! | signed (K = 1600) | 0.82 % | 0.69 % | 0.65 % | 0.65 % |
+//!
+//! Uniform sampling is the baseline, not a claim of the library: on the mixture its reach is
+//! 1.17 %, and 1 % would need K·N ≈ 1.6·10⁶ there (≈ 60 s more of this, its slowest case).
+//!
+//! Shown, inside each test: the same K runs from an estimator 1 % wrong (every estimate and
+//! s.e. × 1.01, and × 0.99: a normalisation off by 1 %, [`scaled`]) must be rejected by (b);
+//! the pooled z of those arms is quoted in each test's doc comment. `checks_reject_wrong_ris`
+//! adds a realistic 1 % bug: batch RIS normalised by 1/(M + 1) at M = 100 (exactly 1 % low).
 //!
 //! # Teeth
 //!
@@ -68,6 +97,10 @@ use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 /// Seeds per (estimator, integrand).
 const K: u64 = 1200;
+/// Seeds for the signed integrand: its integral (0.20) is smaller than ∫|f| (0.27), so
+/// a bias of 1 % of it needs K·N = 1.6·10⁶ contributions to stand ≥ 11.6 pooled s.e. out
+/// (at K = 1200 it is 10.4 for IS and 11.2 for RIS).
+const K_SIGNED: u64 = 1600;
 /// Outputs per estimate.
 const N: u64 = 1000;
 /// Candidates per output for RIS.
@@ -305,13 +338,53 @@ fn library_runs(problem: &IntegralProblem, e: Estimator, k: u64) -> Vec<Run> {
     over_seeds(k, |seed| (&library_run(problem, e, M, N, seed)).into())
 }
 
-/// Runs every estimator on `case` and asserts all checks.
-fn check_case(case: &Case) {
+/// (b)'s reach: the bias the pooled check detects with probability ≥ 0.99,
+/// (`Z_POOLED` + 2.326) pooled standard errors.
+fn bias_99(runs: &[Run]) -> f64 {
+    let k = runs.len() as f64;
+    (Z_POOLED + 2.326_347_874) * runs.iter().map(|r| r.std_error.powi(2)).sum::<f64>().sqrt() / k
+}
+
+/// The same runs from an estimator 1 % wrong: every estimate and its s.e. times 1 + `rel`
+/// (a normalisation constant off by 1 %, the bias 1 % of the integral).
+fn scaled(runs: &[Run], rel: f64) -> Vec<Run> {
+    runs.iter()
+        .map(|r| Run {
+            estimate: r.estimate * (1.0 + rel),
+            std_error: r.std_error * (1.0 + rel),
+        })
+        .collect()
+}
+
+/// Runs every estimator on `case` and asserts all checks; for IS and both RIS forms also
+/// that the pooled check (b) detects a bias of 1 % of the integral with probability
+/// ≥ 1 − 10⁻⁸ (so that the arm below cannot fail by chance either: the 1 % must be
+/// ≥ `Z_POOLED` + 5.61 pooled s.e.), and that the estimator 1 % high and 1 % low
+/// ([`scaled`]) is rejected by it (the arm).
+fn check_case(case: &Case, k: u64) {
     let mut report = Vec::new();
     let mut failed = false;
     for e in Estimator::ALL {
-        let runs = library_runs(&case.problem, e, K);
+        let runs = library_runs(&case.problem, e, k);
         let v = Verdict::of(&runs, case.exact);
+        let reach = bias_99(&runs) / case.exact.abs();
+        let (high, low) = (
+            Verdict::of(&scaled(&runs, 0.01), case.exact),
+            Verdict::of(&scaled(&runs, -0.01), case.exact),
+        );
+        let pooled_se = bias_99(&runs) / (Z_POOLED + 2.326_347_874);
+        let margin = 0.01 * case.exact.abs() / pooled_se;
+        report.push(format!(
+            "{:<14} 99 % reach {:.3} % of |I|; 1 % = {margin:.1} pooled se; 1 % high: pooled z \
+             {:+.2}, 1 % low: {:+.2}",
+            e.name(),
+            100.0 * reach,
+            high.pooled_z,
+            low.pooled_z
+        ));
+        if e != Estimator::Uniform {
+            failed |= margin < Z_POOLED + 5.612 || high.pooled_ok() || low.pooled_ok();
+        }
         report.push(format!(
             "{:<14} max|z| {:.2}  pooled z {:+.2}  S²/se² {:.3} (p = {:.2e})  [{}{}{}{}]",
             e.name(),
@@ -331,27 +404,36 @@ fn check_case(case: &Case) {
     assert!(!failed, "{}: checks failed:\n{report}", case.name);
 }
 
+/// x2sinx: 1 % arms (pooled z, high / low): IS +25.1 / −25.8, RIS +37.1 / −37.7, streaming
+/// RIS +37.3 / −37.4, against ±6 (the correct estimators: −0.09, +0.10, +0.32).
 #[test]
 fn x2sinx_unbiased_with_honest_errors() {
-    check_case(&x2sinx());
+    check_case(&x2sinx(), K);
 }
 
+/// egsr2005-fig1: 1 % arms (pooled z, high / low): IS +23.2 / −22.9, RIS +128 / −133,
+/// streaming RIS +129 / −132, against ±6 (the correct estimators: +0.35, −1.01, −0.06).
 #[test]
 fn egsr2005_fig1_unbiased_with_honest_errors() {
-    check_case(&fig1());
+    check_case(&fig1(), K);
 }
 
 /// g = sin¹⁶(2πx) + 0.01 on [0, 1] from `mix:` two Gaussians and a uniform: 12870/65536 + 0.01.
+/// 1 % arms (pooled z, high / low): IS +76.3 / −75.1, RIS +423 / −433, streaming RIS +424 /
+/// −432, against ±6 (the correct estimators: +1.36, −0.69, +0.16).
 #[test]
 fn mixture_proposal_unbiased_with_honest_errors() {
     let c = preset_case("two-peaks-mixture");
     assert!((c.exact - (12870.0 / 65536.0 + 0.01)).abs() < 1e-15);
-    check_case(&c);
+    check_case(&c, K);
 }
 
+/// The signed integrand, K = 1600: 1 % arms (pooled z, high / low): IS +12.8 / −11.3, RIS
+/// +9.8 / −16.0, streaming RIS +12.4 / −13.4, against ±6 (the correct estimators: +0.88,
+/// −2.94, −0.35).
 #[test]
 fn signed_integrand_unbiased_with_honest_errors() {
-    check_case(&signed());
+    check_case(&signed(), K_SIGNED);
 }
 
 /// The ratio window of check (c) is safe at K: P(χ²(K−1)/(K−1) ∉ [0.75, 1.25]) < 10⁻⁸,
@@ -588,6 +670,16 @@ fn checks_reject_wrong_ris() {
     let (_, v) = verdict(Ris::OffByOne);
     assert!(v.each_ok(), "{v:?}");
     assert!(!v.pooled_ok() && v.pooled_z < -5.0 * Z_POOLED, "{v:?}");
+
+    // The realistic 1 % bug: 1/(M + 1) at M = 100 is exactly 1 % low. (b) rejects it, with
+    // a margin (1 % of I in pooled s.e.) asserted ≥ Z_POOLED + 5.61, so that it cannot pass
+    // by chance (measured: pooled z −16.1, margin 19.1).
+    let off = over_seeds(K_TEETH, |seed| ris_here(p, 100, seed, Ris::OffByOne));
+    let v = Verdict::of(&off, c.exact);
+    let margin = 0.01 * c.exact / (bias_99(&off) / (Z_POOLED + 2.326_347_874));
+    println!("1/(M + 1) at M = 100: {v:?}, 1 % = {margin:.1} pooled se");
+    assert!(margin >= Z_POOLED + 5.612, "margin {margin}");
+    assert!(!v.pooled_ok() && v.pooled_z < -Z_POOLED, "{v:?}");
 
     // g from the wrong candidate biases the estimate (by ≈ 12 pooled se with these seeds).
     let (_, v) = verdict(Ris::WrongCandidateG);
