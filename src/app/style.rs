@@ -308,6 +308,294 @@ mod tests {
         }
     }
 
+    /// The groups of colours that meet on one plot (one per view), each of which must stay
+    /// distinguishable; figure 1 keeps the paper's colours and is checked apart.
+    fn plot_groups() -> Vec<(&'static str, Vec<(&'static str, Color32)>)> {
+        let mut estimators: Vec<(&'static str, Color32)> = Estimator::ALL
+            .iter()
+            .map(|e| (e.name(), estimator_colour(*e)))
+            .collect();
+        estimators.push(("restir", RESTIR));
+        vec![
+            ("estimators", estimators),
+            (
+                "distribution",
+                vec![
+                    ("target", TARGET),
+                    ("proposal", PROPOSAL),
+                    ("histogram", HISTOGRAM),
+                    ("exact", EXACT),
+                    ("kde", KDE),
+                    ("integrand", INTEGRAND),
+                ],
+            ),
+            (
+                "explainer stems",
+                vec![
+                    ("target", TARGET),
+                    ("proposal", PROPOSAL),
+                    ("candidate", CANDIDATE),
+                    ("selected", SELECTED),
+                    ("newcomer", NEWCOMER),
+                ],
+            ),
+            (
+                "explainer histogram",
+                vec![
+                    ("target", TARGET),
+                    ("proposal", PROPOSAL),
+                    ("histogram", HISTOGRAM),
+                    ("selected", SELECTED),
+                ],
+            ),
+            (
+                "explainer estimate",
+                vec![
+                    ("ris", RIS),
+                    ("streaming-ris", STREAMING_RIS),
+                    ("exact", EXACT),
+                ],
+            ),
+            (
+                "scene radiance",
+                vec![
+                    ("is", IS),
+                    ("ris", RIS),
+                    ("streaming-ris", STREAMING_RIS),
+                    ("restir", RESTIR),
+                    ("reference", REFERENCE),
+                    ("selected", SELECTED),
+                ],
+            ),
+        ]
+    }
+
+    /// sRGB (IEC 61966-2-1) to linear RGB, one channel.
+    fn linear(c: u8) -> f64 {
+        let c = f64::from(c) / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    }
+
+    /// A colour as a viewer with `deficiency` sees it, in linear RGB: the matrices of
+    /// Machado, Oliveira & Fernandes (2009), "A physiologically-based model for simulation
+    /// of color vision deficiency", IEEE TVCG 15(6), Table 1 at severity 1.0 (dichromacy),
+    /// applied to linear RGB, the result clamped to the displayable [0, 1].
+    fn simulate(deficiency: Deficiency, c: Color32) -> [f64; 3] {
+        let m: [[f64; 3]; 3] = match deficiency {
+            Deficiency::None => [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            Deficiency::Protanopia => [
+                [0.152286, 1.052583, -0.204868],
+                [0.114503, 0.786281, 0.099216],
+                [-0.003882, -0.048116, 1.051998],
+            ],
+            Deficiency::Deuteranopia => [
+                [0.367322, 0.860646, -0.227968],
+                [0.280085, 0.672501, 0.047413],
+                [-0.011820, 0.042940, 0.968881],
+            ],
+            Deficiency::Tritanopia => [
+                [1.255528, -0.076749, -0.178779],
+                [-0.078411, 0.930809, 0.147602],
+                [0.004733, 0.691367, 0.303900],
+            ],
+        };
+        let [r, g, b, _] = c.to_array();
+        let v = [linear(r), linear(g), linear(b)];
+        m.map(|row| (row[0] * v[0] + row[1] * v[1] + row[2] * v[2]).clamp(0.0, 1.0))
+    }
+
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    enum Deficiency {
+        None,
+        Protanopia,
+        Deuteranopia,
+        Tritanopia,
+    }
+
+    /// Linear RGB (sRGB primaries) to CIELAB under D65.
+    fn lab(rgb: [f64; 3]) -> [f64; 3] {
+        let [r, g, b] = rgb;
+        let x = (0.4124564 * r + 0.3575761 * g + 0.1804375 * b) / 0.95047;
+        let y = 0.2126729 * r + 0.7151522 * g + 0.0721750 * b;
+        let z = (0.0193339 * r + 0.1191920 * g + 0.9503041 * b) / 1.08883;
+        let f = |t: f64| {
+            if t > (6.0f64 / 29.0).powi(3) {
+                t.cbrt()
+            } else {
+                t / (3.0 * (6.0f64 / 29.0).powi(2)) + 4.0 / 29.0
+            }
+        };
+        let (fx, fy, fz) = (f(x), f(y), f(z));
+        [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+    }
+
+    /// The CIEDE2000 colour difference (Sharma, Wu & Dalal 2005, with k_L = k_C = k_H = 1).
+    fn ciede2000(a: [f64; 3], b: [f64; 3]) -> f64 {
+        use std::f64::consts::PI;
+        let deg = PI / 180.0;
+        let [l1, a1, b1] = a;
+        let [l2, a2, b2] = b;
+        let c_bar = ((a1.hypot(b1)) + (a2.hypot(b2))) / 2.0;
+        let g = 0.5 * (1.0 - (c_bar.powi(7) / (c_bar.powi(7) + 25f64.powi(7))).sqrt());
+        let (a1p, a2p) = ((1.0 + g) * a1, (1.0 + g) * a2);
+        let (c1p, c2p) = (a1p.hypot(b1), a2p.hypot(b2));
+        let hue = |b: f64, a: f64| {
+            if b == 0.0 && a == 0.0 {
+                0.0
+            } else {
+                b.atan2(a).rem_euclid(2.0 * PI)
+            }
+        };
+        let (h1p, h2p) = (hue(b1, a1p), hue(b2, a2p));
+        let dl = l2 - l1;
+        let dc = c2p - c1p;
+        let dh = if c1p * c2p == 0.0 {
+            0.0
+        } else {
+            let d = h2p - h1p;
+            if d.abs() <= PI {
+                d
+            } else if d > PI {
+                d - 2.0 * PI
+            } else {
+                d + 2.0 * PI
+            }
+        };
+        let d_big_h = 2.0 * (c1p * c2p).sqrt() * (dh / 2.0).sin();
+        let l_bar = (l1 + l2) / 2.0;
+        let c_bar_p = (c1p + c2p) / 2.0;
+        let h_bar = if c1p * c2p == 0.0 {
+            h1p + h2p
+        } else if (h1p - h2p).abs() <= PI {
+            (h1p + h2p) / 2.0
+        } else if h1p + h2p < 2.0 * PI {
+            (h1p + h2p + 2.0 * PI) / 2.0
+        } else {
+            (h1p + h2p - 2.0 * PI) / 2.0
+        };
+        let t = 1.0 - 0.17 * (h_bar - 30.0 * deg).cos()
+            + 0.24 * (2.0 * h_bar).cos()
+            + 0.32 * (3.0 * h_bar + 6.0 * deg).cos()
+            - 0.20 * (4.0 * h_bar - 63.0 * deg).cos();
+        let d_theta = 30.0 * deg * (-((h_bar / deg - 275.0) / 25.0).powi(2)).exp();
+        let r_c = 2.0 * (c_bar_p.powi(7) / (c_bar_p.powi(7) + 25f64.powi(7))).sqrt();
+        let s_l = 1.0 + 0.015 * (l_bar - 50.0).powi(2) / (20.0 + (l_bar - 50.0).powi(2)).sqrt();
+        let s_c = 1.0 + 0.045 * c_bar_p;
+        let s_h = 1.0 + 0.015 * c_bar_p * t;
+        let r_t = -(2.0 * d_theta).sin() * r_c;
+        ((dl / s_l).powi(2)
+            + (dc / s_c).powi(2)
+            + (d_big_h / s_h).powi(2)
+            + r_t * (dc / s_c) * (d_big_h / s_h))
+            .sqrt()
+    }
+
+    /// The CIEDE2000 implementation against Sharma, Wu & Dalal's (2005) test pairs 1, 7, 17
+    /// and 25 (their Table 1, to 4 decimals), and the CIELAB conversion at white and black.
+    #[test]
+    fn ciede2000_matches_the_published_test_data() {
+        let pairs = [
+            ([50.0, 2.6772, -79.7751], [50.0, 0.0, -82.7485], 2.0425),
+            ([50.0, 0.0, 0.0], [50.0, -1.0, 2.0], 2.3669),
+            ([50.0, 2.5, 0.0], [73.0, 25.0, -18.0], 27.1492),
+            (
+                [60.2574, -34.0099, 36.2677],
+                [60.4626, -34.1751, 39.4387],
+                1.2644,
+            ),
+        ];
+        for (a, b, want) in pairs {
+            let d = ciede2000(a, b);
+            assert!((d - want).abs() < 5e-5, "{a:?} {b:?}: {d} vs {want}");
+            assert!((ciede2000(b, a) - d).abs() < 1e-12);
+        }
+        let white = lab([1.0, 1.0, 1.0]);
+        assert!((white[0] - 100.0).abs() < 1e-3 && white[1].abs() < 1e-2 && white[2].abs() < 1e-2);
+        assert!(lab([0.0, 0.0, 0.0])[0].abs() < 1e-12);
+    }
+
+    /// Smallest CIEDE2000 difference allowed between two colours of one plot, as seen by a
+    /// viewer with each deficiency. ΔE₀₀ ≈ 1 is a just-noticeable difference for large
+    /// patches side by side; the plots' marks are 2-pixel lines and small bars, apart, on
+    /// either theme, and small fields need several times the large-field difference (and lose
+    /// blue–yellow contrast first), so a difference that names two lines apart at a glance
+    /// is asked for: 10 JNDs.
+    const MIN_DELTA_E: f64 = 10.0;
+
+    /// The pairs below `MIN_DELTA_E` in the current palette, with their ΔE₀₀ (to 0.1), all
+    /// under deuteranopia and all involving a grey: reported, not fixed here (the palette is
+    /// the app's). Listed so that the test states them instead of hiding them; a palette
+    /// change that moves them must update this list (each is asserted to its value).
+    /// * uniform (GREY) and ReSTIR (reddish purple): 6.2. The estimators' colours are one
+    ///   legend across views, but these two never share a plot (uniform: Integrate and
+    ///   Trade-off; ReSTIR: Scene only).
+    /// * proposal (DARK_GREY, dashed) and KDE (bluish green, solid) in Distribution: 9.0;
+    ///   proposal and the newcomer (bluish green bar) in the Explainer: 9.0. Both pairs also
+    ///   differ in line style or mark. DARK_GREY 0x666666 instead of 0x7a7a7a would lift both
+    ///   to 14.8 (and keep every other pair of its groups ≥ 10); GREY has no lightness that
+    ///   clears 10 against the reddish purple (best 9.3 at 0xb0b0b0).
+    const KNOWN_CLOSE: [(Deficiency, &str, &str, f64); 3] = [
+        (Deficiency::Deuteranopia, "uniform", "restir", 6.2),
+        (Deficiency::Deuteranopia, "proposal", "kde", 9.0),
+        (Deficiency::Deuteranopia, "proposal", "newcomer", 9.0),
+    ];
+
+    /// Every pair of colours that share a plot (and every pair of estimators) stays
+    /// ≥ `MIN_DELTA_E` apart (CIEDE2000) for normal vision and under simulated protanopia,
+    /// deuteranopia and tritanopia (Machado et al. 2009, severity 1, the complete
+    /// dichromacies: the anomalous trichromacies, far more common, see less of a change),
+    /// except the reported [`KNOWN_CLOSE`] pairs. Measured closest pairs: normal vision 22.1
+    /// (proposal, candidate); protanopia 12.2 (IS, ReSTIR); deuteranopia 12.5 apart from the
+    /// known pairs; tritanopia 10.9 (RIS, ReSTIR and histogram, integrand). Shown to fail:
+    /// without the list it rejects exactly the three known pairs.
+    #[test]
+    fn plot_colours_stay_apart_for_colour_blind_viewers() {
+        let mut failures = Vec::new();
+        for deficiency in [
+            Deficiency::None,
+            Deficiency::Protanopia,
+            Deficiency::Deuteranopia,
+            Deficiency::Tritanopia,
+        ] {
+            for (group, colours) in plot_groups() {
+                let mut worst = (f64::INFINITY, "", "");
+                for (i, (na, a)) in colours.iter().enumerate() {
+                    for (nb, b) in &colours[i + 1..] {
+                        let d =
+                            ciede2000(lab(simulate(deficiency, *a)), lab(simulate(deficiency, *b)));
+                        if d < worst.0 {
+                            worst = (d, na, nb);
+                        }
+                        let known = KNOWN_CLOSE.iter().find(|k| {
+                            k.0 == deficiency
+                                && ((k.1, k.2) == (*na, *nb) || (k.2, k.1) == (*na, *nb))
+                        });
+                        match known {
+                            Some(k) => assert!(
+                                (d - k.3).abs() < 0.05,
+                                "{deficiency:?}, {na} and {nb}: ΔE₀₀ = {d:.2}, listed as {}",
+                                k.3
+                            ),
+                            None if d < MIN_DELTA_E => failures.push(format!(
+                                "{deficiency:?}, {group}: {na} and {nb}, ΔE₀₀ = {d:.1}"
+                            )),
+                            None => {}
+                        }
+                    }
+                }
+                println!(
+                    "{deficiency:?}, {group}: closest {} and {}, ΔE₀₀ = {:.1}",
+                    worst.1, worst.2, worst.0
+                );
+            }
+        }
+        assert!(failures.is_empty(), "too close:\n{}", failures.join("\n"));
+    }
+
     #[test]
     fn estimators_have_distinct_colours() {
         let mut cs: Vec<Color32> = Estimator::ALL
