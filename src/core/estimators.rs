@@ -674,7 +674,9 @@ mod tests {
     // The statistical checks of this module (fixed seeds; the rates are for random ones):
     // each accepts |estimate − exact| < `Z` s.e., two-sided p = 2·10⁻⁹ per check under
     // normality (N ≥ 3000 means of bounded contributions; the skew correction at 6σ is
-    // below 2×), 11 such checks: ≤ 5·10⁻⁸ for the file. A check detects a bias of
+    // below 2×), 11 such checks, ≈ 2·10⁻⁸, plus the 6 must-reject 1 % arms of
+    // `classic_problem_all_estimators` (each ≥ 11.6 s.e. out, asserted: ≤ 10⁻⁸ each), in all
+    // < 10⁻⁷ for the file. A check detects a bias of
     // (`Z` + 2.33) s.e. with probability ≥ 0.99; each test's doc says what that is for it.
     // The 1 %-level claim for every estimator is tests/it/integration_stats.rs; here
     // `classic_problem_all_estimators` reaches it for IS and both RIS forms.
