@@ -239,12 +239,19 @@ pub mod parse {
         })
     }
 
+    /// A parser for one of `all` by its `name` ([`one_of`] without `all`).
+    pub fn single<T: Copy + Send + Sync + 'static>(
+        all: &'static [T],
+        name: fn(T) -> &'static str,
+    ) -> impl clap::builder::TypedValueParser<Value = T> {
+        use clap::builder::TypedValueParser;
+        one_of(all, name, false).try_map(|c: Choice<T>| c.one().ok_or("one value, not all"))
+    }
+
     /// A resampling form of [`Method::ALL`](ris_lab::core::sir::Method::ALL).
     pub fn method() -> impl clap::builder::TypedValueParser<Value = ris_lab::core::sir::Method> {
-        use clap::builder::TypedValueParser;
         use ris_lab::core::sir::Method;
-        one_of(&Method::ALL, Method::name, false)
-            .try_map(|c: Choice<Method>| c.one().ok_or("a single resampling form, not all"))
+        single(&Method::ALL, Method::name)
     }
 
     /// One value of a list, or all of them.

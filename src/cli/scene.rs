@@ -12,7 +12,7 @@ use ris_lab::core::sampling::run_seed;
 use ris_lab::core::scene::guide::DEFAULT_REBUILD;
 use ris_lab::core::scene::{
     DEFAULT_CONFIDENCE_CAP, Goal, GuideSettings, MethodSettings, Mis, Reuse, Scene, SceneImage,
-    SceneMethod, Scored, SweepConfig, m_sweep, occluder_sweep, reference, render,
+    SceneMethod, Scored, SweepConfig, TemporalMis, m_sweep, occluder_sweep, reference, render,
 };
 use ris_lab::report::{
     SceneRenders, m_sweep_json, m_sweep_table, occluder_sweep_json, occluder_sweep_table,
@@ -49,6 +49,12 @@ pub struct ReuseArgs {
     /// Trace each initial sample's shadow ray before reuse (occluded samples do not spread).
     #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
     pub visibility_reuse: Switch,
+    /// The MIS weights of temporal reuse in a moving scene: prior (the previous frame's
+    /// target: unbiased), current (this frame's: biased where the lighting changed) or
+    /// uniform (1/M, biased).
+    #[arg(long, value_parser = parse::single(&TemporalMis::ALL, TemporalMis::name),
+          default_value = "prior")]
+    pub temporal_mis: TemporalMis,
     /// MIS weights of the combinations: uniform (1/M, biased), balance (unbiased, O(k²)) or
     /// pairwise (unbiased, O(k)).
     #[arg(long, value_parser = |s: &str| s.parse::<Mis>().map_err(|e| e.to_string()),
@@ -65,6 +71,7 @@ impl ReuseArgs {
         Reuse {
             spatial: self.spatial.0,
             temporal: (self.temporal == Switch::On).then_some(self.confidence_cap),
+            temporal_mis: self.temporal_mis,
             visibility: self.visibility_reuse == Switch::On,
             mis: self.mis,
             guide: self.guide == Switch::On,

@@ -486,6 +486,68 @@ pub const CONFIDENCE_CAP: RealLimit = RealLimit {
           (20 is the usual choice); a larger cap lets an old sample stay for ever",
 };
 
+/// The period of a moving part of a scene, in frames.
+pub const MOTION_PERIOD: RealLimit = RealLimit {
+    name: "motion period (frames)",
+    min: 0.0,
+    min_exclusive: true,
+    max: 1e6,
+    why: "a part moves through its cycle once a period; one of more than 10^6 frames does not \
+          move within any animation that can be rendered",
+};
+
+/// The shift of a moving part at its farthest, per coordinate.
+pub const MOTION_OFFSET: RealLimit = RealLimit {
+    name: "motion offset",
+    min: 0.0,
+    min_exclusive: false,
+    max: 1e3,
+    why: "the receiver is 1 long; a part shifted farther than 1000 of it leaves every view",
+};
+
+/// The rotation of a moving part at its farthest, in radians.
+pub const MOTION_ROTATE: RealLimit = RealLimit {
+    name: "motion rotate (radians)",
+    min: 0.0,
+    min_exclusive: false,
+    max: std::f64::consts::TAU,
+    why: "a part turns back and forth through at most this angle; beyond a whole turn it \
+          only spins round again",
+};
+
+/// Frames of an animated rendering (`scene --frames`).
+pub const FRAMES: CountLimit = CountLimit {
+    name: "frames",
+    min: 1,
+    max: 100_000,
+    why: "every frame is rendered by every method, and its exact reference computed",
+};
+
+/// The frame of a still rendering of a moving scene (`scene --at-frame`).
+pub const AT_FRAME: CountLimit = CountLimit {
+    name: "frame",
+    min: 0,
+    max: 1_000_000_000,
+    why: "frame numbers beyond 10^9 lose the precision of their phase",
+};
+
+/// The time of one frame of an animation at equal time per frame (`scene --frame-budget`).
+pub const FRAME_BUDGET_MS: RealLimit = RealLimit {
+    name: "frame budget (ms)",
+    min: 0.0,
+    min_exclusive: true,
+    max: 60_000.0,
+    why: "a frame's time, in milliseconds; a minute per frame is no longer an animation",
+};
+
+/// Samples of an animated rendering: frames × pixels × samples per pixel and frame.
+pub const ANIMATION_SAMPLES: CountLimit = CountLimit {
+    name: "samples (frames × pixels × samples per frame)",
+    min: 1,
+    max: 1_000_000_000_000,
+    why: "every sample costs a shadow ray; 10^12 of them take days",
+};
+
 /// Components of a mixture proposal (`mix:W1*P1,W2*P2,…`).
 pub const MIX_COMPONENTS: CountLimit = CountLimit {
     name: "mixture components",

@@ -126,6 +126,7 @@ fn emitters_are_one_sided() {
         ],
         occluders: Vec::new(),
         pixels: 4,
+        animation: Default::default(),
     };
     // The vertical emitter faces the part of the floor right of x = 0.3 only …
     let only_down = {
@@ -362,6 +363,7 @@ fn the_reference_stops_inside_a_pixel() {
             })
             .collect(),
         pixels: 1,
+        animation: Default::default(),
     };
     let c = Control::new();
     c.set_deadline(Some(std::time::Duration::ZERO));
@@ -409,7 +411,7 @@ fn reuse(spatial: Option<(u32, u32, u32)>, temporal: bool, visibility: bool, mis
         temporal: temporal.then_some(20.0),
         visibility,
         mis,
-        guide: false,
+        ..Reuse::default()
     };
     Config {
         method: SceneMethod::Restir,

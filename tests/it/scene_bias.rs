@@ -238,7 +238,7 @@ fn restir(
         temporal: temporal.then_some(20.0),
         visibility,
         mis,
-        guide: false,
+        ..Reuse::default()
     };
     Config {
         method: SceneMethod::Restir,

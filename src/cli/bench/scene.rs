@@ -90,8 +90,7 @@ fn rows(best_m: u64) -> Vec<Row> {
         spatial: None,
         temporal: None,
         visibility: true,
-        mis: Mis::Pairwise,
-        guide: false,
+        ..Reuse::default()
     };
     let with = |m: u64, reuse: Reuse, guide: GuideSettings| MethodSettings {
         m: Some(m),

@@ -6,12 +6,13 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::geometry::{self, Point, Segment};
+use super::motion::{Animation, Flicker, Motion, MovingEmitter, MovingOccluder, checked_frames};
 use crate::core::error::{CoreError, Result};
 use crate::core::files::{check_toml_nesting, read_text};
 use crate::core::limits;
 
 /// The shipped scenes: (name, TOML text), embedded at build time from `assets/scenes/`.
-pub const BUILTIN_SCENES: [(&str, &str); 2] = [
+pub const BUILTIN_SCENES: [(&str, &str); 4] = [
     (
         "penumbra",
         include_str!("../../../assets/scenes/penumbra.toml"),
@@ -19,6 +20,14 @@ pub const BUILTIN_SCENES: [(&str, &str); 2] = [
     (
         "many-lights",
         include_str!("../../../assets/scenes/many-lights.toml"),
+    ),
+    (
+        "moving-blinds",
+        include_str!("../../../assets/scenes/moving-blinds.toml"),
+    ),
+    (
+        "swinging-lamp",
+        include_str!("../../../assets/scenes/swinging-lamp.toml"),
     ),
 ];
 
@@ -64,6 +73,9 @@ pub struct Scene {
     pub occluders: Vec<Segment>,
     /// Default number of receiver pixels.
     pub pixels: usize,
+    /// The parts that move or flicker (none: a still scene).
+    #[serde(default)]
+    pub animation: Animation,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -112,6 +124,8 @@ struct EmitterSpec {
     #[serde(deserialize_with = "point")]
     b: Point,
     radiance: f64,
+    motion: Option<Motion>,
+    flicker: Option<Flicker>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -121,6 +135,7 @@ struct SegmentSpec {
     a: Point,
     #[serde(deserialize_with = "point")]
     b: Point,
+    motion: Option<Motion>,
 }
 
 /// `count` copies of the segment a–b, the k-th translated by k · `step`.
@@ -134,6 +149,8 @@ struct RowSpec {
     #[serde(deserialize_with = "point")]
     step: Point,
     count: u64,
+    /// Every segment of the row moves so, each about its own midpoint.
+    motion: Option<Motion>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -147,6 +164,8 @@ struct EmitterRowSpec {
     step: Point,
     count: u64,
     radiance: f64,
+    motion: Option<Motion>,
+    flicker: Option<Flicker>,
 }
 
 /// Most receiver pixels a scene or a rendering may ask for ([`limits::PIXELS`]).
@@ -197,11 +216,58 @@ fn segment_problem(s: &Segment) -> Option<String> {
     None
 }
 
-/// Why an emitter is unusable, if it is.
-fn emitter_problem(e: &Emitter) -> Option<String> {
+/// Why an emitter is unusable, if it is: its segment and radiance, and with a motion or a
+/// flicker those too. It must face the receiver — a moving one at some frame (the frames of
+/// [`checked_frames`]), and never pass through it.
+fn emitter_problem(
+    e: &Emitter,
+    motion: Option<&Motion>,
+    flicker: Option<&Flicker>,
+) -> Option<String> {
     if let Some(p) = segment_problem(&e.segment) {
         return Some(p);
     }
+    if let Some(p) = radiance_problem(e).or_else(|| flicker.and_then(Flicker::problem)) {
+        return Some(p);
+    }
+    let Some(m) = motion else {
+        return (!e.faces(RECEIVER.a) && !e.faces(RECEIVER.b)).then(|| {
+            format!(
+                "faces away from the whole receiver (an emitter emits to the right of a → b; \
+                 swap a = [{}, {}] and b = [{}, {}])",
+                e.segment.a[0], e.segment.a[1], e.segment.b[0], e.segment.b[1]
+            )
+        });
+    };
+    if let Some(p) = m.problem().or_else(|| crosses_receiver(&e.segment, m)) {
+        return Some(p);
+    }
+    let faces = checked_frames(m.period).any(|t| {
+        let f = Emitter {
+            segment: m.apply(&e.segment, t),
+            ..*e
+        };
+        f.faces(RECEIVER.a) || f.faces(RECEIVER.b)
+    });
+    (!faces).then(|| "faces away from the whole receiver at every frame of its motion".into())
+}
+
+/// Why an occluder is unusable, if it is: its segment, and with a motion that too (it must
+/// never pass through the receiver).
+fn occluder_problem(s: &Segment, motion: Option<&Motion>) -> Option<String> {
+    segment_problem(s)
+        .or_else(|| motion.and_then(|m| m.problem().or_else(|| crosses_receiver(s, m))))
+}
+
+/// Whether `motion` carries `s` through the receiver ([`Motion::sweep_touches`]).
+fn crosses_receiver(s: &Segment, motion: &Motion) -> Option<String> {
+    motion
+        .sweep_touches(s, &RECEIVER)
+        .map(|t| format!("its motion carries it through the receiver (near frame {t})"))
+}
+
+/// Why an emitter's radiance (and power) is unusable, if it is.
+fn radiance_problem(e: &Emitter) -> Option<String> {
     if e.radiance.is_nan() || e.radiance.is_infinite() {
         return Some(format!(
             "radiance is {} (it must be finite and ≥ 0)",
@@ -218,17 +284,15 @@ fn emitter_problem(e: &Emitter) -> Option<String> {
             e.segment.length()
         ));
     }
-    if !e.faces(RECEIVER.a) && !e.faces(RECEIVER.b) {
-        return Some(format!(
-            "faces away from the whole receiver (an emitter emits to the right of a → b; \
-             swap a = [{}, {}] and b = [{}, {}])",
-            e.segment.a[0], e.segment.a[1], e.segment.b[0], e.segment.b[1]
-        ));
-    }
     None
 }
 
-fn scene_problem(albedo: f64, pixels: usize, emitters: &[Emitter]) -> Option<String> {
+fn scene_problem(
+    albedo: f64,
+    pixels: usize,
+    emitters: &[Emitter],
+    animation: &Animation,
+) -> Option<String> {
     if !(0.0..=1.0).contains(&albedo) {
         return Some(format!("albedo {albedo} is outside [0, 1]"));
     }
@@ -251,6 +315,21 @@ fn scene_problem(albedo: f64, pixels: usize, emitters: &[Emitter]) -> Option<Str
     }
     if !total.is_finite() {
         return Some("the total emitted power overflows".into());
+    }
+    // A frame can only be dark if every emitter with power flickers down to 0.
+    let dims_to_zero = |i: usize| {
+        animation
+            .emitters
+            .iter()
+            .any(|m| m.index == i && m.flicker.is_some_and(|f| f.low == 0.0))
+    };
+    let lit = (0..emitters.len()).filter(|&i| emitters[i].power() > 0.0);
+    if lit.clone().all(dims_to_zero) {
+        return Some(
+            "every emitter flickers down to radiance 0, so some frames may be dark: give one a \
+             flicker low above 0, or no flicker"
+                .into(),
+        );
     }
     None
 }
@@ -307,6 +386,16 @@ impl Scene {
                 .map_err(|e| scene_error(format!("{origin}: {e}")))?;
         }
 
+        let mut animation = Animation::default();
+        let mut moves = |index: usize, motion: Option<Motion>, flicker: Option<Flicker>| {
+            if motion.is_some() || flicker.is_some() {
+                animation.emitters.push(MovingEmitter {
+                    index,
+                    motion,
+                    flicker,
+                });
+            }
+        };
         let mut emitters = Vec::with_capacity(file.emitter.len());
         for (i, s) in file.emitter.iter().enumerate() {
             let spec = s.get_ref();
@@ -314,9 +403,11 @@ impl Scene {
                 segment: Segment::new(spec.a, spec.b),
                 radiance: spec.radiance,
             };
-            if let Some(p) = emitter_problem(&e) {
+            let problem = emitter_problem(&e, spec.motion.as_ref(), spec.flicker.as_ref());
+            if let Some(p) = problem {
                 return Err(fail(located("emitter", i, Some(spanned_line(text, s))), p));
             }
+            moves(emitters.len(), spec.motion, spec.flicker);
             emitters.push(e);
         }
         for (i, s) in file.emitter_row.iter().enumerate() {
@@ -328,20 +419,28 @@ impl Scene {
                     segment: seg,
                     radiance: r.radiance,
                 };
-                if let Some(p) = emitter_problem(&e) {
+                if let Some(p) = emitter_problem(&e, r.motion.as_ref(), r.flicker.as_ref()) {
                     return Err(fail(format!("{row}, segment {}", k + 1), p));
                 }
+                moves(emitters.len(), r.motion, r.flicker);
                 emitters.push(e);
             }
         }
 
         let mut occluders = Vec::with_capacity(file.occluder.len());
+        let mut moving_occluders = Vec::new();
+        let mut moves = |index: usize, motion: Option<Motion>| {
+            if let Some(motion) = motion {
+                moving_occluders.push(MovingOccluder { index, motion });
+            }
+        };
         for (i, s) in file.occluder.iter().enumerate() {
             let spec = s.get_ref();
             let seg = Segment::new(spec.a, spec.b);
-            if let Some(p) = segment_problem(&seg) {
+            if let Some(p) = occluder_problem(&seg, spec.motion.as_ref()) {
                 return Err(fail(located("occluder", i, Some(spanned_line(text, s))), p));
             }
+            moves(occluders.len(), spec.motion);
             occluders.push(seg);
         }
         for (i, s) in file.occluder_row.iter().enumerate() {
@@ -349,14 +448,16 @@ impl Scene {
             let row = located("occluder_row", i, Some(spanned_line(text, s)));
             let segs = expand_row(r.a, r.b, r.step, r.count).map_err(|p| fail(row.clone(), p))?;
             for (k, seg) in segs.into_iter().enumerate() {
-                if let Some(p) = segment_problem(&seg) {
+                if let Some(p) = occluder_problem(&seg, r.motion.as_ref()) {
                     return Err(fail(format!("{row}, segment {}", k + 1), p));
                 }
+                moves(occluders.len(), r.motion);
                 occluders.push(seg);
             }
         }
+        animation.occluders = moving_occluders;
 
-        if let Some(p) = scene_problem(file.albedo, file.pixels, &emitters) {
+        if let Some(p) = scene_problem(file.albedo, file.pixels, &emitters, &animation) {
             return Err(scene_error(format!("{origin}: {p}")));
         }
         let name = file.name.unwrap_or_else(|| {
@@ -371,6 +472,7 @@ impl Scene {
             emitters,
             occluders,
             pixels: file.pixels,
+            animation,
         })
     }
 
@@ -411,9 +513,12 @@ impl Scene {
 
     /// The same scene with every occluder removed (V ≡ 1).
     pub fn without_occluders(&self) -> Scene {
+        let mut animation = self.animation.clone();
+        animation.occluders.clear();
         Scene {
             name: format!("{} (no occluders)", self.name),
             occluders: Vec::new(),
+            animation,
             ..self.clone()
         }
     }
@@ -422,20 +527,78 @@ impl Scene {
     pub fn validate(&self) -> Result<()> {
         let fail =
             |what: String, p: String| scene_error(format!("scene `{}`: {what}: {p}", self.name));
+        let a = &self.animation;
+        if let Some(i) = a
+            .emitters
+            .iter()
+            .map(|m| m.index)
+            .find(|&i| i >= self.emitters.len())
+        {
+            return Err(fail(
+                located("moving emitter", i, None),
+                "no such emitter".into(),
+            ));
+        }
+        if let Some(i) = a
+            .occluders
+            .iter()
+            .map(|m| m.index)
+            .find(|&i| i >= self.occluders.len())
+        {
+            return Err(fail(
+                located("moving occluder", i, None),
+                "no such occluder".into(),
+            ));
+        }
         for (i, e) in self.emitters.iter().enumerate() {
-            if let Some(p) = emitter_problem(e) {
+            let m = a.emitters.iter().find(|m| m.index == i);
+            let (motion, flicker) = (m.and_then(|m| m.motion), m.and_then(|m| m.flicker));
+            if let Some(p) = emitter_problem(e, motion.as_ref(), flicker.as_ref()) {
                 return Err(fail(located("emitter", i, None), p));
             }
         }
         for (i, s) in self.occluders.iter().enumerate() {
-            if let Some(p) = segment_problem(s) {
+            let motion = a.occluders.iter().find(|m| m.index == i).map(|m| m.motion);
+            if let Some(p) = occluder_problem(s, motion.as_ref()) {
                 return Err(fail(located("occluder", i, None), p));
             }
         }
-        if let Some(p) = scene_problem(self.albedo, self.pixels, &self.emitters) {
+        if let Some(p) = scene_problem(self.albedo, self.pixels, &self.emitters, a) {
             return Err(scene_error(format!("scene `{}`: {p}", self.name)));
         }
         Ok(())
+    }
+
+    /// Whether the scene moves.
+    pub fn is_still(&self) -> bool {
+        self.animation.is_still()
+    }
+
+    /// The still scene of frame `t`: every moving part where it is at that frame, every
+    /// flickering emitter at that frame's radiance ([`super::motion`]). A still scene is its
+    /// own frame at every t.
+    pub fn at_frame(&self, t: u64) -> Scene {
+        if self.is_still() {
+            return self.clone();
+        }
+        let mut s = Scene {
+            name: format!("{} at frame {t}", self.name),
+            animation: Animation::default(),
+            ..self.clone()
+        };
+        for m in &self.animation.emitters {
+            let e = &mut s.emitters[m.index];
+            if let Some(motion) = m.motion {
+                e.segment = motion.apply(&e.segment, t);
+            }
+            if let Some(f) = m.flicker {
+                e.radiance *= f.factor(t);
+            }
+        }
+        for m in &self.animation.occluders {
+            s.occluders[m.index] = m.motion.apply(&s.occluders[m.index], t);
+        }
+        s
     }
 
     /// Total emitted power Σ radiance × length.
@@ -567,6 +730,68 @@ radiance = 1.0
             e.contains("emitter 1 (line 4)") && e.contains("faces away"),
             "{e}"
         );
+    }
+
+    /// Moving parts: parsed with their motion, moved by `at_frame`, and refused with one line
+    /// naming the part when a motion is unusable.
+    #[test]
+    fn moving_parts_load_and_bad_motions_are_refused() {
+        let moving = format!(
+            "{MINIMAL}motion = {{ offset = [0.5, 0.0], period = 10 }}\n\
+             flicker = {{ low = 0.5, period = 4 }}\n\
+             [[occluder_row]]\na = [0.1, 0.5]\nb = [0.2, 0.5]\nstep = [0.3, 0.0]\ncount = 2\n\
+             motion = {{ rotate = 1.0, period = 6 }}\n"
+        );
+        let s = Scene::from_toml(&moving, "m.toml").unwrap();
+        assert!(!s.is_still());
+        assert_eq!(s.animation.emitters.len(), 1);
+        assert_eq!(s.animation.occluders.len(), 2);
+        assert_eq!(s.at_frame(0).emitters, s.emitters);
+        let f5 = s.at_frame(5);
+        assert!(f5.is_still() && f5.name.ends_with("at frame 5"));
+        assert!((f5.emitters[0].segment.a[0] - 0.5).abs() < 1e-12);
+        assert!((f5.emitters[0].radiance - 0.75).abs() < 1e-12);
+        assert!((s.at_frame(2).emitters[0].radiance - 0.5).abs() < 1e-12);
+        let r = f5.occluders[1];
+        assert!((r.length() - 0.1).abs() < 1e-12 && r.a[1] != 0.5);
+        let refusal = |text: String| Scene::from_toml(&text, "m.toml").unwrap_err().to_string();
+        let e = refusal(moving.replace("period = 10", "period = 0"));
+        assert!(
+            e.contains("emitter 1 (line 4)") && e.contains("motion period"),
+            "{e}"
+        );
+        let e = refusal(moving.replace("offset = [0.5, 0.0]", "offset = [nan, 0.0]"));
+        assert!(e.contains("offset dx is NaN"), "{e}");
+        let e = refusal(moving.replace("low = 0.5", "low = 2"));
+        assert!(e.contains("flicker low = 2"), "{e}");
+        let e = refusal(moving.replace("offset = [0.5, 0.0]", "offset = [0.0, -2.0]"));
+        assert!(e.contains("through the receiver (near frame 3)"), "{e}");
+        let e = refusal(moving.replace(
+            "rotate = 1.0, period = 6",
+            "offset = [0.0, -1.0], period = 6",
+        ));
+        assert!(
+            e.contains("occluder_row 1") && e.contains("through the receiver"),
+            "{e}"
+        );
+        // Facing away at some frames is allowed; at every frame it is not.
+        let tilting = moving.replace("offset = [0.5, 0.0]", "rotate = 3.14159");
+        assert!(Scene::from_toml(&tilting, "m.toml").is_ok());
+        let away = MINIMAL.replace(
+            "a = [0.0, 1.0]\nb = [1.0, 1.0]",
+            "a = [1.0, 1.0]\nb = [0.0, 1.0]",
+        );
+        let e = refusal(format!(
+            "{away}motion = {{ offset = [0.1, 0.0], period = 10 }}\n"
+        ));
+        assert!(
+            e.contains("faces away from the whole receiver at every frame"),
+            "{e}"
+        );
+        let e = refusal(format!("{MINIMAL}flicker = {{ low = 0.0, period = 10 }}\n"));
+        assert!(e.contains("may be dark"), "{e}");
+        let e = refusal(format!("{MINIMAL}motion = {{ offset = [0.0, 0.0] }}\n"));
+        assert!(e.contains("period"), "{e}");
     }
 
     #[test]

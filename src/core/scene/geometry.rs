@@ -69,6 +69,30 @@ impl Segment {
         [d[1] / l, -d[0] / l]
     }
 
+    /// Whether the two closed segments have a point in common (touching counts, a collinear
+    /// overlap too).
+    pub fn touches(&self, other: &Segment) -> bool {
+        let side = |p: Point, q: Point, r: Point| cross(sub(q, p), sub(r, p));
+        let on = |p: Point, q: Point, r: Point| {
+            r[0] >= p[0].min(q[0])
+                && r[0] <= p[0].max(q[0])
+                && r[1] >= p[1].min(q[1])
+                && r[1] <= p[1].max(q[1])
+        };
+        let (a, b, c, d) = (self.a, self.b, other.a, other.b);
+        let (d1, d2) = (side(c, d, a), side(c, d, b));
+        let (d3, d4) = (side(a, b, c), side(a, b, d));
+        if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+            && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+        {
+            return true;
+        }
+        (d1 == 0.0 && on(c, d, a))
+            || (d2 == 0.0 && on(c, d, b))
+            || (d3 == 0.0 && on(a, b, c))
+            || (d4 == 0.0 && on(a, b, d))
+    }
+
     /// Whether the segment from `from` to `to` crosses this one. The ray's endpoints
     /// themselves never count as crossings (so a segment that merely touches `from` or `to`
     /// does not block), the segment's own endpoints do; a segment parallel to the ray never
@@ -182,6 +206,13 @@ mod tests {
         assert!(!wall.blocks([0.5, 0.0], [0.5, 0.5]));
         // Parallel.
         assert!(!wall.blocks([0.0, 0.5], [1.0, 0.5]));
+        // Closed segments touching, crossing, overlapping, apart.
+        let floor = Segment::new([0.0, 0.0], [1.0, 0.0]);
+        assert!(Segment::new([0.5, -1.0], [0.5, 1.0]).touches(&floor));
+        assert!(Segment::new([1.0, 0.0], [2.0, 3.0]).touches(&floor));
+        assert!(Segment::new([0.2, 0.0], [3.0, 0.0]).touches(&floor));
+        assert!(!Segment::new([0.5, 0.1], [0.7, 1.0]).touches(&floor));
+        assert!(!Segment::new([1.1, -1.0], [1.1, 1.0]).touches(&floor));
         let occ = Occluders::new(&[Segment::new([5.0, 5.0], [6.0, 5.0]), wall]);
         assert_eq!(occ.visible(x, [0.5, 1.0]), (false, 2));
         assert_eq!(occ.visible(x, [2.0, 1.0]), (true, 2));

@@ -13,6 +13,7 @@
 //!
 //! # The rooms
 //! - [`file`]: the scene as data — emitters, occluders, the TOML file and its checks;
+//!   [`motion`]: how the parts of a moving scene move and flicker, frame by frame;
 //!   [`geometry`]: points, segments, G and shadow rays.
 //! - [`reference`]: the exact L_o, without sampling; [`problem`]: one receiver point as a
 //!   1-D resampling problem.
@@ -48,6 +49,7 @@ pub mod geometry;
 pub mod guide;
 pub mod lights;
 pub mod method;
+pub mod motion;
 pub mod problem;
 pub mod reference;
 pub mod render;
@@ -60,9 +62,10 @@ pub use geometry::{Point, RECEIVER_NORMAL, Segment};
 pub use guide::GuideSettings;
 pub use lights::Prepared;
 pub use method::{MethodSettings, SceneMethod};
+pub use motion::{Animation, Flicker, Motion};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at, reference_at_within};
 pub use render::{Goal, Renderer, SceneImage, render};
-pub use reuse::{DEFAULT_CONFIDENCE_CAP, Mis, Reuse, Spatial};
+pub use reuse::{DEFAULT_CONFIDENCE_CAP, Mis, Reuse, Spatial, TemporalMis};
 pub use score::{Scored, efficiency, mse};
 pub use sweep::{MSweep, SweepConfig, SweepPoint, m_sweep, occluder_sweep, with_occluders};

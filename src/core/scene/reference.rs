@@ -237,6 +237,7 @@ mod tests {
             }],
             occluders: Vec::new(),
             pixels: 4,
+            animation: Default::default(),
         };
         let l = reference_at(&s, [0.5, 0.0]);
         assert!((l - 1.2).abs() < 1e-12, "{l}");
@@ -262,6 +263,7 @@ mod tests {
             }],
             occluders: vec![Segment::new([-5.0, 0.5], [0.5, 0.5])],
             pixels: 4,
+            animation: Default::default(),
         };
         let x = [0.5, 0.0];
         let l = reference_at(&s, x);

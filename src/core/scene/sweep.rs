@@ -34,9 +34,23 @@ pub fn with_occluders(scene: &Scene, count: usize) -> Result<Scene> {
     if count == n {
         return Ok(scene.clone());
     }
+    let kept = |i: usize| i * n / count;
+    let mut animation = scene.animation.clone();
+    // The kept occluders' motions, renumbered: kept occluder k is the scene's kept(k).
+    animation.occluders = (0..count)
+        .filter_map(|k| {
+            let m = scene
+                .animation
+                .occluders
+                .iter()
+                .find(|m| m.index == kept(k))?;
+            Some(super::motion::MovingOccluder { index: k, ..*m })
+        })
+        .collect();
     Ok(Scene {
         name: format!("{} ({count} of {n} occluders)", scene.name),
-        occluders: (0..count).map(|i| scene.occluders[i * n / count]).collect(),
+        occluders: (0..count).map(|k| scene.occluders[kept(k)]).collect(),
+        animation,
         ..scene.clone()
     })
 }

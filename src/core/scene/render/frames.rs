@@ -13,6 +13,8 @@
 //! Pixels are processed in fixed groups of [`PIXEL_GROUP`] with their own random streams,
 //! so a frame depends only on its seed, never on the threads.
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use super::blocks::SceneBlocks;
@@ -23,28 +25,31 @@ use crate::core::scene::guide::{Guide, Ray};
 use crate::core::scene::lights::{Candidates, Prepared, Tally};
 use crate::core::scene::method::{MethodSettings, SceneMethod};
 use crate::core::scene::reuse::combine::{Combiner, Input, PixelReservoir};
+use crate::core::scene::reuse::{Mis, TemporalMis};
 
 /// Pixels per random stream (and per task) within a stage of a frame.
 pub const PIXEL_GROUP: usize = 16;
 
 /// What a rendering in frames carries from one frame to the next.
 #[derive(Debug, Clone, Default)]
-pub(super) struct History {
+pub(crate) struct History {
     /// The final reservoir of every pixel in the last frame (empty before the first, and
-    /// without temporal reuse).
+    /// without temporal reuse), and the scene of that frame.
     prev: Vec<PixelReservoir>,
+    prev_scene: Option<Arc<Prepared>>,
     /// The guide, as the frames so far have taught it (None: not guided).
     guide: Option<Guide>,
 }
 
 /// One frame to render.
-pub(super) struct FrameSpec<'a> {
-    pub(super) p: &'a Prepared,
-    pub(super) method: SceneMethod,
-    pub(super) settings: &'a MethodSettings,
-    pub(super) pixels: usize,
-    pub(super) seed: u64,
-    pub(super) control: &'a Control,
+pub(crate) struct FrameSpec<'a> {
+    /// The frame's scene (of a moving scene: its still scene at this frame).
+    pub(crate) p: &'a Arc<Prepared>,
+    pub(crate) method: SceneMethod,
+    pub(crate) settings: &'a MethodSettings,
+    pub(crate) pixels: usize,
+    pub(crate) seed: u64,
+    pub(crate) control: &'a Control,
 }
 
 /// What a frame's stages need.
@@ -169,8 +174,8 @@ impl Frame<'_> {
 
 /// Renders one frame: each pixel's value, the counters, and `history` advanced. `history`
 /// is left unchanged when the control stops it.
-pub(super) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<f64>, Tally)> {
-    let (p, pixels, settings) = (spec.p, spec.pixels, spec.settings);
+pub(crate) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<f64>, Tally)> {
+    let (p, pixels, settings) = (&**spec.p, spec.pixels, spec.settings);
     if spec.method.guided(&settings.reuse) {
         let lights = p.light_count();
         let fits = matches!(&history.guide, Some(g) if g.fits(settings.guide, lights, pixels));
@@ -191,12 +196,23 @@ pub(super) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
             ..settings.reuse
         },
     };
+    // The previous frame's reservoirs live in its scene: another one (a moving scene) is
+    // the temporal inputs' domain; one with other lights has nothing to give.
+    let prior = match &history.prev_scene {
+        Some(q) if Arc::ptr_eq(q, spec.p) => None,
+        Some(q) if q.light_count() == p.light_count() => Some(&**q),
+        _ => {
+            history.prev.clear();
+            None
+        }
+    };
     let f = Frame {
         comb: Combiner {
             p,
             pixels,
             reuse,
             guide: history.guide.as_ref(),
+            prior,
         },
         m: settings.m_of(spec.method),
         control: spec.control,
@@ -204,6 +220,10 @@ pub(super) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
     let stage_seed = |stage: u64| derive_seed(spec.seed, stage + 1);
     let prev = &history.prev;
     let cap = reuse.temporal.map(|c| c * f.m as f64);
+    let temporal_mis = match reuse.temporal_mis {
+        TemporalMis::Prior | TemporalMis::Current => reuse.mis,
+        TemporalMis::Uniform => Mis::Uniform,
+    };
     let spatial = reuse
         .spatial
         .filter(|s| s.k > 0 && s.iterations > 0 && pixels > 1);
@@ -218,8 +238,17 @@ pub(super) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
                     c: old.c.min(cap),
                     ..*old
                 };
-                let inputs = [Input { r: own, owner: i }, Input { r: old, owner: i }];
-                f.comb.combine(i, &inputs, rng, tally)?
+                let own = Input {
+                    r: own,
+                    owner: i,
+                    prior: false,
+                };
+                let old = Input {
+                    r: old,
+                    owner: i,
+                    prior: true,
+                };
+                f.comb.combine((i, &[own, old], temporal_mis), rng, tally)?
             }
             _ => own,
         };
@@ -248,12 +277,14 @@ pub(super) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
                 inputs.push(Input {
                     r: from[i],
                     owner: i,
+                    prior: false,
                 });
                 inputs.extend(picked.iter().map(|&j| Input {
                     r: from[j],
                     owner: j,
+                    prior: false,
                 }));
-                f.comb.combine(i, &inputs, rng, tally)
+                f.comb.combine((i, &inputs, reuse.mis), rng, tally)
             })?;
             tally.add(&t);
             cur = next;
@@ -270,6 +301,7 @@ pub(super) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
     }
     if reuse.temporal.is_some() {
         history.prev = cur;
+        history.prev_scene = Some(spec.p.clone());
     }
     Ok((values, tally))
 }
@@ -277,7 +309,7 @@ pub(super) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::scene::{Mis, Reuse, Scene};
+    use crate::core::scene::{Reuse, Scene};
 
     /// The confidences of the pixels' reservoirs after `frames` frames of temporal reuse
     /// alone with confidence cap `cap` (× M).
@@ -291,6 +323,7 @@ mod tests {
                 visibility: false,
                 mis: Mis::Pairwise,
                 guide: false,
+                ..Reuse::default()
             },
             ..MethodSettings::default()
         };

@@ -94,6 +94,48 @@ impl FromStr for Mis {
     }
 }
 
+/// The MIS weights of temporal reuse in a moving scene: which target the previous frame's
+/// reservoir is weighed by. In a still scene the three are the same as [`Reuse::mis`]'s
+/// weights (`prior` and `current` exactly; `uniform` is the uniform weights).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TemporalMis {
+    /// The previous frame's target at the sample's place in the previous frame (and the
+    /// Jacobian of the shift): unbiased, as in GRIS and the ReSTIR course. Needs the
+    /// previous frame's scene, and with visibility reuse its shadow rays.
+    #[default]
+    Prior,
+    /// The current frame's target for both: cheaper, biased where the lighting changed.
+    Current,
+    /// c_q / Σc: the cheapest, biased.
+    Uniform,
+}
+
+impl TemporalMis {
+    /// Every choice, in the order the command line and the app list them.
+    pub const ALL: [TemporalMis; 3] = [
+        TemporalMis::Prior,
+        TemporalMis::Current,
+        TemporalMis::Uniform,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            TemporalMis::Prior => "prior",
+            TemporalMis::Current => "current",
+            TemporalMis::Uniform => "uniform",
+        }
+    }
+
+    /// Whether the weights give an unbiased estimate in a moving scene.
+    pub fn unbiased(self) -> bool {
+        match self {
+            TemporalMis::Prior => true,
+            TemporalMis::Current | TemporalMis::Uniform => false,
+        }
+    }
+}
+
 /// Spatial reuse: `k` neighbours within `radius` pixels, `iterations` times per frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Spatial {
@@ -143,6 +185,8 @@ pub struct Reuse {
     pub spatial: Option<Spatial>,
     /// Temporal reuse with this confidence cap, in multiples of M (None: off).
     pub temporal: Option<f64>,
+    /// The MIS weights of temporal reuse (how the previous frame's reservoir is weighed).
+    pub temporal_mis: TemporalMis,
     /// Trace each initial sample's shadow ray before reuse (occluded samples do not spread).
     pub visibility: bool,
     pub mis: Mis,
@@ -170,6 +214,7 @@ impl Default for Reuse {
                 iterations: 1,
             }),
             temporal: None,
+            temporal_mis: TemporalMis::Prior,
             visibility: false,
             mis: Mis::Pairwise,
             guide: false,
@@ -204,6 +249,9 @@ impl Reuse {
             Some(cap) => parts.push(format!("temporal ×{}", crate::core::num::Num(cap))),
             None => parts.push("no temporal".to_string()),
         }
+        if self.temporal.is_some() && self.temporal_mis != TemporalMis::Prior {
+            parts.push(format!("temporal mis {}", self.temporal_mis.name()));
+        }
         if self.visibility {
             parts.push("visibility".to_string());
         }
@@ -217,6 +265,11 @@ impl Reuse {
     /// Whether any reservoir moves between pixels or frames.
     pub fn reuses(&self) -> bool {
         self.temporal.is_some() || self.spatial.is_some_and(|s| s.k > 0 && s.iterations > 0)
+    }
+
+    /// Whether the weights are unbiased in a moving scene too.
+    pub fn unbiased(&self) -> bool {
+        self.mis.unbiased() && (self.temporal.is_none() || self.temporal_mis.unbiased())
     }
 
     /// Whether resampling targets include visibility (visibility reuse, unbiased weights).
