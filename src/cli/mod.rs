@@ -200,6 +200,9 @@ pub mod parse {
         occluders => limits::OCCLUDERS,
         runs => limits::RUNS,
         guide_bins => limits::GUIDE_BINS,
+        frames => limits::FRAMES,
+        at_frame => limits::AT_FRAME,
+        warmup => limits::WARMUP,
         rebuild => limits::GUIDE_REBUILD,
         frame_delay => limits::FRAME_DELAY_MS,
     }
@@ -277,6 +280,11 @@ pub mod parse {
                 Choice::All => None,
             }
         }
+    }
+
+    /// A frame budget in milliseconds within [`limits::FRAME_BUDGET_MS`].
+    pub fn frame_budget(s: &str) -> Result<f64, String> {
+        real_in(&limits::FRAME_BUDGET_MS, s)
     }
 
     /// A defensive share within [`limits::GUIDE_DEFENSIVE`].

@@ -31,50 +31,58 @@ pub enum Switch {
     Off,
 }
 
-/// The reuse options of ReSTIR; the defaults are [`Reuse::default`]'s.
+/// The reuse options of ReSTIR. Those not given are [`Reuse::default`]'s for a still
+/// rendering and [`Reuse::moving`]'s for an animation (`--frames`).
 #[derive(Debug, Args)]
 pub struct ReuseArgs {
     /// ReSTIR's spatial reuse: K neighbours within RADIUS pixels, ITERATIONS times per frame
-    /// (or `off`).
+    /// (or `off`) [default: 2,8,1].
     #[arg(long, value_parser = parse::spatial, value_name = "K,RADIUS,ITERATIONS|off",
-          default_value = "2,8,1", allow_hyphen_values = true)]
-    pub spatial: parse::SpatialChoice,
-    /// ReSTIR's temporal reuse: each pixel's reservoir of the previous frame joins the next.
-    #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
-    pub temporal: Switch,
-    /// The previous frame's reservoir counts for at most C × M candidates.
+          allow_hyphen_values = true)]
+    pub spatial: Option<parse::SpatialChoice>,
+    /// ReSTIR's temporal reuse: each pixel's reservoir of the previous frame joins the next
+    /// [default: off; on with --frames].
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "on")]
+    pub temporal: Option<Switch>,
+    /// The previous frame's reservoir counts for at most C × M candidates [default: 20].
     #[arg(long, value_parser = parse::confidence_cap, value_name = "C",
-          default_value_t = DEFAULT_CONFIDENCE_CAP, allow_negative_numbers = true)]
-    pub confidence_cap: f64,
-    /// Trace each initial sample's shadow ray before reuse (occluded samples do not spread).
-    #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
-    pub visibility_reuse: Switch,
+          allow_negative_numbers = true)]
+    pub confidence_cap: Option<f64>,
+    /// Trace each initial sample's shadow ray before reuse (occluded samples do not spread)
+    /// [default: off].
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "on")]
+    pub visibility_reuse: Option<Switch>,
     /// The MIS weights of temporal reuse in a moving scene: prior (the previous frame's
     /// target: unbiased), current (this frame's: biased where the lighting changed) or
-    /// uniform (1/M, biased).
-    #[arg(long, value_parser = parse::single(&TemporalMis::ALL, TemporalMis::name),
-          default_value = "prior")]
-    pub temporal_mis: TemporalMis,
+    /// uniform (1/M, biased) [default: prior].
+    #[arg(long, value_parser = parse::single(&TemporalMis::ALL, TemporalMis::name))]
+    pub temporal_mis: Option<TemporalMis>,
     /// MIS weights of the combinations: uniform (1/M, biased), balance (unbiased, O(k²)) or
-    /// pairwise (unbiased, O(k)).
-    #[arg(long, value_parser = |s: &str| s.parse::<Mis>().map_err(|e| e.to_string()),
-          default_value = "pairwise", allow_hyphen_values = true)]
-    pub mis: Mis,
+    /// pairwise (unbiased, O(k)) [default: pairwise].
+    #[arg(long, value_parser = parse::single(&Mis::ALL, Mis::name))]
+    pub mis: Option<Mis>,
     /// ReSTIR uses the guide (see --bins, --defensive, --rebuild): its learned proposal for
-    /// the initial candidates and its visibility estimates in the resampling targets.
-    #[arg(long, value_enum, num_args = 0..=1, default_value = "off", default_missing_value = "on")]
-    pub guide: Switch,
+    /// the initial candidates and its visibility estimates in the resampling targets
+    /// [default: off].
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "on")]
+    pub guide: Option<Switch>,
 }
 
 impl ReuseArgs {
-    pub fn reuse(&self) -> Reuse {
+    /// The reuse asked for, the options not given taken from `defaults`.
+    pub fn reuse(&self, defaults: Reuse) -> Reuse {
+        let on = |s: Option<Switch>, d: bool| s.map_or(d, |s| s == Switch::On);
+        let cap = self
+            .confidence_cap
+            .or(defaults.temporal)
+            .unwrap_or(DEFAULT_CONFIDENCE_CAP);
         Reuse {
-            spatial: self.spatial.0,
-            temporal: (self.temporal == Switch::On).then_some(self.confidence_cap),
-            temporal_mis: self.temporal_mis,
-            visibility: self.visibility_reuse == Switch::On,
-            mis: self.mis,
-            guide: self.guide == Switch::On,
+            spatial: self.spatial.map_or(defaults.spatial, |s| s.0),
+            temporal: on(self.temporal, defaults.temporal.is_some()).then_some(cap),
+            temporal_mis: self.temporal_mis.unwrap_or(defaults.temporal_mis),
+            visibility: on(self.visibility_reuse, defaults.visibility),
+            mis: self.mis.unwrap_or(defaults.mis),
+            guide: on(self.guide, defaults.guide),
         }
     }
 }
@@ -163,6 +171,27 @@ pub struct SceneArgs {
     /// averaged, and the bias (mean signed error against the reference) gets a standard error.
     #[arg(long, value_parser = parse::runs, allow_negative_numbers = true, default_value = "1")]
     pub runs: u64,
+    /// A moving scene's still scene of frame T (the reference is that frame's) [default: 0].
+    #[arg(long, value_parser = parse::at_frame, value_name = "T", allow_negative_numbers = true)]
+    pub at_frame: Option<u64>,
+    /// Animate: render F frames of the scene, each frame's image from that frame's samples
+    /// (and, for ReSTIR, the reservoirs carried from earlier frames), each scored against its
+    /// own exact reference.
+    #[arg(long, value_parser = parse::frames, value_name = "F", allow_negative_numbers = true)]
+    pub frames: Option<u64>,
+    /// With --frames: samples per pixel and frame (for guided sampling and ReSTIR, frames of
+    /// one sample) [default: 1].
+    #[arg(long, value_parser = parse::spp, value_name = "K", allow_negative_numbers = true)]
+    pub spp_per_frame: Option<u64>,
+    /// With --frames: equal time per frame, as many samples per pixel as fit MS milliseconds
+    /// (at least one).
+    #[arg(long, value_parser = parse::frame_budget, value_name = "MS",
+          allow_negative_numbers = true)]
+    pub frame_budget: Option<f64>,
+    /// With --frames: frames left out of the scores at the start [default: a quarter of them,
+    /// at most 16].
+    #[arg(long, value_parser = parse::warmup, value_name = "W", allow_negative_numbers = true)]
+    pub warmup: Option<u64>,
     #[command(flatten)]
     pub reuse: ReuseArgs,
     #[command(flatten)]
@@ -176,11 +205,17 @@ pub struct SceneArgs {
 const DEFAULT_SWEEP_M: [u64; 7] = [1, 2, 4, 8, 16, 32, 64];
 
 pub fn run(args: &SceneArgs) -> Result<()> {
-    let scene = Scene::load(&args.scene)?;
+    let loaded = Scene::load(&args.scene)?;
     let pixels = match args.pixels {
         Some(p) => p as usize,
-        None => scene.pixels,
+        None => loaded.pixels,
     };
+    refuse_mixed_modes(args)?;
+    if args.frames.is_some() {
+        return animation(args, &loaded, pixels);
+    }
+    // A still rendering of a moving scene renders one of its frames.
+    let scene = loaded.at_frame(args.at_frame.unwrap_or(0));
     if args.sweep_m.is_some() || args.sweep_occluders.is_some() {
         return sweeps(args, &scene, pixels);
     }
@@ -194,7 +229,7 @@ pub fn run(args: &SceneArgs) -> Result<()> {
     let settings = MethodSettings {
         m: args.m,
         guide: args.guide.guide(),
-        reuse: args.reuse.reuse(),
+        reuse: args.reuse.reuse(Reuse::default()),
     };
     for &method in &methods {
         settings.check(method)?;
@@ -240,6 +275,88 @@ pub fn run(args: &SceneArgs) -> Result<()> {
         warnings: &warnings,
     };
     print_warnings(&warnings);
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    match args.format {
+        SceneFormat::Json => {
+            serde_json::to_writer_pretty(&mut out, &report.json())?;
+            writeln!(out)?;
+        }
+        SceneFormat::Csv => write!(out, "{}", report.csv())?,
+        SceneFormat::Table => write!(out, "{}", report.table())?,
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// Options that belong to different modes (a still rendering, an animation, sweeps) given
+/// together: one line saying which.
+fn refuse_mixed_modes(a: &SceneArgs) -> Result<()> {
+    let animated = a.frames.is_some();
+    let given = |flag: &'static str, yes: bool| yes.then_some(flag);
+    let animation_only = [
+        given("--spp-per-frame", a.spp_per_frame.is_some()),
+        given("--frame-budget", a.frame_budget.is_some()),
+        given("--warmup", a.warmup.is_some()),
+    ];
+    let still_only = [
+        given("--at-frame", a.at_frame.is_some()),
+        given("--time-budget", a.time_budget.is_some()),
+        given("--sweep-m", a.sweep_m.is_some()),
+        given("--sweep-occluders", a.sweep_occluders.is_some()),
+    ];
+    let clash = |why: String| Err(CoreError::parameter("scene options", why).into());
+    if animated {
+        if let Some(flag) = still_only.into_iter().flatten().next() {
+            return clash(format!(
+                "{flag} renders a still frame; it does not go with --frames"
+            ));
+        }
+        if a.spp_per_frame.is_some() && a.frame_budget.is_some() {
+            return clash("give --spp-per-frame or --frame-budget, not both".into());
+        }
+    } else if let Some(flag) = animation_only.into_iter().flatten().next() {
+        return clash(format!("{flag} needs --frames (an animation)"));
+    }
+    Ok(())
+}
+
+/// `ris-lab scene --frames F`: every method frame by frame, scored per frame.
+fn animation(args: &SceneArgs, scene: &Scene, pixels: usize) -> Result<()> {
+    use ris_lab::core::scene::PerFrame;
+    use ris_lab::core::scene::animate::{AnimationConfig, animate, default_warmup};
+    let frames = args.frames.unwrap_or(1);
+    let cfg = AnimationConfig {
+        frames,
+        per: match args.frame_budget {
+            Some(ms) => PerFrame::Seconds(ms / 1e3),
+            None => PerFrame::Samples(args.spp_per_frame.unwrap_or(1)),
+        },
+        warmup: args.warmup.unwrap_or_else(|| default_warmup(frames)),
+        pixels,
+        seed: args.seed,
+        runs: args.runs,
+    };
+    let methods = args.method.values(&SceneMethod::ALL);
+    let settings = MethodSettings {
+        m: args.m,
+        guide: args.guide.guide(),
+        reuse: args.reuse.reuse(Reuse::moving()),
+    };
+    for &method in &methods {
+        settings.check(method)?;
+    }
+    cfg.check()?;
+    let control = super::control();
+    let animated = with_threads(args.threads, || {
+        let bar = progress::Bar::new(frames, "frames", "animation".into());
+        animate(scene, &methods, &settings, &cfg, &control, |f| {
+            bar.set(f + 1)
+        })
+    })??;
+    let report = ris_lab::report::Animation {
+        animated: &animated,
+        settings: &settings,
+    };
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     match args.format {
         SceneFormat::Json => {

@@ -531,6 +531,14 @@ pub const AT_FRAME: CountLimit = CountLimit {
     why: "frame numbers beyond 10^9 lose the precision of their phase",
 };
 
+/// Frames of an animation left out of its scores at the start (`scene --warmup`).
+pub const WARMUP: CountLimit = CountLimit {
+    name: "warm-up frames",
+    min: 0,
+    max: FRAMES.max - 1,
+    why: "a warm-up must leave at least one of the frames to score",
+};
+
 /// The time of one frame of an animation at equal time per frame (`scene --frame-budget`).
 pub const FRAME_BUDGET_MS: RealLimit = RealLimit {
     name: "frame budget (ms)",

@@ -1,10 +1,11 @@
 //! One writer per result type, for the command line and the app alike: CSV and JSON of
-//! sampled distributions, estimates, trade-off sweeps and scene renderings, and the tables the command line
+//! sampled distributions, estimates, trade-off sweeps, scene renderings and animations, and the tables the command line
 //! prints, one file per result type. Numbers are written by
 //! [`Num`](crate::core::num::Num) (shortest exact text, exponent form for very small or
 //! large values); a number that is absent or not finite is an empty CSV cell, a JSON `null`
 //! or a `-` in a table (cells.rs), and the result's warnings say why.
 
+mod animation;
 mod cells;
 mod estimates;
 mod explainer;
@@ -14,6 +15,7 @@ mod scene;
 mod sweep;
 mod tradeoff;
 
+pub use animation::Animation;
 pub use cells::{cell, fixed, json_num, or_dash};
 pub use estimates::{ESTIMATES_HEADER, estimate_json, estimates_csv, estimates_table};
 pub use explainer::explainer_csv;

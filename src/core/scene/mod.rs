@@ -23,7 +23,9 @@
 //!   independent samples (IS, RIS) and frames (guided sampling, ReSTIR).
 //! - [`reuse`]: ReSTIR's reservoirs, their temporal and spatial reuse and MIS weights.
 //! - [`guide`]: the visibility cache and the proposal learned from it.
-//! - [`score`], [`sweep`]: renderings judged against the reference; equal-time sweeps.
+//! - [`score`], [`sweep`]: renderings judged against the reference; equal-time sweeps;
+//!   [`animate`]: moving scenes rendered frame by frame, each frame judged against its own
+//!   reference.
 //! - [`method`]: the list of methods and the settings they read.
 //!
 //! # Glossary
@@ -44,6 +46,7 @@
 //!   candidates it stands for; m_q — input q's MIS weight in a combination.
 //! - Φ — the total emitted power Σ L_e · length.
 
+pub mod animate;
 pub mod file;
 pub mod geometry;
 pub mod guide;
@@ -57,6 +60,7 @@ pub mod reuse;
 pub mod score;
 pub mod sweep;
 
+pub use animate::{Animated, AnimatedMethod, AnimationConfig, FrameScore, animate};
 pub use file::{BUILTIN_SCENES, DEFAULT_PIXELS, Emitter, MAX_PIXELS, RECEIVER, Scene};
 pub use geometry::{Point, RECEIVER_NORMAL, Segment};
 pub use guide::GuideSettings;
@@ -65,7 +69,7 @@ pub use method::{MethodSettings, SceneMethod};
 pub use motion::{Animation, Flicker, Motion};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at, reference_at_within};
-pub use render::{Goal, Renderer, SceneImage, render};
+pub use render::{Animator, FrameImage, Goal, PerFrame, Renderer, SceneImage, render};
 pub use reuse::{DEFAULT_CONFIDENCE_CAP, Mis, Reuse, Spatial, TemporalMis};
 pub use score::{Scored, efficiency, mse};
 pub use sweep::{MSweep, SweepConfig, SweepPoint, m_sweep, occluder_sweep, with_occluders};

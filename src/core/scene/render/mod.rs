@@ -1,24 +1,33 @@
 //! The one progressive renderer of the receiver's outgoing radiance, for every method
 //! ([`SceneMethod`]), over a scene prepared once ([`Prepared`]).
 //!
-//! Two words, defined here once:
+//! Three words, defined here once:
 //! - a *frame* is one sample per pixel. Guided sampling and ReSTIR render frame by frame
 //!   ([`frames`]), each frame inheriting from the last (the guide's counts, the
 //!   reservoirs); IS and RIS draw every sample independently ([`independent`]).
-//! - a *pass* is what the progressive rendering adds to the image at once: `spp` samples
-//!   per pixel (for guided sampling and ReSTIR, `spp` frames), folded in only when whole.
+//! - a *pass* is what a rendering draws at once: `spp` samples per pixel (for guided
+//!   sampling and ReSTIR, `spp` frames), kept only when whole. The progressive [`Renderer`]
+//!   adds its passes to one image.
+//! - an *animation frame* is a moving scene at frame t (its still scene,
+//!   [`crate::core::scene::Scene::at_frame`]): the [`Animator`] renders one pass at each
+//!   animation frame's geometry, and that pass alone is the frame's image (in real time, one
+//!   sample, one frame, per pixel).
 //!
 //! A [`Renderer`] accumulates passes into per-pixel moments. The pass sizes follow one rule
 //! ([`Renderer::next_pass`]: 1, then doubling the samples so far, the last pass sized to
-//! what is left of the goal). Independent samples of pass k use the seed
-//! [`derive_seed`]`(seed, k)`; frame f the seed [`derive_seed`]`(seed ^ FRAME_SEED, f)`, so a
+//! what is left of the goal). The seeds of the passes and frames are the [`sampler`]'s: a
 //! rendering in frames depends on the number of frames, not on how they were split into
 //! passes. The command line, the app's worker and the sweeps all render through it, so the
 //! same settings give the same image everywhere.
 
+mod animation;
 mod blocks;
 mod frames;
 mod independent;
+mod sampler;
+
+pub use animation::{Animator, FrameImage, PerFrame};
+use sampler::Sampler;
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -32,7 +41,7 @@ use crate::core::error::{CoreError, Result};
 use crate::core::limits;
 use crate::core::num::{Count, Num};
 use crate::core::parallel::Control;
-use crate::core::sampling::{Moments, derive_seed};
+use crate::core::sampling::Moments;
 
 /// What a rendering has accumulated: per-pixel estimates of L_o and what they cost.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -81,10 +90,6 @@ impl SceneImage {
     }
 }
 
-/// Mixed into the seed of frames, whose streams are drawn per pixel group rather than per
-/// output.
-const FRAME_SEED: u64 = 0x5265_5354_4952_2020;
-
 /// The share of the time left that a pass towards a time budget is sized to fill.
 const FIT_SHARE: f64 = 0.85;
 
@@ -101,10 +106,7 @@ pub enum Goal {
 #[derive(Debug, Clone)]
 pub struct Renderer {
     prepared: Arc<Prepared>,
-    method: SceneMethod,
-    settings: MethodSettings,
-    m: u64,
-    seed: u64,
+    sampler: Sampler,
     moments: Vec<Moments>,
     tally: Tally,
     spp: u64,
@@ -114,8 +116,6 @@ pub struct Renderer {
     last: Option<(u64, f64)>,
     /// The time budget at which a pass was cut (dropped): that goal is reached.
     cut_at: Option<f64>,
-    /// What a rendering in frames carries from frame to frame.
-    history: frames::History,
 }
 
 impl Renderer {
@@ -129,17 +129,10 @@ impl Renderer {
         pixels: usize,
         seed: u64,
     ) -> Result<Renderer> {
-        settings.check(method)?;
-        limits::PIXELS.check(pixels as u64)?;
-        if method.guided(&settings.reuse) {
-            settings.guide.cells(pixels, prepared.light_count())?;
-        }
+        let sampler = Sampler::new(method, settings, pixels, prepared.light_count(), seed)?;
         Ok(Renderer {
             prepared,
-            method,
-            settings: *settings,
-            m: settings.m_of(method),
-            seed,
+            sampler,
             moments: vec![Moments::default(); pixels],
             tally: Tally::default(),
             spp: 0,
@@ -147,18 +140,17 @@ impl Renderer {
             seconds: 0.0,
             last: None,
             cut_at: None,
-            history: frames::History::default(),
         })
     }
 
     /// The settings it renders with.
     pub fn settings(&self) -> &MethodSettings {
-        &self.settings
+        &self.sampler.settings
     }
 
     /// The method.
     pub fn method(&self) -> SceneMethod {
-        self.method
+        self.sampler.method
     }
 
     /// Samples per pixel so far.
@@ -215,58 +207,15 @@ impl Renderer {
     /// Renders one pass of `spp` samples per pixel: whole, or not at all when `control`
     /// stops it ([`CoreError::Cancelled`], [`CoreError::Deadline`]).
     pub fn pass(&mut self, spp: u64, control: &Control) -> Result<()> {
-        limits::SPP.check(spp)?;
         let t = Instant::now();
-        if self.method.in_frames() {
-            self.frames(spp, control)?;
-        } else {
-            independent::Pass {
-                p: &self.prepared,
-                method: self.method,
-                m: self.m,
-                spp,
-                seed: derive_seed(self.seed, self.passes),
-                control,
-            }
-            .run(&mut self.moments, &mut self.tally)?;
-        }
+        let p = &self.prepared;
+        self.sampler
+            .pass(p, spp, (&mut self.moments, &mut self.tally), control)?;
         let secs = t.elapsed().as_secs_f64();
         self.spp += spp;
         self.passes += 1;
         self.seconds += secs;
         self.last = Some((spp, secs));
-        Ok(())
-    }
-
-    /// `spp` frames, folded in only when all are done (a stopped pass leaves the rendering,
-    /// its history included, as it was). Frame f of the rendering has the seed
-    /// [`derive_seed`]`(seed ^ FRAME_SEED, f)`.
-    fn frames(&mut self, spp: u64, control: &Control) -> Result<()> {
-        let pixels = self.moments.len();
-        limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(spp))?;
-        let mut history = self.history.clone();
-        let mut pass = vec![Moments::default(); pixels];
-        let mut tally = Tally::default();
-        for f in 0..spp {
-            let spec = frames::FrameSpec {
-                p: &self.prepared,
-                method: self.method,
-                settings: &self.settings,
-                pixels,
-                seed: derive_seed(self.seed ^ FRAME_SEED, self.spp + f),
-                control,
-            };
-            let (values, t) = frames::frame(&spec, &mut history)?;
-            for (mo, v) in pass.iter_mut().zip(values) {
-                mo.add(v);
-            }
-            tally.add(&t);
-        }
-        for (mo, p) in self.moments.iter_mut().zip(&pass) {
-            mo.merge(p);
-        }
-        self.tally.add(&tally);
-        self.history = history;
         Ok(())
     }
 
@@ -298,8 +247,8 @@ impl Renderer {
 
     #[cold]
     fn too_slow(&self, budget: f64) -> CoreError {
-        let m = if self.method.resamples() {
-            format!(" with M = {} candidates each", Count(self.m))
+        let m = if self.method().resamples() {
+            format!(" with M = {} candidates each", Count(self.sampler.m))
         } else {
             String::new()
         };
@@ -308,7 +257,7 @@ impl Renderer {
             format!(
                 "{} takes longer than {} s for one sample per pixel ({} pixels{m}); give it \
                  more time, or fewer candidates or pixels",
-                self.method,
+                self.method(),
                 Num(budget),
                 self.moments.len()
             ),
@@ -330,8 +279,8 @@ impl Renderer {
         let variance: Vec<f64> = self.moments.iter().map(Moments::variance).collect();
         SceneImage {
             scene: self.prepared.scene().name.clone(),
-            method: self.method,
-            m: self.m,
+            method: self.method(),
+            m: self.sampler.m,
             spp: self.spp,
             passes: self.passes,
             radiance: self.moments.iter().map(|mo| mo.mean).collect(),

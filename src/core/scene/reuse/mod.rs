@@ -223,6 +223,26 @@ impl Default for Reuse {
 }
 
 impl Reuse {
+    /// The reuse of an animation (`ris-lab scene --frames`) when none is asked for: temporal
+    /// reuse at the course's cap with the previous frame's targets in its MIS weights (the
+    /// unbiased form), two neighbours within 8 pixels, visibility reuse and pairwise MIS —
+    /// the most efficient unbiased setting per frame at equal time per frame on
+    /// moving-blinds (`ris-lab bench --scene`).
+    pub fn moving() -> Reuse {
+        Reuse {
+            spatial: Some(Spatial {
+                k: 2,
+                radius: 8,
+                iterations: 1,
+            }),
+            temporal: Some(DEFAULT_CONFIDENCE_CAP),
+            temporal_mis: TemporalMis::Prior,
+            visibility: true,
+            mis: Mis::Pairwise,
+            guide: false,
+        }
+    }
+
     /// Checks the settings against the limits.
     pub fn check(&self) -> Result<()> {
         if let Some(s) = self.spatial {
