@@ -353,3 +353,148 @@ fn bad_input_is_one_line_and_exit_2() {
     let out = ok(&["scene", "--scene", good.to_str().unwrap(), "--spp", "4"]);
     assert!(out.starts_with("scene good:"), "{out}");
 }
+
+/// `--at-frame T` renders the still scene of frame T: its CSV's reference column is that
+/// frame's exact reference (computed here from the core's frame), not frame 0's.
+#[test]
+fn at_frame_renders_that_frames_still_scene() {
+    use ris_lab::core::scene::{Scene, reference};
+    let out = ok(&[
+        "scene",
+        "--scene",
+        "swinging-lamp",
+        "--at-frame",
+        "48",
+        "--method",
+        "is",
+        "--spp",
+        "4",
+        "--pixels",
+        "8",
+        "--format",
+        "csv",
+    ]);
+    let scene = Scene::builtin("swinging-lamp").unwrap();
+    let control = ris_lab::core::parallel::Control::new();
+    let want = reference(&scene.at_frame(48), 8, &control).unwrap();
+    let frame0 = reference(&scene, 8, &control).unwrap();
+    let got: Vec<f64> = out
+        .lines()
+        .skip(1)
+        .take(8)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(got, want);
+    assert_ne!(got, frame0);
+    assert!(out.contains("# scene=swinging-lamp at frame 48"), "{out}");
+}
+
+/// `--frames F`: a row per method in the table, the documented keys in the JSON, and a CSV
+/// row per frame and method.
+#[test]
+fn an_animation_reports_every_frame_and_method() {
+    let args = [
+        "scene",
+        "--scene",
+        "swinging-lamp",
+        "--frames",
+        "6",
+        "--pixels",
+        "8",
+        "--runs",
+        "2",
+        "--method",
+        "all",
+    ];
+    let table = ok(&args);
+    assert!(
+        table.starts_with("scene swinging-lamp: 6 frames of 8 pixels"),
+        "{table}"
+    );
+    for method in ["is", "ris", "streaming-ris", "guided", "restir"] {
+        assert!(
+            table.lines().any(|l| l.starts_with(method)),
+            "{method}: {table}"
+        );
+    }
+    assert!(
+        table.contains("restir: M = 8 · spatial 2,8,1 · temporal ×20 · visibility"),
+        "{table}"
+    );
+    let doc = json(&[&args[..], &["--format", "json"]].concat());
+    assert_eq!(doc["frames"], 6);
+    assert_eq!(doc["warmup"], 1);
+    let runs = doc["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 5);
+    for run in runs {
+        for key in [
+            "frame_mse",
+            "frame_seconds",
+            "frame_efficiency",
+            "bias",
+            "bias_se",
+        ] {
+            assert!(run[key].is_f64(), "{key}: {run}");
+        }
+    }
+    assert_eq!(runs[0]["frame_efficiency_vs_is"], 1.0);
+    let csv = ok(&[&args[..], &["--format", "csv"]].concat());
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "frame,method,m,mse,bias,seconds,spp");
+    assert_eq!(lines.len(), 1 + 6 * 5);
+    assert!(
+        lines[1].starts_with("0,is,1,") && lines[30].starts_with("5,restir,8,"),
+        "{csv}"
+    );
+}
+
+#[test]
+fn animation_options_out_of_place_or_range_are_one_line() {
+    for (args, words) in [
+        (&["--frames", "0"][..], &["frames = 0", "1 … 100000"][..]),
+        (
+            &["--frames", "4", "--frame-budget", "0"],
+            &["frame budget", "(0, 60000]"],
+        ),
+        (
+            &["--spp-per-frame", "4"],
+            &["--spp-per-frame needs --frames"],
+        ),
+        (
+            &["--frames", "4", "--at-frame", "2"],
+            &["--at-frame", "does not go with --frames"],
+        ),
+        (
+            &["--frames", "4", "--time-budget", "1"],
+            &["--time-budget", "--frames"],
+        ),
+        (
+            &["--frames", "4", "--warmup", "4"],
+            &["warm-up", "leave none"],
+        ),
+        (
+            &[
+                "--frames",
+                "4",
+                "--spp-per-frame",
+                "2",
+                "--frame-budget",
+                "5",
+            ],
+            &["not both"],
+        ),
+        (
+            &["--at-frame", "2000000000"],
+            &["frame = 2000000000", "0 … 10^9"],
+        ),
+        (
+            &["--temporal-mis", "maybe"],
+            &["--temporal-mis", "prior, current, uniform"],
+        ),
+    ] {
+        let mut all = vec!["scene", "--scene", "swinging-lamp", "--pixels", "8"];
+        all.extend(args);
+        let line = fails_one_line(&all);
+        assert_mentions(&line, words);
+    }
+}

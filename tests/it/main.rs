@@ -17,6 +17,7 @@ mod integration_stats;
 mod properties;
 mod scene;
 mod scene_bias;
+mod scene_motion;
 mod stability;
 mod statistical_sir;
 mod tradeoff;

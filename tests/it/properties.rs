@@ -388,15 +388,57 @@ fn point() -> impl Strategy<Value = String> {
     ]
 }
 
+/// A TOML number of a motion's or flicker's field: ordinary, edge, hostile.
+fn motion_number() -> impl Strategy<Value = String> {
+    prop_oneof![
+        (-3.0f64..3.0).prop_map(|v| format!("{v:e}")),
+        Just("0".to_string()),
+        Just("1e6".to_string()),
+        Just("1e7".to_string()),
+        Just("-1".to_string()),
+        Just("nan".to_string()),
+        Just("inf".to_string()),
+        Just("1e-300".to_string()),
+    ]
+}
+
+/// An optional `motion = {...}` line (sometimes missing its period, sometimes with an unknown
+/// key) and an optional `flicker = {...}` line.
+fn motion_lines() -> impl Strategy<Value = String> {
+    let motion = prop_oneof![
+        Just(String::new()),
+        (
+            motion_number(),
+            motion_number(),
+            motion_number(),
+            motion_number()
+        )
+            .prop_map(|(dx, dy, r, p)| format!(
+                "motion = {{ offset = [{dx}, {dy}], rotate = {r}, period = {p} }}\n"
+            )),
+        motion_number().prop_map(|dx| format!("motion = {{ offset = [{dx}, 0.0] }}\n")),
+        Just("motion = { period = 10, spin = 1 }\n".to_string()),
+    ];
+    let flicker = prop_oneof![
+        Just(String::new()),
+        (motion_number(), motion_number())
+            .prop_map(|(low, p)| format!("flicker = {{ low = {low}, period = {p} }}\n")),
+    ];
+    (motion, flicker).prop_map(|(m, f)| m + &f)
+}
+
 fn scene_text() -> impl Strategy<Value = String> {
     let emitter = (
         point(),
         point(),
         prop_oneof![Just(1.0), Just(0.0), Just(-1.0), Just(1e-320), Just(1e308)],
+        motion_lines(),
     )
-        .prop_map(|(a, b, r)| format!("[[emitter]]\na = {a}\nb = {b}\nradiance = {r:e}\n"));
-    let occluder =
-        (point(), point()).prop_map(|(a, b)| format!("[[occluder]]\na = {a}\nb = {b}\n"));
+        .prop_map(|(a, b, r, m)| format!("[[emitter]]\na = {a}\nb = {b}\nradiance = {r:e}\n{m}"));
+    let occluder = (point(), point(), motion_lines()).prop_map(|(a, b, m)| {
+        // Occluders take no flicker: a file that gives one is refused.
+        format!("[[occluder]]\na = {a}\nb = {b}\n{m}")
+    });
     let row = (
         point(),
         point(),
@@ -433,14 +475,17 @@ fn scene_text() -> impl Strategy<Value = String> {
 proptest! {
     #![proptest_config(cases(256))]
 
-    /// A scene file loads into a valid scene that renders finite radiance, or is refused
-    /// with one line naming the file.
+    /// A scene file loads into a valid scene that renders finite radiance (at frame 0 and at
+    /// a later frame of its motion), or is refused with one line naming the file.
     #[test]
-    fn random_scene_files_load_or_are_refused(text in scene_text()) {
+    fn random_scene_files_load_or_are_refused(text in scene_text(), frame in 0u64..1000) {
         match Scene::from_toml(&text, "p.toml") {
             Ok(s) => {
                 s.validate().unwrap();
+                let later = s.at_frame(frame);
+                prop_assert!(later.validate().is_ok(), "frame {frame} of a valid scene: {:?}", later.validate());
                 let settings = MethodSettings::with_m(3);
+                let s = if frame % 2 == 0 { s } else { later };
                 let img = render(&s, SceneMethod::Ris, &settings, Goal::Samples(2), 4, 1, &Control::new());
                 match img {
                     Ok(img) => prop_assert!(img.radiance.iter().all(|r| r.is_finite())),

@@ -127,6 +127,7 @@ fn emitters_are_one_sided() {
         occluders: Vec::new(),
         pixels: 4,
         animation: Default::default(),
+        frame: None,
     };
     // The vertical emitter faces the part of the floor right of x = 0.3 only …
     let only_down = {
@@ -364,6 +365,7 @@ fn the_reference_stops_inside_a_pixel() {
             .collect(),
         pixels: 1,
         animation: Default::default(),
+        frame: None,
     };
     let c = Control::new();
     c.set_deadline(Some(std::time::Duration::ZERO));

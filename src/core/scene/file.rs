@@ -76,6 +76,10 @@ pub struct Scene {
     /// The parts that move or flicker (none: a still scene).
     #[serde(default)]
     pub animation: Animation,
+    /// The frame of a moving scene this still scene is ([`Scene::at_frame`]), if it is one:
+    /// its emitters may face away from the receiver (they then contribute 0).
+    #[serde(default)]
+    pub frame: Option<u64>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -473,6 +477,7 @@ impl Scene {
             occluders,
             pixels: file.pixels,
             animation,
+            frame: None,
         })
     }
 
@@ -553,7 +558,12 @@ impl Scene {
         for (i, e) in self.emitters.iter().enumerate() {
             let m = a.emitters.iter().find(|m| m.index == i);
             let (motion, flicker) = (m.and_then(|m| m.motion), m.and_then(|m| m.flicker));
-            if let Some(p) = emitter_problem(e, motion.as_ref(), flicker.as_ref()) {
+            let problem = match self.frame {
+                // A frame's emitter faced the receiver at some frame of its motion.
+                Some(_) => segment_problem(&e.segment).or_else(|| radiance_problem(e)),
+                None => emitter_problem(e, motion.as_ref(), flicker.as_ref()),
+            };
+            if let Some(p) = problem {
                 return Err(fail(located("emitter", i, None), p));
             }
         }
@@ -584,6 +594,7 @@ impl Scene {
         let mut s = Scene {
             name: format!("{} at frame {t}", self.name),
             animation: Animation::default(),
+            frame: Some(t),
             ..self.clone()
         };
         for m in &self.animation.emitters {
@@ -774,9 +785,15 @@ radiance = 1.0
             e.contains("occluder_row 1") && e.contains("through the receiver"),
             "{e}"
         );
-        // Facing away at some frames is allowed; at every frame it is not.
+        // Facing away at some frames is allowed (that frame's scene renders, the emitter
+        // giving 0); at every frame it is not.
         let tilting = moving.replace("offset = [0.5, 0.0]", "rotate = 3.14159");
-        assert!(Scene::from_toml(&tilting, "m.toml").is_ok());
+        let t = Scene::from_toml(&tilting, "m.toml").unwrap();
+        let away_at_5 = t.at_frame(5);
+        assert!(
+            !away_at_5.emitters[0].faces(RECEIVER.a) && !away_at_5.emitters[0].faces(RECEIVER.b)
+        );
+        away_at_5.validate().unwrap();
         let away = MINIMAL.replace(
             "a = [0.0, 1.0]\nb = [1.0, 1.0]",
             "a = [1.0, 1.0]\nb = [0.0, 1.0]",

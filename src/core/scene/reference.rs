@@ -238,6 +238,7 @@ mod tests {
             occluders: Vec::new(),
             pixels: 4,
             animation: Default::default(),
+            frame: None,
         };
         let l = reference_at(&s, [0.5, 0.0]);
         assert!((l - 1.2).abs() < 1e-12, "{l}");
@@ -264,6 +265,7 @@ mod tests {
             occluders: vec![Segment::new([-5.0, 0.5], [0.5, 0.5])],
             pixels: 4,
             animation: Default::default(),
+            frame: None,
         };
         let x = [0.5, 0.0];
         let l = reference_at(&s, x);

@@ -1,0 +1,138 @@
+//! Moving scenes: a frame's still scene is the file's parts moved by hand, its reference is
+//! that scene's, and temporal reuse that follows the motion is unbiased with the previous
+//! frame's targets in its MIS weights and biased without them.
+//!
+//! Thresholds: the bias statistic is the mean signed error over runs, pixels and scored
+//! frames over its standard error across R independent runs: Student's t with R − 1
+//! degrees of freedom (a run's mean averages thousands of correlated pixel values, so it is
+//! close to normal). Unbiased modes must stay within the t quantile of α = 2·10⁻⁸ (four such
+//! checks: a false failure below 10⁻⁷); a biased mode must fall beyond it.
+
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+use ris_lab::core::parallel::Control;
+use ris_lab::core::scene::animate::{AnimatedMethod, AnimationConfig, animate};
+use ris_lab::core::scene::{
+    MethodSettings, PerFrame, Reuse, Scene, SceneMethod, Segment, TemporalMis, reference,
+    with_occluders,
+};
+
+/// The two-sided t quantile of α = 2·10⁻⁸ with `runs − 1` degrees of freedom.
+fn t_critical(runs: u64) -> f64 {
+    StudentsT::new(0.0, 1.0, (runs - 1) as f64)
+        .unwrap()
+        .inverse_cdf(1.0 - 1e-8)
+}
+
+/// swinging-lamp's light at frame t, moved by hand from the file's numbers: rotated by
+/// 0.8 · s(t) about its midpoint (0.5, 1), radiance 10 · (1 − 0.65 · s'(t)).
+#[test]
+fn a_frame_is_the_scene_moved_by_hand() {
+    let scene = Scene::builtin("swinging-lamp").unwrap();
+    for t in [0u64, 7, 24, 48, 1000] {
+        let s = |p: f64| 0.5 * (1.0 - (2.0 * std::f64::consts::PI * t as f64 / p).cos());
+        let angle = 0.8 * s(96.0);
+        let (sin, cos) = angle.sin_cos();
+        let by_hand = Segment::new(
+            [0.5 - 0.2 * cos, 1.0 - 0.2 * sin],
+            [0.5 + 0.2 * cos, 1.0 + 0.2 * sin],
+        );
+        let frame = scene.at_frame(t);
+        let e = frame.emitters[0];
+        for (got, want) in [(e.segment.a, by_hand.a), (e.segment.b, by_hand.b)] {
+            assert!(
+                (got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12,
+                "frame {t}: {got:?} vs {want:?}"
+            );
+        }
+        let radiance = 10.0 * (1.0 - 0.65 * s(40.0));
+        assert!(
+            (e.radiance - radiance).abs() < 1e-12 * radiance,
+            "frame {t}"
+        );
+        assert!(frame.is_still());
+        // The frame's reference is its still scene's, and it changes with the frame.
+        let r = reference(&frame, 8, &Control::new()).unwrap();
+        let mut manual = frame.clone();
+        manual.emitters[0].segment = by_hand;
+        manual.emitters[0].radiance = radiance;
+        let m = reference(&manual, 8, &Control::new()).unwrap();
+        for (a, b) in r.iter().zip(&m) {
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs().max(1e-300),
+                "frame {t}: {a} vs {b}"
+            );
+        }
+    }
+    let r0 = reference(&scene.at_frame(0), 8, &Control::new()).unwrap();
+    let r48 = reference(&scene.at_frame(48), 8, &Control::new()).unwrap();
+    assert_ne!(r0, r48);
+}
+
+/// moving-blinds with 200 of its 800 slats (shadow rays four times cheaper; the same louvre
+/// sliding, so the same sweeping penumbrae).
+fn blinds_200() -> Scene {
+    with_occluders(&Scene::builtin("moving-blinds").unwrap(), 200).unwrap()
+}
+
+/// ReSTIR's default for animations with the temporal MIS weights `mis`, animated over
+/// `frames` frames of 32 pixels, `runs` runs.
+fn restir_bias(scene: &Scene, mis: TemporalMis, frames: u64, runs: u64) -> AnimatedMethod {
+    let settings = MethodSettings {
+        reuse: Reuse {
+            temporal_mis: mis,
+            ..Reuse::moving()
+        },
+        ..MethodSettings::default()
+    };
+    let cfg = AnimationConfig {
+        frames,
+        per: PerFrame::Samples(1),
+        warmup: 8,
+        pixels: 32,
+        seed: 25,
+        runs,
+    };
+    let a = animate(
+        scene,
+        &[SceneMethod::Restir],
+        &settings,
+        &cfg,
+        &Control::new(),
+        |_| {},
+    )
+    .unwrap();
+    a.methods.into_iter().next().unwrap()
+}
+
+fn t_of(m: &AnimatedMethod) -> f64 {
+    m.bias / m.bias_se.unwrap()
+}
+
+/// Temporal reuse of a moving scene with the previous frame's targets in its MIS weights
+/// (`prior`, the default) is unbiased on both moving scenes; with the current frame's
+/// targets for the previous reservoir (`current`) a lit pixel counts the confidence of
+/// samples whose visibility has since changed, and the sweeping penumbrae of moving-blinds
+/// come out darker. Measured (32 runs, 40 and 64 frames of 32 pixels): prior t = −0.76 on
+/// moving-blinds (200 slats) and −1.48 on swinging-lamp, against ±7.48; current t = −23.3 on
+/// moving-blinds. (On swinging-lamp the light's rotation moves the shadow's edges little,
+/// and current is within its noise: t = 0.14 over 32 runs of 48 frames.)
+#[test]
+fn temporal_reuse_follows_the_motion_without_bias() {
+    const RUNS: u64 = 32;
+    let crit = t_critical(RUNS);
+    let blinds = blinds_200();
+    let lamp = Scene::builtin("swinging-lamp").unwrap();
+    for (scene, frames) in [(&blinds, 40), (&lamp, 64)] {
+        let prior = restir_bias(scene, TemporalMis::Prior, frames, RUNS);
+        eprintln!(
+            "{} prior: t = {:.2} (critical {crit:.2})",
+            scene.name,
+            t_of(&prior)
+        );
+        assert!(t_of(&prior).abs() < crit, "{}: {prior:?}", scene.name);
+    }
+    let current = restir_bias(&blinds, TemporalMis::Current, 40, RUNS);
+    eprintln!("{} current: t = {:.2}", blinds.name, t_of(&current));
+    assert!(t_of(&current) < -crit, "{current:?}");
+}
