@@ -4,7 +4,7 @@
 //! [`crate::core::sample::sample`] with the same seed and method.
 
 use super::density::Curve;
-use super::density::exact::NormalizedTarget;
+use super::density::NormalizedTarget;
 use super::density::histogram::Histogram;
 use super::error::{CoreError, Result};
 use super::limits;

@@ -13,15 +13,17 @@
 //! a few thousand panels whatever the weights: memory is bounded by the x nodes (at most
 //! [`MAX_ADAPTIVE_PANELS`] · 16) and the u nodes (at most about 25 000).
 //!
-//! The x quadrature over the proposal's support is adaptive ([`adaptive`]): it refines where
-//! p or g need it, and towards points where g is known to be positive (the probe grid, and
-//! sample positions the caller passes) so that a spike narrower than the panels is found.
-//! What cannot be resolved (a proposal narrower than f64 resolves, a target that is 0 at
-//! every node) is a [`CoreError::Unresolved`], which callers turn into a warning.
+//! The x quadrature over the proposal's support is adaptive ([`adaptive`], set up as in
+//! [`super::x_quadrature`], which the normalised target of [`super::target`] shares): it
+//! refines where p or g need it, and towards points where g is known to be positive (the
+//! probe grid, and sample positions the caller passes) so that a spike narrower than the
+//! panels is found. What cannot be resolved (a proposal narrower than f64 resolves, a
+//! proposal that is 0 at every node) is a [`CoreError::Unresolved`], which callers turn
+//! into a warning; a target that is 0 on the proposal's support is a density of mass 0
+//! (every draw a null sample).
 
 use rayon::prelude::*;
 
-use crate::core::domain::Domain;
 use crate::core::error::{CoreError, Result};
 use crate::core::function::{Func, PROBE_POINTS};
 use crate::core::parallel::Control;
@@ -30,12 +32,8 @@ use crate::core::quadrature::{MAX_ADAPTIVE_PANELS, adaptive, gauss_legendre};
 use crate::core::simd::{self, math};
 use crate::core::warning::{Part, Reason, Unresolved};
 
-/// Panels the x quadrature starts from (16 nodes each).
-const X_PANELS: usize = 1024;
-/// Relative tolerance of the x quadrature's integrals ∫p and ∫g.
-const X_TOL: f64 = 1e-12;
-/// Relative error of ∫g beyond which the normalised target counts as unresolved.
-const UNRESOLVED_ERROR: f64 = 1e-4;
+use super::x_quadrature::{X_PANELS, X_TOL, bin_averages, check_value, hints, positive_at};
+
 /// Width of one panel in u = ln s.
 const U_PANEL: f64 = 0.5;
 /// Order of the Gauss–Legendre rule on each u panel.
@@ -51,246 +49,7 @@ const LINEAR_FROM: f64 = -700.0;
 /// s·(1 + (M−1)E[ŵ]) at the lower end of the u range: below it L^{M−1} = 1 to 1e-10.
 const LOW: f64 = 1e-10;
 
-fn check_value(g: &Func, x: f64, v: f64) -> Result<()> {
-    if !v.is_finite() {
-        return Err(CoreError::NonFinite {
-            what: format!("the target g = {}", g.text()),
-            x,
-            value: v,
-        });
-    }
-    if v < 0.0 {
-        return Err(CoreError::Negative {
-            what: format!("the target g = {}", g.text()),
-            x,
-            value: v,
-        });
-    }
-    Ok(())
-}
-
-/// Panels one bin may be refined into when its average is taken.
-const BIN_PANELS: usize = 128;
-/// Relative tolerance of one bin's integral.
-const BIN_TOL: f64 = 1e-9;
-
-/// Averages of `f` over `bins` equal bins of [lo, hi]: each bin (split at `breaks` inside it,
-/// when there are few) integrated by the adaptive rule, which refines towards the `hints`
-/// inside it (sorted points where f may be large), so that a spike narrower than a bin still
-/// has its mass in the bins.
-fn bin_averages(
-    f: &(dyn Fn(f64) -> f64 + Sync),
-    lo: f64,
-    hi: f64,
-    bins: usize,
-    breaks: &[f64],
-    hints: &[f64],
-) -> Vec<f64> {
-    let bins = bins.max(1);
-    let width = (hi - lo) / bins as f64;
-    (0..bins)
-        .into_par_iter()
-        .map(|k| {
-            let a = lo + width * k as f64;
-            let b = if k + 1 == bins {
-                hi
-            } else {
-                lo + width * (k + 1) as f64
-            };
-            if !(b > a) {
-                return f(a);
-            }
-            let start = breaks.partition_point(|&x| x <= a);
-            let end = breaks.partition_point(|&x| x < b);
-            let mut seeds = vec![a];
-            if end - start <= 8 {
-                seeds.extend_from_slice(&breaks[start..end]);
-            }
-            seeds.push(b);
-            let inside =
-                &hints[hints.partition_point(|&x| x < a)..hints.partition_point(|&x| x <= b)];
-            let hinted: Vec<(f64, [f64; 1])> = inside.iter().map(|&x| (x, [f(x)])).collect();
-            let panels = if end - start <= 8 {
-                seeds.len() - 1
-            } else {
-                16
-            };
-            let r = adaptive(&|x| [f(x)], &seeds, panels, BIN_PANELS, BIN_TOL, &hinted);
-            r.totals[0] / (b - a)
-        })
-        .collect()
-}
-
-/// The points of `hinted` where the value `v` says g > 0, sorted (for bin averages).
-fn positive_at<const K: usize>(hinted: &[(f64, [f64; K])], g: usize) -> Vec<f64> {
-    hinted
-        .iter()
-        .filter(|(_, v)| v[g] > 0.0)
-        .map(|(x, _)| *x)
-        .collect()
-}
-
-/// Points of [lo, hi] where g is known to matter: `probes` points of an even grid and the
-/// caller's `extra` points inside, sorted, each with g there (or the first bad value).
-fn hints(g: &Func, lo: f64, hi: f64, probes: usize, extra: &[f64]) -> Result<Vec<(f64, f64)>> {
-    let n = probes.max(2);
-    let step = (hi - lo) / (n - 1) as f64;
-    let mut xs: Vec<f64> = (0..n)
-        .map(|i| if i + 1 == n { hi } else { lo + step * i as f64 })
-        .collect();
-    xs.extend(extra.iter().copied().filter(|x| (lo..=hi).contains(x)));
-    xs.sort_by(f64::total_cmp);
-    xs.dedup();
-    xs.into_iter()
-        .map(|x| {
-            let v = g.eval(x);
-            check_value(g, x, v)?;
-            Ok((x, v))
-        })
-        .collect()
-}
-
-/// g/∫g on the domain: the target density, and the SIR output density as M → ∞ when the
-/// proposal covers the target's support.
-#[derive(Debug, Clone)]
-pub struct NormalizedTarget {
-    g: Func,
-    domain: Domain,
-    z: f64,
-    /// Points where g was seen to be positive, for the bin averages.
-    hints: Vec<f64>,
-}
-
-impl NormalizedTarget {
-    /// Normalises `g` on `domain`; g must be finite and ≥ 0. A g that is 0 wherever the
-    /// quadrature and the probe grid look is [`CoreError::Unresolved`].
-    pub fn new(g: &Func, domain: Domain) -> Result<NormalizedTarget> {
-        NormalizedTarget::with_hints(g, domain, &[])
-    }
-
-    /// As [`NormalizedTarget::new`], also refining towards `hints` (points where g is known
-    /// to be positive, e.g. sample positions, or a proposal's breakpoints).
-    pub fn with_hints(g: &Func, domain: Domain, hints: &[f64]) -> Result<NormalizedTarget> {
-        NormalizedTarget::refined(
-            g,
-            domain,
-            2 * X_PANELS,
-            MAX_ADAPTIVE_PANELS,
-            PROBE_POINTS,
-            hints,
-        )
-    }
-
-    /// As [`NormalizedTarget::new`] with a quadrature of about `panels` panels (at most four
-    /// times as many after refinement) and a coarser probe grid: for a quick picture, as the
-    /// explainer on the UI thread wants.
-    pub fn with_panels(g: &Func, domain: Domain, panels: usize) -> Result<NormalizedTarget> {
-        let panels = panels.max(1);
-        NormalizedTarget::refined(g, domain, panels, 4 * panels, panels + 1, &[])
-    }
-
-    fn refined(
-        g: &Func,
-        domain: Domain,
-        panels: usize,
-        max_panels: usize,
-        probes: usize,
-        extra: &[f64],
-    ) -> Result<NormalizedTarget> {
-        let (a, b) = (domain.a(), domain.b());
-        let hinted: Vec<(f64, [f64; 1])> = hints(g, a, b, probes, extra)?
-            .into_iter()
-            .map(|(x, v)| (x, [v]))
-            .collect();
-        let bad = std::cell::Cell::new(None);
-        // The largest value of g seen: a g that is positive but whose integral underflows
-        // is told apart from a g that is 0.
-        let largest = std::cell::Cell::new(hinted.iter().map(|h| h.1[0]).fold(0.0, f64::max));
-        let f = |x: f64| {
-            let v = g.eval(x);
-            if bad.get().is_none() && check_value(g, x, v).is_err() {
-                bad.set(Some((x, v)));
-            }
-            if v > largest.get() {
-                largest.set(v);
-            }
-            [if v.is_finite() { v } else { 0.0 }]
-        };
-        let r = adaptive(&f, &[a, b], panels, max_panels, X_TOL, &hinted);
-        if let Some((x, v)) = bad.get() {
-            check_value(g, x, v)?;
-        }
-        let z = r.totals[0];
-        if !z.is_finite() {
-            return Err(CoreError::parameter(
-                "target",
-                format!("∫g = {} over the domain overflows f64", g.text()),
-            ));
-        }
-        let unresolved = |reason| {
-            CoreError::Unresolved(Unresolved {
-                part: Part::NormalizedTarget,
-                reason,
-            })
-        };
-        if !(z > 0.0) && largest.get() > 0.0 {
-            return Err(unresolved(Reason::Underflow {
-                largest: largest.get(),
-            }));
-        }
-        if !(z > 0.0) {
-            return Err(unresolved(Reason::NoMass {
-                nodes: r.nodes.len() + hinted.len(),
-                spacing: domain.width() / (probes.max(2) - 1) as f64,
-            }));
-        }
-        if r.errors[0] > UNRESOLVED_ERROR * z {
-            return Err(unresolved(Reason::NotConverged {
-                relative_error: r.errors[0] / z,
-                panels: r.panels,
-            }));
-        }
-        Ok(NormalizedTarget {
-            g: g.clone(),
-            domain,
-            z,
-            hints: positive_at(&hinted, 0),
-        })
-    }
-
-    /// ∫g over the domain.
-    pub fn integral(&self) -> f64 {
-        self.z
-    }
-
-    /// g(x)/∫g (0 outside the domain).
-    pub fn eval(&self, x: f64) -> f64 {
-        if self.domain.contains(x) {
-            let v = self.g.eval(x);
-            if v.is_finite() && v > 0.0 {
-                v / self.z
-            } else {
-                0.0
-            }
-        } else {
-            0.0
-        }
-    }
-
-    /// Bin averages over `bins` equal bins of [lo, hi], each integrated adaptively (towards
-    /// the points where g was seen to be positive).
-    pub fn bin_averages(&self, lo: f64, hi: f64, bins: usize) -> Vec<f64> {
-        bin_averages(
-            &|x| self.eval(x),
-            lo,
-            hi,
-            bins,
-            &[self.domain.a(), self.domain.b()],
-            &self.hints,
-        )
-    }
-}
-
+/// One node of the u quadrature.
 #[derive(Debug, Clone, Copy)]
 struct UNode {
     u: f64,
@@ -430,52 +189,7 @@ impl ExactDensity {
                 reason,
             }));
         }
-        let (lo, hi) = proposal.support();
-        let breaks = proposal.breakpoints();
-        let hinted: Vec<(f64, [f64; 3])> = hints(target, lo, hi, PROBE_POINTS, hint_points)?
-            .into_iter()
-            .map(|(x, v)| {
-                let p = proposal.pdf(x);
-                (x, [p, v, if v > 0.0 { p } else { 0.0 }])
-            })
-            .collect();
-        let bad = std::cell::Cell::new(None);
-        // ∫p, ∫g and ∫p·[g > 0]: the last one places the ends of g's support (where the
-        // null probability changes) as precisely as the first two place its mass.
-        let f = |x: f64| {
-            let p = proposal.pdf(x);
-            let g = target.eval(x);
-            if bad.get().is_none() && check_value(target, x, g).is_err() {
-                bad.set(Some((x, g)));
-            }
-            let g = if p > 0.0 && g.is_finite() { g } else { 0.0 };
-            [p, g, if g > 0.0 { p } else { 0.0 }]
-        };
-        let refined = adaptive(&f, &breaks, X_PANELS, MAX_ADAPTIVE_PANELS, X_TOL, &hinted);
-        if let Some((x, v)) = bad.get() {
-            check_value(target, x, v)?;
-        }
-        if control.is_cancelled() {
-            return Err(CoreError::Cancelled);
-        }
-        let mut q = Vec::with_capacity(refined.nodes.len());
-        let mut ln_w = Vec::with_capacity(refined.nodes.len());
-        for &(x, wt) in &refined.nodes {
-            let g = target.eval(x);
-            check_value(target, x, g)?;
-            let p = proposal.pdf(x);
-            q.push(p * wt);
-            let w = if p > 0.0 { (g / p).min(f64::MAX) } else { 0.0 };
-            ln_w.push(w.ln());
-        }
-        let qsum: f64 = q.iter().sum();
-        if !(qsum > 0.0 && qsum.is_finite()) {
-            return Err(CoreError::Unresolved(Unresolved {
-                part: Part::ExactDensity,
-                reason: Reason::ProposalMassMissed,
-            }));
-        }
-        q.iter_mut().for_each(|v| *v /= qsum);
+        let XNodes { q, ln_w, hints } = XNodes::new(target, proposal, control, hint_points)?;
         let ln_c = ln_w
             .iter()
             .zip(&q)
@@ -494,7 +208,7 @@ impl ExactDensity {
             node_u: Vec::new(),
             node_weight: Vec::new(),
             node_s: Vec::new(),
-            hints: positive_at(&hinted, 1),
+            hints,
         };
         if ln_c == f64::NEG_INFINITY {
             // g = 0 on the support of p: every draw is a null sample.
@@ -521,94 +235,11 @@ impl ExactDensity {
         if m == 1 {
             return Ok(me);
         }
-        let q_pos: f64 = pos.iter().map(|p| p.1).sum();
-        // Prefix sums of q, and (in logs) of q ŵ, q ŵ², q ŵ³ for the Taylor part.
-        let n = pos.len();
-        let mut qc = Vec::with_capacity(n + 1);
-        let mut la = [
-            Vec::with_capacity(n + 1),
-            Vec::with_capacity(n + 1),
-            Vec::with_capacity(n + 1),
-        ];
-        let (mut sq, mut s) = (0.0, [f64::NEG_INFINITY; 3]);
-        for &(lw, qi) in &pos {
-            qc.push(sq);
-            for k in 0..3 {
-                la[k].push(s[k]);
-                s[k] = log_add(s[k], qi.ln() + (k + 1) as f64 * lw);
-            }
-            sq += qi;
-        }
-        qc.push(sq);
-        for k in 0..3 {
-            la[k].push(s[k]);
-        }
         let ln_w_min = pos.first().map(|p| p.0).unwrap_or(0.0);
         let mf = m as f64;
         me.u_lo = LOW.ln() - (1.0 + (mf - 1.0) * me.mu).ln();
         me.u_hi = (CUTOFF + 55.0).ln() - ln_w_min;
-        let (u_lo, u_hi) = (me.u_lo, me.u_hi);
-        let panels = ((u_hi - u_lo) / U_PANEL).ceil().max(1.0) as usize;
-        let h = (u_hi - u_lo) / panels as f64;
-        let rule = gauss_legendre(U_ORDER);
-        let (ln_taylor, ln_one, ln_ln2) = (TAYLOR.ln(), ONE_FROM.ln(), 2f64.ln().ln());
-        // ŵ itself where it is a normal number: there s·ŵ is one product (s = e^u is finite
-        // wherever such a ŵ is in the middle band), below it exp(u + ln ŵ).
-        let wh: Vec<f64> = pos.iter().map(|p| p.0.exp()).collect();
-        let (lws, qs): (Vec<f64>, Vec<f64>) = pos.iter().copied().unzip();
-        let i_normal = pos.partition_point(|p| p.0 < LINEAR_FROM);
-        // Σ q (1 − e^{−s ŵ}) over the nodes between the Taylor part and the cutoff, on the
-        // vector units (this is most of the preparation's time).
-        let one_minus_l = |u: f64| -> f64 {
-            let i_lo = pos.partition_point(|p| u + p.0 < ln_taylor);
-            let i_hi = pos.partition_point(|p| u + p.0 <= ln_one);
-            let taylor = (u + la[0][i_lo]).exp() - 0.5 * (2.0 * u + la[1][i_lo]).exp()
-                + (3.0 * u + la[2][i_lo]).exp() / 6.0;
-            let split = i_normal.clamp(i_lo, i_hi);
-            let tiny = simd::sum_zip(
-                &lws[i_lo..split],
-                &qs[i_lo..split],
-                #[inline(always)]
-                |lw, qi| -qi * math::exp_m1(-math::exp(u + lw)),
-            );
-            let s = u.exp();
-            // Below s·ŵ = ln 2 by a polynomial, from there on 1 − e^{−sŵ} ≥ 1/2 has no
-            // cancellation: one exp.
-            let mid = split.max(pos.partition_point(|p| u + p.0 < ln_ln2));
-            let mid = mid.min(i_hi);
-            let normal = simd::sum_zip(
-                &wh[split..mid],
-                &qs[split..mid],
-                #[inline(always)]
-                |w, qi| qi * one_minus_exp_neg(s * w),
-            ) + simd::sum_zip(
-                &wh[mid..i_hi],
-                &qs[mid..i_hi],
-                #[inline(always)]
-                |w, qi| qi * (1.0 - math::exp(-s * w)),
-            );
-            let top = q_pos - qc[i_hi];
-            taylor + tiny + normal + top
-        };
-        let nodes: Option<Vec<UNode>> = (0..panels * U_ORDER)
-            .into_par_iter()
-            .map(|i| {
-                if control.is_cancelled() {
-                    return None;
-                }
-                let (panel, j) = (i / U_ORDER, i % U_ORDER);
-                let (t, wt) = rule[j];
-                let u = u_lo + h * (panel as f64 + 0.5 + 0.5 * t);
-                let oml = one_minus_l(u).clamp(0.0, 1.0);
-                let power = ((mf - 1.0) * (-oml).ln_1p()).exp();
-                Some(UNode {
-                    u,
-                    omega: 0.5 * h * wt,
-                    power,
-                })
-            })
-            .collect();
-        let mut nodes = nodes.ok_or(CoreError::Cancelled)?;
+        let mut nodes = WeightSums::new(&pos).u_nodes(me.u_lo, me.u_hi, m, control)?;
         if me.p0 == 0.0 {
             // L decreases to 0: once L^{M−1} underflows it stays zero.
             if let Some(last) = nodes.iter().rposition(|n| n.power > 0.0) {
@@ -728,12 +359,221 @@ impl ExactDensity {
     }
 }
 
+/// The x quadrature's nodes over the proposal's support, as the finite-M density reads them.
+struct XNodes {
+    /// Each node's share of the proposal's mass: p · quadrature weight, normalised to sum 1.
+    q: Vec<f64>,
+    /// ln w at each node, w = g/p as the sampler computes it (−∞ where w = 0).
+    ln_w: Vec<f64>,
+    /// Points where g was seen to be positive on the support of p, for the bin averages.
+    hints: Vec<f64>,
+}
+
+impl XNodes {
+    /// Integrates p, g and p·[g > 0] adaptively over the support of p (refining towards the
+    /// probe grid and `hint_points`) and takes q and ln w at the nodes. An error when g is
+    /// not finite or negative where it is evaluated, when `control` is cancelled, or when
+    /// the nodes miss the proposal's mass.
+    fn new(
+        target: &Func,
+        proposal: &Proposal,
+        control: &Control,
+        hint_points: &[f64],
+    ) -> Result<XNodes> {
+        let (lo, hi) = proposal.support();
+        let breaks = proposal.breakpoints();
+        let hinted: Vec<(f64, [f64; 3])> = hints(target, lo, hi, PROBE_POINTS, hint_points)?
+            .into_iter()
+            .map(|(x, v)| {
+                let p = proposal.pdf(x);
+                (x, [p, v, if v > 0.0 { p } else { 0.0 }])
+            })
+            .collect();
+        let bad = std::cell::Cell::new(None);
+        // ∫p, ∫g and ∫p·[g > 0]: the last one places the ends of g's support (where the
+        // null probability changes) as precisely as the first two place its mass.
+        let f = |x: f64| {
+            let p = proposal.pdf(x);
+            let g = target.eval(x);
+            if bad.get().is_none() && check_value(target, x, g).is_err() {
+                bad.set(Some((x, g)));
+            }
+            let g = if p > 0.0 && g.is_finite() { g } else { 0.0 };
+            [p, g, if g > 0.0 { p } else { 0.0 }]
+        };
+        let refined = adaptive(&f, &breaks, X_PANELS, MAX_ADAPTIVE_PANELS, X_TOL, &hinted);
+        if let Some((x, v)) = bad.get() {
+            check_value(target, x, v)?;
+        }
+        if control.is_cancelled() {
+            return Err(CoreError::Cancelled);
+        }
+        let mut q = Vec::with_capacity(refined.nodes.len());
+        let mut ln_w = Vec::with_capacity(refined.nodes.len());
+        for &(x, wt) in &refined.nodes {
+            let g = target.eval(x);
+            check_value(target, x, g)?;
+            let p = proposal.pdf(x);
+            q.push(p * wt);
+            let w = if p > 0.0 { (g / p).min(f64::MAX) } else { 0.0 };
+            ln_w.push(w.ln());
+        }
+        let qsum: f64 = q.iter().sum();
+        if !(qsum > 0.0 && qsum.is_finite()) {
+            return Err(CoreError::Unresolved(Unresolved {
+                part: Part::ExactDensity,
+                reason: Reason::ProposalMassMissed,
+            }));
+        }
+        q.iter_mut().for_each(|v| *v /= qsum);
+        Ok(XNodes {
+            q,
+            ln_w,
+            hints: positive_at(&hinted, 1),
+        })
+    }
+}
+
+/// The x nodes of positive weight, by increasing ŵ, with the sums behind
+/// 1 − L(s) = Σ q (1 − e^{−sŵ}) over them (ŵ = w/c, c the largest weight).
+struct WeightSums {
+    /// ln ŵ of the nodes, increasing.
+    lws: Vec<f64>,
+    /// ŵ of the nodes (a normal number from `i_normal` on).
+    wh: Vec<f64>,
+    /// q of the nodes.
+    qs: Vec<f64>,
+    /// Σ q over the nodes.
+    q_pos: f64,
+    /// Prefix sums of q (one more than the nodes).
+    qc: Vec<f64>,
+    /// Prefix sums, in logs, of q ŵ, q ŵ², q ŵ³ for the Taylor part (as `qc`).
+    la: [Vec<f64>; 3],
+    /// The first node whose ŵ is a normal number (ln ŵ ≥ [`LINEAR_FROM`]).
+    i_normal: usize,
+    /// ln [`TAYLOR`], ln [`ONE_FROM`] and ln ln 2: where 1 − e^{−sŵ} changes formula.
+    ln_taylor: f64,
+    ln_one: f64,
+    ln_ln2: f64,
+}
+
+impl WeightSums {
+    /// The sums of `pos`, the (ln ŵ, q) of the nodes of positive weight by increasing ŵ.
+    fn new(pos: &[(f64, f64)]) -> WeightSums {
+        let q_pos: f64 = pos.iter().map(|p| p.1).sum();
+        let n = pos.len();
+        let mut qc = Vec::with_capacity(n + 1);
+        let mut la = [
+            Vec::with_capacity(n + 1),
+            Vec::with_capacity(n + 1),
+            Vec::with_capacity(n + 1),
+        ];
+        let (mut sq, mut s) = (0.0, [f64::NEG_INFINITY; 3]);
+        for &(lw, qi) in pos {
+            qc.push(sq);
+            for k in 0..3 {
+                la[k].push(s[k]);
+                s[k] = log_add(s[k], qi.ln() + (k + 1) as f64 * lw);
+            }
+            sq += qi;
+        }
+        qc.push(sq);
+        for k in 0..3 {
+            la[k].push(s[k]);
+        }
+        // ŵ itself where it is a normal number: there s·ŵ is one product (s = e^u is finite
+        // wherever such a ŵ is in the middle band), below it exp(u + ln ŵ).
+        let wh: Vec<f64> = pos.iter().map(|p| p.0.exp()).collect();
+        let (lws, qs): (Vec<f64>, Vec<f64>) = pos.iter().copied().unzip();
+        let i_normal = pos.partition_point(|p| p.0 < LINEAR_FROM);
+        WeightSums {
+            lws,
+            wh,
+            qs,
+            q_pos,
+            qc,
+            la,
+            i_normal,
+            ln_taylor: TAYLOR.ln(),
+            ln_one: ONE_FROM.ln(),
+            ln_ln2: 2f64.ln().ln(),
+        }
+    }
+
+    /// 1 − L(e^u) = Σ q (1 − e^{−s ŵ}) with s = e^u: the Taylor part from the prefix sums,
+    /// the nodes between it and the cutoff on the vector units (this is most of the
+    /// preparation's time), and the nodes beyond, where the term is q, from `qc`.
+    fn one_minus_l(&self, u: f64) -> f64 {
+        let (la, qc, lws, qs, wh) = (&self.la, &self.qc, &self.lws, &self.qs, &self.wh);
+        let i_lo = lws.partition_point(|&lw| u + lw < self.ln_taylor);
+        let i_hi = lws.partition_point(|&lw| u + lw <= self.ln_one);
+        let taylor = (u + la[0][i_lo]).exp() - 0.5 * (2.0 * u + la[1][i_lo]).exp()
+            + (3.0 * u + la[2][i_lo]).exp() / 6.0;
+        let split = self.i_normal.clamp(i_lo, i_hi);
+        let tiny = simd::sum_zip(
+            &lws[i_lo..split],
+            &qs[i_lo..split],
+            #[inline(always)]
+            |lw, qi| -qi * math::exp_m1(-math::exp(u + lw)),
+        );
+        let s = u.exp();
+        // Below s·ŵ = ln 2 by a polynomial, from there on 1 − e^{−sŵ} ≥ 1/2 has no
+        // cancellation: one exp.
+        let mid = split.max(lws.partition_point(|&lw| u + lw < self.ln_ln2));
+        let mid = mid.min(i_hi);
+        let normal = simd::sum_zip(
+            &wh[split..mid],
+            &qs[split..mid],
+            #[inline(always)]
+            |w, qi| qi * one_minus_exp_neg(s * w),
+        ) + simd::sum_zip(
+            &wh[mid..i_hi],
+            &qs[mid..i_hi],
+            #[inline(always)]
+            |w, qi| qi * (1.0 - math::exp(-s * w)),
+        );
+        let top = self.q_pos - qc[i_hi];
+        taylor + tiny + normal + top
+    }
+
+    /// The u nodes of ∫ t e^{−t} L^{M−1} du over [u_lo, u_hi] for `m` candidates: panels of
+    /// width about [`U_PANEL`] with an order-[`U_ORDER`] rule each, L^{M−1} at every node
+    /// (computed in parallel); [`CoreError::Cancelled`] soon after `control` is cancelled.
+    fn u_nodes(&self, u_lo: f64, u_hi: f64, m: u64, control: &Control) -> Result<Vec<UNode>> {
+        let mf = m as f64;
+        let panels = ((u_hi - u_lo) / U_PANEL).ceil().max(1.0) as usize;
+        let h = (u_hi - u_lo) / panels as f64;
+        let rule = gauss_legendre(U_ORDER);
+        let nodes: Option<Vec<UNode>> = (0..panels * U_ORDER)
+            .into_par_iter()
+            .map(|i| {
+                if control.is_cancelled() {
+                    return None;
+                }
+                let (panel, j) = (i / U_ORDER, i % U_ORDER);
+                let (t, wt) = rule[j];
+                let u = u_lo + h * (panel as f64 + 0.5 + 0.5 * t);
+                let oml = self.one_minus_l(u).clamp(0.0, 1.0);
+                let power = ((mf - 1.0) * (-oml).ln_1p()).exp();
+                Some(UNode {
+                    u,
+                    omega: 0.5 * h * wt,
+                    power,
+                })
+            })
+            .collect();
+        nodes.ok_or(CoreError::Cancelled)
+    }
+}
+
 /// Above this many bins, exact bin averages are taken at the bin centres.
 pub const FINE_BINS: usize = 4096;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::density::NormalizedTarget;
+    use crate::core::domain::Domain;
 
     #[test]
     fn one_minus_exp_neg_within_2_ulp() {

@@ -4,10 +4,13 @@
 pub mod exact;
 pub mod histogram;
 pub mod kde;
+pub mod target;
+mod x_quadrature;
 
-pub use exact::{ExactDensity, NormalizedTarget};
+pub use exact::ExactDensity;
 pub use histogram::Histogram;
 pub use kde::{Kde, KdeOptions};
+pub use target::NormalizedTarget;
 
 /// A curve tabulated on a grid.
 #[derive(Debug, Clone, Default, PartialEq)]
