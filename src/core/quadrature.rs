@@ -164,11 +164,67 @@ pub fn adaptive<const K: usize>(
         }
     };
     let max_panels = max_panels.max(seeds.len()).max(1);
-    // The largest hint value of each integrand inside [a, b] (times the width).
-    let hint_mass = |a: f64, b: f64| -> [f64; K] {
-        let start = hints.partition_point(|h| h.0 < a);
+    let integrands = Integrands { f, hints };
+    let first = initial_panels(seeds, initial, max_panels, hi - lo);
+    // Scored once the scales are known, which come from these panels' estimates.
+    let zero = [0.0; K];
+    let mut heap: BinaryHeap<Panel<K>> = first
+        .iter()
+        .map(|&(a, b)| integrands.panel(a, b, &zero))
+        .collect();
+    let scale = integrands.scales(&heap, hi - lo);
+    heap = heap
+        .into_iter()
+        .map(|p| Panel {
+            score: score(&p.err, &scale),
+            ..p
+        })
+        .collect();
+    // Convergence is checked every so often: summing the whole heap at each split would
+    // make the refinement quadratic in the number of panels.
+    let mut until_check = 0usize;
+    while heap.len() < max_panels {
+        if until_check == 0 {
+            if within_tolerance(&heap, rel_tol) {
+                break;
+            }
+            until_check = heap.len() / 8 + 1;
+        }
+        until_check -= 1;
+        let Some(worst) = heap.pop() else { break };
+        if !(worst.score > 0.0) {
+            heap.push(worst);
+            break;
+        }
+        let m = 0.5 * (worst.a + worst.b);
+        if m > worst.a && m < worst.b {
+            heap.push(integrands.panel(worst.a, m, &scale));
+            heap.push(integrands.panel(m, worst.b, &scale));
+        } else {
+            // Too narrow to split in f64: it stays as it is.
+            heap.push(Panel {
+                score: 0.0,
+                ..worst
+            });
+        }
+    }
+    let converged = within_tolerance(&heap, rel_tol);
+    refined(heap, converged)
+}
+
+/// What [`adaptive`] integrates: the K integrands, and the hints (sorted points with the
+/// integrands' values there) that it refines towards.
+struct Integrands<'a, const K: usize> {
+    f: &'a dyn Fn(f64) -> [f64; K],
+    hints: &'a [(f64, [f64; K])],
+}
+
+impl<const K: usize> Integrands<'_, K> {
+    /// The largest hint value of each integrand inside [a, b] (times the width).
+    fn hint_mass(&self, a: f64, b: f64) -> [f64; K] {
+        let start = self.hints.partition_point(|h| h.0 < a);
         let mut m = [0.0f64; K];
-        for (x, v) in &hints[start..] {
+        for (x, v) in &self.hints[start..] {
             if *x > b {
                 break;
             }
@@ -177,15 +233,18 @@ pub fn adaptive<const K: usize>(
             }
         }
         m.map(|v| (v * (b - a)).min(f64::MAX))
-    };
-    let mut scale = [0.0f64; K];
-    let make = |a: f64, b: f64, scale: &[f64; K]| -> Panel<K> {
-        let whole = gl(f, a, b);
+    }
+
+    /// The panel [a, b]: the rule on its two halves as its estimate, the difference from the
+    /// rule on the whole as its error (f64::MAX where that is not finite, at least the hint
+    /// mass inside where the estimate is far below it), scored against `scale`.
+    fn panel(&self, a: f64, b: f64, scale: &[f64; K]) -> Panel<K> {
+        let whole = gl(self.f, a, b);
         let m = 0.5 * (a + b);
-        let (l, r) = (gl(f, a, m), gl(f, m, b));
+        let (l, r) = (gl(self.f, a, m), gl(self.f, m, b));
         let mut est = [0.0; K];
         let mut err = [0.0; K];
-        let hint = hint_mass(a, b);
+        let hint = self.hint_mass(a, b);
         for k in 0..K {
             est[k] = l[k] + r[k];
             err[k] = (whole[k] - est[k]).abs();
@@ -203,16 +262,41 @@ pub fn adaptive<const K: usize>(
             err,
             score: score(&err, scale),
         }
-    };
-    // Initial panels, as `composite` lays them out.
-    let total = hi - lo;
+    }
+
+    /// Scales of the panels' scores: the first estimate of each integral over the initial
+    /// panels, or where it is 0 the largest hint times `width` (the interval's) over
+    /// [`MAX_ADAPTIVE_PANELS`].
+    fn scales(&self, heap: &BinaryHeap<Panel<K>>, width: f64) -> [f64; K] {
+        let mut totals = [0.0f64; K];
+        for p in heap.iter() {
+            for (t, e) in totals.iter_mut().zip(&p.est) {
+                *t += e;
+            }
+        }
+        let mut scale = [0.0f64; K];
+        for (k, (s, t)) in scale.iter_mut().zip(&totals).enumerate() {
+            *s = t.abs();
+            if !(*s > 0.0) {
+                *s = self.hints.iter().map(|h| h.1[k].abs()).fold(0.0, f64::max) * width
+                    / (MAX_ADAPTIVE_PANELS as f64);
+            }
+        }
+        scale
+    }
+}
+
+/// The initial panels of [`adaptive`], as [`composite`] lays them out: each interval between
+/// consecutive `seeds` cut into panels (about `initial` over the `width` of the whole, at
+/// least one and at most `max_panels` per interval).
+fn initial_panels(seeds: &[f64], initial: usize, max_panels: usize, width: f64) -> Vec<(f64, f64)> {
     let mut first: Vec<(f64, f64)> = Vec::new();
     for w in seeds.windows(2) {
         let (a, b) = (w[0], w[1]);
         if !(b > a) {
             continue;
         }
-        let k = ((initial as f64 * (b - a) / total).ceil() as usize).clamp(1, max_panels);
+        let k = ((initial as f64 * (b - a) / width).ceil() as usize).clamp(1, max_panels);
         let h = (b - a) / k as f64;
         for i in 0..k {
             let pa = a + h * i as f64;
@@ -224,69 +308,26 @@ pub fn adaptive<const K: usize>(
             first.push((pa, pb));
         }
     }
-    // Scales: the first estimate of each integral, or the largest hint where it is 0.
-    let zero = [0.0; K];
-    let mut heap: BinaryHeap<Panel<K>> = first.iter().map(|&(a, b)| make(a, b, &zero)).collect();
-    let mut totals = [0.0f64; K];
+    first
+}
+
+/// Whether every integral's error, summed over the panels, is within `rel_tol` of its
+/// summed estimate.
+fn within_tolerance<const K: usize>(heap: &BinaryHeap<Panel<K>>, rel_tol: f64) -> bool {
+    let mut errs = [0.0f64; K];
+    let mut tots = [0.0f64; K];
     for p in heap.iter() {
-        for (t, e) in totals.iter_mut().zip(&p.est) {
-            *t += e;
+        for k in 0..K {
+            errs[k] += p.err[k];
+            tots[k] += p.est[k];
         }
     }
-    for (k, (s, t)) in scale.iter_mut().zip(&totals).enumerate() {
-        *s = t.abs();
-        if !(*s > 0.0) {
-            *s = hints.iter().map(|h| h.1[k].abs()).fold(0.0, f64::max) * (hi - lo)
-                / (MAX_ADAPTIVE_PANELS as f64);
-        }
-    }
-    heap = heap
-        .into_iter()
-        .map(|p| Panel {
-            score: score(&p.err, &scale),
-            ..p
-        })
-        .collect();
-    let done = |heap: &BinaryHeap<Panel<K>>| -> bool {
-        let mut errs = [0.0f64; K];
-        let mut tots = [0.0f64; K];
-        for p in heap.iter() {
-            for k in 0..K {
-                errs[k] += p.err[k];
-                tots[k] += p.est[k];
-            }
-        }
-        (0..K).all(|k| errs[k] <= rel_tol * tots[k].abs())
-    };
-    // Convergence is checked every so often: summing the whole heap at each split would
-    // make the refinement quadratic in the number of panels.
-    let mut until_check = 0usize;
-    while heap.len() < max_panels {
-        if until_check == 0 {
-            if done(&heap) {
-                break;
-            }
-            until_check = heap.len() / 8 + 1;
-        }
-        until_check -= 1;
-        let Some(worst) = heap.pop() else { break };
-        if !(worst.score > 0.0) {
-            heap.push(worst);
-            break;
-        }
-        let m = 0.5 * (worst.a + worst.b);
-        if m > worst.a && m < worst.b {
-            heap.push(make(worst.a, m, &scale));
-            heap.push(make(m, worst.b, &scale));
-        } else {
-            // Too narrow to split in f64: it stays as it is.
-            heap.push(Panel {
-                score: 0.0,
-                ..worst
-            });
-        }
-    }
-    let converged = done(&heap);
+    (0..K).all(|k| errs[k] <= rel_tol * tots[k].abs())
+}
+
+/// The rule the panels make: totals and errors summed in order of x, and the nodes of the
+/// order-8 rule on each panel's two halves, increasing in x.
+fn refined<const K: usize>(heap: BinaryHeap<Panel<K>>, converged: bool) -> Refined<K> {
     let mut panels: Vec<Panel<K>> = heap.into_vec();
     panels.sort_by(|p, q| p.a.total_cmp(&q.a));
     let mut errors = [0.0f64; K];
