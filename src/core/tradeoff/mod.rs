@@ -2,6 +2,8 @@
 //! model V(M) ≈ (A + B/M)/N, the efficiency 1/(V·T) and its optimum
 //! M* = √(B·T_y / (A·T_x)); and the distribution side: how far SIR output at M is from g/∫g.
 
+mod fit;
+
 use serde::Serialize;
 
 use super::density::{ExactDensity, NormalizedTarget, kl_divergence, total_variation};
@@ -13,6 +15,9 @@ use super::limits;
 use super::num::{Count, Num};
 use super::parallel::{CHUNK, Control};
 use super::warning::{AbsentReason, Warning, or_unresolved, push_unique};
+use fit::{Models, models, optimal_m};
+
+pub use fit::{FIT_MIN_M_VALUES, Measured, ModelFit, fit_models};
 
 /// How to run the sweep over M.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -137,33 +142,6 @@ impl Tradeoff {
     }
 }
 
-/// Weighted least squares of y ≈ c0 + c1·x with weights w; returns (c0, c1), both clamped
-/// to ≥ 0 by refitting the one-parameter model when one would be negative.
-fn fit_nonneg(x: &[f64], y: &[f64], w: &[f64]) -> (f64, f64) {
-    let (mut s, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for ((&xi, &yi), &wi) in x.iter().zip(y).zip(w) {
-        s += wi;
-        sx += wi * xi;
-        sy += wi * yi;
-        sxx += wi * xi * xi;
-        sxy += wi * xi * yi;
-    }
-    let det = s * sxx - sx * sx;
-    let (c0, c1) = if det.abs() > 0.0 {
-        ((sxx * sy - sx * sxy) / det, (s * sxy - sx * sy) / det)
-    } else {
-        (sy / s.max(1e-300), 0.0)
-    };
-    if c0 < 0.0 {
-        // y ≈ c1·x through the origin.
-        (0.0, (sxy / sxx.max(1e-300)).max(0.0))
-    } else if c1 < 0.0 {
-        (sy / s.max(1e-300), 0.0)
-    } else {
-        (c0, c1)
-    }
-}
-
 fn point(e: &Estimate) -> Point {
     let sps = e.seconds / e.n as f64;
     let v = e.variance;
@@ -222,32 +200,6 @@ fn measure(
     Ok(r.ok())
 }
 
-/// The cost and variance models fitted to a sweep over M.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ModelFit {
-    /// Seconds per candidate.
-    pub t_x: f64,
-    /// Seconds per output beyond its candidates.
-    pub t_y: f64,
-    /// Variance per sample ≈ A + B/M.
-    pub a: f64,
-    pub b: f64,
-    /// √(B·T_y / (A·T_x)) (at least 1); `None` when A = 0.
-    pub predicted_optimal_m: Option<f64>,
-    /// Why the fit may be unreliable.
-    pub warnings: Vec<Warning>,
-}
-
-/// What the models are fitted to: one configuration's M, outputs, variance and cost.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Measured {
-    pub m: u64,
-    /// Outputs (samples) the variance was measured on.
-    pub n: u64,
-    pub variance_per_sample: f64,
-    pub seconds_per_sample: f64,
-}
-
 impl From<&Point> for Measured {
     fn from(p: &Point) -> Measured {
         Measured {
@@ -259,136 +211,6 @@ impl From<&Point> for Measured {
     }
 }
 
-/// Fits seconds per sample = T_y + M·T_x (relative errors weighted equally) and variance per
-/// sample = A + B/M (weighted by the inverse variance of each variance estimate) to the
-/// measured points of a sweep over M, and the optimum M* = √(B·T_y / (A·T_x)). The points
-/// should cover at least two M values (the trade-off checks, and leaves the models out
-/// otherwise). A T_y that fits as 0 is replaced by a floor of a thousandth of the cheapest
-/// point's seconds per sample, which the [`Warning::ZeroOutputCost`] states (the trade-off
-/// itself keeps T_y = 0).
-pub fn fit_models(sweep: &[Measured]) -> ModelFit {
-    let (t_x, t_y, warnings) = fit_cost(sweep, true);
-    let (a, b) = fit_variance(sweep);
-    ModelFit {
-        t_x,
-        t_y,
-        a,
-        b,
-        predicted_optimal_m: optimal_m(t_x, t_y, a, b),
-        warnings,
-    }
-}
-
-/// M* = √(B·T_y / (A·T_x)), at least 1; None when A = 0 or T_x = 0.
-fn optimal_m(t_x: f64, t_y: f64, a: f64, b: f64) -> Option<f64> {
-    (a > 0.0 && t_x > 0.0)
-        .then(|| (b * t_y / (a * t_x)).sqrt().max(1.0))
-        .filter(|m| m.is_finite())
-}
-
-/// T_x and T_y fitted to seconds per sample = T_y + M·T_x, with the warnings of the fit; with
-/// `floor`, a T_y fitted as 0 is replaced by a thousandth of the cheapest point's time.
-fn fit_cost(sweep: &[Measured], floor: bool) -> (f64, f64, Vec<Warning>) {
-    let mut warnings = Vec::new();
-    let ms: Vec<f64> = sweep.iter().map(|p| p.m as f64).collect();
-    // Cost: seconds per sample = T_y + M·T_x, relative errors weighted equally.
-    let secs: Vec<f64> = sweep.iter().map(|p| p.seconds_per_sample).collect();
-    let wt: Vec<f64> = secs.iter().map(|s| 1.0 / (s * s).max(1e-300)).collect();
-    let (mut t_y, mut t_x) = fit_nonneg(&ms, &secs, &wt);
-    if !(t_x > 0.0) {
-        // Timing noise hid the growth with M: charge the largest M's time to its candidates.
-        let (m_max, s_max) = ms
-            .iter()
-            .zip(&secs)
-            .max_by(|p, q| p.0.total_cmp(q.0))
-            .map(|(m, s)| (*m, *s))
-            .unwrap_or((1.0, 0.0));
-        t_x = s_max / m_max;
-        t_y = t_y.min(s_max);
-        warnings.push(Warning::NoisyTiming);
-    }
-    if t_y <= 0.0 {
-        let cheapest = secs.iter().cloned().fold(f64::INFINITY, f64::min);
-        let used = (floor && cheapest.is_finite()).then_some(cheapest * 1e-3);
-        t_y = used.unwrap_or(0.0);
-        warnings.push(Warning::ZeroOutputCost { floor: used });
-    }
-    (t_x, t_y, warnings)
-}
-
-/// A and B fitted to variance per sample = A + B/M, weighted by the inverse variance of each
-/// estimate of the variance (≈ v²·2/(N−1) for near-normal contributions).
-fn fit_variance(sweep: &[Measured]) -> (f64, f64) {
-    let inv: Vec<f64> = sweep.iter().map(|p| 1.0 / p.m as f64).collect();
-    let vs: Vec<f64> = sweep.iter().map(|p| p.variance_per_sample).collect();
-    let wv: Vec<f64> = sweep
-        .iter()
-        .map(|p| (p.n as f64) / (p.variance_per_sample * p.variance_per_sample).max(1e-300))
-        .collect();
-    fit_nonneg(&inv, &vs, &wv)
-}
-
-/// Fewest distinct M values a model is fitted to.
-pub const FIT_MIN_M_VALUES: usize = 2;
-
-/// How many distinct M values `points` cover.
-fn distinct_m(points: &[Measured]) -> usize {
-    let mut ms: Vec<u64> = points.iter().map(|p| p.m).collect();
-    ms.sort_unstable();
-    ms.dedup();
-    ms.len()
-}
-
-/// The models of a sweep, each only when its points cover [`FIT_MIN_M_VALUES`] M values
-/// (the variance model only from points whose variance is finite); a [`Warning::Absent`]
-/// for each model left out.
-struct Models {
-    cost: Option<(f64, f64)>,
-    variance: Option<(f64, f64)>,
-    warnings: Vec<Warning>,
-}
-
-fn models(sweep: &[Point]) -> Models {
-    let mut warnings = Vec::new();
-    let measured: Vec<Measured> = sweep.iter().map(Measured::from).collect();
-    let too_few = |quantity: &str, points: &[Measured]| Warning::Absent {
-        quantity: quantity.to_string(),
-        reason: AbsentReason::TooFewPoints {
-            measured: distinct_m(points),
-            needed: FIT_MIN_M_VALUES,
-        },
-    };
-    let cost = if distinct_m(&measured) >= FIT_MIN_M_VALUES {
-        let (t_x, t_y, w) = fit_cost(&measured, false);
-        warnings.extend(w);
-        Some((t_x, t_y))
-    } else {
-        warnings.push(too_few("the cost model (T_x, T_y)", &measured));
-        None
-    };
-    let finite: Vec<Measured> = measured
-        .into_iter()
-        .filter(|p| p.variance_per_sample.is_finite())
-        .collect();
-    let variance = if distinct_m(&finite) >= FIT_MIN_M_VALUES {
-        Some(fit_variance(&finite))
-    } else {
-        warnings.push(too_few("the variance model (A, B)", &finite));
-        None
-    };
-    if cost.is_none() || variance.is_none() {
-        warnings.push(Warning::Absent {
-            quantity: "the predicted optimal M".into(),
-            reason: AbsentReason::NoModel,
-        });
-    }
-    Models {
-        cost,
-        variance,
-        warnings,
-    }
-}
-
 /// Measures the trade on the current rayon pool. `progress(done, total)` is called after
 /// each measured point.
 pub fn tradeoff(
@@ -397,22 +219,15 @@ pub fn tradeoff(
     control: &Control,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Tradeoff> {
-    limits::M_VALUES.check(cfg.m_values.len() as u64)?;
-    for &m in &cfg.m_values {
-        limits::M.check(m)?;
-    }
-    limits::SECONDS.check(cfg.seconds_per_point)?;
-    if cfg.estimator.resampling().is_none() {
-        return Err(CoreError::parameter(
-            "estimator",
-            "the sweep needs ris or streaming-ris",
-        ));
-    }
+    check_config(cfg)?;
     let started = Instant::now();
-    let mut distance = Duration::ZERO;
     let mut warnings = Vec::new();
     let total = cfg.m_values.len() + 2;
     let mut done = 0;
+    let mut tick = || {
+        done += 1;
+        progress(done, total);
+    };
     let mut baselines = Vec::new();
     for est in [Estimator::Uniform, Estimator::Is] {
         if let Some(e) = measure(problem, est, 1, cfg, control, &mut warnings)? {
@@ -421,48 +236,15 @@ pub fn tradeoff(
             }
             baselines.push(point(&e));
         }
-        done += 1;
-        progress(done, total);
+        tick();
     }
-    let target = or_unresolved(
-        NormalizedTarget::new(&problem.g, problem.domain),
-        &mut warnings,
-    )?;
-    let (lo, hi, bins) = (problem.domain.a(), problem.domain.b(), 256);
-    let target_bins = target.as_ref().map(|t| t.bin_averages(lo, hi, bins));
-    let width = (hi - lo) / bins as f64;
-    let mut sweep = Vec::new();
-    for &m in &cfg.m_values {
-        let Some(e) = measure(problem, cfg.estimator, m, cfg, control, &mut warnings)? else {
-            done += 1;
-            progress(done, total);
-            continue;
-        };
-        for w in &e.warnings {
-            push_unique(&mut warnings, w.clone());
-        }
-        let mut p = point(&e);
-        let distance_started = Instant::now();
-        if let Some(tb) = &target_bins
-            && let Some(exact) = or_unresolved(
-                ExactDensity::new_cancellable(&problem.g, &problem.proposal, m, control),
-                &mut warnings,
-            )?
-        {
-            let eb = exact.bin_averages(lo, hi, bins);
-            p.tv_to_target = Some(total_variation(&eb, tb, width));
-            p.kl_to_target = Some(kl_divergence(&eb, tb, width));
-        }
-        distance += distance_started.elapsed();
-        sweep.push(p);
-        done += 1;
-        progress(done, total);
-    }
+    let (sweep, distance) = ris_sweep(problem, cfg, control, &mut warnings, &mut tick)?;
+    let measured: Vec<Measured> = sweep.iter().map(Measured::from).collect();
     let Models {
         cost,
         variance,
         warnings: fit_warnings,
-    } = models(&sweep);
+    } = models(&measured);
     warnings.extend(fit_warnings);
     for p in sweep.iter().chain(&baselines) {
         if p.efficiency.is_none() {
@@ -479,29 +261,7 @@ pub fn tradeoff(
             );
         }
     }
-    // A zero variance is the best there is: such a point wins; a variance that overflowed
-    // is not a measurement of efficiency.
-    let measured_optimal_m = sweep
-        .iter()
-        .filter_map(|p| match p.efficiency {
-            Some(e) => Some((p.m, e)),
-            None => (p.variance_per_sample == 0.0).then_some((p.m, f64::INFINITY)),
-        })
-        .max_by(|p, q| p.1.total_cmp(&q.1))
-        .map(|(m, _)| m);
-    if measured_optimal_m.is_none() {
-        warnings.push(Warning::Absent {
-            quantity: "the measured optimal M".into(),
-            reason: if sweep.is_empty() {
-                AbsentReason::TooFewPoints {
-                    measured: 0,
-                    needed: 1,
-                }
-            } else {
-                AbsentReason::Overflow
-            },
-        });
-    }
+    let measured_optimal_m = measured_optimum(&sweep, &mut warnings);
     let (t_x, t_y) = cost.unzip();
     let (a, b) = variance.unzip();
     let predicted_optimal_m = match (cost, variance) {
@@ -529,6 +289,96 @@ pub fn tradeoff(
     }
     out.wall_seconds = started.elapsed().as_secs_f64();
     Ok(out)
+}
+
+/// Refuses a sweep whose M values, M or seconds per point are beyond their limits, or whose
+/// estimator does not resample.
+fn check_config(cfg: &TradeoffConfig) -> Result<()> {
+    limits::M_VALUES.check(cfg.m_values.len() as u64)?;
+    for &m in &cfg.m_values {
+        limits::M.check(m)?;
+    }
+    limits::SECONDS.check(cfg.seconds_per_point)?;
+    if cfg.estimator.resampling().is_none() {
+        return Err(CoreError::parameter(
+            "estimator",
+            "the sweep needs ris or streaming-ris",
+        ));
+    }
+    Ok(())
+}
+
+/// The RIS points of the sweep, in the order of `cfg.m_values` (an M with no output in its
+/// time is left out, `tick` called for it all the same), each with the distances of the
+/// exact output density at its M from g/∫g over 256 bins when both densities are resolved
+/// (a warning says why not); and the time those distances took.
+fn ris_sweep(
+    problem: &IntegralProblem,
+    cfg: &TradeoffConfig,
+    control: &Control,
+    warnings: &mut Vec<Warning>,
+    tick: &mut dyn FnMut(),
+) -> Result<(Vec<Point>, Duration)> {
+    let mut distance = Duration::ZERO;
+    let target = or_unresolved(NormalizedTarget::new(&problem.g, problem.domain), warnings)?;
+    let (lo, hi, bins) = (problem.domain.a(), problem.domain.b(), 256);
+    let target_bins = target.as_ref().map(|t| t.bin_averages(lo, hi, bins));
+    let width = (hi - lo) / bins as f64;
+    let mut sweep = Vec::new();
+    for &m in &cfg.m_values {
+        let Some(e) = measure(problem, cfg.estimator, m, cfg, control, warnings)? else {
+            tick();
+            continue;
+        };
+        for w in &e.warnings {
+            push_unique(warnings, w.clone());
+        }
+        let mut p = point(&e);
+        let distance_started = Instant::now();
+        if let Some(tb) = &target_bins
+            && let Some(exact) = or_unresolved(
+                ExactDensity::new_cancellable(&problem.g, &problem.proposal, m, control),
+                warnings,
+            )?
+        {
+            let eb = exact.bin_averages(lo, hi, bins);
+            p.tv_to_target = Some(total_variation(&eb, tb, width));
+            p.kl_to_target = Some(kl_divergence(&eb, tb, width));
+        }
+        distance += distance_started.elapsed();
+        sweep.push(p);
+        tick();
+    }
+    Ok((sweep, distance))
+}
+
+/// The M of the sweep with the highest measured efficiency. A zero variance is the best
+/// there is: such a point wins; a variance that overflowed is not a measurement of
+/// efficiency. None, with a warning, when no point of the sweep has a measured efficiency
+/// or a zero variance.
+fn measured_optimum(sweep: &[Point], warnings: &mut Vec<Warning>) -> Option<u64> {
+    let measured_optimal_m = sweep
+        .iter()
+        .filter_map(|p| match p.efficiency {
+            Some(e) => Some((p.m, e)),
+            None => (p.variance_per_sample == 0.0).then_some((p.m, f64::INFINITY)),
+        })
+        .max_by(|p, q| p.1.total_cmp(&q.1))
+        .map(|(m, _)| m);
+    if measured_optimal_m.is_none() {
+        warnings.push(Warning::Absent {
+            quantity: "the measured optimal M".into(),
+            reason: if sweep.is_empty() {
+                AbsentReason::TooFewPoints {
+                    measured: 0,
+                    needed: 1,
+                }
+            } else {
+                AbsentReason::Overflow
+            },
+        });
+    }
+    measured_optimal_m
 }
 
 /// The answers to the budget and accuracy questions, one per baseline and one for the
@@ -619,20 +469,4 @@ fn answers(t: &Tradeoff, cfg: &TradeoffConfig) -> (Vec<Answer>, Vec<Warning>) {
         })
         .collect();
     (answers, warnings)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn nonneg_fit_recovers_line() {
-        let x = [1.0, 2.0, 4.0, 8.0];
-        let y: Vec<f64> = x.iter().map(|v| 3.0 + 0.5 * v).collect();
-        let (c0, c1) = fit_nonneg(&x, &y, &[1.0; 4]);
-        assert!((c0 - 3.0).abs() < 1e-12 && (c1 - 0.5).abs() < 1e-12);
-        let y: Vec<f64> = x.iter().map(|v| 5.0 - v).collect();
-        let (c0, c1) = fit_nonneg(&x, &y, &[1.0; 4]);
-        assert!(c1 == 0.0 && c0 > 0.0);
-    }
 }
