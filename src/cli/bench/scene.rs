@@ -3,6 +3,9 @@
 //! independent runs.
 
 use anyhow::Result;
+use ris_lab::core::scene::{
+    DEFAULT_CONFIDENCE_CAP, GuideSettings, MethodSettings, Mis, Reuse, SceneMethod, Spatial,
+};
 
 use super::super::DEFAULT_SEED;
 
@@ -69,58 +72,91 @@ const REUSE_GOAL: f64 = 6.0;
 /// One row of the reuse and guiding sweep: a label, a method and what it reads.
 struct Row {
     what: &'static str,
-    method: ris_lab::core::scene::SceneMethod,
-    settings: ris_lab::core::scene::MethodSettings,
+    method: SceneMethod,
+    settings: MethodSettings,
+}
+
+impl Row {
+    /// ReSTIR at `m` candidates with `reuse` (and the default guide, which it reads only when
+    /// `reuse.guide` is set).
+    fn restir(what: &'static str, m: u64, reuse: Reuse) -> Row {
+        Row {
+            what,
+            method: SceneMethod::Restir,
+            settings: MethodSettings {
+                m: Some(m),
+                guide: GuideSettings::default(),
+                reuse,
+            },
+        }
+    }
+
+    /// Guided sampling at `m` candidates with `guide`.
+    fn guided(what: &'static str, m: u64, guide: GuideSettings) -> Row {
+        Row {
+            what,
+            method: SceneMethod::Guided,
+            settings: MethodSettings {
+                m: Some(m),
+                guide,
+                reuse: Reuse::default(),
+            },
+        }
+    }
+}
+
+/// Spatial reuse of `k` neighbours within `radius` pixels, `iterations` times.
+fn spatial(k: u32, radius: u32, iterations: u32) -> Option<Spatial> {
+    Some(Spatial {
+        k,
+        radius,
+        iterations,
+    })
+}
+
+/// ReSTIR's reuse with no reservoir moved between pixels or frames and visibility reuse on;
+/// the rest (MIS weights, no guide) as [`Reuse::default`] has it.
+fn plain_reuse() -> Reuse {
+    Reuse {
+        spatial: None,
+        temporal: None,
+        visibility: true,
+        ..Reuse::default()
+    }
 }
 
 /// The rows: RIS at the sweep's best M, ReSTIR's reuse settings, guided sampling, and
 /// ReSTIR with the guide.
 fn rows(best_m: u64) -> Vec<Row> {
-    use ris_lab::core::scene::{
-        DEFAULT_CONFIDENCE_CAP, GuideSettings, MethodSettings, Mis, Reuse, SceneMethod, Spatial,
-    };
-    let sp = |k, radius, iterations| {
-        Some(Spatial {
-            k,
-            radius,
-            iterations,
-        })
-    };
-    let plain = Reuse {
-        spatial: None,
-        temporal: None,
-        visibility: true,
-        ..Reuse::default()
-    };
-    let with = |m: u64, reuse: Reuse, guide: GuideSettings| MethodSettings {
-        m: Some(m),
-        guide,
-        reuse,
-    };
-    let g = GuideSettings::default();
-    let restir = |what, m, reuse| Row {
-        what,
-        method: SceneMethod::Restir,
-        settings: with(m, reuse, g),
-    };
     let mut rows = vec![Row {
         what: "ris, best M of the sweep",
         method: SceneMethod::Ris,
         settings: MethodSettings::with_m(best_m),
     }];
-    rows.push(restir("reuse none (= RIS)", 8, plain));
+    rows.extend(reuse_rows());
+    rows.extend(guided_rows());
+    rows.extend(guided_reuse_rows());
+    rows
+}
+
+/// ReSTIR at M = 8: no reuse, spatial reuse of 1 to 4 neighbours, temporal reuse at three
+/// confidence caps (alone and with spatial reuse), balance and uniform (biased) MIS
+/// weights, and the default reuse without visibility reuse.
+fn reuse_rows() -> Vec<Row> {
+    let plain = plain_reuse();
+    let mut rows = vec![Row::restir("reuse none (= RIS)", 8, plain)];
     for (k, r, it) in [(1, 8, 1), (2, 8, 1), (4, 8, 1), (2, 32, 1), (2, 8, 2)] {
-        rows.push(restir(
+        rows.push(Row::restir(
             "spatial",
             8,
             Reuse {
-                spatial: sp(k, r, it),
+                spatial: spatial(k, r, it),
                 ..plain
             },
         ));
     }
     for cap in [1.0, 5.0, 20.0] {
-        rows.push(restir(
+        rows.push(Row::restir(
             "temporal",
             8,
             Reuse {
@@ -129,76 +165,83 @@ fn rows(best_m: u64) -> Vec<Row> {
             },
         ));
         let both = Reuse {
-            spatial: sp(2, 8, 1),
+            spatial: spatial(2, 8, 1),
             temporal: Some(cap),
             ..plain
         };
-        rows.push(restir("spatial + temporal", 8, both));
+        rows.push(Row::restir("spatial + temporal", 8, both));
     }
     let balance = Reuse {
-        spatial: sp(2, 8, 1),
+        spatial: spatial(2, 8, 1),
         mis: Mis::Balance,
         ..plain
     };
-    rows.push(restir("balance", 8, balance));
+    rows.push(Row::restir("balance", 8, balance));
     let uniform = Reuse {
-        spatial: sp(2, 8, 1),
+        spatial: spatial(2, 8, 1),
         mis: Mis::Uniform,
         ..plain
     };
-    rows.push(restir("uniform (biased)", 8, uniform));
-    rows.push(restir("default (no vis. reuse)", 8, Reuse::default()));
+    rows.push(Row::restir("uniform (biased)", 8, uniform));
+    rows.push(Row::restir("default (no vis. reuse)", 8, Reuse::default()));
     let wide = Reuse {
-        spatial: sp(8, 16, 1),
+        spatial: spatial(8, 16, 1),
         ..Reuse::default()
     };
-    rows.push(restir("no vis. reuse, k = 8", 8, wide));
-    // Guided sampling: the learned proposal and Ṽ in the target, no reservoir reused.
-    let guided = |what, m, guide| Row {
-        what,
-        method: SceneMethod::Guided,
-        settings: with(m, Reuse::default(), guide),
-    };
+    rows.push(Row::restir("no vis. reuse, k = 8", 8, wide));
+    rows
+}
+
+/// Guided sampling: the learned proposal and Ṽ in the target, no reservoir reused, at
+/// several M, bin counts, defensive shares and rebuild intervals; then the guide's targets
+/// alone (every candidate from the power proposal).
+fn guided_rows() -> Vec<Row> {
+    let g = GuideSettings::default();
+    let mut rows = Vec::new();
     for (m, bins) in [(1, 32), (2, 32), (4, 32), (1, 16), (4, 16)] {
-        rows.push(guided("guided", m, GuideSettings { bins, ..g }));
+        rows.push(Row::guided("guided", m, GuideSettings { bins, ..g }));
     }
     for defensive in [0.05, 0.25] {
-        rows.push(guided("guided", 1, GuideSettings { defensive, ..g }));
+        rows.push(Row::guided("guided", 1, GuideSettings { defensive, ..g }));
     }
-    rows.push(guided(
+    rows.push(Row::guided(
         "guided, rebuild 32",
         1,
         GuideSettings { rebuild: 32, ..g },
     ));
-    // The guide's targets alone (every candidate from the power proposal).
     for (m, bins) in [(16, 16), (32, 16)] {
         let targets = GuideSettings {
             bins,
             defensive: 1.0,
             ..g
         };
-        rows.push(guided("guided, targets only", m, targets));
+        rows.push(Row::guided("guided, targets only", m, targets));
     }
-    // ReSTIR with the guide.
+    rows
+}
+
+/// ReSTIR with the guide: spatial reuse at M = 1 and 4, and temporal reuse at M = 4.
+fn guided_reuse_rows() -> Vec<Row> {
     let guided_reuse = Reuse {
         spatial: None,
         visibility: false,
         guide: true,
-        ..plain
+        ..plain_reuse()
     };
+    let mut rows = Vec::new();
     for (m, k, radius) in [(1, 2, 2), (4, 2, 8)] {
         let reuse = Reuse {
-            spatial: sp(k, radius, 1),
+            spatial: spatial(k, radius, 1),
             ..guided_reuse
         };
-        rows.push(restir("restir + guide, spatial", m, reuse));
+        rows.push(Row::restir("restir + guide, spatial", m, reuse));
     }
     let temporal = Reuse {
         temporal: Some(DEFAULT_CONFIDENCE_CAP),
         visibility: true,
         ..guided_reuse
     };
-    rows.push(restir("restir + guide, temporal", 4, temporal));
+    rows.push(Row::restir("restir + guide, temporal", 4, temporal));
     rows
 }
 
@@ -210,7 +253,7 @@ fn rows(best_m: u64) -> Vec<Row> {
 /// row's runs.
 fn reuse_and_guiding(scene: &ris_lab::core::scene::Scene, seconds: f64, best_m: u64) -> Result<()> {
     use ris_lab::core::sampling::run_seed;
-    use ris_lab::core::scene::{Goal, MethodSettings, SceneMethod, Scored, reference, render};
+    use ris_lab::core::scene::{Goal, Scored, reference, render};
     const RUNS: u64 = 4;
     let control = super::super::control();
     let pixels = scene.pixels;

@@ -1,0 +1,289 @@
+//! `ris-lab bench --ui`: the app's latency from a change of M to its first and to its
+//! converged picture, the UI thread's frame time while the worker runs, and the explainer's
+//! cost on the UI thread.
+
+use std::time::Instant;
+
+use anyhow::{Result, bail};
+use ris_lab::core::CoreError;
+use ris_lab::core::parallel::Control;
+
+use super::super::check_cancelled;
+use super::problems::fig1;
+
+/// The q-quantile of `v` by nearest rank (sorting `v`); NaN when `v` is empty.
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+/// One UI frame as the app runs it: layout (`ui`), AccessKit update and tessellation.
+fn frame(h: &mut egui_kittest::Harness<'_, ris_lab::app::RisLabApp>) -> f64 {
+    let t = Instant::now();
+    h.step();
+    let shapes = h.output().shapes.clone();
+    let _ = h.ctx.tessellate(shapes, 1.0);
+    t.elapsed().as_secs_f64()
+}
+
+/// The app at 1280×800 with the default settings: the time from a change of M to its
+/// first picture (and the worker's part of it) at M = 1 … 1000, the time to a converged
+/// picture ([`converged`]), the frame time while M is dragged with the worker busy, then
+/// [`explainer_bench`].
+pub(super) fn ui_bench() -> Result<()> {
+    use ris_lab::app::RisLabApp;
+    use ris_lab::app::settings::Settings;
+    if cfg!(debug_assertions) {
+        eprintln!("warning: this is a debug build; run `cargo run --release -- bench --ui`");
+    }
+    let control = super::super::control();
+    let settings = Settings::default();
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_pixels_per_point(1.0)
+        .build_eframe(move |cc| RisLabApp::with_settings(settings, &cc.egui_ctx));
+    h.step();
+    wait_or_cancel(&mut h, &control, std::time::Duration::from_secs(60))?;
+    println!(
+        "{:>6} {:>24} {:>24} {:>24}",
+        "M", "first picture, median", "first picture, max", "worker's part, median"
+    );
+    for m in [1u64, 10, 100, 1000] {
+        let (mut lat, mut worker) = (Vec::new(), Vec::new());
+        for trial in 0..15u64 {
+            check_cancelled(&control)?;
+            // Alternate between two values so that every trial is a change.
+            let want = m + (trial % 2);
+            h.state_mut().settings.m = want;
+            let t = Instant::now();
+            h.step();
+            let deadline = Instant::now() + std::time::Duration::from_secs(10);
+            while h
+                .state()
+                .views
+                .distribution
+                .result
+                .as_ref()
+                .map(|d| d.sample.config.m)
+                != Some(want)
+                && Instant::now() < deadline
+            {
+                std::thread::sleep(std::time::Duration::from_micros(100));
+                h.step();
+            }
+            lat.push(t.elapsed().as_secs_f64() * 1e3);
+            if let Some(s) = h.state().status.first_result_seconds {
+                worker.push(s * 1e3);
+            }
+        }
+        let max = lat.iter().cloned().fold(0.0, f64::max);
+        println!(
+            "{m:>6} {:>21.1} ms {max:>21.1} ms {:>21.1} ms",
+            percentile(&mut lat, 0.5),
+            percentile(&mut worker, 0.5)
+        );
+    }
+    converged(&mut h, &control)?;
+    // Drag M from 1 to 1000 over 400 frames while the worker runs (N = 10^7).
+    h.state_mut().settings.n = 10_000_000;
+    let mut times = Vec::new();
+    for i in 0..400u64 {
+        if control.is_cancelled() {
+            h.state_mut().worker_cancel();
+            bail!(CoreError::Cancelled);
+        }
+        h.state_mut().settings.m = 1 + (i * 997) % 1000;
+        times.push(frame(&mut h) * 1e3);
+    }
+    let busy_frames = times.len();
+    let max = times.iter().cloned().fold(0.0, f64::max);
+    println!(
+        "frame time while dragging M (worker busy, {busy_frames} frames): median {:.2} ms, p95 {:.2} ms, max {:.2} ms (goal < 8 ms)",
+        percentile(&mut times, 0.5),
+        percentile(&mut times, 0.95),
+        max
+    );
+    h.state_mut().worker_cancel();
+    explainer_bench(&control)
+}
+
+/// Waits for the app's worker for up to `timeout`, in slices, stopping it on Ctrl+C.
+fn wait_or_cancel(
+    h: &mut egui_kittest::Harness<'_, ris_lab::app::RisLabApp>,
+    control: &Control,
+    timeout: std::time::Duration,
+) -> Result<()> {
+    let start = Instant::now();
+    loop {
+        if control.is_cancelled() {
+            h.state_mut().worker_cancel();
+            bail!(CoreError::Cancelled);
+        }
+        let left = timeout.saturating_sub(start.elapsed());
+        h.state_mut()
+            .wait_for_worker(left.min(std::time::Duration::from_millis(50)));
+        if !h.state().is_busy() || left.is_zero() {
+            return Ok(());
+        }
+    }
+}
+
+/// Time from a change of M to a converged picture: the progressive 64-bin histogram within
+/// total variation [`CONVERGED_TV`] of the exact density's bin averages (issue 12's goals:
+/// 0.1 s at M = 10³, 1 s at M = 10⁴), as a user sees it: the UI is painted
+/// [`DISPLAY_HZ`] times a second, as eframe paints on such a display (a UI polled in a
+/// busy loop would take a core from the worker that no real window takes), and the time
+/// is that of the first frame that shows the converged picture.
+fn converged(
+    h: &mut egui_kittest::Harness<'_, ris_lab::app::RisLabApp>,
+    control: &Control,
+) -> Result<()> {
+    use ris_lab::core::density::total_variation;
+    h.state_mut().settings.n = 1_000_000;
+    h.state_mut().settings.bins = 64;
+    let seed0 = h.state().settings.seed;
+    /// Trials (seeds) per M.
+    const TRIALS: u64 = 7;
+    println!(
+        "\n{:>6} {:>30} {:>12}   (UI painted at {DISPLAY_HZ} frames/s; median of {TRIALS} seeds)",
+        "M", "to TV(histogram, exact) ≤ 0.02", "goal"
+    );
+    for (m, goal) in [
+        (10u64, None),
+        (100, None),
+        (1000, Some(0.1)),
+        (10_000, Some(1.0)),
+    ] {
+        let (mut times, mut frame_counts) = (Vec::new(), Vec::new());
+        for trial in 0..TRIALS {
+            check_cancelled(control)?;
+            // A seed of its own for every trial: when the picture converges depends on the
+            // outputs drawn, so the median is over realisations, not over one run repeated.
+            let want = m;
+            h.state_mut().settings.m = want;
+            let seed = seed0.wrapping_add(trial + 1);
+            h.state_mut().settings.seed = seed;
+            let t = Instant::now();
+            let deadline = t + std::time::Duration::from_secs(30);
+            let mut done = None;
+            let mut frames = 0u32;
+            while Instant::now() < deadline {
+                h.step();
+                frames += 1;
+                let tv = h.state().views.distribution.result.as_ref().and_then(|d| {
+                    let exact = d.exact_bins.as_ref()?;
+                    (d.sample.config.m == want && d.sample.config.seed == seed)
+                        .then(|| total_variation(&d.sample.density(), exact, d.sample.hist.width()))
+                });
+                if tv.is_some_and(|tv| tv <= CONVERGED_TV) {
+                    done = Some((t.elapsed().as_secs_f64(), frames - 1));
+                    break;
+                }
+                let next = t + std::time::Duration::from_secs_f64(frames as f64 / DISPLAY_HZ);
+                std::thread::sleep(next.saturating_duration_since(Instant::now()));
+            }
+            times.push(done.map_or(f64::INFINITY, |d| d.0));
+            frame_counts.push(done.map_or(f64::INFINITY, |d| d.1 as f64));
+        }
+        let median = percentile(&mut times, 0.5);
+        println!(
+            "{m:>6} {:>19.3} s (frame {:>2}) {:>12}",
+            median,
+            percentile(&mut frame_counts, 0.5),
+            match goal {
+                Some(g) => format!("≤ {g} s: {}", if median <= g { "met" } else { "not met" }),
+                None => "-".into(),
+            }
+        );
+    }
+    h.state_mut().settings.seed = seed0;
+    Ok(())
+}
+
+/// The total variation at which [`converged`] calls a picture converged.
+const CONVERGED_TV: f64 = 0.02;
+
+/// Frames per second of the display [`converged`] paints on.
+const DISPLAY_HZ: f64 = 60.0;
+
+/// The explainer draws on the UI thread: what building it and one draw cost, and the frame
+/// time while it plays at full speed.
+fn explainer_bench(control: &Control) -> Result<()> {
+    use ris_lab::app::RisLabApp;
+    use ris_lab::app::settings::{Settings, ViewKind};
+    use ris_lab::core::ProblemSpec;
+    use ris_lab::core::explainer::Explainer;
+    use ris_lab::core::sir::Method;
+    let own = ProblemSpec {
+        target: "exp(-x^2)*cos(3*x)^2+0.1".into(),
+        integrand: None,
+        proposal: "expr:1+x".into(),
+        domain: ["0".into(), "2".into()],
+        exact: None,
+    }
+    .build()?;
+    println!("\nexplainer (on the UI thread):");
+    for (name, problem) in [("egsr2005-fig1", fig1()?), ("own expressions", own)] {
+        let t = Instant::now();
+        let reps = 20;
+        for _ in 0..reps {
+            std::hint::black_box(Explainer::new(problem.clone(), 8, Method::Batch, 1, 32)?);
+        }
+        let build = t.elapsed().as_secs_f64() / reps as f64 * 1e3;
+        let mut per_draw = Vec::new();
+        for m in [8u64, 64, 1024] {
+            check_cancelled(control)?;
+            let mut e = Explainer::new(problem.clone(), m, Method::Streaming, 1, 32)?;
+            let draws = (200_000 / m).max(50);
+            let t = Instant::now();
+            e.run(draws, None)?;
+            per_draw.push(format!(
+                "M = {m}: {:.1} µs",
+                t.elapsed().as_secs_f64() / draws as f64 * 1e6
+            ));
+        }
+        println!(
+            "  {name:<16} new {build:.2} ms; one draw {}",
+            per_draw.join(", ")
+        );
+    }
+    let mut settings = Settings {
+        view: ViewKind::Explainer,
+        m: 64,
+        ..Settings::default()
+    };
+    settings.views.explainer.speed = 1000.0;
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_pixels_per_point(1.0)
+        .build_eframe(move |cc| RisLabApp::with_settings(settings, &cc.egui_ctx));
+    h.step();
+    let ctx = h.ctx.clone();
+    h.state_mut()
+        .run(ris_lab::app::shortcuts::Command::PlayPause, &ctx);
+    let mut times = Vec::new();
+    for _ in 0..300 {
+        check_cancelled(control)?;
+        times.push(frame(&mut h) * 1e3);
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let draws = h
+        .state()
+        .views
+        .explainer
+        .state
+        .explainer()
+        .map(|e| e.draws())
+        .unwrap_or(0);
+    let max = times.iter().cloned().fold(0.0, f64::max);
+    println!(
+        "  playing at 1000 draws/s, M = 64 (300 frames, {draws} draws): frame median {:.2} ms, p95 {:.2} ms, max {:.2} ms",
+        percentile(&mut times, 0.5),
+        percentile(&mut times, 0.95),
+        max
+    );
+    Ok(())
+}
