@@ -5,8 +5,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::geometry::{self, Point, Segment};
-use super::motion::{Animation, Flicker, Motion, MovingEmitter, MovingOccluder, checked_frames};
+use super::geometry::{Point, Segment};
+use super::motion::{Animation, Flicker, Motion, MovingEmitter, MovingOccluder};
+use super::parts::{Emitter, emitter_problem, occluder_problem, radiance_problem, segment_problem};
 use crate::core::error::{CoreError, Result};
 use crate::core::files::{check_toml_nesting, read_text};
 use crate::core::limits;
@@ -33,30 +34,6 @@ pub const BUILTIN_SCENES: [(&str, &str); 4] = [
 
 /// Receiver pixels of a scene file that does not say.
 pub const DEFAULT_PIXELS: usize = 256;
-
-/// The receiver: the floor from (0, 0) to (1, 0), facing up ([`RECEIVER_NORMAL`]).
-pub const RECEIVER: Segment = Segment::new([0.0, 0.0], [1.0, 0.0]);
-
-/// A light source: a segment with constant radiance, emitting on its normal side.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Emitter {
-    /// Where it is; it emits to the right of a → b.
-    pub segment: Segment,
-    /// Emitted radiance L_e ≥ 0.
-    pub radiance: f64,
-}
-
-impl Emitter {
-    /// Radiance × length, the weight of the emitter when IS picks a light.
-    pub fn power(&self) -> f64 {
-        self.radiance * self.segment.length()
-    }
-
-    /// Whether `p` lies strictly on the emitting side of the emitter's line.
-    pub fn faces(&self, p: Point) -> bool {
-        geometry::dot(self.segment.normal(), geometry::sub(p, self.segment.a)) > 0.0
-    }
-}
 
 /// A flatland direct-lighting scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -200,97 +177,6 @@ fn scene_error(reason: String) -> CoreError {
     }
 }
 
-/// Why a segment is unusable, if it is.
-fn segment_problem(s: &Segment) -> Option<String> {
-    for (end, p) in [("a", s.a), ("b", s.b)] {
-        for (axis, v) in ["x", "y"].into_iter().zip(p) {
-            if !v.is_finite() {
-                return Some(format!(
-                    "coordinate {end}.{axis} is {v} (coordinates must be finite)"
-                ));
-            }
-        }
-    }
-    if !(s.length() > 0.0) {
-        return Some(format!(
-            "zero-length segment (a = b = [{}, {}])",
-            s.a[0], s.a[1]
-        ));
-    }
-    None
-}
-
-/// Why an emitter is unusable, if it is: its segment and radiance, and with a motion or a
-/// flicker those too. It must face the receiver — a moving one at some frame (the frames of
-/// [`checked_frames`]), and never pass through it.
-fn emitter_problem(
-    e: &Emitter,
-    motion: Option<&Motion>,
-    flicker: Option<&Flicker>,
-) -> Option<String> {
-    if let Some(p) = segment_problem(&e.segment) {
-        return Some(p);
-    }
-    if let Some(p) = radiance_problem(e).or_else(|| flicker.and_then(Flicker::problem)) {
-        return Some(p);
-    }
-    let Some(m) = motion else {
-        return (!e.faces(RECEIVER.a) && !e.faces(RECEIVER.b)).then(|| {
-            format!(
-                "faces away from the whole receiver (an emitter emits to the right of a → b; \
-                 swap a = [{}, {}] and b = [{}, {}])",
-                e.segment.a[0], e.segment.a[1], e.segment.b[0], e.segment.b[1]
-            )
-        });
-    };
-    if let Some(p) = m.problem().or_else(|| crosses_receiver(&e.segment, m)) {
-        return Some(p);
-    }
-    let faces = checked_frames(m.period).any(|t| {
-        let f = Emitter {
-            segment: m.apply(&e.segment, t),
-            ..*e
-        };
-        f.faces(RECEIVER.a) || f.faces(RECEIVER.b)
-    });
-    (!faces).then(|| "faces away from the whole receiver at every frame of its motion".into())
-}
-
-/// Why an occluder is unusable, if it is: its segment, and with a motion that too (it must
-/// never pass through the receiver).
-fn occluder_problem(s: &Segment, motion: Option<&Motion>) -> Option<String> {
-    segment_problem(s)
-        .or_else(|| motion.and_then(|m| m.problem().or_else(|| crosses_receiver(s, m))))
-}
-
-/// Whether `motion` carries `s` through the receiver ([`Motion::sweep_touches`]).
-fn crosses_receiver(s: &Segment, motion: &Motion) -> Option<String> {
-    motion
-        .sweep_touches(s, &RECEIVER)
-        .map(|t| format!("its motion carries it through the receiver (near frame {t})"))
-}
-
-/// Why an emitter's radiance (and power) is unusable, if it is.
-fn radiance_problem(e: &Emitter) -> Option<String> {
-    if e.radiance.is_nan() || e.radiance.is_infinite() {
-        return Some(format!(
-            "radiance is {} (it must be finite and ≥ 0)",
-            e.radiance
-        ));
-    }
-    if e.radiance < 0.0 {
-        return Some(format!("negative radiance {} (it must be ≥ 0)", e.radiance));
-    }
-    if !e.power().is_finite() {
-        return Some(format!(
-            "radiance × length overflows ({} × {})",
-            e.radiance,
-            e.segment.length()
-        ));
-    }
-    None
-}
-
 fn scene_problem(
     albedo: f64,
     pixels: usize,
@@ -367,8 +253,6 @@ impl Scene {
                 e.message().split_whitespace().collect::<Vec<_>>().join(" ")
             ))
         })?;
-        let fail =
-            |what: String, problem: String| scene_error(format!("{origin}: {what}: {problem}"));
         // Rows are counted before they are expanded: a file of a few bytes may ask for
         // billions of segments.
         let emitters_asked = file
@@ -390,77 +274,13 @@ impl Scene {
                 .map_err(|e| scene_error(format!("{origin}: {e}")))?;
         }
 
-        let mut animation = Animation::default();
-        let mut moves = |index: usize, motion: Option<Motion>, flicker: Option<Flicker>| {
-            if motion.is_some() || flicker.is_some() {
-                animation.emitters.push(MovingEmitter {
-                    index,
-                    motion,
-                    flicker,
-                });
-            }
+        let src = Source { text, origin };
+        let (emitters, moving_emitters) = src.emitters(&file)?;
+        let (occluders, moving_occluders) = src.occluders(&file)?;
+        let animation = Animation {
+            emitters: moving_emitters,
+            occluders: moving_occluders,
         };
-        let mut emitters = Vec::with_capacity(file.emitter.len());
-        for (i, s) in file.emitter.iter().enumerate() {
-            let spec = s.get_ref();
-            let e = Emitter {
-                segment: Segment::new(spec.a, spec.b),
-                radiance: spec.radiance,
-            };
-            let problem = emitter_problem(&e, spec.motion.as_ref(), spec.flicker.as_ref());
-            if let Some(p) = problem {
-                return Err(fail(located("emitter", i, Some(spanned_line(text, s))), p));
-            }
-            moves(emitters.len(), spec.motion, spec.flicker);
-            emitters.push(e);
-        }
-        for (i, s) in file.emitter_row.iter().enumerate() {
-            let r = s.get_ref();
-            let row = located("emitter_row", i, Some(spanned_line(text, s)));
-            let segs = expand_row(r.a, r.b, r.step, r.count).map_err(|p| fail(row.clone(), p))?;
-            for (k, seg) in segs.into_iter().enumerate() {
-                let e = Emitter {
-                    segment: seg,
-                    radiance: r.radiance,
-                };
-                if let Some(p) = emitter_problem(&e, r.motion.as_ref(), r.flicker.as_ref()) {
-                    return Err(fail(format!("{row}, segment {}", k + 1), p));
-                }
-                moves(emitters.len(), r.motion, r.flicker);
-                emitters.push(e);
-            }
-        }
-
-        let mut occluders = Vec::with_capacity(file.occluder.len());
-        let mut moving_occluders = Vec::new();
-        let mut moves = |index: usize, motion: Option<Motion>| {
-            if let Some(motion) = motion {
-                moving_occluders.push(MovingOccluder { index, motion });
-            }
-        };
-        for (i, s) in file.occluder.iter().enumerate() {
-            let spec = s.get_ref();
-            let seg = Segment::new(spec.a, spec.b);
-            if let Some(p) = occluder_problem(&seg, spec.motion.as_ref()) {
-                return Err(fail(located("occluder", i, Some(spanned_line(text, s))), p));
-            }
-            moves(occluders.len(), spec.motion);
-            occluders.push(seg);
-        }
-        for (i, s) in file.occluder_row.iter().enumerate() {
-            let r = s.get_ref();
-            let row = located("occluder_row", i, Some(spanned_line(text, s)));
-            let segs = expand_row(r.a, r.b, r.step, r.count).map_err(|p| fail(row.clone(), p))?;
-            for (k, seg) in segs.into_iter().enumerate() {
-                if let Some(p) = occluder_problem(&seg, r.motion.as_ref()) {
-                    return Err(fail(format!("{row}, segment {}", k + 1), p));
-                }
-                moves(occluders.len(), r.motion);
-                occluders.push(seg);
-            }
-        }
-        animation.occluders = moving_occluders;
-
         if let Some(p) = scene_problem(file.albedo, file.pixels, &emitters, &animation) {
             return Err(scene_error(format!("{origin}: {p}")));
         }
@@ -628,6 +448,99 @@ impl Scene {
     }
 }
 
+/// A scene file's text and where it comes from, for its errors.
+struct Source<'a> {
+    text: &'a str,
+    origin: &'a str,
+}
+
+impl Source<'_> {
+    fn fail(&self, what: String, problem: String) -> CoreError {
+        scene_error(format!("{}: {what}: {problem}", self.origin))
+    }
+
+    /// The file's emitters (rows expanded) and the moving ones among them, each checked.
+    fn emitters(&self, file: &SceneFile) -> Result<(Vec<Emitter>, Vec<MovingEmitter>)> {
+        let (text, fail) = (self.text, |w, p| self.fail(w, p));
+        let mut moving = Vec::new();
+        let mut moves = |index: usize, motion: Option<Motion>, flicker: Option<Flicker>| {
+            if motion.is_some() || flicker.is_some() {
+                moving.push(MovingEmitter {
+                    index,
+                    motion,
+                    flicker,
+                });
+            }
+        };
+        let mut emitters = Vec::with_capacity(file.emitter.len());
+        for (i, s) in file.emitter.iter().enumerate() {
+            let spec = s.get_ref();
+            let e = Emitter {
+                segment: Segment::new(spec.a, spec.b),
+                radiance: spec.radiance,
+            };
+            let problem = emitter_problem(&e, spec.motion.as_ref(), spec.flicker.as_ref());
+            if let Some(p) = problem {
+                return Err(fail(located("emitter", i, Some(spanned_line(text, s))), p));
+            }
+            moves(emitters.len(), spec.motion, spec.flicker);
+            emitters.push(e);
+        }
+        for (i, s) in file.emitter_row.iter().enumerate() {
+            let r = s.get_ref();
+            let row = located("emitter_row", i, Some(spanned_line(text, s)));
+            let segs = expand_row(r.a, r.b, r.step, r.count).map_err(|p| fail(row.clone(), p))?;
+            for (k, seg) in segs.into_iter().enumerate() {
+                let e = Emitter {
+                    segment: seg,
+                    radiance: r.radiance,
+                };
+                if let Some(p) = emitter_problem(&e, r.motion.as_ref(), r.flicker.as_ref()) {
+                    return Err(fail(format!("{row}, segment {}", k + 1), p));
+                }
+                moves(emitters.len(), r.motion, r.flicker);
+                emitters.push(e);
+            }
+        }
+
+        Ok((emitters, moving))
+    }
+
+    /// The file's occluders (rows expanded) and the moving ones among them, each checked.
+    fn occluders(&self, file: &SceneFile) -> Result<(Vec<Segment>, Vec<MovingOccluder>)> {
+        let (text, fail) = (self.text, |w, p| self.fail(w, p));
+        let mut occluders = Vec::with_capacity(file.occluder.len());
+        let mut moving_occluders = Vec::new();
+        let mut moves = |index: usize, motion: Option<Motion>| {
+            if let Some(motion) = motion {
+                moving_occluders.push(MovingOccluder { index, motion });
+            }
+        };
+        for (i, s) in file.occluder.iter().enumerate() {
+            let spec = s.get_ref();
+            let seg = Segment::new(spec.a, spec.b);
+            if let Some(p) = occluder_problem(&seg, spec.motion.as_ref()) {
+                return Err(fail(located("occluder", i, Some(spanned_line(text, s))), p));
+            }
+            moves(occluders.len(), spec.motion);
+            occluders.push(seg);
+        }
+        for (i, s) in file.occluder_row.iter().enumerate() {
+            let r = s.get_ref();
+            let row = located("occluder_row", i, Some(spanned_line(text, s)));
+            let segs = expand_row(r.a, r.b, r.step, r.count).map_err(|p| fail(row.clone(), p))?;
+            for (k, seg) in segs.into_iter().enumerate() {
+                if let Some(p) = occluder_problem(&seg, r.motion.as_ref()) {
+                    return Err(fail(format!("{row}, segment {}", k + 1), p));
+                }
+                moves(occluders.len(), r.motion);
+                occluders.push(seg);
+            }
+        }
+        Ok((occluders, moving_occluders))
+    }
+}
+
 /// The segments of a row, checking the row's own parameters.
 fn expand_row(
     a: Point,
@@ -654,6 +567,7 @@ fn expand_row(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::scene::parts::RECEIVER;
 
     const MINIMAL: &str = r#"
 name = "t"

@@ -12,7 +12,8 @@
 //! ([`Segment::normal`]); they do not block light, only occluders do.
 //!
 //! # The rooms
-//! - [`file`]: the scene as data — emitters, occluders, the TOML file and its checks;
+//! - [`file`]: the scene as data and its TOML file; [`parts`]: the receiver, emitters and
+//!   occluders, and the checks every part passes;
 //!   [`motion`]: how the parts of a moving scene move and flicker, frame by frame;
 //!   [`geometry`]: points, segments, G and shadow rays.
 //! - [`reference`]: the exact L_o, without sampling; [`problem`]: one receiver point as a
@@ -53,6 +54,7 @@ pub mod guide;
 pub mod lights;
 pub mod method;
 pub mod motion;
+pub mod parts;
 pub mod problem;
 pub mod reference;
 pub mod render;
@@ -61,12 +63,13 @@ pub mod score;
 pub mod sweep;
 
 pub use animate::{Animated, AnimatedMethod, AnimationConfig, FrameScore, animate};
-pub use file::{BUILTIN_SCENES, DEFAULT_PIXELS, Emitter, MAX_PIXELS, RECEIVER, Scene};
+pub use file::{BUILTIN_SCENES, DEFAULT_PIXELS, MAX_PIXELS, Scene};
 pub use geometry::{Point, RECEIVER_NORMAL, Segment};
 pub use guide::GuideSettings;
 pub use lights::Prepared;
 pub use method::{MethodSettings, SceneMethod};
 pub use motion::{Animation, Flicker, Motion};
+pub use parts::{Emitter, RECEIVER};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at, reference_at_within};
 pub use render::{Animator, FrameImage, Goal, PerFrame, Renderer, SceneImage, render};

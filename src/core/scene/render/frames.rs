@@ -25,7 +25,7 @@ use crate::core::scene::guide::{Guide, Ray};
 use crate::core::scene::lights::{Candidates, Prepared, Tally};
 use crate::core::scene::method::{MethodSettings, SceneMethod};
 use crate::core::scene::reuse::combine::{Combiner, Input, PixelReservoir};
-use crate::core::scene::reuse::{Mis, TemporalMis};
+use crate::core::scene::reuse::{Mis, Reuse, Spatial, TemporalMis};
 
 /// Pixels per random stream (and per task) within a stage of a frame.
 pub const PIXEL_GROUP: usize = 16;
@@ -172,39 +172,97 @@ impl Frame<'_> {
     }
 }
 
-/// Renders one frame: each pixel's value, the counters, and `history` advanced. `history`
-/// is left unchanged when the control stops it.
-pub(crate) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<f64>, Tally)> {
+impl Frame<'_> {
+    /// Pixel i's own reservoir combined with its reservoir of the previous frame, `old`
+    /// (its confidence capped at `cap`), under the temporal MIS weights `mis`.
+    fn temporal(
+        &self,
+        (i, own, old): (usize, PixelReservoir, &PixelReservoir),
+        (cap, mis): (f64, Mis),
+        rng: &mut ChunkRng,
+        tally: &mut Tally,
+    ) -> Result<PixelReservoir> {
+        let own = Input {
+            r: own,
+            owner: i,
+            prior: false,
+        };
+        let old = Input {
+            r: PixelReservoir {
+                c: old.c.min(cap),
+                ..*old
+            },
+            owner: i,
+            prior: true,
+        };
+        self.comb.combine((i, &[own, old], mis), rng, tally)
+    }
+
+    /// One iteration of spatial reuse from the reservoirs `from`, under `seed`.
+    fn spatial(
+        &self,
+        from: &[PixelReservoir],
+        s: Spatial,
+        seed: u64,
+    ) -> Result<(Vec<PixelReservoir>, Tally)> {
+        self.stage(seed, |i, rng, _, tally| {
+            let mut picked = Vec::with_capacity(s.k as usize);
+            self.comb.neighbours(i, s, rng, &mut picked);
+            let mut inputs = Vec::with_capacity(picked.len() + 1);
+            inputs.extend([i].iter().chain(&picked).map(|&j| Input {
+                r: from[j],
+                owner: j,
+                prior: false,
+            }));
+            self.comb
+                .combine((i, &inputs, self.comb.reuse.mis), rng, tally)
+        })
+    }
+}
+
+/// The reuse a frame of `spec` runs (guided sampling reuses nothing: its frame is ReSTIR's
+/// without the reuse steps), with `history`'s guide made ready for it (a new one when the
+/// settings, lights or pixels changed; none when the method is not guided).
+fn ready(spec: &FrameSpec<'_>, history: &mut History) -> Reuse {
     let (p, pixels, settings) = (&**spec.p, spec.pixels, spec.settings);
     if spec.method.guided(&settings.reuse) {
         let lights = p.light_count();
         let fits = matches!(&history.guide, Some(g) if g.fits(settings.guide, lights, pixels));
         if !fits {
-            // Its size was checked with the settings (`Renderer::new`).
+            // Its size was checked with the settings (`Sampler::new`).
             history.guide = Some(Guide::new(settings.guide, lights, pixels));
         }
     } else {
         history.guide = None;
     }
-    // Guided sampling reuses nothing: its frame is ReSTIR's without the reuse steps.
-    let reuse = match spec.method {
-        SceneMethod::Restir => settings.reuse,
-        _ => crate::core::scene::Reuse {
-            spatial: None,
-            temporal: None,
-            visibility: false,
-            ..settings.reuse
-        },
-    };
     // The previous frame's reservoirs live in its scene: another one (a moving scene) is
     // the temporal inputs' domain; one with other lights has nothing to give.
-    let prior = match &history.prev_scene {
-        Some(q) if Arc::ptr_eq(q, spec.p) => None,
-        Some(q) if q.light_count() == p.light_count() => Some(&**q),
-        _ => {
-            history.prev.clear();
-            None
+    if let Some(q) = &history.prev_scene
+        && q.light_count() != p.light_count()
+    {
+        history.prev.clear();
+    }
+    match spec.method {
+        SceneMethod::Restir => settings.reuse,
+        SceneMethod::Is | SceneMethod::Ris | SceneMethod::StreamingRis | SceneMethod::Guided => {
+            Reuse {
+                spatial: None,
+                temporal: None,
+                visibility: false,
+                ..settings.reuse
+            }
         }
+    }
+}
+
+/// Renders one frame: each pixel's value, the counters, and `history` advanced. `history`
+/// is left unchanged when the control stops it.
+pub(crate) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<f64>, Tally)> {
+    let (p, pixels) = (&**spec.p, spec.pixels);
+    let reuse = ready(spec, history);
+    let prior = match &history.prev_scene {
+        Some(q) if !Arc::ptr_eq(q, spec.p) && q.light_count() == p.light_count() => Some(&**q),
+        _ => None,
     };
     let f = Frame {
         comb: Combiner {
@@ -214,7 +272,7 @@ pub(crate) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
             guide: history.guide.as_ref(),
             prior,
         },
-        m: settings.m_of(spec.method),
+        m: spec.settings.m_of(spec.method),
         control: spec.control,
     };
     let stage_seed = |stage: u64| derive_seed(spec.seed, stage + 1);
@@ -233,23 +291,7 @@ pub(crate) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
     let (first, mut tally) = f.stage(stage_seed(0), |i, rng, c, tally| {
         let (own, ray) = f.initial(i, rng, c, tally)?;
         let r = match (cap, prev.get(i)) {
-            (Some(cap), Some(old)) => {
-                let old = PixelReservoir {
-                    c: old.c.min(cap),
-                    ..*old
-                };
-                let own = Input {
-                    r: own,
-                    owner: i,
-                    prior: false,
-                };
-                let old = Input {
-                    r: old,
-                    owner: i,
-                    prior: true,
-                };
-                f.comb.combine((i, &[own, old], temporal_mis), rng, tally)?
-            }
+            (Some(cap), Some(old)) => f.temporal((i, own, old), (cap, temporal_mis), rng, tally)?,
             _ => own,
         };
         let shaded = match spatial {
@@ -269,23 +311,7 @@ pub(crate) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
     // Spatial reuse, from the previous iteration's reservoirs, then shading.
     if let Some(s) = spatial {
         for it in 0..s.iterations as u64 {
-            let from = &cur;
-            let (next, t) = f.stage(stage_seed(1 + it), |i, rng, _, tally| {
-                let mut picked = Vec::with_capacity(s.k as usize);
-                f.comb.neighbours(i, s, rng, &mut picked);
-                let mut inputs = Vec::with_capacity(picked.len() + 1);
-                inputs.push(Input {
-                    r: from[i],
-                    owner: i,
-                    prior: false,
-                });
-                inputs.extend(picked.iter().map(|&j| Input {
-                    r: from[j],
-                    owner: j,
-                    prior: false,
-                }));
-                f.comb.combine((i, &inputs, reuse.mis), rng, tally)
-            })?;
+            let (next, t) = f.spatial(&cur, s, stage_seed(1 + it))?;
             tally.add(&t);
             cur = next;
         }
