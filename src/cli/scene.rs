@@ -347,15 +347,13 @@ fn animation(args: &SceneArgs, scene: &Scene, pixels: usize) -> Result<()> {
     }
     cfg.check()?;
     let control = super::control();
+    let rows: Vec<_> = methods.iter().map(|&m| (m, settings)).collect();
     let animated = with_threads(args.threads, || {
         let bar = progress::Bar::new(frames, "frames", "animation".into());
-        animate(scene, &methods, &settings, &cfg, &control, |f| {
-            bar.set(f + 1)
-        })
+        animate(scene, &rows, &cfg, &control, |f| bar.set(f + 1))
     })??;
     let report = ris_lab::report::Animation {
         animated: &animated,
-        settings: &settings,
     };
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     match args.format {

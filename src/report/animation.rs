@@ -7,13 +7,12 @@ use serde_json::{Value, json};
 
 use super::cells::{cell, json_num, or_dash};
 use crate::core::scene::animate::Animated;
-use crate::core::scene::{MethodSettings, PerFrame, SceneMethod};
+use crate::core::scene::{PerFrame, SceneMethod};
 
-/// An animation with what its methods read, for the writers.
+/// An animation, for the writers.
 #[derive(Debug, Clone, Copy)]
 pub struct Animation<'a> {
     pub animated: &'a Animated,
-    pub settings: &'a MethodSettings,
 }
 
 impl Animation<'_> {
@@ -60,8 +59,8 @@ impl Animation<'_> {
             );
         }
         for m in &a.methods {
-            if m.method.guided(&self.settings.reuse) || m.method == SceneMethod::Restir {
-                let _ = writeln!(out, "{}: {}", m.method, self.settings.label(m.method));
+            if m.method.guided(&m.settings.reuse) || m.method == SceneMethod::Restir {
+                let _ = writeln!(out, "{}: {}", m.method, m.settings.label(m.method));
             }
         }
         let _ = writeln!(
@@ -112,7 +111,7 @@ impl Animation<'_> {
                 json!({
                     "method": m.method.name(),
                     "m": m.m,
-                    "settings": self.settings.label(m.method),
+                    "settings": m.settings.label(m.method),
                     "runs": m.runs,
                     "frame_mse": json_num(Some(m.frame_mse)),
                     "frame_seconds": m.frame_seconds,

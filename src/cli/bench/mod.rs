@@ -1,6 +1,7 @@
 //! `ris-lab bench`: candidates per second of SIR against a floor loop, and peak memory;
 //! `--scene` and `--ui` measure the scene (scene.rs) and the app (ui.rs) instead.
 
+mod moving;
 mod problems;
 mod scene;
 #[cfg(feature = "gui")]
@@ -53,6 +54,16 @@ pub struct BenchArgs {
     #[arg(long, value_parser = parse::seconds, allow_negative_numbers = true,
           default_value = "1", requires = "scene")]
     pub scene_seconds: f64,
+    /// With --scene: the moving scenes' benchmark instead, F frames of moving-blinds per
+    /// frame at equal time per frame (goal: the best unbiased ReSTIR ≥ 20× IS and ≥ 4× RIS at
+    /// its best M).
+    #[arg(long, value_parser = parse::frames, value_name = "F", allow_negative_numbers = true,
+          requires = "scene")]
+    pub frames: Option<u64>,
+    /// With --frames: the time of a frame, in milliseconds.
+    #[arg(long, value_parser = parse::frame_budget, value_name = "MS",
+          allow_negative_numbers = true, default_value = "8", requires = "frames")]
+    pub frame_budget: f64,
 }
 
 /// Candidates per second of batch SIR on one thread at the widest level (issue 12's goal on
@@ -167,6 +178,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         return ui::ui_bench();
         #[cfg(not(feature = "gui"))]
         bail!("this build has no app (build with the `gui` feature)");
+    }
+    if let Some(frames) = args.frames {
+        return moving::moving_bench(frames, args.frame_budget);
     }
     if args.scene {
         return scene::scene_bench(args.scene_seconds);

@@ -93,6 +93,8 @@ pub struct FrameScore {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AnimatedMethod {
     pub method: SceneMethod,
+    /// What it read.
+    pub settings: MethodSettings,
     pub m: u64,
     pub runs: u64,
     /// Every frame's scores, warm-up included.
@@ -137,13 +139,13 @@ struct RunSums {
     shadow_tests: u64,
 }
 
-/// Renders `cfg.frames` frames of `scene` with every method of `methods` (what each reads of
-/// `settings`), `cfg.runs` independent runs each, against each frame's exact reference;
-/// `done(frame)` is told each finished frame. A still scene is its own frame every time.
+/// Renders `cfg.frames` frames of `scene` with every method of `rows` (each with what it
+/// reads of its settings), `cfg.runs` independent runs each, against each frame's exact
+/// reference; `done(frame)` is told each finished frame. A still scene is its own frame
+/// every time.
 pub fn animate(
     scene: &Scene,
-    methods: &[SceneMethod],
-    settings: &MethodSettings,
+    rows: &[(SceneMethod, MethodSettings)],
     cfg: &AnimationConfig,
     control: &Control,
     mut done: impl FnMut(u64),
@@ -151,18 +153,20 @@ pub fn animate(
     cfg.check()?;
     scene.validate()?;
     let lights = scene.emitters.len();
-    let mut animators = methods
+    let mut animators = rows
         .iter()
-        .map(|&method| {
+        .map(|(method, settings)| {
             (0..cfg.runs)
-                .map(|r| Animator::new(method, settings, cfg.pixels, lights, run_seed(cfg.seed, r)))
+                .map(|r| {
+                    let seed = run_seed(cfg.seed, r);
+                    Animator::new(*method, settings, cfg.pixels, lights, seed)
+                })
                 .collect::<Result<Vec<_>>>()
         })
         .collect::<Result<Vec<_>>>()?;
-    let mut frames: Vec<Vec<FrameScore>> = vec![Vec::new(); methods.len()];
-    let mut sums: Vec<Vec<RunSums>> =
-        vec![vec![RunSums::default(); cfg.runs as usize]; methods.len()];
-    let mut last: Vec<Vec<f64>> = vec![Vec::new(); methods.len()];
+    let mut frames: Vec<Vec<FrameScore>> = vec![Vec::new(); rows.len()];
+    let mut sums: Vec<Vec<RunSums>> = vec![vec![RunSums::default(); cfg.runs as usize]; rows.len()];
+    let mut last: Vec<Vec<f64>> = vec![Vec::new(); rows.len()];
     let mut still: Option<(Arc<Prepared>, Vec<f64>)> = None;
     let mut reference_now = Vec::new();
     for f in 0..cfg.frames {
@@ -206,14 +210,15 @@ pub fn animate(
         reference_now = r;
         done(f);
     }
-    let methods = methods
+    let methods = rows
         .iter()
         .zip(frames)
         .zip(sums)
         .zip(last)
         .zip(&animators)
-        .map(|((((&method, frames), sums), last), a)| {
-            summarize(method, a[0].m(), frames, &sums, last, cfg)
+        .map(|(((((method, settings), frames), sums), last), a)| {
+            let what = (*method, *settings, a[0].m());
+            summarize(what, frames, &sums, last, cfg)
         })
         .collect();
     Ok(Animated {
@@ -238,8 +243,7 @@ fn errors(img: &FrameImage, reference: &[f64]) -> Result<(f64, f64)> {
 }
 
 fn summarize(
-    method: SceneMethod,
-    m: u64,
+    (method, settings, m): (SceneMethod, MethodSettings, u64),
     frames: Vec<FrameScore>,
     runs: &[RunSums],
     last: Vec<f64>,
@@ -256,6 +260,7 @@ fn summarize(
     let n = runs.len() as u64;
     AnimatedMethod {
         method,
+        settings,
         m,
         runs: n,
         frame_mse,
@@ -292,10 +297,10 @@ mod tests {
         let methods = [SceneMethod::Is, SceneMethod::Restir];
         let settings = MethodSettings::default();
         let mut seen = Vec::new();
+        let rows: Vec<_> = methods.iter().map(|&m| (m, settings)).collect();
         let a = animate(
             &scene,
-            &methods,
-            &settings,
+            &rows,
             &cfg(6, PerFrame::Samples(4)),
             &Control::new(),
             |f| seen.push(f),
@@ -320,7 +325,7 @@ mod tests {
             warmup: 6,
             ..cfg(6, PerFrame::Samples(4))
         };
-        assert!(animate(&scene, &methods, &settings, &bad, &Control::new(), |_| {}).is_err());
+        assert!(animate(&scene, &rows, &bad, &Control::new(), |_| {}).is_err());
         let too_many = cfg(limits::FRAMES.max + 1, PerFrame::Samples(1));
         assert!(too_many.check().is_err());
         assert!(cfg(4, PerFrame::Seconds(f64::NAN)).check().is_err());
