@@ -93,15 +93,8 @@ fn restir_bias(scene: &Scene, mis: TemporalMis, frames: u64, runs: u64) -> Anima
         seed: 25,
         runs,
     };
-    let a = animate(
-        scene,
-        &[SceneMethod::Restir],
-        &settings,
-        &cfg,
-        &Control::new(),
-        |_| {},
-    )
-    .unwrap();
+    let rows = [(SceneMethod::Restir, settings)];
+    let a = animate(scene, &rows, &cfg, &Control::new(), |_| {}).unwrap();
     a.methods.into_iter().next().unwrap()
 }
 
