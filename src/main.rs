@@ -93,7 +93,10 @@ fn main() -> ExitCode {
 }
 
 /// Help and version are printed as clap prints them (exit 0); a value that a flag refuses is
-/// one `error:` line (exit 2); other usage errors keep clap's form (exit 2).
+/// one `error:` line (exit 2), and so is every other usage error.
+/// The most characters of clap's line a usage error echoes (the line may quote the user's text).
+const USAGE_LINE: usize = 200;
+
 fn usage_error(e: clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
     match e.kind() {
@@ -101,9 +104,21 @@ fn usage_error(e: clap::Error) -> ExitCode {
             eprintln!("{}", refusal_line(&e));
             ExitCode::from(2)
         }
+        _ if e.use_stderr() => {
+            // Any other usage error is clap's first line too (an unknown flag, a missing
+            // one), the user's text in it shortened, and where to look.
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: invalid usage");
+            let first = first.trim_end();
+            match first.char_indices().nth(USAGE_LINE) {
+                None => eprintln!("{first} (see --help)"),
+                Some((cut, _)) => eprintln!("{}… (see --help)", &first[..cut]),
+            }
+            ExitCode::from(2)
+        }
         _ => {
             let _ = e.print();
-            ExitCode::from(if e.use_stderr() { 2 } else { 0 })
+            ExitCode::SUCCESS
         }
     }
 }

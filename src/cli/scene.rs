@@ -55,11 +55,13 @@ pub struct ReuseArgs {
     /// The MIS weights of temporal reuse in a moving scene: prior (the previous frame's
     /// target: unbiased), current (this frame's: biased where the lighting changed) or
     /// uniform (1/M, biased) [default: prior].
-    #[arg(long, value_parser = parse::single(&TemporalMis::ALL, TemporalMis::name))]
+    #[arg(long, value_parser = parse::single(&TemporalMis::ALL, TemporalMis::name),
+          allow_hyphen_values = true)]
     pub temporal_mis: Option<TemporalMis>,
     /// MIS weights of the combinations: uniform (1/M, biased), balance (unbiased, O(k²)) or
     /// pairwise (unbiased, O(k)) [default: pairwise].
-    #[arg(long, value_parser = parse::single(&Mis::ALL, Mis::name))]
+    #[arg(long, value_parser = parse::single(&Mis::ALL, Mis::name),
+          allow_hyphen_values = true)]
     pub mis: Option<Mis>,
     /// ReSTIR uses the guide (see --bins, --defensive, --rebuild): its learned proposal for
     /// the initial candidates and its visibility estimates in the resampling targets
