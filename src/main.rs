@@ -153,7 +153,7 @@ fn refusal_line(e: &clap::Error) -> String {
             None => format!("error: '{arg}' needs a value"),
         };
     }
-    let value = ris_lab::core::expr::shorten(&value);
+    let value = ris_lab::core::text::shorten(&value);
     // A value outside a fixed set of choices: say the choices.
     if let Some(valid) = choices {
         return format!("error: invalid value '{value}' for '{arg}': expected one of {valid}");

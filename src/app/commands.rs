@@ -137,7 +137,7 @@ impl RisLabApp {
             {
                 return Err(format!(
                     "`{}` is not a preset name: use letters, digits, - and _",
-                    crate::core::expr::shorten(&name)
+                    crate::core::text::shorten(&name)
                 ));
             }
             if let Err(e) = self.problem() {

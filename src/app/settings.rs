@@ -294,7 +294,7 @@ pub fn parse_m_list(text: &str) -> Result<Vec<u64>, String> {
         let v: u64 = part.trim().parse().map_err(|_| {
             format!(
                 "`{}` is not a whole number",
-                crate::core::expr::shorten(part.trim())
+                crate::core::text::shorten(part.trim())
             )
         })?;
         out.push(limits::M.check(v).map_err(|e| e.to_string())?);

@@ -20,9 +20,9 @@ use std::sync::{Arc, OnceLock};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use ris_lab::core::domain::split_pair;
-use ris_lab::core::expr::shorten;
 use ris_lab::core::limits::{self, CountLimit, RealLimit};
 use ris_lab::core::parallel::Control;
+use ris_lab::core::text::shorten;
 use ris_lab::core::warning::Warning;
 use ris_lab::core::{CoreError, Preset, Presets, Problem};
 

@@ -3,8 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::{CoreError, Result};
-use super::expr::{Expr, shorten};
+use super::expr::Expr;
 use super::num::Num;
+use super::text::shorten;
 
 /// Narrowest domain: densities on it stay below 1e300.
 pub const MIN_WIDTH: f64 = 1e-300;

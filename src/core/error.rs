@@ -2,9 +2,9 @@
 
 use thiserror::Error;
 
-use super::expr::{excerpt, shorten};
 use super::num::Num;
-use super::warning::Unresolved;
+use super::text::{excerpt, shorten};
+use super::unresolved::Unresolved;
 
 /// Everything that can go wrong in the core, each with enough context to act on.
 #[derive(Debug, Clone, PartialEq, Error)]

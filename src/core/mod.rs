@@ -23,7 +23,9 @@ pub mod scene;
 pub mod simd;
 pub mod sir;
 pub mod stability;
+pub mod text;
 pub mod tradeoff;
+pub mod unresolved;
 pub mod warning;
 
 pub use domain::Domain;

@@ -7,11 +7,12 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 use super::error::{CoreError, Result};
-use super::expr::{Expr, shorten};
+use super::expr::Expr;
 use super::files::{check_toml_nesting, read_text};
 use super::limits;
 use super::num::Num;
 use super::problem::{Problem, ProblemSpec};
+use super::text::shorten;
 
 /// The presets the program ships, embedded at build time from `assets/presets.toml`.
 pub const BUILTIN_PRESETS: &str = include_str!("../../assets/presets.toml");

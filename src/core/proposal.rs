@@ -7,11 +7,12 @@ use statrs::function::erf::{erfc, erfc_inv};
 
 use super::domain::{Domain, split_pair};
 use super::error::{CoreError, Result};
-use super::expr::{Expr, check_length, shorten};
+use super::expr::{Expr, check_length};
 use super::function::Func;
 use super::num::Num;
 use super::sampling::PiecewiseConstant1D;
 use super::simd::{self, math};
+use super::text::shorten;
 use super::warning::Reason;
 
 /// Cells of the table behind an `expr:` proposal.

@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::error::CoreError;
 use super::num::{Count, Num};
+pub use super::unresolved::{Part, Reason, Unresolved};
 
 /// What a warning is about.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -126,95 +127,6 @@ pub enum AbsentReason {
     NoOutput,
 }
 
-/// A part of a result that could not be computed, and why.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Unresolved {
-    pub part: Part,
-    pub reason: Reason,
-}
-
-/// The parts of a result that may be unresolved.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Part {
-    /// g/∫g, the normalised target (and with it the M = ∞ curve).
-    NormalizedTarget,
-    /// The exact finite-M density of SIR output.
-    ExactDensity,
-}
-
-/// Why a part is unresolved.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "reason", rename_all = "kebab-case")]
-pub enum Reason {
-    /// g was 0 at every quadrature node and probe point: ∫g is 0 as far as f64 can tell (a
-    /// spike narrower than `spacing` anywhere else would be missed).
-    NoMass { nodes: usize, spacing: f64 },
-    /// g is positive (at most `largest`) but so small that its integral underflows f64: the
-    /// normalised g/∫g cannot be formed.
-    Underflow { largest: f64 },
-    /// The proposal is narrower than f64 resolves where it lives: every candidate is (nearly)
-    /// the same point.
-    ProposalTooNarrow { sigma: f64, spacing: f64, at: f64 },
-    /// The proposal's mass was not found by the quadrature.
-    ProposalMassMissed,
-    /// The quadrature did not reach its tolerance within its budget of panels.
-    NotConverged { relative_error: f64, panels: usize },
-}
-
-impl fmt::Display for Part {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Part::NormalizedTarget => "the normalised target g/∫g",
-            Part::ExactDensity => "the exact density",
-        })
-    }
-}
-
-impl fmt::Display for Reason {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Reason::NoMass { nodes, spacing } => write!(
-                f,
-                "g is 0 at all {nodes} quadrature nodes and probe points, so ∫g = 0 as far as \
-                 can be seen (a spike narrower than {} would be missed)",
-                Num(*spacing)
-            ),
-            Reason::Underflow { largest } => write!(
-                f,
-                "g is positive but at most {} where the quadrature looked, so small that ∫g \
-                 underflows f64; multiply g by a constant (g/∫g does not change)",
-                Num(*largest)
-            ),
-            Reason::ProposalTooNarrow { sigma, spacing, at } => write!(
-                f,
-                "the proposal's σ = {} is narrower than f64 resolves near {} (spacing {}): \
-                 every candidate is nearly the same point",
-                Num(*sigma),
-                Num(*at),
-                Num(*spacing)
-            ),
-            Reason::ProposalMassMissed => {
-                f.write_str("the quadrature found no mass of the proposal (it is 0 at every node)")
-            }
-            Reason::NotConverged {
-                relative_error,
-                panels,
-            } => write!(
-                f,
-                "the quadrature reached a relative error of only {} with {panels} panels",
-                Num(*relative_error)
-            ),
-        }
-    }
-}
-
-impl fmt::Display for Unresolved {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} is not shown: {}", self.part, self.reason)
-    }
-}
-
 /// `[lo, hi] and [lo, hi] and 3 more ranges`.
 fn describe_ranges(ranges: &[(f64, f64)], decimals: usize) -> String {
     const SHOWN: usize = 4;
@@ -276,32 +188,7 @@ impl fmt::Display for Warning {
                 Count(*outputs)
             ),
             Warning::Unresolved(u) => write!(f, "{u}"),
-            Warning::Absent { quantity, reason } => {
-                let why = match reason {
-                    AbsentReason::ZeroError => "the error is exactly 0",
-                    AbsentReason::ZeroDenominator => "its denominator is 0 or not shown",
-                    AbsentReason::ZeroVariance => "the variance is exactly 0",
-                    AbsentReason::Overflow => {
-                        "it exceeds the largest number f64 holds (about 1.8e308)"
-                    }
-                    AbsentReason::TooFewPoints { measured: 0, .. } => {
-                        "the sweep has no measured point (give more seconds per point or \
-                         smaller M values)"
-                    }
-                    AbsentReason::TooFewPoints { measured, needed } => {
-                        return write!(
-                            f,
-                            "{quantity} is not shown: the sweep has points at {measured} M \
-                             value{} and this needs {needed} (give more M values or more \
-                             seconds per point)",
-                            if *measured == 1 { "" } else { "s" }
-                        );
-                    }
-                    AbsentReason::NoModel => "the cost or the variance model is missing",
-                    AbsentReason::NoOutput => "not one output fits in that time",
-                };
-                write!(f, "{quantity} is not shown: {why}")
-            }
+            Warning::Absent { quantity, reason } => absent(f, quantity, reason),
             Warning::NoisyTiming => f.write_str(
                 "timings too noisy to separate T_x from T_y (no growth with M measured); T_x \
                  taken from the largest M: use more seconds per point",
@@ -320,20 +207,7 @@ impl fmt::Display for Warning {
                 question,
                 outputs_log10,
                 max,
-            } => {
-                let n = 10f64.powf(*outputs_log10);
-                let about = if n.is_finite() {
-                    format!("{n:.2e}")
-                } else {
-                    format!("10^{outputs_log10:.0}")
-                };
-                write!(
-                    f,
-                    "{question}: not answered, it needs about N = {about} outputs, beyond the \
-                     {} one run may have",
-                    Count(*max)
-                )
-            }
+            } => too_many_outputs(f, question, *outputs_log10, *max),
             Warning::FewOutputs {
                 what,
                 outputs,
@@ -382,6 +256,53 @@ impl fmt::Display for Warning {
             },
         }
     }
+}
+
+/// The text of [`Warning::Absent`].
+fn absent(f: &mut fmt::Formatter<'_>, quantity: &str, reason: &AbsentReason) -> fmt::Result {
+    let why = match reason {
+        AbsentReason::ZeroError => "the error is exactly 0",
+        AbsentReason::ZeroDenominator => "its denominator is 0 or not shown",
+        AbsentReason::ZeroVariance => "the variance is exactly 0",
+        AbsentReason::Overflow => "it exceeds the largest number f64 holds (about 1.8e308)",
+        AbsentReason::TooFewPoints { measured: 0, .. } => {
+            "the sweep has no measured point (give more seconds per point or \
+                 smaller M values)"
+        }
+        AbsentReason::TooFewPoints { measured, needed } => {
+            return write!(
+                f,
+                "{quantity} is not shown: the sweep has points at {measured} M \
+                     value{} and this needs {needed} (give more M values or more \
+                     seconds per point)",
+                if *measured == 1 { "" } else { "s" }
+            );
+        }
+        AbsentReason::NoModel => "the cost or the variance model is missing",
+        AbsentReason::NoOutput => "not one output fits in that time",
+    };
+    write!(f, "{quantity} is not shown: {why}")
+}
+
+/// The text of [`Warning::TooManyOutputs`].
+fn too_many_outputs(
+    f: &mut fmt::Formatter<'_>,
+    question: &str,
+    outputs_log10: f64,
+    max: u64,
+) -> fmt::Result {
+    let n = 10f64.powf(outputs_log10);
+    let about = if n.is_finite() {
+        format!("{n:.2e}")
+    } else {
+        format!("10^{outputs_log10:.0}")
+    };
+    write!(
+        f,
+        "{question}: not answered, it needs about N = {about} outputs, beyond the \
+         {} one run may have",
+        Count(max)
+    )
 }
 
 impl Warning {

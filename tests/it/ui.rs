@@ -19,7 +19,10 @@ use ris_lab::core::parallel::Control;
 
 use crate::common;
 
-const WAIT: Duration = Duration::from_secs(120);
+/// How long a test waits for the app's background work before it calls it hung: a bound on
+/// a hang, not a timing assertion (a GIF export took 124 s on the shared 2-core machine
+/// while other builds ran).
+const WAIT: Duration = Duration::from_secs(600);
 
 /// Asserts that `path` is a PNG of `w`×`h` pixels, then removes it.
 fn assert_png_size(path: &std::path::Path, w: u32, h: u32) {

@@ -39,13 +39,22 @@ fn restir(what: &'static str, reuse: Reuse) -> Row {
 }
 
 /// The rows: IS; RIS over M; guided sampling; ReSTIR over the confidence cap (lag against
-/// noise), spatial reuse, visibility reuse, the temporal MIS weights and the guide.
+/// noise), temporal reuse alone, and the variations of the moving default.
 fn rows() -> Vec<Row> {
     let mut rows = vec![Row {
         what: "importance sampling",
         method: SceneMethod::Is,
         settings: MethodSettings::default(),
     }];
+    rows.extend(ris_and_guided_rows());
+    rows.extend(temporal_rows());
+    rows.extend(variation_rows());
+    rows
+}
+
+/// RIS over M and guided sampling.
+fn ris_and_guided_rows() -> Vec<Row> {
+    let mut rows = Vec::new();
     for m in [1, 2, 4, 8, 16, 32] {
         rows.push(Row {
             what: "ris",
@@ -67,84 +76,143 @@ fn rows() -> Vec<Row> {
             },
         });
     }
-    let moving = Reuse::moving();
-    let spatial = |k, radius, iterations| {
-        Some(Spatial {
-            k,
-            radius,
-            iterations,
-        })
+    rows
+}
+
+/// Spatial reuse of K neighbours within RADIUS pixels, ITERATIONS times.
+fn spatial(k: u32, radius: u32, iterations: u32) -> Option<Spatial> {
+    Some(Spatial {
+        k,
+        radius,
+        iterations,
+    })
+}
+
+/// Every kind of reuse at once: spatial 2,8,1, temporal with the course's cap of 20 and the
+/// prior frame's targets, visibility reuse, pairwise MIS.
+fn full() -> Reuse {
+    Reuse {
+        spatial: spatial(2, 8, 1),
+        temporal: Some(DEFAULT_CONFIDENCE_CAP),
+        temporal_mis: TemporalMis::Prior,
+        visibility: true,
+        mis: Mis::Pairwise,
+        guide: false,
+    }
+}
+
+/// ReSTIR over the confidence cap (lag against noise), with and without spatial reuse, and
+/// temporal reuse alone over M, without visibility reuse and with the guide.
+fn temporal_rows() -> Vec<Row> {
+    let full = full();
+    let mut rows = Vec::new();
+    for cap in [1.0, 5.0, DEFAULT_CONFIDENCE_CAP, 100.0] {
+        let reuse = Reuse {
+            temporal: Some(cap),
+            ..full
+        };
+        rows.push(restir("temporal + spatial, cap", reuse));
+    }
+    let temporal_only = Reuse {
+        spatial: None,
+        ..full
     };
     for cap in [1.0, 5.0, DEFAULT_CONFIDENCE_CAP, 100.0] {
-        rows.push(restir(
-            "temporal + spatial, cap",
-            Reuse {
-                temporal: Some(cap),
-                ..moving
-            },
-        ));
-    }
-    for cap in [5.0, DEFAULT_CONFIDENCE_CAP] {
-        let temporal = Reuse {
-            spatial: None,
+        let reuse = Reuse {
             temporal: Some(cap),
-            ..moving
+            ..temporal_only
         };
-        rows.push(restir("temporal only, cap", temporal));
+        rows.push(restir("temporal only, cap", reuse));
     }
-    rows.push(restir(
-        "spatial only",
-        Reuse {
-            temporal: None,
-            ..moving
-        },
-    ));
-    rows.push(restir(
-        "no visibility reuse",
-        Reuse {
-            visibility: false,
-            ..moving
-        },
-    ));
-    rows.push(restir(
-        "spatial 4,8,1",
-        Reuse {
-            spatial: spatial(4, 8, 1),
-            ..moving
-        },
-    ));
-    rows.push(restir(
-        "spatial 2,16,2",
-        Reuse {
-            spatial: spatial(2, 16, 2),
-            ..moving
-        },
-    ));
-    rows.push(restir(
-        "balance",
-        Reuse {
-            mis: Mis::Balance,
-            ..moving
-        },
-    ));
-    for mis in [TemporalMis::Current, TemporalMis::Uniform] {
-        rows.push(restir(
-            "temporal mis (biased)",
+    for m in [2, 4, 16] {
+        let mut row = restir("temporal only, M", temporal_only);
+        row.settings.m = Some(m);
+        rows.push(row);
+    }
+    let no_visibility = Reuse {
+        visibility: false,
+        ..temporal_only
+    };
+    rows.push(restir("temporal only, no vis.", no_visibility));
+    for m in [1, 4] {
+        let with_guide = Reuse {
+            guide: true,
+            ..temporal_only
+        };
+        let mut row = restir("temporal only + guide", with_guide);
+        row.settings.m = Some(m);
+        rows.push(row);
+    }
+    rows
+}
+
+/// Every kind of reuse with one thing changed: spatial reuse, visibility reuse, the MIS
+/// weights (also the biased temporal ones) and the guide; and the moving default.
+fn variation_rows() -> Vec<Row> {
+    let full = full();
+    let with = |what, reuse| restir(what, reuse);
+    let mut rows = vec![
+        with(
+            "spatial only",
             Reuse {
-                temporal_mis: mis,
-                ..moving
+                temporal: None,
+                ..full
             },
-        ));
+        ),
+        with(
+            "no visibility reuse",
+            Reuse {
+                visibility: false,
+                ..full
+            },
+        ),
+        with(
+            "spatial 4,8,1",
+            Reuse {
+                spatial: spatial(4, 8, 1),
+                ..full
+            },
+        ),
+        with(
+            "spatial 2,16,2",
+            Reuse {
+                spatial: spatial(2, 16, 2),
+                ..full
+            },
+        ),
+        with(
+            "balance",
+            Reuse {
+                mis: Mis::Balance,
+                ..full
+            },
+        ),
+    ];
+    for mis in [TemporalMis::Current, TemporalMis::Uniform] {
+        let reuse = Reuse {
+            temporal_mis: mis,
+            ..full
+        };
+        rows.push(restir("temporal mis (biased)", reuse));
     }
     let mut guide = restir(
         "with the guide",
         Reuse {
             guide: true,
-            ..moving
+            ..full
         },
     );
     guide.settings.m = Some(4);
     rows.push(guide);
+    let moving = MethodSettings {
+        reuse: Reuse::moving(),
+        ..MethodSettings::default()
+    };
+    rows.push(Row {
+        what: "the moving default",
+        method: SceneMethod::Restir,
+        settings: moving,
+    });
     rows
 }
 

@@ -8,10 +8,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::core::domain::Domain;
 use crate::core::error::{CoreError, Result};
-use crate::core::expr::shorten;
 use crate::core::function::Func;
 use crate::core::proposal::Proposal;
 use crate::core::sir::Method;
+use crate::core::text::shorten;
 
 /// An estimator of ∫_a^b f(x) dx.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 use super::guide::GuideSettings;
 use super::reuse::Reuse;
 use crate::core::error::{CoreError, Result};
-use crate::core::expr::shorten;
 use crate::core::limits;
+use crate::core::text::shorten;
 
 /// A way of rendering the receiver. Every sample ends in one shadow ray from the pixel to
 /// the chosen point (visibility reuse moves some of them earlier).

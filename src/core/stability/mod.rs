@@ -91,7 +91,7 @@ pub fn run_one(name: &str, control: &Control) -> Result<Case> {
                 "case",
                 format!(
                     "unknown case `{}` (known: {})",
-                    crate::core::expr::shorten(key),
+                    crate::core::text::shorten(key),
                     names().join(", ")
                 ),
             )

@@ -100,19 +100,23 @@ impl Sampler {
     ) -> Result<()> {
         let pixels = self.pixels;
         limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(spp))?;
-        let mut history = self.history.clone();
+        let spec = |f: u64| frames::FrameSpec {
+            p,
+            method: self.method,
+            settings: &self.settings,
+            pixels,
+            seed: derive_seed(self.seed ^ FRAME_SEED, self.samples + f),
+            control,
+        };
+        // One frame leaves the history as it was when it is stopped (`frames::frame`), so
+        // it needs no copy (every frame of an animation: a guide's counts are megabytes);
+        // several are folded in only when all are done.
+        let mut copy = (spp > 1).then(|| self.history.clone());
         let mut pass = vec![Moments::default(); pixels];
         let mut pass_tally = Tally::default();
         for f in 0..spp {
-            let spec = frames::FrameSpec {
-                p,
-                method: self.method,
-                settings: &self.settings,
-                pixels,
-                seed: derive_seed(self.seed ^ FRAME_SEED, self.samples + f),
-                control,
-            };
-            let (values, t) = frames::frame(&spec, &mut history)?;
+            let history = copy.as_mut().unwrap_or(&mut self.history);
+            let (values, t) = frames::frame(&spec(f), history)?;
             for (mo, v) in pass.iter_mut().zip(values) {
                 mo.add(v);
             }
@@ -122,7 +126,9 @@ impl Sampler {
             mo.merge(p);
         }
         tally.add(&pass_tally);
-        self.history = history;
+        if let Some(history) = copy {
+            self.history = history;
+        }
         Ok(())
     }
 }

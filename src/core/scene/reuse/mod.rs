@@ -86,7 +86,7 @@ impl FromStr for Mis {
                     "mis",
                     format!(
                         "unknown MIS weights `{}` (known: {})",
-                        crate::core::expr::shorten(s.trim()),
+                        crate::core::text::shorten(s.trim()),
                         Mis::ALL.map(Mis::name).join(", ")
                     ),
                 )
@@ -157,7 +157,7 @@ impl Spatial {
                 "spatial",
                 format!(
                     "`{}` is not K,RADIUS,ITERATIONS (e.g. 3,8,2) or off",
-                    crate::core::expr::shorten(text)
+                    crate::core::text::shorten(text)
                 ),
             )
         };
