@@ -275,3 +275,22 @@ fn restir_and_guide_options_at_the_edges() {
     assert_eq!(doc["guide"]["bins"], 8, "{json}");
     assert_eq!(doc["guide"]["defensive"], 0.1, "{json}");
 }
+
+/// Every usage error is one `error:` line with exit code 2, not only a refused value: an
+/// unknown flag, a misspelt subcommand, a flag of another subcommand, and an unknown flag
+/// of 10 000 characters (echoed, but cut).
+#[test]
+fn every_usage_error_is_one_line() {
+    let long = format!("--{}", "x".repeat(10_000));
+    for (args, words) in [
+        (&["scene", "--bogus"][..], &["--bogus", "--help"][..]),
+        (&["scenery"], &["scenery"]),
+        (&["sample", "--frames", "3"], &["--frames"]),
+        (&["scene", "--method", "restir", "--spatial"], &["--spatial"]),
+        (&["sample", long.as_str()], &["--xxxx", "…"]),
+    ] {
+        let line = fails_one_line(args);
+        assert_mentions(&line, words);
+        assert!(line.chars().count() < 300, "{} characters", line.len());
+    }
+}
