@@ -36,7 +36,7 @@ pub enum Switch {
 #[derive(Debug, Args)]
 pub struct ReuseArgs {
     /// ReSTIR's spatial reuse: K neighbours within RADIUS pixels, ITERATIONS times per frame
-    /// (or `off`) [default: 2,8,1].
+    /// (or `off`) [default: 2,8,1; off with --frames].
     #[arg(long, value_parser = parse::spatial, value_name = "K,RADIUS,ITERATIONS|off",
           allow_hyphen_values = true)]
     pub spatial: Option<parse::SpatialChoice>,
@@ -44,12 +44,13 @@ pub struct ReuseArgs {
     /// [default: off; on with --frames].
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "on")]
     pub temporal: Option<Switch>,
-    /// The previous frame's reservoir counts for at most C × M candidates [default: 20].
+    /// The previous frame's reservoir counts for at most C × M candidates [default: 20; 5 with
+    /// --frames].
     #[arg(long, value_parser = parse::confidence_cap, value_name = "C",
           allow_negative_numbers = true)]
     pub confidence_cap: Option<f64>,
     /// Trace each initial sample's shadow ray before reuse (occluded samples do not spread)
-    /// [default: off].
+    /// [default: off; on with --frames].
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "on")]
     pub visibility_reuse: Option<Switch>,
     /// The MIS weights of temporal reuse in a moving scene: prior (the previous frame's

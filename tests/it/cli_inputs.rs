@@ -286,7 +286,10 @@ fn every_usage_error_is_one_line() {
         (&["scene", "--bogus"][..], &["--bogus", "--help"][..]),
         (&["scenery"], &["scenery"]),
         (&["sample", "--frames", "3"], &["--frames"]),
-        (&["scene", "--method", "restir", "--spatial"], &["--spatial"]),
+        (
+            &["scene", "--method", "restir", "--spatial"],
+            &["--spatial"],
+        ),
         (&["sample", long.as_str()], &["--xxxx", "…"]),
     ] {
         let line = fails_one_line(args);

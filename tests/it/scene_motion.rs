@@ -13,8 +13,8 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 use ris_lab::core::parallel::Control;
 use ris_lab::core::scene::animate::{AnimatedMethod, AnimationConfig, animate};
 use ris_lab::core::scene::{
-    MethodSettings, PerFrame, Reuse, Scene, SceneMethod, Segment, TemporalMis, reference,
-    with_occluders,
+    DEFAULT_CONFIDENCE_CAP, MethodSettings, Mis, PerFrame, Reuse, Scene, SceneMethod, Segment,
+    Spatial, TemporalMis, reference, with_occluders,
 };
 
 /// The two-sided t quantile of α = 2·10⁻⁸ with `runs − 1` degrees of freedom.
@@ -75,13 +75,22 @@ fn blinds_200() -> Scene {
     with_occluders(&Scene::builtin("moving-blinds").unwrap(), 200).unwrap()
 }
 
-/// ReSTIR's default for animations with the temporal MIS weights `mis`, animated over
-/// `frames` frames of 32 pixels, `runs` runs.
+/// ReSTIR with every kind of reuse (spatial 2,8,1, temporal at the cap of 20, visibility
+/// reuse, pairwise MIS) and the temporal MIS weights `mis`, animated over `frames` frames of
+/// 32 pixels, `runs` runs.
 fn restir_bias(scene: &Scene, mis: TemporalMis, frames: u64, runs: u64) -> AnimatedMethod {
     let settings = MethodSettings {
         reuse: Reuse {
+            spatial: Some(Spatial {
+                k: 2,
+                radius: 8,
+                iterations: 1,
+            }),
+            temporal: Some(DEFAULT_CONFIDENCE_CAP),
             temporal_mis: mis,
-            ..Reuse::moving()
+            visibility: true,
+            mis: Mis::Pairwise,
+            guide: false,
         },
         ..MethodSettings::default()
     };

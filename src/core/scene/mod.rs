@@ -73,6 +73,6 @@ pub use parts::{Emitter, RECEIVER};
 pub use problem::{emitter_offset, receiver_problem, receiver_problem_label};
 pub use reference::{reference, reference_at, reference_at_within};
 pub use render::{Animator, FrameImage, Goal, PerFrame, Renderer, SceneImage, render};
-pub use reuse::{DEFAULT_CONFIDENCE_CAP, Mis, Reuse, Spatial, TemporalMis};
+pub use reuse::{DEFAULT_CONFIDENCE_CAP, MOVING_CONFIDENCE_CAP, Mis, Reuse, Spatial, TemporalMis};
 pub use score::{Scored, efficiency, mse};
 pub use sweep::{MSweep, SweepConfig, SweepPoint, m_sweep, occluder_sweep, with_occluders};

@@ -222,20 +222,22 @@ impl Default for Reuse {
     }
 }
 
+/// The confidence cap of [`Reuse::moving`]: in a moving scene the previous frame's
+/// reservoir counts for at most 5 × M candidates.
+pub const MOVING_CONFIDENCE_CAP: f64 = 5.0;
+
 impl Reuse {
-    /// The reuse of an animation (`ris-lab scene --frames`) when none is asked for: temporal
-    /// reuse at the course's cap with the previous frame's targets in its MIS weights (the
-    /// unbiased form), two neighbours within 8 pixels, visibility reuse and pairwise MIS —
-    /// the most efficient unbiased setting per frame at equal time per frame on
-    /// moving-blinds (`ris-lab bench --scene`).
+    /// The reuse of an animation (`ris-lab scene --frames`) when none is asked for:
+    /// temporal reuse alone, with the previous frame's targets in its MIS weights (the
+    /// unbiased form), at a confidence cap of [`MOVING_CONFIDENCE_CAP`], with visibility
+    /// reuse and pairwise MIS. It was the most efficient unbiased setting per frame at equal
+    /// time per frame on moving-blinds (`ris-lab bench --scene --frames 240`, the README's
+    /// table): spatial reuse costs more shadow rays than the variance it removes there, and
+    /// a higher cap keeps samples whose visibility the sliding louvre has changed.
     pub fn moving() -> Reuse {
         Reuse {
-            spatial: Some(Spatial {
-                k: 2,
-                radius: 8,
-                iterations: 1,
-            }),
-            temporal: Some(DEFAULT_CONFIDENCE_CAP),
+            spatial: None,
+            temporal: Some(MOVING_CONFIDENCE_CAP),
             temporal_mis: TemporalMis::Prior,
             visibility: true,
             mis: Mis::Pairwise,
