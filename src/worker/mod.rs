@@ -31,9 +31,10 @@ pub use crate::core::density::Curve;
 pub use distribution::{DistributionOutput, refinement_stages};
 pub use figure::{FigureCurve, FigureOutput};
 pub use integrate::{Convergence, IntegrateOutput};
-pub use job::{Job, JobResult, Output, ProblemSource, SceneSource};
+pub use job::{Job, JobResult, Output};
 pub use scene::{SceneOutput, SceneRun};
 use sources::Sources;
+pub use sources::{ProblemSource, SceneSource};
 
 struct Envelope {
     generation: u64,

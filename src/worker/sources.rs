@@ -9,7 +9,48 @@ use crate::core::parallel::Control;
 use crate::core::scene::{Scene, receiver_problem, reference};
 use crate::core::{CoreError, Problem};
 
-use super::job::{ProblemSource, SceneSource};
+/// Where a job's problem comes from.
+#[derive(Debug, Clone)]
+pub enum ProblemSource {
+    /// A problem built by the caller (compared by identity: the same `Arc` is the same
+    /// problem).
+    Built(Arc<Problem>),
+    /// The 1-D problem of receiver point `x` of a scene, built by the worker.
+    ScenePoint { scene: SceneSource, x: f64 },
+}
+
+impl PartialEq for ProblemSource {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (ProblemSource::Built(a), ProblemSource::Built(b)) => Arc::ptr_eq(a, b),
+            (
+                ProblemSource::ScenePoint { scene: s, x },
+                ProblemSource::ScenePoint { scene: t, x: y },
+            ) => s == t && x == y,
+            _ => false,
+        }
+    }
+}
+
+/// Where a job's scene comes from.
+#[derive(Debug, Clone)]
+pub enum SceneSource {
+    /// A built-in scene's name or a scene file's path, loaded by the worker (a file is
+    /// parsed again only when its content changes).
+    Named(String),
+    /// A scene built by the caller (compared by identity).
+    Built(Arc<Scene>),
+}
+
+impl PartialEq for SceneSource {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (SceneSource::Named(a), SceneSource::Named(b)) => a == b,
+            (SceneSource::Built(a), SceneSource::Built(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
+}
 
 /// Entries kept in each cache.
 const KEEP: usize = 4;
