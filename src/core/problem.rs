@@ -33,6 +33,9 @@ pub struct Problem {
     pub domain: Domain,
     pub target: Func,
     pub integrand: Func,
+    /// f = g: the problem was given no integrand of its own, so `integrand` is the target
+    /// (views that draw f beside g draw it once).
+    pub integrand_is_target: bool,
     pub proposal: Proposal,
     /// Exact ∫_a^b f, when known.
     pub exact: Option<f64>,
@@ -87,6 +90,7 @@ impl ProblemSpec {
             domain,
             target,
             integrand,
+            integrand_is_target: self.integrand.is_none(),
             proposal,
             exact,
         })
@@ -112,6 +116,12 @@ mod tests {
         let p = spec().build().unwrap();
         assert!((p.exact.unwrap() - 2.4694834).abs() < 1e-6);
         assert!(p.integrand.is_builtin());
+        assert!(!p.integrand_is_target);
+        let same = ProblemSpec {
+            integrand: None,
+            ..spec()
+        };
+        assert!(same.build().unwrap().integrand_is_target);
     }
 
     #[test]

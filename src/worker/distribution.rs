@@ -102,7 +102,7 @@ pub(crate) fn run(
         xs: xs.clone(),
     };
     let integrand = match &target_fn {
-        Some((t, _)) if problem.integrand.text() != problem.target.text() => {
+        Some((t, _)) if !problem.integrand_is_target => {
             let z = t.integral();
             Some(Curve {
                 ys: xs

@@ -1021,6 +1021,7 @@ fn a_target_two_percent_high_on_half_the_outputs_is_rejected() {
         domain: problem.domain,
         target: high.clone(),
         integrand: high,
+        integrand_is_target: true,
         proposal: problem.proposal.clone(),
         exact: None,
     };
@@ -1269,6 +1270,7 @@ fn spike_problem(delta: f64) -> Problem {
         domain,
         target: g.clone(),
         integrand: g,
+        integrand_is_target: true,
         proposal: ris_lab::core::Proposal::parse("uniform", domain).unwrap(),
         exact: None,
     }

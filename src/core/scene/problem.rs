@@ -109,6 +109,8 @@ pub fn receiver_problem(scene: &Scene, x: f64, control: &Control) -> Result<Prob
         domain,
         target,
         integrand,
+        // f has visibility, g not.
+        integrand_is_target: false,
         proposal,
         exact: Some(reference_at_within(scene, xp, control)?),
     })
