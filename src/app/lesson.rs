@@ -65,7 +65,7 @@ pub fn header(ui: &mut Ui, s: &Settings, presets: &Presets, lesson: &Lesson) -> 
                     RichText::new(format!(
                         "g = {}, p = {}, on [{}, {}]",
                         s.target.trim(),
-                        s.proposal.spec(),
+                        s.proposal,
                         s.domain_a.trim(),
                         s.domain_b.trim()
                     ))

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 pub use super::view::{ViewKind, ViewSettings};
 use crate::core::limits;
 use crate::core::sir::Method;
-use crate::core::{Preset, ProblemSpec};
+use crate::core::{Preset, ProblemSpec, ProposalSpec};
 
 /// The kinds of proposal the side panel offers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -42,79 +42,93 @@ impl ProposalKind {
     }
 }
 
-/// The proposal as edited in the side panel.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct ProposalSettings {
-    pub kind: ProposalKind,
-    pub lo: String,
-    pub hi: String,
-    pub mu: String,
-    pub sigma: String,
-    pub expr: String,
-    /// A mixture's components, `W1*P1, W2*P2, …`.
-    pub mix: String,
-}
+impl ProposalKind {
+    /// The kind of `spec`.
+    pub fn of(spec: &ProposalSpec) -> ProposalKind {
+        match spec {
+            ProposalSpec::Uniform => ProposalKind::Uniform,
+            ProposalSpec::UniformOn { .. } => ProposalKind::UniformSub,
+            ProposalSpec::Linear => ProposalKind::Linear,
+            ProposalSpec::Gauss { .. } => ProposalKind::Gauss,
+            ProposalSpec::Expr(_) => ProposalKind::Expr,
+            ProposalSpec::Mix(_) => ProposalKind::Mix,
+        }
+    }
 
-impl Default for ProposalSettings {
-    fn default() -> Self {
-        ProposalSettings {
-            kind: ProposalKind::Uniform,
-            lo: "0".into(),
-            hi: "1".into(),
-            mu: "0.5".into(),
-            sigma: "0.2".into(),
-            expr: "1+x".into(),
-            mix: "0.5*uniform, 0.5*gauss:0.3,0.1".into(),
+    /// The proposal the side panel starts this kind with.
+    pub fn default_spec(self) -> ProposalSpec {
+        match self {
+            ProposalKind::Uniform => ProposalSpec::Uniform,
+            ProposalKind::UniformSub => ProposalSpec::UniformOn { lo: 0.0, hi: 1.0 },
+            ProposalKind::Linear => ProposalSpec::Linear,
+            ProposalKind::Gauss => ProposalSpec::Gauss {
+                mu: 0.5,
+                sigma: 0.2,
+            },
+            ProposalKind::Expr => ProposalSpec::Expr("1+x".into()),
+            ProposalKind::Mix => ProposalSpec::Mix(vec![
+                (0.5, ProposalSpec::Uniform),
+                (
+                    0.5,
+                    ProposalSpec::Gauss {
+                        mu: 0.3,
+                        sigma: 0.1,
+                    },
+                ),
+            ]),
         }
     }
 }
 
-impl ProposalSettings {
-    /// The specification string understood by [`crate::core::Proposal::parse`].
-    pub fn spec(&self) -> String {
-        match self.kind {
-            ProposalKind::Uniform => "uniform".into(),
-            ProposalKind::UniformSub => format!("uniform:{},{}", self.lo.trim(), self.hi.trim()),
-            ProposalKind::Linear => "linear".into(),
-            ProposalKind::Gauss => format!("gauss:{},{}", self.mu.trim(), self.sigma.trim()),
-            ProposalKind::Expr => format!("expr:{}", self.expr.trim()),
-            ProposalKind::Mix => format!("mix:{}", self.mix.trim()),
+/// The proposal as saved: its text, or (settings saved before the proposal was typed) its
+/// kind and the texts of the side panel's boxes. One that does not parse (a half-typed
+/// parameter) loads as the uniform proposal, so that the rest of the settings still load.
+fn saved_proposal<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ProposalSpec, D::Error> {
+    use serde::de::{IgnoredAny, MapAccess, Visitor};
+    struct Saved;
+    impl<'de> Visitor<'de> for Saved {
+        type Value = ProposalSpec;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a proposal's text, or its kind and parameter texts")
+        }
+        fn visit_str<E: serde::de::Error>(self, text: &str) -> Result<ProposalSpec, E> {
+            Ok(text.parse().unwrap_or_default())
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<ProposalSpec, A::Error> {
+            let mut kind = ProposalKind::Uniform;
+            let mut texts = std::collections::HashMap::new();
+            while let Some(key) = map.next_key::<String>()? {
+                match key.as_str() {
+                    "kind" => kind = map.next_value()?,
+                    "lo" | "hi" | "mu" | "sigma" | "expr" | "mix" => {
+                        texts.insert(key, map.next_value::<String>()?);
+                    }
+                    _ => {
+                        map.next_value::<IgnoredAny>()?;
+                    }
+                }
+            }
+            let get = |k: &str, default: &'static str| {
+                texts.get(k).map_or(default, |t| t.trim()).to_string()
+            };
+            let text = match kind {
+                ProposalKind::Uniform => "uniform".into(),
+                ProposalKind::UniformSub => {
+                    format!("uniform:{},{}", get("lo", "0"), get("hi", "1"))
+                }
+                ProposalKind::Linear => "linear".into(),
+                ProposalKind::Gauss => {
+                    format!("gauss:{},{}", get("mu", "0.5"), get("sigma", "0.2"))
+                }
+                ProposalKind::Expr => format!("expr:{}", get("expr", "1+x")),
+                ProposalKind::Mix => {
+                    format!("mix:{}", get("mix", "0.5*uniform, 0.5*gauss:0.3,0.1"))
+                }
+            };
+            Ok(text.parse().unwrap_or_default())
         }
     }
-
-    /// Reads a specification string (as in presets) into the editable form.
-    pub fn from_spec(spec: &str) -> ProposalSettings {
-        let mut s = ProposalSettings::default();
-        let (name, args) = match spec.split_once(':') {
-            Some((n, a)) => (n.trim(), a.trim()),
-            None => (spec.trim(), ""),
-        };
-        let pair = crate::core::domain::split_pair(args);
-        match (name, pair) {
-            ("uniform", Some((l, h))) => {
-                s.kind = ProposalKind::UniformSub;
-                s.lo = l.into();
-                s.hi = h.into();
-            }
-            ("linear", _) => s.kind = ProposalKind::Linear,
-            ("gauss", Some((m, sg))) => {
-                s.kind = ProposalKind::Gauss;
-                s.mu = m.into();
-                s.sigma = sg.into();
-            }
-            ("expr", _) => {
-                s.kind = ProposalKind::Expr;
-                s.expr = args.into();
-            }
-            ("mix", _) => {
-                s.kind = ProposalKind::Mix;
-                s.mix = args.into();
-            }
-            _ => s.kind = ProposalKind::Uniform,
-        }
-        s
-    }
+    d.deserialize_any(Saved)
 }
 
 /// Presentation mode: full screen and larger text, for a projector.
@@ -150,7 +164,9 @@ pub struct Settings {
     pub target: String,
     /// Integrand f; empty means f = g.
     pub integrand: String,
-    pub proposal: ProposalSettings,
+    /// The proposal, edited by the side panel's widgets.
+    #[serde(deserialize_with = "saved_proposal")]
+    pub proposal: ProposalSpec,
     pub domain_a: String,
     pub domain_b: String,
     /// Exact ∫f from the preset, kept while the problem is the preset's.
@@ -184,7 +200,7 @@ impl Default for Settings {
             preset: String::new(),
             target: "cos(x)+sin(6*x)^4".into(),
             integrand: String::new(),
-            proposal: ProposalSettings::default(),
+            proposal: ProposalSpec::Uniform,
             domain_a: "0".into(),
             domain_b: "pi/2".into(),
             exact: Some("1+3*pi/16".into()),
@@ -238,7 +254,7 @@ impl Settings {
         self.preset = p.name.clone();
         self.target = p.spec.target.clone();
         self.integrand = p.spec.integrand.clone().unwrap_or_default();
-        self.proposal = ProposalSettings::from_spec(&p.spec.proposal);
+        self.proposal = p.spec.proposal.parse().unwrap_or_default();
         self.domain_a = p.spec.domain[0].clone();
         self.domain_b = p.spec.domain[1].clone();
         self.exact = p.spec.exact.clone();
@@ -276,7 +292,7 @@ impl Settings {
             } else {
                 Some(self.integrand.clone())
             },
-            proposal: self.proposal.spec(),
+            proposal: self.proposal.to_string(),
             domain: [self.domain_a.clone(), self.domain_b.clone()],
             exact: self.exact.clone(),
         }
@@ -313,16 +329,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn proposal_specs_round_trip() {
-        for spec in [
-            "uniform",
-            "uniform:0,0.6",
-            "linear",
-            "gauss:0.5,0.1",
-            "expr:1+x",
-            "mix:0.45*gauss:0.25,0.04, 0.45*gauss:0.75,0.04, 0.1*uniform",
-        ] {
-            assert_eq!(ProposalSettings::from_spec(spec).spec(), spec);
+    fn every_kind_starts_with_a_proposal_of_its_kind() {
+        for k in ProposalKind::ALL {
+            let spec = k.default_spec();
+            assert_eq!(ProposalKind::of(&spec), k);
+            spec.check().unwrap();
         }
     }
 

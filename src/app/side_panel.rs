@@ -3,7 +3,8 @@
 use egui::{RichText, Ui};
 
 use super::settings::{ProposalKind, Settings};
-use crate::core::{Expr, Func, Presets, Problem};
+use crate::core::proposal_spec::exact;
+use crate::core::{Expr, Func, Presets, Problem, ProposalSpec};
 
 /// Colour of error text.
 pub fn error_color(ui: &Ui) -> egui::Color32 {
@@ -41,6 +42,63 @@ fn expression_box(
         ui.label(RichText::new(e.to_string()).color(error_color(ui)).small());
     }
     (r.changed(), has_error)
+}
+
+/// A proposal parameter's box: drag it, or type a number or a constant expression
+/// (`pi/4`, refused unless finite); shown with the digits that read back to it.
+fn number_box(ui: &mut Ui, label: &str, value: &mut f64, hint: &str) -> bool {
+    let label_id = ui.label(label).id;
+    ui.add(
+        egui::DragValue::new(value)
+            .speed(0.01)
+            .custom_parser(|t| Expr::constant(t).ok().filter(|v| v.is_finite()))
+            .custom_formatter(|v, _| exact(v)),
+    )
+    .labelled_by(label_id)
+    .on_hover_text(hint)
+    .changed()
+}
+
+/// The mixture's components as text, `W1*P1, W2*P2, …`: what is typed replaces `parts`
+/// once it parses; until then its error shows under the box and `parts` stays. The text is
+/// kept as typed while it is the mixture's (a preset or another kind replaces it).
+/// Returns (edited, has_error).
+fn mixture_box(ui: &mut Ui, parts: &mut Vec<(f64, ProposalSpec)>) -> (bool, bool) {
+    let id = egui::Id::unique("mixture components");
+    let printed = |parts: &[(f64, ProposalSpec)]| ProposalSpec::Mix(parts.to_vec()).to_string();
+    let now = printed(parts);
+    let mut text = ui
+        .data(|d| d.get_temp::<(String, String)>(id))
+        .filter(|(_, of)| *of == now)
+        .map_or_else(|| now["mix:".len()..].to_string(), |(t, _)| t);
+    let label_id = ui.label("components W·P, …").id;
+    let changed = ui
+        .add(
+            egui::TextEdit::singleline(&mut text)
+                .code_editor()
+                .desired_width(f32::INFINITY),
+        )
+        .labelled_by(label_id)
+        .on_hover_text(
+            "Weights and proposals, e.g. 0.5*uniform, 0.5*gauss:0.3,0.1: a candidate comes \
+             from component i with probability w / Σw, and its weight is g / Σ c·p over the \
+             components (the balance heuristic).",
+        )
+        .changed();
+    let (edited, error) = match format!("mix:{text}").parse::<ProposalSpec>() {
+        Ok(ProposalSpec::Mix(typed)) => {
+            let edited = changed && typed != *parts;
+            *parts = typed;
+            (edited, None)
+        }
+        Ok(_) => (false, None),
+        Err(e) => (false, Some(e)),
+    };
+    if let Some(e) = &error {
+        ui.label(RichText::new(e.to_string()).color(error_color(ui)).small());
+    }
+    ui.data_mut(|d| d.insert_temp(id, (text, printed(parts))));
+    (edited, error.is_some())
 }
 
 /// Draws the panel; edits go straight into `settings`.
@@ -111,78 +169,65 @@ pub fn show(
     ));
 
     ui.label("Proposal p");
+    let mut kind = ProposalKind::of(&s.proposal);
     egui::ComboBox::from_id_salt("proposal kind")
-        .selected_text(s.proposal.kind.label())
+        .selected_text(kind.label())
         .show_ui(ui, |ui| {
             for k in ProposalKind::ALL {
-                edited |= ui
-                    .selectable_value(&mut s.proposal.kind, k, k.label())
-                    .changed();
+                ui.selectable_value(&mut kind, k, k.label());
             }
         })
         .response
         .on_hover_text("The density candidates are drawn from.");
-    match s.proposal.kind {
-        ProposalKind::UniformSub => {
+    if kind != ProposalKind::of(&s.proposal) {
+        s.proposal = kind.default_spec();
+        edited = true;
+    }
+    match &mut s.proposal {
+        ProposalSpec::UniformOn { lo, hi } => {
             ui.horizontal(|ui| {
-                let l = ui.label("lo").id;
-                edited |= ui
-                    .add(egui::TextEdit::singleline(&mut s.proposal.lo).desired_width(60.0))
-                    .labelled_by(l)
-                    .on_hover_text("Lower end of the proposal's interval (inside the domain).")
-                    .changed();
-                let l = ui.label("hi").id;
-                edited |= ui
-                    .add(egui::TextEdit::singleline(&mut s.proposal.hi).desired_width(60.0))
-                    .labelled_by(l)
-                    .on_hover_text("Upper end of the proposal's interval (inside the domain).")
-                    .changed();
+                edited |= number_box(
+                    ui,
+                    "lo",
+                    lo,
+                    "Lower end of the proposal's interval (inside the domain).",
+                );
+                edited |= number_box(
+                    ui,
+                    "hi",
+                    hi,
+                    "Upper end of the proposal's interval (inside the domain).",
+                );
             });
         }
-        ProposalKind::Gauss => {
+        ProposalSpec::Gauss { mu, sigma } => {
             ui.horizontal(|ui| {
-                let l = ui.label("μ").id;
-                edited |= ui
-                    .add(egui::TextEdit::singleline(&mut s.proposal.mu).desired_width(60.0))
-                    .labelled_by(l)
-                    .on_hover_text("Mean of the Gaussian before truncation to the domain.")
-                    .changed();
-                let l = ui.label("σ").id;
-                edited |= ui
-                    .add(egui::TextEdit::singleline(&mut s.proposal.sigma).desired_width(60.0))
-                    .labelled_by(l)
-                    .on_hover_text("Standard deviation of the Gaussian (> 0).")
-                    .changed();
+                edited |= number_box(
+                    ui,
+                    "μ",
+                    mu,
+                    "Mean of the Gaussian before truncation to the domain.",
+                );
+                edited |= number_box(ui, "σ", sigma, "Standard deviation of the Gaussian (> 0).");
             });
         }
-        ProposalKind::Expr => {
+        ProposalSpec::Expr(text) => {
             let r = expression_box(
                 ui,
                 "p(x) proportional to",
-                &mut s.proposal.expr,
+                text,
                 "An unnormalised proposal density ≥ 0; it is normalised and tabulated.",
                 false,
             );
             edited |= r.0;
             field_error |= r.1;
         }
-        ProposalKind::Mix => {
-            let l = ui.label("components W·P, …").id;
-            edited |= ui
-                .add(
-                    egui::TextEdit::singleline(&mut s.proposal.mix)
-                        .code_editor()
-                        .desired_width(f32::INFINITY),
-                )
-                .labelled_by(l)
-                .on_hover_text(
-                    "Weights and proposals, e.g. 0.5*uniform, 0.5*gauss:0.3,0.1: a candidate \
-                     comes from component i with probability w / Σw, and its weight is \
-                     g / Σ c·p over the components (the balance heuristic).",
-                )
-                .changed();
+        ProposalSpec::Mix(parts) => {
+            let r = mixture_box(ui, parts);
+            edited |= r.0;
+            field_error |= r.1;
         }
-        _ => {}
+        ProposalSpec::Uniform | ProposalSpec::Linear => {}
     }
 
     ui.horizontal(|ui| {

@@ -5,11 +5,11 @@ use rand::RngExt;
 use rand::distr::Distribution;
 use statrs::function::erf::{erfc, erfc_inv};
 
-use super::domain::{Domain, split_pair};
+use super::domain::Domain;
 use super::error::{CoreError, Result};
-use super::expr::{Expr, check_length, shorten};
 use super::function::Func;
 use super::num::Num;
+use super::proposal_spec::ProposalSpec;
 use super::sampling::PiecewiseConstant1D;
 use super::simd::{self, math};
 use super::warning::Reason;
@@ -71,35 +71,6 @@ impl Mixture {
     }
 }
 
-/// Splits a mixture's `W1*P1,W2*P2,…` into its components: a piece starts a component when
-/// it reads `NUMBER*NAME` with NAME a proposal's name; any other piece (a proposal's own
-/// parameters) belongs to the component before it.
-fn mixture_parts(args: &str) -> std::result::Result<Vec<(String, String)>, String> {
-    let mut parts: Vec<(String, String)> = Vec::new();
-    for piece in args.split(',') {
-        let starts = piece.split_once('*').filter(|(w, rest)| {
-            let name = rest.trim().split(':').next().unwrap_or("").trim();
-            !w.trim().is_empty()
-                && Expr::constant(w.trim()).is_ok()
-                && ["uniform", "linear", "gauss", "expr", "mix"].contains(&name)
-        });
-        match (starts, parts.last_mut()) {
-            (Some((w, rest)), _) => parts.push((w.trim().to_string(), rest.trim().to_string())),
-            (None, Some(last)) => {
-                last.1.push(',');
-                last.1.push_str(piece.trim());
-            }
-            (None, None) => {
-                return Err(format!(
-                    "expected mix:W1*P1,W2*P2,… (a weight, `*`, a proposal), got `{}`",
-                    shorten(piece.trim())
-                ));
-            }
-        }
-    }
-    Ok(parts)
-}
-
 #[derive(Debug, Clone)]
 struct Gauss {
     mu: f64,
@@ -127,81 +98,55 @@ fn upper_tail_inv(q: f64) -> f64 {
 
 impl Proposal {
     /// Parses `uniform`, `uniform:LO,HI`, `linear`, `gauss:MU,SIGMA`, `expr:EXPR` or a
-    /// mixture of these, `mix:W1*P1,W2*P2,…` (weights ≥ 0, normalised), on `domain`.
-    pub fn parse(spec: &str, domain: Domain) -> Result<Proposal> {
-        check_length(spec)?;
-        let spec = spec.trim();
+    /// mixture of these, `mix:W1*P1,W2*P2,…` (weights ≥ 0, normalised), on `domain`: the
+    /// text's [`ProposalSpec`], built; [`Proposal::spec`] is the text as given (trimmed).
+    pub fn parse(text: &str, domain: Domain) -> Result<Proposal> {
+        let spec: ProposalSpec = text.parse()?;
+        Proposal::build(&spec, text.trim().to_string(), domain)
+    }
+
+    /// The proposal `spec` on `domain`; [`Proposal::spec`] is the spec's text.
+    pub fn new(spec: &ProposalSpec, domain: Domain) -> Result<Proposal> {
+        Proposal::build(spec, spec.to_string(), domain)
+    }
+
+    /// `spec` on `domain`, checked (see [`ProposalSpec::check`]) and against the domain,
+    /// named `label` (in errors too).
+    fn build(spec: &ProposalSpec, label: String, domain: Domain) -> Result<Proposal> {
         let bad = |reason: String| CoreError::Proposal {
-            spec: spec.to_string(),
+            spec: label.clone(),
             reason,
         };
-        let (name, args) = match spec.split_once(':') {
-            Some((n, a)) => (n.trim(), Some(a.trim())),
-            None => (spec, None),
-        };
-        let pair = |args: Option<&str>, what: &str| -> Result<(f64, f64)> {
-            let args = args.ok_or_else(|| bad(format!("expected {name}:{what}")))?;
-            let (l, r) = split_pair(args)
-                .ok_or_else(|| bad(format!("expected {name}:{what}, got `{}`", shorten(args))))?;
-            let l = Expr::constant(l).map_err(|e| bad(e.to_string()))?;
-            let r = Expr::constant(r).map_err(|e| bad(e.to_string()))?;
-            Ok((l, r))
-        };
-        let kind = match name {
-            "uniform" => match args {
-                None => Kind::Uniform {
-                    lo: domain.a(),
-                    hi: domain.b(),
-                },
-                Some(_) => {
-                    let (lo, hi) = pair(args, "LO,HI")?;
-                    if !(lo < hi) {
-                        return Err(bad(format!(
-                            "need LO < HI, got {} and {}",
-                            Num(lo),
-                            Num(hi)
-                        )));
-                    }
-                    if lo < domain.a() || hi > domain.b() {
-                        return Err(bad(format!(
-                            "[{}, {}] is not inside the domain [{}, {}]",
-                            Num(lo),
-                            Num(hi),
-                            Num(domain.a()),
-                            Num(domain.b())
-                        )));
-                    }
-                    Kind::Uniform { lo, hi }
-                }
+        spec.check().map_err(bad)?;
+        let kind = match spec {
+            ProposalSpec::Uniform => Kind::Uniform {
+                lo: domain.a(),
+                hi: domain.b(),
             },
-            "linear" => {
-                if args.is_some() {
-                    return Err(bad("`linear` takes no parameters".into()));
+            &ProposalSpec::UniformOn { lo, hi } => {
+                if lo < domain.a() || hi > domain.b() {
+                    return Err(bad(format!(
+                        "[{}, {}] is not inside the domain [{}, {}]",
+                        Num(lo),
+                        Num(hi),
+                        Num(domain.a()),
+                        Num(domain.b())
+                    )));
                 }
-                Kind::Linear
+                Kind::Uniform { lo, hi }
             }
-            "gauss" => {
-                let (mu, sigma) = pair(args, "MU,SIGMA")?;
+            ProposalSpec::Linear => Kind::Linear,
+            &ProposalSpec::Gauss { mu, sigma } => {
                 Kind::Gauss(Gauss::new(mu, sigma, domain).map_err(bad)?)
             }
-            "expr" => {
-                let text = args.ok_or_else(|| bad("expected expr:EXPR".into()))?;
+            ProposalSpec::Expr(text) => {
                 let f = Func::parse(text).map_err(|e| bad(e.to_string()))?;
                 Kind::Piecewise(tabulate(&f, domain).map_err(|e| bad(e.to_string()))?)
             }
-            "mix" => {
-                let args = args.ok_or_else(|| bad("expected mix:W1*P1,W2*P2,…".into()))?;
-                Kind::Mix(mixture(args, domain).map_err(bad)?)
-            }
-            _ => {
-                return Err(bad(format!(
-                    "unknown proposal `{}` (known: uniform, uniform:LO,HI, linear, gauss:MU,SIGMA, expr:EXPR, mix:W1*P1,W2*P2,…)",
-                    shorten(name)
-                )));
-            }
+            ProposalSpec::Mix(parts) => Kind::Mix(mixture(parts, domain).map_err(bad)?),
         };
         Ok(Proposal {
-            spec: spec.to_string(),
+            spec: label,
             domain,
             kind,
         })
@@ -448,14 +393,8 @@ impl Distribution<f64> for Proposal {
 }
 
 impl Gauss {
+    /// Normal(mu, sigma) on `domain`, with finite mu and sigma > 0 ([`ProposalSpec::check`]).
     fn new(mu: f64, sigma: f64, domain: Domain) -> std::result::Result<Gauss, String> {
-        if !(sigma > 0.0) || !sigma.is_finite() || !mu.is_finite() {
-            return Err(format!(
-                "need finite MU and SIGMA > 0, got {} and {}",
-                Num(mu),
-                Num(sigma)
-            ));
-        }
         let alpha = (domain.a() - mu) / sigma;
         let beta = (domain.b() - mu) / sigma;
         let upper = alpha > 0.0;
@@ -510,30 +449,17 @@ impl Gauss {
     }
 }
 
-/// The mixture `W1*P1,W2*P2,…` on `domain`.
-fn mixture(args: &str, domain: Domain) -> std::result::Result<Mixture, String> {
-    let parts = mixture_parts(args)?;
-    super::limits::MIX_COMPONENTS
-        .check(parts.len() as u64)
-        .map_err(|e| e.to_string())?;
+/// The mixture of `parts` on `domain` (checked by [`ProposalSpec::check`]): components of
+/// weight 0 are left out, the others' weights normalised.
+fn mixture(parts: &[(f64, ProposalSpec)], domain: Domain) -> std::result::Result<Mixture, String> {
     let mut out = Vec::with_capacity(parts.len());
-    for (w, spec) in parts {
-        let c = Expr::constant(&w).map_err(|e| e.to_string())?;
-        if !(c >= 0.0) || !c.is_finite() {
-            return Err(format!("a weight must be finite and ≥ 0, got {}", Num(c)));
-        }
-        if spec.trim_start().starts_with("mix") {
-            return Err("a mixture's components cannot be mixtures".into());
-        }
-        let p = Proposal::parse(&spec, domain).map_err(|e| e.to_string())?;
-        if c > 0.0 {
-            out.push((c, p));
+    for (c, spec) in parts {
+        let p = Proposal::new(spec, domain).map_err(|e| e.to_string())?;
+        if *c > 0.0 {
+            out.push((*c, p));
         }
     }
     let total: f64 = out.iter().map(|(c, _)| c).sum();
-    if !(total > 0.0) || !total.is_finite() {
-        return Err("the weights must have a positive, finite sum".into());
-    }
     let mut starts = Vec::with_capacity(out.len());
     let mut acc = 0.0;
     for (c, _) in &mut out {

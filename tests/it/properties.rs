@@ -684,3 +684,81 @@ proptest! {
         }
     }
 }
+
+// ------------------------------------------------------------------ proposal specs
+
+/// A number as a person might write it: any finite f64 in plain, exponent or debug form,
+/// or a short constant expression.
+fn number_text() -> impl Strategy<Value = String> {
+    prop_oneof![
+        (0u32..40).prop_map(|k| format!("{}", k as f64 * 0.05)),
+        any::<f64>()
+            .prop_filter("finite", |v| v.is_finite())
+            .prop_map(|v| format!("{v:e}")),
+        (-1e6..1e6f64).prop_map(|v| format!("{v}")),
+        (1e-320..1e-300f64).prop_map(|v| format!("{v:?}")),
+        Just("pi/4".to_string()),
+        Just("-0".to_string()),
+        Just("1/3".to_string()),
+    ]
+}
+
+/// One proposal (not a mixture), with random spaces around its parts.
+fn simple_proposal_text() -> impl Strategy<Value = String> {
+    let sp = || prop::sample::select(vec!["", " ", "  "]);
+    prop_oneof![
+        Just("uniform".to_string()),
+        Just("linear".to_string()),
+        (number_text(), number_text(), sp(), sp())
+            .prop_map(|(a, b, s, t)| format!("uniform:{s}{a}{t},{s}{b}")),
+        (number_text(), number_text(), sp(), sp())
+            .prop_map(|(a, b, s, t)| format!("gauss:{s}{a},{t}{b}{s}")),
+        prop::sample::select(vec!["1+x", "x^2 + 0.1", "max(x, 0.5)", "exp(-3*x)", "sin("])
+            .prop_map(|e| format!("expr:{e}")),
+    ]
+}
+
+/// A proposal text: one of the above, a mixture of them, or one of the problems' proposals
+/// (junk included).
+fn proposal_text() -> impl Strategy<Value = String> {
+    prop_oneof![
+        simple_proposal_text(),
+        prop::collection::vec((number_text(), simple_proposal_text()), 1..6).prop_map(|parts| {
+            let body: Vec<String> = parts.iter().map(|(w, p)| format!("{w}*{p}")).collect();
+            format!("mix:{}", body.join(", "))
+        }),
+        proposal(),
+    ]
+}
+
+proptest! {
+    #![proptest_config(cases(512))]
+
+    /// Text → spec → text → spec gives the same spec, and the printed text is a fixed
+    /// point; the proposal built from the spec has the density of the one built from the
+    /// original text (or both are refused), bit for bit at points across the domain.
+    #[test]
+    fn proposal_specs_round_trip_through_their_text(text in proposal_text()) {
+        use ris_lab::core::{Domain, Proposal, ProposalSpec};
+        let Ok(spec) = text.parse::<ProposalSpec>() else {
+            return Ok(());
+        };
+        let printed = spec.to_string();
+        let again: ProposalSpec = printed.parse().map_err(|e| {
+            TestCaseError::fail(format!("`{text}` printed as `{printed}`: {e}"))
+        })?;
+        prop_assert_eq!(&again, &spec, "`{}` printed as `{}`", text, printed);
+        prop_assert_eq!(again.to_string(), printed.clone());
+        let d = Domain::new(-1.0, 2.0).unwrap();
+        match (Proposal::parse(&text, d), Proposal::new(&again, d)) {
+            (Ok(p), Ok(q)) => {
+                for i in 0..=30 {
+                    let x = -1.0 + 0.1 * i as f64;
+                    prop_assert_eq!(p.pdf(x).to_bits(), q.pdf(x).to_bits(), "`{}` at {}", text, x);
+                }
+            }
+            (Err(_), Err(_)) => {}
+            (p, q) => prop_assert!(false, "`{text}`: {:?} vs {:?}", p.err(), q.err()),
+        }
+    }
+}

@@ -406,6 +406,65 @@ fn settings_persist_and_a_corrupt_state_falls_back_to_defaults() {
     assert_eq!(load_settings(None), Settings::default());
 }
 
+/// The proposal is saved as its text; settings saved before it was typed (its kind and the
+/// texts of the side panel's boxes) still load, with the parameters they held.
+#[test]
+fn saved_proposals_load_in_the_old_and_the_new_form() {
+    use eframe::Storage;
+    use ris_lab::app::{STORAGE_KEY, load_settings};
+    use ris_lab::core::ProposalSpec;
+    let mut store = MemoryStorage::default();
+    let s = Settings {
+        m: 77,
+        proposal: "mix:1*gauss:pi/4,1e-300, 2*uniform".parse().unwrap(),
+        ..Settings::default()
+    };
+    eframe::set_value(&mut store, STORAGE_KEY, &s);
+    let saved = store.get_string(STORAGE_KEY).unwrap();
+    assert!(
+        saved.contains("\"mix:1*gauss:0.7853981633974483,1e-300, 2*uniform\""),
+        "{saved}"
+    );
+    assert_eq!(load_settings(Some(&store)), s);
+    let old = |proposal: &str| format!("(m: 9, proposal: {proposal}, seed: 4)");
+    for (saved, want) in [
+        (
+            "(kind: Gauss, lo: \"0\", hi: \"1\", mu: \"0.25\", sigma: \"pi/100\", expr: \"1+x\", \
+             mix: \"0.5*uniform\")",
+            ProposalSpec::Gauss {
+                mu: 0.25,
+                sigma: std::f64::consts::PI / 100.0,
+            },
+        ),
+        (
+            "(kind: UniformSub, lo: \" 0.1\", hi: \"0.6\")",
+            ProposalSpec::UniformOn { lo: 0.1, hi: 0.6 },
+        ),
+        (
+            "(kind: Mix, mix: \"1*linear, 3*expr:x^2\")",
+            ProposalSpec::Mix(vec![
+                (1.0, ProposalSpec::Linear),
+                (3.0, ProposalSpec::Expr("x^2".into())),
+            ]),
+        ),
+        (
+            "(kind: Expr, expr: \"sin(\")",
+            ProposalSpec::Expr("sin(".into()),
+        ),
+        // A half-typed number loads as the uniform proposal, the rest as saved.
+        (
+            "(kind: Gauss, mu: \"0.5\", sigma: \"(0.2\")",
+            ProposalSpec::Uniform,
+        ),
+        ("\"linear\"", ProposalSpec::Linear),
+    ] {
+        store.set_string(STORAGE_KEY, old(saved));
+        let back = load_settings(Some(&store));
+        assert_eq!((back.m, back.seed), (9, 4), "{saved}");
+        assert_eq!(back.proposal, want, "{saved}");
+    }
+}
+
 #[test]
 fn save_plot_writes_a_png_and_a_bad_folder_is_reported() {
     let dir = common::temp_dir("shots");
@@ -727,7 +786,7 @@ fn save_as_preset_writes_a_file_the_command_line_reads() {
     let mut s = settings("egsr2005-fig1", 20_000);
     s.export_dir = dir.display().to_string();
     s.target = "1+x^2".into();
-    s.proposal = ris_lab::app::settings::ProposalSettings::from_spec("expr:1+x");
+    s.proposal = "expr:1+x".parse().unwrap();
     s.m = 5;
     let mut h = logic_harness(s);
     settle(&mut h);
@@ -1039,6 +1098,9 @@ enum Shows {
     Warning(&'static str),
     /// The error containing this, and the last good picture.
     Error(&'static str),
+    /// The error containing this under the box typed into (the problem stays the last one
+    /// that read), and the last good picture.
+    FieldError(&'static str),
 }
 
 /// Every pathological input of issue 10, typed into the side panel one after another: the
@@ -1087,6 +1149,10 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
                 assert!(warnings.contains(w), "{what}: warnings `{warnings}`");
             }
             Shows::Error(e) => assert!(error.contains(e), "{what}: error `{error}`"),
+            Shows::FieldError(e) => assert!(
+                h.query_all_by_label_contains(e).count() > 0,
+                "{what}: no error containing `{e}` under its box"
+            ),
         }
         let d = h.state().views.distribution.result.as_ref();
         assert!(d.is_some(), "{what}: the last good picture is gone");
@@ -1108,7 +1174,7 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
         typed(&mut h, label, text);
         let what = &text[..text.len().min(40)];
         check(&mut h, what, shows);
-        if matches!(shows, Shows::Error(_)) {
+        if matches!(shows, Shows::Error(_) | Shows::FieldError(_)) {
             assert_eq!(
                 h.state()
                     .views
@@ -1125,18 +1191,24 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
     }
     // Proposals: a narrow Gaussian, one narrower than f64 resolves, and a tabulated
     // exponential that underflows over most of the domain.
-    h.state_mut().settings.proposal.kind = ProposalKind::Gauss;
+    let number = |h: &mut Harness<'static, RisLabApp>, label: &str, value: f64| {
+        h.get_by_role_and_label(Role::SpinButton, label)
+            .set_value_accesskit(value);
+        h.run_steps(2);
+        settle(h);
+    };
+    h.state_mut().settings.proposal = ProposalKind::Gauss.default_spec();
     h.run_steps(2);
-    typed(&mut h, "μ", "0.5");
-    typed(&mut h, "σ", "0.001");
+    number(&mut h, "μ", 0.5);
+    number(&mut h, "σ", 0.001);
     check(&mut h, "gauss:0.5,0.001", &Shows::Picture);
-    typed(&mut h, "σ", "1e-300");
+    number(&mut h, "σ", 1e-300);
     check(
         &mut h,
         "gauss:0.5,1e-300",
         &Shows::Warning("narrower than f64"),
     );
-    h.state_mut().settings.proposal.kind = ProposalKind::Expr;
+    h.state_mut().settings.proposal = ProposalKind::Expr.default_spec();
     h.run_steps(2);
     typed(&mut h, "p(x) proportional to", "exp(-1000*x)");
     check(
@@ -1145,7 +1217,7 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
         &Shows::Warning("p = 0 where f ≠ 0"),
     );
     // Mixtures: a good one draws, a malformed one and one with a negative weight say why.
-    h.state_mut().settings.proposal.kind = ProposalKind::Mix;
+    h.state_mut().settings.proposal = ProposalKind::Mix.default_spec();
     h.run_steps(2);
     typed(
         &mut h,
@@ -1161,7 +1233,7 @@ fn pathological_inputs_keep_the_app_running_and_say_why() {
     check(
         &mut h,
         "mix: a piece without a weight",
-        &Shows::Error("gauss"),
+        &Shows::FieldError("unknown proposal `uniform,gauss`"),
     );
     typed(&mut h, "components W·P, …", "-1*uniform");
     check(&mut h, "mix: a negative weight", &Shows::Error("weight"));
