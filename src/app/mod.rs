@@ -36,7 +36,7 @@ use crate::core::lesson::Lesson;
 use crate::core::scene::Scene;
 use crate::core::warning::Warning;
 use crate::core::{Presets, Problem, ProblemSpec};
-use crate::worker::{Job, JobResult, Output, ProblemSource, SceneSource, Worker};
+use crate::worker::{Job, JobError, JobResult, Output, ProblemSource, SceneSource, Worker};
 pub use native::{NoDisplay, run_native};
 use settings::{Settings, ViewKind};
 use view::{ViewCtx, Views};
@@ -286,7 +286,7 @@ impl RisLabApp {
         self.status.samples_per_second = r.samples_per_second;
         self.status.null_samples = r.null_samples;
         self.status.warnings = r.warnings;
-        let Some((kind, job)) = &self.submitted else {
+        let Some((kind, _)) = &self.submitted else {
             return;
         };
         match r.output {
@@ -296,15 +296,18 @@ impl RisLabApp {
                 }
             }
             Output::Error(e) => {
-                if matches!(job, Job::Scene { .. }) {
-                    self.scene = Some(Err(e.clone()));
+                // Only a scene that failed to load marks the scene failed; a method that
+                // failed is the job's error, the scene and the last rendering stay.
+                let message = e.to_string();
+                if matches!(e, JobError::Scene(_)) {
+                    self.scene = Some(Err(message.clone()));
                 }
                 if matches!(self.problem.key, Some(ProblemKey::Point(..)))
                     && self.problem.built.is_err()
                 {
-                    self.problem.built = Err(e.clone());
+                    self.problem.built = Err(message.clone());
                 }
-                self.status.error = Some(e);
+                self.status.error = Some(message);
             }
             Output::Scene(s) => {
                 self.scene = Some(Ok(s.clone()));

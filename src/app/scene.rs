@@ -551,6 +551,14 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
                 }
                 ui.end_row();
             }
+            // A method that failed has its row, saying why; the others are shown.
+            for (method, error) in &o.failed {
+                ui.label(RichText::new(method.name()).color(method_color(*method)));
+                ui.label(
+                    RichText::new(format!("failed: {error}")).color(ui.visuals().error_fg_color),
+                );
+                ui.end_row();
+            }
         });
     style::caption(
         ui,

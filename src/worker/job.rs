@@ -3,12 +3,12 @@
 
 use std::sync::Arc;
 
-use crate::core::Problem;
 use crate::core::density::kde::KdeOptions;
 use crate::core::sample::SampleConfig;
 use crate::core::scene::{MethodSettings, Scene, SceneMethod};
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
 use crate::core::warning::Warning;
+use crate::core::{CoreError, Problem};
 
 use super::distribution::DistributionOutput;
 use super::figure::FigureOutput;
@@ -96,8 +96,54 @@ pub enum Output {
     Integrate(Box<IntegrateOutput>),
     Tradeoff(Box<Tradeoff>),
     Render(Box<SceneOutput>),
-    /// The job failed; the message says why.
-    Error(String),
+    /// The job failed; the error names the part that failed.
+    Error(JobError),
+}
+
+/// Why a job failed: the part that failed and the core's error. A scene method that fails
+/// is not a failed job while other methods render ([`SceneOutput::failed`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum JobError {
+    /// The job's problem (a receiver point's) could not be built.
+    #[error("{0}")]
+    Problem(CoreError),
+    /// The scene could not be loaded or prepared.
+    #[error("{0}")]
+    Scene(CoreError),
+    /// The scene's exact reference could not be computed.
+    #[error("the exact reference: {0}")]
+    Reference(CoreError),
+    /// A scene method could not render (the job's only one, or every one failed).
+    #[error("{method}: {error}")]
+    Method {
+        method: SceneMethod,
+        error: CoreError,
+    },
+    /// The job's settings or its own computation.
+    #[error("{0}")]
+    Run(#[from] CoreError),
+    /// A panic inside the job (a bug); the worker goes on.
+    #[error("internal error in the {job} job: {message}")]
+    Panic { job: &'static str, message: String },
+}
+
+impl JobError {
+    /// The core's error, if the failure was one.
+    pub fn core(&self) -> Option<&CoreError> {
+        match self {
+            JobError::Problem(e)
+            | JobError::Scene(e)
+            | JobError::Reference(e)
+            | JobError::Run(e) => Some(e),
+            JobError::Method { error, .. } => Some(error),
+            JobError::Panic { .. } => None,
+        }
+    }
+
+    /// Whether the job was cancelled (not a failure: a newer job replaced it).
+    pub fn is_cancelled(&self) -> bool {
+        matches!(self.core(), Some(CoreError::Cancelled))
+    }
 }
 
 /// A (partial or final) result.

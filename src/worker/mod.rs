@@ -31,7 +31,7 @@ pub use crate::core::density::Curve;
 pub use distribution::{DistributionOutput, refinement_stages};
 pub use figure::{FigureCurve, FigureOutput};
 pub use integrate::{Convergence, IntegrateOutput};
-pub use job::{Job, JobResult, Output};
+pub use job::{Job, JobError, JobResult, Output};
 pub use scene::{SceneOutput, SceneRun};
 use sources::Sources;
 pub use sources::{ProblemSource, SceneSource};
@@ -186,22 +186,21 @@ fn dispatch(
             submitted: env.submitted,
         };
         let outcome = catch_unwind(AssertUnwindSafe(|| run(&env.job, &mut sources, &sink)));
-        let message = match outcome {
+        let failure = match outcome {
             Ok(Ok(())) => None,
-            Ok(Err(CoreError::Cancelled)) => None,
-            Ok(Err(e)) => Some(e.to_string()),
-            Err(panic) => Some(format!(
-                "internal error in the {} job: {}",
-                env.job.label(),
-                panic
+            Ok(Err(e)) if e.is_cancelled() => None,
+            Ok(Err(e)) => Some(e),
+            Err(panic) => Some(JobError::Panic {
+                job: env.job.label(),
+                message: panic
                     .downcast_ref::<&str>()
                     .map(|s| s.to_string())
                     .or_else(|| panic.downcast_ref::<String>().cloned())
-                    .unwrap_or_else(|| "panic".into())
-            )),
+                    .unwrap_or_else(|| "panic".into()),
+            }),
         };
-        if let Some(msg) = message {
-            sink.send(Output::Error(msg), 1.0, true, Stats::default());
+        if let Some(error) = failure {
+            sink.send(Output::Error(error), 1.0, true, Stats::default());
         }
     }
 }
@@ -251,15 +250,17 @@ impl Sink<'_> {
     }
 }
 
-fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
+fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), JobError> {
     // The worker builds a receiver point's problem: the app is sent its scene and it first.
-    let mut problem = |p: &ProblemSource| -> Result<_, CoreError> {
+    let mut problem = |p: &ProblemSource| -> Result<_, JobError> {
         if let ProblemSource::ScenePoint { scene, .. } = p {
-            let scene = sources.scene(scene)?;
+            let scene = sources.scene(scene).map_err(JobError::Scene)?;
             sink.send(Output::Scene(scene), 0.0, false, Stats::default());
         }
         let mut fresh = false;
-        let built = sources.problem(p, &mut fresh, sink.control)?;
+        let built = sources
+            .problem(p, &mut fresh, sink.control)
+            .map_err(JobError::Problem)?;
         if fresh {
             sink.send(Output::Problem(built.clone()), 0.0, false, Stats::default());
         }
@@ -275,7 +276,7 @@ fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
             problem: p,
             config,
             kde,
-        } => distribution::run(&*problem(p)?, config, *kde, sink),
+        } => Ok(distribution::run(&*problem(p)?, config, *kde, sink)?),
         Job::Figure {
             problem: p,
             m_values,
@@ -283,14 +284,22 @@ fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
             seed,
             bins,
             kde,
-        } => figure::run(&*problem(p)?, m_values, *n, *seed, *bins, kde, sink),
+        } => Ok(figure::run(
+            &*problem(p)?,
+            m_values,
+            *n,
+            *seed,
+            *bins,
+            kde,
+            sink,
+        )?),
         Job::Integrate {
             problem: p,
             m,
             n,
             seed,
-        } => integrate::run(&*problem(p)?, *m, *n, *seed, sink),
-        Job::Tradeoff { problem: p, config } => tradeoff::run(&*problem(p)?, config, sink),
+        } => Ok(integrate::run(&*problem(p)?, *m, *n, *seed, sink)?),
+        Job::Tradeoff { problem: p, config } => Ok(tradeoff::run(&*problem(p)?, config, sink)?),
         Job::Scene { .. } => scene::run(job, sources, sink),
     }
 }
@@ -379,7 +388,7 @@ mod tests {
             kde: None,
         });
         match w.wait(Duration::from_secs(30)).last().map(|r| &r.output) {
-            Some(Output::Error(msg)) => assert!(msg.contains(expect), "{msg}"),
+            Some(Output::Error(e)) => assert!(e.to_string().contains(expect), "{e}"),
             other => panic!("{other:?}"),
         }
         w.submit(dist_job(2, 1000));
@@ -623,6 +632,52 @@ mod tests {
         assert_eq!(next[0].runs[0].scored.image.spp, 1);
     }
 
+    /// A method whose settings are refused fails alone, named with the core's error; the
+    /// others render to the end. With no method left the job fails, naming the method.
+    #[test]
+    fn a_failed_scene_method_leaves_the_others() {
+        let mut w = Worker::new(Arc::new(|| {}));
+        // M = 0: refused for RIS, while IS draws one candidate whatever M says.
+        w.submit(scene_job(
+            vec![SceneMethod::Is, SceneMethod::Ris],
+            0,
+            4,
+            None,
+        ));
+        let results = w.wait(Duration::from_secs(60));
+        assert!(results.last().is_some_and(|r| r.done));
+        let last = *scene_outputs(&results).last().unwrap();
+        assert_eq!(last.runs.len(), 1);
+        assert_eq!(last.runs[0].scored.image.method, SceneMethod::Is);
+        assert_eq!(last.runs[0].scored.image.spp, 4);
+        assert!(
+            matches!(
+                &last.failed[..],
+                [(SceneMethod::Ris, CoreError::OutOfRange { name, .. })] if name == "M"
+            ),
+            "{:?}",
+            last.failed
+        );
+        w.submit(scene_job(vec![SceneMethod::Ris], 0, 4, None));
+        match w.wait(Duration::from_secs(60)).last().map(|r| &r.output) {
+            Some(Output::Error(JobError::Method {
+                method: SceneMethod::Ris,
+                error: CoreError::OutOfRange { .. },
+            })) => {}
+            other => panic!("{other:?}"),
+        }
+        // A scene that does not load is the scene's failure.
+        let mut job = scene_job(vec![SceneMethod::Is], 1, 4, None);
+        if let Job::Scene { scene, .. } = &mut job {
+            *scene = SceneSource::Named("no-such-scene".into());
+        }
+        w.submit(job);
+        match w.wait(Duration::from_secs(20)).last().map(|r| &r.output) {
+            Some(Output::Error(JobError::Scene(_))) => {}
+            other => panic!("{other:?}"),
+        }
+    }
+
     #[test]
     fn scene_job_is_cancelled_and_bad_input_is_an_error() {
         let mut w = Worker::new(Arc::new(|| {}));
@@ -634,13 +689,17 @@ mod tests {
         w.submit(scene_job(vec![SceneMethod::Ris], 0, 4, None));
         let r = w.wait(Duration::from_secs(60));
         match r.last().map(|r| &r.output) {
-            Some(Output::Error(msg)) => assert!(msg.contains("M"), "{msg}"),
+            Some(Output::Error(e @ JobError::Method { .. })) => {
+                assert!(e.to_string().contains("M"), "{e}")
+            }
             other => panic!("{other:?}"),
         }
         assert!(!w.is_busy());
         w.submit(scene_job(vec![SceneMethod::Is], 1, 4, Some(-1.0)));
         match w.wait(Duration::from_secs(20)).last().map(|r| &r.output) {
-            Some(Output::Error(msg)) => assert!(msg.contains("time budget"), "{msg}"),
+            Some(Output::Error(e @ JobError::Run(_))) => {
+                assert!(e.to_string().contains("time budget"), "{e}")
+            }
             other => panic!("{other:?}"),
         }
     }

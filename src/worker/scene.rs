@@ -8,10 +8,12 @@ use std::time::Instant;
 use crate::core::CoreError;
 use crate::core::limits;
 use crate::core::sampling::run_seed;
-use crate::core::scene::{Goal, MethodSettings, Prepared, Renderer, Scene, Scored, mse};
+use crate::core::scene::{
+    Goal, MethodSettings, Prepared, Renderer, Scene, SceneMethod, Scored, mse,
+};
 
 use super::sources::Sources;
-use super::{Job, Output, Sink, Stats};
+use super::{Job, JobError, Output, Sink, Stats};
 
 /// One method's rendering of the receiver in a scene job, as far as it got.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,10 +37,12 @@ pub struct SceneOutput {
     pub runs: Vec<SceneRun>,
     /// What the methods read (M, the guide, ReSTIR's reuse).
     pub settings: MethodSettings,
+    /// The methods that could not render, and why (the others render on).
+    pub failed: Vec<(SceneMethod, CoreError)>,
 }
 
 /// Runs a [`Job::Scene`].
-pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
+pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), JobError> {
     let Job::Scene {
         scene,
         methods,
@@ -50,29 +54,33 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
         runs,
     } = job
     else {
-        return Err(CoreError::parameter("job", "not a scene job"));
+        return Err(CoreError::parameter("job", "not a scene job").into());
     };
     if methods.is_empty() {
-        return Err(CoreError::parameter(
-            "methods",
-            "choose at least one method",
-        ));
+        return Err(CoreError::parameter("methods", "choose at least one method").into());
     }
     let goal = match equal_time {
         Some(t) => Goal::Seconds(limits::SECONDS.check(*t)?),
         None => Goal::Samples(limits::SPP.check(*spp)?),
     };
     let runs = limits::RUNS.check(*runs)?;
+    // A method whose settings are refused fails alone; with none left, the job fails.
+    let mut failed = Vec::new();
     for &method in methods {
-        settings.check(method)?;
+        if let Err(error) = settings.check(method) {
+            failed.push((method, error));
+        }
     }
-    let scene = sources.scene(scene)?;
+    let scene = sources.scene(scene).map_err(JobError::Scene)?;
     sink.send(Output::Scene(scene.clone()), 0.0, false, Stats::default());
-    let prepared = Prepared::new(&scene)?;
-    // renderers[method][run]
-    let mut renderers = methods
+    let prepared = Prepared::new(&scene).map_err(JobError::Scene)?;
+    // renderers[method][run], none for a method that failed
+    let mut renderers: Vec<Vec<Renderer>> = methods
         .iter()
         .map(|&method| {
+            if failed.iter().any(|(m, _)| *m == method) {
+                return Vec::new();
+            }
             (0..runs)
                 .map(|r| {
                     Renderer::new(
@@ -84,9 +92,20 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
                     )
                 })
                 .collect::<Result<Vec<_>, _>>()
+                .unwrap_or_else(|error| {
+                    failed.push((method, error));
+                    Vec::new()
+                })
         })
-        .collect::<Result<Vec<_>, _>>()?;
-    let reference = sources.reference(&scene, *pixels, sink.control)?;
+        .collect();
+    if renderers.iter().all(Vec::is_empty)
+        && let Some((method, error)) = failed.first().cloned()
+    {
+        return Err(JobError::Method { method, error });
+    }
+    let reference = sources
+        .reference(&scene, *pixels, sink.control)
+        .map_err(JobError::Reference)?;
     let mut curves: Vec<Vec<(f64, f64)>> = vec![Vec::new(); renderers.len()];
     let begun = Instant::now();
     let out = Out {
@@ -107,15 +126,27 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
                 sink.check()?;
                 any = true;
                 // False when the time budget cut the pass: the renderer is done as it was.
-                if renderers[i][r].step(goal, sink.control)? && r == 0 {
-                    let img = renderers[i][0].image();
-                    curves[i].push((img.seconds, mse(&img.radiance, &reference)?));
+                match renderers[i][r].step(goal, sink.control) {
+                    Ok(true) if r == 0 => {
+                        let img = renderers[i][0].image();
+                        curves[i].push((img.seconds, mse(&img.radiance, &reference)?));
+                    }
+                    Ok(_) => {}
+                    Err(CoreError::Cancelled) => return Err(CoreError::Cancelled.into()),
+                    // The method stops; the others render on.
+                    Err(error) => {
+                        failed.push((methods[i], error));
+                        renderers[i].clear();
+                    }
                 }
                 let done = renderers
                     .iter()
                     .flatten()
                     .all(|x| x.next_pass(goal).is_none());
-                out.send(&renderers, &curves, done, sink)?;
+                out.send(&renderers, &curves, &failed, done, sink)?;
+                if renderers[i].is_empty() {
+                    break;
+                }
             }
         }
         if !any {
@@ -139,6 +170,7 @@ impl Out<'_> {
         &self,
         renderers: &[Vec<Renderer>],
         curves: &[Vec<(f64, f64)>],
+        failed: &[(SceneMethod, CoreError)],
         done: bool,
         sink: &Sink,
     ) -> Result<(), CoreError> {
@@ -197,6 +229,7 @@ impl Out<'_> {
                 reference: reference.clone(),
                 runs,
                 settings: self.settings,
+                failed: failed.to_vec(),
             })),
             (progress as f32).clamp(0.0, 1.0),
             done,

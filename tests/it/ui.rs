@@ -956,6 +956,37 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     assert_eq!(h.state().views.scene.result.as_ref().unwrap().runs.len(), 3);
 }
 
+/// A scene method whose settings are refused fails alone: the worker names it, its row in
+/// the table says why, the other methods are rendered and the scene is not marked failed.
+#[test]
+fn a_failed_scene_method_is_shown_beside_the_others() {
+    use ris_lab::core::CoreError;
+    use ris_lab::core::scene::SceneMethod;
+    let mut s = scene_settings();
+    s.views.scene.guided = true;
+    // No control of the app sets the rebuild interval; a saved 0 is refused by the limits.
+    s.views.scene.guide.rebuild = 0;
+    let mut h = logic_harness(s);
+    settle(&mut h);
+    let app = h.state();
+    assert_eq!(app.scene_error(), None);
+    let o = app.views.scene.result.as_ref().expect("a scene result");
+    let rendered: Vec<SceneMethod> = o.runs.iter().map(|r| r.scored.image.method).collect();
+    for m in [SceneMethod::Is, SceneMethod::Ris, SceneMethod::StreamingRis] {
+        assert!(rendered.contains(&m), "{rendered:?}");
+    }
+    assert!(!rendered.contains(&SceneMethod::Guided), "{rendered:?}");
+    assert!(o.runs.iter().all(|r| r.scored.image.spp == 16));
+    assert!(o.failed.iter().any(|(m, _)| *m == SceneMethod::Guided));
+    for (m, e) in &o.failed {
+        assert!(
+            matches!(e, CoreError::OutOfRange { name, .. } if name.contains("rebuild")),
+            "{m}: {e:?}"
+        );
+    }
+    assert!(h.query_all_by_label_contains("failed: ").count() >= 1);
+}
+
 #[test]
 fn a_receiver_point_opens_its_problem_in_the_distribution_view() {
     let mut h = logic_harness(scene_settings());
