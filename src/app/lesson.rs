@@ -53,7 +53,7 @@ pub fn header(ui: &mut Ui, s: &Settings, presets: &Presets, lesson: &Lesson) -> 
         }
         None => {
             if let Ok(p) = presets.get(&s.preset)
-                && p.spec == s.spec()
+                && p.spec.same_problem(&s.spec())
             {
                 ui.heading(&p.title);
                 if !p.caption.is_empty() {

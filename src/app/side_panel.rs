@@ -256,7 +256,7 @@ pub fn show(
         // A hand-edited problem is no longer the preset's; its exact value may not hold.
         if presets
             .get(&s.preset)
-            .map(|p| p.spec != s.spec())
+            .map(|p| !p.spec.same_problem(&s.spec()))
             .unwrap_or(true)
         {
             s.exact = None;

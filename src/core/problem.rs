@@ -9,6 +9,7 @@ use super::expr::Expr;
 use super::function::Func;
 use super::num::Num;
 use super::proposal::Proposal;
+use super::proposal_spec::ProposalSpec;
 
 /// A problem as text, the form presets, the command line and the app edit.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -54,6 +55,19 @@ impl Problem {
 }
 
 impl ProblemSpec {
+    /// Whether `other` states the same problem: the same texts, but the proposals compared
+    /// as specs ([`ProposalSpec`]), so that `gauss: pi/4, 0.1` and the text the app prints
+    /// for it, `gauss:0.7853981633974483,0.1`, are one proposal.
+    pub fn same_problem(&self, other: &ProblemSpec) -> bool {
+        let spec = |s: &ProblemSpec| s.proposal.parse::<ProposalSpec>().ok();
+        self.target == other.target
+            && self.integrand == other.integrand
+            && self.domain == other.domain
+            && self.exact == other.exact
+            && (self.proposal == other.proposal
+                || spec(self).is_some_and(|p| Some(p) == spec(other)))
+    }
+
     /// Parses and checks everything: expressions parse, the domain is valid, g is finite and
     /// ≥ 0 and f is finite on a fine grid of the domain, and the proposal is valid there.
     pub fn build(&self) -> Result<Problem> {
@@ -122,6 +136,34 @@ mod tests {
             ..spec()
         };
         assert!(same.build().unwrap().integrand_is_target);
+    }
+
+    #[test]
+    fn the_same_problem_whatever_the_proposal_is_spelt() {
+        let a = ProblemSpec {
+            proposal: "gauss: pi/4, 0.1".into(),
+            ..spec()
+        };
+        let printed = ProblemSpec {
+            proposal: "gauss:0.7853981633974483,0.1".into(),
+            ..spec()
+        };
+        assert!(a.same_problem(&printed) && printed.same_problem(&a));
+        let other = ProblemSpec {
+            proposal: "gauss:0.78,0.1".into(),
+            ..spec()
+        };
+        assert!(!a.same_problem(&other));
+        let bad = ProblemSpec {
+            proposal: "nope".into(),
+            ..spec()
+        };
+        assert!(bad.same_problem(&bad.clone()) && !bad.same_problem(&a));
+        let target = ProblemSpec {
+            target: "x".into(),
+            ..printed.clone()
+        };
+        assert!(!a.same_problem(&target));
     }
 
     #[test]

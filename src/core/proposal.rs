@@ -175,7 +175,8 @@ impl Proposal {
         })
     }
 
-    /// The specification this proposal was parsed from.
+    /// The text of the proposal: as parsed ([`Proposal::parse`], trimmed) or its spec's
+    /// ([`Proposal::new`]).
     pub fn spec(&self) -> &str {
         &self.spec
     }
