@@ -425,7 +425,7 @@ fn show(
     // strip rows: when they do not fit (a short window or a projector's zoom), the table,
     // the plots and the strips are shown one at a time.
     let row = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
-    let table_h = row * (o.runs.len() + 1) as f32 + 2.0 * row;
+    let table_h = row * (o.runs.len() + o.failed.len() + 1) as f32 + 2.0 * row;
     let fits = ui.available_height() >= table_h + PLOTS_MIN_HEIGHT + STRIPS_MIN_HEIGHT;
     let shown = if compact || !fits {
         Some(style::pick_one(
