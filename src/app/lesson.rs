@@ -53,7 +53,7 @@ pub fn header(ui: &mut Ui, s: &Settings, presets: &Presets, lesson: &Lesson) -> 
         }
         None => {
             if let Ok(p) = presets.get(&s.preset)
-                && p.spec == s.spec()
+                && p.spec.same_problem(&s.spec())
             {
                 ui.heading(&p.title);
                 if !p.caption.is_empty() {
@@ -65,7 +65,7 @@ pub fn header(ui: &mut Ui, s: &Settings, presets: &Presets, lesson: &Lesson) -> 
                     RichText::new(format!(
                         "g = {}, p = {}, on [{}, {}]",
                         s.target.trim(),
-                        s.proposal.spec(),
+                        s.proposal,
                         s.domain_a.trim(),
                         s.domain_b.trim()
                     ))

@@ -425,7 +425,7 @@ fn show(
     // strip rows: when they do not fit (a short window or a projector's zoom), the table,
     // the plots and the strips are shown one at a time.
     let row = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
-    let table_h = row * (o.runs.len() + 1) as f32 + 2.0 * row;
+    let table_h = row * (o.runs.len() + o.failed.len() + 1) as f32 + 2.0 * row;
     let fits = ui.available_height() >= table_h + PLOTS_MIN_HEIGHT + STRIPS_MIN_HEIGHT;
     let shown = if compact || !fits {
         Some(style::pick_one(
@@ -549,6 +549,14 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
                         ui.label("—");
                     }
                 }
+                ui.end_row();
+            }
+            // A method that failed has its row, saying why; the others are shown.
+            for (method, error) in &o.failed {
+                ui.label(RichText::new(method.name()).color(method_color(*method)));
+                ui.label(
+                    RichText::new(format!("failed: {error}")).color(ui.visuals().error_fg_color),
+                );
                 ui.end_row();
             }
         });

@@ -6,7 +6,8 @@ use std::sync::Arc;
 use super::domain::Domain;
 use super::error::{CoreError, Result};
 pub use super::expr::tape::Scratch as EvalScratch;
-use super::expr::{Expr, check_length, shorten};
+use super::expr::{Expr, check_length};
+use super::text::shorten;
 use super::simd::{self, math};
 
 /// A built-in function: a name, the expression it equals, and its compiled Rust form (a
