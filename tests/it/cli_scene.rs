@@ -418,7 +418,7 @@ fn an_animation_reports_every_frame_and_method() {
         );
     }
     assert!(
-        table.contains("restir: M = 8 · spatial 2,8,1 · temporal ×20 · visibility"),
+        table.contains("restir: M = 8 · no spatial · temporal ×5 · visibility · pairwise"),
         "{table}"
     );
     let doc = json(&[&args[..], &["--format", "json"]].concat());
