@@ -113,63 +113,17 @@ impl ProblemArgs {
     }
 }
 
-/// Why a text is not a count.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CountError {
-    /// Not a number at all.
-    NotANumber,
-    /// A number, but not a whole one.
-    Fraction,
-    /// Negative, or beyond u64.
-    OutOfU64,
-}
+use ris_lab::core::limits::parse_count;
 
-/// Parses a count written as 1000000, 1_000_000, 1e6 or 10^6.
-pub fn parse_count(s: &str) -> std::result::Result<u64, CountError> {
-    let t = s.trim().replace('_', "");
-    if let Ok(v) = t.parse::<u64>() {
-        return Ok(v);
-    }
-    let v = if let Some((base, exp)) = t.split_once('^') {
-        let base: f64 = base.parse().map_err(|_| CountError::NotANumber)?;
-        let exp: f64 = exp.parse().map_err(|_| CountError::NotANumber)?;
-        base.powf(exp)
-    } else {
-        t.parse::<f64>().map_err(|_| CountError::NotANumber)?
-    };
-    if v.is_nan() {
-        return Err(CountError::NotANumber);
-    }
-    if v < 0.0 || v >= u64::MAX as f64 {
-        return Err(CountError::OutOfU64);
-    }
-    if v.fract() != 0.0 {
-        return Err(CountError::Fraction);
-    }
-    Ok(v as u64)
-}
-
-/// Parses `s` as a count within `limit`; the error names the value, the range and why.
+/// Parses `s` as a count within `limit` ([`CountLimit::parse`], as the app does); the
+/// error names the value, the range and why.
 pub fn count_in(limit: &CountLimit, s: &str) -> std::result::Result<u64, String> {
-    let shown = shorten(s.trim());
-    match parse_count(s) {
-        Ok(v) => limit.check(v).map_err(|e| e.to_string()),
-        Err(CountError::OutOfU64) => Err(limit.refuse(shown).to_string()),
-        Err(CountError::Fraction) => Err(format!("{} = {shown} is not a whole number", limit.name)),
-        Err(CountError::NotANumber) => Err(format!(
-            "`{shown}` is not a count for {} (write 1000000, 1e6, 10^6 or 1_000_000)",
-            limit.name
-        )),
-    }
+    limit.parse(s).map_err(|e| e.to_string())
 }
 
-/// Parses `s` as a number within `limit`.
+/// Parses `s` as a number within `limit` ([`RealLimit::parse`]).
 pub fn real_in(limit: &RealLimit, s: &str) -> std::result::Result<f64, String> {
-    let v: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{}` is not a number for {}", shorten(s.trim()), limit.name))?;
-    limit.check(v).map_err(|e| e.to_string())
+    limit.parse(s).map_err(|e| e.to_string())
 }
 
 /// Value parsers for clap, one per limit of [`limits`] that a flag takes (the export's are
@@ -424,6 +378,7 @@ pub fn print_warnings(warnings: &[Warning]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ris_lab::core::limits::CountError;
 
     #[test]
     fn counts() {

@@ -37,6 +37,10 @@ pub enum CoreError {
         range: String,
         why: String,
     },
+    /// A text given for a count or a real quantity that is not one (see
+    /// [`crate::core::limits::CountLimit::parse`]); `name` is the quantity.
+    #[error("{message}")]
+    NotANumber { name: String, message: String },
     /// A parameter that is not valid for another reason.
     #[error("invalid {name}: {reason}")]
     Parameter { name: String, reason: String },

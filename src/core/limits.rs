@@ -9,7 +9,45 @@
 use std::fmt;
 
 use super::error::{CoreError, Result};
+use super::expr::shorten;
 use super::num::{Count, Num};
+
+/// Why a text is not a count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CountError {
+    /// Not a number at all.
+    NotANumber,
+    /// A number, but not a whole one.
+    Fraction,
+    /// Negative, or beyond u64.
+    OutOfU64,
+}
+
+/// Reads a count written as 1000000, 1_000_000, 1e6 or 10^6: the one syntax of counts on
+/// the command line and in the app.
+pub fn parse_count(s: &str) -> std::result::Result<u64, CountError> {
+    let t = s.trim().replace('_', "");
+    if let Ok(v) = t.parse::<u64>() {
+        return Ok(v);
+    }
+    let v = if let Some((base, exp)) = t.split_once('^') {
+        let base: f64 = base.parse().map_err(|_| CountError::NotANumber)?;
+        let exp: f64 = exp.parse().map_err(|_| CountError::NotANumber)?;
+        base.powf(exp)
+    } else {
+        t.parse::<f64>().map_err(|_| CountError::NotANumber)?
+    };
+    if v.is_nan() {
+        return Err(CountError::NotANumber);
+    }
+    if v < 0.0 || v >= u64::MAX as f64 {
+        return Err(CountError::OutOfU64);
+    }
+    if v.fract() != 0.0 {
+        return Err(CountError::Fraction);
+    }
+    Ok(v as u64)
+}
 
 /// The allowed range of a count, and why it ends where it does.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,6 +100,29 @@ impl CountLimit {
     pub fn clamp(&self, v: u64) -> u64 {
         v.clamp(self.min, self.max)
     }
+
+    /// Reads `text` as a count ([`parse_count`]) within the range; the refusal names the
+    /// value (shortened), the range and why. The command line's flags and the app's boxes
+    /// both read counts with it.
+    pub fn parse(&self, text: &str) -> Result<u64> {
+        let shown = shorten(text.trim());
+        let not = |message: String| CoreError::NotANumber {
+            name: self.name.to_string(),
+            message,
+        };
+        match parse_count(text) {
+            Ok(v) => self.check(v),
+            Err(CountError::OutOfU64) => Err(self.refuse(shown)),
+            Err(CountError::Fraction) => Err(not(format!(
+                "{} = {shown} is not a whole number",
+                self.name
+            ))),
+            Err(CountError::NotANumber) => Err(not(format!(
+                "`{shown}` is not a count for {} (write 1000000, 1e6, 10^6 or 1_000_000)",
+                self.name
+            ))),
+        }
+    }
 }
 
 impl RealLimit {
@@ -88,6 +149,19 @@ impl RealLimit {
             range: format!("{open}{}, {}]", Num(self.min), Num(self.max)),
             why: self.why.to_string(),
         }
+    }
+
+    /// Reads `text` as a number within the range.
+    pub fn parse(&self, text: &str) -> Result<f64> {
+        let v: f64 = text.trim().parse().map_err(|_| CoreError::NotANumber {
+            name: self.name.to_string(),
+            message: format!(
+                "`{}` is not a number for {}",
+                shorten(text.trim()),
+                self.name
+            ),
+        })?;
+        self.check(v)
     }
 
     /// `v` moved into the range (NaN goes to the lower end; an excluded lower end is
@@ -589,6 +663,30 @@ mod tests {
         assert_eq!(SECONDS.check(600.0), Ok(600.0));
         let e = N.refuse("-3").to_string();
         assert!(e.contains("N = -3") && e.contains("out of range"), "{e}");
+    }
+
+    #[test]
+    fn counts_are_read_in_one_syntax() {
+        assert_eq!(parse_count("1000"), Ok(1000));
+        assert_eq!(parse_count("1e6"), Ok(1_000_000));
+        assert_eq!(parse_count("10^6"), Ok(1_000_000));
+        assert_eq!(parse_count("1_000"), Ok(1000));
+        assert_eq!(parse_count("1.5"), Err(CountError::Fraction));
+        assert_eq!(parse_count("-3"), Err(CountError::OutOfU64));
+        assert_eq!(parse_count("nan"), Err(CountError::NotANumber));
+        assert_eq!(M.parse("1e10"), Ok(10_000_000_000));
+        let e = M.parse("1e11").unwrap_err().to_string();
+        assert!(e.contains("M = 10^11") && e.contains("out of range"), "{e}");
+        let e = M.parse("2.5").unwrap_err().to_string();
+        assert_eq!(e, "M = 2.5 is not a whole number");
+        assert!(
+            M.parse("many")
+                .unwrap_err()
+                .to_string()
+                .contains("not a count")
+        );
+        assert_eq!(SECONDS.parse(" 2 "), Ok(2.0));
+        assert!(SECONDS.parse("soon").is_err() && SECONDS.parse("1e9").is_err());
     }
 
     #[test]

@@ -35,6 +35,8 @@ const BATCH: u64 = 64;
 pub struct Control {
     cancel: AtomicBool,
     done: AtomicU64,
+    /// Candidates drawn by outputs still in progress (long draws report as they go).
+    partial: AtomicU64,
     base: Instant,
     /// Nanoseconds after `base` at which the deadline passes (u64::MAX: none).
     deadline_ns: AtomicU64,
@@ -45,6 +47,7 @@ impl Default for Control {
         Control {
             cancel: AtomicBool::new(false),
             done: AtomicU64::new(0),
+            partial: AtomicU64::new(0),
             base: Instant::now(),
             deadline_ns: AtomicU64::new(u64::MAX),
         }
@@ -118,6 +121,31 @@ impl Control {
     /// that progress moves inside long chunks too).
     pub fn add_done(&self, n: u64) {
         self.done.fetch_add(n, Ordering::Relaxed);
+    }
+
+    /// Counts `n` more candidates drawn by an output still in progress (a long draw, every
+    /// few tens of thousands of candidates).
+    pub fn add_partial(&self, n: u64) {
+        self.partial.fetch_add(n, Ordering::Relaxed);
+    }
+
+    /// Takes back `n` candidates of [`Control::add_partial`] when their output ends (it is
+    /// then counted by [`Control::add_done`]).
+    pub fn sub_partial(&self, n: u64) {
+        let _ = self
+            .partial
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |p| {
+                Some(p.saturating_sub(n))
+            });
+    }
+
+    /// The work done by a run of outputs of `m` candidates each: the candidates of the
+    /// outputs done and of those in progress. Progress counted in candidates moves while
+    /// one huge output is drawn, and its time left follows the work, not the outputs.
+    pub fn candidates(&self, m: u64) -> u64 {
+        self.done()
+            .saturating_mul(m)
+            .saturating_add(self.partial.load(Ordering::Relaxed))
     }
 }
 

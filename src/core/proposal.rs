@@ -564,14 +564,14 @@ fn tabulate(f: &Func, domain: Domain) -> Result<PiecewiseConstant1D> {
     for (&x, &v) in xs.iter().zip(&fx) {
         if !v.is_finite() {
             return Err(CoreError::NonFinite {
-                what: format!("the proposal {}", f.text()),
+                what: format!("the proposal {}", shorten(f.text())),
                 x,
                 value: v,
             });
         }
         if v < 0.0 {
             return Err(CoreError::Negative {
-                what: format!("the proposal {}", f.text()),
+                what: format!("the proposal {}", shorten(f.text())),
                 x,
                 value: v,
             });

@@ -60,17 +60,49 @@ pub struct Selection<T> {
     pub mean_weight: f64,
 }
 
-/// Looks at `control` (if any) before block `blocks` (1-based) of a long draw, every
-/// [`CHECK_BLOCKS`] blocks: `Err(Cancelled)` or `Err(Deadline)` to stop.
-#[inline]
-pub fn look(control: Option<&Control>, blocks: u64) -> Result<()> {
-    if blocks.is_multiple_of(CHECK_BLOCKS)
-        && let Some(c) = control
-        && c.stop()?
-    {
-        return Err(CoreError::Deadline);
+/// A long draw's looks at its control: every [`CHECK_BLOCKS`] blocks it reports the
+/// candidates drawn since the last look ([`Control::add_partial`], so that progress moves
+/// inside one output of 10⁹ candidates) and stops on a cancellation or a deadline; when the
+/// draw ends, however it ends, what it reported is taken back (the output is then counted
+/// as done by its loop).
+struct Looks<'a> {
+    control: Option<&'a Control>,
+    reported: u64,
+}
+
+impl<'a> Looks<'a> {
+    fn new(control: Option<&'a Control>) -> Self {
+        Looks {
+            control,
+            reported: 0,
+        }
     }
-    Ok(())
+
+    /// Before block `blocks` (1-based), `drawn` candidates into the draw: `Err(Cancelled)`
+    /// or `Err(Deadline)` to stop.
+    #[inline]
+    fn look(&mut self, blocks: u64, drawn: u64) -> Result<()> {
+        if blocks.is_multiple_of(CHECK_BLOCKS)
+            && let Some(c) = self.control
+        {
+            c.add_partial(drawn - self.reported);
+            self.reported = drawn;
+            if c.stop()? {
+                return Err(CoreError::Deadline);
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Looks<'_> {
+    fn drop(&mut self) {
+        if let Some(c) = self.control
+            && self.reported > 0
+        {
+            c.sub_partial(self.reported);
+        }
+    }
 }
 
 /// Chooses one of `m` ≥ 1 candidates with probability w / Σw.
@@ -104,9 +136,10 @@ pub fn select_batch<B: Blocks, R: Uniforms + ?Sized>(
     let mut r = Reservoir::<B::Item>::new();
     let mut left = m;
     let mut count = 0u64;
+    let mut looks = Looks::new(control);
     while left > 0 {
         count += 1;
-        look(control, count)?;
+        looks.look(count, m - left)?;
         let n = left.min(BLOCK as u64) as usize;
         draw(blocks, rng, n)?;
         let (u_select, u_keep) = (rng.random::<f64>(), rng.random::<f64>());
@@ -152,9 +185,10 @@ pub fn select_streaming<B: Blocks, R: Uniforms + ?Sized>(
     let (mut left, mut count) = (m, 0u64);
     let block = block.clamp(1, BLOCK) as u64;
     let k = B::UNIFORMS;
+    let mut looks = Looks::new(control);
     while left > 0 {
         count += 1;
-        look(control, count)?;
+        looks.look(count, m - left)?;
         let n = left.min(block) as usize;
         left -= n as u64;
         // (k + 1) numbers per candidate as drawn; the candidates' own k moved to the front.
@@ -293,5 +327,78 @@ mod tests {
         let m = CHECK_BLOCKS * BLOCK as u64 * 2;
         let r = select_batch(&mut pattern(&[1.0]), m, &mut rng, Some(&c));
         assert!(matches!(r, Err(CoreError::Cancelled)), "{r:?}");
+    }
+
+    /// Candidates 0, 1, 2, … of weight 1 that note the control's count of candidates in
+    /// progress before each block.
+    struct Watched<'a> {
+        inner: Pattern,
+        control: &'a Control,
+        seen: Vec<u64>,
+    }
+
+    impl Blocks for Watched<'_> {
+        type Item = usize;
+        const UNIFORMS: usize = 1;
+        fn uniforms(&mut self) -> &mut Vec<f64> {
+            self.inner.uniforms()
+        }
+        fn make(&mut self) -> Result<()> {
+            self.seen.push(self.control.candidates(0));
+            self.inner.make()
+        }
+        fn weights(&self) -> &[f64] {
+            self.inner.weights()
+        }
+        fn item(&self, k: usize) -> (usize, f64) {
+            self.inner.item(k)
+        }
+    }
+
+    /// One output of many blocks moves the control's count of candidates as it is drawn
+    /// (every CHECK_BLOCKS blocks, by the candidates drawn before that look), and the count
+    /// is taken back when the output ends, in both forms.
+    #[test]
+    fn a_long_draw_reports_its_candidates_as_it_goes() {
+        let blocks = 3 * CHECK_BLOCKS + 5;
+        let m = blocks * BLOCK as u64;
+        let mut rng = Pcg64::seed_from_u64(5);
+        for streaming in [false, true] {
+            let c = Control::new();
+            let mut w = Watched {
+                inner: pattern(&[1.0]),
+                control: &c,
+                seen: Vec::new(),
+            };
+            if streaming {
+                let mut keep = Vec::new();
+                select_streaming(
+                    &mut w,
+                    m,
+                    &mut rng,
+                    Some(&c),
+                    &mut keep,
+                    BLOCK,
+                    |_, _, _, _| {},
+                )
+                .unwrap();
+            } else {
+                select_batch(&mut w, m, &mut rng, Some(&c)).unwrap();
+            }
+            assert_eq!(w.seen.len() as u64, blocks);
+            let step = (CHECK_BLOCKS - 1) * BLOCK as u64;
+            // Block b (0-based) is made after the looks at blocks 64, 128, … up to b + 1.
+            for (b, &seen) in w.seen.iter().enumerate() {
+                let looks = (b as u64 + 1) / CHECK_BLOCKS;
+                let want = if looks == 0 {
+                    0
+                } else {
+                    (looks * CHECK_BLOCKS - 1) * BLOCK as u64
+                };
+                assert_eq!(seen, want, "block {b} (streaming {streaming})");
+            }
+            assert!(w.seen.last().copied().unwrap_or(0) >= 3 * step);
+            assert_eq!(c.candidates(0), 0, "taken back when the output ends");
+        }
     }
 }
