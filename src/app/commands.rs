@@ -4,7 +4,7 @@
 
 use super::RisLabApp;
 use super::lesson::LessonNav;
-use super::settings::{ViewKind, ZOOM_RANGE, parse_m_list};
+use super::settings::{Settings, ViewKind, ZOOM_RANGE, parse_m_list};
 use super::shortcuts::Command;
 use super::{export, side_panel};
 use crate::core::Presets;
@@ -20,7 +20,7 @@ impl RisLabApp {
         match cmd {
             Command::HalveM => s.halve_m(),
             Command::DoubleM => s.double_m(),
-            Command::MoreN => s.n = s.n.saturating_mul(10).min(100_000_000),
+            Command::MoreN => s.n = crate::core::limits::N.clamp(s.n.saturating_mul(10)),
             Command::FewerN => s.n = (s.n / 10).max(1_000),
             Command::Reseed => s.seed = side_panel::fresh_seed(s.seed),
             Command::View(k) => {
@@ -34,6 +34,7 @@ impl RisLabApp {
                 self.status.message = Some(self.exporter.save_csv(s, csv));
             }
             Command::ToggleShortcuts => self.show_shortcuts = !self.show_shortcuts,
+            Command::ResetToDefaults => self.reset_to_defaults(),
             Command::TogglePresentation => s.presentation.on = !s.presentation.on,
             Command::TogglePanel => s.toggle_panel(),
             Command::NextLessonStep => self.navigate(LessonNav::Next),
@@ -53,7 +54,7 @@ impl RisLabApp {
         }
     }
 
-    /// Moves through the lesson: loads the step's preset, view, M and method.
+    /// Moves through the lesson: each step starts clean ([`RisLabApp::lesson_state`]).
     pub fn navigate(&mut self, nav: LessonNav) {
         let n = self.lesson.len();
         if n == 0 {
@@ -73,23 +74,68 @@ impl RisLabApp {
         if Some(k) == current {
             return;
         }
-        let step = self.lesson.steps()[k].clone();
-        if let Ok(p) = self.presets.get(&step.preset).cloned() {
-            self.settings.apply_preset(&p);
+        if let Some(s) = self.lesson_state(k) {
+            self.settings = s;
         }
-        if let Some(v) = ViewKind::from_cli_name(&step.view) {
-            self.settings.view = v;
-        }
-        if let Some(m) = step.m {
-            self.settings.m = m;
-        }
-        if let Some(method) = step.method {
-            self.settings.method = method;
-        }
-        self.settings.views.explainer.merge = step.merge;
-        self.settings.views.explainer.merge_bugs = step.bugs;
         self.views.explainer.merge.playing = false;
         self.views.explainer.state.playing = false;
+    }
+
+    /// The settings of lesson step `k`: a clean start on its preset ([`Settings::clean`]:
+    /// every ReSTIR, scene and view option at its default, the bug switches off), then the
+    /// step's view, M, method and merge switches. A step thus sets every option it relies
+    /// on, whatever was changed before it.
+    pub fn lesson_state(&self, k: usize) -> Option<Settings> {
+        let step = self.lesson.steps().get(k)?;
+        let mut s = self.settings.clean(self.presets.get(&step.preset).ok());
+        s.lesson_step = Some(k);
+        if let Some(v) = ViewKind::from_cli_name(&step.view) {
+            s.view = v;
+        }
+        if let Some(m) = step.m {
+            s.m = m;
+        }
+        if let Some(method) = step.method {
+            s.method = method;
+        }
+        s.views.explainer.merge = step.merge;
+        s.views.explainer.merge_bugs = step.bugs;
+        Some(s)
+    }
+
+    /// What the current options are compared with: the lesson step's settings in a lesson,
+    /// else a clean start on the current preset.
+    pub fn reference_settings(&self) -> Settings {
+        self.settings
+            .lesson_step
+            .and_then(|k| self.lesson_state(k))
+            .unwrap_or_else(|| {
+                self.settings
+                    .clean(self.presets.get(&self.settings.preset).ok())
+            })
+    }
+
+    /// The options that differ from [`RisLabApp::reference_settings`] (the status bar
+    /// shows them).
+    pub fn changed_options(&self) -> Vec<String> {
+        self.settings.changed_options(&self.reference_settings())
+    }
+
+    /// Everything back to the current preset's defaults (the lesson step's, in a lesson);
+    /// the theme, presentation mode, panel, view, folders and saved presets stay.
+    pub fn reset_to_defaults(&mut self) {
+        self.settings = self.reference_settings();
+        self.views.explainer.merge.playing = false;
+        self.views.explainer.state.playing = false;
+        self.status.message = Some("every option reset to the preset's defaults".into());
+    }
+
+    /// A clean start on the preset `name` (`ris-lab gui --preset NAME`): its complete state,
+    /// not the persisted options; an unknown name is refused with the known ones.
+    pub fn start_on_preset(&mut self, name: &str) -> Result<(), String> {
+        let p = self.presets.get(name).map_err(|e| e.to_string())?;
+        self.settings = self.settings.clean(Some(p));
+        Ok(())
     }
 
     /// Gives egui the zoom and the window the full-screen state the settings ask for; a
@@ -146,7 +192,10 @@ impl RisLabApp {
             let preset = crate::core::Preset {
                 name: name.clone(),
                 title: name.clone(),
-                description: format!("saved from ris-lab: g = {}", self.settings.target.trim()),
+                description: format!(
+                    "saved from ris-lab: g = {}",
+                    crate::core::expr::shorten(self.settings.target.trim())
+                ),
                 caption: String::new(),
                 spec: self.settings.spec(),
                 m: self.settings.m,
@@ -162,6 +211,8 @@ impl RisLabApp {
             let written = export::write_atomic(&path, text.as_bytes())
                 .map_err(|e| format!("could not save the preset: {e}"))?;
             self.presets.extend(parsed);
+            self.settings.user_presets.retain(|p| p.name != name);
+            self.settings.user_presets.push(preset);
             self.settings.preset = name.clone();
             Ok(format!(
                 "saved preset {}: ris-lab sample --preset-file {} --preset {name}",

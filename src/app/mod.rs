@@ -62,6 +62,10 @@ pub struct Status {
     pub first_result_seconds: Option<f64>,
     /// Shown instead of the job's progress (the explainer has no job).
     pub label: Option<String>,
+    /// The options that differ from the preset's (or the lesson step's) defaults.
+    pub changed_options: Vec<String>,
+    /// Candidates drawn and to draw, for a job that counts its work in candidates.
+    pub candidates: Option<(u64, u64)>,
 }
 
 /// The persisted settings, or the defaults when there are none or they do not parse.
@@ -112,7 +116,15 @@ pub struct RisLabApp {
     applied_zoom: Option<f32>,
     /// Full-screen state last requested from the window.
     applied_fullscreen: Option<bool>,
+    /// A text box has the keyboard this frame (a typed problem waits until it settles).
+    typing: bool,
+    /// The typed problem waiting to be built, and since when its text is unchanged.
+    pending: Option<(ProblemKey, Instant)>,
 }
+
+/// How long a problem's text must rest while it is typed before it is built: typing a
+/// 6000-character expression builds one problem and starts one job, not one a key.
+pub const SETTLE: std::time::Duration = std::time::Duration::from_millis(250);
 
 impl RisLabApp {
     /// The app as eframe creates it: settings from storage (defaults if absent or corrupt).
@@ -125,7 +137,13 @@ impl RisLabApp {
         let repaint = ctx.clone();
         let worker = Worker::new(Arc::new(move || repaint.request_repaint()));
         // The shipped file is checked by tests; an empty list keeps the app usable.
-        let presets = Presets::builtin().unwrap_or_else(|_| Presets::empty());
+        let mut presets = Presets::builtin().unwrap_or_else(|_| Presets::empty());
+        // The user's saved presets are checked as a preset file is (a bad one is dropped).
+        if let Ok(saved) = Presets::to_toml(&settings.user_presets)
+            .and_then(|text| Presets::parse(&text, "the saved presets"))
+        {
+            presets.extend(saved);
+        }
         ctx.set_theme(if settings.dark {
             egui::Theme::Dark
         } else {
@@ -152,6 +170,8 @@ impl RisLabApp {
             show_shortcuts: false,
             applied_zoom: None,
             applied_fullscreen: None,
+            typing: false,
+            pending: None,
         }
     }
 
@@ -197,7 +217,8 @@ impl RisLabApp {
 
     /// Makes the problem again when its text (or the receiver point) changed: a problem
     /// typed by the user is built here (parsing and a check on 4097 points, linear in the
-    /// expressions' length); a receiver point's problem is built by the worker.
+    /// expressions' length) once its text has rested for [`SETTLE`] while a box has the
+    /// keyboard, at once otherwise; a receiver point's problem is built by the worker.
     fn refresh_problem(&mut self) {
         let sc = &self.settings.views.scene;
         let key = match sc.point {
@@ -205,8 +226,20 @@ impl RisLabApp {
             None => ProblemKey::Spec(self.settings.spec()),
         };
         if self.problem.key.as_ref() == Some(&key) {
+            self.pending = None;
             return;
         }
+        if self.typing && matches!(key, ProblemKey::Spec(_)) {
+            match &self.pending {
+                Some((k, since)) if *k == key && since.elapsed() >= SETTLE => {}
+                Some((k, _)) if *k == key => return,
+                _ => {
+                    self.pending = Some((key, Instant::now()));
+                    return;
+                }
+            }
+        }
+        self.pending = None;
         match &key {
             ProblemKey::Spec(spec) => {
                 self.problem.built = spec.build().map(Arc::new).map_err(|e| e.to_string());
@@ -233,7 +266,7 @@ impl RisLabApp {
     /// What the status bar shows: the worker's job, or the current view's own status
     /// (the explainer has no job).
     pub fn shown_status(&self) -> Status {
-        match self
+        let mut shown = match self
             .views
             .status(self.settings.view, &self.settings, &self.ctx())
         {
@@ -242,7 +275,9 @@ impl RisLabApp {
                 ..s
             },
             None => self.status.clone(),
-        }
+        };
+        shown.changed_options = self.changed_options();
+        shown
     }
 
     /// Submits the job the current view needs if it differs from the last one; an invalid
@@ -258,6 +293,7 @@ impl RisLabApp {
                     self.status.job = job.label();
                     self.status.busy = true;
                     self.status.progress = 0.0;
+                    self.status.candidates = None;
                     self.got_first_result = false;
                     self.worker.submit(job.clone());
                     self.submitted = Some((kind, job));
@@ -272,6 +308,25 @@ impl RisLabApp {
             self.apply(r);
         }
         self.status.busy = self.worker.is_busy();
+        self.count_candidates();
+    }
+
+    /// Progress in candidates (the work) for a job of one run of outputs, read live from
+    /// the worker: one output of 4·10⁹ candidates moves the bar as it is drawn.
+    fn count_candidates(&mut self) {
+        let Some((m, total)) = self.submitted.as_ref().and_then(|(_, j)| j.candidates()) else {
+            self.status.candidates = None;
+            return;
+        };
+        let before = self.status.candidates.map_or(0, |c| c.0);
+        let done = match self.worker.candidates(m) {
+            Some(c) => c.max(before).min(total),
+            None => total,
+        };
+        self.status.candidates = Some((done, total));
+        if self.status.busy {
+            self.status.progress = (done as f64 / total.max(1) as f64) as f32;
+        }
     }
 
     /// Takes a result of the current job: the problem and scene it built for the app, the
@@ -316,6 +371,8 @@ impl RisLabApp {
 
     /// Blocks until the current job is done (for headless export and tests).
     pub fn wait_for_worker(&mut self, timeout: std::time::Duration) {
+        // Waiting is not typing: a problem still settling is built now.
+        self.typing = false;
         self.update_job();
         for r in self.worker.wait(timeout) {
             self.apply(r);
@@ -328,6 +385,7 @@ impl eframe::App for RisLabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let start = Instant::now();
         let ctx = ui.ctx().clone();
+        self.typing = ctx.text_edit_focused();
         self.refresh_problem();
         // A changed problem, M or seed rebuilds the explainer before any key acts on it.
         let view_ctx = ViewCtx {
@@ -403,6 +461,13 @@ impl eframe::App for RisLabApp {
         }
         // Parameters changed this frame start their job now, not a frame later.
         self.update_job();
+        if self.worker.is_busy() {
+            // The progress moves between results too (one output may take minutes).
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+        if self.pending.is_some() {
+            ctx.request_repaint_after(SETTLE);
+        }
         self.last_frame_ms = start.elapsed().as_secs_f32() * 1e3;
     }
 

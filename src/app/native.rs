@@ -36,10 +36,10 @@ pub fn run_native(preset: Option<&str>) -> anyhow::Result<()> {
     let creator = |preset: Option<String>| -> eframe::AppCreator<'static> {
         Box::new(move |cc| {
             let mut app = RisLabApp::new(cc);
-            if let Some(name) = &preset
-                && let Ok(p) = app.presets.get(name).cloned()
-            {
-                app.settings.apply_preset(&p);
+            if let Some(name) = &preset {
+                // The preset's complete state, not the persisted options (the name was
+                // checked above).
+                let _ = app.start_on_preset(name);
             }
             Ok(Box::new(app))
         })

@@ -79,7 +79,14 @@ impl ProposalSettings {
             ProposalKind::Linear => "linear".into(),
             ProposalKind::Gauss => format!("gauss:{},{}", self.mu.trim(), self.sigma.trim()),
             ProposalKind::Expr => format!("expr:{}", self.expr.trim()),
-            ProposalKind::Mix => format!("mix:{}", self.mix.trim()),
+            // A pasted specification may carry its own `mix:` already.
+            ProposalKind::Mix => {
+                let mix = self.mix.trim();
+                format!(
+                    "mix:{}",
+                    mix.strip_prefix("mix:").unwrap_or(mix).trim_start()
+                )
+            }
         }
     }
 
@@ -173,6 +180,8 @@ pub struct Settings {
     pub save_name: String,
     /// Folder for exported PNG and CSV files.
     pub export_dir: String,
+    /// The presets saved with "save as preset", offered again at the next launch.
+    pub user_presets: Vec<Preset>,
     /// Hide wall-clock numbers (timings, rates) so that renders are reproducible.
     #[serde(skip)]
     pub reproducible_display: bool,
@@ -201,6 +210,7 @@ impl Default for Settings {
             lesson_step: None,
             save_name: "my-problem".into(),
             export_dir: ".".into(),
+            user_presets: Vec::new(),
             reproducible_display: false,
         };
         if let Ok(presets) = crate::core::Presets::builtin()
@@ -230,6 +240,39 @@ impl Settings {
         } else {
             self.panel_hidden = !self.panel_hidden;
         }
+    }
+
+    /// A clean start on `preset` (the default one when None): every option at its default
+    /// and the preset loaded, keeping only what a user expects to keep: the theme, the
+    /// presentation mode and zoom, the panel, the view shown, where files go and their own
+    /// presets. `gui --preset`, "Reset to defaults" and every lesson step start from it.
+    pub fn clean(&self, preset: Option<&Preset>) -> Settings {
+        let mut s = Settings {
+            view: self.view,
+            dark: self.dark,
+            presentation: self.presentation.clone(),
+            panel_hidden: self.panel_hidden,
+            save_name: self.save_name.clone(),
+            export_dir: self.export_dir.clone(),
+            user_presets: self.user_presets.clone(),
+            reproducible_display: self.reproducible_display,
+            ..Settings::default()
+        };
+        if let Some(p) = preset {
+            s.apply_preset(p);
+        }
+        s
+    }
+
+    /// The options set differently from `reference`, by their names in the settings file
+    /// (`m`, `scene.restir`, `explainer.merge_bugs.count_unsupported`), in file order.
+    pub fn changed_options(&self, reference: &Settings) -> Vec<String> {
+        let (Ok(a), Ok(b)) = (serde_json::to_value(self), serde_json::to_value(reference)) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        differences(&a, &b, "", &mut out);
+        out
     }
 
     /// Loads a preset's problem and defaults (keeping N, seed, view and display choices).
@@ -283,21 +326,42 @@ impl Settings {
     }
 }
 
+/// Appends to `out` the dotted paths (without the `views.` level) at which `a` and `b`
+/// differ.
+fn differences(a: &serde_json::Value, b: &serde_json::Value, at: &str, out: &mut Vec<String>) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for (k, v) in x {
+                let path = match at {
+                    "" | "views" => k.clone(),
+                    _ => format!("{at}.{k}"),
+                };
+                match y.get(k) {
+                    Some(w) => differences(v, w, &path, out),
+                    None => out.push(path),
+                }
+            }
+        }
+        _ if a != b => out.push(at.to_string()),
+        _ => {}
+    }
+}
+
 /// Largest M the app accepts ([`limits::M`], as on the command line).
 pub const MAX_M: u64 = limits::M.max;
 
-/// Parses a list of M values ("1, 2, 8"): whole numbers within [`limits::M`], at most
+/// Parses a list of M values ("1, 2, 8", "1e3 1e10"): each a count within [`limits::M`]
+/// read as the command line reads `--m-values` ([`limits::CountLimit::parse`]), at most
 /// [`limits::M_VALUES`] of them.
 pub fn parse_m_list(text: &str) -> Result<Vec<u64>, String> {
     let mut out = Vec::new();
     for part in text.split([',', ' ', ';']).filter(|s| !s.trim().is_empty()) {
-        let v: u64 = part.trim().parse().map_err(|_| {
-            format!(
-                "`{}` is not a whole number",
-                crate::core::expr::shorten(part.trim())
-            )
-        })?;
-        out.push(limits::M.check(v).map_err(|e| e.to_string())?);
+        out.push(
+            limits::M
+                .parse(part)
+                .map_err(|e| format!("M values: {e}"))?,
+        );
         if out.len() as u64 > limits::M_VALUES.max {
             return Err(limits::M_VALUES.refuse(out.len()).to_string());
         }
@@ -327,6 +391,20 @@ mod tests {
     }
 
     #[test]
+    fn a_mixture_reads_with_or_without_its_prefix() {
+        let mut p = ProposalSettings {
+            kind: ProposalKind::Mix,
+            mix: "mix:0.5*uniform, 0.5*gauss:0.3,0.1".into(),
+            ..ProposalSettings::default()
+        };
+        assert_eq!(p.spec(), "mix:0.5*uniform, 0.5*gauss:0.3,0.1");
+        p.mix = "0.5*uniform, 0.5*gauss:0.3,0.1".into();
+        assert_eq!(p.spec(), "mix:0.5*uniform, 0.5*gauss:0.3,0.1");
+        crate::core::Proposal::parse(&p.spec(), crate::core::Domain::new(0.0, 1.0).unwrap())
+            .unwrap();
+    }
+
+    #[test]
     fn command_line_view_names_are_the_cli_names() {
         use clap::ValueEnum;
         for &v in ViewKind::ALL {
@@ -340,6 +418,12 @@ mod tests {
     #[test]
     fn m_lists() {
         assert_eq!(parse_m_list("1, 2,8").unwrap(), vec![1, 2, 8]);
+        // The M box's syntax (and the command line's): 1e10 is ten billion.
+        assert_eq!(
+            parse_m_list("1e10, 10^3").unwrap(),
+            vec![10_000_000_000, 1000]
+        );
+        assert!(parse_m_list("1e11").unwrap_err().contains("out of range"));
         assert!(parse_m_list("0").is_err());
         assert!(parse_m_list("").is_err());
         assert!(parse_m_list("a").is_err());

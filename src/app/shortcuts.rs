@@ -19,6 +19,7 @@ pub enum Command {
     Screenshot,
     ExportCsv,
     ToggleShortcuts,
+    ResetToDefaults,
     TogglePresentation,
     TogglePanel,
     NextLessonStep,
@@ -26,7 +27,8 @@ pub enum Command {
     Escape,
 }
 
-/// The shortcuts as shown in the overlay: (keys, what they do).
+/// The shortcuts as shown in the overlay: (keys, what they do); the overlay adds one row
+/// per view (its number key).
 pub const SHORTCUTS: [(&str, &str); 17] = [
     ("Left / Right", "halve / double M"),
     (
@@ -38,9 +40,12 @@ pub const SHORTCUTS: [(&str, &str); 17] = [
     (",", "explainer: next candidate (streaming form)"),
     ("Home", "explainer: reset"),
     ("R", "new random seed"),
-    ("1 ... 9", "switch to view 1 ... 9"),
     ("Ctrl+S", "save a screenshot of the window"),
     ("Ctrl+E", "export the current view's data as CSV"),
+    (
+        "Ctrl+R",
+        "reset to defaults: every option back to the preset's (or the lesson step's)",
+    ),
     ("F11", "presentation mode (full screen, larger text)"),
     (
         "Ctrl+Plus / Ctrl+Minus",
@@ -58,6 +63,7 @@ pub const SHORTCUTS: [(&str, &str); 17] = [
 
 const CTRL_S: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
 const CTRL_E: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::E);
+const CTRL_R: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::R);
 
 const DIGITS: [Key; 9] = [
     Key::Num1,
@@ -82,6 +88,9 @@ pub fn read(ctx: &Context) -> Vec<Command> {
         }
         if i.consume_shortcut(&CTRL_E) {
             out.push(Command::ExportCsv);
+        }
+        if i.consume_shortcut(&CTRL_R) {
+            out.push(Command::ResetToDefaults);
         }
         if i.consume_key(Modifiers::NONE, Key::F11) {
             out.push(Command::TogglePresentation);
@@ -129,7 +138,8 @@ pub fn read(ctx: &Context) -> Vec<Command> {
     })
 }
 
-/// The overlay listing every shortcut; returns false when the user closed it.
+/// The overlay listing every shortcut and each view's number key (`views`: the views'
+/// titles in tab order); returns false when the user closed it.
 pub fn overlay(ctx: &Context, views: &[&str]) -> bool {
     let mut open = true;
     egui::Window::new("Keyboard shortcuts")
@@ -147,16 +157,12 @@ pub fn overlay(ctx: &Context, views: &[&str]) -> bool {
                         ui.label(what);
                         ui.end_row();
                     }
+                    for (k, v) in views.iter().enumerate().take(DIGITS.len()) {
+                        ui.label(RichText::new(format!("{}", k + 1)).monospace().strong());
+                        ui.label(format!("the {v} view"));
+                        ui.end_row();
+                    }
                 });
-            ui.separator();
-            ui.label(
-                views
-                    .iter()
-                    .enumerate()
-                    .map(|(k, v)| format!("{} {v}", k + 1))
-                    .collect::<Vec<_>>()
-                    .join("   "),
-            );
         });
     open
 }

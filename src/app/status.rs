@@ -37,6 +37,17 @@ pub fn show(ui: &mut Ui, s: &Status, reproducible: bool) {
         .on_hover_text("Progress of the running job (results refine as it goes).");
         ui.label(format!("samples {}", compact(s.samples as f64)))
             .on_hover_text("Output samples drawn by the current job.");
+        if let Some((done, total)) = s.candidates {
+            ui.label(format!(
+                "candidates {} of {}",
+                compact(done as f64),
+                compact(total as f64)
+            ))
+            .on_hover_text(
+                "Candidates drawn by the current job out of M·N: the work, which the progress \
+                 bar counts (one output of many candidates moves it too).",
+            );
+        }
         if !reproducible {
             ui.label(format!("{}/s", compact(s.samples_per_second)))
                 .on_hover_text("Output samples per second.");
@@ -47,21 +58,56 @@ pub fn show(ui: &mut Ui, s: &Status, reproducible: bool) {
             ui.label(format!("first result {:.0} ms", t * 1e3))
                 .on_hover_text("Time from the last parameter change to its first picture.");
         }
-        if !s.warnings.is_empty() {
-            ui.label(
+        if let Some(m) = &s.message {
+            ui.label(m);
+        }
+        if !s.changed_options.is_empty() {
+            changed_label(ui, &s.changed_options);
+        }
+    });
+    // Warnings and errors get rows of their own and wrap at the window's edge.
+    if !s.warnings.is_empty() {
+        ui.add(
+            egui::Label::new(
                 RichText::new(format!(
                     "warning: {}",
                     crate::core::warning::messages(&s.warnings).join("; ")
                 ))
                 .color(ui.visuals().warn_fg_color),
             )
-            .on_hover_text("Conditions that bias the result (e.g. p = 0 where f ≠ 0).");
-        }
-        if let Some(e) = &s.error {
-            ui.label(RichText::new(format!("error: {e}")).color(ui.visuals().error_fg_color));
-        }
-        if let Some(m) = &s.message {
-            ui.label(m);
-        }
-    });
+            .wrap(),
+        )
+        .on_hover_text("Conditions that bias the result (e.g. p = 0 where f ≠ 0).");
+    }
+    if let Some(e) = &s.error {
+        ui.add(
+            egui::Label::new(
+                RichText::new(format!("error: {e}")).color(ui.visuals().error_fg_color),
+            )
+            .wrap(),
+        );
+    }
+}
+
+/// Options shown by name before the rest are counted.
+const CHANGED_SHOWN: usize = 3;
+
+/// "changed: m, n, scene.restir (+2)": the options that differ from the preset's defaults,
+/// all of them on hover.
+fn changed_label(ui: &mut Ui, changed: &[String]) {
+    let mut text = changed
+        .iter()
+        .take(CHANGED_SHOWN)
+        .map(|c| crate::core::expr::shorten(c))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if changed.len() > CHANGED_SHOWN {
+        text.push_str(&format!(" (+{})", changed.len() - CHANGED_SHOWN));
+    }
+    ui.add(egui::Label::new(RichText::new(format!("changed: {text}")).weak()).truncate())
+        .on_hover_text(format!(
+            "Options that differ from the preset's defaults (the lesson step's, in a \
+             lesson): {}. Reset to defaults (Ctrl+R) restores them.",
+            changed.join(", ")
+        ));
 }

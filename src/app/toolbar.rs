@@ -136,6 +136,17 @@ impl RisLabApp {
             self.navigate(LessonNav::Start);
         }
         if ui
+            .button("Reset to defaults")
+            .on_hover_text(
+                "Every option back to the preset's defaults (the lesson step's, in a lesson): \
+                 M, N, the view options, ReSTIR, the bug switches. Theme, presentation and \
+                 saved presets stay (Ctrl+R).",
+            )
+            .clicked()
+        {
+            self.run(Command::ResetToDefaults, ui.ctx());
+        }
+        if ui
             .button("Shortcuts")
             .on_hover_text("List the keyboard shortcuts (? or F1).")
             .clicked()

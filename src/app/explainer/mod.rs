@@ -50,7 +50,10 @@ pub struct ExplainerSettings {
     pub start_budget: Option<std::time::Duration>,
     /// Show the merge step (reservoirs from three proposals merged) instead of one draw.
     pub merge: bool,
-    /// The merge's switches that reproduce published bugs.
+    /// The merge's switches that reproduce published bugs. Written with the settings (so
+    /// that a changed switch shows as a changed option) but never read back: every launch
+    /// starts with them off, and only a lesson step or a click turns one on.
+    #[serde(skip_deserializing)]
     pub merge_bugs: MergeBugs,
 }
 
