@@ -49,9 +49,12 @@ impl View for DistributionView {
         s: &Settings,
         ctx: &ViewCtx,
     ) -> Result<Option<Job>, String> {
+        let config = s.sample_config();
+        // Refused as `ris-lab sample` refuses it (M·N above all; shown next to M and N).
+        config.validate().map_err(|e| e.to_string())?;
         Ok(Some(Job::Distribution {
             problem: ctx.problem.clone()?,
-            config: s.sample_config(),
+            config,
             kde: own.show_kde.then_some(KdeOptions {
                 bandwidth: None,
                 reflect: own.kde_reflect,
@@ -137,7 +140,8 @@ fn show(
         let tv = d
             .tv_histogram
             .map(|tv| format!("{tv:.4}"))
-            .unwrap_or_else(|| "-".into());
+            // Undefined (every output a null sample, or ∫g unresolved): not a number.
+            .unwrap_or_else(|| "—".into());
         ui.label(
             RichText::new(format!(
                 "M = {}   N = {}   TV(histogram, g/∫g) = {tv}",

@@ -9,8 +9,8 @@ use super::settings::{Settings, parse_m_list};
 use super::shortcuts::Command;
 use super::style::{LegendEntry, Swatch, figure1_m_colour, foreground, plot_with_legend};
 use super::view::{View, ViewCtx, ViewResponse};
-use crate::core::Preset;
 use crate::core::density::kde::KdeOptions;
+use crate::core::{Preset, limits};
 use crate::worker::{Curve, FigureOutput, Job, Output};
 
 /// How the finite-M curves of the figure view are estimated.
@@ -82,7 +82,7 @@ impl View for Figure1View {
         s: &Settings,
         ctx: &ViewCtx,
     ) -> Result<Option<Job>, String> {
-        let m_values = parse_m_list(&own.m_values)?;
+        let m_values = m_values(own)?;
         let sampled = own.estimate != FigureEstimate::Exact;
         Ok(Some(Job::Figure {
             problem: ctx.problem.clone()?,
@@ -123,7 +123,7 @@ impl View for Figure1View {
 
     fn command(&mut self, cmd: Command, own: &mut FigureSettings, _s: &mut Settings) -> bool {
         match cmd {
-            Command::MoreN => own.n = own.n.saturating_mul(10).min(100_000_000),
+            Command::MoreN => own.n = limits::N.clamp(own.n.saturating_mul(10)),
             Command::FewerN => own.n = (own.n / 10).max(1_000),
             _ => return false,
         }
@@ -155,6 +155,18 @@ fn value_at(c: &Curve, x: f64) -> f64 {
         c.xs.partition_point(|&v| v < x)
             .min(c.xs.len().saturating_sub(1));
     c.ys.get(i).copied().unwrap_or(0.0)
+}
+
+/// The figure's M values, each with N outputs within [`limits::CANDIDATES`] when sampled
+/// (refused as `ris-lab sample -m M -n N` refuses it).
+fn m_values(s: &FigureSettings) -> Result<Vec<u64>, String> {
+    let m_values = parse_m_list(&s.m_values)?;
+    if s.estimate != FigureEstimate::Exact {
+        for &m in &m_values {
+            limits::candidates(m, s.n.max(1)).map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(m_values)
 }
 
 /// Options above the plot.
@@ -192,7 +204,7 @@ pub fn options_ui(ui: &mut Ui, s: &mut FigureSettings) {
         ui.label("M values");
         ui.add(egui::TextEdit::singleline(&mut s.m_values).desired_width(90.0))
             .on_hover_text("The finite M to overlay, comma separated (∞ is always drawn).");
-        if let Err(e) = parse_m_list(&s.m_values) {
+        if let Err(e) = m_values(s) {
             ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
         }
     });

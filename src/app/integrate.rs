@@ -9,6 +9,7 @@ use super::settings::Settings;
 use super::shortcuts::Command;
 use super::style::{LegendEntry, Swatch, estimator_colour, foreground, plot_with_legend};
 use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::limits;
 use crate::worker::{IntegrateOutput, Job, Output};
 
 /// Settings of the integrate view.
@@ -41,6 +42,8 @@ impl View for IntegrateView {
         s: &Settings,
         ctx: &ViewCtx,
     ) -> Result<Option<Job>, String> {
+        // Refused as `ris-lab integrate -m M -n N` refuses it (shown next to the N box).
+        limits::candidates(s.m.max(1), own.n.max(1)).map_err(|e| e.to_string())?;
         Ok(Some(Job::Integrate {
             problem: ctx.problem.clone()?,
             m: s.m.max(1),
@@ -78,7 +81,7 @@ impl View for IntegrateView {
 
     fn command(&mut self, cmd: Command, own: &mut IntegrateSettings, _s: &mut Settings) -> bool {
         match cmd {
-            Command::MoreN => own.n = own.n.saturating_mul(10).min(10_000_000),
+            Command::MoreN => own.n = limits::N.clamp(own.n.saturating_mul(10)),
             Command::FewerN => own.n = (own.n / 10).max(1_000),
             _ => return false,
         }
@@ -102,18 +105,37 @@ pub fn log_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f6
 }
 
 fn options_ui(ui: &mut Ui, own: &mut IntegrateSettings, s: &Settings) {
-    ui.horizontal(|ui| {
-        ui.add(
-            egui::Slider::new(&mut own.n, 1_000..=10_000_000)
-                // The range is the slider's, not a limit: a value set elsewhere (M exactly,
-                // a preset, `ris-lab export`) stays as it is.
-                .clamping(egui::SliderClamping::Edits)
-                .logarithmic(true)
-                .text("N (largest)"),
-        )
-        .on_hover_text("The largest N of the convergence study (N = 100, 1000, … up to this).");
-        ui.label(format!("M = {} (side panel)", s.m));
-    });
+    let refused = ui
+        .horizontal_wrapped(|ui| {
+            ui.add(
+                egui::Slider::new(&mut own.n, 1_000..=10_000_000)
+                    // The range is the slider's, not a limit: a value typed in the box, a
+                    // preset or `ris-lab export` stays as it is (no value box of its own,
+                    // which would clamp what is typed into it).
+                    .clamping(egui::SliderClamping::Edits)
+                    .logarithmic(true)
+                    .show_value(false)
+                    .text("N (largest)"),
+            )
+            .on_hover_text("The largest N of the convergence study (N = 100, 1000, … up to this).");
+            let refused = super::side_panel::count_box(
+                ui,
+                "N =",
+                &mut own.n,
+                &limits::N,
+                "The largest N: 1000, 1e6, 10^6 or 1_000_000.",
+            );
+            ui.label(format!("M = {} (side panel)", s.m));
+            refused
+        })
+        .inner;
+    super::side_panel::refusal(ui, refused);
+    super::side_panel::refusal(
+        ui,
+        limits::candidates(s.m.max(1), own.n.max(1))
+            .err()
+            .map(|e| e.to_string()),
+    );
 }
 
 fn show(

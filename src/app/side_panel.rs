@@ -3,6 +3,7 @@
 use egui::{RichText, Ui};
 
 use super::settings::{ProposalKind, Settings};
+use crate::core::limits::{self, CountLimit};
 use crate::core::{Expr, Func, Presets, Problem};
 
 /// Colour of error text.
@@ -29,18 +30,79 @@ fn expression_box(
         )
         .labelled_by(label_id)
         .on_hover_text(hint);
-    let err = if constant {
-        Expr::constant(text).err()
-    } else if text.trim().is_empty() {
-        None
-    } else {
-        Func::parse(text).err()
+    // Parsed again only when the text changed (a 10⁴-character expression is not parsed
+    // every frame).
+    let id = r.id.with("parse error");
+    let key = egui::util::hash(text.as_str());
+    let cached: Option<(u64, Option<String>)> = ui.data(|d| d.get_temp(id));
+    let err = match cached {
+        Some((k, e)) if k == key => e,
+        _ => {
+            let e = if constant {
+                Expr::constant(text).err()
+            } else if text.trim().is_empty() {
+                None
+            } else {
+                Func::parse(text).err()
+            }
+            .map(|e| e.to_string());
+            ui.data_mut(|d| d.insert_temp(id, (key, e.clone())));
+            e
+        }
     };
     let has_error = err.is_some();
     if let Some(e) = err {
-        ui.label(RichText::new(e.to_string()).color(error_color(ui)).small());
+        ui.label(RichText::new(e).color(error_color(ui)).small());
     }
     (r.changed(), has_error)
+}
+
+/// A box for a count, read as the command line reads it ([`CountLimit::parse`]: 1000, 1e6,
+/// 10^6, 1_000_000): a valid count is taken as it is typed; a refused one stays in the box
+/// with the refusal under it (the last valid value stays in use) until it is corrected or
+/// the value is changed elsewhere (a slider, a key). Nothing is clamped. Returns the
+/// refusal, for the caller to show under the box's row ([`refusal`]).
+pub fn count_box(
+    ui: &mut Ui,
+    label: &str,
+    value: &mut u64,
+    limit: &CountLimit,
+    hint: &str,
+) -> Option<String> {
+    let id = ui.make_persistent_id(("count box", label));
+    // (text being edited, the value it was typed over)
+    let stored: Option<(String, u64)> = ui.data(|d| d.get_temp(id));
+    let mut text = match stored {
+        Some((t, base)) if base == *value => t,
+        _ => value.to_string(),
+    };
+    let label_id = ui.label(label).id;
+    let r = ui
+        .add(egui::TextEdit::singleline(&mut text).desired_width(110.0))
+        .labelled_by(label_id)
+        .on_hover_text(hint);
+    let parsed = limit.parse(&text);
+    if r.changed()
+        && let Ok(v) = parsed
+    {
+        *value = v;
+    }
+    let keep = r.has_focus() || parsed.as_ref().map_or(true, |v| v != value);
+    ui.data_mut(|d| {
+        if keep {
+            d.insert_temp(id, (text, *value));
+        } else {
+            d.remove::<(String, u64)>(id);
+        }
+    });
+    parsed.err().map(|e| e.to_string())
+}
+
+/// A refusal under the control it is about, wrapped to the panel's width.
+pub fn refusal(ui: &mut Ui, message: Option<String>) {
+    if let Some(e) = message {
+        ui.add(egui::Label::new(RichText::new(e).color(error_color(ui)).small()).wrap());
+    }
 }
 
 /// Draws the panel; edits go straight into `settings`.
@@ -228,31 +290,59 @@ pub fn show(
 
     ui.add(
         egui::Slider::new(&mut s.m, 1..=1_000_000)
-            // The range is the slider's, not a limit: a value set elsewhere (M exactly,
-            // a preset, `ris-lab export`) stays as it is.
+            // The range is the slider's, not a limit: a value typed in the box below, a
+            // preset or `ris-lab export` stays as it is. The slider shows no value box of its
+            // own (it would clamp what is typed into it to the slider's range).
             .clamping(egui::SliderClamping::Edits)
             .logarithmic(true)
+            .show_value(false)
             .text("M"),
     )
     .on_hover_text("Candidates drawn per output sample (logarithmic slider).");
-    ui.horizontal(|ui| {
-        ui.label("M exactly");
-        ui.add(egui::DragValue::new(&mut s.m).range(1..=super::settings::MAX_M))
-            .on_hover_text("Type an exact number of candidates (up to 10¹⁰).");
-        if ui.small_button("½").on_hover_text("Halve M.").clicked() {
-            s.halve_m();
-        }
-        if ui.small_button("×2").on_hover_text("Double M.").clicked() {
-            s.double_m();
-        }
-    });
+    let refused = ui
+        .horizontal(|ui| {
+            let refused = count_box(
+                ui,
+                "M =",
+                &mut s.m,
+                &limits::M,
+                "Candidates per output, up to 10¹⁰: 1000, 1e6, 10^6 or 1_000_000.",
+            );
+            if ui.small_button("½").on_hover_text("Halve M.").clicked() {
+                s.halve_m();
+            }
+            if ui.small_button("×2").on_hover_text("Double M.").clicked() {
+                s.double_m();
+            }
+            refused
+        })
+        .inner;
+    refusal(ui, refused);
     ui.add(
         egui::Slider::new(&mut s.n, 1_000..=100_000_000)
             .clamping(egui::SliderClamping::Edits)
             .logarithmic(true)
+            .show_value(false)
             .text("N"),
     )
     .on_hover_text("Output samples per run (refined progressively up to this many).");
+    let refused = ui
+        .horizontal(|ui| {
+            count_box(
+                ui,
+                "N =",
+                &mut s.n,
+                &limits::N,
+                "Output samples per run, up to 10¹²: 1000, 1e6, 10^6 or 1_000_000.",
+            )
+        })
+        .inner;
+    refusal(ui, refused);
+    // What `ris-lab sample -m M -n N` refuses is refused here, with its message.
+    refusal(
+        ui,
+        limits::candidates(s.m, s.n).err().map(|e| e.to_string()),
+    );
     ui.add(
         egui::Slider::new(&mut s.bins, 4..=crate::core::limits::BINS.max as usize)
             .clamping(egui::SliderClamping::Edits)

@@ -123,7 +123,9 @@ pub fn run(args: &IntegrateArgs) -> Result<()> {
         estimators
             .iter()
             .map(|&e| {
-                let _bar = progress::watch(&control, args.n, "outputs", e.to_string());
+                // Counted in candidates: M per output of RIS, one per plain sample.
+                let per_output = if e.resampling().is_some() { m } else { 1 };
+                let _bar = progress::watch_candidates(&control, per_output, args.n, e.to_string());
                 estimate(&ip, e, m, args.n, args.common.seed, &control)
             })
             .collect::<ris_lab::core::Result<Vec<_>>>()

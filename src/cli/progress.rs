@@ -1,6 +1,7 @@
 //! Progress on stderr for work that takes more than a moment: a bar (indicatif) that appears
 //! after a second, only when stderr is a terminal, fed from the control's count of outputs
-//! done, and cleared when the work ends.
+//! done (or, for a run of outputs of M candidates, of candidates drawn: the work), and
+//! cleared when the work ends.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -21,11 +22,35 @@ pub struct Watch {
 
 /// Starts following `control` (outputs done out of `total`, called `unit`) for `what`.
 pub fn watch(control: &Arc<Control>, total: u64, unit: &'static str, what: String) -> Watch {
+    follow(control, total, unit, what, Control::done)
+}
+
+/// Starts following a run of `n` outputs of `m` candidates each in candidates drawn
+/// ([`Control::candidates`]): one output of 4·10⁹ candidates moves the bar as it is drawn,
+/// and the time left is that of the work.
+pub fn watch_candidates(control: &Arc<Control>, m: u64, n: u64, what: String) -> Watch {
+    follow(
+        control,
+        m.saturating_mul(n),
+        "candidates",
+        what,
+        move |c: &Control| c.candidates(m),
+    )
+}
+
+/// A bar of `total` steps called `unit` following `position(control)`.
+fn follow(
+    control: &Arc<Control>,
+    total: u64,
+    unit: &'static str,
+    what: String,
+    position: impl Fn(&Control) -> u64 + Send + 'static,
+) -> Watch {
     let stop = Arc::new(AtomicBool::new(false));
     let thread = {
         let stop = stop.clone();
         let control = control.clone();
-        let start = control.done();
+        let start = position(&control);
         std::thread::Builder::new()
             .name("progress".into())
             .spawn(move || {
@@ -44,7 +69,7 @@ pub fn watch(control: &Arc<Control>, total: u64, unit: &'static str, what: Strin
                 }
                 bar.set_message(what);
                 while !stop.load(Ordering::Relaxed) {
-                    bar.set_position(control.done().saturating_sub(start).min(total));
+                    bar.set_position(position(&control).saturating_sub(start).min(total));
                     std::thread::sleep(Duration::from_millis(100));
                 }
                 bar.finish_and_clear();

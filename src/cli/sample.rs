@@ -77,10 +77,10 @@ pub fn run(args: &SampleArgs) -> Result<()> {
     }
     let control = super::control();
     let (result, exact, target, warnings) = with_threads(args.threads, || -> Result<_> {
-        let _bar = progress::watch(
+        let _bar = progress::watch_candidates(
             &control,
+            config.m,
             config.n,
-            "outputs",
             format!("sampling M = {}", config.m),
         );
         let result = sample(&problem, &config, &control, |_| {})?;

@@ -37,7 +37,8 @@ pub struct DistributionOutput {
     /// target promises more than the integrand delivers (for a scene point: the shadows).
     pub integrand: Option<Curve>,
     pub kde: Option<Kde>,
-    /// Total variation distance of the histogram and of the exact density to g/∫g.
+    /// Total variation distance of the histogram and of the exact density to g/∫g (None
+    /// when undefined: no non-null output yet, or ∫g unresolved).
     pub tv_histogram: Option<f64>,
     pub tv_exact: Option<f64>,
 }
@@ -137,8 +138,10 @@ pub(crate) fn run(
                     warnings: &Vec<Warning>| {
             let k = kde_opts.map(|o| kde(&r.fine, &r.moments, r.n_done, &o));
             let density = r.density();
+            // With every output a null sample there is no histogram to compare: undefined.
             let tv_histogram = target_bins
                 .as_ref()
+                .filter(|_| r.n_done > r.null_samples)
                 .map(|tb| total_variation(&density, tb, r.hist.width()));
             let mut all = warnings.clone();
             for w in r.warnings() {

@@ -113,6 +113,15 @@ pub enum Job {
 }
 
 impl Job {
+    /// The candidates per output and in all of a job whose work is one run of outputs
+    /// (a distribution: M and M·N), whose progress is then counted in candidates.
+    pub fn candidates(&self) -> Option<(u64, u64)> {
+        match self {
+            Job::Distribution { config, .. } => Some((config.m, config.m.saturating_mul(config.n))),
+            _ => None,
+        }
+    }
+
     /// A short name for the status bar.
     pub fn label(&self) -> &'static str {
         match self {

@@ -111,6 +111,16 @@ impl Worker {
         self.busy
     }
 
+    /// The candidates the running job has drawn so far, its outputs being of `m` candidates
+    /// each ([`Control::candidates`]: read live, also inside one huge output); None when no
+    /// job runs.
+    pub fn candidates(&self, m: u64) -> Option<u64> {
+        self.current
+            .as_ref()
+            .filter(|_| self.busy)
+            .map(|c| c.candidates(m))
+    }
+
     /// Results of the current generation received since the last poll (stale ones dropped).
     pub fn poll(&mut self) -> Vec<JobResult> {
         let mut out = Vec::new();

@@ -1,6 +1,6 @@
-//! `ris-lab bench --ui`: the app's latency from a change of M to its first and to its
-//! converged picture, the UI thread's frame time while the worker runs, and the explainer's
-//! cost on the UI thread.
+//! `ris-lab bench --ui`: the app's memory while a 6000-character expression is typed, its
+//! latency from a change of M to its first and to its converged picture, the UI thread's
+//! frame time while the worker runs, and the explainer's cost on the UI thread.
 
 use std::time::Instant;
 
@@ -40,6 +40,7 @@ pub(super) fn ui_bench() -> Result<()> {
         eprintln!("warning: this is a debug build; run `cargo run --release -- bench --ui`");
     }
     let control = super::super::control();
+    typing_memory(&control)?;
     let settings = Settings::default();
     let mut h = egui_kittest::Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
@@ -108,6 +109,90 @@ pub(super) fn ui_bench() -> Result<()> {
     );
     h.state_mut().worker_cancel();
     explainer_bench(&control)
+}
+
+/// Resident and peak resident memory of this process in MB (Linux: /proc/self/status), or
+/// None where it cannot be read.
+fn memory_mb() -> Option<(f64, f64)> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let field = |name: &str| -> Option<f64> {
+        let line = status.lines().find(|l| l.starts_with(name))?;
+        let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kb / 1024.0)
+    };
+    Some((field("VmRSS:")?, field("VmHWM:")?))
+}
+
+/// Characters of the expression [`typing_memory`] types (issue 26: 6000).
+const TYPED_CHARS: usize = 6000;
+
+/// Memory while a [`TYPED_CHARS`]-character expression is typed into the target box one
+/// key a frame (the app at 1280×800, each frame laid out and tessellated): resident memory
+/// before, its peak while typing (the kernel's high-water mark, reset first) and after the
+/// box is cleared again — for a valid `x+x+…+x` and for 3000 nested parentheses (refused
+/// at depth 64, but echoed while typed). Goal (issue 26): the peak under 300 MB.
+fn typing_memory(control: &Control) -> Result<()> {
+    use egui::accesskit::Role;
+    use egui_kittest::kittest::Queryable;
+    use ris_lab::app::RisLabApp;
+    use ris_lab::app::settings::Settings;
+    println!("memory while typing a {TYPED_CHARS}-character expression into g (one key a frame):");
+    let valid = format!("x{}", "+x".repeat((TYPED_CHARS - 1) / 2));
+    let nested = format!(
+        "{}{}",
+        "(".repeat(TYPED_CHARS / 2),
+        ")".repeat(TYPED_CHARS / 2)
+    );
+    for (name, text) in [("x+x+…+x", valid), ("3000 nested ( )", nested)] {
+        let settings = Settings::default();
+        let mut h = egui_kittest::Harness::builder()
+            .with_size(egui::vec2(1280.0, 800.0))
+            .with_pixels_per_point(1.0)
+            .build_eframe(move |cc| RisLabApp::with_settings(settings, &cc.egui_ctx));
+        h.step();
+        wait_or_cancel(&mut h, control, std::time::Duration::from_secs(60))?;
+        let label = "Target g(x) ≥ 0";
+        h.get_by_role_and_label(Role::TextInput, label)
+            .set_text_value_accesskit("");
+        h.get_by_role_and_label(Role::TextInput, label).focus();
+        frame(&mut h);
+        let before = memory_mb();
+        // Resets the peak (VmHWM) to the current resident size (Linux 4.0 and later).
+        let _ = std::fs::write("/proc/self/clear_refs", "5");
+        let t = Instant::now();
+        for c in text.chars() {
+            check_cancelled(control)?;
+            h.event(egui::Event::Text(c.to_string()));
+            frame(&mut h);
+        }
+        let typing = t.elapsed().as_secs_f64();
+        let peak = memory_mb();
+        let typed = h.state().settings.target.chars().count();
+        h.get_by_role_and_label(Role::TextInput, label)
+            .set_text_value_accesskit("cos(x)+sin(6*x)^4");
+        for _ in 0..10 {
+            frame(&mut h);
+        }
+        wait_or_cancel(&mut h, control, std::time::Duration::from_secs(60))?;
+        let after = memory_mb();
+        h.state_mut().worker_cancel();
+        match (before, peak, after) {
+            (Some(b), Some(p), Some(a)) => println!(
+                "  {name:<16} ({typed} characters typed) resident before {:.0} MB, peak while typing {:.0} MB ({}), after clearing {:.0} MB; {:.2} ms a key",
+                b.0,
+                p.1,
+                if p.1 < 300.0 {
+                    "under 300 MB: met"
+                } else {
+                    "over 300 MB: not met"
+                },
+                a.0,
+                typing / text.chars().count() as f64 * 1e3
+            ),
+            _ => println!("  {name:<16} memory cannot be read here (no /proc/self/status)"),
+        }
+    }
+    Ok(())
 }
 
 /// Waits for the app's worker for up to `timeout`, in slices, stopping it on Ctrl+C.
