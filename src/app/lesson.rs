@@ -61,15 +61,17 @@ pub fn header(ui: &mut Ui, s: &Settings, presets: &Presets, lesson: &Lesson) -> 
                 }
             } else {
                 ui.heading("Your own problem");
-                ui.label(
-                    RichText::new(format!(
+                // Expressions of thousands of characters: one line, cut at the edge.
+                super::style::elided_line(
+                    ui,
+                    &format!(
                         "g = {}, p = {}, on [{}, {}]",
                         s.target.trim(),
                         s.proposal.spec(),
                         s.domain_a.trim(),
                         s.domain_b.trim()
-                    ))
-                    .monospace(),
+                    ),
+                    true,
                 );
             }
         }

@@ -275,6 +275,48 @@ pub fn caption(ui: &mut Ui, text: impl Into<egui::WidgetText>) {
     }
 }
 
+/// Characters of one line of user text laid out at most: more than the widest window shows
+/// in one line, so that a 10⁴-character expression costs a frame no more than a short one.
+pub const LINE_CHARS: usize = 300;
+
+/// Characters of user text a tooltip shows at most (some thirty lines).
+pub const TOOLTIP_CHARS: usize = 2000;
+
+/// `text` cut after `max` characters, with `…` and the length when cut (None: it fits).
+fn cut(text: &str, max: usize) -> Option<String> {
+    let (at, _) = text.char_indices().nth(max)?;
+    Some(format!(
+        "{}… ({} characters)",
+        &text[..at],
+        text.chars().count()
+    ))
+}
+
+/// One line of user text (an expression, a problem written out): never wider than the room
+/// there is — cut with an ellipsis where it meets the edge — with the whole text on hover
+/// (up to [`TOOLTIP_CHARS`] characters). The one routine for echoing user text in a
+/// header or a message line; the command line's echoes use [`crate::core::expr::shorten`].
+pub fn elided_line(ui: &mut Ui, text: &str, monospace: bool) -> egui::Response {
+    let style = |t: String| {
+        let t = RichText::new(t);
+        if monospace { t.monospace() } else { t }
+    };
+    match cut(text, LINE_CHARS) {
+        // Short enough to lay out whole: egui elides it to the width, whole on hover.
+        None => ui.add(egui::Label::new(style(text.to_string())).truncate()),
+        Some(line) => ui
+            .add(
+                egui::Label::new(style(line))
+                    .truncate()
+                    .show_tooltip_when_elided(false),
+            )
+            .on_hover_ui(|ui| {
+                let whole = cut(text, TOOLTIP_CHARS).unwrap_or_else(|| text.to_string());
+                ui.add(egui::Label::new(style(whole)).wrap());
+            }),
+    }
+}
+
 /// Pieces of text (formulas, `name = value` pairs) that must not be broken inside: the row
 /// wraps between them.
 pub fn unbroken(ui: &mut Ui, pieces: &[String]) {

@@ -1444,3 +1444,214 @@ fn record_gif_writes_an_animation_of_the_explainer() {
         .unwrap();
     assert_eq!(frames.len(), 100, "one frame per draw");
 }
+
+/// A persisted state that leaked between launches: a merge bug switch, ReSTIR's temporal
+/// and visibility reuse, M and the theme.
+fn leaky_settings() -> Settings {
+    let mut s = settings("egsr2005-fig1", 20_000);
+    s.m = 321;
+    s.dark = true;
+    s.views.explainer.merge = true;
+    s.views.explainer.merge_bugs.count_unsupported = true;
+    s.views.explainer.merge_bugs.wsum_as_weight = true;
+    s.views.scene.reuse.temporal = Some(20.0);
+    s.views.scene.reuse.visibility = true;
+    s.views.scene.guided = true;
+    s
+}
+
+/// The bug switches never outlive a launch; `gui --preset NAME` starts from the preset's
+/// complete state, whatever was persisted, and keeps only the theme and such.
+#[test]
+fn a_clean_start_drops_bug_switches_and_gui_preset_ignores_persisted_options() {
+    use ris_lab::app::{STORAGE_KEY, load_settings};
+    let mut store = MemoryStorage::default();
+    eframe::set_value(&mut store, STORAGE_KEY, &leaky_settings());
+    // A plain launch restores the options, but never a bug switch.
+    let back = load_settings(Some(&store));
+    assert_eq!(back.m, 321);
+    assert!(back.views.explainer.merge);
+    assert_eq!(
+        back.views.explainer.merge_bugs,
+        Default::default(),
+        "a bug switch is never persisted"
+    );
+    // `gui --preset x2sinx`: the preset's complete state.
+    let mut h = logic_harness(back);
+    h.state_mut().start_on_preset("x2sinx").unwrap();
+    h.run_steps(2);
+    let presets = Presets::builtin().unwrap();
+    let x2sinx = presets.get("x2sinx").unwrap();
+    let s = &h.state().settings;
+    assert_eq!((s.preset.as_str(), s.m), ("x2sinx", x2sinx.m));
+    assert_eq!(s.spec(), x2sinx.spec);
+    assert_eq!(s.views.scene.reuse.temporal, None);
+    assert!(!s.views.scene.reuse.visibility && !s.views.scene.guided);
+    assert!(!s.views.explainer.merge);
+    assert!(s.dark, "the theme is kept");
+    assert_eq!(h.state().changed_options(), Vec::<String>::new());
+    assert!(h.query_all_by_label_contains("changed:").next().is_none());
+    assert!(h.state_mut().start_on_preset("no-such-preset").is_err());
+}
+
+/// Reset to defaults (Ctrl+R, and the toolbar's button) restores every option of the
+/// preset; the status bar says which options differ until then.
+#[test]
+fn reset_to_defaults_restores_every_option() {
+    let mut h = logic_harness(leaky_settings());
+    h.run_steps(2);
+    let changed = h.state().changed_options();
+    for name in [
+        "m",
+        "n",
+        "scene.reuse.temporal",
+        "explainer.merge_bugs.count_unsupported",
+    ] {
+        assert!(changed.iter().any(|c| c == name), "{name} in {changed:?}");
+    }
+    assert!(h.query_all_by_label_contains("changed: ").count() >= 1);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::R);
+    h.run_steps(2);
+    let clean = Settings::default().clean(None);
+    let s = &h.state().settings;
+    assert_eq!(s.changed_options(&clean), Vec::<String>::new());
+    assert_eq!((s.m, s.n), (clean.m, clean.n));
+    assert_eq!(s.views.explainer.merge_bugs, Default::default());
+    assert_eq!(s.views.scene.reuse, clean.views.scene.reuse);
+    assert!(s.dark, "the theme stays");
+    assert!(h.query_all_by_label_contains("changed: ").next().is_none());
+    // The button does the same.
+    h.state_mut().settings.m = 77;
+    h.run_steps(1);
+    h.get_by_role_and_label(Role::Button, "Reset to defaults")
+        .click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings.m, clean.m);
+}
+
+/// Each lesson step sets every option it relies on: what was changed before (ReSTIR's
+/// reuse, a bug switch, N) does not leak into the next step.
+#[test]
+fn every_lesson_step_starts_from_its_own_options() {
+    let mut h = logic_harness(leaky_settings());
+    h.run_steps(1);
+    let n = h.state().lesson.len();
+    for k in 0..n {
+        // Whatever the teacher touched on the step before …
+        {
+            let s = &mut h.state_mut().settings;
+            s.views.scene.reuse.temporal = Some(20.0);
+            s.views.scene.reuse.visibility = true;
+            s.views.explainer.merge_bugs.wsum_as_weight = true;
+            s.n = 123;
+        }
+        if k == 0 {
+            h.state_mut()
+                .navigate(ris_lab::app::lesson::LessonNav::Start);
+        } else {
+            h.key_press(egui::Key::PageDown);
+        }
+        h.run_steps(1);
+        let step = h.state().lesson.steps()[k].clone();
+        let s = &h.state().settings;
+        assert_eq!(s.lesson_step, Some(k));
+        // … the step starts from its preset's defaults and its own switches.
+        assert_eq!(s.views.scene.reuse.temporal, None, "step {k}");
+        assert!(!s.views.scene.reuse.visibility, "step {k}");
+        assert_eq!(s.views.explainer.merge_bugs, step.bugs, "step {k}");
+        assert_eq!(s.n, Settings::default().n, "step {k}");
+        assert_eq!(
+            h.state().changed_options(),
+            Vec::<String>::new(),
+            "step {k}"
+        );
+    }
+    h.state_mut().worker_cancel();
+}
+
+/// A long expression typed into the target box: the header shortens it to one line within
+/// the window (the whole text on hover), and the app keeps to the last valid problem.
+#[test]
+fn a_long_expression_keeps_the_header_within_the_window() {
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    h.run_steps(2);
+    let target = h.get_by_role_and_label(Role::TextInput, "Target g(x) ≥ 0");
+    target.focus();
+    h.run_steps(1);
+    // x+x+…+x, 4001 characters, typed 100 at a time.
+    let long = format!("x{}", "+x".repeat(2000));
+    h.get_by_role_and_label(Role::TextInput, "Target g(x) ≥ 0")
+        .set_text_value_accesskit("");
+    h.run_steps(1);
+    for piece in long.as_bytes().chunks(100) {
+        h.get_by_role_and_label(Role::TextInput, "Target g(x) ≥ 0")
+            .type_text(std::str::from_utf8(piece).unwrap());
+        h.step();
+    }
+    h.run_steps(2);
+    assert_eq!(h.state().settings.target, long);
+    let window = h.ctx.content_rect();
+    let header = h.get_by_label_contains("g = x+x+x");
+    let r = header.rect();
+    assert!(
+        r.left() >= window.left() && r.right() <= window.right() + 0.5,
+        "the header {r:?} leaves the window {window:?}"
+    );
+    assert!(r.height() < 40.0, "one line, not {}", r.height());
+    h.state_mut().worker_cancel();
+}
+
+/// What `ris-lab sample -m 1e10 -n 1e6` refuses, the app refuses at once with the same
+/// message next to the control, and starts no job; N = 10¹² is taken as typed, not clamped.
+#[test]
+fn the_app_refuses_what_the_command_line_refuses() {
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    settle(&mut h);
+    h.get_by_role_and_label(Role::TextInput, "N =")
+        .set_text_value_accesskit("1e6");
+    h.run_steps(2);
+    assert_eq!(h.state().settings.n, 1_000_000);
+    h.state_mut().worker_cancel();
+    let generation = h.state().generation();
+    h.get_by_role_and_label(Role::TextInput, "M =")
+        .set_text_value_accesskit("1e10");
+    h.run_steps(3);
+    assert_eq!(h.state().settings.m, 10_000_000_000);
+    let cli = ris_lab::core::limits::candidates(10_000_000_000, 1_000_000)
+        .unwrap_err()
+        .to_string();
+    assert!(h.query_all_by_label_contains(&cli).count() >= 1, "{cli}");
+    assert_eq!(h.state().generation(), generation, "no job starts");
+    assert_eq!(h.state().status.error.as_deref(), Some(cli.as_str()));
+    // A count beyond M's limit is refused under the box; the last valid M stays.
+    h.get_by_role_and_label(Role::TextInput, "M =")
+        .set_text_value_accesskit("1e11");
+    h.run_steps(2);
+    assert_eq!(h.state().settings.m, 10_000_000_000);
+    let refused = ris_lab::core::limits::M
+        .parse("1e11")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        h.query_all_by_label_contains(&refused).count() >= 1,
+        "{refused}"
+    );
+    // N = 10^12 with M = 8 is within the limits: taken as typed.
+    h.get_by_role_and_label(Role::TextInput, "M =")
+        .set_text_value_accesskit("8");
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::TextInput, "N =")
+        .set_text_value_accesskit("1e12");
+    h.run_steps(3);
+    assert_eq!(
+        (h.state().settings.m, h.state().settings.n),
+        (8, 1_000_000_000_000)
+    );
+    h.state_mut().worker_cancel();
+    // Figure 1's M list reads counts as the M box does.
+    h.state_mut().settings.view = ViewKind::Figure1;
+    h.state_mut().settings.views.figure.m_values = "1, 1e3, 1e10".into();
+    h.run_steps(2);
+    assert_eq!(h.state().status.error, None);
+    h.state_mut().worker_cancel();
+}

@@ -99,7 +99,7 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
     let r = ex.estimate();
     let mut pieces = vec![
         format!("Running estimate after {} draws: ", r.draws),
-        format!("{} ± {}", f4(r.mean), f4(r.std_error)),
+        running(&r),
     ];
     if let Some(v) = ex.exact() {
         pieces.push(format!(", exact ∫f = {}", f4(v)));
@@ -107,23 +107,49 @@ pub(super) fn draw_text(ui: &mut Ui, ex: &Explainer) {
     unbroken(ui, &pieces);
 }
 
+/// The running estimate as far as it is known: nothing before the first completed draw,
+/// no error bar before the second (one draw has no spread to measure).
+fn running(r: &crate::core::explainer::RunningEstimate) -> String {
+    match r.draws {
+        0 => "none yet (no draw completed)".into(),
+        1 => format!("{} (one draw: no error bar yet)", f4(r.mean)),
+        _ => format!("{} ± {}", f4(r.mean), f4(r.std_error)),
+    }
+}
+
 /// The draw in one line (a short window): the whole text on hover, or as the "numbers"
-/// choice when one plot is shown at a time.
+/// choice when one plot is shown at a time. A streamed draw still taking candidates shows
+/// its current pick, not the Y it will end with.
 pub(super) fn summary_line(ui: &mut Ui, ex: &Explainer) {
+    let r = ex.estimate();
     let text = match ex.last() {
         None => "No draw yet: press Next draw (the . key) or Play (Space).".to_string(),
+        Some(d) if d.method == Method::Streaming && !ex.is_committed() => {
+            let j = ex.revealed().max(1) - 1;
+            let pick = d
+                .steps
+                .get(j)
+                .and_then(|st| st.pick)
+                .map(|k| format!("X_{} = {}", k + 1, f4(d.candidates[k].x)))
+                .unwrap_or_else(|| "none yet".into());
+            format!(
+                "Draw {}: candidate {} of {}, current pick {pick}; running {}",
+                d.index + 1,
+                j + 1,
+                ex.m(),
+                running(&r)
+            )
+        }
         Some(d) => {
-            let r = ex.estimate();
             let y = d
                 .y()
                 .map(|y| format!("Y = {}", f4(y)))
                 .unwrap_or_else(|| "a null sample".into());
             format!(
-                "Draw {}: {y}, estimate {}; running {} ± {}",
+                "Draw {}: {y}, estimate {}; running {}",
                 d.index + 1,
                 f4(d.estimate),
-                f4(r.mean),
-                f4(r.std_error)
+                running(&r)
             )
         }
     };
