@@ -65,29 +65,29 @@ pub fn show(ui: &mut Ui, s: &Status, reproducible: bool) {
             changed_label(ui, &s.changed_options);
         }
     });
-    // Warnings and errors get rows of their own and wrap at the window's edge.
+    // Warnings and errors get rows of their own and wrap at the window's edge (two rows at
+    // most, one in a short window such as 1024×768 at zoom 2: the rest on hover, so that
+    // the plots keep their height).
+    let rows = if ui.ctx().content_rect().height() < SHORT_WINDOW {
+        1
+    } else {
+        2
+    };
     if !s.warnings.is_empty() {
-        ui.add(
-            egui::Label::new(
-                RichText::new(format!(
-                    "warning: {}",
-                    crate::core::warning::messages(&s.warnings).join("; ")
-                ))
-                .color(ui.visuals().warn_fg_color),
-            )
-            .wrap(),
-        )
-        .on_hover_text("Conditions that bias the result (e.g. p = 0 where f ≠ 0).");
+        let text = format!(
+            "warning: {}",
+            crate::core::warning::messages(&s.warnings).join("; ")
+        );
+        super::style::wrapped_rows(ui, &text, ui.visuals().warn_fg_color, rows);
     }
     if let Some(e) = &s.error {
-        ui.add(
-            egui::Label::new(
-                RichText::new(format!("error: {e}")).color(ui.visuals().error_fg_color),
-            )
-            .wrap(),
-        );
+        let text = format!("error: {e}");
+        super::style::wrapped_rows(ui, &text, ui.visuals().error_fg_color, rows);
     }
 }
+
+/// Below this window height (in points) a warning keeps to one row.
+const SHORT_WINDOW: f32 = 500.0;
 
 /// Options shown by name before the rest are counted.
 const CHANGED_SHOWN: usize = 3;

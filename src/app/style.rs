@@ -317,6 +317,32 @@ pub fn elided_line(ui: &mut Ui, text: &str, monospace: bool) -> egui::Response {
     }
 }
 
+/// A message (a warning, an error) wrapped to the width there is in at most `rows` rows, cut
+/// with an ellipsis beyond them, the whole message on hover: long warnings wrap instead of
+/// running off the window, and never take the plots' height.
+pub fn wrapped_rows(ui: &mut Ui, text: &str, color: Color32, rows: usize) -> egui::Response {
+    let shown = cut(text, LINE_CHARS * rows).unwrap_or_else(|| text.to_string());
+    let mut job = egui::text::LayoutJob::simple(
+        shown,
+        egui::TextStyle::Body.resolve(ui.style()),
+        color,
+        ui.available_width(),
+    );
+    job.wrap.max_rows = rows;
+    job.wrap.overflow_character = Some('…');
+    let galley = ui.fonts_mut(|f| f.layout_job(job));
+    let elided = galley.elided || text.chars().count() > LINE_CHARS * rows;
+    let r = ui.add(egui::Label::new(galley));
+    if elided {
+        r.on_hover_ui(|ui| {
+            let whole = cut(text, TOOLTIP_CHARS).unwrap_or_else(|| text.to_string());
+            ui.add(egui::Label::new(whole).wrap());
+        })
+    } else {
+        r
+    }
+}
+
 /// Pieces of text (formulas, `name = value` pairs) that must not be broken inside: the row
 /// wraps between them.
 pub fn unbroken(ui: &mut Ui, pieces: &[String]) {
