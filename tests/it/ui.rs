@@ -1655,3 +1655,61 @@ fn the_app_refuses_what_the_command_line_refuses() {
     assert_eq!(h.state().status.error, None);
     h.state_mut().worker_cancel();
 }
+
+/// The explainer's summary says only what is known: no error bar after one draw (one draw
+/// has no spread), an error bar from the second on.
+#[test]
+fn the_running_estimate_has_no_error_bar_before_two_draws() {
+    let mut h = logic_harness(explainer_settings("egsr2005-fig1", 8));
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, "Next draw").click();
+    h.run_steps(2);
+    assert!(h.query_all_by_label_contains("no error bar yet").count() >= 1);
+    assert!(h.query_all_by_label_contains("±").next().is_none());
+    h.get_by_role_and_label(Role::Button, "Next draw").click();
+    h.run_steps(2);
+    assert!(h.query_all_by_label_contains("±").count() >= 1);
+    assert!(
+        h.query_all_by_label_contains("no error bar yet")
+            .next()
+            .is_none()
+    );
+}
+
+/// With every output a null sample (p draws only where g = 0) the histogram's distance to
+/// g/∫g is undefined: shown as —, never as 0.0000.
+#[test]
+fn total_variation_of_only_null_samples_is_undefined() {
+    let mut s = settings("egsr2005-fig1", 5_000);
+    s.target = "max(x-0.5, 0)".into();
+    s.domain_a = "0".into();
+    s.domain_b = "1".into();
+    s.exact = None;
+    s.proposal = ris_lab::app::settings::ProposalSettings::from_spec("uniform:0,0.4");
+    let mut h = logic_harness(s);
+    settle(&mut h);
+    let d = h.state().views.distribution.result.as_ref().unwrap();
+    assert_eq!(d.sample.null_samples, d.sample.n_done);
+    assert_eq!(d.tv_histogram, None);
+    assert!(
+        h.query_all_by_label_contains("TV(histogram, g/∫g) = —")
+            .count()
+            >= 1
+    );
+}
+
+/// The shortcuts overlay lists the app's views by their keys, not "1 … 9".
+#[test]
+fn the_shortcuts_overlay_lists_the_real_views() {
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    h.run_steps(1);
+    h.key_press(egui::Key::F1);
+    h.run_steps(1);
+    for v in ViewKind::ALL {
+        let row = format!("the {} view", v.title());
+        assert!(h.query_all_by_label(&row).count() >= 1, "{row}");
+    }
+    assert!(h.query_all_by_label_contains("1 ... 9").next().is_none());
+    assert!(h.query_all_by_label_contains("reset to defaults").count() >= 1);
+    h.state_mut().worker_cancel();
+}
