@@ -116,9 +116,17 @@ impl RisLabApp {
     }
 
     /// The options that differ from [`RisLabApp::reference_settings`] (the status bar
-    /// shows them).
+    /// shows them; found again only when the settings changed).
     pub fn changed_options(&self) -> Vec<String> {
-        self.settings.changed_options(&self.reference_settings())
+        let mut cache = self.changed.borrow_mut();
+        if let Some((s, changed)) = cache.as_ref()
+            && *s == self.settings
+        {
+            return changed.clone();
+        }
+        let changed = self.settings.changed_options(&self.reference_settings());
+        *cache = Some((self.settings.clone(), changed.clone()));
+        changed
     }
 
     /// Everything back to the current preset's defaults (the lesson step's, in a lesson);

@@ -120,6 +120,9 @@ pub struct RisLabApp {
     typing: bool,
     /// The typed problem waiting to be built, and since when its text is unchanged.
     pending: Option<(ProblemKey, Instant)>,
+    /// The settings the changed options were last found for, and those options (found
+    /// again only when the settings change).
+    changed: std::cell::RefCell<Option<(Settings, Vec<String>)>>,
 }
 
 /// How long a problem's text must rest while it is typed before it is built: typing a
@@ -172,6 +175,7 @@ impl RisLabApp {
             applied_fullscreen: None,
             typing: false,
             pending: None,
+            changed: Default::default(),
         }
     }
 

@@ -188,8 +188,23 @@ pub struct Settings {
 }
 
 impl Default for Settings {
+    /// Every option at its default, on the preset `egsr2005-fig1`.
     fn default() -> Self {
-        let mut s = Settings {
+        let mut s = Settings::unloaded();
+        if let Ok(presets) = crate::core::Presets::builtin()
+            && let Ok(p) = presets.get("egsr2005-fig1")
+        {
+            s.apply_preset(p);
+        }
+        s
+    }
+}
+
+impl Settings {
+    /// Every option at its default, before a preset is loaded (no preset file is read:
+    /// [`Settings::clean`] runs at every change of the settings).
+    fn unloaded() -> Settings {
+        Settings {
             preset: String::new(),
             target: "cos(x)+sin(6*x)^4".into(),
             integrand: String::new(),
@@ -212,17 +227,9 @@ impl Default for Settings {
             export_dir: ".".into(),
             user_presets: Vec::new(),
             reproducible_display: false,
-        };
-        if let Ok(presets) = crate::core::Presets::builtin()
-            && let Ok(p) = presets.get("egsr2005-fig1")
-        {
-            s.apply_preset(p);
         }
-        s
     }
-}
 
-impl Settings {
     /// Whether the parameter panel is shown: outside presentation mode unless collapsed (H),
     /// in presentation mode only when H brought it back.
     pub fn panel_visible(&self) -> bool {
@@ -247,6 +254,10 @@ impl Settings {
     /// presentation mode and zoom, the panel, the view shown, where files go and their own
     /// presets. `gui --preset`, "Reset to defaults" and every lesson step start from it.
     pub fn clean(&self, preset: Option<&Preset>) -> Settings {
+        let base = match preset {
+            Some(_) => Settings::unloaded(),
+            None => Settings::default(),
+        };
         let mut s = Settings {
             view: self.view,
             dark: self.dark,
@@ -256,7 +267,7 @@ impl Settings {
             export_dir: self.export_dir.clone(),
             user_presets: self.user_presets.clone(),
             reproducible_display: self.reproducible_display,
-            ..Settings::default()
+            ..base
         };
         if let Some(p) = preset {
             s.apply_preset(p);
