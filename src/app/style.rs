@@ -275,6 +275,74 @@ pub fn caption(ui: &mut Ui, text: impl Into<egui::WidgetText>) {
     }
 }
 
+/// Characters of one line of user text laid out at most: more than the widest window shows
+/// in one line, so that a 10⁴-character expression costs a frame no more than a short one.
+pub const LINE_CHARS: usize = 300;
+
+/// Characters of user text a tooltip shows at most (some thirty lines).
+pub const TOOLTIP_CHARS: usize = 2000;
+
+/// `text` cut after `max` characters, with `…` and the length when cut (None: it fits).
+fn cut(text: &str, max: usize) -> Option<String> {
+    let (at, _) = text.char_indices().nth(max)?;
+    Some(format!(
+        "{}… ({} characters)",
+        &text[..at],
+        text.chars().count()
+    ))
+}
+
+/// One line of user text (an expression, a problem written out): never wider than the room
+/// there is — cut with an ellipsis where it meets the edge — with the whole text on hover
+/// (up to [`TOOLTIP_CHARS`] characters). The one routine for echoing user text in a
+/// header or a message line; the command line's echoes use [`crate::core::expr::shorten`].
+pub fn elided_line(ui: &mut Ui, text: &str, monospace: bool) -> egui::Response {
+    let style = |t: String| {
+        let t = RichText::new(t);
+        if monospace { t.monospace() } else { t }
+    };
+    match cut(text, LINE_CHARS) {
+        // Short enough to lay out whole: egui elides it to the width, whole on hover.
+        None => ui.add(egui::Label::new(style(text.to_string())).truncate()),
+        Some(line) => ui
+            .add(
+                egui::Label::new(style(line))
+                    .truncate()
+                    .show_tooltip_when_elided(false),
+            )
+            .on_hover_ui(|ui| {
+                let whole = cut(text, TOOLTIP_CHARS).unwrap_or_else(|| text.to_string());
+                ui.add(egui::Label::new(style(whole)).wrap());
+            }),
+    }
+}
+
+/// A message (a warning, an error) wrapped to the width there is in at most `rows` rows, cut
+/// with an ellipsis beyond them, the whole message on hover: long warnings wrap instead of
+/// running off the window, and never take the plots' height.
+pub fn wrapped_rows(ui: &mut Ui, text: &str, color: Color32, rows: usize) -> egui::Response {
+    let shown = cut(text, LINE_CHARS * rows).unwrap_or_else(|| text.to_string());
+    let mut job = egui::text::LayoutJob::simple(
+        shown,
+        egui::TextStyle::Body.resolve(ui.style()),
+        color,
+        ui.available_width(),
+    );
+    job.wrap.max_rows = rows;
+    job.wrap.overflow_character = Some('…');
+    let galley = ui.fonts_mut(|f| f.layout_job(job));
+    let elided = galley.elided || text.chars().count() > LINE_CHARS * rows;
+    let r = ui.add(egui::Label::new(galley));
+    if elided {
+        r.on_hover_ui(|ui| {
+            let whole = cut(text, TOOLTIP_CHARS).unwrap_or_else(|| text.to_string());
+            ui.add(egui::Label::new(whole).wrap());
+        })
+    } else {
+        r
+    }
+}
+
 /// Pieces of text (formulas, `name = value` pairs) that must not be broken inside: the row
 /// wraps between them.
 pub fn unbroken(ui: &mut Ui, pieces: &[String]) {

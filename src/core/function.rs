@@ -7,8 +7,8 @@ use super::domain::Domain;
 use super::error::{CoreError, Result};
 pub use super::expr::tape::Scratch as EvalScratch;
 use super::expr::{Expr, check_length};
-use super::text::shorten;
 use super::simd::{self, math};
+use super::text::shorten;
 
 /// A built-in function: a name, the expression it equals, and its compiled Rust form (a
 /// point at a time, and a block at a time on the widest vector units: the same values).
