@@ -139,6 +139,9 @@ pub enum Animation {
     /// The explainer playing: `frames` frames, the first after `step` draws, each further
     /// one `step` draws later, the last at `draws` draws.
     Draws { frames: u64, step: u64, draws: u64 },
+    /// The scene view in Play mode: its frames 0, 1, … `frames` − 1, one after the other
+    /// (each method's reuse carried from frame to frame, as when it plays).
+    SceneFrames(u64),
 }
 
 impl Animation {
@@ -158,6 +161,7 @@ impl Animation {
         match self {
             Animation::M(ms) => ms.len() as u64,
             Animation::Draws { frames, .. } => *frames,
+            Animation::SceneFrames(frames) => *frames,
         }
     }
 
@@ -175,6 +179,7 @@ impl Animation {
             Animation::Draws { step, draws, .. } => {
                 s.views.explainer.start_draws = (*step).min(*draws);
             }
+            Animation::SceneFrames(_) => s.views.scene.play.on = true,
         }
     }
 }
@@ -209,28 +214,7 @@ pub fn export_gif(
         let delay = u16::try_from(delay_ms.div_ceil(10)).unwrap_or(u16::MAX);
         let mut previous: Option<image::RgbaImage> = None;
         for k in 0..frames {
-            if k > 0 {
-                match animation {
-                    Animation::Draws { step, draws, .. } => {
-                        let done = (*step * k as u64).min(*draws);
-                        let next = (*step * (k as u64 + 1)).min(*draws);
-                        let merge = r.h.state().settings.views.explainer.merge;
-                        let view = &mut r.h.state_mut().views.explainer;
-                        if merge {
-                            view.merge.advance(next - done)
-                        } else {
-                            view.state.advance(next - done)
-                        }
-                        .map_err(HeadlessError::Job)?;
-                    }
-                    Animation::M(_) => {
-                        let mut s = r.h.state().settings.clone();
-                        animation.apply(k, &mut s);
-                        r.h.state_mut().settings = s;
-                    }
-                }
-            }
-            let image = r.frame(started)?;
+            let image = r.animation_frame(animation, k, started)?;
             // Only the rectangle that changed since the previous frame is stored (the rest
             // is kept), which makes a playing explainer several times smaller.
             let (x0, y0, x1, y1) = match &previous {
@@ -339,6 +323,42 @@ impl<'c> Recorder<'c> {
         })
     }
 
+    /// Frame `k` of `animation` (the first as the settings give it): advances the view from
+    /// frame k − 1 and renders the picture.
+    fn animation_frame(
+        &mut self,
+        animation: &Animation,
+        k: usize,
+        started: std::time::Instant,
+    ) -> Result<image::RgbaImage, HeadlessError> {
+        match animation {
+            Animation::Draws { step, draws, .. } if k > 0 => {
+                let done = (*step * k as u64).min(*draws);
+                let next = (*step * (k as u64 + 1)).min(*draws);
+                let merge = self.h.state().settings.views.explainer.merge;
+                let view = &mut self.h.state_mut().views.explainer;
+                if merge {
+                    view.merge.advance(next - done)
+                } else {
+                    view.state.advance(next - done)
+                }
+                .map_err(HeadlessError::Job)?;
+            }
+            Animation::M(_) if k > 0 => {
+                let mut s = self.h.state().settings.clone();
+                animation.apply(k, &mut s);
+                self.h.state_mut().settings = s;
+            }
+            Animation::SceneFrames(_) => {
+                // The view is paused: it shows the frames asked for here, one by one.
+                self.h.state_mut().views.scene.player.seek(k as u64);
+                return self.scene_frame(k as u64, started);
+            }
+            _ => {}
+        }
+        self.frame(started)
+    }
+
     /// Waits for the current job, lets the plots settle and renders one picture.
     fn frame(&mut self, started: std::time::Instant) -> Result<image::RgbaImage, HeadlessError> {
         let control = self.control;
@@ -371,6 +391,49 @@ impl<'c> Recorder<'c> {
         if let Some(e) = h.state().shown_status().error {
             return Err(HeadlessError::Job(e));
         }
+        self.picture()
+    }
+
+    /// Waits until the scene view in Play mode shows frame `t` (asked for by the caller),
+    /// then renders one picture.
+    fn scene_frame(
+        &mut self,
+        t: u64,
+        started: std::time::Instant,
+    ) -> Result<image::RgbaImage, HeadlessError> {
+        loop {
+            if self.control.is_cancelled() {
+                self.h.state_mut().worker_cancel();
+                return Err(HeadlessError::Cancelled);
+            }
+            if started.elapsed() > self.timeout {
+                return Err(HeadlessError::Timeout(self.timeout.as_secs_f64()));
+            }
+            // Each step takes what the play job sent.
+            self.h.step();
+            if let Some(e) = self.h.state().shown_status().error {
+                return Err(HeadlessError::Job(e));
+            }
+            let player = &self.h.state().views.scene.player;
+            if !player.waiting() && player.shown() == Some(t) {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        self.picture()
+    }
+
+    /// Lets the plots settle and renders one picture of the size asked for.
+    fn picture(&mut self) -> Result<image::RgbaImage, HeadlessError> {
+        let control = self.control;
+        let cancelled = || {
+            if control.is_cancelled() {
+                Err(HeadlessError::Cancelled)
+            } else {
+                Ok(())
+            }
+        };
+        let h = &mut self.h;
         // A few frames for plots to settle their bounds and layout.
         h.run_steps(4);
         cancelled()?;

@@ -20,6 +20,7 @@ pub mod integrate;
 pub mod lesson;
 pub mod native;
 pub mod scene;
+pub mod scene_play;
 pub mod settings;
 pub mod shortcuts;
 pub mod side_panel;
@@ -296,7 +297,7 @@ impl RisLabApp {
                 }
             }
             Output::Error(e) => {
-                if matches!(job, Job::Scene { .. }) {
+                if matches!(job, Job::Scene { .. } | Job::ScenePlay { .. }) {
                     self.scene = Some(Err(e.clone()));
                 }
                 if matches!(self.problem.key, Some(ProblemKey::Point(..)))

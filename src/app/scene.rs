@@ -3,7 +3,8 @@
 //! reference (as curves
 //! and as colour strips), their signed errors averaged over independent runs (bias strips),
 //! their errors against time, and the numbers. Clicking the receiver
-//! opens that point's 1-D resampling problem in the distribution view.
+//! opens that point's 1-D resampling problem in the distribution view. In Play mode
+//! ([`super::scene_play`]) a moving scene is rendered frame by frame instead.
 
 use std::sync::Arc;
 
@@ -14,13 +15,16 @@ use super::style::{self, LegendEntry, OCCLUDER, Swatch};
 use serde::{Deserialize, Serialize};
 
 use super::integrate::log_label;
+use super::scene_play::{self, PlayAction, PlaySettings, Player};
 use super::settings::Settings;
+use super::shortcuts::Command;
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::limits;
 use crate::core::scene::{
     Goal, GuideSettings, MethodSettings, Mis, Reuse, Scene, SceneMethod, Scored, Spatial,
+    TemporalMis,
 };
-use crate::worker::{Job, Output, SceneOutput, SceneSource};
+use crate::worker::{Job, Output, PlayFrame, SceneOutput, SceneSource};
 
 /// Colour of each method's curves: the app's one palette.
 pub fn method_color(m: SceneMethod) -> Color32 {
@@ -55,6 +59,8 @@ pub struct SceneSettings {
     pub reuse: Reuse,
     /// Independent renderings of every method; their signed errors are averaged (the bias).
     pub runs: u64,
+    /// Play mode: frame by frame.
+    pub play: PlaySettings,
 }
 
 impl Default for SceneSettings {
@@ -72,6 +78,7 @@ impl Default for SceneSettings {
             restir: true,
             reuse: Reuse::default(),
             runs: 1,
+            play: PlaySettings::default(),
         }
     }
 }
@@ -84,6 +91,35 @@ pub struct SceneView {
     /// The scene of the last job (or why it could not be loaded).
     pub scene: Option<Arc<Scene>>,
     pub floor: Option<egui_plot::PlotTransform>,
+    /// Play mode's frames.
+    pub player: Player,
+}
+
+impl SceneSettings {
+    /// The methods rendered.
+    fn methods(&self) -> Vec<SceneMethod> {
+        SceneMethod::ALL
+            .into_iter()
+            .filter(|m| match m {
+                SceneMethod::Is | SceneMethod::Ris | SceneMethod::StreamingRis => true,
+                SceneMethod::Guided => self.guided,
+                SceneMethod::Restir => self.restir,
+            })
+            .collect()
+    }
+
+    /// What the methods read (in Play mode, its own reuse).
+    fn method_settings(&self) -> MethodSettings {
+        MethodSettings {
+            m: Some(limits::M.clamp(self.m)),
+            guide: self.guide,
+            reuse: if self.play.on {
+                self.play.reuse
+            } else {
+                self.reuse
+            },
+        }
+    }
 }
 
 impl View for SceneView {
@@ -97,25 +133,26 @@ impl View for SceneView {
         s: &Settings,
         _ctx: &ViewCtx,
     ) -> Result<Option<Job>, String> {
-        let methods = SceneMethod::ALL
-            .into_iter()
-            .filter(|m| match m {
-                SceneMethod::Is | SceneMethod::Ris | SceneMethod::StreamingRis => true,
-                SceneMethod::Guided => own.guided,
-                SceneMethod::Restir => own.restir,
-            })
-            .collect();
+        let scene = SceneSource::Named(own.scene.trim().to_string());
+        let pixels = limits::PIXELS.clamp(own.pixels as u64) as usize;
+        if own.play.on {
+            return Ok(Some(Job::ScenePlay {
+                scene,
+                methods: own.methods(),
+                settings: own.method_settings(),
+                pixels,
+                seed: s.seed,
+                spp_per_frame: limits::SPP.clamp(own.play.spp_per_frame),
+                clock: self.player.clock.clone(),
+            }));
+        }
         Ok(Some(Job::Scene {
-            scene: SceneSource::Named(own.scene.trim().to_string()),
-            methods,
-            settings: MethodSettings {
-                m: Some(limits::M.clamp(own.m)),
-                guide: own.guide,
-                reuse: own.reuse,
-            },
+            scene,
+            methods: own.methods(),
+            settings: own.method_settings(),
             runs: limits::RUNS.clamp(own.runs).min(MAX_APP_RUNS),
             spp: limits::SPP.clamp(own.spp),
-            pixels: limits::PIXELS.clamp(own.pixels as u64) as usize,
+            pixels,
             seed: s.seed,
             equal_time: own.equal_time.then_some(limits::SECONDS.clamp(own.seconds)),
         }))
@@ -125,8 +162,28 @@ impl View for SceneView {
         match output {
             Output::Scene(sc) => self.scene = Some(sc),
             Output::Render(o) => self.result = Some(o),
+            Output::Frame(f) => self.player.receive(f),
             _ => {}
         }
+    }
+
+    fn update(&mut self, own: &SceneSettings, _s: &Settings, _ctx: &ViewCtx) -> bool {
+        if own.play.on {
+            self.player.start();
+        }
+        false
+    }
+
+    fn command(&mut self, cmd: Command, own: &mut SceneSettings, _s: &mut Settings) -> bool {
+        if !own.play.on {
+            return false;
+        }
+        match cmd {
+            Command::PlayPause => play_action(&mut self.player, own, PlayAction::TogglePlay),
+            Command::NextDraw => play_action(&mut self.player, own, PlayAction::Step),
+            _ => return false,
+        }
+        true
     }
 
     fn show(
@@ -136,7 +193,13 @@ impl View for SceneView {
         s: &Settings,
         _ctx: &ViewCtx,
     ) -> ViewResponse {
-        let r = show(ui, own, s.reproducible_display, self.result.as_deref());
+        let r = show(
+            ui,
+            own,
+            s.reproducible_display,
+            self.result.as_deref(),
+            &mut self.player,
+        );
         self.floor = r.floor;
         ViewResponse {
             plot_rect: r.rect,
@@ -145,6 +208,10 @@ impl View for SceneView {
     }
 
     fn csv(&self, own: &SceneSettings, s: &Settings) -> Option<String> {
+        if own.play.on {
+            // Play mode has no table of its own to save.
+            return None;
+        }
         let o = self.result.as_deref()?;
         let runs: Vec<_> = o.runs.iter().map(|r| &r.scored).collect();
         let warnings = Scored::warnings(&o.reference, runs.iter().copied());
@@ -200,9 +267,38 @@ fn power_color(power: f64, lo: f64, hi: f64) -> Color32 {
     Color32::from_rgb(lerp(150.0, 255.0), lerp(40.0, 220.0), lerp(30.0, 40.0))
 }
 
-/// Options above the plots.
-fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
+/// Carries out a Play mode action.
+fn play_action(player: &mut Player, own: &mut SceneSettings, a: PlayAction) {
+    match a {
+        PlayAction::TogglePlay => {
+            if player.playing {
+                player.pause()
+            } else {
+                player.play()
+            }
+        }
+        PlayAction::Step => player.step(),
+        PlayAction::Seek(t) => player.seek(t),
+        PlayAction::Stop => {
+            player.pause();
+            own.play.on = false;
+        }
+    }
+}
+
+/// Options above the plots; returns whether Play was pressed.
+fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) -> bool {
+    let mut play = false;
     ui.horizontal_wrapped(|ui| {
+        if !sc.play.on {
+            play = ui
+                .button("Play frames")
+                .on_hover_text(
+                    "Play mode: render the moving scene frame by frame, each frame from its own \
+                     samples (and the reservoirs carried over), against its exact reference.",
+                )
+                .clicked();
+        }
         ui.label("scene");
         egui::ComboBox::from_id_salt("scene name")
             .selected_text(sc.scene.clone())
@@ -237,6 +333,9 @@ fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
                 .text("scene M"),
         )
         .on_hover_text("Candidates per sample for RIS (one shadow test per sample either way).");
+        if sc.play.on {
+            return;
+        }
         ui.radio_value(&mut sc.equal_time, true, "equal time")
             .on_hover_text("Every method renders for the same time.");
         ui.radio_value(&mut sc.equal_time, false, "equal samples")
@@ -260,6 +359,7 @@ fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) {
         }
     });
     reuse_ui(ui, sc);
+    play
 }
 
 /// ReSTIR's reuse controls.
@@ -279,15 +379,17 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
             .on_hover_text(tip);
     }
     ui.horizontal_wrapped(|ui| {
-        number(
-            ui,
-            "runs",
-            &mut sc.runs,
-            1..=MAX_APP_RUNS,
-            "Independent renderings of every method (sharing its time). The error strips show \
-             their signed error averaged: noise shrinks with more runs, bias stays.",
-        );
-        ui.separator();
+        if !sc.play.on {
+            number(
+                ui,
+                "runs",
+                &mut sc.runs,
+                1..=MAX_APP_RUNS,
+                "Independent renderings of every method (sharing its time). The error strips \
+                 show their signed error averaged: noise shrinks with more runs, bias stays.",
+            );
+            ui.separator();
+        }
         ui.checkbox(&mut sc.guided, "guided").on_hover_text(
             "Also render with guided sampling: candidates from a proposal learned from the \
                  rendering's own shadow rays, no reservoir reused.",
@@ -295,14 +397,18 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
         ui.checkbox(&mut sc.restir, "ReSTIR")
             .on_hover_text("Also render with reservoir reuse across pixels and frames.");
     });
-    if sc.guided || (sc.restir && sc.reuse.guide) {
+    let r = if sc.play.on {
+        &mut sc.play.reuse
+    } else {
+        &mut sc.reuse
+    };
+    if sc.guided || (sc.restir && r.guide) {
         guide_ui(ui, &mut sc.guide);
     }
     if !sc.restir {
         return;
     }
     ui.horizontal_wrapped(|ui| {
-        let r = &mut sc.reuse;
         let mut spatial = r.spatial.unwrap_or(Spatial {
             k: 0,
             radius: 8,
@@ -345,6 +451,24 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
                 "The previous reservoir counts for at most this many times M.",
             );
             r.temporal = Some(cap);
+            egui::ComboBox::from_label("temporal MIS")
+                .selected_text(r.temporal_mis.name())
+                .show_ui(ui, |ui| {
+                    for m in TemporalMis::ALL {
+                        let tip = match m {
+                            TemporalMis::Prior => {
+                                "the previous frame's target in the weights: unbiased"
+                            }
+                            TemporalMis::Current => {
+                                "the current target only: cheaper, biased where the lighting \
+                                 changes"
+                            }
+                            TemporalMis::Uniform => "c/Σc: the cheapest, biased",
+                        };
+                        ui.selectable_value(&mut r.temporal_mis, m, m.name())
+                            .on_hover_text(tip);
+                    }
+                });
         } else {
             r.temporal = None;
         }
@@ -398,34 +522,145 @@ fn guide_ui(ui: &mut Ui, g: &mut GuideSettings) {
     });
 }
 
+/// What the view shows: the accumulated rendering, or Play mode's frame.
+#[derive(Clone, Copy)]
+enum Shown<'a> {
+    Still(&'a SceneOutput),
+    Frame(&'a PlayFrame, &'a Player),
+}
+
+/// The receiver as the view draws it: the reference, each method's image and signed error.
+struct Picture<'a> {
+    scene: &'a Scene,
+    reference: &'a [f64],
+    /// (method, M, radiance of each pixel).
+    images: Vec<(SceneMethod, u64, &'a [f64])>,
+    /// (method, signed error of each pixel).
+    errors: Vec<(SceneMethod, &'a [f64])>,
+    /// What the signed errors are.
+    errors_are: String,
+}
+
+impl<'a> Shown<'a> {
+    /// The scene drawn (in Play mode, the frame's).
+    fn scene(self) -> &'a Scene {
+        match self {
+            Shown::Still(o) => &o.scene,
+            Shown::Frame(f, _) => &f.scene,
+        }
+    }
+
+    fn picture(self) -> Picture<'a> {
+        match self {
+            Shown::Still(o) => {
+                let runs = o.runs.first().map_or(1, |r| r.scored.runs);
+                Picture {
+                    scene: &o.scene,
+                    reference: &o.reference,
+                    images: o
+                        .runs
+                        .iter()
+                        .map(|r| {
+                            let img = &r.scored.image;
+                            (img.method, img.m, img.radiance.as_slice())
+                        })
+                        .collect(),
+                    errors: o
+                        .runs
+                        .iter()
+                        .map(|r| (r.scored.image.method, r.signed_error.as_slice()))
+                        .collect(),
+                    errors_are: format!(
+                        "signed error (image − exact) averaged over {runs} run{}",
+                        if runs == 1 { "" } else { "s" }
+                    ),
+                }
+            }
+            Shown::Frame(f, _) => Picture {
+                scene: &f.scene,
+                reference: &f.reference,
+                images: f
+                    .methods
+                    .iter()
+                    .map(|m| (m.method, m.m, m.image.radiance.as_slice()))
+                    .collect(),
+                errors: f
+                    .methods
+                    .iter()
+                    .map(|m| (m.method, m.signed_error.as_slice()))
+                    .collect(),
+                errors_are: format!("signed error (image − exact) of frame {}", f.frame()),
+            },
+        }
+    }
+}
+
 /// Draws the view; returns the plots' screen rectangle and what the user did.
 fn show(
     ui: &mut Ui,
     s: &mut SceneSettings,
     reproducible: bool,
-    out: Option<&SceneOutput>,
+    result: Option<&SceneOutput>,
+    player: &mut Player,
 ) -> SceneResponse {
     let compact = style::compact(ui);
-    if compact && out.is_some() {
-        // Short of room: the options fold away, and the table, the plots and the strips
-        // are shown one at a time.
-        ui.collapsing(format!("scene {}, M = {}", s.scene, s.m), |ui| {
-            options_ui(ui, s)
-        });
-    } else {
-        options_ui(ui, s);
-    }
-    let Some(o) = out else {
-        ui.label("Rendering…");
-        return SceneResponse::default();
-    };
-    let mut action = None;
     let timed = !reproducible;
+    let mut play = None;
+    let response = {
+        let p: &Player = player;
+        let shown = if s.play.on {
+            p.frame.as_deref().map(|f| Shown::Frame(f, p))
+        } else {
+            result.map(Shown::Still)
+        };
+        let started = if compact && shown.is_some() {
+            // Short of room: the options fold away, and the table, the plots and the strips
+            // are shown one at a time.
+            ui.collapsing(format!("scene {}, M = {}", s.scene, s.m), |ui| {
+                options_ui(ui, s)
+            })
+            .body_returned
+            .unwrap_or(false)
+        } else {
+            options_ui(ui, s)
+        };
+        if started {
+            s.play.on = true;
+            play = Some(PlayAction::TogglePlay);
+        } else if s.play.on {
+            let scene = shown.map(Shown::scene);
+            play = scene_play::controls(ui, &mut s.play, p, scene, timed);
+        }
+        match shown {
+            Some(v) => show_parts(ui, s, v, timed, compact),
+            None => {
+                ui.label("Rendering…");
+                SceneResponse::default()
+            }
+        }
+    };
+    if let Some(a) = play {
+        play_action(player, s, a);
+    }
+    response
+}
+
+/// The table, the plots and the strips of what is shown.
+fn show_parts(
+    ui: &mut Ui,
+    s: &SceneSettings,
+    v: Shown,
+    timed: bool,
+    compact: bool,
+) -> SceneResponse {
+    let picture = v.picture();
+    let methods = picture.images.len();
+    let mut action = None;
     // The table (a header, a row per method and a two-line caption), the plots and a few
     // strip rows: when they do not fit (a short window or a projector's zoom), the table,
     // the plots and the strips are shown one at a time.
     let row = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
-    let table_h = row * (o.runs.len() + 1) as f32 + 2.0 * row;
+    let table_h = row * (methods + 1) as f32 + 2.0 * row;
     let fits = ui.available_height() >= table_h + PLOTS_MIN_HEIGHT + STRIPS_MIN_HEIGHT;
     let shown = if compact || !fits {
         Some(style::pick_one(
@@ -440,13 +675,16 @@ fn show(
     if part(0) {
         egui::ScrollArea::horizontal()
             .id_salt("scene numbers")
-            .show(ui, |ui| numbers(ui, o, timed));
+            .show(ui, |ui| match v {
+                Shown::Still(o) => numbers(ui, o, timed),
+                Shown::Frame(f, player) => scene_play::numbers(ui, f, player, timed),
+            });
     }
     let top = ui.cursor().min;
     // Together, the plots get PLOTS_MIN_HEIGHT first and the strips (reference, each
     // method's radiance and signed error, a caption) what is left, scrolling when it is less
     // than all their rows; one at a time, each gets the whole height.
-    let strips_h = STRIP_ROW * (2 * o.runs.len() + 2) as f32 + 8.0;
+    let strips_h = STRIP_ROW * (2 * methods + 2) as f32 + 8.0;
     let total = ui.available_height();
     let (drawing_h, radiance_h) = match shown {
         None => {
@@ -461,22 +699,24 @@ fn show(
     };
     if part(2) {
         ui.columns(2, |cols| {
-            if let Some(a) = scene_plot(&mut cols[0], &o.scene, s.point, drawing_h) {
+            if let Some(a) = scene_plot(&mut cols[0], picture.scene, s.point, drawing_h) {
                 action = Some(a);
             }
-            if timed {
-                error_plot(&mut cols[1], o, drawing_h);
-            } else {
-                cols[1].label(
-                    "(MSE against time is hidden in reproducible renders: it depends on the \
-                     clock.)",
-                );
+            match v {
+                Shown::Frame(f, player) => scene_play::mse_plot(&mut cols[1], f, player, drawing_h),
+                Shown::Still(o) if timed => error_plot(&mut cols[1], o, drawing_h),
+                Shown::Still(_) => {
+                    cols[1].label(
+                        "(MSE against time is hidden in reproducible renders: it depends on \
+                         the clock.)",
+                    );
+                }
             }
         });
     }
     let mut floor = None;
     if part(1) {
-        let (a, f) = radiance_plot(ui, o, s.point, radiance_h);
+        let (a, f) = radiance_plot(ui, &picture, s.point, radiance_h);
         if a.is_some() {
             action = a;
         }
@@ -486,7 +726,7 @@ fn show(
         egui::ScrollArea::vertical()
             .id_salt("scene strips")
             .max_height(ui.available_height().max(STRIPS_MIN_HEIGHT))
-            .show(ui, |ui| strips(ui, o));
+            .show(ui, |ui| strips(ui, &picture));
     }
     // Only the table: nothing to save as a plot.
     let rect = (shown != Some(0)).then(|| egui::Rect::from_min_max(top, ui.min_rect().max));
@@ -632,12 +872,13 @@ fn scene_plot(ui: &mut Ui, scene: &Scene, point: Option<f64>, height: f32) -> Op
 
 fn radiance_plot(
     ui: &mut Ui,
-    o: &SceneOutput,
+    p: &Picture,
     point: Option<f64>,
     height: f32,
 ) -> (Option<SceneAction>, egui_plot::PlotTransform) {
-    let xs: Vec<f64> = (0..o.pixels)
-        .map(|i| Scene::pixel_centre(i, o.pixels)[0])
+    let pixels = p.reference.len();
+    let xs: Vec<f64> = (0..pixels)
+        .map(|i| Scene::pixel_centre(i, pixels)[0])
         .collect();
     let series = |ys: &[f64]| -> PlotPoints<'static> {
         xs.iter()
@@ -646,14 +887,13 @@ fn radiance_plot(
             .collect::<Vec<_>>()
             .into()
     };
-    let mut entries: Vec<LegendEntry> = o
-        .runs
+    let mut entries: Vec<LegendEntry> = p
+        .images
         .iter()
-        .map(|r| {
-            let img = &r.scored.image;
+        .map(|&(method, m, _)| {
             LegendEntry::new(
-                format!("{} (M = {})", img.method.name(), img.m),
-                method_color(img.method),
+                format!("{} (M = {m})", method.name()),
+                method_color(method),
                 Swatch::Solid,
             )
         })
@@ -670,18 +910,15 @@ fn radiance_plot(
         .allow_scroll(false);
     let resp =
         style::plot_with_legend(ui, "scene radiance", plot, Some(height), &entries, |plot| {
-            for img in o.runs.iter().map(|r| &r.scored.image) {
+            for &(method, m, radiance) in &p.images {
                 plot.line(
-                    Line::new(
-                        format!("{} (M = {})", img.method.name(), img.m),
-                        series(&img.radiance),
-                    )
-                    .color(method_color(img.method))
-                    .width(1.0),
+                    Line::new(format!("{} (M = {m})", method.name()), series(radiance))
+                        .color(method_color(method))
+                        .width(1.0),
                 );
             }
             plot.line(
-                Line::new("reference (exact)", series(&o.reference))
+                Line::new("reference (exact)", series(p.reference))
                     .color(REFERENCE)
                     .width(2.0),
             );
@@ -787,37 +1024,33 @@ fn strip_row(ui: &mut Ui, name: String, values: &[f64], color: impl Fn(f64) -> C
     });
 }
 
-/// The signed error of every method per pixel, averaged over the runs: noise that shrinks
-/// as runs are added, and bias that does not (ReSTIR's uniform weights with visibility
-/// reuse: blue, too dark, near shadow boundaries).
-fn bias_strips(ui: &mut Ui, o: &SceneOutput) {
-    let Some(runs) = o.runs.first().map(|r| r.scored.runs) else {
-        return;
-    };
+/// The signed error of every method per pixel (averaged over the runs, or of one frame):
+/// noise that shrinks as runs are added, and bias that does not (ReSTIR's uniform weights
+/// with visibility reuse: blue, too dark, near shadow boundaries).
+fn bias_strips(ui: &mut Ui, p: &Picture) {
     // One scale for all methods: a tenth of the brightest reference pixel.
-    let scale = 0.1 * o.reference.iter().copied().fold(0.0f64, f64::max);
+    let scale = 0.1 * p.reference.iter().copied().fold(0.0f64, f64::max);
     ui.label(
         RichText::new(format!(
-            "signed error (image − exact) averaged over {runs} run{}: blue too dark, red too \
-             bright, full colour at ±{:.2e} (a tenth of the brightest pixel)",
-            if runs == 1 { "" } else { "s" },
-            scale
+            "{}: blue too dark, red too bright, full colour at ±{:.2e} (a tenth of the \
+             brightest pixel)",
+            p.errors_are, scale
         ))
         .small()
         .weak(),
     );
-    for r in &o.runs {
-        let name = format!("{} error", r.scored.image.method.name());
-        strip_row(ui, name, &r.signed_error, |e| signed_color(e, scale));
+    for &(method, errors) in &p.errors {
+        let name = format!("{} error", method.name());
+        strip_row(ui, name, errors, |e| signed_color(e, scale));
     }
 }
 
 /// One row of coloured cells per method and for the reference: the receiver as it looks.
-fn strips(ui: &mut Ui, o: &SceneOutput) {
+fn strips(ui: &mut Ui, p: &Picture) {
     // The strips come last in the view: their tight spacing changes nothing after them.
     ui.spacing_mut().item_spacing.y = 2.0;
     ui.spacing_mut().interact_size.y = STRIP_ROW - 2.0;
-    let peak = o.reference.iter().copied().fold(0.0f64, f64::max);
+    let peak = p.reference.iter().copied().fold(0.0f64, f64::max);
     let tone = |v: f64| -> Color32 {
         let t = if peak > 0.0 {
             (v / peak).clamp(0.0, 1.0)
@@ -827,15 +1060,9 @@ fn strips(ui: &mut Ui, o: &SceneOutput) {
         // Display gamma so that the penumbra's gradations stay visible.
         Color32::from_gray((255.0 * t.powf(1.0 / 2.2)).round() as u8)
     };
-    let mut rows: Vec<(String, &[f64])> = vec![("reference".into(), &o.reference)];
-    for r in &o.runs {
-        rows.push((
-            r.scored.image.method.name().to_string(),
-            &r.scored.image.radiance,
-        ));
+    strip_row(ui, "reference".into(), p.reference, tone);
+    for &(method, _, radiance) in &p.images {
+        strip_row(ui, method.name().to_string(), radiance, tone);
     }
-    for (name, values) in rows {
-        strip_row(ui, name, values, tone);
-    }
-    bias_strips(ui, o);
+    bias_strips(ui, p);
 }

@@ -58,13 +58,23 @@ pub struct ExportArgs {
           allow_negative_numbers = true, value_name = "M,M,...")]
     pub animate_m: Option<Vec<u64>>,
     /// Explainer view: write a GIF of the explainer playing its --draws draws (with --merge,
-    /// merges), one frame per draw or per few draws: at most 120 frames.
+    /// merges), one frame per draw or per few draws: at most 120 frames. Scene view: a GIF
+    /// of its Play mode, frames 0 … F − 1 (--frames) of the scene, every method side by side
+    /// with the frame's exact reference and signed errors.
     #[arg(long)]
     pub animate: bool,
-    /// Delay between the frames of a GIF, in milliseconds (20 … 60000).
+    /// Scene view with --animate: the frames (1 … 120) [default: 120].
+    #[arg(long, value_name = "F", value_parser = parse::gif_frames,
+          allow_negative_numbers = true)]
+    pub frames: Option<u64>,
+    /// Scene view with --animate: samples per pixel of each method and frame.
+    #[arg(long, value_name = "K", value_parser = parse::spp, allow_negative_numbers = true)]
+    pub spp_per_frame: Option<u64>,
+    /// Delay between the frames of a GIF, in milliseconds (20 … 60000) [default: 500; 40 for
+    /// the scene's --animate].
     #[arg(long, value_name = "MS", value_parser = parse::frame_delay,
-          allow_negative_numbers = true, default_value = "500")]
-    pub frame_delay: u64,
+          allow_negative_numbers = true)]
+    pub frame_delay: Option<u64>,
     /// Render in presentation mode (larger text, parameter panel hidden).
     #[arg(long)]
     pub presentation: bool,
@@ -137,6 +147,12 @@ pub struct ExportArgs {
     pub timeout: f64,
 }
 
+/// The delay between the frames of a GIF by default, in milliseconds.
+const FRAME_DELAY_MS: u64 = 500;
+
+/// The delay between the frames of the scene's animation by default: 25 frames a second.
+const SCENE_FRAME_DELAY_MS: u64 = 40;
+
 /// How long a cancelled export may take to stop before the command ends anyway.
 const EXIT_GRACE: Duration = Duration::from_secs(2);
 
@@ -174,18 +190,41 @@ fn animation(args: &ExportArgs) -> Result<Option<Animation>> {
             limits::GIF_FRAMES.check(ms.len() as u64)?;
             Some(Animation::M(ms.clone()))
         }
-        (None, true) => {
-            if args.view != ViewKind::Explainer {
+        (None, true) => match args.view {
+            ViewKind::Explainer => Some(Animation::draws(args.draws)),
+            ViewKind::Scene => Some(Animation::SceneFrames(
+                args.frames.unwrap_or(limits::GIF_FRAMES.max),
+            )),
+            other => {
                 return Err(refuse(format!(
-                    "--animate works with --view explainer (use --animate-m for {})",
-                    args.view.cli_name()
+                    "--animate works with --view explainer or scene (use --animate-m for {})",
+                    other.cli_name()
                 ))
                 .into());
             }
-            Some(Animation::draws(args.draws))
-        }
+        },
         (None, false) => None,
     };
+    let scene_animation = matches!(a, Some(Animation::SceneFrames(_)));
+    if scene_animation && args.time_budget.is_some() {
+        return Err(refuse(
+            "--time-budget renders a still picture; the scene's --animate renders \
+             --spp-per-frame samples per frame"
+                .into(),
+        )
+        .into());
+    }
+    for (flag, given) in [
+        ("--frames", args.frames.is_some()),
+        ("--spp-per-frame", args.spp_per_frame.is_some()),
+    ] {
+        if given && !scene_animation {
+            return Err(refuse(format!(
+                "{flag} goes with --view scene --animate (the scene's frames, as a GIF)"
+            ))
+            .into());
+        }
+    }
     if a.is_some() && !gif_out {
         return Err(refuse(format!(
             "an animation is written as a GIF: give --out a name ending in .gif, not {}",
@@ -196,7 +235,7 @@ fn animation(args: &ExportArgs) -> Result<Option<Animation>> {
     if a.is_none() && gif_out {
         return Err(refuse(
             "--out ends in .gif: add --animate-m M,M,... (figure1, distribution) or --animate \
-             (explainer) for an animation, or name a .png"
+             (explainer, scene) for an animation, or name a .png"
                 .into(),
         )
         .into());
@@ -282,6 +321,9 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             }
             None => s.views.scene.equal_time = false,
         }
+        if let Some(k) = args.spp_per_frame {
+            s.views.scene.play.spp_per_frame = k;
+        }
     } else if s.view != ViewKind::Figure1 {
         // Figure 1 draws its own M values (checked below), not the side panel's M.
         let mut ms = vec![s.m];
@@ -317,7 +359,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     let control = super::control();
     let (width, height) = (args.width as u32, args.height as u32);
     let timeout = Duration::from_secs_f64(args.timeout);
-    let delay = args.frame_delay;
+    let delay = args.frame_delay.unwrap_or(match animation {
+        Some(Animation::SceneFrames(_)) => SCENE_FRAME_DELAY_MS,
+        _ => FRAME_DELAY_MS,
+    });
     let job = {
         let control = control.clone();
         let out = args.out.clone();

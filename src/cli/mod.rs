@@ -205,6 +205,7 @@ pub mod parse {
         warmup => limits::WARMUP,
         rebuild => limits::GUIDE_REBUILD,
         frame_delay => limits::FRAME_DELAY_MS,
+        gif_frames => limits::GIF_FRAMES,
     }
 
     /// The spatial reuse of ReSTIR: `K,RADIUS,ITERATIONS` or `off`.

@@ -311,7 +311,7 @@ pub const IMAGE_SIDE: CountLimit = CountLimit {
           on a software rasteriser (Mesa's lavapipe) and are more than papers and slides need",
 };
 
-/// Frames of an animated export (`ris-lab export --animate-m`, `--animate`).
+/// Frames of an animated export (`ris-lab export --animate-m`, `--animate`, `--frames`).
 pub const GIF_FRAMES: CountLimit = CountLimit {
     name: "frames",
     min: 1,

@@ -13,6 +13,7 @@ use crate::core::warning::Warning;
 use super::distribution::DistributionOutput;
 use super::figure::FigureOutput;
 use super::integrate::IntegrateOutput;
+use super::play::{PlayClock, PlayFrame};
 use super::scene::SceneOutput;
 
 /// Where a job's problem comes from.
@@ -110,6 +111,19 @@ pub enum Job {
         /// Independent renderings of every method (their signed errors averaged: the bias).
         runs: u64,
     },
+    /// The scene view's Play mode: every method renders the frames the view asks for through
+    /// `clock`, one at a time, each against its exact reference; runs until cancelled.
+    ScenePlay {
+        scene: SceneSource,
+        /// The methods, in the order of [`PlayFrame::methods`].
+        methods: Vec<SceneMethod>,
+        settings: MethodSettings,
+        pixels: usize,
+        seed: u64,
+        /// Samples per pixel of each method and frame.
+        spp_per_frame: u64,
+        clock: PlayClock,
+    },
 }
 
 impl Job {
@@ -122,6 +136,7 @@ impl Job {
             Job::Integrate { .. } => "integrate",
             Job::Tradeoff { .. } => "trade-off",
             Job::Scene { .. } => "scene",
+            Job::ScenePlay { .. } => "play",
         }
     }
 }
@@ -138,6 +153,8 @@ pub enum Output {
     Integrate(Box<IntegrateOutput>),
     Tradeoff(Box<Tradeoff>),
     Render(Box<SceneOutput>),
+    /// A frame of the play job.
+    Frame(Box<PlayFrame>),
     /// The job failed; the message says why.
     Error(String),
 }

@@ -7,12 +7,13 @@
 //! error result; the worker keeps running. What jobs are made from — scenes, receiver
 //! problems, exact references — is built here, off the UI thread, and kept for the next
 //! job ([`sources`]). One file per kind of job: [`distribution`], [`figure`],
-//! [`integrate`], [`tradeoff`], [`scene`].
+//! [`integrate`], [`tradeoff`], [`scene`], [`play`].
 
 pub mod distribution;
 pub mod figure;
 pub mod integrate;
 pub mod job;
+pub mod play;
 pub mod scene;
 pub mod sources;
 pub mod tradeoff;
@@ -32,6 +33,7 @@ pub use distribution::{DistributionOutput, refinement_stages};
 pub use figure::{FigureCurve, FigureOutput};
 pub use integrate::{Convergence, IntegrateOutput};
 pub use job::{Job, JobResult, Output, ProblemSource, SceneSource};
+pub use play::{FrameRequest, PlayClock, PlayFrame, PlayMethod};
 pub use scene::{SceneOutput, SceneRun};
 use sources::Sources;
 
@@ -291,6 +293,7 @@ fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
         } => integrate::run(&*problem(p)?, *m, *n, *seed, sink),
         Job::Tradeoff { problem: p, config } => tradeoff::run(&*problem(p)?, config, sink),
         Job::Scene { .. } => scene::run(job, sources, sink),
+        Job::ScenePlay { .. } => play::run(job, sources, sink),
     }
 }
 

@@ -1,6 +1,6 @@
 //! What jobs are made from, built on the worker's thread and kept for the next job: scenes
 //! (a file is parsed again only when its content changes), receiver-point problems and
-//! exact scene references.
+//! exact scene references (of still scenes, and of the play job's frames).
 
 use std::sync::Arc;
 
@@ -23,6 +23,8 @@ pub struct Sources {
     points: Vec<(Arc<Scene>, f64, Arc<Problem>)>,
     /// (scene, pixels, the exact reference).
     references: Vec<(Arc<Scene>, usize, Arc<Vec<f64>>)>,
+    /// The exact references of the play job's recent frames.
+    pub(crate) frames: super::play::FrameReferences,
 }
 
 /// Puts `entry` first in `list`, keeping at most [`KEEP`].

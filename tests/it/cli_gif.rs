@@ -1,5 +1,5 @@
-//! `ris-lab export` of animations: the GIFs decode with one frame per M (or per few draws),
-//! loop forever, and hostile flags are one `error:` line with exit code 2.
+//! `ris-lab export` of animations: the GIFs decode with one frame per M (or per few draws,
+//! or per frame of a moving scene), loop forever, and hostile flags are one `error:` line with exit code 2.
 //!
 //! Rendering needs a wgpu adapter (Mesa's lavapipe without a GPU); without one the tests
 //! that render skip with the reason printed, unless `RIS_LAB_REQUIRE_GPU_TESTS` is set.
@@ -234,6 +234,61 @@ fn merge_step_exports_and_animates() {
     std::fs::remove_file(&gif).unwrap();
 }
 
+/// Counts the frames of the GIF at `path` with the gif crate's own decoder: (frames, width,
+/// height, the frames' delays in hundredths of a second).
+fn gif_frames(path: &PathBuf) -> (usize, u16, u16, Vec<u16>) {
+    let file = std::fs::File::open(path).unwrap();
+    let mut dec = gif::DecodeOptions::new().read_info(file).unwrap();
+    let (w, h) = (dec.width(), dec.height());
+    let mut delays = Vec::new();
+    while let Some(frame) = dec.read_next_frame().unwrap() {
+        delays.push(frame.delay);
+    }
+    (delays.len(), w, h, delays)
+}
+
+/// The scene's Play mode exported: one GIF frame per scene frame, at 25 frames a second by
+/// default, and the picture changes from frame to frame (the louvre slides, the images are
+/// each frame's own samples).
+#[test]
+fn scene_animation_has_one_frame_per_scene_frame() {
+    if !can_render() {
+        return;
+    }
+    let path = out("blinds.gif");
+    let p = path.to_str().unwrap();
+    common::ok(&[
+        "export",
+        "--view",
+        "scene",
+        "--scene",
+        "moving-blinds",
+        "--frames",
+        "5",
+        "--animate",
+        "--pixels",
+        "64",
+        "--width",
+        "800",
+        "--height",
+        "600",
+        "--out",
+        p,
+    ]);
+    let (frames, w, h, delays) = gif_frames(&path);
+    assert_eq!((frames, w, h), (5, 800, 600));
+    assert!(delays.iter().all(|d| *d == 4), "{delays:?}");
+    // Every frame after the first stores a changed rectangle: the pictures differ.
+    let file = std::fs::File::open(&path).unwrap();
+    let mut dec = gif::DecodeOptions::new().read_info(file).unwrap();
+    let mut areas = Vec::new();
+    while let Some(frame) = dec.read_next_frame().unwrap() {
+        areas.push(u32::from(frame.width) * u32::from(frame.height));
+    }
+    assert!(areas[1..].iter().all(|a| *a > 1), "{areas:?}");
+    std::fs::remove_file(&path).unwrap();
+}
+
 #[test]
 fn hostile_animation_flags_are_one_line_exit_2() {
     let path = out("bad.gif");
@@ -264,6 +319,38 @@ fn hostile_animation_flags_are_one_line_exit_2() {
         (
             &["--zoom", "9", "--presentation"],
             &["zoom = 9", "[0.5, 4]"],
+        ),
+        (
+            &["--view", "scene", "--animate", "--frames", "0"],
+            &["frames = 0", "1 … 120"],
+        ),
+        (
+            &["--view", "scene", "--animate", "--frames", "121"],
+            &["frames = 121", "1 … 120"],
+        ),
+        (
+            &["--view", "scene", "--animate", "--frames", "1e400"],
+            &["frames"],
+        ),
+        (
+            &["--view", "scene", "--animate", "--spp-per-frame", "0"],
+            &["spp"],
+        ),
+        (
+            &["--view", "scene", "--animate", "--scene", "no-such-scene"],
+            &["no-such-scene"],
+        ),
+        (
+            &["--view", "scene", "--animate", "--time-budget", "1"],
+            &["--time-budget"],
+        ),
+        (
+            &["--view", "explainer", "--animate", "--frames", "5"],
+            &["--frames", "--view scene --animate"],
+        ),
+        (
+            &["--view", "scene", "--frames", "5"],
+            &["--frames", "--view scene --animate"],
         ),
     ];
     for (extra, words) in cases {

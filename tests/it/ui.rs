@@ -16,6 +16,7 @@ use ris_lab::app::headless;
 use ris_lab::app::settings::{Settings, ViewKind};
 use ris_lab::core::Presets;
 use ris_lab::core::parallel::Control;
+use ris_lab::core::scene::{Scene, reference};
 
 use crate::common;
 
@@ -895,6 +896,179 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     h.get_by_label("ReSTIR").click();
     settle(&mut h);
     assert_eq!(h.state().views.scene.result.as_ref().unwrap().runs.len(), 3);
+}
+
+/// The scene view in Play mode on `scene` (64 pixels, one sample per pixel and frame).
+fn play_settings(scene: &str) -> Settings {
+    let mut s = scene_settings();
+    s.views.scene.scene = scene.into();
+    s.views.scene.pixels = 64;
+    s.views.scene.play.on = true;
+    s
+}
+
+/// Steps the app until the scene view shows the frame it asked for last; returns its number.
+fn until_shown(h: &mut Harness<'static, RisLabApp>) -> u64 {
+    let deadline = std::time::Instant::now() + WAIT;
+    loop {
+        h.step();
+        let p = &h.state().views.scene.player;
+        if let (false, Some(t)) = (p.waiting(), p.shown()) {
+            return t;
+        }
+        assert_eq!(h.state().shown_status().error, None);
+        assert!(std::time::Instant::now() < deadline, "no frame arrived");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// Steps the app (playing) until the scene view shows a frame after `t`; returns it.
+fn until_after(h: &mut Harness<'static, RisLabApp>, t: u64) -> u64 {
+    let deadline = std::time::Instant::now() + WAIT;
+    loop {
+        h.step();
+        if let Some(k) = h.state().views.scene.player.shown()
+            && k > t
+        {
+            return k;
+        }
+        assert!(std::time::Instant::now() < deadline, "the frame stayed {t}");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// Asserts that the scene view shows frame `t` of `scene`: that frame's geometry and its exact
+/// reference (computed here from the scene file, apart from the app), and one image per
+/// method scored against it.
+fn assert_shows_frame(h: &Harness<'static, RisLabApp>, scene: &Scene, t: u64) {
+    let f = h
+        .state()
+        .views
+        .scene
+        .player
+        .frame
+        .as_ref()
+        .expect("a frame");
+    assert_eq!(f.frame(), t);
+    let at = scene.at_frame(t);
+    assert_eq!(f.scene.emitters, at.emitters, "frame {t}");
+    assert_eq!(f.scene.occluders, at.occluders, "frame {t}");
+    let exact = reference(&at, 64, &Control::new()).unwrap();
+    assert_eq!(*f.reference, exact, "frame {t}");
+    assert_eq!(f.methods.len(), 4);
+    for m in &f.methods {
+        assert_eq!(m.image.radiance.len(), 64);
+        let mse = m
+            .image
+            .radiance
+            .iter()
+            .zip(&exact)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            / 64.0;
+        assert!(
+            (m.mse - mse).abs() <= 1e-12 * mse,
+            "{:?} frame {t}",
+            m.method
+        );
+    }
+}
+
+/// Play renders frame after frame, each against that frame's own exact reference; Pause
+/// stops it, Step renders exactly the next frame, the slider jumps to any frame, Space plays,
+/// and the MSE plot's history holds the frames shown.
+#[test]
+fn play_mode_plays_pauses_steps_and_scrubs_the_frames() {
+    let scene = Scene::builtin("swinging-lamp").unwrap();
+    let mut h = logic_harness(play_settings("swinging-lamp"));
+    // Paused at first: frame 0 only.
+    assert_eq!(until_shown(&mut h), 0);
+    assert_shows_frame(&h, &scene, 0);
+    h.run_steps(3);
+    assert_eq!(h.state().views.scene.player.shown(), Some(0));
+    h.get_by_role_and_label(Role::Button, "Play").click();
+    let mut t = 0;
+    while t < 6 {
+        t = until_after(&mut h, t);
+        assert_shows_frame(&h, &scene, t);
+    }
+    h.get_by_role_and_label(Role::Button, "Pause").click();
+    let paused = until_shown(&mut h);
+    assert!(paused >= t);
+    assert_shows_frame(&h, &scene, paused);
+    for _ in 0..5 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_eq!(h.state().views.scene.player.shown(), Some(paused));
+    assert!(!h.state().views.scene.player.waiting());
+    // The history holds every frame from 0 to the one shown, once each, in order.
+    let frames: Vec<u64> = h
+        .state()
+        .views
+        .scene
+        .player
+        .history
+        .iter()
+        .map(|(k, _)| *k)
+        .collect();
+    assert_eq!(frames, (0..=paused).collect::<Vec<_>>());
+    h.get_by_role_and_label(Role::Button, "Step").click();
+    assert_eq!(until_shown(&mut h), paused + 1);
+    assert_shows_frame(&h, &scene, paused + 1);
+    // The . key steps too.
+    h.key_press(egui::Key::Period);
+    assert_eq!(until_shown(&mut h), paused + 2);
+    // Scrubbing to frame 48 (the lamp at its farthest swing) shows that frame.
+    h.get_by_role_and_label(Role::Slider, "frame")
+        .set_value_accesskit(48.0);
+    assert_eq!(until_shown(&mut h), 48);
+    assert_shows_frame(&h, &scene, 48);
+    assert_ne!(
+        reference(&scene.at_frame(48), 64, &Control::new()).unwrap(),
+        reference(&scene.at_frame(0), 64, &Control::new()).unwrap()
+    );
+    // Space plays on from there.
+    h.key_press(egui::Key::Space);
+    let next = until_after(&mut h, 48);
+    assert_shows_frame(&h, &scene, next);
+    assert!(h.state().views.scene.player.playing);
+    // Back to the accumulated rendering.
+    h.get_by_role_and_label(Role::Button, "Still rendering")
+        .click();
+    settle(&mut h);
+    assert!(!h.state().settings.views.scene.play.on);
+    assert!(h.state().views.scene.result.is_some());
+}
+
+/// A change of settings while paused renders the frame shown again with the new settings,
+/// and a moving scene's frames of the same geometry (one period apart) show the same
+/// reference.
+#[test]
+fn play_mode_renders_the_frame_again_when_settings_change() {
+    let scene = Scene::builtin("moving-blinds").unwrap();
+    let mut h = logic_harness(play_settings("moving-blinds"));
+    assert_eq!(until_shown(&mut h), 0);
+    h.get_by_role_and_label(Role::Slider, "frame")
+        .set_value_accesskit(30.0);
+    assert_eq!(until_shown(&mut h), 30);
+    assert_shows_frame(&h, &scene, 30);
+    h.get_by_role_and_label(Role::Slider, "scene M")
+        .set_value_accesskit(32.0);
+    h.step();
+    let deadline = std::time::Instant::now() + WAIT;
+    while h.state().views.scene.player.frame.as_ref().unwrap().methods[1].m != 32 {
+        assert!(std::time::Instant::now() < deadline, "M stayed");
+        h.step();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    assert_eq!(h.state().views.scene.player.shown(), Some(30));
+    assert_shows_frame(&h, &scene, 30);
+    // Frame 150 is frame 30 one period (120 frames) on.
+    h.get_by_role_and_label(Role::Slider, "frame")
+        .set_value_accesskit(150.0);
+    assert_eq!(until_shown(&mut h), 150);
+    assert_shows_frame(&h, &scene, 150);
 }
 
 #[test]

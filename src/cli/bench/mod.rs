@@ -42,6 +42,10 @@ pub struct BenchArgs {
     /// UI thread's frame time at 1280×800 while the worker runs.
     #[arg(long)]
     pub ui: bool,
+    /// With --ui: only the scene view's Play mode, frames per second on moving-blinds at 256
+    /// pixels (goal: 30).
+    #[arg(long, requires = "ui")]
+    pub play: bool,
     /// Measure flatland direct lighting instead: IS against RIS at M = 1, 2, …, 64 at equal
     /// time on many-lights (goal: RIS ≥ 1.5 × IS's efficiency at the best M).
     #[arg(long)]
@@ -175,7 +179,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     if args.ui {
         #[cfg(feature = "gui")]
-        return ui::ui_bench();
+        return if args.play {
+            ui::play_bench()
+        } else {
+            ui::ui_bench()
+        };
         #[cfg(not(feature = "gui"))]
         bail!("this build has no app (build with the `gui` feature)");
     }

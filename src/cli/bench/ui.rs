@@ -1,6 +1,6 @@
 //! `ris-lab bench --ui`: the app's latency from a change of M to its first and to its
 //! converged picture, the UI thread's frame time while the worker runs, and the explainer's
-//! cost on the UI thread.
+//! cost on the UI thread; `--ui --play`: the scene view's Play mode, frames per second.
 
 use std::time::Instant;
 
@@ -285,5 +285,103 @@ fn explainer_bench(control: &Control) -> Result<()> {
         percentile(&mut times, 0.95),
         max
     );
+    Ok(())
+}
+
+/// Frames of each pass of [`play_bench`]: one period of moving-blinds.
+const PLAY_FRAMES: u64 = 120;
+
+/// The median of `v` (NaN when empty).
+fn median(v: &mut [f64]) -> f64 {
+    percentile(v, 0.5)
+}
+
+/// The scene view's Play mode at 1280×800 on moving-blinds at 256 pixels, IS, RIS, streaming
+/// RIS and ReSTIR with the animation defaults at one sample per pixel and frame, the UI painted
+/// at most [`DISPLAY_HZ`] times a second (layout and tessellation; the GPU's painting is not
+/// counted): frames shown per second over a first period of [`PLAY_FRAMES`] frames (every
+/// frame's exact reference computed) and a second (the references kept from the first), and
+/// where the time goes.
+pub(super) fn play_bench() -> Result<()> {
+    use ris_lab::app::RisLabApp;
+    use ris_lab::app::settings::{Settings, ViewKind};
+    if cfg!(debug_assertions) {
+        eprintln!("warning: this is a debug build; run `cargo run --release -- bench --ui --play`");
+    }
+    let control = super::super::control();
+    let mut settings = Settings {
+        view: ViewKind::Scene,
+        ..Settings::default()
+    };
+    let sc = &mut settings.views.scene;
+    sc.scene = "moving-blinds".into();
+    sc.pixels = 256;
+    sc.play.on = true;
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_pixels_per_point(1.0)
+        .build_eframe(move |cc| RisLabApp::with_settings(settings, &cc.egui_ctx));
+    let deadline = Instant::now() + std::time::Duration::from_secs(60);
+    while h.state().views.scene.player.shown().is_none() {
+        check_cancelled(&control)?;
+        if let Some(e) = h.state().shown_status().error {
+            bail!(e);
+        }
+        if Instant::now() > deadline {
+            bail!("the first frame did not arrive within a minute");
+        }
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    println!(
+        "scene Play mode, moving-blinds, 256 pixels, 1 spp per frame, UI painted at most {DISPLAY_HZ} times a second:"
+    );
+    h.state_mut().views.scene.player.play();
+    for pass in ["references computed", "references kept"] {
+        let first = h.state().views.scene.player.shown().unwrap_or(0);
+        let (mut ui_ms, mut worker_ms, mut reference_ms) = (Vec::new(), Vec::new(), Vec::new());
+        let mut methods: Vec<(String, Vec<f64>)> = Vec::new();
+        let mut last = first;
+        let t = Instant::now();
+        let mut painted = 0u64;
+        while last < first + PLAY_FRAMES {
+            if control.is_cancelled() {
+                h.state_mut().worker_cancel();
+                bail!(CoreError::Cancelled);
+            }
+            ui_ms.push(frame(&mut h) * 1e3);
+            painted += 1;
+            if let Some(f) = &h.state().views.scene.player.frame
+                && f.frame() != last
+            {
+                last = f.frame();
+                worker_ms.push(f.seconds * 1e3);
+                reference_ms.push(f.reference_seconds * 1e3);
+                methods.resize(f.methods.len(), Default::default());
+                for (slot, m) in methods.iter_mut().zip(&f.methods) {
+                    slot.0 = m.method.name().to_string();
+                    slot.1.push(m.image.seconds * 1e3);
+                }
+            }
+            let next = t + std::time::Duration::from_secs_f64(painted as f64 / DISPLAY_HZ);
+            std::thread::sleep(next.saturating_duration_since(Instant::now()));
+        }
+        let fps = (last - first) as f64 / t.elapsed().as_secs_f64();
+        let per_method: Vec<String> = methods
+            .iter_mut()
+            .map(|(name, v)| format!("{name} {:.2}", median(v)))
+            .collect();
+        println!(
+            "  {pass}: {fps:.1} frames/s (goal ≥ 30: {}); per frame (median, ms): worker {:.2}, of \
+             which reference {:.2} and {}; UI frame {:.2} (p95 {:.2})",
+            if fps >= 30.0 { "met" } else { "not met" },
+            median(&mut worker_ms),
+            median(&mut reference_ms),
+            per_method.join(", "),
+            median(&mut ui_ms),
+            percentile(&mut ui_ms, 0.95),
+        );
+    }
+    h.state_mut().worker_cancel();
     Ok(())
 }

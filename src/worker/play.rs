@@ -1,0 +1,338 @@
+//! The play job: a scene rendered frame by frame for the scene view's Play mode.
+//!
+//! The view asks for one frame at a time through a [`PlayClock`]: the next frame as soon as
+//! it has the last one (so the job renders frame t + 1 while the UI shows frame t, and never
+//! runs ahead of what is shown), a single frame when stepping, any frame when scrubbing. The
+//! job renders the frame asked for with every method's [`Animator`] — whose reservoirs and
+//! guide carry over from the frames rendered before, whatever their numbers: a scrubbed jump
+//! is a sudden motion to the reuse — and computes that frame's exact reference, and sends
+//! both. It ends only when it is cancelled (a new job, or another view).
+
+use std::collections::VecDeque;
+use std::hash::{Hash, Hasher};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+use crate::core::CoreError;
+use crate::core::limits;
+use crate::core::parallel::Control;
+use crate::core::scene::{
+    Animator, FrameImage, MethodSettings, PerFrame, Prepared, Scene, SceneMethod, mse, reference,
+};
+
+use super::sources::Sources;
+use super::{Job, Output, Sink, Stats};
+
+/// The latest frame the view asked for: `seq` counts the requests (0: none yet).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FrameRequest {
+    pub seq: u64,
+    pub frame: u64,
+}
+
+#[derive(Debug, Default)]
+struct ClockState {
+    want: Mutex<FrameRequest>,
+    wake: Condvar,
+}
+
+/// How the scene view asks the play job for frames. Clones share one clock; jobs compare
+/// their clocks by identity.
+#[derive(Debug, Clone, Default)]
+pub struct PlayClock(Arc<ClockState>);
+
+impl PartialEq for PlayClock {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+/// How often a job waiting for a request looks at its control.
+const WAIT_SLICE: Duration = Duration::from_millis(20);
+
+impl PlayClock {
+    /// Asks for `frame` (replacing any request not yet served); returns the request.
+    pub fn request(&self, frame: u64) -> FrameRequest {
+        let mut want = self.0.want.lock().unwrap_or_else(PoisonError::into_inner);
+        want.seq += 1;
+        want.frame = frame;
+        let r = *want;
+        drop(want);
+        self.0.wake.notify_all();
+        r
+    }
+
+    /// The latest request (seq 0: none yet).
+    pub fn latest(&self) -> FrameRequest {
+        *self.0.want.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// Waits for a request newer than `served`, looking at `control` every [`WAIT_SLICE`].
+    /// A new job (served = 0) serves the latest request at once, so a change of settings
+    /// shows the current frame rendered anew.
+    fn next(&self, served: u64, control: &Control) -> Result<FrameRequest, CoreError> {
+        let mut want = self.0.want.lock().unwrap_or_else(PoisonError::into_inner);
+        loop {
+            if control.is_cancelled() {
+                return Err(CoreError::Cancelled);
+            }
+            if want.seq > served {
+                return Ok(*want);
+            }
+            want = self
+                .0
+                .wake
+                .wait_timeout(want, WAIT_SLICE)
+                .unwrap_or_else(PoisonError::into_inner)
+                .0;
+        }
+    }
+}
+
+/// One method's rendering of one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlayMethod {
+    pub method: SceneMethod,
+    pub m: u64,
+    pub image: FrameImage,
+    /// The frame's MSE against the frame's reference.
+    pub mse: f64,
+    /// Each pixel's signed error (image − reference).
+    pub signed_error: Vec<f64>,
+    /// The mean signed error over the pixels.
+    pub bias: f64,
+}
+
+/// A frame of the play job.
+#[derive(Debug, Clone)]
+pub struct PlayFrame {
+    /// The request it answers.
+    pub request: FrameRequest,
+    /// The still scene of the frame ([`Scene::at_frame`]).
+    pub scene: Arc<Scene>,
+    /// The frame's exact radiance of each pixel.
+    pub reference: Arc<Vec<f64>>,
+    /// One per method, in the job's order.
+    pub methods: Vec<PlayMethod>,
+    /// What the methods read.
+    pub settings: MethodSettings,
+    /// The worker's time for the frame (the methods, and the reference unless it was kept
+    /// from an earlier frame of the same geometry).
+    pub seconds: f64,
+    /// Of which the reference took (0 when it was kept).
+    pub reference_seconds: f64,
+}
+
+impl PlayFrame {
+    /// The frame number.
+    pub fn frame(&self) -> u64 {
+        self.request.frame
+    }
+}
+
+/// Frames whose exact references are kept (a moving scene repeats its frames each period:
+/// `moving-blinds` has 120 of them).
+const KEEP_FRAMES: usize = 256;
+
+/// The geometry a frame's reference depends on.
+#[derive(Debug, Clone, PartialEq)]
+struct Geometry {
+    pixels: usize,
+    albedo: f64,
+    /// (a, b, radiance) of every emitter, then (a, b, 0) of every occluder, as bits.
+    parts: Vec<[u64; 5]>,
+}
+
+impl Geometry {
+    fn of(scene: &Scene, pixels: usize) -> Geometry {
+        let seg = |a: [f64; 2], b: [f64; 2], v: f64| [a[0], a[1], b[0], b[1], v].map(f64::to_bits);
+        let parts = scene
+            .emitters
+            .iter()
+            .map(|e| seg(e.segment.a, e.segment.b, e.radiance))
+            .chain(scene.occluders.iter().map(|o| seg(o.a, o.b, 0.0)))
+            .collect();
+        Geometry {
+            pixels,
+            albedo: scene.albedo,
+            parts,
+        }
+    }
+
+    fn key(&self) -> u64 {
+        let mut h = std::hash::DefaultHasher::new();
+        self.pixels.hash(&mut h);
+        self.albedo.to_bits().hash(&mut h);
+        self.parts.hash(&mut h);
+        h.finish()
+    }
+}
+
+/// The exact references of recent frames, by their geometry: a frame whose parts are
+/// where an earlier one's were (bit for bit) has that frame's reference.
+#[derive(Debug, Default)]
+pub struct FrameReferences {
+    kept: VecDeque<(u64, Geometry, Arc<Vec<f64>>)>,
+}
+
+impl FrameReferences {
+    /// The exact reference of `at` (a frame's still scene) at `pixels` pixels, and whether it
+    /// was kept.
+    pub fn get(
+        &mut self,
+        at: &Scene,
+        pixels: usize,
+        control: &Control,
+    ) -> Result<(Arc<Vec<f64>>, bool), CoreError> {
+        let g = Geometry::of(at, pixels);
+        let key = g.key();
+        if let Some((_, _, r)) = self.kept.iter().find(|(k, kg, _)| *k == key && *kg == g) {
+            return Ok((r.clone(), true));
+        }
+        let r = Arc::new(reference(at, pixels, control)?);
+        if self.kept.len() >= KEEP_FRAMES {
+            self.kept.pop_front();
+        }
+        self.kept.push_back((key, g, r.clone()));
+        Ok((r, false))
+    }
+}
+
+/// Runs a [`Job::ScenePlay`].
+pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
+    let Job::ScenePlay {
+        scene,
+        methods,
+        settings,
+        pixels,
+        seed,
+        spp_per_frame,
+        clock,
+    } = job
+    else {
+        return Err(CoreError::parameter("job", "not a play job"));
+    };
+    if methods.is_empty() {
+        return Err(CoreError::parameter(
+            "methods",
+            "choose at least one method",
+        ));
+    }
+    let per = PerFrame::Samples(limits::SPP.check(*spp_per_frame)?);
+    limits::PIXELS.check(*pixels as u64)?;
+    for &method in methods {
+        settings.check(method)?;
+    }
+    let scene = sources.scene(scene)?;
+    sink.send(Output::Scene(scene.clone()), 0.0, false, Stats::default());
+    scene.validate()?;
+    let lights = scene.emitters.len();
+    let mut animators = methods
+        .iter()
+        .map(|&m| Animator::new(m, settings, *pixels, lights, *seed))
+        .collect::<Result<Vec<_>, _>>()?;
+    let begun = Instant::now();
+    let mut served = 0;
+    let mut samples = 0u64;
+    loop {
+        let request = clock.next(served, sink.control)?;
+        served = request.seq;
+        let t = limits::AT_FRAME.check(request.frame)?;
+        let started = Instant::now();
+        let at = Arc::new(scene.at_frame(t));
+        let (reference, kept) = sources.frames.get(&at, *pixels, sink.control)?;
+        let reference_seconds = if kept {
+            0.0
+        } else {
+            started.elapsed().as_secs_f64()
+        };
+        let prepared = Prepared::new(&at)?;
+        let mut rendered = Vec::with_capacity(animators.len());
+        for a in &mut animators {
+            let image = a.frame(&prepared, per, sink.control)?;
+            samples += image.spp * *pixels as u64;
+            rendered.push(scored(a, image, &reference)?);
+        }
+        let nulls = rendered.iter().map(|r| r.image.null_samples).sum();
+        sink.send(
+            Output::Frame(Box::new(PlayFrame {
+                request,
+                scene: at,
+                reference,
+                methods: rendered,
+                settings: *settings,
+                seconds: started.elapsed().as_secs_f64(),
+                reference_seconds,
+            })),
+            1.0,
+            true,
+            Stats {
+                samples,
+                samples_per_second: samples as f64 / begun.elapsed().as_secs_f64().max(1e-9),
+                nulls,
+                warnings: Vec::new(),
+            },
+        );
+    }
+}
+
+/// `image` of `a`'s method against the frame's `reference`.
+fn scored(a: &Animator, image: FrameImage, reference: &[f64]) -> Result<PlayMethod, CoreError> {
+    let signed_error: Vec<f64> = image
+        .radiance
+        .iter()
+        .zip(reference)
+        .map(|(v, r)| v - r)
+        .collect();
+    let bias = signed_error.iter().sum::<f64>() / signed_error.len().max(1) as f64;
+    Ok(PlayMethod {
+        method: a.method(),
+        m: a.m(),
+        mse: mse(&image.radiance, reference)?,
+        image,
+        signed_error,
+        bias,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A request wakes a waiting job; a cancelled control ends the wait; a new job serves
+    /// the latest request at once.
+    #[test]
+    fn the_clock_serves_the_latest_request() {
+        let clock = PlayClock::default();
+        assert_eq!(clock.latest().seq, 0);
+        let c = clock.clone();
+        let waiter = std::thread::spawn(move || c.next(0, &Control::new()));
+        clock.request(7);
+        assert_eq!(
+            waiter.join().unwrap().unwrap(),
+            FrameRequest { seq: 1, frame: 7 }
+        );
+        clock.request(9);
+        assert_eq!(clock.next(0, &Control::new()).unwrap().frame, 9);
+        let control = Control::new();
+        control.cancel();
+        assert!(matches!(clock.next(2, &control), Err(CoreError::Cancelled)));
+    }
+
+    /// A frame of the same geometry (one period on) has the kept reference, which is the
+    /// exact reference of that frame.
+    #[test]
+    fn references_are_kept_by_geometry() {
+        let scene = Scene::builtin("moving-blinds").unwrap();
+        let mut refs = FrameReferences::default();
+        let c = Control::new();
+        let (a, kept) = refs.get(&scene.at_frame(3), 32, &c).unwrap();
+        assert!(!kept);
+        let (b, kept) = refs.get(&scene.at_frame(123), 32, &c).unwrap();
+        assert!(kept);
+        assert_eq!(*b, reference(&scene.at_frame(123), 32, &c).unwrap());
+        assert!(Arc::ptr_eq(&a, &b));
+        let (_, kept) = refs.get(&scene.at_frame(4), 32, &c).unwrap();
+        assert!(!kept);
+    }
+}
