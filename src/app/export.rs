@@ -132,7 +132,8 @@ impl Exporter {
     }
 
     /// Records an animated GIF of the current view (Figure 1 and Distribution: M = 1, 2, 4,
-    /// … 256; the Explainer: 100 draws from its seed) in the export folder, on a thread, by
+    /// … 256; the Explainer: 100 draws from its seed; the scene in Play mode: its frames 0 …
+    /// 119) in the export folder, on a thread, by
     /// the same headless path as `ris-lab export --animate-m` / `--animate`; the outcome
     /// arrives through [`Exporter::poll`]. Returns the message for the status bar now.
     pub fn record_gif(&self, s: &Settings) -> String {
@@ -142,7 +143,14 @@ impl Exporter {
                 super::headless::Animation::M((0..=8).map(|k| 1u64 << k).collect())
             }
             ViewKind::Explainer => super::headless::Animation::draws(100),
-            _ => return "Record GIF works in Figure 1, Distribution and the Explainer".into(),
+            ViewKind::Scene if s.views.scene.play.on => {
+                super::headless::Animation::SceneFrames(crate::core::limits::GIF_FRAMES.max)
+            }
+            _ => {
+                return "Record GIF works in Figure 1, Distribution, the Explainer and the \
+                        scene's Play mode"
+                    .into();
+            }
         };
         let path = export_path(s, "animation", "gif");
         let shown = path.display().to_string();
@@ -154,7 +162,12 @@ impl Exporter {
                 &animation,
                 GIF_SIZE.0,
                 GIF_SIZE.1,
-                GIF_DELAY_MS,
+                match animation {
+                    super::headless::Animation::SceneFrames(_) => {
+                        super::headless::SCENE_FRAME_DELAY_MS
+                    }
+                    _ => GIF_DELAY_MS,
+                },
                 std::time::Duration::from_secs(600),
                 &path,
                 &control,

@@ -130,6 +130,10 @@ pub fn export_png(
     Ok(crate::core::files::write_atomic(out, &bytes)?)
 }
 
+/// The delay between the frames of the scene's animation ([`Animation::SceneFrames`]) by
+/// default, in milliseconds: 25 frames a second.
+pub const SCENE_FRAME_DELAY_MS: u64 = 40;
+
 /// What changes from one frame of an animated export to the next.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Animation {

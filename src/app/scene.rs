@@ -93,6 +93,8 @@ pub struct SceneView {
     pub floor: Option<egui_plot::PlotTransform>,
     /// Play mode's frames.
     pub player: Player,
+    /// How the scene drawing maps the scene to the screen (for drags, and for tests).
+    pub drawing: Option<egui_plot::PlotTransform>,
 }
 
 impl SceneSettings {
@@ -160,7 +162,13 @@ impl View for SceneView {
 
     fn receive(&mut self, output: Output) {
         match output {
-            Output::Scene(sc) => self.scene = Some(sc),
+            Output::Scene(sc) => {
+                // A drag edits the scene it began on: another scene forgets it.
+                if !self.scene.as_ref().is_some_and(|s| Arc::ptr_eq(s, &sc)) {
+                    self.player.forget_edit();
+                }
+                self.scene = Some(sc);
+            }
             Output::Render(o) => self.result = Some(o),
             Output::Frame(f) => self.player.receive(f),
             _ => {}
@@ -179,8 +187,8 @@ impl View for SceneView {
             return false;
         }
         match cmd {
-            Command::PlayPause => play_action(&mut self.player, own, PlayAction::TogglePlay),
-            Command::NextDraw => play_action(&mut self.player, own, PlayAction::Step),
+            Command::PlayPause => play_action(&mut self.player, own, PlayAction::TogglePlay, None),
+            Command::NextDraw => play_action(&mut self.player, own, PlayAction::Step, None),
             _ => return false,
         }
         true
@@ -197,9 +205,10 @@ impl View for SceneView {
             ui,
             own,
             s.reproducible_display,
-            self.result.as_deref(),
+            (self.result.as_deref(), self.scene.as_ref()),
             &mut self.player,
         );
+        self.drawing = r.drawing;
         self.floor = r.floor;
         ViewResponse {
             plot_rect: r.rect,
@@ -246,6 +255,10 @@ pub struct SceneResponse {
     pub action: Option<SceneAction>,
     /// How the radiance plot maps receiver x (and radiance) to the screen.
     pub floor: Option<egui_plot::PlotTransform>,
+    /// How the scene drawing maps the scene to the screen.
+    pub drawing: Option<egui_plot::PlotTransform>,
+    /// A Play mode action (a drag in the drawing).
+    pub play: Option<PlayAction>,
 }
 
 /// What the user did in the view.
@@ -267,8 +280,13 @@ fn power_color(power: f64, lo: f64, hi: f64) -> Color32 {
     Color32::from_rgb(lerp(150.0, 255.0), lerp(40.0, 220.0), lerp(30.0, 40.0))
 }
 
-/// Carries out a Play mode action.
-fn play_action(player: &mut Player, own: &mut SceneSettings, a: PlayAction) {
+/// Carries out a Play mode action (`base`: the job's scene, which a drag edits).
+fn play_action(
+    player: &mut Player,
+    own: &mut SceneSettings,
+    a: PlayAction,
+    base: Option<&Arc<Scene>>,
+) {
     match a {
         PlayAction::TogglePlay => {
             if player.playing {
@@ -283,6 +301,9 @@ fn play_action(player: &mut Player, own: &mut SceneSettings, a: PlayAction) {
             player.pause();
             own.play.on = false;
         }
+        PlayAction::Grab(t) => player.grab(t, base),
+        PlayAction::DragTo(p) => player.drag_to(p),
+        PlayAction::Release => player.release(),
     }
 }
 
@@ -600,7 +621,7 @@ fn show(
     ui: &mut Ui,
     s: &mut SceneSettings,
     reproducible: bool,
-    result: Option<&SceneOutput>,
+    (result, base): (Option<&SceneOutput>, Option<&Arc<Scene>>),
     player: &mut Player,
 ) -> SceneResponse {
     let compact = style::compact(ui);
@@ -639,8 +660,8 @@ fn show(
             }
         }
     };
-    if let Some(a) = play {
-        play_action(player, s, a);
+    for a in [play, response.play].into_iter().flatten() {
+        play_action(player, s, a, base);
     }
     response
 }
@@ -656,6 +677,8 @@ fn show_parts(
     let picture = v.picture();
     let methods = picture.images.len();
     let mut action = None;
+    let mut play = None;
+    let mut drawing = None;
     // The table (a header, a row per method and a two-line caption), the plots and a few
     // strip rows: when they do not fit (a short window or a projector's zoom), the table,
     // the plots and the strips are shown one at a time.
@@ -699,9 +722,23 @@ fn show_parts(
     };
     if part(2) {
         ui.columns(2, |cols| {
-            if let Some(a) = scene_plot(&mut cols[0], picture.scene, s.point, drawing_h) {
+            let frame = match v {
+                Shown::Frame(f, _) => Some(f),
+                Shown::Still(_) => None,
+            };
+            if let Some(why) = frame.and_then(|f| f.refused.as_deref()) {
+                let colour = super::side_panel::error_color(&cols[0]);
+                cols[0].colored_label(colour, format!("the dragged scene is refused: {why}"));
+            }
+            let draggable = frame.is_some();
+            let resp = scene_plot(&mut cols[0], picture.scene, s.point, drawing_h, draggable);
+            if let Some(a) = clicked_x(&resp).map(SceneAction::OpenPoint) {
                 action = Some(a);
             }
+            if draggable {
+                play = scene_play::drag_action(&cols[0], &resp, picture.scene);
+            }
+            drawing = Some(resp.transform);
             match v {
                 Shown::Frame(f, player) => scene_play::mse_plot(&mut cols[1], f, player, drawing_h),
                 Shown::Still(o) if timed => error_plot(&mut cols[1], o, drawing_h),
@@ -734,6 +771,8 @@ fn show_parts(
         rect,
         action,
         floor,
+        drawing,
+        play,
     }
 }
 
@@ -824,7 +863,14 @@ fn clicked_x(resp: &egui_plot::PlotResponse<()>) -> Option<f64> {
     (0.0..=1.0).contains(&x).then_some(x)
 }
 
-fn scene_plot(ui: &mut Ui, scene: &Scene, point: Option<f64>, height: f32) -> Option<SceneAction> {
+/// The scene to scale; `draggable`: its end points are dragged, not the view.
+fn scene_plot(
+    ui: &mut Ui,
+    scene: &Scene,
+    point: Option<f64>,
+    height: f32,
+    draggable: bool,
+) -> egui_plot::PlotResponse<()> {
     let powers: Vec<f64> = scene.emitters.iter().map(|e| e.power()).collect();
     let lo = powers
         .iter()
@@ -839,13 +885,22 @@ fn scene_plot(ui: &mut Ui, scene: &Scene, point: Option<f64>, height: f32) -> Op
             power_color(hi, lo, hi),
             Swatch::Solid,
         ),
-        LegendEntry::new("receiver (click a point)", REFERENCE, Swatch::Solid),
+        LegendEntry::new(
+            if draggable {
+                "receiver (click a point; drag an end point of a part)"
+            } else {
+                "receiver (click a point)"
+            },
+            REFERENCE,
+            Swatch::Solid,
+        ),
     ];
     let plot = Plot::new("scene drawing")
         .data_aspect(1.0)
         .allow_scroll(false)
+        .allow_drag(!draggable)
         .allow_double_click_reset(true);
-    let resp = style::plot_with_legend(ui, "scene drawing", plot, Some(height), &entries, |plot| {
+    style::plot_with_legend(ui, "scene drawing", plot, Some(height), &entries, |plot| {
         for (k, o) in scene.occluders.iter().enumerate() {
             let name = if k == 0 { "occluders" } else { "" };
             plot.line(Line::new(name, vec![o.a, o.b]).color(OCCLUDER).width(1.5));
@@ -866,8 +921,7 @@ fn scene_plot(ui: &mut Ui, scene: &Scene, point: Option<f64>, height: f32) -> Op
         if let Some(x) = point {
             plot.vline(chosen_point(x));
         }
-    });
-    clicked_x(&resp).map(SceneAction::OpenPoint)
+    })
 }
 
 fn radiance_plot(

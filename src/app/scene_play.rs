@@ -2,9 +2,12 @@
 //! job ([`crate::worker::play`]), one frame per displayed frame. It shows the current
 //! frame's image for every method beside that frame's exact reference, their frame MSE
 //! against the frame number (a rolling window) and the frame's signed errors; Play/Pause,
-//! Step and a frame slider drive it.
+//! Step and a frame slider drive it. An end point of an emitter or an occluder can be dragged
+//! in the scene drawing while it plays: the dragged scene (its parts still moving as the file
+//! says) is rendered from the next frame on, its reference with it.
 
 use std::collections::VecDeque;
+use std::sync::Arc;
 use std::time::Instant;
 
 use egui::{RichText, Ui};
@@ -60,6 +63,61 @@ pub struct Player {
     pub history: VecDeque<(u64, Vec<(SceneMethod, f64)>)>,
     /// When the last frames arrived while playing.
     arrivals: VecDeque<Instant>,
+    /// The end point being dragged.
+    grab: Option<Grab>,
+}
+
+/// An emitter or an occluder of a scene, by index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Part {
+    Emitter(usize),
+    Occluder(usize),
+}
+
+/// An end point of a part, as the drawing found it under the pointer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GrabTarget {
+    pub part: Part,
+    /// The second end point (b) rather than the first (a).
+    pub end_b: bool,
+    /// Where it was drawn (in the frame shown) when the drag began.
+    pub from: [f64; 2],
+}
+
+/// A drag under way.
+#[derive(Debug, Clone)]
+struct Grab {
+    target: GrabTarget,
+    /// The scene it started from (the job's, or an earlier edit).
+    source: Arc<Scene>,
+}
+
+/// The end points of every part of `scene`, with what they are.
+fn end_points(scene: &Scene) -> impl Iterator<Item = (Part, bool, [f64; 2])> + '_ {
+    let ends = |part: Part, a: [f64; 2], b: [f64; 2]| [(part, false, a), (part, true, b)];
+    let emitters = scene.emitters.iter().enumerate();
+    let occluders = scene.occluders.iter().enumerate();
+    emitters
+        .flat_map(move |(i, e)| ends(Part::Emitter(i), e.segment.a, e.segment.b))
+        .chain(occluders.flat_map(move |(i, o)| ends(Part::Occluder(i), o.a, o.b)))
+}
+
+/// The end point nearest to `at` within `radius` screen points, in the drawing of `scene`
+/// whose transform is `t`.
+pub fn grab_target(
+    scene: &Scene,
+    t: &egui_plot::PlotTransform,
+    at: egui::Pos2,
+    radius: f32,
+) -> Option<GrabTarget> {
+    end_points(scene)
+        .map(|(part, end_b, p)| {
+            let screen = t.position_from_point(&egui_plot::PlotPoint::new(p[0], p[1]));
+            (screen.distance(at), part, end_b, p)
+        })
+        .filter(|(d, ..)| *d <= radius)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, part, end_b, from)| GrabTarget { part, end_b, from })
 }
 
 impl Player {
@@ -149,6 +207,56 @@ impl Player {
         }
     }
 
+    /// Starts dragging `target` of the scene rendered (the edit in force, or `base`, the
+    /// job's scene).
+    pub fn grab(&mut self, target: GrabTarget, base: Option<&Arc<Scene>>) {
+        if let Some(source) = self.clock.edited().or_else(|| base.cloned()) {
+            self.grab = Some(Grab { target, source });
+        }
+    }
+
+    /// Moves the end point being dragged so that it is drawn at `to` (exactly for a part that
+    /// does not move or only shifts; a turning part turns about its new midpoint); the play
+    /// job renders the edited scene from the next frame on (paused: the frame shown again).
+    pub fn drag_to(&mut self, to: [f64; 2]) {
+        let Some(g) = &self.grab else {
+            return;
+        };
+        let mut s = (*g.source).clone();
+        let seg = match g.target.part {
+            Part::Emitter(i) => s.emitters.get_mut(i).map(|e| &mut e.segment),
+            Part::Occluder(i) => s.occluders.get_mut(i),
+        };
+        let Some(seg) = seg else {
+            return;
+        };
+        let end = if g.target.end_b {
+            &mut seg.b
+        } else {
+            &mut seg.a
+        };
+        // A shift moves the given end point by the same amount at every frame.
+        *end = [
+            end[0] + to[0] - g.target.from[0],
+            end[1] + to[1] - g.target.from[1],
+        ];
+        self.clock.edit(Some(Arc::new(s)));
+        if !self.playing {
+            self.seek(self.target().unwrap_or(0));
+        }
+    }
+
+    /// Ends the drag (the edit stays).
+    pub fn release(&mut self) {
+        self.grab = None;
+    }
+
+    /// Forgets the edit (a new scene was loaded).
+    pub fn forget_edit(&mut self) {
+        self.grab = None;
+        self.clock.edit(None);
+    }
+
     /// Frames shown per second while playing, over the last [`RATE_FRAMES`] frames.
     pub fn frames_per_second(&self) -> Option<f64> {
         let (first, last) = (self.arrivals.front()?, self.arrivals.back()?);
@@ -165,6 +273,36 @@ pub enum PlayAction {
     Seek(u64),
     /// Back to the accumulated rendering.
     Stop,
+    /// A drag in the scene drawing began on this end point.
+    Grab(GrabTarget),
+    /// The pointer dragging it is at this point of the drawing.
+    DragTo([f64; 2]),
+    Release,
+}
+
+/// What a drag in the scene drawing (`resp`, drawing `scene`) asks for.
+pub fn drag_action(
+    ui: &Ui,
+    resp: &egui_plot::PlotResponse<()>,
+    scene: &Scene,
+) -> Option<PlayAction> {
+    /// How near an end point a drag must begin, in points.
+    const GRAB_RADIUS: f32 = 10.0;
+    let r = &resp.response;
+    if r.drag_started() {
+        let origin = ui.input(|i| i.pointer.press_origin())?;
+        return grab_target(scene, &resp.transform, origin, GRAB_RADIUS).map(PlayAction::Grab);
+    }
+    if r.drag_stopped() {
+        return Some(PlayAction::Release);
+    }
+    if r.dragged() {
+        let p = resp
+            .transform
+            .value_from_position(r.interact_pointer_pos()?);
+        return Some(PlayAction::DragTo([p.x, p.y]));
+    }
+    None
 }
 
 /// The largest period of `scene`'s moving parts, in frames (None for a still scene).

@@ -54,14 +54,19 @@ impl RisLabApp {
         let animated = matches!(
             self.settings.view,
             ViewKind::Figure1 | ViewKind::Distribution | ViewKind::Explainer
-        );
+        ) || (self.settings.view == ViewKind::Scene
+            && self.settings.views.scene.play.on);
         if ui
             .add_enabled(animated, egui::Button::new("Record GIF"))
             .on_hover_text(
-                "Save an animated GIF: M = 1, 2, 4 … 256 (Figure 1, Distribution) or 100 draws \
-                 of the explainer, rendered in the background.",
+                "Save an animated GIF: M = 1, 2, 4 … 256 (Figure 1, Distribution), 100 draws \
+                 of the explainer or the scene's frames 0 … 119 in Play mode, rendered in the \
+                 background.",
             )
-            .on_disabled_hover_text("Record GIF works in Figure 1, Distribution and the Explainer.")
+            .on_disabled_hover_text(
+                "Record GIF works in Figure 1, Distribution, the Explainer and the scene's Play \
+                 mode.",
+            )
             .clicked()
         {
             self.status.message = Some(self.exporter.record_gif(&self.settings));

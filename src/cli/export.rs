@@ -6,7 +6,9 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use ris_lab::app::figure1::FigureEstimate;
-use ris_lab::app::headless::{Animation, HeadlessError, export_gif, export_png};
+use ris_lab::app::headless::{
+    Animation, HeadlessError, SCENE_FRAME_DELAY_MS, export_gif, export_png,
+};
 use ris_lab::app::settings::{Settings, ViewKind, parse_m_list};
 use ris_lab::core::limits;
 use ris_lab::core::num::Count;
@@ -149,9 +151,6 @@ pub struct ExportArgs {
 
 /// The delay between the frames of a GIF by default, in milliseconds.
 const FRAME_DELAY_MS: u64 = 500;
-
-/// The delay between the frames of the scene's animation by default: 25 frames a second.
-const SCENE_FRAME_DELAY_MS: u64 = 40;
 
 /// How long a cancelled export may take to stop before the command ends anyway.
 const EXIT_GRACE: Duration = Duration::from_secs(2);

@@ -6,7 +6,10 @@
 //! job renders the frame asked for with every method's [`Animator`] — whose reservoirs and
 //! guide carry over from the frames rendered before, whatever their numbers: a scrubbed jump
 //! is a sudden motion to the reuse — and computes that frame's exact reference, and sends
-//! both. It ends only when it is cancelled (a new job, or another view).
+//! both. The view may also hand the clock an edited scene (an emitter or occluder dragged
+//! while it plays): from the next frame on the job renders that scene instead, with the same
+//! animators (the reuse adapts, as to any motion), once it passes the scene checks. The job
+//! ends only when it is cancelled (a new job, or another view).
 
 use std::collections::VecDeque;
 use std::hash::{Hash, Hasher};
@@ -30,9 +33,17 @@ pub struct FrameRequest {
     pub frame: u64,
 }
 
+/// What the view asks for.
+#[derive(Debug, Default)]
+struct Want {
+    request: FrameRequest,
+    /// The scene edited by the user, rendered instead of the job's (None: the job's).
+    edit: Option<Arc<Scene>>,
+}
+
 #[derive(Debug, Default)]
 struct ClockState {
-    want: Mutex<FrameRequest>,
+    want: Mutex<Want>,
     wake: Condvar,
 }
 
@@ -53,10 +64,10 @@ const WAIT_SLICE: Duration = Duration::from_millis(20);
 impl PlayClock {
     /// Asks for `frame` (replacing any request not yet served); returns the request.
     pub fn request(&self, frame: u64) -> FrameRequest {
-        let mut want = self.0.want.lock().unwrap_or_else(PoisonError::into_inner);
-        want.seq += 1;
-        want.frame = frame;
-        let r = *want;
+        let mut want = self.lock();
+        want.request.seq += 1;
+        want.request.frame = frame;
+        let r = want.request;
         drop(want);
         self.0.wake.notify_all();
         r
@@ -64,20 +75,38 @@ impl PlayClock {
 
     /// The latest request (seq 0: none yet).
     pub fn latest(&self) -> FrameRequest {
-        *self.0.want.lock().unwrap_or_else(PoisonError::into_inner)
+        self.lock().request
+    }
+
+    /// Renders `scene` (edited by the user; None: the job's own) from the next frame on.
+    pub fn edit(&self, scene: Option<Arc<Scene>>) {
+        self.lock().edit = scene;
+    }
+
+    /// The edited scene, if any.
+    pub fn edited(&self) -> Option<Arc<Scene>> {
+        self.lock().edit.clone()
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Want> {
+        self.0.want.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
     /// Waits for a request newer than `served`, looking at `control` every [`WAIT_SLICE`].
     /// A new job (served = 0) serves the latest request at once, so a change of settings
     /// shows the current frame rendered anew.
-    fn next(&self, served: u64, control: &Control) -> Result<FrameRequest, CoreError> {
-        let mut want = self.0.want.lock().unwrap_or_else(PoisonError::into_inner);
+    fn next(
+        &self,
+        served: u64,
+        control: &Control,
+    ) -> Result<(FrameRequest, Option<Arc<Scene>>), CoreError> {
+        let mut want = self.lock();
         loop {
             if control.is_cancelled() {
                 return Err(CoreError::Cancelled);
             }
-            if want.seq > served {
-                return Ok(*want);
+            if want.request.seq > served {
+                return Ok((want.request, want.edit.clone()));
             }
             want = self
                 .0
@@ -121,6 +150,8 @@ pub struct PlayFrame {
     pub seconds: f64,
     /// Of which the reference took (0 when it was kept).
     pub reference_seconds: f64,
+    /// Why the scene edited last was refused (the frame shows the last scene that passed).
+    pub refused: Option<String>,
 }
 
 impl PlayFrame {
@@ -227,6 +258,10 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
     sink.send(Output::Scene(scene.clone()), 0.0, false, Stats::default());
     scene.validate()?;
     let lights = scene.emitters.len();
+    let mut edits = Edits {
+        current: scene.clone(),
+        refused: None,
+    };
     let mut animators = methods
         .iter()
         .map(|&m| Animator::new(m, settings, *pixels, lights, *seed))
@@ -235,11 +270,14 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
     let mut served = 0;
     let mut samples = 0u64;
     loop {
-        let request = clock.next(served, sink.control)?;
+        let (request, edit) = clock.next(served, sink.control)?;
         served = request.seq;
         let t = limits::AT_FRAME.check(request.frame)?;
         let started = Instant::now();
-        let at = Arc::new(scene.at_frame(t));
+        // An edit of another scene (made before the view heard of a new one) is not this one's.
+        let edit = edit.filter(|e| e.name == scene.name);
+        edits.take(edit.unwrap_or_else(|| scene.clone()));
+        let at = Arc::new(edits.current.at_frame(t));
         let (reference, kept) = sources.frames.get(&at, *pixels, sink.control)?;
         let reference_seconds = if kept {
             0.0
@@ -263,6 +301,7 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
                 settings: *settings,
                 seconds: started.elapsed().as_secs_f64(),
                 reference_seconds,
+                refused: edits.refused.as_ref().map(|(_, why)| why.clone()),
             })),
             1.0,
             true,
@@ -273,6 +312,39 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
                 warnings: Vec::new(),
             },
         );
+    }
+}
+
+/// The scene the play job renders: the job's, or the last edit that passed the checks.
+struct Edits {
+    current: Arc<Scene>,
+    /// The edit refused last, and why.
+    refused: Option<(Arc<Scene>, String)>,
+}
+
+impl Edits {
+    /// Renders `wanted` from now on if it passes the scene checks and has as many emitters
+    /// as the animators were made for (an edit moves parts, it adds none).
+    fn take(&mut self, wanted: Arc<Scene>) {
+        let seen = |s: &Arc<Scene>| Arc::ptr_eq(s, &wanted);
+        if seen(&self.current) || self.refused.as_ref().is_some_and(|(s, _)| seen(s)) {
+            return;
+        }
+        let check = if wanted.emitters.len() != self.current.emitters.len() {
+            Err(CoreError::parameter(
+                "edit",
+                "an edit may move emitters, not add or remove them",
+            ))
+        } else {
+            wanted.validate()
+        };
+        match check {
+            Ok(()) => {
+                self.current = wanted;
+                self.refused = None;
+            }
+            Err(e) => self.refused = Some((wanted, e.to_string())),
+        }
     }
 }
 
@@ -309,11 +381,11 @@ mod tests {
         let waiter = std::thread::spawn(move || c.next(0, &Control::new()));
         clock.request(7);
         assert_eq!(
-            waiter.join().unwrap().unwrap(),
+            waiter.join().unwrap().unwrap().0,
             FrameRequest { seq: 1, frame: 7 }
         );
         clock.request(9);
-        assert_eq!(clock.next(0, &Control::new()).unwrap().frame, 9);
+        assert_eq!(clock.next(0, &Control::new()).unwrap().0.frame, 9);
         let control = Control::new();
         control.cancel();
         assert!(matches!(clock.next(2, &control), Err(CoreError::Cancelled)));

@@ -1071,6 +1071,101 @@ fn play_mode_renders_the_frame_again_when_settings_change() {
     assert_shows_frame(&h, &scene, 150);
 }
 
+/// Drags the pointer in the app from `from` to `to` (screen points) in small moves.
+fn drag(h: &mut Harness<'static, RisLabApp>, from: egui::Pos2, to: egui::Pos2) {
+    h.hover_at(from);
+    h.step();
+    h.event(egui::Event::PointerButton {
+        pos: from,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.step();
+    for k in 1..=10 {
+        h.hover_at(from + (to - from) * (k as f32 / 10.0));
+        h.step();
+    }
+    h.event(egui::Event::PointerButton {
+        pos: to,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.step();
+}
+
+/// Dragging the blocker's end point in the scene drawing edits the scene: the frame shown
+/// has the moved blocker and the exact reference of the edited scene at that frame (the
+/// lamp still swinging), and playing on keeps the edit; a drag of the lamp's end point below
+/// the floor is refused with a message, the frame showing the last place that passed.
+#[test]
+fn dragging_a_blocker_while_playing_edits_the_scene_and_its_reference() {
+    let base = Scene::builtin("swinging-lamp").unwrap();
+    let mut h = logic_harness(play_settings("swinging-lamp"));
+    assert_eq!(until_shown(&mut h), 0);
+    h.run_steps(2);
+    let t = h.state().views.scene.drawing.expect("the scene is drawn");
+    let at = |p: [f64; 2]| t.position_from_point(&egui_plot::PlotPoint::new(p[0], p[1]));
+    // The blocker's second end point, (0.6, 0.5), dragged to about (0.75, 0.6).
+    drag(&mut h, at(base.occluders[0].b), at([0.75, 0.6]));
+    until_shown(&mut h);
+    let f = h.state().views.scene.player.frame.as_ref().unwrap();
+    let moved = f.scene.occluders[0];
+    assert!(
+        (moved.b[0] - 0.75).abs() < 0.02 && (moved.b[1] - 0.6).abs() < 0.02,
+        "{moved:?}"
+    );
+    assert_eq!(moved.a, base.occluders[0].a);
+    assert_eq!(f.refused, None);
+    let mut edited = base.clone();
+    edited.occluders[0] = moved;
+    assert_shows_frame(&h, &edited, 0);
+    assert_ne!(
+        *f.reference,
+        reference(&base.at_frame(0), 64, &Control::new()).unwrap()
+    );
+    // Playing on keeps the edit, frame after frame.
+    h.get_by_role_and_label(Role::Button, "Play").click();
+    let k = until_after(&mut h, 3);
+    h.get_by_role_and_label(Role::Button, "Pause").click();
+    let k = until_shown(&mut h).max(k);
+    assert_shows_frame(&h, &edited, k);
+    // The lamp's end point below the floor: refused, the edit before it stays.
+    h.run_steps(2);
+    let t = h.state().views.scene.drawing.unwrap();
+    let at = |p: [f64; 2]| t.position_from_point(&egui_plot::PlotPoint::new(p[0], p[1]));
+    let lamp_b = h
+        .state()
+        .views
+        .scene
+        .player
+        .frame
+        .as_ref()
+        .unwrap()
+        .scene
+        .emitters[0]
+        .segment
+        .b;
+    drag(&mut h, at(lamp_b), at([lamp_b[0], -0.3]));
+    until_shown(&mut h);
+    let f = h.state().views.scene.player.frame.as_ref().unwrap();
+    assert!(f.refused.is_some());
+    assert!(
+        f.scene.emitters[0].segment.b[1] > 0.0,
+        "{:?}",
+        f.scene.emitters
+    );
+    assert_eq!(f.scene.occluders[0], moved);
+    assert_eq!(f.frame(), k);
+    assert_eq!(
+        *f.reference,
+        reference(&f.scene, 64, &Control::new()).unwrap()
+    );
+    h.run_steps(2);
+    assert!(h.query_all_by_label_contains("refused").count() >= 1);
+}
+
 #[test]
 fn a_receiver_point_opens_its_problem_in_the_distribution_view() {
     let mut h = logic_harness(scene_settings());
@@ -1424,6 +1519,20 @@ fn drawn_plots(h: &Harness<'static, RisLabApp>) -> Vec<(String, egui::Rect)> {
 /// a usable size. The window's pixels are `size / zoom` points.
 #[test]
 fn every_view_fits_every_projector() {
+    for view in ViewKind::ALL.iter().copied() {
+        let mut h = logic_harness(layout_settings(view, "x2sinx"));
+        settle(&mut h);
+        assert_eq!(h.state().shown_status().error, None, "{view:?}");
+        fits_every_projector(&mut h, view, &format!("{view:?}"));
+    }
+    // The scene's Play mode (paused on a frame: its controls, table, plots and strips).
+    let mut h = logic_harness(play_settings("moving-blinds"));
+    until_shown(&mut h);
+    fits_every_projector(&mut h, ViewKind::Scene, "Scene in Play mode");
+}
+
+/// The checks of [`every_view_fits_every_projector`] on `h` showing `view`.
+fn fits_every_projector(h: &mut Harness<'static, RisLabApp>, view: ViewKind, name: &str) {
     const SIZES: [(f32, f32); 4] = [
         (1024.0, 768.0),
         (1280.0, 720.0),
@@ -1438,52 +1547,44 @@ fn every_view_fits_every_projector() {
         (true, 2.0, false),
         (true, 1.5, true),
     ];
-    for view in ViewKind::ALL.iter().copied() {
-        let mut h = logic_harness(layout_settings(view, "x2sinx"));
-        settle(&mut h);
-        assert_eq!(h.state().shown_status().error, None, "{view:?}");
-        for (w, ht) in SIZES {
-            for (on, zoom, panel) in MODES {
-                {
-                    let p = &mut h.state_mut().settings.presentation;
-                    p.on = on;
-                    p.zoom = zoom;
-                    p.show_panel = panel;
-                }
-                // The zoom first: egui rescales the window once when the zoom changes.
+    for (w, ht) in SIZES {
+        for (on, zoom, panel) in MODES {
+            {
+                let p = &mut h.state_mut().settings.presentation;
+                p.on = on;
+                p.zoom = zoom;
+                p.show_panel = panel;
+            }
+            // The zoom first: egui rescales the window once when the zoom changes.
+            h.run_steps(2);
+            assert_eq!(h.ctx.zoom_factor(), zoom);
+            h.set_size(egui::vec2(w / zoom, ht / zoom));
+            h.run_steps(3);
+            let case = format!("{name} at {w}×{ht}, zoom {zoom}, presentation {on}, panel {panel}");
+            // A short window shows one plot (or the table) at a time: each is checked.
+            let picks: &[&str] = match view {
+                ViewKind::Explainer => &["candidates", "histogram", "running estimate", "numbers"],
+                ViewKind::Tradeoff => &["variance", "cost", "efficiency", "error vs time"],
+                ViewKind::Integrate => &["convergence plot", "table"],
+                ViewKind::Scene => &["table", "radiance", "scene and MSE", "strips"],
+                _ => &[],
+            };
+            let picker = h.query_all_by_label("show:").next().is_some();
+            if !picker {
+                assert_plots_fit(h, &case, false);
+                continue;
+            }
+            for pick in picks {
+                h.query_all_by_label(pick)
+                    .next()
+                    .unwrap_or_else(|| panic!("{case}: no choice {pick}"))
+                    .click();
                 h.run_steps(2);
-                assert_eq!(h.ctx.zoom_factor(), zoom);
-                h.set_size(egui::vec2(w / zoom, ht / zoom));
-                h.run_steps(3);
-                let case =
-                    format!("{view:?} at {w}×{ht}, zoom {zoom}, presentation {on}, panel {panel}");
-                // A short window shows one plot (or the table) at a time: each is checked.
-                let picks: &[&str] = match view {
-                    ViewKind::Explainer => {
-                        &["candidates", "histogram", "running estimate", "numbers"]
-                    }
-                    ViewKind::Tradeoff => &["variance", "cost", "efficiency", "error vs time"],
-                    ViewKind::Integrate => &["convergence plot", "table"],
-                    ViewKind::Scene => &["table", "radiance", "scene and MSE", "strips"],
-                    _ => &[],
-                };
-                let picker = h.query_all_by_label("show:").next().is_some();
-                if !picker {
-                    assert_plots_fit(&h, &case, false);
-                    continue;
-                }
-                for name in picks {
-                    h.query_all_by_label(name)
-                        .next()
-                        .unwrap_or_else(|| panic!("{case}: no choice {name}"))
-                        .click();
-                    h.run_steps(2);
-                    assert_plots_fit(
-                        &h,
-                        &format!("{case}, {name}"),
-                        ["table", "numbers", "strips"].contains(name),
-                    );
-                }
+                assert_plots_fit(
+                    h,
+                    &format!("{case}, {pick}"),
+                    ["table", "numbers", "strips"].contains(pick),
+                );
             }
         }
     }
