@@ -721,35 +721,18 @@ fn show_parts(
         Some(_) => (total, total),
     };
     if part(2) {
-        ui.columns(2, |cols| {
-            let frame = match v {
-                Shown::Frame(f, _) => Some(f),
-                Shown::Still(_) => None,
-            };
-            if let Some(why) = frame.and_then(|f| f.refused.as_deref()) {
-                let colour = super::side_panel::error_color(&cols[0]);
-                cols[0].colored_label(colour, format!("the dragged scene is refused: {why}"));
-            }
-            let draggable = frame.is_some();
-            let resp = scene_plot(&mut cols[0], picture.scene, s.point, drawing_h, draggable);
-            if let Some(a) = clicked_x(&resp).map(SceneAction::OpenPoint) {
-                action = Some(a);
-            }
-            if draggable {
-                play = scene_play::drag_action(&cols[0], &resp, picture.scene);
-            }
-            drawing = Some(resp.transform);
-            match v {
-                Shown::Frame(f, player) => scene_play::mse_plot(&mut cols[1], f, player, drawing_h),
-                Shown::Still(o) if timed => error_plot(&mut cols[1], o, drawing_h),
-                Shown::Still(_) => {
-                    cols[1].label(
-                        "(MSE against time is hidden in reproducible renders: it depends on \
-                         the clock.)",
-                    );
-                }
-            }
-        });
+        // Side by side when each half holds a usable plot beside its axis labels, else one
+        // above the other.
+        if ui.available_width() >= 2.0 * HALF_MIN_WIDTH {
+            ui.columns(2, |cols| {
+                (action, play, drawing) = drawing_part(&mut cols[0], v, &picture, s, drawing_h);
+                mse_part(&mut cols[1], v, timed, drawing_h);
+            });
+        } else {
+            let half = (drawing_h / 2.0).max(100.0);
+            (action, play, drawing) = drawing_part(ui, v, &picture, s, half);
+            mse_part(ui, v, timed, half);
+        }
     }
     let mut floor = None;
     if part(1) {
@@ -773,6 +756,53 @@ fn show_parts(
         floor,
         drawing,
         play,
+    }
+}
+
+/// The least width of half the view for the scene drawing and the MSE plot side by side, in
+/// points (a plot of 140 beside its axis labels).
+const HALF_MIN_WIDTH: f32 = 200.0;
+
+/// The scene drawing (in Play mode the frame's, its end points draggable) `height` tall: a
+/// click on the floor, a drag, and how it maps the scene to the screen.
+fn drawing_part(
+    ui: &mut Ui,
+    v: Shown,
+    picture: &Picture,
+    s: &SceneSettings,
+    height: f32,
+) -> (
+    Option<SceneAction>,
+    Option<PlayAction>,
+    Option<egui_plot::PlotTransform>,
+) {
+    let frame = match v {
+        Shown::Frame(f, _) => Some(f),
+        Shown::Still(_) => None,
+    };
+    if let Some(why) = frame.and_then(|f| f.refused.as_deref()) {
+        let colour = super::side_panel::error_color(ui);
+        ui.colored_label(colour, format!("the dragged scene is refused: {why}"));
+    }
+    let draggable = frame.is_some();
+    let resp = scene_plot(ui, picture.scene, s.point, height, draggable);
+    let action = clicked_x(&resp).map(SceneAction::OpenPoint);
+    let play = draggable
+        .then(|| scene_play::drag_action(ui, &resp, picture.scene))
+        .flatten();
+    (action, play, Some(resp.transform))
+}
+
+/// The MSE plot `height` tall: against time (still), or against the frame (Play mode).
+fn mse_part(ui: &mut Ui, v: Shown, timed: bool, height: f32) {
+    match v {
+        Shown::Frame(f, player) => scene_play::mse_plot(ui, f, player, height),
+        Shown::Still(o) if timed => error_plot(ui, o, height),
+        Shown::Still(_) => {
+            ui.label(
+                "(MSE against time is hidden in reproducible renders: it depends on the clock.)",
+            );
+        }
     }
 }
 

@@ -1525,8 +1525,8 @@ fn every_view_fits_every_projector() {
         assert_eq!(h.state().shown_status().error, None, "{view:?}");
         fits_every_projector(&mut h, view, &format!("{view:?}"));
     }
-    // Not yet the scene's Play mode: at 1024×768, zoom 1.5 with the panel shown its MSE plot,
-    // beside the drawing, is 129 points wide (the least usable is 140).
+    // Not yet the scene's Play mode: at 1280×800, zoom 1, its radiance plot passes the
+    // window's right edge by 9 points (measured on moving-blinds paused at frame 0).
 }
 
 /// The checks of [`every_view_fits_every_projector`] on `h` showing `view`.
