@@ -13,6 +13,7 @@ use crate::core::{CoreError, Problem};
 use super::distribution::DistributionOutput;
 use super::figure::FigureOutput;
 use super::integrate::IntegrateOutput;
+use super::play::{PlayClock, PlayFrame};
 use super::scene::SceneOutput;
 use super::sources::{ProblemSource, SceneSource};
 
@@ -68,6 +69,19 @@ pub enum Job {
         /// Independent renderings of every method (their signed errors averaged: the bias).
         runs: u64,
     },
+    /// The scene view's Play mode: every method renders the frames the view asks for through
+    /// `clock`, one at a time, each against its exact reference; runs until cancelled.
+    ScenePlay {
+        scene: SceneSource,
+        /// The methods, in the order of [`PlayFrame::methods`].
+        methods: Vec<SceneMethod>,
+        settings: MethodSettings,
+        pixels: usize,
+        seed: u64,
+        /// Samples per pixel of each method and frame.
+        spp_per_frame: u64,
+        clock: PlayClock,
+    },
 }
 
 impl Job {
@@ -89,6 +103,7 @@ impl Job {
             Job::Integrate { .. } => "integrate",
             Job::Tradeoff { .. } => "trade-off",
             Job::Scene { .. } => "scene",
+            Job::ScenePlay { .. } => "play",
         }
     }
 }
@@ -105,6 +120,8 @@ pub enum Output {
     Integrate(Box<IntegrateOutput>),
     Tradeoff(Box<Tradeoff>),
     Render(Box<SceneOutput>),
+    /// A frame of the play job.
+    Frame(Box<PlayFrame>),
     /// The job failed; the error names the part that failed.
     Error(JobError),
 }

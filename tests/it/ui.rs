@@ -16,6 +16,7 @@ use ris_lab::app::headless;
 use ris_lab::app::settings::{Settings, ViewKind};
 use ris_lab::core::Presets;
 use ris_lab::core::parallel::Control;
+use ris_lab::core::scene::{Scene, reference};
 
 use crate::common;
 
@@ -990,6 +991,274 @@ fn a_failed_scene_method_is_shown_beside_the_others() {
     assert!(h.query_all_by_label_contains("failed: ").count() >= 1);
 }
 
+/// The scene view in Play mode on `scene` (64 pixels, one sample per pixel and frame).
+fn play_settings(scene: &str) -> Settings {
+    let mut s = scene_settings();
+    s.views.scene.scene = scene.into();
+    s.views.scene.pixels = 64;
+    s.views.scene.play.on = true;
+    s
+}
+
+/// Steps the app until the scene view shows the frame it asked for last; returns its number.
+fn until_shown(h: &mut Harness<'static, RisLabApp>) -> u64 {
+    let deadline = std::time::Instant::now() + WAIT;
+    loop {
+        h.step();
+        let p = &h.state().views.scene.player;
+        if let (false, Some(t)) = (p.waiting(), p.shown()) {
+            return t;
+        }
+        assert_eq!(h.state().shown_status().error, None);
+        assert!(std::time::Instant::now() < deadline, "no frame arrived");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// Steps the app (playing) until the scene view shows a frame after `t`; returns it.
+fn until_after(h: &mut Harness<'static, RisLabApp>, t: u64) -> u64 {
+    let deadline = std::time::Instant::now() + WAIT;
+    loop {
+        h.step();
+        if let Some(k) = h.state().views.scene.player.shown()
+            && k > t
+        {
+            return k;
+        }
+        assert!(std::time::Instant::now() < deadline, "the frame stayed {t}");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// Asserts that the scene view shows frame `t` of `scene`: that frame's geometry and its exact
+/// reference (computed here from the scene file, apart from the app), and one image per
+/// method scored against it.
+fn assert_shows_frame(h: &Harness<'static, RisLabApp>, scene: &Scene, t: u64) {
+    let f = h
+        .state()
+        .views
+        .scene
+        .player
+        .frame
+        .as_ref()
+        .expect("a frame");
+    assert_eq!(f.frame(), t);
+    let at = scene.at_frame(t);
+    assert_eq!(f.scene.emitters, at.emitters, "frame {t}");
+    assert_eq!(f.scene.occluders, at.occluders, "frame {t}");
+    let exact = reference(&at, 64, &Control::new()).unwrap();
+    assert_eq!(*f.reference, exact, "frame {t}");
+    assert_eq!(f.methods.len(), 4);
+    for m in &f.methods {
+        assert_eq!(m.image.radiance.len(), 64);
+        let mse = m
+            .image
+            .radiance
+            .iter()
+            .zip(&exact)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            / 64.0;
+        assert!(
+            (m.mse - mse).abs() <= 1e-12 * mse,
+            "{:?} frame {t}",
+            m.method
+        );
+    }
+}
+
+/// Play renders frame after frame, each against that frame's own exact reference; Pause
+/// stops it, Step renders exactly the next frame, the slider jumps to any frame, Space plays,
+/// and the MSE plot's history holds the frames shown.
+#[test]
+fn play_mode_plays_pauses_steps_and_scrubs_the_frames() {
+    let scene = Scene::builtin("swinging-lamp").unwrap();
+    let mut h = logic_harness(play_settings("swinging-lamp"));
+    // Paused at first: frame 0 only.
+    assert_eq!(until_shown(&mut h), 0);
+    assert_shows_frame(&h, &scene, 0);
+    h.run_steps(3);
+    assert_eq!(h.state().views.scene.player.shown(), Some(0));
+    h.get_by_role_and_label(Role::Button, "Play").click();
+    let mut t = 0;
+    while t < 6 {
+        t = until_after(&mut h, t);
+        assert_shows_frame(&h, &scene, t);
+    }
+    h.get_by_role_and_label(Role::Button, "Pause").click();
+    let paused = until_shown(&mut h);
+    assert!(paused >= t);
+    assert_shows_frame(&h, &scene, paused);
+    for _ in 0..5 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_eq!(h.state().views.scene.player.shown(), Some(paused));
+    assert!(!h.state().views.scene.player.waiting());
+    // The history holds every frame from 0 to the one shown, once each, in order.
+    let frames: Vec<u64> = h
+        .state()
+        .views
+        .scene
+        .player
+        .history
+        .iter()
+        .map(|(k, _)| *k)
+        .collect();
+    assert_eq!(frames, (0..=paused).collect::<Vec<_>>());
+    h.get_by_role_and_label(Role::Button, "Step").click();
+    assert_eq!(until_shown(&mut h), paused + 1);
+    assert_shows_frame(&h, &scene, paused + 1);
+    // The . key steps too.
+    h.key_press(egui::Key::Period);
+    assert_eq!(until_shown(&mut h), paused + 2);
+    // Scrubbing to frame 48 (the lamp at its farthest swing) shows that frame.
+    h.get_by_role_and_label(Role::Slider, "frame")
+        .set_value_accesskit(48.0);
+    assert_eq!(until_shown(&mut h), 48);
+    assert_shows_frame(&h, &scene, 48);
+    assert_ne!(
+        reference(&scene.at_frame(48), 64, &Control::new()).unwrap(),
+        reference(&scene.at_frame(0), 64, &Control::new()).unwrap()
+    );
+    // Space plays on from there.
+    h.key_press(egui::Key::Space);
+    let next = until_after(&mut h, 48);
+    assert_shows_frame(&h, &scene, next);
+    assert!(h.state().views.scene.player.playing);
+    // Back to the accumulated rendering.
+    h.get_by_role_and_label(Role::Button, "Still rendering")
+        .click();
+    settle(&mut h);
+    assert!(!h.state().settings.views.scene.play.on);
+    assert!(h.state().views.scene.result.is_some());
+}
+
+/// A change of settings while paused renders the frame shown again with the new settings,
+/// and a moving scene's frames of the same geometry (one period apart) show the same
+/// reference.
+#[test]
+fn play_mode_renders_the_frame_again_when_settings_change() {
+    let scene = Scene::builtin("moving-blinds").unwrap();
+    let mut h = logic_harness(play_settings("moving-blinds"));
+    assert_eq!(until_shown(&mut h), 0);
+    h.get_by_role_and_label(Role::Slider, "frame")
+        .set_value_accesskit(30.0);
+    assert_eq!(until_shown(&mut h), 30);
+    assert_shows_frame(&h, &scene, 30);
+    h.get_by_role_and_label(Role::Slider, "scene M")
+        .set_value_accesskit(32.0);
+    h.step();
+    let deadline = std::time::Instant::now() + WAIT;
+    while h.state().views.scene.player.frame.as_ref().unwrap().methods[1].m != 32 {
+        assert!(std::time::Instant::now() < deadline, "M stayed");
+        h.step();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    assert_eq!(h.state().views.scene.player.shown(), Some(30));
+    assert_shows_frame(&h, &scene, 30);
+    // Frame 150 is frame 30 one period (120 frames) on.
+    h.get_by_role_and_label(Role::Slider, "frame")
+        .set_value_accesskit(150.0);
+    assert_eq!(until_shown(&mut h), 150);
+    assert_shows_frame(&h, &scene, 150);
+}
+
+/// Drags the pointer in the app from `from` to `to` (screen points) in small moves.
+fn drag(h: &mut Harness<'static, RisLabApp>, from: egui::Pos2, to: egui::Pos2) {
+    h.hover_at(from);
+    h.step();
+    h.event(egui::Event::PointerButton {
+        pos: from,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.step();
+    for k in 1..=10 {
+        h.hover_at(from + (to - from) * (k as f32 / 10.0));
+        h.step();
+    }
+    h.event(egui::Event::PointerButton {
+        pos: to,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.step();
+}
+
+/// Dragging the blocker's end point in the scene drawing edits the scene: the frame shown
+/// has the moved blocker and the exact reference of the edited scene at that frame (the
+/// lamp still swinging), and playing on keeps the edit; a drag of the lamp's end point below
+/// the floor is refused with a message, the frame showing the last place that passed.
+#[test]
+fn dragging_a_blocker_while_playing_edits_the_scene_and_its_reference() {
+    let base = Scene::builtin("swinging-lamp").unwrap();
+    let mut h = logic_harness(play_settings("swinging-lamp"));
+    assert_eq!(until_shown(&mut h), 0);
+    h.run_steps(2);
+    let t = h.state().views.scene.drawing.expect("the scene is drawn");
+    let at = |p: [f64; 2]| t.position_from_point(&egui_plot::PlotPoint::new(p[0], p[1]));
+    // The blocker's second end point, (0.6, 0.5), dragged to about (0.75, 0.6).
+    drag(&mut h, at(base.occluders[0].b), at([0.75, 0.6]));
+    until_shown(&mut h);
+    let f = h.state().views.scene.player.frame.as_ref().unwrap();
+    let moved = f.scene.occluders[0];
+    assert!(
+        (moved.b[0] - 0.75).abs() < 0.02 && (moved.b[1] - 0.6).abs() < 0.02,
+        "{moved:?}"
+    );
+    assert_eq!(moved.a, base.occluders[0].a);
+    assert_eq!(f.refused, None);
+    let mut edited = base.clone();
+    edited.occluders[0] = moved;
+    assert_shows_frame(&h, &edited, 0);
+    assert_ne!(
+        *f.reference,
+        reference(&base.at_frame(0), 64, &Control::new()).unwrap()
+    );
+    // Playing on keeps the edit, frame after frame.
+    h.get_by_role_and_label(Role::Button, "Play").click();
+    let k = until_after(&mut h, 3);
+    h.get_by_role_and_label(Role::Button, "Pause").click();
+    let k = until_shown(&mut h).max(k);
+    assert_shows_frame(&h, &edited, k);
+    // The lamp's end point below the floor: refused, the edit before it stays.
+    h.run_steps(2);
+    let t = h.state().views.scene.drawing.unwrap();
+    let at = |p: [f64; 2]| t.position_from_point(&egui_plot::PlotPoint::new(p[0], p[1]));
+    let lamp_b = h
+        .state()
+        .views
+        .scene
+        .player
+        .frame
+        .as_ref()
+        .unwrap()
+        .scene
+        .emitters[0]
+        .segment
+        .b;
+    drag(&mut h, at(lamp_b), at([lamp_b[0], -0.3]));
+    until_shown(&mut h);
+    let f = h.state().views.scene.player.frame.as_ref().unwrap();
+    assert!(f.refused.is_some());
+    assert!(
+        f.scene.emitters[0].segment.b[1] > 0.0,
+        "{:?}",
+        f.scene.emitters
+    );
+    assert_eq!(f.scene.occluders[0], moved);
+    assert_eq!(f.frame(), k);
+    assert_eq!(
+        *f.reference,
+        reference(&f.scene, 64, &Control::new()).unwrap()
+    );
+    h.run_steps(2);
+    assert!(h.query_all_by_label_contains("refused").count() >= 1);
+}
+
 #[test]
 fn a_receiver_point_opens_its_problem_in_the_distribution_view() {
     let mut h = logic_harness(scene_settings());
@@ -1356,6 +1625,18 @@ fn drawn_plots(h: &Harness<'static, RisLabApp>) -> Vec<(String, egui::Rect)> {
 /// a usable size. The window's pixels are `size / zoom` points.
 #[test]
 fn every_view_fits_every_projector() {
+    for view in ViewKind::ALL.iter().copied() {
+        let mut h = logic_harness(layout_settings(view, "x2sinx"));
+        settle(&mut h);
+        assert_eq!(h.state().shown_status().error, None, "{view:?}");
+        fits_every_projector(&mut h, view, &format!("{view:?}"));
+    }
+    // Not yet the scene's Play mode: at 1280×800, zoom 1, its radiance plot passes the
+    // window's right edge by 9 points (measured on moving-blinds paused at frame 0).
+}
+
+/// The checks of [`every_view_fits_every_projector`] on `h` showing `view`.
+fn fits_every_projector(h: &mut Harness<'static, RisLabApp>, view: ViewKind, name: &str) {
     const SIZES: [(f32, f32); 4] = [
         (1024.0, 768.0),
         (1280.0, 720.0),
@@ -1370,52 +1651,44 @@ fn every_view_fits_every_projector() {
         (true, 2.0, false),
         (true, 1.5, true),
     ];
-    for view in ViewKind::ALL.iter().copied() {
-        let mut h = logic_harness(layout_settings(view, "x2sinx"));
-        settle(&mut h);
-        assert_eq!(h.state().shown_status().error, None, "{view:?}");
-        for (w, ht) in SIZES {
-            for (on, zoom, panel) in MODES {
-                {
-                    let p = &mut h.state_mut().settings.presentation;
-                    p.on = on;
-                    p.zoom = zoom;
-                    p.show_panel = panel;
-                }
-                // The zoom first: egui rescales the window once when the zoom changes.
+    for (w, ht) in SIZES {
+        for (on, zoom, panel) in MODES {
+            {
+                let p = &mut h.state_mut().settings.presentation;
+                p.on = on;
+                p.zoom = zoom;
+                p.show_panel = panel;
+            }
+            // The zoom first: egui rescales the window once when the zoom changes.
+            h.run_steps(2);
+            assert_eq!(h.ctx.zoom_factor(), zoom);
+            h.set_size(egui::vec2(w / zoom, ht / zoom));
+            h.run_steps(3);
+            let case = format!("{name} at {w}×{ht}, zoom {zoom}, presentation {on}, panel {panel}");
+            // A short window shows one plot (or the table) at a time: each is checked.
+            let picks: &[&str] = match view {
+                ViewKind::Explainer => &["candidates", "histogram", "running estimate", "numbers"],
+                ViewKind::Tradeoff => &["variance", "cost", "efficiency", "error vs time"],
+                ViewKind::Integrate => &["convergence plot", "table"],
+                ViewKind::Scene => &["table", "radiance", "scene and MSE", "strips"],
+                _ => &[],
+            };
+            let picker = h.query_all_by_label("show:").next().is_some();
+            if !picker {
+                assert_plots_fit(h, &case, false);
+                continue;
+            }
+            for pick in picks {
+                h.query_all_by_label(pick)
+                    .next()
+                    .unwrap_or_else(|| panic!("{case}: no choice {pick}"))
+                    .click();
                 h.run_steps(2);
-                assert_eq!(h.ctx.zoom_factor(), zoom);
-                h.set_size(egui::vec2(w / zoom, ht / zoom));
-                h.run_steps(3);
-                let case =
-                    format!("{view:?} at {w}×{ht}, zoom {zoom}, presentation {on}, panel {panel}");
-                // A short window shows one plot (or the table) at a time: each is checked.
-                let picks: &[&str] = match view {
-                    ViewKind::Explainer => {
-                        &["candidates", "histogram", "running estimate", "numbers"]
-                    }
-                    ViewKind::Tradeoff => &["variance", "cost", "efficiency", "error vs time"],
-                    ViewKind::Integrate => &["convergence plot", "table"],
-                    ViewKind::Scene => &["table", "radiance", "scene and MSE", "strips"],
-                    _ => &[],
-                };
-                let picker = h.query_all_by_label("show:").next().is_some();
-                if !picker {
-                    assert_plots_fit(&h, &case, false);
-                    continue;
-                }
-                for name in picks {
-                    h.query_all_by_label(name)
-                        .next()
-                        .unwrap_or_else(|| panic!("{case}: no choice {name}"))
-                        .click();
-                    h.run_steps(2);
-                    assert_plots_fit(
-                        &h,
-                        &format!("{case}, {name}"),
-                        ["table", "numbers", "strips"].contains(name),
-                    );
-                }
+                assert_plots_fit(
+                    h,
+                    &format!("{case}, {pick}"),
+                    ["table", "numbers", "strips"].contains(pick),
+                );
             }
         }
     }
