@@ -1,13 +1,14 @@
-//! EGSR 2005 Figure 1: the SIR output density for M = 1, 2, 8 and ∞, overlaid and labelled,
+//! EGSR 2005 Figure 1: the SIR output density for M = 1, 2, 8 and ∞, overlaid and named in a
+//! legend above the plot (a label on the plot would be crossed by the other curves),
 //! estimated exactly, by histogram, or by a fixed-bandwidth KDE as the paper's plot was.
 
 use egui::{RichText, Ui};
-use egui_plot::{Line, Plot, PlotPoint, PlotPoints, Text};
+use egui_plot::{Line, Plot, PlotPoints};
 use serde::{Deserialize, Serialize};
 
 use super::settings::{Settings, parse_m_list};
 use super::shortcuts::Command;
-use super::style::{LegendEntry, Swatch, figure1_m_colour, foreground, plot_with_legend};
+use super::style::{LegendEntry, Swatch, figure1_m_colour, foreground, plot_with_y_label};
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::Preset;
 use crate::core::density::kde::KdeOptions;
@@ -150,13 +151,6 @@ fn points(c: &Curve) -> PlotPoints<'static> {
         .into()
 }
 
-fn value_at(c: &Curve, x: f64) -> f64 {
-    let i =
-        c.xs.partition_point(|&v| v < x)
-            .min(c.xs.len().saturating_sub(1));
-    c.ys.get(i).copied().unwrap_or(0.0)
-}
-
 /// Options above the plot.
 pub fn options_ui(ui: &mut Ui, s: &mut FigureSettings) {
     ui.horizontal_wrapped(|ui| {
@@ -217,8 +211,7 @@ fn show(ui: &mut Ui, s: &mut FigureSettings, out: Option<&FigureOutput>) -> Opti
         (Some(a), Some(b)) => (*a, *b),
         _ => return None,
     };
-    let kde_mode = s.estimate == FigureEstimate::Kde;
-    let pad = if kde_mode && !s.reflect {
+    let pad = if s.estimate == FigureEstimate::Kde && !s.reflect {
         3.0 * s.bandwidth
     } else {
         0.0
@@ -230,9 +223,8 @@ fn show(ui: &mut Ui, s: &mut FigureSettings, out: Option<&FigureOutput>) -> Opti
         .flat_map(|c| c.ys.iter())
         .cloned()
         .fold(0.0, f64::max);
-    let inf_color = foreground(ui);
-    // Caption below the plot: reserve its height first (laid out at this width, so that
-    // it is never cut at a projector's zoom).
+    // Caption below the plot: its height is reserved first (laid out at this width, so
+    // that it is never cut at a projector's zoom); short of room it becomes a hover text.
     let caption = RichText::new(CAPTION).small();
     let caption_h = egui::WidgetText::from(caption.clone())
         .into_galley(
@@ -244,84 +236,17 @@ fn show(ui: &mut Ui, s: &mut FigureSettings, out: Option<&FigureOutput>) -> Opti
         .size()
         .y
         + 2.0 * ui.spacing().item_spacing.y;
-    let mut legend: Vec<LegendEntry> = f
-        .curves
-        .iter()
-        .enumerate()
-        .map(|(i, c)| LegendEntry::new(format!("M = {}", c.m), figure1_m_colour(i), Swatch::Solid))
-        .collect();
-    if f.target.is_some() {
-        legend.push(LegendEntry::new("M = ∞", inf_color, Swatch::Solid));
-    }
-    // Short of room (a projector's zoom) the caption becomes a hover text under the plot.
     let full_caption = ui.available_height() - caption_h >= CAPTION_MIN_PLOT_HEIGHT;
     let caption_h = if full_caption {
         caption_h
     } else {
         ui.text_style_height(&egui::TextStyle::Body) + 2.0 * ui.spacing().item_spacing.y
     };
-    let total_h = ui.available_height() - caption_h;
     let plot = Plot::new("figure1")
         .x_axis_label("θ")
-        .y_axis_label("density of Y")
         .default_x_bounds(a - pad, b + pad)
         .default_y_bounds(0.0, (ymax * 1.2).max(1e-12));
-    let resp = plot_with_legend(ui, "figure1", plot, Some(total_h), &legend, |plot| {
-        let n = f.curves.len();
-        for (i, c) in f.curves.iter().enumerate() {
-            let color = figure1_m_colour(i);
-            let name = format!("M = {}", c.m);
-            let curve = match s.estimate {
-                FigureEstimate::Exact => c.exact.clone(),
-                FigureEstimate::Histogram => c.histogram.clone(),
-                FigureEstimate::Kde => c.kde.as_ref().map(|k| Curve {
-                    xs: k.xs.clone(),
-                    ys: k.ys.clone(),
-                }),
-            };
-            let Some(curve) = curve else { continue };
-            plot.line(
-                Line::new(name.clone(), points(&curve))
-                    .color(color)
-                    .width(2.0),
-            );
-            // Label next to the curve, spread along θ so labels do not collide.
-            let x = a + (b - a) * (0.55 + 0.4 * (i as f64 + 0.5) / n.max(1) as f64);
-            let y = value_at(&curve, x) + 0.07 * ymax;
-            // An unnamed item stays out of the legend.
-            plot.text(
-                Text::new(
-                    "",
-                    PlotPoint::new(x, y),
-                    RichText::new(name).color(color).size(16.0).strong(),
-                )
-                .color(color),
-            );
-        }
-        if let Some(target) = &f.target {
-            plot.line(
-                Line::new("M = ∞", points(target))
-                    .color(inf_color)
-                    .width(2.0),
-            );
-            let peak = target
-                .ys
-                .iter()
-                .enumerate()
-                .max_by(|p, q| p.1.total_cmp(q.1))
-                .map(|(i, _)| i)
-                .unwrap_or(0);
-            let (px, py) = (target.xs[peak], target.ys[peak]);
-            plot.text(
-                Text::new(
-                    "",
-                    PlotPoint::new(px + 0.08 * (b - a), py + 0.03 * ymax),
-                    RichText::new("M = ∞").color(inf_color).size(16.0).strong(),
-                )
-                .color(inf_color),
-            );
-        }
-    });
+    let rect = curves_plot(ui, s.estimate, f, plot, ui.available_height() - caption_h);
     if full_caption {
         ui.label(caption);
     } else {
@@ -332,5 +257,54 @@ fn show(ui: &mut Ui, s: &mut FigureSettings, out: Option<&FigureOutput>) -> Opti
         )
         .on_hover_text(CAPTION);
     }
-    Some(resp.response.rect)
+    Some(rect)
+}
+
+/// The finite-M curves as `estimate` says and the M = ∞ curve, `height` tall with their
+/// legend above (the curves are named there, never on the data); returns the plot's
+/// rectangle.
+fn curves_plot(
+    ui: &mut Ui,
+    estimate: FigureEstimate,
+    f: &FigureOutput,
+    plot: Plot<'_>,
+    height: f32,
+) -> egui::Rect {
+    let inf_color = foreground(ui);
+    let mut legend: Vec<LegendEntry> = f
+        .curves
+        .iter()
+        .enumerate()
+        .map(|(i, c)| LegendEntry::new(format!("M = {}", c.m), figure1_m_colour(i), Swatch::Solid))
+        .collect();
+    if f.target.is_some() {
+        legend.push(LegendEntry::new("M = ∞", inf_color, Swatch::Solid));
+    }
+    let y = ("density of Y", "density");
+    let resp = plot_with_y_label(ui, "figure1", plot, y, Some(height), &legend, |plot| {
+        for (i, c) in f.curves.iter().enumerate() {
+            let curve = match estimate {
+                FigureEstimate::Exact => c.exact.clone(),
+                FigureEstimate::Histogram => c.histogram.clone(),
+                FigureEstimate::Kde => c.kde.as_ref().map(|k| Curve {
+                    xs: k.xs.clone(),
+                    ys: k.ys.clone(),
+                }),
+            };
+            let Some(curve) = curve else { continue };
+            plot.line(
+                Line::new(format!("M = {}", c.m), points(&curve))
+                    .color(figure1_m_colour(i))
+                    .width(2.0),
+            );
+        }
+        if let Some(target) = &f.target {
+            plot.line(
+                Line::new("M = ∞", points(target))
+                    .color(inf_color)
+                    .width(2.0),
+            );
+        }
+    });
+    resp.response.rect
 }

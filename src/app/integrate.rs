@@ -128,7 +128,9 @@ fn show(
         return None;
     };
     // Short of room (a projector's zoom): the table or the plot, a click apart.
-    let shown = if super::style::compact(ui) {
+    let above = super::style::measure(ui, |ui| numbers(ui, r, s)).y;
+    let short = ui.available_height() - above < PLOT_MIN_HEIGHT;
+    let shown = if super::style::compact(ui) || short {
         Some(super::style::pick_one(
             ui,
             "integrate shown",
@@ -137,20 +139,14 @@ fn show(
     } else {
         None
     };
-    if shown.is_none_or(|k| k == 0) {
-        // Wide tables scroll sideways rather than being cut at the window's edge.
-        egui::ScrollArea::horizontal().show(ui, |ui| table(ui, r, s));
+    match shown {
+        None => numbers(ui, r, s),
+        Some(0) => {
+            super::style::scroll_down(ui, "integrate numbers", |ui| numbers(ui, r, s));
+            return None;
+        }
+        Some(_) => {}
     }
-    for w in &r.warnings {
-        ui.label(RichText::new(format!("warning: {w}")).color(ui.visuals().warn_fg_color));
-    }
-    if shown == Some(0) {
-        return None;
-    }
-    ui.label(
-        RichText::new("Solid: |estimate − exact|; dashed: the reported standard error. Both should fall as 1/√N.")
-            .small(),
-    );
     let mut legend: Vec<LegendEntry> = r
         .series
         .iter()
@@ -210,60 +206,72 @@ fn show(
     Some(resp.response.rect)
 }
 
-/// The table of estimates, one row per method.
+/// The table of estimates (one row per method), the warnings and what the plot shows.
+fn numbers(ui: &mut Ui, r: &IntegrateOutput, s: &Settings) {
+    table(ui, r, s);
+    for w in &r.warnings {
+        ui.label(RichText::new(format!("warning: {w}")).color(ui.visuals().warn_fg_color));
+    }
+    ui.label(
+        RichText::new("Solid: |estimate − exact|; dashed: the reported standard error. Both should fall as 1/√N.")
+            .small(),
+    );
+}
+
+/// Below this height left under the table, the table and the plot are a click apart.
+const PLOT_MIN_HEIGHT: f32 = 170.0;
+
+/// The table of estimates, one row per method (its columns stacked in a narrow window).
 fn table(ui: &mut Ui, r: &IntegrateOutput, s: &Settings) {
-    egui::Grid::new("estimates").striped(true).show(ui, |ui| {
-        for h in [
-            "method",
-            "estimate",
-            "± std error",
-            "exact",
-            "|error|/se",
-            "N",
-            "M",
-            "seconds",
-            "null",
-        ] {
-            ui.label(RichText::new(h).strong());
-        }
-        ui.end_row();
-        for series in &r.series {
-            let Some(e) = series.steps.last() else {
-                continue;
-            };
-            ui.label(
-                RichText::new(e.estimator.name())
-                    .color(estimator_colour(e.estimator))
-                    .strong(),
-            );
-            ui.label(RichText::new(format!("{:.8}", e.estimate)).monospace());
-            ui.label(RichText::new(format!("{:.2e}", e.std_error)).monospace());
-            match r.exact {
-                Some(x) => {
-                    ui.label(RichText::new(format!("{x:.8}")).monospace());
-                    let z = (e.estimate - x).abs() / e.std_error;
-                    let txt = RichText::new(format!("{z:.2}")).monospace();
-                    ui.label(if z > 4.0 {
-                        txt.color(ui.visuals().warn_fg_color)
-                    } else {
-                        txt
-                    })
-                    .on_hover_text("Above 4 the difference is not chance: the estimate is biased.");
-                }
-                None => {
-                    ui.label("—");
-                    ui.label("—");
-                }
+    let mono = |t: String| RichText::new(t).monospace();
+    let mut rows = Vec::new();
+    for series in &r.series {
+        let Some(e) = series.steps.last() else {
+            continue;
+        };
+        let mut row = vec![
+            RichText::new(e.estimator.name())
+                .color(estimator_colour(e.estimator))
+                .strong(),
+            mono(format!("{:.8}", e.estimate)),
+            mono(format!("{:.2e}", e.std_error)),
+        ];
+        match r.exact {
+            Some(x) => {
+                row.push(mono(format!("{x:.8}")));
+                let z = (e.estimate - x).abs() / e.std_error;
+                let txt = mono(format!("{z:.2}"));
+                row.push(if z > 4.0 {
+                    txt.color(ui.visuals().warn_fg_color)
+                } else {
+                    txt
+                });
             }
-            ui.label(e.n.to_string());
-            ui.label(e.m.to_string());
-            ui.label(if s.reproducible_display {
-                "—".to_string()
-            } else {
-                format!("{:.4}", e.seconds)
-            });
-            ui.label(e.null_samples.to_string());
-            ui.end_row();
+            None => row.extend([RichText::new("—"), RichText::new("—")]),
         }
-    });
+        row.push(RichText::new(e.n.to_string()));
+        row.push(RichText::new(e.m.to_string()));
+        row.push(RichText::new(if s.reproducible_display {
+            "—".to_string()
+        } else {
+            format!("{:.4}", e.seconds)
+        }));
+        row.push(RichText::new(e.null_samples.to_string()));
+        rows.push(row);
+    }
+    let head = [
+        ("method", ""),
+        ("estimate", ""),
+        ("± std error", ""),
+        ("exact", ""),
+        (
+            "|error|/se",
+            "Above 4 the difference is not chance: the estimate is biased.",
+        ),
+        ("N", ""),
+        ("M", ""),
+        ("seconds", ""),
+        ("null", ""),
+    ];
+    super::style::fitted_table(ui, "estimates", &head, &rows);
 }

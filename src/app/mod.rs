@@ -41,6 +41,12 @@ pub use native::{NoDisplay, run_native};
 use settings::{Settings, ViewKind};
 use view::{ViewCtx, Views};
 
+/// The largest share of the window's width the parameter panel takes.
+const PANEL_SHARE: f32 = 0.4;
+
+/// The panel's width is never capped below this (points).
+const PANEL_MIN_WIDTH: f32 = 200.0;
+
 /// Key of the persisted settings in eframe's storage.
 pub const STORAGE_KEY: &str = "ris-lab-settings";
 
@@ -86,6 +92,15 @@ enum ProblemKey {
     Point(String, f64),
 }
 
+/// The central area of a frame (screen points).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewArea {
+    /// The room the header and the view were given.
+    pub room: egui::Rect,
+    /// What they took: wider or taller than the room, something was cut.
+    pub used: egui::Rect,
+}
+
 /// The app.
 pub struct RisLabApp {
     pub settings: Settings,
@@ -102,6 +117,9 @@ pub struct RisLabApp {
     pub exporter: export::Exporter,
     /// Screen rectangle of the current view's main plot (for "save plot").
     pub plot_rect: Option<egui::Rect>,
+    /// The room the central area gave the header and the view in the last frame, and what
+    /// they took of it (for the layout tests: what they took must fit in the room).
+    pub view_area: Option<ViewArea>,
     /// Duration of the last `ui` call in milliseconds.
     pub last_frame_ms: f32,
     /// The lesson the header steps through.
@@ -126,6 +144,7 @@ impl RisLabApp {
         let worker = Worker::new(Arc::new(move || repaint.request_repaint()));
         // The shipped file is checked by tests; an empty list keeps the app usable.
         let presets = Presets::builtin().unwrap_or_else(|_| Presets::empty());
+        style::install(ctx);
         ctx.set_theme(if settings.dark {
             egui::Theme::Dark
         } else {
@@ -147,6 +166,7 @@ impl RisLabApp {
             got_first_result: false,
             exporter: export::Exporter::new(ctx),
             plot_rect: None,
+            view_area: None,
             last_frame_ms: 0.0,
             lesson: Lesson::builtin().unwrap_or_else(|_| Lesson::empty()),
             show_shortcuts: false,
@@ -355,9 +375,13 @@ impl eframe::App for RisLabApp {
         });
         if self.settings.panel_visible() {
             let mut save = false;
+            // At most two fifths of a narrow window (a projector's zoom), so that the view
+            // keeps room for its plots.
+            let widest = (ctx.content_rect().width() * PANEL_SHARE).max(PANEL_MIN_WIDTH);
             egui::Panel::left("parameters")
                 .resizable(true)
                 .default_size(300.0)
+                .max_size(widest)
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| {
                         side_panel::show(
@@ -377,7 +401,9 @@ impl eframe::App for RisLabApp {
         self.refresh_problem();
         let mut nav = None;
         let mut response = view::ViewResponse::default();
+        let mut area = None;
         egui::CentralPanel::default().show(ui, |ui| {
+            let room = ui.max_rect();
             nav = header::show(ui, self);
             let ctx = ViewCtx {
                 problem: &self.problem.source,
@@ -386,7 +412,12 @@ impl eframe::App for RisLabApp {
             response = self
                 .views
                 .show(self.settings.view, ui, &mut self.settings, &ctx);
+            area = Some(ViewArea {
+                room,
+                used: ui.min_rect(),
+            });
         });
+        self.view_area = area;
         self.plot_rect = response.plot_rect;
         match nav {
             Some(header::HeaderAction::Lesson(n)) => self.navigate(n),

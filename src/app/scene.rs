@@ -333,21 +333,21 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
         let mut temporal = r.temporal.is_some();
         ui.checkbox(&mut temporal, "temporal")
             .on_hover_text("Combine each pixel's reservoir with its own from the previous frame.");
-        if temporal {
-            let mut cap = r
-                .temporal
-                .unwrap_or(crate::core::scene::DEFAULT_CONFIDENCE_CAP);
+        // The cap is always there (greyed out without temporal reuse): ticking temporal
+        // must not move the controls after it.
+        let mut cap = r
+            .temporal
+            .unwrap_or(crate::core::scene::DEFAULT_CONFIDENCE_CAP);
+        ui.add_enabled_ui(temporal, |ui| {
             number(
                 ui,
                 "cap ×M",
                 &mut cap,
                 1.0..=100.0,
                 "The previous reservoir counts for at most this many times M.",
-            );
-            r.temporal = Some(cap);
-        } else {
-            r.temporal = None;
-        }
+            )
+        });
+        r.temporal = temporal.then_some(cap);
         ui.checkbox(&mut r.visibility, "visibility reuse")
             .on_hover_text(
                 "Trace each initial sample's shadow ray before reuse, so occluded samples do not \
@@ -424,9 +424,11 @@ fn show(
     // The table (a header, a row per method and a two-line caption), the plots and a few
     // strip rows: when they do not fit (a short window or a projector's zoom), the table,
     // the plots and the strips are shown one at a time.
-    let row = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
-    let table_h = row * (o.runs.len() + 1) as f32 + 2.0 * row;
-    let fits = ui.available_height() >= table_h + PLOTS_MIN_HEIGHT + STRIPS_MIN_HEIGHT;
+    let table_h = style::measure(ui, |ui| numbers(ui, o, timed)).y;
+    // The drawing and the MSE plot stand side by side, or in a narrow window one above the
+    // other (shown on their own).
+    let narrow = ui.available_width() < 2.0 * SIDE_BY_SIDE_MIN_WIDTH;
+    let fits = !narrow && ui.available_height() >= table_h + PLOTS_MIN_HEIGHT + STRIPS_MIN_HEIGHT;
     let shown = if compact || !fits {
         Some(style::pick_one(
             ui,
@@ -438,9 +440,7 @@ fn show(
     };
     let part = |k: usize| shown.is_none_or(|p| p == k);
     if part(0) {
-        egui::ScrollArea::horizontal()
-            .id_salt("scene numbers")
-            .show(ui, |ui| numbers(ui, o, timed));
+        numbers(ui, o, timed);
     }
     let top = ui.cursor().min;
     // Together, the plots get PLOTS_MIN_HEIGHT first and the strips (reference, each
@@ -459,7 +459,15 @@ fn show(
         }
         Some(_) => (total, total),
     };
-    if part(2) {
+    if part(2) && narrow {
+        let h = (drawing_h - 2.0 * ui.spacing().item_spacing.y) / 2.0;
+        if let Some(a) = scene_plot(ui, &o.scene, s.point, h) {
+            action = Some(a);
+        }
+        if timed {
+            error_plot(ui, o, h);
+        }
+    } else if part(2) {
         ui.columns(2, |cols| {
             if let Some(a) = scene_plot(&mut cols[0], &o.scene, s.point, drawing_h) {
                 action = Some(a);
@@ -483,10 +491,10 @@ fn show(
         floor = Some(f);
     }
     if part(3) {
-        egui::ScrollArea::vertical()
-            .id_salt("scene strips")
-            .max_height(ui.available_height().max(STRIPS_MIN_HEIGHT))
-            .show(ui, |ui| strips(ui, o));
+        style::scroll_down(ui, "scene strips", |ui| {
+            let r = ui.scope(|ui| strips(ui, o)).response.rect;
+            style::record_table(ui, "scene strips", r);
+        });
     }
     // Only the table: nothing to save as a plot.
     let rect = (shown != Some(0)).then(|| egui::Rect::from_min_max(top, ui.min_rect().max));
@@ -503,55 +511,53 @@ fn numbers(ui: &mut Ui, o: &SceneOutput, timed: bool) {
         .iter()
         .find(|r| r.scored.image.method == SceneMethod::Is)
         .and_then(|r| r.scored.efficiency);
-    egui::Grid::new("scene numbers")
-        .striped(true)
-        .show(ui, |ui| {
-            for h in [
-                "method",
-                "M",
-                "spp",
-                "MSE",
-                "bias ± se",
-                "shadow tests",
-                "seconds",
-                "efficiency 1/(MSE·s)",
-                "vs IS",
-            ] {
-                ui.label(RichText::new(h).strong());
-            }
-            ui.end_row();
-            for r in o.runs.iter().map(|r| &r.scored) {
-                let img = &r.image;
-                let mono = |t: String| RichText::new(t).monospace();
-                ui.label(RichText::new(img.method.name()).color(method_color(img.method)));
-                ui.label(img.m.to_string());
-                ui.label(img.spp.to_string());
-                ui.label(mono(crate::report::or_dash(Some(r.mse), |v| {
-                    format!("{v:.3e}")
-                })));
-                ui.label(mono(match r.bias_se {
+    let mono = |t: String| RichText::new(t).monospace();
+    let rows: Vec<Vec<RichText>> = o
+        .runs
+        .iter()
+        .map(|r| &r.scored)
+        .map(|r| {
+            let img = &r.image;
+            let mut row = vec![
+                RichText::new(img.method.name()).color(method_color(img.method)),
+                RichText::new(img.m.to_string()),
+                RichText::new(img.spp.to_string()),
+                mono(crate::report::or_dash(Some(r.mse), |v| format!("{v:.3e}"))),
+                mono(match r.bias_se {
                     Some(se) => format!("{:+.2e} ± {se:.1e}", r.bias),
                     None => format!("{:+.2e}", r.bias),
-                }));
-                ui.label(mono(img.shadow_tests.to_string()));
-                if timed {
-                    ui.label(mono(format!("{:.2}", r.seconds)));
-                    ui.label(mono(crate::report::or_dash(r.efficiency, |v| {
-                        format!("{v:.3e}")
-                    })));
-                    match (r.efficiency, is_eff) {
-                        (Some(v), Some(e)) if e > 0.0 => ui.label(mono(format!("{:.2}×", v / e))),
-                        _ => ui.label("—"),
-                    };
-                } else {
-                    // Timings differ from run to run; reproducible renders leave them out.
-                    for _ in 0..3 {
-                        ui.label("—");
-                    }
-                }
-                ui.end_row();
+                }),
+                mono(img.shadow_tests.to_string()),
+            ];
+            if timed {
+                row.push(mono(format!("{:.2}", r.seconds)));
+                row.push(mono(crate::report::or_dash(r.efficiency, |v| {
+                    format!("{v:.3e}")
+                })));
+                row.push(match (r.efficiency, is_eff) {
+                    (Some(v), Some(e)) if e > 0.0 => mono(format!("{:.2}×", v / e)),
+                    _ => RichText::new("—"),
+                });
+            } else {
+                // Timings differ from run to run; reproducible renders leave them out.
+                row.extend(std::iter::repeat_n(RichText::new("—"), 3));
             }
-        });
+            row
+        })
+        .collect();
+    let head = [
+        "method",
+        "M",
+        "spp",
+        "MSE",
+        "bias ± se",
+        "shadow tests",
+        "seconds",
+        "efficiency 1/(MSE·s)",
+        "vs IS",
+    ]
+    .map(|h| (h, ""));
+    style::fitted_table(ui, "scene numbers", &head, &rows);
     style::caption(
         ui,
         RichText::new(
@@ -665,11 +671,17 @@ fn radiance_plot(
     ));
     let plot = Plot::new("scene radiance")
         .x_axis_label("receiver x")
-        .y_axis_label("outgoing radiance")
         .include_y(0.0)
         .allow_scroll(false);
-    let resp =
-        style::plot_with_legend(ui, "scene radiance", plot, Some(height), &entries, |plot| {
+    let y = ("outgoing radiance", "radiance");
+    let resp = style::plot_with_y_label(
+        ui,
+        "scene radiance",
+        plot,
+        y,
+        Some(height),
+        &entries,
+        |plot| {
             for img in o.runs.iter().map(|r| &r.scored.image) {
                 plot.line(
                     Line::new(
@@ -688,7 +700,8 @@ fn radiance_plot(
             if let Some(x) = point {
                 plot.vline(chosen_point(x));
             }
-        });
+        },
+    );
     (clicked_x(&resp).map(SceneAction::OpenPoint), resp.transform)
 }
 
@@ -756,6 +769,9 @@ fn signed_color(e: f64, scale: f64) -> Color32 {
     Color32::from_rgb(r.round() as u8, g.round() as u8, b.round() as u8)
 }
 
+/// The least width of the drawing and the MSE plot side by side, each.
+const SIDE_BY_SIDE_MIN_WIDTH: f32 = 230.0;
+
 /// The least height the plots need, in points (their floors of 130 each and spacing).
 const PLOTS_MIN_HEIGHT: f32 = 275.0;
 
@@ -763,8 +779,8 @@ const PLOTS_MIN_HEIGHT: f32 = 275.0;
 /// points: below it the view shows the table, the plots or the strips, picked by the user.
 const STRIPS_MIN_HEIGHT: f32 = 4.0 * STRIP_ROW;
 
-/// The height of one strip row with its spacing, in points.
-const STRIP_ROW: f32 = 14.0;
+/// The height of one strip row with its spacing, in points (its name in the small text).
+const STRIP_ROW: f32 = 16.0;
 
 /// A row of cells: `name`, then one cell per pixel coloured by `color`.
 fn strip_row(ui: &mut Ui, name: String, values: &[f64], color: impl Fn(f64) -> Color32) {

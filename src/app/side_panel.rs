@@ -226,15 +226,22 @@ pub fn show(
     }
     ui.separator();
 
-    ui.add(
-        egui::Slider::new(&mut s.m, 1..=1_000_000)
-            // The range is the slider's, not a limit: a value set elsewhere (M exactly,
-            // a preset, `ris-lab export`) stays as it is.
-            .clamping(egui::SliderClamping::Edits)
-            .logarithmic(true)
-            .text("M"),
-    )
-    .on_hover_text("Candidates drawn per output sample (logarithmic slider).");
+    // Six decades: the slider spans the panel (less its value box and name), and its hint
+    // opens at its right, over the plot, not over the rows below.
+    let m_slider = ui.scope(|ui| {
+        ui.spacing_mut().slider_width = (ui.available_width() - 90.0).max(100.0);
+        ui.add(
+            egui::Slider::new(&mut s.m, 1..=1_000_000)
+                // The range is the slider's, not a limit: a value set elsewhere (M exactly,
+                // a preset, `ris-lab export`) stays as it is.
+                .clamping(egui::SliderClamping::Edits)
+                .logarithmic(true)
+                .text("M"),
+        )
+    });
+    let mut hint = egui::Tooltip::for_enabled(&m_slider.inner);
+    hint.popup = hint.popup.align(egui::RectAlign::RIGHT_START);
+    hint.show(|ui| ui.label("Candidates drawn per output sample (logarithmic slider)."));
     ui.horizontal(|ui| {
         ui.label("M exactly");
         ui.add(egui::DragValue::new(&mut s.m).range(1..=super::settings::MAX_M))
@@ -297,7 +304,7 @@ pub fn fresh_seed(old: u64) -> u64 {
 /// The "save as preset" row; returns whether the button was clicked.
 pub fn save_preset_ui(ui: &mut Ui, s: &mut Settings) -> bool {
     ui.separator();
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let label = ui.label("Preset name");
         ui.add(egui::TextEdit::singleline(&mut s.save_name).desired_width(110.0))
             .labelled_by(label.id)
@@ -315,7 +322,7 @@ pub fn save_preset_ui(ui: &mut Ui, s: &mut Settings) -> bool {
 /// The export folder box (under the parameters).
 pub fn export_ui(ui: &mut Ui, s: &mut Settings) {
     ui.separator();
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let label = ui.label("Export folder");
         ui.add(egui::TextEdit::singleline(&mut s.export_dir).desired_width(150.0))
             .labelled_by(label.id)

@@ -111,17 +111,7 @@ impl RisLabApp {
             self.run(Command::TogglePresentation, ui.ctx());
         }
         if self.settings.presentation.on {
-            // A slider does not wrap in a wrapped row: it starts a row when it does not fit.
-            let slider_w = ui.spacing().slider_width + 4.0 * ui.spacing().interact_size.x;
-            if ui.available_size_before_wrap().x < slider_w {
-                ui.end_row();
-            }
-            ui.add(
-                egui::Slider::new(&mut self.settings.presentation.zoom, ZOOM_RANGE)
-                    .step_by(0.05)
-                    .text("zoom"),
-            )
-            .on_hover_text("Text and widget size in presentation mode (Ctrl+Plus / Ctrl+Minus).");
+            zoom_buttons(ui, &mut self.settings.presentation.zoom);
         }
         if self.settings.lesson_step.is_none()
             && !self.lesson.is_empty()
@@ -147,3 +137,38 @@ impl RisLabApp {
 
 /// Below this toolbar width (in points) the tools go into a menu.
 const COMPACT_BELOW: f32 = 1000.0;
+
+/// One step of the zoom buttons.
+pub const ZOOM_STEP: f32 = 0.25;
+
+/// The zoom `steps` steps of [`ZOOM_STEP`] from `zoom` (on the steps' grid, in
+/// [`ZOOM_RANGE`]).
+pub fn step_zoom(zoom: f32, steps: f32) -> f32 {
+    (((zoom / ZOOM_STEP).round() + steps) * ZOOM_STEP).clamp(*ZOOM_RANGE.start(), *ZOOM_RANGE.end())
+}
+
+/// The presentation zoom as − and + buttons around its value. Not a slider: egui applies a
+/// zoom at once, so a slider rescales under the pointer while it is dragged and the value
+/// jumps (1.5 to 0.5).
+fn zoom_buttons(ui: &mut egui::Ui, zoom: &mut f32) {
+    let named = |r: egui::Response, name: &'static str| {
+        r.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, name));
+        r
+    };
+    let smaller = ui.add_enabled(*zoom > *ZOOM_RANGE.start() + 1e-3, egui::Button::new("−"));
+    if named(smaller, "zoom out")
+        .on_hover_text("Smaller text and widgets (Ctrl+Minus).")
+        .clicked()
+    {
+        *zoom = step_zoom(*zoom, -1.0);
+    }
+    ui.label(format!("zoom {:.0} %", *zoom * 100.0))
+        .on_hover_text("Text and widget size in presentation mode (Ctrl+Plus / Ctrl+Minus).");
+    let larger = ui.add_enabled(*zoom < *ZOOM_RANGE.end() - 1e-3, egui::Button::new("+"));
+    if named(larger, "zoom in")
+        .on_hover_text("Larger text and widgets (Ctrl+Plus).")
+        .clicked()
+    {
+        *zoom = step_zoom(*zoom, 1.0);
+    }
+}

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::integrate::log_label;
 use super::settings::{Settings, parse_m_list};
 use super::style::{
-    LegendEntry, Swatch, compact, estimator_colour, foreground, pick_one, plot_with_legend,
+    LegendEntry, Swatch, compact, estimator_colour, foreground, pick_one, plot_with_y_label,
     unbroken,
 };
 use super::view::{View, ViewCtx, ViewResponse};
@@ -126,7 +126,7 @@ fn options_ui(ui: &mut Ui, s: &mut TradeoffSettings) {
     });
 }
 
-fn log_plot<'a>(id: &'a str, y: &'a str, t: &Tradeoff) -> Plot<'a> {
+fn log_plot<'a>(id: &'a str, t: &Tradeoff) -> Plot<'a> {
     let plot = Plot::new(id);
     // The predicted M* is on the plot even when it lies beyond the swept M.
     let plot = match t.predicted_optimal_m.filter(|m| m.is_finite() && *m > 0.0) {
@@ -134,7 +134,6 @@ fn log_plot<'a>(id: &'a str, y: &'a str, t: &Tradeoff) -> Plot<'a> {
         None => plot,
     };
     plot.x_axis_label("log10 M")
-        .y_axis_label(y)
         .x_axis_formatter(log_label)
         .y_axis_formatter(log_label)
 }
@@ -208,18 +207,25 @@ fn answer_lines(s: &TradeoffSettings, t: &Tradeoff) -> Vec<(Estimator, String)> 
         .collect()
 }
 
-/// The headline: measured best M, predicted M* and where M* lies; returns a new sweep
-/// when the user asked to extend it.
+/// The headline: measured best M, predicted M* and where M* lies, the fitted models and
+/// the budget's answers; returns a new sweep when the user asked to extend it.
 fn headline(ui: &mut Ui, s: &TradeoffSettings, t: &Tradeoff) -> Option<Vec<u64>> {
-    let mut extend = None;
-    let measured = t
-        .measured_optimal_m
-        .map_or("-".to_string(), |m| m.to_string());
     let predicted = match (t.predicted_optimal_m, t.a) {
         (Some(m), _) => format!("{m:.1}"),
         (None, Some(0.0)) => "∞".into(),
         _ => "-".into(),
     };
+    best_m_line(ui, t, &predicted);
+    let extend = m_star_notes(ui, s, t, &predicted);
+    models(ui, s, t);
+    extend
+}
+
+/// The measured best M and the predicted M*, large.
+fn best_m_line(ui: &mut Ui, t: &Tradeoff, predicted: &str) {
+    let measured = t
+        .measured_optimal_m
+        .map_or("-".to_string(), |m| m.to_string());
     ui.horizontal_wrapped(|ui| {
         ui.add(
             egui::Label::new(
@@ -235,6 +241,17 @@ fn headline(ui: &mut Ui, s: &TradeoffSettings, t: &Tradeoff) -> Option<Vec<u64>>
                 .wrap_mode(egui::TextWrapMode::Extend),
         );
     });
+}
+
+/// Where M* lies against the sweep (with a button to extend it), and a warning when the
+/// best measured M is the largest swept; returns the extended sweep when asked for.
+fn m_star_notes(
+    ui: &mut Ui,
+    s: &TradeoffSettings,
+    t: &Tradeoff,
+    predicted: &str,
+) -> Option<Vec<u64>> {
+    let mut extend = None;
     let swept: Vec<u64> =
         parse_m_list(&s.m_values).unwrap_or_else(|_| t.sweep.iter().map(|p| p.m).collect());
     let m_star = match (t.predicted_optimal_m, t.a) {
@@ -295,6 +312,12 @@ fn headline(ui: &mut Ui, s: &TradeoffSettings, t: &Tradeoff) -> Option<Vec<u64>>
             .color(warn),
         );
     }
+    extend
+}
+
+/// The fitted cost and variance models and, per method, what the budget and the error goal
+/// come to: written out, or in a short window behind a hover.
+fn models(ui: &mut Ui, s: &TradeoffSettings, t: &Tradeoff) {
     let e = |v: Option<f64>| or_dash(v, |v| format!("{v:.3e}"));
     let model = [
         "T = N·(M·T_x + T_y): ".to_string(),
@@ -317,21 +340,19 @@ fn headline(ui: &mut Ui, s: &TradeoffSettings, t: &Tradeoff) -> Option<Vec<u64>>
                 .underline(),
         )
         .on_hover_text(RichText::new(hover).monospace());
-    } else {
-        unbroken(ui, &model);
-        for (estimator, line) in answer_lines(s, t) {
-            ui.add(
-                egui::Label::new(
-                    RichText::new(line)
-                        .monospace()
-                        .small()
-                        .color(estimator_colour(estimator)),
-                )
-                .wrap_mode(egui::TextWrapMode::Truncate),
-            );
-        }
+        return;
     }
-    extend
+    unbroken(ui, &model);
+    for (estimator, line) in answer_lines(s, t) {
+        ui.add(
+            egui::Label::new(
+                RichText::new(line)
+                    .monospace()
+                    .color(estimator_colour(estimator)),
+            )
+            .wrap_mode(egui::TextWrapMode::Wrap),
+        );
+    }
 }
 
 /// Draws `out` with the view's options (also for pictures of a fixed result); returns the
@@ -357,7 +378,8 @@ pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Op
     let row_h = (avail - ui.spacing().item_spacing.y) / 2.0;
     let mut rect: Option<egui::Rect> = None;
     let mut grow = |r: egui::Rect| rect = Some(rect.map_or(r, |old| old.union(r)));
-    if row_h >= TWO_ROWS_MIN_HEIGHT && !compact(ui) {
+    let two_columns = ui.available_width() >= 2.0 * TWO_COLUMNS_MIN_CELL_WIDTH;
+    if row_h >= TWO_ROWS_MIN_HEIGHT && two_columns && !compact(ui) {
         // A 2×2 grid of fixed cells: a wide axis label or legend in one cell cannot widen
         // the others past the window.
         let area = ui.available_rect_before_wrap();
@@ -391,33 +413,65 @@ const PLOT_NAMES: [&str; 4] = ["variance", "cost", "efficiency", "error vs time"
 /// plot at a time.
 const TWO_ROWS_MIN_HEIGHT: f32 = 150.0;
 
+/// Below this width of a cell (the y axis and its labels, and the data) the view shows one
+/// plot at a time.
+const TWO_COLUMNS_MIN_CELL_WIDTH: f32 = 240.0;
+
 /// Draws plot `k` of [`PLOT_NAMES`] `h` tall (legend included); returns its rectangle.
 fn one_plot(ui: &mut Ui, k: usize, h: f32, t: &Tradeoff) -> egui::Rect {
-    let lm: Vec<f64> = t.sweep.iter().map(|p| (p.m as f64).log10()).collect();
-    let fg = foreground(ui);
-    let marks = move |plot: &mut egui_plot::PlotUi| {
-        if let Some(m) = t.predicted_optimal_m {
+    let c = PlotCtx {
+        t,
+        lm: t.sweep.iter().map(|p| (p.m as f64).log10()).collect(),
+        fg: foreground(ui),
+        ris: estimator_colour(Estimator::Ris),
+    };
+    match k {
+        0 => variance_plot(ui, &c, h),
+        1 => cost_plot(ui, &c, h),
+        2 => efficiency_plot(ui, &c, h),
+        _ => error_time_plot(ui, t, h),
+    }
+}
+
+/// What the plots against M share: the result, its log M, and the colours of RIS and of
+/// the M marks.
+struct PlotCtx<'a> {
+    t: &'a Tradeoff,
+    lm: Vec<f64>,
+    fg: egui::Color32,
+    ris: egui::Color32,
+}
+
+impl PlotCtx<'_> {
+    /// The predicted M* (dashed) and the measured best M.
+    fn marks(&self, plot: &mut egui_plot::PlotUi) {
+        if let Some(m) = self.t.predicted_optimal_m {
             plot.vline(
                 VLine::new("predicted M*", m.log10())
-                    .color(fg)
+                    .color(self.fg)
                     .style(LineStyle::dashed_loose()),
             );
         }
-        if let Some(m) = t.measured_optimal_m {
-            plot.vline(VLine::new("measured best M", (m as f64).log10()).color(fg));
+        if let Some(m) = self.t.measured_optimal_m {
+            plot.vline(VLine::new("measured best M", (m as f64).log10()).color(self.fg));
         }
-    };
-    let mark_entries = |mut v: Vec<LegendEntry>| {
-        if t.predicted_optimal_m.is_some() {
-            v.push(LegendEntry::new("predicted M*", fg, Swatch::Dashed));
+    }
+
+    /// `v` and the marks' legend entries.
+    fn mark_entries(&self, mut v: Vec<LegendEntry>) -> Vec<LegendEntry> {
+        if self.t.predicted_optimal_m.is_some() {
+            v.push(LegendEntry::new("predicted M*", self.fg, Swatch::Dashed));
         }
-        if t.measured_optimal_m.is_some() {
-            v.push(LegendEntry::new("best M", fg, Swatch::Solid));
+        if self.t.measured_optimal_m.is_some() {
+            v.push(LegendEntry::new("best M", self.fg, Swatch::Solid));
         }
         v
-    };
-    let baseline_entries = |mut v: Vec<LegendEntry>, efficiency: bool| {
-        for b in t
+    }
+
+    /// `v` and the baselines' entries (those with an efficiency, for the efficiency plot).
+    fn baseline_entries(&self, mut v: Vec<LegendEntry>, efficiency: bool) -> Vec<LegendEntry> {
+        for b in self
+            .t
             .baselines
             .iter()
             .filter(|b| !efficiency || b.efficiency.is_some())
@@ -429,137 +483,165 @@ fn one_plot(ui: &mut Ui, k: usize, h: f32, t: &Tradeoff) -> egui::Rect {
             ));
         }
         v
-    };
-    let ris = estimator_colour(Estimator::Ris);
-    let measured = |f: &dyn Fn(&crate::core::tradeoff::Point) -> Option<f64>| -> Vec<[f64; 2]> {
-        lm.iter()
-            .zip(&t.sweep)
+    }
+
+    /// (log10 M, log10 f) of every swept point with a value.
+    fn measured(&self, f: &dyn Fn(&crate::core::tradeoff::Point) -> Option<f64>) -> Vec<[f64; 2]> {
+        self.lm
+            .iter()
+            .zip(&self.t.sweep)
             .filter_map(|(x, p)| f(p).map(|y| [*x, y.log10()]))
             .collect()
-    };
-    let model = |f: &dyn Fn(f64) -> Option<f64>| -> Vec<[f64; 2]> {
-        lm.iter()
+    }
+
+    /// (log10 M, log10 model(M)) at the swept M.
+    fn model(&self, f: &dyn Fn(f64) -> Option<f64>) -> Vec<[f64; 2]> {
+        self.lm
+            .iter()
             .filter_map(|x| f(10f64.powf(*x)).map(|y| [*x, y.log10()]))
             .collect()
-    };
-    match k {
-        0 => {
-            let legend = mark_entries(baseline_entries(
-                vec![
-                    LegendEntry::new("ris measured", ris, Swatch::Block),
-                    LegendEntry::new("A + B/M", ris, Swatch::Solid),
-                ],
-                false,
-            ));
-            let pts = measured(&|p| Some(p.variance_per_sample));
-            let line = model(&|m| t.model_variance(m));
-            let plot = log_plot("variance", "log10 variance per sample", t);
-            plot_with_legend(ui, "variance", plot, Some(h), &legend, move |plot| {
-                plot.points(Points::new("ris measured", pts).radius(3.0).color(ris));
-                plot.line(Line::new("A + B/M", line).color(ris));
-                for b in &t.baselines {
-                    plot.hline(
-                        egui_plot::HLine::new(b.estimator.name(), b.variance_per_sample.log10())
-                            .color(estimator_colour(b.estimator))
-                            .style(LineStyle::dotted_dense()),
-                    );
-                }
-                marks(plot);
-            })
-            .response
-            .rect
-        }
-        1 => {
-            let legend = mark_entries(vec![
-                LegendEntry::new("ris measured", ris, Swatch::Block),
-                LegendEntry::new("M·T_x + T_y", ris, Swatch::Solid),
-            ]);
-            let pts = measured(&|p| Some(p.seconds_per_sample));
-            let line = model(&|m| t.model_seconds(m));
-            let plot = log_plot("cost", "log10 seconds per sample", t);
-            plot_with_legend(ui, "cost", plot, Some(h), &legend, move |plot| {
-                plot.points(Points::new("ris measured", pts).radius(3.0).color(ris));
-                plot.line(Line::new("M·T_x + T_y", line).color(ris));
-                marks(plot);
-            })
-            .response
-            .rect
-        }
-        2 => {
-            let legend = mark_entries(baseline_entries(
-                vec![
-                    LegendEntry::new("ris measured", ris, Swatch::Block),
-                    LegendEntry::new("model", ris, Swatch::Solid),
-                ],
-                true,
-            ));
-            let pts = measured(&|p| p.efficiency);
-            let line = model(&|m| t.model_efficiency(m));
-            let plot = log_plot("efficiency", "log10 efficiency 1/(V·T)", t);
-            plot_with_legend(ui, "efficiency", plot, Some(h), &legend, move |plot| {
-                plot.points(Points::new("ris measured", pts).radius(3.0).color(ris));
-                plot.line(Line::new("model", line).color(ris));
-                for b in &t.baselines {
-                    if let Some(e) = b.efficiency {
-                        plot.hline(
-                            egui_plot::HLine::new(b.estimator.name(), e.log10())
-                                .color(estimator_colour(b.estimator))
-                                .style(LineStyle::dotted_dense()),
-                        );
-                    }
-                }
-                marks(plot);
-            })
-            .response
-            .rect
-        }
-        _ => {
-            let mut rows: Vec<(String, Estimator, f64, f64)> = t
-                .baselines
-                .iter()
-                .map(|b| {
-                    (
-                        b.estimator.name().to_string(),
-                        b.estimator,
-                        b.variance_per_sample,
-                        b.seconds_per_sample,
-                    )
-                })
-                .collect();
-            if let Some(p) = t.sweep.iter().find(|p| Some(p.m) == t.measured_optimal_m) {
-                rows.push((
-                    format!("ris, M = {}", p.m),
-                    Estimator::Ris,
-                    p.variance_per_sample,
-                    p.seconds_per_sample,
-                ));
-            }
-            let legend: Vec<LegendEntry> = rows
-                .iter()
-                .map(|(name, e, _, _)| {
-                    LegendEntry::new(name.clone(), estimator_colour(*e), Swatch::Solid)
-                })
-                .collect();
-            let plot = Plot::new("error vs time")
-                .x_axis_label("log10 seconds")
-                .y_axis_label("log10 standard error")
-                .x_axis_formatter(log_label)
-                .y_axis_formatter(log_label);
-            plot_with_legend(ui, "error vs time", plot, Some(h), &legend, move |plot| {
-                let ts: Vec<f64> = (0..=50).map(|i| -3.0 + 5.0 * i as f64 / 50.0).collect();
-                for (name, e, v, sps) in rows {
-                    // se(T) = √(v · s_per_sample / T)
-                    let pts: Vec<[f64; 2]> = ts
-                        .iter()
-                        .map(|lt| [*lt, 0.5 * (v * sps / 10f64.powf(*lt)).log10()])
-                        .collect();
-                    plot.line(Line::new(name, pts).color(estimator_colour(e)).width(2.0));
-                }
-            })
-            .response
-            .rect
-        }
     }
+
+    /// The measured points and the model line of RIS.
+    fn ris_lines(
+        &self,
+        plot: &mut egui_plot::PlotUi,
+        pts: Vec<[f64; 2]>,
+        model: (&str, Vec<[f64; 2]>),
+    ) {
+        plot.points(Points::new("ris measured", pts).radius(3.0).color(self.ris));
+        plot.line(Line::new(model.0, model.1).color(self.ris));
+    }
+}
+
+/// The variance per sample against M, the model A + B/M and the baselines.
+fn variance_plot(ui: &mut Ui, c: &PlotCtx, h: f32) -> egui::Rect {
+    let legend = c.mark_entries(c.baseline_entries(
+        vec![
+            LegendEntry::new("ris measured", c.ris, Swatch::Block),
+            LegendEntry::new("A + B/M", c.ris, Swatch::Solid),
+        ],
+        false,
+    ));
+    let pts = c.measured(&|p| Some(p.variance_per_sample));
+    let line = c.model(&|m| c.t.model_variance(m));
+    let y = ("log10 variance per sample", "log10 V");
+    let plot = log_plot("variance", c.t);
+    plot_with_y_label(ui, "variance", plot, y, Some(h), &legend, move |plot| {
+        c.ris_lines(plot, pts, ("A + B/M", line));
+        for b in &c.t.baselines {
+            plot.hline(
+                egui_plot::HLine::new(b.estimator.name(), b.variance_per_sample.log10())
+                    .color(estimator_colour(b.estimator))
+                    .style(LineStyle::dotted_dense()),
+            );
+        }
+        c.marks(plot);
+    })
+    .response
+    .rect
+}
+
+/// The seconds per sample against M and the model M·T_x + T_y.
+fn cost_plot(ui: &mut Ui, c: &PlotCtx, h: f32) -> egui::Rect {
+    let legend = c.mark_entries(vec![
+        LegendEntry::new("ris measured", c.ris, Swatch::Block),
+        LegendEntry::new("M·T_x + T_y", c.ris, Swatch::Solid),
+    ]);
+    let pts = c.measured(&|p| Some(p.seconds_per_sample));
+    let line = c.model(&|m| c.t.model_seconds(m));
+    let y = ("log10 seconds per sample", "log10 s/sample");
+    let plot = log_plot("cost", c.t);
+    plot_with_y_label(ui, "cost", plot, y, Some(h), &legend, move |plot| {
+        c.ris_lines(plot, pts, ("M·T_x + T_y", line));
+        c.marks(plot);
+    })
+    .response
+    .rect
+}
+
+/// The efficiency 1/(V·T) against M, its model and the baselines'.
+fn efficiency_plot(ui: &mut Ui, c: &PlotCtx, h: f32) -> egui::Rect {
+    let legend = c.mark_entries(c.baseline_entries(
+        vec![
+            LegendEntry::new("ris measured", c.ris, Swatch::Block),
+            LegendEntry::new("model", c.ris, Swatch::Solid),
+        ],
+        true,
+    ));
+    let pts = c.measured(&|p| p.efficiency);
+    let line = c.model(&|m| c.t.model_efficiency(m));
+    let y = ("log10 efficiency 1/(V·T)", "log10 1/(V·T)");
+    let plot = log_plot("efficiency", c.t);
+    plot_with_y_label(ui, "efficiency", plot, y, Some(h), &legend, move |plot| {
+        c.ris_lines(plot, pts, ("model", line));
+        for b in &c.t.baselines {
+            if let Some(e) = b.efficiency {
+                plot.hline(
+                    egui_plot::HLine::new(b.estimator.name(), e.log10())
+                        .color(estimator_colour(b.estimator))
+                        .style(LineStyle::dotted_dense()),
+                );
+            }
+        }
+        c.marks(plot);
+    })
+    .response
+    .rect
+}
+
+/// The standard error each method (and RIS at its best M) reaches against time.
+fn error_time_plot(ui: &mut Ui, t: &Tradeoff, h: f32) -> egui::Rect {
+    let mut rows: Vec<(String, Estimator, f64, f64)> = t
+        .baselines
+        .iter()
+        .map(|b| {
+            (
+                b.estimator.name().to_string(),
+                b.estimator,
+                b.variance_per_sample,
+                b.seconds_per_sample,
+            )
+        })
+        .collect();
+    if let Some(p) = t.sweep.iter().find(|p| Some(p.m) == t.measured_optimal_m) {
+        rows.push((
+            format!("ris, M = {}", p.m),
+            Estimator::Ris,
+            p.variance_per_sample,
+            p.seconds_per_sample,
+        ));
+    }
+    let legend: Vec<LegendEntry> = rows
+        .iter()
+        .map(|(name, e, _, _)| LegendEntry::new(name.clone(), estimator_colour(*e), Swatch::Solid))
+        .collect();
+    let y = ("log10 standard error", "log10 se");
+    let plot = Plot::new("error vs time")
+        .x_axis_label("log10 seconds")
+        .x_axis_formatter(log_label)
+        .y_axis_formatter(log_label);
+    plot_with_y_label(
+        ui,
+        "error vs time",
+        plot,
+        y,
+        Some(h),
+        &legend,
+        move |plot| {
+            let ts: Vec<f64> = (0..=50).map(|i| -3.0 + 5.0 * i as f64 / 50.0).collect();
+            for (name, e, v, sps) in rows {
+                // se(T) = √(v · s_per_sample / T)
+                let pts: Vec<[f64; 2]> = ts
+                    .iter()
+                    .map(|lt| [*lt, 0.5 * (v * sps / 10f64.powf(*lt)).log10()])
+                    .collect();
+                plot.line(Line::new(name, pts).color(estimator_colour(e)).width(2.0));
+            }
+        },
+    )
+    .response
+    .rect
 }
 
 #[cfg(test)]

@@ -19,6 +19,8 @@ use ris_lab::core::parallel::Control;
 
 use crate::common;
 
+mod fit;
+
 const WAIT: Duration = Duration::from_secs(120);
 
 /// Asserts that `path` is a PNG of `w`×`h` pixels, then removes it.
@@ -695,14 +697,20 @@ fn presentation_mode_persists_its_zoom() {
     h.key_press(egui::Key::H);
     h.run_steps(2);
     assert!(!h.state().settings.panel_visible());
-    // 1280 points at zoom 1.5 are 853: the toolbar's tools are in its menu.
-    h.get_by_label("More…").click();
-    h.run_steps(2);
-    h.get_by_role_and_label(Role::Slider, "zoom")
-        .set_value_accesskit(2.0);
-    h.run_steps(3);
-    assert_eq!(h.state().settings.presentation.zoom, 2.0);
-    assert_eq!(h.ctx.zoom_factor(), 2.0);
+    // 1280 points at zoom 1.5 are 853: the toolbar's tools are in its menu. The zoom is
+    // two buttons, not a slider (which egui's new scale moved under the pointer: 1.5 jumped
+    // to 0.5); each click is one step of a quarter.
+    for want in [1.75, 2.0] {
+        if h.query_by_label("zoom in").is_none() {
+            h.get_by_label("More…").click();
+            h.run_steps(2);
+        }
+        assert!(h.query_by_role_and_label(Role::Slider, "zoom").is_none());
+        h.get_by_label("zoom in").click();
+        h.run_steps(3);
+        assert_eq!(h.state().settings.presentation.zoom, want);
+        assert_eq!(h.ctx.zoom_factor(), want);
+    }
     // Saved as eframe saves it, and restored in a new app.
     let mut store = MemoryStorage::default();
     eframe::App::save(h.state_mut(), &mut store);
@@ -1227,126 +1235,6 @@ fn layout_settings(view: ViewKind, preset: &str) -> Settings {
     s.views.tradeoff.seconds_per_point = 0.01;
     s.views.explainer.start_draws = 50;
     s
-}
-
-/// The plots drawn in the last frame: every plot drawn through the palette's legend helper,
-/// or, when there is none, the view's plot rectangle (e.g. the scene's strips alone).
-fn drawn_plots(h: &Harness<'static, RisLabApp>) -> Vec<(String, egui::Rect)> {
-    let mut plots: Vec<(String, egui::Rect)> = ris_lab::app::style::frame_plots(&h.ctx)
-        .into_iter()
-        .map(|p| (p.name, p.plot))
-        .collect();
-    if plots.is_empty()
-        && let Some(r) = h.state().plot_rect
-    {
-        plots.push(("view".into(), r));
-    }
-    plots
-}
-
-/// Every view fits the projectors of a classroom: at 1024×768, 1280×720, 1280×800 and
-/// 1920×1080 pixels, at zoom 1, 1.5 and 2 in presentation mode (panel hidden, and at 1.5
-/// with the panel brought back by H) and out of it, every plot lies inside the window with
-/// a usable size. The window's pixels are `size / zoom` points.
-#[test]
-fn every_view_fits_every_projector() {
-    const SIZES: [(f32, f32); 4] = [
-        (1024.0, 768.0),
-        (1280.0, 720.0),
-        (1280.0, 800.0),
-        (1920.0, 1080.0),
-    ];
-    // (presentation, zoom, panel shown in presentation)
-    const MODES: [(bool, f32, bool); 5] = [
-        (false, 1.0, false),
-        (true, 1.0, false),
-        (true, 1.5, false),
-        (true, 2.0, false),
-        (true, 1.5, true),
-    ];
-    for view in ViewKind::ALL.iter().copied() {
-        let mut h = logic_harness(layout_settings(view, "x2sinx"));
-        settle(&mut h);
-        assert_eq!(h.state().shown_status().error, None, "{view:?}");
-        for (w, ht) in SIZES {
-            for (on, zoom, panel) in MODES {
-                {
-                    let p = &mut h.state_mut().settings.presentation;
-                    p.on = on;
-                    p.zoom = zoom;
-                    p.show_panel = panel;
-                }
-                // The zoom first: egui rescales the window once when the zoom changes.
-                h.run_steps(2);
-                assert_eq!(h.ctx.zoom_factor(), zoom);
-                h.set_size(egui::vec2(w / zoom, ht / zoom));
-                h.run_steps(3);
-                let case =
-                    format!("{view:?} at {w}×{ht}, zoom {zoom}, presentation {on}, panel {panel}");
-                // A short window shows one plot (or the table) at a time: each is checked.
-                let picks: &[&str] = match view {
-                    ViewKind::Explainer => {
-                        &["candidates", "histogram", "running estimate", "numbers"]
-                    }
-                    ViewKind::Tradeoff => &["variance", "cost", "efficiency", "error vs time"],
-                    ViewKind::Integrate => &["convergence plot", "table"],
-                    ViewKind::Scene => &["table", "radiance", "scene and MSE", "strips"],
-                    _ => &[],
-                };
-                let picker = h.query_all_by_label("show:").next().is_some();
-                if !picker {
-                    assert_plots_fit(&h, &case, false);
-                    continue;
-                }
-                for name in picks {
-                    h.query_all_by_label(name)
-                        .next()
-                        .unwrap_or_else(|| panic!("{case}: no choice {name}"))
-                        .click();
-                    h.run_steps(2);
-                    assert_plots_fit(
-                        &h,
-                        &format!("{case}, {name}"),
-                        ["table", "numbers", "strips"].contains(name),
-                    );
-                }
-            }
-        }
-    }
-}
-
-/// Asserts that every plot drawn in the last frame lies inside the window with a usable size
-/// (and that there is one, unless `may_be_none`).
-fn assert_plots_fit(h: &Harness<'static, RisLabApp>, case: &str, may_be_none: bool) {
-    let screen = h.ctx.content_rect();
-    // No control is cut at the window's right edge (views scroll down, never sideways).
-    for role in [
-        Role::Button,
-        Role::Slider,
-        Role::CheckBox,
-        Role::RadioButton,
-    ] {
-        for node in h.query_all_by_role(role) {
-            let r = node.rect();
-            assert!(
-                r.max.x <= screen.max.x + 0.5,
-                "{case}: a {role:?} at {r:?} passes the window's right edge {screen:?}: {node:?}"
-            );
-        }
-    }
-    let plots = drawn_plots(h);
-    assert!(may_be_none || !plots.is_empty(), "{case}: no plot drawn");
-    for (name, r) in plots {
-        assert!(
-            screen.expand(0.5).contains_rect(r),
-            "{case}: plot {name} at {r:?} is not inside the window {screen:?}; all: {:?}",
-            drawn_plots(h)
-        );
-        assert!(
-            r.width() >= 140.0 && r.height() >= 60.0,
-            "{case}: plot {name} is too small to use: {r:?} in the window {screen:?}"
-        );
-    }
 }
 
 /// Legends never cover data: on every shipped preset, in every view with a legend, each

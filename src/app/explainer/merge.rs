@@ -11,7 +11,7 @@ use egui_plot::{Line, Plot, Points};
 use super::super::style::{self, SELECTED, TARGET};
 use super::FRAME_BUDGET;
 use crate::core::Problem;
-use crate::core::merge::{MergeBugs, Merger};
+use crate::core::merge::{InputReservoir, MergeBugs, MergeDraw, MergeStep, Merger};
 
 use super::f4;
 
@@ -159,14 +159,77 @@ impl MergeState {
     }
 }
 
-/// The merge panel: buttons and switches, the plot, the numbers; returns the plot's rect.
+/// The merge panel: buttons and switches, the numbers and the plot; returns the plot's rect.
+/// When the window is too short for both, the numbers and the plot are shown one at a time.
 pub fn show(
     ui: &mut Ui,
     merge: &mut bool,
     bugs: &mut MergeBugs,
     state: &mut MergeState,
-    height: f32,
 ) -> Option<egui::Rect> {
+    if let Some(a) = controls_ui(ui, merge, bugs, state.playing) {
+        state.act(a);
+    }
+    let exact = state.exact;
+    let merger = match &state.engine {
+        None => {
+            ui.label("Preparing…");
+            return None;
+        }
+        Some(Err(e)) => {
+            ui.label(
+                RichText::new(format!("The merge cannot run: {e}."))
+                    .color(ui.visuals().error_fg_color),
+            );
+            return None;
+        }
+        Some(Ok(m)) => m,
+    };
+    if let Some(e) = &state.error {
+        ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
+    }
+    let Some(d) = merger.last() else {
+        ui.label(format!(
+            "Press Next merge. Three inputs each draw M = {} candidates from their own proposal \
+             towards g and keep one in a reservoir; merging adds each input's kept sample with \
+             the weight w_sum of its reservoir. A candidate x of input q weighs \
+             g(x) / (Z(x) p_q(x)), with Z(x) the confidence of the inputs that could have drawn \
+             x, so the inputs' MIS weights M_q / Z add up to 1.",
+            merger.m()
+        ));
+        return None;
+    };
+    let numbers = Numbers {
+        merger,
+        d,
+        wsum_bug: bugs.wsum_as_weight,
+        exact,
+    };
+    let need = style::measure(ui, |ui| numbers.show(ui, "sizing")).y;
+    let rest = ui.available_height() - need - ui.spacing().item_spacing.y;
+    if rest >= BOTH_MIN_PLOT_HEIGHT {
+        numbers.show(ui, "shown");
+        return Some(merge_plot(ui, merger, d));
+    }
+    match style::pick_one(ui, "merge part shown", &["numbers", "plot"]) {
+        0 => {
+            style::scroll_down(ui, "merge numbers", |ui| numbers.show(ui, "shown"));
+            None
+        }
+        _ => Some(merge_plot(ui, merger, d)),
+    }
+}
+
+/// Below this height left under the numbers (legend included) the plot is shown on its own.
+const BOTH_MIN_PLOT_HEIGHT: f32 = 170.0;
+
+/// The buttons and the bug switches; returns the action clicked.
+fn controls_ui(
+    ui: &mut Ui,
+    merge: &mut bool,
+    bugs: &mut MergeBugs,
+    playing: bool,
+) -> Option<MergeAction> {
     let mut action = None;
     ui.horizontal_wrapped(|ui| {
         super::merge_toggle(ui, merge);
@@ -179,7 +242,7 @@ pub fn show(
         }
         match super::transport(
             ui,
-            state.playing,
+            playing,
             "Merge continuously (Space).",
             "Start again from the seed (Home).",
         ) {
@@ -204,139 +267,236 @@ pub fn show(
                  estimate darkens.",
         );
     });
-    if let Some(a) = action {
-        state.act(a);
+    action
+}
+
+/// The numbers of the last merge: each input's, the merged sample's and the running
+/// estimate's.
+struct Numbers<'a> {
+    merger: &'a Merger,
+    d: &'a MergeDraw,
+    wsum_bug: bool,
+    exact: Option<f64>,
+}
+
+/// How the inputs' numbers are laid out, widest first: the one that fits is used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum InputsLayout {
+    /// One row per input with the merge step in its last column.
+    Table,
+    /// One row per input; the merge steps as lines under the table.
+    TableAndSteps,
+    /// A few wrapped lines per input.
+    Lines,
+}
+
+impl Numbers<'_> {
+    /// Draws them; `salt` keeps a sizing pass's table apart from the one shown.
+    fn show(&self, ui: &mut Ui, salt: &str) {
+        let r = ui.scope(|ui| self.inputs(ui, salt)).response.rect;
+        style::record_table(ui, "merge inputs", r);
+        self.merged(ui);
+        self.estimate(ui);
     }
-    let exact = state.exact;
-    let merger = match &state.engine {
-        None => {
-            ui.label("Preparing…");
-            return None;
-        }
-        Some(Err(e)) => {
-            ui.label(
-                RichText::new(format!("The merge cannot run: {e}."))
-                    .color(ui.visuals().error_fg_color),
-            );
-            return None;
-        }
-        Some(Ok(m)) => m,
-    };
-    if let Some(e) = &state.error {
-        ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
-    }
-    let mono = |t: String| RichText::new(t).monospace();
-    let Some(d) = merger.last() else {
-        ui.label(format!(
-            "Press Next merge. Three inputs each draw M = {} candidates from their own proposal \
-             towards g and keep one in a reservoir; merging adds each input's kept sample with \
-             the weight w_sum of its reservoir. A candidate x of input q weighs \
-             g(x) / (Z(x) p_q(x)), with Z(x) the confidence of the inputs that could have drawn \
-             x, so the inputs' MIS weights M_q / Z add up to 1.",
-            merger.m()
-        ));
-        return None;
-    };
-    egui::Grid::new("merge inputs")
-        .striped(true)
-        .show(ui, |ui| {
-            for h in [
-                "input",
-                "confidence M",
-                "w_sum",
-                "kept y",
-                "w(y)",
-                "MIS m(y)",
-                "merge step",
-            ] {
-                ui.label(RichText::new(h).strong());
+
+    fn inputs(&self, ui: &mut Ui, salt: &str) {
+        let width = ui.available_width();
+        let fits = |ui: &mut Ui, steps: bool| {
+            style::measure(ui, |ui| {
+                self.table(ui, steps, &format!("{salt} fit {steps}"))
+            })
+            .x <= width
+        };
+        let layout = if fits(ui, true) {
+            InputsLayout::Table
+        } else if fits(ui, false) {
+            InputsLayout::TableAndSteps
+        } else {
+            InputsLayout::Lines
+        };
+        match layout {
+            InputsLayout::Table => self.table(ui, true, salt),
+            InputsLayout::TableAndSteps => {
+                self.table(ui, false, salt);
+                self.step_lines(ui);
             }
-            ui.end_row();
-            for (q, (input, step)) in d.inputs.iter().zip(&d.steps).enumerate() {
-                ui.label(RichText::new(&input.label).color(INPUT_COLORS[q % 3]));
-                ui.label(mono(input.m.to_string()));
-                ui.label(mono(f4(input.w_sum)));
-                match input.sample() {
-                    Some((y, w)) => {
-                        ui.label(mono(f4(y)));
-                        ui.label(mono(f4(w)));
-                    }
-                    None => {
-                        ui.label("none");
-                        ui.label("—");
-                    }
+            InputsLayout::Lines => self.input_lines(ui),
+        }
+    }
+
+    /// The inputs as a table (with the merge steps in its last column when `steps`).
+    fn table(&self, ui: &mut Ui, steps: bool, salt: &str) {
+        let d = self.d;
+        egui::Grid::new(("merge inputs", salt))
+            .striped(true)
+            .show(ui, |ui| {
+                let heads = [
+                    "input",
+                    "confidence M",
+                    "w_sum",
+                    "kept y",
+                    "w(y)",
+                    "MIS m(y)",
+                    "merge step",
+                ];
+                for h in &heads[..if steps { 7 } else { 6 }] {
+                    ui.label(RichText::new(*h).strong());
                 }
-                ui.label(mono(
-                    input.mis_weight.map_or("—".into(), |m| format!("{m:.3}")),
-                ));
-                ui.label(mono(if input.kept.is_none() {
-                    "nothing to add".to_string()
-                } else {
-                    format!(
-                        "keep with {}/{} = {:.3}; u = {:.3} → {}",
-                        f4(step.weight),
-                        f4(step.w_sum),
-                        step.p_keep,
-                        step.u,
-                        if step.kept_new { "kept" } else { "not kept" }
-                    )
-                }));
                 ui.end_row();
-            }
-        });
-    match d.sample {
-        Some((y, q, stored)) => {
-            ui.label(mono(format!(
-                "merged: y = {} from input {}, w_sum = {}, stored weight {}, \
-                 P(y) = {}/{} = {:.4}, W = w(y)/(P(y) g(y)) = {}{}, f(y)·W = {}",
-                f4(y),
-                q + 1,
-                f4(d.w_sum),
-                f4(stored),
-                f4(stored),
-                f4(d.w_sum),
-                d.p_selected,
-                f4(d.ucw),
-                if bugs.wsum_as_weight {
-                    ""
-                } else {
-                    " (= w_sum / g(y))"
-                },
-                f4(d.estimate)
-            )));
-        }
-        None => {
-            ui.label("merged: no sample (every weight was 0): the estimate is 0.");
+                for (q, input) in d.inputs.iter().enumerate() {
+                    ui.label(RichText::new(&input.label).color(INPUT_COLORS[q % 3]));
+                    let (y, w) = match input.sample() {
+                        Some((y, w)) => (f4(y), f4(w)),
+                        None => ("none".into(), "—".into()),
+                    };
+                    for v in [input.m.to_string(), f4(input.w_sum), y, w, mis(input)] {
+                        ui.label(mono(v));
+                    }
+                    if steps {
+                        ui.label(mono(step_text(input, &d.steps[q])));
+                    }
+                    ui.end_row();
+                }
+            });
+    }
+
+    /// The merge step of each input, a line each in its colour.
+    fn step_lines(&self, ui: &mut Ui) {
+        for (q, input) in self.d.inputs.iter().enumerate() {
+            ui.label(
+                mono(format!(
+                    "input {}: {}",
+                    q + 1,
+                    step_text(input, &self.d.steps[q])
+                ))
+                .color(INPUT_COLORS[q % 3]),
+            );
         }
     }
-    let (mean, se) = merger.estimate();
-    let verdict = match exact {
-        Some(e) if se.is_finite() && se > 0.0 => {
-            let z = (mean - e) / se;
-            format!(
-                "; bias {}{} = {z:+.1} standard errors{}",
-                if mean >= e { "+" } else { "" },
-                f4(mean - e),
-                if z.abs() > 5.0 {
-                    if z < 0.0 {
-                        " — darker than ∫f: biased"
-                    } else {
-                        " — brighter than ∫f: biased"
-                    }
-                } else {
-                    " (consistent with none)"
-                }
-            )
+
+    /// Each input in wrapped lines (a narrow window).
+    fn input_lines(&self, ui: &mut Ui) {
+        for (q, input) in self.d.inputs.iter().enumerate() {
+            ui.label(
+                RichText::new(format!("input {}: {}", q + 1, input.label))
+                    .color(INPUT_COLORS[q % 3])
+                    .strong(),
+            );
+            let (y, w) = match input.sample() {
+                Some((y, w)) => (f4(y), f4(w)),
+                None => ("none".into(), "—".into()),
+            };
+            style::unbroken(
+                ui,
+                &[
+                    format!("M = {}, ", input.m),
+                    format!("w_sum = {}, ", f4(input.w_sum)),
+                    format!("kept y = {y}, "),
+                    format!("w(y) = {w}, "),
+                    format!("MIS m(y) = {}", mis(input)),
+                ],
+            );
+            ui.label(mono(step_text(input, &self.d.steps[q])));
         }
-        _ => String::new(),
-    };
-    ui.label(mono(format!(
-        "{} merges: mean estimate {} ± {}; ∫f = {}{verdict}",
-        merger.draws(),
-        f4(mean),
-        if se.is_finite() { f4(se) } else { "—".into() },
-        exact.map_or("unknown".to_string(), f4),
-    )));
+    }
+
+    /// The merged sample and its weight.
+    fn merged(&self, ui: &mut Ui) {
+        let d = self.d;
+        match d.sample {
+            Some((y, q, stored)) => {
+                style::unbroken(
+                    ui,
+                    &[
+                        format!("merged: y = {} from input {}, ", f4(y), q + 1),
+                        format!("w_sum = {}, ", f4(d.w_sum)),
+                        format!("stored weight {}, ", f4(stored)),
+                        format!(
+                            "P(y) = {}/{} = {:.4}, ",
+                            f4(stored),
+                            f4(d.w_sum),
+                            d.p_selected
+                        ),
+                        format!(
+                            "W = w(y)/(P(y) g(y)) = {}{}, ",
+                            f4(d.ucw),
+                            if self.wsum_bug {
+                                ""
+                            } else {
+                                " (= w_sum / g(y))"
+                            }
+                        ),
+                        format!("f(y)·W = {}", f4(d.estimate)),
+                    ],
+                );
+            }
+            None => {
+                ui.label("merged: no sample (every weight was 0): the estimate is 0.");
+            }
+        }
+    }
+
+    /// The running estimate against ∫f, and whether it is biased.
+    fn estimate(&self, ui: &mut Ui) {
+        let (mean, se) = self.merger.estimate();
+        let mut pieces = vec![
+            format!("{} merges: ", self.merger.draws()),
+            format!(
+                "mean estimate {} ± {}; ",
+                f4(mean),
+                if se.is_finite() { f4(se) } else { "—".into() }
+            ),
+            format!("∫f = {}", self.exact.map_or("unknown".to_string(), f4)),
+        ];
+        if let Some(e) = self.exact.filter(|_| se.is_finite() && se > 0.0) {
+            let z = (mean - e) / se;
+            pieces.push(format!(
+                "; bias {}{} = {z:+.1} standard errors",
+                if mean >= e { "+" } else { "" },
+                f4(mean - e)
+            ));
+            pieces.push(
+                if z.abs() <= 5.0 {
+                    " (consistent with none)"
+                } else if z < 0.0 {
+                    " — darker than ∫f: biased"
+                } else {
+                    " — brighter than ∫f: biased"
+                }
+                .into(),
+            );
+        }
+        style::unbroken(ui, &pieces);
+    }
+}
+
+fn mono(t: String) -> RichText {
+    RichText::new(t).monospace()
+}
+
+/// An input's MIS weight m(y), or a dash when it kept nothing.
+fn mis(input: &InputReservoir) -> String {
+    input.mis_weight.map_or("—".into(), |m| format!("{m:.3}"))
+}
+
+/// What the merge did with an input: kept its sample with probability w/w_sum, or not.
+fn step_text(input: &InputReservoir, step: &MergeStep) -> String {
+    if input.kept.is_none() {
+        return "nothing to add".to_string();
+    }
+    format!(
+        "keep with {}/{} = {:.3}; u = {:.3} → {}",
+        f4(step.weight),
+        f4(step.w_sum),
+        step.p_keep,
+        step.u,
+        if step.kept_new { "kept" } else { "not kept" }
+    )
+}
+
+/// The candidates of every input, their kept samples, the merged sample and the target's
+/// shape, in the height left; returns the plot's rectangle.
+fn merge_plot(ui: &mut Ui, merger: &Merger, d: &MergeDraw) -> egui::Rect {
     let (a, b) = (merger.problem().domain.a(), merger.problem().domain.b());
     let target = &merger.problem().target;
     let g: Vec<[f64; 2]> = (0..=200)
@@ -388,33 +548,26 @@ pub fn show(
         .include_x(a)
         .include_x(b)
         .allow_scroll(false);
-    let resp = style::plot_with_legend(
-        ui,
-        "merge plot",
-        plot,
-        Some(height.max(120.0)),
-        &entries,
-        move |plot| {
-            plot.line(Line::new("target g", curve).color(TARGET).width(1.5));
-            for (q, (pts, kept)) in inputs.into_iter().enumerate() {
-                let c = INPUT_COLORS[q % 3];
-                plot.points(
-                    Points::new(format!("input {} candidates", q + 1), pts)
-                        .color(c.gamma_multiply(0.5))
-                        .radius(2.5),
-                );
-                if let Some((y, w)) = kept {
-                    plot.line(Line::new("", vec![[y, 0.0], [y, w]]).color(c).width(3.0));
-                }
+    let resp = style::plot_with_legend(ui, "merge plot", plot, None, &entries, move |plot| {
+        plot.line(Line::new("target g", curve).color(TARGET).width(1.5));
+        for (q, (pts, kept)) in inputs.into_iter().enumerate() {
+            let c = INPUT_COLORS[q % 3];
+            plot.points(
+                Points::new(format!("input {} candidates", q + 1), pts)
+                    .color(c.gamma_multiply(0.5))
+                    .radius(2.5),
+            );
+            if let Some((y, w)) = kept {
+                plot.line(Line::new("", vec![[y, 0.0], [y, w]]).color(c).width(3.0));
             }
-            if let Some(y) = merged {
-                plot.vline(
-                    egui_plot::VLine::new("merged sample", y)
-                        .color(SELECTED)
-                        .width(2.0),
-                );
-            }
-        },
-    );
-    Some(resp.response.rect)
+        }
+        if let Some(y) = merged {
+            plot.vline(
+                egui_plot::VLine::new("merged sample", y)
+                    .color(SELECTED)
+                    .width(2.0),
+            );
+        }
+    });
+    resp.response.rect
 }

@@ -120,9 +120,8 @@ impl View for ExplainerView {
         _ctx: &ViewCtx,
     ) -> ViewResponse {
         let (rect, action) = if own.merge {
-            let h = ui.available_height() * 0.5;
             (
-                merge::show(ui, &mut own.merge, &mut own.merge_bugs, &mut self.merge, h),
+                merge::show(ui, &mut own.merge, &mut own.merge_bugs, &mut self.merge),
                 None,
             )
         } else {
@@ -235,6 +234,10 @@ const LEGEND_MIN_HEIGHT: f32 = 110.0;
 
 /// Below this height the stems and the histogram do not both fit: one plot at a time.
 const TWO_PLOTS_MIN_HEIGHT: f32 = 200.0;
+
+/// Below this height the three plots do not fit: the draw's two and the running estimate
+/// are a click apart.
+const THREE_PLOTS_MIN_HEIGHT: f32 = 420.0;
 
 /// Longest time the explainer may spend drawing in one frame while playing.
 pub(super) const FRAME_BUDGET: Duration = Duration::from_millis(4);
@@ -571,19 +574,27 @@ fn show(
         ui.ctx().request_repaint();
     }
     // Proportions, not minimum sizes: at a projector's zoom the plots must still fit. When
-    // the room is short the convergence plot gives way (its numbers stay in the text); when
-    // it is very short one plot is shown at a time, the others a click away.
-    if avail >= TWO_PLOTS_MIN_HEIGHT {
-        let with_estimate = avail >= 420.0;
-        let (stems_h, hist_h) = if with_estimate {
-            (avail * 0.42, avail * 0.28)
-        } else {
-            (avail * 0.55, avail * 0.43)
-        };
-        plots::stems_plot(ui, own, ex, stems_h, x_range);
-        plots::histogram_plot(ui, ex, hist_h, x_range, falling);
-        if with_estimate {
-            plots::estimate_plot(ui, ex);
+    // the room is short for three plots, the draw (stems and histogram, which the selected
+    // point falls into) and the running estimate are a click apart; when it is very short,
+    // one plot at a time. No plot is ever dropped.
+    if avail >= THREE_PLOTS_MIN_HEIGHT {
+        plots::stems_plot(ui, own, ex, avail * 0.42, x_range);
+        plots::histogram_plot(ui, ex, avail * 0.28, x_range, falling);
+        plots::estimate_plot(ui, ex);
+    } else if avail >= TWO_PLOTS_MIN_HEIGHT {
+        let k = super::style::pick_one(
+            ui,
+            "explainer plots shown",
+            &["the draw", "running estimate", "numbers"],
+        );
+        let h = ui.available_height();
+        match k {
+            0 => {
+                plots::stems_plot(ui, own, ex, h * 0.56, x_range);
+                plots::histogram_plot(ui, ex, ui.available_height(), x_range, falling);
+            }
+            1 => plots::estimate_plot(ui, ex),
+            _ => super::style::scroll_down(ui, "explainer numbers", |ui| plots::draw_text(ui, ex)),
         }
     } else {
         let k = super::style::pick_one(
@@ -596,7 +607,7 @@ fn show(
             0 => plots::stems_plot(ui, own, ex, h, x_range),
             1 => plots::histogram_plot(ui, ex, h, x_range, falling),
             2 => plots::estimate_plot(ui, ex),
-            _ => plots::draw_text(ui, ex),
+            _ => super::style::scroll_down(ui, "explainer numbers", |ui| plots::draw_text(ui, ex)),
         }
     }
     let rect = egui::Rect::from_min_max(top, ui.min_rect().max);

@@ -6,7 +6,7 @@ use egui_plot::{Bar, BarChart, HLine, Line, LineStyle, Plot, PlotPoints, Points,
 
 use super::super::style::{
     CANDIDATE, EXACT, HISTOGRAM, LegendEntry, NEWCOMER, PROPOSAL, SELECTED, Swatch, TARGET,
-    estimator_colour, plot_with_legend, unbroken,
+    estimator_colour, plot_with_legend, plot_with_y_label, unbroken,
 };
 use super::{ExplainerSettings, LEGEND_MIN_HEIGHT, LEGIBLE_M, StemHeights, f4};
 use crate::core::estimators::Estimator;
@@ -161,9 +161,9 @@ pub(super) fn stems_plot(
     let dense = ex.m() > LEGIBLE_M;
     let bar_width = (x.1 - x.0) / if dense { 800.0 } else { 300.0 };
     let y_label = if probability {
-        "w_j / Σw"
+        ("w_j / Σw", "w/Σw")
     } else {
-        "w_j = g(X_j)/p(X_j)"
+        ("w_j = g(X_j)/p(X_j)", "w_j")
     };
     let mut legend = vec![
         LegendEntry::new("p (shape)", PROPOSAL, Swatch::Dashed),
@@ -184,8 +184,9 @@ pub(super) fn stems_plot(
     if height < LEGEND_MIN_HEIGHT {
         legend.clear();
     }
-    let plot = x_linked_plot("explainer stems", x).y_axis_label(y_label);
-    plot_with_legend(ui, "explainer stems", plot, Some(height), &legend, |plot| {
+    let plot = x_linked_plot("explainer stems", x);
+    let name = "explainer stems";
+    plot_with_y_label(ui, name, plot, y_label, Some(height), &legend, |plot| {
         plot.line(
             Line::new(
                 "p (shape)",
@@ -401,7 +402,6 @@ pub(super) fn estimate_plot(ui: &mut Ui, ex: &Explainer) {
     // Before the first draws the axes start at 0 draws and show the exact value.
     let mut plot = Plot::new("explainer estimate")
         .x_axis_label("draws")
-        .y_axis_label("running RIS estimate")
         .include_x(0.0)
         .include_x(10.0)
         .allow_scroll(false);
@@ -409,7 +409,8 @@ pub(super) fn estimate_plot(ui: &mut Ui, ex: &Explainer) {
         plot = plot.include_y(0.0).include_y(1.5 * v);
     }
     let empty = hist.is_empty();
-    plot_with_legend(ui, "explainer estimate", plot, None, &legend, |plot| {
+    let y = ("running RIS estimate", "estimate");
+    plot_with_y_label(ui, "explainer estimate", plot, y, None, &legend, |plot| {
         if empty {
             plot.text(egui_plot::Text::new(
                 "",
