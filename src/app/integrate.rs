@@ -102,7 +102,7 @@ pub fn log_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f6
 }
 
 fn options_ui(ui: &mut Ui, own: &mut IntegrateSettings, s: &Settings) {
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.add(
             egui::Slider::new(&mut own.n, 1_000..=10_000_000)
                 // The range is the slider's, not a limit: a value set elsewhere (M exactly,

@@ -41,6 +41,9 @@ pub use native::{NoDisplay, run_native};
 use settings::{Settings, ViewKind};
 use view::{ViewCtx, Views};
 
+/// The least height a view lays out in (points): below it, the view scrolls.
+const MIN_VIEW_HEIGHT: f32 = 300.0;
+
 /// The largest share of the window's width the parameter panel takes.
 const PANEL_SHARE: f32 = 0.4;
 
@@ -409,9 +412,18 @@ impl eframe::App for RisLabApp {
                 problem: &self.problem.source,
                 built: &self.problem.built,
             };
-            response = self
-                .views
-                .show(self.settings.view, ui, &mut self.settings, &ctx);
+            let (views, settings) = (&mut self.views, &mut self.settings);
+            let mut show = |ui: &mut egui::Ui| views.show(settings.view, ui, settings, &ctx);
+            // In a very small room (a projector's zoom with the panel shown), the view lays
+            // out in a taller one and scrolls, rather than squeezing its plots to nothing.
+            response = if ui.available_height() >= MIN_VIEW_HEIGHT {
+                show(ui)
+            } else {
+                style::scroll_down(ui, "view", |ui| {
+                    let size = egui::vec2(ui.available_width(), MIN_VIEW_HEIGHT);
+                    ui.allocate_ui(size, |ui| show(ui)).inner
+                })
+            };
             area = Some(ViewArea {
                 room,
                 used: ui.min_rect(),

@@ -429,17 +429,17 @@ fn show(
     // other (shown on their own).
     let narrow = ui.available_width() < 2.0 * SIDE_BY_SIDE_MIN_WIDTH;
     let fits = !narrow && ui.available_height() >= table_h + PLOTS_MIN_HEIGHT + STRIPS_MIN_HEIGHT;
-    let shown = if compact || !fits {
-        Some(style::pick_one(
-            ui,
-            "scene shown",
-            &["table", "radiance", "scene and MSE", "strips"],
-        ))
+    // Narrow, the drawing and the MSE plot are shown one at a time too.
+    let names: &[&str] = if narrow {
+        &["table", "radiance", "scene", "MSE vs time", "strips"]
     } else {
-        None
+        &["table", "radiance", "scene and MSE", "strips"]
     };
-    let part = |k: usize| shown.is_none_or(|p| p == k);
-    if part(0) {
+    let shown = (compact || !fits).then(|| names[style::pick_one(ui, "scene shown", names)]);
+    let part = |names: &[&str]| shown.is_none_or(|p| names.contains(&p));
+    if shown == Some("table") {
+        style::scroll_down(ui, "scene numbers", |ui| numbers(ui, o, timed));
+    } else if part(&["table"]) {
         numbers(ui, o, timed);
     }
     let top = ui.cursor().min;
@@ -459,15 +459,19 @@ fn show(
         }
         Some(_) => (total, total),
     };
-    if part(2) && narrow {
-        let h = (drawing_h - 2.0 * ui.spacing().item_spacing.y) / 2.0;
-        if let Some(a) = scene_plot(ui, &o.scene, s.point, h) {
+    if narrow && part(&["scene"]) {
+        if let Some(a) = scene_plot(ui, &o.scene, s.point, drawing_h) {
             action = Some(a);
         }
+    } else if narrow && part(&["MSE vs time"]) {
         if timed {
-            error_plot(ui, o, h);
+            error_plot(ui, o, drawing_h);
+        } else {
+            ui.label(
+                "(MSE against time is hidden in reproducible renders: it depends on the clock.)",
+            );
         }
-    } else if part(2) {
+    } else if part(&["scene and MSE"]) {
         ui.columns(2, |cols| {
             if let Some(a) = scene_plot(&mut cols[0], &o.scene, s.point, drawing_h) {
                 action = Some(a);
@@ -483,21 +487,21 @@ fn show(
         });
     }
     let mut floor = None;
-    if part(1) {
+    if part(&["radiance"]) {
         let (a, f) = radiance_plot(ui, o, s.point, radiance_h);
         if a.is_some() {
             action = a;
         }
         floor = Some(f);
     }
-    if part(3) {
+    if part(&["strips"]) {
         style::scroll_down(ui, "scene strips", |ui| {
             let r = ui.scope(|ui| strips(ui, o)).response.rect;
             style::record_table(ui, "scene strips", r);
         });
     }
     // Only the table: nothing to save as a plot.
-    let rect = (shown != Some(0)).then(|| egui::Rect::from_min_max(top, ui.min_rect().max));
+    let rect = (shown != Some("table")).then(|| egui::Rect::from_min_max(top, ui.min_rect().max));
     SceneResponse {
         rect,
         action,

@@ -19,7 +19,7 @@ pub fn compact(n: f64) -> String {
 }
 
 pub fn show(ui: &mut Ui, s: &Status, reproducible: bool) {
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let label = if let Some(l) = &s.label {
             l.clone()
         } else if s.busy {
@@ -48,14 +48,18 @@ pub fn show(ui: &mut Ui, s: &Status, reproducible: bool) {
                 .on_hover_text("Time from the last parameter change to its first picture.");
         }
         if !s.warnings.is_empty() {
-            ui.label(
-                RichText::new(format!(
-                    "warning: {}",
-                    crate::core::warning::messages(&s.warnings).join("; ")
-                ))
-                .color(ui.visuals().warn_fg_color),
+            // One line (the rest of the row), the whole text on hover: a long warning must
+            // not take the plots' height.
+            let text = format!(
+                "warning: {}",
+                crate::core::warning::messages(&s.warnings).join("; ")
+            );
+            ui.add(
+                egui::Label::new(RichText::new(&text).color(ui.visuals().warn_fg_color)).truncate(),
             )
-            .on_hover_text("Conditions that bias the result (e.g. p = 0 where f ≠ 0).");
+            .on_hover_text(format!(
+                "{text}\n\nConditions that bias the result (e.g. p = 0 where f ≠ 0)."
+            ));
         }
         if let Some(e) = &s.error {
             ui.label(RichText::new(format!("error: {e}")).color(ui.visuals().error_fg_color));

@@ -243,13 +243,18 @@ pub fn legend_row(ui: &mut Ui, entries: &[LegendEntry]) -> Option<Rect> {
         let h = ui.text_style_height(&egui::TextStyle::Small);
         let font = egui::TextStyle::Small.resolve(ui.style());
         let text_colour = ui.visuals().text_color();
-        for e in entries {
-            // Swatch and name are one widget, so that a row wraps between entries only.
+        for (k, e) in entries.iter().enumerate() {
+            // Swatch, name and the space after them are one widget, so that a row wraps
+            // between entries only and never passes its right edge.
             let galley = ui
                 .painter()
                 .layout_no_wrap(e.name.clone(), font.clone(), text_colour);
             let gap = ui.spacing().item_spacing.x;
-            let size = egui::vec2(2.0 * h + gap + galley.size().x, h.max(galley.size().y));
+            let after = if k + 1 < entries.len() { 8.0 } else { 0.0 };
+            let size = egui::vec2(
+                2.0 * h + gap + galley.size().x + after,
+                h.max(galley.size().y),
+            );
             let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
             let swatch = egui::Rect::from_min_size(rect.min, egui::vec2(2.0 * h, rect.height()));
             let p = ui.painter();
@@ -275,7 +280,6 @@ pub fn legend_row(ui: &mut Ui, entries: &[LegendEntry]) -> Option<Rect> {
                 rect.center().y - galley.size().y / 2.0,
             );
             p.galley(text_pos, galley, text_colour);
-            ui.add_space(8.0);
         }
     });
     Some(r.response.rect)
@@ -341,11 +345,11 @@ fn labelled_plot<'a, R>(
         // The x axis and its label take about three lines of the height.
         Some((long, short)) => {
             let room = plot_h - 3.0 * ui.text_style_height(&egui::TextStyle::Body);
-            plot.y_axis_label(if text_width(ui, long) <= room {
-                long
-            } else {
-                short
-            })
+            let fits = |label: &str| text_width(ui, label) <= room;
+            // Too short even for the short label: the plot's name (its legend, its pick)
+            // says what it shows.
+            let label = [long, short].into_iter().find(|l| fits(l)).unwrap_or("");
+            plot.y_axis_label(label)
         }
         None => plot,
     };
@@ -474,12 +478,15 @@ pub fn fitted_table(ui: &mut Ui, name: &str, head: &[(&str, &str)], rows: &[Vec<
             .size()
             .x
     };
+    // A grid's column is at least as wide as a control.
+    let least = ui.spacing().interact_size.x;
     let widths: Vec<f32> = (0..head.len())
         .map(|c| {
             rows.iter()
                 .filter_map(|r| r.get(c))
                 .map(|t| width(ui, t))
                 .fold(width(ui, &RichText::new(head[c].0).strong()), f32::max)
+                .max(least)
         })
         .collect();
     let gap = ui.spacing().item_spacing.x;

@@ -393,7 +393,9 @@ pub fn show(ui: &mut Ui, s: &mut TradeoffSettings, out: Option<&Tradeoff>) -> Op
                     .max_rect(egui::Rect::from_min_size(min, cell))
                     .layout(egui::Layout::top_down(egui::Align::Min)),
             );
-            child.set_clip_rect(child.max_rect().intersect(ui.clip_rect()));
+            // Half the gap on each side: a y label stands a little left of its cell.
+            let clip = child.max_rect().expand2(gap * 0.5);
+            child.set_clip_rect(clip.intersect(ui.clip_rect()));
             grow(one_plot(&mut child, k, row_h, t));
         }
         ui.advance_cursor_after_rect(area);

@@ -417,15 +417,13 @@ impl Numbers<'_> {
                             f4(d.w_sum),
                             d.p_selected
                         ),
-                        format!(
-                            "W = w(y)/(P(y) g(y)) = {}{}, ",
-                            f4(d.ucw),
-                            if self.wsum_bug {
-                                ""
-                            } else {
-                                " (= w_sum / g(y))"
-                            }
-                        ),
+                        format!("W = w(y)/(P(y) g(y)) = {}", f4(d.ucw)),
+                        if self.wsum_bug {
+                            ", "
+                        } else {
+                            " (= w_sum / g(y)), "
+                        }
+                        .into(),
                         format!("f(y)·W = {}", f4(d.estimate)),
                     ],
                 );
@@ -451,10 +449,11 @@ impl Numbers<'_> {
         if let Some(e) = self.exact.filter(|_| se.is_finite() && se > 0.0) {
             let z = (mean - e) / se;
             pieces.push(format!(
-                "; bias {}{} = {z:+.1} standard errors",
+                "; bias {}{} ",
                 if mean >= e { "+" } else { "" },
                 f4(mean - e)
             ));
+            pieces.push(format!("= {z:+.1} standard errors"));
             pieces.push(
                 if z.abs() <= 5.0 {
                     " (consistent with none)"

@@ -233,7 +233,7 @@ pub const LEGIBLE_M: u64 = 64;
 const LEGEND_MIN_HEIGHT: f32 = 110.0;
 
 /// Below this height the stems and the histogram do not both fit: one plot at a time.
-const TWO_PLOTS_MIN_HEIGHT: f32 = 200.0;
+const TWO_PLOTS_MIN_HEIGHT: f32 = 260.0;
 
 /// Below this height the three plots do not fit: the draw's two and the running estimate
 /// are a click apart.
