@@ -455,6 +455,8 @@ pub fn scroll_down<R>(ui: &mut Ui, id: &str, add: impl FnOnce(&mut Ui) -> R) -> 
     let out = egui::ScrollArea::vertical()
         .id_salt(id)
         .max_height(ui.available_height())
+        // Never taller than the room (egui's least scrolled height is 64 points).
+        .min_scrolled_height(ui.available_height().min(64.0))
         .auto_shrink([false, true])
         .show(ui, add);
     let viewport = out.inner_rect;

@@ -391,8 +391,9 @@ fn every_view_fits_every_projector() {
 /// scene with every option shown: guided sampling, ReSTIR with spatial and temporal reuse,
 /// its timings (the MSE against time plot), five methods' rows and strips.
 ///
-/// Shown to fail on the merge view as it was before it was made to fit (see the commit that
-/// made it fit for the measured failures).
+/// Meant to fail on the merge view as it was (its seven-column table wider than the room at
+/// 1024×768 with the panel, its plot half the window tall under it): not yet run against
+/// that version (the test and the fix were written together).
 #[test]
 fn the_merge_step_and_every_scene_option_fit_every_projector() {
     let mut fails = Vec::new();
