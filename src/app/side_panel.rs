@@ -139,7 +139,11 @@ pub fn count_box(
     };
     let label_id = ui.label(label).id;
     let r = ui
-        .add(egui::TextEdit::singleline(&mut text).desired_width(110.0))
+        // At most 110 points, less in a narrow panel (what follows in the row wraps).
+        .add(
+            egui::TextEdit::singleline(&mut text)
+                .desired_width((ui.available_width() - 60.0).clamp(40.0, 110.0)),
+        )
         .labelled_by(label_id)
         .on_hover_text(hint);
     let parsed = limit.parse(&text);
@@ -336,19 +340,26 @@ pub fn show(
     }
     ui.separator();
 
-    ui.add(
-        egui::Slider::new(&mut s.m, 1..=1_000_000)
-            // The range is the slider's, not a limit: a value typed in the box below, a
-            // preset or `ris-lab export` stays as it is. The slider shows no value box of its
-            // own (it would clamp what is typed into it to the slider's range).
-            .clamping(egui::SliderClamping::Edits)
-            .logarithmic(true)
-            .show_value(false)
-            .text("M"),
-    )
-    .on_hover_text("Candidates drawn per output sample (logarithmic slider).");
+    // Six decades: the slider spans the panel (less its name), and its hint opens at its
+    // right, over the plot, not over the rows below.
+    let m_slider = ui.scope(|ui| {
+        ui.spacing_mut().slider_width = (ui.available_width() - 40.0).max(100.0);
+        ui.add(
+            egui::Slider::new(&mut s.m, 1..=1_000_000)
+                // The range is the slider's, not a limit: a value typed in the box below, a
+                // preset or `ris-lab export` stays as it is. The slider shows no value box of
+                // its own (it would clamp what is typed into it to the slider's range).
+                .clamping(egui::SliderClamping::Edits)
+                .logarithmic(true)
+                .show_value(false)
+                .text("M"),
+        )
+    });
+    let mut hint = egui::Tooltip::for_enabled(&m_slider.inner);
+    hint.popup = hint.popup.align(egui::RectAlign::RIGHT_START);
+    hint.show(|ui| ui.label("Candidates drawn per output sample (logarithmic slider)."));
     let refused = ui
-        .horizontal(|ui| {
+        .horizontal_wrapped(|ui| {
             let refused = count_box(
                 ui,
                 "M =",
@@ -435,7 +446,7 @@ pub fn fresh_seed(old: u64) -> u64 {
 /// The "save as preset" row; returns whether the button was clicked.
 pub fn save_preset_ui(ui: &mut Ui, s: &mut Settings) -> bool {
     ui.separator();
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let label = ui.label("Preset name");
         ui.add(egui::TextEdit::singleline(&mut s.save_name).desired_width(110.0))
             .labelled_by(label.id)
@@ -453,7 +464,7 @@ pub fn save_preset_ui(ui: &mut Ui, s: &mut Settings) -> bool {
 /// The export folder box (under the parameters).
 pub fn export_ui(ui: &mut Ui, s: &mut Settings) {
     ui.separator();
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let label = ui.label("Export folder");
         ui.add(egui::TextEdit::singleline(&mut s.export_dir).desired_width(150.0))
             .labelled_by(label.id)

@@ -19,7 +19,7 @@ pub fn compact(n: f64) -> String {
 }
 
 pub fn show(ui: &mut Ui, s: &Status, reproducible: bool) {
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let label = if let Some(l) = &s.label {
             l.clone()
         } else if s.busy {
@@ -86,8 +86,9 @@ pub fn show(ui: &mut Ui, s: &Status, reproducible: bool) {
     }
 }
 
-/// Below this window height (in points) a warning keeps to one row.
-const SHORT_WINDOW: f32 = 500.0;
+/// Below this window height (in points) a warning keeps to one row: a projector at 1024×768
+/// or 1280×720 keeps its plots (the merge step with a bug switch on had no room for them).
+const SHORT_WINDOW: f32 = 800.0;
 
 /// Options shown by name before the rest are counted.
 const CHANGED_SHOWN: usize = 3;

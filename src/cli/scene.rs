@@ -44,7 +44,7 @@ pub struct ReuseArgs {
     /// [default: off; on with --frames].
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "on")]
     pub temporal: Option<Switch>,
-    /// The previous frame's reservoir counts for at most C × M candidates [default: 20; 5 with
+    /// The previous frame's reservoir counts for at most C × M candidates [default: 20; 1 with
     /// --frames].
     #[arg(long, value_parser = parse::confidence_cap, value_name = "C",
           allow_negative_numbers = true)]

@@ -223,8 +223,8 @@ impl Default for Reuse {
 }
 
 /// The confidence cap of [`Reuse::moving`]: in a moving scene the previous frame's
-/// reservoir counts for at most 5 × M candidates.
-pub const MOVING_CONFIDENCE_CAP: f64 = 5.0;
+/// reservoir counts for at most as many candidates as this frame's (1 × M).
+pub const MOVING_CONFIDENCE_CAP: f64 = 1.0;
 
 impl Reuse {
     /// The reuse of an animation (`ris-lab scene --frames`) when none is asked for:
