@@ -202,7 +202,7 @@ impl RisLabApp {
                 title: name.clone(),
                 description: format!(
                     "saved from ris-lab: g = {}",
-                    crate::core::expr::shorten(self.settings.target.trim())
+                    crate::core::text::shorten(self.settings.target.trim())
                 ),
                 caption: String::new(),
                 spec: self.settings.spec(),

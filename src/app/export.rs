@@ -9,15 +9,6 @@ use super::settings::Settings;
 
 pub use crate::core::files::write_atomic;
 
-/// PNG bytes of an RGBA image.
-pub fn encode_png(image: &image::RgbaImage) -> Result<Vec<u8>, String> {
-    let mut out = std::io::Cursor::new(Vec::new());
-    image
-        .write_to(&mut out, image::ImageFormat::Png)
-        .map_err(|e| format!("PNG encoding failed: {e}"))?;
-    Ok(out.into_inner())
-}
-
 /// Crops an egui screenshot to `rect` (in points; None keeps all) as an RGBA image.
 pub fn to_rgba(
     shot: &egui::ColorImage,
@@ -115,7 +106,7 @@ impl Exporter {
                     let ctx = self.ctx.clone();
                     std::thread::spawn(move || {
                         let rgba = to_rgba(&image, rect, pixels_per_point);
-                        let msg = match encode_png(&rgba)
+                        let msg = match super::headless::encode_png(&rgba)
                             .and_then(|b| write_atomic(&path, &b).map_err(|e| e.to_string()))
                         {
                             Ok(p) => format!("saved {}", p.display()),

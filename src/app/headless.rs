@@ -4,12 +4,20 @@
 use std::path::Path;
 use std::time::Duration;
 
+/// PNG bytes of an RGBA image.
+pub fn encode_png(image: &image::RgbaImage) -> Result<Vec<u8>, String> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    image
+        .write_to(&mut out, image::ImageFormat::Png)
+        .map_err(|e| format!("PNG encoding failed: {e}"))?;
+    Ok(out.into_inner())
+}
+
 use egui_kittest::Harness;
 use egui_kittest::wgpu::WgpuTestRenderer;
 use thiserror::Error;
 
 use super::RisLabApp;
-use super::export::encode_png;
 use super::settings::Settings;
 use crate::core::limits;
 use crate::core::parallel::Control;

@@ -99,7 +99,7 @@ fn changed_label(ui: &mut Ui, changed: &[String]) {
     let mut text = changed
         .iter()
         .take(CHANGED_SHOWN)
-        .map(|c| crate::core::expr::shorten(c))
+        .map(|c| crate::core::text::shorten(c))
         .collect::<Vec<_>>()
         .join(", ");
     if changed.len() > CHANGED_SHOWN {

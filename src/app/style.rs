@@ -421,7 +421,7 @@ fn cut(text: &str, max: usize) -> Option<String> {
 /// One line of user text (an expression, a problem written out): never wider than the room
 /// there is — cut with an ellipsis where it meets the edge — with the whole text on hover
 /// (up to [`TOOLTIP_CHARS`] characters). The one routine for echoing user text in a
-/// header or a message line; the command line's echoes use [`crate::core::expr::shorten`].
+/// header or a message line; the command line's echoes use [`crate::core::text::shorten`].
 pub fn elided_line(ui: &mut Ui, text: &str, monospace: bool) -> egui::Response {
     let style = |t: String| {
         let t = RichText::new(t);

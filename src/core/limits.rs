@@ -9,8 +9,8 @@
 use std::fmt;
 
 use super::error::{CoreError, Result};
-use super::expr::shorten;
 use super::num::{Count, Num};
+use super::text::shorten;
 
 /// Why a text is not a count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -17,12 +17,12 @@ use rand::RngExt;
 use serde::Serialize;
 
 use super::error::{CoreError, Result};
-use super::expr::shorten;
 use super::limits;
 use super::parallel::{self, Control, Ticker};
 use super::sampling::ris_estimate;
 use super::sampling::rng::Uniforms;
 use super::sir::{self, Draw, Draws, Method, Sir};
+use super::text::shorten;
 use super::warning::{AbsentReason, Warning};
 
 pub use estimator::{Estimator, IntegralProblem};

@@ -19,7 +19,7 @@ use std::sync::Arc;
 
 use super::error::{CoreError, Result};
 use super::limits;
-pub use super::text::{excerpt, shorten};
+use super::text::shorten;
 use tape::{Fun1, Fun2, Tape};
 
 /// Functions of one argument that expressions may call.
