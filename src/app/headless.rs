@@ -374,13 +374,7 @@ impl<'c> Recorder<'c> {
     /// Waits for the current job, lets the plots settle and renders one picture.
     fn frame(&mut self, started: std::time::Instant) -> Result<image::RgbaImage, HeadlessError> {
         let control = self.control;
-        let cancelled = || {
-            if control.is_cancelled() {
-                Err(HeadlessError::Cancelled)
-            } else {
-                Ok(())
-            }
-        };
+        let cancelled = || not_cancelled(control);
         let h = &mut self.h;
         h.step();
         // Waits in slices, to look at the control in between.
@@ -438,13 +432,7 @@ impl<'c> Recorder<'c> {
     /// Lets the plots settle and renders one picture of the size asked for.
     fn picture(&mut self) -> Result<image::RgbaImage, HeadlessError> {
         let control = self.control;
-        let cancelled = || {
-            if control.is_cancelled() {
-                Err(HeadlessError::Cancelled)
-            } else {
-                Ok(())
-            }
-        };
+        let cancelled = || not_cancelled(control);
         let h = &mut self.h;
         // A few frames for plots to settle their bounds and layout.
         h.run_steps(4);
@@ -460,5 +448,14 @@ impl<'c> Recorder<'c> {
             });
         }
         Ok(image)
+    }
+}
+
+/// Ok while `control` is not cancelled.
+fn not_cancelled(control: &Control) -> Result<(), HeadlessError> {
+    if control.is_cancelled() {
+        Err(HeadlessError::Cancelled)
+    } else {
+        Ok(())
     }
 }

@@ -379,22 +379,10 @@ pub fn print_warnings(warnings: &[Warning]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ris_lab::core::limits::CountError;
 
     #[test]
     fn counts() {
-        assert_eq!(parse_count("1000"), Ok(1000));
-        assert_eq!(parse_count("1e6"), Ok(1_000_000));
-        assert_eq!(parse_count("10^6"), Ok(1_000_000));
-        assert_eq!(parse_count("1_000"), Ok(1000));
-        assert_eq!(parse_count("1.5"), Err(CountError::Fraction));
-        assert_eq!(parse_count("-3"), Err(CountError::OutOfU64));
-        assert_eq!(
-            parse_count("18446744073709551616"),
-            Err(CountError::OutOfU64)
-        );
-        assert_eq!(parse_count("x"), Err(CountError::NotANumber));
-        assert_eq!(parse_count("nan"), Err(CountError::NotANumber));
+        // The count syntax itself is tested with its parser (core::limits).
         let e = count_in(&limits::N, "-3").unwrap_err();
         assert!(e.contains("N = -3") && e.contains("out of range"), "{e}");
         let e = count_in(&limits::N, "18446744073709551616").unwrap_err();

@@ -674,6 +674,11 @@ mod tests {
         assert_eq!(parse_count("1.5"), Err(CountError::Fraction));
         assert_eq!(parse_count("-3"), Err(CountError::OutOfU64));
         assert_eq!(parse_count("nan"), Err(CountError::NotANumber));
+        assert_eq!(parse_count("x"), Err(CountError::NotANumber));
+        assert_eq!(
+            parse_count("18446744073709551616"),
+            Err(CountError::OutOfU64)
+        );
         assert_eq!(M.parse("1e10"), Ok(10_000_000_000));
         let e = M.parse("1e11").unwrap_err().to_string();
         assert!(e.contains("M = 10^11") && e.contains("out of range"), "{e}");
