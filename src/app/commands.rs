@@ -4,16 +4,16 @@
 
 use super::RisLabApp;
 use super::lesson::LessonNav;
-use super::settings::{Settings, ViewKind, ZOOM_RANGE, parse_m_list};
+use super::settings::{ZOOM_RANGE, parse_m_list};
 use super::shortcuts::Command;
+use super::views::{AppSettings, ViewKind};
 use super::{export, side_panel};
 use crate::core::Presets;
 
 impl RisLabApp {
     /// Carries out a shortcut's command (buttons call this too).
     pub fn run(&mut self, cmd: Command, ctx: &egui::Context) {
-        let view = self.settings.view;
-        if self.views.command(view, cmd, &mut self.settings) {
+        if self.views.command(cmd, &mut self.settings) {
             return;
         }
         let s = &mut self.settings;
@@ -30,7 +30,7 @@ impl RisLabApp {
             }
             Command::Screenshot => self.exporter.request_screenshot(ctx, None, s),
             Command::ExportCsv => {
-                let csv = self.views.csv(view, s);
+                let csv = self.views.csv(s);
                 self.status.message = Some(self.exporter.save_csv(s, csv));
             }
             Command::ToggleShortcuts => self.show_shortcuts = !self.show_shortcuts,
@@ -46,7 +46,8 @@ impl RisLabApp {
                     s.presentation.on = false;
                 }
             }
-            // The explainer's commands mean nothing in the other views.
+            // Commands only a view carries out (play, step, reset) mean nothing when the view
+            // shown has none.
             Command::PlayPause
             | Command::NextDraw
             | Command::NextCandidate
@@ -77,15 +78,15 @@ impl RisLabApp {
         if let Some(s) = self.lesson_state(k) {
             self.settings = s;
         }
-        self.views.explainer.merge.playing = false;
-        self.views.explainer.state.playing = false;
+        self.views.stop();
     }
 
-    /// The settings of lesson step `k`: a clean start on its preset ([`Settings::clean`]:
+    /// The settings of lesson step `k`: a clean start on its preset ([`AppSettings::clean`]:
     /// every ReSTIR, scene and view option at its default, the bug switches off), then the
-    /// step's view, M, method and merge switches. A step thus sets every option it relies
+    /// step's view, M and method, and what each view takes of the step
+    /// ([`super::view::View::apply_lesson_step`]). A step thus sets every option it relies
     /// on, whatever was changed before it.
-    pub fn lesson_state(&self, k: usize) -> Option<Settings> {
+    pub fn lesson_state(&self, k: usize) -> Option<AppSettings> {
         let step = self.lesson.steps().get(k)?;
         let mut s = self.settings.clean(self.presets.get(&step.preset).ok());
         s.lesson_step = Some(k);
@@ -98,14 +99,13 @@ impl RisLabApp {
         if let Some(method) = step.method {
             s.method = method;
         }
-        s.views.explainer.merge = step.merge;
-        s.views.explainer.merge_bugs = step.bugs;
+        s.views.apply_lesson_step(step);
         Some(s)
     }
 
     /// What the current options are compared with: the lesson step's settings in a lesson,
     /// else a clean start on the current preset.
-    pub fn reference_settings(&self) -> Settings {
+    pub fn reference_settings(&self) -> AppSettings {
         self.settings
             .lesson_step
             .and_then(|k| self.lesson_state(k))
@@ -133,8 +133,7 @@ impl RisLabApp {
     /// the theme, presentation mode, panel, view, folders and saved presets stay.
     pub fn reset_to_defaults(&mut self) {
         self.settings = self.reference_settings();
-        self.views.explainer.merge.playing = false;
-        self.views.explainer.state.playing = false;
+        self.views.stop();
         self.status.message = Some("every option reset to the preset's defaults".into());
     }
 

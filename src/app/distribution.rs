@@ -1,15 +1,18 @@
 //! The distribution view: target, proposal, histogram, exact finite-M density and KDE.
 
-use super::integrate::log_label;
 use super::style::{
     EXACT, HISTOGRAM, INTEGRAND, KDE, LegendEntry, PROPOSAL, Swatch, TARGET, plot_with_y_label,
 };
+use super::widgets::log_label;
 use egui::{Color32, RichText, Ui};
 use egui_plot::{Bar, BarChart, Line, LineStyle, MarkerShape, Plot, Points};
 use serde::{Deserialize, Serialize};
 
+use super::animation::Animation;
+use super::export_flags::{ExportFlags, check_sampling, m_animation};
 use super::settings::Settings;
 use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::CoreError;
 use crate::core::density::kde::KdeOptions;
 use crate::worker::{DistributionOutput, Job, Output};
 
@@ -97,6 +100,25 @@ impl View for DistributionView {
             }
             .csv(),
         )
+    }
+
+    const GIF: Option<&'static str> = Some("M = 1, 2, 4 … 256");
+
+    fn gif(_own: &DistributionSettings) -> Option<Animation> {
+        Some(Animation::doubling_m())
+    }
+
+    const EXPORT_FLAGS: &'static [&'static str] = &["--animate-m"];
+
+    fn export(
+        own: &mut DistributionSettings,
+        s: &mut Settings,
+        flags: &ExportFlags,
+    ) -> Result<Option<Animation>, CoreError> {
+        own.show_kde = flags.kde;
+        let animation = m_animation(flags)?;
+        check_sampling(s, flags.animate_m.as_deref().unwrap_or(&[]))?;
+        Ok(animation)
     }
 }
 

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
-use super::settings::Settings;
+use super::views::AppSettings;
 
 pub use crate::core::files::write_atomic;
 
@@ -42,9 +42,8 @@ enum Event {
     Done(String),
 }
 
-/// Size (pixels) and frame delay (ms) of the GIFs the app records.
+/// Size (pixels) of the GIFs the app records.
 const GIF_SIZE: (u32, u32) = (960, 600);
-const GIF_DELAY_MS: u64 = 500;
 
 /// Collects screenshots from egui and saves them off the UI thread.
 pub struct Exporter {
@@ -54,7 +53,7 @@ pub struct Exporter {
 }
 
 /// A file name in the export folder: ris-lab-VIEW-WHAT-UNIXSECONDS.EXT.
-pub fn export_path(s: &Settings, what: &str, ext: &str) -> PathBuf {
+pub fn export_path(s: &AppSettings, what: &str, ext: &str) -> PathBuf {
     let t = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_millis())
@@ -74,7 +73,12 @@ impl Exporter {
 
     /// Asks egui for a screenshot of the next frame, to be cropped to `rect` (the plot) or
     /// kept whole, and saved in the export folder.
-    pub fn request_screenshot(&self, ctx: &egui::Context, rect: Option<egui::Rect>, s: &Settings) {
+    pub fn request_screenshot(
+        &self,
+        ctx: &egui::Context,
+        rect: Option<egui::Rect>,
+        s: &AppSettings,
+    ) {
         let path = export_path(s, if rect.is_some() { "plot" } else { "window" }, "png");
         let tx = self.tx.clone();
         let repaint = ctx.clone();
@@ -122,47 +126,29 @@ impl Exporter {
         last
     }
 
-    /// Records an animated GIF of the current view (Figure 1 and Distribution: M = 1, 2, 4,
-    /// … 256; the Explainer: 100 draws from its seed; the scene in Play mode: its frames 0 …
-    /// 119) in the export folder, on a thread, by
-    /// the same headless path as `ris-lab export --animate-m` / `--animate`; the outcome
-    /// arrives through [`Exporter::poll`]. Returns the message for the status bar now.
-    pub fn record_gif(&self, s: &Settings) -> String {
-        use super::settings::ViewKind;
-        let animation = match s.view {
-            ViewKind::Figure1 | ViewKind::Distribution => {
-                super::headless::Animation::M((0..=8).map(|k| 1u64 << k).collect())
-            }
-            ViewKind::Explainer => super::headless::Animation::draws(100),
-            ViewKind::Scene if s.views.scene.play.on => {
-                super::headless::Animation::SceneFrames(crate::core::limits::GIF_FRAMES.max)
-            }
-            _ => {
-                return "Record GIF works in Figure 1, Distribution, the Explainer and the \
-                        scene's Play mode"
-                    .into();
-            }
+    /// Records an animated GIF of the current view (the one it makes,
+    /// [`AppSettings::gif`]: Figure 1 and Distribution M = 1, 2, 4, … 256, the Explainer 100
+    /// draws from its seed, the scene in Play mode its frames 0 … 119) in the export folder,
+    /// on a thread, by the same headless path as `ris-lab export --animate-m` / `--animate`;
+    /// the outcome arrives through [`Exporter::poll`]. Returns the message for the status bar
+    /// now.
+    pub fn record_gif(&self, s: &AppSettings) -> String {
+        let Some(animation) = s.gif() else {
+            return format!("Record GIF records {}", super::toolbar::gif_hints());
         };
         let path = export_path(s, "animation", "gif");
         let shown = path.display().to_string();
         let (settings, tx, ctx) = (s.clone(), self.tx.clone(), self.ctx.clone());
         std::thread::spawn(move || {
             let control = crate::core::parallel::Control::new();
-            let msg = match super::headless::export_gif(
-                settings,
-                &animation,
-                GIF_SIZE.0,
-                GIF_SIZE.1,
-                match animation {
-                    super::headless::Animation::SceneFrames(_) => {
-                        super::headless::SCENE_FRAME_DELAY_MS
-                    }
-                    _ => GIF_DELAY_MS,
-                },
-                std::time::Duration::from_secs(600),
-                &path,
-                &control,
-            ) {
+            let gif = super::headless::Gif {
+                width: GIF_SIZE.0,
+                height: GIF_SIZE.1,
+                delay_ms: animation.default_delay_ms(),
+                timeout: std::time::Duration::from_secs(600),
+            };
+            let msg = match super::headless::export_gif(settings, &animation, &gif, &path, &control)
+            {
                 Ok(p) => format!("saved {}", p.display()),
                 Err(e) => format!("could not record the GIF: {e}"),
             };
@@ -174,7 +160,7 @@ impl Exporter {
 
     /// Saves the current view's data (`csv`, None before a result) as CSV; returns the
     /// message for the status bar.
-    pub fn save_csv(&self, s: &Settings, csv: Option<String>) -> String {
+    pub fn save_csv(&self, s: &AppSettings, csv: Option<String>) -> String {
         let path = export_path(s, "data", "csv");
         match csv {
             None => "nothing to save yet".into(),

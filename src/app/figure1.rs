@@ -6,25 +6,17 @@ use egui::{RichText, Ui};
 use egui_plot::{Line, Plot, PlotPoints};
 use serde::{Deserialize, Serialize};
 
+use super::animation::Animation;
+pub use super::export_flags::FigureEstimate;
+use super::export_flags::{ExportFlags, m_animation};
 use super::settings::{Settings, parse_m_list};
 use super::shortcuts::Command;
 use super::style::{LegendEntry, Swatch, figure1_m_colour, foreground, plot_with_y_label};
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::density::kde::KdeOptions;
-use crate::core::{Preset, limits};
+use crate::core::num::Count;
+use crate::core::{CoreError, Preset, limits};
 use crate::worker::{Curve, FigureOutput, Job, Output};
-
-/// How the finite-M curves of the figure view are estimated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum FigureEstimate {
-    /// The exact density (the truth).
-    #[default]
-    Exact,
-    /// A histogram of samples.
-    Histogram,
-    /// A kernel density estimate with a fixed bandwidth, as the paper's plot.
-    Kde,
-}
 
 /// Settings of the figure view.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -129,6 +121,57 @@ impl View for Figure1View {
             _ => return false,
         }
         true
+    }
+
+    const GIF: Option<&'static str> = Some("M = 1, 2, 4 … 256");
+
+    fn gif(_own: &FigureSettings) -> Option<Animation> {
+        Some(Animation::doubling_m())
+    }
+
+    const EXPORT_FLAGS: &'static [&'static str] = &["--animate-m"];
+
+    /// Its own M values, not the side panel's M: the sampled curves draw N outputs at each
+    /// (the preset's and the animation's), refused here rather than by the job.
+    fn export(
+        own: &mut FigureSettings,
+        _s: &mut Settings,
+        flags: &ExportFlags,
+    ) -> Result<Option<Animation>, CoreError> {
+        if let Some(n) = flags.n {
+            own.n = n;
+        }
+        own.estimate = flags.estimate;
+        own.reflect = flags.reflect;
+        let animation = m_animation(flags)?;
+        if own.estimate != FigureEstimate::Exact {
+            let mut ms = parse_m_list(&own.m_values).map_err(CoreError::Preset)?;
+            ms.extend(flags.animate_m.iter().flatten());
+            for m in ms {
+                limits::candidates(m, own.n).map_err(|e| match e {
+                    CoreError::OutOfRange {
+                        name,
+                        value,
+                        range,
+                        why,
+                    } => CoreError::OutOfRange {
+                        name: format!("{name} of the figure's curve at M = {}", Count(m)),
+                        value,
+                        range,
+                        why,
+                    },
+                    other => other,
+                })?;
+            }
+        }
+        Ok(animation)
+    }
+
+    /// One finite M at a time, drawn against M = ∞.
+    fn animate(own: &mut FigureSettings, _s: &mut Settings, animation: &Animation, k: usize) {
+        if let Animation::M(ms) = animation {
+            own.m_values = ms.get(k).copied().unwrap_or(1).to_string();
+        }
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::RisLabApp;
 use super::lesson::{self, LessonNav};
-use super::settings::ViewKind;
+use super::views::ViewKind;
 
 /// What the user asked of the header.
 #[derive(Debug, Clone, Copy, PartialEq)]

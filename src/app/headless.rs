@@ -18,7 +18,9 @@ use egui_kittest::wgpu::WgpuTestRenderer;
 use thiserror::Error;
 
 use super::RisLabApp;
-use super::settings::Settings;
+use super::animation::FrameWait;
+pub use super::animation::{Animation, SCENE_FRAME_DELAY_MS};
+use super::views::AppSettings;
 use crate::core::limits;
 use crate::core::parallel::Control;
 
@@ -81,7 +83,7 @@ pub fn render_state() -> Result<egui_wgpu::RenderState, HeadlessError> {
 
 /// A harness running the app at `width`×`height` pixels (1 pixel per point).
 pub fn harness(
-    settings: Settings,
+    settings: AppSettings,
     width: u32,
     height: u32,
 ) -> Result<Harness<'static, RisLabApp>, HeadlessError> {
@@ -96,7 +98,7 @@ pub fn max_side(state: &egui_wgpu::RenderState) -> u32 {
 /// [`harness`] on a render state already made (whose size limit has been checked).
 fn harness_on(
     state: egui_wgpu::RenderState,
-    settings: Settings,
+    settings: AppSettings,
     width: u32,
     height: u32,
 ) -> Result<Harness<'static, RisLabApp>, HeadlessError> {
@@ -124,7 +126,7 @@ fn harness_on(
 /// next step (nothing is written); a step already under way (the explainer's start draws,
 /// the GPU's render) is not interrupted.
 pub fn export_png(
-    settings: Settings,
+    settings: AppSettings,
     width: u32,
     height: u32,
     timeout: Duration,
@@ -138,83 +140,39 @@ pub fn export_png(
     Ok(crate::core::files::write_atomic(out, &bytes)?)
 }
 
-/// The delay between the frames of the scene's animation ([`Animation::SceneFrames`]) by
-/// default, in milliseconds: 25 frames a second.
-pub const SCENE_FRAME_DELAY_MS: u64 = 40;
-
-/// What changes from one frame of an animated export to the next.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Animation {
-    /// One frame per M: the side panel's M (Distribution, Explainer) or, in Figure 1, the
-    /// one finite M drawn against M = ∞.
-    M(Vec<u64>),
-    /// The explainer playing: `frames` frames, the first after `step` draws, each further
-    /// one `step` draws later, the last at `draws` draws.
-    Draws { frames: u64, step: u64, draws: u64 },
-    /// The scene view in Play mode: its frames 0, 1, … `frames` − 1, one after the other
-    /// (each method's reuse carried from frame to frame, as when it plays).
-    SceneFrames(u64),
-}
-
-impl Animation {
-    /// The explainer's `draws` spread over at most [`limits::GIF_FRAMES`] frames.
-    pub fn draws(draws: u64) -> Animation {
-        let draws = draws.max(1);
-        let step = draws.div_ceil(limits::GIF_FRAMES.max);
-        Animation::Draws {
-            frames: draws.div_ceil(step),
-            step,
-            draws,
-        }
-    }
-
-    /// How many frames it makes.
-    pub fn frames(&self) -> u64 {
-        match self {
-            Animation::M(ms) => ms.len() as u64,
-            Animation::Draws { frames, .. } => *frames,
-            Animation::SceneFrames(frames) => *frames,
-        }
-    }
-
-    /// The settings of frame `k` (`base` as given for the first frame).
-    fn apply(&self, k: usize, s: &mut Settings) {
-        match self {
-            Animation::M(ms) => {
-                let m = ms.get(k).copied().unwrap_or(1);
-                if s.view == super::settings::ViewKind::Figure1 {
-                    s.views.figure.m_values = m.to_string();
-                } else {
-                    s.m = m;
-                }
-            }
-            Animation::Draws { step, draws, .. } => {
-                s.views.explainer.start_draws = (*step).min(*draws);
-            }
-            Animation::SceneFrames(_) => s.views.scene.play.on = true,
-        }
-    }
+/// A GIF's size, frame delay and time allowed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gif {
+    pub width: u32,
+    pub height: u32,
+    /// The delay between frames (ms).
+    pub delay_ms: u64,
+    /// How long the whole export may take.
+    pub timeout: Duration,
 }
 
 /// Renders `animation` of `settings.view` (one picture per frame, each after its job has
-/// finished, by the same path as [`export_png`]) and writes a GIF that loops forever with
-/// `delay_ms` between frames; returns the file written. Frames are encoded as they are
-/// rendered, so memory holds one frame at a time. `timeout` bounds the whole export.
-#[allow(clippy::too_many_arguments)]
+/// finished, by the same path as [`export_png`]) and writes a GIF of `gif`'s size that loops
+/// forever with its delay between frames; returns the file written. Frames are encoded as
+/// they are rendered, so memory holds one frame at a time. `gif.timeout` bounds the whole
+/// export.
 pub fn export_gif(
-    mut settings: Settings,
+    mut settings: AppSettings,
     animation: &Animation,
-    width: u32,
-    height: u32,
-    delay_ms: u64,
-    timeout: Duration,
+    gif: &Gif,
     out: &Path,
     control: &Control,
 ) -> Result<std::path::PathBuf, HeadlessError> {
     let started = std::time::Instant::now();
+    let Gif {
+        width,
+        height,
+        delay_ms,
+        timeout,
+    } = *gif;
     let frames = limits::GIF_FRAMES.check(animation.frames())? as usize;
     let delay_ms = limits::FRAME_DELAY_MS.check(delay_ms)?;
-    animation.apply(0, &mut settings);
+    settings.animate(animation, 0);
     let mut r = Recorder::new(settings, width, height, timeout, control)?;
     let gif_err = |e: gif::EncodingError| HeadlessError::Render(e.to_string());
     let mut bytes = Vec::new();
@@ -289,7 +247,7 @@ impl<'c> Recorder<'c> {
     /// Checks the size against the GPU and starts the app (presentation mode and its zoom
     /// as `settings` say: the window is `width`×`height` pixels at any zoom).
     fn new(
-        mut settings: Settings,
+        mut settings: AppSettings,
         width: u32,
         height: u32,
         timeout: Duration,
@@ -310,7 +268,7 @@ impl<'c> Recorder<'c> {
                 return Err(HeadlessError::TooLarge { side, value, max });
             }
         }
-        settings.views.explainer.start_budget = Some(timeout);
+        settings.views.bound_export(timeout);
         cancelled()?;
         let zoom = if settings.presentation.on {
             settings.presentation.zoom.clamp(
@@ -343,32 +301,22 @@ impl<'c> Recorder<'c> {
         k: usize,
         started: std::time::Instant,
     ) -> Result<image::RgbaImage, HeadlessError> {
-        match animation {
-            Animation::Draws { step, draws, .. } if k > 0 => {
-                let done = (*step * k as u64).min(*draws);
-                let next = (*step * (k as u64 + 1)).min(*draws);
-                let merge = self.h.state().settings.views.explainer.merge;
-                let view = &mut self.h.state_mut().views.explainer;
-                if merge {
-                    view.merge.advance(next - done)
-                } else {
-                    view.state.advance(next - done)
-                }
-                .map_err(HeadlessError::Job)?;
-            }
-            Animation::M(_) if k > 0 => {
-                let mut s = self.h.state().settings.clone();
-                animation.apply(k, &mut s);
+        if k > 0 {
+            let mut s = self.h.state().settings.clone();
+            s.animate(animation, k);
+            if s != self.h.state().settings {
                 self.h.state_mut().settings = s;
             }
-            Animation::SceneFrames(_) => {
-                // The view is paused: it shows the frames asked for here, one by one.
-                self.h.state_mut().views.scene.player.seek(k as u64);
-                return self.scene_frame(k as u64, started);
-            }
-            _ => {}
         }
-        self.frame(started)
+        let app = self.h.state_mut();
+        match app
+            .views
+            .advance(&app.settings, animation, k)
+            .map_err(HeadlessError::Job)?
+        {
+            FrameWait::Job => self.frame(started),
+            FrameWait::Shown(t) => self.shown_frame(t, started),
+        }
     }
 
     /// Waits for the current job, lets the plots settle and renders one picture.
@@ -400,9 +348,9 @@ impl<'c> Recorder<'c> {
         self.picture()
     }
 
-    /// Waits until the scene view in Play mode shows frame `t` (asked for by the caller),
-    /// then renders one picture.
-    fn scene_frame(
+    /// Waits until the view shows frame `t` of its playing (asked for by the caller), then
+    /// renders one picture.
+    fn shown_frame(
         &mut self,
         t: u64,
         started: std::time::Instant,
@@ -420,8 +368,8 @@ impl<'c> Recorder<'c> {
             if let Some(e) = self.h.state().shown_status().error {
                 return Err(HeadlessError::Job(e));
             }
-            let player = &self.h.state().views.scene.player;
-            if !player.waiting() && player.shown() == Some(t) {
+            let app = self.h.state();
+            if app.views.shows_frame(app.settings.view, t) {
                 break;
             }
             std::thread::sleep(Duration::from_millis(2));

@@ -5,11 +5,16 @@ use egui::{RichText, Ui};
 use egui_plot::{Line, LineStyle, Plot};
 use serde::{Deserialize, Serialize};
 
+use super::animation::Animation;
+use super::export_flags::{ExportFlags, check_sampling};
 use super::settings::Settings;
 use super::shortcuts::Command;
 use super::style::{LegendEntry, Swatch, estimator_colour, foreground, plot_with_legend};
 use super::view::{View, ViewCtx, ViewResponse};
-use crate::core::limits;
+// The scene's files read it here until they import it from the widgets.
+pub use super::widgets::log_label;
+use super::widgets::{count_box, refusal};
+use crate::core::{CoreError, limits};
 use crate::worker::{IntegrateOutput, Job, Output};
 
 /// Settings of the integrate view.
@@ -87,20 +92,17 @@ impl View for IntegrateView {
         }
         true
     }
-}
 
-/// log10 axis labels: a grid mark at k shows 10^k.
-pub fn log_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
-    let k = mark.value;
-    if (k - k.round()).abs() < 1e-9 {
-        format!("1e{}", k.round() as i64)
-    } else {
-        let v = 10f64.powf(k);
-        if (1e-2..1e4).contains(&v) {
-            format!("{v:.3}")
-        } else {
-            format!("{v:.2e}")
+    fn export(
+        own: &mut IntegrateSettings,
+        s: &mut Settings,
+        flags: &ExportFlags,
+    ) -> Result<Option<Animation>, CoreError> {
+        if let Some(n) = flags.n {
+            own.n = n;
         }
+        check_sampling(s, &[])?;
+        Ok(None)
     }
 }
 
@@ -118,7 +120,7 @@ fn options_ui(ui: &mut Ui, own: &mut IntegrateSettings, s: &Settings) {
                     .text("N (largest)"),
             )
             .on_hover_text("The largest N of the convergence study (N = 100, 1000, … up to this).");
-            let refused = super::side_panel::count_box(
+            let refused = count_box(
                 ui,
                 "N =",
                 &mut own.n,
@@ -129,8 +131,8 @@ fn options_ui(ui: &mut Ui, own: &mut IntegrateSettings, s: &Settings) {
             refused
         })
         .inner;
-    super::side_panel::refusal(ui, refused);
-    super::side_panel::refusal(
+    refusal(ui, refused);
+    refusal(
         ui,
         limits::candidates(s.m.max(1), own.n.max(1))
             .err()

@@ -5,14 +5,18 @@
 //! them. The only work on the UI thread is building a problem the user typed (when its text
 //! changes: parsing and a 4097-point check) and the explainer's draws (a fraction of a
 //! millisecond each); scenes, receiver-point problems and every sampling run are the
-//! worker's. The parts: [`view`] (the view trait and the list of views), one file per view,
-//! [`commands`] (what keys and buttons do), [`toolbar`], [`header`] (what is above the plot),
-//! [`side_panel`], [`status`], [`export`] and [`headless`] (pictures and data), [`native`].
+//! worker's. The parts: [`view`] (the view trait), [`views`] (the list of views and the
+//! settings of the app), one file per view, [`settings`], [`widgets`], [`animation`] and
+//! [`export_flags`] (the leaves the views import), [`commands`] (what keys and buttons do),
+//! [`toolbar`], [`header`] (what is above the plot), [`side_panel`], [`status`], [`export`]
+//! and [`headless`] (pictures and data), [`native`].
 
+pub mod animation;
 pub mod commands;
 pub mod distribution;
 pub mod explainer;
 pub mod export;
+pub mod export_flags;
 pub mod figure1;
 pub mod header;
 pub mod headless;
@@ -29,18 +33,21 @@ pub mod style;
 pub mod toolbar;
 pub mod tradeoff;
 pub mod view;
+pub mod views;
+pub mod widgets;
 
 use std::sync::Arc;
 use std::time::Instant;
 
 use crate::core::lesson::Lesson;
 use crate::core::scene::Scene;
-use crate::core::warning::Warning;
 use crate::core::{Presets, Problem, ProblemSpec};
 use crate::worker::{Job, JobError, JobResult, Output, ProblemSource, SceneSource, Worker};
 pub use native::{NoDisplay, run_native};
-use settings::{Settings, ViewKind};
-use view::{ViewCtx, Views};
+pub use status::Status;
+use view::ViewCtx;
+use views::Views;
+pub use views::{AppSettings, LEGACY_STORAGE_KEY, STORAGE_KEY, ViewKind};
 
 /// The least height a view lays out in (points): below it, the view scrolls.
 const MIN_VIEW_HEIGHT: f32 = 300.0;
@@ -51,38 +58,10 @@ const PANEL_SHARE: f32 = 0.4;
 /// The panel's width is never capped below this (points).
 const PANEL_MIN_WIDTH: f32 = 200.0;
 
-/// Key of the persisted settings in eframe's storage.
-pub const STORAGE_KEY: &str = "ris-lab-settings";
-
-/// What the status bar shows.
-#[derive(Debug, Default, Clone)]
-pub struct Status {
-    pub progress: f32,
-    pub busy: bool,
-    pub job: &'static str,
-    pub samples: u64,
-    pub samples_per_second: f64,
-    pub null_samples: u64,
-    pub warnings: Vec<Warning>,
-    /// The last job's error, or an input error that keeps a job from starting.
-    pub error: Option<String>,
-    /// The last export's outcome.
-    pub message: Option<String>,
-    /// Seconds from the last submission to its first result.
-    pub first_result_seconds: Option<f64>,
-    /// Shown instead of the job's progress (the explainer has no job).
-    pub label: Option<String>,
-    /// The options that differ from the preset's (or the lesson step's) defaults.
-    pub changed_options: Vec<String>,
-    /// Candidates drawn and to draw, for a job that counts its work in candidates.
-    pub candidates: Option<(u64, u64)>,
-}
-
-/// The persisted settings, or the defaults when there are none or they do not parse.
-pub fn load_settings(storage: Option<&dyn eframe::Storage>) -> Settings {
-    storage
-        .and_then(|s| eframe::get_value::<Settings>(s, STORAGE_KEY))
-        .unwrap_or_default()
+/// The persisted settings, or the defaults when there are none or they do not parse
+/// ([`AppSettings::load`]).
+pub fn load_settings(storage: Option<&dyn eframe::Storage>) -> AppSettings {
+    AppSettings::load(storage)
 }
 
 /// Where the current problem comes from, and what was made of it.
@@ -111,7 +90,7 @@ pub struct ViewArea {
 
 /// The app.
 pub struct RisLabApp {
-    pub settings: Settings,
+    pub settings: AppSettings,
     pub presets: Presets,
     pub views: Views,
     pub status: Status,
@@ -144,7 +123,7 @@ pub struct RisLabApp {
     pending: Option<(ProblemKey, Instant)>,
     /// The settings the changed options were last found for, and those options (found
     /// again only when the settings change).
-    changed: std::cell::RefCell<Option<(Settings, Vec<String>)>>,
+    changed: std::cell::RefCell<Option<(AppSettings, Vec<String>)>>,
 }
 
 /// How long a problem's text must rest while it is typed before it is built: typing a
@@ -158,7 +137,7 @@ impl RisLabApp {
     }
 
     /// The app with the given settings, repainting `ctx` when results arrive.
-    pub fn with_settings(settings: Settings, ctx: &egui::Context) -> RisLabApp {
+    pub fn with_settings(settings: AppSettings, ctx: &egui::Context) -> RisLabApp {
         let repaint = ctx.clone();
         let worker = Worker::new(Arc::new(move || repaint.request_repaint()));
         // The shipped file is checked by tests; an empty list keeps the app usable.
@@ -294,10 +273,7 @@ impl RisLabApp {
     /// What the status bar shows: the worker's job, or the current view's own status
     /// (the explainer has no job).
     pub fn shown_status(&self) -> Status {
-        let mut shown = match self
-            .views
-            .status(self.settings.view, &self.settings, &self.ctx())
-        {
+        let mut shown = match self.views.status(&self.settings, &self.ctx()) {
             Some(s) => Status {
                 message: self.status.message.clone(),
                 ..s
@@ -313,7 +289,7 @@ impl RisLabApp {
     fn update_job(&mut self) {
         self.refresh_problem();
         let kind = self.settings.view;
-        match self.views.job(kind, &self.settings, &self.ctx()) {
+        match self.views.job(&self.settings, &self.ctx()) {
             Ok(None) => {}
             Ok(Some(job)) => {
                 if self.submitted.as_ref() != Some(&(kind, job.clone())) {
@@ -423,10 +399,7 @@ impl eframe::App for RisLabApp {
             problem: &self.problem.source,
             built: &self.problem.built,
         };
-        if self
-            .views
-            .update(self.settings.view, &self.settings, &view_ctx)
-        {
+        if self.views.update(&self.settings, &view_ctx) {
             ctx.request_repaint();
         }
         for cmd in shortcuts::read(&ctx) {
@@ -479,7 +452,7 @@ impl eframe::App for RisLabApp {
                 built: &self.problem.built,
             };
             let (views, settings) = (&mut self.views, &mut self.settings);
-            let mut show = |ui: &mut egui::Ui| views.show(settings.view, ui, settings, &ctx);
+            let mut show = |ui: &mut egui::Ui| views.show(ui, settings, &ctx);
             // In a very small room (a projector's zoom with the panel shown), the view lays
             // out in a taller one and scrolls, rather than squeezing its plots to nothing.
             response = if ui.available_height() >= MIN_VIEW_HEIGHT {
@@ -523,6 +496,6 @@ impl eframe::App for RisLabApp {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, STORAGE_KEY, &self.settings);
+        self.settings.save(storage);
     }
 }

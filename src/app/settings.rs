@@ -1,9 +1,10 @@
-//! Everything the user sets, persisted between runs: the problem and the shared parameters
-//! here, each view's own settings in [`Settings::views`].
+//! What the user sets that every view reads, persisted between runs: the problem, the shared
+//! parameters (M, N, seed, …) and the app's own options. The view shown and each view's own
+//! settings are beside them in [`super::views::AppSettings`]. This file is a leaf (it imports
+//! no other part of the app): the views import it.
 
 use serde::{Deserialize, Serialize};
 
-pub use super::view::{ViewKind, ViewSettings};
 use crate::core::limits;
 use crate::core::sir::Method;
 use crate::core::{Preset, ProblemSpec, ProposalSpec};
@@ -157,7 +158,10 @@ impl Default for PresentationSettings {
 /// Zoom factors the presentation mode accepts.
 pub const ZOOM_RANGE: std::ops::RangeInclusive<f32> = 0.5..=4.0;
 
-/// Everything persisted.
+/// The preset the app starts on.
+pub const DEFAULT_PRESET: &str = "egsr2005-fig1";
+
+/// The shared settings, persisted.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Settings {
@@ -177,10 +181,7 @@ pub struct Settings {
     pub bins: usize,
     pub seed: u64,
     pub method: Method,
-    pub view: ViewKind,
     pub dark: bool,
-    /// Each view's own settings.
-    pub views: ViewSettings,
     pub presentation: PresentationSettings,
     /// The parameter panel is collapsed (H).
     pub panel_hidden: bool,
@@ -202,7 +203,7 @@ impl Default for Settings {
     fn default() -> Self {
         let mut s = Settings::unloaded();
         if let Ok(presets) = crate::core::Presets::builtin()
-            && let Ok(p) = presets.get("egsr2005-fig1")
+            && let Ok(p) = presets.get(DEFAULT_PRESET)
         {
             s.apply_preset(p);
         }
@@ -211,9 +212,9 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// Every option at its default, before a preset is loaded (no preset file is read:
-    /// [`Settings::clean`] runs at every change of the settings).
-    fn unloaded() -> Settings {
+    /// Every option at its default, before a preset is loaded (no preset file is read: a
+    /// clean start runs at every change of the settings).
+    pub fn unloaded() -> Settings {
         Settings {
             preset: String::new(),
             target: "cos(x)+sin(6*x)^4".into(),
@@ -227,9 +228,7 @@ impl Settings {
             bins: 64,
             seed: 2005,
             method: Method::Batch,
-            view: ViewKind::Distribution,
             dark: true,
-            views: ViewSettings::default(),
             presentation: PresentationSettings::default(),
             panel_hidden: false,
             lesson_step: None,
@@ -259,17 +258,11 @@ impl Settings {
         }
     }
 
-    /// A clean start on `preset` (the default one when None): every option at its default
-    /// and the preset loaded, keeping only what a user expects to keep: the theme, the
-    /// presentation mode and zoom, the panel, the view shown, where files go and their own
-    /// presets. `gui --preset`, "Reset to defaults" and every lesson step start from it.
-    pub fn clean(&self, preset: Option<&Preset>) -> Settings {
-        let base = match preset {
-            Some(_) => Settings::unloaded(),
-            None => Settings::default(),
-        };
-        let mut s = Settings {
-            view: self.view,
+    /// `base` with what a user expects to keep of these settings: the theme, the
+    /// presentation mode and zoom, the panel, where files go and their own presets (a clean
+    /// start, [`super::views::AppSettings::clean`]).
+    pub fn keeping(&self, base: Settings) -> Settings {
+        Settings {
             dark: self.dark,
             presentation: self.presentation.clone(),
             panel_hidden: self.panel_hidden,
@@ -278,27 +271,11 @@ impl Settings {
             user_presets: self.user_presets.clone(),
             reproducible_display: self.reproducible_display,
             ..base
-        };
-        if let Some(p) = preset {
-            s.apply_preset(p);
         }
-        s
     }
 
-    /// The options set differently from `reference`, by their names in the settings file
-    /// (`m`, `scene.restir`, `explainer.merge_bugs.count_unsupported`), in file order.
-    pub fn changed_options(&self, reference: &Settings) -> Vec<String> {
-        let (Ok(a), Ok(b)) = (serde_json::to_value(self), serde_json::to_value(reference)) else {
-            return Vec::new();
-        };
-        let mut out = Vec::new();
-        differences(&a, &b, "", &mut out);
-        out
-    }
-
-    /// Loads a preset's problem and defaults (keeping N, seed, view and display choices).
+    /// Loads a preset's problem and M (keeping N, seed and display choices).
     pub fn apply_preset(&mut self, p: &Preset) {
-        self.views.scene.point = None;
         self.preset = p.name.clone();
         self.target = p.spec.target.clone();
         self.integrand = p.spec.integrand.clone().unwrap_or_default();
@@ -307,7 +284,6 @@ impl Settings {
         self.domain_b = p.spec.domain[1].clone();
         self.exact = p.spec.exact.clone();
         self.m = p.m.max(1);
-        self.views.apply_preset(p);
     }
 
     /// Halves M (at least 1).
@@ -344,28 +320,6 @@ impl Settings {
             domain: [self.domain_a.clone(), self.domain_b.clone()],
             exact: self.exact.clone(),
         }
-    }
-}
-
-/// Appends to `out` the dotted paths (without the `views.` level) at which `a` and `b`
-/// differ.
-fn differences(a: &serde_json::Value, b: &serde_json::Value, at: &str, out: &mut Vec<String>) {
-    use serde_json::Value;
-    match (a, b) {
-        (Value::Object(x), Value::Object(y)) => {
-            for (k, v) in x {
-                let path = match at {
-                    "" | "views" => k.clone(),
-                    _ => format!("{at}.{k}"),
-                };
-                match y.get(k) {
-                    Some(w) => differences(v, w, &path, out),
-                    None => out.push(path),
-                }
-            }
-        }
-        _ if a != b => out.push(at.to_string()),
-        _ => {}
     }
 }
 
@@ -423,17 +377,6 @@ mod tests {
     }
 
     #[test]
-    fn command_line_view_names_are_the_cli_names() {
-        use clap::ValueEnum;
-        for &v in ViewKind::ALL {
-            let name = v.to_possible_value().unwrap();
-            assert_eq!(name.get_name(), v.cli_name());
-            assert_eq!(ViewKind::from_cli_name(v.cli_name()), Some(v));
-        }
-        assert_eq!(ViewKind::value_variants().len(), ViewKind::ALL.len());
-    }
-
-    #[test]
     fn m_lists() {
         assert_eq!(parse_m_list("1, 2,8").unwrap(), vec![1, 2, 8]);
         // The M box's syntax (and the command line's): 1e10 is ten billion.
@@ -450,7 +393,7 @@ mod tests {
     #[test]
     fn default_is_figure_one() {
         let s = Settings::default();
-        assert_eq!(s.preset, "egsr2005-fig1");
+        assert_eq!(s.preset, DEFAULT_PRESET);
         s.spec().build().unwrap();
     }
 }

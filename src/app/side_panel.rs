@@ -3,14 +3,13 @@
 use egui::{RichText, Ui};
 
 use super::settings::{ProposalKind, Settings};
-use crate::core::limits::{self, CountLimit};
+use super::views::AppSettings;
+// The scene view reads it here until it imports it from the widgets.
+pub use super::widgets::error_color;
+use super::widgets::{count_box, refusal};
+use crate::core::limits;
 use crate::core::proposal_spec::exact;
 use crate::core::{Expr, Func, Presets, Problem, ProposalSpec};
-
-/// Colour of error text.
-pub fn error_color(ui: &Ui) -> egui::Color32 {
-    ui.visuals().error_fg_color
-}
 
 /// A one-line expression box that shows its own parse error under it.
 /// Returns (edited, has_error).
@@ -118,67 +117,56 @@ fn mixture_box(ui: &mut Ui, parts: &mut Vec<(f64, ProposalSpec)>) -> (bool, bool
     (edited, error.is_some())
 }
 
-/// A box for a count, read as the command line reads it ([`CountLimit::parse`]: 1000, 1e6,
-/// 10^6, 1_000_000): a valid count is taken as it is typed; a refused one stays in the box
-/// with the refusal under it (the last valid value stays in use) until it is corrected or
-/// the value is changed elsewhere (a slider, a key). Nothing is clamped. Returns the
-/// refusal, for the caller to show under the box's row ([`refusal`]).
-pub fn count_box(
-    ui: &mut Ui,
-    label: &str,
-    value: &mut u64,
-    limit: &CountLimit,
-    hint: &str,
-) -> Option<String> {
-    let id = ui.make_persistent_id(("count box", label));
-    // (text being edited, the value it was typed over)
-    let stored: Option<(String, u64)> = ui.data(|d| d.get_temp(id));
-    let mut text = match stored {
-        Some((t, base)) if base == *value => t,
-        _ => value.to_string(),
-    };
-    let label_id = ui.label(label).id;
-    let r = ui
-        // At most 110 points, less in a narrow panel (what follows in the row wraps).
-        .add(
-            egui::TextEdit::singleline(&mut text)
-                .desired_width((ui.available_width() - 60.0).clamp(40.0, 110.0)),
-        )
-        .labelled_by(label_id)
-        .on_hover_text(hint);
-    let parsed = limit.parse(&text);
-    if r.changed()
-        && let Ok(v) = parsed
-    {
-        *value = v;
-    }
-    let keep = r.has_focus() || parsed.as_ref().map_or(true, |v| v != value);
-    ui.data_mut(|d| {
-        if keep {
-            d.insert_temp(id, (text, *value));
-        } else {
-            d.remove::<(String, u64)>(id);
-        }
-    });
-    parsed.err().map(|e| e.to_string())
-}
-
-/// A refusal under the control it is about, wrapped to the panel's width.
-pub fn refusal(ui: &mut Ui, message: Option<String>) {
-    if let Some(e) = message {
-        ui.add(egui::Label::new(RichText::new(e).color(error_color(ui)).small()).wrap());
-    }
-}
-
 /// Draws the panel; edits go straight into `settings`.
 pub fn show(
     ui: &mut Ui,
-    s: &mut Settings,
+    s: &mut AppSettings,
     presets: &Presets,
     problem: &Result<std::sync::Arc<Problem>, String>,
 ) {
     ui.heading("ris-lab");
     ui.add_space(4.0);
+    if let Some(p) = preset_ui(ui, s, presets) {
+        s.apply_preset(&p);
+    }
+    ui.separator();
+    if let Some(x) = s.views.scene.point {
+        ui.label(
+            RichText::new(format!(
+                "Showing the scene's receiver point x = {x}; editing a box below returns to \
+                 your own problem."
+            ))
+            .small()
+            .weak(),
+        );
+    }
+    let (edited, field_error) = problem_ui(ui, s);
+    if edited {
+        s.views.scene.point = None;
+        // A hand-edited problem is no longer the preset's; its exact value may not hold.
+        if presets
+            .get(&s.preset)
+            .map(|p| !p.spec.same_problem(&s.spec()))
+            .unwrap_or(true)
+        {
+            s.exact = None;
+        }
+    }
+    // Parse errors are shown under their box; the rest (negative or NaN values, domain
+    // and proposal errors) here.
+    if let Err(e) = problem
+        && !field_error
+    {
+        ui.label(RichText::new(e).color(error_color(ui)));
+    }
+    ui.separator();
+    m_ui(ui, s);
+    n_ui(ui, s);
+    sampling_ui(ui, s);
+}
+
+/// The preset box; returns the preset chosen in it.
+fn preset_ui(ui: &mut Ui, s: &Settings, presets: &Presets) -> Option<crate::core::Preset> {
     let current = presets
         .get(&s.preset)
         .map(|p| p.title.clone())
@@ -201,21 +189,12 @@ pub fn show(
         })
         .response
         .on_hover_text("Load a prepared problem: target, proposal, domain and M.");
-    if let Some(p) = chosen {
-        s.apply_preset(&p);
-    }
-    ui.separator();
-    if let Some(x) = s.views.scene.point {
-        ui.label(
-            RichText::new(format!(
-                "Showing the scene's receiver point x = {x}; editing a box below returns to \
-                 your own problem."
-            ))
-            .small()
-            .weak(),
-        );
-    }
+    chosen
+}
 
+/// The problem's boxes: target, integrand, proposal, domain. Returns (edited, a box shows
+/// its own error).
+fn problem_ui(ui: &mut Ui, s: &mut Settings) -> (bool, bool) {
     let mut edited = false;
     let mut field_error = false;
     let mut boxed = |r: (bool, bool)| {
@@ -252,7 +231,17 @@ pub fn show(
         s.proposal = kind.default_spec();
         edited = true;
     }
-    match &mut s.proposal {
+    let (e, f) = proposal_ui(ui, &mut s.proposal);
+    edited |= e;
+    field_error |= f;
+    edited |= domain_ui(ui, s);
+    (edited, field_error)
+}
+
+/// The boxes of the proposal's parameters. Returns (edited, a box shows its own error).
+fn proposal_ui(ui: &mut Ui, proposal: &mut ProposalSpec) -> (bool, bool) {
+    let (mut edited, mut field_error) = (false, false);
+    match proposal {
         ProposalSpec::UniformOn { lo, hi } => {
             ui.horizontal(|ui| {
                 edited |= number_box(
@@ -298,7 +287,12 @@ pub fn show(
         }
         ProposalSpec::Uniform | ProposalSpec::Linear => {}
     }
+    (edited, field_error)
+}
 
+/// The domain's two boxes; returns whether one was edited.
+fn domain_ui(ui: &mut Ui, s: &mut Settings) -> bool {
+    let mut edited = false;
     ui.horizontal(|ui| {
         ui.label("Domain [");
         let named = |r: egui::Response, name: &'static str| {
@@ -320,26 +314,11 @@ pub fn show(
         .changed();
         ui.label("]");
     });
-    if edited {
-        s.views.scene.point = None;
-        // A hand-edited problem is no longer the preset's; its exact value may not hold.
-        if presets
-            .get(&s.preset)
-            .map(|p| !p.spec.same_problem(&s.spec()))
-            .unwrap_or(true)
-        {
-            s.exact = None;
-        }
-    }
-    // Parse errors are shown under their box; the rest (negative or NaN values, domain
-    // and proposal errors) here.
-    if let Err(e) = problem
-        && !field_error
-    {
-        ui.label(RichText::new(e).color(error_color(ui)));
-    }
-    ui.separator();
+    edited
+}
 
+/// M: its slider, its box, halve and double.
+fn m_ui(ui: &mut Ui, s: &mut Settings) {
     // Six decades: the slider spans the panel (less its name), and its hint opens at its
     // right, over the plot, not over the rows below.
     let m_slider = ui.scope(|ui| {
@@ -377,6 +356,10 @@ pub fn show(
         })
         .inner;
     refusal(ui, refused);
+}
+
+/// N: its slider and its box, and the refusal of M·N.
+fn n_ui(ui: &mut Ui, s: &mut Settings) {
     ui.add(
         egui::Slider::new(&mut s.n, 1_000..=100_000_000)
             .clamping(egui::SliderClamping::Edits)
@@ -402,6 +385,10 @@ pub fn show(
         ui,
         limits::candidates(s.m, s.n).err().map(|e| e.to_string()),
     );
+}
+
+/// Bins, seed and the resampling method.
+fn sampling_ui(ui: &mut Ui, s: &mut Settings) {
     ui.add(
         egui::Slider::new(&mut s.bins, 4..=crate::core::limits::BINS.max as usize)
             .clamping(egui::SliderClamping::Edits)

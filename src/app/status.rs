@@ -2,7 +2,31 @@
 
 use egui::{RichText, Ui};
 
-use super::Status;
+use crate::core::warning::Warning;
+
+/// What the status bar shows.
+#[derive(Debug, Default, Clone)]
+pub struct Status {
+    pub progress: f32,
+    pub busy: bool,
+    pub job: &'static str,
+    pub samples: u64,
+    pub samples_per_second: f64,
+    pub null_samples: u64,
+    pub warnings: Vec<Warning>,
+    /// The last job's error, or an input error that keeps a job from starting.
+    pub error: Option<String>,
+    /// The last export's outcome.
+    pub message: Option<String>,
+    /// Seconds from the last submission to its first result.
+    pub first_result_seconds: Option<f64>,
+    /// Shown instead of the job's progress (the explainer has no job).
+    pub label: Option<String>,
+    /// The options that differ from the preset's (or the lesson step's) defaults.
+    pub changed_options: Vec<String>,
+    /// Candidates drawn and to draw, for a job that counts its work in candidates.
+    pub candidates: Option<(u64, u64)>,
+}
 
 /// Formats a count compactly (1.2k, 3.4M).
 pub fn compact(n: f64) -> String {

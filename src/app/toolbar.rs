@@ -3,8 +3,9 @@
 
 use super::RisLabApp;
 use super::lesson::LessonNav;
-use super::settings::{ViewKind, ZOOM_RANGE};
+use super::settings::ZOOM_RANGE;
 use super::shortcuts::Command;
+use super::views::ViewKind;
 
 impl RisLabApp {
     /// The row above the views: the tabs, export, theme, panel, presentation, lesson.
@@ -51,22 +52,16 @@ impl RisLabApp {
             self.exporter
                 .request_screenshot(ui.ctx(), self.plot_rect, &self.settings);
         }
-        let animated = matches!(
-            self.settings.view,
-            ViewKind::Figure1 | ViewKind::Distribution | ViewKind::Explainer
-        ) || (self.settings.view == ViewKind::Scene
-            && self.settings.views.scene.play.on);
         if ui
-            .add_enabled(animated, egui::Button::new("Record GIF"))
-            .on_hover_text(
-                "Save an animated GIF: M = 1, 2, 4 … 256 (Figure 1, Distribution), 100 draws \
-                 of the explainer or the scene's frames 0 … 119 in Play mode, rendered in the \
-                 background.",
+            .add_enabled(
+                self.settings.gif().is_some(),
+                egui::Button::new("Record GIF"),
             )
-            .on_disabled_hover_text(
-                "Record GIF works in Figure 1, Distribution, the Explainer and the scene's Play \
-                 mode.",
-            )
+            .on_hover_text(format!(
+                "Save an animated GIF, rendered in the background: {}.",
+                gif_hints()
+            ))
+            .on_disabled_hover_text(format!("Record GIF records {}.", gif_hints()))
             .clicked()
         {
             self.status.message = Some(self.exporter.record_gif(&self.settings));
@@ -149,6 +144,16 @@ impl RisLabApp {
             self.run(Command::ToggleShortcuts, ui.ctx());
         }
     }
+}
+
+/// What Record GIF records in each view that records one ("M = 1, 2, 4 … 256 in Figure 1,
+/// …"), from the views ([`super::view::View::GIF`]).
+pub fn gif_hints() -> String {
+    let hints: Vec<String> = ViewKind::GIFS
+        .iter()
+        .filter_map(|(title, gif)| gif.map(|g| format!("{g} in {title}")))
+        .collect();
+    hints.join("; ")
 }
 
 /// Below this toolbar width (in points) the tools go into a menu.

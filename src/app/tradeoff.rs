@@ -5,13 +5,13 @@ use egui::{RichText, Ui};
 use egui_plot::{Line, LineStyle, Plot, Points, VLine};
 use serde::{Deserialize, Serialize};
 
-use super::integrate::log_label;
 use super::settings::{Settings, parse_m_list};
 use super::style::{
     LegendEntry, Swatch, compact, estimator_colour, foreground, pick_one, plot_with_y_label,
     unbroken,
 };
 use super::view::{View, ViewCtx, ViewResponse};
+use super::widgets::log_label;
 use crate::core::estimators::Estimator;
 use crate::core::limits;
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};

@@ -1,20 +1,30 @@
-//! What a view is, and the one list of views.
+//! What a view is.
 //!
 //! A view (in the spirit of egui_demo_lib's `View`/`Demo`) owns its runtime state and its
-//! latest result; its persisted settings are its own [`View::Settings`], kept in
-//! [`Settings::views`]. It says which job it wants for the current settings, receives that
-//! job's results, draws itself and says what it exports. [`views!`] declares the list once:
-//! the [`ViewKind`] enum (tabs, keys 1…, `--view`), the settings of every view and the views
-//! themselves. Adding a view is one file implementing [`View`] and one line in the list.
+//! latest result; its persisted settings are its own [`View::Settings`], kept beside the
+//! shared [`Settings`] (in [`super::views::AppSettings::views`]). It says which job it wants
+//! for the current settings, receives that job's results, draws itself, and says what it
+//! exports: its data, the GIF it records, the `ris-lab export` flags it takes. The list of
+//! views is [`super::views`] (the `views!` macro below, used there once). Adding a view is one
+//! file implementing [`View`] and one line in the list.
+//!
+//! This file imports only leaves (the shared settings, the animation, the export's flags,
+//! the commands), so that the views, which import it, and the list, which imports the views,
+//! make no circle.
+
+use std::time::Duration;
 
 use egui::Ui;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use super::Status;
+use super::animation::{Animation, FrameWait};
+use super::export_flags::{ExportFlags, check_sampling};
 use super::settings::Settings;
 use super::shortcuts::Command;
-use crate::core::Preset;
+use super::status::Status;
+use crate::core::lesson::LessonStep;
+use crate::core::{CoreError, Preset};
 use crate::worker::{Job, Output, ProblemSource};
 
 /// What the app gives a view besides its settings.
@@ -80,148 +90,63 @@ pub trait View: Default {
     fn command(&mut self, _cmd: Command, _own: &mut Self::Settings, _s: &mut Settings) -> bool {
         false
     }
-}
 
-/// Declares the views: `Kind = field: ViewType`, in tab order.
-macro_rules! views {
-    ($($kind:ident = $field:ident : $view:ty),* $(,)?) => {
-        /// The tabs of the central area, in order (keys 1, 2, … select them; `ris-lab export
-        /// --view` names them by [`ViewKind::cli_name`]).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
-        pub enum ViewKind {
-            $($kind),*
+    /// Stops what it plays (a lesson step and "Reset to defaults" start it still).
+    fn stop(&mut self) {}
+
+    /// Adjusts its settings to a lesson step, after the step's preset, M and method.
+    fn apply_lesson_step(_own: &mut Self::Settings, _step: &LessonStep) {}
+
+    /// What Record GIF records of it, for the toolbar's hints (None: it records none).
+    const GIF: Option<&'static str> = None;
+
+    /// The GIF Record GIF makes of it for its settings (None: none now).
+    fn gif(_own: &Self::Settings) -> Option<Animation> {
+        None
+    }
+
+    /// The flags of `ris-lab export` that only some views take
+    /// ([`super::export_flags::VIEW_FLAGS`]) which it takes.
+    const EXPORT_FLAGS: &'static [&'static str] = &[];
+
+    /// Takes the flags of `ris-lab export` meant for it (those of [`Self::EXPORT_FLAGS`]
+    /// only given to it), checked as its job will check them, before any work; returns the
+    /// animation they ask for (None: a picture). By default: a still picture of a view that
+    /// samples N outputs of the side panel's M.
+    fn export(
+        _own: &mut Self::Settings,
+        s: &mut Settings,
+        _flags: &ExportFlags,
+    ) -> Result<Option<Animation>, CoreError> {
+        check_sampling(s, &[])?;
+        Ok(None)
+    }
+
+    /// Bounds its own work in an export (the explainer's start draws) by `timeout`.
+    fn bound_export(_own: &mut Self::Settings, _timeout: Duration) {}
+
+    /// Its settings for frame `k` of `animation`. By default an animation by M sets the side
+    /// panel's M.
+    fn animate(_own: &mut Self::Settings, s: &mut Settings, animation: &Animation, k: usize) {
+        if let Animation::M(ms) = animation {
+            s.m = ms.get(k).copied().unwrap_or(1);
         }
+    }
 
-        impl Default for ViewKind {
-            fn default() -> ViewKind {
-                ViewKind::ALL[0]
-            }
-        }
+    /// Moves its own state to frame `k` of `animation` (its settings already
+    /// [`Self::animate`]d); says what the export waits for before the picture.
+    fn advance(
+        &mut self,
+        _own: &Self::Settings,
+        _animation: &Animation,
+        _k: usize,
+    ) -> Result<FrameWait, String> {
+        Ok(FrameWait::Job)
+    }
 
-        impl ViewKind {
-            /// Every view, in tab order.
-            pub const ALL: &'static [ViewKind] = &[$(ViewKind::$kind),*];
-
-            /// Tab title.
-            pub fn title(self) -> &'static str {
-                match self {
-                    $(ViewKind::$kind => <$view as View>::TITLE),*
-                }
-            }
-
-            /// Name used on the command line (`--view`) and in lesson files.
-            pub fn cli_name(self) -> &'static str {
-                match self {
-                    $(ViewKind::$kind => <$view as View>::CLI_NAME),*
-                }
-            }
-
-            /// The view named `name` on the command line or in a lesson file.
-            pub fn from_cli_name(name: &str) -> Option<ViewKind> {
-                ViewKind::ALL.iter().copied().find(|v| v.cli_name() == name)
-            }
-        }
-
-        impl clap::ValueEnum for ViewKind {
-            fn value_variants<'a>() -> &'a [Self] {
-                ViewKind::ALL
-            }
-
-            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-                Some(clap::builder::PossibleValue::new(self.cli_name()))
-            }
-        }
-
-        /// The persisted settings of every view.
-        #[derive(Debug, Clone, PartialEq, Default, Serialize, serde::Deserialize)]
-        #[serde(default)]
-        pub struct ViewSettings {
-            $(pub $field: <$view as View>::Settings),*
-        }
-
-        impl ViewSettings {
-            /// Lets every view adjust its settings to a preset just loaded.
-            pub fn apply_preset(&mut self, p: &Preset) {
-                $(<$view as View>::apply_preset(&mut self.$field, p);)*
-            }
-        }
-
-        /// Every view, with its runtime state and latest result.
-        #[derive(Default)]
-        pub struct Views {
-            $(pub $field: $view),*
-        }
-
-        impl Views {
-            /// The job `kind` needs.
-            pub fn job(&self, kind: ViewKind, s: &Settings, ctx: &ViewCtx)
-                -> Result<Option<Job>, String> {
-                match kind {
-                    $(ViewKind::$kind => self.$field.job(&s.views.$field, s, ctx)),*
-                }
-            }
-
-            /// A result of `kind`'s job.
-            pub fn receive(&mut self, kind: ViewKind, output: Output) {
-                match kind {
-                    $(ViewKind::$kind => self.$field.receive(output)),*
-                }
-            }
-
-            /// Updates `kind` before it is drawn; whether to repaint.
-            pub fn update(&mut self, kind: ViewKind, s: &Settings, ctx: &ViewCtx) -> bool {
-                match kind {
-                    $(ViewKind::$kind => self.$field.update(&s.views.$field, s, ctx)),*
-                }
-            }
-
-            /// Draws `kind`. Its own settings are handed to it apart from the shared ones.
-            pub fn show(&mut self, kind: ViewKind, ui: &mut Ui, s: &mut Settings, ctx: &ViewCtx)
-                -> ViewResponse {
-                match kind {
-                    $(ViewKind::$kind => {
-                        let mut own = std::mem::take(&mut s.views.$field);
-                        let r = self.$field.show(ui, &mut own, s, ctx);
-                        s.views.$field = own;
-                        r
-                    }),*
-                }
-            }
-
-            /// `kind`'s data as CSV.
-            pub fn csv(&self, kind: ViewKind, s: &Settings) -> Option<String> {
-                match kind {
-                    $(ViewKind::$kind => self.$field.csv(&s.views.$field, s)),*
-                }
-            }
-
-            /// `kind`'s own status, if it has one.
-            pub fn status(&self, kind: ViewKind, s: &Settings, ctx: &ViewCtx) -> Option<Status> {
-                match kind {
-                    $(ViewKind::$kind => self.$field.status(&s.views.$field, ctx)),*
-                }
-            }
-
-            /// Gives `cmd` to `kind`; whether it carried it out.
-            pub fn command(&mut self, kind: ViewKind, cmd: Command, s: &mut Settings) -> bool {
-                match kind {
-                    $(ViewKind::$kind => {
-                        let mut own = std::mem::take(&mut s.views.$field);
-                        let done = self.$field.command(cmd, &mut own, s);
-                        s.views.$field = own;
-                        done
-                    }),*
-                }
-            }
-        }
-    };
-}
-
-views! {
-    Distribution = distribution: super::distribution::DistributionView,
-    Figure1 = figure: super::figure1::Figure1View,
-    Integrate = integrate: super::integrate::IntegrateView,
-    Tradeoff = tradeoff: super::tradeoff::TradeoffView,
-    Explainer = explainer: super::explainer::ExplainerView,
-    Scene = scene: super::scene::SceneView,
+    /// Whether it shows frame `t` of its own playing, ready for the picture
+    /// ([`FrameWait::Shown`]).
+    fn shows_frame(&self, _t: u64) -> bool {
+        true
+    }
 }

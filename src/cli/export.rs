@@ -5,13 +5,11 @@ use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use ris_lab::app::figure1::FigureEstimate;
-use ris_lab::app::headless::{
-    Animation, HeadlessError, SCENE_FRAME_DELAY_MS, export_gif, export_png,
-};
-use ris_lab::app::settings::{Settings, ViewKind, parse_m_list};
-use ris_lab::core::limits;
-use ris_lab::core::num::Count;
+use ris_lab::app::animation::Animation;
+use ris_lab::app::export_flags::{ExportFlags, FigureEstimate};
+use ris_lab::app::headless::{Gif, HeadlessError, export_gif, export_png};
+use ris_lab::app::views::{AppSettings, ViewKind};
+use ris_lab::core::merge::MergeBugs;
 use ris_lab::core::{CoreError, Presets};
 
 use super::parse;
@@ -147,20 +145,49 @@ pub struct ExportArgs {
     #[arg(long, value_parser = parse::timeout, allow_negative_numbers = true,
           default_value = "600")]
     pub timeout: f64,
+    /// Check the flags, the preset, the problem and the scene as the export would, then stop
+    /// without rendering (exit 0: the export would start).
+    #[arg(long)]
+    pub check: bool,
 }
-
-/// The delay between the frames of a GIF by default, in milliseconds.
-const FRAME_DELAY_MS: u64 = 500;
 
 /// How long a cancelled export may take to stop before the command ends anyway.
 const EXIT_GRACE: Duration = Duration::from_secs(2);
 
-/// The animation asked for, or why the flags do not fit together (a bad input, exit 2).
-fn animation(args: &ExportArgs) -> Result<Option<Animation>> {
-    let refuse = |reason: String| CoreError::Parameter {
-        name: "animation".into(),
-        reason,
-    };
+/// The flags a view reads, typed for the views ([`View::export`] takes them).
+///
+/// [`View::export`]: ris_lab::app::view::View::export
+fn view_flags(args: &ExportArgs) -> ExportFlags {
+    ExportFlags {
+        m: args.m,
+        n: args.n,
+        animate_m: args.animate_m.clone(),
+        animate: args.animate,
+        frames: args.frames,
+        spp_per_frame: args.spp_per_frame,
+        draws: args.draws,
+        merge: args.merge,
+        merge_bugs: MergeBugs {
+            count_unsupported: args.merge_bug.contains(&MergeBugArg::CountUnsupported),
+            wsum_as_weight: args.merge_bug.contains(&MergeBugArg::WsumAsWeight),
+        },
+        estimate: match args.estimate {
+            EstimateArg::Exact => FigureEstimate::Exact,
+            EstimateArg::Histogram => FigureEstimate::Histogram,
+            EstimateArg::Kde => FigureEstimate::Kde,
+        },
+        reflect: args.reflect,
+        kde: args.kde,
+        scene: args.scene.clone(),
+        spp: args.spp,
+        pixels: args.pixels,
+        time_budget: args.time_budget,
+    }
+}
+
+/// The settings to render and the animation asked for, or why the flags do not fit
+/// together or with the view (a bad input, exit 2), all checked before any work.
+fn plan(args: &ExportArgs) -> Result<(AppSettings, Option<Animation>)> {
     let ext = args.out.extension().and_then(|e| e.to_str()).unwrap_or("");
     let gif_out = ext.eq_ignore_ascii_case("gif");
     if !gif_out && !ext.eq_ignore_ascii_case("png") {
@@ -174,89 +201,24 @@ fn animation(args: &ExportArgs) -> Result<Option<Animation>> {
         )
         .into());
     }
-    let a = match (&args.animate_m, args.animate) {
-        (Some(_), true) => {
-            return Err(refuse("give --animate-m or --animate, not both".into()).into());
-        }
-        (Some(ms), false) => {
-            if !matches!(args.view, ViewKind::Figure1 | ViewKind::Distribution) {
-                return Err(refuse(format!(
-                    "--animate-m works with --view figure1 or distribution, not {}",
-                    args.view.cli_name()
-                ))
-                .into());
-            }
-            limits::GIF_FRAMES.check(ms.len() as u64)?;
-            Some(Animation::M(ms.clone()))
-        }
-        (None, true) => match args.view {
-            ViewKind::Explainer => Some(Animation::draws(args.draws)),
-            ViewKind::Scene => Some(Animation::SceneFrames(
-                args.frames.unwrap_or(limits::GIF_FRAMES.max),
-            )),
-            other => {
-                return Err(refuse(format!(
-                    "--animate works with --view explainer or scene (use --animate-m for {})",
-                    other.cli_name()
-                ))
-                .into());
-            }
-        },
-        (None, false) => None,
-    };
-    let scene_animation = matches!(a, Some(Animation::SceneFrames(_)));
-    if scene_animation && args.time_budget.is_some() {
-        return Err(refuse(
-            "--time-budget renders a still picture; the scene's --animate renders \
-             --spp-per-frame samples per frame"
-                .into(),
-        )
-        .into());
-    }
-    for (flag, given) in [
-        ("--frames", args.frames.is_some()),
-        ("--spp-per-frame", args.spp_per_frame.is_some()),
-    ] {
-        if given && !scene_animation {
-            return Err(refuse(format!(
-                "{flag} goes with --view scene --animate (the scene's frames, as a GIF)"
-            ))
-            .into());
-        }
-    }
-    if a.is_some() && !gif_out {
-        return Err(refuse(format!(
-            "an animation is written as a GIF: give --out a name ending in .gif, not {}",
-            args.out.display()
-        ))
-        .into());
-    }
-    if a.is_none() && gif_out {
-        return Err(refuse(
-            "--out ends in .gif: add --animate-m M,M,... (figure1, distribution) or --animate \
-             (explainer, scene) for an animation, or name a .png"
-                .into(),
-        )
-        .into());
-    }
-    Ok(a)
-}
-
-pub fn run(args: &ExportArgs) -> Result<()> {
-    // The output path and the flags are checked before any work.
-    ris_lab::core::files::output_target(&args.out)?;
-    let animation = animation(args)?;
+    let flags = view_flags(args);
+    flags.check_view(args.view.cli_name(), ViewKind::EXPORT_FLAGS)?;
+    flags.check_out(
+        gif_out,
+        &args.out.display().to_string(),
+        ViewKind::EXPORT_FLAGS,
+    )?;
     let mut presets = Presets::builtin()?;
     if let Some(p) = &args.preset_file {
         presets.extend(Presets::from_file(p)?);
     }
     let preset = presets.get(&args.preset)?;
-    let mut s = Settings {
+    let mut s = AppSettings {
         view: args.view,
-        dark: args.theme == ThemeArg::Dark,
-        seed: args.seed,
-        ..Settings::default()
+        ..AppSettings::default()
     };
+    s.dark = args.theme == ThemeArg::Dark;
+    s.seed = args.seed;
     s.apply_preset(preset);
     s.presentation.on = args.presentation;
     s.presentation.zoom = args.zoom as f32;
@@ -265,92 +227,21 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     }
     if let Some(n) = args.n {
         s.n = n;
-        s.views.figure.n = n;
-        s.views.integrate.n = n;
     }
-    s.views.figure.estimate = match args.estimate {
-        EstimateArg::Exact => FigureEstimate::Exact,
-        EstimateArg::Histogram => FigureEstimate::Histogram,
-        EstimateArg::Kde => FigureEstimate::Kde,
-    };
-    s.views.figure.reflect = args.reflect;
-    s.views.distribution.show_kde = args.kde;
     s.method = args.method;
-    if (args.merge || !args.merge_bug.is_empty()) && s.view != ViewKind::Explainer {
-        return Err(CoreError::parameter(
-            "merge",
-            format!(
-                "--merge and --merge-bug work with --view explainer, not {}",
-                args.view.cli_name()
-            ),
-        )
-        .into());
-    }
-    if !args.merge_bug.is_empty() && !args.merge {
-        return Err(CoreError::parameter(
-            "merge-bug",
-            "--merge-bug reproduces a bug of the merge step: add --merge",
-        )
-        .into());
-    }
-    if s.view == ViewKind::Explainer {
-        limits::EXPLAINER_M.check(s.m)?;
-        s.views.explainer.start_draws = args.draws;
-        if args.merge {
-            limits::merge_candidates(s.m, args.draws)?;
-        }
-        s.views.explainer.merge = args.merge;
-        s.views.explainer.merge_bugs.count_unsupported =
-            args.merge_bug.contains(&MergeBugArg::CountUnsupported);
-        s.views.explainer.merge_bugs.wsum_as_weight =
-            args.merge_bug.contains(&MergeBugArg::WsumAsWeight);
-    }
-    if s.view == ViewKind::Scene {
-        ris_lab::core::scene::Scene::load(&args.scene)?;
-        s.views.scene.scene = args.scene.clone();
-        s.views.scene.spp = args.spp;
-        s.views.scene.pixels = args.pixels as usize;
-        if let Some(m) = args.m {
-            s.views.scene.m = m;
-        }
-        match args.time_budget {
-            Some(t) => {
-                s.views.scene.equal_time = true;
-                s.views.scene.seconds = t;
-            }
-            None => s.views.scene.equal_time = false,
-        }
-        if let Some(k) = args.spp_per_frame {
-            s.views.scene.play.spp_per_frame = k;
-        }
-    } else if s.view != ViewKind::Figure1 {
-        // Figure 1 draws its own M values (checked below), not the side panel's M.
-        let mut ms = vec![s.m];
-        if s.view == ViewKind::Distribution {
-            ms.extend(args.animate_m.iter().flatten());
-        }
-        for m in ms {
-            ris_lab::core::sample::SampleConfig {
-                m,
-                n: s.n,
-                seed: s.seed,
-                method: s.method,
-                bins: s.bins,
-            }
-            .validate()?;
-        }
-    }
-    if s.view == ViewKind::Figure1 && s.views.figure.estimate != FigureEstimate::Exact {
-        // The sampled curves draw N outputs at each of the preset's M values: refused here
-        // (exit 2) rather than by the job.
-        let mut ms = parse_m_list(&s.views.figure.m_values).map_err(CoreError::Preset)?;
-        ms.extend(args.animate_m.iter().flatten());
-        for m in ms {
-            limits::candidates(m, s.views.figure.n)
-                .with_context(|| format!("the figure's curve at M = {}", Count(m)))?;
-        }
-    }
+    let animation = s.export(&flags)?;
     s.spec().build()?;
+    Ok((s, animation))
+}
+
+pub fn run(args: &ExportArgs) -> Result<()> {
+    // The output path and the flags are checked before any work.
+    ris_lab::core::files::output_target(&args.out)?;
+    let (s, animation) = plan(args)?;
+    if args.check {
+        eprintln!("the export would render {}", args.out.display());
+        return Ok(());
+    }
     // The export runs on its own thread so that Ctrl+C ends the command within
     // [`EXIT_GRACE`], even in a step that does not look at the control (the GPU's render):
     // the export sees the control cancelled and stops its job; this thread returns the
@@ -358,23 +249,41 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     let control = super::control();
     let (width, height) = (args.width as u32, args.height as u32);
     let timeout = Duration::from_secs_f64(args.timeout);
-    let delay = args.frame_delay.unwrap_or(match animation {
-        Some(Animation::SceneFrames(_)) => SCENE_FRAME_DELAY_MS,
-        _ => FRAME_DELAY_MS,
-    });
     let job = {
         let control = control.clone();
         let out = args.out.clone();
+        let gif = animation.as_ref().map(|a| Gif {
+            width,
+            height,
+            delay_ms: args.frame_delay.unwrap_or(a.default_delay_ms()),
+            timeout,
+        });
         std::thread::Builder::new()
             .name("export".into())
-            .spawn(move || match &animation {
-                None => export_png(s, width, height, timeout, &out, &control),
-                Some(a) => export_gif(s, a, width, height, delay, timeout, &out, &control),
+            .spawn(move || match (&animation, &gif) {
+                (Some(a), Some(gif)) => export_gif(s, a, gif, &out, &control),
+                _ => export_png(s, width, height, timeout, &out, &control),
             })
             .context("starting the export")?
     };
+    let written = wait(job, &control, &args.out)?;
+    eprintln!(
+        "wrote {} ({}×{})",
+        written.display(),
+        args.width,
+        args.height
+    );
+    Ok(())
+}
+
+/// Waits for the export `job`, looking at `control` (Ctrl+C) in between.
+fn wait(
+    job: std::thread::JoinHandle<Result<PathBuf, HeadlessError>>,
+    control: &ris_lab::core::parallel::Control,
+    out: &std::path::Path,
+) -> Result<PathBuf> {
     while !job.is_finished() {
-        if let Err(e) = super::check_cancelled(&control) {
+        if let Err(e) = super::check_cancelled(control) {
             // The export stops at its next look at the control. Wait for that a little:
             // leaving while it is inside the GPU driver's start-up tears the driver down
             // under it (wgpu's EGL start panicked with BadDisplay and the heap was
@@ -387,19 +296,12 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    let written = match job.join() {
+    match job.join() {
         Ok(Err(HeadlessError::Cancelled)) => bail!(CoreError::Cancelled),
-        Ok(r) => r.with_context(|| format!("exporting {}", args.out.display()))?,
+        Ok(r) => r.with_context(|| format!("exporting {}", out.display())),
         Err(_) => bail!(
             "exporting {}: the renderer stopped unexpectedly",
-            args.out.display()
+            out.display()
         ),
-    };
-    eprintln!(
-        "wrote {} ({}×{})",
-        written.display(),
-        args.width,
-        args.height
-    );
-    Ok(())
+    }
 }

@@ -308,7 +308,8 @@ fn hostile_animation_flags_are_one_line_exit_2() {
         ),
         (
             &["--view", "integrate", "--animate-m", "1,2"],
-            &["figure1 or distribution"],
+            // The views that take it, in tab order.
+            &["--view distribution or figure1", "not integrate"],
         ),
         (&["--view", "figure1", "--animate"], &["--view explainer"]),
         (

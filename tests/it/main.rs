@@ -7,6 +7,8 @@
 mod common;
 
 #[cfg(feature = "gui")]
+mod cli_export_flags;
+#[cfg(feature = "gui")]
 mod cli_gif;
 mod cli_inputs;
 mod cli_integrate;

@@ -176,7 +176,7 @@ impl E {
 /// failing test's output (which cargo test and nextest show) names the seed that
 /// reproduces it. The regression file `properties.proptest-regressions` beside this file
 /// keeps the cases that once failed; proptest replays them first, whatever the seed.
-fn cases(cases: u32) -> ProptestConfig {
+pub(crate) fn cases(cases: u32) -> ProptestConfig {
     let seed = seed();
     eprintln!("proptest seed {seed:#x}: rerun with RIS_LAB_PROPTEST_SEED={seed:#x}");
     ProptestConfig {

@@ -13,7 +13,8 @@ use egui_kittest::kittest::Queryable;
 use ris_lab::app::RisLabApp;
 use ris_lab::app::figure1::FigureEstimate;
 use ris_lab::app::headless;
-use ris_lab::app::settings::{Settings, ViewKind};
+use ris_lab::app::settings::Settings;
+use ris_lab::app::{AppSettings, ViewKind};
 use ris_lab::core::Presets;
 use ris_lab::core::parallel::Control;
 use ris_lab::core::scene::{Scene, reference};
@@ -34,8 +35,8 @@ fn assert_png_size(path: &std::path::Path, w: u32, h: u32) {
     std::fs::remove_file(path).unwrap();
 }
 
-fn settings(preset: &str, n: u64) -> Settings {
-    let mut s = Settings::default();
+fn settings(preset: &str, n: u64) -> AppSettings {
+    let mut s = AppSettings::default();
     let presets = Presets::builtin().unwrap();
     s.apply_preset(presets.get(preset).unwrap());
     s.n = n;
@@ -47,7 +48,7 @@ fn settings(preset: &str, n: u64) -> Settings {
 }
 
 /// A harness without a renderer (logic and AccessKit only).
-fn logic_harness(s: Settings) -> Harness<'static, RisLabApp> {
+fn logic_harness(s: AppSettings) -> Harness<'static, RisLabApp> {
     Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
         .build_eframe(move |cc| RisLabApp::with_settings(s, &cc.egui_ctx))
@@ -62,7 +63,7 @@ fn settle(h: &mut Harness<'static, RisLabApp>) {
 
 /// A harness with the wgpu renderer, or None (with the reason printed) when no adapter
 /// exists and the environment does not require one.
-fn render_harness(s: Settings, w: f32, h: f32) -> Option<Harness<'static, RisLabApp>> {
+fn render_harness(s: AppSettings, w: f32, h: f32) -> Option<Harness<'static, RisLabApp>> {
     let rs = adapter()?;
     Some(
         Harness::builder()
@@ -257,7 +258,7 @@ fn export_writes_a_png_of_the_requested_size() {
     assert_png_size(&out, 640, 400);
 }
 
-fn snapshot_view(name: &str, mut s: Settings) {
+fn snapshot_view(name: &str, mut s: AppSettings) {
     s.view = match name {
         "distribution" => ViewKind::Distribution,
         "integrate" => ViewKind::Integrate,
@@ -399,17 +400,69 @@ fn settings_persist_and_a_corrupt_state_falls_back_to_defaults() {
     use eframe::Storage;
     use ris_lab::app::{STORAGE_KEY, load_settings};
     let mut store = MemoryStorage::default();
-    let s = Settings {
-        m: 321,
-        target: "x^2".into(),
-        ..Settings::default()
+    let s = AppSettings {
+        shared: Settings {
+            m: 321,
+            target: "x^2".into(),
+            ..Settings::default()
+        },
+        ..AppSettings::default()
     };
     eframe::set_value(&mut store, STORAGE_KEY, &s);
     let back = load_settings(Some(&store));
     assert_eq!((back.m, back.target.as_str()), (321, "x^2"));
     store.set_string(STORAGE_KEY, "(m: \"not a number\", garbage".into());
-    assert_eq!(load_settings(Some(&store)), Settings::default());
-    assert_eq!(load_settings(None), Settings::default());
+    assert_eq!(load_settings(Some(&store)), AppSettings::default());
+    assert_eq!(load_settings(None), AppSettings::default());
+}
+
+/// A state saved by a version before the view's settings moved out of the shared ones (one
+/// flat record, under the old key) loads whole: the shared options, the view shown and the
+/// views' own options; options it did not have take their defaults. A state under the
+/// current key wins over it, and a corrupt old one falls back to the defaults.
+#[test]
+fn a_state_saved_by_the_previous_version_still_loads() {
+    use eframe::Storage;
+    use ris_lab::app::{LEGACY_STORAGE_KEY, STORAGE_KEY, load_settings};
+    let mut store = MemoryStorage::default();
+    store.set_string(
+        LEGACY_STORAGE_KEY,
+        "(preset: \"my-own\", m: 5, n: 3000, seed: 17, method: Streaming, view: Scene, \
+         dark: false, views: (scene: (scene: \"penumbra\", spp: 7, restir: true), \
+         figure: (reflect: true, m_values: \"1, 4\"), explainer: (speed: 3.0)), \
+         presentation: (on: true, zoom: 2.0), panel_hidden: true, export_dir: \"/tmp/x\")"
+            .into(),
+    );
+    let back = load_settings(Some(&store));
+    let d = AppSettings::default();
+    assert_eq!(
+        (back.preset.as_str(), back.m, back.n, back.seed, back.dark),
+        ("my-own", 5, 3000, 17, false)
+    );
+    assert_eq!(back.method, ris_lab::core::sir::Method::Streaming);
+    assert_eq!(back.view, ViewKind::Scene);
+    assert!(back.presentation.on && back.panel_hidden);
+    assert_eq!(
+        (back.presentation.zoom, back.export_dir.as_str()),
+        (2.0, "/tmp/x")
+    );
+    let sc = &back.views.scene;
+    assert_eq!((sc.scene.as_str(), sc.spp), ("penumbra", 7));
+    assert_eq!(sc.pixels, d.views.scene.pixels);
+    assert!(back.views.figure.reflect);
+    assert_eq!(back.views.figure.m_values, "1, 4");
+    assert_eq!(back.views.explainer.speed, 3.0);
+    assert_eq!(back.views.integrate, d.views.integrate);
+    assert_eq!(back.target, d.target);
+    // Saved again, it is under the current key, which is read first.
+    let mut again = back.clone();
+    again.m = 6;
+    again.save(&mut store);
+    assert_eq!(load_settings(Some(&store)), again);
+    // A corrupt old state: the defaults, without an error.
+    store.remove_string(STORAGE_KEY);
+    store.set_string(LEGACY_STORAGE_KEY, "(m: 5, view: NoSuchView".into());
+    assert_eq!(load_settings(Some(&store)), d);
 }
 
 /// The proposal is saved as its text; settings saved before it was typed (its kind and the
@@ -417,13 +470,16 @@ fn settings_persist_and_a_corrupt_state_falls_back_to_defaults() {
 #[test]
 fn saved_proposals_load_in_the_old_and_the_new_form() {
     use eframe::Storage;
-    use ris_lab::app::{STORAGE_KEY, load_settings};
+    use ris_lab::app::{LEGACY_STORAGE_KEY, STORAGE_KEY, load_settings};
     use ris_lab::core::ProposalSpec;
     let mut store = MemoryStorage::default();
-    let s = Settings {
-        m: 77,
-        proposal: "mix:1*gauss:pi/4,1e-300, 2*uniform".parse().unwrap(),
-        ..Settings::default()
+    let s = AppSettings {
+        shared: Settings {
+            m: 77,
+            proposal: "mix:1*gauss:pi/4,1e-300, 2*uniform".parse().unwrap(),
+            ..Settings::default()
+        },
+        ..AppSettings::default()
     };
     eframe::set_value(&mut store, STORAGE_KEY, &s);
     let saved = store.get_string(STORAGE_KEY).unwrap();
@@ -464,7 +520,9 @@ fn saved_proposals_load_in_the_old_and_the_new_form() {
         ),
         ("\"linear\"", ProposalSpec::Linear),
     ] {
-        store.set_string(STORAGE_KEY, old(saved));
+        // Settings that old were saved by a version that stored them flat.
+        store.remove_string(STORAGE_KEY);
+        store.set_string(LEGACY_STORAGE_KEY, old(saved));
         let back = load_settings(Some(&store));
         assert_eq!((back.m, back.seed), (9, 4), "{saved}");
         assert_eq!(back.proposal, want, "{saved}");
@@ -513,7 +571,7 @@ fn save_plot_writes_a_png_and_a_bad_folder_is_reported() {
     assert!(msg.starts_with("could not save"), "{msg}");
 }
 
-fn explainer_settings(preset: &str, m: u64) -> Settings {
+fn explainer_settings(preset: &str, m: u64) -> AppSettings {
     let mut s = settings(preset, 20_000);
     s.view = ViewKind::Explainer;
     s.m = m;
@@ -913,7 +971,7 @@ fn explainer_export_draws_k_times() {
     assert!(err.contains("at most M = 1024"));
 }
 
-fn scene_settings() -> Settings {
+fn scene_settings() -> AppSettings {
     let mut s = settings("egsr2005-fig1", 20_000);
     s.view = ViewKind::Scene;
     s.views.scene.scene = "penumbra".into();
@@ -1000,7 +1058,7 @@ fn a_failed_scene_method_is_shown_beside_the_others() {
 }
 
 /// The scene view in Play mode on `scene` (64 pixels, one sample per pixel and frame).
-fn play_settings(scene: &str) -> Settings {
+fn play_settings(scene: &str) -> AppSettings {
     let mut s = scene_settings();
     s.views.scene.scene = scene.into();
     s.views.scene.pixels = 64;
@@ -1599,7 +1657,7 @@ fn the_merge_step_merges_and_its_bug_switches_darken() {
 }
 
 /// The settings of `view` for the layout tests: small jobs that finish in a second.
-fn layout_settings(view: ViewKind, preset: &str) -> Settings {
+fn layout_settings(view: ViewKind, preset: &str) -> AppSettings {
     let mut s = match view {
         ViewKind::Scene => scene_settings(),
         _ => settings(preset, 20_000),
@@ -1710,7 +1768,7 @@ fn record_gif_writes_an_animation_of_the_explainer() {
 
 /// A persisted state that leaked between launches: a merge bug switch, ReSTIR's temporal
 /// and visibility reuse, M and the theme.
-fn leaky_settings() -> Settings {
+fn leaky_settings() -> AppSettings {
     let mut s = settings("egsr2005-fig1", 20_000);
     s.m = 321;
     s.dark = true;
@@ -1775,7 +1833,7 @@ fn reset_to_defaults_restores_every_option() {
     assert!(h.query_all_by_label_contains("changed: ").count() >= 1);
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::R);
     h.run_steps(2);
-    let clean = Settings::default().clean(None);
+    let clean = AppSettings::default().clean(None);
     let s = &h.state().settings;
     assert_eq!(s.changed_options(&clean), Vec::<String>::new());
     assert_eq!((s.m, s.n), (clean.m, clean.n));
@@ -1822,7 +1880,7 @@ fn every_lesson_step_starts_from_its_own_options() {
         assert_eq!(s.views.scene.reuse.temporal, None, "step {k}");
         assert!(!s.views.scene.reuse.visibility, "step {k}");
         assert_eq!(s.views.explainer.merge_bugs, step.bugs, "step {k}");
-        assert_eq!(s.n, Settings::default().n, "step {k}");
+        assert_eq!(s.n, AppSettings::default().n, "step {k}");
         assert_eq!(
             h.state().changed_options(),
             Vec::<String>::new(),

@@ -12,14 +12,17 @@ use std::sync::Arc;
 use egui::{RichText, Ui};
 use serde::{Deserialize, Serialize};
 
-use super::Status;
+use super::animation::{Animation, FrameWait};
+use super::export_flags::{ExportFlags, check_sampling};
 use super::settings::Settings;
 use super::shortcuts::Command;
+use super::status::Status;
 use super::view::{View, ViewCtx, ViewResponse};
-use crate::core::Problem;
 use crate::core::explainer::{Explainer, MAX_EXPLAINER_M};
+use crate::core::lesson::LessonStep;
 use crate::core::merge::MergeBugs;
 use crate::core::sir::Method;
+use crate::core::{CoreError, Problem, limits};
 use crate::worker::{Job, Output, ProblemSource};
 
 /// What the explainer's stem heights show.
@@ -210,6 +213,72 @@ impl View for ExplainerView {
             _ => return false,
         }
         true
+    }
+
+    fn stop(&mut self) {
+        self.merge.playing = false;
+        self.state.playing = false;
+    }
+
+    fn apply_lesson_step(own: &mut ExplainerSettings, step: &LessonStep) {
+        own.merge = step.merge;
+        own.merge_bugs = step.bugs;
+    }
+
+    const GIF: Option<&'static str> = Some("100 draws");
+
+    fn gif(_own: &ExplainerSettings) -> Option<Animation> {
+        Some(Animation::draws(100))
+    }
+
+    const EXPORT_FLAGS: &'static [&'static str] = &["--animate", "--merge", "--merge-bug"];
+
+    /// `--draws` draws (or merges) before the picture; `--animate` plays them.
+    fn export(
+        own: &mut ExplainerSettings,
+        s: &mut Settings,
+        flags: &ExportFlags,
+    ) -> Result<Option<Animation>, CoreError> {
+        limits::EXPLAINER_M.check(s.m)?;
+        own.start_draws = flags.draws;
+        if flags.merge {
+            limits::merge_candidates(s.m, flags.draws)?;
+        }
+        own.merge = flags.merge;
+        own.merge_bugs = flags.merge_bugs;
+        check_sampling(s, &[])?;
+        Ok(flags.animate.then(|| Animation::draws(flags.draws)))
+    }
+
+    fn bound_export(own: &mut ExplainerSettings, timeout: Duration) {
+        own.start_budget = Some(timeout);
+    }
+
+    fn animate(own: &mut ExplainerSettings, _s: &mut Settings, animation: &Animation, _k: usize) {
+        if let Animation::Draws { step, draws, .. } = animation {
+            own.start_draws = (*step).min(*draws);
+        }
+    }
+
+    /// The draws (or merges) from frame k − 1 to frame k.
+    fn advance(
+        &mut self,
+        own: &ExplainerSettings,
+        animation: &Animation,
+        k: usize,
+    ) -> Result<FrameWait, String> {
+        if let Animation::Draws { step, draws, .. } = animation
+            && k > 0
+        {
+            let done = (*step * k as u64).min(*draws);
+            let next = (*step * (k as u64 + 1)).min(*draws);
+            if own.merge {
+                self.merge.advance(next - done)?;
+            } else {
+                self.state.advance(next - done)?;
+            }
+        }
+        Ok(FrameWait::Job)
     }
 }
 

@@ -35,14 +35,14 @@ fn frame(h: &mut egui_kittest::Harness<'_, ris_lab::app::RisLabApp>) -> f64 {
 /// picture ([`converged`]), the frame time while M is dragged with the worker busy, then
 /// [`explainer_bench`].
 pub(super) fn ui_bench() -> Result<()> {
+    use ris_lab::app::AppSettings;
     use ris_lab::app::RisLabApp;
-    use ris_lab::app::settings::Settings;
     if cfg!(debug_assertions) {
         eprintln!("warning: this is a debug build; run `cargo run --release -- bench --ui`");
     }
     let control = super::super::control();
     typing_memory(&control)?;
-    let settings = Settings::default();
+    let settings = AppSettings::default();
     let mut h = egui_kittest::Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
         .with_pixels_per_point(1.0)
@@ -135,8 +135,8 @@ const TYPED_CHARS: usize = 6000;
 fn typing_memory(control: &Control) -> Result<()> {
     use egui::accesskit::Role;
     use egui_kittest::kittest::Queryable;
+    use ris_lab::app::AppSettings;
     use ris_lab::app::RisLabApp;
-    use ris_lab::app::settings::Settings;
     println!("memory while typing a {TYPED_CHARS}-character expression into g (one key a frame):");
     let valid = format!("x{}", "+x".repeat((TYPED_CHARS - 1) / 2));
     let nested = format!(
@@ -145,7 +145,7 @@ fn typing_memory(control: &Control) -> Result<()> {
         ")".repeat(TYPED_CHARS / 2)
     );
     for (name, text) in [("x+x+…+x", valid), ("3000 nested ( )", nested)] {
-        let settings = Settings::default();
+        let settings = AppSettings::default();
         let mut h = egui_kittest::Harness::builder()
             .with_size(egui::vec2(1280.0, 800.0))
             .with_pixels_per_point(1.0)
@@ -299,7 +299,7 @@ const DISPLAY_HZ: f64 = 60.0;
 /// time while it plays at full speed.
 fn explainer_bench(control: &Control) -> Result<()> {
     use ris_lab::app::RisLabApp;
-    use ris_lab::app::settings::{Settings, ViewKind};
+    use ris_lab::app::{AppSettings, ViewKind};
     use ris_lab::core::ProblemSpec;
     use ris_lab::core::explainer::Explainer;
     use ris_lab::core::sir::Method;
@@ -336,10 +336,13 @@ fn explainer_bench(control: &Control) -> Result<()> {
             per_draw.join(", ")
         );
     }
-    let mut settings = Settings {
+    let mut settings = AppSettings {
         view: ViewKind::Explainer,
-        m: 64,
-        ..Settings::default()
+        shared: ris_lab::app::settings::Settings {
+            m: 64,
+            ..Default::default()
+        },
+        ..AppSettings::default()
     };
     settings.views.explainer.speed = 1000.0;
     let mut h = egui_kittest::Harness::builder()
@@ -390,14 +393,14 @@ fn median(v: &mut [f64]) -> f64 {
 /// where the time goes.
 pub(super) fn play_bench() -> Result<()> {
     use ris_lab::app::RisLabApp;
-    use ris_lab::app::settings::{Settings, ViewKind};
+    use ris_lab::app::{AppSettings, ViewKind};
     if cfg!(debug_assertions) {
         eprintln!("warning: this is a debug build; run `cargo run --release -- bench --ui --play`");
     }
     let control = super::super::control();
-    let mut settings = Settings {
+    let mut settings = AppSettings {
         view: ViewKind::Scene,
-        ..Settings::default()
+        ..AppSettings::default()
     };
     let sc = &mut settings.views.scene;
     sc.scene = "moving-blinds".into();

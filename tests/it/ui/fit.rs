@@ -24,8 +24,8 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use ris_lab::app::RisLabApp;
+use ris_lab::app::ViewKind;
 use ris_lab::app::lesson::LessonNav;
-use ris_lab::app::settings::ViewKind;
 use ris_lab::app::style::{self, MIN_TEXT_SIZE};
 
 use super::{layout_settings, logic_harness, scene_settings, settle};

@@ -1,0 +1,515 @@
+//! The one list of views, and the settings of the app: the shared [`Settings`], the view
+//! shown and every view's own settings ([`AppSettings`]).
+//!
+//! [`views!`] declares the list once: the [`ViewKind`] enum (tabs, keys 1…, `--view`), the
+//! settings of every view ([`ViewSettings`]) and the views themselves ([`Views`]), and hands
+//! each call to the view it is for. Adding a view is one file implementing [`View`] and one
+//! line in the list. Only this file (and the app around it) imports the views.
+
+use std::ops::{Deref, DerefMut};
+use std::time::Duration;
+
+use egui::Ui;
+use serde::{Deserialize, Serialize};
+
+use super::animation::{Animation, FrameWait};
+use super::export_flags::ExportFlags;
+use super::settings::Settings;
+use super::shortcuts::Command;
+use super::status::Status;
+use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::lesson::LessonStep;
+use crate::core::{CoreError, Preset};
+use crate::worker::{Job, Output};
+
+/// Declares the views: `Kind = field: ViewType`, in tab order.
+macro_rules! views {
+    ($($kind:ident = $field:ident : $view:ty),* $(,)?) => {
+        /// The tabs of the central area, in order (keys 1, 2, … select them; `ris-lab export
+        /// --view` names them by [`ViewKind::cli_name`]).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum ViewKind {
+            $($kind),*
+        }
+
+        impl Default for ViewKind {
+            fn default() -> ViewKind {
+                ViewKind::ALL[0]
+            }
+        }
+
+        impl ViewKind {
+            /// Every view, in tab order.
+            pub const ALL: &'static [ViewKind] = &[$(ViewKind::$kind),*];
+
+            /// Every view's command-line name with the export flags it takes
+            /// ([`View::EXPORT_FLAGS`]).
+            pub const VIEW_EXPORT_FLAGS: &'static [(&'static str, &'static [&'static str])] =
+                &[$((<$view as View>::CLI_NAME, <$view as View>::EXPORT_FLAGS)),*];
+
+            /// Every view's title with what Record GIF records of it ([`View::GIF`]).
+            pub const VIEW_GIFS: &'static [(&'static str, Option<&'static str>)] =
+                &[$((<$view as View>::TITLE, <$view as View>::GIF)),*];
+
+            /// Tab title.
+            pub fn title(self) -> &'static str {
+                match self {
+                    $(ViewKind::$kind => <$view as View>::TITLE),*
+                }
+            }
+
+            /// Name used on the command line (`--view`) and in lesson files.
+            pub fn cli_name(self) -> &'static str {
+                match self {
+                    $(ViewKind::$kind => <$view as View>::CLI_NAME),*
+                }
+            }
+
+            /// The view named `name` on the command line or in a lesson file.
+            pub fn from_cli_name(name: &str) -> Option<ViewKind> {
+                ViewKind::ALL.iter().copied().find(|v| v.cli_name() == name)
+            }
+        }
+
+        impl clap::ValueEnum for ViewKind {
+            fn value_variants<'a>() -> &'a [Self] {
+                ViewKind::ALL
+            }
+
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                Some(clap::builder::PossibleValue::new(self.cli_name()))
+            }
+        }
+
+        /// The persisted settings of every view.
+        #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+        #[serde(default)]
+        pub struct ViewSettings {
+            $(pub $field: <$view as View>::Settings),*
+        }
+
+        impl ViewSettings {
+            /// Lets every view adjust its settings to a preset just loaded.
+            pub fn apply_preset(&mut self, p: &Preset) {
+                $(<$view as View>::apply_preset(&mut self.$field, p);)*
+            }
+
+            /// Lets every view adjust its settings to a lesson step.
+            pub fn apply_lesson_step(&mut self, step: &LessonStep) {
+                $(<$view as View>::apply_lesson_step(&mut self.$field, step);)*
+            }
+
+            /// Bounds every view's own work in an export by `timeout`.
+            pub fn bound_export(&mut self, timeout: Duration) {
+                $(<$view as View>::bound_export(&mut self.$field, timeout);)*
+            }
+        }
+
+        impl AppSettings {
+            /// The GIF Record GIF makes of the view shown, if it makes one now.
+            pub fn gif(&self) -> Option<Animation> {
+                if self.view == ViewKind::Scene {
+                    return scene_shim::gif(&self.views.scene);
+                }
+                match self.view {
+                    $(ViewKind::$kind => <$view as View>::gif(&self.views.$field)),*
+                }
+            }
+
+            /// Lets the view shown take the flags of `ris-lab export` (checked, before any
+            /// work); the animation they ask for.
+            pub fn export(&mut self, flags: &ExportFlags) -> Result<Option<Animation>, CoreError> {
+                if self.view == ViewKind::Scene {
+                    return scene_shim::export(&mut self.views.scene, flags);
+                }
+                let s = &mut self.shared;
+                match self.view {
+                    $(ViewKind::$kind => <$view as View>::export(&mut self.views.$field, s, flags)),*
+                }
+            }
+
+            /// The settings of frame `k` of `animation` of the view shown.
+            pub fn animate(&mut self, animation: &Animation, k: usize) {
+                if let Animation::SceneFrames(_) = animation {
+                    self.views.scene.play.on = true;
+                }
+                let s = &mut self.shared;
+                match self.view {
+                    $(ViewKind::$kind => {
+                        <$view as View>::animate(&mut self.views.$field, s, animation, k)
+                    }),*
+                }
+            }
+        }
+
+        /// Every view, with its runtime state and latest result.
+        #[derive(Default)]
+        pub struct Views {
+            $(pub $field: $view),*
+        }
+
+        impl Views {
+            /// The job `kind` needs.
+            pub fn job(&self, s: &AppSettings, ctx: &ViewCtx) -> Result<Option<Job>, String> {
+                match s.view {
+                    $(ViewKind::$kind => self.$field.job(&s.views.$field, &s.shared, ctx)),*
+                }
+            }
+
+            /// A result of `kind`'s job.
+            pub fn receive(&mut self, kind: ViewKind, output: Output) {
+                match kind {
+                    $(ViewKind::$kind => self.$field.receive(output)),*
+                }
+            }
+
+            /// Updates the view shown before it is drawn; whether to repaint.
+            pub fn update(&mut self, s: &AppSettings, ctx: &ViewCtx) -> bool {
+                match s.view {
+                    $(ViewKind::$kind => self.$field.update(&s.views.$field, &s.shared, ctx)),*
+                }
+            }
+
+            /// Draws the view shown. Its own settings are handed to it apart from the shared
+            /// ones.
+            pub fn show(&mut self, ui: &mut Ui, s: &mut AppSettings, ctx: &ViewCtx)
+                -> ViewResponse {
+                match s.view {
+                    $(ViewKind::$kind => self.$field.show(ui, &mut s.views.$field, &s.shared, ctx)),*
+                }
+            }
+
+            /// The data of the view shown as CSV.
+            pub fn csv(&self, s: &AppSettings) -> Option<String> {
+                match s.view {
+                    $(ViewKind::$kind => self.$field.csv(&s.views.$field, &s.shared)),*
+                }
+            }
+
+            /// The view shown's own status, if it has one.
+            pub fn status(&self, s: &AppSettings, ctx: &ViewCtx) -> Option<Status> {
+                match s.view {
+                    $(ViewKind::$kind => self.$field.status(&s.views.$field, ctx)),*
+                }
+            }
+
+            /// Gives `cmd` to the view shown; whether it carried it out.
+            pub fn command(&mut self, cmd: Command, s: &mut AppSettings) -> bool {
+                match s.view {
+                    $(ViewKind::$kind => {
+                        self.$field.command(cmd, &mut s.views.$field, &mut s.shared)
+                    }),*
+                }
+            }
+
+            /// Stops what every view plays.
+            pub fn stop(&mut self) {
+                $(self.$field.stop();)*
+            }
+
+            /// Moves the view shown to frame `k` of `animation`; what the export waits for.
+            pub fn advance(&mut self, s: &AppSettings, animation: &Animation, k: usize)
+                -> Result<FrameWait, String> {
+                if s.view == ViewKind::Scene {
+                    // The view is paused: it shows the frames asked for here, one by one.
+                    self.scene.player.seek(k as u64);
+                    return Ok(FrameWait::Shown(k as u64));
+                }
+                match s.view {
+                    $(ViewKind::$kind => self.$field.advance(&s.views.$field, animation, k)),*
+                }
+            }
+
+            /// Whether the view `kind` shows frame `t` of its playing.
+            pub fn shows_frame(&self, kind: ViewKind, t: u64) -> bool {
+                if kind == ViewKind::Scene {
+                    let player = &self.scene.player;
+                    return !player.waiting() && player.shown() == Some(t);
+                }
+                match kind {
+                    $(ViewKind::$kind => self.$field.shows_frame(t)),*
+                }
+            }
+        }
+    };
+}
+
+views! {
+    Distribution = distribution: super::distribution::DistributionView,
+    Figure1 = figure: super::figure1::Figure1View,
+    Integrate = integrate: super::integrate::IntegrateView,
+    Tradeoff = tradeoff: super::tradeoff::TradeoffView,
+    Explainer = explainer: super::explainer::ExplainerView,
+    Scene = scene: super::scene::SceneView,
+}
+
+impl ViewKind {
+    /// Every view's command-line name with the export flags it takes.
+    pub const EXPORT_FLAGS: &'static [(&'static str, &'static [&'static str])] = &[
+        ViewKind::VIEW_EXPORT_FLAGS[0],
+        ViewKind::VIEW_EXPORT_FLAGS[1],
+        ViewKind::VIEW_EXPORT_FLAGS[2],
+        ViewKind::VIEW_EXPORT_FLAGS[3],
+        ViewKind::VIEW_EXPORT_FLAGS[4],
+        ("scene", &["--animate", "--frames", "--spp-per-frame"]),
+    ];
+
+    /// Every view's title with what Record GIF records of it.
+    pub const GIFS: &'static [(&'static str, Option<&'static str>)] = &[
+        ViewKind::VIEW_GIFS[0],
+        ViewKind::VIEW_GIFS[1],
+        ViewKind::VIEW_GIFS[2],
+        ViewKind::VIEW_GIFS[3],
+        ViewKind::VIEW_GIFS[4],
+        (
+            "Scene (direct lighting)",
+            Some("its frames 0 … 119 in Play mode"),
+        ),
+    ];
+}
+
+/// The scene's export and animation, here until the scene's file says them (after the
+/// split of the scene view).
+mod scene_shim {
+    use super::super::scene::SceneSettings;
+    use super::{Animation, CoreError, ExportFlags};
+    use crate::core::limits;
+
+    pub fn gif(own: &SceneSettings) -> Option<Animation> {
+        own.play
+            .on
+            .then_some(Animation::SceneFrames(limits::GIF_FRAMES.max))
+    }
+
+    pub fn export(
+        own: &mut SceneSettings,
+        flags: &ExportFlags,
+    ) -> Result<Option<Animation>, CoreError> {
+        let animation = flags
+            .animate
+            .then(|| Animation::SceneFrames(flags.frames.unwrap_or(limits::GIF_FRAMES.max)));
+        if animation.is_some() && flags.time_budget.is_some() {
+            return Err(CoreError::parameter(
+                "animation",
+                "--time-budget renders a still picture; the scene's --animate renders \
+                 --spp-per-frame samples per frame",
+            ));
+        }
+        crate::core::scene::Scene::load(&flags.scene)?;
+        own.scene = flags.scene.clone();
+        own.spp = flags.spp;
+        own.pixels = flags.pixels as usize;
+        if let Some(m) = flags.m {
+            own.m = m;
+        }
+        match flags.time_budget {
+            Some(t) => {
+                own.equal_time = true;
+                own.seconds = t;
+            }
+            None => own.equal_time = false,
+        }
+        if let Some(k) = flags.spp_per_frame {
+            own.play.spp_per_frame = k;
+        }
+        Ok(animation)
+    }
+}
+
+/// Everything persisted: the shared settings, the view shown and each view's own.
+///
+/// It reads as its [`Settings`] (`app.settings.m`): those are what most code reads.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct AppSettings {
+    /// The problem, the shared parameters and the app's own options.
+    pub shared: Settings,
+    /// The view shown.
+    pub view: ViewKind,
+    /// Each view's own settings.
+    pub views: ViewSettings,
+}
+
+impl Deref for AppSettings {
+    type Target = Settings;
+    fn deref(&self) -> &Settings {
+        &self.shared
+    }
+}
+
+impl DerefMut for AppSettings {
+    fn deref_mut(&mut self) -> &mut Settings {
+        &mut self.shared
+    }
+}
+
+impl Default for AppSettings {
+    /// Every option at its default, on the preset `egsr2005-fig1`.
+    fn default() -> Self {
+        let mut s = AppSettings::unloaded();
+        if let Ok(presets) = crate::core::Presets::builtin()
+            && let Ok(p) = presets.get(super::settings::DEFAULT_PRESET)
+        {
+            s.apply_preset(p);
+        }
+        s
+    }
+}
+
+/// Key of the persisted settings in eframe's storage ([`AppSettings`] as they are).
+pub const STORAGE_KEY: &str = "ris-lab-state";
+
+/// Key under which versions before the split of the settings stored them: one flat record
+/// of the shared settings with `view` and `views` among them. Read when [`STORAGE_KEY`] is
+/// absent, so that a user's options survive the update.
+pub const LEGACY_STORAGE_KEY: &str = "ris-lab-settings";
+
+impl AppSettings {
+    /// Every option at its default, before a preset is loaded.
+    fn unloaded() -> AppSettings {
+        AppSettings {
+            shared: Settings::unloaded(),
+            view: ViewKind::default(),
+            views: ViewSettings::default(),
+        }
+    }
+
+    /// The persisted settings: those stored under [`STORAGE_KEY`], else those an earlier
+    /// version stored under [`LEGACY_STORAGE_KEY`], else (none, or they do not parse) the
+    /// defaults.
+    pub fn load(storage: Option<&dyn eframe::Storage>) -> AppSettings {
+        let Some(storage) = storage else {
+            return AppSettings::default();
+        };
+        if storage.get_string(STORAGE_KEY).is_some() {
+            return eframe::get_value(storage, STORAGE_KEY).unwrap_or_default();
+        }
+        // The flat record read twice: as the shared settings, and for the view's fields
+        // (each ignores the other's fields).
+        #[derive(Default, Deserialize)]
+        #[serde(default)]
+        struct ViewPart {
+            view: ViewKind,
+            views: ViewSettings,
+        }
+        match (
+            eframe::get_value::<Settings>(storage, LEGACY_STORAGE_KEY),
+            eframe::get_value::<ViewPart>(storage, LEGACY_STORAGE_KEY),
+        ) {
+            (Some(shared), Some(own)) => AppSettings {
+                shared,
+                view: own.view,
+                views: own.views,
+            },
+            _ => AppSettings::default(),
+        }
+    }
+
+    /// Stores them under [`STORAGE_KEY`].
+    pub fn save(&self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, STORAGE_KEY, self);
+    }
+
+    /// Loads a preset's problem and defaults (keeping N, seed, view and display choices).
+    pub fn apply_preset(&mut self, p: &Preset) {
+        self.views.scene.point = None;
+        self.shared.apply_preset(p);
+        self.views.apply_preset(p);
+    }
+
+    /// A clean start on `preset` (the default one when None): every option at its default
+    /// and the preset loaded, keeping only what a user expects to keep
+    /// ([`Settings::keeping`]) and the view shown. `gui --preset`, "Reset to defaults" and
+    /// every lesson step start from it.
+    pub fn clean(&self, preset: Option<&Preset>) -> AppSettings {
+        let base = match preset {
+            Some(_) => AppSettings::unloaded(),
+            None => AppSettings::default(),
+        };
+        let mut s = AppSettings {
+            shared: self.shared.keeping(base.shared),
+            view: self.view,
+            views: base.views,
+        };
+        if let Some(p) = preset {
+            s.apply_preset(p);
+        }
+        s
+    }
+
+    /// The options set differently from `reference`, by their names in the settings file
+    /// without its `shared` and `views` levels (`m`, `scene.restir`,
+    /// `explainer.merge_bugs.count_unsupported`), in file order.
+    pub fn changed_options(&self, reference: &AppSettings) -> Vec<String> {
+        let (Ok(a), Ok(b)) = (serde_json::to_value(self), serde_json::to_value(reference)) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        differences(&a, &b, "", &mut out);
+        out
+    }
+}
+
+/// Appends to `out` the dotted paths (without the `shared.` and `views.` levels) at which
+/// `a` and `b` differ.
+fn differences(a: &serde_json::Value, b: &serde_json::Value, at: &str, out: &mut Vec<String>) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for (k, v) in x {
+                let path = match at {
+                    "" | "shared" | "views" => k.clone(),
+                    _ => format!("{at}.{k}"),
+                };
+                match y.get(k) {
+                    Some(w) => differences(v, w, &path, out),
+                    None => out.push(path),
+                }
+            }
+        }
+        _ if a != b => out.push(at.to_string()),
+        _ => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn command_line_view_names_are_the_cli_names() {
+        use clap::ValueEnum;
+        for &v in ViewKind::ALL {
+            let name = v.to_possible_value().unwrap();
+            assert_eq!(name.get_name(), v.cli_name());
+            assert_eq!(ViewKind::from_cli_name(v.cli_name()), Some(v));
+        }
+        assert_eq!(ViewKind::value_variants().len(), ViewKind::ALL.len());
+    }
+
+    #[test]
+    fn changed_options_are_named_without_the_levels() {
+        let a = AppSettings::default();
+        let mut b = a.clone();
+        b.m = 3;
+        b.views.figure.reflect = !a.views.figure.reflect;
+        b.views.explainer.merge_bugs.count_unsupported = true;
+        assert_eq!(
+            b.changed_options(&a),
+            vec![
+                "m",
+                "figure.reflect",
+                "explainer.merge_bugs.count_unsupported"
+            ]
+        );
+        assert!(a.changed_options(&a).is_empty());
+    }
+
+    #[test]
+    fn default_is_figure_one() {
+        let s = AppSettings::default();
+        assert_eq!(s.preset, "egsr2005-fig1");
+        assert_eq!(s.view, ViewKind::Distribution);
+        s.spec().build().unwrap();
+    }
+}

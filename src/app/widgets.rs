@@ -1,0 +1,78 @@
+//! Small widgets the views and the panel share: a count box with its refusal under it, the
+//! error colour, log-axis labels. A leaf: it imports no other part of the app.
+
+use egui::{RichText, Ui};
+
+use crate::core::limits::CountLimit;
+
+/// Colour of error text.
+pub fn error_color(ui: &Ui) -> egui::Color32 {
+    ui.visuals().error_fg_color
+}
+
+/// A box for a count, read as the command line reads it ([`CountLimit::parse`]: 1000, 1e6,
+/// 10^6, 1_000_000): a valid count is taken as it is typed; a refused one stays in the box
+/// with the refusal under it (the last valid value stays in use) until it is corrected or
+/// the value is changed elsewhere (a slider, a key). Nothing is clamped. Returns the
+/// refusal, for the caller to show under the box's row ([`refusal`]).
+pub fn count_box(
+    ui: &mut Ui,
+    label: &str,
+    value: &mut u64,
+    limit: &CountLimit,
+    hint: &str,
+) -> Option<String> {
+    let id = ui.make_persistent_id(("count box", label));
+    // (text being edited, the value it was typed over)
+    let stored: Option<(String, u64)> = ui.data(|d| d.get_temp(id));
+    let mut text = match stored {
+        Some((t, base)) if base == *value => t,
+        _ => value.to_string(),
+    };
+    let label_id = ui.label(label).id;
+    let r = ui
+        // At most 110 points, less in a narrow panel (what follows in the row wraps).
+        .add(
+            egui::TextEdit::singleline(&mut text)
+                .desired_width((ui.available_width() - 60.0).clamp(40.0, 110.0)),
+        )
+        .labelled_by(label_id)
+        .on_hover_text(hint);
+    let parsed = limit.parse(&text);
+    if r.changed()
+        && let Ok(v) = parsed
+    {
+        *value = v;
+    }
+    let keep = r.has_focus() || parsed.as_ref().map_or(true, |v| v != value);
+    ui.data_mut(|d| {
+        if keep {
+            d.insert_temp(id, (text, *value));
+        } else {
+            d.remove::<(String, u64)>(id);
+        }
+    });
+    parsed.err().map(|e| e.to_string())
+}
+
+/// A refusal under the control it is about, wrapped to the panel's width.
+pub fn refusal(ui: &mut Ui, message: Option<String>) {
+    if let Some(e) = message {
+        ui.add(egui::Label::new(RichText::new(e).color(error_color(ui)).small()).wrap());
+    }
+}
+
+/// log10 axis labels: a grid mark at k shows 10^k.
+pub fn log_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let k = mark.value;
+    if (k - k.round()).abs() < 1e-9 {
+        format!("1e{}", k.round() as i64)
+    } else {
+        let v = 10f64.powf(k);
+        if (1e-2..1e4).contains(&v) {
+            format!("{v:.3}")
+        } else {
+            format!("{v:.2e}")
+        }
+    }
+}
