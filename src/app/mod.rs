@@ -20,7 +20,6 @@ pub mod integrate;
 pub mod lesson;
 pub mod native;
 pub mod scene;
-pub mod scene_play;
 pub mod settings;
 pub mod shortcuts;
 pub mod side_panel;

@@ -14,9 +14,8 @@ use egui::{RichText, Ui};
 use egui_plot::{Line, Plot};
 use serde::{Deserialize, Serialize};
 
-use super::integrate::log_label;
-use super::scene::method_color;
-use super::style::{self, LegendEntry, Swatch};
+use crate::app::integrate::log_label;
+use crate::app::style::{self, LegendEntry, Swatch};
 use crate::core::limits;
 use crate::core::scene::{Reuse, Scene, SceneMethod};
 use crate::worker::{PlayClock, PlayFrame};
@@ -422,7 +421,9 @@ pub fn numbers(ui: &mut Ui, f: &PlayFrame, player: &Player, timed: bool) {
             ui.end_row();
             for m in &f.methods {
                 let mono = |t: String| RichText::new(t).monospace();
-                ui.label(RichText::new(m.method.name()).color(method_color(m.method)));
+                ui.label(
+                    RichText::new(m.method.name()).color(style::scene_method_colour(m.method)),
+                );
                 ui.label(m.m.to_string());
                 ui.label(m.image.spp.to_string());
                 ui.label(mono(format!("{:.3e}", m.mse)));
@@ -457,7 +458,13 @@ pub fn mse_plot(ui: &mut Ui, f: &PlayFrame, player: &Player, height: f32) {
     let entries: Vec<LegendEntry> = f
         .methods
         .iter()
-        .map(|m| LegendEntry::new(m.method.name(), method_color(m.method), Swatch::Solid))
+        .map(|m| {
+            LegendEntry::new(
+                m.method.name(),
+                style::scene_method_colour(m.method),
+                Swatch::Solid,
+            )
+        })
         .collect();
     let plot = Plot::new("play mse vs frame")
         .x_axis_label("frame")
@@ -484,10 +491,37 @@ pub fn mse_plot(ui: &mut Ui, f: &PlayFrame, player: &Player, height: f32) {
                     .collect();
                 plot.line(
                     Line::new(m.method.name(), pts)
-                        .color(method_color(m.method))
+                        .color(style::scene_method_colour(m.method))
                         .width(1.5),
                 );
             }
         },
     );
+}
+
+/// Carries out a Play mode action (`base`: the job's scene, which a drag edits).
+pub fn play_action(
+    player: &mut Player,
+    own: &mut PlaySettings,
+    a: PlayAction,
+    base: Option<&Arc<Scene>>,
+) {
+    match a {
+        PlayAction::TogglePlay => {
+            if player.playing {
+                player.pause()
+            } else {
+                player.play()
+            }
+        }
+        PlayAction::Step => player.step(),
+        PlayAction::Seek(t) => player.seek(t),
+        PlayAction::Stop => {
+            player.pause();
+            own.on = false;
+        }
+        PlayAction::Grab(t) => player.grab(t, base),
+        PlayAction::DragTo(p) => player.drag_to(p),
+        PlayAction::Release => player.release(),
+    }
 }

@@ -1,0 +1,249 @@
+//! The scene view's option rows above the plots: the scene, pixels, M, the goal, runs, and
+//! ReSTIR's reuse and the guide's controls.
+
+use egui::Ui;
+
+use super::settings::{MAX_APP_RUNS, SceneSettings};
+use crate::core::scene::{GuideSettings, Mis, Reuse, Scene, Spatial, TemporalMis};
+
+/// Options above the plots; returns whether Play was pressed.
+pub(super) fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) -> bool {
+    let mut play = false;
+    ui.horizontal_wrapped(|ui| {
+        if !sc.play.on {
+            play = ui
+                .button("Play frames")
+                .on_hover_text(
+                    "Play mode: render the moving scene frame by frame, each frame from its own \
+                     samples (and the reservoirs carried over), against its exact reference.",
+                )
+                .clicked();
+        }
+        ui.label("scene");
+        egui::ComboBox::from_id_salt("scene name")
+            .selected_text(sc.scene.clone())
+            .show_ui(ui, |ui| {
+                for name in Scene::builtin_names() {
+                    ui.selectable_value(&mut sc.scene, name.to_string(), name);
+                }
+            })
+            .response
+            .on_hover_text("A shipped scene (assets/scenes/).");
+        let label = ui.label("or file");
+        ui.add(egui::TextEdit::singleline(&mut sc.scene).desired_width(160.0))
+            .labelled_by(label.id)
+            .on_hover_text("A scene name or the path of a scene TOML file.");
+        ui.add(
+            egui::Slider::new(&mut sc.pixels, 16..=1024)
+                // The range is the slider's, not a limit: a value set elsewhere (M exactly,
+                // a preset, `ris-lab export`) stays as it is.
+                .clamping(egui::SliderClamping::Edits)
+                .logarithmic(true)
+                .text("pixels"),
+        )
+        .on_hover_text("Receiver pixels along the floor.");
+    });
+    // Sliders do not wrap inside a wrapped row: the rest goes on a row of its own.
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().slider_width = 120.0;
+        ui.add(
+            egui::Slider::new(&mut sc.m, 1..=256)
+                .clamping(egui::SliderClamping::Edits)
+                .logarithmic(true)
+                .text("scene M"),
+        )
+        .on_hover_text("Candidates per sample for RIS (one shadow test per sample either way).");
+        if sc.play.on {
+            return;
+        }
+        ui.radio_value(&mut sc.equal_time, true, "equal time")
+            .on_hover_text("Every method renders for the same time.");
+        ui.radio_value(&mut sc.equal_time, false, "equal samples")
+            .on_hover_text("Every method takes the same number of samples per pixel.");
+        if sc.equal_time {
+            ui.add(
+                egui::Slider::new(&mut sc.seconds, 0.1..=10.0)
+                    .clamping(egui::SliderClamping::Edits)
+                    .logarithmic(true)
+                    .text("s per method"),
+            )
+            .on_hover_text("Rendering time of each method.");
+        } else {
+            ui.add(
+                egui::Slider::new(&mut sc.spp, 1..=4096)
+                    .clamping(egui::SliderClamping::Edits)
+                    .logarithmic(true)
+                    .text("spp"),
+            )
+            .on_hover_text("Samples per pixel of each method.");
+        }
+    });
+    reuse_ui(ui, sc);
+    play
+}
+
+/// ReSTIR's reuse controls.
+fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
+    ui.horizontal_wrapped(|ui| {
+        if !sc.play.on {
+            number(
+                ui,
+                "runs",
+                &mut sc.runs,
+                1..=MAX_APP_RUNS,
+                "Independent renderings of every method (sharing its time). The error strips \
+                 show their signed error averaged: noise shrinks with more runs, bias stays.",
+            );
+            ui.separator();
+        }
+        ui.checkbox(&mut sc.guided, "guided").on_hover_text(
+            "Also render with guided sampling: candidates from a proposal learned from the \
+                 rendering's own shadow rays, no reservoir reused.",
+        );
+        ui.checkbox(&mut sc.restir, "ReSTIR")
+            .on_hover_text("Also render with reservoir reuse across pixels and frames.");
+    });
+    let r = if sc.play.on {
+        &mut sc.play.reuse
+    } else {
+        &mut sc.reuse
+    };
+    if sc.guided || (sc.restir && r.guide) {
+        guide_ui(ui, &mut sc.guide);
+    }
+    if !sc.restir {
+        return;
+    }
+    restir_row(ui, r);
+}
+
+/// ReSTIR's row: spatial and temporal reuse, visibility reuse, the guide, the MIS weights.
+fn restir_row(ui: &mut Ui, r: &mut Reuse) {
+    ui.horizontal_wrapped(|ui| {
+        let mut spatial = r.spatial.unwrap_or(Spatial {
+            k: 0,
+            radius: 8,
+            iterations: 1,
+        });
+        number(
+            ui,
+            "neighbours k",
+            &mut spatial.k,
+            0..=16,
+            "Spatial reuse: neighbours combined per iteration (0: none).",
+        );
+        number(
+            ui,
+            "radius (pixels)",
+            &mut spatial.radius,
+            1..=64,
+            "Neighbours are picked uniformly within this many pixels.",
+        );
+        number(
+            ui,
+            "iterations",
+            &mut spatial.iterations,
+            1..=4,
+            "Spatial reuse passes per frame.",
+        );
+        r.spatial = (spatial.k > 0).then_some(spatial);
+        let mut temporal = r.temporal.is_some();
+        ui.checkbox(&mut temporal, "temporal")
+            .on_hover_text("Combine each pixel's reservoir with its own from the previous frame.");
+        // The cap is always there (greyed out without temporal reuse): ticking temporal
+        // must not move the controls after it.
+        let mut cap = r
+            .temporal
+            .unwrap_or(crate::core::scene::DEFAULT_CONFIDENCE_CAP);
+        ui.add_enabled_ui(temporal, |ui| {
+            number(
+                ui,
+                "cap ×M",
+                &mut cap,
+                1.0..=100.0,
+                "The previous reservoir counts for at most this many times M.",
+            );
+            egui::ComboBox::from_label("temporal MIS")
+                .selected_text(r.temporal_mis.name())
+                .show_ui(ui, |ui| {
+                    for m in TemporalMis::ALL {
+                        let tip = match m {
+                            TemporalMis::Prior => {
+                                "the previous frame's target in the weights: unbiased"
+                            }
+                            TemporalMis::Current => {
+                                "the current target only: cheaper, biased where the lighting \
+                                 changes"
+                            }
+                            TemporalMis::Uniform => "c/Σc: the cheapest, biased",
+                        };
+                        ui.selectable_value(&mut r.temporal_mis, m, m.name())
+                            .on_hover_text(tip);
+                    }
+                });
+        });
+        r.temporal = temporal.then_some(cap);
+        ui.checkbox(&mut r.visibility, "visibility reuse")
+            .on_hover_text(
+                "Trace each initial sample's shadow ray before reuse, so occluded samples do not \
+                 spread (the unbiased weights then trace rays from the neighbours too).",
+            );
+        ui.checkbox(&mut r.guide, "guide").on_hover_text(
+            "ReSTIR uses the guide (the row below): candidates from its learned proposal and \
+             its visibility estimates in the resampling targets. Unbiased.",
+        );
+        egui::ComboBox::from_label("MIS weights")
+            .selected_text(r.mis.name())
+            .show_ui(ui, |ui| {
+                for m in Mis::ALL {
+                    let tip = match m {
+                        Mis::Uniform => "c/Σc: biased where supports differ (darkens shadows)",
+                        Mis::Balance => "generalized balance heuristic: unbiased, O(k²)",
+                        Mis::Pairwise => "pairwise MIS: unbiased, O(k)",
+                    };
+                    ui.selectable_value(&mut r.mis, m, m.name())
+                        .on_hover_text(tip);
+                }
+            });
+    });
+}
+
+// Labelled drag values, not sliders: a wrapped row wraps them, so the controls stay
+// inside a projector's window.
+fn number<N: egui::emath::Numeric>(
+    ui: &mut Ui,
+    label: &str,
+    value: &mut N,
+    range: std::ops::RangeInclusive<N>,
+    tip: &str,
+) {
+    let l = ui.label(label);
+    ui.add(egui::DragValue::new(value).range(range))
+        .labelled_by(l.id)
+        .on_hover_text(tip);
+}
+
+/// The guide's controls.
+fn guide_ui(ui: &mut Ui, g: &mut GuideSettings) {
+    ui.horizontal_wrapped(|ui| {
+        let l = ui.label("guide bins");
+        ui.add(egui::DragValue::new(&mut g.bins).range(1..=64))
+            .labelled_by(l.id)
+            .on_hover_text(
+                "Each pixel learns from its own shadow rays how visible each of this many \
+                 pieces of every light is.",
+            );
+        let l = ui.label("defensive share");
+        ui.add(
+            egui::DragValue::new(&mut g.defensive)
+                .range(0.01..=1.0)
+                .speed(0.01),
+        )
+        .labelled_by(l.id)
+        .on_hover_text(
+            "The share of candidates from the power proposal; the rest come from the \
+                 learned one (1: the guide only weighs the targets). Positive, so the \
+                 estimate stays unbiased.",
+        );
+    });
+}

@@ -1,0 +1,331 @@
+//! The scene view: flatland direct lighting. The scene to scale, the receiver's radiance by
+//! importance sampling, RIS, streaming RIS, guided sampling and ReSTIR against the exact
+//! reference (as curves
+//! and as colour strips), their signed errors averaged over independent runs (bias strips),
+//! their errors against time, and the numbers. Clicking the receiver
+//! opens that point's 1-D resampling problem in the distribution view. In Play mode
+//! ([`play`]) a moving scene is rendered frame by frame instead.
+//!
+//! Its rooms: [`settings`] (what the view is asked for), [`controls`] (the option rows above
+//! the plots), [`shown`] (what is shown: a still rendering or Play mode's frame), [`table`],
+//! [`drawing`] (the scene to scale: clicks and drags), [`plots`] (radiance and MSE),
+//! [`strips`] (the receiver as colour strips) and [`play`] (Play mode). The arrows go one
+//! way: this file uses them all, and none of them uses this file.
+
+mod controls;
+mod drawing;
+pub mod play;
+mod plots;
+pub mod settings;
+mod shown;
+mod strips;
+mod table;
+
+use std::sync::Arc;
+
+use egui::Ui;
+
+use super::settings::Settings;
+use super::shortcuts::Command;
+use super::style;
+use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::limits;
+use crate::core::scene::{Goal, Scene, Scored};
+use crate::worker::{Job, Output, SceneOutput, SceneSource};
+use controls::options_ui;
+use drawing::drawing_part;
+use play::{PlayAction, Player, play_action};
+use plots::{mse_part, radiance_plot};
+pub use settings::{MAX_APP_RUNS, SceneSettings};
+use shown::Shown;
+pub use shown::{SceneAction, SceneResponse};
+use strips::{STRIP_ROW, STRIPS_MIN_HEIGHT, strips};
+use table::table;
+
+/// The scene view: the loaded scene, its latest rendering, and how its radiance plot maps
+/// receiver x to the screen (for clicks, and for tests that click).
+#[derive(Default)]
+pub struct SceneView {
+    pub result: Option<Box<SceneOutput>>,
+    /// The scene of the last job (or why it could not be loaded).
+    pub scene: Option<Arc<Scene>>,
+    pub floor: Option<egui_plot::PlotTransform>,
+    /// Play mode's frames.
+    pub player: Player,
+    /// How the scene drawing maps the scene to the screen (for drags, and for tests).
+    pub drawing: Option<egui_plot::PlotTransform>,
+}
+
+impl View for SceneView {
+    type Settings = SceneSettings;
+    const TITLE: &'static str = "Scene (direct lighting)";
+    const CLI_NAME: &'static str = "scene";
+
+    fn job(
+        &self,
+        own: &SceneSettings,
+        s: &Settings,
+        _ctx: &ViewCtx,
+    ) -> Result<Option<Job>, String> {
+        let scene = SceneSource::Named(own.scene.trim().to_string());
+        let pixels = limits::PIXELS.clamp(own.pixels as u64) as usize;
+        if own.play.on {
+            return Ok(Some(Job::ScenePlay {
+                scene,
+                methods: own.methods(),
+                settings: own.method_settings(),
+                pixels,
+                seed: s.seed,
+                spp_per_frame: limits::SPP.clamp(own.play.spp_per_frame),
+                clock: self.player.clock.clone(),
+            }));
+        }
+        Ok(Some(Job::Scene {
+            scene,
+            methods: own.methods(),
+            settings: own.method_settings(),
+            runs: limits::RUNS.clamp(own.runs).min(MAX_APP_RUNS),
+            spp: limits::SPP.clamp(own.spp),
+            pixels,
+            seed: s.seed,
+            equal_time: own.equal_time.then_some(limits::SECONDS.clamp(own.seconds)),
+        }))
+    }
+
+    fn receive(&mut self, output: Output) {
+        match output {
+            Output::Scene(sc) => {
+                // A drag edits the scene it began on: another scene forgets it.
+                if !self.scene.as_ref().is_some_and(|s| Arc::ptr_eq(s, &sc)) {
+                    self.player.forget_edit();
+                }
+                self.scene = Some(sc);
+            }
+            Output::Render(o) => self.result = Some(o),
+            Output::Frame(f) => self.player.receive(f),
+            _ => {}
+        }
+    }
+
+    fn update(&mut self, own: &SceneSettings, _s: &Settings, _ctx: &ViewCtx) -> bool {
+        if own.play.on {
+            self.player.start();
+        }
+        false
+    }
+
+    fn command(&mut self, cmd: Command, own: &mut SceneSettings, _s: &mut Settings) -> bool {
+        if !own.play.on {
+            return false;
+        }
+        match cmd {
+            Command::PlayPause => play_action(
+                &mut self.player,
+                &mut own.play,
+                PlayAction::TogglePlay,
+                None,
+            ),
+            Command::NextDraw => {
+                play_action(&mut self.player, &mut own.play, PlayAction::Step, None)
+            }
+            _ => return false,
+        }
+        true
+    }
+
+    fn show(
+        &mut self,
+        ui: &mut Ui,
+        own: &mut SceneSettings,
+        s: &Settings,
+        _ctx: &ViewCtx,
+    ) -> ViewResponse {
+        let r = show(
+            ui,
+            own,
+            s.reproducible_display,
+            (self.result.as_deref(), self.scene.as_ref()),
+            &mut self.player,
+        );
+        self.drawing = r.drawing;
+        self.floor = r.floor;
+        ViewResponse {
+            plot_rect: r.rect,
+            open_point: r.action.map(|SceneAction::OpenPoint(x)| x),
+        }
+    }
+
+    fn csv(&self, own: &SceneSettings, s: &Settings) -> Option<String> {
+        if own.play.on {
+            // Play mode has no table of its own to save.
+            return None;
+        }
+        let o = self.result.as_deref()?;
+        let runs: Vec<_> = o.runs.iter().map(|r| &r.scored).collect();
+        let warnings = Scored::warnings(&o.reference, runs.iter().copied());
+        let goal = if own.equal_time {
+            Goal::Seconds(own.seconds)
+        } else {
+            Goal::Samples(own.spp)
+        };
+        Some(
+            crate::report::SceneRenders {
+                settings: o.settings,
+                scene: &o.scene,
+                reference: &o.reference,
+                runs: &runs,
+                seed: s.seed,
+                goal,
+                warnings: &warnings,
+            }
+            .csv(),
+        )
+    }
+}
+
+/// Draws the view; returns the plots' screen rectangle and what the user did.
+fn show(
+    ui: &mut Ui,
+    s: &mut SceneSettings,
+    reproducible: bool,
+    (result, base): (Option<&SceneOutput>, Option<&Arc<Scene>>),
+    player: &mut Player,
+) -> SceneResponse {
+    let compact = style::compact(ui);
+    let timed = !reproducible;
+    let mut play = None;
+    let response = {
+        let p: &Player = player;
+        let shown = if s.play.on {
+            p.frame.as_deref().map(|f| Shown::Frame(f, p))
+        } else {
+            result.map(Shown::Still)
+        };
+        let started = if compact && shown.is_some() {
+            // Short of room: the options fold away, and the table, the plots and the strips
+            // are shown one at a time.
+            ui.collapsing(format!("scene {}, M = {}", s.scene, s.m), |ui| {
+                options_ui(ui, s)
+            })
+            .body_returned
+            .unwrap_or(false)
+        } else {
+            options_ui(ui, s)
+        };
+        if started {
+            s.play.on = true;
+            play = Some(PlayAction::TogglePlay);
+        } else if s.play.on {
+            let scene = shown.map(Shown::scene);
+            play = play::controls(ui, &mut s.play, p, scene, timed);
+        }
+        match shown {
+            Some(v) => show_parts(ui, s, v, timed, compact),
+            None => {
+                ui.label("Rendering…");
+                SceneResponse::default()
+            }
+        }
+    };
+    for a in [play, response.play].into_iter().flatten() {
+        play_action(player, &mut s.play, a, base);
+    }
+    response
+}
+
+/// The table, the plots and the strips of what is shown.
+fn show_parts(
+    ui: &mut Ui,
+    s: &SceneSettings,
+    v: Shown,
+    timed: bool,
+    compact: bool,
+) -> SceneResponse {
+    let picture = v.picture();
+    let methods = picture.images.len();
+    let mut action = None;
+    let mut play = None;
+    let mut drawing = None;
+    // The table (a header, a row per method and a two-line caption), the plots and a few
+    // strip rows: when they do not fit (a short window or a projector's zoom), the table,
+    // the plots and the strips are shown one at a time.
+    let table_h = style::measure(ui, |ui| table(ui, v, timed)).y;
+    let fits = ui.available_height() >= table_h + PLOTS_MIN_HEIGHT + STRIPS_MIN_HEIGHT;
+    let shown = if compact || !fits {
+        Some(style::pick_one(
+            ui,
+            "scene shown",
+            &["table", "radiance", "scene and MSE", "strips"],
+        ))
+    } else {
+        None
+    };
+    let part = |k: usize| shown.is_none_or(|p| p == k);
+    if shown == Some(0) {
+        style::scroll_down(ui, "scene numbers", |ui| table(ui, v, timed));
+    } else if part(0) {
+        table(ui, v, timed);
+    }
+    let top = ui.cursor().min;
+    // Together, the plots get PLOTS_MIN_HEIGHT first and the strips (reference, each
+    // method's radiance and signed error, a caption) what is left, scrolling when it is less
+    // than all their rows; one at a time, each gets the whole height.
+    let strips_h = STRIP_ROW * (2 * methods + 2) as f32 + 8.0;
+    let total = ui.available_height();
+    let (drawing_h, radiance_h) = match shown {
+        None => {
+            let avail = total
+                - strips_h
+                    .min(total - PLOTS_MIN_HEIGHT)
+                    .max(STRIPS_MIN_HEIGHT);
+            // The radiance plot is the one to read values from: it gets the larger share.
+            ((avail * 0.42).max(130.0), (avail * 0.52).max(130.0))
+        }
+        Some(_) => (total, total),
+    };
+    if part(2) {
+        // Side by side when each half holds a usable plot beside its axis labels, else one
+        // above the other.
+        if ui.available_width() >= 2.0 * HALF_MIN_WIDTH {
+            ui.columns(2, |cols| {
+                (action, play, drawing) = drawing_part(&mut cols[0], v, &picture, s, drawing_h);
+                mse_part(&mut cols[1], v, timed, drawing_h);
+            });
+        } else {
+            // Two plots and the spacing between them in the drawing's height.
+            let half = ((drawing_h - ui.spacing().item_spacing.y) / 2.0 - 4.0).max(60.0);
+            (action, play, drawing) = drawing_part(ui, v, &picture, s, half);
+            mse_part(ui, v, timed, half);
+        }
+    }
+    let mut floor = None;
+    if part(1) {
+        let (a, f) = radiance_plot(ui, &picture, s.point, radiance_h);
+        if a.is_some() {
+            action = a;
+        }
+        floor = Some(f);
+    }
+    if part(3) {
+        style::scroll_down(ui, "scene strips", |ui| {
+            let r = ui.scope(|ui| strips(ui, &picture)).response.rect;
+            style::record_table(ui, "scene strips", r);
+        });
+    }
+    // Only the table: nothing to save as a plot.
+    let rect = (shown != Some(0)).then(|| egui::Rect::from_min_max(top, ui.min_rect().max));
+    SceneResponse {
+        rect,
+        action,
+        floor,
+        drawing,
+        play,
+    }
+}
+
+/// The least width of half the view for the scene drawing and the MSE plot side by side, in
+/// points (a plot of 140 beside its axis labels).
+const HALF_MIN_WIDTH: f32 = 200.0;
+
+/// The least height the plots need, in points (their floors of 130 each and spacing).
+const PLOTS_MIN_HEIGHT: f32 = 275.0;
