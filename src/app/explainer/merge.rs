@@ -9,11 +9,9 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{Line, Plot, Points};
 
 use super::super::style::{self, SELECTED, TARGET};
-use super::FRAME_BUDGET;
+use super::step_panel::{self, FRAME_BUDGET, PlayClock, f4};
 use crate::core::Problem;
 use crate::core::merge::{InputReservoir, MergeBugs, MergeDraw, MergeStep, Merger};
-
-use super::f4;
 
 /// One colour per input, from the palette (none is the target's or the merged sample's).
 const INPUT_COLORS: [Color32; 3] = [style::REDDISH_PURPLE, style::ORANGE, style::BLUISH_GREEN];
@@ -40,7 +38,7 @@ pub struct MergeState {
     /// ∫f: the problem's exact value, or a quadrature of f.
     exact: Option<f64>,
     pub playing: bool,
-    clock: super::PlayClock,
+    clock: PlayClock,
     pub error: Option<String>,
 }
 
@@ -232,7 +230,7 @@ fn controls_ui(
 ) -> Option<MergeAction> {
     let mut action = None;
     ui.horizontal_wrapped(|ui| {
-        super::merge_toggle(ui, merge);
+        step_panel::merge_toggle(ui, merge);
         if ui
             .button("Next merge")
             .on_hover_text("Fill three reservoirs from their proposals, then merge them (. key).")
@@ -240,14 +238,14 @@ fn controls_ui(
         {
             action = Some(MergeAction::Next);
         }
-        match super::transport(
+        match step_panel::transport(
             ui,
             playing,
             "Merge continuously (Space).",
             "Start again from the seed (Home).",
         ) {
-            Some(super::Transport::TogglePlay) => action = Some(MergeAction::TogglePlay),
-            Some(super::Transport::Reset) => action = Some(MergeAction::Reset),
+            Some(step_panel::Transport::TogglePlay) => action = Some(MergeAction::TogglePlay),
+            Some(step_panel::Transport::Reset) => action = Some(MergeAction::Reset),
             None => {}
         }
         ui.separator();

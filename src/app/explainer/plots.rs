@@ -8,7 +8,8 @@ use super::super::style::{
     CANDIDATE, EXACT, HISTOGRAM, LegendEntry, NEWCOMER, PROPOSAL, SELECTED, Swatch, TARGET,
     estimator_colour, plot_with_legend, plot_with_y_label, unbroken,
 };
-use super::{ExplainerSettings, LEGEND_MIN_HEIGHT, LEGIBLE_M, StemHeights, f4};
+use super::step_panel::f4;
+use super::{ExplainerSettings, LEGEND_MIN_HEIGHT, LEGIBLE_M, StemHeights};
 use crate::core::estimators::Estimator;
 use crate::core::explainer::{ExplainedDraw, Explainer};
 use crate::core::sir::Method;
