@@ -11,9 +11,7 @@ use super::settings::Settings;
 use super::shortcuts::Command;
 use super::style::{LegendEntry, Swatch, estimator_colour, foreground, plot_with_legend};
 use super::view::{View, ViewCtx, ViewResponse};
-// The scene's files read it here until they import it from the widgets.
-pub use super::widgets::log_label;
-use super::widgets::{count_box, refusal};
+use super::widgets::{count_box, log_label, refusal};
 use crate::core::{CoreError, limits};
 use crate::worker::{IntegrateOutput, Job, Output};
 

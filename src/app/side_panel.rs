@@ -4,9 +4,7 @@ use egui::{RichText, Ui};
 
 use super::settings::{ProposalKind, Settings};
 use super::views::AppSettings;
-// The scene view reads it here until it imports it from the widgets.
-pub use super::widgets::error_color;
-use super::widgets::{count_box, refusal};
+use super::widgets::{count_box, error_color, refusal};
 use crate::core::limits;
 use crate::core::proposal_spec::exact;
 use crate::core::{Expr, Func, Presets, Problem, ProposalSpec};

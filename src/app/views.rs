@@ -44,11 +44,11 @@ macro_rules! views {
 
             /// Every view's command-line name with the export flags it takes
             /// ([`View::EXPORT_FLAGS`]).
-            pub const VIEW_EXPORT_FLAGS: &'static [(&'static str, &'static [&'static str])] =
+            pub const EXPORT_FLAGS: &'static [(&'static str, &'static [&'static str])] =
                 &[$((<$view as View>::CLI_NAME, <$view as View>::EXPORT_FLAGS)),*];
 
             /// Every view's title with what Record GIF records of it ([`View::GIF`]).
-            pub const VIEW_GIFS: &'static [(&'static str, Option<&'static str>)] =
+            pub const GIFS: &'static [(&'static str, Option<&'static str>)] =
                 &[$((<$view as View>::TITLE, <$view as View>::GIF)),*];
 
             /// Tab title.
@@ -108,9 +108,6 @@ macro_rules! views {
         impl AppSettings {
             /// The GIF Record GIF makes of the view shown, if it makes one now.
             pub fn gif(&self) -> Option<Animation> {
-                if self.view == ViewKind::Scene {
-                    return scene_shim::gif(&self.views.scene);
-                }
                 match self.view {
                     $(ViewKind::$kind => <$view as View>::gif(&self.views.$field)),*
                 }
@@ -119,9 +116,6 @@ macro_rules! views {
             /// Lets the view shown take the flags of `ris-lab export` (checked, before any
             /// work); the animation they ask for.
             pub fn export(&mut self, flags: &ExportFlags) -> Result<Option<Animation>, CoreError> {
-                if self.view == ViewKind::Scene {
-                    return scene_shim::export(&mut self.views.scene, flags);
-                }
                 let s = &mut self.shared;
                 match self.view {
                     $(ViewKind::$kind => <$view as View>::export(&mut self.views.$field, s, flags)),*
@@ -130,9 +124,6 @@ macro_rules! views {
 
             /// The settings of frame `k` of `animation` of the view shown.
             pub fn animate(&mut self, animation: &Animation, k: usize) {
-                if let Animation::SceneFrames(_) = animation {
-                    self.views.scene.play.on = true;
-                }
                 let s = &mut self.shared;
                 match self.view {
                     $(ViewKind::$kind => {
@@ -210,11 +201,6 @@ macro_rules! views {
             /// Moves the view shown to frame `k` of `animation`; what the export waits for.
             pub fn advance(&mut self, s: &AppSettings, animation: &Animation, k: usize)
                 -> Result<FrameWait, String> {
-                if s.view == ViewKind::Scene {
-                    // The view is paused: it shows the frames asked for here, one by one.
-                    self.scene.player.seek(k as u64);
-                    return Ok(FrameWait::Shown(k as u64));
-                }
                 match s.view {
                     $(ViewKind::$kind => self.$field.advance(&s.views.$field, animation, k)),*
                 }
@@ -222,10 +208,6 @@ macro_rules! views {
 
             /// Whether the view `kind` shows frame `t` of its playing.
             pub fn shows_frame(&self, kind: ViewKind, t: u64) -> bool {
-                if kind == ViewKind::Scene {
-                    let player = &self.scene.player;
-                    return !player.waiting() && player.shown() == Some(t);
-                }
                 match kind {
                     $(ViewKind::$kind => self.$field.shows_frame(t)),*
                 }
@@ -241,79 +223,6 @@ views! {
     Tradeoff = tradeoff: super::tradeoff::TradeoffView,
     Explainer = explainer: super::explainer::ExplainerView,
     Scene = scene: super::scene::SceneView,
-}
-
-impl ViewKind {
-    /// Every view's command-line name with the export flags it takes.
-    pub const EXPORT_FLAGS: &'static [(&'static str, &'static [&'static str])] = &[
-        ViewKind::VIEW_EXPORT_FLAGS[0],
-        ViewKind::VIEW_EXPORT_FLAGS[1],
-        ViewKind::VIEW_EXPORT_FLAGS[2],
-        ViewKind::VIEW_EXPORT_FLAGS[3],
-        ViewKind::VIEW_EXPORT_FLAGS[4],
-        ("scene", &["--animate", "--frames", "--spp-per-frame"]),
-    ];
-
-    /// Every view's title with what Record GIF records of it.
-    pub const GIFS: &'static [(&'static str, Option<&'static str>)] = &[
-        ViewKind::VIEW_GIFS[0],
-        ViewKind::VIEW_GIFS[1],
-        ViewKind::VIEW_GIFS[2],
-        ViewKind::VIEW_GIFS[3],
-        ViewKind::VIEW_GIFS[4],
-        (
-            "Scene (direct lighting)",
-            Some("its frames 0 … 119 in Play mode"),
-        ),
-    ];
-}
-
-/// The scene's export and animation, here until the scene's file says them (after the
-/// split of the scene view).
-mod scene_shim {
-    use super::super::scene::SceneSettings;
-    use super::{Animation, CoreError, ExportFlags};
-    use crate::core::limits;
-
-    pub fn gif(own: &SceneSettings) -> Option<Animation> {
-        own.play
-            .on
-            .then_some(Animation::SceneFrames(limits::GIF_FRAMES.max))
-    }
-
-    pub fn export(
-        own: &mut SceneSettings,
-        flags: &ExportFlags,
-    ) -> Result<Option<Animation>, CoreError> {
-        let animation = flags
-            .animate
-            .then(|| Animation::SceneFrames(flags.frames.unwrap_or(limits::GIF_FRAMES.max)));
-        if animation.is_some() && flags.time_budget.is_some() {
-            return Err(CoreError::parameter(
-                "animation",
-                "--time-budget renders a still picture; the scene's --animate renders \
-                 --spp-per-frame samples per frame",
-            ));
-        }
-        crate::core::scene::Scene::load(&flags.scene)?;
-        own.scene = flags.scene.clone();
-        own.spp = flags.spp;
-        own.pixels = flags.pixels as usize;
-        if let Some(m) = flags.m {
-            own.m = m;
-        }
-        match flags.time_budget {
-            Some(t) => {
-                own.equal_time = true;
-                own.seconds = t;
-            }
-            None => own.equal_time = false,
-        }
-        if let Some(k) = flags.spp_per_frame {
-            own.play.spp_per_frame = k;
-        }
-        Ok(animation)
-    }
 }
 
 /// Everything persisted: the shared settings, the view shown and each view's own.
@@ -503,6 +412,151 @@ mod tests {
             ]
         );
         assert!(a.changed_options(&a).is_empty());
+    }
+
+    fn shown(view: ViewKind) -> AppSettings {
+        AppSettings {
+            view,
+            ..AppSettings::default()
+        }
+    }
+
+    #[test]
+    fn record_gif_makes_each_views_own_animation() {
+        let doubling = Some(Animation::M(vec![1, 2, 4, 8, 16, 32, 64, 128, 256]));
+        assert_eq!(shown(ViewKind::Distribution).gif(), doubling);
+        assert_eq!(shown(ViewKind::Figure1).gif(), doubling);
+        assert_eq!(
+            shown(ViewKind::Explainer).gif(),
+            Some(Animation::Draws {
+                frames: 100,
+                step: 1,
+                draws: 100
+            })
+        );
+        assert_eq!(shown(ViewKind::Integrate).gif(), None);
+        assert_eq!(shown(ViewKind::Tradeoff).gif(), None);
+        let mut scene = shown(ViewKind::Scene);
+        assert_eq!(scene.gif(), None, "only in Play mode");
+        scene.views.scene.play.on = true;
+        assert_eq!(scene.gif(), Some(Animation::SceneFrames(120)));
+        // The toolbar's hints name exactly the views that record.
+        let recording: Vec<&str> = ViewKind::GIFS
+            .iter()
+            .filter(|(_, g)| g.is_some())
+            .map(|(t, _)| *t)
+            .collect();
+        assert_eq!(recording.len(), 4, "{recording:?}");
+    }
+
+    #[test]
+    fn each_view_takes_its_own_export_flags() {
+        let flags = ExportFlags {
+            m: Some(16),
+            n: Some(5000),
+            draws: 7,
+            merge: true,
+            merge_bugs: crate::core::merge::MergeBugs {
+                count_unsupported: true,
+                wsum_as_weight: false,
+            },
+            estimate: super::super::export_flags::FigureEstimate::Histogram,
+            reflect: true,
+            kde: true,
+            scene: "penumbra".into(),
+            spp: 9,
+            pixels: 33,
+            time_budget: Some(2.0),
+            ..ExportFlags::default()
+        };
+        let take = |view| {
+            let mut s = shown(view);
+            s.n = 5000;
+            let animation = s.export(&flags).unwrap();
+            (s, animation)
+        };
+        let (f, a) = take(ViewKind::Figure1);
+        assert_eq!(a, None);
+        assert_eq!(f.views.figure.n, 5000);
+        assert!(f.views.figure.reflect);
+        assert_eq!(
+            f.views.figure.estimate,
+            super::super::export_flags::FigureEstimate::Histogram
+        );
+        let (i, _) = take(ViewKind::Integrate);
+        assert_eq!(i.views.integrate.n, 5000);
+        assert_eq!(i.views.figure, AppSettings::default().views.figure);
+        let (d, _) = take(ViewKind::Distribution);
+        assert!(d.views.distribution.show_kde);
+        let (e, _) = take(ViewKind::Explainer);
+        let ex = &e.views.explainer;
+        assert_eq!((ex.start_draws, ex.merge), (7, true));
+        assert!(ex.merge_bugs.count_unsupported && !ex.merge_bugs.wsum_as_weight);
+        let (sc, _) = take(ViewKind::Scene);
+        let sc = &sc.views.scene;
+        assert_eq!(
+            (sc.scene.as_str(), sc.spp, sc.pixels, sc.m),
+            ("penumbra", 9, 33, 16)
+        );
+        assert!(sc.equal_time && sc.seconds == 2.0);
+        // An animation each view asks for.
+        let animate = ExportFlags {
+            animate: true,
+            frames: Some(4),
+            draws: 300,
+            scene: "penumbra".into(),
+            ..ExportFlags::default()
+        };
+        let mut e = shown(ViewKind::Explainer);
+        assert_eq!(e.export(&animate).unwrap(), Some(Animation::draws(300)));
+        let mut sc = shown(ViewKind::Scene);
+        assert_eq!(
+            sc.export(&animate).unwrap(),
+            Some(Animation::SceneFrames(4))
+        );
+        let by_m = ExportFlags {
+            animate_m: Some(vec![1, 3]),
+            ..ExportFlags::default()
+        };
+        let mut d = shown(ViewKind::Distribution);
+        assert_eq!(d.export(&by_m).unwrap(), Some(Animation::M(vec![1, 3])));
+        // Refused before any work: the explainer's M, the scene's name.
+        let mut e = shown(ViewKind::Explainer);
+        e.m = 2000;
+        assert!(e.export(&ExportFlags::default()).is_err());
+        let mut sc = shown(ViewKind::Scene);
+        let bad = ExportFlags {
+            scene: "no-such-scene".into(),
+            ..ExportFlags::default()
+        };
+        assert!(
+            sc.export(&bad)
+                .unwrap_err()
+                .to_string()
+                .contains("no-such-scene")
+        );
+    }
+
+    #[test]
+    fn frames_set_what_each_view_animates() {
+        let by_m = Animation::M(vec![1, 2, 8]);
+        let mut f = shown(ViewKind::Figure1);
+        f.animate(&by_m, 2);
+        assert_eq!(f.views.figure.m_values, "8");
+        let m = f.m;
+        let mut d = shown(ViewKind::Distribution);
+        d.animate(&by_m, 2);
+        assert_eq!(d.m, 8);
+        assert_eq!(f.m, m, "Figure 1 keeps the panel's M");
+        let mut e = shown(ViewKind::Explainer);
+        e.animate(&Animation::draws(1000), 0);
+        assert_eq!(
+            e.views.explainer.start_draws, 9,
+            "1000 draws in 112 frames of 9"
+        );
+        let mut sc = shown(ViewKind::Scene);
+        sc.animate(&Animation::SceneFrames(3), 0);
+        assert!(sc.views.scene.play.on);
     }
 
     #[test]

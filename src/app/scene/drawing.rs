@@ -43,7 +43,7 @@ pub(super) fn drawing_part(
         Shown::Still(_) => None,
     };
     if let Some(why) = frame.and_then(|f| f.refused.as_deref()) {
-        let colour = crate::app::side_panel::error_color(ui);
+        let colour = crate::app::widgets::error_color(ui);
         ui.colored_label(colour, format!("the dragged scene is refused: {why}"));
     }
     let draggable = frame.is_some();

@@ -25,12 +25,14 @@ use std::sync::Arc;
 
 use egui::Ui;
 
+use super::animation::{Animation, FrameWait};
+use super::export_flags::ExportFlags;
 use super::settings::Settings;
 use super::shortcuts::Command;
 use super::style;
 use super::view::{View, ViewCtx, ViewResponse};
-use crate::core::limits;
 use crate::core::scene::{Goal, Scene, Scored};
+use crate::core::{CoreError, limits};
 use crate::worker::{Job, Output, SceneOutput, SceneSource};
 use controls::options_ui;
 use drawing::drawing_part;
@@ -131,6 +133,70 @@ impl View for SceneView {
             _ => return false,
         }
         true
+    }
+
+    const GIF: Option<&'static str> = Some("its frames 0 … 119 in Play mode");
+
+    fn gif(own: &SceneSettings) -> Option<Animation> {
+        own.play
+            .on
+            .then_some(Animation::SceneFrames(limits::GIF_FRAMES.max))
+    }
+
+    const EXPORT_FLAGS: &'static [&'static str] = &["--animate", "--frames", "--spp-per-frame"];
+
+    /// Its own scene, samples, pixels and M; `--animate` plays its frames.
+    fn export(
+        own: &mut SceneSettings,
+        _s: &mut Settings,
+        flags: &ExportFlags,
+    ) -> Result<Option<Animation>, CoreError> {
+        let animation = flags
+            .animate
+            .then(|| Animation::SceneFrames(flags.frames.unwrap_or(limits::GIF_FRAMES.max)));
+        if animation.is_some() && flags.time_budget.is_some() {
+            return Err(CoreError::parameter(
+                "animation",
+                "--time-budget renders a still picture; the scene's --animate renders \
+                 --spp-per-frame samples per frame",
+            ));
+        }
+        Scene::load(&flags.scene)?;
+        own.scene = flags.scene.clone();
+        own.spp = flags.spp;
+        own.pixels = flags.pixels as usize;
+        if let Some(m) = flags.m {
+            own.m = m;
+        }
+        own.equal_time = flags.time_budget.is_some();
+        if let Some(t) = flags.time_budget {
+            own.seconds = t;
+        }
+        if let Some(k) = flags.spp_per_frame {
+            own.play.spp_per_frame = k;
+        }
+        Ok(animation)
+    }
+
+    fn animate(own: &mut SceneSettings, _s: &mut Settings, animation: &Animation, _k: usize) {
+        if let Animation::SceneFrames(_) = animation {
+            own.play.on = true;
+        }
+    }
+
+    /// The view is paused: it shows the frames asked for here, one by one.
+    fn advance(
+        &mut self,
+        _own: &SceneSettings,
+        _animation: &Animation,
+        k: usize,
+    ) -> Result<FrameWait, String> {
+        self.player.seek(k as u64);
+        Ok(FrameWait::Shown(k as u64))
+    }
+
+    fn shows_frame(&self, t: u64) -> bool {
+        !self.player.waiting() && self.player.shown() == Some(t)
     }
 
     fn show(

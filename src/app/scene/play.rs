@@ -14,8 +14,8 @@ use egui::{RichText, Ui};
 use egui_plot::{Line, Plot};
 use serde::{Deserialize, Serialize};
 
-use crate::app::integrate::log_label;
 use crate::app::style::{self, LegendEntry, Swatch};
+use crate::app::widgets::log_label;
 use crate::core::limits;
 use crate::core::scene::{Reuse, Scene, SceneMethod};
 use crate::worker::{PlayClock, PlayFrame};

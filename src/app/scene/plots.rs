@@ -7,8 +7,8 @@ use egui_plot::{Line, Plot, PlotPoints};
 use super::drawing::{REFERENCE, chosen_point, clicked_x};
 use super::play;
 use super::shown::{Picture, SceneAction, Shown};
-use crate::app::integrate::log_label;
 use crate::app::style::{self, LegendEntry, Swatch};
+use crate::app::widgets::log_label;
 use crate::core::scene::Scene;
 use crate::worker::SceneOutput;
 
