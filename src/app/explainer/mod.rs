@@ -4,6 +4,7 @@
 
 use std::time::{Duration, Instant};
 
+mod export;
 pub mod merge;
 mod plots;
 mod step_panel;
@@ -14,7 +15,7 @@ use egui::{RichText, Ui};
 use serde::{Deserialize, Serialize};
 
 use super::animation::{Animation, FrameWait};
-use super::export_flags::{ExportFlags, check_sampling};
+use super::export_flags::ExportFlags;
 use super::settings::Settings;
 use super::shortcuts::Command;
 use super::status::Status;
@@ -23,7 +24,7 @@ use crate::core::explainer::{Explainer, MAX_EXPLAINER_M};
 use crate::core::lesson::LessonStep;
 use crate::core::merge::MergeBugs;
 use crate::core::sir::Method;
-use crate::core::{CoreError, Problem, limits};
+use crate::core::{CoreError, Problem};
 use crate::worker::{Job, Output, ProblemSource};
 use step_panel::{FRAME_BUDGET, PlayClock, Transport, merge_toggle, transport};
 
@@ -235,21 +236,12 @@ impl View for ExplainerView {
 
     const EXPORT_FLAGS: &'static [&'static str] = &["--animate", "--merge", "--merge-bug"];
 
-    /// `--draws` draws (or merges) before the picture; `--animate` plays them.
     fn export(
         own: &mut ExplainerSettings,
         s: &mut Settings,
         flags: &ExportFlags,
     ) -> Result<Option<Animation>, CoreError> {
-        limits::EXPLAINER_M.check(s.m)?;
-        own.start_draws = flags.draws;
-        if flags.merge {
-            limits::merge_candidates(s.m, flags.draws)?;
-        }
-        own.merge = flags.merge;
-        own.merge_bugs = flags.merge_bugs;
-        check_sampling(s, &[])?;
-        Ok(flags.animate.then(|| Animation::draws(flags.draws)))
+        export::take_flags(own, s, flags)
     }
 
     fn bound_export(own: &mut ExplainerSettings, timeout: Duration) {
@@ -257,30 +249,16 @@ impl View for ExplainerView {
     }
 
     fn animate(own: &mut ExplainerSettings, _s: &mut Settings, animation: &Animation, _k: usize) {
-        if let Animation::Draws { step, draws, .. } = animation {
-            own.start_draws = (*step).min(*draws);
-        }
+        export::animate(own, animation);
     }
 
-    /// The draws (or merges) from frame k − 1 to frame k.
     fn advance(
         &mut self,
         own: &ExplainerSettings,
         animation: &Animation,
         k: usize,
     ) -> Result<FrameWait, String> {
-        if let Animation::Draws { step, draws, .. } = animation
-            && k > 0
-        {
-            let done = (*step * k as u64).min(*draws);
-            let next = (*step * (k as u64 + 1)).min(*draws);
-            if own.merge {
-                self.merge.advance(next - done)?;
-            } else {
-                self.state.advance(next - done)?;
-            }
-        }
-        Ok(FrameWait::Job)
+        export::advance(self, own, animation, k)
     }
 }
 
