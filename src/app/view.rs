@@ -5,8 +5,8 @@
 //! shared [`Settings`] (in [`super::views::AppSettings::views`]). It says which job it wants
 //! for the current settings, receives that job's results, draws itself, and says what it
 //! exports: its data, the GIF it records, the `ris-lab export` flags it takes. The list of
-//! views is [`super::views`] (the `views!` macro below, used there once). Adding a view is one
-//! file implementing [`View`] and one line in the list.
+//! views is [`super::views`] (its `views!` macro). Adding a view is one file implementing
+//! [`View`] and one line in the list.
 //!
 //! This file imports only leaves (the shared settings, the animation, the export's flags,
 //! the commands), so that the views, which import it, and the list, which imports the views,
