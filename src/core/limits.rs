@@ -646,6 +646,16 @@ pub const RUNS: CountLimit = CountLimit {
     why: "every run renders every method again",
 };
 
+/// Independent repetitions of a scene rendering in the app, below [`RUNS`]: the Scene view
+/// keeps every run of every method and redraws them all after each pass.
+pub const APP_RUNS: CountLimit = CountLimit {
+    name: "runs",
+    min: 1,
+    max: 16,
+    why: "the app keeps every run of every method and redraws them after each pass; \
+          `ris-lab scene --runs` renders up to 10^4",
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -21,6 +21,7 @@ use ris_lab::core::scene::{Scene, reference};
 use crate::common;
 
 mod fit;
+mod scene;
 
 /// How long a test waits for the app's background work before it calls it hung: a bound on
 /// a hang, not a timing assertion (a GIF export took 124 s on the shared 2-core machine
@@ -951,8 +952,8 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     // ReSTIR's controls rerun it with the new reuse, and runs give the bias a standard error.
     h.get_by_role_and_label(Role::SpinButton, "neighbours k")
         .set_value_accesskit(4.0);
-    h.get_by_role_and_label(Role::SpinButton, "runs")
-        .set_value_accesskit(3.0);
+    h.get_by_role_and_label(Role::TextInput, "runs")
+        .set_text_value_accesskit("3");
     settle(&mut h);
     let o = h.state().views.scene.result.as_ref().unwrap();
     assert_eq!(o.settings.reuse.spatial.map(|s| s.k), Some(4));

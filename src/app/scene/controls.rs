@@ -3,56 +3,86 @@
 
 use egui::Ui;
 
-use super::settings::{MAX_APP_RUNS, SceneSettings};
+use super::settings::SceneSettings;
+use crate::app::side_panel::{count_box, refusal};
+use crate::core::limits::{self, RealLimit};
 use crate::core::scene::{GuideSettings, Mis, Reuse, Scene, Spatial, TemporalMis};
 
-/// Options above the plots; returns whether Play was pressed.
-pub(super) fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) -> bool {
+/// What the option rows report.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Options {
+    /// Play was pressed.
+    pub(super) play: bool,
+    /// A box holds a refused text (shown next to it; its last valid value stays).
+    pub(super) refused: bool,
+}
+
+/// Options above the plots. Every number is typed into a box read as `ris-lab scene` reads
+/// it (the one parser per quantity and the table of limits): a refused text stays in its box
+/// with the command line's refusal next to it, and nothing is clamped.
+pub(super) fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) -> Options {
     let mut play = false;
-    ui.horizontal_wrapped(|ui| {
-        if !sc.play.on {
-            play = ui
-                .button("Play frames")
-                .on_hover_text(
-                    "Play mode: render the moving scene frame by frame, each frame from its own \
-                     samples (and the reservoirs carried over), against its exact reference.",
-                )
-                .clicked();
-        }
-        ui.label("scene");
-        egui::ComboBox::from_id_salt("scene name")
-            .selected_text(sc.scene.clone())
-            .show_ui(ui, |ui| {
-                for name in Scene::builtin_names() {
-                    ui.selectable_value(&mut sc.scene, name.to_string(), name);
-                }
-            })
-            .response
-            .on_hover_text("A shipped scene (assets/scenes/).");
-        let label = ui.label("or file");
-        ui.add(egui::TextEdit::singleline(&mut sc.scene).desired_width(160.0))
-            .labelled_by(label.id)
-            .on_hover_text("A scene name or the path of a scene TOML file.");
-        ui.add(
-            egui::Slider::new(&mut sc.pixels, 16..=1024)
-                // The range is the slider's, not a limit: a value set elsewhere (M exactly,
-                // a preset, `ris-lab export`) stays as it is.
-                .clamping(egui::SliderClamping::Edits)
-                .logarithmic(true)
-                .text("pixels"),
-        )
-        .on_hover_text("Receiver pixels along the floor.");
-    });
+    let refused = ui
+        .horizontal_wrapped(|ui| {
+            if !sc.play.on {
+                play = ui
+                    .button("Play frames")
+                    .on_hover_text(
+                        "Play mode: render the moving scene frame by frame, each frame from its \
+                         own samples (and the reservoirs carried over), against its exact \
+                         reference.",
+                    )
+                    .clicked();
+            }
+            ui.label("scene");
+            egui::ComboBox::from_id_salt("scene name")
+                .selected_text(sc.scene.clone())
+                .show_ui(ui, |ui| {
+                    for name in Scene::builtin_names() {
+                        ui.selectable_value(&mut sc.scene, name.to_string(), name);
+                    }
+                })
+                .response
+                .on_hover_text("A shipped scene (assets/scenes/).");
+            let label = ui.label("or file");
+            ui.add(egui::TextEdit::singleline(&mut sc.scene).desired_width(160.0))
+                .labelled_by(label.id)
+                .on_hover_text("A scene name or the path of a scene TOML file.");
+            let mut pixels = sc.pixels as u64;
+            let refused = count_box(
+                ui,
+                "pixels",
+                &mut pixels,
+                &limits::PIXELS,
+                "Receiver pixels along the floor, up to 65536 (--pixels).",
+            );
+            // At most PIXELS.max: it fits a usize.
+            sc.pixels = pixels as usize;
+            refused
+        })
+        .inner;
+    let mut refusals = vec![refused];
     // Sliders do not wrap inside a wrapped row: the rest goes on a row of its own.
     ui.horizontal_wrapped(|ui| {
         ui.spacing_mut().slider_width = 120.0;
         ui.add(
             egui::Slider::new(&mut sc.m, 1..=256)
+                // The range is the slider's, not a limit: a value typed in the box, a preset
+                // or `ris-lab export` stays as it is. No value box of its own (it would clamp
+                // what is typed into it to the slider's range).
                 .clamping(egui::SliderClamping::Edits)
                 .logarithmic(true)
+                .show_value(false)
                 .text("scene M"),
         )
         .on_hover_text("Candidates per sample for RIS (one shadow test per sample either way).");
+        refusals.push(count_box(
+            ui,
+            "scene M =",
+            &mut sc.m,
+            &limits::M,
+            "Candidates per sample, up to 10¹⁰ (-m; Left / Right halve / double it).",
+        ));
         if sc.play.on {
             return;
         }
@@ -60,49 +90,118 @@ pub(super) fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) -> bool {
             .on_hover_text("Every method renders for the same time.");
         ui.radio_value(&mut sc.equal_time, false, "equal samples")
             .on_hover_text("Every method takes the same number of samples per pixel.");
-        if sc.equal_time {
-            ui.add(
-                egui::Slider::new(&mut sc.seconds, 0.1..=10.0)
-                    .clamping(egui::SliderClamping::Edits)
-                    .logarithmic(true)
-                    .text("s per method"),
+        refusals.push(if sc.equal_time {
+            seconds_box(
+                ui,
+                "s per method",
+                &mut sc.seconds,
+                &limits::SECONDS,
+                "Rendering time of each method, up to 600 s (--time-budget).",
             )
-            .on_hover_text("Rendering time of each method.");
         } else {
-            ui.add(
-                egui::Slider::new(&mut sc.spp, 1..=4096)
-                    .clamping(egui::SliderClamping::Edits)
-                    .logarithmic(true)
-                    .text("spp"),
+            count_box(
+                ui,
+                "spp",
+                &mut sc.spp,
+                &limits::SPP,
+                "Samples per pixel of each method (--spp).",
             )
-            .on_hover_text("Samples per pixel of each method.");
-        }
+        });
     });
-    reuse_ui(ui, sc);
-    play
+    let typed = refusals.iter().any(Option::is_some);
+    // What a box took but the command line refuses with another value (pixels × spp).
+    refusals.push(sc.check_samples().err().map(|e| e.to_string()));
+    show_refusals(ui, refusals);
+    let refused = reuse_ui(ui, sc);
+    Options {
+        play,
+        refused: typed || refused,
+    }
 }
 
-/// ReSTIR's reuse controls.
-fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
-    ui.horizontal_wrapped(|ui| {
-        if !sc.play.on {
-            number(
-                ui,
-                "runs",
-                &mut sc.runs,
-                1..=MAX_APP_RUNS,
-                "Independent renderings of every method (sharing its time). The error strips \
-                 show their signed error averaged: noise shrinks with more runs, bias stays.",
-            );
-            ui.separator();
+/// The refusals of a row, one line each, under it.
+fn show_refusals(ui: &mut Ui, refusals: Vec<Option<String>>) {
+    for r in refusals.into_iter().flatten() {
+        refusal(ui, Some(r));
+    }
+}
+
+/// A box for a real quantity, read as the command line reads it ([`RealLimit::parse`]),
+/// and kept as [`count_box`] keeps a count: a valid number is taken as it is typed; a
+/// refused text stays in the box (the last valid value stays in use) until it is corrected
+/// or the value is changed elsewhere. Returns the refusal.
+fn seconds_box(
+    ui: &mut Ui,
+    label: &str,
+    value: &mut f64,
+    limit: &RealLimit,
+    hint: &str,
+) -> Option<String> {
+    let id = ui.make_persistent_id(("real box", label));
+    // (text being edited, the bits of the value it was typed over)
+    let stored: Option<(String, u64)> = ui.data(|d| d.get_temp(id));
+    let mut text = match stored {
+        Some((t, base)) if base == value.to_bits() => t,
+        _ => value.to_string(),
+    };
+    let label_id = ui.label(label).id;
+    let r = ui
+        .add(
+            egui::TextEdit::singleline(&mut text)
+                .desired_width((ui.available_width() - 60.0).clamp(40.0, 110.0)),
+        )
+        .labelled_by(label_id)
+        .on_hover_text(hint);
+    let parsed = limit.parse(&text);
+    if r.changed()
+        && let Ok(v) = parsed
+    {
+        *value = v;
+    }
+    let keep = r.has_focus() || parsed.as_ref().map_or(true, |v| v != value);
+    ui.data_mut(|d| {
+        if keep {
+            d.insert_temp(id, (text, value.to_bits()));
+        } else {
+            d.remove::<(String, u64)>(id);
         }
-        ui.checkbox(&mut sc.guided, "guided").on_hover_text(
-            "Also render with guided sampling: candidates from a proposal learned from the \
-                 rendering's own shadow rays, no reservoir reused.",
-        );
-        ui.checkbox(&mut sc.restir, "ReSTIR")
-            .on_hover_text("Also render with reservoir reuse across pixels and frames.");
     });
+    parsed.err().map(|e| e.to_string())
+}
+
+/// The runs and the methods rendered besides IS, RIS and streaming RIS, then the guide's
+/// and ReSTIR's rows; returns whether the runs box holds a refused text.
+fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) -> bool {
+    let typed = ui
+        .horizontal_wrapped(|ui| {
+            let mut refused = None;
+            if !sc.play.on {
+                refused = count_box(
+                    ui,
+                    "runs",
+                    &mut sc.runs,
+                    &limits::RUNS,
+                    "Independent renderings of every method (sharing its time), up to 16 here \
+                 (--runs). The error strips show their signed error averaged: noise shrinks \
+                 with more runs, bias stays.",
+                );
+                ui.separator();
+            }
+            ui.checkbox(&mut sc.guided, "guided").on_hover_text(
+                "Also render with guided sampling: candidates from a proposal learned from the \
+                 rendering's own shadow rays, no reservoir reused.",
+            );
+            ui.checkbox(&mut sc.restir, "ReSTIR")
+                .on_hover_text("Also render with reservoir reuse across pixels and frames.");
+            refused
+        })
+        .inner;
+    let typed_refused = typed.is_some();
+    // A count the command line takes but the app does not (more than 16 runs).
+    let capped = (!sc.play.on && typed.is_none())
+        .then(|| sc.check_runs().err().map(|e| e.to_string()))
+        .flatten();
+    show_refusals(ui, vec![typed, capped]);
     let r = if sc.play.on {
         &mut sc.play.reuse
     } else {
@@ -111,10 +210,10 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) {
     if sc.guided || (sc.restir && r.guide) {
         guide_ui(ui, &mut sc.guide);
     }
-    if !sc.restir {
-        return;
+    if sc.restir {
+        restir_row(ui, r);
     }
-    restir_row(ui, r);
+    typed_refused
 }
 
 /// ReSTIR's row: spatial and temporal reuse, visibility reuse, the guide, the MIS weights.

@@ -29,14 +29,13 @@ use super::settings::Settings;
 use super::shortcuts::Command;
 use super::style;
 use super::view::{View, ViewCtx, ViewResponse};
-use crate::core::limits;
 use crate::core::scene::{Goal, Scene, Scored};
 use crate::worker::{Job, Output, SceneOutput, SceneSource};
 use controls::options_ui;
 use drawing::drawing_part;
 use play::{PlayAction, Player, play_action};
 use plots::{mse_part, radiance_plot};
-pub use settings::{MAX_APP_RUNS, SceneSettings};
+pub use settings::SceneSettings;
 use shown::Shown;
 pub use shown::{SceneAction, SceneResponse};
 use strips::{STRIP_ROW, STRIPS_MIN_HEIGHT, strips};
@@ -54,6 +53,8 @@ pub struct SceneView {
     pub player: Player,
     /// How the scene drawing maps the scene to the screen (for drags, and for tests).
     pub drawing: Option<egui_plot::PlotTransform>,
+    /// Whether a box of the view holds a refused text (no job starts meanwhile).
+    refused: bool,
 }
 
 impl View for SceneView {
@@ -67,16 +68,21 @@ impl View for SceneView {
         s: &Settings,
         _ctx: &ViewCtx,
     ) -> Result<Option<Job>, String> {
+        // A box whose text is refused keeps its last valid value: no job starts until the
+        // text is corrected (the refusal is shown next to it).
+        if self.refused {
+            return Ok(None);
+        }
+        own.check().map_err(|e| e.to_string())?;
         let scene = SceneSource::Named(own.scene.trim().to_string());
-        let pixels = limits::PIXELS.clamp(own.pixels as u64) as usize;
         if own.play.on {
             return Ok(Some(Job::ScenePlay {
                 scene,
                 methods: own.methods(),
                 settings: own.method_settings(),
-                pixels,
+                pixels: own.pixels,
                 seed: s.seed,
-                spp_per_frame: limits::SPP.clamp(own.play.spp_per_frame),
+                spp_per_frame: own.play.spp_per_frame,
                 clock: self.player.clock.clone(),
             }));
         }
@@ -84,11 +90,11 @@ impl View for SceneView {
             scene,
             methods: own.methods(),
             settings: own.method_settings(),
-            runs: limits::RUNS.clamp(own.runs).min(MAX_APP_RUNS),
-            spp: limits::SPP.clamp(own.spp),
-            pixels,
+            runs: own.runs,
+            spp: own.spp,
+            pixels: own.pixels,
             seed: s.seed,
-            equal_time: own.equal_time.then_some(limits::SECONDS.clamp(own.seconds)),
+            equal_time: own.equal_time.then_some(own.seconds),
         }))
     }
 
@@ -115,17 +121,17 @@ impl View for SceneView {
     }
 
     fn command(&mut self, cmd: Command, own: &mut SceneSettings, _s: &mut Settings) -> bool {
-        if !own.play.on {
-            return false;
-        }
+        // Left and Right change the M the scene renders with (its own), not the side panel's.
         match cmd {
-            Command::PlayPause => play_action(
+            Command::HalveM => own.halve_m(),
+            Command::DoubleM => own.double_m(),
+            Command::PlayPause if own.play.on => play_action(
                 &mut self.player,
                 &mut own.play,
                 PlayAction::TogglePlay,
                 None,
             ),
-            Command::NextDraw => {
+            Command::NextDraw if own.play.on => {
                 play_action(&mut self.player, &mut own.play, PlayAction::Step, None)
             }
             _ => return false,
@@ -149,6 +155,10 @@ impl View for SceneView {
         );
         self.drawing = r.drawing;
         self.floor = r.floor;
+        // Folded away, the boxes keep what they held.
+        if let Some(refused) = r.refused {
+            self.refused = refused;
+        }
         ViewResponse {
             plot_rect: r.rect,
             open_point: r.action.map(|SceneAction::OpenPoint(x)| x),
@@ -201,31 +211,35 @@ fn show(
         } else {
             result.map(Shown::Still)
         };
-        let started = if compact && shown.is_some() {
+        let options = if compact && shown.is_some() {
             // Short of room: the options fold away, and the table, the plots and the strips
             // are shown one at a time.
             ui.collapsing(format!("scene {}, M = {}", s.scene, s.m), |ui| {
                 options_ui(ui, s)
             })
             .body_returned
-            .unwrap_or(false)
         } else {
-            options_ui(ui, s)
+            Some(options_ui(ui, s))
         };
-        if started {
+        let mut refused = options.map(|o| o.refused);
+        if options.is_some_and(|o| o.play) {
             s.play.on = true;
             play = Some(PlayAction::TogglePlay);
         } else if s.play.on {
             let scene = shown.map(Shown::scene);
-            play = play::controls(ui, &mut s.play, p, scene, timed);
+            let typed;
+            (play, typed) = play::controls(ui, &mut s.play, p, scene, timed);
+            refused = refused.map(|r| r || typed);
         }
-        match shown {
+        let mut response = match shown {
             Some(v) => show_parts(ui, s, v, timed, compact),
             None => {
                 ui.label("Rendering…");
                 SceneResponse::default()
             }
-        }
+        };
+        response.refused = refused;
+        response
     };
     for a in [play, response.play].into_iter().flatten() {
         play_action(player, &mut s.play, a, base);
@@ -320,6 +334,7 @@ fn show_parts(
         floor,
         drawing,
         play,
+        refused: None,
     }
 }
 

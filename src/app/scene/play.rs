@@ -15,6 +15,7 @@ use egui_plot::{Line, Plot};
 use serde::{Deserialize, Serialize};
 
 use crate::app::integrate::log_label;
+use crate::app::side_panel::{count_box, refusal};
 use crate::app::style::{self, LegendEntry, Swatch};
 use crate::core::limits;
 use crate::core::scene::{Reuse, Scene, SceneMethod};
@@ -315,15 +316,18 @@ fn longest_period(scene: &Scene) -> Option<f64> {
         .reduce(f64::max)
 }
 
-/// The Play mode row: Play/Pause, Step, the frame slider, samples per frame, the rate.
+/// The Play mode row: Play/Pause, Step, the frame slider, samples per frame (refused as the
+/// command line refuses them, the refusal under the row), the rate. Returns what was asked
+/// and whether the samples box holds a refused text.
 pub fn controls(
     ui: &mut Ui,
     own: &mut PlaySettings,
     player: &Player,
     scene: Option<&Scene>,
     timed: bool,
-) -> Option<PlayAction> {
+) -> (Option<PlayAction>, bool) {
     let mut action = None;
+    let mut refused = None;
     ui.horizontal_wrapped(|ui| {
         let label = if player.playing { "Pause" } else { "Play" };
         if ui
@@ -359,10 +363,13 @@ pub fn controls(
         if t != before {
             action = Some(PlayAction::Seek(t));
         }
-        let l = ui.label("spp / frame");
-        ui.add(egui::DragValue::new(&mut own.spp_per_frame).range(1..=64))
-            .labelled_by(l.id)
-            .on_hover_text("Samples per pixel of each method in each frame.");
+        refused = count_box(
+            ui,
+            "spp / frame",
+            &mut own.spp_per_frame,
+            &limits::SPP,
+            "Samples per pixel of each method in each frame (--spp-per-frame).",
+        );
         if ui
             .button("Still rendering")
             .on_hover_text("Leave Play mode: every method accumulates samples of one frame.")
@@ -388,7 +395,9 @@ pub fn controls(
             );
         }
     });
-    action
+    let typed = refused.is_some();
+    refusal(ui, refused);
+    (action, typed)
 }
 
 /// The frame's numbers: per method its frame MSE, the mean over the window, the frame's

@@ -4,11 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::play::PlaySettings;
+use crate::core::CoreError;
 use crate::core::limits;
 use crate::core::scene::{GuideSettings, MethodSettings, Reuse, SceneMethod};
-
-/// The most independent runs the app renders at once (each method's runs share its time).
-pub const MAX_APP_RUNS: u64 = 16;
 
 /// Settings of the scene view.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -75,7 +73,7 @@ impl SceneSettings {
     /// What the methods read (in Play mode, its own reuse).
     pub(super) fn method_settings(&self) -> MethodSettings {
         MethodSettings {
-            m: Some(limits::M.clamp(self.m)),
+            m: Some(self.m),
             guide: self.guide,
             reuse: if self.play.on {
                 self.play.reuse
@@ -83,5 +81,58 @@ impl SceneSettings {
                 self.reuse
             },
         }
+    }
+
+    /// Halves the scene's M (at least [`limits::M`]'s least), as Left does.
+    pub fn halve_m(&mut self) {
+        self.m = (self.m / 2).max(limits::M.min);
+    }
+
+    /// Doubles the scene's M (at most [`limits::M`]'s most), as Right does.
+    pub fn double_m(&mut self) {
+        self.m = self.m.saturating_mul(2).min(limits::M.max);
+    }
+
+    /// Samples per pixel of one rendering: the still rendering's (equal samples), or a frame's
+    /// in Play mode; None in equal time.
+    fn spp_of_rendering(&self) -> Option<u64> {
+        if self.play.on {
+            Some(self.play.spp_per_frame)
+        } else {
+            (!self.equal_time).then_some(self.spp)
+        }
+    }
+
+    /// The runs, refused as `ris-lab scene --runs` refuses them, and beyond the app's own cap.
+    pub fn check_runs(&self) -> Result<u64, CoreError> {
+        limits::APP_RUNS.check(limits::RUNS.check(self.runs)?)
+    }
+
+    /// Pixels × samples per pixel of one rendering, refused as `ris-lab scene` refuses it.
+    pub fn check_samples(&self) -> Result<(), CoreError> {
+        match self.spp_of_rendering() {
+            Some(spp) => limits::SCENE_SAMPLES
+                .check((self.pixels as u64).saturating_mul(spp))
+                .map(|_| ()),
+            None => Ok(()),
+        }
+    }
+
+    /// Every value the job reads, in the one table of limits: the first refusal, worded as
+    /// `ris-lab scene` words it (nothing is clamped).
+    pub fn check(&self) -> Result<(), CoreError> {
+        limits::M.check(self.m)?;
+        limits::PIXELS.check(self.pixels as u64)?;
+        if self.play.on {
+            limits::SPP.check(self.play.spp_per_frame)?;
+        } else {
+            if self.equal_time {
+                limits::SECONDS.check(self.seconds)?;
+            } else {
+                limits::SPP.check(self.spp)?;
+            }
+            self.check_runs()?;
+        }
+        self.check_samples()
     }
 }

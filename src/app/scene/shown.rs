@@ -18,6 +18,8 @@ pub struct SceneResponse {
     pub drawing: Option<egui_plot::PlotTransform>,
     /// A Play mode action (a drag in the drawing).
     pub play: Option<PlayAction>,
+    /// Whether a box holds a refused text (None: the boxes were folded away).
+    pub refused: Option<bool>,
 }
 
 /// What the user did in the view.
