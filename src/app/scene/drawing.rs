@@ -94,15 +94,9 @@ fn scene_plot(
             power_color(hi, lo, hi),
             Swatch::Solid,
         ),
-        LegendEntry::new(
-            if draggable {
-                "receiver (click a point; drag an end point of a part)"
-            } else {
-                "receiver (click a point)"
-            },
-            REFERENCE,
-            Swatch::Solid,
-        ),
+        // Play mode says beside its controls that end points are dragged: a legend entry
+        // does not wrap, and a longer one ran past a narrow column.
+        LegendEntry::new("receiver (click a point)", REFERENCE, Swatch::Solid),
     ];
     let plot = Plot::new("scene drawing")
         .data_aspect(1.0)

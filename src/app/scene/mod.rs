@@ -226,7 +226,8 @@ fn show(
             s.play.on = true;
             play = Some(PlayAction::TogglePlay);
         } else if s.play.on {
-            let scene = shown.map(Shown::scene);
+            // The loaded scene, whose parts move (a frame's scene is that frame, still).
+            let scene = base.map(Arc::as_ref);
             let typed;
             (play, typed) = play::controls(ui, &mut s.play, p, scene, timed);
             refused = refused.map(|r| r || typed);
@@ -306,10 +307,14 @@ fn show_parts(
                 mse_part(&mut cols[1], v, timed, drawing_h);
             });
         } else {
-            // Two plots and the spacing between them in the drawing's height.
-            let half = ((drawing_h - ui.spacing().item_spacing.y) / 2.0 - 4.0).max(60.0);
-            (action, play, drawing) = drawing_part(ui, v, &picture, s, half);
-            mse_part(ui, v, timed, half);
+            // Two plots and the spacing between them in the drawing's height, each at least
+            // its floor (legend and a usable plot): in a shorter room they scroll.
+            let half =
+                ((drawing_h - ui.spacing().item_spacing.y) / 2.0 - 4.0).max(STACKED_MIN_HEIGHT);
+            style::scroll_down(ui, "scene and MSE", |ui| {
+                (action, play, drawing) = drawing_part(ui, v, &picture, s, half);
+                mse_part(ui, v, timed, half);
+            });
         }
     }
     let mut floor = None;
@@ -341,6 +346,10 @@ fn show_parts(
 /// The least width of half the view for the scene drawing and the MSE plot side by side, in
 /// points (a plot of 140 beside its axis labels).
 const HALF_MIN_WIDTH: f32 = 200.0;
+
+/// The least height of the scene drawing or the MSE plot one above the other, legend
+/// included, in points: two or three legend rows in a narrow room and a usable plot.
+const STACKED_MIN_HEIGHT: f32 = 130.0;
 
 /// The least height the plots need, in points (their floors of 130 each and spacing).
 const PLOTS_MIN_HEIGHT: f32 = 275.0;

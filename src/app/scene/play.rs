@@ -350,7 +350,29 @@ pub fn controls(
             .map_or(240.0, |p| (2.0 * p).ceil().clamp(1.0, 1e6));
         let mut t = player.target().unwrap_or(0);
         let before = t;
-        ui.spacing_mut().slider_width = 160.0;
+        // The slider, its value and its name are one piece that a wrapped row does not
+        // break: on a row of its own when the rest of this one is too short for it, and
+        // narrower when a row is (a projector's zoom beside the panel).
+        let text = |t: String| {
+            egui::WidgetText::from(t)
+                .into_galley(
+                    ui,
+                    Some(egui::TextWrapMode::Extend),
+                    f32::INFINITY,
+                    egui::TextStyle::Button,
+                )
+                .size()
+                .x
+        };
+        let s = ui.spacing();
+        let value =
+            text((span as u64).to_string()).max(s.interact_size.x) + 2.0 * s.button_padding.x;
+        let beside = value + text("frame".into()) + 3.0 * s.item_spacing.x;
+        let width = (ui.max_rect().width() - beside).clamp(60.0, 160.0);
+        if ui.available_size_before_wrap().x < width + beside {
+            ui.end_row();
+        }
+        ui.spacing_mut().slider_width = width;
         ui.add(
             egui::Slider::new(&mut t, 0..=span as u64)
                 .clamping(egui::SliderClamping::Edits)
@@ -382,6 +404,10 @@ pub fn controls(
         {
             ui.label(RichText::new("(this scene does not move)").weak());
         }
+        ui.add(
+            egui::Label::new(RichText::new("drag an end point in the drawing to move it").weak())
+                .wrap(),
+        );
         if timed {
             let rate = player
                 .frames_per_second()
@@ -390,8 +416,13 @@ pub fn controls(
                 .frame
                 .as_ref()
                 .map_or("—".into(), |f| format!("{:.1}", f.seconds * 1e3));
-            ui.label(
-                RichText::new(format!("{rate} frames/s · worker {worker} ms/frame")).monospace(),
+            // Wrapped: at a projector's zoom the row is narrower than the line.
+            ui.add(
+                egui::Label::new(
+                    RichText::new(format!("{rate} frames/s · worker {worker} ms/frame"))
+                        .monospace(),
+                )
+                .wrap(),
             );
         }
     });
@@ -412,43 +443,43 @@ pub fn numbers(ui: &mut Ui, f: &PlayFrame, player: &Player, timed: bool) {
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
     };
     ui.label(RichText::new(format!("frame {}", f.frame())).strong());
-    egui::Grid::new("play numbers")
-        .striped(true)
-        .show(ui, |ui| {
-            for h in [
-                "method",
-                "M",
-                "spp",
-                "frame MSE",
-                "mean MSE (window)",
-                "signed error",
-                "shadow tests",
-                "ms",
-            ] {
-                ui.label(RichText::new(h).strong());
-            }
-            ui.end_row();
-            for m in &f.methods {
-                let mono = |t: String| RichText::new(t).monospace();
-                ui.label(
-                    RichText::new(m.method.name()).color(style::scene_method_colour(m.method)),
-                );
-                ui.label(m.m.to_string());
-                ui.label(m.image.spp.to_string());
-                ui.label(mono(format!("{:.3e}", m.mse)));
-                ui.label(mono(crate::report::or_dash(window_mean(m.method), |v| {
+    let mono = |t: String| RichText::new(t).monospace();
+    let rows: Vec<Vec<RichText>> = f
+        .methods
+        .iter()
+        .map(|m| {
+            vec![
+                RichText::new(m.method.name()).color(style::scene_method_colour(m.method)),
+                RichText::new(m.m.to_string()),
+                RichText::new(m.image.spp.to_string()),
+                mono(format!("{:.3e}", m.mse)),
+                mono(crate::report::or_dash(window_mean(m.method), |v| {
                     format!("{v:.3e}")
-                })));
-                ui.label(mono(format!("{:+.2e}", m.bias)));
-                ui.label(mono(m.image.shadow_tests.to_string()));
-                ui.label(mono(if timed {
+                })),
+                mono(format!("{:+.2e}", m.bias)),
+                mono(m.image.shadow_tests.to_string()),
+                mono(if timed {
                     format!("{:.2}", m.image.seconds * 1e3)
                 } else {
                     "—".into()
-                }));
-                ui.end_row();
-            }
-        });
+                }),
+            ]
+        })
+        .collect();
+    let head = [
+        "method",
+        "M",
+        "spp",
+        "frame MSE",
+        "mean MSE (window)",
+        "signed error",
+        "shadow tests",
+        "ms",
+    ]
+    .map(|h| (h, ""));
+    // The still rendering's table and this one are the same part of the view: the columns
+    // stack when the width is short.
+    style::fitted_table(ui, "scene numbers", &head, &rows);
     style::caption(
         ui,
         RichText::new(

@@ -49,14 +49,6 @@ pub(super) struct Picture<'a> {
 }
 
 impl<'a> Shown<'a> {
-    /// The scene drawn (in Play mode, the frame's).
-    pub(super) fn scene(self) -> &'a Scene {
-        match self {
-            Shown::Still(o) => &o.scene,
-            Shown::Frame(f, _) => &f.scene,
-        }
-    }
-
     pub(super) fn picture(self) -> Picture<'a> {
         match self {
             Shown::Still(o) => {

@@ -71,7 +71,7 @@ const CONTROLS: [Role; 6] = [
 
 /// The plots and tables a view draws when it has room for all (by the names it records
 /// them under): in a smaller window each must be drawn or one click away.
-fn expected_parts(view: ViewKind, merge: bool, timed: bool) -> Vec<&'static str> {
+fn expected_parts(view: ViewKind, merge: bool, play: bool, timed: bool) -> Vec<&'static str> {
     let mut parts = match view {
         ViewKind::Distribution => vec!["distribution"],
         ViewKind::Figure1 => vec!["figure1"],
@@ -83,6 +83,14 @@ fn expected_parts(view: ViewKind, merge: bool, timed: bool) -> Vec<&'static str>
             "explainer histogram",
             "explainer estimate",
         ],
+        // Play mode: the frame's table, its MSE against the frame number.
+        ViewKind::Scene if play => vec![
+            "scene numbers",
+            "scene drawing",
+            "play mse vs frame",
+            "scene radiance",
+            "scene strips",
+        ],
         ViewKind::Scene => vec![
             "scene numbers",
             "scene drawing",
@@ -90,7 +98,7 @@ fn expected_parts(view: ViewKind, merge: bool, timed: bool) -> Vec<&'static str>
             "scene strips",
         ],
     };
-    if view == ViewKind::Scene && timed {
+    if view == ViewKind::Scene && !play && timed {
         parts.push("scene mse vs time");
     }
     parts
@@ -99,7 +107,12 @@ fn expected_parts(view: ViewKind, merge: bool, timed: bool) -> Vec<&'static str>
 /// The parts the app's current view must show (see [`expected_parts`]).
 fn expected_now(h: &Harness<'static, RisLabApp>) -> Vec<&'static str> {
     let s = &h.state().settings;
-    expected_parts(s.view, s.views.explainer.merge, !s.reproducible_display)
+    expected_parts(
+        s.view,
+        s.views.explainer.merge,
+        s.views.scene.play.on,
+        !s.reproducible_display,
+    )
 }
 
 /// Checks the app's current state in every mode at every projector's size.
@@ -419,6 +432,41 @@ fn the_merge_step_and_every_scene_option_fit_every_projector() {
     settle(&mut h);
     assert_eq!(h.state().shown_status().error, None, "scene");
     check_every_projector(&mut h, "the scene with every option", &mut fails);
+    assert_none(&fails);
+}
+
+/// The scene's Play mode with every method on (guided sampling, ReSTIR with spatial and
+/// temporal reuse) and its timings shown (the rate beside the frame slider): the frame's table,
+/// the drawing, the MSE against the frame, the radiance and the strips.
+#[test]
+fn play_mode_with_every_method_fits_every_projector() {
+    let mut s = super::play_settings("swinging-lamp");
+    s.reproducible_display = false;
+    let sc = &mut s.views.scene;
+    sc.guided = true;
+    sc.restir = true;
+    sc.play.reuse.temporal = Some(ris_lab::core::scene::DEFAULT_CONFIDENCE_CAP);
+    sc.play.reuse.spatial = Some(ris_lab::core::scene::Spatial {
+        k: 2,
+        radius: 8,
+        iterations: 1,
+    });
+    let mut h = logic_harness(s);
+    super::until_shown(&mut h);
+    let methods = h
+        .state()
+        .views
+        .scene
+        .player
+        .frame
+        .as_ref()
+        .unwrap()
+        .methods
+        .len();
+    assert_eq!(methods, 5, "every method renders the frame");
+    let mut fails = Vec::new();
+    check_every_projector(&mut h, "Play mode with every method", &mut fails);
+    h.state_mut().worker_cancel();
     assert_none(&fails);
 }
 
