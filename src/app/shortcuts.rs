@@ -30,7 +30,10 @@ pub enum Command {
 /// The shortcuts as shown in the overlay: (keys, what they do); the overlay adds one row
 /// per view (its number key).
 pub const SHORTCUTS: [(&str, &str); 17] = [
-    ("Left / Right", "halve / double M"),
+    (
+        "Left / Right",
+        "halve / double M (in the Scene view, its own M)",
+    ),
     (
         "Up / Down",
         "N of the current view times 10 / divided by 10",

@@ -316,6 +316,48 @@ fn longest_period(scene: &Scene) -> Option<f64> {
         .reduce(f64::max)
 }
 
+/// The frame slider of the Play row: a seek when it was moved.
+fn frame_slider(ui: &mut Ui, player: &Player, scene: Option<&Scene>) -> Option<PlayAction> {
+    // The slider spans two of the longest periods; the frame may go beyond as it plays.
+    let span = scene
+        .and_then(longest_period)
+        .map_or(240.0, |p| (2.0 * p).ceil().clamp(1.0, 1e6));
+    let mut t = player.target().unwrap_or(0);
+    let before = t;
+    // The slider, its value and its name are one piece that a wrapped row does not
+    // break: on a row of its own when the rest of this one is too short for it, and
+    // narrower when a row is (a projector's zoom beside the panel).
+    let text = |t: String| {
+        egui::WidgetText::from(t)
+            .into_galley(
+                ui,
+                Some(egui::TextWrapMode::Extend),
+                f32::INFINITY,
+                egui::TextStyle::Button,
+            )
+            .size()
+            .x
+    };
+    let s = ui.spacing();
+    let value = text((span as u64).to_string()).max(s.interact_size.x) + 2.0 * s.button_padding.x;
+    let beside = value + text("frame".into()) + 3.0 * s.item_spacing.x;
+    let width = (ui.max_rect().width() - beside).clamp(60.0, 160.0);
+    if ui.available_size_before_wrap().x < width + beside {
+        ui.end_row();
+    }
+    ui.spacing_mut().slider_width = width;
+    ui.add(
+        egui::Slider::new(&mut t, 0..=span as u64)
+            .clamping(egui::SliderClamping::Edits)
+            .text("frame"),
+    )
+    .on_hover_text(
+        "Scrub the frame number: the frame is rendered with the reservoirs of the frames \
+         shown before (a jump is a sudden motion to the reuse).",
+    );
+    (t != before).then_some(PlayAction::Seek(t))
+}
+
 /// The Play mode row: Play/Pause, Step, the frame slider, samples per frame (refused as the
 /// command line refuses them, the refusal under the row), the rate. Returns what was asked
 /// and whether the samples box holds a refused text.
@@ -344,46 +386,8 @@ pub fn controls(
         {
             action = Some(PlayAction::Step);
         }
-        // The slider spans two of the longest periods; the frame may go beyond as it plays.
-        let span = scene
-            .and_then(longest_period)
-            .map_or(240.0, |p| (2.0 * p).ceil().clamp(1.0, 1e6));
-        let mut t = player.target().unwrap_or(0);
-        let before = t;
-        // The slider, its value and its name are one piece that a wrapped row does not
-        // break: on a row of its own when the rest of this one is too short for it, and
-        // narrower when a row is (a projector's zoom beside the panel).
-        let text = |t: String| {
-            egui::WidgetText::from(t)
-                .into_galley(
-                    ui,
-                    Some(egui::TextWrapMode::Extend),
-                    f32::INFINITY,
-                    egui::TextStyle::Button,
-                )
-                .size()
-                .x
-        };
-        let s = ui.spacing();
-        let value =
-            text((span as u64).to_string()).max(s.interact_size.x) + 2.0 * s.button_padding.x;
-        let beside = value + text("frame".into()) + 3.0 * s.item_spacing.x;
-        let width = (ui.max_rect().width() - beside).clamp(60.0, 160.0);
-        if ui.available_size_before_wrap().x < width + beside {
-            ui.end_row();
-        }
-        ui.spacing_mut().slider_width = width;
-        ui.add(
-            egui::Slider::new(&mut t, 0..=span as u64)
-                .clamping(egui::SliderClamping::Edits)
-                .text("frame"),
-        )
-        .on_hover_text(
-            "Scrub the frame number: the frame is rendered with the reservoirs of the frames \
-             shown before (a jump is a sudden motion to the reuse).",
-        );
-        if t != before {
-            action = Some(PlayAction::Seek(t));
+        if let Some(seek) = frame_slider(ui, player, scene) {
+            action = Some(seek);
         }
         refused = count_box(
             ui,
