@@ -38,7 +38,7 @@ use controls::options_ui;
 use drawing::drawing_part;
 use play::{PlayAction, Player, play_action};
 use plots::{mse_part, radiance_plot};
-pub use settings::{MAX_APP_RUNS, SceneSettings};
+pub use settings::SceneSettings;
 use shown::Shown;
 pub use shown::{SceneAction, SceneResponse};
 use strips::{STRIP_ROW, STRIPS_MIN_HEIGHT, strips};
@@ -56,6 +56,8 @@ pub struct SceneView {
     pub player: Player,
     /// How the scene drawing maps the scene to the screen (for drags, and for tests).
     pub drawing: Option<egui_plot::PlotTransform>,
+    /// Whether a box of the view holds a refused text (no job starts meanwhile).
+    refused: bool,
 }
 
 impl View for SceneView {
@@ -69,16 +71,21 @@ impl View for SceneView {
         s: &Settings,
         _ctx: &ViewCtx,
     ) -> Result<Option<Job>, String> {
+        // A box whose text is refused keeps its last valid value: no job starts until the
+        // text is corrected (the refusal is shown next to it).
+        if self.refused {
+            return Ok(None);
+        }
+        own.check().map_err(|e| e.to_string())?;
         let scene = SceneSource::Named(own.scene.trim().to_string());
-        let pixels = limits::PIXELS.clamp(own.pixels as u64) as usize;
         if own.play.on {
             return Ok(Some(Job::ScenePlay {
                 scene,
                 methods: own.methods(),
                 settings: own.method_settings(),
-                pixels,
+                pixels: own.pixels,
                 seed: s.seed,
-                spp_per_frame: limits::SPP.clamp(own.play.spp_per_frame),
+                spp_per_frame: own.play.spp_per_frame,
                 clock: self.player.clock.clone(),
             }));
         }
@@ -86,11 +93,11 @@ impl View for SceneView {
             scene,
             methods: own.methods(),
             settings: own.method_settings(),
-            runs: limits::RUNS.clamp(own.runs).min(MAX_APP_RUNS),
-            spp: limits::SPP.clamp(own.spp),
-            pixels,
+            runs: own.runs,
+            spp: own.spp,
+            pixels: own.pixels,
             seed: s.seed,
-            equal_time: own.equal_time.then_some(limits::SECONDS.clamp(own.seconds)),
+            equal_time: own.equal_time.then_some(own.seconds),
         }))
     }
 
@@ -117,17 +124,17 @@ impl View for SceneView {
     }
 
     fn command(&mut self, cmd: Command, own: &mut SceneSettings, _s: &mut Settings) -> bool {
-        if !own.play.on {
-            return false;
-        }
+        // Left and Right change the M the scene renders with (its own), not the side panel's.
         match cmd {
-            Command::PlayPause => play_action(
+            Command::HalveM => own.halve_m(),
+            Command::DoubleM => own.double_m(),
+            Command::PlayPause if own.play.on => play_action(
                 &mut self.player,
                 &mut own.play,
                 PlayAction::TogglePlay,
                 None,
             ),
-            Command::NextDraw => {
+            Command::NextDraw if own.play.on => {
                 play_action(&mut self.player, &mut own.play, PlayAction::Step, None)
             }
             _ => return false,
@@ -215,6 +222,10 @@ impl View for SceneView {
         );
         self.drawing = r.drawing;
         self.floor = r.floor;
+        // Folded away, the boxes keep what they held.
+        if let Some(refused) = r.refused {
+            self.refused = refused;
+        }
         ViewResponse {
             plot_rect: r.rect,
             open_point: r.action.map(|SceneAction::OpenPoint(x)| x),
@@ -267,31 +278,36 @@ fn show(
         } else {
             result.map(Shown::Still)
         };
-        let started = if compact && shown.is_some() {
+        let options = if compact && shown.is_some() {
             // Short of room: the options fold away, and the table, the plots and the strips
             // are shown one at a time.
             ui.collapsing(format!("scene {}, M = {}", s.scene, s.m), |ui| {
                 options_ui(ui, s)
             })
             .body_returned
-            .unwrap_or(false)
         } else {
-            options_ui(ui, s)
+            Some(options_ui(ui, s))
         };
-        if started {
+        let mut refused = options.map(|o| o.refused);
+        if options.is_some_and(|o| o.play) {
             s.play.on = true;
             play = Some(PlayAction::TogglePlay);
         } else if s.play.on {
-            let scene = shown.map(Shown::scene);
-            play = play::controls(ui, &mut s.play, p, scene, timed);
+            // The loaded scene, whose parts move (a frame's scene is that frame, still).
+            let scene = base.map(Arc::as_ref);
+            let typed;
+            (play, typed) = play::controls(ui, &mut s.play, p, scene, timed);
+            refused = refused.map(|r| r || typed);
         }
-        match shown {
+        let mut response = match shown {
             Some(v) => show_parts(ui, s, v, timed, compact),
             None => {
                 ui.label("Rendering…");
                 SceneResponse::default()
             }
-        }
+        };
+        response.refused = refused;
+        response
     };
     for a in [play, response.play].into_iter().flatten() {
         play_action(player, &mut s.play, a, base);
@@ -358,10 +374,14 @@ fn show_parts(
                 mse_part(&mut cols[1], v, timed, drawing_h);
             });
         } else {
-            // Two plots and the spacing between them in the drawing's height.
-            let half = ((drawing_h - ui.spacing().item_spacing.y) / 2.0 - 4.0).max(60.0);
-            (action, play, drawing) = drawing_part(ui, v, &picture, s, half);
-            mse_part(ui, v, timed, half);
+            // Two plots and the spacing between them in the drawing's height, each at least
+            // its floor (legend and a usable plot): in a shorter room they scroll.
+            let half =
+                ((drawing_h - ui.spacing().item_spacing.y) / 2.0 - 4.0).max(STACKED_MIN_HEIGHT);
+            style::scroll_down(ui, "scene and MSE", |ui| {
+                (action, play, drawing) = drawing_part(ui, v, &picture, s, half);
+                mse_part(ui, v, timed, half);
+            });
         }
     }
     let mut floor = None;
@@ -386,12 +406,17 @@ fn show_parts(
         floor,
         drawing,
         play,
+        refused: None,
     }
 }
 
 /// The least width of half the view for the scene drawing and the MSE plot side by side, in
 /// points (a plot of 140 beside its axis labels).
 const HALF_MIN_WIDTH: f32 = 200.0;
+
+/// The least height of the scene drawing or the MSE plot one above the other, legend
+/// included, in points: two or three legend rows in a narrow room and a usable plot.
+const STACKED_MIN_HEIGHT: f32 = 130.0;
 
 /// The least height the plots need, in points (their floors of 130 each and spacing).
 const PLOTS_MIN_HEIGHT: f32 = 275.0;

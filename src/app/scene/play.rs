@@ -15,7 +15,7 @@ use egui_plot::{Line, Plot};
 use serde::{Deserialize, Serialize};
 
 use crate::app::style::{self, LegendEntry, Swatch};
-use crate::app::widgets::log_label;
+use crate::app::widgets::{count_box, log_label, refusal};
 use crate::core::limits;
 use crate::core::scene::{Reuse, Scene, SceneMethod};
 use crate::worker::{PlayClock, PlayFrame};
@@ -315,15 +315,60 @@ fn longest_period(scene: &Scene) -> Option<f64> {
         .reduce(f64::max)
 }
 
-/// The Play mode row: Play/Pause, Step, the frame slider, samples per frame, the rate.
+/// The frame slider of the Play row: a seek when it was moved.
+fn frame_slider(ui: &mut Ui, player: &Player, scene: Option<&Scene>) -> Option<PlayAction> {
+    // The slider spans two of the longest periods; the frame may go beyond as it plays.
+    let span = scene
+        .and_then(longest_period)
+        .map_or(240.0, |p| (2.0 * p).ceil().clamp(1.0, 1e6));
+    let mut t = player.target().unwrap_or(0);
+    let before = t;
+    // The slider, its value and its name are one piece that a wrapped row does not
+    // break: on a row of its own when the rest of this one is too short for it, and
+    // narrower when a row is (a projector's zoom beside the panel).
+    let text = |t: String| {
+        egui::WidgetText::from(t)
+            .into_galley(
+                ui,
+                Some(egui::TextWrapMode::Extend),
+                f32::INFINITY,
+                egui::TextStyle::Button,
+            )
+            .size()
+            .x
+    };
+    let s = ui.spacing();
+    let value = text((span as u64).to_string()).max(s.interact_size.x) + 2.0 * s.button_padding.x;
+    let beside = value + text("frame".into()) + 3.0 * s.item_spacing.x;
+    let width = (ui.max_rect().width() - beside).clamp(60.0, 160.0);
+    if ui.available_size_before_wrap().x < width + beside {
+        ui.end_row();
+    }
+    ui.spacing_mut().slider_width = width;
+    ui.add(
+        egui::Slider::new(&mut t, 0..=span as u64)
+            .clamping(egui::SliderClamping::Edits)
+            .text("frame"),
+    )
+    .on_hover_text(
+        "Scrub the frame number: the frame is rendered with the reservoirs of the frames \
+         shown before (a jump is a sudden motion to the reuse).",
+    );
+    (t != before).then_some(PlayAction::Seek(t))
+}
+
+/// The Play mode row: Play/Pause, Step, the frame slider, samples per frame (refused as the
+/// command line refuses them, the refusal under the row), the rate. Returns what was asked
+/// and whether the samples box holds a refused text.
 pub fn controls(
     ui: &mut Ui,
     own: &mut PlaySettings,
     player: &Player,
     scene: Option<&Scene>,
     timed: bool,
-) -> Option<PlayAction> {
+) -> (Option<PlayAction>, bool) {
     let mut action = None;
+    let mut refused = None;
     ui.horizontal_wrapped(|ui| {
         let label = if player.playing { "Pause" } else { "Play" };
         if ui
@@ -340,29 +385,16 @@ pub fn controls(
         {
             action = Some(PlayAction::Step);
         }
-        // The slider spans two of the longest periods; the frame may go beyond as it plays.
-        let span = scene
-            .and_then(longest_period)
-            .map_or(240.0, |p| (2.0 * p).ceil().clamp(1.0, 1e6));
-        let mut t = player.target().unwrap_or(0);
-        let before = t;
-        ui.spacing_mut().slider_width = 160.0;
-        ui.add(
-            egui::Slider::new(&mut t, 0..=span as u64)
-                .clamping(egui::SliderClamping::Edits)
-                .text("frame"),
-        )
-        .on_hover_text(
-            "Scrub the frame number: the frame is rendered with the reservoirs of the frames \
-             shown before (a jump is a sudden motion to the reuse).",
-        );
-        if t != before {
-            action = Some(PlayAction::Seek(t));
+        if let Some(seek) = frame_slider(ui, player, scene) {
+            action = Some(seek);
         }
-        let l = ui.label("spp / frame");
-        ui.add(egui::DragValue::new(&mut own.spp_per_frame).range(1..=64))
-            .labelled_by(l.id)
-            .on_hover_text("Samples per pixel of each method in each frame.");
+        refused = count_box(
+            ui,
+            "spp / frame",
+            &mut own.spp_per_frame,
+            &limits::SPP,
+            "Samples per pixel of each method in each frame (--spp-per-frame).",
+        );
         if ui
             .button("Still rendering")
             .on_hover_text("Leave Play mode: every method accumulates samples of one frame.")
@@ -375,6 +407,10 @@ pub fn controls(
         {
             ui.label(RichText::new("(this scene does not move)").weak());
         }
+        ui.add(
+            egui::Label::new(RichText::new("drag an end point in the drawing to move it").weak())
+                .wrap(),
+        );
         if timed {
             let rate = player
                 .frames_per_second()
@@ -383,12 +419,19 @@ pub fn controls(
                 .frame
                 .as_ref()
                 .map_or("—".into(), |f| format!("{:.1}", f.seconds * 1e3));
-            ui.label(
-                RichText::new(format!("{rate} frames/s · worker {worker} ms/frame")).monospace(),
+            // Wrapped: at a projector's zoom the row is narrower than the line.
+            ui.add(
+                egui::Label::new(
+                    RichText::new(format!("{rate} frames/s · worker {worker} ms/frame"))
+                        .monospace(),
+                )
+                .wrap(),
             );
         }
     });
-    action
+    let typed = refused.is_some();
+    refusal(ui, refused);
+    (action, typed)
 }
 
 /// The frame's numbers: per method its frame MSE, the mean over the window, the frame's
@@ -403,43 +446,43 @@ pub fn numbers(ui: &mut Ui, f: &PlayFrame, player: &Player, timed: bool) {
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
     };
     ui.label(RichText::new(format!("frame {}", f.frame())).strong());
-    egui::Grid::new("play numbers")
-        .striped(true)
-        .show(ui, |ui| {
-            for h in [
-                "method",
-                "M",
-                "spp",
-                "frame MSE",
-                "mean MSE (window)",
-                "signed error",
-                "shadow tests",
-                "ms",
-            ] {
-                ui.label(RichText::new(h).strong());
-            }
-            ui.end_row();
-            for m in &f.methods {
-                let mono = |t: String| RichText::new(t).monospace();
-                ui.label(
-                    RichText::new(m.method.name()).color(style::scene_method_colour(m.method)),
-                );
-                ui.label(m.m.to_string());
-                ui.label(m.image.spp.to_string());
-                ui.label(mono(format!("{:.3e}", m.mse)));
-                ui.label(mono(crate::report::or_dash(window_mean(m.method), |v| {
+    let mono = |t: String| RichText::new(t).monospace();
+    let rows: Vec<Vec<RichText>> = f
+        .methods
+        .iter()
+        .map(|m| {
+            vec![
+                RichText::new(m.method.name()).color(style::scene_method_colour(m.method)),
+                RichText::new(m.m.to_string()),
+                RichText::new(m.image.spp.to_string()),
+                mono(format!("{:.3e}", m.mse)),
+                mono(crate::report::or_dash(window_mean(m.method), |v| {
                     format!("{v:.3e}")
-                })));
-                ui.label(mono(format!("{:+.2e}", m.bias)));
-                ui.label(mono(m.image.shadow_tests.to_string()));
-                ui.label(mono(if timed {
+                })),
+                mono(format!("{:+.2e}", m.bias)),
+                mono(m.image.shadow_tests.to_string()),
+                mono(if timed {
                     format!("{:.2}", m.image.seconds * 1e3)
                 } else {
                     "—".into()
-                }));
-                ui.end_row();
-            }
-        });
+                }),
+            ]
+        })
+        .collect();
+    let head = [
+        "method",
+        "M",
+        "spp",
+        "frame MSE",
+        "mean MSE (window)",
+        "signed error",
+        "shadow tests",
+        "ms",
+    ]
+    .map(|h| (h, ""));
+    // The still rendering's table and this one are the same part of the view: the columns
+    // stack when the width is short.
+    style::fitted_table(ui, "scene numbers", &head, &rows);
     style::caption(
         ui,
         RichText::new(

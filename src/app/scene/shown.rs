@@ -18,6 +18,8 @@ pub struct SceneResponse {
     pub drawing: Option<egui_plot::PlotTransform>,
     /// A Play mode action (a drag in the drawing).
     pub play: Option<PlayAction>,
+    /// Whether a box holds a refused text (None: the boxes were folded away).
+    pub refused: Option<bool>,
 }
 
 /// What the user did in the view.
@@ -47,14 +49,6 @@ pub(super) struct Picture<'a> {
 }
 
 impl<'a> Shown<'a> {
-    /// The scene drawn (in Play mode, the frame's).
-    pub(super) fn scene(self) -> &'a Scene {
-        match self {
-            Shown::Still(o) => &o.scene,
-            Shown::Frame(f, _) => &f.scene,
-        }
-    }
-
     pub(super) fn picture(self) -> Picture<'a> {
         match self {
             Shown::Still(o) => {
