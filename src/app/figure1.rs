@@ -239,7 +239,7 @@ pub fn options_ui(ui: &mut Ui, s: &mut FigureSettings) {
             s.bandwidth = PAPER_BANDWIDTH;
         }
         ui.label("M values");
-        ui.add(egui::TextEdit::singleline(&mut s.m_values).desired_width(90.0))
+        ui.add(crate::app::widgets::line_edit(&mut s.m_values).desired_width(90.0))
             .on_hover_text("The finite M to overlay, comma separated (∞ is always drawn).");
         if let Err(e) = m_values(s) {
             ui.label(RichText::new(e).color(ui.visuals().error_fg_color));

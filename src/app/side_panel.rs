@@ -21,7 +21,7 @@ fn expression_box(
     let label_id = ui.label(label).id;
     let r = ui
         .add(
-            egui::TextEdit::singleline(text)
+            crate::app::widgets::line_edit(text)
                 .desired_width(f32::INFINITY)
                 .hint_text("expression in x")
                 .font(egui::TextStyle::Monospace),
@@ -85,7 +85,7 @@ fn mixture_box(ui: &mut Ui, parts: &mut Vec<(f64, ProposalSpec)>) -> (bool, bool
     let label_id = ui.label("components W·P, …").id;
     let changed = ui
         .add(
-            egui::TextEdit::singleline(&mut text)
+            crate::app::widgets::line_edit(&mut text)
                 .code_editor()
                 .desired_width(f32::INFINITY),
         )
@@ -298,14 +298,14 @@ fn domain_ui(ui: &mut Ui, s: &mut Settings) -> bool {
             r
         };
         edited |= named(
-            ui.add(egui::TextEdit::singleline(&mut s.domain_a).desired_width(50.0)),
+            ui.add(crate::app::widgets::line_edit(&mut s.domain_a).desired_width(50.0)),
             "domain lower end",
         )
         .on_hover_text("Lower end of the domain (an expression such as 0 or -pi).")
         .changed();
         ui.label(",");
         edited |= named(
-            ui.add(egui::TextEdit::singleline(&mut s.domain_b).desired_width(50.0)),
+            ui.add(crate::app::widgets::line_edit(&mut s.domain_b).desired_width(50.0)),
             "domain upper end",
         )
         .on_hover_text("Upper end of the domain (an expression such as pi/2).")
@@ -433,7 +433,7 @@ pub fn save_preset_ui(ui: &mut Ui, s: &mut Settings) -> bool {
     ui.separator();
     ui.horizontal_wrapped(|ui| {
         let label = ui.label("Preset name");
-        ui.add(egui::TextEdit::singleline(&mut s.save_name).desired_width(110.0))
+        ui.add(crate::app::widgets::line_edit(&mut s.save_name).desired_width(110.0))
             .labelled_by(label.id)
             .on_hover_text("Letters, digits, - and _.");
         ui.button("Save as preset")
@@ -451,7 +451,7 @@ pub fn export_ui(ui: &mut Ui, s: &mut Settings) {
     ui.separator();
     ui.horizontal_wrapped(|ui| {
         let label = ui.label("Export folder");
-        ui.add(egui::TextEdit::singleline(&mut s.export_dir).desired_width(150.0))
+        ui.add(crate::app::widgets::line_edit(&mut s.export_dir).desired_width(150.0))
             .labelled_by(label.id)
             .on_hover_text("Where Save window, Save plot and Save CSV write their files.");
     });

@@ -97,7 +97,7 @@ impl View for TradeoffView {
 fn options_ui(ui: &mut Ui, s: &mut TradeoffSettings) {
     ui.horizontal_wrapped(|ui| {
         ui.label("M values");
-        ui.add(egui::TextEdit::singleline(&mut s.m_values).desired_width(180.0))
+        ui.add(crate::app::widgets::line_edit(&mut s.m_values).desired_width(180.0))
             .on_hover_text("The M of the sweep, comma separated.");
         if let Err(e) = parse_m_list(&s.m_values) {
             ui.label(RichText::new(e).color(ui.visuals().error_fg_color));

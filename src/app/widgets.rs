@@ -3,7 +3,14 @@
 
 use egui::{RichText, Ui};
 
-use crate::core::limits::CountLimit;
+use crate::core::limits::{self, CountLimit};
+
+/// A one-line text box that holds at most [`limits::TEXT_BOX_CHARS`] characters (typed or
+/// pasted text past it is cut): the one way the app makes a text box, so that no box can be
+/// made to lay out megabytes after every keystroke.
+pub fn line_edit(text: &mut String) -> egui::TextEdit<'_> {
+    egui::TextEdit::singleline(text).char_limit(limits::TEXT_BOX_CHARS.max as usize)
+}
 
 /// Colour of error text.
 pub fn error_color(ui: &Ui) -> egui::Color32 {
@@ -32,10 +39,7 @@ pub fn count_box(
     let label_id = ui.label(label).id;
     let r = ui
         // At most 110 points, less in a narrow panel (what follows in the row wraps).
-        .add(
-            egui::TextEdit::singleline(&mut text)
-                .desired_width((ui.available_width() - 60.0).clamp(40.0, 110.0)),
-        )
+        .add(line_edit(&mut text).desired_width((ui.available_width() - 60.0).clamp(40.0, 110.0)))
         .labelled_by(label_id)
         .on_hover_text(hint);
     let parsed = limit.parse(&text);

@@ -454,6 +454,18 @@ pub const EXPRESSION_CHARS: CountLimit = CountLimit {
     why: "longer expressions are not written by hand",
 };
 
+/// Characters one text box of the app holds (an expression, a domain end, a proposal or
+/// mixture, a list of M, a path, a name). Beyond it a typed or pasted text is cut: egui lays
+/// a box's whole text out again after every keystroke, so an unbounded box is a memory and
+/// time sink. Twice an expression's length, so that an over-long expression still reaches
+/// the parser and is refused there with its message.
+pub const TEXT_BOX_CHARS: CountLimit = CountLimit {
+    name: "characters in a text box",
+    min: 0,
+    max: 2 * EXPRESSION_CHARS.max,
+    why: "a box is laid out whole after every keystroke; no expression, list or path needs more",
+};
+
 /// Nesting of parentheses, function calls and powers in one expression.
 pub const EXPRESSION_NESTING: CountLimit = CountLimit {
     name: "expression nesting",

@@ -1922,6 +1922,25 @@ fn a_long_expression_keeps_the_header_within_the_window() {
     h.state_mut().worker_cancel();
 }
 
+/// A text box holds at most `limits::TEXT_BOX_CHARS` characters (egui lays a box out whole
+/// after every keystroke): 25 000 pasted characters are cut to 20 000, and the expression,
+/// still over its own limit of 10 000, is refused under the box with the parser's message.
+#[test]
+fn a_pasted_flood_is_cut_to_the_box_and_refused_by_the_parser() {
+    let box_chars = ris_lab::core::limits::TEXT_BOX_CHARS.max as usize;
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::TextInput, "Target g(x) ≥ 0")
+        .focus();
+    h.run_steps(1);
+    h.get_by_role_and_label(Role::TextInput, "Target g(x) ≥ 0")
+        .type_text(&"x".repeat(box_chars + 5_000));
+    h.run_steps(2);
+    assert_eq!(h.state().settings.target.chars().count(), box_chars);
+    h.get_by_label_contains("more than the limit of 10000");
+    h.state_mut().worker_cancel();
+}
+
 /// What `ris-lab sample -m 1e10 -n 1e6` refuses, the app refuses at once with the same
 /// message next to the control, and starts no job; N = 10¹² is taken as typed, not clamped.
 #[test]

@@ -30,7 +30,7 @@ pub(super) fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) -> bool {
             .response
             .on_hover_text("A shipped scene (assets/scenes/).");
         let label = ui.label("or file");
-        ui.add(egui::TextEdit::singleline(&mut sc.scene).desired_width(160.0))
+        ui.add(crate::app::widgets::line_edit(&mut sc.scene).desired_width(160.0))
             .labelled_by(label.id)
             .on_hover_text("A scene name or the path of a scene TOML file.");
         ui.add(
