@@ -45,7 +45,7 @@ pub(super) fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) -> Options {
                 .response
                 .on_hover_text("A shipped scene (assets/scenes/).");
             let label = ui.label("or file");
-            ui.add(egui::TextEdit::singleline(&mut sc.scene).desired_width(160.0))
+            ui.add(crate::app::widgets::line_edit(&mut sc.scene).desired_width(160.0))
                 .labelled_by(label.id)
                 .on_hover_text("A scene name or the path of a scene TOML file.");
             let mut pixels = sc.pixels as u64;
@@ -147,7 +147,7 @@ fn seconds_box(
     let label_id = ui.label(label).id;
     let r = ui
         .add(
-            egui::TextEdit::singleline(&mut text)
+            crate::app::widgets::line_edit(&mut text)
                 .desired_width((ui.available_width() - 60.0).clamp(40.0, 110.0)),
         )
         .labelled_by(label_id)
