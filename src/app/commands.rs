@@ -100,6 +100,9 @@ impl RisLabApp {
         }
         s.views.explainer.merge = step.merge;
         s.views.explainer.merge_bugs = step.bugs;
+        // A merge step opens on its first merge: before one, the view has only how to start
+        // to show, not the inputs' table and the plot the step's text points at.
+        s.views.explainer.start_draws = u64::from(step.merge);
         Some(s)
     }
 

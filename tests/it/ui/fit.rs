@@ -443,19 +443,6 @@ fn every_lesson_step_fits_every_projector() {
         settle(&mut h);
         check_every_projector(&mut h, &format!("lesson step {}", k + 1), &mut fails);
     }
-    // Open (issue 26, since the merge of the clean start, the limits and the fit): the
-    // lesson's merge steps draw neither the merge inputs nor the plot in some cases at
-    // 1024×768 and 1280×720 (the merge view itself fits: the merge test above). Printed, not
-    // yet asserted; every other case is.
-    let open = |f: &String| {
-        f.starts_with("lesson step ")
-            && (f.contains("merge inputs is neither drawn")
-                || f.contains("merge plot is neither drawn"))
-    };
-    for f in fails.iter().filter(|f| open(f)) {
-        eprintln!("open: {f}");
-    }
-    fails.retain(|f| !open(f));
     assert_none(&fails);
 }
 
