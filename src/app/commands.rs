@@ -79,30 +79,18 @@ impl RisLabApp {
         }
         self.views.explainer.merge.playing = false;
         self.views.explainer.state.playing = false;
+        self.views.scene.player.pause();
     }
 
     /// The settings of lesson step `k`: a clean start on its preset ([`Settings::clean`]:
-    /// every ReSTIR, scene and view option at its default, the bug switches off), then the
-    /// step's view, M, method and merge switches. A step thus sets every option it relies
+    /// every ReSTIR, scene and view option at its default, the bug switches off), then what
+    /// the step sets ([`super::lesson::apply_step`]). A step thus sets every option it relies
     /// on, whatever was changed before it.
     pub fn lesson_state(&self, k: usize) -> Option<Settings> {
         let step = self.lesson.steps().get(k)?;
         let mut s = self.settings.clean(self.presets.get(&step.preset).ok());
         s.lesson_step = Some(k);
-        if let Some(v) = ViewKind::from_cli_name(&step.view) {
-            s.view = v;
-        }
-        if let Some(m) = step.m {
-            s.m = m;
-        }
-        if let Some(method) = step.method {
-            s.method = method;
-        }
-        s.views.explainer.merge = step.merge;
-        s.views.explainer.merge_bugs = step.bugs;
-        // A merge step opens on its first merge: before one, the view has only how to start
-        // to show, not the inputs' table and the plot the step's text points at.
-        s.views.explainer.start_draws = u64::from(step.merge);
+        super::lesson::apply_step(step, &mut s);
         Some(s)
     }
 

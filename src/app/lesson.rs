@@ -3,9 +3,9 @@
 
 use egui::{RichText, Ui};
 
-use super::settings::Settings;
+use super::settings::{Settings, ViewKind};
 use crate::core::Presets;
-use crate::core::lesson::Lesson;
+use crate::core::lesson::{Lesson, LessonStep};
 
 /// What the user asked of the lesson.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -14,6 +14,43 @@ pub enum LessonNav {
     Previous,
     Next,
     End,
+}
+
+/// Sets in `s` (a clean start on the step's preset) what `step` sets: its view, M, method,
+/// the explainer's merge switches, and the scene view's scene, Play mode and temporal reuse.
+pub fn apply_step(step: &LessonStep, s: &mut Settings) {
+    if let Some(v) = ViewKind::from_cli_name(&step.view) {
+        s.view = v;
+    }
+    if let Some(m) = step.m {
+        s.m = m;
+    }
+    if let Some(method) = step.method {
+        s.method = method;
+    }
+    let ex = &mut s.views.explainer;
+    ex.merge = step.merge;
+    ex.merge_bugs = step.bugs;
+    // A merge step opens on its first merge: before one, the view has only how to start to
+    // show, not the inputs' table and the plot that the step's text points at.
+    ex.start_draws = u64::from(step.merge);
+    let sc = &mut s.views.scene;
+    if let Some(name) = &step.scene {
+        sc.scene = name.clone();
+    }
+    sc.play.on = step.play;
+    // The cap and the weights are those of the mode shown: Play mode has its own reuse.
+    let reuse = if step.play {
+        &mut sc.play.reuse
+    } else {
+        &mut sc.reuse
+    };
+    if let Some(cap) = step.confidence_cap {
+        reuse.temporal = Some(cap);
+    }
+    if let Some(mis) = step.temporal_mis {
+        reuse.temporal_mis = mis;
+    }
 }
 
 /// Draws the header; returns the navigation clicked.

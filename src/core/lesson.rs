@@ -4,7 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::{CoreError, Result};
+use super::limits;
 use super::preset::Presets;
+use super::scene::{Scene, TemporalMis};
 use super::sir::Method;
 
 /// The shipped lesson file.
@@ -41,8 +43,61 @@ pub struct LessonStep {
     /// The merge step's bug switches (default: none).
     #[serde(default)]
     pub bugs: crate::core::merge::MergeBugs,
+    /// The scene view's scene, a built-in scene's name (default: the preset's).
+    #[serde(default)]
+    pub scene: Option<String>,
+    /// The scene view in Play mode, frame by frame (default: the accumulated rendering).
+    #[serde(default)]
+    pub play: bool,
+    /// ReSTIR's temporal reuse with this confidence cap, × M (default: the mode's: 1 in Play
+    /// mode, off in the accumulated rendering); in the mode `play` chooses.
+    #[serde(default)]
+    pub confidence_cap: Option<f64>,
+    /// The MIS weights of ReSTIR's temporal reuse (default: `prior`), in the mode `play`
+    /// chooses.
+    #[serde(default)]
+    pub temporal_mis: Option<TemporalMis>,
     /// Two or three sentences of what to look at.
     pub text: String,
+}
+
+impl LessonStep {
+    /// Whether the step sets one of the scene view's options.
+    fn sets_scene_options(&self) -> bool {
+        self.scene.is_some()
+            || self.play
+            || self.confidence_cap.is_some()
+            || self.temporal_mis.is_some()
+    }
+
+    /// Why the step cannot be shown (its preset and view known to exist), if it cannot.
+    fn refusal(&self) -> Option<String> {
+        if self.m == Some(0) {
+            return Some("m must be at least 1".into());
+        }
+        if self.sets_scene_options() && self.view != "scene" {
+            return Some(format!(
+                "scene, play, confidence_cap and temporal_mis are the scene view's options, \
+                 not the {} view's",
+                self.view
+            ));
+        }
+        if let Some(name) = &self.scene
+            && !Scene::builtin_names().contains(&name.as_str())
+        {
+            return Some(format!(
+                "unknown scene `{name}` (one of {})",
+                Scene::builtin_names().join(", ")
+            ));
+        }
+        if let Some(cap) = self.confidence_cap {
+            return limits::CONFIDENCE_CAP
+                .check(cap)
+                .err()
+                .map(|e| e.to_string());
+        }
+        None
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -82,9 +137,9 @@ impl Lesson {
                     LESSON_VIEWS.join(", ")
                 )));
             }
-            if s.m == Some(0) {
+            if let Some(why) = s.refusal() {
                 return Err(CoreError::Preset(format!(
-                    "lesson step {} ({}): m must be at least 1",
+                    "lesson step {} ({}): {why}",
                     i + 1,
                     s.title
                 )));
@@ -144,6 +199,81 @@ mod tests {
                 .iter()
                 .any(|s| s.method == Some(Method::Streaming))
         );
+    }
+
+    /// The two dynamic-lighting steps follow the ReSTIR step: moving-blinds in Play mode, a
+    /// high confidence cap with prior weights (lag), then the same cap with current weights
+    /// (bias).
+    #[test]
+    fn shipped_lesson_shows_lag_and_the_bias_of_current_weights() {
+        let l = Lesson::builtin().unwrap();
+        let k = l
+            .steps()
+            .iter()
+            .position(|s| s.title == "Reusing reservoirs (ReSTIR)")
+            .unwrap();
+        let (lag, bias) = (&l.steps()[k + 1], &l.steps()[k + 2]);
+        for s in [lag, bias] {
+            assert_eq!(s.view, "scene");
+            assert_eq!(s.scene.as_deref(), Some("moving-blinds"));
+            assert!(s.play, "{}", s.title);
+        }
+        assert!(lag.confidence_cap.unwrap() >= 20.0);
+        assert_eq!(lag.temporal_mis, Some(TemporalMis::Prior));
+        // The bias step changes the weights alone.
+        assert_eq!(bias.confidence_cap, lag.confidence_cap);
+        assert_eq!(bias.temporal_mis, Some(TemporalMis::Current));
+    }
+
+    /// The scene fields parse; a step without them (an older lesson file) still loads, with
+    /// the accumulated rendering and the mode's own temporal reuse.
+    #[test]
+    fn scene_fields_parse_and_old_steps_load_without_them() {
+        let p = Presets::builtin().unwrap();
+        let l = Lesson::parse(
+            "[[step]]\ntitle='a'\npreset='x2sinx'\nview='scene'\nscene='swinging-lamp'\n\
+             play=true\nconfidence_cap=100\ntemporal_mis='uniform'\ntext='t'\n\
+             [[step]]\ntitle='b'\npreset='x2sinx'\nview='scene'\ntext='t'\n",
+            &p,
+        )
+        .unwrap();
+        let (a, b) = (&l.steps()[0], &l.steps()[1]);
+        assert_eq!(a.scene.as_deref(), Some("swinging-lamp"));
+        assert!(a.play);
+        assert_eq!(a.confidence_cap, Some(100.0));
+        assert_eq!(a.temporal_mis, Some(TemporalMis::Uniform));
+        assert_eq!(
+            (&b.scene, b.play, b.confidence_cap, b.temporal_mis),
+            (&None, false, None, None)
+        );
+    }
+
+    /// An unknown scene or MIS name, a cap outside the limits, or a scene field on another
+    /// view is refused, with the step.
+    #[test]
+    fn bad_scene_fields_are_rejected_with_the_step() {
+        let p = Presets::builtin().unwrap();
+        let step = |view: &str, field: &str| {
+            Lesson::parse(
+                &format!(
+                    "[[step]]\ntitle='a'\npreset='x2sinx'\nview='{view}'\n{field}\ntext='t'\n"
+                ),
+                &p,
+            )
+            .map_err(|e| e.to_string())
+        };
+        let e = step("scene", "scene='moving-curtains'").unwrap_err();
+        assert!(e.contains("step 1") && e.contains("moving-curtains"), "{e}");
+        assert!(e.contains("moving-blinds"), "names the known scenes: {e}");
+        for cap in ["0", "-1", "nan", "1e7"] {
+            let e = step("scene", &format!("confidence_cap={cap}")).unwrap_err();
+            assert!(e.contains("confidence cap"), "{cap}: {e}");
+        }
+        assert!(step("scene", "temporal_mis='newest'").is_err());
+        assert!(step("scene", "play='yes'").is_err());
+        let e = step("explainer", "play=true").unwrap_err();
+        assert!(e.contains("scene view"), "{e}");
+        assert!(step("scene", "confidence_cap=1e6").is_ok());
     }
 
     #[test]

@@ -138,3 +138,90 @@ fn temporal_reuse_follows_the_motion_without_bias() {
     eprintln!("{} current: t = {:.2}", blinds.name, t_of(&current));
     assert!(t_of(&current) < -crit, "{current:?}");
 }
+
+/// The lesson's moving-scene steps (assets/lesson.toml, after "Reusing reservoirs"): ReSTIR
+/// as Play mode renders moving-blinds (the animation reuse, [`Reuse::moving`]: temporal reuse
+/// with visibility reuse, no spatial reuse; 256 pixels, one sample per pixel and frame, M = 8)
+/// over 120 frames of 8 runs, scored after 16 frames, as
+/// `ris-lab scene --scene moving-blinds --frames 120 --method restir --runs 8
+/// [--confidence-cap C] [--temporal-mis current]` measures it (the same seeds: these are that
+/// command's numbers).
+///
+/// Measured, and quoted by the steps: with `prior` weights the frame MSE is 57.9 at the cap
+/// of 1 and 122.7 at the cap of 20 (lag: samples outlive the lighting they were drawn for),
+/// both unbiased (t = 0.08 and 0.12, bias +0.014 ± 0.113 at cap 20); with `current` weights
+/// at the cap of 20 the frame MSE is 31.4 but the mean signed error −5.142 ± 0.009, 72 % of
+/// the mean exact radiance (7.19 over every eighth scored frame), and at the cap of 1 it is
+/// −0.961 ± 0.016 (t = −62, 13 %).
+#[test]
+fn the_lessons_lag_and_bias_of_moving_reuse_hold() {
+    const RUNS: u64 = 8;
+    let crit = t_critical(RUNS);
+    let blinds = Scene::builtin("moving-blinds").unwrap();
+    let reuse = |cap: f64, mis: TemporalMis| MethodSettings {
+        reuse: Reuse {
+            temporal: Some(cap),
+            temporal_mis: mis,
+            ..Reuse::moving()
+        },
+        ..MethodSettings::default()
+    };
+    let rows = [
+        (SceneMethod::Restir, reuse(1.0, TemporalMis::Prior)),
+        (SceneMethod::Restir, reuse(20.0, TemporalMis::Prior)),
+        (SceneMethod::Restir, reuse(1.0, TemporalMis::Current)),
+        (SceneMethod::Restir, reuse(20.0, TemporalMis::Current)),
+    ];
+    let cfg = AnimationConfig {
+        frames: 120,
+        per: PerFrame::Samples(1),
+        warmup: 16,
+        pixels: 256,
+        seed: 2005,
+        runs: RUNS,
+    };
+    let a = animate(&blinds, &rows, &cfg, &Control::new(), |_| {}).unwrap();
+    let [cap1, cap20, current1, current20] = &a.methods[..] else {
+        panic!("{} methods", a.methods.len())
+    };
+    let named = [
+        ("prior, cap 1", cap1),
+        ("prior, cap 20", cap20),
+        ("current, cap 1", current1),
+        ("current, cap 20", current20),
+    ];
+    for (name, m) in named {
+        eprintln!(
+            "{name}: frame mse {:.4e}, bias {:+.4e} ± {:.3e}, t = {:.2}",
+            m.frame_mse,
+            m.bias,
+            m.bias_se.unwrap(),
+            t_of(m)
+        );
+    }
+    // Lag: a high cap at least doubles the frame MSE, without bias.
+    assert!(cap20.frame_mse > 2.0 * cap1.frame_mse, "{cap20:?} {cap1:?}");
+    assert!(t_of(cap1).abs() < crit && t_of(cap20).abs() < crit);
+    // Current weights: darker, beyond any noise, against the mean exact radiance of the
+    // scored frames (every eighth one), at a lower frame MSE than prior's at the same cap.
+    let lit: Vec<f64> = (16..120)
+        .step_by(8)
+        .map(|f| {
+            let r = reference(&blinds.at_frame(f), 256, &Control::new()).unwrap();
+            r.iter().sum::<f64>() / r.len() as f64
+        })
+        .collect();
+    let mean = lit.iter().sum::<f64>() / lit.len() as f64;
+    eprintln!("mean exact radiance {mean:.3}");
+    for (current, prior, range) in [
+        (current1, cap1, -0.16..-0.11),
+        (current20, cap20, -0.75..-0.68),
+    ] {
+        assert!(t_of(current) < -crit, "{current:?}");
+        let relative = current.bias / mean;
+        assert!(range.contains(&relative), "{relative}");
+        assert!(current.frame_mse < prior.frame_mse);
+    }
+    // At the cap of 20 the bias is most of the error.
+    assert!(current20.bias.powi(2) > 0.8 * current20.frame_mse);
+}

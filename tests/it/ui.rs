@@ -713,6 +713,11 @@ fn the_lesson_steps_through_its_presets_without_errors() {
             }
             assert_eq!(app.settings.views.explainer.merge, step.merge);
             assert_eq!(app.settings.views.explainer.merge_bugs, step.bugs);
+            let sc = &app.settings.views.scene;
+            assert_eq!(sc.play.on, step.play, "step {k}");
+            if let Some(name) = &step.scene {
+                assert_eq!(&sc.scene, name, "step {k}");
+            }
         }
         assert!(h.query_by_label(&step.title).is_some(), "title of step {k}");
         h.state_mut().settings.views.tradeoff.seconds_per_point = 0.01;
@@ -1827,6 +1832,110 @@ fn every_lesson_step_starts_from_its_own_options() {
             h.state().changed_options(),
             Vec::<String>::new(),
             "step {k}"
+        );
+    }
+    h.state_mut().worker_cancel();
+}
+
+/// The lesson's two moving-scene steps put the Scene view in Play mode on moving-blinds with
+/// each step's confidence cap and temporal MIS weights, whatever was set before, and the
+/// frames the worker renders are made with them; going back, the still ReSTIR step before
+/// them leaves Play mode.
+#[test]
+fn the_lessons_moving_scene_steps_play_with_their_own_reuse() {
+    use ris_lab::app::lesson::LessonNav;
+    use ris_lab::core::scene::{SceneMethod, TemporalMis};
+    let blinds = Scene::builtin("moving-blinds").unwrap();
+    let mut h = logic_harness(leaky_settings());
+    h.run_steps(1);
+    let playing: Vec<usize> = (0..h.state().lesson.len())
+        .filter(|&k| h.state().lesson.steps()[k].play)
+        .collect();
+    assert_eq!(playing.len(), 2, "two Play-mode steps");
+    for k in playing {
+        let step = h.state().lesson.steps()[k].clone();
+        let (cap, mis) = (step.confidence_cap.unwrap(), step.temporal_mis.unwrap());
+        // Whatever the teacher set on the step before …
+        {
+            let s = &mut h.state_mut().settings;
+            s.views.scene.scene = "penumbra".into();
+            s.views.scene.play.on = false;
+            s.views.scene.play.reuse.temporal = Some(7.0);
+            s.views.scene.play.reuse.temporal_mis = TemporalMis::Uniform;
+            s.lesson_step = Some(k - 1);
+        }
+        h.state_mut().navigate(LessonNav::Next);
+        h.run_steps(1);
+        // … the step shows moving-blinds in Play mode with its own reuse.
+        let sc = &h.state().settings.views.scene;
+        assert_eq!(h.state().settings.lesson_step, Some(k));
+        assert_eq!(h.state().settings.view, ViewKind::Scene);
+        assert_eq!(sc.scene, "moving-blinds");
+        assert!(sc.play.on && sc.restir, "step {k}");
+        assert_eq!(sc.play.reuse.temporal, Some(cap), "step {k}");
+        assert_eq!(sc.play.reuse.temporal_mis, mis, "step {k}");
+        assert_eq!(h.state().changed_options(), Vec::<String>::new());
+        // The frame shown was rendered with them (paused: the teacher presses Space).
+        let deadline = std::time::Instant::now() + WAIT;
+        loop {
+            h.step();
+            let p = &h.state().views.scene.player;
+            if let Some(f) = p.frame.as_ref().filter(|_| !p.waiting())
+                && f.settings.reuse.temporal == Some(cap)
+                && f.settings.reuse.temporal_mis == mis
+            {
+                let at = blinds.at_frame(f.frame());
+                assert_eq!(f.scene.occluders, at.occluders, "step {k}");
+                assert!(f.methods.iter().any(|m| m.method == SceneMethod::Restir));
+                assert!(!p.playing);
+                break;
+            }
+            assert_eq!(h.state().shown_status().error, None);
+            assert!(std::time::Instant::now() < deadline, "no frame of step {k}");
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        assert!(h.query_by_label(&step.title).is_some());
+        // Played past the reservoirs' warm-up, restir's signed errors of one frame: with
+        // current weights below 0 (the strip blue) nearly everywhere; with prior weights a
+        // third of a frame's pixels are too bright. Measured: 0.977 too dark (0.961 full
+        // blue) at frame 85 of the current step, 0.676 at frame 42 of the prior one.
+        let first = h.state().views.scene.player.shown().unwrap_or(0);
+        h.get_by_role_and_label(Role::Button, "Play").click();
+        until_after(&mut h, first + 40);
+        h.run_steps(1);
+        h.get_by_role_and_label(Role::Button, "Pause").click();
+        until_shown(&mut h);
+        let f = h.state().views.scene.player.frame.as_ref().unwrap();
+        let restir = f
+            .methods
+            .iter()
+            .find(|m| m.method == SceneMethod::Restir)
+            .unwrap();
+        // The strip's full blue: a tenth of the brightest exact pixel too dark.
+        let full = 0.1 * f.reference.iter().copied().fold(0.0, f64::max);
+        let share = |below: f64| {
+            restir.signed_error.iter().filter(|e| **e < below).count() as f64
+                / restir.signed_error.len() as f64
+        };
+        let (dark, blue) = (share(0.0), share(-full));
+        eprintln!(
+            "step {k} ({mis:?}, cap {cap}), frame {}: {dark:.3} of the pixels too dark, {blue:.3} full blue",
+            f.frame()
+        );
+        if mis == TemporalMis::Current {
+            assert!(dark >= 0.9, "{dark}");
+        } else {
+            assert!(dark <= 0.8, "{dark}");
+        }
+        // The step before sets its own mode (the still ReSTIR step leaves Play mode).
+        h.state_mut().navigate(LessonNav::Previous);
+        h.run_steps(1);
+        let before = h.state().lesson.steps()[k - 1].play;
+        assert_eq!(
+            h.state().settings.views.scene.play.on,
+            before,
+            "step {}",
+            k - 1
         );
     }
     h.state_mut().worker_cancel();
