@@ -404,41 +404,44 @@ pub fn numbers(ui: &mut Ui, f: &PlayFrame, player: &Player, timed: bool) {
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
     };
     ui.label(RichText::new(format!("frame {}", f.frame())).strong());
-    egui::Grid::new("play numbers")
-        .striped(true)
-        .show(ui, |ui| {
-            for h in [
-                "method",
-                "M",
-                "spp",
-                "frame MSE",
-                "mean MSE (window)",
-                "signed error",
-                "shadow tests",
-                "ms",
-            ] {
-                ui.label(RichText::new(h).strong());
-            }
-            ui.end_row();
-            for m in &f.methods {
-                let mono = |t: String| RichText::new(t).monospace();
-                ui.label(RichText::new(m.method.name()).color(method_color(m.method)));
-                ui.label(m.m.to_string());
-                ui.label(m.image.spp.to_string());
-                ui.label(mono(format!("{:.3e}", m.mse)));
-                ui.label(mono(crate::report::or_dash(window_mean(m.method), |v| {
+    let head = [
+        ("method", ""),
+        ("M", ""),
+        ("spp", ""),
+        ("frame MSE", ""),
+        ("mean MSE (window)", ""),
+        (
+            "signed error",
+            "The frame's mean signed error (image − exact) over the pixels.",
+        ),
+        ("shadow tests", ""),
+        ("ms", ""),
+    ];
+    let mono = |t: String| RichText::new(t).monospace();
+    let rows: Vec<Vec<RichText>> = f
+        .methods
+        .iter()
+        .map(|m| {
+            vec![
+                RichText::new(m.method.name()).color(method_color(m.method)),
+                RichText::new(m.m.to_string()),
+                RichText::new(m.image.spp.to_string()),
+                mono(format!("{:.3e}", m.mse)),
+                mono(crate::report::or_dash(window_mean(m.method), |v| {
                     format!("{v:.3e}")
-                })));
-                ui.label(mono(format!("{:+.2e}", m.bias)));
-                ui.label(mono(m.image.shadow_tests.to_string()));
-                ui.label(mono(if timed {
+                })),
+                mono(format!("{:+.2e}", m.bias)),
+                mono(m.image.shadow_tests.to_string()),
+                mono(if timed {
                     format!("{:.2}", m.image.seconds * 1e3)
                 } else {
                     "—".into()
-                }));
-                ui.end_row();
-            }
-        });
+                }),
+            ]
+        })
+        .collect();
+    // Stacked to the width and recorded, as the still rendering's table.
+    style::fitted_table(ui, "scene numbers", &head, &rows);
     style::caption(
         ui,
         RichText::new(

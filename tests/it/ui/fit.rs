@@ -449,10 +449,10 @@ fn every_lesson_step_fits_every_projector() {
         check_every_projector(&mut h, &name, &mut fails);
     }
     // Open (issue 26; the Scene view's Play mode, which no fit test covered before these
-    // steps): its numbers are a plain grid, neither recorded nor stacked to the width, and
-    // at zoom 2 its control row ("(this scene does not move)", shown for every frame of a
-    // moving scene too) passes the room. Printed, not asserted, for the Play-mode steps only;
-    // every other case is asserted.
+    // steps): at zoom 1.5 and 2 its control row passes the room (with the label "(this scene
+    // does not move)", shown for every frame of a moving scene too: a frame's scene is its
+    // still snapshot), and so do the scene drawing and the MSE plot side by side. Printed,
+    // not asserted, for the Play-mode steps only (69 cases); every other case is asserted.
     let open = |f: &String| playing.iter().any(|p| f.starts_with(p.as_str()));
     for f in fails.iter().filter(|f| open(f)) {
         eprintln!("open: {f}");
