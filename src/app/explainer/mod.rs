@@ -226,6 +226,9 @@ impl View for ExplainerView {
     fn apply_lesson_step(own: &mut ExplainerSettings, step: &LessonStep) {
         own.merge = step.merge;
         own.merge_bugs = step.bugs;
+        // A merge step opens on its first merge: before one, the view has only how to start
+        // to show, not the inputs' table and the plot that the step's text points at.
+        own.start_draws = u64::from(step.merge);
     }
 
     const GIF: Option<&'static str> = Some("100 draws");

@@ -31,6 +31,7 @@ use super::settings::Settings;
 use super::shortcuts::Command;
 use super::style;
 use super::view::{View, ViewCtx, ViewResponse};
+use crate::core::lesson::LessonStep;
 use crate::core::scene::{Goal, Scene, Scored};
 use crate::core::{CoreError, limits};
 use crate::worker::{Job, Output, SceneOutput, SceneSource};
@@ -99,6 +100,30 @@ impl View for SceneView {
             seed: s.seed,
             equal_time: own.equal_time.then_some(own.seconds),
         }))
+    }
+
+    fn stop(&mut self) {
+        self.player.pause();
+    }
+
+    /// The step's scene, Play mode and temporal reuse: the cap and the weights are those of
+    /// the mode shown (Play mode has its own reuse).
+    fn apply_lesson_step(own: &mut SceneSettings, step: &LessonStep) {
+        if let Some(name) = &step.scene {
+            own.scene = name.clone();
+        }
+        own.play.on = step.play;
+        let reuse = if step.play {
+            &mut own.play.reuse
+        } else {
+            &mut own.reuse
+        };
+        if let Some(cap) = step.confidence_cap {
+            reuse.temporal = Some(cap);
+        }
+        if let Some(mis) = step.temporal_mis {
+            reuse.temporal_mis = mis;
+        }
     }
 
     fn receive(&mut self, output: Output) {
