@@ -96,26 +96,11 @@ impl Segment {
     /// Whether the segment from `from` to `to` crosses this one. The ray's endpoints
     /// themselves never count as crossings (so a segment that merely touches `from` or `to`
     /// does not block), the segment's own endpoints do; a segment parallel to the ray never
-    /// blocks (a collinear overlap has zero measure).
+    /// blocks (a collinear overlap has zero measure). The one rule of every shadow ray
+    /// (see [`super::occluders`]).
     #[inline]
     pub fn blocks(&self, from: Point, to: Point) -> bool {
-        crosses(from, sub(to, from), self.a, self.direction())
-    }
-}
-
-/// Whether x + t r (0 < t < 1) meets p + u e (0 ≤ u ≤ 1), without divisions.
-#[inline]
-pub(crate) fn crosses(x: Point, r: Point, p: Point, e: Point) -> bool {
-    let den = cross(r, e);
-    let w = sub(p, x);
-    let tn = cross(w, e);
-    let un = cross(w, r);
-    if den > 0.0 {
-        tn > 0.0 && tn < den && un >= 0.0 && un <= den
-    } else if den < 0.0 {
-        tn < 0.0 && tn > den && un <= 0.0 && un >= den
-    } else {
-        false
+        super::occluders::segment_blocks(self, from, to)
     }
 }
 
@@ -135,36 +120,9 @@ pub fn geometry(x: Point, nx: Point, y: Point, ny: Point) -> f64 {
     cx * cy / (r2 * r2.sqrt())
 }
 
-/// Occluders laid out for brute-force shadow rays.
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Occluders {
-    /// (first endpoint, direction) of every occluder.
-    segs: Vec<(Point, Point)>,
-}
-
-impl Occluders {
-    pub(crate) fn new(occluders: &[Segment]) -> Occluders {
-        Occluders {
-            segs: occluders.iter().map(|s| (s.a, s.direction())).collect(),
-        }
-    }
-
-    /// Whether the open segment x → y is unblocked, and how many occluders were tested
-    /// (testing stops at the first blocker).
-    #[inline]
-    pub(crate) fn visible(&self, x: Point, y: Point) -> (bool, u64) {
-        let r = sub(y, x);
-        for (i, &(p, e)) in self.segs.iter().enumerate() {
-            if crosses(x, r, p, e) {
-                return (false, i as u64 + 1);
-            }
-        }
-        (true, self.segs.len() as u64)
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::occluders::Occluders;
     use super::*;
 
     #[test]

@@ -11,7 +11,8 @@ use std::sync::Arc;
 use pulp::{Simd, WithSimd};
 
 use super::Scene;
-use super::geometry::{Occluders, Point, RECEIVER_NORMAL, geometry};
+use super::geometry::{Point, RECEIVER_NORMAL, geometry};
+use super::occluders::Occluders;
 use crate::core::error::{CoreError, Result};
 use crate::core::sampling::AliasTable;
 use crate::core::simd;

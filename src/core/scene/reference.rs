@@ -6,11 +6,15 @@
 //! is sin θ_1 − sin θ_0. Each occluder hides from x a single interval of each emitter's
 //! parameter (the emitter points inside the occluder's shadow wedge: the cone from x over
 //! the occluder, beyond its line), found exactly from three linear inequalities; the
-//! visible pieces are what the union of those intervals leaves. The result is exact up to
-//! rounding (relative error ~1e-13), at a cost of O(E · K log K) per pixel for E emitters
-//! and K occluders — milliseconds for the shipped scenes.
+//! visible pieces are what the union of those intervals leaves. Only occluders that meet
+//! the triangle of x and the emitter can hide any of it; the occluders' tree
+//! ([`Occluders::near_triangle`]) offers those (and a few more), in O(log K + k) for the k
+//! it offers. The result is exact up to rounding (relative error ~1e-13), at a cost of
+//! O(E · (log K + k log k)) per pixel for E emitters and K occluders, after the tree's
+//! O(K log K) build once per reference.
 
 use super::geometry::{Point, cross, sub};
+use super::occluders::Occluders;
 use rayon::prelude::*;
 
 use super::Scene;
@@ -26,12 +30,14 @@ pub fn reference(scene: &Scene, pixels: usize, control: &Control) -> Result<Vec<
     scene.validate()?;
     limits::PIXELS.check(pixels as u64)?;
     check_work(scene, pixels)?;
+    let occluders = Occluders::new(&scene.occluders);
     let mut out = vec![0.0; pixels];
     out.par_iter_mut().enumerate().try_for_each_init(
         || Vec::with_capacity(scene.occluders.len()),
         |blocked, (i, v)| {
             *v = radiance_at(
                 scene,
+                Some(&occluders),
                 Scene::pixel_centre(i, pixels),
                 blocked,
                 Some(control),
@@ -46,13 +52,15 @@ pub fn reference(scene: &Scene, pixels: usize, control: &Control) -> Result<Vec<
 /// scene that passes [`Scene::validate`]. Stops like [`reference`].
 pub fn reference_at_within(scene: &Scene, x: Point, control: &Control) -> Result<f64> {
     check_work(scene, 1)?;
-    radiance_at(scene, x, &mut Vec::new(), Some(control))
+    let occluders = Occluders::new(&scene.occluders);
+    radiance_at(scene, Some(&occluders), x, &mut Vec::new(), Some(control))
 }
 
 /// The exact L_o at the receiver point `x` (on the floor, facing up); meaningful for a
 /// scene that passes [`Scene::validate`].
 pub fn reference_at(scene: &Scene, x: Point) -> f64 {
-    radiance_at(scene, x, &mut Vec::new(), None).unwrap_or(f64::NAN)
+    let occluders = Occluders::new(&scene.occluders);
+    radiance_at(scene, Some(&occluders), x, &mut Vec::new(), None).unwrap_or(f64::NAN)
 }
 
 /// Checks the work of a reference at `pixels` pixels against [`limits::REFERENCE_WORK`].
@@ -68,10 +76,12 @@ fn check_work(scene: &Scene, pixels: usize) -> Result<()> {
 /// Emitter–occluder pairs between two looks at the control (about a millisecond).
 const CHECK_PAIRS: usize = 1 << 18;
 
-/// L_o at `x`, with `blocked` as the buffer of shadow intervals; looks at `control` before
+/// L_o at `x` (`occluders`: the tree of the scene's, None: every occluder tested for every
+/// emitter), with `blocked` as the buffer of shadow intervals; looks at `control` before
 /// the first emitter and then every [`CHECK_PAIRS`] emitter–occluder pairs.
 fn radiance_at(
     scene: &Scene,
+    occluders: Option<&Occluders>,
     x: Point,
     blocked: &mut Vec<(f64, f64)>,
     control: Option<&Control>,
@@ -104,12 +114,19 @@ fn radiance_at(
             if ha > 0.0 { (0.0, th) } else { (th, 1.0) }
         };
         blocked.clear();
-        blocked.extend(
-            scene
-                .occluders
-                .iter()
-                .filter_map(|o| shadow_interval(x, o.a, o.b, a, d, lo, hi)),
-        );
+        // The order of the intervals does not matter: they are sorted by their starts, and
+        // intervals of equal start give the same union in any order.
+        match occluders {
+            Some(tree) => tree.near_triangle(x, a, e.segment.b, |o| {
+                blocked.extend(shadow_interval(x, o.a, o.b, a, d, lo, hi));
+            }),
+            None => blocked.extend(
+                scene
+                    .occluders
+                    .iter()
+                    .filter_map(|o| shadow_interval(x, o.a, o.b, a, d, lo, hi)),
+            ),
+        }
         blocked.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
         let sin = |t: f64| {
             let v = [a[0] + t * d[0] - x[0], a[1] + t * d[1] - x[1]];
@@ -222,6 +239,30 @@ mod tests {
             }
         }
         println!("largest relative difference from the quadrature: {worst:.2e}");
+    }
+
+    /// The tree offers every occluder that hides anything: the reference is the one that
+    /// tests every occluder for every emitter (to rounding; it is the same sum), on every
+    /// shipped scene at still and moving frames.
+    #[test]
+    fn the_tree_changes_no_reference() {
+        let mut worst = 0.0f64;
+        for name in Scene::builtin_names() {
+            let scene = Scene::builtin(name).unwrap();
+            for t in [0, 17, 30, 61] {
+                let at = scene.at_frame(t);
+                let tree = Occluders::new(&at.occluders);
+                for i in 0..256 {
+                    let x = Scene::pixel_centre(i, 256);
+                    let fast = radiance_at(&at, Some(&tree), x, &mut Vec::new(), None).unwrap();
+                    let all = radiance_at(&at, None, x, &mut Vec::new(), None).unwrap();
+                    let rel = (fast - all).abs() / all.abs().max(f64::MIN_POSITIVE);
+                    assert!(rel <= 1e-12, "{name} frame {t} pixel {i}: {fast} vs {all}");
+                    worst = worst.max(rel);
+                }
+            }
+        }
+        println!("largest relative change: {worst:.2e}");
     }
 
     #[test]

@@ -1,0 +1,504 @@
+//! The occluders laid out for shadow rays and shadow queries: a bounding-volume hierarchy
+//! over the segments, built once per geometry in O(K log K) for K occluders, so that a
+//! shadow ray tests O(log K) segments instead of all of them.
+//!
+//! # Tie rules
+//! Whether an occluder blocks the open segment x → y is decided by one predicate,
+//! [`Occluders::blocks`], the same in the tree and in the brute-force loop
+//! ([`Occluders::visible_brute`], kept as the tree's independent check):
+//! - the crossing test of [`crosses`]: the ray's own end points never count (an occluder
+//!   that merely touches x or y does not block), the occluder's end points do (a ray through
+//!   an occluder's end point is blocked), an occluder parallel to the ray never blocks;
+//! - and the occluder's bounding box meets the ray's, each grown by a margin of
+//!   [`MARGIN`] times the sum of the four end points' largest coordinates. This decides
+//!   only the rays that rounding leaves undecided: a ray collinear with an occluder to
+//!   within rounding, but apart from it along the line, which [`crosses`]'s rounded cross
+//!   products may call crossed or not at random.
+//!
+//! The tree prunes a node only when its box is apart from the ray by more than the same
+//! kind of margin (on the axes, exactly as the leaf test: a node's box contains its
+//! segments' boxes and its margin is at least theirs) or its box lies off the ray's line by
+//! more than the margin (any occluder the crossing test accepts lies on the ray's line to
+//! within rounding, about 1e-15 of the coordinates, far inside the margin). So the tree's
+//! answer is the brute force's on every ray, bit for bit: grazing rays and rays through end
+//! points included (the property test in this file checks it on random scenes).
+
+use super::geometry::{Point, Segment, cross, sub};
+
+/// The margin of the box tests, relative to the coordinates' size: far above the rounding
+/// of the cross products (~1e-15), far below any distance between parts of a scene.
+pub(crate) const MARGIN: f64 = 1e-9;
+
+/// Segments per leaf at most.
+const LEAF: usize = 4;
+
+/// The largest absolute coordinate of `p`.
+#[inline(always)]
+fn max_abs(p: Point) -> f64 {
+    p[0].abs().max(p[1].abs())
+}
+
+/// Whether x + t r (0 < t < 1) meets p + u e (0 ≤ u ≤ 1), without divisions.
+#[inline]
+pub(crate) fn crosses(x: Point, r: Point, p: Point, e: Point) -> bool {
+    let den = cross(r, e);
+    let w = sub(p, x);
+    let tn = cross(w, e);
+    let un = cross(w, r);
+    if den > 0.0 {
+        tn > 0.0 && tn < den && un >= 0.0 && un <= den
+    } else if den < 0.0 {
+        tn < 0.0 && tn > den && un <= 0.0 && un >= den
+    } else {
+        false
+    }
+}
+
+/// An axis-aligned box and the size of the coordinates inside it.
+#[derive(Debug, Clone, Copy)]
+struct Bounds {
+    lo: Point,
+    hi: Point,
+    /// Of a segment: the sum of its end points' largest coordinates; of a node: the
+    /// largest of its segments'.
+    scale: f64,
+}
+
+impl Bounds {
+    const EMPTY: Bounds = Bounds {
+        lo: [f64::INFINITY; 2],
+        hi: [f64::NEG_INFINITY; 2],
+        scale: 0.0,
+    };
+
+    fn of(p: Point, q: Point) -> Bounds {
+        Bounds {
+            lo: [p[0].min(q[0]), p[1].min(q[1])],
+            hi: [p[0].max(q[0]), p[1].max(q[1])],
+            scale: max_abs(p) + max_abs(q),
+        }
+    }
+
+    fn union(self, o: Bounds) -> Bounds {
+        Bounds {
+            lo: [self.lo[0].min(o.lo[0]), self.lo[1].min(o.lo[1])],
+            hi: [self.hi[0].max(o.hi[0]), self.hi[1].max(o.hi[1])],
+            scale: self.scale.max(o.scale),
+        }
+    }
+
+    /// Whether this box and the box `lo`–`hi`, each grown by `tol`, overlap.
+    #[inline(always)]
+    fn meets_box(&self, lo: Point, hi: Point, tol: f64) -> bool {
+        lo[0] <= self.hi[0] + tol
+            && self.lo[0] <= hi[0] + tol
+            && lo[1] <= self.hi[1] + tol
+            && self.lo[1] <= hi[1] + tol
+    }
+
+    /// Whether the box may reach the inner side of the line through `p` with direction
+    /// `d` (`side` = +1: where cross(d, · − p) ≥ 0; −1: ≤ 0), to within `tol` of the
+    /// coordinates.
+    #[inline(always)]
+    fn reaches_side(&self, p: Point, d: Point, side: f64, tol: f64) -> bool {
+        let c = [
+            0.5 * (self.lo[0] + self.hi[0]),
+            0.5 * (self.lo[1] + self.hi[1]),
+        ];
+        let h = [
+            0.5 * (self.hi[0] - self.lo[0]),
+            0.5 * (self.hi[1] - self.lo[1]),
+        ];
+        let reach = d[1].abs() * h[0] + d[0].abs() * h[1];
+        side * cross(d, sub(c, p)) + reach + tol * (d[0].abs() + d[1].abs()) >= 0.0
+    }
+}
+
+/// A shadow ray x → y and its box.
+#[derive(Debug, Clone, Copy)]
+struct Ray {
+    x: Point,
+    r: Point,
+    bounds: Bounds,
+}
+
+impl Ray {
+    fn new(x: Point, y: Point) -> Ray {
+        Ray {
+            x,
+            r: sub(y, x),
+            bounds: Bounds::of(x, y),
+        }
+    }
+
+    /// The margin for a box whose coordinates are of size `scale`.
+    #[inline(always)]
+    fn tol(&self, scale: f64) -> f64 {
+        MARGIN * (self.bounds.scale + scale)
+    }
+
+    /// The node test: whether `b` may hold an occluder that blocks the ray.
+    #[inline(always)]
+    fn may_meet(&self, b: &Bounds) -> bool {
+        let tol = self.tol(b.scale);
+        b.meets_box(self.bounds.lo, self.bounds.hi, tol)
+            && b.reaches_side(self.x, self.r, 1.0, tol)
+            && b.reaches_side(self.x, self.r, -1.0, tol)
+    }
+}
+
+/// One occluder: its segment, first end point and direction, and box.
+#[derive(Debug, Clone, Copy)]
+struct Item {
+    segment: Segment,
+    p: Point,
+    e: Point,
+    bounds: Bounds,
+}
+
+impl Item {
+    fn of(s: &Segment) -> Item {
+        let e = s.direction();
+        Item {
+            segment: *s,
+            p: s.a,
+            e,
+            bounds: Bounds::of(s.a, [s.a[0] + e[0], s.a[1] + e[1]]),
+        }
+    }
+}
+
+/// Whether `s` blocks the open segment `from` → `to` ([`Segment::blocks`]): the one rule.
+#[inline]
+pub(crate) fn segment_blocks(s: &Segment, from: Point, to: Point) -> bool {
+    Occluders::blocks(&Ray::new(from, to), &Item::of(s))
+}
+
+/// A node of the tree: its box, and either its segments (`count` > 0: items
+/// `first .. first + count`) or its children (`count` = 0: the next node and node `first`).
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    bounds: Bounds,
+    first: u32,
+    count: u32,
+}
+
+/// The occluders of a scene in a bounding-volume hierarchy.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Occluders {
+    /// In the tree's order.
+    items: Vec<Item>,
+    /// Depth first, the root first (none without occluders).
+    nodes: Vec<Node>,
+}
+
+/// Deep enough for any tree of up to 2³² items: the median split halves each level.
+const STACK: usize = 64;
+
+impl Occluders {
+    /// The tree over `occluders`, in O(K log K).
+    pub(crate) fn new(occluders: &[Segment]) -> Occluders {
+        let mut items: Vec<Item> = occluders.iter().map(Item::of).collect();
+        let mut nodes = Vec::with_capacity(2 * items.len() / LEAF + 1);
+        if !items.is_empty() {
+            build(&mut items, 0, &mut nodes);
+        }
+        Occluders { items, nodes }
+    }
+
+    /// The one blocking predicate (see the tie rules in the module's documentation).
+    #[inline(always)]
+    fn blocks(ray: &Ray, item: &Item) -> bool {
+        item.bounds
+            .meets_box(ray.bounds.lo, ray.bounds.hi, ray.tol(item.bounds.scale))
+            && crosses(ray.x, ray.r, item.p, item.e)
+    }
+
+    /// Whether the open segment x → y is unblocked, and how many occluders were tested
+    /// (testing stops at the first blocker).
+    #[inline]
+    pub(crate) fn visible(&self, x: Point, y: Point) -> (bool, u64) {
+        let ray = Ray::new(x, y);
+        let mut tests = 0u64;
+        let mut stack = [0u32; STACK];
+        let mut top = 0usize;
+        let mut node = 0usize;
+        if self.nodes.is_empty() {
+            return (true, 0);
+        }
+        loop {
+            let n = &self.nodes[node];
+            if ray.may_meet(&n.bounds) {
+                if n.count > 0 {
+                    let items = &self.items[n.first as usize..(n.first + n.count) as usize];
+                    for item in items {
+                        tests += 1;
+                        if Self::blocks(&ray, item) {
+                            return (false, tests);
+                        }
+                    }
+                } else {
+                    stack[top] = n.first;
+                    top += 1;
+                    node += 1;
+                    continue;
+                }
+            }
+            if top == 0 {
+                return (true, tests);
+            }
+            top -= 1;
+            node = stack[top] as usize;
+        }
+    }
+
+    /// [`Occluders::visible`] by testing every occluder, in the tree's order.
+    pub(crate) fn visible_brute(&self, x: Point, y: Point) -> (bool, u64) {
+        let ray = Ray::new(x, y);
+        for (i, item) in self.items.iter().enumerate() {
+            if Self::blocks(&ray, item) {
+                return (false, i as u64 + 1);
+            }
+        }
+        (true, self.items.len() as u64)
+    }
+
+    /// Calls `f` with every occluder that may meet the closed triangle x, a, b (every one
+    /// that meets it, to within the margin, and some that do not), each once.
+    pub(crate) fn near_triangle(&self, x: Point, a: Point, b: Point, mut f: impl FnMut(&Segment)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let tri = Bounds::of(x, a).union(Bounds::of(a, b));
+        // The triangle's inner side of each edge (none when it is flat: the box test alone).
+        let area = cross(sub(a, x), sub(b, x));
+        let side = if area > 0.0 {
+            1.0
+        } else if area < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        let edges = [(x, sub(a, x)), (a, sub(b, a)), (b, sub(x, b))];
+        let may_meet = |n: &Bounds| {
+            let tol = MARGIN * (tri.scale + n.scale);
+            n.meets_box(tri.lo, tri.hi, tol)
+                && (side == 0.0 || edges.iter().all(|&(p, d)| n.reaches_side(p, d, side, tol)))
+        };
+        let mut stack = [0u32; STACK];
+        let mut top = 0usize;
+        let mut node = 0usize;
+        loop {
+            let n = &self.nodes[node];
+            if may_meet(&n.bounds) {
+                if n.count > 0 {
+                    for item in &self.items[n.first as usize..(n.first + n.count) as usize] {
+                        if may_meet(&item.bounds) {
+                            f(&item.segment);
+                        }
+                    }
+                } else {
+                    stack[top] = n.first;
+                    top += 1;
+                    node += 1;
+                    continue;
+                }
+            }
+            if top == 0 {
+                return;
+            }
+            top -= 1;
+            node = stack[top] as usize;
+        }
+    }
+}
+
+/// Builds the subtree over `items` (which start at item `offset`) at the end of `nodes`:
+/// a leaf of at most [`LEAF`] items, or a split at the median of the box centres along the
+/// wider side of their spread (O(n) per level, so O(n log n) in all).
+fn build(items: &mut [Item], offset: usize, nodes: &mut Vec<Node>) {
+    let bounds = items.iter().fold(Bounds::EMPTY, |b, i| b.union(i.bounds));
+    let at = nodes.len();
+    nodes.push(Node {
+        bounds,
+        first: offset as u32,
+        count: items.len() as u32,
+    });
+    if items.len() <= LEAF {
+        return;
+    }
+    let centre = |i: &Item, k: usize| i.bounds.lo[k] + i.bounds.hi[k];
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for i in items.iter() {
+        for k in 0..2 {
+            lo[k] = lo[k].min(centre(i, k));
+            hi[k] = hi[k].max(centre(i, k));
+        }
+    }
+    let k = usize::from(hi[1] - lo[1] > hi[0] - lo[0]);
+    let mid = items.len() / 2;
+    items.select_nth_unstable_by(mid, |p, q| centre(p, k).total_cmp(&centre(q, k)));
+    let (left, right) = items.split_at_mut(mid);
+    build(left, offset, nodes);
+    let right_at = nodes.len();
+    build(right, offset + mid, nodes);
+    nodes[at].first = right_at as u32;
+    nodes[at].count = 0;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn segment(v: [f64; 4]) -> Segment {
+        Segment::new([v[0], v[1]], [v[2], v[3]])
+    }
+
+    /// A point on segment `s`'s line at parameter `t` (0, 1: its end points).
+    fn along(s: &Segment, t: f64) -> Point {
+        s.point(t)
+    }
+
+    /// Rays of every kind against `segs`: random, through end points (and stopping on
+    /// them), starting on an occluder, grazing (along an occluder's line, and barely
+    /// missing or barely touching an end point).
+    fn rays(segs: &[Segment], seeds: &[(f64, f64, f64, f64)]) -> Vec<(Point, Point)> {
+        let mut out = Vec::new();
+        for (i, &(a, b, c, d)) in seeds.iter().enumerate() {
+            let x = [a, b];
+            out.push((x, [c, d]));
+            if segs.is_empty() {
+                continue;
+            }
+            let s = &segs[i % segs.len()];
+            let o = &segs[(i * 7 + 3) % segs.len()];
+            for end in [s.a, s.b] {
+                // Through the end point, and stopping on it.
+                out.push((
+                    x,
+                    [x[0] + 2.0 * (end[0] - x[0]), x[1] + 2.0 * (end[1] - x[1])],
+                ));
+                out.push((x, end));
+                out.push((end, x));
+                // Barely past it on either side.
+                for eps in [1e-12, -1e-12, 1e-15] {
+                    let y = [end[0] + eps, end[1] - eps];
+                    out.push((x, [x[0] + 3.0 * (y[0] - x[0]), x[1] + 3.0 * (y[1] - x[1])]));
+                }
+            }
+            // Along the occluder's own line: overlapping it, beyond it, from inside it.
+            out.push((along(s, -0.5), along(s, 1.5)));
+            out.push((along(s, 1.5), along(s, 3.0)));
+            out.push((along(s, 0.25), along(s, 0.75)));
+            out.push((along(s, c.fract().abs()), [c, d]));
+            // From one occluder's end point to another's.
+            out.push((s.a, o.b));
+            out.push((s.b, o.a));
+            // Nearly parallel to an occluder, just beside it.
+            let n = s.normal();
+            let off = 1e-13 * (1.0 + a.abs());
+            let p = along(s, -0.2);
+            let q = along(s, 1.2);
+            out.push(([p[0] + off * n[0], p[1] + off * n[1]], q));
+        }
+        out
+    }
+
+    fn check(segs: &[Segment], seeds: &[(f64, f64, f64, f64)]) -> Result<(), TestCaseError> {
+        let occ = Occluders::new(segs);
+        for (x, y) in rays(segs, seeds) {
+            let (tree, tested) = occ.visible(x, y);
+            let (brute, _) = occ.visible_brute(x, y);
+            prop_assert_eq!(tree, brute, "ray {:?} → {:?}", x, y);
+            prop_assert!(tested <= segs.len() as u64);
+            // The one rule is also every segment's own (Segment::blocks).
+            let any = segs.iter().any(|s| s.blocks(x, y));
+            prop_assert_eq!(!any, brute, "ray {:?} → {:?}", x, y);
+        }
+        Ok(())
+    }
+
+    fn coord() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            -2.0..2.0f64,
+            // Shared values make collinear, axis-parallel and touching parts.
+            prop::sample::select(vec![-1.0, -0.5, 0.0, 0.25, 0.5, 1.0]),
+            -1e6..1e6f64,
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// The tree and the brute force give the same answer on every ray.
+        #[test]
+        fn tree_matches_brute_force(
+            segs in prop::collection::vec(prop::array::uniform4(coord()), 0..60),
+            seeds in prop::collection::vec((coord(), coord(), coord(), coord()), 1..12),
+        ) {
+            let segs: Vec<Segment> = segs.into_iter().map(segment).collect();
+            check(&segs, &seeds)?;
+        }
+
+        /// A louvre like the shipped scenes' (many slats in rows, many rays from the
+        /// floor), where the tree prunes most of them.
+        #[test]
+        fn tree_matches_brute_force_on_louvres(
+            shift in 0.0..0.07f64,
+            seeds in prop::collection::vec((0.0..1.0f64, Just(0.0), -3.0..4.0f64, 0.9..1.2f64), 1..40),
+        ) {
+            let mut segs = Vec::new();
+            for l in 0..4 {
+                for i in 0..200 {
+                    let cx = -3.0 + 7.0 * (i as f64 + 0.5 + l as f64 / 4.0) / 200.0 + shift;
+                    let cy = 0.6 + 0.08 * l as f64;
+                    segs.push(Segment::new([cx - 0.002, cy - 0.003464], [cx + 0.002, cy + 0.003464]));
+                }
+            }
+            check(&segs, &seeds)?;
+            let occ = Occluders::new(&segs);
+            let tested: u64 = seeds.iter().map(|&(a, _, c, d)| occ.visible([a, 0.0], [c, d]).1).sum();
+            prop_assert!(tested < seeds.len() as u64 * 100, "{} tests", tested);
+        }
+
+        /// Every occluder whose shadow on the emitter is not empty is among those
+        /// `near_triangle` offers.
+        #[test]
+        fn near_triangle_offers_every_occluder_in_the_triangle(
+            segs in prop::collection::vec(prop::array::uniform4(coord()), 0..60),
+            tri in prop::array::uniform6(coord()),
+        ) {
+            let segs: Vec<Segment> = segs.into_iter().map(segment).collect();
+            let occ = Occluders::new(&segs);
+            let (x, a, b) = ([tri[0], tri[1]], [tri[2], tri[3]], [tri[4], tri[5]]);
+            let mut offered = Vec::new();
+            occ.near_triangle(x, a, b, |s| offered.push(*s));
+            for s in &segs {
+                // A ray from x to a point of a–b that s blocks means s meets the triangle.
+                let hit = (0..=64).any(|k| {
+                    let t = k as f64 / 64.0;
+                    s.blocks(x, [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
+                });
+                if hit {
+                    prop_assert!(offered.contains(s), "{:?} not offered", s);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn empty_and_single() {
+        let none = Occluders::new(&[]);
+        assert_eq!(none.visible([0.0, 0.0], [1.0, 1.0]), (true, 0));
+        let wall = Segment::new([0.4, 0.5], [0.6, 0.5]);
+        let one = Occluders::new(&[wall]);
+        assert_eq!(one.visible([0.5, 0.0], [0.5, 1.0]), (false, 1));
+        // Through the wall's end point: blocked; touching the ray's end point: not.
+        assert!(!one.visible([0.4, 0.0], [0.4, 1.0]).0);
+        assert!(one.visible([0.5, 0.0], [0.5, 0.5]).0);
+        // Along the wall's line, overlapping it or beyond it: parallel never blocks.
+        assert!(one.visible([0.0, 0.5], [1.0, 0.5]).0);
+        assert!(one.visible([0.7, 0.5], [1.0, 0.5]).0);
+    }
+}
