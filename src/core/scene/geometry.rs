@@ -96,11 +96,155 @@ impl Segment {
     /// Whether the segment from `from` to `to` crosses this one. The ray's endpoints
     /// themselves never count as crossings (so a segment that merely touches `from` or `to`
     /// does not block), the segment's own endpoints do; a segment parallel to the ray never
-    /// blocks (a collinear overlap has zero measure). The one rule of every shadow ray
-    /// (see [`super::occluders`]).
+    /// blocks (a collinear overlap has zero measure); a segment apart from the ray's box
+    /// (by more than 1e-9 of the coordinates) never blocks, which decides the collinear
+    /// rays that rounding leaves undecided. The one rule of every shadow ray.
     #[inline]
     pub fn blocks(&self, from: Point, to: Point) -> bool {
-        super::occluders::segment_blocks(self, from, to)
+        let e = self.direction();
+        Ray::new(from, to).blocks(self.a, e, &Bounds::of_segment(self.a, e))
+    }
+}
+
+/// The margin of the box tests, relative to the coordinates' size: far above the rounding
+/// of the cross products (~1e-15), far below any distance between parts of a scene.
+pub(crate) const MARGIN: f64 = 1e-9;
+
+/// The largest absolute coordinate of `p`.
+#[inline(always)]
+fn max_abs(p: Point) -> f64 {
+    p[0].abs().max(p[1].abs())
+}
+
+/// Whether x + t r (0 < t < 1) meets p + u e (0 ≤ u ≤ 1), without divisions.
+#[inline]
+fn crosses(x: Point, r: Point, p: Point, e: Point) -> bool {
+    let den = cross(r, e);
+    let w = sub(p, x);
+    let tn = cross(w, e);
+    let un = cross(w, r);
+    if den > 0.0 {
+        tn > 0.0 && tn < den && un >= 0.0 && un <= den
+    } else if den < 0.0 {
+        tn < 0.0 && tn > den && un <= 0.0 && un >= den
+    } else {
+        false
+    }
+}
+
+/// An axis-aligned box and the size of the coordinates inside it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Bounds {
+    pub(crate) lo: Point,
+    pub(crate) hi: Point,
+    /// Of a segment: the sum of its end points' largest coordinates; of a node: the
+    /// largest of its segments'.
+    pub(crate) scale: f64,
+}
+
+impl Bounds {
+    pub(crate) const EMPTY: Bounds = Bounds {
+        lo: [f64::INFINITY; 2],
+        hi: [f64::NEG_INFINITY; 2],
+        scale: 0.0,
+    };
+
+    pub(crate) fn of(p: Point, q: Point) -> Bounds {
+        Bounds {
+            lo: [p[0].min(q[0]), p[1].min(q[1])],
+            hi: [p[0].max(q[0]), p[1].max(q[1])],
+            scale: max_abs(p) + max_abs(q),
+        }
+    }
+
+    /// The box of the segment p + u e, u ∈ [0, 1], as the crossing test sees it.
+    pub(crate) fn of_segment(p: Point, e: Point) -> Bounds {
+        Bounds::of(p, [p[0] + e[0], p[1] + e[1]])
+    }
+
+    pub(crate) fn union(self, o: Bounds) -> Bounds {
+        Bounds {
+            lo: [self.lo[0].min(o.lo[0]), self.lo[1].min(o.lo[1])],
+            hi: [self.hi[0].max(o.hi[0]), self.hi[1].max(o.hi[1])],
+            scale: self.scale.max(o.scale),
+        }
+    }
+
+    /// Whether this box and the box `lo`–`hi`, each grown by `tol`, overlap.
+    #[inline(always)]
+    pub(crate) fn meets_box(&self, lo: Point, hi: Point, tol: f64) -> bool {
+        lo[0] <= self.hi[0] + tol
+            && self.lo[0] <= hi[0] + tol
+            && lo[1] <= self.hi[1] + tol
+            && self.lo[1] <= hi[1] + tol
+    }
+
+    /// Whether the box may reach the inner side of the line through `p` with direction
+    /// `d` (`side` = +1: where cross(d, · − p) ≥ 0; −1: ≤ 0), to within `tol` of the
+    /// coordinates.
+    #[inline(always)]
+    pub(crate) fn reaches_side(&self, p: Point, d: Point, side: f64, tol: f64) -> bool {
+        let c = [
+            0.5 * (self.lo[0] + self.hi[0]),
+            0.5 * (self.lo[1] + self.hi[1]),
+        ];
+        let h = [
+            0.5 * (self.hi[0] - self.lo[0]),
+            0.5 * (self.hi[1] - self.lo[1]),
+        ];
+        let reach = d[1].abs() * h[0] + d[0].abs() * h[1];
+        side * cross(d, sub(c, p)) + reach + tol * (d[0].abs() + d[1].abs()) >= 0.0
+    }
+}
+
+/// A shadow ray x → y and its box.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ray {
+    x: Point,
+    r: Point,
+    bounds: Bounds,
+}
+
+impl Ray {
+    pub(crate) fn new(x: Point, y: Point) -> Ray {
+        Ray {
+            x,
+            r: sub(y, x),
+            bounds: Bounds::of(x, y),
+        }
+    }
+
+    /// The margin for a box whose coordinates are of size `scale`.
+    #[inline(always)]
+    pub(crate) fn tol(&self, scale: f64) -> f64 {
+        MARGIN * (self.bounds.scale + scale)
+    }
+
+    /// Whether the occluder p + u e (u ∈ [0, 1], of box `b`) blocks the ray: the one rule of
+    /// every shadow ray, whether tested alone ([`Segment::blocks`]), in a loop or through
+    /// the occluders' tree. Its tie rules:
+    /// - the crossing test of [`crosses`]: the ray's own end points never count (an
+    ///   occluder that merely touches x or y does not block), the occluder's end points do
+    ///   (a ray through an occluder's end point is blocked), an occluder parallel to the ray
+    ///   never blocks (a collinear overlap has zero measure);
+    /// - and the occluder's box meets the ray's, each grown by [`MARGIN`] times the sum of
+    ///   the four end points' largest coordinates. This decides only the rays that rounding
+    ///   leaves undecided: a ray collinear with an occluder to within rounding but apart
+    ///   from it along the line, which the rounded cross products of [`crosses`] may call
+    ///   crossed or not at random.
+    #[inline(always)]
+    pub(crate) fn blocks(&self, p: Point, e: Point, b: &Bounds) -> bool {
+        b.meets_box(self.bounds.lo, self.bounds.hi, self.tol(b.scale))
+            && crosses(self.x, self.r, p, e)
+    }
+
+    /// The tree's test: whether the box `b` may hold an occluder that blocks the ray.
+    #[inline(always)]
+    pub(crate) fn may_meet(&self, b: &Bounds) -> bool {
+        let tol = self.tol(b.scale);
+        b.meets_box(self.bounds.lo, self.bounds.hi, tol)
+            && b.reaches_side(self.x, self.r, 1.0, tol)
+            && b.reaches_side(self.x, self.r, -1.0, tol)
     }
 }
 

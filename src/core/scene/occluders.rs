@@ -2,150 +2,21 @@
 //! over the segments, built once per geometry in O(K log K) for K occluders, so that a
 //! shadow ray tests O(log K) segments instead of all of them.
 //!
-//! # Tie rules
-//! Whether an occluder blocks the open segment x → y is decided by one predicate,
-//! [`Occluders::blocks`], the same in the tree and in the brute-force loop
-//! ([`Occluders::visible_brute`], kept as the tree's independent check):
-//! - the crossing test of [`crosses`]: the ray's own end points never count (an occluder
-//!   that merely touches x or y does not block), the occluder's end points do (a ray through
-//!   an occluder's end point is blocked), an occluder parallel to the ray never blocks;
-//! - and the occluder's bounding box meets the ray's, each grown by a margin of
-//!   [`MARGIN`] times the sum of the four end points' largest coordinates. This decides
-//!   only the rays that rounding leaves undecided: a ray collinear with an occluder to
-//!   within rounding, but apart from it along the line, which [`crosses`]'s rounded cross
-//!   products may call crossed or not at random.
-//!
-//! The tree prunes a node only when its box is apart from the ray by more than the same
-//! kind of margin (on the axes, exactly as the leaf test: a node's box contains its
-//! segments' boxes and its margin is at least theirs) or its box lies off the ray's line by
-//! more than the margin (any occluder the crossing test accepts lies on the ray's line to
-//! within rounding, about 1e-15 of the coordinates, far inside the margin). So the tree's
-//! answer is the brute force's on every ray, bit for bit: grazing rays and rays through end
-//! points included (the property test in this file checks it on random scenes).
+//! Whether an occluder blocks a ray is decided by one predicate, [`Ray::blocks`] (its tie
+//! rules are there), the same in the tree and in the brute-force loop
+//! (`visible_brute`, kept as the tree's independent check in the tests). The tree prunes a
+//! node only when its box is apart from the ray by more than the same kind of margin (on
+//! the axes, exactly as the predicate's box test: a node's box contains its segments' boxes
+//! and its margin is at least theirs) or its box lies off the ray's line by more than the
+//! margin (any occluder the crossing test accepts lies on the ray's line to within
+//! rounding, about 1e-15 of the coordinates, far inside the margin). So the tree's answer
+//! is the brute force's on every ray, bit for bit: grazing rays and rays through end points
+//! included (the property tests in this file check it on random scenes).
 
-use super::geometry::{Point, Segment, cross, sub};
-
-/// The margin of the box tests, relative to the coordinates' size: far above the rounding
-/// of the cross products (~1e-15), far below any distance between parts of a scene.
-pub(crate) const MARGIN: f64 = 1e-9;
+use super::geometry::{Bounds, MARGIN, Point, Ray, Segment, cross, sub};
 
 /// Segments per leaf at most.
 const LEAF: usize = 4;
-
-/// The largest absolute coordinate of `p`.
-#[inline(always)]
-fn max_abs(p: Point) -> f64 {
-    p[0].abs().max(p[1].abs())
-}
-
-/// Whether x + t r (0 < t < 1) meets p + u e (0 ≤ u ≤ 1), without divisions.
-#[inline]
-pub(crate) fn crosses(x: Point, r: Point, p: Point, e: Point) -> bool {
-    let den = cross(r, e);
-    let w = sub(p, x);
-    let tn = cross(w, e);
-    let un = cross(w, r);
-    if den > 0.0 {
-        tn > 0.0 && tn < den && un >= 0.0 && un <= den
-    } else if den < 0.0 {
-        tn < 0.0 && tn > den && un <= 0.0 && un >= den
-    } else {
-        false
-    }
-}
-
-/// An axis-aligned box and the size of the coordinates inside it.
-#[derive(Debug, Clone, Copy)]
-struct Bounds {
-    lo: Point,
-    hi: Point,
-    /// Of a segment: the sum of its end points' largest coordinates; of a node: the
-    /// largest of its segments'.
-    scale: f64,
-}
-
-impl Bounds {
-    const EMPTY: Bounds = Bounds {
-        lo: [f64::INFINITY; 2],
-        hi: [f64::NEG_INFINITY; 2],
-        scale: 0.0,
-    };
-
-    fn of(p: Point, q: Point) -> Bounds {
-        Bounds {
-            lo: [p[0].min(q[0]), p[1].min(q[1])],
-            hi: [p[0].max(q[0]), p[1].max(q[1])],
-            scale: max_abs(p) + max_abs(q),
-        }
-    }
-
-    fn union(self, o: Bounds) -> Bounds {
-        Bounds {
-            lo: [self.lo[0].min(o.lo[0]), self.lo[1].min(o.lo[1])],
-            hi: [self.hi[0].max(o.hi[0]), self.hi[1].max(o.hi[1])],
-            scale: self.scale.max(o.scale),
-        }
-    }
-
-    /// Whether this box and the box `lo`–`hi`, each grown by `tol`, overlap.
-    #[inline(always)]
-    fn meets_box(&self, lo: Point, hi: Point, tol: f64) -> bool {
-        lo[0] <= self.hi[0] + tol
-            && self.lo[0] <= hi[0] + tol
-            && lo[1] <= self.hi[1] + tol
-            && self.lo[1] <= hi[1] + tol
-    }
-
-    /// Whether the box may reach the inner side of the line through `p` with direction
-    /// `d` (`side` = +1: where cross(d, · − p) ≥ 0; −1: ≤ 0), to within `tol` of the
-    /// coordinates.
-    #[inline(always)]
-    fn reaches_side(&self, p: Point, d: Point, side: f64, tol: f64) -> bool {
-        let c = [
-            0.5 * (self.lo[0] + self.hi[0]),
-            0.5 * (self.lo[1] + self.hi[1]),
-        ];
-        let h = [
-            0.5 * (self.hi[0] - self.lo[0]),
-            0.5 * (self.hi[1] - self.lo[1]),
-        ];
-        let reach = d[1].abs() * h[0] + d[0].abs() * h[1];
-        side * cross(d, sub(c, p)) + reach + tol * (d[0].abs() + d[1].abs()) >= 0.0
-    }
-}
-
-/// A shadow ray x → y and its box.
-#[derive(Debug, Clone, Copy)]
-struct Ray {
-    x: Point,
-    r: Point,
-    bounds: Bounds,
-}
-
-impl Ray {
-    fn new(x: Point, y: Point) -> Ray {
-        Ray {
-            x,
-            r: sub(y, x),
-            bounds: Bounds::of(x, y),
-        }
-    }
-
-    /// The margin for a box whose coordinates are of size `scale`.
-    #[inline(always)]
-    fn tol(&self, scale: f64) -> f64 {
-        MARGIN * (self.bounds.scale + scale)
-    }
-
-    /// The node test: whether `b` may hold an occluder that blocks the ray.
-    #[inline(always)]
-    fn may_meet(&self, b: &Bounds) -> bool {
-        let tol = self.tol(b.scale);
-        b.meets_box(self.bounds.lo, self.bounds.hi, tol)
-            && b.reaches_side(self.x, self.r, 1.0, tol)
-            && b.reaches_side(self.x, self.r, -1.0, tol)
-    }
-}
 
 /// One occluder: its segment, first end point and direction, and box.
 #[derive(Debug, Clone, Copy)]
@@ -163,15 +34,9 @@ impl Item {
             segment: *s,
             p: s.a,
             e,
-            bounds: Bounds::of(s.a, [s.a[0] + e[0], s.a[1] + e[1]]),
+            bounds: Bounds::of_segment(s.a, e),
         }
     }
-}
-
-/// Whether `s` blocks the open segment `from` → `to` ([`Segment::blocks`]): the one rule.
-#[inline]
-pub(crate) fn segment_blocks(s: &Segment, from: Point, to: Point) -> bool {
-    Occluders::blocks(&Ray::new(from, to), &Item::of(s))
 }
 
 /// A node of the tree: its box, and either its segments (`count` > 0: items
@@ -206,12 +71,10 @@ impl Occluders {
         Occluders { items, nodes }
     }
 
-    /// The one blocking predicate (see the tie rules in the module's documentation).
+    /// The one blocking predicate ([`Ray::blocks`]).
     #[inline(always)]
     fn blocks(ray: &Ray, item: &Item) -> bool {
-        item.bounds
-            .meets_box(ray.bounds.lo, ray.bounds.hi, ray.tol(item.bounds.scale))
-            && crosses(ray.x, ray.r, item.p, item.e)
+        ray.blocks(item.p, item.e, &item.bounds)
     }
 
     /// Whether the open segment x → y is unblocked, and how many occluders were tested
@@ -252,7 +115,9 @@ impl Occluders {
         }
     }
 
-    /// [`Occluders::visible`] by testing every occluder, in the tree's order.
+    /// [`Occluders::visible`] by testing every occluder, in the tree's order (the tree's
+    /// check in the tests).
+    #[cfg(test)]
     pub(crate) fn visible_brute(&self, x: Point, y: Point) -> (bool, u64) {
         let ray = Ray::new(x, y);
         for (i, item) in self.items.iter().enumerate() {
