@@ -11,8 +11,6 @@
 //! animators (the reuse adapts, as to any motion), once it passes the scene checks. The job
 //! ends only when it is cancelled (a new job, or another view).
 
-use std::collections::VecDeque;
-use std::hash::{Hash, Hasher};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
@@ -20,7 +18,7 @@ use crate::core::CoreError;
 use crate::core::limits;
 use crate::core::parallel::Control;
 use crate::core::scene::{
-    Animator, FrameImage, MethodSettings, PerFrame, Prepared, Scene, SceneMethod, mse, reference,
+    Animator, FrameImage, MethodSettings, PerFrame, Prepared, Scene, SceneMethod, mse,
 };
 
 use super::sources::Sources;
@@ -158,74 +156,6 @@ impl PlayFrame {
     /// The frame number.
     pub fn frame(&self) -> u64 {
         self.request.frame
-    }
-}
-
-/// Frames whose exact references are kept (a moving scene repeats its frames each period:
-/// `moving-blinds` has 120 of them).
-const KEEP_FRAMES: usize = 256;
-
-/// The geometry a frame's reference depends on.
-#[derive(Debug, Clone, PartialEq)]
-struct Geometry {
-    pixels: usize,
-    albedo: f64,
-    /// (a, b, radiance) of every emitter, then (a, b, 0) of every occluder, as bits.
-    parts: Vec<[u64; 5]>,
-}
-
-impl Geometry {
-    fn of(scene: &Scene, pixels: usize) -> Geometry {
-        let seg = |a: [f64; 2], b: [f64; 2], v: f64| [a[0], a[1], b[0], b[1], v].map(f64::to_bits);
-        let parts = scene
-            .emitters
-            .iter()
-            .map(|e| seg(e.segment.a, e.segment.b, e.radiance))
-            .chain(scene.occluders.iter().map(|o| seg(o.a, o.b, 0.0)))
-            .collect();
-        Geometry {
-            pixels,
-            albedo: scene.albedo,
-            parts,
-        }
-    }
-
-    fn key(&self) -> u64 {
-        let mut h = std::hash::DefaultHasher::new();
-        self.pixels.hash(&mut h);
-        self.albedo.to_bits().hash(&mut h);
-        self.parts.hash(&mut h);
-        h.finish()
-    }
-}
-
-/// The exact references of recent frames, by their geometry: a frame whose parts are
-/// where an earlier one's were (bit for bit) has that frame's reference.
-#[derive(Debug, Default)]
-pub struct FrameReferences {
-    kept: VecDeque<(u64, Geometry, Arc<Vec<f64>>)>,
-}
-
-impl FrameReferences {
-    /// The exact reference of `at` (a frame's still scene) at `pixels` pixels, and whether it
-    /// was kept.
-    pub fn get(
-        &mut self,
-        at: &Scene,
-        pixels: usize,
-        control: &Control,
-    ) -> Result<(Arc<Vec<f64>>, bool), CoreError> {
-        let g = Geometry::of(at, pixels);
-        let key = g.key();
-        if let Some((_, _, r)) = self.kept.iter().find(|(k, kg, _)| *k == key && *kg == g) {
-            return Ok((r.clone(), true));
-        }
-        let r = Arc::new(reference(at, pixels, control)?);
-        if self.kept.len() >= KEEP_FRAMES {
-            self.kept.pop_front();
-        }
-        self.kept.push_back((key, g, r.clone()));
-        Ok((r, false))
     }
 }
 
@@ -389,22 +319,5 @@ mod tests {
         let control = Control::new();
         control.cancel();
         assert!(matches!(clock.next(2, &control), Err(CoreError::Cancelled)));
-    }
-
-    /// A frame of the same geometry (one period on) has the kept reference, which is the
-    /// exact reference of that frame.
-    #[test]
-    fn references_are_kept_by_geometry() {
-        let scene = Scene::builtin("moving-blinds").unwrap();
-        let mut refs = FrameReferences::default();
-        let c = Control::new();
-        let (a, kept) = refs.get(&scene.at_frame(3), 32, &c).unwrap();
-        assert!(!kept);
-        let (b, kept) = refs.get(&scene.at_frame(123), 32, &c).unwrap();
-        assert!(kept);
-        assert_eq!(*b, reference(&scene.at_frame(123), 32, &c).unwrap());
-        assert!(Arc::ptr_eq(&a, &b));
-        let (_, kept) = refs.get(&scene.at_frame(4), 32, &c).unwrap();
-        assert!(!kept);
     }
 }

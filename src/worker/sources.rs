@@ -2,6 +2,8 @@
 //! (a file is parsed again only when its content changes), receiver-point problems and
 //! exact scene references (of still scenes, and of the play job's frames).
 
+use std::collections::VecDeque;
+use std::hash::{Hash, Hasher};
 use std::sync::Arc;
 
 use crate::core::files::read_text;
@@ -65,7 +67,7 @@ pub struct Sources {
     /// (scene, pixels, the exact reference).
     references: Vec<(Arc<Scene>, usize, Arc<Vec<f64>>)>,
     /// The exact references of the play job's recent frames.
-    pub(crate) frames: super::play::FrameReferences,
+    pub(crate) frames: FrameReferences,
 }
 
 /// Puts `entry` first in `list`, keeping at most [`KEEP`].
@@ -155,5 +157,95 @@ impl Sources {
         let r = Arc::new(reference(scene, pixels, control)?);
         keep(&mut self.references, (scene.clone(), pixels, r.clone()));
         Ok(r)
+    }
+}
+
+/// Frames whose exact references are kept (a moving scene repeats its frames each period:
+/// `moving-blinds` has 120 of them).
+const KEEP_FRAMES: usize = 256;
+
+/// The geometry a frame's reference depends on.
+#[derive(Debug, Clone, PartialEq)]
+struct Geometry {
+    pixels: usize,
+    albedo: f64,
+    /// (a, b, radiance) of every emitter, then (a, b, 0) of every occluder, as bits.
+    parts: Vec<[u64; 5]>,
+}
+
+impl Geometry {
+    fn of(scene: &Scene, pixels: usize) -> Geometry {
+        let seg = |a: [f64; 2], b: [f64; 2], v: f64| [a[0], a[1], b[0], b[1], v].map(f64::to_bits);
+        let parts = scene
+            .emitters
+            .iter()
+            .map(|e| seg(e.segment.a, e.segment.b, e.radiance))
+            .chain(scene.occluders.iter().map(|o| seg(o.a, o.b, 0.0)))
+            .collect();
+        Geometry {
+            pixels,
+            albedo: scene.albedo,
+            parts,
+        }
+    }
+
+    fn key(&self) -> u64 {
+        let mut h = std::hash::DefaultHasher::new();
+        self.pixels.hash(&mut h);
+        self.albedo.to_bits().hash(&mut h);
+        self.parts.hash(&mut h);
+        h.finish()
+    }
+}
+
+/// The exact references of recent frames, by their geometry: a frame whose parts are
+/// where an earlier one's were (bit for bit) has that frame's reference.
+#[derive(Debug, Default)]
+pub struct FrameReferences {
+    kept: VecDeque<(u64, Geometry, Arc<Vec<f64>>)>,
+}
+
+impl FrameReferences {
+    /// The exact reference of `at` (a frame's still scene) at `pixels` pixels, and whether it
+    /// was kept.
+    pub fn get(
+        &mut self,
+        at: &Scene,
+        pixels: usize,
+        control: &Control,
+    ) -> Result<(Arc<Vec<f64>>, bool), CoreError> {
+        let g = Geometry::of(at, pixels);
+        let key = g.key();
+        if let Some((_, _, r)) = self.kept.iter().find(|(k, kg, _)| *k == key && *kg == g) {
+            return Ok((r.clone(), true));
+        }
+        let r = Arc::new(reference(at, pixels, control)?);
+        if self.kept.len() >= KEEP_FRAMES {
+            self.kept.pop_front();
+        }
+        self.kept.push_back((key, g, r.clone()));
+        Ok((r, false))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A frame of the same geometry (one period on) has the kept reference, which is the
+    /// exact reference of that frame.
+    #[test]
+    fn references_are_kept_by_geometry() {
+        let scene = Scene::builtin("moving-blinds").unwrap();
+        let mut refs = FrameReferences::default();
+        let c = Control::new();
+        let (a, kept) = refs.get(&scene.at_frame(3), 32, &c).unwrap();
+        assert!(!kept);
+        let (b, kept) = refs.get(&scene.at_frame(123), 32, &c).unwrap();
+        assert!(kept);
+        assert_eq!(*b, reference(&scene.at_frame(123), 32, &c).unwrap());
+        assert!(Arc::ptr_eq(&a, &b));
+        let (_, kept) = refs.get(&scene.at_frame(4), 32, &c).unwrap();
+        assert!(!kept);
     }
 }
