@@ -91,35 +91,14 @@ pub(crate) fn run(
     kde_opts: Option<KdeOptions>,
     sink: &Sink,
 ) -> Result<(), CoreError> {
-    let (a, b) = (problem.domain.a(), problem.domain.b());
-    let mut base_warnings = Vec::new();
-    let (xs, target_fn) = target_curve(problem, &mut base_warnings)?;
-    let target_bins = target_fn
-        .as_ref()
-        .map(|(t, _)| t.bin_averages(a, b, config.bins));
-    let target = target_fn.as_ref().map(|(_, c)| c.clone());
-    let proposal = Curve {
-        ys: xs.iter().map(|&x| problem.proposal.pdf(x)).collect(),
-        xs: xs.clone(),
-    };
-    let integrand = match &target_fn {
-        Some((t, _)) if !problem.integrand_is_target => {
-            let z = t.integral();
-            Some(Curve {
-                ys: xs
-                    .iter()
-                    .map(|&x| {
-                        let v = problem.integrand.eval(x) / z;
-                        if v.is_finite() { v } else { 0.0 }
-                    })
-                    .collect(),
-                xs: xs.clone(),
-            })
-        }
-        _ => None,
-    };
-    // Probing the support costs a few milliseconds: done after the first picture.
-    let mut warnings: Vec<Warning> = base_warnings.clone();
+    let mut warnings: Vec<Warning> = Vec::new();
+    let Curves {
+        xs,
+        target,
+        target_bins,
+        proposal,
+        integrand,
+    } = Curves::of(problem, config.bins, &mut warnings)?;
     let mut exact: Option<(Curve, Vec<f64>)> = None;
     let mut exact_tried = false;
     let stages = refinement_stages(config.m, config.n);
@@ -202,40 +181,103 @@ pub(crate) fn run(
             }
         };
         if !exact_tried {
-            // The first picture goes out before the exact density (up to tens of ms).
+            // The first picture goes out before the exact density (up to tens of ms) and
+            // the support's probes (a few milliseconds).
             send(&r, &exact, false, &warnings);
             sink.check()?;
-            for w in support_warnings_for(&problem.integral_problem(), Estimator::Ris) {
-                push_unique(&mut warnings, w);
-            }
-            // Judged for the whole run the job is making (N outputs of M candidates).
-            let planned = config.n.saturating_mul(config.m);
-            if let Some(w) = unsampled(&problem.target, &problem.proposal, problem.domain, planned)
-            {
-                push_unique(&mut warnings, w);
-            }
             exact_tried = true;
-            // The outputs drawn so far show where g > 0: the quadrature refines towards them.
-            let e = or_unresolved(
-                ExactDensity::with_hints(
-                    &problem.target,
-                    &problem.proposal,
-                    config.m,
-                    sink.control,
-                    &r.hints,
-                ),
-                &mut warnings,
-            )?;
-            exact = e.map(|e| {
-                let curve = Curve {
-                    ys: e.eval_many(&xs),
-                    xs: xs.clone(),
-                };
-                (curve, e.bin_averages(a, b, config.bins))
-            });
+            exact = exact_density(problem, config, &r, &xs, &mut warnings, sink)?;
         }
         send(&r, &exact, is_last, &warnings);
         acc = Some(r);
     }
     Ok(())
+}
+
+/// What every picture of a distribution job shows beside the samples: the plotting grid,
+/// g/∫g (None when ∫g cannot be resolved), the proposal density and f/∫g (None when f = g).
+struct Curves {
+    xs: Vec<f64>,
+    target: Option<Curve>,
+    target_bins: Option<Vec<f64>>,
+    proposal: Curve,
+    integrand: Option<Curve>,
+}
+
+impl Curves {
+    /// The curves of `problem`, and their bin averages over `bins` bins.
+    fn of(
+        problem: &Problem,
+        bins: usize,
+        warnings: &mut Vec<Warning>,
+    ) -> Result<Curves, CoreError> {
+        let (a, b) = (problem.domain.a(), problem.domain.b());
+        let (xs, target_fn) = target_curve(problem, warnings)?;
+        let proposal = Curve {
+            ys: xs.iter().map(|&x| problem.proposal.pdf(x)).collect(),
+            xs: xs.clone(),
+        };
+        let integrand = match &target_fn {
+            Some((t, _)) if !problem.integrand_is_target => {
+                let z = t.integral();
+                Some(Curve {
+                    ys: xs
+                        .iter()
+                        .map(|&x| {
+                            let v = problem.integrand.eval(x) / z;
+                            if v.is_finite() { v } else { 0.0 }
+                        })
+                        .collect(),
+                    xs: xs.clone(),
+                })
+            }
+            _ => None,
+        };
+        Ok(Curves {
+            target_bins: target_fn.as_ref().map(|(t, _)| t.bin_averages(a, b, bins)),
+            target: target_fn.map(|(_, c)| c),
+            xs,
+            proposal,
+            integrand,
+        })
+    }
+}
+
+/// After the first stage: the support's warnings, and the exact density on the grid `xs`
+/// and as bin averages (None, with a warning, when it cannot be resolved), its quadrature
+/// refined towards where the outputs `r` drawn so far show g > 0.
+fn exact_density(
+    problem: &Problem,
+    config: &SampleConfig,
+    r: &SampleResult,
+    xs: &[f64],
+    warnings: &mut Vec<Warning>,
+    sink: &Sink,
+) -> Result<Option<(Curve, Vec<f64>)>, CoreError> {
+    for w in support_warnings_for(&problem.integral_problem(), Estimator::Ris) {
+        push_unique(warnings, w);
+    }
+    // Judged for the whole run the job is making (N outputs of M candidates).
+    let planned = config.n.saturating_mul(config.m);
+    if let Some(w) = unsampled(&problem.target, &problem.proposal, problem.domain, planned) {
+        push_unique(warnings, w);
+    }
+    let e = or_unresolved(
+        ExactDensity::with_hints(
+            &problem.target,
+            &problem.proposal,
+            config.m,
+            sink.control,
+            &r.hints,
+        ),
+        warnings,
+    )?;
+    let (a, b) = (problem.domain.a(), problem.domain.b());
+    Ok(e.map(|e| {
+        let curve = Curve {
+            ys: e.eval_many(xs),
+            xs: xs.to_vec(),
+        };
+        (curve, e.bin_averages(a, b, config.bins))
+    }))
 }
