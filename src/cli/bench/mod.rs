@@ -64,6 +64,14 @@ pub struct BenchArgs {
     #[arg(long, value_parser = parse::frames, value_name = "F", allow_negative_numbers = true,
           requires = "scene")]
     pub frames: Option<u64>,
+    /// Measure the exact reference instead: moving-blinds at frame 30 and 256 pixels (the
+    /// Play mode's truth of each frame), milliseconds per reference.
+    #[arg(long)]
+    pub reference: bool,
+    /// Measure as before the occluders' tree: every shadow ray tests every occluder and the
+    /// exact reference every occluder for every emitter (the same answers, at the old cost).
+    #[arg(long)]
+    pub no_tree: bool,
     /// With --frames: the time of a frame, in milliseconds.
     #[arg(long, value_parser = parse::frame_budget, value_name = "MS",
           allow_negative_numbers = true, default_value = "8", requires = "frames")]
@@ -176,6 +184,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         eprintln!(
             "warning: this is a debug build; run `cargo run --release -- bench` for real numbers"
         );
+    }
+    ris_lab::core::scene::occluders::set_brute_force(args.no_tree);
+    if args.reference {
+        return reference_bench();
     }
     if args.ui {
         #[cfg(feature = "gui")]
@@ -412,5 +424,37 @@ pub fn memory_child(args: &MemoryChildArgs) -> Result<()> {
         t.elapsed().as_secs_f64(),
         r.n_done
     );
+    Ok(())
+}
+
+/// References of each measurement of [`reference_bench`].
+const REFERENCE_REPEATS: usize = 15;
+
+/// Milliseconds per exact reference of moving-blinds at frame 30 at 256 pixels (64 emitters,
+/// 800 slats), the median and the least of [`REFERENCE_REPEATS`], three times.
+fn reference_bench() -> Result<()> {
+    use ris_lab::core::scene::{Scene, reference};
+    let control = super::control();
+    let scene = Scene::builtin("moving-blinds")?.at_frame(30);
+    println!(
+        "exact reference, moving-blinds at frame 30, 256 pixels ({} emitters, {} occluders), ms:",
+        scene.emitters.len(),
+        scene.occluders.len()
+    );
+    for _ in 0..3 {
+        let mut ms = Vec::with_capacity(REFERENCE_REPEATS);
+        for _ in 0..REFERENCE_REPEATS {
+            check_cancelled(&control)?;
+            let t = Instant::now();
+            std::hint::black_box(reference(&scene, 256, &control)?);
+            ms.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        ms.sort_by(f64::total_cmp);
+        println!(
+            "  median {:.2}, least {:.2}",
+            ms[REFERENCE_REPEATS / 2],
+            ms[0]
+        );
+    }
     Ok(())
 }

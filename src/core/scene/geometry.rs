@@ -179,21 +179,49 @@ impl Bounds {
             && self.lo[1] <= hi[1] + tol
     }
 
+    /// The box's centre and half sizes, for [`Extent::reaches_side`].
+    pub(crate) fn extent(&self) -> Extent {
+        Extent {
+            c: [
+                0.5 * (self.lo[0] + self.hi[0]),
+                0.5 * (self.lo[1] + self.hi[1]),
+            ],
+            h: [
+                0.5 * (self.hi[0] - self.lo[0]),
+                0.5 * (self.hi[1] - self.lo[1]),
+            ],
+        }
+    }
+}
+
+/// A box as its centre `c` and half sizes `h` (computed once per node of a tree).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Extent {
+    c: Point,
+    h: Point,
+}
+
+impl Extent {
+    /// How far the box reaches, across the line of direction `d`, from its centre (in
+    /// units of |d|).
+    #[inline(always)]
+    fn reach(&self, d: Point) -> f64 {
+        d[1].abs() * self.h[0] + d[0].abs() * self.h[1]
+    }
+
     /// Whether the box may reach the inner side of the line through `p` with direction
     /// `d` (`side` = +1: where cross(d, · − p) ≥ 0; −1: ≤ 0), to within `tol` of the
     /// coordinates.
     #[inline(always)]
     pub(crate) fn reaches_side(&self, p: Point, d: Point, side: f64, tol: f64) -> bool {
-        let c = [
-            0.5 * (self.lo[0] + self.hi[0]),
-            0.5 * (self.lo[1] + self.hi[1]),
-        ];
-        let h = [
-            0.5 * (self.hi[0] - self.lo[0]),
-            0.5 * (self.hi[1] - self.lo[1]),
-        ];
-        let reach = d[1].abs() * h[0] + d[0].abs() * h[1];
-        side * cross(d, sub(c, p)) + reach + tol * (d[0].abs() + d[1].abs()) >= 0.0
+        side * cross(d, sub(self.c, p)) + self.reach(d) + tol * (d[0].abs() + d[1].abs()) >= 0.0
+    }
+
+    /// Whether the box may reach the line through `p` with direction `d`, to within `tol`
+    /// (both sides' [`Extent::reaches_side`] at once).
+    #[inline(always)]
+    pub(crate) fn reaches_line(&self, p: Point, d: Point, tol: f64) -> bool {
+        cross(d, sub(self.c, p)).abs() <= self.reach(d) + tol * (d[0].abs() + d[1].abs())
     }
 }
 
@@ -238,13 +266,12 @@ impl Ray {
             && crosses(self.x, self.r, p, e)
     }
 
-    /// The tree's test: whether the box `b` may hold an occluder that blocks the ray.
+    /// The tree's test: whether the box `b` (of extent `e`) may hold an occluder that
+    /// blocks the ray.
     #[inline(always)]
-    pub(crate) fn may_meet(&self, b: &Bounds) -> bool {
+    pub(crate) fn may_meet(&self, b: &Bounds, e: &Extent) -> bool {
         let tol = self.tol(b.scale);
-        b.meets_box(self.bounds.lo, self.bounds.hi, tol)
-            && b.reaches_side(self.x, self.r, 1.0, tol)
-            && b.reaches_side(self.x, self.r, -1.0, tol)
+        b.meets_box(self.bounds.lo, self.bounds.hi, tol) && e.reaches_line(self.x, self.r, tol)
     }
 }
 

@@ -15,7 +15,7 @@
 //! - [`file`]: the scene as data and its TOML file; [`parts`]: the receiver, emitters and
 //!   occluders, and the checks every part passes;
 //!   [`motion`]: how the parts of a moving scene move and flicker, frame by frame;
-//!   [`geometry`]: points, segments, G and shadow rays; `occluders`: the occluders' tree
+//!   [`geometry`]: points, segments, G and shadow rays; [`occluders`]: the occluders' tree
 //!   that shadow rays and the reference query.
 //! - [`reference`]: the exact L_o, without sampling; [`problem`]: one receiver point as a
 //!   1-D resampling problem.
@@ -55,7 +55,7 @@ pub mod guide;
 pub mod lights;
 pub mod method;
 pub mod motion;
-pub(crate) mod occluders;
+pub mod occluders;
 pub mod parts;
 pub mod problem;
 pub mod reference;

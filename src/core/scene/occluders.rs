@@ -4,7 +4,7 @@
 //!
 //! Whether an occluder blocks a ray is decided by one predicate, [`Ray::blocks`] (its tie
 //! rules are there), the same in the tree and in the brute-force loop
-//! (`visible_brute`, kept as the tree's independent check in the tests). The tree prunes a
+//! ([`Occluders::visible_brute`], kept as the tree's independent check in the tests). The tree prunes a
 //! node only when its box is apart from the ray by more than the same kind of margin (on
 //! the axes, exactly as the predicate's box test: a node's box contains its segments' boxes
 //! and its margin is at least theirs) or its box lies off the ray's line by more than the
@@ -13,7 +13,24 @@
 //! is the brute force's on every ray, bit for bit: grazing rays and rays through end points
 //! included (the property tests in this file check it on random scenes).
 
-use super::geometry::{Bounds, MARGIN, Point, Ray, Segment, cross, sub};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::geometry::{Bounds, Extent, MARGIN, Point, Ray, Segment, cross, sub};
+
+/// Whether the tree is bypassed (see [`set_brute_force`]).
+static BRUTE_FORCE: AtomicBool = AtomicBool::new(false);
+
+/// For `ris-lab bench --no-tree` only: with `on`, every shadow ray of the process tests
+/// every occluder and the exact reference tests every occluder for every emitter, as before
+/// the tree (the same answers, at the old cost), so one build measures both.
+pub fn set_brute_force(on: bool) {
+    BRUTE_FORCE.store(on, Ordering::Relaxed);
+}
+
+/// Whether [`set_brute_force`] is on.
+pub(crate) fn brute_force() -> bool {
+    BRUTE_FORCE.load(Ordering::Relaxed)
+}
 
 /// Segments per leaf at most.
 const LEAF: usize = 4;
@@ -44,6 +61,7 @@ impl Item {
 #[derive(Debug, Clone, Copy)]
 struct Node {
     bounds: Bounds,
+    extent: Extent,
     first: u32,
     count: u32,
 }
@@ -81,6 +99,9 @@ impl Occluders {
     /// (testing stops at the first blocker).
     #[inline]
     pub(crate) fn visible(&self, x: Point, y: Point) -> (bool, u64) {
+        if brute_force() {
+            return self.visible_brute(x, y);
+        }
         let ray = Ray::new(x, y);
         let mut tests = 0u64;
         let mut stack = [0u32; STACK];
@@ -91,7 +112,7 @@ impl Occluders {
         }
         loop {
             let n = &self.nodes[node];
-            if ray.may_meet(&n.bounds) {
+            if ray.may_meet(&n.bounds, &n.extent) {
                 if n.count > 0 {
                     let items = &self.items[n.first as usize..(n.first + n.count) as usize];
                     for item in items {
@@ -116,8 +137,7 @@ impl Occluders {
     }
 
     /// [`Occluders::visible`] by testing every occluder, in the tree's order (the tree's
-    /// check in the tests).
-    #[cfg(test)]
+    /// check in the tests, and the old cost with [`set_brute_force`]).
     pub(crate) fn visible_brute(&self, x: Point, y: Point) -> (bool, u64) {
         let ray = Ray::new(x, y);
         for (i, item) in self.items.iter().enumerate() {
@@ -129,7 +149,8 @@ impl Occluders {
     }
 
     /// Calls `f` with every occluder that may meet the closed triangle x, a, b (every one
-    /// that meets it, to within the margin, and some that do not), each once.
+    /// that meets it, to within the margin, and the others of the tree's leaves that may),
+    /// each once.
     pub(crate) fn near_triangle(&self, x: Point, a: Point, b: Point, mut f: impl FnMut(&Segment)) {
         if self.nodes.is_empty() {
             return;
@@ -145,22 +166,25 @@ impl Occluders {
             0.0
         };
         let edges = [(x, sub(a, x)), (a, sub(b, a)), (b, sub(x, b))];
-        let may_meet = |n: &Bounds| {
-            let tol = MARGIN * (tri.scale + n.scale);
-            n.meets_box(tri.lo, tri.hi, tol)
-                && (side == 0.0 || edges.iter().all(|&(p, d)| n.reaches_side(p, d, side, tol)))
+        let may_meet = |n: &Node| {
+            let tol = MARGIN * (tri.scale + n.bounds.scale);
+            n.bounds.meets_box(tri.lo, tri.hi, tol)
+                && (side == 0.0
+                    || edges
+                        .iter()
+                        .all(|&(p, d)| n.extent.reaches_side(p, d, side, tol)))
         };
         let mut stack = [0u32; STACK];
         let mut top = 0usize;
         let mut node = 0usize;
         loop {
             let n = &self.nodes[node];
-            if may_meet(&n.bounds) {
+            if may_meet(n) {
                 if n.count > 0 {
+                    // Every segment of a leaf the triangle may meet (the caller's test is
+                    // exact and about as cheap as another box test).
                     for item in &self.items[n.first as usize..(n.first + n.count) as usize] {
-                        if may_meet(&item.bounds) {
-                            f(&item.segment);
-                        }
+                        f(&item.segment);
                     }
                 } else {
                     stack[top] = n.first;
@@ -186,6 +210,7 @@ fn build(items: &mut [Item], offset: usize, nodes: &mut Vec<Node>) {
     let at = nodes.len();
     nodes.push(Node {
         bounds,
+        extent: bounds.extent(),
         first: offset as u32,
         count: items.len() as u32,
     });

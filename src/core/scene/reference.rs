@@ -14,7 +14,7 @@
 //! O(K log K) build once per reference.
 
 use super::geometry::{Point, cross, sub};
-use super::occluders::Occluders;
+use super::occluders::{Occluders, brute_force};
 use rayon::prelude::*;
 
 use super::Scene;
@@ -37,7 +37,7 @@ pub fn reference(scene: &Scene, pixels: usize, control: &Control) -> Result<Vec<
         |blocked, (i, v)| {
             *v = radiance_at(
                 scene,
-                Some(&occluders),
+                (!brute_force()).then_some(&occluders),
                 Scene::pixel_centre(i, pixels),
                 blocked,
                 Some(control),
