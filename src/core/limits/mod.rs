@@ -127,8 +127,9 @@ pub const REFERENCE_WORK: CountLimit = CountLimit {
     name: "pixels × emitters × (occluders + 1)",
     min: 1,
     max: 2_000_000_000,
-    why: "the exact reference integrates every emitter past every occluder at every pixel \
-          (about 10 ns a pair); this much takes about 20 s of one core",
+    why: "the exact reference integrates every emitter past the occluders in front of it at \
+          every pixel, at worst past every occluder (about 10 ns a pair); this much takes up \
+          to about 20 s of one core",
 };
 
 /// Explainer draws made before a picture is exported.
