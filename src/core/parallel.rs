@@ -199,9 +199,11 @@ where
     P: FnMut(&mut A, u64),
 {
     run_chunk_range(
-        0..n,
-        CHUNK,
-        seed,
+        ChunkRange {
+            outputs: 0..n,
+            chunk: CHUNK,
+            seed,
+        },
         control,
         acc,
         |rng, k, skip, count| {
@@ -213,17 +215,25 @@ where
     )
 }
 
-/// [`run_chunks`] for the outputs `range` only, in chunks of `chunk` outputs (≥ 1):
+/// Which outputs [`run_chunk_range`] makes, in chunks of how many, from which seed (chunk k
+/// draws from `chunk_rng(seed, k)` whatever the range).
+#[derive(Debug, Clone)]
+pub struct ChunkRange {
+    /// The outputs to make.
+    pub outputs: std::ops::Range<u64>,
+    /// Outputs per chunk (≥ 1; 0 is taken as 1).
+    pub chunk: u64,
+    pub seed: u64,
+}
+
+/// [`run_chunks`] for the outputs `chunks.outputs` only, in chunks of `chunk` outputs (≥ 1):
 /// `work(rng, chunk, skip, count)` makes the chunk's outputs `skip .. skip + count` (drawing and dropping the first `skip`, so that
 /// they are the outputs a run from 0 makes there). A run can so be continued where a
 /// complete earlier one stopped, with the same outputs as one run. Batches of chunks grow
 /// from one per thread while they take under [`BATCH_SECONDS`], so that the first results
 /// show early even when a chunk is long; the results do not depend on the batching.
-#[allow(clippy::too_many_arguments)]
 pub fn run_chunk_range<A, R, W, F, P>(
-    range: std::ops::Range<u64>,
-    chunk: u64,
-    seed: u64,
+    chunks: ChunkRange,
     control: &Control,
     acc: &mut A,
     work: W,
@@ -236,7 +246,12 @@ where
     F: FnMut(&mut A, R),
     P: FnMut(&mut A, u64),
 {
-    let (first, end_out) = (range.start, range.end);
+    let ChunkRange {
+        outputs,
+        chunk,
+        seed,
+    } = chunks;
+    let (first, end_out) = (outputs.start, outputs.end);
     if first >= end_out {
         return Ok(());
     }

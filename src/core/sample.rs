@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::density::Histogram;
 use super::error::{CoreError, Result};
 use super::limits;
-use super::parallel::{Control, Ticker, run_chunk_range, sample_chunk};
+use super::parallel::{ChunkRange, Control, Ticker, run_chunk_range, sample_chunk};
 use super::problem::Problem;
 use super::sampling::Moments;
 use super::sir::{Draws, Method, Sir};
@@ -136,9 +136,11 @@ pub fn sample_more(
     result.config = config;
     let method = config.method;
     run_chunk_range(
-        result.n_done..upto,
-        sample_chunk(config.m),
-        config.seed,
+        ChunkRange {
+            outputs: result.n_done..upto,
+            chunk: sample_chunk(config.m),
+            seed: config.seed,
+        },
         control,
         result,
         |rng, _, skip, count| {

@@ -32,7 +32,6 @@ pub struct FigureOutput {
 }
 
 /// The exact curves of every M first, then a histogram and KDE of samples for each.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn run(
     problem: &Problem,
     m_values: &[u64],
