@@ -3,7 +3,7 @@
 use egui::{RichText, Ui};
 
 use super::settings::{ProposalKind, Settings};
-use super::views::AppSettings;
+use super::views::{AppSettings, ViewKind};
 use super::widgets::{count_box, error_color, refusal};
 use crate::core::limits;
 use crate::core::proposal_spec::exact;
@@ -158,9 +158,25 @@ pub fn show(
         ui.label(RichText::new(e).color(error_color(ui)));
     }
     ui.separator();
-    m_ui(ui, s);
-    n_ui(ui, s);
-    sampling_ui(ui, s);
+    // One M per view, shown where it acts: the Scene view renders with its own M (in its
+    // options, and the keys change that one there); these rows are the 1-D problem's.
+    let scene = s.view == ViewKind::Scene;
+    if scene {
+        ui.label(
+            RichText::new(format!(
+                "The Scene view renders with its own M ({}, in its options; ← and → change \
+                 it there). M, N and the sampling below are the 1-D problem's.",
+                s.views.scene.m
+            ))
+            .small()
+            .weak(),
+        );
+    }
+    ui.add_enabled_ui(!scene, |ui| {
+        m_ui(ui, s);
+        n_ui(ui, s);
+        sampling_ui(ui, s);
+    });
 }
 
 /// The preset box; returns the preset chosen in it.
