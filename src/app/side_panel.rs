@@ -164,8 +164,8 @@ pub fn show(
     if scene {
         ui.label(
             RichText::new(format!(
-                "The Scene view renders with its own M ({}, in its options; ← and → change \
-                 it there). M, N and the sampling below are the 1-D problem's.",
+                "The Scene view renders with its own M ({}, in its options; the Left and Right \
+                 keys change it there). M, N and the sampling below are the 1-D problem's.",
                 s.views.scene.m
             ))
             .small()
