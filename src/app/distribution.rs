@@ -14,7 +14,7 @@ use super::settings::Settings;
 use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::CoreError;
 use crate::core::density::kde::KdeOptions;
-use crate::worker::{DistributionOutput, Job, Output};
+use crate::worker::{DistributionJob, DistributionOutput, Job, Output};
 
 /// What the distribution view draws besides the histogram, target and exact density.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -59,7 +59,7 @@ impl View for DistributionView {
         let config = s.sample_config();
         // Refused as `ris-lab sample` refuses it (M·N above all; shown next to M and N).
         config.validate().map_err(|e| e.to_string())?;
-        Ok(Some(Job::Distribution {
+        Ok(Some(Job::new(DistributionJob {
             problem: ctx.problem.clone()?,
             config,
             kde: own.show_kde.then_some(KdeOptions {
@@ -67,11 +67,11 @@ impl View for DistributionView {
                 reflect: own.kde_reflect,
                 points: 512,
             }),
-        }))
+        })))
     }
 
     fn receive(&mut self, output: Output) {
-        if let Output::Distribution(d) = output {
+        if let Ok(d) = output.take::<DistributionOutput>() {
             self.result = Some(d);
         }
     }

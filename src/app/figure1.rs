@@ -16,7 +16,7 @@ use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::density::kde::KdeOptions;
 use crate::core::num::Count;
 use crate::core::{CoreError, Preset, limits};
-use crate::worker::{Curve, FigureOutput, Job, Output};
+use crate::worker::{Curve, FigureJob, FigureOutput, Job, Output};
 
 /// Settings of the figure view.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -77,7 +77,7 @@ impl View for Figure1View {
     ) -> Result<Option<Job>, String> {
         let m_values = m_values(own)?;
         let sampled = own.estimate != FigureEstimate::Exact;
-        Ok(Some(Job::Figure {
+        Ok(Some(Job::new(FigureJob {
             problem: ctx.problem.clone()?,
             m_values,
             n: if sampled { own.n.max(1) } else { 0 },
@@ -88,11 +88,11 @@ impl View for Figure1View {
                 reflect: own.reflect,
                 points: 512,
             },
-        }))
+        })))
     }
 
     fn receive(&mut self, output: Output) {
-        if let Output::Figure(f) = output {
+        if let Ok(f) = output.take::<FigureOutput>() {
             self.result = Some(f);
         }
     }

@@ -13,7 +13,7 @@ use super::style::{LegendEntry, Swatch, estimator_colour, foreground, plot_with_
 use super::view::{View, ViewCtx, ViewResponse};
 use super::widgets::{count_box, log_label, refusal};
 use crate::core::{CoreError, limits};
-use crate::worker::{IntegrateOutput, Job, Output};
+use crate::worker::{IntegrateJob, IntegrateOutput, Job, Output};
 
 /// Settings of the integrate view.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -47,16 +47,16 @@ impl View for IntegrateView {
     ) -> Result<Option<Job>, String> {
         // Refused as `ris-lab integrate -m M -n N` refuses it (shown next to the N box).
         limits::candidates(s.m.max(1), own.n.max(1)).map_err(|e| e.to_string())?;
-        Ok(Some(Job::Integrate {
+        Ok(Some(Job::new(IntegrateJob {
             problem: ctx.problem.clone()?,
             m: s.m.max(1),
             n: own.n.max(1),
             seed: s.seed,
-        }))
+        })))
     }
 
     fn receive(&mut self, output: Output) {
-        if let Output::Integrate(i) = output {
+        if let Ok(i) = output.take::<IntegrateOutput>() {
             self.result = Some(i);
         }
     }

@@ -15,7 +15,7 @@ use crate::core::estimators::Estimator;
 use crate::core::limits;
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
 use crate::report::or_dash;
-use crate::worker::{Job, Output};
+use crate::worker::{Job, Output, TradeoffJob};
 use plots::{PLOT_NAMES, one_plot};
 
 /// Settings of the trade-off view.
@@ -64,14 +64,14 @@ impl View for TradeoffView {
             target_error: Some(own.target_error).filter(|e| *e > 0.0),
             ..TradeoffConfig::default()
         };
-        Ok(Some(Job::Tradeoff {
+        Ok(Some(Job::new(TradeoffJob {
             problem: ctx.problem.clone()?,
             config,
-        }))
+        })))
     }
 
     fn receive(&mut self, output: Output) {
-        if let Output::Tradeoff(t) = output {
+        if let Ok(t) = output.take::<Tradeoff>() {
             self.result = Some(t);
         }
     }

@@ -60,7 +60,7 @@ pub trait View: Default {
     fn job(&self, own: &Self::Settings, s: &Settings, ctx: &ViewCtx)
     -> Result<Option<Job>, String>;
 
-    /// A result of its job.
+    /// A result of its job (its own result type is taken with [`Output::take`]).
     fn receive(&mut self, output: Output);
 
     /// Keeps its own state up to date before it is drawn (the explainer rebuilds its sampler

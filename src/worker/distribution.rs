@@ -10,7 +10,36 @@ use crate::core::sample::{SampleConfig, SampleResult, sample, sample_more};
 use crate::core::warning::{Warning, or_unresolved, push_unique};
 use crate::core::{CoreError, Problem};
 
-use super::{Output, Sink, Stats};
+use super::sources::ProblemSource;
+use super::{JobContext, JobError, JobKind, Output, Sink, Stats};
+
+/// Resample N outputs at one M: histogram, exact density, target, KDE; its results are
+/// [`DistributionOutput`]s, refining.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistributionJob {
+    pub problem: ProblemSource,
+    pub config: SampleConfig,
+    /// The kernel density estimate, when shown.
+    pub kde: Option<KdeOptions>,
+}
+
+impl JobKind for DistributionJob {
+    fn label(&self) -> &'static str {
+        "distribution"
+    }
+    fn candidates(&self) -> Option<(u64, u64)> {
+        let m = self.config.m;
+        Some((m, m.saturating_mul(self.config.n)))
+    }
+    fn run(&self, cx: &mut JobContext<'_, '_>) -> Result<(), JobError> {
+        Ok(run(
+            &*cx.problem(&self.problem)?,
+            &self.config,
+            self.kde,
+            cx.sink,
+        )?)
+    }
+}
 
 /// Points at which exact densities and targets are tabulated for plotting.
 pub const CURVE_POINTS: usize = 512;
@@ -85,7 +114,7 @@ pub fn refinement_stages(m: u64, n: u64) -> Vec<u64> {
 
 /// Samples in refining stages, sending a picture after each (and as chunks complete in the
 /// last), with the exact density once the first stage shows where g > 0.
-pub(crate) fn run(
+fn run(
     problem: &Problem,
     config: &SampleConfig,
     kde_opts: Option<KdeOptions>,
@@ -151,7 +180,7 @@ pub(crate) fn run(
             };
             let elapsed = started.elapsed().as_secs_f64().max(1e-9);
             sink.send(
-                Output::Distribution(Box::new(out)),
+                Output::of(out),
                 progress.min(1.0),
                 done,
                 Stats {

@@ -9,7 +9,30 @@ use crate::core::warning::{or_unresolved, push_unique};
 use crate::core::{CoreError, Problem};
 
 use super::distribution::target_curve;
-use super::{Output, Sink, Stats};
+use super::sources::ProblemSource;
+use super::{JobContext, JobError, JobKind, Output, Sink, Stats};
+
+/// Several M side by side (the EGSR 2005 Figure 1 view); its results are
+/// [`FigureOutput`]s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FigureJob {
+    pub problem: ProblemSource,
+    pub m_values: Vec<u64>,
+    /// Samples per M for the histogram and KDE curves (0: exact curves only).
+    pub n: u64,
+    pub seed: u64,
+    pub bins: usize,
+    pub kde: KdeOptions,
+}
+
+impl JobKind for FigureJob {
+    fn label(&self) -> &'static str {
+        "figure"
+    }
+    fn run(&self, cx: &mut JobContext<'_, '_>) -> Result<(), JobError> {
+        Ok(run(&*cx.problem(&self.problem)?, self, cx.sink)?)
+    }
+}
 
 /// One finite M of a figure job.
 #[derive(Debug, Clone)]
@@ -32,15 +55,16 @@ pub struct FigureOutput {
 }
 
 /// The exact curves of every M first, then a histogram and KDE of samples for each.
-pub(crate) fn run(
-    problem: &Problem,
-    m_values: &[u64],
-    n: u64,
-    seed: u64,
-    bins: usize,
-    kde_opts: &KdeOptions,
-    sink: &Sink,
-) -> Result<(), CoreError> {
+fn run(problem: &Problem, job: &FigureJob, sink: &Sink) -> Result<(), CoreError> {
+    let FigureJob {
+        m_values,
+        n,
+        seed,
+        bins,
+        kde: kde_opts,
+        ..
+    } = job;
+    let (n, seed, bins) = (*n, *seed, *bins);
     let mut warnings = Vec::new();
     let (xs, target) = target_curve(problem, &mut warnings)?;
     let target = target.map(|(_, c)| c);
@@ -68,11 +92,11 @@ pub(crate) fn run(
     }
     let send = |curves: &Vec<FigureCurve>, progress: f32, done: bool, samples: u64| {
         sink.send(
-            Output::Figure(Box::new(FigureOutput {
+            Output::of(FigureOutput {
                 curves: curves.clone(),
                 target: target.clone(),
                 n,
-            })),
+            }),
             progress,
             done,
             Stats {

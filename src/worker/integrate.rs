@@ -6,7 +6,32 @@ use crate::core::estimators::{Estimate, Estimator, estimate, support_warnings_fo
 use crate::core::warning::{Warning, push_unique};
 use crate::core::{CoreError, Problem};
 
-use super::{Output, Sink, Stats};
+use super::sources::ProblemSource;
+use super::{JobContext, JobError, JobKind, Output, Sink, Stats};
+
+/// Every estimator at N = 10², 10³, … up to `n`; its results are [`IntegrateOutput`]s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntegrateJob {
+    pub problem: ProblemSource,
+    pub m: u64,
+    pub n: u64,
+    pub seed: u64,
+}
+
+impl JobKind for IntegrateJob {
+    fn label(&self) -> &'static str {
+        "integrate"
+    }
+    fn run(&self, cx: &mut JobContext<'_, '_>) -> Result<(), JobError> {
+        Ok(run(
+            &*cx.problem(&self.problem)?,
+            self.m,
+            self.n,
+            self.seed,
+            cx.sink,
+        )?)
+    }
+}
 
 /// One estimator's estimates at growing N.
 #[derive(Debug, Clone)]
@@ -25,13 +50,7 @@ pub struct IntegrateOutput {
 }
 
 /// Every estimator at N = 10², 10^2.5, 10³, … up to `n`, a picture after each N.
-pub(crate) fn run(
-    problem: &Problem,
-    m: u64,
-    n: u64,
-    seed: u64,
-    sink: &Sink,
-) -> Result<(), CoreError> {
+fn run(problem: &Problem, m: u64, n: u64, seed: u64, sink: &Sink) -> Result<(), CoreError> {
     let ip = problem.integral_problem();
     // N = 100, 316, 1000, 3162, … (half decades) up to n.
     let mut ns = Vec::new();
@@ -68,12 +87,12 @@ pub(crate) fn run(
         }
         let done = si + 1 == ns.len();
         sink.send(
-            Output::Integrate(Box::new(IntegrateOutput {
+            Output::of(IntegrateOutput {
                 exact: problem.exact,
                 m,
                 series: series.clone(),
                 warnings: warnings.clone(),
-            })),
+            }),
             done_steps / total,
             done,
             Stats {

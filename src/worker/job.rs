@@ -1,129 +1,189 @@
-//! What the worker is asked to do and what it answers: typed jobs whose equality is the
-//! key the app compares (a job is submitted again only when it differs), and results.
+//! What the worker is asked to do and what it answers: jobs of any kind (each kind in a file
+//! of its own) whose equality is the key the app compares (a job is submitted again only
+//! when it differs), and results.
 
+use std::any::Any;
 use std::sync::Arc;
 
-use crate::core::density::kde::KdeOptions;
-use crate::core::sample::SampleConfig;
-use crate::core::scene::{MethodSettings, Scene, SceneMethod};
-use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
+use crate::core::scene::{Scene, SceneMethod};
 use crate::core::warning::Warning;
 use crate::core::{CoreError, Problem};
 
-use super::distribution::DistributionOutput;
-use super::figure::FigureOutput;
-use super::integrate::IntegrateOutput;
-use super::play::{PlayClock, PlayFrame};
-use super::scene::SceneOutput;
-use super::sources::{ProblemSource, SceneSource};
+use super::sources::{ProblemSource, Sources};
+use super::{Sink, Stats};
 
-/// A unit of work for the worker. Equal jobs give equal results (up to timing): the app
-/// submits a job only when it differs from the last one.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Job {
-    /// Build a problem (the explainer draws on the UI thread from it).
-    Problem(ProblemSource),
-    /// Resample N outputs at one M: histogram, exact density, target, KDE.
-    Distribution {
-        problem: ProblemSource,
-        config: SampleConfig,
-        /// The kernel density estimate, when shown.
-        kde: Option<KdeOptions>,
-    },
-    /// Several M side by side (the EGSR 2005 Figure 1 view).
-    Figure {
-        problem: ProblemSource,
-        m_values: Vec<u64>,
-        /// Samples per M for the histogram and KDE curves (0: exact curves only).
-        n: u64,
-        seed: u64,
-        bins: usize,
-        kde: KdeOptions,
-    },
-    /// Every estimator at N = 10², 10³, … up to `n`.
-    Integrate {
-        problem: ProblemSource,
-        m: u64,
-        n: u64,
-        seed: u64,
-    },
-    /// The sweep over M.
-    Tradeoff {
-        problem: ProblemSource,
-        config: TradeoffConfig,
-    },
-    /// Flatland direct lighting: every method renders the receiver progressively (the
-    /// methods taking turns, pass by pass), against the exact reference.
-    Scene {
-        scene: SceneSource,
-        /// The methods, in the order of [`SceneOutput::runs`].
-        methods: Vec<SceneMethod>,
-        /// What the methods read: M, the guide, ReSTIR's reuse.
-        settings: MethodSettings,
-        /// Samples per pixel of each method (equal samples; ignored with `equal_time`).
-        spp: u64,
-        pixels: usize,
-        seed: u64,
-        /// Seconds per method (equal time); `None` = equal samples (`spp`).
-        equal_time: Option<f64>,
-        /// Independent renderings of every method (their signed errors averaged: the bias).
-        runs: u64,
-    },
-    /// The scene view's Play mode: every method renders the frames the view asks for through
-    /// `clock`, one at a time, each against its exact reference; runs until cancelled.
-    ScenePlay {
-        scene: SceneSource,
-        /// The methods, in the order of [`PlayFrame::methods`].
-        methods: Vec<SceneMethod>,
-        settings: MethodSettings,
-        pixels: usize,
-        seed: u64,
-        /// Samples per pixel of each method and frame.
-        spp_per_frame: u64,
-        clock: PlayClock,
-    },
+/// One kind of job, written in its own file (`worker/NAME.rs`): the struct that implements
+/// this holds the job's parameters, and `run` does the work. The worker knows no kind by
+/// name: it runs whatever [`Job`] it is given.
+pub trait JobKind: std::fmt::Debug + Send + 'static {
+    /// A short name for the status bar and for internal errors.
+    fn label(&self) -> &'static str;
+    /// The candidates per output and in all of a job whose work is one run of outputs (a
+    /// distribution: M and M·N), whose progress is then counted in candidates.
+    fn candidates(&self) -> Option<(u64, u64)> {
+        None
+    }
+    /// Does the work, sending (partial and final) results through `cx.sink`.
+    fn run(&self, cx: &mut JobContext<'_, '_>) -> Result<(), JobError>;
 }
 
-impl Job {
-    /// The candidates per output and in all of a job whose work is one run of outputs
-    /// (a distribution: M and M·N), whose progress is then counted in candidates.
-    pub fn candidates(&self) -> Option<(u64, u64)> {
-        match self {
-            Job::Distribution { config, .. } => Some((config.m, config.m.saturating_mul(config.n))),
-            _ => None,
+/// What a job runs with: where its results go and what the worker keeps between jobs.
+pub struct JobContext<'s, 'k> {
+    pub sink: &'s Sink<'k>,
+    pub sources: &'s mut Sources,
+}
+
+impl JobContext<'_, '_> {
+    /// The problem `p` names, built off the UI thread (or kept from an earlier job). A
+    /// receiver point's problem is sent to the app with its scene first, as soon as built.
+    pub fn problem(&mut self, p: &ProblemSource) -> Result<Arc<Problem>, JobError> {
+        if let ProblemSource::ScenePoint { scene, .. } = p {
+            let scene = self.sources.scene(scene).map_err(JobError::Scene)?;
+            self.sink
+                .send(Output::Scene(scene), 0.0, false, Stats::default());
         }
+        let mut fresh = false;
+        let built = self
+            .sources
+            .problem(p, &mut fresh, self.sink.control)
+            .map_err(JobError::Problem)?;
+        if fresh {
+            self.sink
+                .send(Output::Problem(built.clone()), 0.0, false, Stats::default());
+        }
+        Ok(built)
+    }
+}
+
+/// A job kind as the worker holds it: comparable and clonable without knowing its type.
+trait AnyJob: JobKind {
+    fn as_any(&self) -> &dyn Any;
+    fn eq_any(&self, other: &dyn Any) -> bool;
+    fn clone_box(&self) -> Box<dyn AnyJob>;
+}
+
+impl<T: JobKind + Clone + PartialEq> AnyJob for T {
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn eq_any(&self, other: &dyn Any) -> bool {
+        other.downcast_ref::<T>() == Some(self)
+    }
+    fn clone_box(&self) -> Box<dyn AnyJob> {
+        Box::new(self.clone())
+    }
+}
+
+/// A unit of work for the worker: any [`JobKind`]. Equal jobs give equal results (up to
+/// timing): the app submits a job only when it differs from the last one (jobs of
+/// different kinds are never equal).
+pub struct Job(Box<dyn AnyJob>);
+
+impl Job {
+    pub fn new(kind: impl JobKind + Clone + PartialEq) -> Job {
+        Job(Box::new(kind))
     }
 
-    /// A short name for the status bar.
+    /// The job's parameters, if it is of kind `T`.
+    pub fn kind<T: JobKind>(&self) -> Option<&T> {
+        self.0.as_any().downcast_ref()
+    }
+
+    /// See [`JobKind::candidates`].
+    pub fn candidates(&self) -> Option<(u64, u64)> {
+        self.0.candidates()
+    }
+
+    /// See [`JobKind::label`].
     pub fn label(&self) -> &'static str {
-        match self {
-            Job::Problem(_) => "problem",
-            Job::Distribution { .. } => "distribution",
-            Job::Figure { .. } => "figure",
-            Job::Integrate { .. } => "integrate",
-            Job::Tradeoff { .. } => "trade-off",
-            Job::Scene { .. } => "scene",
-            Job::ScenePlay { .. } => "play",
-        }
+        self.0.label()
+    }
+
+    pub(super) fn run(&self, cx: &mut JobContext<'_, '_>) -> Result<(), JobError> {
+        self.0.run(cx)
+    }
+}
+
+impl Clone for Job {
+    fn clone(&self) -> Job {
+        Job(self.0.clone_box())
+    }
+}
+
+impl PartialEq for Job {
+    fn eq(&self, other: &Job) -> bool {
+        self.0.eq_any(other.0.as_any())
+    }
+}
+
+impl std::fmt::Debug for Job {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+/// Build a problem (the explainer draws on the UI thread from it); its result is the
+/// problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuildProblem(pub ProblemSource);
+
+impl JobKind for BuildProblem {
+    fn label(&self) -> &'static str {
+        "problem"
+    }
+    fn run(&self, cx: &mut JobContext<'_, '_>) -> Result<(), JobError> {
+        let built = cx.problem(&self.0)?;
+        cx.sink
+            .send(Output::Problem(built), 1.0, true, Stats::default());
+        Ok(())
     }
 }
 
 /// The payload of a result.
-#[derive(Debug, Clone)]
 pub enum Output {
     /// The problem of a job, built (sent first by jobs whose problem the worker built).
     Problem(Arc<Problem>),
     /// The scene of a scene job, loaded (sent first).
     Scene(Arc<Scene>),
-    Distribution(Box<DistributionOutput>),
-    Figure(Box<FigureOutput>),
-    Integrate(Box<IntegrateOutput>),
-    Tradeoff(Box<Tradeoff>),
-    Render(Box<SceneOutput>),
-    /// A frame of the play job.
-    Frame(Box<PlayFrame>),
     /// The job failed; the error names the part that failed.
     Error(JobError),
+    /// A job kind's own result (its file defines the type; the view that asked for the
+    /// job takes it with [`Output::take`]).
+    Of(Box<dyn Any + Send>),
+}
+
+impl Output {
+    /// A job kind's own result.
+    pub fn of<T: Any + Send>(result: T) -> Output {
+        Output::Of(Box::new(result))
+    }
+
+    /// The result, if it is a `T`; the output as it was otherwise.
+    pub fn take<T: Any>(self) -> Result<Box<T>, Output> {
+        match self {
+            Output::Of(any) => any.downcast::<T>().map_err(Output::Of),
+            other => Err(other),
+        }
+    }
+
+    /// The result, if it is a `T`.
+    pub fn get<T: Any>(&self) -> Option<&T> {
+        match self {
+            Output::Of(any) => any.downcast_ref::<T>(),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Debug for Output {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Output::Problem(p) => f.debug_tuple("Problem").field(p).finish(),
+            Output::Scene(s) => f.debug_tuple("Scene").field(&s.name).finish(),
+            Output::Error(e) => f.debug_tuple("Error").field(e).finish(),
+            Output::Of(_) => f.write_str("Of(..)"),
+        }
+    }
 }
 
 /// Why a job failed: the part that failed and the core's error. A scene method that fails
@@ -173,7 +233,7 @@ impl JobError {
 }
 
 /// A (partial or final) result.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct JobResult {
     pub generation: u64,
     pub output: Output,

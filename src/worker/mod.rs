@@ -6,8 +6,10 @@
 //! [`Worker::poll`] drops those of stale generations. A panic inside a job becomes an
 //! error result; the worker keeps running. What jobs are made from — scenes, receiver
 //! problems, exact references — is built here, off the UI thread, and kept for the next
-//! job ([`sources`]). One file per kind of job: [`distribution`], [`figure`],
-//! [`integrate`], [`tradeoff`], [`scene`], [`play`].
+//! job ([`sources`]). One file per kind of job, each a [`JobKind`] (its parameters and its
+//! run) with its result type, which the view that asked takes with [`Output::take`]:
+//! [`distribution`], [`figure`], [`integrate`], [`tradeoff`], [`scene`], [`play`]. The
+//! worker names no kind: a new one touches its own file and this list of modules.
 
 pub mod distribution;
 pub mod figure;
@@ -29,14 +31,15 @@ use crate::core::parallel::Control;
 use crate::core::warning::Warning;
 
 pub use crate::core::density::Curve;
-pub use distribution::{DistributionOutput, refinement_stages};
-pub use figure::{FigureCurve, FigureOutput};
-pub use integrate::{Convergence, IntegrateOutput};
-pub use job::{Job, JobError, JobResult, Output};
-pub use play::{FrameRequest, PlayClock, PlayFrame, PlayMethod};
-pub use scene::{SceneOutput, SceneRun};
+pub use distribution::{DistributionJob, DistributionOutput, refinement_stages};
+pub use figure::{FigureCurve, FigureJob, FigureOutput};
+pub use integrate::{Convergence, IntegrateJob, IntegrateOutput};
+pub use job::{BuildProblem, Job, JobContext, JobError, JobKind, JobResult, Output};
+pub use play::{FrameRequest, PlayClock, PlayFrame, PlayJob, PlayMethod};
+pub use scene::{SceneJob, SceneOutput, SceneRun};
 use sources::Sources;
 pub use sources::{ProblemSource, SceneSource};
+pub use tradeoff::TradeoffJob;
 
 struct Envelope {
     generation: u64,
@@ -197,7 +200,12 @@ fn dispatch(
             control: &env.control,
             submitted: env.submitted,
         };
-        let outcome = catch_unwind(AssertUnwindSafe(|| run(&env.job, &mut sources, &sink)));
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            env.job.run(&mut JobContext {
+                sink: &sink,
+                sources: &mut sources,
+            })
+        }));
         let failure = match outcome {
             Ok(Ok(())) => None,
             Ok(Err(e)) if e.is_cancelled() => None,
@@ -219,7 +227,7 @@ fn dispatch(
 
 /// What a result tells the status bar besides its output.
 #[derive(Debug, Default, Clone)]
-pub(crate) struct Stats {
+pub struct Stats {
     pub samples: u64,
     pub samples_per_second: f64,
     pub nulls: u64,
@@ -227,7 +235,7 @@ pub(crate) struct Stats {
 }
 
 /// Where a running job sends its results.
-pub(crate) struct Sink<'a> {
+pub struct Sink<'a> {
     generation: u64,
     results: &'a Sender<JobResult>,
     notify: &'a Arc<dyn Fn() + Send + Sync>,
@@ -262,63 +270,6 @@ impl Sink<'_> {
     }
 }
 
-fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), JobError> {
-    // The worker builds a receiver point's problem: the app is sent its scene and it first.
-    let mut problem = |p: &ProblemSource| -> Result<_, JobError> {
-        if let ProblemSource::ScenePoint { scene, .. } = p {
-            let scene = sources.scene(scene).map_err(JobError::Scene)?;
-            sink.send(Output::Scene(scene), 0.0, false, Stats::default());
-        }
-        let mut fresh = false;
-        let built = sources
-            .problem(p, &mut fresh, sink.control)
-            .map_err(JobError::Problem)?;
-        if fresh {
-            sink.send(Output::Problem(built.clone()), 0.0, false, Stats::default());
-        }
-        Ok(built)
-    };
-    match job {
-        Job::Problem(p) => {
-            let built = problem(p)?;
-            sink.send(Output::Problem(built), 1.0, true, Stats::default());
-            Ok(())
-        }
-        Job::Distribution {
-            problem: p,
-            config,
-            kde,
-        } => Ok(distribution::run(&*problem(p)?, config, *kde, sink)?),
-        Job::Figure {
-            problem: p,
-            m_values,
-            n,
-            seed,
-            bins,
-            kde,
-        } => Ok(figure::run(
-            &*problem(p)?,
-            m_values,
-            *n,
-            *seed,
-            *bins,
-            kde,
-            sink,
-        )?),
-        Job::Integrate {
-            problem: p,
-            m,
-            n,
-            seed,
-        } => Ok(integrate::run(&*problem(p)?, *m, *n, *seed, sink)?),
-        Job::Tradeoff { problem: p, config } => Ok(tradeoff::run(&*problem(p)?, config, sink)?),
-        Job::Scene { .. } => scene::run(job, sources, sink),
-        // The play job renders one scene frame by frame: any failure is the scene's (as the
-        // app showed it before jobs had typed errors).
-        Job::ScenePlay { .. } => play::run(job, sources, sink).map_err(JobError::Scene),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -344,7 +295,7 @@ mod tests {
     }
 
     fn dist_job(m: u64, n: u64) -> Job {
-        Job::Distribution {
+        Job::new(DistributionJob {
             problem: built(problem()),
             config: SampleConfig {
                 m,
@@ -354,7 +305,7 @@ mod tests {
                 bins: 32,
             },
             kde: Some(KdeOptions::default()),
-        }
+        })
     }
 
     #[test]
@@ -375,14 +326,11 @@ mod tests {
         let results = w.wait(Duration::from_secs(60));
         let last = results.last().expect("a result");
         assert!(last.done);
-        match &last.output {
-            Output::Distribution(d) => {
-                assert_eq!(d.sample.config.m, 50);
-                assert_eq!(d.sample.n_done, 200_000);
-                assert!(d.exact.is_some());
-            }
-            other => panic!("{other:?}"),
-        }
+        let d = (last.output.get::<DistributionOutput>())
+            .unwrap_or_else(|| panic!("{:?}", last.output));
+        assert_eq!(d.sample.config.m, 50);
+        assert_eq!(d.sample.n_done, 200_000);
+        assert!(d.exact.is_some());
         assert!(results.iter().all(|r| r.generation == w.generation()));
     }
 
@@ -391,7 +339,7 @@ mod tests {
         let mut w = Worker::new(Arc::new(|| {}));
         let mut p = problem();
         p.target = target;
-        w.submit(Job::Distribution {
+        w.submit(Job::new(DistributionJob {
             problem: built(p),
             config: SampleConfig {
                 m: 4,
@@ -401,17 +349,17 @@ mod tests {
                 bins: 8,
             },
             kde: None,
-        });
+        }));
         match w.wait(Duration::from_secs(30)).last().map(|r| &r.output) {
             Some(Output::Error(e)) => assert!(e.to_string().contains(expect), "{e}"),
             other => panic!("{other:?}"),
         }
         w.submit(dist_job(2, 1000));
         let r = w.wait(Duration::from_secs(30));
-        assert!(matches!(
-            r.last().map(|r| &r.output),
-            Some(Output::Distribution(_))
-        ));
+        assert!(
+            r.last()
+                .is_some_and(|r| r.output.get::<DistributionOutput>().is_some())
+        );
     }
 
     #[test]
@@ -438,14 +386,14 @@ mod tests {
         let mut p = problem();
         p.proposal = crate::core::Proposal::parse("gauss:0.5,1e-8", p.domain).unwrap();
         let mut w = Worker::new(Arc::new(|| {}));
-        w.submit(Job::Figure {
+        w.submit(Job::new(FigureJob {
             problem: built(p),
             m_values: vec![1, 2],
             n: 0,
             seed: 1,
             bins: 32,
             kde: KdeOptions::default(),
-        });
+        }));
         let results = w.wait(Duration::from_secs(60));
         let last = results.last().expect("a result");
         assert!(last.done, "{:?}", last.output);
@@ -458,8 +406,8 @@ mod tests {
         );
     }
 
-    fn scene_job(methods: Vec<SceneMethod>, m: u64, spp: u64, equal_time: Option<f64>) -> Job {
-        Job::Scene {
+    fn scene_job(methods: Vec<SceneMethod>, m: u64, spp: u64, equal_time: Option<f64>) -> SceneJob {
+        SceneJob {
             scene: SceneSource::Named("many-lights".into()),
             methods,
             settings: crate::core::scene::MethodSettings::with_m(m),
@@ -476,10 +424,7 @@ mod tests {
         assert!(matches!(results[0].output, Output::Scene(_)));
         results[1..]
             .iter()
-            .map(|r| match &r.output {
-                Output::Render(s) => s.as_ref(),
-                other => panic!("{other:?}"),
-            })
+            .map(|r| (r.output.get::<SceneOutput>()).unwrap_or_else(|| panic!("{:?}", r.output)))
             .collect()
     }
 
@@ -488,7 +433,7 @@ mod tests {
         use crate::core::scene::mse;
         let mut w = Worker::new(Arc::new(|| {}));
         let methods = vec![SceneMethod::Ris, SceneMethod::Is, SceneMethod::StreamingRis];
-        w.submit(scene_job(methods.clone(), 4, 16, None));
+        w.submit(Job::new(scene_job(methods.clone(), 4, 16, None)));
         let results = w.wait(Duration::from_secs(60));
         assert!(results.last().is_some_and(|r| r.done));
         assert!(results.iter().filter(|r| r.done).count() == 1);
@@ -543,14 +488,12 @@ mod tests {
         let mut w = Worker::new(Arc::new(|| {}));
         let methods = vec![SceneMethod::Is, SceneMethod::Restir];
         let mut job = scene_job(methods.clone(), 4, 8, None);
-        if let Job::Scene { runs, .. } = &mut job {
-            *runs = 3;
-        }
-        w.submit(job);
+        job.runs = 3;
+        w.submit(Job::new(job));
         let results = w.wait(Duration::from_secs(60));
         let last = *scene_outputs(&results).last().unwrap();
         assert_eq!(last.settings.reuse, crate::core::scene::Reuse::default());
-        w.submit(scene_job(methods, 4, 8, None));
+        w.submit(Job::new(scene_job(methods, 4, 8, None)));
         let one = w.wait(Duration::from_secs(60));
         let one = *scene_outputs(&one).last().unwrap();
         for (run, single) in last.runs.iter().zip(&one.runs) {
@@ -566,12 +509,12 @@ mod tests {
     #[test]
     fn scene_job_ris_with_one_candidate_is_is() {
         let mut w = Worker::new(Arc::new(|| {}));
-        w.submit(scene_job(
+        w.submit(Job::new(scene_job(
             vec![SceneMethod::Is, SceneMethod::Ris],
             1,
             8,
             None,
-        ));
+        )));
         let results = w.wait(Duration::from_secs(60));
         let outs = scene_outputs(&results);
         let last = outs[outs.len() - 1];
@@ -594,12 +537,12 @@ mod tests {
     #[test]
     fn scene_job_equal_time_and_first_result_soon() {
         let mut w = Worker::new(Arc::new(|| {}));
-        w.submit(scene_job(
+        w.submit(Job::new(scene_job(
             vec![SceneMethod::Is, SceneMethod::Ris],
             8,
             1,
             Some(0.15),
-        ));
+        )));
         let results = w.wait(Duration::from_secs(60));
         assert!(results.last().is_some_and(|r| r.done));
         println!("first scene result after {:.4} s", results[0].elapsed);
@@ -633,7 +576,12 @@ mod tests {
         }
         // A change of M reuses the cached reference (the same allocation, not a recomputed
         // copy), so the next job's first rendering needs only its own first pass.
-        w.submit(scene_job(vec![SceneMethod::Ris], 16, 1, Some(0.05)));
+        w.submit(Job::new(scene_job(
+            vec![SceneMethod::Ris],
+            16,
+            1,
+            Some(0.05),
+        )));
         let again = w.wait(Duration::from_secs(60));
         println!(
             "first result of the next job after {:.4} s",
@@ -653,12 +601,12 @@ mod tests {
     fn a_failed_scene_method_leaves_the_others() {
         let mut w = Worker::new(Arc::new(|| {}));
         // M = 0: refused for RIS, while IS draws one candidate whatever M says.
-        w.submit(scene_job(
+        w.submit(Job::new(scene_job(
             vec![SceneMethod::Is, SceneMethod::Ris],
             0,
             4,
             None,
-        ));
+        )));
         let results = w.wait(Duration::from_secs(60));
         assert!(results.last().is_some_and(|r| r.done));
         let last = *scene_outputs(&results).last().unwrap();
@@ -673,7 +621,7 @@ mod tests {
             "{:?}",
             last.failed
         );
-        w.submit(scene_job(vec![SceneMethod::Ris], 0, 4, None));
+        w.submit(Job::new(scene_job(vec![SceneMethod::Ris], 0, 4, None)));
         match w.wait(Duration::from_secs(60)).last().map(|r| &r.output) {
             Some(Output::Error(JobError::Method {
                 method: SceneMethod::Ris,
@@ -683,10 +631,8 @@ mod tests {
         }
         // A scene that does not load is the scene's failure.
         let mut job = scene_job(vec![SceneMethod::Is], 1, 4, None);
-        if let Job::Scene { scene, .. } = &mut job {
-            *scene = SceneSource::Named("no-such-scene".into());
-        }
-        w.submit(job);
+        job.scene = SceneSource::Named("no-such-scene".into());
+        w.submit(Job::new(job));
         match w.wait(Duration::from_secs(20)).last().map(|r| &r.output) {
             Some(Output::Error(JobError::Scene(_))) => {}
             other => panic!("{other:?}"),
@@ -696,12 +642,17 @@ mod tests {
     #[test]
     fn scene_job_is_cancelled_and_bad_input_is_an_error() {
         let mut w = Worker::new(Arc::new(|| {}));
-        w.submit(scene_job(vec![SceneMethod::Ris], 64, 1 << 20, None));
+        w.submit(Job::new(scene_job(
+            vec![SceneMethod::Ris],
+            64,
+            1 << 20,
+            None,
+        )));
         std::thread::sleep(Duration::from_millis(50));
         w.cancel();
         // The next job runs only once the long one (M = 64 at 2²⁰ spp: hours) has stopped,
         // so its answer arriving at all shows the cancellation (the wait is a hang guard).
-        w.submit(scene_job(vec![SceneMethod::Ris], 0, 4, None));
+        w.submit(Job::new(scene_job(vec![SceneMethod::Ris], 0, 4, None)));
         let r = w.wait(Duration::from_secs(60));
         match r.last().map(|r| &r.output) {
             Some(Output::Error(e @ JobError::Method { .. })) => {
@@ -710,7 +661,7 @@ mod tests {
             other => panic!("{other:?}"),
         }
         assert!(!w.is_busy());
-        w.submit(scene_job(vec![SceneMethod::Is], 1, 4, Some(-1.0)));
+        w.submit(Job::new(scene_job(vec![SceneMethod::Is], 1, 4, Some(-1.0))));
         match w.wait(Duration::from_secs(20)).last().map(|r| &r.output) {
             Some(Output::Error(e @ JobError::Run(_))) => {
                 assert!(e.to_string().contains("time budget"), "{e}")

@@ -21,8 +21,35 @@ use crate::core::scene::{
     Animator, FrameImage, MethodSettings, PerFrame, Prepared, Scene, SceneMethod, mse,
 };
 
-use super::sources::Sources;
-use super::{Job, Output, Sink, Stats};
+use super::sources::{SceneSource, Sources};
+use super::{JobContext, JobError, JobKind, Output, Sink, Stats};
+
+/// The scene view's Play mode: every method renders the frames the view asks for through
+/// `clock`, one at a time, each against its exact reference; runs until cancelled. Its
+/// results are [`PlayFrame`]s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlayJob {
+    pub scene: SceneSource,
+    /// The methods, in the order of [`PlayFrame::methods`].
+    pub methods: Vec<SceneMethod>,
+    pub settings: MethodSettings,
+    pub pixels: usize,
+    pub seed: u64,
+    /// Samples per pixel of each method and frame.
+    pub spp_per_frame: u64,
+    pub clock: PlayClock,
+}
+
+impl JobKind for PlayJob {
+    fn label(&self) -> &'static str {
+        "play"
+    }
+    // The play job renders one scene frame by frame: any failure is the scene's (as the
+    // app showed it before jobs had typed errors).
+    fn run(&self, cx: &mut JobContext<'_, '_>) -> Result<(), JobError> {
+        run(self, cx.sources, cx.sink).map_err(JobError::Scene)
+    }
+}
 
 /// The latest frame the view asked for: `seq` counts the requests (0: none yet).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -159,9 +186,9 @@ impl PlayFrame {
     }
 }
 
-/// Runs a [`Job::ScenePlay`].
-pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
-    let Job::ScenePlay {
+/// Runs a [`PlayJob`].
+fn run(job: &PlayJob, sources: &mut Sources, sink: &Sink) -> Result<(), CoreError> {
+    let PlayJob {
         scene,
         methods,
         settings,
@@ -169,10 +196,7 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
         seed,
         spp_per_frame,
         clock,
-    } = job
-    else {
-        return Err(CoreError::parameter("job", "not a play job"));
-    };
+    } = job;
     if methods.is_empty() {
         return Err(CoreError::parameter(
             "methods",
@@ -223,7 +247,7 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
         }
         let nulls = rendered.iter().map(|r| r.image.null_samples).sum();
         sink.send(
-            Output::Frame(Box::new(PlayFrame {
+            Output::of(PlayFrame {
                 request,
                 scene: at,
                 reference,
@@ -232,7 +256,7 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), C
                 seconds: started.elapsed().as_secs_f64(),
                 reference_seconds,
                 refused: edits.refused.as_ref().map(|(_, why)| why.clone()),
-            })),
+            }),
             1.0,
             true,
             Stats {

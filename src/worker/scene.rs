@@ -12,8 +12,37 @@ use crate::core::scene::{
     Goal, MethodSettings, Prepared, Renderer, Scene, SceneMethod, Scored, mse,
 };
 
-use super::sources::Sources;
-use super::{Job, JobError, Output, Sink, Stats};
+use super::sources::{SceneSource, Sources};
+use super::{JobContext, JobError, JobKind, Output, Sink, Stats};
+
+/// Flatland direct lighting: every method renders the receiver progressively (the methods
+/// taking turns, pass by pass), against the exact reference; its results are
+/// [`SceneOutput`]s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneJob {
+    pub scene: SceneSource,
+    /// The methods, in the order of [`SceneOutput::runs`].
+    pub methods: Vec<SceneMethod>,
+    /// What the methods read: M, the guide, ReSTIR's reuse.
+    pub settings: MethodSettings,
+    /// Samples per pixel of each method (equal samples; ignored with `equal_time`).
+    pub spp: u64,
+    pub pixels: usize,
+    pub seed: u64,
+    /// Seconds per method (equal time); `None` = equal samples (`spp`).
+    pub equal_time: Option<f64>,
+    /// Independent renderings of every method (their signed errors averaged: the bias).
+    pub runs: u64,
+}
+
+impl JobKind for SceneJob {
+    fn label(&self) -> &'static str {
+        "scene"
+    }
+    fn run(&self, cx: &mut JobContext<'_, '_>) -> Result<(), JobError> {
+        run(self, cx.sources, cx.sink)
+    }
+}
 
 /// One method's rendering of the receiver in a scene job, as far as it got.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,9 +70,9 @@ pub struct SceneOutput {
     pub failed: Vec<(SceneMethod, CoreError)>,
 }
 
-/// Runs a [`Job::Scene`].
-pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), JobError> {
-    let Job::Scene {
+/// Runs a [`SceneJob`].
+fn run(job: &SceneJob, sources: &mut Sources, sink: &Sink) -> Result<(), JobError> {
+    let SceneJob {
         scene,
         methods,
         settings,
@@ -52,10 +81,7 @@ pub(crate) fn run(job: &Job, sources: &mut Sources, sink: &Sink) -> Result<(), J
         seed,
         equal_time,
         runs,
-    } = job
-    else {
-        return Err(CoreError::parameter("job", "not a scene job").into());
-    };
+    } = job;
     if methods.is_empty() {
         return Err(CoreError::parameter("methods", "choose at least one method").into());
     }
@@ -223,14 +249,14 @@ impl Out<'_> {
         let samples: u64 = all.iter().map(|r| r.spp() * reference.len() as u64).sum();
         let nulls = all.iter().map(|r| r.null_samples()).sum();
         sink.send(
-            Output::Render(Box::new(SceneOutput {
+            Output::of(SceneOutput {
                 scene: self.scene.clone(),
                 pixels: reference.len(),
                 reference: reference.clone(),
                 runs,
                 settings: self.settings,
                 failed: failed.to_vec(),
-            })),
+            }),
             (progress as f32).clamp(0.0, 1.0),
             done,
             Stats {

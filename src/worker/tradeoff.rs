@@ -3,18 +3,31 @@
 use crate::core::tradeoff::{TradeoffConfig, tradeoff};
 use crate::core::{CoreError, Problem};
 
-use super::{Output, Sink, Stats};
+use super::sources::ProblemSource;
+use super::{JobContext, JobError, JobKind, Output, Sink, Stats};
+
+/// The sweep over M; its result is the [`crate::core::tradeoff::Tradeoff`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TradeoffJob {
+    pub problem: ProblemSource,
+    pub config: TradeoffConfig,
+}
+
+impl JobKind for TradeoffJob {
+    fn label(&self) -> &'static str {
+        "trade-off"
+    }
+    fn run(&self, cx: &mut JobContext<'_, '_>) -> Result<(), JobError> {
+        Ok(run(&*cx.problem(&self.problem)?, &self.config, cx.sink)?)
+    }
+}
 
 /// Measures the sweep (one result, at the end).
-pub(crate) fn run(
-    problem: &Problem,
-    config: &TradeoffConfig,
-    sink: &Sink,
-) -> Result<(), CoreError> {
+fn run(problem: &Problem, config: &TradeoffConfig, sink: &Sink) -> Result<(), CoreError> {
     let out = tradeoff(&problem.integral_problem(), config, sink.control, |_, _| {})?;
     let warnings = out.warnings.clone();
     sink.send(
-        Output::Tradeoff(Box::new(out)),
+        Output::of(out),
         1.0,
         true,
         Stats {

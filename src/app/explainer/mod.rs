@@ -25,7 +25,7 @@ use crate::core::lesson::LessonStep;
 use crate::core::merge::MergeBugs;
 use crate::core::sir::Method;
 use crate::core::{CoreError, Problem};
-use crate::worker::{Job, Output, ProblemSource};
+use crate::worker::{BuildProblem, Job, Output, ProblemSource};
 use step_panel::{FRAME_BUDGET, PlayClock, Transport, merge_toggle, transport};
 
 /// What the explainer's stem heights show.
@@ -99,7 +99,7 @@ impl View for ExplainerView {
         ctx: &ViewCtx,
     ) -> Result<Option<Job>, String> {
         Ok(match ctx.problem {
-            Ok(p @ ProblemSource::ScenePoint { .. }) => Some(Job::Problem(p.clone())),
+            Ok(p @ ProblemSource::ScenePoint { .. }) => Some(Job::new(BuildProblem(p.clone()))),
             _ => None,
         })
     }

@@ -34,7 +34,7 @@ use super::view::{View, ViewCtx, ViewResponse};
 use crate::core::lesson::LessonStep;
 use crate::core::scene::{Goal, Scene, Scored};
 use crate::core::{CoreError, limits};
-use crate::worker::{Job, Output, SceneOutput, SceneSource};
+use crate::worker::{Job, Output, PlayFrame, PlayJob, SceneJob, SceneOutput, SceneSource};
 use controls::options_ui;
 use drawing::drawing_part;
 use play::{PlayAction, Player, play_action};
@@ -80,7 +80,7 @@ impl View for SceneView {
         own.check().map_err(|e| e.to_string())?;
         let scene = SceneSource::Named(own.scene.trim().to_string());
         if own.play.on {
-            return Ok(Some(Job::ScenePlay {
+            return Ok(Some(Job::new(PlayJob {
                 scene,
                 methods: own.methods(),
                 settings: own.method_settings(),
@@ -88,9 +88,9 @@ impl View for SceneView {
                 seed: s.seed,
                 spp_per_frame: own.play.spp_per_frame,
                 clock: self.player.clock.clone(),
-            }));
+            })));
         }
-        Ok(Some(Job::Scene {
+        Ok(Some(Job::new(SceneJob {
             scene,
             methods: own.methods(),
             settings: own.method_settings(),
@@ -99,7 +99,7 @@ impl View for SceneView {
             pixels: own.pixels,
             seed: s.seed,
             equal_time: own.equal_time.then_some(own.seconds),
-        }))
+        })))
     }
 
     fn stop(&mut self) {
@@ -135,9 +135,14 @@ impl View for SceneView {
                 }
                 self.scene = Some(sc);
             }
-            Output::Render(o) => self.result = Some(o),
-            Output::Frame(f) => self.player.receive(f),
-            _ => {}
+            other => match other.take::<SceneOutput>() {
+                Ok(o) => self.result = Some(o),
+                Err(other) => {
+                    if let Ok(f) = other.take::<PlayFrame>() {
+                        self.player.receive(f);
+                    }
+                }
+            },
         }
     }
 
