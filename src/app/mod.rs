@@ -31,6 +31,7 @@ pub mod status;
 pub mod style;
 pub mod toolbar;
 pub mod tradeoff;
+pub mod typed_text;
 pub mod view;
 pub mod views;
 pub mod widgets;
@@ -401,6 +402,7 @@ impl eframe::App for RisLabApp {
         if self.views.update(&self.settings, &view_ctx) {
             ctx.request_repaint();
         }
+        ctx.input_mut(|i| typed_text::join_typed_text(&mut i.events));
         for cmd in shortcuts::read(&ctx) {
             self.run(cmd, &ctx);
         }
