@@ -10,9 +10,11 @@
 
 use egui::Event;
 
-/// Joins consecutive `Text` events into one. A key event between two of them is kept where
-/// it is if it cannot edit text (a character key without Ctrl, Alt or Command: its character
-/// is the `Text` event itself); any other event ends the run.
+/// Joins consecutive `Text` events into one. An event between two of them is kept where it
+/// is if it cannot edit text — a character key without Ctrl, Alt or Command (its character
+/// is the `Text` event itself), a change of the modifiers (Shift before every `+`, which a
+/// run that stopped there would split at every one of them: under Xvfb the join then changed
+/// nothing), a pointer move; any other event ends the run.
 pub fn join_typed_text(events: &mut Vec<Event>) {
     let mut out: Vec<Event> = Vec::with_capacity(events.len());
     // Index in `out` of the Text event the current run extends.
@@ -31,6 +33,7 @@ pub fn join_typed_text(events: &mut Vec<Event>) {
                 }
             },
             Event::Key { key, modifiers, .. } if inert(key, modifiers) => out.push(e),
+            Event::ModifiersChanged(_) | Event::PointerMoved(_) => out.push(e),
             other => {
                 run = None;
                 out.push(other);
@@ -74,8 +77,11 @@ mod tests {
         let mut ev = vec![
             key(egui::Key::X, none),
             Event::Text("x".into()),
-            key(egui::Key::Plus, none),
+            Event::ModifiersChanged(egui::Modifiers::SHIFT),
+            key(egui::Key::Plus, egui::Modifiers::SHIFT),
             Event::Text("+".into()),
+            Event::ModifiersChanged(none),
+            Event::PointerMoved(egui::pos2(1.0, 2.0)),
             Event::Text("x".into()),
             key(egui::Key::Backspace, none),
             Event::Text("y".into()),
@@ -92,6 +98,6 @@ mod tests {
             .collect();
         // Backspace and Ctrl+A act on the text between the runs, so they split them.
         assert_eq!(texts, ["x+x", "y", "z"]);
-        assert_eq!(ev.len(), 7, "the key events stay: {ev:?}");
+        assert_eq!(ev.len(), 10, "the other events stay: {ev:?}");
     }
 }

@@ -2051,6 +2051,67 @@ fn a_pasted_flood_is_cut_to_the_box_and_refused_by_the_parser() {
     h.state_mut().worker_cancel();
 }
 
+/// Queues `n` characters of `x+x+…` for the next frame as X delivers them to a window: each
+/// a key press, its text and the key's release, and every `+` between two changes of the
+/// modifiers (Shift down, Shift up). (Straight into the frame's input: the harness's own
+/// queue gives each event a frame of its own.)
+fn queue_typed(h: &mut Harness<'static, RisLabApp>, n: usize) {
+    use egui::{Event, Key, Modifiers};
+    let key = |key, pressed, modifiers| Event::Key {
+        key,
+        physical_key: None,
+        pressed,
+        repeat: false,
+        modifiers,
+    };
+    let events = &mut h.input_mut().events;
+    for i in 0..n {
+        if i % 2 == 0 {
+            events.push(key(Key::X, true, Modifiers::NONE));
+            events.push(Event::Text("x".into()));
+            events.push(key(Key::X, false, Modifiers::NONE));
+        } else {
+            events.push(Event::ModifiersChanged(Modifiers::SHIFT));
+            events.push(key(Key::Plus, true, Modifiers::SHIFT));
+            events.push(Event::Text("+".into()));
+            events.push(key(Key::Plus, false, Modifiers::SHIFT));
+            events.push(Event::ModifiersChanged(Modifiers::NONE));
+        }
+    }
+}
+
+/// Characters typed faster than frames are laid out once a frame, not once a character.
+/// egui's TextEdit lays its whole text out again after every event that edits it, and the
+/// galley cache keeps every layout of a pass until the next one: 60 characters queued in a
+/// box of 2000 kept 60 galleys of some 2000 glyphs each (issue 26: a 6000-character
+/// expression typed under Xvfb grew the process to 612 MB). Counted in egui's galley cache,
+/// the same box after a frame with 2 queued characters and after a frame with 60: without
+/// the join of typed text (or with a join that a change of the modifiers interrupts) the
+/// second holds about 60 galleys more; the test allows 4.
+#[test]
+fn characters_queued_in_one_frame_are_laid_out_once() {
+    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    h.run_steps(2);
+    let label = "Target g(x) ≥ 0";
+    h.get_by_role_and_label(Role::TextInput, label)
+        .set_text_value_accesskit(&"x+".repeat(1000));
+    h.get_by_role_and_label(Role::TextInput, label).focus();
+    h.run_steps(2);
+    let galleys = |h: &Harness<'static, RisLabApp>| h.ctx.fonts(|f| f.num_galleys_in_cache());
+    queue_typed(&mut h, 2);
+    h.step();
+    let one = galleys(&h);
+    queue_typed(&mut h, 60);
+    h.step();
+    let sixty = galleys(&h);
+    assert_eq!(h.state().settings.target.chars().count(), 2000 + 62);
+    assert!(
+        sixty <= one + 4,
+        "{sixty} galleys after a frame of 60 typed characters, {one} after one of 2"
+    );
+    h.state_mut().worker_cancel();
+}
+
 /// What `ris-lab sample -m 1e10 -n 1e6` refuses, the app refuses at once with the same
 /// message next to the control, and starts no job; N = 10¹² is taken as typed, not clamped.
 #[test]
