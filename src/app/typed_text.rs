@@ -12,9 +12,10 @@ use egui::Event;
 
 /// Joins consecutive `Text` events into one. An event between two of them is kept where it
 /// is if it cannot edit text — a character key without Ctrl, Alt or Command (its character
-/// is the `Text` event itself), a change of the modifiers (Shift before every `+`, which a
-/// run that stopped there would split at every one of them: under Xvfb the join then changed
-/// nothing), a pointer move; any other event ends the run.
+/// is the `Text` event itself) or a modifier key (Shift, pressed and released around every
+/// `+`: a run that stopped there was one character long, and under Xvfb the join then
+/// changed nothing), a change of the modifiers, a pointer move; any other event ends the
+/// run.
 pub fn join_typed_text(events: &mut Vec<Event>) {
     let mut out: Vec<Event> = Vec::with_capacity(events.len());
     // Index in `out` of the Text event the current run extends.
@@ -43,10 +44,25 @@ pub fn join_typed_text(events: &mut Vec<Event>) {
     *events = out;
 }
 
-/// A key event a text box does nothing with: a key that types one character (or the space
-/// bar), without the modifiers of a shortcut.
+/// A key event a text box does nothing with: a modifier key itself (egui reports Shift, Ctrl,
+/// Alt and Super as keys of their own, and X sends Shift's press and release around every
+/// `+`), or a key that types one character (or the space bar) without the modifiers of a
+/// shortcut.
 fn inert(key: egui::Key, m: egui::Modifiers) -> bool {
     use egui::Key;
+    if matches!(
+        key,
+        Key::ShiftLeft
+            | Key::ShiftRight
+            | Key::ControlLeft
+            | Key::ControlRight
+            | Key::AltLeft
+            | Key::AltRight
+            | Key::SuperLeft
+            | Key::SuperRight
+    ) {
+        return true;
+    }
     let arrow = matches!(
         key,
         Key::ArrowLeft | Key::ArrowRight | Key::ArrowUp | Key::ArrowDown
@@ -77,9 +93,11 @@ mod tests {
         let mut ev = vec![
             key(egui::Key::X, none),
             Event::Text("x".into()),
+            key(egui::Key::ShiftLeft, none),
             Event::ModifiersChanged(egui::Modifiers::SHIFT),
             key(egui::Key::Plus, egui::Modifiers::SHIFT),
             Event::Text("+".into()),
+            key(egui::Key::ShiftLeft, egui::Modifiers::SHIFT),
             Event::ModifiersChanged(none),
             Event::PointerMoved(egui::pos2(1.0, 2.0)),
             Event::Text("x".into()),
@@ -98,6 +116,6 @@ mod tests {
             .collect();
         // Backspace and Ctrl+A act on the text between the runs, so they split them.
         assert_eq!(texts, ["x+x", "y", "z"]);
-        assert_eq!(ev.len(), 10, "the other events stay: {ev:?}");
+        assert_eq!(ev.len(), 12, "the other events stay: {ev:?}");
     }
 }

@@ -2052,8 +2052,8 @@ fn a_pasted_flood_is_cut_to_the_box_and_refused_by_the_parser() {
 }
 
 /// Queues `n` characters of `x+x+…` for the next frame as X delivers them to a window: each
-/// a key press, its text and the key's release, and every `+` between two changes of the
-/// modifiers (Shift down, Shift up). (Straight into the frame's input: the harness's own
+/// a key press, its text and the key's release, and every `+` between Shift's press and
+/// release (each a key of its own and a change of the modifiers). (Straight into the frame's input: the harness's own
 /// queue gives each event a frame of its own.)
 fn queue_typed(h: &mut Harness<'static, RisLabApp>, n: usize) {
     use egui::{Event, Key, Modifiers};
@@ -2071,10 +2071,12 @@ fn queue_typed(h: &mut Harness<'static, RisLabApp>, n: usize) {
             events.push(Event::Text("x".into()));
             events.push(key(Key::X, false, Modifiers::NONE));
         } else {
+            events.push(key(Key::ShiftLeft, true, Modifiers::NONE));
             events.push(Event::ModifiersChanged(Modifiers::SHIFT));
             events.push(key(Key::Plus, true, Modifiers::SHIFT));
             events.push(Event::Text("+".into()));
             events.push(key(Key::Plus, false, Modifiers::SHIFT));
+            events.push(key(Key::ShiftLeft, false, Modifiers::SHIFT));
             events.push(Event::ModifiersChanged(Modifiers::NONE));
         }
     }
@@ -2086,8 +2088,8 @@ fn queue_typed(h: &mut Harness<'static, RisLabApp>, n: usize) {
 /// box of 2000 kept 60 galleys of some 2000 glyphs each (issue 26: a 6000-character
 /// expression typed under Xvfb grew the process to 612 MB). Counted in egui's galley cache,
 /// the same box after a frame with 2 queued characters and after a frame with 60: without
-/// the join of typed text (or with a join that a change of the modifiers interrupts) the
-/// second holds about 60 galleys more; the test allows 4.
+/// the join of typed text (or with a join that a modifier key interrupts) the second holds
+/// about 60 galleys more; the test allows 4.
 #[test]
 fn characters_queued_in_one_frame_are_laid_out_once() {
     let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
