@@ -228,21 +228,22 @@ fn restir_row(ui: &mut Ui, r: &mut Reuse) {
             ui,
             "neighbours k",
             &mut spatial.k,
-            0..=16,
+            counts(&limits::REUSE_NEIGHBOURS),
             "Spatial reuse: neighbours combined per iteration (0: none).",
         );
         number(
             ui,
             "radius (pixels)",
             &mut spatial.radius,
-            1..=64,
+            counts(&limits::REUSE_RADIUS),
             "Neighbours are picked uniformly within this many pixels.",
         );
         number(
             ui,
             "iterations",
             &mut spatial.iterations,
-            1..=4,
+            // At least one: k = 0 is the row's way of turning spatial reuse off.
+            1..=*counts(&limits::REUSE_ITERATIONS).end(),
             "Spatial reuse passes per frame.",
         );
         r.spatial = (spatial.k > 0).then_some(spatial);
@@ -259,7 +260,7 @@ fn restir_row(ui: &mut Ui, r: &mut Reuse) {
                 ui,
                 "cap ×M",
                 &mut cap,
-                1.0..=100.0,
+                reals(&limits::CONFIDENCE_CAP),
                 "The previous reservoir counts for at most this many times M.",
             );
             egui::ComboBox::from_label("temporal MIS")
@@ -307,6 +308,20 @@ fn restir_row(ui: &mut Ui, r: &mut Reuse) {
     });
 }
 
+/// What the command line accepts for a count, from the one table of limits (so the app takes
+/// the same values as `ris-lab scene`), as the u32 the settings hold.
+fn counts(l: &limits::CountLimit) -> std::ops::RangeInclusive<u32> {
+    let narrow = |v: u64| u32::try_from(v).unwrap_or(u32::MAX);
+    narrow(l.min)..=narrow(l.max)
+}
+
+/// What the command line accepts for a real, from the one table of limits; an open lower
+/// end starts a millionth above it (a drag value's range is closed).
+fn reals(l: &limits::RealLimit) -> std::ops::RangeInclusive<f64> {
+    let lo = if l.min_exclusive { l.min + 1e-6 } else { l.min };
+    lo..=l.max
+}
+
 // Labelled drag values, not sliders: a wrapped row wraps them, so the controls stay
 // inside a projector's window.
 fn number<N: egui::emath::Numeric>(
@@ -326,7 +341,7 @@ fn number<N: egui::emath::Numeric>(
 fn guide_ui(ui: &mut Ui, g: &mut GuideSettings) {
     ui.horizontal_wrapped(|ui| {
         let l = ui.label("guide bins");
-        ui.add(egui::DragValue::new(&mut g.bins).range(1..=64))
+        ui.add(egui::DragValue::new(&mut g.bins).range(counts(&limits::GUIDE_BINS)))
             .labelled_by(l.id)
             .on_hover_text(
                 "Each pixel learns from its own shadow rays how visible each of this many \
@@ -335,7 +350,7 @@ fn guide_ui(ui: &mut Ui, g: &mut GuideSettings) {
         let l = ui.label("defensive share");
         ui.add(
             egui::DragValue::new(&mut g.defensive)
-                .range(0.01..=1.0)
+                .range(reals(&limits::GUIDE_DEFENSIVE))
                 .speed(0.01),
         )
         .labelled_by(l.id)
