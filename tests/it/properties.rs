@@ -182,6 +182,11 @@ pub(crate) fn cases(cases: u32) -> ProptestConfig {
     ProptestConfig {
         cases,
         rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        // The file beside this one (proptest's default looks elsewhere, under
+        // tests/proptest-regressions/, and would write a new file there).
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("proptest-regressions"),
+        )),
         ..ProptestConfig::default()
     }
 }
@@ -365,7 +370,14 @@ proptest! {
         }
         match NormalizedTarget::new(&problem.target, problem.domain) {
             Ok(t) => prop_assert!(t.integral() > 0.0 && t.integral().is_finite()),
-            Err(CoreError::Unresolved(_) | CoreError::Parameter { .. }) => {}
+            // A target that is infinite or negative somewhere is refused as sampling
+            // refuses it (abs(0.25/atan2(-x, 0.25/-x)) is inf next to 0).
+            Err(
+                CoreError::Unresolved(_)
+                | CoreError::Parameter { .. }
+                | CoreError::NonFinite { .. }
+                | CoreError::Negative { .. },
+            ) => {}
             Err(e) => prop_assert!(false, "{spec:?}: {e}"),
         }
     }
