@@ -2053,9 +2053,9 @@ fn a_pasted_flood_is_cut_to_the_box_and_refused_by_the_parser() {
 
 /// Queues `n` characters of `x+x+…` for the next frame as X delivers them to a window: each
 /// a key press, its text and the key's release, and every `+` between Shift's press and
-/// release (each a key of its own and a change of the modifiers). (Straight into the frame's input: the harness's own
-/// queue gives each event a frame of its own.)
-fn queue_typed(h: &mut Harness<'static, RisLabApp>, n: usize) {
+/// release (each a key of its own and a change of the modifiers). (Straight into the frame's
+/// input: the harness's own queue gives each event a frame of its own.)
+fn queue_typed<S>(h: &mut Harness<'_, S>, n: usize) {
     use egui::{Event, Key, Modifiers};
     let key = |key, pressed, modifiers| Event::Key {
         key,
@@ -2086,32 +2086,38 @@ fn queue_typed(h: &mut Harness<'static, RisLabApp>, n: usize) {
 /// egui's TextEdit lays its whole text out again after every event that edits it, and the
 /// galley cache keeps every layout of a pass until the next one: 60 characters queued in a
 /// box of 2000 kept 60 galleys of some 2000 glyphs each (issue 26: a 6000-character
-/// expression typed under Xvfb grew the process to 612 MB). Counted in egui's galley cache,
-/// the same box after a frame with 2 queued characters and after a frame with 60: without
-/// the join of typed text (or with a join that a modifier key interrupts) the second holds
-/// about 60 galleys more; the test allows 4.
+/// expression typed under Xvfb grew the process to 712 MB). A box of the app
+/// (`widgets::line_edit`) behind the app's join of the frame's typed text (what `ui` does
+/// first), alone, so that nothing else lays text out: counted in egui's galley cache, a
+/// frame of 60 queued characters leaves at most 2 galleys more than a frame of 2. Without
+/// the join (or with a join that a modifier key ends) it leaves about 60 more.
 #[test]
 fn characters_queued_in_one_frame_are_laid_out_once() {
-    let mut h = logic_harness(settings("egsr2005-fig1", 20_000));
+    use ris_lab::app::{typed_text, widgets};
+    let mut h = Harness::new_ui_state(
+        |ui, text: &mut String| {
+            ui.ctx()
+                .input_mut(|i| typed_text::join_typed_text(&mut i.events));
+            let label = ui.label("g").id;
+            ui.add(widgets::line_edit(text)).labelled_by(label);
+        },
+        "x+".repeat(1000),
+    );
     h.run_steps(2);
-    let label = "Target g(x) ≥ 0";
-    h.get_by_role_and_label(Role::TextInput, label)
-        .set_text_value_accesskit(&"x+".repeat(1000));
-    h.get_by_role_and_label(Role::TextInput, label).focus();
+    h.get_by_role(Role::TextInput).focus();
     h.run_steps(2);
-    let galleys = |h: &Harness<'static, RisLabApp>| h.ctx.fonts(|f| f.num_galleys_in_cache());
+    let galleys = |h: &Harness<'_, String>| h.ctx.fonts(|f| f.num_galleys_in_cache());
     queue_typed(&mut h, 2);
     h.step();
-    let one = galleys(&h);
+    let two = galleys(&h);
     queue_typed(&mut h, 60);
     h.step();
     let sixty = galleys(&h);
-    assert_eq!(h.state().settings.target.chars().count(), 2000 + 62);
+    assert_eq!(h.state().chars().count(), 2000 + 62);
     assert!(
-        sixty <= one + 4,
-        "{sixty} galleys after a frame of 60 typed characters, {one} after one of 2"
+        sixty <= two + 2,
+        "{sixty} galleys after a frame of 60 typed characters, {two} after one of 2"
     );
-    h.state_mut().worker_cancel();
 }
 
 /// What `ris-lab sample -m 1e10 -n 1e6` refuses, the app refuses at once with the same
