@@ -29,6 +29,20 @@ pub fn count_box(
     limit: &CountLimit,
     hint: &str,
 ) -> Option<String> {
+    // At most 110 points, less in a narrow panel (what follows in the row wraps).
+    let width = (ui.available_width() - 60.0).clamp(40.0, 110.0);
+    count_box_of_width(ui, label, value, limit, hint, width)
+}
+
+/// [`count_box`] with a box `width` points wide (a row of small counts).
+pub fn count_box_of_width(
+    ui: &mut Ui,
+    label: &str,
+    value: &mut u64,
+    limit: &CountLimit,
+    hint: &str,
+    width: f32,
+) -> Option<String> {
     let id = ui.make_persistent_id(("count box", label));
     // (text being edited, the value it was typed over)
     let stored: Option<(String, u64)> = ui.data(|d| d.get_temp(id));
@@ -38,8 +52,7 @@ pub fn count_box(
     };
     let label_id = ui.label(label).id;
     let r = ui
-        // At most 110 points, less in a narrow panel (what follows in the row wraps).
-        .add(line_edit(&mut text).desired_width((ui.available_width() - 60.0).clamp(40.0, 110.0)))
+        .add(line_edit(&mut text).desired_width(width))
         .labelled_by(label_id)
         .on_hover_text(hint);
     let parsed = limit.parse(&text);

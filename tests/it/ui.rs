@@ -1013,8 +1013,8 @@ fn the_scene_view_renders_every_method_against_the_reference() {
     let o = h.state().views.scene.result.as_ref().unwrap();
     assert!(o.runs.iter().any(|r| r.scored.image.m == 32));
     // ReSTIR's controls rerun it with the new reuse, and runs give the bias a standard error.
-    h.get_by_role_and_label(Role::SpinButton, "neighbours k")
-        .set_value_accesskit(4.0);
+    h.get_by_role_and_label(Role::TextInput, "neighbours k")
+        .set_text_value_accesskit("4");
     h.get_by_role_and_label(Role::TextInput, "runs")
         .set_text_value_accesskit("3");
     settle(&mut h);

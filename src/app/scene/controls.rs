@@ -4,7 +4,7 @@
 use egui::Ui;
 
 use super::settings::SceneSettings;
-use crate::app::widgets::{count_box, refusal};
+use crate::app::widgets::{count_box, count_box_of_width, refusal};
 use crate::core::limits::{self, RealLimit};
 use crate::core::scene::{GuideSettings, Mis, Reuse, Scene, Spatial, TemporalMis};
 
@@ -126,7 +126,8 @@ fn show_refusals(ui: &mut Ui, refusals: Vec<Option<String>>) {
     }
 }
 
-/// A box for a real quantity, read as the command line reads it ([`RealLimit::parse`]),
+/// A box for a real quantity (seconds, the confidence cap, the defensive share), read as the
+/// command line reads it ([`RealLimit::parse`]),
 /// and kept as [`count_box`] keeps a count: a valid number is taken as it is typed; a
 /// refused text stays in the box (the last valid value stays in use) until it is corrected
 /// or the value is changed elsewhere. Returns the refusal.
@@ -137,6 +138,19 @@ fn seconds_box(
     limit: &RealLimit,
     hint: &str,
 ) -> Option<String> {
+    let width = (ui.available_width() - 60.0).clamp(40.0, 110.0);
+    real_box(ui, label, value, limit, hint, width)
+}
+
+/// [`seconds_box`] with a box `width` points wide.
+fn real_box(
+    ui: &mut Ui,
+    label: &str,
+    value: &mut f64,
+    limit: &RealLimit,
+    hint: &str,
+    width: f32,
+) -> Option<String> {
     let id = ui.make_persistent_id(("real box", label));
     // (text being edited, the bits of the value it was typed over)
     let stored: Option<(String, u64)> = ui.data(|d| d.get_temp(id));
@@ -146,10 +160,7 @@ fn seconds_box(
     };
     let label_id = ui.label(label).id;
     let r = ui
-        .add(
-            crate::app::widgets::line_edit(&mut text)
-                .desired_width((ui.available_width() - 60.0).clamp(40.0, 110.0)),
-        )
+        .add(crate::app::widgets::line_edit(&mut text).desired_width(width))
         .labelled_by(label_id)
         .on_hover_text(hint);
     let parsed = limit.parse(&text);
@@ -170,7 +181,7 @@ fn seconds_box(
 }
 
 /// The runs and the methods rendered besides IS, RIS and streaming RIS, then the guide's
-/// and ReSTIR's rows; returns whether the runs box holds a refused text.
+/// and ReSTIR's rows; returns whether a box of them holds a refused text.
 fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) -> bool {
     let typed = ui
         .horizontal_wrapped(|ui| {
@@ -207,45 +218,48 @@ fn reuse_ui(ui: &mut Ui, sc: &mut SceneSettings) -> bool {
     } else {
         &mut sc.reuse
     };
+    let mut refused = typed_refused;
     if sc.guided || (sc.restir && r.guide) {
-        guide_ui(ui, &mut sc.guide);
+        refused |= guide_ui(ui, &mut sc.guide);
     }
     if sc.restir {
-        restir_row(ui, r);
+        refused |= restir_row(ui, r);
     }
-    typed_refused
+    refused
 }
 
-/// ReSTIR's row: spatial and temporal reuse, visibility reuse, the guide, the MIS weights.
-fn restir_row(ui: &mut Ui, r: &mut Reuse) {
-    ui.horizontal_wrapped(|ui| {
+/// ReSTIR's row: spatial and temporal reuse, visibility reuse, the guide, the MIS weights;
+/// its counts and the cap are boxes read as `ris-lab scene` reads them. Returns whether a
+/// box holds a refused text (the refusals are shown under the row).
+fn restir_row(ui: &mut Ui, r: &mut Reuse) -> bool {
+    let refusals = ui.horizontal_wrapped(|ui| {
+        let mut refusals = Vec::new();
         let mut spatial = r.spatial.unwrap_or(Spatial {
             k: 0,
             radius: 8,
             iterations: 1,
         });
-        number(
+        refusals.push(count_box_u32(
             ui,
             "neighbours k",
             &mut spatial.k,
-            counts(&limits::REUSE_NEIGHBOURS),
+            &limits::REUSE_NEIGHBOURS,
             "Spatial reuse: neighbours combined per iteration (0: none).",
-        );
-        number(
+        ));
+        refusals.push(count_box_u32(
             ui,
             "radius (pixels)",
             &mut spatial.radius,
-            counts(&limits::REUSE_RADIUS),
+            &limits::REUSE_RADIUS,
             "Neighbours are picked uniformly within this many pixels.",
-        );
-        number(
+        ));
+        refusals.push(count_box_u32(
             ui,
             "iterations",
             &mut spatial.iterations,
-            // At least one: k = 0 is the row's way of turning spatial reuse off.
-            1..=*counts(&limits::REUSE_ITERATIONS).end(),
+            &limits::REUSE_ITERATIONS,
             "Spatial reuse passes per frame.",
-        );
+        ));
         r.spatial = (spatial.k > 0).then_some(spatial);
         let mut temporal = r.temporal.is_some();
         ui.checkbox(&mut temporal, "temporal")
@@ -256,13 +270,14 @@ fn restir_row(ui: &mut Ui, r: &mut Reuse) {
             .temporal
             .unwrap_or(crate::core::scene::DEFAULT_CONFIDENCE_CAP);
         ui.add_enabled_ui(temporal, |ui| {
-            number(
+            refusals.push(real_box(
                 ui,
                 "cap ×M",
                 &mut cap,
-                reals(&limits::CONFIDENCE_CAP),
+                &limits::CONFIDENCE_CAP,
                 "The previous reservoir counts for at most this many times M.",
-            );
+                SMALL_BOX,
+            ));
             egui::ComboBox::from_label("temporal MIS")
                 .selected_text(r.temporal_mis.name())
                 .show_ui(ui, |ui| {
@@ -305,59 +320,59 @@ fn restir_row(ui: &mut Ui, r: &mut Reuse) {
                         .on_hover_text(tip);
                 }
             });
+        refusals
     });
+    let refused = refusals.inner.iter().any(Option::is_some);
+    show_refusals(ui, refusals.inner);
+    refused
 }
 
-/// What the command line accepts for a count, from the one table of limits (so the app takes
-/// the same values as `ris-lab scene`), as the u32 the settings hold.
-fn counts(l: &limits::CountLimit) -> std::ops::RangeInclusive<u32> {
-    let narrow = |v: u64| u32::try_from(v).unwrap_or(u32::MAX);
-    narrow(l.min)..=narrow(l.max)
-}
+/// The width of the reuse and guide rows' boxes (short numbers, many to a row).
+const SMALL_BOX: f32 = 44.0;
 
-/// What the command line accepts for a real, from the one table of limits; an open lower
-/// end starts a millionth above it (a drag value's range is closed).
-fn reals(l: &limits::RealLimit) -> std::ops::RangeInclusive<f64> {
-    let lo = if l.min_exclusive { l.min + 1e-6 } else { l.min };
-    lo..=l.max
-}
-
-// Labelled drag values, not sliders: a wrapped row wraps them, so the controls stay
-// inside a projector's window.
-fn number<N: egui::emath::Numeric>(
+/// [`count_box`] for a count the settings hold as u32 (every limit it is used with is below
+/// u32::MAX, so a count the limit takes fits).
+fn count_box_u32(
     ui: &mut Ui,
     label: &str,
-    value: &mut N,
-    range: std::ops::RangeInclusive<N>,
-    tip: &str,
-) {
-    let l = ui.label(label);
-    ui.add(egui::DragValue::new(value).range(range))
-        .labelled_by(l.id)
-        .on_hover_text(tip);
+    value: &mut u32,
+    limit: &limits::CountLimit,
+    hint: &str,
+) -> Option<String> {
+    let mut wide = u64::from(*value);
+    let refused = count_box_of_width(ui, label, &mut wide, limit, hint, SMALL_BOX);
+    if let Ok(v) = u32::try_from(wide) {
+        *value = v;
+    }
+    refused
 }
 
-/// The guide's controls.
-fn guide_ui(ui: &mut Ui, g: &mut GuideSettings) {
-    ui.horizontal_wrapped(|ui| {
-        let l = ui.label("guide bins");
-        ui.add(egui::DragValue::new(&mut g.bins).range(counts(&limits::GUIDE_BINS)))
-            .labelled_by(l.id)
-            .on_hover_text(
+/// The guide's controls, boxes read as `ris-lab scene` reads them; returns whether one holds
+/// a refused text (shown under the row).
+fn guide_ui(ui: &mut Ui, g: &mut GuideSettings) -> bool {
+    let refusals = ui.horizontal_wrapped(|ui| {
+        vec![
+            count_box_u32(
+                ui,
+                "guide bins",
+                &mut g.bins,
+                &limits::GUIDE_BINS,
                 "Each pixel learns from its own shadow rays how visible each of this many \
                  pieces of every light is.",
-            );
-        let l = ui.label("defensive share");
-        ui.add(
-            egui::DragValue::new(&mut g.defensive)
-                .range(reals(&limits::GUIDE_DEFENSIVE))
-                .speed(0.01),
-        )
-        .labelled_by(l.id)
-        .on_hover_text(
-            "The share of candidates from the power proposal; the rest come from the \
+            ),
+            real_box(
+                ui,
+                "defensive share",
+                &mut g.defensive,
+                &limits::GUIDE_DEFENSIVE,
+                "The share of candidates from the power proposal; the rest come from the \
                  learned one (1: the guide only weighs the targets). Positive, so the \
                  estimate stays unbiased.",
-        );
+                SMALL_BOX,
+            ),
+        ]
     });
+    let refused = refusals.inner.iter().any(Option::is_some);
+    show_refusals(ui, refusals.inner);
+    refused
 }

@@ -198,6 +198,30 @@ fn the_scene_boxes_refuse_what_the_command_line_refuses() {
     let mut h = logic_harness(play_settings("swinging-lamp"));
     until_shown(&mut h);
     refuses_what_the_cli_refuses(&mut h, &[per_frame]);
+
+    // The guide's and ReSTIR's boxes (guided sampling and ReSTIR with temporal reuse on).
+    let mut s = scene_settings();
+    s.views.scene.guided = true;
+    s.views.scene.restir = true;
+    s.views.scene.reuse.temporal = Some(20.0);
+    let bins = NumberBox {
+        label: "guide bins",
+        flag: "--bins",
+        value: |s| s.views.scene.guide.bins.to_string(),
+    };
+    let defensive = NumberBox {
+        label: "defensive share",
+        flag: "--defensive",
+        value: |s| s.views.scene.guide.defensive.to_string(),
+    };
+    let cap = NumberBox {
+        label: "cap ×M",
+        flag: "--confidence-cap",
+        value: |s| (s.views.scene.reuse.temporal).map_or_else(String::new, |c| c.to_string()),
+    };
+    let mut h = logic_harness(s);
+    settle(&mut h);
+    refuses_what_the_cli_refuses(&mut h, &[bins, defensive, cap]);
 }
 
 /// While a box holds a refused text no job starts, whatever else changes; corrected, the
