@@ -1,9 +1,9 @@
-//! Small widgets the views and the panel share: a count box with its refusal under it, the
-//! error colour, log-axis labels. A leaf: it imports no other part of the app.
+//! Small widgets the views and the panel share: count and real boxes with their refusal
+//! under them, the error colour, log-axis labels. A leaf: it imports no other part of the app.
 
 use egui::{RichText, Ui};
 
-use crate::core::limits::{self, CountLimit};
+use crate::core::limits::{self, CountLimit, RealLimit};
 
 /// A one-line text box that holds at most [`limits::TEXT_BOX_CHARS`] characters (typed or
 /// pasted text past it is cut): the one way the app makes a text box, so that no box can be
@@ -15,6 +15,12 @@ pub fn line_edit(text: &mut String) -> egui::TextEdit<'_> {
 /// Colour of error text.
 pub fn error_color(ui: &Ui) -> egui::Color32 {
     ui.visuals().error_fg_color
+}
+
+/// The width of a number box: at most 110 points, less in a narrow panel (what follows in
+/// the row wraps).
+pub fn box_width(ui: &Ui) -> f32 {
+    (ui.available_width() - 60.0).clamp(40.0, 110.0)
 }
 
 /// A box for a count, read as the command line reads it ([`CountLimit::parse`]: 1000, 1e6,
@@ -29,8 +35,7 @@ pub fn count_box(
     limit: &CountLimit,
     hint: &str,
 ) -> Option<String> {
-    // At most 110 points, less in a narrow panel (what follows in the row wraps).
-    let width = (ui.available_width() - 60.0).clamp(40.0, 110.0);
+    let width = box_width(ui);
     count_box_of_width(ui, label, value, limit, hint, width)
 }
 
@@ -43,9 +48,36 @@ pub fn count_box_of_width(
     hint: &str,
     width: f32,
 ) -> Option<String> {
-    let id = ui.make_persistent_id(("count box", label));
+    parsed_box(ui, (label, hint, width), value, |t| limit.parse(t))
+}
+
+/// A box for a real quantity (seconds, the confidence cap, the defensive share), read as the
+/// command line reads it ([`RealLimit::parse`]) and kept as [`count_box`] keeps a count.
+/// Returns the refusal.
+pub fn real_box(
+    ui: &mut Ui,
+    label: &str,
+    value: &mut f64,
+    limit: &RealLimit,
+    hint: &str,
+    width: f32,
+) -> Option<String> {
+    parsed_box(ui, (label, hint, width), value, |t| limit.parse(t))
+}
+
+/// The box of [`count_box`] and [`real_box`]: (label, hint, width); `parse` reads its text.
+fn parsed_box<T, E: std::fmt::Display>(
+    ui: &mut Ui,
+    (label, hint, width): (&str, &str, f32),
+    value: &mut T,
+    parse: impl Fn(&str) -> Result<T, E>,
+) -> Option<String>
+where
+    T: Copy + PartialEq + std::fmt::Display + Send + Sync + 'static,
+{
+    let id = ui.make_persistent_id(("number box", label));
     // (text being edited, the value it was typed over)
-    let stored: Option<(String, u64)> = ui.data(|d| d.get_temp(id));
+    let stored: Option<(String, T)> = ui.data(|d| d.get_temp(id));
     let mut text = match stored {
         Some((t, base)) if base == *value => t,
         _ => value.to_string(),
@@ -55,7 +87,7 @@ pub fn count_box_of_width(
         .add(line_edit(&mut text).desired_width(width))
         .labelled_by(label_id)
         .on_hover_text(hint);
-    let parsed = limit.parse(&text);
+    let parsed = parse(&text);
     if r.changed()
         && let Ok(v) = parsed
     {
@@ -66,7 +98,7 @@ pub fn count_box_of_width(
         if keep {
             d.insert_temp(id, (text, *value));
         } else {
-            d.remove::<(String, u64)>(id);
+            d.remove::<(String, T)>(id);
         }
     });
     parsed.err().map(|e| e.to_string())

@@ -4,8 +4,8 @@
 use egui::Ui;
 
 use super::settings::SceneSettings;
-use crate::app::widgets::{count_box, count_box_of_width, refusal};
-use crate::core::limits::{self, RealLimit};
+use crate::app::widgets::{box_width, count_box, count_box_of_width, real_box, refusal};
+use crate::core::limits;
 use crate::core::scene::{GuideSettings, Mis, Reuse, Scene, Spatial, TemporalMis};
 
 /// What the option rows report.
@@ -90,13 +90,15 @@ pub(super) fn options_ui(ui: &mut Ui, sc: &mut SceneSettings) -> Options {
             .on_hover_text("Every method renders for the same time.");
         ui.radio_value(&mut sc.equal_time, false, "equal samples")
             .on_hover_text("Every method takes the same number of samples per pixel.");
+        let width = box_width(ui);
         refusals.push(if sc.equal_time {
-            seconds_box(
+            real_box(
                 ui,
                 "s per method",
                 &mut sc.seconds,
                 &limits::SECONDS,
                 "Rendering time of each method, up to 600 s (--time-budget).",
+                width,
             )
         } else {
             count_box(
@@ -124,60 +126,6 @@ fn show_refusals(ui: &mut Ui, refusals: Vec<Option<String>>) {
     for r in refusals.into_iter().flatten() {
         refusal(ui, Some(r));
     }
-}
-
-/// A box for a real quantity (seconds, the confidence cap, the defensive share), read as the
-/// command line reads it ([`RealLimit::parse`]),
-/// and kept as [`count_box`] keeps a count: a valid number is taken as it is typed; a
-/// refused text stays in the box (the last valid value stays in use) until it is corrected
-/// or the value is changed elsewhere. Returns the refusal.
-fn seconds_box(
-    ui: &mut Ui,
-    label: &str,
-    value: &mut f64,
-    limit: &RealLimit,
-    hint: &str,
-) -> Option<String> {
-    let width = (ui.available_width() - 60.0).clamp(40.0, 110.0);
-    real_box(ui, label, value, limit, hint, width)
-}
-
-/// [`seconds_box`] with a box `width` points wide.
-fn real_box(
-    ui: &mut Ui,
-    label: &str,
-    value: &mut f64,
-    limit: &RealLimit,
-    hint: &str,
-    width: f32,
-) -> Option<String> {
-    let id = ui.make_persistent_id(("real box", label));
-    // (text being edited, the bits of the value it was typed over)
-    let stored: Option<(String, u64)> = ui.data(|d| d.get_temp(id));
-    let mut text = match stored {
-        Some((t, base)) if base == value.to_bits() => t,
-        _ => value.to_string(),
-    };
-    let label_id = ui.label(label).id;
-    let r = ui
-        .add(crate::app::widgets::line_edit(&mut text).desired_width(width))
-        .labelled_by(label_id)
-        .on_hover_text(hint);
-    let parsed = limit.parse(&text);
-    if r.changed()
-        && let Ok(v) = parsed
-    {
-        *value = v;
-    }
-    let keep = r.has_focus() || parsed.as_ref().map_or(true, |v| v != value);
-    ui.data_mut(|d| {
-        if keep {
-            d.insert_temp(id, (text, value.to_bits()));
-        } else {
-            d.remove::<(String, u64)>(id);
-        }
-    });
-    parsed.err().map(|e| e.to_string())
 }
 
 /// The runs and the methods rendered besides IS, RIS and streaming RIS, then the guide's
