@@ -84,11 +84,6 @@ impl Job {
         Job(Box::new(kind))
     }
 
-    /// The job's parameters, if it is of kind `T`.
-    pub fn kind<T: JobKind>(&self) -> Option<&T> {
-        self.0.as_any().downcast_ref()
-    }
-
     /// See [`JobKind::candidates`].
     pub fn candidates(&self) -> Option<(u64, u64)> {
         self.0.candidates()
