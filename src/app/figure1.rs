@@ -13,8 +13,11 @@ use super::settings::{Settings, parse_m_list};
 use super::shortcuts::Command;
 use super::style::{LegendEntry, Swatch, figure1_m_colour, foreground, plot_with_y_label};
 use super::view::{View, ViewCtx, ViewResponse};
+use super::widgets::{real_box, refusal};
 use crate::core::density::kde::KdeOptions;
+use crate::core::limits::RealLimit;
 use crate::core::num::Count;
+use crate::core::sample::FINE_BINS;
 use crate::core::{CoreError, Preset, limits};
 use crate::worker::{Curve, FigureJob, FigureOutput, Job, Output};
 
@@ -77,6 +80,11 @@ impl View for Figure1View {
     ) -> Result<Option<Job>, String> {
         let m_values = m_values(own)?;
         let sampled = own.estimate != FigureEstimate::Exact;
+        if own.estimate == FigureEstimate::Kde {
+            bandwidth_limit(ctx)
+                .check(own.bandwidth)
+                .map_err(|e| e.to_string())?;
+        }
         Ok(Some(Job::new(FigureJob {
             problem: ctx.problem.clone()?,
             m_values,
@@ -102,10 +110,10 @@ impl View for Figure1View {
         ui: &mut Ui,
         own: &mut FigureSettings,
         _s: &Settings,
-        _ctx: &ViewCtx,
+        ctx: &ViewCtx,
     ) -> ViewResponse {
         ViewResponse {
-            plot_rect: show(ui, own, self.result.as_deref()),
+            plot_rect: show(ui, own, self.result.as_deref(), bandwidth_limit(ctx)),
             ..ViewResponse::default()
         }
     }
@@ -207,8 +215,15 @@ fn m_values(s: &FigureSettings) -> Result<Vec<u64>, String> {
 }
 
 /// Options above the plot.
-pub fn options_ui(ui: &mut Ui, s: &mut FigureSettings) {
-    ui.horizontal_wrapped(|ui| {
+fn options_ui(ui: &mut Ui, s: &mut FigureSettings, bandwidth: RealLimit) {
+    // The KDE's own controls come last in the row: choosing the estimate moves nothing.
+    let refused = ui.horizontal_wrapped(|ui| {
+        ui.label("M values");
+        ui.add(crate::app::widgets::line_edit(&mut s.m_values).desired_width(90.0))
+            .on_hover_text("The finite M to overlay, comma separated (∞ is always drawn).");
+        if let Err(e) = m_values(s) {
+            ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
+        }
         ui.label("finite-M curves:");
         ui.selectable_value(&mut s.estimate, FigureEstimate::Exact, "exact")
             .on_hover_text("The exact finite-M density, by quadrature (the truth).");
@@ -221,14 +236,17 @@ pub fn options_ui(ui: &mut Ui, s: &mut FigureSettings) {
             egui::Checkbox::new(&mut s.reflect, "boundary reflection"),
         )
         .on_hover_text("Reflect samples at θ = 0 and π/2: removes the roll-off artifact.");
-        ui.add_enabled(
-            s.estimate == FigureEstimate::Kde,
-            egui::DragValue::new(&mut s.bandwidth)
-                .range(0.001..=1.0)
-                .speed(0.001)
-                .prefix("h = "),
-        )
-        .on_hover_text("Kernel bandwidth; 0.045 reproduces the paper's curves.");
+        // Read as `ris-lab sample --kde --bandwidth` reads it, on this problem's domain.
+        let refused = (s.estimate == FigureEstimate::Kde).then(|| {
+            real_box(
+                ui,
+                "h =",
+                &mut s.bandwidth,
+                &bandwidth,
+                "Kernel bandwidth; 0.045 reproduces the paper's curves (--bandwidth).",
+                60.0,
+            )
+        });
         if s.estimate == FigureEstimate::Kde
             && s.bandwidth != PAPER_BANDWIDTH
             && ui
@@ -238,18 +256,29 @@ pub fn options_ui(ui: &mut Ui, s: &mut FigureSettings) {
         {
             s.bandwidth = PAPER_BANDWIDTH;
         }
-        ui.label("M values");
-        ui.add(crate::app::widgets::line_edit(&mut s.m_values).desired_width(90.0))
-            .on_hover_text("The finite M to overlay, comma separated (∞ is always drawn).");
-        if let Err(e) = m_values(s) {
-            ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
-        }
+        refused
     });
+    refusal(ui, refused.inner.flatten());
+}
+
+/// The kernel bandwidths allowed on the problem's domain (Figure 1's [0, π/2] while the
+/// problem is being built or is refused).
+fn bandwidth_limit(ctx: &ViewCtx) -> RealLimit {
+    let width = match ctx.built {
+        Ok(p) => p.domain.width(),
+        Err(_) => std::f64::consts::FRAC_PI_2,
+    };
+    limits::bandwidth(width, FINE_BINS)
 }
 
 /// Draws the view; returns the plot's screen rectangle.
-fn show(ui: &mut Ui, s: &mut FigureSettings, out: Option<&FigureOutput>) -> Option<egui::Rect> {
-    options_ui(ui, s);
+fn show(
+    ui: &mut Ui,
+    s: &mut FigureSettings,
+    out: Option<&FigureOutput>,
+    bandwidth: RealLimit,
+) -> Option<egui::Rect> {
+    options_ui(ui, s, bandwidth);
     let Some(f) = out else {
         ui.label("Computing the exact densities (a second or two)…");
         return None;

@@ -404,12 +404,30 @@ fn n_ui(ui: &mut Ui, s: &mut Settings) {
 /// Bins, seed and the resampling method.
 fn sampling_ui(ui: &mut Ui, s: &mut Settings) {
     ui.add(
-        egui::Slider::new(&mut s.bins, 4..=crate::core::limits::BINS.max as usize)
+        egui::Slider::new(&mut s.bins, 4..=limits::BINS.max as usize)
+            // The slider's range, not a limit; no value box of its own (it would clamp
+            // what is typed into it): the box below reads `ris-lab sample --bins`.
             .clamping(egui::SliderClamping::Edits)
             .logarithmic(true)
+            .show_value(false)
             .text("bins"),
     )
     .on_hover_text("Histogram bins over the domain.");
+    let mut bins = s.bins as u64;
+    let refused = ui
+        .horizontal(|ui| {
+            count_box(
+                ui,
+                "bins =",
+                &mut bins,
+                &limits::BINS,
+                "Histogram bins, up to 65536 (--bins).",
+            )
+        })
+        .inner;
+    // A count the box took is within the limit (65536).
+    s.bins = bins as usize;
+    refusal(ui, refused);
     ui.horizontal(|ui| {
         ui.label("seed");
         ui.add(egui::DragValue::new(&mut s.seed))

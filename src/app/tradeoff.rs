@@ -11,6 +11,7 @@ use super::style::{compact, estimator_colour, pick_one, unbroken};
 use super::view::{View, ViewCtx, ViewResponse};
 // The plots' log axes label their marks as powers of ten (also for `plots`).
 use super::widgets::log_label;
+use super::widgets::{optional_real_box, real_box, refusal};
 use crate::core::estimators::Estimator;
 use crate::core::limits;
 use crate::core::tradeoff::{Tradeoff, TradeoffConfig};
@@ -24,8 +25,26 @@ use plots::{PLOT_NAMES, one_plot};
 pub struct TradeoffSettings {
     pub m_values: String,
     pub seconds_per_point: f64,
-    pub budget: f64,
-    pub target_error: f64,
+    /// `--budget`: None when not asked.
+    #[serde(deserialize_with = "number_or_option")]
+    pub budget: Option<f64>,
+    /// `--target-error`: None when not asked.
+    #[serde(deserialize_with = "number_or_option")]
+    pub target_error: Option<f64>,
+}
+
+/// Reads an optional number also from a bare number: settings saved before these were
+/// optional held `budget: 1.0`, with 0 for not asked, which RON does not read as an
+/// `Option` (the whole state would fail to load and every setting reset). Read through
+/// serde's untagged buffer, a bare number is `Some`; 0 (never saved since) is `None`.
+fn number_or_option<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Saved {
+        Either(Option<f64>),
+    }
+    let Saved::Either(v) = Saved::deserialize(d)?;
+    Ok(v.filter(|v| *v > 0.0))
 }
 
 impl Default for TradeoffSettings {
@@ -33,8 +52,8 @@ impl Default for TradeoffSettings {
         TradeoffSettings {
             m_values: "1, 2, 4, 8, 16, 32, 64, 128".into(),
             seconds_per_point: 0.1,
-            budget: 1.0,
-            target_error: 1e-3,
+            budget: Some(1.0),
+            target_error: Some(1e-3),
         }
     }
 }
@@ -59,9 +78,11 @@ impl View for TradeoffView {
         let config = TradeoffConfig {
             m_values: parse_m_list(&own.m_values)?,
             seed: s.seed,
-            seconds_per_point: limits::SECONDS.clamp(own.seconds_per_point),
-            budget: Some(own.budget).filter(|b| *b > 0.0),
-            target_error: Some(own.target_error).filter(|e| *e > 0.0),
+            seconds_per_point: limits::SECONDS
+                .check(own.seconds_per_point)
+                .map_err(|e| e.to_string())?,
+            budget: own.budget,
+            target_error: own.target_error,
             ..TradeoffConfig::default()
         };
         Ok(Some(Job::new(TradeoffJob {
@@ -95,35 +116,54 @@ impl View for TradeoffView {
 }
 
 fn options_ui(ui: &mut Ui, s: &mut TradeoffSettings) {
-    ui.horizontal_wrapped(|ui| {
-        ui.label("M values");
-        ui.add(crate::app::widgets::line_edit(&mut s.m_values).desired_width(180.0))
-            .on_hover_text("The M of the sweep, comma separated.");
-        if let Err(e) = parse_m_list(&s.m_values) {
-            ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
-        }
-        ui.add(
-            egui::DragValue::new(&mut s.seconds_per_point)
-                .range(0.01..=10.0)
-                .speed(0.01)
-                .prefix("s/point "),
-        )
-        .on_hover_text("Sampling time per measured point: longer is more precise.");
-        ui.add(
-            egui::DragValue::new(&mut s.budget)
-                .range(0.0..=1e6)
-                .speed(0.1)
-                .prefix("budget s "),
-        )
-        .on_hover_text("A time budget: the standard error each method reaches in it.");
-        ui.add(
-            egui::DragValue::new(&mut s.target_error)
-                .range(0.0..=1e6)
-                .speed(1e-5)
-                .prefix("goal se "),
-        )
-        .on_hover_text("A standard-error goal: the time each method needs for it.");
-    });
+    let refusals = ui
+        .horizontal_wrapped(|ui| {
+            ui.label("M values");
+            ui.add(crate::app::widgets::line_edit(&mut s.m_values).desired_width(180.0))
+                .on_hover_text("The M of the sweep, comma separated.");
+            if let Err(e) = parse_m_list(&s.m_values) {
+                ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
+            }
+            // Read as `ris-lab tradeoff` reads --seconds-per-point, --budget and
+            // --target-error: a refused value stays in its box, its message under the row.
+            [
+                real_box(
+                    ui,
+                    "s/point",
+                    &mut s.seconds_per_point,
+                    &limits::SECONDS,
+                    "Sampling time per measured point, up to 600 s: longer is more precise \
+                     (--seconds-per-point).",
+                    44.0,
+                ),
+                optional_real_box(
+                    ui,
+                    (
+                        "budget s",
+                        "A time budget in seconds: the standard error each method reaches in \
+                         it (--budget; empty: not asked).",
+                        44.0,
+                    ),
+                    &mut s.budget,
+                    &limits::BUDGET,
+                ),
+                optional_real_box(
+                    ui,
+                    (
+                        "goal se",
+                        "A standard-error goal: the time each method needs for it \
+                         (--target-error; empty: not asked).",
+                        60.0,
+                    ),
+                    &mut s.target_error,
+                    &limits::TARGET_ERROR,
+                ),
+            ]
+        })
+        .inner;
+    for r in refusals {
+        refusal(ui, r);
+    }
 }
 
 /// Where the predicted M* stands against the swept M values.
@@ -185,10 +225,12 @@ fn answer_lines(s: &TradeoffSettings, t: &Tradeoff) -> Vec<(Estimator, String)> 
         .map(|a| {
             let mut line = format!("{:<14} M = {:<5}", a.estimator.name(), a.m);
             if let Some(se) = a.std_error_at_budget {
-                line += &format!("  se in {} s ≈ {:.3e}", s.budget, se);
+                let b = s.budget.map_or("—".into(), |b| b.to_string());
+                line += &format!("  se in {b} s ≈ {se:.3e}");
             }
             if let Some(sec) = a.seconds_for_target {
-                line += &format!("  time to se {:.1e} ≈ {:.3} s", s.target_error, sec);
+                let e = s.target_error.map_or("—".into(), |e| format!("{e:.1e}"));
+                line += &format!("  time to se {e} ≈ {sec:.3} s");
             }
             (a.estimator, line)
         })

@@ -48,7 +48,13 @@ pub fn count_box_of_width(
     hint: &str,
     width: f32,
 ) -> Option<String> {
-    parsed_box(ui, (label, hint, width), value, |t| limit.parse(t))
+    parsed_box(
+        ui,
+        (label, hint, width),
+        value,
+        |t| limit.parse(t),
+        ToString::to_string,
+    )
 }
 
 /// A box for a real quantity (seconds, the confidence cap, the defensive share), read as the
@@ -62,7 +68,37 @@ pub fn real_box(
     hint: &str,
     width: f32,
 ) -> Option<String> {
-    parsed_box(ui, (label, hint, width), value, |t| limit.parse(t))
+    parsed_box(
+        ui,
+        (label, hint, width),
+        value,
+        |t| limit.parse(t),
+        ToString::to_string,
+    )
+}
+
+/// A box for a real quantity that may be left empty (`None`: the question is not asked),
+/// as the command line's optional flags (`--budget`, `--target-error`); text in it is read
+/// and kept as [`real_box`] reads and keeps it. Returns the refusal.
+pub fn optional_real_box(
+    ui: &mut Ui,
+    (label, hint, width): (&str, &str, f32),
+    value: &mut Option<f64>,
+    limit: &RealLimit,
+) -> Option<String> {
+    parsed_box(
+        ui,
+        (label, hint, width),
+        value,
+        |t| {
+            if t.trim().is_empty() {
+                Ok(None)
+            } else {
+                limit.parse(t).map(Some)
+            }
+        },
+        |v| v.map(|v| v.to_string()).unwrap_or_default(),
+    )
 }
 
 /// The box of [`count_box`] and [`real_box`]: (label, hint, width); `parse` reads its text.
@@ -71,16 +107,17 @@ fn parsed_box<T, E: std::fmt::Display>(
     (label, hint, width): (&str, &str, f32),
     value: &mut T,
     parse: impl Fn(&str) -> Result<T, E>,
+    show: impl Fn(&T) -> String,
 ) -> Option<String>
 where
-    T: Copy + PartialEq + std::fmt::Display + Send + Sync + 'static,
+    T: Copy + PartialEq + Send + Sync + 'static,
 {
     let id = ui.make_persistent_id(("number box", label));
     // (text being edited, the value it was typed over)
     let stored: Option<(String, T)> = ui.data(|d| d.get_temp(id));
     let mut text = match stored {
         Some((t, base)) if base == *value => t,
-        _ => value.to_string(),
+        _ => show(value),
     };
     let label_id = ui.label(label).id;
     let r = ui

@@ -291,6 +291,12 @@ pub mod parse {
         real_in(&limits::BUDGET, s)
     }
 
+    /// A kernel bandwidth, read as a number: its range ([`limits::bandwidth`]) depends on
+    /// the problem's domain and is checked once the problem is built.
+    pub fn bandwidth(s: &str) -> Result<f64, String> {
+        limits::parse_real("bandwidth", s).map_err(|e| e.to_string())
+    }
+
     /// A standard error within [`limits::TARGET_ERROR`].
     pub fn target_error(s: &str) -> Result<f64, String> {
         real_in(&limits::TARGET_ERROR, s)

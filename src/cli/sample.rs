@@ -55,7 +55,7 @@ pub struct SampleArgs {
     #[arg(long)]
     pub kde: bool,
     /// Kernel bandwidth for --kde (between a quarter of a fine bin and 100 domain widths).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, value_parser = parse::bandwidth, allow_negative_numbers = true)]
     pub bandwidth: Option<f64>,
     /// Reflect the kernel estimate at the domain ends.
     #[arg(long)]

@@ -133,9 +133,7 @@ impl Explainer {
     /// An explainer with no draws yet; `bins` is the running histogram's bin count.
     pub fn new(problem: Problem, m: u64, method: Method, seed: u64, bins: usize) -> Result<Self> {
         limits::EXPLAINER_M.check(m)?;
-        if bins == 0 {
-            return Err(CoreError::parameter("bins", "at least one bin is needed"));
-        }
+        limits::EXPLAINER_BINS.check(bins as u64)?;
         let (a, b) = (problem.domain.a(), problem.domain.b());
         // ∫g for display only, so a coarser rule than the exact density's: the explainer is
         // built on the UI thread and must stay well under a millisecond.

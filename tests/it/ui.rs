@@ -21,6 +21,7 @@ use ris_lab::core::scene::{Scene, reference};
 
 use crate::common;
 
+mod boxes;
 mod fit;
 mod scene;
 
@@ -430,7 +431,8 @@ fn a_state_saved_by_the_previous_version_still_loads() {
         LEGACY_STORAGE_KEY,
         "(preset: \"my-own\", m: 5, n: 3000, seed: 17, method: Streaming, view: Scene, \
          dark: false, views: (scene: (scene: \"penumbra\", spp: 7, restir: true), \
-         figure: (reflect: true, m_values: \"1, 4\"), explainer: (speed: 3.0)), \
+         figure: (reflect: true, m_values: \"1, 4\"), explainer: (speed: 3.0), \
+         tradeoff: (budget: 5.0, target_error: 0.0)), \
          presentation: (on: true, zoom: 2.0), panel_hidden: true, export_dir: \"/tmp/x\")"
             .into(),
     );
@@ -453,11 +455,15 @@ fn a_state_saved_by_the_previous_version_still_loads() {
     assert!(back.views.figure.reflect);
     assert_eq!(back.views.figure.m_values, "1, 4");
     assert_eq!(back.views.explainer.speed, 3.0);
+    // The trade-off's budget and error goal were numbers, 0 for not asked.
+    let t = &back.views.tradeoff;
+    assert_eq!((t.budget, t.target_error), (Some(5.0), None));
     assert_eq!(back.views.integrate, d.views.integrate);
     assert_eq!(back.target, d.target);
     // Saved again, it is under the current key, which is read first.
     let mut again = back.clone();
     again.m = 6;
+    again.views.tradeoff.budget = None;
     again.save(&mut store);
     assert_eq!(load_settings(Some(&store)), again);
     // A corrupt old state: the defaults, without an error.

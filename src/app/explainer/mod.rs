@@ -20,8 +20,10 @@ use super::settings::Settings;
 use super::shortcuts::Command;
 use super::status::Status;
 use super::view::{View, ViewCtx, ViewResponse};
+use super::widgets::{count_box_of_width, refusal};
 use crate::core::explainer::{Explainer, MAX_EXPLAINER_M};
 use crate::core::lesson::LessonStep;
+use crate::core::limits;
 use crate::core::merge::MergeBugs;
 use crate::core::sir::Method;
 use crate::core::{CoreError, Problem};
@@ -350,25 +352,19 @@ impl ExplainerState {
         self.clock.restart();
         self.engine = Some(match problem {
             Err(e) => Err(e.clone()),
-            Ok(p) => Explainer::new(
-                Problem::clone(p),
-                s.m,
-                s.method,
-                s.seed,
-                own.bins.clamp(1, 1000),
-            )
-            .map_err(|e| e.to_string())
-            .and_then(|mut ex| {
-                let want = own.start_draws;
-                let made = ex.run(want, own.start_budget).map_err(|e| e.to_string())?;
-                if made < want {
-                    return Err(format!(
-                        "only {made} of the {want} draws fit in the time allowed ({:.1} s)",
-                        own.start_budget.unwrap_or_default().as_secs_f64()
-                    ));
-                }
-                Ok(ex)
-            }),
+            Ok(p) => Explainer::new(Problem::clone(p), s.m, s.method, s.seed, own.bins)
+                .map_err(|e| e.to_string())
+                .and_then(|mut ex| {
+                    let want = own.start_draws;
+                    let made = ex.run(want, own.start_budget).map_err(|e| e.to_string())?;
+                    if made < want {
+                        return Err(format!(
+                            "only {made} of the {want} draws fit in the time allowed ({:.1} s)",
+                            own.start_budget.unwrap_or_default().as_secs_f64()
+                        ));
+                    }
+                    Ok(ex)
+                }),
         });
     }
 
@@ -496,19 +492,29 @@ fn options_ui(
                 .on_hover_text("Stems as tall as the weights w_j = g(X_j)/p(X_j).");
             ui.radio_value(&mut own.heights, StemHeights::Probability, "w/Σw")
                 .on_hover_text("Stems as tall as the selection probabilities w_j/Σw.");
-            ui.add(
-                egui::DragValue::new(&mut own.bins)
-                    .range(4..=200)
-                    .prefix("bins "),
-            )
-            .on_hover_text("Bins of the running histogram.");
-        });
+            let mut bins = own.bins as u64;
+            let refused = count_box_of_width(
+                ui,
+                "bins",
+                &mut bins,
+                &limits::EXPLAINER_BINS,
+                "Bins of the running histogram, 1 to 1000.",
+                44.0,
+            );
+            // A count the box took is within 1 … 1000.
+            own.bins = bins as usize;
+            refused
+        })
+        .inner
     };
-    if super::style::compact(ui) {
-        ui.collapsing("speed, stem height, bins", options);
+    let refused = if super::style::compact(ui) {
+        ui.collapsing("speed, stem height, bins", options)
+            .body_returned
+            .flatten()
     } else {
-        options(ui);
-    }
+        options(ui)
+    };
+    refusal(ui, refused);
     action
 }
 

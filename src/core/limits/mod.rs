@@ -11,7 +11,7 @@
 
 mod range;
 
-pub use range::{CountError, CountLimit, RealLimit, parse_count};
+pub use range::{CountError, CountLimit, RealLimit, parse_count, parse_real};
 
 use super::error::Result;
 use super::num::Count;
@@ -165,6 +165,15 @@ pub const EXPLAINER_M: CountLimit = CountLimit {
     max: 1024,
     why: "the explainer shows at most M = 1024 candidates: every candidate of a draw, drawn \
           on the UI thread in under a millisecond",
+};
+
+/// Bins of the explainer's running histogram.
+pub const EXPLAINER_BINS: CountLimit = CountLimit {
+    name: "explainer bins",
+    min: 1,
+    max: 1000,
+    why: "the running histogram is drawn on the UI thread every frame; beyond 1000 bins a \
+          bar is narrower than a pixel on any projector",
 };
 
 /// Outputs of `bench`.

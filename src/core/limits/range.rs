@@ -120,6 +120,16 @@ impl CountLimit {
     }
 }
 
+/// Reads `text` as a number (NaN and infinities included) for the quantity `name`, before
+/// its range is known (a bandwidth's depends on the problem's domain): the refusal names
+/// the quantity as [`RealLimit::parse`]'s does.
+pub fn parse_real(name: &str, text: &str) -> Result<f64> {
+    text.trim().parse().map_err(|_| CoreError::NotANumber {
+        name: name.to_string(),
+        message: format!("`{}` is not a number for {name}", shorten(text.trim())),
+    })
+}
+
 impl RealLimit {
     /// `v` if it is a number in the range, else the refusal.
     pub fn check(&self, v: f64) -> Result<f64> {
@@ -148,15 +158,7 @@ impl RealLimit {
 
     /// Reads `text` as a number within the range.
     pub fn parse(&self, text: &str) -> Result<f64> {
-        let v: f64 = text.trim().parse().map_err(|_| CoreError::NotANumber {
-            name: self.name.to_string(),
-            message: format!(
-                "`{}` is not a number for {}",
-                shorten(text.trim()),
-                self.name
-            ),
-        })?;
-        self.check(v)
+        self.check(parse_real(self.name, text)?)
     }
 
     /// `v` moved into the range (NaN goes to the lower end; an excluded lower end is

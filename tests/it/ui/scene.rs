@@ -5,21 +5,14 @@
 use egui::Key;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
-use egui_kittest::kittest::{NodeT, Queryable};
+use egui_kittest::kittest::Queryable;
 use ris_lab::app::RisLabApp;
-use ris_lab::app::{AppSettings, ViewKind};
+use ris_lab::app::ViewKind;
 use ris_lab::core::scene::SceneMethod;
 
+use super::boxes::{NumberBox, box_text, refuses_what_the_cli_refuses};
 use super::{logic_harness, play_settings, scene_settings, settle, until_shown};
 use crate::common;
-
-/// The text in the box labelled `label`.
-fn box_text(h: &Harness<'static, RisLabApp>, label: &str) -> String {
-    h.get_by_role_and_label(Role::TextInput, label)
-        .accesskit_node()
-        .value()
-        .unwrap_or_default()
-}
 
 /// The M of RIS in the scene view's latest rendering.
 fn rendered_ris_m(h: &Harness<'static, RisLabApp>) -> u64 {
@@ -84,94 +77,30 @@ fn the_keys_change_the_m_of_the_visible_view() {
     h.state_mut().worker_cancel();
 }
 
-/// Values no count or time of `ris-lab scene` takes.
-fn hostile() -> Vec<String> {
-    let mut v: Vec<String> = ["0", "-1", "1e30", "NaN", "10^12", "abc"]
-        .map(String::from)
-        .to_vec();
-    v.push("9".repeat(5000));
-    v
-}
-
-/// A number box of the scene view: its label, the `ris-lab scene` flag of its quantity and
-/// the value it sets, printed.
-struct NumberBox {
-    label: &'static str,
-    flag: &'static str,
-    value: fn(&AppSettings) -> String,
-}
-
-/// The refusal `ris-lab scene FLAG=VALUE` prints after clap's framing of the value.
-fn cli_refusal(flag: &str, value: &str) -> String {
-    let line = common::fails_one_line(&["scene", &format!("{flag}={value}")]);
-    let (_, message) = line
-        .split_once("': ")
-        .unwrap_or_else(|| panic!("no message in {line}"));
-    message.to_string()
-}
-
-/// Types each hostile value into each box: the command line's refusal appears in the view,
-/// the value stays as it was, no job starts, nothing panics; the last valid text brings
-/// the box back without a refusal.
-fn refuses_what_the_cli_refuses(h: &mut Harness<'static, RisLabApp>, boxes: &[NumberBox]) {
-    assert_eq!(h.state().shown_status().error, None);
-    for b in boxes {
-        let good = (b.value)(&h.state().settings);
-        assert_eq!(box_text(h, b.label), good, "{}", b.label);
-        for bad in hostile() {
-            let generation = h.state().generation();
-            h.get_by_role_and_label(Role::TextInput, b.label)
-                .set_text_value_accesskit(&bad);
-            h.run_steps(3);
-            let cli = cli_refusal(b.flag, &bad);
-            let shown = &bad[..bad.len().min(12)];
-            assert!(
-                h.query_all_by_label_contains(&cli).count() >= 1,
-                "{} = {shown}…: the view does not show `{cli}`",
-                b.label
-            );
-            assert_eq!((b.value)(&h.state().settings), good, "{}", b.label);
-            assert_eq!(
-                h.state().generation(),
-                generation,
-                "{}: a job started",
-                b.label
-            );
-        }
-        h.get_by_role_and_label(Role::TextInput, b.label)
-            .set_text_value_accesskit(&good);
-        h.run_steps(3);
-        assert_eq!(box_text(h, b.label), good);
-        assert!(
-            h.query_all_by_label_contains("is out of range").count() == 0
-                && h.query_all_by_label_contains("is not a").count() == 0,
-            "{}: a refusal stays",
-            b.label
-        );
-    }
-    h.state_mut().worker_cancel();
-}
-
 #[test]
 fn the_scene_boxes_refuse_what_the_command_line_refuses() {
     let pixels = NumberBox {
         label: "pixels",
-        flag: "--pixels",
+        cli: &["scene", "--pixels"],
+        takes: &[],
         value: |s| s.views.scene.pixels.to_string(),
     };
     let m = NumberBox {
         label: "scene M =",
-        flag: "--m",
+        cli: &["scene", "--m"],
+        takes: &[],
         value: |s| s.views.scene.m.to_string(),
     };
     let spp = NumberBox {
         label: "spp",
-        flag: "--spp",
+        cli: &["scene", "--spp"],
+        takes: &[],
         value: |s| s.views.scene.spp.to_string(),
     };
     let runs = NumberBox {
         label: "runs",
-        flag: "--runs",
+        cli: &["scene", "--runs"],
+        takes: &[],
         value: |s| s.views.scene.runs.to_string(),
     };
     let mut h = logic_harness(scene_settings());
@@ -183,7 +112,8 @@ fn the_scene_boxes_refuse_what_the_command_line_refuses() {
     s.views.scene.seconds = 0.2;
     let seconds = NumberBox {
         label: "s per method",
-        flag: "--time-budget",
+        cli: &["scene", "--time-budget"],
+        takes: &[],
         value: |s| s.views.scene.seconds.to_string(),
     };
     let mut h = logic_harness(s);
@@ -192,7 +122,8 @@ fn the_scene_boxes_refuse_what_the_command_line_refuses() {
 
     let per_frame = NumberBox {
         label: "spp / frame",
-        flag: "--spp-per-frame",
+        cli: &["scene", "--spp-per-frame"],
+        takes: &[],
         value: |s| s.views.scene.play.spp_per_frame.to_string(),
     };
     let mut h = logic_harness(play_settings("swinging-lamp"));
@@ -206,17 +137,20 @@ fn the_scene_boxes_refuse_what_the_command_line_refuses() {
     s.views.scene.reuse.temporal = Some(20.0);
     let bins = NumberBox {
         label: "guide bins",
-        flag: "--bins",
+        cli: &["scene", "--bins"],
+        takes: &[],
         value: |s| s.views.scene.guide.bins.to_string(),
     };
     let defensive = NumberBox {
         label: "defensive share",
-        flag: "--defensive",
+        cli: &["scene", "--defensive"],
+        takes: &[],
         value: |s| s.views.scene.guide.defensive.to_string(),
     };
     let cap = NumberBox {
         label: "cap ×M",
-        flag: "--confidence-cap",
+        cli: &["scene", "--confidence-cap"],
+        takes: &[],
         value: |s| (s.views.scene.reuse.temporal).map_or_else(String::new, |c| c.to_string()),
     };
     let mut h = logic_harness(s);
