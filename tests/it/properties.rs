@@ -774,3 +774,36 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(cases(256))]
+
+    /// The explainer takes any M and bins within their limits and refuses the rest by
+    /// name; taken, its running histogram has the bins asked for and counts each draw once.
+    #[test]
+    fn explainers_are_bounded_or_refused(
+        m in prop_oneof![1u64..=1024, 0u64..=1_000_000, Just(u64::MAX)],
+        bins in prop_oneof![1usize..=1000, 0usize..=100_000, Just(usize::MAX)],
+        draws in 0u64..=8,
+    ) {
+        use ris_lab::core::explainer::Explainer;
+        use ris_lab::core::limits;
+        let preset = Presets::builtin().unwrap();
+        let problem = preset.get("egsr2005-fig1").unwrap().spec.build().unwrap();
+        let fits_m = limits::EXPLAINER_M.contains(m);
+        let fits_bins = limits::EXPLAINER_BINS.contains(bins as u64);
+        match Explainer::new(problem, m, Method::Batch, 7, bins) {
+            Ok(mut ex) => {
+                prop_assert!(fits_m && fits_bins, "M = {m}, bins = {bins} taken");
+                prop_assert_eq!(ex.run(draws, None).unwrap(), draws);
+                prop_assert_eq!(ex.histogram().bins(), bins);
+                prop_assert_eq!(ex.histogram().total(), draws);
+            }
+            Err(e) => {
+                prop_assert!(!(fits_m && fits_bins), "{e}");
+                let msg = e.to_string();
+                prop_assert!(msg.contains("M =") || msg.contains("explainer bins"), "{msg}");
+            }
+        }
+    }
+}
