@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use super::blocks::SceneBlocks;
 use crate::core::error::{CoreError, Result};
 use crate::core::parallel::Control;
-use crate::core::sampling::{ChunkRng, chunk_rng, derive_seed, select_batch};
+use crate::core::sampling::{ChunkRng, Moments, chunk_rng, derive_seed, select_batch};
 use crate::core::scene::guide::{Guide, Ray};
 use crate::core::scene::lights::{Candidates, Prepared, Tally};
 use crate::core::scene::method::{MethodSettings, SceneMethod};
@@ -332,6 +332,143 @@ pub(crate) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
     Ok((values, tally))
 }
 
+/// Whether the frames of one pass can run pixel by pixel ([`pixelwise_frames`]): without
+/// spatial reuse and without a guide, pixel i's reservoir of frame f + 1 depends only on
+/// pixel i's of frame f.
+fn pixelwise(spec: &FrameSpec<'_>) -> bool {
+    let reuse = &spec.settings.reuse;
+    let spatial = reuse
+        .spatial
+        .is_some_and(|s| s.k > 0 && s.iterations > 0 && spec.pixels > 1);
+    spec.method == SceneMethod::Restir && !spatial && !spec.method.guided(reuse)
+}
+
+/// `frames` frames at the scene of `spec`, frame f under the seed `seed_of(f)` (`spec`'s
+/// own seed unused), each pixel's values of them folded into its moments, in order: the
+/// moments, the counters and `history` advanced past the last frame, or `history` as it
+/// was when `spec.control` stops them. The same numbers, bit for bit, as [`frame`] called
+/// for each frame; where each pixel's chain of reservoirs is its own ([`pixelwise`]) a
+/// group of pixels runs all its frames in one task (one meeting of the threads per pass
+/// instead of one per frame: at 60 frames of 256 pixels a pass, the meetings and the
+/// frames' buffers cost more than the frames' work).
+pub(crate) fn frames(
+    spec: &FrameSpec<'_>,
+    (frames, seed_of): (u64, &(dyn Fn(u64) -> u64 + Sync)),
+    history: &mut History,
+) -> Result<(Vec<Moments>, Tally)> {
+    let pixels = spec.pixels;
+    if pixelwise(spec) {
+        return pixelwise_frames(spec, (frames, seed_of), history);
+    }
+    // One frame leaves the history as it was when it is stopped (`frame`), so it needs no
+    // copy (every frame of an animation: a guide's counts are megabytes); several are
+    // folded in only when all are done.
+    let mut copy = (frames > 1).then(|| history.clone());
+    let mut moments = vec![Moments::default(); pixels];
+    let mut tally = Tally::default();
+    for f in 0..frames {
+        let h = copy.as_mut().unwrap_or(&mut *history);
+        let (values, t) = frame(
+            &FrameSpec {
+                seed: seed_of(f),
+                ..*spec
+            },
+            h,
+        )?;
+        for (mo, v) in moments.iter_mut().zip(values) {
+            mo.add(v);
+        }
+        tally.add(&t);
+    }
+    if let Some(h) = copy {
+        *history = h;
+    }
+    Ok((moments, tally))
+}
+
+/// [`frames`] where each pixel's chain is its own: every group of [`PIXEL_GROUP`] pixels
+/// runs all the frames in one task, frame f of group g drawing from the stream [`frame`]
+/// gives it (`chunk_rng` of the frame's first stage seed and g), so the numbers are the
+/// same. Only the first frame meets the previous scene (a moving scene); the later ones
+/// reuse the reservoirs of the frame before, at the same scene.
+fn pixelwise_frames(
+    spec: &FrameSpec<'_>,
+    (frames, seed_of): (u64, &(dyn Fn(u64) -> u64 + Sync)),
+    history: &mut History,
+) -> Result<(Vec<Moments>, Tally)> {
+    let (p, pixels) = (&**spec.p, spec.pixels);
+    let reuse = ready(spec, history);
+    let prior = match &history.prev_scene {
+        Some(q) if !Arc::ptr_eq(q, spec.p) && q.light_count() == p.light_count() => Some(&**q),
+        _ => None,
+    };
+    let frame_at = |prior| Frame {
+        comb: Combiner {
+            p,
+            pixels,
+            reuse,
+            guide: None,
+            prior,
+        },
+        m: spec.settings.m_of(spec.method),
+        control: spec.control,
+    };
+    let (first, later) = (frame_at(prior), frame_at(None));
+    let cap = reuse.temporal.map(|c| c * first.m as f64);
+    let temporal_mis = match reuse.temporal_mis {
+        TemporalMis::Prior | TemporalMis::Current => reuse.mis,
+        TemporalMis::Uniform => Mis::Uniform,
+    };
+    let prev = &history.prev;
+    type Group = (Vec<Moments>, Vec<Option<PixelReservoir>>, Tally);
+    let parts: Vec<Group> = (0..pixels.div_ceil(PIXEL_GROUP))
+        .into_par_iter()
+        .map(|g| {
+            let range = g * PIXEL_GROUP..((g + 1) * PIXEL_GROUP).min(pixels);
+            let mut kept: Vec<Option<PixelReservoir>> =
+                range.clone().map(|i| prev.get(i).copied()).collect();
+            let mut moments = vec![Moments::default(); range.len()];
+            let (mut tally, mut candidates) = (Tally::default(), Candidates::default());
+            for f in 0..frames {
+                if spec.control.stop()? {
+                    return Err(CoreError::Deadline);
+                }
+                let fr = if f == 0 { &first } else { &later };
+                let mut rng = chunk_rng(derive_seed(seed_of(f), 1), g as u64);
+                for (k, i) in range.clone().enumerate() {
+                    let (own, _) = fr.initial(i, &mut rng, &mut candidates, &mut tally)?;
+                    let r = match (cap, &kept[k]) {
+                        (Some(cap), Some(old)) => {
+                            fr.temporal((i, own, old), (cap, temporal_mis), &mut rng, &mut tally)?
+                        }
+                        _ => own,
+                    };
+                    moments[k].add(fr.shade(i, &r, &mut tally)?.0);
+                    if cap.is_some() {
+                        kept[k] = Some(r);
+                    }
+                }
+                spec.control.add_done(range.len() as u64);
+            }
+            Ok((moments, kept, tally))
+        })
+        .collect::<Result<_>>()?;
+    let mut moments = Vec::with_capacity(pixels);
+    let mut kept = Vec::with_capacity(pixels);
+    let mut tally = Tally::default();
+    for (m, k, t) in parts {
+        moments.extend(m);
+        kept.extend(k);
+        tally.add(&t);
+    }
+    if cap.is_some() && frames > 0 {
+        // Every pixel kept a reservoir in each frame.
+        history.prev = kept.into_iter().flatten().collect();
+        history.prev_scene = Some(spec.p.clone());
+    }
+    Ok((moments, tally))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -367,6 +504,73 @@ mod tests {
             frame(&spec, &mut history).unwrap();
         }
         history.prev.iter().map(|r| r.c).collect()
+    }
+
+    /// Several frames of a pass at each of 4 frames of a moving scene, with temporal
+    /// reuse under each MIS choice (and without): the pixel-by-pixel path gives the values,
+    /// counters and kept reservoirs of one [`frame`] after another, bit for bit (it only
+    /// changes which thread runs what).
+    #[test]
+    fn pixelwise_frames_are_the_frames_one_by_one() {
+        let scene = Scene::builtin("swinging-lamp").unwrap();
+        let scenes: Vec<Arc<Prepared>> = (0..4)
+            .map(|t| Prepared::new(&scene.at_frame(t * 7)).unwrap())
+            .collect();
+        for (temporal, temporal_mis) in [
+            (Some(1.0), TemporalMis::Prior),
+            (Some(20.0), TemporalMis::Current),
+            (Some(5.0), TemporalMis::Uniform),
+            (None, TemporalMis::Prior),
+        ] {
+            let settings = MethodSettings {
+                m: Some(4),
+                reuse: Reuse {
+                    temporal,
+                    temporal_mis,
+                    ..Reuse::moving()
+                },
+                ..MethodSettings::default()
+            };
+            let control = Control::new();
+            let (mut fused, mut one_by_one) = (History::default(), History::default());
+            for (t, p) in scenes.iter().enumerate() {
+                let spec = FrameSpec {
+                    p,
+                    method: SceneMethod::Restir,
+                    settings: &settings,
+                    pixels: 37,
+                    seed: 0,
+                    control: &control,
+                };
+                assert!(pixelwise(&spec));
+                let seed_of = |f: u64| derive_seed(99, 10 * t as u64 + f);
+                let (moments, tally) = frames(&spec, (5, &seed_of), &mut fused).unwrap();
+                let mut want = vec![Moments::default(); 37];
+                let mut want_tally = Tally::default();
+                for f in 0..5 {
+                    let one = FrameSpec {
+                        seed: seed_of(f),
+                        ..spec
+                    };
+                    let (values, t) = frame(&one, &mut one_by_one).unwrap();
+                    for (m, v) in want.iter_mut().zip(values) {
+                        m.add(v);
+                    }
+                    want_tally.add(&t);
+                }
+                assert_eq!(moments, want, "{temporal:?} {temporal_mis:?} at {t}");
+                assert_eq!(
+                    (tally.candidates, tally.shadow_tests, tally.nulls),
+                    (
+                        want_tally.candidates,
+                        want_tally.shadow_tests,
+                        want_tally.nulls
+                    )
+                );
+                assert_eq!(fused.prev, one_by_one.prev);
+                assert_eq!(fused.prev.len(), if temporal.is_some() { 37 } else { 0 });
+            }
+        }
     }
 
     /// Each frame adds M to the temporal input's confidence, which the cap clips at C·M: after

@@ -100,35 +100,21 @@ impl Sampler {
     ) -> Result<()> {
         let pixels = self.pixels;
         limits::SCENE_SAMPLES.check((pixels as u64).saturating_mul(spp))?;
-        let spec = |f: u64| frames::FrameSpec {
+        let spec = frames::FrameSpec {
             p,
             method: self.method,
             settings: &self.settings,
             pixels,
-            seed: derive_seed(self.seed ^ FRAME_SEED, self.samples + f),
+            seed: 0,
             control,
         };
-        // One frame leaves the history as it was when it is stopped (`frames::frame`), so
-        // it needs no copy (every frame of an animation: a guide's counts are megabytes);
-        // several are folded in only when all are done.
-        let mut copy = (spp > 1).then(|| self.history.clone());
-        let mut pass = vec![Moments::default(); pixels];
-        let mut pass_tally = Tally::default();
-        for f in 0..spp {
-            let history = copy.as_mut().unwrap_or(&mut self.history);
-            let (values, t) = frames::frame(&spec(f), history)?;
-            for (mo, v) in pass.iter_mut().zip(values) {
-                mo.add(v);
-            }
-            pass_tally.add(&t);
-        }
+        let (seed, samples) = (self.seed ^ FRAME_SEED, self.samples);
+        let seed_of = move |f: u64| derive_seed(seed, samples + f);
+        let (pass, pass_tally) = frames::frames(&spec, (spp, &seed_of), &mut self.history)?;
         for (mo, p) in moments.iter_mut().zip(&pass) {
             mo.merge(p);
         }
         tally.add(&pass_tally);
-        if let Some(history) = copy {
-            self.history = history;
-        }
         Ok(())
     }
 }

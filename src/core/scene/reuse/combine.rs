@@ -229,11 +229,11 @@ impl Combiner<'_> {
         let c_sum: f64 = inputs.iter().map(|q| q.r.c).sum();
         // Resampling weights w_q = m_q(y_q) T_i(y_q) W_q; an input without a sample (W = 0)
         // gives nothing, though its confidence and target still count in the others' m.
+        // The picked input's sample is made again below rather than kept for every input
+        // (an array of them is 2 KB to clear for every pixel and frame).
         let mut ws = [0.0f64; limits::REUSE_NEIGHBOURS.max as usize + 2];
-        let mut samples = [None; limits::REUSE_NEIGHBOURS.max as usize + 2];
         for (qi, q) in inputs.iter().enumerate() {
             let s = self.sample(q);
-            samples[qi] = Some(s);
             if !(s.ucw > 0.0) {
                 continue;
             }
@@ -269,7 +269,7 @@ impl Combiner<'_> {
         }
         let Some(s) = total
             .pick(&ws[..n], rng.random::<f64>())
-            .and_then(|qi| samples[qi])
+            .and_then(|qi| inputs.get(qi).map(|q| self.sample(q)))
         else {
             return Ok(PixelReservoir { ucw: 0.0, ..base });
         };
