@@ -67,27 +67,46 @@ impl Frame<'_> {
         seed: u64,
         f: impl Fn(usize, &mut ChunkRng, &mut Candidates, &mut Tally) -> Result<T> + Sync,
     ) -> Result<(Vec<T>, Tally)> {
+        let (mut out, tally) = self.stages(&[seed], |_, i, rng, c, t| f(i, rng, c, t))?;
+        Ok((out.pop().unwrap_or_default(), tally))
+    }
+
+    /// [`Frame::stage`] of several independent frames at once, frame k under `seeds[k]`:
+    /// `f(k, pixel, …)` for every frame and pixel, each (frame, group) a task with the
+    /// stream the frame's own stage gives the group; the results per frame in pixel order,
+    /// and the counters.
+    fn stages<T: Send>(
+        &self,
+        seeds: &[u64],
+        f: impl Fn(usize, usize, &mut ChunkRng, &mut Candidates, &mut Tally) -> Result<T> + Sync,
+    ) -> Result<(Vec<Vec<T>>, Tally)> {
         let pixels = self.comb.pixels;
         let groups = pixels.div_ceil(PIXEL_GROUP);
-        let parts: Vec<(Vec<T>, Tally)> = (0..groups)
+        let parts: Vec<(Vec<T>, Tally)> = (0..seeds.len() * groups)
             .into_par_iter()
-            .map(|g| {
+            .map(|task| {
                 if self.control.stop()? {
                     return Err(CoreError::Deadline);
                 }
-                let mut rng = chunk_rng(seed, g as u64);
+                let (k, g) = (task / groups, task % groups);
+                let mut rng = chunk_rng(seeds[k], g as u64);
                 let (mut tally, mut candidates) = (Tally::default(), Candidates::default());
                 let end = ((g + 1) * PIXEL_GROUP).min(pixels);
                 let out = (g * PIXEL_GROUP..end)
-                    .map(|i| f(i, &mut rng, &mut candidates, &mut tally))
+                    .map(|i| f(k, i, &mut rng, &mut candidates, &mut tally))
                     .collect::<Result<Vec<T>>>()?;
                 Ok((out, tally))
             })
             .collect::<Result<_>>()?;
         let mut tally = Tally::default();
-        let mut out = Vec::with_capacity(pixels);
-        for (o, t) in parts {
-            out.extend(o);
+        let mut out: Vec<Vec<T>> = Vec::with_capacity(seeds.len());
+        for (task, (o, t)) in parts.into_iter().enumerate() {
+            if task % groups == 0 {
+                out.push(Vec::with_capacity(pixels));
+            }
+            if let Some(frame) = out.last_mut() {
+                frame.extend(o);
+            }
             tally.add(&t);
         }
         Ok((out, tally))
@@ -206,17 +225,29 @@ impl Frame<'_> {
         seed: u64,
     ) -> Result<(Vec<PixelReservoir>, Tally)> {
         self.stage(seed, |i, rng, _, tally| {
-            let mut picked = Vec::with_capacity(s.k as usize);
-            self.comb.neighbours(i, s, rng, &mut picked);
-            let mut inputs = Vec::with_capacity(picked.len() + 1);
-            inputs.extend([i].iter().chain(&picked).map(|&j| Input {
-                r: from[j],
-                owner: j,
-                prior: false,
-            }));
-            self.comb
-                .combine((i, &inputs, self.comb.reuse.mis), rng, tally)
+            self.spatial_at(i, from, s, rng, tally)
         })
+    }
+
+    /// Pixel i's reservoir after one iteration of spatial reuse from the reservoirs `from`.
+    fn spatial_at(
+        &self,
+        i: usize,
+        from: &[PixelReservoir],
+        s: Spatial,
+        rng: &mut ChunkRng,
+        tally: &mut Tally,
+    ) -> Result<PixelReservoir> {
+        let mut picked = Vec::with_capacity(s.k as usize);
+        self.comb.neighbours(i, s, rng, &mut picked);
+        let mut inputs = Vec::with_capacity(picked.len() + 1);
+        inputs.extend([i].iter().chain(&picked).map(|&j| Input {
+            r: from[j],
+            owner: j,
+            prior: false,
+        }));
+        self.comb
+            .combine((i, &inputs, self.comb.reuse.mis), rng, tally)
     }
 }
 
@@ -360,6 +391,9 @@ pub(crate) fn frames(
     if pixelwise(spec) {
         return pixelwise_frames(spec, (frames, seed_of), history);
     }
+    if independent(spec) {
+        return independent_frames(spec, (frames, seed_of), history);
+    }
     // One frame leaves the history as it was when it is stopped (`frame`), so it needs no
     // copy (every frame of an animation: a guide's counts are megabytes); several are
     // folded in only when all are done.
@@ -397,8 +431,10 @@ fn pixelwise_frames(
     history: &mut History,
 ) -> Result<(Vec<Moments>, Tally)> {
     let (p, pixels) = (&**spec.p, spec.pixels);
-    let reuse = ready(spec, history);
-    let prior = match &history.prev_scene {
+    // Made ready on a copy (no guide: a vector of reservoirs), kept only when all is done.
+    let mut next = history.clone();
+    let reuse = ready(spec, &mut next);
+    let prior = match &next.prev_scene {
         Some(q) if !Arc::ptr_eq(q, spec.p) && q.light_count() == p.light_count() => Some(&**q),
         _ => None,
     };
@@ -419,7 +455,7 @@ fn pixelwise_frames(
         TemporalMis::Prior | TemporalMis::Current => reuse.mis,
         TemporalMis::Uniform => Mis::Uniform,
     };
-    let prev = &history.prev;
+    let prev = &next.prev;
     type Group = (Vec<Moments>, Vec<Option<PixelReservoir>>, Tally);
     let parts: Vec<Group> = (0..pixels.div_ceil(PIXEL_GROUP))
         .into_par_iter()
@@ -463,9 +499,89 @@ fn pixelwise_frames(
     }
     if cap.is_some() && frames > 0 {
         // Every pixel kept a reservoir in each frame.
-        history.prev = kept.into_iter().flatten().collect();
-        history.prev_scene = Some(spec.p.clone());
+        next.prev = kept.into_iter().flatten().collect();
+        next.prev_scene = Some(spec.p.clone());
     }
+    *history = next;
+    Ok((moments, tally))
+}
+
+/// Whether the frames of one pass are independent of each other ([`independent_frames`]):
+/// ReSTIR without temporal reuse and without a guide (with spatial reuse; without it the
+/// frames run [`pixelwise`]).
+fn independent(spec: &FrameSpec<'_>) -> bool {
+    let reuse = &spec.settings.reuse;
+    spec.method == SceneMethod::Restir && reuse.temporal.is_none() && !reuse.guide
+}
+
+/// Reservoirs held at once by [`independent_frames`] (a few megabytes): as many frames as
+/// fit run each stage together.
+const BATCH_RESERVOIRS: usize = 1 << 16;
+
+/// [`frames`] of independent frames: a batch of them runs each stage (initial candidates,
+/// each spatial iteration, shading) in one meeting of the threads, frame k's groups with the
+/// streams its own stages give them, so the numbers are those of [`frame`] after [`frame`];
+/// the values are folded in frame by frame, in order.
+fn independent_frames(
+    spec: &FrameSpec<'_>,
+    (frames, seed_of): (u64, &(dyn Fn(u64) -> u64 + Sync)),
+    history: &mut History,
+) -> Result<(Vec<Moments>, Tally)> {
+    let pixels = spec.pixels;
+    let mut next = history.clone();
+    let reuse = ready(spec, &mut next);
+    let f = Frame {
+        comb: Combiner {
+            p: spec.p,
+            pixels,
+            reuse,
+            guide: None,
+            prior: None,
+        },
+        m: spec.settings.m_of(spec.method),
+        control: spec.control,
+    };
+    let spatial = reuse
+        .spatial
+        .filter(|s| s.k > 0 && s.iterations > 0 && pixels > 1);
+    let batch = (BATCH_RESERVOIRS / pixels.max(1)).max(1) as u64;
+    let mut moments = vec![Moments::default(); pixels];
+    let mut tally = Tally::default();
+    let mut start = 0;
+    while start < frames {
+        let end = (start + batch).min(frames);
+        let stage_seeds = |stage: u64| -> Vec<u64> {
+            (start..end)
+                .map(|k| derive_seed(seed_of(k), stage + 1))
+                .collect()
+        };
+        let (mut cur, t) = f.stages(&stage_seeds(0), |_, i, rng, c, tally| {
+            Ok(f.initial(i, rng, c, tally)?.0)
+        })?;
+        tally.add(&t);
+        if let Some(s) = spatial {
+            for it in 0..s.iterations as u64 {
+                let (after, t) = f.stages(&stage_seeds(1 + it), |k, i, rng, _, tally| {
+                    f.spatial_at(i, &cur[k], s, rng, tally)
+                })?;
+                tally.add(&t);
+                cur = after;
+            }
+        }
+        // Shading draws no random numbers.
+        let (shaded, t) = f.stages(&stage_seeds(0), |k, i, _, _, tally| {
+            Ok(f.shade(i, &cur[k][i], tally)?.0)
+        })?;
+        tally.add(&t);
+        for values in shaded {
+            for (mo, v) in moments.iter_mut().zip(values) {
+                mo.add(v);
+            }
+            spec.control.add_done(pixels as u64);
+        }
+        start = end;
+    }
+    *history = next;
     Ok((moments, tally))
 }
 
@@ -569,6 +685,80 @@ mod tests {
                 );
                 assert_eq!(fused.prev, one_by_one.prev);
                 assert_eq!(fused.prev.len(), if temporal.is_some() { 37 } else { 0 });
+            }
+        }
+    }
+
+    /// Several independent frames of a pass (spatial reuse, no temporal reuse) at each of 3
+    /// frames of a moving scene, under each MIS choice, with and without visibility reuse,
+    /// and with so many pixels that a pass runs in several batches: the batched stages give
+    /// the values and counters of one [`frame`] after another, bit for bit.
+    #[test]
+    fn independent_frames_are_the_frames_one_by_one() {
+        let scene = Scene::builtin("swinging-lamp").unwrap();
+        let scenes: Vec<Arc<Prepared>> = (0..3)
+            .map(|t| Prepared::new(&scene.at_frame(t * 11)).unwrap())
+            .collect();
+        let cases = [
+            (37, 5, (2, 8, 1), true, Mis::Pairwise),
+            (37, 5, (3, 4, 2), false, Mis::Balance),
+            (37, 3, (2, 8, 1), true, Mis::Uniform),
+            // 65 536 / 30 000: two frames a batch, three batches.
+            (30_000, 5, (1, 4, 1), true, Mis::Pairwise),
+        ];
+        for (pixels, spp, (k, radius, iterations), visibility, mis) in cases {
+            let settings = MethodSettings {
+                m: Some(2),
+                reuse: Reuse {
+                    spatial: Some(Spatial {
+                        k,
+                        radius,
+                        iterations,
+                    }),
+                    temporal: None,
+                    visibility,
+                    mis,
+                    guide: false,
+                    ..Reuse::default()
+                },
+                ..MethodSettings::default()
+            };
+            let control = Control::new();
+            let (mut batched, mut one_by_one) = (History::default(), History::default());
+            for (t, p) in scenes.iter().enumerate() {
+                let spec = FrameSpec {
+                    p,
+                    method: SceneMethod::Restir,
+                    settings: &settings,
+                    pixels,
+                    seed: 0,
+                    control: &control,
+                };
+                assert!(independent(&spec) && !pixelwise(&spec));
+                let seed_of = |f: u64| derive_seed(7, 10 * t as u64 + f);
+                let (moments, tally) = frames(&spec, (spp, &seed_of), &mut batched).unwrap();
+                let mut want = vec![Moments::default(); pixels];
+                let mut want_tally = Tally::default();
+                for f in 0..spp {
+                    let one = FrameSpec {
+                        seed: seed_of(f),
+                        ..spec
+                    };
+                    let (values, t) = frame(&one, &mut one_by_one).unwrap();
+                    for (m, v) in want.iter_mut().zip(values) {
+                        m.add(v);
+                    }
+                    want_tally.add(&t);
+                }
+                assert!(moments == want, "{pixels} pixels, {mis:?}, frame {t}");
+                assert_eq!(
+                    (tally.candidates, tally.shadow_tests, tally.nulls),
+                    (
+                        want_tally.candidates,
+                        want_tally.shadow_tests,
+                        want_tally.nulls
+                    )
+                );
             }
         }
     }

@@ -220,9 +220,10 @@ impl Renderer {
     }
 
     /// Renders the next pass towards `goal` ([`Renderer::next_pass`]); false when the goal
-    /// is reached. With a time budget the pass ends at the budget at the latest: a pass
-    /// the budget cuts is dropped (the rendering keeps its earlier passes, and its
-    /// seconds count only those) and the goal is reached. A budget too short for the
+    /// is reached. With a time budget the pass ends at the budget at the latest, give or
+    /// take the work between two of its stop checks: a pass the budget cuts is dropped (the
+    /// rendering keeps its earlier passes, and its seconds count only those) and the goal
+    /// is reached. A budget too short for the
     /// first pass (one sample per pixel) is an error saying what takes the time.
     pub fn step(&mut self, goal: Goal, control: &Control) -> Result<bool> {
         let Some(spp) = self.next_pass(goal) else {
