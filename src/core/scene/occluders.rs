@@ -13,6 +13,7 @@
 //! is the brute force's on every ray, bit for bit: grazing rays and rays through end points
 //! included (the property tests in this file check it on random scenes).
 
+use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::geometry::{Bounds, Extent, MARGIN, Point, Ray, Segment, cross, sub};
@@ -104,22 +105,44 @@ impl Occluders {
         }
         let ray = Ray::new(x, y);
         let mut tests = 0u64;
+        let blocked = self.walk(
+            |n| ray.may_meet(&n.bounds, &n.extent),
+            |items| {
+                for item in items {
+                    tests += 1;
+                    if Self::blocks(&ray, item) {
+                        return ControlFlow::Break(());
+                    }
+                }
+                ControlFlow::Continue(())
+            },
+        );
+        (blocked.is_none(), tests)
+    }
+
+    /// Walks the tree depth first, into every node `may_meet` lets in, calling `leaf` with
+    /// the items of each leaf reached, until one breaks (its value; None when none does).
+    /// The one walk of the tree: shadow rays and the reference's triangles differ only in
+    /// the test and the leaf's action (monomorphised, so the hot loop stays as written).
+    #[inline]
+    fn walk<B>(
+        &self,
+        may_meet: impl Fn(&Node) -> bool,
+        mut leaf: impl FnMut(&[Item]) -> ControlFlow<B>,
+    ) -> Option<B> {
+        if self.nodes.is_empty() {
+            return None;
+        }
         let mut stack = [0u32; STACK];
         let mut top = 0usize;
         let mut node = 0usize;
-        if self.nodes.is_empty() {
-            return (true, 0);
-        }
         loop {
             let n = &self.nodes[node];
-            if ray.may_meet(&n.bounds, &n.extent) {
+            if may_meet(n) {
                 if n.count > 0 {
                     let items = &self.items[n.first as usize..(n.first + n.count) as usize];
-                    for item in items {
-                        tests += 1;
-                        if Self::blocks(&ray, item) {
-                            return (false, tests);
-                        }
+                    if let ControlFlow::Break(b) = leaf(items) {
+                        return Some(b);
                     }
                 } else {
                     stack[top] = n.first;
@@ -129,7 +152,7 @@ impl Occluders {
                 }
             }
             if top == 0 {
-                return (true, tests);
+                return None;
             }
             top -= 1;
             node = stack[top] as usize;
@@ -152,9 +175,6 @@ impl Occluders {
     /// that meets it, to within the margin, and the others of the tree's leaves that may),
     /// each once.
     pub(crate) fn near_triangle(&self, x: Point, a: Point, b: Point, mut f: impl FnMut(&Segment)) {
-        if self.nodes.is_empty() {
-            return;
-        }
         let tri = Bounds::of(x, a).union(Bounds::of(a, b));
         // The triangle's inner side of each edge (none when it is flat: the box test alone).
         let area = cross(sub(a, x), sub(b, x));
@@ -174,31 +194,14 @@ impl Occluders {
                         .iter()
                         .all(|&(p, d)| n.extent.reaches_side(p, d, side, tol)))
         };
-        let mut stack = [0u32; STACK];
-        let mut top = 0usize;
-        let mut node = 0usize;
-        loop {
-            let n = &self.nodes[node];
-            if may_meet(n) {
-                if n.count > 0 {
-                    // Every segment of a leaf the triangle may meet (the caller's test is
-                    // exact and about as cheap as another box test).
-                    for item in &self.items[n.first as usize..(n.first + n.count) as usize] {
-                        f(&item.segment);
-                    }
-                } else {
-                    stack[top] = n.first;
-                    top += 1;
-                    node += 1;
-                    continue;
-                }
+        // Every segment of a leaf the triangle may meet (the caller's test is exact and
+        // about as cheap as another box test).
+        self.walk::<()>(may_meet, |items| {
+            for item in items {
+                f(&item.segment);
             }
-            if top == 0 {
-                return;
-            }
-            top -= 1;
-            node = stack[top] as usize;
-        }
+            ControlFlow::Continue(())
+        });
     }
 }
 
