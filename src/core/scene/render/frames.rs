@@ -622,6 +622,37 @@ mod tests {
         history.prev.iter().map(|r| r.c).collect()
     }
 
+    /// The frames of one pass rendered one by one with [`frame`]: each pixel's moments and
+    /// the counters.
+    fn frames_one_by_one(
+        spec: &FrameSpec<'_>,
+        (frames, seed_of): (u64, &dyn Fn(u64) -> u64),
+        history: &mut History,
+    ) -> (Vec<Moments>, Tally) {
+        let mut moments = vec![Moments::default(); spec.pixels];
+        let mut tally = Tally::default();
+        for f in 0..frames {
+            let one = FrameSpec {
+                seed: seed_of(f),
+                ..*spec
+            };
+            let (values, t) = frame(&one, history).unwrap();
+            for (m, v) in moments.iter_mut().zip(values) {
+                m.add(v);
+            }
+            tally.add(&t);
+        }
+        (moments, tally)
+    }
+
+    /// The same moments, bit for bit, and the same counters.
+    fn assert_same(got: (&[Moments], &Tally), want: (&[Moments], &Tally), spec: &FrameSpec<'_>) {
+        let reuse = spec.settings.reuse.label();
+        assert!(got.0 == want.0, "{} pixels, {reuse}", spec.pixels);
+        let counts = |t: &Tally| (t.candidates, t.shadow_tests, t.nulls);
+        assert_eq!(counts(got.1), counts(want.1), "{reuse}");
+    }
+
     /// Several frames of a pass at each of 4 frames of a moving scene, with temporal
     /// reuse under each MIS choice (and without): the pixel-by-pixel path gives the values,
     /// counters and kept reservoirs of one [`frame`] after another, bit for bit (it only
@@ -661,28 +692,8 @@ mod tests {
                 assert!(pixelwise(&spec));
                 let seed_of = |f: u64| derive_seed(99, 10 * t as u64 + f);
                 let (moments, tally) = frames(&spec, (5, &seed_of), &mut fused).unwrap();
-                let mut want = vec![Moments::default(); 37];
-                let mut want_tally = Tally::default();
-                for f in 0..5 {
-                    let one = FrameSpec {
-                        seed: seed_of(f),
-                        ..spec
-                    };
-                    let (values, t) = frame(&one, &mut one_by_one).unwrap();
-                    for (m, v) in want.iter_mut().zip(values) {
-                        m.add(v);
-                    }
-                    want_tally.add(&t);
-                }
-                assert_eq!(moments, want, "{temporal:?} {temporal_mis:?} at {t}");
-                assert_eq!(
-                    (tally.candidates, tally.shadow_tests, tally.nulls),
-                    (
-                        want_tally.candidates,
-                        want_tally.shadow_tests,
-                        want_tally.nulls
-                    )
-                );
+                let want = frames_one_by_one(&spec, (5, &seed_of), &mut one_by_one);
+                assert_same((&moments, &tally), (&want.0, &want.1), &spec);
                 assert_eq!(fused.prev, one_by_one.prev);
                 assert_eq!(fused.prev.len(), if temporal.is_some() { 37 } else { 0 });
             }
@@ -737,28 +748,8 @@ mod tests {
                 assert!(independent(&spec) && !pixelwise(&spec));
                 let seed_of = |f: u64| derive_seed(7, 10 * t as u64 + f);
                 let (moments, tally) = frames(&spec, (spp, &seed_of), &mut batched).unwrap();
-                let mut want = vec![Moments::default(); pixels];
-                let mut want_tally = Tally::default();
-                for f in 0..spp {
-                    let one = FrameSpec {
-                        seed: seed_of(f),
-                        ..spec
-                    };
-                    let (values, t) = frame(&one, &mut one_by_one).unwrap();
-                    for (m, v) in want.iter_mut().zip(values) {
-                        m.add(v);
-                    }
-                    want_tally.add(&t);
-                }
-                assert!(moments == want, "{pixels} pixels, {mis:?}, frame {t}");
-                assert_eq!(
-                    (tally.candidates, tally.shadow_tests, tally.nulls),
-                    (
-                        want_tally.candidates,
-                        want_tally.shadow_tests,
-                        want_tally.nulls
-                    )
-                );
+                let want = frames_one_by_one(&spec, (spp, &seed_of), &mut one_by_one);
+                assert_same((&moments, &tally), (&want.0, &want.1), &spec);
             }
         }
     }
