@@ -4,6 +4,7 @@
 
 use std::time::{Duration, Instant};
 
+mod controls;
 mod export;
 pub mod merge;
 mod plots;
@@ -20,15 +21,13 @@ use super::settings::Settings;
 use super::shortcuts::Command;
 use super::status::Status;
 use super::view::{View, ViewCtx, ViewResponse};
-use super::widgets::{count_box_of_width, refusal};
 use crate::core::explainer::{Explainer, MAX_EXPLAINER_M};
 use crate::core::lesson::LessonStep;
-use crate::core::limits;
 use crate::core::merge::MergeBugs;
 use crate::core::sir::Method;
 use crate::core::{CoreError, Problem};
 use crate::worker::{BuildProblem, Job, Output, ProblemSource};
-use step_panel::{FRAME_BUDGET, PlayClock, Transport, merge_toggle, transport};
+use step_panel::{FRAME_BUDGET, PlayClock};
 
 /// What the explainer's stem heights show.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -434,90 +433,6 @@ impl ExplainerState {
     }
 }
 
-/// Buttons and options above the plots; returns the action clicked.
-fn options_ui(
-    ui: &mut Ui,
-    own: &mut ExplainerSettings,
-    s: &Settings,
-    state: &ExplainerState,
-) -> Option<ExplainerAction> {
-    let mut action = None;
-    ui.horizontal_wrapped(|ui| {
-        merge_toggle(ui, &mut own.merge);
-        if ui
-            .button("Next draw")
-            .on_hover_text("Draw M candidates, select one and add it to the histogram (. key).")
-            .clicked()
-        {
-            action = Some(ExplainerAction::NextDraw);
-        }
-        if ui
-            .add_enabled(
-                s.method == Method::Streaming,
-                egui::Button::new("Next candidate"),
-            )
-            .on_hover_text("Streaming form: feed the reservoir one more candidate (, key).")
-            .on_disabled_hover_text(
-                "Choose the streaming method in the side panel to step through the reservoir.",
-            )
-            .clicked()
-        {
-            action = Some(ExplainerAction::NextCandidate);
-        }
-        match transport(
-            ui,
-            state.playing,
-            "Draw continuously at the chosen speed (Space).",
-            "Forget every draw and start again from the seed (Home).",
-        ) {
-            Some(Transport::TogglePlay) => action = Some(ExplainerAction::TogglePlay),
-            Some(Transport::Reset) => action = Some(ExplainerAction::Reset),
-            None => {}
-        }
-    });
-    // A slider does not wrap inside a wrapped row: options go on a row of their own (folded
-    // away in a short window).
-    let mut options = |ui: &mut Ui| {
-        ui.horizontal_wrapped(|ui| {
-            ui.add(
-                egui::Slider::new(&mut own.speed, 1.0..=1000.0)
-                    .logarithmic(true)
-                    .integer()
-                    .text("draws/s"),
-            )
-            .on_hover_text("Playing speed in draws per second.");
-            ui.separator();
-            ui.label("stem height");
-            ui.radio_value(&mut own.heights, StemHeights::Weight, "w = g/p")
-                .on_hover_text("Stems as tall as the weights w_j = g(X_j)/p(X_j).");
-            ui.radio_value(&mut own.heights, StemHeights::Probability, "w/Σw")
-                .on_hover_text("Stems as tall as the selection probabilities w_j/Σw.");
-            let mut bins = own.bins as u64;
-            let refused = count_box_of_width(
-                ui,
-                "bins",
-                &mut bins,
-                &limits::EXPLAINER_BINS,
-                "Bins of the running histogram, 1 to 1000.",
-                44.0,
-            );
-            // A count the box took is within 1 … 1000.
-            own.bins = bins as usize;
-            refused
-        })
-        .inner
-    };
-    let refused = if super::style::compact(ui) {
-        ui.collapsing("speed, stem height, bins", options)
-            .body_returned
-            .flatten()
-    } else {
-        options(ui)
-    };
-    refusal(ui, refused);
-    action
-}
-
 /// Draws the view; returns the screen rectangle of its plots and the action clicked.
 fn show(
     ui: &mut Ui,
@@ -525,7 +440,7 @@ fn show(
     s: &Settings,
     state: &ExplainerState,
 ) -> (Option<egui::Rect>, Option<ExplainerAction>) {
-    let action = options_ui(ui, own, s, state);
+    let action = controls::controls_ui(ui, own, s, state);
     let ex = match &state.engine {
         None => {
             ui.label("Preparing…");
