@@ -25,7 +25,7 @@ use crate::core::scene::guide::{Guide, Ray};
 use crate::core::scene::lights::{Candidates, Prepared, Tally};
 use crate::core::scene::method::{MethodSettings, SceneMethod};
 use crate::core::scene::reuse::combine::{Combiner, Input, PixelReservoir};
-use crate::core::scene::reuse::{Mis, Reuse, Spatial, TemporalMis};
+use crate::core::scene::reuse::{Mis, Reuse, Spatial};
 
 /// Pixels per random stream (and per task) within a stage of a frame.
 pub const PIXEL_GROUP: usize = 16;
@@ -309,13 +309,8 @@ pub(crate) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
     let stage_seed = |stage: u64| derive_seed(spec.seed, stage + 1);
     let prev = &history.prev;
     let cap = reuse.temporal.map(|c| c * f.m as f64);
-    let temporal_mis = match reuse.temporal_mis {
-        TemporalMis::Prior | TemporalMis::Current => reuse.mis,
-        TemporalMis::Uniform => Mis::Uniform,
-    };
-    let spatial = reuse
-        .spatial
-        .filter(|s| s.k > 0 && s.iterations > 0 && pixels > 1);
+    let temporal_mis = reuse.temporal_weights();
+    let spatial = reuse.spatial_for(pixels);
     // Initial candidates, visibility reuse, temporal reuse; without spatial reuse the
     // reservoir is final and is shaded in the same stage (one meeting of the threads per
     // frame instead of two, the same values: shading draws no random numbers).
@@ -368,10 +363,9 @@ pub(crate) fn frame(spec: &FrameSpec<'_>, history: &mut History) -> Result<(Vec<
 /// pixel i's of frame f.
 fn pixelwise(spec: &FrameSpec<'_>) -> bool {
     let reuse = &spec.settings.reuse;
-    let spatial = reuse
-        .spatial
-        .is_some_and(|s| s.k > 0 && s.iterations > 0 && spec.pixels > 1);
-    spec.method == SceneMethod::Restir && !spatial && !spec.method.guided(reuse)
+    spec.method == SceneMethod::Restir
+        && reuse.spatial_for(spec.pixels).is_none()
+        && !spec.method.guided(reuse)
 }
 
 /// `frames` frames at the scene of `spec`, frame f under the seed `seed_of(f)` (`spec`'s
@@ -379,9 +373,10 @@ fn pixelwise(spec: &FrameSpec<'_>) -> bool {
 /// moments, the counters and `history` advanced past the last frame, or `history` as it
 /// was when `spec.control` stops them. The same numbers, bit for bit, as [`frame`] called
 /// for each frame; where each pixel's chain of reservoirs is its own ([`pixelwise`]) a
-/// group of pixels runs all its frames in one task (one meeting of the threads per pass
-/// instead of one per frame: at 60 frames of 256 pixels a pass, the meetings and the
-/// frames' buffers cost more than the frames' work).
+/// group of pixels runs all its frames in one task, and where the frames are independent
+/// ([`independent`]) a batch of them runs each stage together: one meeting of the threads
+/// per stage of a pass instead of one per stage of each frame (at 60 frames of 256 pixels a
+/// pass, the meetings and the frames' buffers cost more than the frames' work).
 pub(crate) fn frames(
     spec: &FrameSpec<'_>,
     (frames, seed_of): (u64, &(dyn Fn(u64) -> u64 + Sync)),
@@ -451,10 +446,7 @@ fn pixelwise_frames(
     };
     let (first, later) = (frame_at(prior), frame_at(None));
     let cap = reuse.temporal.map(|c| c * first.m as f64);
-    let temporal_mis = match reuse.temporal_mis {
-        TemporalMis::Prior | TemporalMis::Current => reuse.mis,
-        TemporalMis::Uniform => Mis::Uniform,
-    };
+    let temporal_mis = reuse.temporal_weights();
     let prev = &next.prev;
     type Group = (Vec<Moments>, Vec<Option<PixelReservoir>>, Tally);
     let parts: Vec<Group> = (0..pixels.div_ceil(PIXEL_GROUP))
@@ -541,9 +533,7 @@ fn independent_frames(
         m: spec.settings.m_of(spec.method),
         control: spec.control,
     };
-    let spatial = reuse
-        .spatial
-        .filter(|s| s.k > 0 && s.iterations > 0 && pixels > 1);
+    let spatial = reuse.spatial_for(pixels);
     let batch = (BATCH_RESERVOIRS / pixels.max(1)).max(1) as u64;
     let mut moments = vec![Moments::default(); pixels];
     let mut tally = Tally::default();
@@ -588,6 +578,7 @@ fn independent_frames(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::scene::reuse::TemporalMis;
     use crate::core::scene::{Reuse, Scene};
 
     /// The confidences of the pixels' reservoirs after `frames` frames of temporal reuse

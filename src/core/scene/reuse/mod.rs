@@ -289,6 +289,23 @@ impl Reuse {
         self.temporal.is_some() || self.spatial.is_some_and(|s| s.k > 0 && s.iterations > 0)
     }
 
+    /// Spatial reuse as a frame of `pixels` pixels runs it: None when it reuses nothing (no
+    /// neighbour, no iteration, or one pixel alone).
+    pub(crate) fn spatial_for(&self, pixels: usize) -> Option<Spatial> {
+        self.spatial
+            .filter(|s| s.k > 0 && s.iterations > 0 && pixels > 1)
+    }
+
+    /// The form of the temporal combination's MIS weights: [`Reuse::mis`], or uniform under
+    /// `temporal-mis uniform` (`prior` and `current` differ in the target the previous
+    /// reservoir is weighed by, not in the form).
+    pub(crate) fn temporal_weights(&self) -> Mis {
+        match self.temporal_mis {
+            TemporalMis::Prior | TemporalMis::Current => self.mis,
+            TemporalMis::Uniform => Mis::Uniform,
+        }
+    }
+
     /// Whether the weights are unbiased in a moving scene too.
     pub fn unbiased(&self) -> bool {
         self.mis.unbiased() && (self.temporal.is_none() || self.temporal_mis.unbiased())
