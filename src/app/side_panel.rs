@@ -4,7 +4,7 @@ use egui::{RichText, Ui};
 
 use super::settings::{ProposalKind, Settings};
 use super::views::{AppSettings, ViewKind};
-use super::widgets::{count_box, error_color, refusal};
+use super::widgets::{box_width, count_box, count_box_as, error_color, refusal};
 use crate::core::limits;
 use crate::core::proposal_spec::exact;
 use crate::core::{Expr, Func, Presets, Problem, ProposalSpec};
@@ -413,20 +413,17 @@ fn sampling_ui(ui: &mut Ui, s: &mut Settings) {
             .text("bins"),
     )
     .on_hover_text("Histogram bins over the domain.");
-    let mut bins = s.bins as u64;
     let refused = ui
         .horizontal(|ui| {
-            count_box(
+            let width = box_width(ui);
+            count_box_as(
                 ui,
-                "bins =",
-                &mut bins,
+                ("bins =", "Histogram bins, up to 65536 (--bins).", width),
+                &mut s.bins,
                 &limits::BINS,
-                "Histogram bins, up to 65536 (--bins).",
             )
         })
         .inner;
-    // A count the box took is within the limit (65536).
-    s.bins = bins as usize;
     refusal(ui, refused);
     ui.horizontal(|ui| {
         ui.label("seed");

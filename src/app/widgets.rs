@@ -57,6 +57,26 @@ pub fn count_box_of_width(
     )
 }
 
+/// [`count_box_of_width`] for a count held in a narrower type (bins as usize, reuse counts
+/// as u32): the count typed is taken when it fits the type, which every limit it is used
+/// with does.
+pub fn count_box_as<T>(
+    ui: &mut Ui,
+    (label, hint, width): (&str, &str, f32),
+    value: &mut T,
+    limit: &CountLimit,
+) -> Option<String>
+where
+    T: Copy + TryInto<u64> + TryFrom<u64>,
+{
+    let mut wide: u64 = (*value).try_into().unwrap_or(u64::MAX);
+    let refused = count_box_of_width(ui, label, &mut wide, limit, hint, width);
+    if let Ok(v) = T::try_from(wide) {
+        *value = v;
+    }
+    refused
+}
+
 /// A box for a real quantity (seconds, the confidence cap, the defensive share), read as the
 /// command line reads it ([`RealLimit::parse`]) and kept as [`count_box`] keeps a count.
 /// Returns the refusal.

@@ -5,7 +5,7 @@ use egui::Ui;
 
 use super::super::settings::Settings;
 use super::super::style;
-use super::super::widgets::{count_box_of_width, refusal};
+use super::super::widgets::{count_box_as, refusal};
 use super::step_panel::{Transport, merge_toggle, transport};
 use super::{ExplainerAction, ExplainerSettings, ExplainerState, StemHeights};
 use crate::core::limits;
@@ -69,18 +69,12 @@ pub(super) fn controls_ui(
                 .on_hover_text("Stems as tall as the weights w_j = g(X_j)/p(X_j).");
             ui.radio_value(&mut own.heights, StemHeights::Probability, "w/Σw")
                 .on_hover_text("Stems as tall as the selection probabilities w_j/Σw.");
-            let mut bins = own.bins as u64;
-            let refused = count_box_of_width(
+            count_box_as(
                 ui,
-                "bins",
-                &mut bins,
+                ("bins", "Bins of the running histogram, 1 to 1000.", 44.0),
+                &mut own.bins,
                 &limits::EXPLAINER_BINS,
-                "Bins of the running histogram, 1 to 1000.",
-                44.0,
-            );
-            // A count the box took is within 1 … 1000.
-            own.bins = bins as usize;
-            refused
+            )
         })
         .inner
     };

@@ -4,7 +4,7 @@
 use egui::Ui;
 
 use super::settings::SceneSettings;
-use crate::app::widgets::{box_width, count_box, count_box_of_width, real_box, refusal};
+use crate::app::widgets::{box_width, count_box, count_box_as, real_box, refusal};
 use crate::core::limits;
 use crate::core::scene::{GuideSettings, Mis, Reuse, Scene, Spatial, TemporalMis};
 
@@ -187,26 +187,31 @@ fn restir_row(ui: &mut Ui, r: &mut Reuse) -> bool {
             radius: 8,
             iterations: 1,
         });
-        refusals.push(count_box_u32(
+        refusals.push(count_box_as(
             ui,
-            "neighbours k",
+            (
+                "neighbours k",
+                "Spatial reuse: neighbours combined per iteration (0: none).",
+                SMALL_BOX,
+            ),
             &mut spatial.k,
             &limits::REUSE_NEIGHBOURS,
-            "Spatial reuse: neighbours combined per iteration (0: none).",
         ));
-        refusals.push(count_box_u32(
+        refusals.push(count_box_as(
             ui,
-            "radius (pixels)",
+            (
+                "radius (pixels)",
+                "Neighbours are picked uniformly within this many pixels.",
+                SMALL_BOX,
+            ),
             &mut spatial.radius,
             &limits::REUSE_RADIUS,
-            "Neighbours are picked uniformly within this many pixels.",
         ));
-        refusals.push(count_box_u32(
+        refusals.push(count_box_as(
             ui,
-            "iterations",
+            ("iterations", "Spatial reuse passes per frame.", SMALL_BOX),
             &mut spatial.iterations,
             &limits::REUSE_ITERATIONS,
-            "Spatial reuse passes per frame.",
         ));
         r.spatial = (spatial.k > 0).then_some(spatial);
         let mut temporal = r.temporal.is_some();
@@ -278,35 +283,21 @@ fn restir_row(ui: &mut Ui, r: &mut Reuse) -> bool {
 /// The width of the reuse and guide rows' boxes (short numbers, many to a row).
 const SMALL_BOX: f32 = 44.0;
 
-/// [`count_box`] for a count the settings hold as u32 (every limit it is used with is below
-/// u32::MAX, so a count the limit takes fits).
-fn count_box_u32(
-    ui: &mut Ui,
-    label: &str,
-    value: &mut u32,
-    limit: &limits::CountLimit,
-    hint: &str,
-) -> Option<String> {
-    let mut wide = u64::from(*value);
-    let refused = count_box_of_width(ui, label, &mut wide, limit, hint, SMALL_BOX);
-    if let Ok(v) = u32::try_from(wide) {
-        *value = v;
-    }
-    refused
-}
-
 /// The guide's controls, boxes read as `ris-lab scene` reads them; returns whether one holds
 /// a refused text (shown under the row).
 fn guide_ui(ui: &mut Ui, g: &mut GuideSettings) -> bool {
     let refusals = ui.horizontal_wrapped(|ui| {
         vec![
-            count_box_u32(
+            count_box_as(
                 ui,
-                "guide bins",
+                (
+                    "guide bins",
+                    "Each pixel learns from its own shadow rays how visible each of this many \
+                 pieces of every light is.",
+                    SMALL_BOX,
+                ),
                 &mut g.bins,
                 &limits::GUIDE_BINS,
-                "Each pixel learns from its own shadow rays how visible each of this many \
-                 pieces of every light is.",
             ),
             real_box(
                 ui,
